@@ -1,0 +1,52 @@
+# dfc: Distributional Flow Critic, offline and offline-to-online RL as a DDS actor-learner system.
+#
+# One library target per top-level folder; the link graph is the architecture (DESIGN.md section 1-2):
+#   dfc_common   (common/)        core utilities and common/nn, the neural-network core; no DDS, no MuJoCo
+#   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common
+#   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
+#   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common
+#   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
+#   dfc          (deploy/)        the user-facing binary
+# dfc_check_no_dds() below fails the configure step if the learner's math ever links Cyclone DDS.
+cmake_minimum_required(VERSION 3.25)
+project(dfc VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release by default)" FORCE)
+endif()
+
+option(DFC_NATIVE "Compile for this machine's CPU (-march=native). OFF gives a portable x86-64 build; \
+AVX-512 kernels are still used at run time where the CPU has them." ON)
+option(DFC_BUILD_TESTS "Build the GoogleTest suite and the Google Benchmark binaries" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(DfcHelpers)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(idl)
+add_subdirectory(replay)
+add_subdirectory(learner)
+add_subdirectory(actor)
+# add_subdirectory(deploy)  # enabled once bench_nn exists
+
+if(DFC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+dfc_check_no_dds(dfc_learner)
+dfc_check_no_dds(dfc_common)

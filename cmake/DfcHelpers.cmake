@@ -1,0 +1,63 @@
+# Helpers shared by every folder's CMakeLists.txt.
+
+# Warnings and CPU flags every dfc target gets.
+function(dfc_target_defaults target)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    return()
+  endif()
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+  if(DFC_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+endfunction()
+
+# dfc_add_library(name SOURCES a.cc b.cc DEPS lib1 lib2)
+function(dfc_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+  dfc_target_defaults(${name})
+endfunction()
+
+# One line per test: dfc_test(common/nn/mlp_test.cc [DEPS extra libs]).
+# The test binary is named after the file (mlp_test) and registered with CTest through
+# gtest_discover_tests, so every TEST shows up by name in ctest's output.
+function(dfc_test source)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE dfc_test_support ${ARG_DEPS} GTest::gtest_main GTest::gmock)
+  dfc_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# Fails the configure step if `target` reaches Cyclone DDS through its link graph: the learner's
+# math and the nn core must stay testable and benchmarkable without a DDS stack.
+function(dfc_check_no_dds target)
+  set(seen "")
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue t)
+    if(t IN_LIST seen OR NOT TARGET ${t})
+      continue()
+    endif()
+    list(APPEND seen ${t})
+    if(t MATCHES "^CycloneDDS::|^dfc_idl$|^dfc_dds$")
+      message(FATAL_ERROR "${target} links ${t}: the learner and common/nn must never link DDS "
+                          "(DESIGN.md section 1). Move the DDS code behind an interface in common/dds.")
+    endif()
+    get_target_property(deps ${t} INTERFACE_LINK_LIBRARIES)
+    if(deps)
+      list(APPEND queue ${deps})
+    endif()
+    get_target_property(type ${t} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(pdeps ${t} LINK_LIBRARIES)
+      if(pdeps)
+        list(APPEND queue ${pdeps})
+      endif()
+    endif()
+  endwhile()
+endfunction()

@@ -1,0 +1,53 @@
+// General matrix multiply on row-major matrices: the one kernel every layer's forward and backward
+// pass is made of.
+//
+//   C[m x n] = alpha * op(A)[m x k] * op(B)[k x n] + beta * C  (+ bias[n] added to every row)
+//
+// All matrices are row-major. op(A) = A when ta == Trans::kNo (A stored m x k, lda >= k) and A^T when
+// ta == Trans::kYes (A stored k x m, lda >= m); likewise op(B) with ldb. beta == 0 never reads C, so C
+// may hold garbage (NaN included). bias may be null.
+//
+// The float path (Sgemm) is the fast one: packed panels and a register-blocked micro-kernel
+// (AVX-512 when the CPU has it, chosen at run time; a portable kernel otherwise), multi-threaded with
+// OpenMP over row and column blocks of C, never over k, so every element of C is summed in the same
+// order whatever the thread count: results are bitwise identical for 1 and 2 threads. Called from
+// inside an OpenMP parallel region it runs on the calling thread only. Packing buffers are allocated
+// once per thread on first use and reused: no heap allocation in steady state.
+//
+// The double path (Gemm<double>) is the straightforward reference the finite-difference gradient
+// checks run on; it is not meant to be fast.
+#pragma once
+
+#include <string>
+#include <type_traits>
+
+namespace dfc::nn {
+
+enum class Trans { kNo, kYes };
+
+// Fast float GEMM (see above).
+void Sgemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
+           const float* b, int ldb, float beta, float* c, int ldc, const float* bias = nullptr);
+
+// Naive triple loop with the same contract, for any scalar type: the reference the fast kernel is
+// tested against, and the double-precision path. Accumulates in T.
+template <typename T>
+void GemmReference(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda,
+                   const T* b, int ldb, T beta, T* c, int ldc, const T* bias = nullptr);
+
+// The layers' entry point: Sgemm for float, GemmReference for double.
+template <typename T>
+inline void Gemm(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, int lda, const T* b,
+                 int ldb, T beta, T* c, int ldc, const T* bias = nullptr) {
+  if constexpr (std::is_same_v<T, float>) {
+    Sgemm(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, bias);
+  } else {
+    GemmReference(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, bias);
+  }
+}
+
+// Which float micro-kernel Sgemm uses on this CPU, e.g. "avx512 14x32" or "generic 4x16", for
+// benchmark reports.
+std::string SgemmKernelName();
+
+}  // namespace dfc::nn

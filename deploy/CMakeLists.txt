@@ -1,0 +1,7 @@
+# The user-facing binary: `dfc <command> ...` (deploy/dfc_main.cc lists the commands).
+add_executable(dfc
+  dfc_main.cc
+  bench_nn.cc
+)
+target_link_libraries(dfc PRIVATE dfc_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+dfc_target_defaults(dfc)

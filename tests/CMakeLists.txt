@@ -1,0 +1,15 @@
+# Tests mirror the source tree: tests/common/nn/mlp_test.cc tests common/nn/mlp.{h,cc}.
+# A new test costs one line: dfc_test(path/to/x_test.cc [DEPS libs]).
+include(GoogleTest)
+
+# Linked into every test: the counting allocator (replaces malloc/new, counts only when asked)
+# and the finite-difference helpers.
+add_library(dfc_test_support OBJECT support/alloc_counter.cc)
+target_include_directories(dfc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dfc_test_support PUBLIC dfc_common GTest::gtest)
+dfc_target_defaults(dfc_test_support)
+
+dfc_test(support/alloc_counter_test.cc)
+dfc_test(common/nn/gemm_test.cc)
+
+add_subdirectory(bench)

@@ -1,13 +1,359 @@
-// Temporary: forwards to the reference until the packed micro-kernel lands.
+// Sgemm's driver: run-time kernel dispatch, BLIS-style blocking and packing, OpenMP threading over
+// blocks of C, per-thread packing buffers, and the portable (compiler-vectorised) kernels.
 #include "common/nn/gemm.h"
 
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+
+#include "common/aligned_buffer.h"
+#include "common/nn/gemm_kernels.h"
+
 namespace dfc::nn {
+namespace gemm_internal {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Portable kernels: plain C++ the compiler vectorises (SSE2 in a portable build, AVX-512 with
+// -march=native). Independent accumulators per lane, so no float reassociation is needed.
+
+constexpr int kGenericMr = 4;
+constexpr int kGenericNr = 16;
+
+template <int R>
+void GenericMicroRows(int kc, const float* a, const float* b, int cols, float alpha, float beta,
+                      const float* bias, float* c, int ldc) {
+  float acc[R][kGenericNr] = {};
+  for (int p = 0; p < kc; ++p) {
+    for (int r = 0; r < R; ++r) {
+      const float av = a[r];
+      for (int j = 0; j < kGenericNr; ++j) acc[r][j] += av * b[j];
+    }
+    a += kGenericMr;
+    b += kGenericNr;
+  }
+  for (int r = 0; r < R; ++r) {
+    float* cr = c + static_cast<std::ptrdiff_t>(r) * ldc;
+    for (int j = 0; j < cols; ++j) {
+      float v = alpha * acc[r][j];
+      if (beta != 0.0f) v += beta * cr[j];
+      if (bias != nullptr) v += bias[j];
+      cr[j] = v;
+    }
+  }
+}
+
+void GenericMicro(int kc, const float* a, const float* b, int rows, int cols, float alpha,
+                  float beta, const float* bias, float* c, int ldc) {
+  switch (rows) {
+    case 1:
+      GenericMicroRows<1>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+      break;
+    case 2:
+      GenericMicroRows<2>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+      break;
+    case 3:
+      GenericMicroRows<3>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+      break;
+    default:
+      GenericMicroRows<4>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+      break;
+  }
+}
+
+// One row of C at a time, 64 columns per block held in a local accumulator array.
+void GenericSmallM(int rows, int n, int k, float alpha, const float* a, int a_row_stride,
+                   int a_col_stride, const float* b, int ldb, float beta, float* c, int ldc,
+                   const float* bias) {
+  constexpr int kBlock = 64;
+  for (int i = 0; i < rows; ++i) {
+    const float* ai = a + static_cast<std::ptrdiff_t>(i) * a_row_stride;
+    float* ci = c + static_cast<std::ptrdiff_t>(i) * ldc;
+    for (int j0 = 0; j0 < n; j0 += kBlock) {
+      const int w = std::min(kBlock, n - j0);
+      float acc[kBlock] = {};
+      const float* bp = b + j0;
+      if (w == kBlock) {
+        for (int p = 0; p < k; ++p, bp += ldb) {
+          const float av = ai[static_cast<std::ptrdiff_t>(p) * a_col_stride];
+          for (int j = 0; j < kBlock; ++j) acc[j] += av * bp[j];
+        }
+      } else {
+        for (int p = 0; p < k; ++p, bp += ldb) {
+          const float av = ai[static_cast<std::ptrdiff_t>(p) * a_col_stride];
+          for (int j = 0; j < w; ++j) acc[j] += av * bp[j];
+        }
+      }
+      for (int j = 0; j < w; ++j) {
+        float v = alpha * acc[j];
+        if (beta != 0.0f) v += beta * ci[j0 + j];
+        if (bias != nullptr) v += bias[j0 + j];
+        ci[j0 + j] = v;
+      }
+    }
+  }
+}
+
+std::atomic<bool> g_force_generic{false};
+
+}  // namespace
+
+const KernelSet& GenericKernels() {
+  static const KernelSet kSet{"generic 4x16", kGenericMr, kGenericNr, &GenericMicro,
+                              &GenericSmallM};
+  return kSet;
+}
+
+void ForceGenericKernels(bool force) { g_force_generic.store(force); }
+
+namespace {
+
+const KernelSet& ActiveKernels() {
+  static const bool has_avx512 =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+  if (has_avx512 && !g_force_generic.load(std::memory_order_relaxed)) return Avx512Kernels();
+  return GenericKernels();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Blocking. Loop nest (BLIS): jc over NC columns -> pc over KC of k -> pack B panel (KC x NC,
+// shared by the team) -> ic over MC rows -> pack A block (MC x KC, per thread) -> jr over NR ->
+// ir over MR -> micro-kernel. The KC x NR B micro-panel stays in L1 while the MC x KC A block
+// streams from L2.
+int g_kc = 256;
+int g_mc = 336;
+int g_nc = 2048;
+
+struct Problem {
+  Trans ta, tb;
+  int m, n, k;
+  float alpha;
+  const float* a;
+  int lda;
+  const float* b;
+  int ldb;
+  float beta;
+  float* c;
+  int ldc;
+  const float* bias;
+};
+
+// Per-thread packing buffers: allocated (64-byte aligned, pre-touched, huge pages when large) the
+// first time a thread needs them, then reused; they only grow, so steady state never allocates.
+struct ThreadBuffers {
+  AlignedBuffer<float> a_pack;
+  AlignedBuffer<float> b_pack;
+  static float* Ensure(AlignedBuffer<float>& buffer, std::size_t size) {
+    if (buffer.size() < size) buffer = AlignedBuffer<float>(size);
+    return buffer.data();
+  }
+};
+thread_local ThreadBuffers t_buffers;
+
+// Packs rows [i0, i0 + rows) x k range [p0, p0 + kc) of op(A) into one MR x kc micro-panel.
+template <int MR>
+void PackAPanel(const Problem& pr, int i0, int rows, int p0, int kc, float* out) {
+  if (pr.ta == Trans::kNo) {
+    for (int r = 0; r < rows; ++r) {
+      const float* src = pr.a + static_cast<std::ptrdiff_t>(i0 + r) * pr.lda + p0;
+      for (int p = 0; p < kc; ++p) out[p * MR + r] = src[p];
+    }
+    for (int r = rows; r < MR; ++r) {
+      for (int p = 0; p < kc; ++p) out[p * MR + r] = 0.0f;
+    }
+  } else {
+    for (int p = 0; p < kc; ++p) {
+      const float* src = pr.a + static_cast<std::ptrdiff_t>(p0 + p) * pr.lda + i0;
+      float* dst = out + p * MR;
+      for (int r = 0; r < rows; ++r) dst[r] = src[r];
+      for (int r = rows; r < MR; ++r) dst[r] = 0.0f;
+    }
+  }
+}
+
+// Packs k range [p0, p0 + kc) x columns [j0, j0 + cols) of op(B) into one kc x NR micro-panel.
+template <int NR>
+void PackBPanel(const Problem& pr, int p0, int kc, int j0, int cols, float* out) {
+  if (pr.tb == Trans::kNo) {
+    for (int p = 0; p < kc; ++p) {
+      const float* src = pr.b + static_cast<std::ptrdiff_t>(p0 + p) * pr.ldb + j0;
+      float* dst = out + p * NR;
+      for (int j = 0; j < cols; ++j) dst[j] = src[j];
+      for (int j = cols; j < NR; ++j) dst[j] = 0.0f;
+    }
+  } else {
+    for (int j = 0; j < cols; ++j) {
+      const float* src = pr.b + static_cast<std::ptrdiff_t>(j0 + j) * pr.ldb + p0;
+      for (int p = 0; p < kc; ++p) out[p * NR + j] = src[p];
+    }
+    for (int j = cols; j < NR; ++j) {
+      for (int p = 0; p < kc; ++p) out[p * NR + j] = 0.0f;
+    }
+  }
+}
+
+using PackAFn = void (*)(const Problem&, int, int, int, int, float*);
+using PackBFn = void (*)(const Problem&, int, int, int, int, float*);
+
+struct Packers {
+  PackAFn pack_a;
+  PackBFn pack_b;
+};
+
+Packers PackersFor(const KernelSet& ks) {
+  if (ks.mr == 14 && ks.nr == 32) return {&PackAPanel<14>, &PackBPanel<32>};
+  return {&PackAPanel<kGenericMr>, &PackBPanel<kGenericNr>};
+}
+
+// Splits [0, units) into `parts` contiguous near-equal ranges; returns range `index`.
+inline void SplitRange(int units, int parts, int index, int* begin, int* end) {
+  *begin = static_cast<int>(static_cast<long>(units) * index / parts);
+  *end = static_cast<int>(static_cast<long>(units) * (index + 1) / parts);
+}
+
+// k blocks of near-equal size <= g_kc, a function of k alone (so of no thread count).
+inline int KcFor(int k) {
+  const int blocks = (k + g_kc - 1) / g_kc;
+  return (k + blocks - 1) / blocks;
+}
+
+// The work of thread `tid` of a team of `nt` that shares one packed B panel: rows
+// [row_begin, row_end) of C, columns [col_begin, col_end). b_shared holds two panels of
+// b_panel_size floats (double buffered, so one barrier per panel suffices).
+void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int row_begin,
+                int row_end, int col_begin, int col_end, int tid, int nt, float* b_shared,
+                std::size_t b_panel_size) {
+  const int mr = ks.mr, nr = ks.nr;
+  const int kc_max = KcFor(pr.k);
+  const int mc_max = std::max(mr, g_mc / mr * mr);
+  float* a_pack =
+      ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * kc_max);
+  int iteration = 0;
+  for (int jc = col_begin; jc < col_end; jc += g_nc) {
+    const int nc = std::min(g_nc, col_end - jc);
+    const int b_panels = (nc + nr - 1) / nr;
+    for (int pc = 0; pc < pr.k; pc += kc_max) {
+      const int kc = std::min(kc_max, pr.k - pc);
+      float* b_pack = b_shared + (iteration & 1) * b_panel_size;
+      ++iteration;
+      int q_begin, q_end;
+      SplitRange(b_panels, nt, tid, &q_begin, &q_end);
+      for (int q = q_begin; q < q_end; ++q) {
+        const int j0 = jc + q * nr;
+        pk.pack_b(pr, pc, kc, j0, std::min(nr, jc + nc - j0),
+                  b_pack + static_cast<std::size_t>(q) * kc * nr);
+      }
+      if (nt > 1) {
+#pragma omp barrier
+      }
+      const bool first = pc == 0;
+      const float beta = first ? pr.beta : 1.0f;
+      for (int ic = row_begin; ic < row_end; ic += mc_max) {
+        const int mc = std::min(mc_max, row_end - ic);
+        for (int ir = 0; ir < mc; ir += mr) {
+          pk.pack_a(pr, ic + ir, std::min(mr, mc - ir), pc, kc,
+                    a_pack + static_cast<std::size_t>(ir) * kc);
+        }
+        for (int q = 0; q < b_panels; ++q) {
+          const int j0 = jc + q * nr;
+          const int cols = std::min(nr, jc + nc - j0);
+          const float* bp = b_pack + static_cast<std::size_t>(q) * kc * nr;
+          const float* bias = first && pr.bias != nullptr ? pr.bias + j0 : nullptr;
+          for (int ir = 0; ir < mc; ir += mr) {
+            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir),
+                     cols, pr.alpha, beta, bias,
+                     pr.c + static_cast<std::ptrdiff_t>(ic + ir) * pr.ldc + j0, pr.ldc);
+          }
+        }
+      }
+    }
+  }
+}
+
+std::size_t BPanelSize(const KernelSet& ks, const Problem& pr, int cols) {
+  const int nc = std::min(g_nc, cols);
+  return static_cast<std::size_t>(KcFor(pr.k)) * ((nc + ks.nr - 1) / ks.nr * ks.nr);
+}
+
+void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
+  const Packers pk = PackersFor(ks);
+  const int row_panels = (pr.m + ks.mr - 1) / ks.mr;
+  if (threads <= 1) {
+    const std::size_t size = BPanelSize(ks, pr, pr.n);
+    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, size);
+    PackedBody(ks, pk, pr, 0, pr.m, 0, pr.n, 0, 1, b, 0);
+    return;
+  }
+  const int col_panels = (pr.n + ks.nr - 1) / ks.nr;
+  if (row_panels >= 4 * threads || col_panels < 2 * threads) {
+    // Row split: the team shares each packed B panel (packed cooperatively, one barrier per
+    // panel) and every thread packs the A rows of its own share of C.
+    const std::size_t size = BPanelSize(ks, pr, pr.n);
+    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, 2 * size);
+#pragma omp parallel num_threads(threads)
+    {
+      const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+      int p_begin, p_end;
+      SplitRange(row_panels, nt, tid, &p_begin, &p_end);
+      PackedBody(ks, pk, pr, std::min(pr.m, p_begin * ks.mr), std::min(pr.m, p_end * ks.mr), 0,
+                 pr.n, tid, nt, b, size);
+    }
+  } else {
+    // Column split for short C: each thread owns whole NR-column strips, packs its own B
+    // columns and all of (the small) A.
+#pragma omp parallel num_threads(threads)
+    {
+      const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+      int q_begin, q_end;
+      SplitRange(col_panels, nt, tid, &q_begin, &q_end);
+      const int c0 = std::min(pr.n, q_begin * ks.nr), c1 = std::min(pr.n, q_end * ks.nr);
+      const std::size_t size = BPanelSize(ks, pr, std::max(1, c1 - c0));
+      float* b = ThreadBuffers::Ensure(t_buffers.b_pack, size);
+      if (c1 > c0) PackedBody(ks, pk, pr, 0, pr.m, c0, c1, 0, 1, b, 0);
+    }
+  }
+}
+
+// C = beta * C + bias when k == 0 (no products to add).
+void ScaleOnly(const Problem& pr) {
+  for (int i = 0; i < pr.m; ++i) {
+    float* ci = pr.c + static_cast<std::ptrdiff_t>(i) * pr.ldc;
+    for (int j = 0; j < pr.n; ++j) {
+      float v = pr.beta != 0.0f ? pr.beta * ci[j] : 0.0f;
+      if (pr.bias != nullptr) v += pr.bias[j];
+      ci[j] = v;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace gemm_internal
 
 void Sgemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
            const float* b, int ldb, float beta, float* c, int ldc, const float* bias) {
-  GemmReference<float>(ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, bias);
+  using namespace gemm_internal;
+  if (m <= 0 || n <= 0) return;
+  const Problem pr{ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, bias};
+  if (k <= 0) {
+    ScaleOnly(pr);
+    return;
+  }
+  const KernelSet& ks = ActiveKernels();
+  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
+  // Below ~1 MFLOP the fork/join (a few microseconds) costs more than a second core gains.
+  if (2.0 * m * n * k < 1.0e6) threads = 1;
+  if (m <= 4 && tb == Trans::kNo) {
+    const int a_row_stride = ta == Trans::kNo ? lda : 1;
+    const int a_col_stride = ta == Trans::kNo ? 1 : lda;
+    ks.small_m(m, n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+    return;
+  }
+  PackedGemm(ks, pr, threads);
 }
 
-std::string SgemmKernelName() { return "reference"; }
+std::string SgemmKernelName() { return gemm_internal::ActiveKernels().name; }
 
 }  // namespace dfc::nn

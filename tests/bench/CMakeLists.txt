@@ -1,2 +1,6 @@
 # Google Benchmark binaries (not run by ctest): build with the tests, run by hand, e.g.
 #   build/tests/bench/nn_bench --benchmark_counters_tabular=true
+
+add_executable(gemm_bench gemm_bench.cc)
+target_link_libraries(gemm_bench PRIVATE dfc_common benchmark::benchmark)
+dfc_target_defaults(gemm_bench)

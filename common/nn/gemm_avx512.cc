@@ -1,0 +1,169 @@
+// Sgemm's AVX-512 kernels: the 14x32 packed micro-kernel and the few-row (m <= 4) direct kernel.
+// This file alone is compiled with -mavx512f/dq/bw/vl -mfma (common/CMakeLists.txt), so a portable
+// build still has it; gemm.cc calls into it only after __builtin_cpu_supports("avx512f").
+#include <immintrin.h>
+
+#include "common/nn/gemm_kernels.h"
+
+namespace dfc::nn::gemm_internal {
+namespace {
+
+constexpr int kMr = 14;
+constexpr int kNr = 32;
+
+// Lanes [0, count) set, count clamped to [0, 16].
+inline __mmask16 LaneMask(int count) {
+  if (count >= 16) return 0xFFFF;
+  if (count <= 0) return 0;
+  return static_cast<__mmask16>((1u << count) - 1);
+}
+
+// out = alpha * acc + beta * c + bias, masked to `mask`; beta == 0 never loads c.
+inline void StoreVector(__m512 acc, __mmask16 mask, __m512 alpha, float beta, const float* bias,
+                        float* c) {
+  __m512 v = _mm512_mul_ps(alpha, acc);
+  if (beta != 0.0f) v = _mm512_fmadd_ps(_mm512_set1_ps(beta), _mm512_maskz_loadu_ps(mask, c), v);
+  if (bias != nullptr) v = _mm512_add_ps(v, _mm512_maskz_loadu_ps(mask, bias));
+  _mm512_mask_storeu_ps(c, mask, v);
+}
+
+// The 14x32 micro-kernel: 28 zmm accumulators (14 rows x 2 vectors), 2 for the B row, and the A
+// values are broadcast straight from memory into the FMAs (vfmadd231ps zmm, zmm, m32{1to16}), so
+// each k step is 2 vector loads + 14 broadcast loads for 28 FMAs: FMA-bound on Zen 5 (2 FMA and 2
+// or more loads per cycle), and 28 independent chains cover the 4-cycle FMA latency 3.5 times over.
+// R < 14 instances serve the bottom edge of C; the packed A stride stays kMr.
+template <int R>
+void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, float beta,
+                 const float* bias, float* c, int ldc) {
+  __m512 acc0[R], acc1[R];
+#pragma GCC unroll 14
+  for (int r = 0; r < R; ++r) {
+    acc0[r] = _mm512_setzero_ps();
+    acc1[r] = _mm512_setzero_ps();
+  }
+  for (int p = 0; p < kc; ++p) {
+    const __m512 b0 = _mm512_load_ps(b);
+    const __m512 b1 = _mm512_load_ps(b + 16);
+#pragma GCC unroll 14
+    for (int r = 0; r < R; ++r) {
+      const __m512 av = _mm512_set1_ps(a[r]);
+      acc0[r] = _mm512_fmadd_ps(av, b0, acc0[r]);
+      acc1[r] = _mm512_fmadd_ps(av, b1, acc1[r]);
+    }
+    a += kMr;
+    b += kNr;
+  }
+  const __mmask16 m0 = LaneMask(cols);
+  const __mmask16 m1 = LaneMask(cols - 16);
+  const __m512 valpha = _mm512_set1_ps(alpha);
+  const float* bias1 = bias != nullptr ? bias + 16 : nullptr;
+#pragma GCC unroll 14
+  for (int r = 0; r < R; ++r) {
+    float* cr = c + static_cast<long>(r) * ldc;
+    StoreVector(acc0[r], m0, valpha, beta, bias, cr);
+    StoreVector(acc1[r], m1, valpha, beta, bias1, cr + 16);
+  }
+}
+
+using RowKernelFn = void (*)(int kc, const float* a, const float* b, int cols, float alpha,
+                             float beta, const float* bias, float* c, int ldc);
+
+void Micro14x32(int kc, const float* a, const float* b, int rows, int cols, float alpha, float beta,
+                const float* bias, float* c, int ldc) {
+  static constexpr RowKernelFn kTable[] = {
+      nullptr,          &Kernel14x32<1>,  &Kernel14x32<2>,  &Kernel14x32<3>,  &Kernel14x32<4>,
+      &Kernel14x32<5>,  &Kernel14x32<6>,  &Kernel14x32<7>,  &Kernel14x32<8>,  &Kernel14x32<9>,
+      &Kernel14x32<10>, &Kernel14x32<11>, &Kernel14x32<12>, &Kernel14x32<13>, &Kernel14x32<14>};
+  if (rows == kMr) {
+    Kernel14x32<kMr>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+  } else {
+    kTable[rows](kc, a, b, cols, alpha, beta, bias, c, ldc);
+  }
+}
+
+// Few-row direct kernel: R rows of C, V vectors (16 V columns) per block, R * V <= 16 accumulators.
+// B is read straight from its rows (V * 64 contiguous bytes per row and block); the last block
+// masks its lanes, and masked-off lanes of a load never fault.
+template <int R, int V>
+void SmallMBlock(int n, int k, float alpha, const float* a, int a_row_stride, int a_col_stride,
+                 const float* b, int ldb, float beta, float* c, int ldc, const float* bias) {
+  const __m512 valpha = _mm512_set1_ps(alpha);
+  for (int j0 = 0; j0 < n; j0 += 16 * V) {
+    __mmask16 mask[V];
+    __m512 acc[R][V];
+#pragma GCC unroll 16
+    for (int v = 0; v < V; ++v) {
+      mask[v] = LaneMask(n - j0 - 16 * v);
+#pragma GCC unroll 4
+      for (int r = 0; r < R; ++r) acc[r][v] = _mm512_setzero_ps();
+    }
+    const float* bp = b + j0;
+    const float* ap = a;
+    if (j0 + 16 * V <= n) {
+      for (int p = 0; p < k; ++p) {
+        __m512 bv[V];
+#pragma GCC unroll 16
+        for (int v = 0; v < V; ++v) bv[v] = _mm512_loadu_ps(bp + 16 * v);
+#pragma GCC unroll 4
+        for (int r = 0; r < R; ++r) {
+          const __m512 av = _mm512_set1_ps(ap[static_cast<long>(r) * a_row_stride]);
+#pragma GCC unroll 16
+          for (int v = 0; v < V; ++v) acc[r][v] = _mm512_fmadd_ps(av, bv[v], acc[r][v]);
+        }
+        bp += ldb;
+        ap += a_col_stride;
+      }
+    } else {
+      for (int p = 0; p < k; ++p) {
+        __m512 bv[V];
+#pragma GCC unroll 16
+        for (int v = 0; v < V; ++v) bv[v] = _mm512_maskz_loadu_ps(mask[v], bp + 16 * v);
+#pragma GCC unroll 4
+        for (int r = 0; r < R; ++r) {
+          const __m512 av = _mm512_set1_ps(ap[static_cast<long>(r) * a_row_stride]);
+#pragma GCC unroll 16
+          for (int v = 0; v < V; ++v) acc[r][v] = _mm512_fmadd_ps(av, bv[v], acc[r][v]);
+        }
+        bp += ldb;
+        ap += a_col_stride;
+      }
+    }
+#pragma GCC unroll 4
+    for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 16
+      for (int v = 0; v < V; ++v) {
+        const int j = j0 + 16 * v;
+        if (mask[v] == 0) continue;
+        StoreVector(acc[r][v], mask[v], valpha, beta, bias != nullptr ? bias + j : nullptr,
+                    c + static_cast<long>(r) * ldc + j);
+      }
+    }
+  }
+}
+
+void SmallM(int rows, int n, int k, float alpha, const float* a, int a_row_stride, int a_col_stride,
+            const float* b, int ldb, float beta, float* c, int ldc, const float* bias) {
+  switch (rows) {
+    case 1:
+      SmallMBlock<1, 16>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+      break;
+    case 2:
+      SmallMBlock<2, 8>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+      break;
+    case 3:
+      SmallMBlock<3, 4>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+      break;
+    default:
+      SmallMBlock<4, 4>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+      break;
+  }
+}
+
+}  // namespace
+
+const KernelSet& Avx512Kernels() {
+  static const KernelSet kSet{"avx512 14x32", kMr, kNr, &Micro14x32, &SmallM};
+  return kSet;
+}
+
+}  // namespace dfc::nn::gemm_internal

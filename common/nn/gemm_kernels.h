@@ -1,0 +1,43 @@
+// Internal to Sgemm: the micro-kernel interface shared by gemm.cc (driver, packing, generic kernel)
+// and gemm_avx512.cc (AVX-512 kernels), plus test hooks. Not part of the public nn API.
+#pragma once
+
+namespace dfc::nn::gemm_internal {
+
+// Packed layouts (what the packing routines in gemm.cc write and the micro-kernels read):
+//   A micro-panel: for each p in [0, kc), mr consecutive floats op(A)(i0 + r, p0 + p), r < mr,
+//                  rows past the matrix edge zero-filled;
+//   B micro-panel: for each p in [0, kc), nr consecutive floats op(B)(p0 + p, j0 + j), j < nr,
+//                  columns past the matrix edge zero-filled.
+// The micro-kernel computes the rows x cols tile (rows <= mr, cols <= nr)
+//   C = alpha * A_panel * B_panel + beta * C (+ bias[j])
+// where beta == 0 never reads C and bias may be null. Columns >= cols are never touched.
+using MicroKernelFn = void (*)(int kc, const float* a_panel, const float* b_panel, int rows,
+                               int cols, float alpha, float beta, const float* bias, float* c,
+                               int ldc);
+
+// Few-row product with op(B) = B (row-major k x n, ldb): for each of the `rows` (1..4) rows i,
+//   C(i, :) = alpha * sum_p op(A)(i, p) * B(p, :) + beta * C(i, :) (+ bias),
+// where op(A)(i, p) = a[i * a_row_stride + p * a_col_stride]. Streams B row by row, unpacked:
+// for m <= 4 packing B would cost more than the product itself.
+using SmallMFn = void (*)(int rows, int n, int k, float alpha, const float* a, int a_row_stride,
+                          int a_col_stride, const float* b, int ldb, float beta, float* c, int ldc,
+                          const float* bias);
+
+struct KernelSet {
+  const char* name;  // for SgemmKernelName(), e.g. "avx512 14x32"
+  int mr;
+  int nr;
+  MicroKernelFn micro;
+  SmallMFn small_m;
+};
+
+// The AVX-512 set (gemm_avx512.cc; needs avx512f/dq/bw/vl at run time) and the portable one.
+const KernelSet& Avx512Kernels();
+const KernelSet& GenericKernels();
+
+// Test hook: when true, Sgemm uses GenericKernels() even on an AVX-512 CPU. Not thread-safe with
+// concurrent Sgemm calls; set it between calls.
+void ForceGenericKernels(bool force);
+
+}  // namespace dfc::nn::gemm_internal

@@ -6,7 +6,10 @@ function(dfc_target_defaults target)
   if(type STREQUAL "INTERFACE_LIBRARY")
     return()
   endif()
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+  # -Wno-(maybe-)uninitialized: GCC 12 reports false positives inside Eigen's AVX-512 packet code
+  # (pmin/pmax in the vectorised tanh) once it is inlined into our loops.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wno-maybe-uninitialized -Wno-uninitialized)
   if(DFC_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()

@@ -2,9 +2,11 @@
 # It links no DDS and no MuJoCo, so the learner's math builds and tests on its own.
 dfc_add_library(dfc_common
   SOURCES
+    nn/adam.cc
     nn/gemm.cc
     nn/gemm_avx512.cc
     nn/gemm_reference.cc
+    nn/mlp.cc
   DEPS
     OpenMP::OpenMP_CXX
     Eigen3::Eigen

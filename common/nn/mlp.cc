@@ -1,0 +1,235 @@
+#include "common/nn/mlp.h"
+
+#include <algorithm>
+#include <cstring>
+#include <sstream>
+#include <utility>
+
+#include "common/check.h"
+#include "common/nn/gelu.h"
+#include "common/nn/init.h"
+#include "common/nn/layer_norm.h"
+#include "common/nn/row_blocks.h"
+
+namespace dfc::nn {
+
+std::string MlpSpec::DebugString() const {
+  std::ostringstream out;
+  out << input_dim << " -> [";
+  for (std::size_t i = 0; i < hidden.size(); ++i) {
+    std::size_t run = 1;
+    while (i + run < hidden.size() && hidden[i + run] == hidden[i]) ++run;
+    out << (i > 0 ? ", " : "") << hidden[i];
+    if (run > 1) out << "x" << run;
+    i += run - 1;
+  }
+  out << (layer_norm ? ", LN" : "") << "] -> " << output_dim;
+  return out.str();
+}
+
+int MlpSpec::max_width() const {
+  int width = std::max(input_dim, output_dim);
+  for (int h : hidden) width = std::max(width, h);
+  return width;
+}
+
+template <typename T>
+Mlp<T>::Mlp(MlpSpec spec, std::uint64_t seed) : spec_(std::move(spec)) {
+  DFC_CHECK(spec_.input_dim > 0 && spec_.output_dim > 0) << "MLP dims must be positive: "
+                                                         << spec_.DebugString();
+  int in = spec_.input_dim;
+  for (int width : spec_.hidden) {
+    DFC_CHECK(width > 0) << "hidden width must be positive: " << spec_.DebugString();
+    Hidden layer;
+    layer.linear = Linear<T>::Reserve(params_, in, width);
+    if (spec_.layer_norm) {
+      layer.gamma = params_.Reserve(width);
+      layer.beta = params_.Reserve(width);
+    }
+    hidden_.push_back(layer);
+    in = width;
+  }
+  output_ = Linear<T>::Reserve(params_, in, spec_.output_dim);
+  params_.Allocate();
+
+  Rng rng(seed);
+  for (const Hidden& layer : hidden_) {
+    GlorotUniform(rng, layer.linear.in, layer.linear.out, params_.value(layer.linear.w));
+    if (spec_.layer_norm) std::fill_n(params_.value(layer.gamma), layer.linear.out, T(1));
+  }
+  GlorotUniform(rng, output_.in, output_.out, params_.value(output_.w));
+  // Biases and LayerNorm offsets stay at the buffer's zero fill.
+}
+
+template <typename T>
+MlpWorkspace<T> Mlp<T>::MakeWorkspace(int max_rows) const {
+  DFC_CHECK(max_rows > 0) << "workspace needs at least one row";
+  MlpWorkspace<T> ws;
+  ws.max_rows_ = max_rows;
+  const std::size_t rows = static_cast<std::size_t>(max_rows);
+  for (const Hidden& layer : hidden_) {
+    typename MlpWorkspace<T>::Layer cache;
+    const std::size_t n = rows * layer.linear.out;
+    cache.z_dgelu = AlignedBuffer<T>(n);
+    cache.h = AlignedBuffer<T>(n);
+    if (spec_.layer_norm) {
+      cache.xhat = AlignedBuffer<T>(n);
+      cache.rstd = AlignedBuffer<T>(rows);
+    }
+    ws.layers_.push_back(std::move(cache));
+  }
+  ws.output_ = AlignedBuffer<T>(rows * spec_.output_dim);
+  const std::size_t width = static_cast<std::size_t>(spec_.max_width());
+  ws.grad_a_ = AlignedBuffer<T>(rows * width);
+  ws.grad_b_ = AlignedBuffer<T>(rows * width);
+  ws.partials_ = AlignedBuffer<T>(static_cast<std::size_t>(RowBlockCount(max_rows)) * 3 * width);
+  return ws;
+}
+
+template <typename T>
+InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
+  DFC_CHECK(max_rows > 0) << "workspace needs at least one row";
+  InferenceWorkspace<T> ws;
+  ws.max_rows_ = max_rows;
+  const std::size_t n = static_cast<std::size_t>(max_rows) * spec_.max_width();
+  ws.a_ = AlignedBuffer<T>(n);
+  ws.b_ = AlignedBuffer<T>(n);
+  return ws;
+}
+
+template <typename T>
+const T* Mlp<T>::Forward(const T* x, int rows, MlpWorkspace<T>& ws) const {
+  DFC_CHECK(rows > 0 && rows <= ws.max_rows_)
+      << "Forward of " << rows << " rows on a workspace sized for " << ws.max_rows_;
+  DFC_CHECK(ws.layers_.size() == hidden_.size()) << "workspace made for another network";
+  ws.rows_ = rows;
+  ws.input_ = x;
+  const T* in = x;
+  for (std::size_t l = 0; l < hidden_.size(); ++l) {
+    const Hidden& layer = hidden_[l];
+    auto& cache = ws.layers_[l];
+    const int width = layer.linear.out;
+    layer.linear.Forward(params_, in, rows, cache.z_dgelu.data());
+    const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+    const T* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
+    ForEachRowBlock(rows, [&](int, int begin, int end) {
+      for (int i = begin; i < end; ++i) {
+        const std::size_t off = static_cast<std::size_t>(i) * width;
+        T* z = cache.z_dgelu.data() + off;
+        T* h = cache.h.data() + off;
+        GeluForward(z, width, h, z);  // h = gelu(z), z <- gelu'(z)
+        if (gamma != nullptr) {
+          cache.rstd[i] = LayerNormRowForward(h, width, gamma, beta, cache.xhat.data() + off, h);
+        }
+      }
+    });
+    in = cache.h.data();
+  }
+  output_.Forward(params_, in, rows, ws.output_.data());
+  return ws.output_.data();
+}
+
+template <typename T>
+void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
+  DFC_CHECK(ws.input_ != nullptr) << "Backward without a Forward on this workspace";
+  const int rows = ws.rows_;
+  const bool accumulate = mode == GradMode::kAccumulate;
+  const int blocks = RowBlockCount(rows);
+  const long width_stride = spec_.max_width();
+
+  const T* last_in = hidden_.empty() ? ws.input_ : ws.layers_.back().h.data();
+  if (accumulate) {
+    output_.AccumulateWeightGrad(params_, last_in, dy, rows);
+    AccumulateColumnSums(dy, rows, output_.out, output_.out, ws.partials_.data(),
+                         params_.grad(output_.b));
+  }
+  if (hidden_.empty()) {
+    if (dx != nullptr) output_.InputGrad(params_, dy, rows, dx);
+    return;
+  }
+  T* grad = ws.grad_a_.data();
+  T* spare = ws.grad_b_.data();
+  output_.InputGrad(params_, dy, rows, grad);
+
+  for (int l = static_cast<int>(hidden_.size()) - 1; l >= 0; --l) {
+    const Hidden& layer = hidden_[l];
+    auto& cache = ws.layers_[l];
+    const int width = layer.linear.out;
+    const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+    // Per-block partial rows: [db | dgamma | dbeta], each `width` long.
+    T* partials = ws.partials_.data();
+    ForEachRowBlock(rows, [&](int blk, int begin, int end) {
+      T* part = partials + blk * 3 * width_stride;
+      T* db = part;
+      T* dgamma = part + width_stride;
+      T* dbeta = part + 2 * width_stride;
+      if (accumulate) std::memset(static_cast<void*>(part), 0, sizeof(T) * 3 * width_stride);
+      for (int i = begin; i < end; ++i) {
+        const std::size_t off = static_cast<std::size_t>(i) * width;
+        T* g = grad + off;  // dL/dh on entry, dL/dz on exit
+        if (gamma != nullptr) {
+          LayerNormRowBackward(g, cache.xhat.data() + off, cache.rstd[i], gamma, width, g,
+                               accumulate ? dgamma : nullptr, accumulate ? dbeta : nullptr);
+        }
+        GeluBackward(g, cache.z_dgelu.data() + off, width, g);
+        if (accumulate) {
+          for (int j = 0; j < width; ++j) db[j] += g[j];
+        }
+      }
+    });
+    if (accumulate) {
+      AddPartials(partials, blocks, width, 3 * width_stride, params_.grad(layer.linear.b));
+      if (gamma != nullptr) {
+        AddPartials(partials + width_stride, blocks, width, 3 * width_stride,
+                    params_.grad(layer.gamma));
+        AddPartials(partials + 2 * width_stride, blocks, width, 3 * width_stride,
+                    params_.grad(layer.beta));
+      }
+    }
+    const T* in = l == 0 ? ws.input_ : ws.layers_[l - 1].h.data();
+    if (accumulate) layer.linear.AccumulateWeightGrad(params_, in, grad, rows);
+    if (l > 0) {
+      layer.linear.InputGrad(params_, grad, rows, spare);
+      std::swap(grad, spare);
+    } else if (dx != nullptr) {
+      layer.linear.InputGrad(params_, grad, rows, dx);
+    }
+  }
+}
+
+template <typename T>
+void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
+  DFC_CHECK(rows > 0 && rows <= ws.max_rows_)
+      << "Infer of " << rows << " rows on a workspace sized for " << ws.max_rows_;
+  const T* in = x;
+  T* out = ws.a_.data();
+  T* next = ws.b_.data();
+  for (const Hidden& layer : hidden_) {
+    const int width = layer.linear.out;
+    layer.linear.Forward(params_, in, rows, out);
+    const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+    const T* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
+    ForEachRowBlock(rows, [&](int, int begin, int end) {
+      for (int i = begin; i < end; ++i) {
+        T* h = out + static_cast<std::size_t>(i) * width;
+        GeluForward(h, width, h, static_cast<T*>(nullptr));
+        if (gamma != nullptr) LayerNormRowForward(h, width, gamma, beta, static_cast<T*>(nullptr), h);
+      }
+    });
+    in = out;
+    std::swap(out, next);
+  }
+  output_.Forward(params_, in, rows, y);
+}
+
+template <typename T>
+double Mlp<T>::MacsPerRow() const {
+  double macs = 0;
+  for (const Hidden& layer : hidden_) macs += double(layer.linear.in) * layer.linear.out;
+  return macs + double(output_.in) * output_.out;
+}
+
+template class Mlp<float>;
+template class Mlp<double>;
+
+}  // namespace dfc::nn

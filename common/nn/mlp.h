@@ -1,0 +1,140 @@
+// Mlp<T>: FQL's MLP. Every hidden layer is Dense -> GELU (tanh) -> LayerNorm (when enabled; FQL
+// enables it for critics only), and the output layer is a plain Dense (DESIGN.md section 3).
+// Glorot-uniform kernels, zero biases, LayerNorm scale 1 and bias 0, from a seed.
+//
+// Ownership: an Mlp owns its parameters and gradients (one ParamSet). Activations live in
+// workspaces the caller creates once for the largest batch (MakeWorkspace / MakeInferenceWorkspace)
+// and reuses: Forward, Backward and Infer allocate nothing.
+//
+// Call order for training: ZeroGrad (when starting a new accumulation) -> Forward -> Backward.
+// Forward caches what Backward needs in the workspace and remembers the input pointer, so the input
+// must stay alive and unchanged until Backward. Infer keeps no caches (ODE integration, actors).
+//
+// Thread-safety: Forward and Infer are const and may run concurrently on distinct workspaces;
+// Backward writes the gradients and needs exclusive access. Each call uses OpenMP internally and
+// gives bitwise-identical results for any thread count.
+//
+// Instantiated for float (the fast path) and double (finite-difference gradient checks).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/aligned_buffer.h"
+#include "common/nn/linear.h"
+#include "common/nn/param_set.h"
+
+namespace dfc::nn {
+
+struct MlpSpec {
+  int input_dim = 0;
+  std::vector<int> hidden;  // widths of the hidden layers, e.g. {512, 512, 512, 512}
+  int output_dim = 0;
+  bool layer_norm = false;  // LayerNorm after the GELU of every hidden layer
+
+  std::string DebugString() const;  // "39 -> [512x4, LN] -> 1"
+  int max_width() const;            // the widest of input, hidden and output
+};
+
+// Whether Backward accumulates parameter gradients or only propagates the input gradient (for a
+// frozen network, e.g. the critic inside the actor's loss).
+enum class GradMode { kAccumulate, kInputOnly };
+
+template <typename T>
+class Mlp;
+
+// Activations cached by Mlp::Forward for Mlp::Backward, sized once for max_rows.
+template <typename T>
+class MlpWorkspace {
+ public:
+  int max_rows() const { return max_rows_; }
+  // Output of the last Forward (rows x output_dim).
+  const T* output() const { return output_.data(); }
+
+ private:
+  friend class Mlp<T>;
+  struct Layer {
+    AlignedBuffer<T> z_dgelu;  // pre-activation z, overwritten by gelu'(z) in the forward pass
+    AlignedBuffer<T> xhat;     // LayerNorm's normalised input (LayerNorm only)
+    AlignedBuffer<T> rstd;     // LayerNorm's 1/sqrt(var + eps) per row (LayerNorm only)
+    AlignedBuffer<T> h;        // the layer's output, the next layer's input
+  };
+  int max_rows_ = 0;
+  int rows_ = 0;
+  const T* input_ = nullptr;
+  std::vector<Layer> layers_;
+  AlignedBuffer<T> output_;
+  AlignedBuffer<T> grad_a_, grad_b_;  // ping-pong gradient buffers, max_rows x max_width
+  AlignedBuffer<T> partials_;         // per-row-block partial sums for bias / LayerNorm grads
+};
+
+// Two ping-pong activation buffers for Mlp::Infer, sized once for max_rows.
+template <typename T>
+class InferenceWorkspace {
+ public:
+  int max_rows() const { return max_rows_; }
+
+ private:
+  friend class Mlp<T>;
+  int max_rows_ = 0;
+  AlignedBuffer<T> a_, b_;
+};
+
+template <typename T>
+class Mlp {
+ public:
+  Mlp(MlpSpec spec, std::uint64_t seed);
+
+  const MlpSpec& spec() const { return spec_; }
+
+  // The flat parameter and gradient buffers (same layout; see ParamSet).
+  std::span<T> params() { return params_.values(); }
+  std::span<const T> params() const { return params_.values(); }
+  std::span<T> grads() { return params_.grads(); }
+  std::span<const T> grads() const { return params_.grads(); }
+  ParamSet<T>& param_set() { return params_; }
+  const ParamSet<T>& param_set() const { return params_; }
+  void ZeroGrad() { params_.ZeroGrad(); }
+
+  MlpWorkspace<T> MakeWorkspace(int max_rows) const;
+  InferenceWorkspace<T> MakeInferenceWorkspace(int max_rows) const;
+
+  // Training forward of x (rows x input_dim, rows <= ws.max_rows()). Returns ws.output().
+  const T* Forward(const T* x, int rows, MlpWorkspace<T>& ws) const;
+
+  // Backward of the last Forward on ws, given dy = dLoss/dOutput (rows x output_dim). Accumulates
+  // (+=) the parameter gradients unless mode is kInputOnly; writes dx = dLoss/dx (rows x
+  // input_dim) when dx is not null. Overwrites the workspace's caches.
+  void Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode = GradMode::kAccumulate);
+
+  // Inference forward: y (rows x output_dim) for x, no caches.
+  void Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
+
+  // Multiply-add count of one forward row (2x this is its FLOPs).
+  double MacsPerRow() const;
+
+  // Views for tests and checkpoints: layer l's kernel / bias / LayerNorm scale and bias.
+  const Linear<T>& hidden_linear(int l) const { return hidden_[l].linear; }
+  const Linear<T>& output_linear() const { return output_; }
+  std::size_t ln_scale_offset(int l) const { return hidden_[l].gamma; }
+  std::size_t ln_bias_offset(int l) const { return hidden_[l].beta; }
+
+ private:
+  struct Hidden {
+    Linear<T> linear;
+    std::size_t gamma = 0;  // LayerNorm scale offset (LayerNorm only)
+    std::size_t beta = 0;   // LayerNorm bias offset (LayerNorm only)
+  };
+
+  MlpSpec spec_;
+  ParamSet<T> params_;
+  std::vector<Hidden> hidden_;
+  Linear<T> output_;
+};
+
+extern template class Mlp<float>;
+extern template class Mlp<double>;
+
+}  // namespace dfc::nn

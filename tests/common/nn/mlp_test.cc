@@ -1,0 +1,248 @@
+// Mlp: finite-difference gradient checks of 3-hidden-layer MLPs with and without LayerNorm
+// (parameters and input, double precision), the float path against the double path, determinism,
+// fitting a fixed 2-D regression, and no heap allocation in steady state.
+#include "common/nn/mlp.h"
+
+#include <omp.h>
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/nn/adam.h"
+#include "common/rng.h"
+#include "tests/support/alloc_counter.h"
+#include "tests/support/grad_check.h"
+
+namespace dfc::nn {
+namespace {
+
+using testing::CheckGradient;
+
+constexpr double kGradTolerance = 1e-6;  // relative, central differences with h = 1e-5, double
+
+template <typename T>
+std::vector<T> RandomVector(std::uint64_t seed, std::size_t n, double scale = 1.0) {
+  Rng rng(seed);
+  std::vector<T> v(n);
+  for (auto& x : v) x = static_cast<T>(scale * rng.Normal());
+  return v;
+}
+
+MlpSpec SmallSpec(bool layer_norm) { return {.input_dim = 5, .hidden = {7, 6, 8}, .output_dim = 3, .layer_norm = layer_norm}; }
+
+class MlpGradTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(MlpGradTest, GradMatchesFiniteDifferencesForParamsAndInput) {
+  const bool layer_norm = GetParam();
+  Mlp<double> mlp(SmallSpec(layer_norm), 42);
+  // Perturb the LayerNorm scale/bias and biases away from their init so their grads are generic.
+  Rng rng(9);
+  for (auto& p : mlp.params()) p += 0.1 * rng.Normal();
+  const int rows = 70;  // three row blocks: exercises the block-partial reductions
+  auto x = RandomVector<double>(1, rows * 5);
+  auto w = RandomVector<double>(2, rows * 3);
+  auto ws = mlp.MakeWorkspace(rows);
+  auto loss = [&] {
+    const double* y = mlp.Forward(x.data(), rows, ws);
+    double s = 0;
+    for (int i = 0; i < rows * 3; ++i) s += w[i] * y[i];
+    return s;
+  };
+  std::vector<double> dx(rows * 5);
+  mlp.ZeroGrad();
+  loss();
+  mlp.Backward(w.data(), ws, dx.data());
+  std::vector<double> grads(mlp.grads().begin(), mlp.grads().end());
+
+  auto rp = CheckGradient(mlp.params(), grads, loss);
+  EXPECT_LT(rp.max_error, kGradTolerance)
+      << "param " << rp.worst_index << ": " << rp.analytic << " vs " << rp.numeric;
+  auto rx = CheckGradient(x, dx, loss);
+  EXPECT_LT(rx.max_error, kGradTolerance)
+      << "input " << rx.worst_index << ": " << rx.analytic << " vs " << rx.numeric;
+
+  // Frozen network: the same input gradient, and the parameter gradients untouched.
+  std::vector<double> dx_frozen(rows * 5);
+  mlp.ZeroGrad();
+  loss();
+  mlp.Backward(w.data(), ws, dx_frozen.data(), GradMode::kInputOnly);
+  EXPECT_EQ(dx_frozen, dx);
+  for (double g : mlp.grads()) ASSERT_EQ(g, 0.0);
+
+  // Backward accumulates: a second pass doubles every gradient.
+  mlp.ZeroGrad();
+  for (int pass = 0; pass < 2; ++pass) {
+    loss();
+    mlp.Backward(w.data(), ws, nullptr);
+  }
+  for (std::size_t i = 0; i < grads.size(); ++i) ASSERT_NEAR(mlp.grads()[i], 2 * grads[i], 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutLayerNorm, MlpGradTest, ::testing::Values(false, true),
+                         [](const auto& param_info) { return param_info.param ? "LayerNorm" : "Plain"; });
+
+TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
+  Mlp<float> mlp({.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 3);
+  const auto& first = mlp.hidden_linear(0);
+  const double limit = std::sqrt(6.0 / (39 + 512));
+  const float* w = mlp.param_set().value(first.w);
+  double sum = 0, sum_sq = 0;
+  for (int i = 0; i < 39 * 512; ++i) {
+    ASSERT_LE(std::abs(w[i]), limit);
+    sum += w[i];
+    sum_sq += double(w[i]) * w[i];
+  }
+  const double n = 39 * 512;
+  EXPECT_NEAR(sum / n, 0.0, 4 * limit / std::sqrt(3 * n));            // 4 sigma of the mean
+  EXPECT_NEAR(sum_sq / n, limit * limit / 3, 0.03 * limit * limit);   // Var U(-l, l) = l^2/3
+  for (int j = 0; j < 512; ++j) {
+    EXPECT_EQ(mlp.param_set().value(first.b)[j], 0.0f);
+    EXPECT_EQ(mlp.param_set().value(mlp.ln_scale_offset(0))[j], 1.0f);
+    EXPECT_EQ(mlp.param_set().value(mlp.ln_bias_offset(0))[j], 0.0f);
+  }
+  // Same seed, same weights; another seed, other weights.
+  Mlp<float> same({.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 3);
+  Mlp<float> other({.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 4);
+  EXPECT_TRUE(std::equal(mlp.params().begin(), mlp.params().end(), same.params().begin()));
+  EXPECT_FALSE(std::equal(mlp.params().begin(), mlp.params().end(), other.params().begin()));
+}
+
+TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
+  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  Mlp<float> mf(spec, 5);
+  Mlp<double> md(spec, 5);  // same seed: the same weights, rounded to float
+  const int rows = 40;
+  auto xf = RandomVector<float>(6, rows * 39);
+  std::vector<double> xd(xf.begin(), xf.end());
+  auto wsf = mf.MakeWorkspace(rows);
+  auto wsd = md.MakeWorkspace(rows);
+  const float* yf = mf.Forward(xf.data(), rows, wsf);
+  const double* yd = md.Forward(xd.data(), rows, wsd);
+  for (int i = 0; i < rows; ++i) EXPECT_NEAR(yf[i], yd[i], 1e-4 * (1 + std::abs(yd[i])));
+  std::vector<float> dyf(rows, 1.0f), dxf(rows * 39);
+  std::vector<double> dyd(rows, 1.0), dxd(rows * 39);
+  mf.ZeroGrad();
+  md.ZeroGrad();
+  mf.Backward(dyf.data(), wsf, dxf.data());
+  md.Backward(dyd.data(), wsd, dxd.data());
+  for (int i = 0; i < rows * 39; ++i) EXPECT_NEAR(dxf[i], dxd[i], 1e-4 * (1 + std::abs(dxd[i])));
+  double max_rel = 0;
+  for (std::size_t i = 0; i < mf.grads().size(); ++i) {
+    max_rel = std::max(max_rel, std::abs(mf.grads()[i] - md.grads()[i]) / (1e-2 + std::abs(md.grads()[i])));
+  }
+  EXPECT_LT(max_rel, 1e-3);
+}
+
+TEST(MlpTest, InferEqualsTrainingForward) {
+  const MlpSpec spec{.input_dim = 29, .hidden = {512, 512, 512}, .output_dim = 8, .layer_norm = true};
+  Mlp<float> mlp(spec, 8);
+  const int rows = 100;
+  auto x = RandomVector<float>(9, rows * 29);
+  auto ws = mlp.MakeWorkspace(rows);
+  auto iws = mlp.MakeInferenceWorkspace(rows);
+  std::vector<float> y(rows * 8);
+  const float* yt = mlp.Forward(x.data(), rows, ws);
+  mlp.Infer(x.data(), rows, y.data(), iws);
+  for (int i = 0; i < rows * 8; ++i) ASSERT_EQ(y[i], yt[i]) << i;
+  // One row on its own (the actor's case) agrees with the same row inside a batch.
+  std::vector<float> y1(8);
+  mlp.Infer(x.data() + 17 * 29, 1, y1.data(), iws);
+  for (int j = 0; j < 8; ++j) EXPECT_NEAR(y1[j], y[17 * 8 + j], 1e-5f * (1 + std::abs(y1[j])));
+}
+
+TEST(MlpTest, BitwiseIdenticalForOneAndTwoThreads) {
+  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  const int rows = 600;
+  auto x = RandomVector<float>(10, rows * 39);
+  auto dy = RandomVector<float>(11, rows);
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Mlp<float> mlp(spec, 12);
+    auto ws = mlp.MakeWorkspace(rows);
+    std::vector<float> dx(rows * 39);
+    mlp.ZeroGrad();
+    std::vector<float> out(mlp.Forward(x.data(), rows, ws), ws.output() + rows);
+    mlp.Backward(dy.data(), ws, dx.data());
+    out.insert(out.end(), dx.begin(), dx.end());
+    out.insert(out.end(), mlp.grads().begin(), mlp.grads().end());
+    return out;
+  };
+  const int saved = omp_get_max_threads();
+  const auto one = run(1);
+  const auto two = run(2);
+  omp_set_num_threads(saved);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_TRUE(one == two);
+}
+
+TEST(MlpTest, FitsFixedNonlinearRegression) {
+  // y = sin(2 x1) cos(x2) + 0.5 x1 x2 on [-1, 1]^2 (variance ~0.2). A 2 -> [64, 64] -> 1 MLP with
+  // LayerNorm and Adam (lr 1e-3, batch 256, 1500 steps, seed 1) must reach held-out MSE < 5e-3.
+  auto target = [](double a, double b) { return std::sin(2 * a) * std::cos(b) + 0.5 * a * b; };
+  Mlp<float> mlp({.input_dim = 2, .hidden = {64, 64}, .output_dim = 1, .layer_norm = true}, 1);
+  Adam<float> adam(mlp.params().size(), {.learning_rate = 1e-3});
+  const int batch = 256;
+  auto ws = mlp.MakeWorkspace(batch);
+  std::vector<float> x(batch * 2), y(batch), dy(batch);
+  Rng rng(1);
+  for (int step = 0; step < 1500; ++step) {
+    for (int i = 0; i < batch; ++i) {
+      x[2 * i] = float(rng.Uniform(-1, 1));
+      x[2 * i + 1] = float(rng.Uniform(-1, 1));
+      y[i] = float(target(x[2 * i], x[2 * i + 1]));
+    }
+    const float* pred = mlp.Forward(x.data(), batch, ws);
+    for (int i = 0; i < batch; ++i) dy[i] = 2.0f * (pred[i] - y[i]) / batch;  // d mean((p-y)^2)
+    mlp.ZeroGrad();
+    mlp.Backward(dy.data(), ws, nullptr);
+    adam.Step(mlp.params(), mlp.grads());
+  }
+  // Held-out grid.
+  const int g = 41;
+  std::vector<float> xg(g * g * 2), yg(g * g);
+  auto iws = mlp.MakeInferenceWorkspace(g * g);
+  for (int i = 0; i < g; ++i)
+    for (int j = 0; j < g; ++j) {
+      xg[2 * (i * g + j)] = -1.0f + 2.0f * i / (g - 1);
+      xg[2 * (i * g + j) + 1] = -1.0f + 2.0f * j / (g - 1);
+    }
+  mlp.Infer(xg.data(), g * g, yg.data(), iws);
+  double mse = 0;
+  for (int k = 0; k < g * g; ++k) {
+    const double e = yg[k] - target(xg[2 * k], xg[2 * k + 1]);
+    mse += e * e;
+  }
+  mse /= g * g;
+  EXPECT_LT(mse, 5e-3);
+}
+
+TEST(MlpTest, NoHeapAllocationInSteadyState) {
+  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  Mlp<float> mlp(spec, 13);
+  Adam<float> adam(mlp.params().size(), {});
+  const int rows = 300;
+  auto ws = mlp.MakeWorkspace(rows);
+  auto iws = mlp.MakeInferenceWorkspace(rows);
+  auto x = RandomVector<float>(14, rows * 39);
+  auto dy = RandomVector<float>(15, rows);
+  std::vector<float> dx(rows * 39), y(rows);
+  omp_set_num_threads(2);
+  auto step = [&](int r) {
+    mlp.ZeroGrad();
+    mlp.Forward(x.data(), r, ws);
+    mlp.Backward(dy.data(), ws, dx.data());
+    mlp.Backward(dy.data(), ws, dx.data(), GradMode::kInputOnly);
+    adam.Step(mlp.params(), mlp.grads());
+    mlp.Infer(x.data(), r, y.data(), iws);
+    mlp.Infer(x.data(), 1, y.data(), iws);
+  };
+  step(rows);  // warm-up: thread pool, per-thread GEMM packing buffers
+  testing::ScopedAllocCounter counter;
+  for (int i = 0; i < 3; ++i) step(rows - 50 * i);  // smaller batches fit the same workspaces
+  EXPECT_EQ(counter.count(), 0);
+}
+
+}  // namespace
+}  // namespace dfc::nn

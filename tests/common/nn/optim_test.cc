@@ -1,0 +1,74 @@
+// Adam against a hand-computed sequence, and Polyak averaging exactly.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/nn/adam.h"
+#include "common/nn/polyak.h"
+
+namespace dfc::nn {
+namespace {
+
+TEST(AdamTest, MatchesHandComputedSequence) {
+  // Worked by hand from optax.adam's update rule, lr 0.1, b1 0.9, b2 0.999, eps 1e-8. Step 1 is
+  // m_hat = g, v_hat = g^2, so each parameter moves by lr * g / (|g| + eps):
+  //   1 - 0.1 * 0.5 / (0.5 + 1e-8) = 0.900000002,  -2 + 0.1 * 1 / (1 + 1e-8) = -1.900000001.
+  // Step 2, first parameter: m = 0.055, v = 0.00025975, m_hat = 0.055 / 0.19, v_hat = v / 0.001999,
+  //   update = 0.1 * m_hat / (sqrt(v_hat) + eps) = 0.0803040936...
+  Adam<double> adam(2, {.learning_rate = 0.1, .beta1 = 0.9, .beta2 = 0.999, .eps = 1e-8});
+  std::vector<double> p = {1.0, -2.0};
+  const std::vector<std::vector<double>> grads = {{0.5, -1.0}, {0.1, 2.0}, {-0.3, 0.0}};
+  const double expected[3][2] = {{0.900000002, -1.900000001},
+                                 {0.8196959063846518, -1.9366103534720749},
+                                 {0.7986246117635081, -1.9649102620009304}};
+  for (int t = 0; t < 3; ++t) {
+    adam.Step(p, grads[t]);
+    EXPECT_EQ(adam.step(), t + 1);
+    EXPECT_NEAR(p[0], expected[t][0], 1e-14) << "step " << t + 1;
+    EXPECT_NEAR(p[1], expected[t][1], 1e-14) << "step " << t + 1;
+  }
+}
+
+TEST(AdamTest, FloatTracksDoubleAndZeroGradientLeavesParameterAlone) {
+  Adam<float> af(3, {});
+  Adam<double> ad(3, {});
+  std::vector<float> pf = {0.5f, -0.25f, 2.0f};
+  std::vector<double> pd = {0.5, -0.25, 2.0};
+  for (int t = 0; t < 100; ++t) {
+    const double g0 = std::sin(0.1 * t), g1 = 0.01 * (t % 7) - 0.03;
+    std::vector<float> gf = {float(g0), float(g1), 0.0f};
+    std::vector<double> gd = {double(gf[0]), double(gf[1]), 0.0};
+    af.Step(pf, gf);
+    ad.Step(pd, gd);
+  }
+  EXPECT_NEAR(pf[0], pd[0], 1e-6);
+  EXPECT_NEAR(pf[1], pd[1], 1e-6);
+  EXPECT_EQ(pf[2], 2.0f);  // zero gradient: m = v = 0, update exactly 0 (padding stays put)
+}
+
+TEST(PolyakTest, UpdatesExactly) {
+  std::vector<float> online = {1.0f, -2.0f, 4.0f, 0.0f};
+  std::vector<float> target = {3.0f, 2.0f, -4.0f, 8.0f};
+  PolyakUpdate<float>(online, target, 0.25f);  // 0.25 * online + 0.75 * target, exact in binary
+  EXPECT_EQ(target, (std::vector<float>{2.5f, 1.0f, -2.0f, 6.0f}));
+  PolyakUpdate<float>(online, target, 0.0f);
+  EXPECT_EQ(target, (std::vector<float>{2.5f, 1.0f, -2.0f, 6.0f}));
+  PolyakUpdate<float>(online, target, 1.0f);
+  EXPECT_EQ(target, online);
+}
+
+TEST(PolyakTest, FqlTauMatchesFormulaOnLargeBuffers) {
+  const std::size_t n = 200000;  // big enough for the OpenMP path
+  std::vector<double> online(n), target(n), expected(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    online[i] = std::sin(double(i));
+    target[i] = std::cos(double(i));
+    expected[i] = 0.005 * online[i] + (1 - 0.005) * target[i];
+  }
+  PolyakUpdate<double>(online, target, 0.005);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_NEAR(target[i], expected[i], 1e-15) << i;
+}
+
+}  // namespace
+}  // namespace dfc::nn

@@ -102,7 +102,7 @@ std::atomic<bool> g_force_generic{false};
 
 const KernelSet& GenericKernels() {
   static const KernelSet kSet{"generic 4x16", kGenericMr, kGenericNr, &GenericMicro,
-                              &GenericSmallM};
+                              &GenericSmallM, nullptr,    nullptr};
   return kSet;
 }
 
@@ -126,6 +126,16 @@ const KernelSet& ActiveKernels() {
 int g_kc = 256;
 int g_mc = 336;
 int g_nc = 2048;
+
+}  // namespace
+
+void SetBlocking(int kc, int mc, int nc) {
+  if (kc > 0) g_kc = kc;
+  if (mc > 0) g_mc = mc;
+  if (nc > 0) g_nc = nc;
+}
+
+namespace {
 
 struct Problem {
   Trans ta, tb;
@@ -231,6 +241,8 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
   const int mc_max = std::max(mr, g_mc / mr * mr);
   float* a_pack =
       ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * kc_max);
+  const bool fast_pack_a = pr.ta == Trans::kNo && ks.pack_a_rows != nullptr;
+  const bool fast_pack_b = pr.tb == Trans::kYes && ks.pack_b_cols != nullptr;
   int iteration = 0;
   for (int jc = col_begin; jc < col_end; jc += g_nc) {
     const int nc = std::min(g_nc, col_end - jc);
@@ -243,8 +255,14 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
       SplitRange(b_panels, nt, tid, &q_begin, &q_end);
       for (int q = q_begin; q < q_end; ++q) {
         const int j0 = jc + q * nr;
-        pk.pack_b(pr, pc, kc, j0, std::min(nr, jc + nc - j0),
-                  b_pack + static_cast<std::size_t>(q) * kc * nr);
+        float* out = b_pack + static_cast<std::size_t>(q) * kc * nr;
+        const int cols = std::min(nr, jc + nc - j0);
+        if (fast_pack_b) {
+          ks.pack_b_cols(pr.b + static_cast<std::ptrdiff_t>(j0) * pr.ldb + pc, pr.ldb, cols, kc,
+                         out);
+        } else {
+          pk.pack_b(pr, pc, kc, j0, cols, out);
+        }
       }
       if (nt > 1) {
 #pragma omp barrier
@@ -254,8 +272,14 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
       for (int ic = row_begin; ic < row_end; ic += mc_max) {
         const int mc = std::min(mc_max, row_end - ic);
         for (int ir = 0; ir < mc; ir += mr) {
-          pk.pack_a(pr, ic + ir, std::min(mr, mc - ir), pc, kc,
-                    a_pack + static_cast<std::size_t>(ir) * kc);
+          float* out = a_pack + static_cast<std::size_t>(ir) * kc;
+          const int rows = std::min(mr, mc - ir);
+          if (fast_pack_a) {
+            ks.pack_a_rows(pr.a + static_cast<std::ptrdiff_t>(ic + ir) * pr.lda + pc, pr.lda, rows,
+                           kc, out);
+          } else {
+            pk.pack_a(pr, ic + ir, rows, pc, kc, out);
+          }
         }
         for (int q = 0; q < b_panels; ++q) {
           const int j0 = jc + q * nr;

@@ -38,6 +38,9 @@ void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, 
   __m512 acc0[R], acc1[R];
 #pragma GCC unroll 14
   for (int r = 0; r < R; ++r) {
+    // C is touched only at the end; fetching its lines now hides the miss behind the k loop.
+    __builtin_prefetch(c + static_cast<long>(r) * ldc, 1, 3);
+    __builtin_prefetch(c + static_cast<long>(r) * ldc + 16, 1, 3);
     acc0[r] = _mm512_setzero_ps();
     acc1[r] = _mm512_setzero_ps();
   }
@@ -159,10 +162,70 @@ void SmallM(int rows, int n, int k, float alpha, const float* a, int a_row_strid
   }
 }
 
+// In-register transpose of a 16 x 16 block: on return r[j] holds column j of the input rows.
+// Three shuffle stages (unpack ps, unpack pd, two 128-bit lane shuffles), 64 shuffles in all.
+inline void Transpose16(__m512 r[16]) {
+  __m512 t[16], u[16];
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+  // u[4i + c], 128-bit lane L: rows 4i..4i+3 at column 4L + c.
+  for (int i = 0; i < 4; ++i) {
+    const __m512d t0 = _mm512_castps_pd(t[4 * i]), t1 = _mm512_castps_pd(t[4 * i + 1]);
+    const __m512d t2 = _mm512_castps_pd(t[4 * i + 2]), t3 = _mm512_castps_pd(t[4 * i + 3]);
+    u[4 * i + 0] = _mm512_castpd_ps(_mm512_unpacklo_pd(t0, t2));
+    u[4 * i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(t0, t2));
+    u[4 * i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(t1, t3));
+    u[4 * i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(t1, t3));
+  }
+  // For each c, a 4 x 4 transpose of 128-bit lanes across u[c], u[4 + c], u[8 + c], u[12 + c].
+  for (int c = 0; c < 4; ++c) {
+    const __m512 v0 = _mm512_shuffle_f32x4(u[c], u[4 + c], 0x44);
+    const __m512 v1 = _mm512_shuffle_f32x4(u[c], u[4 + c], 0xEE);
+    const __m512 v2 = _mm512_shuffle_f32x4(u[8 + c], u[12 + c], 0x44);
+    const __m512 v3 = _mm512_shuffle_f32x4(u[8 + c], u[12 + c], 0xEE);
+    r[c] = _mm512_shuffle_f32x4(v0, v2, 0x88);
+    r[4 + c] = _mm512_shuffle_f32x4(v0, v2, 0xDD);
+    r[8 + c] = _mm512_shuffle_f32x4(v1, v3, 0x88);
+    r[12 + c] = _mm512_shuffle_f32x4(v1, v3, 0xDD);
+  }
+}
+
+// Packs `rows` (<= 16) source rows of `len` contiguous floats each (row i at src + i * ld) into
+// out[p * stride + i] for p < len, i < width (width <= 16; rows past `rows` are zero), i.e. a
+// transposing copy 16 columns at a time through Transpose16. This is the packing of op(A) for
+// A not transposed (width 14, stride 14) and of op(B) for B transposed (width 16, stride 32).
+void PackTransposed(const float* src, long ld, int rows, int len, int width, int stride,
+                    float* out) {
+  const __mmask16 out_mask = LaneMask(width);
+  for (int p0 = 0; p0 < len; p0 += 16) {
+    const int cols = len - p0 < 16 ? len - p0 : 16;
+    const __mmask16 in_mask = LaneMask(cols);
+    __m512 r[16];
+    for (int i = 0; i < 16; ++i) {
+      r[i] = i < rows ? _mm512_maskz_loadu_ps(in_mask, src + i * ld + p0) : _mm512_setzero_ps();
+    }
+    Transpose16(r);
+    float* dst = out + static_cast<long>(p0) * stride;
+    for (int j = 0; j < cols; ++j) _mm512_mask_storeu_ps(dst + j * stride, out_mask, r[j]);
+  }
+}
+
+void PackARows(const float* a, int lda, int rows, int kc, float* out) {
+  PackTransposed(a, lda, rows, kc, kMr, kMr, out);
+}
+
+void PackBCols(const float* b, int ldb, int cols, int kc, float* out) {
+  PackTransposed(b, ldb, cols < 16 ? cols : 16, kc, 16, kNr, out);
+  PackTransposed(b + 16L * ldb, ldb, cols - 16, kc, 16, kNr, out + 16);
+}
+
 }  // namespace
 
 const KernelSet& Avx512Kernels() {
-  static const KernelSet kSet{"avx512 14x32", kMr, kNr, &Micro14x32, &SmallM};
+  static const KernelSet kSet{"avx512 14x32", kMr,        kNr,       &Micro14x32,
+                              &SmallM,        &PackARows, &PackBCols};
   return kSet;
 }
 

@@ -24,12 +24,21 @@ using SmallMFn = void (*)(int rows, int n, int k, float alpha, const float* a, i
                           int a_col_stride, const float* b, int ldb, float beta, float* c, int ldc,
                           const float* bias);
 
+// Optional fast packing routines (null: the driver's portable ones).
+// PackARowsFn: op(A) = A (not transposed); packs `rows` <= mr rows starting at a (row stride lda),
+// kc columns, into one A micro-panel. PackBColsFn: op(B) = B^T (B stored n x k); packs `cols` <=
+// nr rows of the stored B starting at b (row stride ldb), kc columns, into one B micro-panel.
+using PackARowsFn = void (*)(const float* a, int lda, int rows, int kc, float* out);
+using PackBColsFn = void (*)(const float* b, int ldb, int cols, int kc, float* out);
+
 struct KernelSet {
   const char* name;  // for SgemmKernelName(), e.g. "avx512 14x32"
   int mr;
   int nr;
   MicroKernelFn micro;
   SmallMFn small_m;
+  PackARowsFn pack_a_rows;
+  PackBColsFn pack_b_cols;
 };
 
 // The AVX-512 set (gemm_avx512.cc; needs avx512f/dq/bw/vl at run time) and the portable one.
@@ -39,5 +48,10 @@ const KernelSet& GenericKernels();
 // Test hook: when true, Sgemm uses GenericKernels() even on an AVX-512 CPU. Not thread-safe with
 // concurrent Sgemm calls; set it between calls.
 void ForceGenericKernels(bool force);
+
+// Tuning hook (benchmarks): overrides the cache blocking, KC (k block), MC (rows of A per packed
+// block) and NC (columns of B per packed panel); values <= 0 keep the current setting. Call between
+// Sgemm calls only.
+void SetBlocking(int kc, int mc, int nc);
 
 }  // namespace dfc::nn::gemm_internal

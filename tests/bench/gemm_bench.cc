@@ -6,11 +6,13 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "common/aligned_buffer.h"
 #include "common/nn/gemm.h"
+#include "common/nn/gemm_kernels.h"
 #include "common/rng.h"
 
 namespace dfc::nn {
@@ -124,4 +126,16 @@ BENCHMARK(BM_SingleRowChain)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->Use
 }  // namespace
 }  // namespace dfc::nn
 
-BENCHMARK_MAIN();
+// DFC_GEMM_KC / DFC_GEMM_MC / DFC_GEMM_NC override the blocking (for tuning runs).
+int main(int argc, char** argv) {
+  auto env = [](const char* name) {
+    const char* v = std::getenv(name);
+    return v != nullptr ? std::atoi(v) : 0;
+  };
+  dfc::nn::gemm_internal::SetBlocking(env("DFC_GEMM_KC"), env("DFC_GEMM_MC"), env("DFC_GEMM_NC"));
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

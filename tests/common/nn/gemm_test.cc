@@ -1,13 +1,19 @@
 // Sgemm (the fast float kernel) against GemmReference over every transpose combination and shapes
-// that hit the micro-kernel's edges.
+// that hit the micro-kernel's edges, with the AVX-512 and the generic kernels; the MLP's large hot
+// shapes spot-checked in double; bitwise determinism across thread counts; beta == 0 with NaN in C;
+// single-threaded use inside a parallel region; no heap allocation once warmed up.
 #include "common/nn/gemm.h"
 
+#include <gtest/gtest.h>
+#include <omp.h>
+
 #include <cmath>
+#include <cstring>
 #include <vector>
 
-#include <gtest/gtest.h>
-
+#include "common/nn/gemm_kernels.h"
 #include "common/rng.h"
+#include "tests/support/alloc_counter.h"
 
 namespace dfc::nn {
 namespace {
@@ -49,24 +55,188 @@ void ExpectMatchesReference(Trans ta, Trans tb, Shape s, float alpha, float beta
     }
     for (int j = s.n; j < ldc; ++j) {  // the padding of C is never written
       if (beta == 0.0f) {
-        ASSERT_TRUE(std::isnan(c_fast[i * ldc + j])) << "padding written at (" << i << "," << j << ")";
+        ASSERT_TRUE(std::isnan(c_fast[i * ldc + j]))
+            << "padding written at (" << i << "," << j << ")";
       } else {
-        ASSERT_EQ(c_fast[i * ldc + j], c0[i * ldc + j]) << "padding written at (" << i << "," << j << ")";
+        ASSERT_EQ(c_fast[i * ldc + j], c0[i * ldc + j])
+            << "padding written at (" << i << "," << j << ")";
       }
     }
   }
 }
 
-TEST(GemmTest, MatchesReferenceForAllTransposesAndEdgeShapes) {
-  const Shape shapes[] = {{1, 1, 1},   {1, 512, 37},  {3, 5, 7},     {14, 32, 64},
-                          {15, 33, 65}, {29, 17, 300}, {256, 39, 8},  {100, 1, 512},
-                          {64, 64, 1},  {257, 130, 513}};
+void RunReferenceSuite() {
+  const Shape shapes[] = {{1, 1, 1},       {1, 512, 37},  {2, 70, 33},   {4, 100, 20},
+                          {5, 40, 16},     {3, 5, 7},     {14, 32, 64},  {15, 33, 65},
+                          {29, 17, 300},   {256, 39, 8},  {100, 1, 512}, {64, 64, 1},
+                          {257, 130, 513}, {200, 8, 600}, {30, 700, 40}};
   for (Trans ta : {Trans::kNo, Trans::kYes}) {
     for (Trans tb : {Trans::kNo, Trans::kYes}) {
       for (const Shape& s : shapes) {
         ExpectMatchesReference(ta, tb, s, 1.0f, 0.0f, false);
         ExpectMatchesReference(ta, tb, s, 0.5f, 1.0f, true);
+        ExpectMatchesReference(ta, tb, s, -1.5f, 0.25f, true);
       }
+    }
+  }
+}
+
+TEST(GemmTest, MatchesReferenceForAllTransposesAndEdgeShapes) { RunReferenceSuite(); }
+
+TEST(GemmTest, GenericKernelMatchesReference) {
+  gemm_internal::ForceGenericKernels(true);
+  EXPECT_NE(SgemmKernelName().find("generic"), std::string::npos);
+  RunReferenceSuite();
+  gemm_internal::ForceGenericKernels(false);
+}
+
+TEST(GemmTest, KZeroScalesAndAddsBias) {
+  std::vector<float> c = {1, 2, 3, 4}, bias = {10, 20};
+  Sgemm(Trans::kNo, Trans::kNo, 2, 2, 0, 1.0f, nullptr, 1, nullptr, 2, 0.5f, c.data(), 2,
+        bias.data());
+  EXPECT_EQ(c, (std::vector<float>{10.5f, 21.0f, 11.5f, 22.0f}));
+}
+
+// Random matrices for op(A) m x k and op(B) k x n with tight leading dimensions.
+struct Operands {
+  Operands(Trans ta_in, Trans tb_in, int m_in, int n_in, int k_in, std::uint64_t seed)
+      : ta(ta_in),
+        tb(tb_in),
+        m(m_in),
+        n(n_in),
+        k(k_in),
+        lda(ta == Trans::kNo ? k : m),
+        ldb(tb == Trans::kNo ? n : k),
+        a(static_cast<std::size_t>(m) * k),
+        b(static_cast<std::size_t>(k) * n),
+        c(static_cast<std::size_t>(m) * n),
+        bias(n) {
+    Rng rng(seed);
+    for (auto& x : a) x = static_cast<float>(rng.Normal());
+    for (auto& x : b) x = static_cast<float>(rng.Normal());
+    for (auto& x : c) x = static_cast<float>(rng.Normal());
+    for (auto& x : bias) x = static_cast<float>(rng.Normal());
+  }
+  float A(int i, int p) const { return ta == Trans::kNo ? a[i * lda + p] : a[p * lda + i]; }
+  float B(int p, int j) const { return tb == Trans::kNo ? b[p * ldb + j] : b[j * ldb + p]; }
+  // out = alpha * op(A) op(B) + beta * c_in + bias into `out` (same layout as c).
+  void Run(float alpha, float beta, bool with_bias, std::vector<float>& out) const {
+    Sgemm(ta, tb, m, n, k, alpha, a.data(), lda, b.data(), ldb, beta, out.data(), n,
+          with_bias ? bias.data() : nullptr);
+  }
+  Trans ta, tb;
+  int m, n, k, lda, ldb;
+  std::vector<float> a, b, c, bias;
+};
+
+// The MLP's hot shapes at full size (13056 rows): forward, input gradient, weight gradient
+// (k = 13056, beta = 1), each spot-checked on a sample of entries against a double dot product.
+TEST(GemmTest, LargeHotShapesMatchDoubleOnSampledEntries) {
+  struct Case {
+    Trans ta, tb;
+    int m, n, k;
+    float beta;
+    bool bias;
+  };
+  const Case cases[] = {{Trans::kNo, Trans::kNo, 13056, 512, 512, 0.0f, true},
+                        {Trans::kNo, Trans::kYes, 13056, 512, 512, 0.0f, false},
+                        {Trans::kYes, Trans::kNo, 512, 512, 13056, 1.0f, false},
+                        {Trans::kNo, Trans::kNo, 13056, 512, 39, 0.0f, true},
+                        {Trans::kNo, Trans::kNo, 13056, 8, 512, 0.0f, true},
+                        {Trans::kNo, Trans::kNo, 13056, 1, 512, 0.0f, true},
+                        {Trans::kYes, Trans::kNo, 512, 8, 13056, 1.0f, false}};
+  for (const Case& cs : cases) {
+    const Operands op(cs.ta, cs.tb, cs.m, cs.n, cs.k, 99 + cs.m + cs.n + cs.k);
+    std::vector<float> out = op.c;
+    if (cs.beta == 0.0f) std::fill(out.begin(), out.end(), std::nanf(""));
+    op.Run(1.0f, cs.beta, cs.bias, out);
+    Rng rng(7);
+    const double tol = 2e-6 * std::sqrt(static_cast<double>(cs.k)) * (1.0 + std::sqrt(cs.k));
+    for (int s = 0; s < 2000; ++s) {
+      // Corners and edges first, then random entries.
+      int i = static_cast<int>(rng.Next() % cs.m), j = static_cast<int>(rng.Next() % cs.n);
+      if (s < 4) {
+        i = (s & 1) ? cs.m - 1 : 0;
+        j = (s & 2) ? cs.n - 1 : 0;
+      }
+      double acc = 0;
+      for (int p = 0; p < cs.k; ++p) acc += static_cast<double>(op.A(i, p)) * op.B(p, j);
+      if (cs.beta != 0.0f) acc += cs.beta * static_cast<double>(op.c[i * cs.n + j]);
+      if (cs.bias) acc += op.bias[j];
+      ASSERT_NEAR(out[i * cs.n + j], acc, tol)
+          << "at (" << i << "," << j << ") m=" << cs.m << " n=" << cs.n << " k=" << cs.k;
+    }
+  }
+}
+
+// Restores the OpenMP thread count a test changed.
+class ThreadCountGuard {
+ public:
+  ThreadCountGuard() : saved_(omp_get_max_threads()) {}
+  ~ThreadCountGuard() { omp_set_num_threads(saved_); }
+
+ private:
+  int saved_;
+};
+
+TEST(GemmTest, BitwiseIdenticalForOneAndTwoThreads) {
+  ThreadCountGuard guard;
+  const Shape shapes[] = {{3000, 512, 512}, {256, 512, 512}, {2, 512, 512},  {1, 512, 37},
+                          {40, 512, 512},   {300, 8, 512},   {300, 1, 512},  {777, 130, 39},
+                          {512, 512, 3000}, {512, 8, 3000},  {20, 600, 1000}};
+  for (Trans ta : {Trans::kNo, Trans::kYes}) {
+    for (Trans tb : {Trans::kNo, Trans::kYes}) {
+      for (const Shape& s : shapes) {
+        const Operands op(ta, tb, s.m, s.n, s.k, 5 + s.m + s.n);
+        std::vector<float> one = op.c, two = op.c;
+        omp_set_num_threads(1);
+        op.Run(0.75f, 1.0f, true, one);
+        omp_set_num_threads(2);
+        op.Run(0.75f, 1.0f, true, two);
+        ASSERT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)), 0)
+            << "m=" << s.m << " n=" << s.n << " k=" << s.k << " ta=" << (ta == Trans::kYes)
+            << " tb=" << (tb == Trans::kYes);
+      }
+    }
+  }
+}
+
+TEST(GemmTest, RunsSingleThreadedInsideParallelRegion) {
+  ThreadCountGuard guard;
+  omp_set_num_threads(2);
+  const Operands op(Trans::kNo, Trans::kNo, 300, 200, 100, 11);
+  std::vector<float> expected = op.c;
+  op.Run(1.0f, 0.0f, true, expected);
+  std::vector<std::vector<float>> outs(2, op.c);
+#pragma omp parallel num_threads(2)
+  {
+    const int t = omp_get_thread_num();
+    if (t < 2) op.Run(1.0f, 0.0f, true, outs[t]);
+  }
+  for (const auto& out : outs) EXPECT_EQ(out, expected);
+}
+
+TEST(GemmTest, NoHeapAllocationInSteadyState) {
+  ThreadCountGuard guard;
+  struct Case {
+    Trans ta, tb;
+    int m, n, k;
+  };
+  const Case cases[] = {
+      {Trans::kNo, Trans::kNo, 1000, 512, 512},  {Trans::kNo, Trans::kYes, 1000, 512, 512},
+      {Trans::kYes, Trans::kNo, 512, 512, 2000}, {Trans::kNo, Trans::kNo, 1, 512, 37},
+      {Trans::kNo, Trans::kNo, 40, 512, 512},    {Trans::kNo, Trans::kNo, 1000, 8, 512},
+      {Trans::kNo, Trans::kNo, 1000, 1, 512},    {Trans::kYes, Trans::kNo, 512, 8, 2000}};
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    for (const Case& cs : cases) {
+      const Operands op(cs.ta, cs.tb, cs.m, cs.n, cs.k, 3);
+      std::vector<float> out = op.c;
+      op.Run(1.0f, 1.0f, true, out);  // warm-up: packing buffers, OpenMP team
+      testing::ScopedAllocCounter counter;
+      for (int rep = 0; rep < 3; ++rep) op.Run(1.0f, 1.0f, true, out);
+      EXPECT_EQ(counter.count(), 0)
+          << "threads=" << threads << " m=" << cs.m << " n=" << cs.n << " k=" << cs.k;
     }
   }
 }

@@ -39,7 +39,7 @@ add_subdirectory(idl)
 add_subdirectory(replay)
 add_subdirectory(learner)
 add_subdirectory(actor)
-# add_subdirectory(deploy)  # enabled once bench_nn exists
+add_subdirectory(deploy)
 
 if(DFC_BUILD_TESTS)
   enable_testing()

@@ -7,6 +7,7 @@ dfc_add_library(dfc_common
     nn/gemm_avx512.cc
     nn/gemm_reference.cc
     nn/mlp.cc
+    perf/fma_peak.cc
   DEPS
     OpenMP::OpenMP_CXX
     Eigen3::Eigen

@@ -15,4 +15,8 @@ dfc_test(common/nn/layers_test.cc)
 dfc_test(common/nn/mlp_test.cc)
 dfc_test(common/nn/optim_test.cc)
 
+dfc_test(deploy/dfc_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(dfc_cli_test dfc)
+
 add_subdirectory(bench)

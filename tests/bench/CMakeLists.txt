@@ -4,3 +4,7 @@
 add_executable(gemm_bench gemm_bench.cc)
 target_link_libraries(gemm_bench PRIVATE dfc_common benchmark::benchmark)
 dfc_target_defaults(gemm_bench)
+
+add_executable(nn_bench nn_bench.cc)
+target_link_libraries(nn_bench PRIVATE dfc_common benchmark::benchmark)
+dfc_target_defaults(nn_bench)

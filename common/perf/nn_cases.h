@@ -1,0 +1,34 @@
+// The network shapes the nn benchmarks time (`dfc bench nn` and tests/bench/nn_bench), and their
+// FLOP counts, defined once so both report the same thing.
+//
+// - The DFC flow critic at the paper's size: input obs 29 + act 8 + z + tau = 39, hidden
+//   [512]x4 with LayerNorm, output 1. At 13,056 rows (batch 256 x M 51 return samples) this is the
+//   shape of DFC's target ODE and flow-matching passes; at 256 rows, of every per-batch network.
+// - The one-step policy as an actor runs it: input obs 29 + noise 8 = 37, [512]x4 without
+//   LayerNorm, output 8, one row (perf.md section 5 measured Eigen at 37.1 us for it).
+#pragma once
+
+#include "common/nn/mlp.h"
+
+namespace dfc::perf {
+
+inline nn::MlpSpec PaperCriticSpec() {
+  return {.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
+}
+inline nn::MlpSpec PaperActorSpec() {
+  return {.input_dim = 37, .hidden = {512, 512, 512, 512}, .output_dim = 8, .layer_norm = false};
+}
+
+// GEMM FLOPs of a forward pass over `rows` (2 per multiply-add).
+template <typename T>
+double ForwardFlops(const nn::Mlp<T>& mlp, int rows) {
+  return 2.0 * mlp.MacsPerRow() * rows;
+}
+// GEMM FLOPs of forward + backward with parameter and input gradients: the backward does two
+// products per layer (dW = x^T dy, dx = dy W^T), each as large as the forward's.
+template <typename T>
+double ForwardBackwardFlops(const nn::Mlp<T>& mlp, int rows) {
+  return 3.0 * ForwardFlops(mlp, rows);
+}
+
+}  // namespace dfc::perf

@@ -1,0 +1,38 @@
+// dfc: the user-facing front end. One binary, one subcommand per job; every command has --help.
+//
+// Exit codes: 0 success, 1 a runtime failure (the message says what and how to fix it), 2 a usage
+// error (unknown command or option, bad value).
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "deploy/bench_nn.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "dfc: Distributional Flow Critic — offline and offline-to-online RL with flow policies,\n"
+      "trained by a distributed actor-learner over Cyclone DDS.",
+      "dfc"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "dfc 0.1.0");
+
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks, reported against this machine's peak");
+  bench->require_subcommand(1);
+  dfc::deploy::AddBenchNnCommand(*bench);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& done) {
+    return done.get_exit_code();  // a command's callback finished with this exit code
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  return 0;
+}

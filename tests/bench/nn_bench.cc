@@ -1,0 +1,91 @@
+// Google Benchmark cases of the nn core, the same shapes as `dfc bench nn` (common/perf/nn_cases.h).
+// Thread count is the benchmark's argument, so 1 and 2 threads run side by side:
+//   build/tests/bench/nn_bench --benchmark_counters_tabular=true
+// The GFLOP/s counter divides GEMM FLOPs by wall time; compare it with the FmaPeak rows.
+#include <omp.h>
+
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "common/nn/mlp.h"
+#include "common/perf/fma_peak.h"
+#include "common/perf/nn_cases.h"
+#include "common/rng.h"
+
+namespace dfc {
+namespace {
+
+std::vector<float> RandomInput(std::size_t n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> v(n);
+  for (auto& x : v) x = static_cast<float>(rng.Normal());
+  return v;
+}
+
+void SetFlops(benchmark::State& state, double flops_per_iteration) {
+  state.counters["GFLOP/s"] = benchmark::Counter(flops_per_iteration * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Args: {rows, threads}
+void BM_MlpFwd(benchmark::State& state) {
+  const int rows = static_cast<int>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  nn::Mlp<float> mlp(perf::PaperCriticSpec(), 1);
+  auto ws = mlp.MakeInferenceWorkspace(rows);
+  auto x = RandomInput(static_cast<std::size_t>(rows) * 39, 2);
+  std::vector<float> y(rows);
+  for (auto _ : state) {
+    mlp.Infer(x.data(), rows, y.data(), ws);
+    benchmark::DoNotOptimize(y.data());
+  }
+  SetFlops(state, perf::ForwardFlops(mlp, rows));
+}
+
+void BM_MlpFwdBwd(benchmark::State& state) {
+  const int rows = static_cast<int>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  nn::Mlp<float> mlp(perf::PaperCriticSpec(), 1);
+  auto ws = mlp.MakeWorkspace(rows);
+  auto x = RandomInput(static_cast<std::size_t>(rows) * 39, 2);
+  auto dy = RandomInput(static_cast<std::size_t>(rows), 3);
+  std::vector<float> dx(static_cast<std::size_t>(rows) * 39);
+  for (auto _ : state) {
+    mlp.ZeroGrad();
+    mlp.Forward(x.data(), rows, ws);
+    mlp.Backward(dy.data(), ws, dx.data());
+    benchmark::DoNotOptimize(dx.data());
+  }
+  SetFlops(state, perf::ForwardBackwardFlops(mlp, rows));
+}
+
+void BM_ActorFwd1Row(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  nn::Mlp<float> mlp(perf::PaperActorSpec(), 1);
+  auto ws = mlp.MakeInferenceWorkspace(1);
+  auto obs = RandomInput(37, 2);
+  std::vector<float> action(8);
+  for (auto _ : state) {
+    mlp.Infer(obs.data(), 1, action.data(), ws);
+    benchmark::DoNotOptimize(action.data());
+  }
+  SetFlops(state, perf::ForwardFlops(mlp, 1));
+}
+
+void BM_FmaPeak(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  double gflops = 0;
+  for (auto _ : state) gflops = perf::MeasureFmaPeak(threads, 3).gflops;
+  state.counters["GFLOP/s"] = gflops;
+}
+
+BENCHMARK(BM_FmaPeak)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_MlpFwd)->ArgsProduct({{256, 13056}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpFwdBwd)->ArgsProduct({{256, 13056}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ActorFwd1Row)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace dfc
+
+BENCHMARK_MAIN();

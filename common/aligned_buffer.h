@@ -9,13 +9,13 @@
 // Thread-safety: none of its own; it is a plain array once constructed.
 #pragma once
 
+#include <sys/mman.h>
+
 #include <cstddef>
 #include <cstring>
 #include <new>
 #include <span>
 #include <utility>
-
-#include <sys/mman.h>
 
 namespace dfc {
 
@@ -28,7 +28,7 @@ class AlignedBuffer {
   explicit AlignedBuffer(std::size_t size) : size_(size) {
     if (size_ == 0) return;
     const std::size_t bytes = RoundUp(size_ * sizeof(T));
-    data_ = static_cast<T*>(::operator new(bytes, std::align_val_t{kAlignment}));
+    data_ = static_cast<T*>(::operator new (bytes, std::align_val_t{kAlignment}));
     if (bytes >= (std::size_t{2} << 20)) {
       // Advisory: a kernel without THP in madvise mode just ignores it.
       madvise(data_, bytes, MADV_HUGEPAGE);
@@ -63,7 +63,7 @@ class AlignedBuffer {
     return (bytes + kAlignment - 1) / kAlignment * kAlignment;
   }
   void Release() {
-    if (data_ != nullptr) ::operator delete(data_, std::align_val_t{kAlignment});
+    if (data_ != nullptr) ::operator delete (data_, std::align_val_t{kAlignment});
     data_ = nullptr;
     size_ = 0;
   }

@@ -5,10 +5,9 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/nn/gemm.h"
 #include "common/nn/mlp.h"
@@ -73,8 +72,8 @@ void Report(const Options& options, const Result& r, double peak_gflops) {
     std::cout << line.dump() << std::endl;
   } else {
     std::printf("%-16s %6d %7d %12.3f %9.3f-%-9.3f %9.1f %7.1f%%\n", r.name.c_str(), r.rows,
-                r.threads, r.seconds.median * 1e3, r.seconds.min * 1e3, r.seconds.max * 1e3,
-                gflops, 100.0 * gflops / peak_gflops);
+                r.threads, r.seconds.median * 1e3, r.seconds.min * 1e3, r.seconds.max * 1e3, gflops,
+                100.0 * gflops / peak_gflops);
   }
 }
 
@@ -138,8 +137,9 @@ int Run(const Options& options) {
 void AddBenchNnCommand(CLI::App& bench) {
   auto options = std::make_shared<Options>();
   CLI::App* cmd = bench.add_subcommand(
-      "nn", "Time the MLP forward, forward+backward (DFC critic [512]x4 at 256 and 13056 rows) and "
-            "the actor's one-row forward, against the FMA peak measured in the same run");
+      "nn",
+      "Time the MLP forward, forward+backward (DFC critic [512]x4 at 256 and 13056 rows) and "
+      "the actor's one-row forward, against the FMA peak measured in the same run");
   cmd->add_flag("--json", options->json, "One JSON object per line instead of a table");
   cmd->add_option("--threads", options->threads, "OpenMP thread counts to run, side by side")
       ->delimiter(',')

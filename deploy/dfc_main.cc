@@ -2,9 +2,8 @@
 //
 // Exit codes: 0 success, 1 a runtime failure (the message says what and how to fix it), 2 a usage
 // error (unknown command or option, bad value).
-#include <iostream>
-
 #include <CLI/CLI.hpp>
+#include <iostream>
 
 #include "deploy/bench_nn.h"
 

@@ -3,16 +3,16 @@
 //
 //   C[m x n] = alpha * op(A)[m x k] * op(B)[k x n] + beta * C  (+ bias[n] added to every row)
 //
-// All matrices are row-major. op(A) = A when ta == Trans::kNo (A stored m x k, lda >= k) and A^T when
-// ta == Trans::kYes (A stored k x m, lda >= m); likewise op(B) with ldb. beta == 0 never reads C, so C
-// may hold garbage (NaN included). bias may be null.
+// All matrices are row-major. op(A) = A when ta == Trans::kNo (A stored m x k, lda >= k) and A^T
+// when ta == Trans::kYes (A stored k x m, lda >= m); likewise op(B) with ldb. beta == 0 never reads
+// C, so C may hold garbage (NaN included). bias may be null.
 //
 // The float path (Sgemm) is the fast one: packed panels and a register-blocked micro-kernel
-// (AVX-512 when the CPU has it, chosen at run time; a portable kernel otherwise), multi-threaded with
-// OpenMP over row and column blocks of C, never over k, so every element of C is summed in the same
-// order whatever the thread count: results are bitwise identical for 1 and 2 threads. Called from
-// inside an OpenMP parallel region it runs on the calling thread only. Packing buffers are allocated
-// once per thread on first use and reused: no heap allocation in steady state.
+// (AVX-512 when the CPU has it, chosen at run time; a portable kernel otherwise), multi-threaded
+// with OpenMP over row and column blocks of C, never over k, so every element of C is summed in the
+// same order whatever the thread count: results are bitwise identical for 1 and 2 threads. Called
+// from inside an OpenMP parallel region it runs on the calling thread only. Packing buffers are
+// allocated once per thread on first use and reused: no heap allocation in steady state.
 //
 // The double path (Gemm<double>) is the straightforward reference the finite-difference gradient
 // checks run on; it is not meant to be fast.

@@ -1,7 +1,7 @@
 // Parameter initialisers, as Flax's defaults that FQL uses: Glorot (Xavier) uniform kernels —
-// variance_scaling(1.0, "fan_avg", "uniform"), i.e. U(-l, l) with l = sqrt(6 / (fan_in + fan_out)) —
-// and zero biases. Seeded through dfc::Rng, so a seed gives the same weights on every platform and
-// in both float and double builds.
+// variance_scaling(1.0, "fan_avg", "uniform"), i.e. U(-l, l) with l = sqrt(6 / (fan_in + fan_out))
+// — and zero biases. Seeded through dfc::Rng, so a seed gives the same weights on every platform
+// and in both float and double builds.
 #pragma once
 
 #include <cmath>

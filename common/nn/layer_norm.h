@@ -1,5 +1,5 @@
-// LayerNorm over the features of one row, Flax's nn.LayerNorm as FQL's critics use it: epsilon 1e-6,
-// learnable scale (gamma, init 1) and bias (beta, init 0).
+// LayerNorm over the features of one row, Flax's nn.LayerNorm as FQL's critics use it: epsilon
+// 1e-6, learnable scale (gamma, init 1) and bias (beta, init 0).
 //
 //   mean = sum(x)/n, var = sum((x - mean)^2)/n, rstd = 1/sqrt(var + eps)
 //   xhat = (x - mean) * rstd,  y = gamma * xhat + beta

@@ -35,8 +35,8 @@ int MlpSpec::max_width() const {
 
 template <typename T>
 Mlp<T>::Mlp(MlpSpec spec, std::uint64_t seed) : spec_(std::move(spec)) {
-  DFC_CHECK(spec_.input_dim > 0 && spec_.output_dim > 0) << "MLP dims must be positive: "
-                                                         << spec_.DebugString();
+  DFC_CHECK(spec_.input_dim > 0 && spec_.output_dim > 0)
+      << "MLP dims must be positive: " << spec_.DebugString();
   int in = spec_.input_dim;
   for (int width : spec_.hidden) {
     DFC_CHECK(width > 0) << "hidden width must be positive: " << spec_.DebugString();
@@ -213,7 +213,8 @@ void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const 
       for (int i = begin; i < end; ++i) {
         T* h = out + static_cast<std::size_t>(i) * width;
         GeluForward(h, width, h, static_cast<T*>(nullptr));
-        if (gamma != nullptr) LayerNormRowForward(h, width, gamma, beta, static_cast<T*>(nullptr), h);
+        if (gamma != nullptr)
+          LayerNormRowForward(h, width, gamma, beta, static_cast<T*>(nullptr), h);
       }
     });
     in = out;

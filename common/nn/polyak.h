@@ -12,9 +12,8 @@ namespace dfc::nn {
 
 template <typename T>
 void PolyakUpdate(std::span<const T> online, std::span<T> target, T tau) {
-  DFC_CHECK(online.size() == target.size())
-      << "Polyak update between networks of " << online.size() << " and " << target.size()
-      << " parameters";
+  DFC_CHECK(online.size() == target.size()) << "Polyak update between networks of " << online.size()
+                                            << " and " << target.size() << " parameters";
   const T keep = T(1) - tau;
   const T* src = online.data();
   T* dst = target.data();

@@ -72,7 +72,7 @@ FmaPeak MeasureFmaPeak(int threads, int repetitions) {
     peak.isa = "scalar";
   }
   const long iterations = kIterations * 16 / lanes / (lanes == 1 ? 4 : 1);
-  float sink[64] = {};  // results kept so the chains are not optimised away
+  float sink[64] = {};            // results kept so the chains are not optimised away
   chains(iterations / 10, 1.0f);  // wake the core up to its clock
   for (int rep = 0; rep < repetitions; ++rep) {
     const auto start = std::chrono::steady_clock::now();

@@ -1,12 +1,12 @@
-// Google Benchmark cases of the nn core, the same shapes as `dfc bench nn` (common/perf/nn_cases.h).
-// Thread count is the benchmark's argument, so 1 and 2 threads run side by side:
+// Google Benchmark cases of the nn core, the same shapes as `dfc bench nn`
+// (common/perf/nn_cases.h). Thread count is the benchmark's argument, so 1 and 2 threads run side
+// by side:
 //   build/tests/bench/nn_bench --benchmark_counters_tabular=true
 // The GFLOP/s counter divides GEMM FLOPs by wall time; compare it with the FmaPeak rows.
+#include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
@@ -24,8 +24,8 @@ std::vector<float> RandomInput(std::size_t n, std::uint64_t seed) {
 }
 
 void SetFlops(benchmark::State& state, double flops_per_iteration) {
-  state.counters["GFLOP/s"] = benchmark::Counter(flops_per_iteration * 1e-9,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops_per_iteration * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // Args: {rows, threads}
@@ -81,8 +81,14 @@ void BM_FmaPeak(benchmark::State& state) {
 }
 
 BENCHMARK(BM_FmaPeak)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_MlpFwd)->ArgsProduct({{256, 13056}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MlpFwdBwd)->ArgsProduct({{256, 13056}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpFwd)
+    ->ArgsProduct({{256, 13056}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpFwdBwd)
+    ->ArgsProduct({{256, 13056}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ActorFwd1Row)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -1,14 +1,13 @@
 // The dfc binary as a user runs it: --help on every command, exit codes, and `dfc bench nn --json`
 // printing one well-formed object per line with the documented fields.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace {
 

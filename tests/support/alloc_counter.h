@@ -2,8 +2,8 @@
 //
 // alloc_counter.cc replaces malloc, calloc, realloc, aligned allocation and every global operator
 // new, so allocations from our code, Eigen, the C++ runtime and libgomp are all seen. Counting is
-// off unless a ScopedAllocCounter is alive; the counters are atomic, so allocations on OpenMP worker
-// threads are counted too. Used by the "no allocation in steady state" tests.
+// off unless a ScopedAllocCounter is alive; the counters are atomic, so allocations on OpenMP
+// worker threads are counted too. Used by the "no allocation in steady state" tests.
 #pragma once
 
 #include <cstdint>

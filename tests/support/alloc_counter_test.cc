@@ -1,11 +1,11 @@
 // The counter itself must see allocations, or every "no allocation" test would pass vacuously.
 #include "tests/support/alloc_counter.h"
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <memory>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/aligned_buffer.h"
 
@@ -33,9 +33,7 @@ TEST(AllocCounterTest, CountsAllocationsOnOtherThreadsOnlyWhileAlive) {
   ScopedAllocCounter counter;
   EXPECT_EQ(counter.count(), 0);
 #pragma omp parallel num_threads(2)
-  {
-    auto p = std::make_unique<double>(1.0);
-  }
+  { auto p = std::make_unique<double>(1.0); }
   EXPECT_GE(counter.count(), 2);
 }
 

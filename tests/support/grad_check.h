@@ -1,9 +1,9 @@
 // Finite-difference gradient checks in double precision.
 //
-// CheckGradient perturbs each entry of `x` by +-h, evaluates `loss` (central difference), and compares
-// with `analytic`. The error of an entry is |analytic - numeric| / max(|analytic|, |numeric|, floor):
-// relative for gradients of normal size, absolute (scaled by 1/floor) for tiny ones, so a gradient
-// that should be 0 must be within floor * tolerance of 0.
+// CheckGradient perturbs each entry of `x` by +-h, evaluates `loss` (central difference), and
+// compares with `analytic`. The error of an entry is |analytic - numeric| / max(|analytic|,
+// |numeric|, floor): relative for gradients of normal size, absolute (scaled by 1/floor) for tiny
+// ones, so a gradient that should be 0 must be within floor * tolerance of 0.
 #pragma once
 
 #include <algorithm>

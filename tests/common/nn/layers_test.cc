@@ -3,10 +3,10 @@
 //
 // Every check uses the loss L = sum_ij w_ij * y_ij with fixed random weights w, so dL/dy = w, and
 // the stated tolerance is on the max relative error of CheckGradient (tests/support/grad_check.h).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/nn/gelu.h"
 #include "common/nn/layer_norm.h"
@@ -56,8 +56,8 @@ TEST(LinearTest, GradMatchesFiniteDifferencesForWeightsBiasAndInput) {
 
   std::vector<double> grads(params.grads().begin(), params.grads().end());
   auto r = CheckGradient(params.values(), grads, loss);
-  EXPECT_LT(r.max_error, kGradTolerance) << "param " << r.worst_index << ": " << r.analytic
-                                         << " vs " << r.numeric;
+  EXPECT_LT(r.max_error, kGradTolerance)
+      << "param " << r.worst_index << ": " << r.analytic << " vs " << r.numeric;
   auto rx = CheckGradient(x, dx, loss);
   EXPECT_LT(rx.max_error, kGradTolerance) << "input " << rx.worst_index;
 }
@@ -149,7 +149,8 @@ TEST(LayerNormTest, FloatRowMatchesDoubleReference) {
     gamma[i] = static_cast<float>(1.0 + 0.1 * rng.Normal());
     beta[i] = static_cast<float>(0.1 * rng.Normal());
   }
-  const float rstd = LayerNormRowForward(x.data(), n, gamma.data(), beta.data(), xhat.data(), y.data());
+  const float rstd =
+      LayerNormRowForward(x.data(), n, gamma.data(), beta.data(), xhat.data(), y.data());
   double mean = 0, var = 0;
   for (float v : x) mean += v;
   mean /= n;

@@ -3,12 +3,11 @@
 // fitting a fixed 2-D regression, and no heap allocation in steady state.
 #include "common/nn/mlp.h"
 
+#include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/nn/adam.h"
 #include "common/rng.h"
@@ -30,7 +29,9 @@ std::vector<T> RandomVector(std::uint64_t seed, std::size_t n, double scale = 1.
   return v;
 }
 
-MlpSpec SmallSpec(bool layer_norm) { return {.input_dim = 5, .hidden = {7, 6, 8}, .output_dim = 3, .layer_norm = layer_norm}; }
+MlpSpec SmallSpec(bool layer_norm) {
+  return {.input_dim = 5, .hidden = {7, 6, 8}, .output_dim = 3, .layer_norm = layer_norm};
+}
 
 class MlpGradTest : public ::testing::TestWithParam<bool> {};
 
@@ -81,7 +82,9 @@ TEST_P(MlpGradTest, GradMatchesFiniteDifferencesForParamsAndInput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(WithAndWithoutLayerNorm, MlpGradTest, ::testing::Values(false, true),
-                         [](const auto& param_info) { return param_info.param ? "LayerNorm" : "Plain"; });
+                         [](const auto& param_info) {
+                           return param_info.param ? "LayerNorm" : "Plain";
+                         });
 
 TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
   Mlp<float> mlp({.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 3);
@@ -95,8 +98,8 @@ TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
     sum_sq += double(w[i]) * w[i];
   }
   const double n = 39 * 512;
-  EXPECT_NEAR(sum / n, 0.0, 4 * limit / std::sqrt(3 * n));            // 4 sigma of the mean
-  EXPECT_NEAR(sum_sq / n, limit * limit / 3, 0.03 * limit * limit);   // Var U(-l, l) = l^2/3
+  EXPECT_NEAR(sum / n, 0.0, 4 * limit / std::sqrt(3 * n));           // 4 sigma of the mean
+  EXPECT_NEAR(sum_sq / n, limit * limit / 3, 0.03 * limit * limit);  // Var U(-l, l) = l^2/3
   for (int j = 0; j < 512; ++j) {
     EXPECT_EQ(mlp.param_set().value(first.b)[j], 0.0f);
     EXPECT_EQ(mlp.param_set().value(mlp.ln_scale_offset(0))[j], 1.0f);
@@ -110,7 +113,8 @@ TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
 }
 
 TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
-  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  const MlpSpec spec{
+      .input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
   Mlp<float> mf(spec, 5);
   Mlp<double> md(spec, 5);  // same seed: the same weights, rounded to float
   const int rows = 40;
@@ -130,13 +134,15 @@ TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
   for (int i = 0; i < rows * 39; ++i) EXPECT_NEAR(dxf[i], dxd[i], 1e-4 * (1 + std::abs(dxd[i])));
   double max_rel = 0;
   for (std::size_t i = 0; i < mf.grads().size(); ++i) {
-    max_rel = std::max(max_rel, std::abs(mf.grads()[i] - md.grads()[i]) / (1e-2 + std::abs(md.grads()[i])));
+    max_rel = std::max(max_rel,
+                       std::abs(mf.grads()[i] - md.grads()[i]) / (1e-2 + std::abs(md.grads()[i])));
   }
   EXPECT_LT(max_rel, 1e-3);
 }
 
 TEST(MlpTest, InferEqualsTrainingForward) {
-  const MlpSpec spec{.input_dim = 29, .hidden = {512, 512, 512}, .output_dim = 8, .layer_norm = true};
+  const MlpSpec spec{
+      .input_dim = 29, .hidden = {512, 512, 512}, .output_dim = 8, .layer_norm = true};
   Mlp<float> mlp(spec, 8);
   const int rows = 100;
   auto x = RandomVector<float>(9, rows * 29);
@@ -153,7 +159,8 @@ TEST(MlpTest, InferEqualsTrainingForward) {
 }
 
 TEST(MlpTest, BitwiseIdenticalForOneAndTwoThreads) {
-  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  const MlpSpec spec{
+      .input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};
   const int rows = 600;
   auto x = RandomVector<float>(10, rows * 39);
   auto dy = RandomVector<float>(11, rows);
@@ -219,7 +226,8 @@ TEST(MlpTest, FitsFixedNonlinearRegression) {
 }
 
 TEST(MlpTest, NoHeapAllocationInSteadyState) {
-  const MlpSpec spec{.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
+  const MlpSpec spec{
+      .input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
   Mlp<float> mlp(spec, 13);
   Adam<float> adam(mlp.params().size(), {});
   const int rows = 300;

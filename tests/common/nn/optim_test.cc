@@ -1,8 +1,8 @@
 // Adam against a hand-computed sequence, and Polyak averaging exactly.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/nn/adam.h"
 #include "common/nn/polyak.h"

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <Eigen/Core>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -33,6 +34,7 @@ struct Result {
   int threads = 0;
   perf::SampleStats seconds;
   double flops = 0;
+  double vs_eigen = 0;  // Eigen's time over ours, for the GEMM baseline pair (0: not measured)
 };
 
 // Times fn: one warm-up call, then at least `repetitions` calls and `min_seconds` in all.
@@ -69,11 +71,14 @@ void Report(const Options& options, const Result& r, double peak_gflops) {
                            {"seconds_max", r.seconds.max},
                            {"gflops", gflops},
                            {"peak_fraction", gflops / peak_gflops}};
+    if (r.vs_eigen > 0) line["speedup_vs_eigen"] = r.vs_eigen;
     std::cout << line.dump() << std::endl;
   } else {
-    std::printf("%-16s %6d %7d %12.3f %9.3f-%-9.3f %9.1f %7.1f%%\n", r.name.c_str(), r.rows,
+    std::printf("%-16s %6d %7d %12.3f %9.3f-%-9.3f %9.1f %7.1f%%", r.name.c_str(), r.rows,
                 r.threads, r.seconds.median * 1e3, r.seconds.min * 1e3, r.seconds.max * 1e3, gflops,
                 100.0 * gflops / peak_gflops);
+    if (r.vs_eigen > 0) std::printf("   %.2fx Eigen", r.vs_eigen);
+    std::printf("\n");
   }
 }
 
@@ -95,6 +100,12 @@ int Run(const Options& options) {
   const auto dy = RandomInput(static_cast<std::size_t>(max_rows), 4);
   const auto obs = RandomInput(37, 5);
   std::vector<float> y(max_rows), dx(static_cast<std::size_t>(max_rows) * 39), action(8);
+  // The baseline GEMM pair: one hidden layer's (rows x 512) . (512 x 512) through our Sgemm and
+  // through Eigen's own GEMM, timed side by side.
+  const auto gemm_a = RandomInput(static_cast<std::size_t>(max_rows) * 512, 6);
+  const auto gemm_b = RandomInput(512 * 512, 7);
+  std::vector<float> gemm_c(static_cast<std::size_t>(max_rows) * 512);
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   for (int threads : options.threads) {
     omp_set_num_threads(threads);
@@ -114,6 +125,21 @@ int Run(const Options& options) {
                   "min-max ms", "GFLOP/s", "of peak");
     }
     for (int rows : options.rows) {
+      const double gemm_flops = 2.0 * rows * 512.0 * 512.0;
+      Result ours{"gemm_512", rows, threads, {}, gemm_flops};
+      ours.seconds = Time(options, [&] {
+        nn::Sgemm(nn::Trans::kNo, nn::Trans::kNo, rows, 512, 512, 1.0f, gemm_a.data(), 512,
+                  gemm_b.data(), 512, 0.0f, gemm_c.data(), 512);
+      });
+      Result eigen{"gemm_512_eigen", rows, threads, {}, gemm_flops};
+      eigen.seconds = Time(options, [&] {
+        Eigen::Map<RowMajor> c(gemm_c.data(), rows, 512);
+        c.noalias() = Eigen::Map<const RowMajor>(gemm_a.data(), rows, 512) *
+                      Eigen::Map<const RowMajor>(gemm_b.data(), 512, 512);
+      });
+      ours.vs_eigen = eigen.seconds.median / ours.seconds.median;
+      Report(options, ours, peak.gflops);
+      Report(options, eigen, peak.gflops);
       Result fwd{"mlp_fwd", rows, threads, {}, perf::ForwardFlops(critic, rows)};
       fwd.seconds = Time(options, [&] { critic.Infer(x.data(), rows, y.data(), iws); });
       Report(options, fwd, peak.gflops);

@@ -64,7 +64,8 @@ TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {
     EXPECT_GT(j.at("seconds").get<double>(), 0.0) << line;
     rows.insert(j.at("rows").get<int>());
   }
-  EXPECT_EQ(cases, (std::set<std::string>{"fma_peak", "mlp_fwd", "mlp_fwd_bwd", "actor_fwd_1row"}));
+  EXPECT_EQ(cases, (std::set<std::string>{"fma_peak", "gemm_512", "gemm_512_eigen", "mlp_fwd",
+                                          "mlp_fwd_bwd", "actor_fwd_1row"}));
   EXPECT_EQ(rows, (std::set<int>{1, 64, 100}));
 }
 

@@ -1,4 +1,4 @@
-// MaybeParallelFor: the one OpenMP loop shape dfc uses outside the GEMM.
+// MaybeParallelFor and ForEachElementChunk: the OpenMP loop shapes dfc uses outside the GEMM.
 #pragma once
 
 namespace dfc {
@@ -14,6 +14,16 @@ inline void MaybeParallelFor(long n, bool parallel, Fn&& fn) {
   } else {
     for (long i = 0; i < n; ++i) fn(i);
   }
+}
+
+// Calls fn(begin, end) over [0, n) in chunks of 16K elements, spread over threads when n is large
+// enough to pay for the parallel region (element-wise passes over flat parameter buffers).
+template <typename Fn>
+inline void ForEachElementChunk(long n, Fn&& fn) {
+  constexpr long kChunk = 16384;
+  MaybeParallelFor((n + kChunk - 1) / kChunk, n > 4 * kChunk, [&](long c) {
+    fn(c * kChunk, (c + 1) * kChunk < n ? (c + 1) * kChunk : n);
+  });
 }
 
 }  // namespace dfc

@@ -36,12 +36,9 @@ void Adam<T>::Step(std::span<T> params, std::span<const T> grads) {
   T* m = m_.data();
   T* v = v_.data();
   const long n = static_cast<long>(m_.size());
-  // Chunks of 16K elements over threads; a small network runs on the calling thread.
-  constexpr long kChunk = 16384;
-  MaybeParallelFor((n + kChunk - 1) / kChunk, n > 4 * kChunk, [&](long c) {
-    const long end = std::min(n, (c + 1) * kChunk);
+  ForEachElementChunk(n, [&](long begin, long end) {
 #pragma omp simd
-    for (long i = c * kChunk; i < end; ++i) {
+    for (long i = begin; i < end; ++i) {
       m[i] = b1 * m[i] + one_minus_b1 * g[i];
       v[i] = b2 * v[i] + one_minus_b2 * g[i] * g[i];
       p[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_c2 + eps);

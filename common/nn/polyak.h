@@ -18,11 +18,9 @@ void PolyakUpdate(std::span<const T> online, std::span<T> target, T tau) {
   const T* src = online.data();
   T* dst = target.data();
   const long n = static_cast<long>(online.size());
-  constexpr long kChunk = 16384;
-  MaybeParallelFor((n + kChunk - 1) / kChunk, n > 4 * kChunk, [&](long c) {
-    const long end = std::min(n, (c + 1) * kChunk);
+  ForEachElementChunk(n, [&](long begin, long end) {
 #pragma omp simd
-    for (long i = c * kChunk; i < end; ++i) dst[i] = tau * src[i] + keep * dst[i];
+    for (long i = begin; i < end; ++i) dst[i] = tau * src[i] + keep * dst[i];
   });
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstring>
 
 #include "common/aligned_buffer.h"
 #include "common/nn/gemm_kernels.h"
@@ -205,17 +206,89 @@ void PackBPanel(const Problem& pr, int p0, int kc, int j0, int cols, float* out)
   }
 }
 
-using PackAFn = void (*)(const Problem&, int, int, int, int, float*);
-using PackBFn = void (*)(const Problem&, int, int, int, int, float*);
+// Packs rows [i0, i0 + mc) x k range [p0, p0 + kc) of op(A) into consecutive MR x kc
+// micro-panels. For A^T (A stored k x m) each stored row p holds the block's mc values
+// contiguously, so the loop runs p-outer and reads whole row segments: packing panel by panel
+// instead read 56 bytes per 2 KiB row and cost 7% of the weight-gradient product.
+template <int MR>
+void PackABlock(const KernelSet& ks, const Problem& pr, int i0, int mc, int p0, int kc,
+                float* out) {
+  if (pr.ta == Trans::kYes) {
+    const int full = mc / MR, rem = mc % MR;
+    for (int p = 0; p < kc; ++p) {
+      const float* src = pr.a + static_cast<std::ptrdiff_t>(p0 + p) * pr.lda + i0;
+      float* dst = out + p * MR;
+      for (int q = 0; q < full; ++q) {
+        // memcpy of a constant size: vector moves (the loop form compiled to scalar ones).
+        std::memcpy(dst + static_cast<std::size_t>(q) * MR * kc, src + q * MR, sizeof(float) * MR);
+      }
+      if (rem != 0) {
+        float* d = dst + static_cast<std::size_t>(full) * MR * kc;
+        for (int r = 0; r < rem; ++r) d[r] = src[full * MR + r];
+        for (int r = rem; r < MR; ++r) d[r] = 0.0f;
+      }
+    }
+    return;
+  }
+  for (int ir = 0; ir < mc; ir += MR) {
+    const int rows = std::min(MR, mc - ir);
+    float* o = out + static_cast<std::size_t>(ir) * kc;
+    if (ks.pack_a_rows != nullptr) {
+      ks.pack_a_rows(pr.a + static_cast<std::ptrdiff_t>(i0 + ir) * pr.lda + p0, pr.lda, rows, kc,
+                     o);
+    } else {
+      PackAPanel<MR>(pr, i0 + ir, rows, p0, kc, o);
+    }
+  }
+}
+
+// Packs k range [p0, p0 + kc) of op(B), micro-panels [q_begin, q_end) of the column block that
+// starts at jc and ends at j_end, into b_pack (panel q at q * kc * NR). B not transposed: p-outer
+// over whole row segments, as for A above.
+template <int NR>
+void PackBBlock(const KernelSet& ks, const Problem& pr, int p0, int kc, int jc, int j_end,
+                int q_begin, int q_end, float* b_pack) {
+  if (pr.tb == Trans::kNo) {
+    for (int p = 0; p < kc; ++p) {
+      const float* src = pr.b + static_cast<std::ptrdiff_t>(p0 + p) * pr.ldb;
+      for (int q = q_begin; q < q_end; ++q) {
+        const int j0 = jc + q * NR;
+        const int cols = std::min(NR, j_end - j0);
+        float* d = b_pack + static_cast<std::size_t>(q) * kc * NR + p * NR;
+        if (cols == NR) {
+          std::memcpy(d, src + j0, sizeof(float) * NR);
+        } else {
+          for (int j = 0; j < cols; ++j) d[j] = src[j0 + j];
+          for (int j = cols; j < NR; ++j) d[j] = 0.0f;
+        }
+      }
+    }
+    return;
+  }
+  for (int q = q_begin; q < q_end; ++q) {
+    const int j0 = jc + q * NR;
+    const int cols = std::min(NR, j_end - j0);
+    float* o = b_pack + static_cast<std::size_t>(q) * kc * NR;
+    if (ks.pack_b_cols != nullptr) {
+      ks.pack_b_cols(pr.b + static_cast<std::ptrdiff_t>(j0) * pr.ldb + p0, pr.ldb, cols, kc, o);
+    } else {
+      PackBPanel<NR>(pr, p0, kc, j0, cols, o);
+    }
+  }
+}
+
+using PackABlockFn = void (*)(const KernelSet&, const Problem&, int, int, int, int, float*);
+using PackBBlockFn = void (*)(const KernelSet&, const Problem&, int, int, int, int, int, int,
+                              float*);
 
 struct Packers {
-  PackAFn pack_a;
-  PackBFn pack_b;
+  PackABlockFn pack_a;
+  PackBBlockFn pack_b;
 };
 
 Packers PackersFor(const KernelSet& ks) {
-  if (ks.mr == 14 && ks.nr == 32) return {&PackAPanel<14>, &PackBPanel<32>};
-  return {&PackAPanel<kGenericMr>, &PackBPanel<kGenericNr>};
+  if (ks.mr == 14 && ks.nr == 32) return {&PackABlock<14>, &PackBBlock<32>};
+  return {&PackABlock<kGenericMr>, &PackBBlock<kGenericNr>};
 }
 
 // Splits [0, units) into `parts` contiguous near-equal ranges; returns range `index`.
@@ -241,8 +314,6 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
   const int mc_max = std::max(mr, g_mc / mr * mr);
   float* a_pack =
       ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * kc_max);
-  const bool fast_pack_a = pr.ta == Trans::kNo && ks.pack_a_rows != nullptr;
-  const bool fast_pack_b = pr.tb == Trans::kYes && ks.pack_b_cols != nullptr;
   int iteration = 0;
   for (int jc = col_begin; jc < col_end; jc += g_nc) {
     const int nc = std::min(g_nc, col_end - jc);
@@ -253,17 +324,7 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
       ++iteration;
       int q_begin, q_end;
       SplitRange(b_panels, nt, tid, &q_begin, &q_end);
-      for (int q = q_begin; q < q_end; ++q) {
-        const int j0 = jc + q * nr;
-        float* out = b_pack + static_cast<std::size_t>(q) * kc * nr;
-        const int cols = std::min(nr, jc + nc - j0);
-        if (fast_pack_b) {
-          ks.pack_b_cols(pr.b + static_cast<std::ptrdiff_t>(j0) * pr.ldb + pc, pr.ldb, cols, kc,
-                         out);
-        } else {
-          pk.pack_b(pr, pc, kc, j0, cols, out);
-        }
-      }
+      pk.pack_b(ks, pr, pc, kc, jc, jc + nc, q_begin, q_end, b_pack);
       if (nt > 1) {
 #pragma omp barrier
       }
@@ -271,16 +332,7 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
       const float beta = first ? pr.beta : 1.0f;
       for (int ic = row_begin; ic < row_end; ic += mc_max) {
         const int mc = std::min(mc_max, row_end - ic);
-        for (int ir = 0; ir < mc; ir += mr) {
-          float* out = a_pack + static_cast<std::size_t>(ir) * kc;
-          const int rows = std::min(mr, mc - ir);
-          if (fast_pack_a) {
-            ks.pack_a_rows(pr.a + static_cast<std::ptrdiff_t>(ic + ir) * pr.lda + pc, pr.lda, rows,
-                           kc, out);
-          } else {
-            pk.pack_a(pr, ic + ir, rows, pc, kc, out);
-          }
-        }
+        pk.pack_a(ks, pr, ic, mc, pc, kc, a_pack);
         for (int q = 0; q < b_panels; ++q) {
           const int j0 = jc + q * nr;
           const int cols = std::min(nr, jc + nc - j0);

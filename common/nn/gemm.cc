@@ -393,6 +393,63 @@ void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
   }
 }
 
+// Narrow C (n <= kSmallNMax): the dot form when op(A) rows are contiguous (op(B) transposed into
+// an n x k buffer first if needed: n * k floats, negligible), the outer form for A^T. Rows are
+// split among threads; every element is computed the same way whatever the split.
+void SmallNGemm(const KernelSet& ks, const Problem& pr, int threads) {
+  if (pr.ta == Trans::kNo) {
+    const float* bt = pr.b;
+    int ldbt = pr.ldb;
+    if (pr.tb == Trans::kNo) {
+      float* packed =
+          ThreadBuffers::Ensure(t_buffers.b_pack, static_cast<std::size_t>(pr.n) * pr.k);
+      for (int p = 0; p < pr.k; ++p) {
+        const float* src = pr.b + static_cast<std::ptrdiff_t>(p) * pr.ldb;
+        for (int j = 0; j < pr.n; ++j) packed[static_cast<std::size_t>(j) * pr.k + p] = src[j];
+      }
+      bt = packed;
+      ldbt = pr.k;
+    }
+    auto rows = [&](int r0, int r1) {
+      if (r1 <= r0) return;
+      ks.small_n_dot(r1 - r0, pr.n, pr.k, pr.alpha, pr.a + static_cast<std::ptrdiff_t>(r0) * pr.lda,
+                     pr.lda, bt, ldbt, pr.beta, pr.c + static_cast<std::ptrdiff_t>(r0) * pr.ldc,
+                     pr.ldc, pr.bias);
+    };
+    constexpr int kUnit = 2;  // the dot kernel's row pair
+    if (threads <= 1) {
+      rows(0, pr.m);
+      return;
+    }
+#pragma omp parallel num_threads(threads)
+    {
+      int u0, u1;
+      SplitRange((pr.m + kUnit - 1) / kUnit, omp_get_num_threads(), omp_get_thread_num(), &u0, &u1);
+      rows(std::min(pr.m, u0 * kUnit), std::min(pr.m, u1 * kUnit));
+    }
+    return;
+  }
+  const int b_row_stride = pr.tb == Trans::kNo ? pr.ldb : 1;
+  const int b_col_stride = pr.tb == Trans::kNo ? 1 : pr.ldb;
+  auto rows = [&](int r0, int r1) {
+    if (r1 <= r0) return;
+    ks.small_n_outer(r1 - r0, pr.n, pr.k, pr.alpha, pr.a + r0, pr.lda, pr.b, b_row_stride,
+                     b_col_stride, pr.beta, pr.c + static_cast<std::ptrdiff_t>(r0) * pr.ldc, pr.ldc,
+                     pr.bias);
+  };
+  constexpr int kUnit = 32;  // the outer kernel's row block
+  if (threads <= 1) {
+    rows(0, pr.m);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+    int u0, u1;
+    SplitRange((pr.m + kUnit - 1) / kUnit, omp_get_num_threads(), omp_get_thread_num(), &u0, &u1);
+    rows(std::min(pr.m, u0 * kUnit), std::min(pr.m, u1 * kUnit));
+  }
+}
+
 // C = beta * C + bias when k == 0 (no products to add).
 void ScaleOnly(const Problem& pr) {
   for (int i = 0; i < pr.m; ++i) {
@@ -425,6 +482,12 @@ void Sgemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a,
     const int a_row_stride = ta == Trans::kNo ? lda : 1;
     const int a_col_stride = ta == Trans::kNo ? 1 : lda;
     ks.small_m(m, n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
+    return;
+  }
+  const bool has_small_n =
+      ta == Trans::kNo ? ks.small_n_dot != nullptr : ks.small_n_outer != nullptr;
+  if (n <= kSmallNMax && has_small_n) {
+    SmallNGemm(ks, pr, threads);
     return;
   }
   PackedGemm(ks, pr, threads);

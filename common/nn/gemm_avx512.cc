@@ -221,11 +221,146 @@ void PackBCols(const float* b, int ldb, int cols, int kc, float* out) {
   PackTransposed(b + 16L * ldb, ldb, cols - 16, kc, 16, kNr, out + 16);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Narrow C (n <= 8, the output layers): a 32-wide micro-kernel would leave most lanes idle.
+
+// out = alpha * acc + beta * c + bias for one element; beta == 0 never reads c.
+inline void StoreScalar(float acc, float alpha, float beta, const float* bias, int j, float* c) {
+  float v = alpha * acc;
+  if (beta != 0.0f) v += beta * *c;
+  if (bias != nullptr) v += bias[j];
+  *c = v;
+}
+
+// Dot-product form, for op(A) rows contiguous: C(i, j) = dot(A row i, Bt row j), vectorised over
+// k, two rows of C at a time (2 * NJ <= 16 accumulators), one horizontal sum per element at the
+// end (a fixed reduction tree, so the result depends on nothing but the inputs).
+template <int NJ>
+void SmallNDotRows(int rows, int k, float alpha, const float* a, int lda, const float* bt, int ldbt,
+                   float beta, float* c, int ldc, const float* bias) {
+  int i = 0;
+  for (; i + 2 <= rows; i += 2) {
+    const float* a0 = a + static_cast<long>(i) * lda;
+    const float* a1 = a0 + lda;
+    __m512 acc0[NJ], acc1[NJ];
+    for (int j = 0; j < NJ; ++j) acc0[j] = acc1[j] = _mm512_setzero_ps();
+    for (int p = 0; p < k; p += 16) {
+      const __mmask16 mask = LaneMask(k - p);
+      const __m512 x0 = _mm512_maskz_loadu_ps(mask, a0 + p);
+      const __m512 x1 = _mm512_maskz_loadu_ps(mask, a1 + p);
+      // A streams from memory at 2 rows per ~8 k-chunks of FMAs; fetching the next row pair now
+      // measured 5x faster at 13056 x 8 x 512 than leaving it to the hardware prefetcher.
+      _mm_prefetch(reinterpret_cast<const char*>(a0 + 2L * lda + p), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(a1 + 2L * lda + p), _MM_HINT_T0);
+#pragma GCC unroll 8
+      for (int j = 0; j < NJ; ++j) {
+        const __m512 w = _mm512_maskz_loadu_ps(mask, bt + static_cast<long>(j) * ldbt + p);
+        acc0[j] = _mm512_fmadd_ps(x0, w, acc0[j]);
+        acc1[j] = _mm512_fmadd_ps(x1, w, acc1[j]);
+      }
+    }
+    float* c0 = c + static_cast<long>(i) * ldc;
+    for (int j = 0; j < NJ; ++j) {
+      StoreScalar(_mm512_reduce_add_ps(acc0[j]), alpha, beta, bias, j, c0 + j);
+      StoreScalar(_mm512_reduce_add_ps(acc1[j]), alpha, beta, bias, j, c0 + ldc + j);
+    }
+  }
+  if (i < rows) {
+    const float* a0 = a + static_cast<long>(i) * lda;
+    __m512 acc0[NJ];
+    for (int j = 0; j < NJ; ++j) acc0[j] = _mm512_setzero_ps();
+    for (int p = 0; p < k; p += 16) {
+      const __mmask16 mask = LaneMask(k - p);
+      const __m512 x0 = _mm512_maskz_loadu_ps(mask, a0 + p);
+#pragma GCC unroll 8
+      for (int j = 0; j < NJ; ++j) {
+        const __m512 w = _mm512_maskz_loadu_ps(mask, bt + static_cast<long>(j) * ldbt + p);
+        acc0[j] = _mm512_fmadd_ps(x0, w, acc0[j]);
+      }
+    }
+    float* c0 = c + static_cast<long>(i) * ldc;
+    for (int j = 0; j < NJ; ++j) {
+      StoreScalar(_mm512_reduce_add_ps(acc0[j]), alpha, beta, bias, j, c0 + j);
+    }
+  }
+}
+
+void SmallNDot(int rows, int n, int k, float alpha, const float* a, int lda, const float* bt,
+               int ldbt, float beta, float* c, int ldc, const float* bias) {
+  using Fn = void (*)(int, int, float, const float*, int, const float*, int, float, float*, int,
+                      const float*);
+  static constexpr Fn kTable[] = {nullptr,           &SmallNDotRows<1>, &SmallNDotRows<2>,
+                                  &SmallNDotRows<3>, &SmallNDotRows<4>, &SmallNDotRows<5>,
+                                  &SmallNDotRows<6>, &SmallNDotRows<7>, &SmallNDotRows<8>};
+  kTable[n](rows, k, alpha, a, lda, bt, ldbt, beta, c, ldc, bias);
+}
+
+// Outer-product form, for op(A) = A^T (A stored k x m, so a row of the stored A holds consecutive
+// rows of C): vectorised over the rows of C, 32 at a time, NJ <= 8 columns, 2 * NJ accumulators,
+// op(B)(p, j) broadcast from b[p * b_row_stride + j * b_col_stride]. Each C element is one
+// sequential sum over p, the same as the packed kernel's order.
+constexpr long kOuterPrefetchRows = 16;  // rows ahead; 4-32 measured, 16 best on 2 threads
+
+template <int NJ>
+void SmallNOuterCols(int rows, int k, float alpha, const float* a, int lda, const float* b,
+                     int b_row_stride, int b_col_stride, float beta, float* c, int ldc,
+                     const float* bias) {
+  for (int i0 = 0; i0 < rows; i0 += 32) {
+    const __mmask16 m0 = LaneMask(rows - i0), m1 = LaneMask(rows - i0 - 16);
+    __m512 acc0[NJ], acc1[NJ];
+    for (int j = 0; j < NJ; ++j) acc0[j] = acc1[j] = _mm512_setzero_ps();
+    const float* ap = a + i0;
+    const float* bp = b;
+    for (int p = 0; p < k; ++p) {
+      const __m512 x0 = _mm512_maskz_loadu_ps(m0, ap);
+      const __m512 x1 = _mm512_maskz_loadu_ps(m1, ap + 16);
+      // Two lines per 2 KiB row is a stride the hardware prefetcher follows poorly.
+      _mm_prefetch(reinterpret_cast<const char*>(ap + kOuterPrefetchRows * lda), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(ap + kOuterPrefetchRows * lda + 16), _MM_HINT_T0);
+#pragma GCC unroll 8
+      for (int j = 0; j < NJ; ++j) {
+        const __m512 w = _mm512_set1_ps(bp[static_cast<long>(j) * b_col_stride]);
+        acc0[j] = _mm512_fmadd_ps(x0, w, acc0[j]);
+        acc1[j] = _mm512_fmadd_ps(x1, w, acc1[j]);
+      }
+      ap += lda;
+      bp += b_row_stride;
+    }
+    alignas(64) float tile[NJ][32];
+    for (int j = 0; j < NJ; ++j) {
+      _mm512_store_ps(tile[j], acc0[j]);
+      _mm512_store_ps(tile[j] + 16, acc1[j]);
+    }
+    const int height = rows - i0 < 32 ? rows - i0 : 32;
+    for (int r = 0; r < height; ++r) {
+      float* cr = c + static_cast<long>(i0 + r) * ldc;
+      for (int j = 0; j < NJ; ++j) StoreScalar(tile[j][r], alpha, beta, bias, j, cr + j);
+    }
+  }
+}
+
+void SmallNOuter(int rows, int n, int k, float alpha, const float* a, int lda, const float* b,
+                 int b_row_stride, int b_col_stride, float beta, float* c, int ldc,
+                 const float* bias) {
+  using Fn = void (*)(int, int, float, const float*, int, const float*, int, int, float, float*,
+                      int, const float*);
+  static constexpr Fn kTable[] = {nullptr,
+                                  &SmallNOuterCols<1>,
+                                  &SmallNOuterCols<2>,
+                                  &SmallNOuterCols<3>,
+                                  &SmallNOuterCols<4>,
+                                  &SmallNOuterCols<5>,
+                                  &SmallNOuterCols<6>,
+                                  &SmallNOuterCols<7>,
+                                  &SmallNOuterCols<8>};
+  kTable[n](rows, k, alpha, a, lda, b, b_row_stride, b_col_stride, beta, c, ldc, bias);
+}
+
 }  // namespace
 
 const KernelSet& Avx512Kernels() {
-  static const KernelSet kSet{"avx512 14x32", kMr,        kNr,       &Micro14x32,
-                              &SmallM,        &PackARows, &PackBCols};
+  static const KernelSet kSet{"avx512 14x32", kMr,        kNr,        &Micro14x32, &SmallM,
+                              &PackARows,     &PackBCols, &SmallNDot, &SmallNOuter};
   return kSet;
 }
 

@@ -31,6 +31,18 @@ using SmallMFn = void (*)(int rows, int n, int k, float alpha, const float* a, i
 using PackARowsFn = void (*)(const float* a, int lda, int rows, int kc, float* out);
 using PackBColsFn = void (*)(const float* b, int ldb, int cols, int kc, float* out);
 
+// Narrow C (n <= kSmallNMax). Dot form, for op(A) = A: rows x n block of C from A (rows x k,
+// row stride lda) and Bt (n x k, row stride ldbt: op(B) transposed, so both operands run along k).
+// Outer form, for op(A) = A^T: a points at A^T's column block (a[p * lda + i] = op(A)(i, p)) and
+// op(B)(p, j) = b[p * b_row_stride + j * b_col_stride]. Same alpha / beta / bias contract as above.
+constexpr int kSmallNMax = 8;
+using SmallNDotFn = void (*)(int rows, int n, int k, float alpha, const float* a, int lda,
+                             const float* bt, int ldbt, float beta, float* c, int ldc,
+                             const float* bias);
+using SmallNOuterFn = void (*)(int rows, int n, int k, float alpha, const float* a, int lda,
+                               const float* b, int b_row_stride, int b_col_stride, float beta,
+                               float* c, int ldc, const float* bias);
+
 struct KernelSet {
   const char* name;  // for SgemmKernelName(), e.g. "avx512 14x32"
   int mr;
@@ -39,6 +51,8 @@ struct KernelSet {
   SmallMFn small_m;
   PackARowsFn pack_a_rows;
   PackBColsFn pack_b_cols;
+  SmallNDotFn small_n_dot;      // null: narrow C goes through the packed path
+  SmallNOuterFn small_n_outer;  // null: likewise
 };
 
 // The AVX-512 set (gemm_avx512.cc; needs avx512f/dq/bw/vl at run time) and the portable one.

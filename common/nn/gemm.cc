@@ -122,8 +122,12 @@ const KernelSet& ActiveKernels() {
 // ---------------------------------------------------------------------------------------------
 // Blocking. Loop nest (BLIS): jc over NC columns -> pc over KC of k -> pack B panel (KC x NC,
 // shared by the team) -> ic over MC rows -> pack A block (MC x KC, per thread) -> jr over NR ->
-// ir over MR -> micro-kernel. The KC x NR B micro-panel stays in L1 while the MC x KC A block
-// streams from L2.
+// ir over MR -> micro-kernel. The KC x NR B micro-panel (32 KiB at KC = 256) stays in L1 while
+// the MC x KC A block (336 KiB) streams from L2. Measured on Zen 5 (best of 3, 1 thread, 13056-row
+// forward / weight gradient, GFLOP/s): KC 128: 134 / 158, KC 192: 163 / 180, KC 256: 174-204 /
+// 180-189, KC 384 and 512: no better than 256 within noise; MC 168 / 336 / 504 within noise.
+// The isolated 14x32 kernel runs at 220 GFLOP/s (95% of peak) with A and B in cache, so the rest
+// is packing and C traffic. NC 2048 covers every layer width in one panel.
 int g_kc = 256;
 int g_mc = 336;
 int g_nc = 2048;

@@ -102,8 +102,8 @@ std::atomic<bool> g_force_generic{false};
 }  // namespace
 
 const KernelSet& GenericKernels() {
-  static const KernelSet kSet{"generic 4x16", kGenericMr, kGenericNr, &GenericMicro,
-                              &GenericSmallM, nullptr,    nullptr};
+  static const KernelSet kSet{"generic 4x16", kGenericMr, kGenericNr, &GenericMicro, &GenericSmallM,
+                              nullptr,        nullptr,    nullptr,    nullptr};
   return kSet;
 }
 
@@ -316,8 +316,10 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
   const int mr = ks.mr, nr = ks.nr;
   const int kc_max = KcFor(pr.k);
   const int mc_max = std::max(mr, g_mc / mr * mr);
-  float* a_pack =
-      ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * kc_max);
+  // Sized for the largest kc any k can give (g_kc), not this k's: KcFor is not monotonic in k
+  // (k = 250 gives one block of 250, k = 300 two of 150), so a shape-sized buffer would regrow
+  // when a smaller batch follows a larger one.
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
   int iteration = 0;
   for (int jc = col_begin; jc < col_end; jc += g_nc) {
     const int nc = std::min(g_nc, col_end - jc);
@@ -358,12 +360,18 @@ std::size_t BPanelSize(const KernelSet& ks, const Problem& pr, int cols) {
   return static_cast<std::size_t>(KcFor(pr.k)) * ((nc + ks.nr - 1) / ks.nr * ks.nr);
 }
 
+// The largest BPanelSize any shape can ask for: what the B buffers are allocated at, so that
+// steady state never regrows them whatever the sequence of shapes.
+std::size_t MaxBPanelSize(const KernelSet& ks) {
+  return static_cast<std::size_t>(g_kc) * ((g_nc + ks.nr - 1) / ks.nr * ks.nr);
+}
+
 void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
   const Packers pk = PackersFor(ks);
   const int row_panels = (pr.m + ks.mr - 1) / ks.mr;
   if (threads <= 1) {
     const std::size_t size = BPanelSize(ks, pr, pr.n);
-    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, size);
+    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, std::max(size, MaxBPanelSize(ks)));
     PackedBody(ks, pk, pr, 0, pr.m, 0, pr.n, 0, 1, b, 0);
     return;
   }
@@ -372,7 +380,7 @@ void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
     // Row split: the team shares each packed B panel (packed cooperatively, one barrier per
     // panel) and every thread packs the A rows of its own share of C.
     const std::size_t size = BPanelSize(ks, pr, pr.n);
-    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, 2 * size);
+    float* b = ThreadBuffers::Ensure(t_buffers.b_pack, 2 * std::max(size, MaxBPanelSize(ks)));
 #pragma omp parallel num_threads(threads)
     {
       const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
@@ -391,7 +399,7 @@ void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
       SplitRange(col_panels, nt, tid, &q_begin, &q_end);
       const int c0 = std::min(pr.n, q_begin * ks.nr), c1 = std::min(pr.n, q_end * ks.nr);
       const std::size_t size = BPanelSize(ks, pr, std::max(1, c1 - c0));
-      float* b = ThreadBuffers::Ensure(t_buffers.b_pack, size);
+      float* b = ThreadBuffers::Ensure(t_buffers.b_pack, std::max(size, MaxBPanelSize(ks)));
       if (c1 > c0) PackedBody(ks, pk, pr, 0, pr.m, c0, c1, 0, 1, b, 0);
     }
   }

@@ -8,6 +8,8 @@ dfc_add_library(dfc_common
     nn/gemm_reference.cc
     nn/mlp.cc
     perf/fma_peak.cc
+    tasks/maze_maps.cc
+    tasks/task_registry.cc
   DEPS
     OpenMP::OpenMP_CXX
     Eigen3::Eigen

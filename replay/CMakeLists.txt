@@ -1,4 +1,20 @@
-# dfc_replay: the transition table, rate limiter, snapshots and dataset loaders (D4RL, OGBench,
-# Minari). Links dfc_common; never DDS. Sources arrive with the datasets-and-replay issue.
-add_library(dfc_replay INTERFACE)
-target_link_libraries(dfc_replay INTERFACE dfc_common)
+# dfc_replay: the transition table, rate limiter, snapshots and dataset loaders (D4RL HDF5,
+# OGBench npz, Minari, generic npz / hdf5). Links dfc_common, HDF5, libzip and Protobuf; never DDS.
+protobuf_generate_cpp(DFC_REPLAY_PROTO_SRCS DFC_REPLAY_PROTO_HDRS snapshot.proto)
+
+dfc_add_library(dfc_replay
+  SOURCES
+    dataset.cc
+    # --- npy / npz / OGBench loaders ---
+    # --- HDF5 / D4RL / Minari loaders ---
+    # --- table, rate limiter, snapshot, format dispatch ---
+    ${DFC_REPLAY_PROTO_SRCS}
+  DEPS
+    dfc_common
+    hdf5::hdf5
+    PkgConfig::LIBZIP
+    ZLIB::ZLIB
+    protobuf::libprotobuf
+)
+# The generated snapshot.pb.h lands in the build tree.
+target_include_directories(dfc_replay PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)

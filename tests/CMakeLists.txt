@@ -15,6 +15,13 @@ dfc_test(common/nn/layers_test.cc)
 dfc_test(common/nn/mlp_test.cc)
 dfc_test(common/nn/optim_test.cc)
 
+dfc_test(common/tasks/task_registry_test.cc)
+
+dfc_test(replay/dataset_test.cc DEPS dfc_replay)
+# --- replay/datasets: npy / npz / OGBench ---
+# --- replay/datasets: HDF5 / D4RL / Minari ---
+# --- replay: table, rate limiter, snapshot ---
+
 dfc_test(deploy/dfc_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(dfc_cli_test dfc)

@@ -1,0 +1,58 @@
+// Dataset: the transitions of an offline dataset as every loader returns them, before they enter
+// the replay table. It is the dict FQL's data pipeline produces (observations, actions, rewards,
+// next_observations, masks, terminals), in flat row-major float32 columns, plus qpos / qvel when
+// the file has them. Loaders apply their format's conventions (DESIGN.md section 5, notes/envs.md)
+// and clip actions; nothing is normalised.
+//
+//   masks[i]     = 1 - terminated: 0 where the episode ended by reaching a terminal state
+//                  (no bootstrap), 1 otherwise, including time-limit ends.
+//   terminals[i] = 1 on the last transition of each episode (an episode boundary, for counting
+//                  episodes and returns), whatever ended it.
+//
+// A plain value type; not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace dfc::replay {
+
+// Actions in datasets are clipped to this bound, as FQL does (avoids atanh / log-prob infinities
+// downstream and matches the policy's clip).
+inline constexpr float kActionClip = 1.0f - 1e-5f;
+
+struct Dataset {
+  std::string source;  // the file it came from
+  std::string format;  // "d4rl_hdf5", "ogbench_npz", "minari", "npz", "hdf5", "snapshot"
+  int obs_dim = 0;
+  int action_dim = 0;
+  int qpos_dim = 0;  // 0 when the file has no qpos
+  int qvel_dim = 0;  // 0 when the file has no qvel
+
+  std::vector<float> observations;       // size x obs_dim
+  std::vector<float> actions;            // size x action_dim
+  std::vector<float> rewards;            // size
+  std::vector<float> next_observations;  // size x obs_dim
+  std::vector<float> masks;              // size
+  std::vector<float> terminals;          // size
+  std::vector<float> qpos;               // size x qpos_dim (state before the action)
+  std::vector<float> qvel;               // size x qvel_dim
+
+  std::int64_t size() const { return static_cast<std::int64_t>(rewards.size()); }
+
+  // Number of episodes: transitions with terminals == 1, plus one if the last transition is not
+  // marked (a file cut mid-episode).
+  std::int64_t episodes() const;
+
+  // Checks that every column has size() rows of its width and that every value is finite. The
+  // error names the source, the column and the first bad row.
+  Status Validate() const;
+
+  // Clips every action to [-kActionClip, kActionClip].
+  void ClipActions();
+};
+
+}  // namespace dfc::replay

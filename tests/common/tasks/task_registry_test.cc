@@ -1,0 +1,70 @@
+#include "common/tasks/task_registry.h"
+
+#include <gtest/gtest.h>
+
+#include "common/tasks/maze_maps.h"
+
+namespace dfc::tasks {
+namespace {
+
+TEST(TaskRegistryTest, OgbenchPointmazeTasksHaveGoalCellsAndThreshold) {
+  auto t = FindTask("pointmaze-medium-navigate-singletask-task1-v0");
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  EXPECT_EQ(t->family, Family::kOgbenchMaze);
+  EXPECT_EQ(t->obs_dim, 2);
+  EXPECT_EQ(t->action_dim, 2);
+  ASSERT_TRUE(t->success.has_value());
+  // medium task1 goal cell (6, 6): x = 4*6 - 4 = 20, y = 20.
+  EXPECT_EQ(t->success->goal[0], 20.0);
+  EXPECT_EQ(t->success->goal[1], 20.0);
+  EXPECT_EQ(t->success->threshold, 1.0);
+  const float at_goal[2] = {20.5f, 19.5f}, away[2] = {20.0f, 21.1f};
+  EXPECT_TRUE(t->success->Success(at_goal));
+  EXPECT_FALSE(t->success->Success(away));
+
+  auto large3 = FindTask("antmaze-large-navigate-singletask-task3-v0");
+  ASSERT_TRUE(large3.ok());
+  EXPECT_EQ(large3->obs_dim, 29);
+  EXPECT_EQ(large3->success->threshold, 0.5);
+  EXPECT_EQ(large3->success->goal[0], 36.0);  // goal cell (1, 10)
+  EXPECT_EQ(large3->success->goal[1], 0.0);
+  // A dataset name without a task suffix takes task1's rule, as OGBench does.
+  auto dataset_name = FindTask("pointmaze-giant-navigate-v0");
+  ASSERT_TRUE(dataset_name.ok());
+  EXPECT_EQ(dataset_name->success->goal[0], 52.0);  // giant task1 goal cell (10, 14)
+  EXPECT_EQ(dataset_name->success->goal[1], 36.0);
+}
+
+TEST(TaskRegistryTest, D4rlAntmazeUsesItsConvention) {
+  auto t = FindTask("antmaze-umaze-diverse-v2");
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->family, Family::kD4rlAntmaze);
+  EXPECT_EQ(t->max_episode_steps, 700);
+  EXPECT_FALSE(t->success.has_value());
+  EXPECT_EQ(FindTask("antmaze-large-play-v2")->max_episode_steps, 1000);
+}
+
+TEST(TaskRegistryTest, UnknownNameSaysWhatIsKnown) {
+  auto t = FindTask("pointmaze-huge-navigate-v0");
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.status().message().find("pointmaze-huge-navigate-v0"), std::string::npos);
+  EXPECT_NE(t.status().message().find("pointmaze-medium-navigate-singletask-task1-v0"),
+            std::string::npos);
+}
+
+TEST(MazeMapsTest, TaskCellsAreFreeAndMapsRectangular) {
+  for (const char* name : {"medium", "large", "giant", "teleport"}) {
+    const MazeMap* map = FindMazeMap(name);
+    ASSERT_NE(map, nullptr) << name;
+    for (const auto& row : map->rows) EXPECT_EQ(row.size(), map->rows[0].size()) << name;
+    for (const MazeTask& task : map->tasks) {
+      EXPECT_EQ(map->rows[task.init.i][task.init.j], '.') << name;
+      EXPECT_EQ(map->rows[task.goal.i][task.goal.j], '.') << name;
+    }
+  }
+  EXPECT_EQ(FindMazeMap("medium")->rows.size(), 8u);
+  EXPECT_EQ(FindMazeMap("giant")->rows[0].size(), 16u);
+}
+
+}  // namespace
+}  // namespace dfc::tasks

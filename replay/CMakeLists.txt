@@ -6,8 +6,14 @@ dfc_add_library(dfc_replay
   SOURCES
     dataset.cc
     # --- npy / npz / OGBench loaders ---
+    datasets/npy.cc
+    datasets/npz.cc
+    datasets/npz_dataset.cc
     # --- HDF5 / D4RL / Minari loaders ---
     # --- table, rate limiter, snapshot, format dispatch ---
+    rate_limiter.cc
+    snapshot.cc
+    table.cc
     ${DFC_REPLAY_PROTO_SRCS}
   DEPS
     dfc_common

@@ -19,8 +19,14 @@ dfc_test(common/tasks/task_registry_test.cc)
 
 dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 # --- replay/datasets: npy / npz / OGBench ---
+dfc_test(replay/datasets/npy_test.cc DEPS dfc_replay)
+dfc_test(replay/datasets/npz_test.cc DEPS dfc_replay)
+dfc_test(replay/datasets/npz_dataset_test.cc DEPS dfc_replay)
 # --- replay/datasets: HDF5 / D4RL / Minari ---
 # --- replay: table, rate limiter, snapshot ---
+dfc_test(replay/rate_limiter_test.cc DEPS dfc_replay)
+dfc_test(replay/table_test.cc DEPS dfc_replay)
+dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")

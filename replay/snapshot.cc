@@ -1,0 +1,367 @@
+#include "replay/snapshot.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
+namespace dfc::replay {
+namespace {
+
+constexpr std::uint32_t kVersion = 1;
+constexpr std::uint64_t kAlign = 64;
+
+struct ColumnSource {
+  const char* name;
+  const float* data;
+  std::int64_t width;
+};
+
+std::string Errno(const std::string& what, const std::string& path) {
+  return what + " " + path + ": " + std::strerror(errno);
+}
+
+std::uint32_t Crc32(const void* data, std::uint64_t bytes) {
+  // crc32_z takes size_t lengths; feed it in 1 GiB pieces to stay within any zlib's limits.
+  uLong crc = crc32_z(0L, Z_NULL, 0);
+  const auto* p = static_cast<const Bytef*>(data);
+  while (bytes > 0) {
+    const std::uint64_t n = std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30);
+    crc = crc32_z(crc, p, n);
+    p += n;
+    bytes -= n;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+bool WriteAll(int fd, const void* data, std::uint64_t bytes) {
+  const auto* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::write(fd, p, std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    p += n;
+    bytes -= static_cast<std::uint64_t>(n);
+  }
+  return true;
+}
+
+bool ReadAllAt(int fd, void* data, std::uint64_t bytes, std::uint64_t offset) {
+  auto* p = static_cast<char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::pread(fd, p, std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30),
+                              static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    p += n;
+    bytes -= static_cast<std::uint64_t>(n);
+    offset += static_cast<std::uint64_t>(n);
+  }
+  return true;
+}
+
+std::uint64_t AlignUp(std::uint64_t x) { return (x + kAlign - 1) / kAlign * kAlign; }
+
+// Lays out and writes header + columns atomically. `header` has everything but the columns.
+Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
+                         const std::vector<ColumnSource>& columns) {
+  header.set_version(kVersion);
+  header.clear_columns();
+  // The header's size depends on the offsets it records; offsets are fixed-width (uint64 varints
+  // vary), so lay out with a generous header budget computed from a first serialisation.
+  for (const ColumnSource& c : columns) {
+    ColumnHeader* ch = header.add_columns();
+    ch->set_name(c.name);
+    ch->set_width(c.width);
+    ch->set_bytes(static_cast<std::uint64_t>(header.rows()) * c.width * sizeof(float));
+    ch->set_offset(std::uint64_t{1} << 62);  // placeholder of maximal varint width
+    ch->set_crc32(0xFFFFFFFFu);
+  }
+  const std::uint64_t header_budget = header.ByteSizeLong();
+  std::uint64_t offset = AlignUp(16 + header_budget);
+  for (int i = 0; i < header.columns_size(); ++i) {
+    ColumnHeader* ch = header.mutable_columns(i);
+    ch->set_offset(offset);
+    ch->set_crc32(Crc32(columns[i].data, ch->bytes()));
+    offset = AlignUp(offset + ch->bytes());
+  }
+  std::string header_bytes;
+  header.SerializeToString(&header_bytes);
+  const std::uint64_t length = header_bytes.size();
+  std::vector<char> prefix(16 + length);
+  std::memcpy(prefix.data(), kSnapshotMagic, 8);
+  std::memcpy(prefix.data() + 8, &length, 8);
+  std::memcpy(prefix.data() + 16, header_bytes.data(), length);
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::Error(Errno("cannot create", tmp));
+  auto fail = [&](const std::string& what) {
+    const Status s = Status::Error(Errno(what, tmp));
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return s;
+  };
+  static const char kZeros[kAlign] = {};
+  std::uint64_t written = 0;
+  auto pad_to = [&](std::uint64_t target) {
+    while (written < target) {
+      const std::uint64_t n = std::min<std::uint64_t>(target - written, kAlign);
+      if (!WriteAll(fd, kZeros, n)) return false;
+      written += n;
+    }
+    return true;
+  };
+  if (!WriteAll(fd, prefix.data(), prefix.size())) return fail("cannot write");
+  written = prefix.size();
+  for (int i = 0; i < header.columns_size(); ++i) {
+    const ColumnHeader& ch = header.columns(i);
+    if (!pad_to(ch.offset())) return fail("cannot write");
+    if (!WriteAll(fd, columns[i].data, ch.bytes())) return fail("cannot write");
+    written += ch.bytes();
+  }
+  if (::fsync(fd) != 0) return fail("cannot fsync");
+  if (::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    return Status::Error(Errno("cannot close", tmp));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const Status s = Status::Error(Errno("cannot rename " + tmp + " to", path));
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  // Make the rename itself durable.
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string dir = parent.empty() ? std::string(".") : parent.string();
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return Status::Ok();
+}
+
+// An open snapshot: the header, validated against the file's size.
+struct OpenSnapshot {
+  int fd = -1;
+  SnapshotHeader header;
+  ~OpenSnapshot() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+Status OpenAndValidate(const std::string& path, OpenSnapshot& snap) {
+  snap.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (snap.fd < 0) return Status::Error(Errno("cannot open", path));
+  struct stat st {};
+  if (::fstat(snap.fd, &st) != 0) return Status::Error(Errno("cannot stat", path));
+  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  char prefix[16];
+  if (file_size < 16 || !ReadAllAt(snap.fd, prefix, 16, 0) ||
+      std::memcmp(prefix, kSnapshotMagic, 8) != 0) {
+    return Status::Error(path +
+                         ": not a dfc snapshot (expected the magic 'DFCSNAP1' at the start)");
+  }
+  std::uint64_t length;
+  std::memcpy(&length, prefix + 8, 8);
+  if (length > file_size - 16) {
+    return Status::Error(path + ": snapshot header of " + std::to_string(length) +
+                         " bytes runs past the end of the " + std::to_string(file_size) +
+                         "-byte file (truncated?)");
+  }
+  std::string header_bytes(length, '\0');
+  if (!ReadAllAt(snap.fd, header_bytes.data(), length, 16) ||
+      !snap.header.ParseFromString(header_bytes)) {
+    return Status::Error(path + ": snapshot header does not parse (corrupt file)");
+  }
+  const SnapshotHeader& h = snap.header;
+  if (h.version() != kVersion) {
+    return Status::Error(path + ": snapshot version " + std::to_string(h.version()) +
+                         ", this dfc reads version " + std::to_string(kVersion));
+  }
+  if (h.rows() < 0 || h.obs_dim() <= 0 || h.action_dim() <= 0) {
+    return Status::Error(path + ": snapshot header has invalid rows or dims");
+  }
+  for (const ColumnHeader& c : h.columns()) {
+    const std::uint64_t expected = static_cast<std::uint64_t>(h.rows()) * c.width() * 4;
+    if (c.width() < 0 || c.bytes() != expected) {
+      return Status::Error(path + ": column '" + c.name() + "' holds " + std::to_string(c.bytes()) +
+                           " bytes, expected rows x width x 4 = " + std::to_string(expected));
+    }
+    if (c.offset() > file_size || c.bytes() > file_size - c.offset()) {
+      return Status::Error(path + ": column '" + c.name() + "' runs past the end of the file (" +
+                           std::to_string(file_size) + " bytes; truncated?)");
+    }
+  }
+  return Status::Ok();
+}
+
+const ColumnHeader* FindColumn(const SnapshotHeader& h, const std::string& name) {
+  for (const ColumnHeader& c : h.columns()) {
+    if (c.name() == name) return &c;
+  }
+  return nullptr;
+}
+
+// Reads column `name` (expected width) into dst, checking its CRC.
+Status ReadColumn(const std::string& path, const OpenSnapshot& snap, const std::string& name,
+                  std::int64_t width, float* dst) {
+  const ColumnHeader* c = FindColumn(snap.header, name);
+  if (c == nullptr) return Status::Error(path + ": snapshot has no column '" + name + "'");
+  if (c->width() != width) {
+    return Status::Error(path + ": column '" + name + "' has width " + std::to_string(c->width()) +
+                         ", expected " + std::to_string(width));
+  }
+  if (!ReadAllAt(snap.fd, dst, c->bytes(), c->offset())) {
+    return Status::Error(Errno("cannot read column '" + name + "' of", path));
+  }
+  if (Crc32(dst, c->bytes()) != c->crc32()) {
+    return Status::Error(path + ": column '" + name +
+                         "' fails its CRC32 check (the file is corrupt; restore another snapshot)");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status WriteTableSnapshot(const ReplayTable& table, const std::string& path,
+                          const RateLimiter* limiter, const std::string& source) {
+  const TableSpec& spec = table.spec();
+  SnapshotHeader h;
+  h.set_source(source);
+  h.set_format("table");
+  h.set_rows(table.size());
+  h.set_capacity(table.capacity());
+  h.set_offline_rows(table.offline_rows());
+  h.set_write_cursor(table.write_cursor());
+  h.set_total_inserted(table.total_appended());
+  h.set_obs_dim(spec.obs_dim);
+  h.set_action_dim(spec.action_dim);
+  h.set_qpos_dim(spec.qpos_dim);
+  h.set_qvel_dim(spec.qvel_dim);
+  if (limiter != nullptr) {
+    const RateLimiter::State& s = limiter->state();
+    h.set_limiter_inserts(s.inserts);
+    h.set_limiter_samples(s.samples);
+    h.set_limiter_deletes(s.deletes);
+    h.set_has_limiter(true);
+  }
+  std::vector<ColumnSource> cols;
+  for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
+    if (table.ColumnWidth(c) == 0) continue;
+    cols.push_back({ReplayTable::ColumnName(c), table.column_data(c), table.ColumnWidth(c)});
+  }
+  return WriteSnapshotFile(path, h, cols);
+}
+
+Status ReadTableSnapshot(const std::string& path, ReplayTable& table,
+                         RateLimiter::State* limiter_state) {
+  OpenSnapshot snap;
+  DFC_RETURN_IF_ERROR(OpenAndValidate(path, snap));
+  const SnapshotHeader& h = snap.header;
+  const TableSpec& spec = table.spec();
+  if (h.obs_dim() != spec.obs_dim || h.action_dim() != spec.action_dim ||
+      h.qpos_dim() != spec.qpos_dim || h.qvel_dim() != spec.qvel_dim) {
+    return Status::Error(
+        path + ": snapshot dims (obs " + std::to_string(h.obs_dim()) + ", action " +
+        std::to_string(h.action_dim()) + ", qpos " + std::to_string(h.qpos_dim()) + ", qvel " +
+        std::to_string(h.qvel_dim()) + ") do not match the table (obs " +
+        std::to_string(spec.obs_dim) + ", action " + std::to_string(spec.action_dim) + ", qpos " +
+        std::to_string(spec.qpos_dim) + ", qvel " + std::to_string(spec.qvel_dim) + ")");
+  }
+  const bool wrapped = h.capacity() > 0 && h.rows() == h.capacity() && h.total_inserted() > 0;
+  if (h.rows() > table.capacity() || (wrapped && h.capacity() != table.capacity())) {
+    return Status::Error(path + ": snapshot of " + std::to_string(h.rows()) +
+                         " rows (ring capacity " + std::to_string(h.capacity()) +
+                         ") does not fit a table of capacity " + std::to_string(table.capacity()) +
+                         "; use the snapshot's capacity");
+  }
+  for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
+    if (table.ColumnWidth(c) == 0) continue;
+    DFC_RETURN_IF_ERROR(ReadColumn(path, snap, ReplayTable::ColumnName(c), table.ColumnWidth(c),
+                                   table.column_data(c)));
+  }
+  std::int64_t cursor = h.capacity() > 0 ? h.write_cursor() : h.rows();
+  if (cursor >= table.capacity()) cursor %= table.capacity();
+  table.RestoreRows(h.rows(), h.capacity() > 0 ? h.offline_rows() : h.rows(), cursor,
+                    h.total_inserted());
+  if (limiter_state != nullptr) {
+    *limiter_state = {h.limiter_inserts(), h.limiter_samples(), h.limiter_deletes()};
+  }
+  return Status::Ok();
+}
+
+Status WriteDatasetSnapshot(const Dataset& d, const std::string& path) {
+  DFC_RETURN_IF_ERROR(d.Validate());
+  SnapshotHeader h;
+  h.set_source(d.source);
+  h.set_format(d.format);
+  h.set_rows(d.size());
+  h.set_obs_dim(d.obs_dim);
+  h.set_action_dim(d.action_dim);
+  h.set_qpos_dim(d.qpos_dim);
+  h.set_qvel_dim(d.qvel_dim);
+  std::vector<ColumnSource> cols = {{"observations", d.observations.data(), d.obs_dim},
+                                    {"actions", d.actions.data(), d.action_dim},
+                                    {"rewards", d.rewards.data(), 1},
+                                    {"next_observations", d.next_observations.data(), d.obs_dim},
+                                    {"masks", d.masks.data(), 1},
+                                    {"terminals", d.terminals.data(), 1}};
+  if (d.qpos_dim > 0) cols.push_back({"qpos", d.qpos.data(), d.qpos_dim});
+  if (d.qvel_dim > 0) cols.push_back({"qvel", d.qvel.data(), d.qvel_dim});
+  return WriteSnapshotFile(path, h, cols);
+}
+
+StatusOr<Dataset> ReadSnapshotAsDataset(const std::string& path) {
+  OpenSnapshot snap;
+  DFC_RETURN_IF_ERROR(OpenAndValidate(path, snap));
+  const SnapshotHeader& h = snap.header;
+  Dataset d;
+  d.source = path;
+  d.format = "snapshot";
+  d.obs_dim = h.obs_dim();
+  d.action_dim = h.action_dim();
+  d.qpos_dim = h.qpos_dim();
+  d.qvel_dim = h.qvel_dim();
+  const auto rows = static_cast<std::size_t>(h.rows());
+  struct Target {
+    const char* name;
+    std::vector<float>* column;
+    int width;
+  };
+  std::vector<Target> targets = {{"observations", &d.observations, d.obs_dim},
+                                 {"actions", &d.actions, d.action_dim},
+                                 {"rewards", &d.rewards, 1},
+                                 {"next_observations", &d.next_observations, d.obs_dim},
+                                 {"masks", &d.masks, 1},
+                                 {"terminals", &d.terminals, 1}};
+  if (d.qpos_dim > 0) targets.push_back({"qpos", &d.qpos, d.qpos_dim});
+  if (d.qvel_dim > 0) targets.push_back({"qvel", &d.qvel, d.qvel_dim});
+  // A full ring that has wrapped stores its oldest row at the write cursor: rotate to time order.
+  const bool wrapped = h.capacity() > 0 && h.rows() == h.capacity() && h.write_cursor() > 0 &&
+                       h.total_inserted() > 0;
+  for (const Target& t : targets) {
+    t.column->resize(rows * t.width);
+    DFC_RETURN_IF_ERROR(ReadColumn(path, snap, t.name, t.width, t.column->data()));
+    if (wrapped) {
+      std::rotate(t.column->begin(), t.column->begin() + h.write_cursor() * t.width,
+                  t.column->end());
+    }
+  }
+  DFC_RETURN_IF_ERROR(d.Validate());
+  return d;
+}
+
+StatusOr<SnapshotHeader> ReadSnapshotHeader(const std::string& path) {
+  OpenSnapshot snap;
+  DFC_RETURN_IF_ERROR(OpenAndValidate(path, snap));
+  return snap.header;
+}
+
+}  // namespace dfc::replay

@@ -1,0 +1,181 @@
+#include "replay/table.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+namespace dfc::replay {
+namespace {
+
+// Uniform integer in [0, n) without modulo bias worth speaking of (Lemire's multiply-high).
+__extension__ typedef unsigned __int128 Uint128;  // GCC/Clang built-in; __extension__ for -pedantic
+inline std::int64_t UniformIndex(Rng& rng, std::int64_t n) {
+  return static_cast<std::int64_t>(
+      (static_cast<Uint128>(rng.Next()) * static_cast<std::uint64_t>(n)) >> 64);
+}
+
+}  // namespace
+
+ReplayTable::ReplayTable(TableSpec spec) : spec_(spec) {
+  DFC_CHECK(spec_.capacity > 0 && spec_.obs_dim > 0 && spec_.action_dim > 0)
+      << "replay table needs a positive capacity and dims";
+  for (int c = 0; c < kNumColumns; ++c) {
+    columns_[c] = AlignedBuffer<float>(static_cast<std::size_t>(spec_.capacity) * ColumnWidth(c));
+  }
+}
+
+const char* ReplayTable::ColumnName(int column) {
+  static const char* kNames[kNumColumns] = {
+      "observations", "actions",   "rewards", "next_observations",
+      "masks",        "terminals", "qpos",    "qvel"};
+  return kNames[column];
+}
+
+int ReplayTable::ColumnWidth(int column) const {
+  switch (column) {
+    case kObservations:
+    case kNextObservations:
+      return spec_.obs_dim;
+    case kActions:
+      return spec_.action_dim;
+    case kQpos:
+      return spec_.qpos_dim;
+    case kQvel:
+      return spec_.qvel_dim;
+    default:
+      return 1;
+  }
+}
+
+std::int64_t ReplayTable::size() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return size_;
+}
+std::int64_t ReplayTable::total_appended() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return total_appended_;
+}
+std::int64_t ReplayTable::write_cursor() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return cursor_;
+}
+
+Status ReplayTable::LoadOffline(const Dataset& d) {
+  if (d.obs_dim != spec_.obs_dim || d.action_dim != spec_.action_dim) {
+    return Status::Error(d.source + ": dataset dims (obs " + std::to_string(d.obs_dim) +
+                         ", action " + std::to_string(d.action_dim) +
+                         ") do not match the replay table (obs " + std::to_string(spec_.obs_dim) +
+                         ", action " + std::to_string(spec_.action_dim) + ")");
+  }
+  if (d.size() > spec_.capacity) {
+    return Status::Error(d.source + ": " + std::to_string(d.size()) +
+                         " transitions do not fit the replay capacity of " +
+                         std::to_string(spec_.capacity) + "; raise the capacity");
+  }
+  if ((spec_.qpos_dim > 0 && d.qpos_dim != spec_.qpos_dim) ||
+      (spec_.qvel_dim > 0 && d.qvel_dim != spec_.qvel_dim)) {
+    return Status::Error(d.source + ": dataset qpos/qvel dims (" + std::to_string(d.qpos_dim) +
+                         "/" + std::to_string(d.qvel_dim) + ") do not match the table's (" +
+                         std::to_string(spec_.qpos_dim) + "/" + std::to_string(spec_.qvel_dim) +
+                         ")");
+  }
+  const std::vector<float>* sources[kNumColumns] = {
+      &d.observations, &d.actions,   &d.rewards, &d.next_observations,
+      &d.masks,        &d.terminals, &d.qpos,    &d.qvel};
+  for (int c = 0; c < kNumColumns; ++c) {
+    if (ColumnWidth(c) == 0) continue;
+    std::memcpy(columns_[c].data(), sources[c]->data(), sources[c]->size() * sizeof(float));
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  offline_rows_ = d.size();
+  size_ = d.size();
+  cursor_ = d.size() % spec_.capacity;
+  total_appended_ = 0;
+  return Status::Ok();
+}
+
+void ReplayTable::Append(const TransitionView& t) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const std::int64_t row = cursor_;
+  auto put = [&](int c, const float* src) {
+    const int w = ColumnWidth(c);
+    if (w > 0 && src != nullptr) {
+      std::memcpy(columns_[c].data() + row * w, src, sizeof(float) * w);
+    }
+  };
+  put(kObservations, t.observation);
+  put(kActions, t.action);
+  put(kNextObservations, t.next_observation);
+  put(kQpos, t.qpos);
+  put(kQvel, t.qvel);
+  columns_[kRewards][row] = t.reward;
+  columns_[kMasks][row] = t.mask;
+  columns_[kTerminals][row] = t.terminal;
+  cursor_ = (cursor_ + 1) % spec_.capacity;
+  if (size_ < spec_.capacity) ++size_;
+  ++total_appended_;
+}
+
+Batch ReplayTable::MakeBatch(int rows) const {
+  DFC_CHECK(rows > 0) << "batch needs rows";
+  Batch b;
+  b.rows = rows;
+  const auto n = static_cast<std::size_t>(rows);
+  b.observations = AlignedBuffer<float>(n * spec_.obs_dim);
+  b.actions = AlignedBuffer<float>(n * spec_.action_dim);
+  b.rewards = AlignedBuffer<float>(n);
+  b.next_observations = AlignedBuffer<float>(n * spec_.obs_dim);
+  b.masks = AlignedBuffer<float>(n);
+  b.terminals = AlignedBuffer<float>(n);
+  return b;
+}
+
+void ReplayTable::CopyRow(std::int64_t src, int out, Batch& b) const {
+  const int o = spec_.obs_dim, a = spec_.action_dim;
+  std::memcpy(b.observations.data() + static_cast<std::size_t>(out) * o,
+              columns_[kObservations].data() + src * o, sizeof(float) * o);
+  std::memcpy(b.next_observations.data() + static_cast<std::size_t>(out) * o,
+              columns_[kNextObservations].data() + src * o, sizeof(float) * o);
+  std::memcpy(b.actions.data() + static_cast<std::size_t>(out) * a,
+              columns_[kActions].data() + src * a, sizeof(float) * a);
+  b.rewards[out] = columns_[kRewards][src];
+  b.masks[out] = columns_[kMasks][src];
+  b.terminals[out] = columns_[kTerminals][src];
+}
+
+void ReplayTable::Sample(Rng& rng, Batch& batch) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  DFC_CHECK(size_ > 0) << "Sample from an empty replay table";
+  // Draw indices in chunks, then copy with the rows a few ahead already requested from memory:
+  // the table is far larger than the caches and each row is a handful of cache misses.
+  constexpr int kChunk = 64, kAhead = 8;
+  std::int64_t idx[kChunk];
+  const int o = spec_.obs_dim;
+  for (int begin = 0; begin < batch.rows; begin += kChunk) {
+    const int n = std::min(kChunk, batch.rows - begin);
+    for (int i = 0; i < n; ++i) idx[i] = UniformIndex(rng, size_);
+    for (int i = 0; i < n; ++i) {
+      if (i + kAhead < n) {
+        const std::int64_t r = idx[i + kAhead];
+        __builtin_prefetch(columns_[kObservations].data() + r * o);
+        __builtin_prefetch(columns_[kNextObservations].data() + r * o);
+        __builtin_prefetch(columns_[kActions].data() + r * spec_.action_dim);
+      }
+      CopyRow(idx[i], begin + i, batch);
+    }
+  }
+}
+
+void ReplayTable::RestoreRows(std::int64_t size, std::int64_t offline_rows,
+                              std::int64_t write_cursor, std::int64_t total_appended) {
+  DFC_CHECK(size >= 0 && size <= spec_.capacity && write_cursor >= 0 &&
+            write_cursor < spec_.capacity)
+      << "inconsistent restore";
+  std::lock_guard<std::mutex> lock(mu_);
+  size_ = size;
+  offline_rows_ = offline_rows;
+  cursor_ = write_cursor;
+  total_appended_ = total_appended;
+}
+
+}  // namespace dfc::replay

@@ -1,0 +1,430 @@
+#include "replay/datasets/npz_dataset.h"
+
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <utility>
+
+#include "replay/datasets/npz.h"
+
+namespace dfc::replay {
+namespace {
+
+// One array of the file as float32 rows.
+struct Column {
+  std::vector<float> values;
+  std::int64_t rows = 0;
+  int width = 1;
+};
+
+std::string KeyContext(const std::string& path, const std::string& key) {
+  return path + ": key '" + key + "'";
+}
+
+std::string ShapeString(const std::vector<std::int64_t>& shape) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + (shape.size() == 1 ? ",)" : ")");
+}
+
+std::string KeyList(const NpzReader& reader) {
+  std::string s;
+  for (const std::string& k : reader.keys()) s += (s.empty() ? "" : ", ") + k;
+  return s.empty() ? "no arrays" : s;
+}
+
+// Reads `key` as float32. `matrix`: shape (N, width) with width >= 1, as observations are;
+// otherwise one value per row, shape (N,) or (N, 1). Non-finite values are reported with their row
+// in the file, which is more useful than the row after OGBench's reshuffling.
+StatusOr<Column> ReadColumn(NpzReader& reader, const std::string& key, bool matrix,
+                            const std::string& expected_shape) {
+  const std::string context = KeyContext(reader.path(), key);
+  StatusOr<NpyArray> array = reader.Read(key);
+  if (!array.ok()) return array.status();
+  const std::vector<std::int64_t>& shape = array->shape;
+  const bool rank_ok = matrix ? shape.size() == 2 && shape[1] >= 1
+                              : shape.size() == 1 || (shape.size() == 2 && shape[1] == 1);
+  if (!rank_ok) {
+    return Status::Error(context + ": shape " + ShapeString(shape) + ", expected " +
+                         expected_shape);
+  }
+  StatusOr<std::vector<float>> values = ToFloat32(*array, context);
+  if (!values.ok()) return values.status();
+  Column c;
+  c.rows = shape[0];
+  c.width = matrix ? static_cast<int>(shape[1]) : 1;
+  c.values = std::move(values).value();
+  for (std::size_t i = 0; i < c.values.size(); ++i) {
+    if (!std::isfinite(c.values[i])) {
+      std::ostringstream msg;
+      msg << context << ": non-finite value (" << c.values[i] << ") at row " << i / c.width
+          << "; the file is corrupt or was written with NaN/Inf";
+      return Status::Error(msg.str());
+    }
+  }
+  return c;
+}
+
+// Episode flags must be 0 / 1 (any dtype); anything else means the column is not what we think.
+Status CheckBinary(const std::string& path, const std::string& key, const Column& c) {
+  for (std::size_t i = 0; i < c.values.size(); ++i) {
+    if (c.values[i] != 0.0f && c.values[i] != 1.0f) {
+      std::ostringstream msg;
+      msg << KeyContext(path, key) << ": value " << c.values[i] << " at row " << i
+          << ", expected 0 or 1";
+      return Status::Error(msg.str());
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckRows(const std::string& path, const std::string& key, const Column& c,
+                 std::int64_t rows) {
+  if (c.rows == rows) return Status::Ok();
+  return Status::Error(KeyContext(path, key) + ": has " + std::to_string(c.rows) +
+                       " rows but 'observations' has " + std::to_string(rows) +
+                       "; every array must have the same first dimension (ragged file)");
+}
+
+Status RequireKeys(const NpzReader& reader, const std::vector<std::string>& keys,
+                   const std::string& layout) {
+  for (const std::string& key : keys) {
+    if (!reader.Has(key)) {
+      return Status::Error(KeyContext(reader.path(), key) + ": missing; " + layout +
+                           " (the file has: " + KeyList(reader) + ")");
+    }
+  }
+  return Status::Ok();
+}
+
+std::string BaseName(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// OGBench names its files after the env: `<env>.npz` and `<env>-val.npz`.
+std::optional<tasks::TaskInfo> TaskFromFileName(const std::string& path) {
+  std::string name = BaseName(path);
+  auto strip = [&name](const std::string& suffix) {
+    if (name.size() > suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      name.resize(name.size() - suffix.size());
+    }
+  };
+  strip(".npz");
+  strip("-val");
+  StatusOr<tasks::TaskInfo> task = tasks::FindTask(name);
+  if (!task.ok()) return std::nullopt;
+  return std::move(task).value();
+}
+
+// The task to check against: the one given, else the one the file name names.
+struct ResolvedTask {
+  std::optional<tasks::TaskInfo> info;
+  bool inferred = false;
+  std::string Describe() const {
+    return "env '" + info->name + "'" + (inferred ? " (inferred from the file name)" : "");
+  }
+};
+
+ResolvedTask ResolveTask(const std::string& path, const tasks::TaskInfo* task) {
+  ResolvedTask r;
+  if (task != nullptr) {
+    r.info = *task;
+  } else {
+    r.info = TaskFromFileName(path);
+    r.inferred = r.info.has_value();
+  }
+  return r;
+}
+
+Status CheckDim(const std::string& path, const std::string& key, const ResolvedTask& task,
+                int file_dim, int task_dim, const char* dim_name) {
+  if (task_dim <= 0 || file_dim == task_dim) return Status::Ok();
+  return Status::Error(KeyContext(path, key) + ": has width " + std::to_string(file_dim) + " but " +
+                       task.Describe() + " has " + dim_name + " " + std::to_string(task_dim) +
+                       "; the file is for a different env");
+}
+
+Status CheckTaskDims(const std::string& path, const ResolvedTask& task, const Column& obs,
+                     const Column& actions) {
+  if (!task.info) return Status::Ok();
+  DFC_RETURN_IF_ERROR(
+      CheckDim(path, "observations", task, obs.width, task.info->obs_dim, "obs_dim"));
+  return CheckDim(path, "actions", task, actions.width, task.info->action_dim, "action_dim");
+}
+
+// Reads the optional qpos / qvel of a file into `d` (all rows; the caller selects).
+Status ReadOptionalMatrix(NpzReader& reader, const std::string& key, std::int64_t rows,
+                          std::optional<Column>& out) {
+  if (!reader.Has(key)) return Status::Ok();
+  StatusOr<Column> c = ReadColumn(reader, key, true, "(N, " + key + "_dim)");
+  if (!c.ok()) return c.status();
+  DFC_RETURN_IF_ERROR(CheckRows(reader.path(), key, *c, rows));
+  out = std::move(c).value();
+  return Status::Ok();
+}
+
+void AppendRow(const Column& c, std::int64_t row, std::vector<float>& out) {
+  const auto begin = c.values.begin() + row * c.width;
+  out.insert(out.end(), begin, begin + c.width);
+}
+
+StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
+  const std::string& path = reader.path();
+  DFC_RETURN_IF_ERROR(RequireKeys(reader,
+                                  {"observations", "actions", "rewards", "next_observations"},
+                                  "the generic npz layout needs observations, actions, rewards, "
+                                  "next_observations and terminals and/or masks"));
+  if (!reader.Has("terminals") && !reader.Has("masks")) {
+    return Status::Error(KeyContext(path, "masks") +
+                         ": missing, and so is 'terminals'; the generic npz layout needs at least "
+                         "one of them (the file has: " +
+                         KeyList(reader) + ")");
+  }
+  StatusOr<Column> obs = ReadColumn(reader, "observations", true, "(N, obs_dim)");
+  if (!obs.ok()) return obs.status();
+  const std::int64_t n = obs->rows;
+  StatusOr<Column> actions = ReadColumn(reader, "actions", true, "(N, action_dim)");
+  if (!actions.ok()) return actions.status();
+  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", *actions, n));
+  StatusOr<Column> rewards = ReadColumn(reader, "rewards", false, "(N,) or (N, 1)");
+  if (!rewards.ok()) return rewards.status();
+  DFC_RETURN_IF_ERROR(CheckRows(path, "rewards", *rewards, n));
+  StatusOr<Column> next = ReadColumn(reader, "next_observations", true, "(N, obs_dim)");
+  if (!next.ok()) return next.status();
+  DFC_RETURN_IF_ERROR(CheckRows(path, "next_observations", *next, n));
+  if (next->width != obs->width) {
+    return Status::Error(KeyContext(path, "next_observations") + ": has width " +
+                         std::to_string(next->width) + " but 'observations' has " +
+                         std::to_string(obs->width));
+  }
+  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, *obs, *actions));
+
+  std::optional<Column> terminals, masks, qpos, qvel;
+  for (const char* key : {"terminals", "masks"}) {
+    if (!reader.Has(key)) continue;
+    StatusOr<Column> c = ReadColumn(reader, key, false, "(N,) or (N, 1)");
+    if (!c.ok()) return c.status();
+    DFC_RETURN_IF_ERROR(CheckRows(path, key, *c, n));
+    DFC_RETURN_IF_ERROR(CheckBinary(path, key, *c));
+    (std::string(key) == "terminals" ? terminals : masks) = std::move(c).value();
+  }
+  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
+  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
+
+  Dataset d;
+  d.format = "npz";
+  d.obs_dim = obs->width;
+  d.action_dim = actions->width;
+  d.observations = std::move(obs->values);
+  d.actions = std::move(actions->values);
+  d.rewards = std::move(rewards->values);
+  d.next_observations = std::move(next->values);
+  if (terminals) {
+    d.terminals = std::move(terminals->values);
+  } else {
+    // FQL's boundary rule: a transition ends an episode when the next row does not continue it.
+    d.terminals.assign(n, 0.0f);
+    for (std::int64_t i = 0; i + 1 < n; ++i) {
+      for (int j = 0; j < d.obs_dim; ++j) {
+        if (d.observations[(i + 1) * d.obs_dim + j] != d.next_observations[i * d.obs_dim + j]) {
+          d.terminals[i] = 1.0f;
+          break;
+        }
+      }
+    }
+    if (n > 0) d.terminals[n - 1] = 1.0f;
+  }
+  if (masks) {
+    d.masks = std::move(masks->values);
+  } else {
+    d.masks.resize(n);
+    for (std::int64_t i = 0; i < n; ++i) d.masks[i] = 1.0f - d.terminals[i];
+  }
+  if (qpos) {
+    d.qpos_dim = qpos->width;
+    d.qpos = std::move(qpos->values);
+  }
+  if (qvel) {
+    d.qvel_dim = qvel->width;
+    d.qvel = std::move(qvel->values);
+  }
+  return d;
+}
+
+StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
+  const std::string& path = reader.path();
+  DFC_RETURN_IF_ERROR(RequireKeys(
+      reader, {"observations", "actions", "terminals"},
+      "an OGBench npz needs observations, actions, terminals and qpos (a generic npz needs "
+      "observations, actions, rewards, next_observations and terminals and/or masks)"));
+  const bool relabel = task.info && task.info->success.has_value();
+  const bool stored_rewards = reader.Has("rewards");
+  if (!relabel && !stored_rewards) {
+    if (!task.info) {
+      return Status::Error(KeyContext(path, "rewards") +
+                           ": missing, and the file name does not name a known env; give the env "
+                           "(--env NAME, e.g. pointmaze-medium-navigate-singletask-task1-v0) to "
+                           "relabel rewards and masks from qpos");
+    }
+    return Status::Error(KeyContext(path, "rewards") + ": missing, and " + task.Describe() +
+                         " has no OGBench success rule to relabel them from");
+  }
+  if (relabel && !reader.Has("qpos")) {
+    return Status::Error(KeyContext(path, "qpos") +
+                         ": missing; it is needed to relabel rewards "
+                         "and masks for " +
+                         task.Describe() + " (the file has: " + KeyList(reader) + ")");
+  }
+  if (!relabel) {
+    DFC_RETURN_IF_ERROR(RequireKeys(reader, {"masks"},
+                                    "stored rewards need stored masks (or give --env to relabel "
+                                    "both from qpos)"));
+  }
+
+  StatusOr<Column> obs = ReadColumn(reader, "observations", true, "(N, obs_dim)");
+  if (!obs.ok()) return obs.status();
+  const std::int64_t n = obs->rows;
+  StatusOr<Column> actions = ReadColumn(reader, "actions", true, "(N, action_dim)");
+  if (!actions.ok()) return actions.status();
+  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", *actions, n));
+  StatusOr<Column> stored_terminals = ReadColumn(reader, "terminals", false, "(N,) or (N, 1)");
+  if (!stored_terminals.ok()) return stored_terminals.status();
+  DFC_RETURN_IF_ERROR(CheckRows(path, "terminals", *stored_terminals, n));
+  DFC_RETURN_IF_ERROR(CheckBinary(path, "terminals", *stored_terminals));
+  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, *obs, *actions));
+  std::optional<Column> qpos, qvel, rewards, masks;
+  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
+  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
+  if (relabel) {
+    const tasks::MazeSuccessRule& rule = *task.info->success;
+    DFC_RETURN_IF_ERROR(CheckDim(path, "qpos", task, qpos->width, task.info->qpos_dim, "qpos_dim"));
+    if (qpos->width < rule.xy_offset + 2) {
+      return Status::Error(KeyContext(path, "qpos") + ": has width " + std::to_string(qpos->width) +
+                           ", the success rule of " + task.Describe() + " reads qpos[" +
+                           std::to_string(rule.xy_offset) + ".." +
+                           std::to_string(rule.xy_offset + 1) + "]");
+    }
+  } else {
+    for (const char* key : {"rewards", "masks"}) {
+      StatusOr<Column> c = ReadColumn(reader, key, false, "(N,) or (N, 1)");
+      if (!c.ok()) return c.status();
+      DFC_RETURN_IF_ERROR(CheckRows(path, key, *c, n));
+      if (std::string(key) == "masks") DFC_RETURN_IF_ERROR(CheckBinary(path, key, *c));
+      (std::string(key) == "rewards" ? rewards : masks) = std::move(c).value();
+    }
+  }
+  const std::vector<float>& stored = stored_terminals->values;
+  if (n > 0 && stored[n - 1] == 0.0f) {
+    return Status::Error(KeyContext(path, "terminals") + ": the last row (" +
+                         std::to_string(n - 1) +
+                         ") is 0; OGBench files end every episode with a row marked 1, so the file "
+                         "looks cut mid-episode");
+  }
+
+  // Regular mode: a row marked terminal is the last stored step of its episode and has no stored
+  // successor, so it is not a transition; every other row's successor is the next row, and it is
+  // the trajectory's last transition exactly when that next row is the marked one.
+  Dataset d;
+  d.format = "ogbench_npz";
+  d.obs_dim = obs->width;
+  d.action_dim = actions->width;
+  d.qpos_dim = qpos ? qpos->width : 0;
+  d.qvel_dim = qvel ? qvel->width : 0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (stored[i] != 0.0f) continue;
+    AppendRow(*obs, i, d.observations);
+    AppendRow(*obs, i + 1, d.next_observations);
+    AppendRow(*actions, i, d.actions);
+    d.terminals.push_back(stored[i + 1]);
+    if (qpos) AppendRow(*qpos, i, d.qpos);
+    if (qvel) AppendRow(*qvel, i, d.qvel);
+    if (relabel) {
+      // r(s), not r(s'): OGBench labels a transition by the state before the action.
+      const bool success = task.info->success->Success(&qpos->values[i * qpos->width]);
+      d.rewards.push_back(success ? 0.0f : -1.0f);
+      d.masks.push_back(success ? 0.0f : 1.0f);
+    } else {
+      d.rewards.push_back(rewards->values[i]);
+      d.masks.push_back(masks->values[i]);
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo* task) {
+  StatusOr<NpzReader> reader = NpzReader::Open(path);
+  if (!reader.ok()) return reader.status();
+  const ResolvedTask resolved = ResolveTask(path, task);
+  const bool generic = reader->Has("rewards") && reader->Has("next_observations");
+  StatusOr<Dataset> loaded =
+      generic ? LoadGeneric(*reader, resolved) : LoadOgbench(*reader, resolved);
+  if (!loaded.ok()) return loaded.status();
+  Dataset d = std::move(loaded).value();
+  d.source = path;
+  if (d.size() == 0) {
+    return Status::Error(path + ": key 'observations': the file holds no transitions");
+  }
+  DFC_RETURN_IF_ERROR(d.Validate());
+  d.ClipActions();
+  return d;
+}
+
+Status SaveNpzDataset(const Dataset& d, const std::string& path, bool compress) {
+  DFC_RETURN_IF_ERROR(d.Validate().WithContext("saving " + path));
+  const std::int64_t n = d.size();
+  std::vector<std::pair<std::string, NpyArray>> arrays = {
+      {"observations", MakeNpyF32(d.observations, {n, d.obs_dim})},
+      {"actions", MakeNpyF32(d.actions, {n, d.action_dim})},
+      {"rewards", MakeNpyF32(d.rewards, {n})},
+      {"next_observations", MakeNpyF32(d.next_observations, {n, d.obs_dim})},
+      {"masks", MakeNpyF32(d.masks, {n})},
+      {"terminals", MakeNpyF32(d.terminals, {n})},
+  };
+  if (d.qpos_dim > 0) arrays.emplace_back("qpos", MakeNpyF32(d.qpos, {n, d.qpos_dim}));
+  if (d.qvel_dim > 0) arrays.emplace_back("qvel", MakeNpyF32(d.qvel, {n, d.qvel_dim}));
+  return WriteNpz(path, arrays, compress);
+}
+
+void OgbenchEpisodes::Append(const float* observation, const float* action, const float* step_qpos,
+                             const float* step_qvel, bool last_of_episode) {
+  DFC_CHECK(observation != nullptr && action != nullptr) << "Append: null observation or action";
+  DFC_CHECK(qpos_dim == 0 || step_qpos != nullptr) << "Append: qpos_dim > 0 needs qpos";
+  DFC_CHECK(qvel_dim == 0 || step_qvel != nullptr) << "Append: qvel_dim > 0 needs qvel";
+  observations.insert(observations.end(), observation, observation + obs_dim);
+  actions.insert(actions.end(), action, action + action_dim);
+  if (qpos_dim > 0) qpos.insert(qpos.end(), step_qpos, step_qpos + qpos_dim);
+  if (qvel_dim > 0) qvel.insert(qvel.end(), step_qvel, step_qvel + qvel_dim);
+  terminals.push_back(last_of_episode ? 1 : 0);
+}
+
+Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
+  const std::int64_t n = raw.rows();
+  auto check = [&](const char* key, const std::vector<float>& column, int dim) {
+    if (static_cast<std::int64_t>(column.size()) == n * dim) return Status::Ok();
+    return Status::Error("saving " + path + ": key '" + key + "' has " +
+                         std::to_string(column.size()) + " values, expected " + std::to_string(n) +
+                         " rows x " + std::to_string(dim));
+  };
+  if (raw.obs_dim <= 0 || raw.action_dim <= 0) {
+    return Status::Error("saving " + path + ": obs_dim and action_dim must be positive");
+  }
+  DFC_RETURN_IF_ERROR(check("observations", raw.observations, raw.obs_dim));
+  DFC_RETURN_IF_ERROR(check("actions", raw.actions, raw.action_dim));
+  DFC_RETURN_IF_ERROR(check("qpos", raw.qpos, raw.qpos_dim));
+  DFC_RETURN_IF_ERROR(check("qvel", raw.qvel, raw.qvel_dim));
+  std::vector<bool> terminals(raw.terminals.begin(), raw.terminals.end());
+  std::vector<std::pair<std::string, NpyArray>> arrays = {
+      {"observations", MakeNpyF32(raw.observations, {n, raw.obs_dim})},
+      {"actions", MakeNpyF32(raw.actions, {n, raw.action_dim})},
+      {"terminals", MakeNpyBool(terminals, {n})},
+  };
+  if (raw.qpos_dim > 0) arrays.emplace_back("qpos", MakeNpyF32(raw.qpos, {n, raw.qpos_dim}));
+  if (raw.qvel_dim > 0) arrays.emplace_back("qvel", MakeNpyF32(raw.qvel, {n, raw.qvel_dim}));
+  return WriteNpz(path, arrays, /*compress=*/true);
+}
+
+}  // namespace dfc::replay

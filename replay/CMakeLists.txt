@@ -10,6 +10,8 @@ dfc_add_library(dfc_replay
     datasets/npz.cc
     datasets/npz_dataset.cc
     # --- HDF5 / D4RL / Minari loaders ---
+    datasets/hdf5_file.cc
+    datasets/hdf5_dataset.cc
     # --- table, rate limiter, snapshot, format dispatch ---
     rate_limiter.cc
     snapshot.cc
@@ -21,6 +23,7 @@ dfc_add_library(dfc_replay
     PkgConfig::LIBZIP
     ZLIB::ZLIB
     protobuf::libprotobuf
+    nlohmann_json::nlohmann_json
 )
 # The generated snapshot.pb.h lands in the build tree.
 target_include_directories(dfc_replay PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)

@@ -23,6 +23,8 @@ dfc_test(replay/datasets/npy_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_dataset_test.cc DEPS dfc_replay)
 # --- replay/datasets: HDF5 / D4RL / Minari ---
+dfc_test(replay/datasets/hdf5_file_test.cc DEPS dfc_replay)
+dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)
 # --- replay: table, rate limiter, snapshot ---
 dfc_test(replay/rate_limiter_test.cc DEPS dfc_replay)
 dfc_test(replay/table_test.cc DEPS dfc_replay)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace dfc::replay {
 namespace {
@@ -49,9 +50,10 @@ StatusOr<Dtype> DecodeDtype(const std::string& descr) {
     return unsupported("expected bool, integer or float of 1, 2, 4 or 8 bytes");
   }
   d.size = digits[0] - '0';
-  const bool size_ok = (kind == 'b' && d.size == 1) ||
-                       ((kind == 'i' || kind == 'u') && std::has_single_bit(unsigned(d.size))) ||
-                       (kind == 'f' && (d.size == 2 || d.size == 4 || d.size == 8));
+  const bool size_ok =
+      (kind == 'b' && d.size == 1) ||
+      ((kind == 'i' || kind == 'u') && std::has_single_bit(static_cast<unsigned>(d.size))) ||
+      (kind == 'f' && (d.size == 2 || d.size == 4 || d.size == 8));
   if (!size_ok) {
     return unsupported(
         "expected one of <f2 <f4 <f8 |b1 |i1 |u1 <i2 <u2 <i4 <u4 <i8 <u8 (complex, string, "

@@ -424,7 +424,8 @@ TEST_F(NpzDatasetCorruptTest, TruncatedNpyData) {
   for (const auto& [key, array] : OgbenchArrays()) {
     members.emplace_back(key + ".npy", SerializeNpy(array));
   }
-  members[3].second.resize(members[3].second.size() - 8);  // qpos loses its last row
+  std::vector<char>& qpos = members[3].second;
+  qpos.erase(qpos.end() - 8, qpos.end());  // qpos loses its last row
   WriteZipMembers(path, members);
   EXPECT_TRUE(ErrorMentions(Load(path), {path, "'qpos'", "truncated"}));
 }

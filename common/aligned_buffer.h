@@ -1,4 +1,7 @@
-// AlignedBuffer<T>: an owned, 64-byte-aligned, zero-initialised array that never reallocates.
+// AlignedBuffer<T>: an owned, aligned, zero-initialised array that never reallocates. Alignment is
+// 64 bytes (a cache line, an AVX-512 vector), and 2 MiB for buffers of 2 MiB or more: a huge-page
+// boundary, which also satisfies O_DIRECT's block alignment for snapshot I/O straight from and into
+// the buffer.
 //
 // Why not std::vector: training workspaces are sized once for the largest batch and then reused for
 // every step, and on this project's VMs a first touch of a 4 KiB page costs 10-13 us
@@ -23,13 +26,14 @@ template <typename T>
 class AlignedBuffer {
  public:
   static constexpr std::size_t kAlignment = 64;
+  static constexpr std::size_t kLargeAlignment = std::size_t{2} << 20;
 
   AlignedBuffer() = default;
   explicit AlignedBuffer(std::size_t size) : size_(size) {
     if (size_ == 0) return;
     const std::size_t bytes = RoundUp(size_ * sizeof(T));
-    data_ = static_cast<T*>(::operator new (bytes, std::align_val_t{kAlignment}));
-    if (bytes >= (std::size_t{2} << 20)) {
+    data_ = static_cast<T*>(::operator new (bytes, std::align_val_t{AlignmentFor(size_)}));
+    if (bytes >= kLargeAlignment) {
       // Advisory: a kernel without THP in madvise mode just ignores it.
       madvise(data_, bytes, MADV_HUGEPAGE);
     }
@@ -62,8 +66,11 @@ class AlignedBuffer {
   static std::size_t RoundUp(std::size_t bytes) {
     return (bytes + kAlignment - 1) / kAlignment * kAlignment;
   }
+  static std::size_t AlignmentFor(std::size_t size) {
+    return RoundUp(size * sizeof(T)) >= kLargeAlignment ? kLargeAlignment : kAlignment;
+  }
   void Release() {
-    if (data_ != nullptr) ::operator delete (data_, std::align_val_t{kAlignment});
+    if (data_ != nullptr) ::operator delete (data_, std::align_val_t{AlignmentFor(size_)});
     data_ = nullptr;
     size_ = 0;
   }

@@ -2,6 +2,8 @@
 add_executable(dfc
   dfc_main.cc
   bench_nn.cc
+  bench_replay.cc
+  dataset_cmd.cc
 )
-target_link_libraries(dfc PRIVATE dfc_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dfc PRIVATE dfc_common dfc_replay CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

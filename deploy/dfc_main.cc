@@ -6,6 +6,8 @@
 #include <iostream>
 
 #include "deploy/bench_nn.h"
+#include "deploy/bench_replay.h"
+#include "deploy/dataset_cmd.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks, reported against this machine's peak");
   bench->require_subcommand(1);
   dfc::deploy::AddBenchNnCommand(*bench);
+  dfc::deploy::AddBenchReplayCommand(*bench);
+  dfc::deploy::AddDatasetCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,9 @@ dfc_add_library(dfc_replay
     datasets/hdf5_file.cc
     datasets/hdf5_dataset.cc
     # --- table, rate limiter, snapshot, format dispatch ---
+    dataset_stats.cc
+    datasets/load.cc
+    direct_io.cc
     rate_limiter.cc
     snapshot.cc
     table.cc

@@ -9,13 +9,16 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <vector>
+
+#include "replay/direct_io.h"
 
 namespace dfc::replay {
 namespace {
 
 constexpr std::uint32_t kVersion = 1;
-constexpr std::uint64_t kAlign = 64;
+constexpr std::uint64_t kAlign = kBlock;  // O_DIRECT needs block-aligned offsets
 
 struct ColumnSource {
   const char* name;
@@ -38,32 +41,6 @@ std::uint32_t Crc32(const void* data, std::uint64_t bytes) {
     bytes -= n;
   }
   return static_cast<std::uint32_t>(crc);
-}
-
-bool WriteAll(int fd, const void* data, std::uint64_t bytes) {
-  const auto* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::write(fd, p, std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    bytes -= static_cast<std::uint64_t>(n);
-  }
-  return true;
-}
-
-bool ReadAllAt(int fd, void* data, std::uint64_t bytes, std::uint64_t offset) {
-  auto* p = static_cast<char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::pread(fd, p, std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30),
-                              static_cast<off_t>(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    bytes -= static_cast<std::uint64_t>(n);
-    offset += static_cast<std::uint64_t>(n);
-  }
-  return true;
 }
 
 std::uint64_t AlignUp(std::uint64_t x) { return (x + kAlign - 1) / kAlign * kAlign; }
@@ -100,41 +77,21 @@ Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
   std::memcpy(prefix.data() + 16, header_bytes.data(), length);
 
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::Error(Errno("cannot create", tmp));
-  auto fail = [&](const std::string& what) {
-    const Status s = Status::Error(Errno(what, tmp));
-    ::close(fd);
+  auto file = BlockFile::Create(tmp);
+  if (!file.ok()) return file.status();
+  auto fail = [&](const Status& s) {
     ::unlink(tmp.c_str());
     return s;
   };
-  static const char kZeros[kAlign] = {};
-  std::uint64_t written = 0;
-  auto pad_to = [&](std::uint64_t target) {
-    while (written < target) {
-      const std::uint64_t n = std::min<std::uint64_t>(target - written, kAlign);
-      if (!WriteAll(fd, kZeros, n)) return false;
-      written += n;
-    }
-    return true;
-  };
-  if (!WriteAll(fd, prefix.data(), prefix.size())) return fail("cannot write");
-  written = prefix.size();
-  for (int i = 0; i < header.columns_size(); ++i) {
-    const ColumnHeader& ch = header.columns(i);
-    if (!pad_to(ch.offset())) return fail("cannot write");
-    if (!WriteAll(fd, columns[i].data, ch.bytes())) return fail("cannot write");
-    written += ch.bytes();
+  Status s = file->WriteAt(prefix.data(), prefix.size(), 0);
+  for (int i = 0; s.ok() && i < header.columns_size(); ++i) {
+    s = file->WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset());
   }
-  if (::fsync(fd) != 0) return fail("cannot fsync");
-  if (::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    return Status::Error(Errno("cannot close", tmp));
-  }
+  if (!s.ok()) return fail(s);
+  s = file->SyncAndClose();
+  if (!s.ok()) return fail(s);
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const Status s = Status::Error(Errno("cannot rename " + tmp + " to", path));
-    ::unlink(tmp.c_str());
-    return s;
+    return fail(Status::Error(Errno("cannot rename " + tmp + " to", path)));
   }
   // Make the rename itself durable.
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
@@ -149,21 +106,18 @@ Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
 
 // An open snapshot: the header, validated against the file's size.
 struct OpenSnapshot {
-  int fd = -1;
+  std::optional<BlockFile> file;
   SnapshotHeader header;
-  ~OpenSnapshot() {
-    if (fd >= 0) ::close(fd);
-  }
 };
 
 Status OpenAndValidate(const std::string& path, OpenSnapshot& snap) {
-  snap.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (snap.fd < 0) return Status::Error(Errno("cannot open", path));
-  struct stat st {};
-  if (::fstat(snap.fd, &st) != 0) return Status::Error(Errno("cannot stat", path));
-  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  auto opened = BlockFile::Open(path);
+  if (!opened.ok()) return opened.status();
+  snap.file.emplace(std::move(*opened));
+  BlockFile& file = *snap.file;
+  const std::uint64_t file_size = file.size();
   char prefix[16];
-  if (file_size < 16 || !ReadAllAt(snap.fd, prefix, 16, 0) ||
+  if (file_size < 16 || !file.ReadAt(prefix, 16, 0).ok() ||
       std::memcmp(prefix, kSnapshotMagic, 8) != 0) {
     return Status::Error(path +
                          ": not a dfc snapshot (expected the magic 'DFCSNAP1' at the start)");
@@ -175,9 +129,9 @@ Status OpenAndValidate(const std::string& path, OpenSnapshot& snap) {
                          " bytes runs past the end of the " + std::to_string(file_size) +
                          "-byte file (truncated?)");
   }
-  std::string header_bytes(length, '\0');
-  if (!ReadAllAt(snap.fd, header_bytes.data(), length, 16) ||
-      !snap.header.ParseFromString(header_bytes)) {
+  std::string head(16 + length, '\0');
+  if (!file.ReadAt(head.data(), head.size(), 0).ok() ||
+      !snap.header.ParseFromArray(head.data() + 16, static_cast<int>(length))) {
     return Status::Error(path + ": snapshot header does not parse (corrupt file)");
   }
   const SnapshotHeader& h = snap.header;
@@ -193,6 +147,11 @@ Status OpenAndValidate(const std::string& path, OpenSnapshot& snap) {
     if (c.width() < 0 || c.bytes() != expected) {
       return Status::Error(path + ": column '" + c.name() + "' holds " + std::to_string(c.bytes()) +
                            " bytes, expected rows x width x 4 = " + std::to_string(expected));
+    }
+    if (c.offset() % kAlign != 0) {
+      return Status::Error(path + ": column '" + c.name() + "' starts at byte " +
+                           std::to_string(c.offset()) + ", not a multiple of " +
+                           std::to_string(kAlign) + " (corrupt header)");
     }
     if (c.offset() > file_size || c.bytes() > file_size - c.offset()) {
       return Status::Error(path + ": column '" + c.name() + "' runs past the end of the file (" +
@@ -210,7 +169,7 @@ const ColumnHeader* FindColumn(const SnapshotHeader& h, const std::string& name)
 }
 
 // Reads column `name` (expected width) into dst, checking its CRC.
-Status ReadColumn(const std::string& path, const OpenSnapshot& snap, const std::string& name,
+Status ReadColumn(const std::string& path, OpenSnapshot& snap, const std::string& name,
                   std::int64_t width, float* dst) {
   const ColumnHeader* c = FindColumn(snap.header, name);
   if (c == nullptr) return Status::Error(path + ": snapshot has no column '" + name + "'");
@@ -218,9 +177,8 @@ Status ReadColumn(const std::string& path, const OpenSnapshot& snap, const std::
     return Status::Error(path + ": column '" + name + "' has width " + std::to_string(c->width()) +
                          ", expected " + std::to_string(width));
   }
-  if (!ReadAllAt(snap.fd, dst, c->bytes(), c->offset())) {
-    return Status::Error(Errno("cannot read column '" + name + "' of", path));
-  }
+  const Status read = snap.file->ReadAt(dst, c->bytes(), c->offset());
+  if (!read.ok()) return read.WithContext("column '" + name + "'");
   if (Crc32(dst, c->bytes()) != c->crc32()) {
     return Status::Error(path + ": column '" + name +
                          "' fails its CRC32 check (the file is corrupt; restore another snapshot)");

@@ -29,8 +29,10 @@ dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/rate_limiter_test.cc DEPS dfc_replay)
 dfc_test(replay/table_test.cc DEPS dfc_replay)
 dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
+dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
+dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 
-dfc_test(deploy/dfc_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(dfc_cli_test dfc)
 

@@ -1,13 +1,20 @@
-// The dfc binary as a user runs it: --help on every command, exit codes, and `dfc bench nn --json`
-// printing one well-formed object per line with the documented fields.
-#include <gtest/gtest.h>
+// The dfc binary as a user runs it: --help on every command, exit codes, `dfc bench nn --json`
+// and `dfc bench replay --json` printing one well-formed object per line with the documented
+// fields, and `dfc dataset info / convert` on real files.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
-#include <nlohmann/json.hpp>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "replay/datasets/load.h"
 
 namespace {
 
@@ -30,7 +37,8 @@ CommandResult RunDfc(const std::string& args) {
 }
 
 TEST(DfcCliTest, HelpOnEveryCommand) {
-  for (const char* args : {"--help", "bench --help", "bench nn --help"}) {
+  for (const char* args : {"--help", "bench --help", "bench nn --help", "bench replay --help",
+                           "dataset --help", "dataset info --help", "dataset convert --help"}) {
     const CommandResult run = RunDfc(args);
     EXPECT_EQ(run.exit_code, 0) << args << "\n" << run.output;
     EXPECT_NE(run.output.find("Usage: dfc"), std::string::npos) << args;
@@ -67,6 +75,87 @@ TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {
   EXPECT_EQ(cases, (std::set<std::string>{"fma_peak", "gemm_512", "gemm_512_eigen", "mlp_fwd",
                                           "mlp_fwd_bwd", "actor_fwd_1row"}));
   EXPECT_EQ(rows, (std::set<int>{1, 64, 100}));
+}
+
+dfc::replay::Dataset TwoEpisodes() {
+  dfc::replay::Dataset d;
+  d.source = "cli";
+  d.format = "npz";
+  d.obs_dim = 2;
+  d.action_dim = 2;
+  for (int i = 0; i < 10; ++i) {
+    d.observations.insert(d.observations.end(), {float(i), 0.0f});
+    d.next_observations.insert(d.next_observations.end(), {float(i + 1), 0.0f});
+    d.actions.insert(d.actions.end(), {0.1f, -0.1f});
+    d.rewards.push_back(i == 4 ? 0.0f : -1.0f);
+    d.masks.push_back(i == 4 ? 0.0f : 1.0f);
+    d.terminals.push_back(i == 4 || i == 9 ? 1.0f : 0.0f);
+  }
+  return d;
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::path(::testing::TempDir()) /
+          ("dfc_cli_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(DfcCliTest, DatasetInfoJsonAndConvertRoundTrip) {
+  const std::string npz = TempPath("two.npz"), hdf5 = TempPath("two.hdf5");
+  ASSERT_TRUE(dfc::replay::SaveDataset(TwoEpisodes(), npz).ok());
+  const CommandResult info = RunDfc("dataset info " + npz + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const auto j = nlohmann::json::parse(info.output);
+  EXPECT_EQ(j.at("format"), "npz");
+  EXPECT_EQ(j.at("transitions"), 10);
+  EXPECT_EQ(j.at("episodes"), 2);
+  EXPECT_EQ(j.at("obs_dim"), 2);
+  EXPECT_EQ(j.at("action_dim"), 2);
+  EXPECT_DOUBLE_EQ(j.at("success_fraction").get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j.at("return").at("mean").get<double>(), -4.5);  // episodes of -4 and -5
+
+  const CommandResult convert = RunDfc("dataset convert " + npz + " --to " + hdf5);
+  ASSERT_EQ(convert.exit_code, 0) << convert.output;
+  const CommandResult info2 = RunDfc("dataset info " + hdf5 + " --json");
+  ASSERT_EQ(info2.exit_code, 0) << info2.output;
+  const auto j2 = nlohmann::json::parse(info2.output);
+  EXPECT_EQ(j2.at("format"), "hdf5");
+  EXPECT_EQ(j2.at("transitions"), 10);
+  EXPECT_EQ(j2.at("return"), j.at("return"));
+  EXPECT_EQ(RunDfc("dataset info " + npz).exit_code, 0);  // the human-readable table
+}
+
+TEST(DfcCliTest, DatasetCommandsRefuseBadInputWithExitCodeOneAndTheFileName) {
+  const std::string garbage = TempPath("garbage.npz");
+  std::ofstream(garbage) << "not a dataset";
+  const CommandResult bad = RunDfc("dataset info " + garbage);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find(garbage), std::string::npos) << bad.output;
+  const std::string npz = TempPath("for_env.npz");
+  ASSERT_TRUE(dfc::replay::SaveDataset(TwoEpisodes(), npz).ok());
+  const CommandResult env = RunDfc("dataset info " + npz + " --env antmaze-large-play-v2");
+  EXPECT_EQ(env.exit_code, 1);
+  EXPECT_NE(env.output.find("antmaze-large-play-v2"), std::string::npos) << env.output;
+  EXPECT_NE(env.output.find(npz), std::string::npos) << env.output;
+  const CommandResult convert = RunDfc("dataset convert " + npz + " --to " + TempPath("x.csv"));
+  EXPECT_EQ(convert.exit_code, 1);
+  EXPECT_EQ(RunDfc("dataset info").exit_code, 2);  // missing FILE: a usage error
+}
+
+TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
+  const CommandResult run = RunDfc("bench replay --json --rows 20000 --seconds 0.05 --repetitions 1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::istringstream lines(run.output);
+  std::string line;
+  std::set<std::string> cases;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    cases.insert(j.at("case").get<std::string>());
+    if (j.contains("mb_per_s")) EXPECT_GT(j.at("mb_per_s").get<double>(), 0.0) << line;
+    if (j.contains("batches_per_s")) EXPECT_GT(j.at("batches_per_s").get<double>(), 0.0) << line;
+  }
+  EXPECT_EQ(cases, (std::set<std::string>{"sample", "sample_while_appending", "snapshot_write",
+                                          "snapshot_read", "memcpy_baseline"}));
 }
 
 }  // namespace

@@ -121,9 +121,16 @@ TEST(SnapshotTest, RefusesCorruptTruncatedForeignAndMismatchedFiles) {
   ASSERT_TRUE(WriteDatasetSnapshot(Sample(64, false), path).ok());
   const auto size = fs::file_size(path);
 
-  {  // flip one byte in the last column's data
+  {  // flip one byte inside the terminals column's data (the header says where it lies)
+    auto header = ReadSnapshotHeader(path);
+    ASSERT_TRUE(header.ok());
+    std::uint64_t at = 0;
+    for (const auto& c : header->columns()) {
+      if (c.name() == "terminals") at = c.offset() + c.bytes() - 3;
+    }
+    ASSERT_GT(at, 0u);
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(size - 10));
+    f.seekp(static_cast<std::streamoff>(at));
     f.put('\x55');
   }
   auto flipped = ReadSnapshotAsDataset(path);
@@ -133,7 +140,7 @@ TEST(SnapshotTest, RefusesCorruptTruncatedForeignAndMismatchedFiles) {
   EXPECT_NE(flipped.status().message().find(path), std::string::npos);
 
   ASSERT_TRUE(WriteDatasetSnapshot(Sample(64, false), path).ok());
-  fs::resize_file(path, size - 100);
+  fs::resize_file(path, size - 5000);  // cuts into the last column (files end block-aligned)
   auto truncated = ReadSnapshotAsDataset(path);
   ASSERT_FALSE(truncated.ok());
   EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos);

@@ -1,0 +1,138 @@
+// LoadDataset / SaveDataset: content-based format detection, exact round trips through every
+// output format (convert), env checks, and clear refusals of files that are no dataset at all.
+#include "replay/datasets/load.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/rng.h"
+
+namespace dfc::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("dfc_load_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+Dataset Example(bool with_q) {
+  Dataset d;
+  d.source = "example";
+  d.format = "npz";
+  d.obs_dim = 2;
+  d.action_dim = 2;
+  Rng rng(11);
+  for (int i = 0; i < 300; ++i) {
+    d.observations.push_back(float(rng.Normal()));
+    d.observations.push_back(float(rng.Normal()));
+    d.next_observations.push_back(float(rng.Normal()));
+    d.next_observations.push_back(float(rng.Normal()));
+    d.actions.push_back(float(rng.Uniform(-0.9, 0.9)));
+    d.actions.push_back(float(rng.Uniform(-0.9, 0.9)));
+    d.rewards.push_back(i % 50 == 49 ? 0.0f : -1.0f);
+    d.masks.push_back(i % 50 == 49 ? 0.0f : 1.0f);
+    d.terminals.push_back(i % 100 == 99 ? 1.0f : 0.0f);
+  }
+  if (with_q) {
+    d.qpos_dim = 2;
+    d.qvel_dim = 2;
+    d.qpos = d.observations;
+    d.qvel = d.next_observations;
+  }
+  return d;
+}
+
+void ExpectSameTransitions(const Dataset& a, const Dataset& b) {
+  EXPECT_EQ(a.obs_dim, b.obs_dim);
+  EXPECT_EQ(a.action_dim, b.action_dim);
+  EXPECT_EQ(a.qpos_dim, b.qpos_dim);
+  EXPECT_EQ(a.qvel_dim, b.qvel_dim);
+  EXPECT_EQ(a.observations, b.observations);
+  EXPECT_EQ(a.actions, b.actions);
+  EXPECT_EQ(a.rewards, b.rewards);
+  EXPECT_EQ(a.next_observations, b.next_observations);
+  EXPECT_EQ(a.masks, b.masks);
+  EXPECT_EQ(a.terminals, b.terminals);
+  EXPECT_EQ(a.qpos, b.qpos);
+  EXPECT_EQ(a.qvel, b.qvel);
+}
+
+TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
+  const fs::path dir = FreshDir("roundtrip");
+  for (bool with_q : {false, true}) {
+    const Dataset original = Example(with_q);
+    std::string previous = (dir / "start.npz").string();
+    ASSERT_TRUE(SaveDataset(original, previous).ok());
+    // npz -> hdf5 -> snapshot -> h5 -> npz, comparing after every hop.
+    for (const char* next : {"a.hdf5", "b.dfcsnap", "c.h5", "d.npz"}) {
+      auto loaded = LoadDataset(previous);
+      ASSERT_TRUE(loaded.ok()) << previous << ": " << loaded.status().message();
+      ExpectSameTransitions(*loaded, original);
+      const std::string out = (dir / next).string();
+      const Status s = SaveDataset(*loaded, out);
+      ASSERT_TRUE(s.ok()) << s.message();
+      previous = out;
+    }
+    auto last = LoadDataset(previous);
+    ASSERT_TRUE(last.ok()) << last.status().message();
+    ExpectSameTransitions(*last, original);
+  }
+  EXPECT_EQ(LoadDataset((dir / "a.hdf5").string())->format, "hdf5");
+  EXPECT_EQ(LoadDataset((dir / "b.dfcsnap").string())->format, "snapshot");
+  EXPECT_EQ(LoadDataset((dir / "d.npz").string())->format, "npz");
+}
+
+TEST(LoadDatasetTest, RefusesFilesThatAreNoDatasetWithTheFileInTheMessage) {
+  const fs::path dir = FreshDir("refuse");
+  const std::string empty = (dir / "empty.npz").string();
+  std::ofstream(empty).close();
+  auto e = LoadDataset(empty);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find(empty), std::string::npos);
+  EXPECT_NE(e.status().message().find("empty file"), std::string::npos);
+
+  const std::string text = (dir / "notes.hdf5").string();
+  std::ofstream(text) << "just some text";
+  auto t = LoadDataset(text);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.status().message().find("not a dataset file"), std::string::npos);
+
+  auto missing = LoadDataset((dir / "nope.npz").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no such file"), std::string::npos);
+
+  const Status bad_ext = SaveDataset(Example(false), (dir / "out.csv").string());
+  ASSERT_FALSE(bad_ext.ok());
+  EXPECT_NE(bad_ext.message().find(".npz"), std::string::npos);
+}
+
+TEST(LoadDatasetTest, ChecksTheFileAgainstTheNamedEnv) {
+  const fs::path dir = FreshDir("env");
+  Dataset d = Example(false);
+  d.obs_dim = 1;  // 600 observation values as 600 rows of width 1 would be a different dataset
+  d.observations.resize(300);
+  d.next_observations.resize(300);
+  const std::string path = (dir / "narrow.npz").string();
+  ASSERT_TRUE(SaveDataset(d, path).ok());
+  auto wrong = LoadDataset(path, "pointmaze-medium-navigate-singletask-task1-v0");
+  ASSERT_FALSE(wrong.ok());
+  const std::string& m = wrong.status().message();
+  EXPECT_NE(m.find(path), std::string::npos);
+  EXPECT_NE(m.find("pointmaze-medium-navigate-singletask-task1-v0"), std::string::npos) << m;
+  EXPECT_NE(m.find("observations"), std::string::npos) << m;
+  EXPECT_NE(m.find("2"), std::string::npos) << m;
+  auto unknown = LoadDataset(path, "cartpole-v1");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("unknown env 'cartpole-v1'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dfc::replay

@@ -14,6 +14,8 @@
 #   zlib1g-dev libzip-dev              OGBench .npz (zip + deflate)
 #   libcli11-dev                       CLI11: header-only subcommand parser for the dfc front end
 #   nlohmann-json3-dev                 JSON output (--json) and Minari metadata.json
+#   python3-numpy python3-h5py         tests only: files written by the reference writers (numpy's
+#                                      savez_compressed as OGBench, h5py as D4RL / Minari) and read back
 set -euo pipefail
 
 PACKAGES=(
@@ -28,6 +30,7 @@ PACKAGES=(
   zlib1g-dev libzip-dev
   libcli11-dev
   nlohmann-json3-dev
+  python3-numpy python3-h5py
 )
 
 missing=()

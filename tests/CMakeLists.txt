@@ -36,4 +36,11 @@ dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(dfc_cli_test dfc)
 
+# Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
+# installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.
+add_test(NAME Interop.ReferenceWriters
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/reference_writers_test.py
+                 $<TARGET_FILE:dfc>)
+set_tests_properties(Interop.ReferenceWriters PROPERTIES TIMEOUT 300)
+
 add_subdirectory(bench)

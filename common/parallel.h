@@ -21,9 +21,8 @@ inline void MaybeParallelFor(long n, bool parallel, Fn&& fn) {
 template <typename Fn>
 inline void ForEachElementChunk(long n, Fn&& fn) {
   constexpr long kChunk = 16384;
-  MaybeParallelFor((n + kChunk - 1) / kChunk, n > 4 * kChunk, [&](long c) {
-    fn(c * kChunk, (c + 1) * kChunk < n ? (c + 1) * kChunk : n);
-  });
+  MaybeParallelFor((n + kChunk - 1) / kChunk, n > 4 * kChunk,
+                   [&](long c) { fn(c * kChunk, (c + 1) * kChunk < n ? (c + 1) * kChunk : n); });
 }
 
 }  // namespace dfc

@@ -1,18 +1,17 @@
 // The dfc binary as a user runs it: --help on every command, exit codes, `dfc bench nn --json`
 // and `dfc bench replay --json` printing one well-formed object per line with the documented
 // fields, and `dfc dataset info / convert` on real files.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "replay/datasets/load.h"
 
@@ -143,7 +142,8 @@ TEST(DfcCliTest, DatasetCommandsRefuseBadInputWithExitCodeOneAndTheFileName) {
 }
 
 TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
-  const CommandResult run = RunDfc("bench replay --json --rows 20000 --seconds 0.05 --repetitions 1");
+  const CommandResult run =
+      RunDfc("bench replay --json --rows 20000 --seconds 0.05 --repetitions 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::istringstream lines(run.output);
   std::string line;

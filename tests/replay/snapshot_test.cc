@@ -9,18 +9,13 @@
 #include <fstream>
 #include <vector>
 
+#include "tests/support/dataset_testing.h"
+#include "tests/support/temp_dir.h"
+
 namespace dfc::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("dfc_snapshot_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 Dataset Sample(int rows, bool with_q) {
   Dataset d;
@@ -51,15 +46,9 @@ Dataset Sample(int rows, bool with_q) {
   return d;
 }
 
-bool SameDataset(const Dataset& a, const Dataset& b) {
-  return a.obs_dim == b.obs_dim && a.action_dim == b.action_dim && a.qpos_dim == b.qpos_dim &&
-         a.observations == b.observations && a.actions == b.actions && a.rewards == b.rewards &&
-         a.next_observations == b.next_observations && a.masks == b.masks &&
-         a.terminals == b.terminals && a.qpos == b.qpos && a.qvel == b.qvel;
-}
-
 TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
-  const fs::path dir = FreshDir("table");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   TableSpec spec{.obs_dim = 3, .action_dim = 2, .qpos_dim = 2, .qvel_dim = 1, .capacity = 50};
   ReplayTable table(spec);
   ASSERT_TRUE(table.LoadOffline(Sample(40, true)).ok());
@@ -97,14 +86,15 @@ TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
 }
 
 TEST(SnapshotTest, DatasetRoundTripIsExactAndReplacesAtomically) {
-  const fs::path dir = FreshDir("dataset");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "data.dfcsnap").string();
   const Dataset first = Sample(100, false), second = Sample(37, true);
   ASSERT_TRUE(WriteDatasetSnapshot(first, path).ok());
   ASSERT_TRUE(WriteDatasetSnapshot(second, path).ok());  // replaces the first
   auto back = ReadSnapshotAsDataset(path);
   ASSERT_TRUE(back.ok()) << back.status().message();
-  EXPECT_TRUE(SameDataset(*back, second));
+  testing::ExpectSameColumns(*back, second);
   EXPECT_EQ(back->format, "snapshot");
   auto header = ReadSnapshotHeader(path);
   ASSERT_TRUE(header.ok());
@@ -116,7 +106,8 @@ TEST(SnapshotTest, DatasetRoundTripIsExactAndReplacesAtomically) {
 }
 
 TEST(SnapshotTest, RefusesCorruptTruncatedForeignAndMismatchedFiles) {
-  const fs::path dir = FreshDir("corrupt");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string path = (dir / "data.dfcsnap").string();
   ASSERT_TRUE(WriteDatasetSnapshot(Sample(64, false), path).ok());
   const auto size = fs::file_size(path);

@@ -98,7 +98,7 @@ TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
     sum_sq += double(w[i]) * w[i];
   }
   const double n = 39 * 512;
-  EXPECT_NEAR(sum / n, 0.0, 4 * limit / std::sqrt(3 * n));           // 4 sigma of the mean
+  EXPECT_NEAR(sum / n, 0.0, 4 * limit / std::sqrt(3 * n));  // 4 sigma of the mean
   // E[w^2] = l^2/3 for U(-l, l); the sample mean of w^2 has std l^2 sqrt(4/45/n): allow 5 sigma.
   EXPECT_NEAR(sum_sq / n, limit * limit / 3, 5 * limit * limit * std::sqrt(4.0 / 45.0 / n));
   for (int j = 0; j < 512; ++j) {

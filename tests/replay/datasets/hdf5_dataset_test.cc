@@ -12,15 +12,14 @@
 
 #include "common/tasks/task_registry.h"
 #include "replay/datasets/hdf5_file.h"
+#include "tests/support/temp_dir.h"
 
 namespace dfc::replay {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "hdf5_dataset_" + name;
-}
+std::string TempPath(const std::string& name) { return dfc::testing::ProcessTempDir().File(name); }
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;

@@ -10,10 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/temp_dir.h"
+
 namespace dfc::replay {
 namespace {
 
-std::string TempPath(const std::string& name) { return ::testing::TempDir() + "hdf5_file_" + name; }
+std::string TempPath(const std::string& name) { return dfc::testing::ProcessTempDir().File(name); }
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;

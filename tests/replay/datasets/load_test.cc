@@ -9,19 +9,13 @@
 #include <fstream>
 
 #include "common/rng.h"
+#include "tests/support/dataset_testing.h"
+#include "tests/support/temp_dir.h"
 
 namespace dfc::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("dfc_load_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 Dataset Example(bool with_q) {
   Dataset d;
@@ -50,23 +44,9 @@ Dataset Example(bool with_q) {
   return d;
 }
 
-void ExpectSameTransitions(const Dataset& a, const Dataset& b) {
-  EXPECT_EQ(a.obs_dim, b.obs_dim);
-  EXPECT_EQ(a.action_dim, b.action_dim);
-  EXPECT_EQ(a.qpos_dim, b.qpos_dim);
-  EXPECT_EQ(a.qvel_dim, b.qvel_dim);
-  EXPECT_EQ(a.observations, b.observations);
-  EXPECT_EQ(a.actions, b.actions);
-  EXPECT_EQ(a.rewards, b.rewards);
-  EXPECT_EQ(a.next_observations, b.next_observations);
-  EXPECT_EQ(a.masks, b.masks);
-  EXPECT_EQ(a.terminals, b.terminals);
-  EXPECT_EQ(a.qpos, b.qpos);
-  EXPECT_EQ(a.qvel, b.qvel);
-}
-
 TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
-  const fs::path dir = FreshDir("roundtrip");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   for (bool with_q : {false, true}) {
     const Dataset original = Example(with_q);
     std::string previous = (dir / "start.npz").string();
@@ -75,7 +55,7 @@ TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
     for (const char* next : {"a.hdf5", "b.dfcsnap", "c.h5", "d.npz"}) {
       auto loaded = LoadDataset(previous);
       ASSERT_TRUE(loaded.ok()) << previous << ": " << loaded.status().message();
-      ExpectSameTransitions(*loaded, original);
+      testing::ExpectSameColumns(*loaded, original);
       const std::string out = (dir / next).string();
       const Status s = SaveDataset(*loaded, out);
       ASSERT_TRUE(s.ok()) << s.message();
@@ -83,7 +63,7 @@ TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
     }
     auto last = LoadDataset(previous);
     ASSERT_TRUE(last.ok()) << last.status().message();
-    ExpectSameTransitions(*last, original);
+    testing::ExpectSameColumns(*last, original);
   }
   EXPECT_EQ(LoadDataset((dir / "a.hdf5").string())->format, "hdf5");
   EXPECT_EQ(LoadDataset((dir / "b.dfcsnap").string())->format, "snapshot");
@@ -91,7 +71,8 @@ TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
 }
 
 TEST(LoadDatasetTest, RefusesFilesThatAreNoDatasetWithTheFileInTheMessage) {
-  const fs::path dir = FreshDir("refuse");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   const std::string empty = (dir / "empty.npz").string();
   std::ofstream(empty).close();
   auto e = LoadDataset(empty);
@@ -115,7 +96,8 @@ TEST(LoadDatasetTest, RefusesFilesThatAreNoDatasetWithTheFileInTheMessage) {
 }
 
 TEST(LoadDatasetTest, ChecksTheFileAgainstTheNamedEnv) {
-  const fs::path dir = FreshDir("env");
+  const testing::ScopedTempDir tmp;
+  const fs::path dir = tmp.path();
   Dataset d = Example(false);
   d.obs_dim = 1;  // 600 observation values as 600 rows of width 1 would be a different dataset
   d.observations.resize(300);

@@ -9,6 +9,7 @@
 
 #include "replay/datasets/npz.h"
 #include "tests/replay/datasets/npz_fixtures.h"
+#include "tests/support/dataset_testing.h"
 
 namespace dfc::replay {
 namespace {
@@ -228,20 +229,7 @@ Dataset GenericDataset() {
   return d;
 }
 
-void ExpectSameColumns(const Dataset& a, const Dataset& b) {
-  EXPECT_EQ(a.obs_dim, b.obs_dim);
-  EXPECT_EQ(a.action_dim, b.action_dim);
-  EXPECT_EQ(a.qpos_dim, b.qpos_dim);
-  EXPECT_EQ(a.qvel_dim, b.qvel_dim);
-  EXPECT_EQ(a.observations, b.observations);
-  EXPECT_EQ(a.actions, b.actions);
-  EXPECT_EQ(a.rewards, b.rewards);
-  EXPECT_EQ(a.next_observations, b.next_observations);
-  EXPECT_EQ(a.masks, b.masks);
-  EXPECT_EQ(a.terminals, b.terminals);
-  EXPECT_EQ(a.qpos, b.qpos);
-  EXPECT_EQ(a.qvel, b.qvel);
-}
+using dfc::testing::ExpectSameColumns;
 
 TEST(NpzDatasetTest, GenericLayoutRoundTrips) {
   const ScopedTempDir tmp;

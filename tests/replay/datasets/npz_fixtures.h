@@ -17,31 +17,11 @@
 #include <vector>
 
 #include "common/status.h"
+#include "tests/support/temp_dir.h"
 
 namespace dfc::replay::testing {
 
-// A new, empty directory under gtest's temp dir (so parallel ctest runs never share files),
-// removed with everything in it when the object goes out of scope.
-class ScopedTempDir {
- public:
-  ScopedTempDir() {
-    std::string pattern = ::testing::TempDir() + "dfc_npz_XXXXXX";
-    const char* made = ::mkdtemp(pattern.data());
-    EXPECT_NE(made, nullptr) << "mkdtemp " << pattern;
-    path_ = pattern;
-  }
-  ~ScopedTempDir() {
-    std::error_code ignored;  // best effort: a leftover temp dir must not fail a test
-    std::filesystem::remove_all(path_, ignored);
-  }
-  ScopedTempDir(const ScopedTempDir&) = delete;
-  ScopedTempDir& operator=(const ScopedTempDir&) = delete;
-
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using dfc::testing::ScopedTempDir;
 
 inline void WriteBytes(const std::string& path, const std::vector<char>& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

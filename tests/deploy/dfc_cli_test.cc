@@ -151,8 +151,12 @@ TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
   while (std::getline(lines, line)) {
     const auto j = nlohmann::json::parse(line);
     cases.insert(j.at("case").get<std::string>());
-    if (j.contains("mb_per_s")) EXPECT_GT(j.at("mb_per_s").get<double>(), 0.0) << line;
-    if (j.contains("batches_per_s")) EXPECT_GT(j.at("batches_per_s").get<double>(), 0.0) << line;
+    if (j.contains("mb_per_s")) {
+      EXPECT_GT(j.at("mb_per_s").get<double>(), 0.0) << line;
+    }
+    if (j.contains("batches_per_s")) {
+      EXPECT_GT(j.at("batches_per_s").get<double>(), 0.0) << line;
+    }
   }
   EXPECT_EQ(cases, (std::set<std::string>{"sample", "sample_while_appending", "snapshot_write",
                                           "snapshot_read", "memcpy_baseline"}));

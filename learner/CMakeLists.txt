@@ -1,5 +1,19 @@
 # dfc_learner: the agents (FQL, DFC, ablations), presets and trainers. Links dfc_common and
 # dfc_replay, never DDS (checked at configure time by dfc_check_no_dds). Sources arrive with the
 # algorithm issue.
-add_library(dfc_learner INTERFACE)
-target_link_libraries(dfc_learner INTERFACE dfc_common dfc_replay)
+protobuf_generate_cpp(DFC_LEARNER_PROTO_SRCS DFC_LEARNER_PROTO_HDRS config.proto)
+
+dfc_add_library(dfc_learner
+  SOURCES
+    # --- configuration: schema, text files, --set overrides, presets ---
+    config.cc
+    presets.cc
+    ${DFC_LEARNER_PROTO_SRCS}
+    # --- agents ---
+  DEPS
+    dfc_common
+    dfc_replay
+    protobuf::libprotobuf
+)
+# The generated config.pb.h lands in the build tree ("learner/config.pb.h").
+target_include_directories(dfc_learner PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)

@@ -32,6 +32,10 @@ dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 
+# --- learner: configuration and presets ---
+dfc_test(learner/config_test.cc DEPS dfc_learner)
+dfc_test(learner/presets_test.cc DEPS dfc_learner)
+
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(dfc_cli_test dfc)

@@ -10,6 +10,12 @@ dfc_add_library(dfc_learner
     presets.cc
     ${DFC_LEARNER_PROTO_SRCS}
     # --- agents ---
+    agents/dfc.cc
+    agents/flow_actor.cc
+    agents/flow_ode.cc
+    agents/fql.cc
+    agents/make_agent.cc
+    losses.cc
   DEPS
     dfc_common
     dfc_replay

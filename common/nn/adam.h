@@ -34,6 +34,7 @@ class Adam {
 
   std::int64_t step() const { return step_; }
   void set_step(std::int64_t step) { step_ = step; }  // restoring a checkpoint
+  std::int64_t* mutable_step() { return &step_; }     // for checkpoint save / restore
   const AdamOptions& options() const { return options_; }
   std::span<T> first_moment() { return m_.span(); }
   std::span<T> second_moment() { return v_.span(); }

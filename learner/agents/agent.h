@@ -1,0 +1,104 @@
+// Agent: what a trainer drives. One gradient step on a sampled batch, acting, and the state that a
+// checkpoint must hold to resume a run exactly.
+//
+// Implementations (FqlAgent, DfcAgent) own every network, target network, optimizer and
+// preallocated buffer for their batch size: TrainStep allocates nothing. Thread-safety: none; one
+// trainer thread drives an agent (the GEMMs inside use OpenMP).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/rng.h"
+#include "common/status.h"
+#include "replay/table.h"
+
+namespace dfc::learner {
+
+// What an agent is built from (filled from the run config; see learner/config.proto for the
+// meaning and source of every default).
+struct AgentOptions {
+  std::string agent = "dfc";  // fql | dfc
+  int obs_dim = 0;
+  int action_dim = 0;
+  std::vector<int> hidden = {512, 512, 512, 512};
+  bool actor_layer_norm = false;
+  bool critic_layer_norm = true;
+  double discount = 0.99;
+  double target_tau = 0.005;
+  double alpha = 10.0;
+  int flow_steps = 10;
+  bool q_agg_min = false;  // FQL: min over the ensemble for the target (else mean)
+  int num_critics = 2;     // FQL's ensemble size
+  bool normalize_q_loss = false;
+  double actor_lr = 3e-4;
+  double critic_lr = 3e-4;
+  double flow_critic_lr = 1e-4;
+  int num_return_samples = 51;  // M
+  bool quantile_head = false;   // DFC main critic: M-output head instead of noise input
+  double huber_kappa = 1.0;
+  bool tau_per_sample = true;
+  int batch_size = 256;
+  std::uint64_t seed = 0;
+};
+
+// Losses and statistics of one step, by name, in a fixed order per agent.
+using StepMetrics = std::vector<std::pair<const char*, double>>;
+
+// One named flat buffer of agent state (network parameters, Adam moments) for checkpoints.
+template <typename T>
+struct StateTensorT {
+  std::string name;
+  T* data;
+  std::size_t size;
+};
+using StateTensor = StateTensorT<float>;
+
+// A batch of transitions as the agents read it: row-major columns, `rows` rows. The float view of
+// a replay::Batch is View(batch); tests build double views of their own data.
+template <typename T>
+struct BatchView {
+  int rows = 0;
+  const T* observations = nullptr;
+  const T* actions = nullptr;
+  const T* rewards = nullptr;
+  const T* next_observations = nullptr;
+  const T* masks = nullptr;
+};
+
+inline BatchView<float> View(const replay::Batch& b) {
+  return {b.rows,           b.observations.data(),      b.actions.data(),
+          b.rewards.data(), b.next_observations.data(), b.masks.data()};
+}
+
+// The trainer's view of an agent (float). MakeAgent builds FqlAgent<float> or DfcAgent<float>
+// behind it.
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  virtual const char* name() const = 0;
+
+  // One gradient step. metrics is overwritten (its capacity is reused: no allocation after the
+  // first call). A non-finite loss returns an error naming the loss; the parameters are then not
+  // updated.
+  virtual Status TrainStep(const replay::Batch& batch, StepMetrics& metrics) = 0;
+
+  // a = clip(mu(s, eps), -1, 1) for `rows` observations (rows <= the batch size), fresh eps.
+  virtual void Act(const float* obs, int rows, float* actions) = 0;
+
+  // Every buffer a checkpoint must save and restore, and the counters (steps of each Adam).
+  virtual std::vector<StateTensor> State() = 0;
+  virtual std::vector<std::pair<std::string, std::int64_t*>> Counters() = 0;
+  virtual Rng& rng() = 0;
+
+  // Multiply-adds of one TrainStep (for GFLOP/s reports).
+  virtual double MacsPerStep() const = 0;
+};
+
+// The agent named by options.agent ("fql" or "dfc"), or an error naming the known ones.
+StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options);
+
+}  // namespace dfc::learner

@@ -1,0 +1,86 @@
+// DfcAgent: the Distributional Flow Critic (paper Algorithm 1; DESIGN.md section 3, readings
+// A1-A17 of notes/algorithm.md section 4) on FQL's actor (FlowActor).
+//
+// Networks: the target distributional flow critic v(s, a, z, tau) -> 1 (critic MLP) with an EMA
+// copy; the one-step main critic Z(s, a, xi) -> 1 ("noise", default) or Z(s, a) -> M quantiles
+// ("quantile_head"); FlowActor. Separate Adams: flow critic 1e-4, main critic 3e-4, actor 3e-4.
+//
+// One step, in Algorithm 1's order:
+//   1. a' = clip(mu(s', eps')), one per transition, shared by its M samples
+//   2. xi~_j ~ N(0, 1), z'_j = K-step Euler ODE of the EMA flow critic at (s', a') from xi~_j
+//   3. z~_j = r + gamma * mask * z'_j                                  (B x M Bellman samples)
+//   4. flow matching with the same xi~_j as base: z_tau = (1 - tau) xi~ + tau z~, target z~ - xi~,
+//      tau ~ U(0, 1) per (transition, sample); Adam on the flow critic
+//   5. main critic: M outputs per transition (noise: Z(s, a, xi_i), sorted ascending; head: the M
+//      quantiles), quantile Huber loss against z~ (kappa 1); Adam on the main critic
+//   6. BC flow loss and the distillation target (FlowActor)
+//   7. actor: bc + alpha * distill - mean_b (1/M) sum_i Z(s, clip(mu(s, eps)), xi_i), through the
+//      updated main critic; Adam on the actor
+//   8. EMA of the flow critic (tau 0.005)
+// Not thread-safe; TrainStep allocates nothing.
+#pragma once
+
+#include <vector>
+
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
+#include "learner/agents/agent.h"
+#include "learner/agents/flow_actor.h"
+
+namespace dfc::learner {
+
+template <typename T>
+class DfcAgent {
+ public:
+  explicit DfcAgent(const AgentOptions& options);
+
+  const char* name() const { return "dfc"; }
+  Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
+  void Act(const T* obs, int rows, T* actions);
+  std::vector<StateTensorT<T>> State();
+  std::vector<std::pair<std::string, std::int64_t*>> Counters();
+  Rng& rng() { return rng_; }
+  double MacsPerStep() const;
+
+  // The phases of TrainStep, public for the finite-difference tests and benchmarks. Each computes
+  // its loss and leaves the gradients in its networks' grad buffers without updating anything.
+  // Order: BellmanSamples (fills z~), then FlowCriticGradients / MainCriticGradients (use z~),
+  // then ActorGradients (uses the main-critic phase's xi).
+  void BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics);
+  double FlowCriticGradients(const BatchView<T>& batch);
+  double MainCriticGradients(const BatchView<T>& batch, double* main_mean);
+  double ActorGradients(const BatchView<T>& batch, StepMetrics& metrics);
+  nn::Mlp<T>& flow_critic() { return flow_; }
+  nn::Mlp<T>& main_critic() { return main_; }
+  FlowActor<T>& actor() { return actor_; }
+
+  // The return distribution at (s, a) for one state-action pair: M sorted samples of the main
+  // critic and M samples of the flow critic (its K-step ODE, online network), ascending.
+  void ReturnSamples(const T* obs, const T* action, T* main_sorted, T* flow_sorted);
+
+ private:
+  void MainCriticInput(const T* obs, const T* actions, const T* xi, T* input) const;
+
+  AgentOptions o_;
+  int M_;
+  long BM_;
+  Rng rng_;
+  nn::Mlp<T> flow_;         // v(s, a, z, tau) -> 1
+  nn::Mlp<T> flow_target_;  // its EMA
+  nn::Mlp<T> main_;         // Z(s, a, xi) -> 1, or Z(s, a) -> M
+  nn::Adam<T> flow_adam_;
+  nn::Adam<T> main_adam_;
+  nn::MlpWorkspace<T> flow_ws_;
+  nn::MlpWorkspace<T> main_ws_;
+  nn::InferenceWorkspace<T> ode_ws_;
+  FlowActor<T> actor_;
+  AlignedBuffer<T> next_action_, ode_input_, xi_tilde_, z_, velocity_, z_tilde_;
+  AlignedBuffer<T> fm_input_, fm_target_, fm_grad_;
+  AlignedBuffer<T> xi_, main_input_, main_grad_, pi_input_, dq_dinput_, dq_da_, q_grad_;
+  AlignedBuffer<int> order_;
+};
+
+extern template class DfcAgent<float>;
+extern template class DfcAgent<double>;
+
+}  // namespace dfc::learner

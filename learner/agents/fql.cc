@@ -1,0 +1,198 @@
+#include "learner/agents/fql.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "common/nn/polyak.h"
+#include "learner/losses.h"
+
+namespace dfc::learner {
+namespace {
+
+nn::MlpSpec CriticSpec(const AgentOptions& o) {
+  return {.input_dim = o.obs_dim + o.action_dim,
+          .hidden = o.hidden,
+          .output_dim = 1,
+          .layer_norm = o.critic_layer_norm};
+}
+
+// [s | a] rows.
+template <typename T>
+void ConcatRows(const T* s, int s_dim, const T* a, int a_dim, int rows, T* out) {
+  for (int r = 0; r < rows; ++r) {
+    T* row = out + static_cast<long>(r) * (s_dim + a_dim);
+    std::memcpy(row, s + static_cast<long>(r) * s_dim, sizeof(T) * s_dim);
+    std::memcpy(row + s_dim, a + static_cast<long>(r) * a_dim, sizeof(T) * a_dim);
+  }
+}
+
+}  // namespace
+
+template <typename T>
+FqlAgent<T>::FqlAgent(const AgentOptions& o) : o_(o), rng_(o.seed), actor_(o, o.seed) {
+  DFC_CHECK(o.num_critics >= 1) << "FQL needs at least one critic";
+  for (int k = 0; k < o.num_critics; ++k) {
+    critics_.emplace_back(CriticSpec(o), o.seed + 11 + k);
+    targets_.emplace_back(CriticSpec(o), o.seed + 11 + k);  // same seed: an exact copy
+    critic_adams_.emplace_back(critics_.back().params().size(),
+                               nn::AdamOptions{.learning_rate = o.critic_lr});
+    critic_ws_.push_back(critics_.back().MakeWorkspace(o.batch_size));
+  }
+  infer_ws_ = critics_[0].MakeInferenceWorkspace(o.batch_size);
+  const std::size_t b = o.batch_size, s = o.obs_dim, a = o.action_dim;
+  sa_ = AlignedBuffer<T>(b * (s + a));
+  next_sa_ = AlignedBuffer<T>(b * (s + a));
+  next_eps_input_ = AlignedBuffer<T>(b * (s + a));
+  next_action_ = AlignedBuffer<T>(b * a);
+  q_target_ = AlignedBuffer<T>(b);
+  y_ = AlignedBuffer<T>(b);
+  q_grad_ = AlignedBuffer<T>(b);
+  pi_sa_ = AlignedBuffer<T>(b * (s + a));
+  dq_dinput_ = AlignedBuffer<T>(b * (s + a));
+  dq_da_ = AlignedBuffer<T>(b * a);
+  q_pi_ = AlignedBuffer<T>(b);
+  ones_ = AlignedBuffer<T>(b);
+}
+
+template <typename T>
+Status FqlAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
+  DFC_RETURN_IF_ERROR(ComputeGradients(batch, metrics));
+  for (int k = 0; k < o_.num_critics; ++k) {
+    critic_adams_[k].Step(critics_[k].params(), critics_[k].grads());
+    nn::PolyakUpdate<T>(critics_[k].params(), targets_[k].params(), static_cast<T>(o_.target_tau));
+  }
+  actor_.AdamStep();
+  return Status::Ok();
+}
+
+template <typename T>
+Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& metrics) {
+  DFC_CHECK(batch.rows == o_.batch_size)
+      << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
+  const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim;
+  // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', clip(mu(s', eps'))).
+  actor_.Act(batch.next_observations, B, next_action_.data(), rng_);
+  ConcatRows(batch.next_observations, s, next_action_.data(), a, B, next_sa_.data());
+  for (int i = 0; i < B; ++i) y_[i] = o_.q_agg_min ? INFINITY : T(0.0);
+  for (auto& target : targets_) {
+    target.Infer(next_sa_.data(), B, q_target_.data(), infer_ws_);
+    for (int i = 0; i < B; ++i) {
+      y_[i] = o_.q_agg_min ? std::min(y_[i], q_target_[i]) : y_[i] + q_target_[i] / o_.num_critics;
+    }
+  }
+  const T gamma = static_cast<T>(o_.discount);
+  for (int i = 0; i < B; ++i) y_[i] = batch.rewards[i] + gamma * batch.masks[i] * y_[i];
+
+  // Critic loss: the mean of the members' MSEs.
+  ConcatRows(batch.observations, s, batch.actions, a, B, sa_.data());
+  double critic_loss = 0, q_mean = 0;
+  for (int k = 0; k < o_.num_critics; ++k) {
+    const T* q = critics_[k].Forward(sa_.data(), B, critic_ws_[k]);
+    critic_loss += MseLoss(q, y_.data(), B, q_grad_.data()) / o_.num_critics;
+    for (int i = 0; i < B; ++i) {
+      q_mean += q[i] / (B * o_.num_critics);
+      q_grad_[i] /= static_cast<T>(o_.num_critics);
+    }
+    critics_[k].ZeroGrad();
+    critics_[k].Backward(q_grad_.data(), critic_ws_[k], nullptr);
+  }
+
+  // Actor: BC flow, distillation target, and the Q term through the frozen (pre-update) critics.
+  const double bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, rng_);
+  actor_.ComputeDistillTarget(batch.observations, rng_);
+  const T* a_pi = actor_.ForwardOneStep(batch.observations);
+  ConcatRows(batch.observations, s, a_pi, a, B, pi_sa_.data());
+  std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
+  double q_pi_mean = 0, q_abs_mean = 0;
+  for (int k = 0; k < o_.num_critics; ++k) {
+    const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
+    for (int i = 0; i < B; ++i) {
+      q_pi_mean += q[i] / (B * o_.num_critics);
+      q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
+    }
+    // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
+    std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
+    critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(), nn::GradMode::kInputOnly);
+    for (int i = 0; i < B; ++i) {
+      for (int d = 0; d < a; ++d) dq_da_[i * a + d] += dq_dinput_[i * (s + a) + s + d];
+    }
+  }
+  const T q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
+  if (q_scale != T(1.0)) {
+    for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= q_scale;
+  }
+  const double distill = actor_.BackwardOneStep(dq_da_.data());
+  const double actor_loss = bc_loss + o_.alpha * distill - q_scale * q_pi_mean;
+
+  metrics.clear();
+  metrics.emplace_back("critic_loss", critic_loss);
+  metrics.emplace_back("actor_loss", actor_loss);
+  metrics.emplace_back("bc_flow_loss", bc_loss);
+  metrics.emplace_back("distill_loss", distill);
+  metrics.emplace_back("q_mean", q_mean);
+  metrics.emplace_back("q_pi_mean", q_pi_mean);
+  for (const auto& [name, value] : metrics) {
+    if (!std::isfinite(value)) {
+      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
+                           "); the step was abandoned before any update");
+    }
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+void FqlAgent<T>::Act(const T* obs, int rows, T* actions) {
+  actor_.Act(obs, rows, actions, rng_);
+}
+
+template <typename T>
+void FqlAgent<T>::QValues(const T* obs, const T* actions, int rows, T* q) {
+  ConcatRows(obs, o_.obs_dim, actions, o_.action_dim, rows, sa_.data());
+  std::fill_n(q, rows, T(0.0));
+  for (auto& critic : critics_) {
+    critic.Infer(sa_.data(), rows, q_target_.data(), infer_ws_);
+    for (int i = 0; i < rows; ++i) q[i] += q_target_[i] / o_.num_critics;
+  }
+}
+
+template <typename T>
+std::vector<StateTensorT<T>> FqlAgent<T>::State() {
+  std::vector<StateTensorT<T>> out;
+  for (int k = 0; k < o_.num_critics; ++k) {
+    const std::string p = "critic" + std::to_string(k);
+    out.push_back({p + "/params", critics_[k].params().data(), critics_[k].params().size()});
+    out.push_back({p + "/target", targets_[k].params().data(), targets_[k].params().size()});
+    out.push_back(
+        {p + "/adam_m", critic_adams_[k].first_moment().data(), critics_[k].params().size()});
+    out.push_back(
+        {p + "/adam_v", critic_adams_[k].second_moment().data(), critics_[k].params().size()});
+  }
+  actor_.AppendState(out);
+  return out;
+}
+
+template <typename T>
+std::vector<std::pair<std::string, std::int64_t*>> FqlAgent<T>::Counters() {
+  std::vector<std::pair<std::string, std::int64_t*>> out;
+  for (int k = 0; k < o_.num_critics; ++k) {
+    out.emplace_back("critic" + std::to_string(k) + "/adam_step", critic_adams_[k].mutable_step());
+  }
+  actor_.AppendCounters(out);
+  return out;
+}
+
+template <typename T>
+double FqlAgent<T>::MacsPerStep() const {
+  // Per batch row: the next action (one-step forward), and per critic member its target forward,
+  // its training forward + backward (3x) and the actor's Q term (forward + input-only backward,
+  // 2x); plus the actor's own networks.
+  const double q = critics_[0].MacsPerRow();
+  return o_.batch_size * (actor_.OneStepMacsPerRow() + q * o_.num_critics * (1 + 3 + 2)) +
+         actor_.MacsPerStep();
+}
+
+template class FqlAgent<float>;
+template class FqlAgent<double>;
+
+}  // namespace dfc::learner

@@ -1,7 +1,16 @@
 # dfc_common: utilities every process uses and common/nn, the neural-network core.
 # It links no DDS and no MuJoCo, so the learner's math builds and tests on its own.
+
+# APPEND_PATH off: protoc runs with -I common/, so checkpoint.pb.{h,cc} land in
+# <build>/common/checkpoint/ and include each other as "checkpoint/checkpoint.pb.h".
+set(PROTOBUF_GENERATE_CPP_APPEND_PATH FALSE)
+protobuf_generate_cpp(DFC_COMMON_PROTO_SRCS DFC_COMMON_PROTO_HDRS checkpoint/checkpoint.proto)
+
 dfc_add_library(dfc_common
   SOURCES
+    checkpoint/checkpoint_io.cc
+    log/metrics_log.cc
+    log/progress.cc
     nn/adam.cc
     nn/gemm.cc
     nn/gemm_avx512.cc
@@ -10,10 +19,18 @@ dfc_add_library(dfc_common
     perf/fma_peak.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
+    ${DFC_COMMON_PROTO_SRCS}
   DEPS
     OpenMP::OpenMP_CXX
     Eigen3::Eigen
+    ZLIB::ZLIB
+    protobuf::libprotobuf
+    nlohmann_json::nlohmann_json
 )
+# Users include "common/checkpoint/checkpoint.pb.h" (the build tree's root); the generated .pb.cc
+# includes "checkpoint/checkpoint.pb.h" (the build tree's common/).
+target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
+                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # The AVX-512 kernels build with AVX-512 flags even when DFC_NATIVE=OFF; gemm.cc only calls them
 # after checking the CPU at run time.
 set_source_files_properties(nn/gemm_avx512.cc PROPERTIES

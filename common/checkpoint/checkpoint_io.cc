@@ -130,6 +130,20 @@ Status WriteFileAtomically(const fs::path& path, const std::string& bytes) {
   return Status::Ok();
 }
 
+// Temp files of writers that crashed before their rename. With one writer per run directory, any
+// temp file other than the one being written now is such a leftover; they would fill the disk.
+void RemoveStaleTempFiles(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.starts_with(".ckpt-") && name.find(".pb.tmp.") != std::string::npos) {
+      stale.push_back(it->path());
+    }
+  }
+  for (const fs::path& p : stale) fs::remove(p, ec);  // best effort: they are only wasted space
+}
+
 StatusOr<std::string> ReadWholeFile(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status::Error(Errno("cannot open checkpoint", path));
@@ -264,6 +278,7 @@ Status WriteCheckpoint(const Checkpoint& ckpt, const std::string& run_dir, int k
   std::memcpy(bytes.data() + 8, &length, 8);
   std::memcpy(bytes.data() + 16, &crc, 4);
   DFC_RETURN_IF_ERROR(WriteFileAtomically(path, bytes));
+  RemoveStaleTempFiles(dir);
 
   if (keep_last <= 0) return Status::Ok();
   StatusOr<std::vector<Entry>> entries = ScanDir(dir);

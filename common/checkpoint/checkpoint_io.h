@@ -20,7 +20,8 @@
 // checkpoints or the new one, never a torn file under a ckpt- name. Then all but the newest
 // `keep_last` checkpoints (by step, parsed from the name, never by string order) are deleted; the
 // file just written is never deleted, even when a run restarted from an older step writes a
-// checkpoint below ones already there.
+// checkpoint below ones already there (LatestCheckpointPath then still picks the higher step). Temp
+// files that crashed writers left are deleted on the next write.
 //
 // Thread-safety: free functions on their arguments. One writer per run directory (two processes
 // checkpointing into the same directory would prune each other's files).

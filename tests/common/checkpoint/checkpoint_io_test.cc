@@ -257,6 +257,9 @@ TEST(CheckpointIo, EmptyOrMissingDirectoryIsReported) {
 
 TEST(CheckpointIo, WritesLeaveNoTempFiles) {
   testing::ScopedTempDir dir;
+  // A temp file a crashed writer left behind goes with the next write.
+  fs::create_directories(dir.File("checkpoints"));
+  WriteBytes(dir.File("checkpoints/.ckpt-0000000005.pb.tmp.99999"), "half a checkpoint");
   for (std::int64_t step : {10, 20, 20, 30}) {  // 20 twice: replacing in place
     ASSERT_TRUE(WriteCheckpoint(Sample(step), dir.path(), 5).ok());
   }

@@ -497,6 +497,12 @@ Status ApplyFieldAssignment(pb::Message* msg, const std::string& assignment) {
   scratch->CopyFrom(*target);
   const pb::FieldDescriptor* leaf = resolved->steps.back();
   const std::string name = resolved->Name();
+  if (leaf->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+    // Only repeated message fields get here (singular ones are path steps): no text builds one.
+    return Status::Error("override \"" + assignment + "\": " + name +
+                         " is a list of messages; --set takes scalar fields only (edit the "
+                         "config file instead)");
+  }
   if (leaf->is_repeated()) {
     scratch->GetReflection()->ClearField(scratch.get(), leaf);
     if (!Trim(value).empty()) {

@@ -306,6 +306,13 @@ TEST(ConfigOverride, MessageFieldIsNotATarget) {
   const Status s = ApplyFieldAssignment(&field, "options=1");
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.message(), HasSubstr("is a message"));
+  // A repeated message field is no target either, and the failed attempt changes nothing.
+  google::protobuf::FileDescriptorProto file;
+  file.add_message_type()->set_name("M");
+  const Status list = ApplyFieldAssignment(&file, "message_type=");
+  ASSERT_FALSE(list.ok());
+  EXPECT_THAT(list.message(), HasSubstr("list of messages"));
+  EXPECT_EQ(file.message_type_size(), 1);
 }
 
 TEST(ConfigOverride, AmbiguousShortNameNeedsTheDottedPath) {

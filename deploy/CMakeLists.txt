@@ -3,7 +3,8 @@ add_executable(dfc
   dfc_main.cc
   bench_nn.cc
   bench_replay.cc
+  bench_step.cc
   dataset_cmd.cc
 )
-target_link_libraries(dfc PRIVATE dfc_common dfc_replay CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

@@ -7,6 +7,7 @@
 
 #include "deploy/bench_nn.h"
 #include "deploy/bench_replay.h"
+#include "deploy/bench_step.h"
 #include "deploy/dataset_cmd.h"
 
 int main(int argc, char** argv) {
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   dfc::deploy::AddBenchNnCommand(*bench);
   dfc::deploy::AddBenchReplayCommand(*bench);
+  dfc::deploy::AddBenchStepCommand(*bench);
   dfc::deploy::AddDatasetCommands(app);
 
   try {

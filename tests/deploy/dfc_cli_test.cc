@@ -36,8 +36,9 @@ CommandResult RunDfc(const std::string& args) {
 }
 
 TEST(DfcCliTest, HelpOnEveryCommand) {
-  for (const char* args : {"--help", "bench --help", "bench nn --help", "bench replay --help",
-                           "dataset --help", "dataset info --help", "dataset convert --help"}) {
+  for (const char* args :
+       {"--help", "bench --help", "bench nn --help", "bench replay --help", "bench step --help",
+        "dataset --help", "dataset info --help", "dataset convert --help"}) {
     const CommandResult run = RunDfc(args);
     EXPECT_EQ(run.exit_code, 0) << args << "\n" << run.output;
     EXPECT_NE(run.output.find("Usage: dfc"), std::string::npos) << args;
@@ -160,6 +161,22 @@ TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
   }
   EXPECT_EQ(cases, (std::set<std::string>{"sample", "sample_while_appending", "snapshot_write",
                                           "snapshot_read", "memcpy_baseline"}));
+}
+
+TEST(DfcCliTest, BenchStepJsonReportsTimeAndFlopsPerStep) {
+  for (const char* agent : {"fql", "dfc"}) {
+    const CommandResult run =
+        RunDfc(std::string("bench step --json --threads 1 --steps 1 --agent ") + agent +
+               " --preset cpu-small --set hidden_dims=32,32"
+               " --set num_return_samples=5 --set flow_steps=2");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto j = nlohmann::json::parse(run.output.substr(run.output.find('{')));
+    EXPECT_EQ(j.at("agent"), agent);
+    EXPECT_GT(j.at("seconds_per_step").get<double>(), 0.0);
+    EXPECT_GT(j.at("gflop_per_step").get<double>(), 0.0);
+    EXPECT_GT(j.at("gflops").get<double>(), 0.0);
+  }
+  EXPECT_EQ(RunDfc("bench step --set no_such_field=1").exit_code, 2);
 }
 
 }  // namespace

@@ -1,0 +1,139 @@
+#include "deploy/bench_step.h"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/perf/fma_peak.h"
+#include "common/perf/stats.h"
+#include "learner/agent_options.h"
+#include "learner/config.h"
+#include "learner/presets.h"
+
+namespace dfc::deploy {
+namespace {
+
+struct Options {
+  std::string agent = "dfc";
+  std::vector<std::string> presets = {"paper"};
+  std::vector<std::string> sets;
+  std::vector<int> threads = {1, 2};
+  int steps = 0;  // 0: 3 for DFC, 20 for FQL
+  int obs_dim = 29;
+  int action_dim = 8;
+  bool json = false;
+};
+
+int Run(const Options& o) {
+  learner::RunConfig config = learner::DefaultRunConfig();
+  config.mutable_agent()->set_agent(o.agent);
+  for (const auto& p : o.presets) {
+    const Status s = learner::ApplyPreset(&config, p);
+    if (!s.ok()) return std::cerr << "dfc bench step: " << s.message() << std::endl, 2;
+  }
+  for (const auto& a : o.sets) {
+    const Status s = learner::ApplyOverride(&config, a);
+    if (!s.ok()) return std::cerr << "dfc bench step: " << s.message() << std::endl, 2;
+  }
+  const Status valid = learner::Validate(config);
+  if (!valid.ok()) return std::cerr << "dfc bench step: " << valid.message() << std::endl, 2;
+  const learner::AgentOptions options =
+      learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
+  const int steps = o.steps > 0 ? o.steps : (options.agent == "fql" ? 20 : 3);
+
+  for (int threads : o.threads) {
+    omp_set_num_threads(threads);
+    auto made = learner::MakeAgent(options);
+    if (!made.ok())
+      return std::cerr << "dfc bench step: " << made.status().message() << std::endl, 2;
+    learner::Agent& agent = **made;
+    replay::ReplayTable table({.obs_dim = o.obs_dim, .action_dim = o.action_dim, .capacity = 1});
+    replay::Batch batch = table.MakeBatch(options.batch_size);
+    Rng rng(1);
+    for (std::size_t i = 0; i < batch.observations.size(); ++i) {
+      batch.observations[i] = static_cast<float>(rng.Normal());
+      batch.next_observations[i] = static_cast<float>(rng.Normal());
+    }
+    for (std::size_t i = 0; i < batch.actions.size(); ++i) {
+      batch.actions[i] = static_cast<float>(rng.Uniform(-1, 1));
+    }
+    for (int i = 0; i < batch.rows; ++i) {
+      batch.rewards[i] = -1.0f;
+      batch.masks[i] = 1.0f;
+    }
+    const perf::FmaPeak peak = perf::MeasureFmaPeak(threads);
+    learner::StepMetrics metrics;
+    metrics.reserve(16);
+    if (!o.json) {
+      std::fprintf(stderr, "%s, %d thread(s): warm-up step...\n", agent.name(), threads);
+    }
+    if (Status s = agent.TrainStep(batch, metrics); !s.ok()) {
+      return std::cerr << "dfc bench step: " << s.message() << std::endl, 1;
+    }
+    std::vector<double> samples;
+    for (int i = 0; i < steps; ++i) {
+      perf::Stopwatch sw;
+      if (Status s = agent.TrainStep(batch, metrics); !s.ok()) {
+        return std::cerr << "dfc bench step: " << s.message() << std::endl, 1;
+      }
+      samples.push_back(sw.Seconds());
+    }
+    const perf::SampleStats t = perf::Summarize(samples);
+    const double gflop = 2.0 * agent.MacsPerStep() * 1e-9;
+    const nlohmann::json line = {{"agent", agent.name()},
+                                 {"main_critic", config.agent().main_critic()},
+                                 {"threads", threads},
+                                 {"steps", steps},
+                                 {"seconds_per_step", t.median},
+                                 {"seconds_min", t.min},
+                                 {"seconds_max", t.max},
+                                 {"gflop_per_step", gflop},
+                                 {"gflops", gflop / t.median},
+                                 {"fma_peak_gflops", peak.gflops},
+                                 {"peak_fraction", gflop / t.median / peak.gflops}};
+    if (o.json) {
+      std::cout << line.dump() << std::endl;
+    } else {
+      std::printf(
+          "%-4s %-14s threads %d: %8.1f ms/step [%.1f-%.1f], %.1f GFLOP/step, %.1f GFLOP/s "
+          "(%.0f%% of the %.0f GFLOP/s FMA peak)\n",
+          agent.name(), options.agent == "dfc" ? config.agent().main_critic().c_str() : "", threads,
+          t.median * 1e3, t.min * 1e3, t.max * 1e3, gflop, gflop / t.median,
+          100.0 * gflop / t.median / peak.gflops, peak.gflops);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddBenchStepCommand(CLI::App& bench) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = bench.add_subcommand(
+      "step", "Time one gradient step of an agent at the paper's size against the FMA peak");
+  cmd->add_option("--agent", o->agent, "fql or dfc")->capture_default_str();
+  cmd->add_option("--preset", o->presets, "Presets applied in order (see learner/presets.h)")
+      ->capture_default_str();
+  cmd->add_option("--set", o->sets,
+                  "Config override field=value, repeatable "
+                  "(e.g. main_critic=quantile_head)");
+  cmd->add_option("--threads", o->threads, "OpenMP thread counts, side by side")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--steps", o->steps, "Timed steps (default 3 for DFC, 20 for FQL)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--obs-dim", o->obs_dim, "Observation width (antmaze: 29)")
+      ->capture_default_str();
+  cmd->add_option("--action-dim", o->action_dim, "Action width (antmaze: 8)")
+      ->capture_default_str();
+  cmd->add_flag("--json", o->json, "One JSON object per thread count");
+  cmd->callback([o] { throw CLI::RuntimeError(Run(*o)); });
+}
+
+}  // namespace dfc::deploy

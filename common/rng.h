@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace dfc {
 
@@ -51,6 +52,19 @@ class Rng {
   }
   // An independent generator derived from this one's stream.
   Rng Split() { return Rng(Next()); }
+
+  // The whole state as 6 words (for checkpoints: a resumed run continues the same stream).
+  static constexpr int kStateWords = 6;
+  void SaveState(std::uint64_t out[kStateWords]) const {
+    for (int i = 0; i < 4; ++i) out[i] = state_[i];
+    std::memcpy(&out[4], &spare_, sizeof(double));
+    out[5] = has_spare_ ? 1 : 0;
+  }
+  void LoadState(const std::uint64_t in[kStateWords]) {
+    for (int i = 0; i < 4; ++i) state_[i] = in[i];
+    std::memcpy(&spare_, &in[4], sizeof(double));
+    has_spare_ = in[5] != 0;
+  }
 
  private:
   static std::uint64_t SplitMix64(std::uint64_t& x) {

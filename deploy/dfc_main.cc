@@ -9,6 +9,7 @@
 #include "deploy/bench_replay.h"
 #include "deploy/bench_step.h"
 #include "deploy/dataset_cmd.h"
+#include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddBenchReplayCommand(*bench);
   dfc::deploy::AddBenchStepCommand(*bench);
   dfc::deploy::AddDatasetCommands(app);
+  dfc::deploy::AddTrainCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -5,14 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
 
+#include "common/rng.h"
 #include "replay/datasets/load.h"
 
 namespace {
@@ -177,6 +180,85 @@ TEST(DfcCliTest, BenchStepJsonReportsTimeAndFlopsPerStep) {
     EXPECT_GT(j.at("gflops").get<double>(), 0.0);
   }
   EXPECT_EQ(RunDfc("bench step --set no_such_field=1").exit_code, 2);
+}
+
+// A small generic dataset for training runs: 200 transitions of a 2-D task.
+std::string TrainingData() {
+  dfc::replay::Dataset d;
+  d.source = "train";
+  d.format = "npz";
+  d.obs_dim = 2;
+  d.action_dim = 2;
+  dfc::Rng rng(4);
+  for (int i = 0; i < 200; ++i) {
+    const float x = float(rng.Uniform(-1, 1)), y = float(rng.Uniform(-1, 1));
+    d.observations.insert(d.observations.end(), {x, y});
+    d.actions.insert(d.actions.end(), {-x, -y});
+    d.next_observations.insert(d.next_observations.end(), {0.8f * x, 0.8f * y});
+    d.rewards.push_back(-std::sqrt(x * x + y * y));
+    d.masks.push_back(1.0f);
+    d.terminals.push_back(i % 50 == 49 ? 1.0f : 0.0f);
+  }
+  const std::string path = TempPath("train.npz");
+  EXPECT_TRUE(dfc::replay::SaveDataset(d, path).ok());
+  return path;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(DfcCliTest, TrainWritesMetricsAndCheckpointsAndResumesExactly) {
+  const std::string data = TrainingData();
+  const std::string small =
+      " --set hidden_dims=16,16 --set num_return_samples=4 --set flow_steps=2"
+      " --set batch_size=16 --set log_every=5 --set checkpoint_every=10";
+  for (const char* agent : {"fql", "dfc"}) {
+    const std::string straight = TempPath(std::string("straight_") + agent);
+    const std::string resumed = TempPath(std::string("resumed_") + agent);
+    std::filesystem::remove_all(straight);
+    std::filesystem::remove_all(resumed);
+    const std::string base = std::string("train --agent ") + agent + " --dataset " + data + small;
+    const CommandResult a = RunDfc(base + " --steps 20 --out " + straight);
+    ASSERT_EQ(a.exit_code, 0) << a.output;
+    const CommandResult b = RunDfc(base + " --steps 10 --out " + resumed);
+    ASSERT_EQ(b.exit_code, 0) << b.output;
+    const CommandResult c = RunDfc("train --resume --steps 20 --out " + resumed);
+    ASSERT_EQ(c.exit_code, 0) << c.output;
+    // The resumed run is the same run: identical final checkpoint and metrics rows.
+    const std::string ckpt = "/checkpoints/ckpt-0000000020.pb";
+    EXPECT_EQ(ReadFile(straight + ckpt), ReadFile(resumed + ckpt)) << agent;
+    const std::string csv = ReadFile(straight + "/metrics.csv");
+    EXPECT_NE(csv.find("\n20,"), std::string::npos) << csv;
+    // Rows without the two timing columns (wall_s second, steps_per_s last).
+    const auto after_wall = [](const std::string& text) {
+      std::string out;
+      std::istringstream lines(text);
+      std::string line;
+      while (std::getline(lines, line)) {
+        const auto first = line.find(','), second = line.find(',', first + 1);
+        out += line.substr(0, first) + line.substr(second, line.rfind(',') - second) + "\n";
+      }
+      return out;
+    };
+    EXPECT_EQ(after_wall(csv), after_wall(ReadFile(resumed + "/metrics.csv"))) << agent;
+    EXPECT_NE(ReadFile(straight + "/config.txt").find("agent: \"" + std::string(agent)),
+              std::string::npos);
+  }
+}
+
+TEST(DfcCliTest, TrainStopsOnANonFiniteLossNamingItAndTheStep) {
+  const std::string out = TempPath("nan_run");
+  std::filesystem::remove_all(out);
+  const CommandResult run = RunDfc("train --agent fql --dataset " + TrainingData() +
+                                   " --set hidden_dims=16 --set batch_size=16 --set critic_lr=1e30"
+                                   " --steps 50 --out " +
+                                   out);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("non-finite critic_loss"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("step "), std::string::npos) << run.output;
+  EXPECT_EQ(RunDfc("train --agent fql --out " + out + "_x").exit_code, 2);  // no dataset
 }
 
 }  // namespace

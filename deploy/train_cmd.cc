@@ -14,6 +14,7 @@
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
 #include "learner/presets.h"
@@ -37,41 +38,6 @@ struct Options {
 int Fail(const std::string& message, int code = 1) {
   std::cerr << "dfc train: " << message << std::endl;
   return code;
-}
-
-// Checkpoint contents: every agent buffer and counter, both RNG streams, the effective config.
-checkpoint::Checkpoint MakeCheckpoint(learner::Agent& agent, const Rng& sampler,
-                                      const std::string& config_text, std::int64_t step) {
-  checkpoint::Checkpoint ckpt;
-  ckpt.set_step(step);
-  ckpt.set_config_text(config_text);
-  ckpt.set_created_by("dfc train");
-  for (const auto& t : agent.State()) checkpoint::AddTensor(&ckpt, t.name, {t.data, t.size});
-  for (const auto& [name, value] : agent.Counters()) checkpoint::SetCounter(&ckpt, name, *value);
-  std::uint64_t words[2 * Rng::kStateWords];
-  agent.rng().SaveState(words);
-  sampler.SaveState(words + Rng::kStateWords);
-  ckpt.set_rng_state(std::string(reinterpret_cast<const char*>(words), sizeof(words)));
-  return ckpt;
-}
-
-Status Restore(const checkpoint::Checkpoint& ckpt, learner::Agent& agent, Rng& sampler) {
-  for (const auto& t : agent.State()) {
-    DFC_RETURN_IF_ERROR(checkpoint::ReadTensor(ckpt, t.name, {t.data, t.size}));
-  }
-  for (const auto& [name, value] : agent.Counters()) {
-    auto v = checkpoint::GetCounter(ckpt, name);
-    if (!v.ok()) return v.status();
-    *value = *v;
-  }
-  std::uint64_t words[2 * Rng::kStateWords];
-  if (ckpt.rng_state().size() != sizeof(words)) {
-    return Status::Error("checkpoint has no RNG state of the expected size");
-  }
-  std::memcpy(words, ckpt.rng_state().data(), sizeof(words));
-  agent.rng().LoadState(words);
-  sampler.LoadState(words + Rng::kStateWords);
-  return Status::Ok();
 }
 
 int Run(const Options& o) {
@@ -125,7 +91,8 @@ int Run(const Options& o) {
   if (o.resume) {
     auto ckpt = checkpoint::ReadCheckpoint(o.out);
     if (!ckpt.ok()) return Fail(ckpt.status().message());
-    if (Status s = Restore(*ckpt, agent, sampler); !s.ok()) return Fail(s.message());
+    if (Status s = learner::RestoreCheckpoint(*ckpt, agent, sampler); !s.ok())
+      return Fail(s.message());
     step = ckpt->step();
     std::fprintf(stderr, "resuming %s at step %lld\n", o.out.c_str(), static_cast<long long>(step));
   } else if (Status s = learner::WriteRunConfigFile(cfg, effective_path); !s.ok()) {
@@ -161,8 +128,8 @@ int Run(const Options& o) {
       if (Status s = log->Log(step, row); !s.ok()) return Fail(s.message());
     }
     if ((cfg.checkpoint_every() > 0 && step % cfg.checkpoint_every() == 0) || step == cfg.steps()) {
-      const Status s =
-          checkpoint::WriteCheckpoint(MakeCheckpoint(agent, sampler, config_text, step), o.out);
+      const Status s = checkpoint::WriteCheckpoint(
+          learner::MakeCheckpoint(agent, sampler, config_text, step), o.out);
       if (!s.ok()) return Fail(s.message());
       last_checkpoint = checkpoint::CheckpointPath(o.out, step);
     }

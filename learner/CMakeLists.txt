@@ -10,6 +10,7 @@ dfc_add_library(dfc_learner
     presets.cc
     ${DFC_LEARNER_PROTO_SRCS}
     # --- agents ---
+    agent_checkpoint.cc
     agent_options.cc
     agents/dfc.cc
     agents/flow_actor.cc

@@ -74,6 +74,13 @@ inline BatchView<float> View(const replay::Batch& b) {
           b.rewards.data(), b.next_observations.data(), b.masks.data()};
 }
 
+// The return distribution an agent's critics give one (s, a) pair, for `dfc inspect`.
+struct ReturnDistribution {
+  std::vector<float> main;  // main critic's samples / quantiles, ascending (empty for FQL)
+  std::vector<float> flow;  // flow critic's ODE samples, ascending (DFC only)
+  double main_mean = 0;     // the value the actor maximises: FQL's ensemble mean, DFC's sample mean
+};
+
 // The trainer's view of an agent (float). MakeAgent builds FqlAgent<float> or DfcAgent<float>
 // behind it.
 class Agent {
@@ -96,6 +103,9 @@ class Agent {
 
   // Multiply-adds of one TrainStep (for GFLOP/s reports).
   virtual double MacsPerStep() const = 0;
+
+  virtual const AgentOptions& options() const = 0;
+  virtual ReturnDistribution Inspect(const float* obs, const float* action) = 0;
 };
 
 // The agent named by options.agent ("fql" or "dfc"), or an error naming the known ones.

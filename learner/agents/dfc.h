@@ -34,6 +34,7 @@ class DfcAgent {
  public:
   explicit DfcAgent(const AgentOptions& options);
 
+  const AgentOptions& options() const { return o_; }
   const char* name() const { return "dfc"; }
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
   void Act(const T* obs, int rows, T* actions);

@@ -23,6 +23,7 @@ class FqlAgent {
  public:
   explicit FqlAgent(const AgentOptions& options);
 
+  const AgentOptions& options() const { return o_; }
   const char* name() const { return "fql"; }
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
   void Act(const T* obs, int rows, T* actions);

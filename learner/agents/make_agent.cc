@@ -1,5 +1,6 @@
 // MakeAgent: the float agents behind the trainer's Agent interface.
 #include <memory>
+#include <type_traits>
 
 #include "learner/agents/agent.h"
 #include "learner/agents/dfc.h"
@@ -23,6 +24,22 @@ class AgentFor : public Agent {
   }
   Rng& rng() override { return impl_.rng(); }
   double MacsPerStep() const override { return impl_.MacsPerStep(); }
+  const AgentOptions& options() const override { return impl_.options(); }
+  ReturnDistribution Inspect(const float* obs, const float* action) override {
+    ReturnDistribution d;
+    if constexpr (std::is_same_v<Impl, FqlAgent<float>>) {
+      float q = 0;
+      impl_.QValues(obs, action, 1, &q);
+      d.main_mean = q;
+    } else {
+      const int m = impl_.options().num_return_samples;
+      d.main.resize(m);
+      d.flow.resize(m);
+      impl_.ReturnSamples(obs, action, d.main.data(), d.flow.data());
+      for (float z : d.main) d.main_mean += z / m;
+    }
+    return d;
+  }
   Impl& impl() { return impl_; }
 
  private:

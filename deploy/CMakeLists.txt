@@ -5,6 +5,7 @@ add_executable(dfc
   bench_replay.cc
   bench_step.cc
   dataset_cmd.cc
+  inspect_cmd.cc
   train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include "deploy/bench_replay.h"
 #include "deploy/bench_step.h"
 #include "deploy/dataset_cmd.h"
+#include "deploy/inspect_cmd.h"
 #include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddBenchStepCommand(*bench);
   dfc::deploy::AddDatasetCommands(app);
   dfc::deploy::AddTrainCommand(app);
+  dfc::deploy::AddInspectCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -246,6 +247,40 @@ TEST(DfcCliTest, TrainWritesMetricsAndCheckpointsAndResumesExactly) {
     EXPECT_NE(ReadFile(straight + "/config.txt").find("agent: \"" + std::string(agent)),
               std::string::npos);
   }
+}
+
+TEST(DfcCliTest, InspectPrintsEachCriticsReturnDistribution) {
+  const std::string data = TrainingData();
+  for (const char* agent : {"fql", "dfc"}) {
+    const std::string out = TempPath(std::string("inspect_") + agent);
+    std::filesystem::remove_all(out);
+    const CommandResult train =
+        RunDfc(std::string("train --agent ") + agent + " --dataset " + data +
+               " --set hidden_dims=16 --set num_return_samples=6"
+               " --set flow_steps=2 --set batch_size=16 --steps 5 --out " +
+               out);
+    ASSERT_EQ(train.exit_code, 0) << train.output;
+    const CommandResult run =
+        RunDfc("inspect --checkpoint " + out + " --obs 0.5,-0.5 --action 0.1,0.2 --json");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto j = nlohmann::json::parse(run.output);
+    ASSERT_TRUE(j.contains("main"));
+    EXPECT_TRUE(j["main"].contains("mean"));
+    if (std::string(agent) == "fql") {
+      EXPECT_FALSE(j["main"].contains("quantiles"));
+      EXPECT_FALSE(j.contains("flow"));
+    } else {
+      for (const char* critic : {"main", "flow"}) {
+        const auto q = j[critic]["quantiles"].get<std::vector<double>>();
+        ASSERT_EQ(q.size(), 6u) << critic;
+        EXPECT_TRUE(std::is_sorted(q.begin(), q.end())) << critic;
+        EXPECT_GE(j[critic]["std"].get<double>(), 0.0);
+      }
+    }
+    EXPECT_EQ(RunDfc("inspect --checkpoint " + out + " --obs 1,2,3 --action 0,0").exit_code, 2);
+  }
+  EXPECT_EQ(RunDfc("inspect --checkpoint " + TempPath("no_run") + " --obs 1 --action 1").exit_code,
+            1);
 }
 
 TEST(DfcCliTest, TrainStopsOnANonFiniteLossNamingItAndTheStep) {

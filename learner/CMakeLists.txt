@@ -12,7 +12,9 @@ dfc_add_library(dfc_learner
     # --- agents ---
     agent_checkpoint.cc
     agent_options.cc
+    agents/dc.cc
     agents/dfc.cc
+    agents/fc.cc
     agents/flow_actor.cc
     agents/flow_ode.cc
     agents/fql.cc

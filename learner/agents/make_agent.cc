@@ -3,7 +3,9 @@
 #include <type_traits>
 
 #include "learner/agents/agent.h"
+#include "learner/agents/dc.h"
 #include "learner/agents/dfc.h"
+#include "learner/agents/fc.h"
 #include "learner/agents/fql.h"
 
 namespace dfc::learner {
@@ -31,6 +33,17 @@ class AgentFor : public Agent {
       float q = 0;
       impl_.QValues(obs, action, 1, &q);
       d.main_mean = q;
+    } else if constexpr (std::is_same_v<Impl, FcAgent<float>>) {
+      // FC has no main critic: its actor maximises the mean of the flow samples.
+      const int m = impl_.options().num_return_samples;
+      d.flow.resize(m);
+      impl_.ReturnSamples(obs, action, d.flow.data());
+      for (float z : d.flow) d.main_mean += z / m;
+    } else if constexpr (std::is_same_v<Impl, DcAgent<float>>) {
+      const int m = impl_.options().num_return_samples;
+      d.main.resize(m);
+      impl_.ReturnSamples(obs, action, d.main.data());
+      for (float z : d.main) d.main_mean += z / m;
     } else {
       const int m = impl_.options().num_return_samples;
       d.main.resize(m);
@@ -54,8 +67,9 @@ StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options) {
   }
   if (options.agent == "fql") return std::unique_ptr<Agent>(new AgentFor<FqlAgent<float>>(options));
   if (options.agent == "dfc") return std::unique_ptr<Agent>(new AgentFor<DfcAgent<float>>(options));
-  return Status::Error("agent '" + options.agent +
-                       "' is not built yet; available: fql, dfc (the fc and dc ablations follow)");
+  if (options.agent == "fc") return std::unique_ptr<Agent>(new AgentFor<FcAgent<float>>(options));
+  if (options.agent == "dc") return std::unique_ptr<Agent>(new AgentFor<DcAgent<float>>(options));
+  return Status::Error("unknown agent '" + options.agent + "'; available: fql, dfc, fc, dc");
 }
 
 }  // namespace dfc::learner

@@ -1,0 +1,212 @@
+#include "learner/agents/dc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "common/nn/polyak.h"
+#include "learner/losses.h"
+
+namespace dfc::learner {
+namespace {
+
+nn::MlpSpec MainCriticSpec(const AgentOptions& o) {
+  const bool head = o.quantile_head;
+  return {.input_dim = o.obs_dim + o.action_dim + (head ? 0 : 1),
+          .hidden = o.hidden,
+          .output_dim = head ? o.num_return_samples : 1,
+          .layer_norm = o.critic_layer_norm};
+}
+
+Status NonFinite(const char* name) {
+  return Status::Error(std::string("non-finite ") + name +
+                       "; the step was abandoned before that network's update");
+}
+
+}  // namespace
+
+template <typename T>
+DcAgent<T>::DcAgent(const AgentOptions& o)
+    : o_(o),
+      M_(o.num_return_samples),
+      BM_(static_cast<long>(o.batch_size) * o.num_return_samples),
+      main_rows_(o.quantile_head ? o.batch_size : static_cast<int>(BM_)),
+      rng_(o.seed),
+      main_(MainCriticSpec(o), o.seed + 22),
+      main_target_(MainCriticSpec(o), o.seed + 22),
+      main_adam_(main_.params().size(), {.learning_rate = o.critic_lr}),
+      main_ws_(main_.MakeWorkspace(main_rows_)),
+      target_ws_(main_target_.MakeInferenceWorkspace(main_rows_)),
+      actor_(o, o.seed) {
+  const std::size_t s = o.obs_dim, a = o.action_dim, bm = BM_, b = o.batch_size;
+  const std::size_t width = o.quantile_head ? s + a : s + a + 1;
+  const std::size_t rows = main_rows_;
+  next_action_ = AlignedBuffer<T>(b * a);
+  xi_tilde_ = AlignedBuffer<T>(bm);
+  target_input_ = AlignedBuffer<T>(rows * width);
+  z_next_ = AlignedBuffer<T>(bm);
+  z_tilde_ = AlignedBuffer<T>(bm);
+  xi_ = AlignedBuffer<T>(bm);
+  main_input_ = AlignedBuffer<T>(rows * width);
+  main_grad_ = AlignedBuffer<T>(bm);
+  pi_input_ = AlignedBuffer<T>(rows * width);
+  dq_dinput_ = AlignedBuffer<T>(rows * width);
+  dq_da_ = AlignedBuffer<T>(b * a);
+  q_grad_ = AlignedBuffer<T>(bm);
+  order_ = AlignedBuffer<int>(bm);
+}
+
+// Noise critic: row (b, i) = [s_b | a_b | xi_bi]; quantile head: row b = [s_b | a_b].
+template <typename T>
+void DcAgent<T>::MainCriticInput(const T* obs, const T* actions, const T* xi, int batch,
+                                 T* input) const {
+  const int s = o_.obs_dim, a = o_.action_dim;
+  const int reps = o_.quantile_head ? 1 : M_, w = o_.quantile_head ? s + a : s + a + 1;
+  for (int b = 0; b < batch; ++b) {
+    for (int i = 0; i < reps; ++i) {
+      T* row = input + (static_cast<long>(b) * reps + i) * w;
+      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
+      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
+      if (!o_.quantile_head) row[s + a] = xi[static_cast<long>(b) * M_ + i];
+    }
+  }
+}
+
+template <typename T>
+void DcAgent<T>::BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics) {
+  const int B = o_.batch_size;
+  actor_.Act(batch.next_observations, B, next_action_.data(), rng_);
+  // The head ignores noise; drawing it anyway keeps the RNG stream the same for both variants.
+  FillNormal(rng_, xi_tilde_.data(), BM_);
+  MainCriticInput(batch.next_observations, next_action_.data(), xi_tilde_.data(), B,
+                  target_input_.data());
+  // Noise: B*M rows of one output; head: B rows of M outputs. Both give B x M row-major samples.
+  main_target_.Infer(target_input_.data(), main_rows_, z_next_.data(), target_ws_);
+  const T gamma = static_cast<T>(o_.discount);
+  double z_mean = 0;
+  for (int b = 0; b < B; ++b) {
+    for (int j = 0; j < M_; ++j) {
+      const long k = static_cast<long>(b) * M_ + j;
+      z_tilde_[k] = batch.rewards[b] + gamma * batch.masks[b] * z_next_[k];
+      z_mean += z_tilde_[k] / BM_;
+    }
+  }
+  metrics.emplace_back("bellman_mean", z_mean);
+}
+
+template <typename T>
+double DcAgent<T>::MainCriticGradients(const BatchView<T>& batch, double* main_mean) {
+  const int B = o_.batch_size;
+  FillNormal(rng_, xi_.data(), BM_);
+  MainCriticInput(batch.observations, batch.actions, xi_.data(), B, main_input_.data());
+  const T* zq = main_.Forward(main_input_.data(), main_rows_, main_ws_);
+  const double loss =
+      QuantileHuberLoss(zq, z_tilde_.data(), B, M_, o_.huber_kappa,
+                        /*sort=*/!o_.quantile_head, order_.data(), main_grad_.data());
+  *main_mean = 0;
+  for (long k = 0; k < BM_; ++k) *main_mean += zq[k] / BM_;
+  main_.ZeroGrad();
+  main_.Backward(main_grad_.data(), main_ws_, nullptr);
+  return loss;
+}
+
+template <typename T>
+double DcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metrics) {
+  const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim;
+  const double bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, rng_);
+  actor_.ComputeDistillTarget(batch.observations, rng_);
+  const T* a_pi = actor_.ForwardOneStep(batch.observations);
+  // Q(s, a_pi) = (1/M) sum_i Z(s, a_pi, xi_i), with the xi_i of the main-critic phase.
+  MainCriticInput(batch.observations, a_pi, xi_.data(), B, pi_input_.data());
+  const T* zpi = main_.Forward(pi_input_.data(), main_rows_, main_ws_);
+  double q_pi = 0;
+  for (long k = 0; k < BM_; ++k) q_pi += zpi[k] / BM_;
+  std::fill_n(q_grad_.data(), BM_, T(-1) / static_cast<T>(BM_));  // d(-mean_b mean_i Z)/dZ
+  main_.Backward(q_grad_.data(), main_ws_, dq_dinput_.data(), nn::GradMode::kInputOnly);
+  std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0));
+  const int in_w = o_.quantile_head ? s + a : s + a + 1;
+  const int reps = o_.quantile_head ? 1 : M_;
+  for (int b = 0; b < B; ++b) {
+    for (int i = 0; i < reps; ++i) {
+      const T* row = dq_dinput_.data() + (static_cast<long>(b) * reps + i) * in_w + s;
+      for (int d = 0; d < a; ++d) dq_da_[b * a + d] += row[d];
+    }
+  }
+  const double distill = actor_.BackwardOneStep(dq_da_.data());
+  metrics.emplace_back("bc_flow_loss", bc_loss);
+  metrics.emplace_back("distill_loss", distill);
+  metrics.emplace_back("q_pi_mean", q_pi);
+  return bc_loss + o_.alpha * distill - q_pi;
+}
+
+template <typename T>
+Status DcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
+  DFC_CHECK(batch.rows == o_.batch_size)
+      << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
+  metrics.clear();
+  BellmanSamples(batch, metrics);  // 1-3
+  double main_mean = 0;
+  const double main_loss = MainCriticGradients(batch, &main_mean);  // 4
+  metrics.emplace_back("main_critic_loss", main_loss);
+  metrics.emplace_back("main_critic_mean", main_mean);
+  if (!std::isfinite(main_loss)) return NonFinite("main_critic_loss");
+  main_adam_.Step(main_.params(), main_.grads());
+  const double actor_loss = ActorGradients(batch, metrics);  // 5-6
+  metrics.emplace_back("actor_loss", actor_loss);
+  if (!std::isfinite(actor_loss)) return NonFinite("actor_loss");
+  actor_.AdamStep();
+  nn::PolyakUpdate<T>(main_.params(), main_target_.params(), static_cast<T>(o_.target_tau));  // 7
+  return Status::Ok();
+}
+
+template <typename T>
+void DcAgent<T>::Act(const T* obs, int rows, T* actions) {
+  actor_.Act(obs, rows, actions, rng_);
+}
+
+template <typename T>
+void DcAgent<T>::ReturnSamples(const T* obs, const T* action, T* main_sorted) {
+  const int rows = o_.quantile_head ? 1 : M_;
+  FillNormal(rng_, xi_.data(), M_);
+  MainCriticInput(obs, action, xi_.data(), 1, main_input_.data());
+  nn::InferenceWorkspace<T> ws = main_.MakeInferenceWorkspace(rows);
+  main_.Infer(main_input_.data(), rows, main_sorted, ws);
+  std::sort(main_sorted, main_sorted + M_);
+}
+
+template <typename T>
+std::vector<StateTensorT<T>> DcAgent<T>::State() {
+  std::vector<StateTensorT<T>> out;
+  auto add = [&](const std::string& name, std::span<T> s) {
+    out.push_back({name, s.data(), s.size()});
+  };
+  add("main_critic/params", main_.params());
+  add("main_critic/target", main_target_.params());
+  add("main_critic/adam_m", main_adam_.first_moment());
+  add("main_critic/adam_v", main_adam_.second_moment());
+  actor_.AppendState(out);
+  return out;
+}
+
+template <typename T>
+std::vector<std::pair<std::string, std::int64_t*>> DcAgent<T>::Counters() {
+  std::vector<std::pair<std::string, std::int64_t*>> out;
+  out.emplace_back("main_critic/adam_step", main_adam_.mutable_step());
+  actor_.AppendCounters(out);
+  return out;
+}
+
+template <typename T>
+double DcAgent<T>::MacsPerStep() const {
+  // Per step: next action (B one-step rows); the target's forward over its rows; the main critic
+  // forward + backward (3x) and the actor's Q term (forward + input-only backward, 2x) over its
+  // rows; the actor's own networks.
+  const double rows = main_rows_;
+  return o_.batch_size * actor_.OneStepMacsPerRow() + 6 * rows * main_.MacsPerRow() +
+         actor_.MacsPerStep();
+}
+
+template class DcAgent<float>;
+template class DcAgent<double>;
+
+}  // namespace dfc::learner

@@ -146,8 +146,9 @@ int Run(const Options& o) {
 void AddTrainCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "train", "Offline training of an agent (fql, dfc) on a dataset, single process");
-  cmd->add_option("--agent", o->agent, "fql or dfc (default: the config's, dfc)");
+      "train",
+      "Offline training of an agent (fql, dfc; ablations fc, dc) on a dataset, single process");
+  cmd->add_option("--agent", o->agent, "fql, dfc, fc or dc (default: the config's, dfc)");
   cmd->add_option("--dataset", o->dataset, "Dataset file (any format `dfc dataset info` reads)");
   cmd->add_option("--env", o->env, "Env name: checks dims, relabels OGBench rewards");
   cmd->add_option("--config", o->config_file, "A RunConfig text file to start from");

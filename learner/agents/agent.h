@@ -21,7 +21,7 @@ namespace dfc::learner {
 // What an agent is built from (filled from the run config; see learner/config.proto for the
 // meaning and source of every default).
 struct AgentOptions {
-  std::string agent = "dfc";  // fql | dfc
+  std::string agent = "dfc";  // fql | dfc | fc | dc
   int obs_dim = 0;
   int action_dim = 0;
   std::vector<int> hidden = {512, 512, 512, 512};
@@ -108,7 +108,8 @@ class Agent {
   virtual ReturnDistribution Inspect(const float* obs, const float* action) = 0;
 };
 
-// The agent named by options.agent ("fql" or "dfc"), or an error naming the known ones.
+// The agent named by options.agent ("fql", "dfc", or the ablations "fc", "dc"), or an error
+// naming the known ones.
 StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options);
 
 }  // namespace dfc::learner

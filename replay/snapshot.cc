@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <cstdint>
@@ -12,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/crc32.h"
 #include "replay/direct_io.h"
 
 namespace dfc::replay {
@@ -28,19 +28,6 @@ struct ColumnSource {
 
 std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
-}
-
-std::uint32_t Crc32(const void* data, std::uint64_t bytes) {
-  // crc32_z takes size_t lengths; feed it in 1 GiB pieces to stay within any zlib's limits.
-  uLong crc = crc32_z(0L, Z_NULL, 0);
-  const auto* p = static_cast<const Bytef*>(data);
-  while (bytes > 0) {
-    const std::uint64_t n = std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30);
-    crc = crc32_z(crc, p, n);
-    p += n;
-    bytes -= n;
-  }
-  return static_cast<std::uint32_t>(crc);
 }
 
 std::uint64_t AlignUp(std::uint64_t x) { return (x + kAlign - 1) / kAlign * kAlign; }

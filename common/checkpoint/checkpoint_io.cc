@@ -5,7 +5,6 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -18,6 +17,7 @@
 #include <utility>
 
 #include "common/check.h"
+#include "common/crc32.h"
 
 namespace dfc::checkpoint {
 namespace {
@@ -28,19 +28,6 @@ constexpr std::size_t kHeaderBytes = 20;  // magic (8) + length (8) + crc32 (4)
 
 std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
-}
-
-std::uint32_t Crc32(const void* data, std::uint64_t bytes) {
-  // crc32_z takes size_t lengths; 1 GiB pieces keep within any zlib's internal limits.
-  uLong crc = crc32_z(0L, Z_NULL, 0);
-  const auto* p = static_cast<const Bytef*>(data);
-  while (bytes > 0) {
-    const std::uint64_t n = std::min<std::uint64_t>(bytes, std::uint64_t{1} << 30);
-    crc = crc32_z(crc, p, n);
-    p += n;
-    bytes -= n;
-  }
-  return static_cast<std::uint32_t>(crc);
 }
 
 // The step in a name "ckpt-<digits>.pb", or nullopt for any other name (temp files included).

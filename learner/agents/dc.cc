@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "common/nn/polyak.h"
+#include "learner/agents/rows.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -62,14 +63,9 @@ void DcAgent<T>::MainCriticInput(const T* obs, const T* actions, const T* xi, in
                                  T* input) const {
   const int s = o_.obs_dim, a = o_.action_dim;
   const int reps = o_.quantile_head ? 1 : M_, w = o_.quantile_head ? s + a : s + a + 1;
-  for (int b = 0; b < batch; ++b) {
-    for (int i = 0; i < reps; ++i) {
-      T* row = input + (static_cast<long>(b) * reps + i) * w;
-      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
-      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
-      if (!o_.quantile_head) row[s + a] = xi[static_cast<long>(b) * M_ + i];
-    }
-  }
+  PutCondition(obs, actions, batch, reps, s, a, w, input);
+  if (o_.quantile_head) return;
+  for (long k = 0; k < static_cast<long>(batch) * M_; ++k) input[k * w + s + a] = xi[k];
 }
 
 template <typename T>
@@ -126,12 +122,7 @@ double DcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
   std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0));
   const int in_w = o_.quantile_head ? s + a : s + a + 1;
   const int reps = o_.quantile_head ? 1 : M_;
-  for (int b = 0; b < B; ++b) {
-    for (int i = 0; i < reps; ++i) {
-      const T* row = dq_dinput_.data() + (static_cast<long>(b) * reps + i) * in_w + s;
-      for (int d = 0; d < a; ++d) dq_da_[b * a + d] += row[d];
-    }
-  }
+  SumActionColumns(dq_dinput_.data(), B, reps, in_w, s, a, dq_da_.data());
   const double distill = actor_.BackwardOneStep(dq_da_.data());
   metrics.emplace_back("bc_flow_loss", bc_loss);
   metrics.emplace_back("distill_loss", distill);

@@ -6,6 +6,7 @@
 
 #include "common/nn/polyak.h"
 #include "learner/agents/flow_ode.h"
+#include "learner/agents/rows.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -64,21 +65,11 @@ template <typename T>
 void DfcAgent<T>::MainCriticInput(const T* obs, const T* actions, const T* xi, T* input) const {
   const int s = o_.obs_dim, a = o_.action_dim, B = o_.batch_size;
   if (o_.quantile_head) {
-    for (int b = 0; b < B; ++b) {
-      T* row = input + static_cast<long>(b) * (s + a);
-      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
-      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
-    }
+    PutCondition(obs, actions, B, 1, s, a, s + a, input);
     return;
   }
-  for (int b = 0; b < B; ++b) {
-    for (int i = 0; i < M_; ++i) {
-      T* row = input + (static_cast<long>(b) * M_ + i) * (s + a + 1);
-      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
-      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
-      row[s + a] = xi[static_cast<long>(b) * M_ + i];
-    }
-  }
+  PutCondition(obs, actions, B, M_, s, a, s + a + 1, input);
+  for (long k = 0; k < BM_; ++k) input[k * (s + a + 1) + s + a] = xi[k];
 }
 
 namespace {
@@ -95,13 +86,7 @@ void DfcAgent<T>::BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics
   const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim, w = s + a + 2;
   actor_.Act(batch.next_observations, B, next_action_.data(), rng_);
   FillNormal(rng_, xi_tilde_.data(), BM_);
-  for (int b = 0; b < B; ++b) {
-    for (int j = 0; j < M_; ++j) {
-      T* row = ode_input_.data() + (static_cast<long>(b) * M_ + j) * w;
-      std::memcpy(row, batch.next_observations + static_cast<long>(b) * s, sizeof(T) * s);
-      std::memcpy(row + s, next_action_.data() + static_cast<long>(b) * a, sizeof(T) * a);
-    }
-  }
+  PutCondition(batch.next_observations, next_action_.data(), B, M_, s, a, w, ode_input_.data());
   std::memcpy(z_.data(), xi_tilde_.data(), sizeof(T) * BM_);
   EulerIntegrate(flow_target_, static_cast<int>(BM_), s + a, 1, o_.flow_steps, ode_input_.data(),
                  z_.data(), velocity_.data(), ode_ws_);
@@ -174,12 +159,7 @@ double DfcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metri
   std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0));
   const int in_w = o_.quantile_head ? s + a : s + a + 1;
   const int reps = o_.quantile_head ? 1 : M_;
-  for (int b = 0; b < B; ++b) {
-    for (int i = 0; i < reps; ++i) {
-      const T* row = dq_dinput_.data() + (static_cast<long>(b) * reps + i) * in_w + s;
-      for (int d = 0; d < a; ++d) dq_da_[b * a + d] += row[d];
-    }
-  }
+  SumActionColumns(dq_dinput_.data(), B, reps, in_w, s, a, dq_da_.data());
   const double distill = actor_.BackwardOneStep(dq_da_.data());
   metrics.emplace_back("bc_flow_loss", bc_loss);
   metrics.emplace_back("distill_loss", distill);

@@ -6,6 +6,7 @@
 
 #include "common/nn/polyak.h"
 #include "learner/agents/flow_ode.h"
+#include "learner/agents/rows.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -21,18 +22,6 @@ nn::MlpSpec FlowCriticSpec(const AgentOptions& o) {
 Status NonFinite(const char* name) {
   return Status::Error(std::string("non-finite ") + name +
                        "; the step was abandoned before that network's update");
-}
-
-// Rows (b, j), j < m, of a (s | a | ...) input of width w: the condition columns of transition b.
-template <typename T>
-void PutCondition(const T* obs, const T* actions, int batch, int m, int s, int a, int w, T* input) {
-  for (int b = 0; b < batch; ++b) {
-    for (int j = 0; j < m; ++j) {
-      T* row = input + (static_cast<long>(b) * m + j) * w;
-      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
-      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
-    }
-  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "common/nn/polyak.h"
+#include "learner/agents/rows.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -15,16 +16,6 @@ nn::MlpSpec CriticSpec(const AgentOptions& o) {
           .hidden = o.hidden,
           .output_dim = 1,
           .layer_norm = o.critic_layer_norm};
-}
-
-// [s | a] rows.
-template <typename T>
-void ConcatRows(const T* s, int s_dim, const T* a, int a_dim, int rows, T* out) {
-  for (int r = 0; r < rows; ++r) {
-    T* row = out + static_cast<long>(r) * (s_dim + a_dim);
-    std::memcpy(row, s + static_cast<long>(r) * s_dim, sizeof(T) * s_dim);
-    std::memcpy(row + s_dim, a + static_cast<long>(r) * a_dim, sizeof(T) * a_dim);
-  }
 }
 
 }  // namespace
@@ -73,7 +64,7 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim;
   // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', clip(mu(s', eps'))).
   actor_.Act(batch.next_observations, B, next_action_.data(), rng_);
-  ConcatRows(batch.next_observations, s, next_action_.data(), a, B, next_sa_.data());
+  PutCondition(batch.next_observations, next_action_.data(), B, 1, s, a, s + a, next_sa_.data());
   for (int i = 0; i < B; ++i) y_[i] = o_.q_agg_min ? INFINITY : T(0.0);
   for (auto& target : targets_) {
     target.Infer(next_sa_.data(), B, q_target_.data(), infer_ws_);
@@ -85,7 +76,7 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   for (int i = 0; i < B; ++i) y_[i] = batch.rewards[i] + gamma * batch.masks[i] * y_[i];
 
   // Critic loss: the mean of the members' MSEs.
-  ConcatRows(batch.observations, s, batch.actions, a, B, sa_.data());
+  PutCondition(batch.observations, batch.actions, B, 1, s, a, s + a, sa_.data());
   double critic_loss = 0, q_mean = 0;
   for (int k = 0; k < o_.num_critics; ++k) {
     const T* q = critics_[k].Forward(sa_.data(), B, critic_ws_[k]);
@@ -102,7 +93,7 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   const double bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, rng_);
   actor_.ComputeDistillTarget(batch.observations, rng_);
   const T* a_pi = actor_.ForwardOneStep(batch.observations);
-  ConcatRows(batch.observations, s, a_pi, a, B, pi_sa_.data());
+  PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
   std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
   double q_pi_mean = 0, q_abs_mean = 0;
   for (int k = 0; k < o_.num_critics; ++k) {
@@ -114,9 +105,7 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
     // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
     std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
     critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(), nn::GradMode::kInputOnly);
-    for (int i = 0; i < B; ++i) {
-      for (int d = 0; d < a; ++d) dq_da_[i * a + d] += dq_dinput_[i * (s + a) + s + d];
-    }
+    SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
   }
   const T q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
   if (q_scale != T(1.0)) {
@@ -148,7 +137,8 @@ void FqlAgent<T>::Act(const T* obs, int rows, T* actions) {
 
 template <typename T>
 void FqlAgent<T>::QValues(const T* obs, const T* actions, int rows, T* q) {
-  ConcatRows(obs, o_.obs_dim, actions, o_.action_dim, rows, sa_.data());
+  PutCondition(obs, actions, rows, 1, o_.obs_dim, o_.action_dim, o_.obs_dim + o_.action_dim,
+               sa_.data());
   std::fill_n(q, rows, T(0.0));
   for (auto& critic : critics_) {
     critic.Infer(sa_.data(), rows, q_target_.data(), infer_ws_);

@@ -1,0 +1,35 @@
+// Row assembly shared by the agents: critic inputs are [s | a | extra...] rows, often `reps` rows
+// per transition (the M return samples of DFC / FC / DC), and the actor's dQ/da is the sum of the
+// action columns of the critic's input gradient over those rows.
+#pragma once
+
+#include <cstring>
+
+namespace dfc::learner {
+
+// Rows (b, j), j < reps, of a `width`-wide buffer get [s_b | a_b] in their first s + a columns;
+// the other columns are left to the caller.
+template <typename T>
+void PutCondition(const T* obs, const T* actions, int batch, int reps, int s, int a, int width,
+                  T* input) {
+  for (int b = 0; b < batch; ++b) {
+    for (int j = 0; j < reps; ++j) {
+      T* row = input + (static_cast<long>(b) * reps + j) * width;
+      std::memcpy(row, obs + static_cast<long>(b) * s, sizeof(T) * s);
+      std::memcpy(row + s, actions + static_cast<long>(b) * a, sizeof(T) * a);
+    }
+  }
+}
+
+// dq_da[b, :] += sum over the reps rows of transition b of columns [s, s + a) of grad_input.
+template <typename T>
+void SumActionColumns(const T* grad_input, int batch, int reps, int width, int s, int a, T* dq_da) {
+  for (int b = 0; b < batch; ++b) {
+    for (int j = 0; j < reps; ++j) {
+      const T* row = grad_input + (static_cast<long>(b) * reps + j) * width + s;
+      for (int d = 0; d < a; ++d) dq_da[b * a + d] += row[d];
+    }
+  }
+}
+
+}  // namespace dfc::learner

@@ -42,6 +42,7 @@ dfc_test(learner/presets_test.cc DEPS dfc_learner)
 dfc_test(learner/losses_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/agents_test.cc DEPS dfc_learner)
+dfc_test(learner/agents/learning_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/ablations_test.cc DEPS dfc_learner)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)

@@ -376,7 +376,12 @@ void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
     return;
   }
   const int col_panels = (pr.n + ks.nr - 1) / ks.nr;
-  if (row_panels >= 4 * threads || col_panels < 2 * threads) {
+  // Column split for short C (each thread packs all of A, its own B columns, no barriers): measured
+  // here at 256 rows x 512 x 512 on 2 threads it gives 354-363 GFLOP/s against 287-333 for the row
+  // split, which shares B panels but meets at a barrier per panel. It stays off for long k (a
+  // 13056-deep weight gradient fell from 368 to 299 GFLOP/s with it: each thread would pack all of
+  // a 26 MB A) and for C wide enough in rows to keep both threads busy between barriers.
+  if (row_panels >= 24 * threads || col_panels < 2 * threads || pr.k > 2048) {
     // Row split: the team shares each packed B panel (packed cooperatively, one barrier per
     // panel) and every thread packs the A rows of its own share of C.
     const std::size_t size = BPanelSize(ks, pr, pr.n);

@@ -10,6 +10,9 @@ function(dfc_target_defaults target)
   # (pmin/pmax in the vectorised tanh) once it is inlined into our loops.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wno-maybe-uninitialized -Wno-uninitialized)
+  # -fno-math-errno: dfc never reads errno after a math call, and with it GCC keeps sqrt inside
+  # vectorised loops (Adam's update was scalar vsqrtss without it: ~10 % of an FQL step).
+  target_compile_options(${target} PRIVATE -fno-math-errno)
   if(DFC_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()

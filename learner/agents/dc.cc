@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "common/nn/polyak.h"
+#include "learner/agents/main_critic_q.h"
 #include "learner/agents/rows.h"
 #include "learner/losses.h"
 
@@ -114,15 +115,9 @@ double DcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
   const T* a_pi = actor_.ForwardOneStep(batch.observations);
   // Q(s, a_pi) = (1/M) sum_i Z(s, a_pi, xi_i), with the xi_i of the main-critic phase.
   MainCriticInput(batch.observations, a_pi, xi_.data(), B, pi_input_.data());
-  const T* zpi = main_.Forward(pi_input_.data(), main_rows_, main_ws_);
-  double q_pi = 0;
-  for (long k = 0; k < BM_; ++k) q_pi += zpi[k] / BM_;
-  std::fill_n(q_grad_.data(), BM_, T(-1) / static_cast<T>(BM_));  // d(-mean_b mean_i Z)/dZ
-  main_.Backward(q_grad_.data(), main_ws_, dq_dinput_.data(), nn::GradMode::kInputOnly);
-  std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0));
-  const int in_w = o_.quantile_head ? s + a : s + a + 1;
-  const int reps = o_.quantile_head ? 1 : M_;
-  SumActionColumns(dq_dinput_.data(), B, reps, in_w, s, a, dq_da_.data());
+  const double q_pi =
+      MainCriticQGradient(main_, main_ws_, pi_input_.data(), B, M_, o_.quantile_head, s, a,
+                          q_grad_.data(), dq_dinput_.data(), dq_da_.data());
   const double distill = actor_.BackwardOneStep(dq_da_.data());
   metrics.emplace_back("bc_flow_loss", bc_loss);
   metrics.emplace_back("distill_loss", distill);

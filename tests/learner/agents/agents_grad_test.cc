@@ -10,78 +10,19 @@
 
 #include "learner/agents/dfc.h"
 #include "learner/agents/fql.h"
-#include "tests/support/grad_check.h"
+#include "tests/learner/agents/agent_testing.h"
 
 namespace dfc::learner {
 namespace {
 
-using testing::CheckGradient;
-
-// Losses built from a few smooth pieces are checked to 1e-6; the quantile loss (a sort, Huber's
-// switch) and the clip in the actor loss are piecewise smooth, so those allow 1e-5.
-constexpr double kSmooth = 1e-6, kPiecewise = 1e-5;
-
-AgentOptions Tiny(const char* agent, bool quantile_head = false) {
-  AgentOptions o;
-  o.agent = agent;
-  o.obs_dim = 3;
-  o.action_dim = 2;
-  o.hidden = {6, 5};
-  o.batch_size = 4;
-  o.num_return_samples = 5;
-  o.flow_steps = 3;
-  o.alpha = 2.0;
-  o.quantile_head = quantile_head;
-  o.seed = 3;
-  return o;
-}
-
-struct DoubleBatch {
-  std::vector<double> obs, act, rew, next, mask;
-  BatchView<double> view(int rows) const {
-    return {rows, obs.data(), act.data(), rew.data(), next.data(), mask.data()};
-  }
-};
-
-DoubleBatch RandomBatch(const AgentOptions& o) {
-  Rng rng(11);
-  DoubleBatch b;
-  for (int i = 0; i < o.batch_size * o.obs_dim; ++i) {
-    b.obs.push_back(rng.Normal());
-    b.next.push_back(rng.Normal());
-  }
-  for (int i = 0; i < o.batch_size * o.action_dim; ++i) b.act.push_back(rng.Uniform(-0.9, 0.9));
-  for (int i = 0; i < o.batch_size; ++i) {
-    b.rew.push_back(rng.Normal());
-    b.mask.push_back(i == 2 ? 0.0 : 1.0);
-  }
-  return b;
-}
-
-// Checks d loss / d params of `net` against its grad buffer after `loss` ran once.
-void ExpectGradient(nn::Mlp<double>& net, const std::function<double()>& loss, double tolerance,
-                    const char* what) {
-  loss();
-  const std::vector<double> analytic(net.grads().begin(), net.grads().end());
-  const auto r = CheckGradient(net.params(), analytic, loss);
-  EXPECT_LT(r.max_error, tolerance) << what << ": param " << r.worst_index << " analytic "
-                                    << r.analytic << " numeric " << r.numeric;
-}
-
-double Metric(const StepMetrics& m, const char* name) {
-  for (const auto& [key, value] : m) {
-    if (std::string(key) == name) return value;
-  }
-  ADD_FAILURE() << "no metric " << name;
-  return 0;
-}
+using namespace dfc::learner::testing;  // NOLINT: the shared agent-test helpers
 
 TEST(AgentsGradTest, FqlCriticBcFlowAndActorLosses) {
   for (bool q_min : {false, true}) {
     AgentOptions o = Tiny("fql");
     o.q_agg_min = q_min;
     FqlAgent<double> agent(o);
-    const DoubleBatch data = RandomBatch(o);
+    const DoubleBatch data = RandomDoubleBatch(o);
     const Rng saved = agent.rng();
     StepMetrics m;
     auto run = [&](const char* metric) {
@@ -103,7 +44,7 @@ TEST(AgentsGradTest, DfcFlowCriticMainCriticAndActorLosses) {
   for (bool head : {false, true}) {
     const AgentOptions o = Tiny("dfc", head);
     DfcAgent<double> agent(o);
-    const DoubleBatch data = RandomBatch(o);
+    const DoubleBatch data = RandomDoubleBatch(o);
     const auto batch = data.view(o.batch_size);
     StepMetrics m;
     agent.BellmanSamples(batch, m);  // fixes z~ for the critic checks

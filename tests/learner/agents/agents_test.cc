@@ -12,39 +12,13 @@
 #include "learner/agents/agent.h"
 #include "learner/agents/dfc.h"
 #include "learner/agents/fql.h"
+#include "tests/learner/agents/agent_testing.h"
 #include "tests/support/alloc_counter.h"
 
 namespace dfc::learner {
 namespace {
 
-AgentOptions Small(const char* agent) {
-  AgentOptions o;
-  o.agent = agent;
-  o.obs_dim = 4;
-  o.action_dim = 2;
-  o.hidden = {32, 32};
-  o.batch_size = 64;
-  o.num_return_samples = 9;
-  o.flow_steps = 4;
-  o.seed = 5;
-  return o;
-}
-
-replay::Batch RandomBatch(const AgentOptions& o, std::uint64_t seed) {
-  replay::ReplayTable table({.obs_dim = o.obs_dim, .action_dim = o.action_dim, .capacity = 10});
-  replay::Batch b = table.MakeBatch(o.batch_size);
-  Rng rng(seed);
-  for (int i = 0; i < o.batch_size * o.obs_dim; ++i) {
-    b.observations[i] = float(rng.Normal());
-    b.next_observations[i] = float(rng.Normal());
-  }
-  for (int i = 0; i < o.batch_size * o.action_dim; ++i) b.actions[i] = float(rng.Uniform(-1, 1));
-  for (int i = 0; i < o.batch_size; ++i) {
-    b.rewards[i] = float(rng.Normal());
-    b.masks[i] = i % 5 == 0 ? 0.0f : 1.0f;
-  }
-  return b;
-}
+using namespace dfc::learner::testing;  // NOLINT: the shared agent-test helpers
 
 TEST(AgentsTest, MakeAgentBuildsFqlAndDfcAndRefusesOthers) {
   for (const char* name : {"fql", "dfc"}) {
@@ -73,7 +47,7 @@ TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
       ASSERT_TRUE(a->TrainStep(batch, ma).ok());  // warm-up: thread pool, GEMM packing buffers
       ASSERT_TRUE(b->TrainStep(batch, mb).ok());
       {
-        testing::ScopedAllocCounter counter;
+        dfc::testing::ScopedAllocCounter counter;
         for (int i = 0; i < 3; ++i) ASSERT_TRUE(a->TrainStep(batch, ma).ok());
         EXPECT_EQ(counter.count(), 0) << name << (head ? " quantile head" : "");
       }

@@ -7,6 +7,7 @@
 #include "common/nn/polyak.h"
 #include "learner/agents/main_critic_q.h"
 #include "learner/agents/rows.h"
+#include "learner/agents/state.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -163,13 +164,7 @@ void DcAgent<T>::ReturnSamples(const T* obs, const T* action, T* main_sorted) {
 template <typename T>
 std::vector<StateTensorT<T>> DcAgent<T>::State() {
   std::vector<StateTensorT<T>> out;
-  auto add = [&](const std::string& name, std::span<T> s) {
-    out.push_back({name, s.data(), s.size()});
-  };
-  add("main_critic/params", main_.params());
-  add("main_critic/target", main_target_.params());
-  add("main_critic/adam_m", main_adam_.first_moment());
-  add("main_critic/adam_v", main_adam_.second_moment());
+  AppendNetworkState(out, "main_critic", main_, main_adam_, &main_target_);
   actor_.AppendState(out);
   return out;
 }

@@ -8,6 +8,7 @@
 #include "learner/agents/flow_ode.h"
 #include "learner/agents/main_critic_q.h"
 #include "learner/agents/rows.h"
+#include "learner/agents/state.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -192,7 +193,7 @@ void DfcAgent<T>::Act(const T* obs, int rows, T* actions) {
 
 template <typename T>
 void DfcAgent<T>::ReturnSamples(const T* obs, const T* action, T* main_sorted, T* flow_sorted) {
-  const int s = o_.obs_dim, a = o_.action_dim, w = s + a + 2;
+  const int s = o_.obs_dim, a = o_.action_dim;
   // Main critic: one transition's M outputs (row 0 of the batch-shaped buffers).
   FillNormal(rng_, xi_.data(), M_);
   if (o_.quantile_head) {
@@ -212,31 +213,15 @@ void DfcAgent<T>::ReturnSamples(const T* obs, const T* action, T* main_sorted, T
   }
   std::sort(main_sorted, main_sorted + M_);
   // Flow critic: M ODE samples of the online network at (s, a).
-  for (int j = 0; j < M_; ++j) {
-    T* row = ode_input_.data() + static_cast<long>(j) * w;
-    std::memcpy(row, obs, sizeof(T) * s);
-    std::memcpy(row + s, action, sizeof(T) * a);
-  }
-  FillNormal(rng_, flow_sorted, M_);
-  nn::InferenceWorkspace<T> ws = flow_.MakeInferenceWorkspace(M_);
-  EulerIntegrate(flow_, M_, s + a, 1, o_.flow_steps, ode_input_.data(), flow_sorted,
-                 velocity_.data(), ws);
-  std::sort(flow_sorted, flow_sorted + M_);
+  SampleFlowReturns(flow_, obs, action, s, a, M_, o_.flow_steps, rng_, ode_input_.data(),
+                    velocity_.data(), flow_sorted);
 }
 
 template <typename T>
 std::vector<StateTensorT<T>> DfcAgent<T>::State() {
   std::vector<StateTensorT<T>> out;
-  auto add = [&](const std::string& name, std::span<T> s) {
-    out.push_back({name, s.data(), s.size()});
-  };
-  add("flow_critic/params", flow_.params());
-  add("flow_critic/target", flow_target_.params());
-  add("flow_critic/adam_m", flow_adam_.first_moment());
-  add("flow_critic/adam_v", flow_adam_.second_moment());
-  add("main_critic/params", main_.params());
-  add("main_critic/adam_m", main_adam_.first_moment());
-  add("main_critic/adam_v", main_adam_.second_moment());
+  AppendNetworkState(out, "flow_critic", flow_, flow_adam_, &flow_target_);
+  AppendNetworkState(out, "main_critic", main_, main_adam_);
   actor_.AppendState(out);
   return out;
 }

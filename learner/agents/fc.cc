@@ -7,6 +7,7 @@
 #include "common/nn/polyak.h"
 #include "learner/agents/flow_ode.h"
 #include "learner/agents/rows.h"
+#include "learner/agents/state.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -175,25 +176,14 @@ void FcAgent<T>::Act(const T* obs, int rows, T* actions) {
 
 template <typename T>
 void FcAgent<T>::ReturnSamples(const T* obs, const T* action, T* flow_sorted) {
-  const int s = o_.obs_dim, a = o_.action_dim, w = s + a + 2;
-  PutCondition(obs, action, 1, M_, s, a, w, ode_input_.data());
-  FillNormal(rng_, flow_sorted, M_);
-  nn::InferenceWorkspace<T> ws = flow_.MakeInferenceWorkspace(M_);
-  EulerIntegrate(flow_, M_, s + a, 1, o_.flow_steps, ode_input_.data(), flow_sorted,
-                 velocity_.data(), ws);
-  std::sort(flow_sorted, flow_sorted + M_);
+  SampleFlowReturns(flow_, obs, action, o_.obs_dim, o_.action_dim, M_, o_.flow_steps, rng_,
+                    ode_input_.data(), velocity_.data(), flow_sorted);
 }
 
 template <typename T>
 std::vector<StateTensorT<T>> FcAgent<T>::State() {
   std::vector<StateTensorT<T>> out;
-  auto add = [&](const std::string& name, std::span<T> s) {
-    out.push_back({name, s.data(), s.size()});
-  };
-  add("flow_critic/params", flow_.params());
-  add("flow_critic/target", flow_target_.params());
-  add("flow_critic/adam_m", flow_adam_.first_moment());
-  add("flow_critic/adam_v", flow_adam_.second_moment());
+  AppendNetworkState(out, "flow_critic", flow_, flow_adam_, &flow_target_);
   actor_.AppendState(out);
   return out;
 }

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "learner/agents/flow_ode.h"
+#include "learner/agents/state.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -141,13 +142,8 @@ void FlowActor<T>::Act(const T* obs, int rows, T* actions, Rng& rng) {
 
 template <typename T>
 void FlowActor<T>::AppendState(std::vector<StateTensorT<T>>& out) {
-  auto add = [&](const char* name, std::span<T> s) { out.push_back({name, s.data(), s.size()}); };
-  add("actor/bc_flow/params", bc_flow_.params());
-  add("actor/bc_flow/adam_m", bc_adam_.first_moment());
-  add("actor/bc_flow/adam_v", bc_adam_.second_moment());
-  add("actor/one_step/params", one_step_.params());
-  add("actor/one_step/adam_m", one_step_adam_.first_moment());
-  add("actor/one_step/adam_v", one_step_adam_.second_moment());
+  AppendNetworkState(out, "actor/bc_flow", bc_flow_, bc_adam_);
+  AppendNetworkState(out, "actor/one_step", one_step_, one_step_adam_);
 }
 
 template <typename T>

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "common/nn/mlp.h"
+#include "common/rng.h"
 
 namespace dfc::learner {
 
@@ -16,5 +17,11 @@ namespace dfc::learner {
 template <typename T>
 void EulerIntegrate(const nn::Mlp<T>& field, int rows, int cond_dim, int x_dim, int steps, T* input,
                     T* x, T* velocity, nn::InferenceWorkspace<T>& ws);
+
+// M return samples of a flow critic at one (s, a): the K-step ODE from M fresh N(0, 1) starts,
+// sorted ascending into `out` (M). input: M x (s + a + 2) and velocity: M scratch buffers.
+template <typename T>
+void SampleFlowReturns(const nn::Mlp<T>& field, const T* obs, const T* action, int s, int a, int m,
+                       int steps, Rng& rng, T* input, T* velocity, T* out);
 
 }  // namespace dfc::learner

@@ -6,6 +6,7 @@
 
 #include "common/nn/polyak.h"
 #include "learner/agents/rows.h"
+#include "learner/agents/state.h"
 #include "learner/losses.h"
 
 namespace dfc::learner {
@@ -150,13 +151,8 @@ template <typename T>
 std::vector<StateTensorT<T>> FqlAgent<T>::State() {
   std::vector<StateTensorT<T>> out;
   for (int k = 0; k < o_.num_critics; ++k) {
-    const std::string p = "critic" + std::to_string(k);
-    out.push_back({p + "/params", critics_[k].params().data(), critics_[k].params().size()});
-    out.push_back({p + "/target", targets_[k].params().data(), targets_[k].params().size()});
-    out.push_back(
-        {p + "/adam_m", critic_adams_[k].first_moment().data(), critics_[k].params().size()});
-    out.push_back(
-        {p + "/adam_v", critic_adams_[k].second_moment().data(), critics_[k].params().size()});
+    AppendNetworkState(out, "critic" + std::to_string(k), critics_[k], critic_adams_[k],
+                       &targets_[k]);
   }
   actor_.AppendState(out);
   return out;

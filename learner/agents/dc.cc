@@ -80,16 +80,8 @@ void DcAgent<T>::BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics)
                   target_input_.data());
   // Noise: B*M rows of one output; head: B rows of M outputs. Both give B x M row-major samples.
   main_target_.Infer(target_input_.data(), main_rows_, z_next_.data(), target_ws_);
-  const T gamma = static_cast<T>(o_.discount);
-  double z_mean = 0;
-  for (int b = 0; b < B; ++b) {
-    for (int j = 0; j < M_; ++j) {
-      const long k = static_cast<long>(b) * M_ + j;
-      z_tilde_[k] = batch.rewards[b] + gamma * batch.masks[b] * z_next_[k];
-      z_mean += z_tilde_[k] / BM_;
-    }
-  }
-  metrics.emplace_back("bellman_mean", z_mean);
+  metrics.emplace_back("bellman_mean", BellmanTargets(batch.rewards, batch.masks, z_next_.data(), B,
+                                                      M_, o_.discount, z_tilde_.data()));
 }
 
 template <typename T>

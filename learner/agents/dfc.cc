@@ -92,16 +92,8 @@ void DfcAgent<T>::BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics
   std::memcpy(z_.data(), xi_tilde_.data(), sizeof(T) * BM_);
   EulerIntegrate(flow_target_, static_cast<int>(BM_), s + a, 1, o_.flow_steps, ode_input_.data(),
                  z_.data(), velocity_.data(), ode_ws_);
-  const T gamma = static_cast<T>(o_.discount);
-  double z_mean = 0;
-  for (int b = 0; b < B; ++b) {
-    for (int j = 0; j < M_; ++j) {
-      const long k = static_cast<long>(b) * M_ + j;
-      z_tilde_[k] = batch.rewards[b] + gamma * batch.masks[b] * z_[k];
-      z_mean += z_tilde_[k] / BM_;
-    }
-  }
-  metrics.emplace_back("bellman_mean", z_mean);
+  metrics.emplace_back("bellman_mean", BellmanTargets(batch.rewards, batch.masks, z_.data(), B, M_,
+                                                      o_.discount, z_tilde_.data()));
 }
 
 template <typename T>

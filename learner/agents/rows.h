@@ -1,6 +1,7 @@
-// Row assembly shared by the agents: critic inputs are [s | a | extra...] rows, often `reps` rows
-// per transition (the M return samples of DFC / FC / DC), and the actor's dQ/da is the sum of the
-// action columns of the critic's input gradient over those rows.
+// Row arithmetic shared by the agents: critic inputs are [s | a | extra...] rows, often `reps` rows
+// per transition (the M return samples of DFC / FC / DC); the actor's dQ/da is the sum of the
+// action columns of the critic's input gradient over those rows; and the distributional Bellman
+// samples are formed the same way by every distributional agent.
 #pragma once
 
 #include <cstring>
@@ -30,6 +31,24 @@ void SumActionColumns(const T* grad_input, int batch, int reps, int width, int s
       for (int d = 0; d < a; ++d) dq_da[b * a + d] += row[d];
     }
   }
+}
+
+// Distributional Bellman samples z~_bj = r_b + gamma * mask_b * z'_bj for B transitions with M
+// next-state return samples each (B x M row-major). Returns their mean.
+template <typename T>
+double BellmanTargets(const T* rewards, const T* masks, const T* z_next, int batch, int m,
+                      double discount, T* z_tilde) {
+  const T gamma = static_cast<T>(discount);
+  double mean = 0;
+  const long bm = static_cast<long>(batch) * m;
+  for (int b = 0; b < batch; ++b) {
+    for (int j = 0; j < m; ++j) {
+      const long k = static_cast<long>(b) * m + j;
+      z_tilde[k] = rewards[b] + gamma * masks[b] * z_next[k];
+      mean += z_tilde[k] / bm;
+    }
+  }
+  return mean;
 }
 
 }  // namespace dfc::learner

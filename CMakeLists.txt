@@ -39,6 +39,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(mujoco 2.2 REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(idl)

@@ -1,4 +1,21 @@
-# dfc_actor: MuJoCo environments, scripted experts and rollouts. Links dfc_common and MuJoCo.
-# Sources arrive with the environments issue.
-add_library(dfc_actor INTERFACE)
-target_link_libraries(dfc_actor INTERFACE dfc_common)
+# dfc_actor: MuJoCo environments (envs/), scripted data collectors (experts/), the acting policy
+# and the episode loop. Links dfc_common, dfc_replay (datasets are written in its formats) and
+# MuJoCo; never DDS (the actor process adds that in common/dds).
+dfc_add_library(dfc_actor
+  SOURCES
+    envs/maze_grid.cc
+    envs/maze_mjcf.cc
+    envs/maze_specs.cc
+    envs/mujoco_model.cc
+    envs/point_maze_env.cc
+    envs/registry.cc
+    experts/maze_collector.cc
+    experts/maze_oracle.cc
+    one_step_policy.cc
+    rollout.cc
+  DEPS
+    dfc_common
+    dfc_replay
+    mujoco::mujoco
+    OpenMP::OpenMP_CXX
+)

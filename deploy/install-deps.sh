@@ -6,7 +6,8 @@
 #   build-essential cmake pkg-config   compiler, CMake >= 3.25, pkg-config
 #   libeigen3-dev                      Eigen 3.4: small dense linear algebra, the double-precision reference
 #   cyclonedds-dev cyclonedds-tools Cyclone DDS C API, idlc (IDL compiler), ddsperf / ddsls for users
-#   libmujoco-dev                      MuJoCo 2.2.2 headers and library (actor environments)
+#   libmujoco-dev libqhull-dev         MuJoCo 2.2.2 headers and library (actor environments); its
+#                                      CMake config names qhull's include dir, which it does not pull in
 #   protobuf-compiler libprotobuf-dev  configs and checkpoints (.proto, text format)
 #   libgtest-dev libgmock-dev          GoogleTest
 #   libbenchmark-dev                   Google Benchmark (tests/bench)
@@ -22,7 +23,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev
   cyclonedds-dev cyclonedds-tools
-  libmujoco-dev
+  libmujoco-dev libqhull-dev
   protobuf-compiler libprotobuf-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev

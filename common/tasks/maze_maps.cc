@@ -38,6 +38,16 @@ const std::vector<MazeMap>& AllMaps() {
          {{5, 6}, {7, 10}},
          {{7, 1}, {7, 10}},
          {{5, 6}, {7, 1}}}}},
+      // Ours. tworoute: start (1,3) above a 3x3 block, goal (5,3) below it; left and right
+      // routes are both 8 cells long.
+      {"tworoute",
+       {"#######", "#.....#", "#.###.#", "#.###.#", "#.###.#", "#.....#", "#######"},
+       {{{1, 3}, {5, 3}}}},
+      // Ours. risky: start (1,1), goal (1,7); the top corridor is the 6-cell shortcut (its middle
+      // cells are risky, see actor/envs/maze_specs.cc), the bottom loop the 12-cell safe detour.
+      {"risky",
+       {"#########", "#.......#", "#.#####.#", "#.#####.#", "#.......#", "#########"},
+       {{{1, 1}, {1, 7}}}},
   };
   return maps;
 }

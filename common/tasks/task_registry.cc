@@ -15,7 +15,8 @@ bool MazeSuccessRule::Success(const float* qpos) const {
 
 StatusOr<TaskInfo> FindTask(const std::string& name) {
   static const std::regex ogbench(
-      R"((pointmaze|antmaze)-(medium|large|giant|teleport)-navigate(-singletask(-task([1-5]))?)?-v0)");
+      R"((pointmaze|antmaze)-(medium|large|giant|teleport)-(navigate|stitch)(-singletask(-task([1-5]))?)?-v0)");
+  static const std::regex ours(R"(pointmaze-(tworoute|risky)-v0)");
   static const std::regex d4rl_antmaze(
       R"(antmaze-(umaze|umaze-diverse|medium-play|medium-diverse|large-play|large-diverse)-v[0-2])");
   std::smatch m;
@@ -24,7 +25,7 @@ StatusOr<TaskInfo> FindTask(const std::string& name) {
   if (std::regex_match(name, m, ogbench)) {
     const bool point = m[1] == "pointmaze";
     const MazeMap* map = FindMazeMap(m[2]);
-    const int task = m[5].matched ? std::stoi(m[5]) : 1;
+    const int task = m[6].matched ? std::stoi(m[6]) : 1;
     info.family = Family::kOgbenchMaze;
     info.obs_dim = point ? 2 : 29;
     info.action_dim = point ? 2 : 8;
@@ -35,6 +36,22 @@ StatusOr<TaskInfo> FindTask(const std::string& name) {
     rule.goal = CellCenter(map->tasks[task - 1].goal);
     rule.threshold = point ? 1.0 : 0.5;
     info.success = rule;
+    return info;
+  }
+  if (std::regex_match(name, m, ours)) {
+    // Our showcase mazes (actor/envs/maze_specs.cc): OGBench's point-maze conventions. tworoute
+    // relabels from qpos like OGBench; risky's penalties are random, so its files store rewards
+    // and masks and carry no relabelling rule.
+    const MazeMap* map = FindMazeMap(m[1]);
+    info.family = Family::kOgbenchMaze;
+    info.obs_dim = info.action_dim = info.qpos_dim = info.qvel_dim = 2;
+    info.max_episode_steps = 500;
+    if (m[1] == "tworoute") {
+      MazeSuccessRule rule;
+      rule.goal = CellCenter(map->tasks[0].goal);
+      rule.threshold = 1.0;
+      info.success = rule;
+    }
     return info;
   }
   if (std::regex_match(name, m, d4rl_antmaze)) {
@@ -54,7 +71,8 @@ StatusOr<TaskInfo> FindTask(const std::string& name) {
 std::vector<std::string> ExampleTaskNames() {
   return {"pointmaze-medium-navigate-singletask-task1-v0 (also large, giant, teleport; task1..5)",
           "antmaze-large-navigate-singletask-task3-v0",
-          "pointmaze-giant-navigate-v0 (dataset name: task1's rule)",
+          "pointmaze-giant-navigate-v0 (dataset name: task1's rule; also -stitch-v0)",
+          "pointmaze-tworoute-v0, pointmaze-risky-v0 (dfc's own showcase mazes)",
           "antmaze-large-play-v2 (D4RL; also umaze, umaze-diverse, medium-play, medium-diverse, "
           "large-diverse)"};
 }

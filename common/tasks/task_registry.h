@@ -4,8 +4,9 @@
 // the env a user names (`--env`) and to relabel; later the environments use the same entries.
 //
 // Known names:
-//   OGBench: {pointmaze,antmaze}-{medium,large,giant,teleport}-navigate[-singletask[-task1..5]]-v0
-//            (no task suffix = task1, as OGBench's default)
+//   OGBench: {pointmaze,antmaze}-{medium,large,giant,teleport}-{navigate,stitch}
+//            [-singletask[-task1..5]]-v0 (no task suffix = task1, as OGBench's default)
+//   ours:    pointmaze-tworoute-v0, pointmaze-risky-v0 (risky: rewards stored, no relabel rule)
 //   D4RL:    antmaze-{umaze,umaze-diverse,medium-play,medium-diverse,large-play,large-diverse}-v2
 #pragma once
 

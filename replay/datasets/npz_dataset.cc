@@ -416,6 +416,11 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   DFC_RETURN_IF_ERROR(check("actions", raw.actions, raw.action_dim));
   DFC_RETURN_IF_ERROR(check("qpos", raw.qpos, raw.qpos_dim));
   DFC_RETURN_IF_ERROR(check("qvel", raw.qvel, raw.qvel_dim));
+  const bool labelled = !raw.rewards.empty() || !raw.masks.empty();
+  if (labelled) {
+    DFC_RETURN_IF_ERROR(check("rewards", raw.rewards, 1));
+    DFC_RETURN_IF_ERROR(check("masks", raw.masks, 1));
+  }
   std::vector<bool> terminals(raw.terminals.begin(), raw.terminals.end());
   std::vector<std::pair<std::string, NpyArray>> arrays = {
       {"observations", MakeNpyF32(raw.observations, {n, raw.obs_dim})},
@@ -424,6 +429,10 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   };
   if (raw.qpos_dim > 0) arrays.emplace_back("qpos", MakeNpyF32(raw.qpos, {n, raw.qpos_dim}));
   if (raw.qvel_dim > 0) arrays.emplace_back("qvel", MakeNpyF32(raw.qvel, {n, raw.qvel_dim}));
+  if (labelled) {
+    arrays.emplace_back("rewards", MakeNpyF32(raw.rewards, {n}));
+    arrays.emplace_back("masks", MakeNpyF32(raw.masks, {n}));
+  }
   return WriteNpz(path, arrays, /*compress=*/true);
 }
 

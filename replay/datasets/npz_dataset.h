@@ -59,6 +59,10 @@ struct OgbenchEpisodes {
   std::vector<std::uint8_t> terminals;  // rows; 1 on the last stored step of each episode
   std::vector<float> qpos;              // rows x qpos_dim (state before the action)
   std::vector<float> qvel;              // rows x qvel_dim
+  // Optional (empty = not written): per-row reward and mask of the step taken from that row, for
+  // tasks whose rewards cannot be relabelled from qpos (random penalties). OGBench has neither.
+  std::vector<float> rewards;
+  std::vector<float> masks;
 
   std::int64_t rows() const { return static_cast<std::int64_t>(terminals.size()); }
   // Appends one stored step; the pointers hold obs_dim / action_dim / qpos_dim / qvel_dim floats.
@@ -67,7 +71,8 @@ struct OgbenchEpisodes {
 };
 
 // Writes `raw` as OGBench does (observations, actions, qpos, qvel as float32; terminals as bool),
-// compressed like np.savez_compressed. Fails if the columns do not match rows() and the dims.
+// compressed like np.savez_compressed; rewards / masks too when present. Fails if the columns do
+// not match rows() and the dims.
 Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw);
 
 }  // namespace dfc::replay

@@ -1,0 +1,35 @@
+// MuJoCo models built from MJCF text in memory (our models are generated, never read from asset
+// files), shared read-only by every env of a task: MuJoCo's split of a const mjModel (shared by
+// threads) and one mjData per env.
+//
+// Thread-safety: CompileMjcf and InstallMujocoHandlers may be called from any thread. A
+// SharedModel is immutable after compilation and may be read concurrently.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/status.h"
+
+namespace dfc::actor {
+
+using SharedModel = std::shared_ptr<const mjModel>;
+
+// Compiles `xml` (an MJCF document; `name` is used in errors). The error names the model and
+// carries MuJoCo's compiler message.
+StatusOr<SharedModel> CompileMjcf(const std::string& xml, const std::string& name);
+
+// Replaces MuJoCo's warning printer by a counter, once per process: a bad state is reported
+// through the env's result (truncated) and counters, not as text on every step. Idempotent.
+void InstallMujocoHandlers();
+// Warnings MuJoCo raised in this process since InstallMujocoHandlers.
+std::int64_t MujocoWarningsSeen();
+
+// mjData for a model, freed with mj_deleteData.
+using DataPtr = std::unique_ptr<mjData, void (*)(mjData*)>;
+DataPtr MakeData(const mjModel* model);
+
+}  // namespace dfc::actor

@@ -1,0 +1,46 @@
+#include "actor/one_step_policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "common/check.h"
+
+namespace dfc::actor {
+
+OneStepPolicy::OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec)
+    : obs_dim_(obs_dim),
+      action_dim_(action_dim),
+      net_(std::move(spec), /*seed=*/0),
+      ws_(net_.MakeInferenceWorkspace(1)),
+      input_(static_cast<std::size_t>(obs_dim + action_dim)) {
+  DFC_CHECK(net_.spec().input_dim == obs_dim + action_dim && net_.spec().output_dim == action_dim)
+      << "OneStepPolicy: spec " << net_.spec().DebugString() << " does not map [s | eps] ("
+      << obs_dim << " + " << action_dim << ") to " << action_dim << " actions";
+}
+
+Status OneStepPolicy::SetWeights(const float* weights, std::size_t count) {
+  if (count != net_.params().size()) {
+    return Status::Error("policy weights: got " + std::to_string(count) + " values, the network " +
+                         net_.spec().DebugString() + " has " +
+                         std::to_string(net_.params().size()));
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!std::isfinite(weights[i])) {
+      return Status::Error("policy weights: value " + std::to_string(i) + " is not finite");
+    }
+  }
+  std::memcpy(net_.params().data(), weights, count * sizeof(float));
+  return Status::Ok();
+}
+
+void OneStepPolicy::Act(const float* obs, float* action, Rng& rng) {
+  std::memcpy(input_.data(), obs, sizeof(float) * obs_dim_);
+  // The same draws, in the same order, as the learner's FlowActor::Act (FillNormal).
+  for (int d = 0; d < action_dim_; ++d) input_[obs_dim_ + d] = static_cast<float>(rng.Normal());
+  net_.Infer(input_.data(), 1, action, ws_);
+  for (int d = 0; d < action_dim_; ++d) action[d] = std::clamp(action[d], -1.0f, 1.0f);
+}
+
+}  // namespace dfc::actor

@@ -1,0 +1,44 @@
+// OneStepPolicy: the acting half of FQL / DFC's actor, a = clip(mu_omega(s, eps), -1, 1) with a
+// fresh eps ~ N(0, I) per call (DESIGN.md section 3), for processes that hold only the policy's
+// weights (actors, evaluation). The network layout is the learner's: an MLP on [s | eps]
+// (learner/policy_export.h gives the spec and the flat weights of a trained agent), so the same
+// weights and the same noise stream give the learner's own Act results bit for bit.
+//
+// Owns the network, a one-row input buffer and an inference workspace: Act allocates nothing.
+// Thread-safety: none; SetWeights and Act from one thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "actor/policy.h"
+#include "common/aligned_buffer.h"
+#include "common/nn/mlp.h"
+#include "common/status.h"
+
+namespace dfc::actor {
+
+class OneStepPolicy final : public Policy {
+ public:
+  // spec.input_dim must be obs_dim + action_dim and spec.output_dim action_dim.
+  OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec);
+
+  int obs_dim() const override { return obs_dim_; }
+  int action_dim() const override { return action_dim_; }
+  std::size_t weight_count() const { return net_.params().size(); }
+  const nn::MlpSpec& spec() const { return net_.spec(); }
+
+  // Replaces the weights (the flat parameter layout of nn::Mlp for this spec). Refuses a
+  // buffer of the wrong size or with non-finite values, keeping the old weights.
+  Status SetWeights(const float* weights, std::size_t count);
+  void Act(const float* obs, float* action, Rng& rng) override;
+
+ private:
+  int obs_dim_;
+  int action_dim_;
+  nn::Mlp<float> net_;
+  nn::InferenceWorkspace<float> ws_;
+  AlignedBuffer<float> input_;
+};
+
+}  // namespace dfc::actor

@@ -5,6 +5,8 @@
 // Known names (also in common/tasks/task_registry.h):
 //   pointmaze-{medium,large,giant,teleport}-{navigate,stitch}[-singletask[-task1..5]]-v0
 //       OGBench's point mazes (notes/envs.md section 2); a dataset name without a task is task1.
+//       teleport: two inbound teleporters send the point to one of three exits at random; its
+//       expert walks around them in half the episodes and goes through them in the other half.
 //   pointmaze-tworoute-v0   (ours) multimodal actions: from (1,3) to (5,3) around a 3x3 block,
 //       two routes of equal length (8 cells); the expert picks one per episode at random, so at
 //       the start a Gaussian policy averages "left" and "right" into the wall while a flow
@@ -64,7 +66,7 @@ struct MazeSpec {
   double start_noise = 1.0;  // start xy += U(-start_noise, start_noise) per coordinate
   std::optional<Teleporters> teleporters;
   std::optional<RiskyZone> risky;
-  std::vector<ExpertRoute> routes;  // empty: OGBench's single BFS oracle
+  std::vector<ExpertRoute> routes;  // one per episode, uniformly; empty: OGBench's BFS oracle
   DataKind data_kind = DataKind::kNavigate;
 };
 

@@ -56,6 +56,7 @@ void CollectEpisode(PointMazeEnv& env, const CollectOptions& o, bool labelled, i
   const std::uint64_t env_seed = rng.Next();
   const int route = spec.routes.empty() ? -1 : static_cast<int>(rng.Next() % spec.routes.size());
   MazeOracle oracle(grid);
+  const std::vector<Cell> blocked = route >= 0 ? spec.routes[route].blocked : std::vector<Cell>{};
   float obs[2], action[2], qpos[2], qvel[2];
   const std::vector<Cell> vertices = grid.VertexCells();
   const std::vector<Cell> free_cells = grid.FreeCells();
@@ -63,11 +64,11 @@ void CollectEpisode(PointMazeEnv& env, const CollectOptions& o, bool labelled, i
     const Cell goal =
         o.kind == DataKind::kStitch ? CellAtHops(grid, from, 4, rng) : Pick(vertices, rng);
     env.set_goal(goal);
-    oracle.SetGoal(goal);
+    oracle.SetGoal(goal, blocked);
   };
   if (o.kind == DataKind::kTask) {
     env.Reset(env_seed, obs);
-    oracle.SetGoal(spec.goal, route >= 0 ? spec.routes[route].blocked : std::vector<Cell>{});
+    oracle.SetGoal(spec.goal, blocked);
   } else {
     const Cell start = Pick(free_cells, rng);
     env.ResetAt(env_seed, start, obs);

@@ -3,8 +3,10 @@
 //   navigate: start in a uniformly random free cell; the goal is a random vertex cell, re-drawn
 //             whenever the point reaches it; the episode runs to its time limit (1001 steps).
 //   stitch:   the same with goals exactly 4 BFS cells away and 201-step episodes.
-//   task:     start -> goal of the task; the expert commits to one of the task's routes, chosen
-//             uniformly per episode; after arriving it holds the goal until the time limit.
+//   task:     start -> goal of the task; after arriving the expert holds the goal until the
+//             time limit.
+// Where the task has expert routes (maze_specs.h) the expert commits to one per episode,
+// uniformly at random.
 // The expert is MazeOracle's unit direction plus N(0, noise^2) per dimension, clipped to [-1, 1].
 // Stored per step, as OGBench: the observation before the action, the noisy action, terminals =
 // 1 on the episode's last stored step, qpos / qvel before the action; plus, for tasks whose
@@ -41,7 +43,7 @@ CollectOptions DefaultCollectOptions(const MazeSpec& spec);
 
 StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions options);
 
-// The route index an episode of `task` data used (its expert's choice), for tests: the same
+// The route index an episode used (its expert's choice), for tests: the same
 // derivation CollectMazeData uses.
 int TaskEpisodeRoute(const MazeSpec& spec, std::uint64_t seed, int episode);
 

@@ -3,7 +3,8 @@
 // neighbour order (i-1, j), (i, j-1), (i+1, j), (i, j+1): the first strict minimum wins), or the
 // goal itself once in the goal's cell; the action is the unit vector toward the subgoal.
 // A route (maze_specs.h) makes the BFS ignore some cells, so an expert can commit to one of two
-// equally short paths for a whole episode.
+// equally short paths for a whole episode. Where the route's cells cut the point off from the
+// goal (noise pushed it into a blocked cell, or the goal needs them), the plain BFS decides.
 //
 // Owns the distance field of its current goal. Thread-safety: none; one per env.
 #pragma once
@@ -33,6 +34,7 @@ class MazeOracle {
   const MazeGrid* grid_;
   Cell goal_;
   std::vector<int> distances_;
+  std::vector<int> fallback_;  // without the route's blocked cells (empty when none)
 };
 
 }  // namespace dfc::actor

@@ -8,6 +8,7 @@ protobuf_generate_cpp(DFC_COMMON_PROTO_SRCS DFC_COMMON_PROTO_HDRS checkpoint/che
 
 dfc_add_library(dfc_common
   SOURCES
+    atomic_file.cc
     checkpoint/checkpoint_io.cc
     log/metrics_log.cc
     log/progress.cc
@@ -17,6 +18,14 @@ dfc_add_library(dfc_common
     nn/gemm_reference.cc
     nn/mlp.cc
     perf/fma_peak.cc
+    plot/canvas.cc
+    plot/color.cc
+    plot/figure.cc
+    plot/font.cc
+    plot/png.cc
+    plot/raster.cc
+    plot/svg.cc
+    plot/ticks.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
     ${DFC_COMMON_PROTO_SRCS}

@@ -1,12 +1,15 @@
 # The user-facing binary: `dfc <command> ...` (deploy/dfc_main.cc lists the commands).
 add_executable(dfc
   dfc_main.cc
+  bench_env.cc
   bench_nn.cc
   bench_replay.cc
   bench_step.cc
   dataset_cmd.cc
+  eval_cmd.cc
+  generate_cmd.cc
   inspect_cmd.cc
   train_cmd.cc
 )
-target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/perf/stats.h"
+#include "deploy/generate_cmd.h"
 #include "replay/dataset_stats.h"
 #include "replay/datasets/load.h"
 
@@ -101,9 +102,10 @@ int RunConvert(const ConvertOptions& o) {
 void AddDatasetCommands(CLI::App& app) {
   CLI::App* dataset = app.add_subcommand(
       "dataset",
-      "Inspect and convert offline datasets (D4RL HDF5, OGBench npz, Minari, generic "
-      "npz / HDF5, dfc snapshots)");
+      "Generate, inspect and convert offline datasets (D4RL HDF5, OGBench npz, Minari, "
+      "generic npz / HDF5, dfc snapshots)");
   dataset->require_subcommand(1);
+  AddDatasetGenerateCommand(*dataset);
 
   auto info = std::make_shared<InfoOptions>();
   CLI::App* info_cmd = dataset->add_subcommand(

@@ -1,5 +1,5 @@
-// `dfc dataset info` and `dfc dataset convert`: inspect any dataset file dfc reads, and rewrite it
-// in another format (replay/datasets/load.h lists them).
+// `dfc dataset info`, `convert` and `generate`: inspect any dataset file dfc reads, rewrite it in
+// another format (replay/datasets/load.h lists them), collect one of a simulated task.
 #pragma once
 
 #include <CLI/CLI.hpp>

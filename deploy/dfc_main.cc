@@ -5,10 +5,12 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "deploy/bench_env.h"
 #include "deploy/bench_nn.h"
 #include "deploy/bench_replay.h"
 #include "deploy/bench_step.h"
 #include "deploy/dataset_cmd.h"
+#include "deploy/eval_cmd.h"
 #include "deploy/inspect_cmd.h"
 #include "deploy/train_cmd.h"
 
@@ -22,12 +24,14 @@ int main(int argc, char** argv) {
 
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks, reported against this machine's peak");
   bench->require_subcommand(1);
+  dfc::deploy::AddBenchEnvCommand(*bench);
   dfc::deploy::AddBenchNnCommand(*bench);
   dfc::deploy::AddBenchReplayCommand(*bench);
   dfc::deploy::AddBenchStepCommand(*bench);
   dfc::deploy::AddDatasetCommands(app);
   dfc::deploy::AddTrainCommand(app);
   dfc::deploy::AddInspectCommand(app);
+  dfc::deploy::AddEvalCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "actor/envs/registry.h"
+#include "actor/one_step_policy.h"
+#include "actor/rollout.h"
 #include "common/checkpoint/checkpoint_io.h"
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
@@ -17,6 +20,7 @@
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
+#include "learner/policy_export.h"
 #include "learner/presets.h"
 #include "replay/datasets/load.h"
 
@@ -39,6 +43,71 @@ int Fail(const std::string& message, int code = 1) {
   std::cerr << "dfc train: " << message << std::endl;
   return code;
 }
+
+// Evaluation during training when the run's env is one dfc simulates: eval_episodes episodes of
+// the current one-step policy every eval_every steps, logged to DIR/eval.{csv,jsonl}. It uses its
+// own noise stream, so it never changes the training run (resume stays exact).
+class TrainEval {
+ public:
+  static StatusOr<std::unique_ptr<TrainEval>> Make(const learner::RunConfig& cfg,
+                                                   const learner::AgentOptions& agent,
+                                                   const std::string& out, bool resume,
+                                                   std::int64_t step) {
+    std::unique_ptr<TrainEval> e(new TrainEval);
+    if (cfg.eval_every() <= 0 || cfg.env().empty()) return e;
+    auto env = actor::MakeEnv(cfg.env());
+    if (!env.ok()) return e;  // not a simulated task (e.g. a D4RL name): nothing to evaluate in
+    if ((*env)->spec().obs_dim != agent.obs_dim || (*env)->spec().action_dim != agent.action_dim) {
+      return Status::Error("env " + cfg.env() + " does not match the dataset's dims");
+    }
+    e->env_ = std::move(env).value();
+    e->policy_ = std::make_unique<actor::OneStepPolicy>(agent.obs_dim, agent.action_dim,
+                                                        learner::OneStepPolicySpec(agent));
+    e->every_ = cfg.eval_every();
+    e->episodes_ = cfg.eval_episodes();
+    e->seed_ = static_cast<std::uint64_t>(cfg.seed()) * 1000003ull + 17;
+    auto log = logging::MetricsLog::Open(
+        out, "eval", resume, resume ? std::optional<std::int64_t>(step + 1) : std::nullopt);
+    if (!log.ok()) return log.status();
+    e->log_ = std::make_unique<logging::MetricsLog>(std::move(log).value());
+    return e;
+  }
+
+  bool Due(std::int64_t step, std::int64_t last) const {
+    return env_ && (step % every_ == 0 || step == last);
+  }
+
+  // Evaluates the agent's current policy; returns the summary line for the terminal.
+  StatusOr<std::string> Run(learner::Agent& agent, std::int64_t step) {
+    auto weights = learner::OneStepPolicyWeights(agent);
+    if (!weights.ok()) return weights.status();
+    DFC_RETURN_IF_ERROR(policy_->SetWeights(weights->data(), weights->size()));
+    perf::Stopwatch sw;
+    const actor::EvalSummary s =
+        actor::Evaluate(*env_, *policy_, episodes_, seed_ + static_cast<std::uint64_t>(step));
+    DFC_RETURN_IF_ERROR(log_->Log(step, {{"success", s.success},
+                                         {"success_std", s.success_std},
+                                         {"return_mean", s.mean_return},
+                                         {"return_std", s.return_std},
+                                         {"length_mean", s.mean_length},
+                                         {"episodes", s.episodes},
+                                         {"eval_seconds", sw.Seconds()}}));
+    char line[160];
+    std::snprintf(line, sizeof(line), "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps)",
+                  static_cast<long long>(step), s.success, s.success_std, s.mean_return,
+                  s.episodes);
+    return std::string(line);
+  }
+
+ private:
+  TrainEval() = default;
+  std::unique_ptr<actor::Env> env_;
+  std::unique_ptr<actor::OneStepPolicy> policy_;
+  std::unique_ptr<logging::MetricsLog> log_;
+  std::int64_t every_ = 0;
+  int episodes_ = 0;
+  std::uint64_t seed_ = 0;
+};
 
 int Run(const Options& o) {
   namespace fs = std::filesystem;
@@ -102,6 +171,9 @@ int Run(const Options& o) {
       o.out, "metrics", o.resume, o.resume ? std::optional<std::int64_t>(step + 1) : std::nullopt);
   if (!log.ok()) return Fail(log.status().message());
 
+  auto eval = TrainEval::Make(cfg, options, o.out, o.resume, step);
+  if (!eval.ok()) return Fail(eval.status().message(), 2);
+
   replay::Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
   metrics.reserve(16);
@@ -132,6 +204,11 @@ int Run(const Options& o) {
           learner::MakeCheckpoint(agent, sampler, config_text, step), o.out);
       if (!s.ok()) return Fail(s.message());
       last_checkpoint = checkpoint::CheckpointPath(o.out, step);
+    }
+    if ((*eval)->Due(step, cfg.steps())) {
+      auto line = (*eval)->Run(agent, step);
+      if (!line.ok()) return Fail(line.status().message());
+      progress.Note(*line);
     }
     progress.Update(step, row);
   }

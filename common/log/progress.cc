@@ -149,6 +149,14 @@ std::string Progress::MetricsText() const {
   return text;
 }
 
+void Progress::Note(const std::string& line) {
+  if (pending_cr_line_) std::fputc('\n', out_);
+  pending_cr_line_ = false;
+  last_width_ = 0;
+  std::fputs((line + "\n").c_str(), out_);
+  std::fflush(out_);
+}
+
 void Progress::Print(const std::string& line, bool final_line) {
   std::string text;
   if (tty_) {

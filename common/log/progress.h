@@ -55,6 +55,9 @@ class Progress {
 
   // Prints the line when min_interval_s has passed since the last one (or since the start).
   void Update(std::int64_t done, const std::vector<std::pair<std::string, double>>& metrics = {});
+  // Prints a line of its own (an evaluation result, a warning) without disturbing the progress
+  // line: an in-place line is ended first and redrawn by the next Update.
+  void Note(const std::string& line);
   // Prints the final line: done/total, total time, average rate and the last printed metrics.
   // Later calls do nothing.
   void Finish();

@@ -110,6 +110,22 @@ TEST(Progress, PrintsFullLinesOffATerminal) {
             "train 24,000/100,000 (24.0%)  done in 25s  960.0 steps/s  loss 0.1\n");
 }
 
+TEST(Progress, NoteEndsTheInPlaceLineAndPrintsItsOwn) {
+  TmpFile out;
+  FakeClock clock;
+  Progress p("train", 100, out.get(), clock.fn());
+  p.set_tty(true);
+  clock.now = 2.0;
+  p.Update(10);
+  p.Note("eval step 10: success 50.0");
+  clock.now = 4.0;
+  p.Update(20);
+  const std::string text = Contents(out.get());
+  const std::size_t note = text.find("\neval step 10: success 50.0\n");
+  ASSERT_NE(note, std::string::npos) << text;
+  EXPECT_EQ(text.find('\r', note), note + 28);  // the next Update redraws on a fresh line
+}
+
 TEST(Progress, RateFollowsTheSlidingWindowNotTheStart) {
   TmpFile out;
   FakeClock clock;

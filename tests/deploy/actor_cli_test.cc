@@ -1,0 +1,149 @@
+// The simulated-task commands as a user runs them: `dfc dataset generate` (deterministic for a
+// seed, readable by `dfc dataset info`), `dfc eval` on a checkpoint trained by `dfc train` (JSON
+// fields, trajectories file, wrong env refused), `dfc train` evaluating in the env (eval.csv),
+// and `dfc bench env --json`.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string stdout_text;
+  std::string output;  // stderr: progress and messages
+};
+
+std::string Slurp(const std::string& path);
+
+// Runs dfc with stdout captured (JSON) and stderr kept apart in a file.
+CommandResult RunDfc(const std::string& args) {
+  CommandResult run;
+  char err_path[] = "/tmp/dfc_cli_stderr_XXXXXX";
+  const int fd = mkstemp(err_path);
+  if (fd < 0) return run;
+  close(fd);
+  const std::string command = std::string(DFC_BINARY) + " " + args + " 2>" + err_path;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.stdout_text.append(buffer, n);
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.output = Slurp(err_path);
+  std::remove(err_path);
+  return run;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(ActorCliTest, HelpOnTheSimulatedTaskCommands) {
+  for (const char* args : {"dataset generate --help", "eval --help", "bench env --help"}) {
+    const CommandResult run = RunDfc(args);
+    EXPECT_EQ(run.exit_code, 0) << args;
+    EXPECT_NE(run.stdout_text.find("Usage: dfc"), std::string::npos) << args;
+  }
+}
+
+TEST(ActorCliTest, GenerateIsDeterministicAndReadable) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string a = dir.path() + "/a.npz", b = dir.path() + "/b.npz", c = dir.path() + "/c.npz";
+  const std::string base = "dataset generate --env pointmaze-large-navigate-v0 --episodes 3 ";
+  ASSERT_EQ(RunDfc(base + "--seed 4 --threads 1 --out " + a).exit_code, 0);
+  ASSERT_EQ(RunDfc(base + "--seed 4 --threads 2 --out " + b).exit_code, 0);
+  ASSERT_EQ(RunDfc(base + "--seed 5 --out " + c).exit_code, 0);
+  EXPECT_EQ(Slurp(a), Slurp(b));
+  EXPECT_NE(Slurp(a), Slurp(c));
+  const CommandResult info =
+      RunDfc("dataset info " + a + " --env pointmaze-large-navigate-singletask-task1-v0 --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const auto j = nlohmann::json::parse(info.stdout_text);
+  EXPECT_EQ(j.at("format"), "ogbench_npz");
+  EXPECT_EQ(j.at("transitions"), 3000);
+  EXPECT_EQ(j.at("episodes"), 3);
+  EXPECT_EQ(j.at("obs_dim"), 2);
+
+  const CommandResult bad = RunDfc("dataset generate --env pointmaze-huge-v0 --out " + a);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("pointmaze-tworoute-v0"), std::string::npos) << bad.output;
+}
+
+TEST(ActorCliTest, TrainEvaluatesInTheEnvAndEvalReadsTheCheckpoint) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string data = dir.path() + "/pointmaze-tworoute-v0.npz";
+  ASSERT_EQ(
+      RunDfc("dataset generate --env pointmaze-tworoute-v0 --episodes 4 --out " + data).exit_code,
+      0);
+  const std::string run = dir.path() + "/run";
+  const CommandResult train =
+      RunDfc("train --agent fql --dataset " + data +
+             " --env pointmaze-tworoute-v0 --steps 40 --set hidden_dims=16,16 --set batch_size=16"
+             " --set eval_every=20 --set eval_episodes=2 --out " +
+             run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  // Two evaluations (steps 20 and 40) in eval.csv, with the documented columns.
+  std::istringstream csv(Slurp(run + "/eval.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("step,wall_s,success,success_std,return_mean,return_std", 0), 0u)
+      << header;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+
+  const std::string traj = dir.path() + "/traj.npz";
+  const CommandResult eval =
+      RunDfc("eval --checkpoint " + run + " --episodes 3 --json --trajectories " + traj);
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const auto j = nlohmann::json::parse(eval.stdout_text);
+  EXPECT_EQ(j.at("env"), "pointmaze-tworoute-v0");  // from the run's config
+  EXPECT_EQ(j.at("episodes"), 3);
+  EXPECT_EQ(j.at("step"), 40);
+  for (const char* key : {"success", "success_std", "return_mean", "return_std", "length_mean"})
+    EXPECT_TRUE(j.at(key).is_number()) << key;
+  EXPECT_GE(j.at("success").get<double>(), 0.0);
+  EXPECT_LE(j.at("success").get<double>(), 100.0);
+  const CommandResult info = RunDfc("dataset info " + traj + " --env pointmaze-tworoute-v0 --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("episodes"), 3);
+
+  // An env with other dims than the agent's is refused with a usage error that says why.
+  const CommandResult wrong = RunDfc("eval --checkpoint " + run + " --env antmaze-large-play-v2");
+  EXPECT_EQ(wrong.exit_code, 2);
+  const CommandResult missing = RunDfc("eval --checkpoint " + dir.path() + "/nothing");
+  EXPECT_EQ(missing.exit_code, 1);
+}
+
+TEST(ActorCliTest, BenchEnvJsonHasEveryCase) {
+  const CommandResult run = RunDfc("bench env --json --seconds 0.05");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::istringstream lines(run.stdout_text);
+  std::string line;
+  std::set<std::string> cases;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    cases.insert(j.at("case").get<std::string>());
+    EXPECT_GT(j.at("steps_per_s_1t").get<double>(), 0.0) << line;
+    EXPECT_GT(j.at("steps_per_s_2t").get<double>(), 0.0) << line;
+  }
+  EXPECT_EQ(cases, (std::set<std::string>{"mj_step", "env_step", "env_step+policy[256x2]",
+                                          "env_step+policy[512x4]"}));
+}
+
+}  // namespace

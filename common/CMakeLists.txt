@@ -28,6 +28,8 @@ dfc_add_library(dfc_common
     plot/ticks.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
+    transport/in_process.cc
+    transport/messages.cc
     ${DFC_COMMON_PROTO_SRCS}
   DEPS
     OpenMP::OpenMP_CXX

@@ -19,6 +19,7 @@ dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/log/metrics_log_test.cc)
 dfc_test(common/log/progress_test.cc)
 dfc_test(common/checkpoint/checkpoint_io_test.cc)
+dfc_test(common/transport/in_process_test.cc)
 dfc_test(common/plot/plot_test.cc)
 
 dfc_test(replay/dataset_test.cc DEPS dfc_replay)

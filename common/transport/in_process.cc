@@ -1,0 +1,181 @@
+#include "common/transport/in_process.h"
+
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include "common/transport/topic_traits.h"
+
+namespace dfc::transport {
+namespace {
+
+// One topic: the subscribers' queues (per key, at most kDepth each, the oldest replaced) and,
+// for transient-local topics, the newest sample per key for subscribers that join later.
+template <typename T>
+class Channel {
+ public:
+  struct Queue {
+    std::map<std::string, std::deque<T>> by_key;
+    std::deque<std::string> order;  // keys in arrival order, one entry per queued sample
+    std::size_t size = 0;
+  };
+
+  std::shared_ptr<Queue> Subscribe() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto q = std::make_shared<Queue>();
+    if (TopicTraits<T>::kTransientLocal) {
+      for (const auto& [key, message] : latched_) PushLocked(*q, key, message);
+    }
+    queues_.insert(q);
+    return q;
+  }
+  void Unsubscribe(const std::shared_ptr<Queue>& q) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queues_.erase(q);
+  }
+  void AddPublisher() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++publishers_;
+  }
+  void RemovePublisher() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    --publishers_;
+    // As a DDS writer's history goes with the writer: nothing latched outlives the last one.
+    if (publishers_ == 0) latched_.clear();
+  }
+  void Write(const T& m) {
+    const std::string key = TopicTraits<T>::Key(m);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (TopicTraits<T>::kTransientLocal) latched_[key] = m;
+      for (const auto& q : queues_) PushLocked(*q, key, m);
+    }
+    ready_.notify_all();
+  }
+  int Take(Queue& q, std::vector<T>& out, int max) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    int n = 0;
+    while (n < max && !q.order.empty()) {
+      const std::string key = q.order.front();
+      q.order.pop_front();
+      auto& d = q.by_key[key];
+      out.push_back(std::move(d.front()));
+      d.pop_front();
+      --q.size;
+      ++n;
+    }
+    return n;
+  }
+  bool Wait(Queue& q, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return ready_.wait_for(lock, timeout, [&] { return q.size > 0; });
+  }
+  int subscribers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int>(queues_.size());
+  }
+  int publishers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return publishers_;
+  }
+
+ private:
+  void PushLocked(Queue& q, const std::string& key, const T& m) {
+    auto& d = q.by_key[key];
+    if (static_cast<int>(d.size()) >= TopicTraits<T>::kDepth) {
+      // Keep-last: drop this key's oldest sample (and its place in the arrival order).
+      d.pop_front();
+      for (auto it = q.order.begin(); it != q.order.end(); ++it) {
+        if (*it == key) {
+          q.order.erase(it);
+          break;
+        }
+      }
+      --q.size;
+    }
+    d.push_back(m);
+    q.order.push_back(key);
+    ++q.size;
+  }
+
+  mutable std::mutex mutex_;
+  std::condition_variable ready_;
+  std::set<std::shared_ptr<Queue>> queues_;
+  std::map<std::string, T> latched_;
+  int publishers_ = 0;
+};
+
+template <typename T>
+class InProcessPublisher final : public Publisher<T> {
+ public:
+  explicit InProcessPublisher(std::shared_ptr<Channel<T>> c) : channel_(std::move(c)) {
+    channel_->AddPublisher();
+  }
+  ~InProcessPublisher() override { channel_->RemovePublisher(); }
+  Status Write(const T& m) override {
+    channel_->Write(m);
+    return Status::Ok();
+  }
+  int matched() const override { return channel_->subscribers(); }
+
+ private:
+  std::shared_ptr<Channel<T>> channel_;
+};
+
+template <typename T>
+class InProcessSubscriber final : public Subscriber<T> {
+ public:
+  explicit InProcessSubscriber(std::shared_ptr<Channel<T>> c)
+      : channel_(std::move(c)), queue_(channel_->Subscribe()) {}
+  ~InProcessSubscriber() override { channel_->Unsubscribe(queue_); }
+  int Take(std::vector<T>& out, int max) override { return channel_->Take(*queue_, out, max); }
+  bool Wait(std::chrono::milliseconds timeout) override { return channel_->Wait(*queue_, timeout); }
+  int matched() const override { return channel_->publishers(); }
+
+ private:
+  std::shared_ptr<Channel<T>> channel_;
+  std::shared_ptr<typename Channel<T>::Queue> queue_;
+};
+
+}  // namespace
+
+struct InProcessBus::Channels {
+  std::shared_ptr<Channel<PolicyWeights>> policy = std::make_shared<Channel<PolicyWeights>>();
+  std::shared_ptr<Channel<TransitionBatch>> transitions =
+      std::make_shared<Channel<TransitionBatch>>();
+  std::shared_ptr<Channel<SampleRequest>> requests = std::make_shared<Channel<SampleRequest>>();
+  std::shared_ptr<Channel<SampleBatch>> batches = std::make_shared<Channel<SampleBatch>>();
+  std::shared_ptr<Channel<ProcessStatus>> status = std::make_shared<Channel<ProcessStatus>>();
+  std::shared_ptr<Channel<Control>> control = std::make_shared<Channel<Control>>();
+  std::shared_ptr<Channel<EvalRequest>> eval_requests = std::make_shared<Channel<EvalRequest>>();
+  std::shared_ptr<Channel<EvalResult>> eval_results = std::make_shared<Channel<EvalResult>>();
+};
+
+InProcessBus::InProcessBus() : channels_(std::make_shared<Channels>()) {}
+InProcessBus::~InProcessBus() = default;
+
+#define DFC_IN_PROCESS_TOPIC(Type, Name, member)                                 \
+  StatusOr<std::unique_ptr<Publisher<Type>>> InProcessBus::Name##Publisher() {   \
+    return std::unique_ptr<Publisher<Type>>(                                     \
+        std::make_unique<InProcessPublisher<Type>>(channels_->member));          \
+  }                                                                              \
+  StatusOr<std::unique_ptr<Subscriber<Type>>> InProcessBus::Name##Subscriber() { \
+    return std::unique_ptr<Subscriber<Type>>(                                    \
+        std::make_unique<InProcessSubscriber<Type>>(channels_->member));         \
+  }
+
+DFC_IN_PROCESS_TOPIC(PolicyWeights, Policy, policy)
+DFC_IN_PROCESS_TOPIC(TransitionBatch, Transition, transitions)
+DFC_IN_PROCESS_TOPIC(SampleRequest, SampleRequest, requests)
+DFC_IN_PROCESS_TOPIC(SampleBatch, SampleBatch, batches)
+DFC_IN_PROCESS_TOPIC(ProcessStatus, Status, status)
+DFC_IN_PROCESS_TOPIC(Control, Control, control)
+DFC_IN_PROCESS_TOPIC(EvalRequest, EvalRequest, eval_requests)
+DFC_IN_PROCESS_TOPIC(EvalResult, EvalResult, eval_results)
+
+#undef DFC_IN_PROCESS_TOPIC
+
+}  // namespace dfc::transport

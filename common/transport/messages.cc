@@ -1,0 +1,161 @@
+#include "common/transport/messages.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "common/crc32.h"
+
+namespace dfc::transport {
+namespace {
+
+std::uint32_t Mix(std::uint32_t h, std::uint32_t v) {
+  // FNV-1a over the value's bytes: stable across builds and platforms.
+  for (int i = 0; i < 4; ++i) {
+    h ^= (v >> (8 * i)) & 0xFFu;
+    h *= 16777619u;
+  }
+  return h;
+}
+
+std::uint32_t ColumnsCrc(const std::vector<const std::vector<float>*>& columns) {
+  uLong crc = crc32_z(0L, Z_NULL, 0);
+  for (const auto* c : columns) {
+    crc = crc32_z(crc, reinterpret_cast<const Bytef*>(c->data()), c->size() * sizeof(float));
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+Status CheckColumn(const char* what, const char* name, const std::vector<float>& column,
+                   std::size_t expected) {
+  if (column.size() != expected) {
+    return Status::Error(std::string(what) + ": column " + name + " has " +
+                         std::to_string(column.size()) + " values, expected " +
+                         std::to_string(expected));
+  }
+  for (std::size_t i = 0; i < column.size(); ++i) {
+    if (!std::isfinite(column[i])) {
+      return Status::Error(std::string(what) + ": column " + name + " value " + std::to_string(i) +
+                           " is not finite");
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckBinary(const char* what, const char* name, const std::vector<float>& column) {
+  for (float v : column) {
+    if (v != 0.0f && v != 1.0f) {
+      return Status::Error(std::string(what) + ": column " + name + " holds " + std::to_string(v) +
+                           " (only 0 and 1 are allowed)");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>& hidden,
+                             bool layer_norm) {
+  std::uint32_t h = 2166136261u;
+  h = Mix(h, static_cast<std::uint32_t>(obs_dim));
+  h = Mix(h, static_cast<std::uint32_t>(action_dim));
+  h = Mix(h, static_cast<std::uint32_t>(hidden.size()));
+  for (int w : hidden) h = Mix(h, static_cast<std::uint32_t>(w));
+  return Mix(h, layer_norm ? 1u : 0u);
+}
+
+void Seal(PolicyWeights& w) {
+  w.layout_id = PolicyLayoutId(w.obs_dim, w.action_dim, w.hidden, w.layer_norm);
+  w.checksum = Crc32(w.weights.data(), w.weights.size() * sizeof(float));
+}
+
+Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
+  if (w.layout_id != PolicyLayoutId(w.obs_dim, w.action_dim, w.hidden, w.layer_norm)) {
+    return Status::Error("policy weights v" + std::to_string(w.version) +
+                         ": layout id does not match its dims");
+  }
+  if (w.weights.size() != expected_weights) {
+    return Status::Error("policy weights v" + std::to_string(w.version) + ": " +
+                         std::to_string(w.weights.size()) + " values, the network has " +
+                         std::to_string(expected_weights));
+  }
+  if (Crc32(w.weights.data(), w.weights.size() * sizeof(float)) != w.checksum) {
+    return Status::Error("policy weights v" + std::to_string(w.version) + ": checksum mismatch");
+  }
+  return CheckColumn("policy weights", "weights", w.weights, expected_weights);
+}
+
+void TransitionBatch::Clear() {
+  rows = 0;
+  for (auto* c : {&observations, &actions, &rewards, &next_observations, &masks, &terminals}) {
+    c->clear();
+  }
+}
+
+void TransitionBatch::Append(const float* obs, const float* action, float reward,
+                             const float* next_obs, float mask, float terminal) {
+  observations.insert(observations.end(), obs, obs + obs_dim);
+  actions.insert(actions.end(), action, action + action_dim);
+  rewards.push_back(reward);
+  next_observations.insert(next_observations.end(), next_obs, next_obs + obs_dim);
+  masks.push_back(mask);
+  terminals.push_back(terminal);
+  ++rows;
+}
+
+void Seal(TransitionBatch& b) {
+  b.checksum = ColumnsCrc(
+      {&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks, &b.terminals});
+}
+
+Status Validate(const TransitionBatch& b, int obs_dim, int action_dim) {
+  const std::string what =
+      "transitions from actor " + std::to_string(b.actor_id) + " seq " + std::to_string(b.seq);
+  if (b.obs_dim != obs_dim || b.action_dim != action_dim) {
+    return Status::Error(what + ": dims obs " + std::to_string(b.obs_dim) + ", action " +
+                         std::to_string(b.action_dim) + "; this run has " +
+                         std::to_string(obs_dim) + " and " + std::to_string(action_dim));
+  }
+  if (b.rows <= 0) return Status::Error(what + ": no rows");
+  const std::size_t n = static_cast<std::size_t>(b.rows);
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "observations", b.observations, n * obs_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "actions", b.actions, n * action_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "rewards", b.rewards, n));
+  DFC_RETURN_IF_ERROR(
+      CheckColumn(what.c_str(), "next_observations", b.next_observations, n * obs_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "masks", b.masks, n));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "terminals", b.terminals, n));
+  DFC_RETURN_IF_ERROR(CheckBinary(what.c_str(), "masks", b.masks));
+  DFC_RETURN_IF_ERROR(CheckBinary(what.c_str(), "terminals", b.terminals));
+  const std::uint32_t crc = ColumnsCrc(
+      {&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks, &b.terminals});
+  if (crc != b.checksum) return Status::Error(what + ": checksum mismatch");
+  return Status::Ok();
+}
+
+void Seal(SampleBatch& b) {
+  b.checksum =
+      ColumnsCrc({&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks});
+}
+
+Status Validate(const SampleBatch& b, int obs_dim, int action_dim, int rows) {
+  const std::string what = "sample batch " + std::to_string(b.seq);
+  if (b.obs_dim != obs_dim || b.action_dim != action_dim || b.rows != rows) {
+    return Status::Error(what + ": shape " + std::to_string(b.rows) + " x (obs " +
+                         std::to_string(b.obs_dim) + ", action " + std::to_string(b.action_dim) +
+                         "), expected " + std::to_string(rows) + " x (" + std::to_string(obs_dim) +
+                         ", " + std::to_string(action_dim) + ")");
+  }
+  const std::size_t n = static_cast<std::size_t>(rows);
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "observations", b.observations, n * obs_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "actions", b.actions, n * action_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "rewards", b.rewards, n));
+  DFC_RETURN_IF_ERROR(
+      CheckColumn(what.c_str(), "next_observations", b.next_observations, n * obs_dim));
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "masks", b.masks, n));
+  const std::uint32_t crc =
+      ColumnsCrc({&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks});
+  if (crc != b.checksum) return Status::Error(what + ": checksum mismatch");
+  return Status::Ok();
+}
+
+}  // namespace dfc::transport

@@ -1,0 +1,122 @@
+// The messages dfc's processes exchange, as plain C++ values: what the learner, actors and replay
+// server code sees. common/dds converts them to and from the IDL types (idl/dfc.idl) and is the
+// only code that knows DDS; the in-process transports (in_process.h) pass them directly.
+//
+// Every message that carries data carries its dims and a checksum; Validate* says what is wrong
+// with one that does not add up (a receiver counts and drops it, never crashes on it).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/status.h"
+
+namespace dfc::transport {
+
+// The acting policy's weights (nn::Mlp's flat layout for the spec below).
+struct PolicyWeights {
+  std::uint32_t policy_id = 0;
+  std::int64_t version = 0;  // the learner step; strictly increasing across restarts
+  std::uint32_t layout_id = 0;
+  int obs_dim = 0;
+  int action_dim = 0;
+  std::vector<int> hidden;
+  bool layer_norm = false;
+  std::uint32_t checksum = 0;  // Crc32 of the weights' bytes
+  std::vector<float> weights;
+};
+
+// Hash of the network layout: actors refuse weights whose layout differs from theirs.
+std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>& hidden,
+                             bool layer_norm);
+// Fills layout_id and checksum from the other fields.
+void Seal(PolicyWeights& w);
+// OK, or what is wrong: layout id, checksum, non-finite values, sizes.
+Status Validate(const PolicyWeights& w, std::size_t expected_weights);
+
+// Transitions from one actor, row-major columns.
+struct TransitionBatch {
+  std::uint32_t actor_id = 0;
+  std::uint32_t incarnation = 0;
+  std::uint64_t seq = 0;
+  std::int64_t policy_version = 0;
+  int obs_dim = 0;
+  int action_dim = 0;
+  int rows = 0;
+  std::vector<float> observations, actions, rewards, next_observations, masks, terminals;
+  std::uint32_t checksum = 0;
+
+  void Clear();  // rows = 0, columns emptied (capacity kept)
+  void Append(const float* obs, const float* action, float reward, const float* next_obs,
+              float mask, float terminal);
+};
+void Seal(TransitionBatch& b);
+// OK, or what is wrong: dims against the receiver's, column sizes, checksum, NaN / Inf, masks and
+// terminals outside {0, 1}.
+Status Validate(const TransitionBatch& b, int obs_dim, int action_dim);
+
+// A sampled batch for the learner (no terminals: the learner does not need them).
+struct SampleBatch {
+  std::uint32_t learner_id = 0;
+  std::uint64_t seq = 0;
+  int obs_dim = 0;
+  int action_dim = 0;
+  int rows = 0;
+  std::vector<float> observations, actions, rewards, next_observations, masks;
+  std::uint32_t checksum = 0;
+};
+void Seal(SampleBatch& b);
+Status Validate(const SampleBatch& b, int obs_dim, int action_dim, int rows);
+
+struct SampleRequest {
+  std::uint32_t learner_id = 0;
+  std::uint64_t request_seq = 0;
+  int credits = 0;
+  int batch_size = 0;
+};
+
+// A process's state for `dfc monitor` and DDS tools.
+struct ProcessStatus {
+  std::string role;  // replay | learner | actor | launcher
+  std::uint32_t id = 0;
+  std::uint32_t incarnation = 0;
+  std::string host;
+  int pid = 0;
+  std::string state;  // starting | running | paused | waiting | stopping | stopped | failed
+  std::int64_t steps = 0;
+  std::int64_t policy_version = 0;
+  double time_s = 0;
+  std::vector<std::pair<std::string, double>> metrics;  // at most 64, names < 48 chars
+  std::string last_error;
+};
+
+enum class Command { kNone, kPause, kResume, kStop, kCheckpoint };
+
+struct Control {
+  std::uint32_t channel = 0;
+  std::uint64_t generation = 0;
+  Command command = Command::kNone;
+};
+
+struct EvalRequest {
+  std::uint32_t channel = 0;
+  std::uint64_t request_id = 0;
+  std::int64_t min_policy_version = 0;
+  int episodes = 0;
+  std::uint64_t seed = 0;
+};
+
+struct EvalResult {
+  std::uint32_t actor_id = 0;
+  std::uint64_t request_id = 0;
+  std::int64_t policy_version = 0;
+  int episodes = 0;
+  int successes = 0;
+  double return_sum = 0;
+  double return_sq_sum = 0;
+  double length_sum = 0;
+};
+
+}  // namespace dfc::transport

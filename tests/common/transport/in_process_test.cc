@@ -1,0 +1,62 @@
+// InProcessBus against the Bus contract (bus_contract.h), plus what only a process-local bus can
+// promise: two buses never see each other.
+#include "common/transport/in_process.h"
+
+#include <cmath>
+
+#include "tests/common/transport/bus_contract.h"
+
+namespace dfc::transport::testing {
+namespace {
+
+INSTANTIATE_TEST_SUITE_P(InProcess, BusContractTest, ::testing::Values([] {
+                           auto bus = std::make_shared<InProcessBus>();
+                           return BusPair{bus, bus};
+                         }));
+
+TEST(InProcessBusTest, TwoBusesAreIsolated) {
+  InProcessBus one, two;
+  auto pub = one.PolicyPublisher();
+  auto sub = two.PolicySubscriber();
+  ASSERT_TRUE(pub.ok() && sub.ok());
+  ASSERT_TRUE((*pub)->Write(MakeWeights(1, 10)).ok());
+  std::vector<PolicyWeights> got;
+  EXPECT_FALSE((*sub)->Wait(std::chrono::milliseconds(20)));
+  EXPECT_EQ((*sub)->Take(got, 10), 0);
+  EXPECT_EQ((*pub)->matched(), 0);
+}
+
+TEST(MessagesTest, ValidateNamesWhatIsWrong) {
+  TransitionBatch b = MakeTransitions(1, 0, 2);
+  EXPECT_TRUE(Validate(b, 2, 2).ok());
+  EXPECT_NE(Validate(b, 3, 2).message().find("dims"), std::string::npos);
+  TransitionBatch corrupt = b;
+  corrupt.rewards[0] = -2.0f;  // changed after sealing
+  EXPECT_NE(Validate(corrupt, 2, 2).message().find("checksum"), std::string::npos);
+  TransitionBatch nan = b;
+  nan.observations[1] = std::nanf("");
+  Seal(nan);
+  EXPECT_NE(Validate(nan, 2, 2).message().find("not finite"), std::string::npos);
+  TransitionBatch mask = b;
+  mask.masks[0] = 0.5f;
+  Seal(mask);
+  EXPECT_NE(Validate(mask, 2, 2).message().find("only 0 and 1"), std::string::npos);
+  TransitionBatch ragged = b;
+  ragged.actions.pop_back();
+  Seal(ragged);
+  EXPECT_NE(Validate(ragged, 2, 2).message().find("actions"), std::string::npos);
+
+  PolicyWeights w = MakeWeights(3, 50);
+  EXPECT_TRUE(Validate(w, 50).ok());
+  EXPECT_FALSE(Validate(w, 51).ok());
+  PolicyWeights layout = w;
+  layout.hidden = {8, 16};
+  EXPECT_NE(Validate(layout, 50).message().find("layout"), std::string::npos);
+  PolicyWeights flipped = w;
+  flipped.weights[7] += 1.0f;
+  EXPECT_NE(Validate(flipped, 50).message().find("checksum"), std::string::npos);
+  EXPECT_NE(PolicyLayoutId(2, 2, {8, 8}, false), PolicyLayoutId(2, 2, {8, 8}, true));
+}
+
+}  // namespace
+}  // namespace dfc::transport::testing

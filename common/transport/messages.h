@@ -70,11 +70,14 @@ struct SampleBatch {
 void Seal(SampleBatch& b);
 Status Validate(const SampleBatch& b, int obs_dim, int action_dim, int rows);
 
+// Credits: the learner asks for `credits` more batches. online = the learner is in its online
+// phase, where the replay's rate limiter holds samples to inserts (offline: no limit).
 struct SampleRequest {
   std::uint32_t learner_id = 0;
   std::uint64_t request_seq = 0;
   int credits = 0;
   int batch_size = 0;
+  bool online = false;
 };
 
 // A process's state for `dfc monitor` and DDS tools.

@@ -193,6 +193,7 @@ TEST_P(BusContractTest, RequestsBatchesControlAndEvalRoundTrip) {
   EXPECT_EQ(reqs[0].request_seq, 9u);
   EXPECT_EQ(reqs[0].credits, 4);
   EXPECT_EQ(reqs[0].batch_size, 3);
+  EXPECT_TRUE(reqs[0].online);
 
   SampleBatch b;
   b.learner_id = 1;

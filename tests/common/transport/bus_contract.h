@@ -187,7 +187,10 @@ TEST_P(BusContractTest, RequestsBatchesControlAndEvalRoundTrip) {
     return (*req_pub)->matched() >= 1 && (*batch_pub)->matched() >= 1 && (*res_pub)->matched() >= 1;
   }));
   ASSERT_TRUE(
-      (*req_pub)->Write({.learner_id = 1, .request_seq = 9, .credits = 4, .batch_size = 3}).ok());
+      (*req_pub)
+          ->Write(
+              {.learner_id = 1, .request_seq = 9, .credits = 4, .batch_size = 3, .online = true})
+          .ok());
   auto reqs = TakeAtLeast(**req_sub, 1);
   ASSERT_EQ(reqs.size(), 1u);
   EXPECT_EQ(reqs[0].request_seq, 9u);

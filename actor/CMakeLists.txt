@@ -11,6 +11,7 @@ dfc_add_library(dfc_actor
     envs/registry.cc
     experts/maze_collector.cc
     experts/maze_oracle.cc
+    maze_figure.cc
     one_step_policy.cc
     rollout.cc
   DEPS

@@ -10,6 +10,7 @@ dfc_add_library(dfc_common
   SOURCES
     atomic_file.cc
     checkpoint/checkpoint_io.cc
+    log/csv_table.cc
     log/metrics_log.cc
     log/progress.cc
     nn/adam.cc
@@ -25,6 +26,7 @@ dfc_add_library(dfc_common
     plot/png.cc
     plot/raster.cc
     plot/svg.cc
+    plot/tile.cc
     plot/ticks.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc

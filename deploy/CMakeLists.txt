@@ -5,10 +5,12 @@ add_executable(dfc
   bench_nn.cc
   bench_replay.cc
   bench_step.cc
+  curve_figures.cc
   dataset_cmd.cc
   eval_cmd.cc
   generate_cmd.cc
   inspect_cmd.cc
+  plot_cmd.cc
   train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)

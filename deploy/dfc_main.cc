@@ -12,6 +12,7 @@
 #include "deploy/dataset_cmd.h"
 #include "deploy/eval_cmd.h"
 #include "deploy/inspect_cmd.h"
+#include "deploy/plot_cmd.h"
 #include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddTrainCommand(app);
   dfc::deploy::AddInspectCommand(app);
   dfc::deploy::AddEvalCommand(app);
+  dfc::deploy::AddPlotCommands(app);
 
   try {
     app.parse(argc, argv);

@@ -18,9 +18,11 @@ dfc_test(common/nn/optim_test.cc)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/log/metrics_log_test.cc)
 dfc_test(common/log/progress_test.cc)
+dfc_test(common/log/csv_table_test.cc)
 dfc_test(common/checkpoint/checkpoint_io_test.cc)
 dfc_test(common/transport/in_process_test.cc)
 dfc_test(common/plot/plot_test.cc)
+dfc_test(common/plot/tile_test.cc)
 
 dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 # --- replay/datasets: npy / npz / OGBench ---
@@ -50,6 +52,7 @@ dfc_test(learner/agents/ablations_test.cc DEPS dfc_learner)
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/maze_collector_test.cc DEPS dfc_actor)
+dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner)
 

@@ -296,4 +296,138 @@ TEST(DfcCliTest, TrainStopsOnANonFiniteLossNamingItAndTheStep) {
   EXPECT_EQ(RunDfc("train --agent fql --out " + out + "_x").exit_code, 2);  // no dataset
 }
 
+// --- dfc plot ---
+
+bool StartsWithPngSignature(const std::string& path) {
+  return ReadFile(path).rfind("\x89PNG\r\n\x1a\n", 0) == 0;
+}
+
+TEST(DfcCliTest, PlotHelpOnEveryCommand) {
+  for (const char* args : {"plot --help", "plot trajectories --help", "plot curves --help"}) {
+    const CommandResult run = RunDfc(args);
+    EXPECT_EQ(run.exit_code, 0) << args << "\n" << run.output;
+    EXPECT_NE(run.output.find("Usage: dfc"), std::string::npos) << args;
+  }
+  const std::string plot = RunDfc("plot --help").output;
+  EXPECT_NE(plot.find("trajectories"), std::string::npos) << plot;
+  EXPECT_NE(plot.find("curves"), std::string::npos) << plot;
+  EXPECT_NE(RunDfc("plot trajectories --help").output.find("--episodes"), std::string::npos);
+  EXPECT_NE(RunDfc("plot curves --help").output.find("--online-start"), std::string::npos);
+  EXPECT_EQ(RunDfc("plot").exit_code, 2);  // a subcommand is required
+}
+
+TEST(DfcCliTest, PlotTrajectoriesDrawsAGeneratedDatasetAsPngOrSvg) {
+  const std::string data = TempPath("plot_tworoute.npz");
+  const CommandResult gen =
+      RunDfc("dataset generate --env pointmaze-tworoute-v0 --episodes 4 --out " + data);
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+
+  const std::string png = TempPath("plot_t.png");
+  std::filesystem::remove(png);
+  const CommandResult run =
+      RunDfc("plot trajectories " + data + " --env pointmaze-tworoute-v0 --out " + png);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(StartsWithPngSignature(png));
+  EXPECT_NE(run.output.find(png), std::string::npos) << run.output;
+
+  const std::string svg = TempPath("plot_t.svg");
+  ASSERT_EQ(RunDfc("plot trajectories " + data + " --env pointmaze-tworoute-v0 --episodes 2 " +
+                   "--out " + svg)
+                .exit_code,
+            0);
+  const std::string doc = ReadFile(svg);
+  EXPECT_NE(doc.find("<svg"), std::string::npos);
+  EXPECT_NE(doc.find("<polyline"), std::string::npos);  // the episodes' paths
+
+  // Without --out: FILE with .png.
+  const std::string beside = TempPath("plot_tworoute.png");
+  std::filesystem::remove(beside);
+  ASSERT_EQ(RunDfc("plot trajectories " + data + " --env pointmaze-tworoute-v0").exit_code, 0);
+  EXPECT_TRUE(StartsWithPngSignature(beside));
+}
+
+TEST(DfcCliTest, PlotTrajectoriesRefusesBadArgumentsNamingThem) {
+  const std::string data = TempPath("plot_bad.npz");
+  ASSERT_TRUE(dfc::replay::SaveDataset(TwoEpisodes(), data).ok());
+  const CommandResult jpg = RunDfc("plot trajectories " + data +
+                                   " --env pointmaze-tworoute-v0 --out " + TempPath("x.jpg"));
+  EXPECT_NE(jpg.exit_code, 0);
+  EXPECT_NE(jpg.output.find(".jpg"), std::string::npos) << jpg.output;
+  EXPECT_FALSE(std::filesystem::exists(TempPath("x.jpg")));
+
+  const CommandResult env = RunDfc("plot trajectories " + data + " --env no-such-maze-v0");
+  EXPECT_EQ(env.exit_code, 2);
+  EXPECT_NE(env.output.find("no-such-maze-v0"), std::string::npos) << env.output;
+
+  const std::string missing = TempPath("plot_missing.npz");
+  const CommandResult file =
+      RunDfc("plot trajectories " + missing + " --env pointmaze-tworoute-v0");
+  EXPECT_EQ(file.exit_code, 1);
+  EXPECT_NE(file.output.find(missing), std::string::npos) << file.output;
+  EXPECT_EQ(RunDfc("plot trajectories " + data).exit_code, 2);  // --env is required
+}
+
+// A run directory with hand-written logs in MetricsLog's layout.
+std::string PlotRunDir(const std::string& name, bool with_return = true) {
+  const std::string dir = TempPath(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/eval.csv")
+      << (with_return ? "step,wall_s,success,success_std,return_mean,return_std,length_mean,"
+                        "episodes,eval_seconds\n"
+                        "0,1,0,0,-1000,0,1000,10,2\n"
+                        "100,5,20,40,-850,300,850,10,2\n"
+                        "200,9,60,49,-500,380,500,10,2\n"
+                        "300,13,90,30,-200,250,200,10,2\n"
+                      : "step,wall_s,success\n0,1,0\n100,5,20\n");
+  std::ofstream(dir + "/metrics.csv") << "step,wall_s,critic_loss,actor_loss,steps_per_s\n"
+                                         "50,0.5,2.5,-1.0,400\n"
+                                         "100,1.0,1.5,,410\n"
+                                         "150,1.5,1.2,-3.0,405\n"
+                                         "200,2.0,0.9,-4.5,399\n";
+  return dir;
+}
+
+TEST(DfcCliTest, PlotCurvesWritesSuccessReturnAndMetricsFigures) {
+  const std::string dir = PlotRunDir("plot_run");
+  const CommandResult run = RunDfc("plot curves " + dir + " --online-start 150");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* name : {"/curves.png", "/curves-return.png", "/curves-metrics.png"}) {
+    EXPECT_TRUE(StartsWithPngSignature(dir + name)) << name;
+    EXPECT_NE(run.output.find(dir + name), std::string::npos) << run.output;
+  }
+
+  const std::string svg = TempPath("plot_curves.svg");
+  const CommandResult as_svg = RunDfc("plot curves " + dir + " --online-start 150 --out " + svg);
+  ASSERT_EQ(as_svg.exit_code, 0) << as_svg.output;
+  const std::string success = ReadFile(svg);
+  EXPECT_NE(success.find(">online<"), std::string::npos);  // the marker's label
+  const std::string metrics = ReadFile(TempPath("plot_curves-metrics.svg"));
+  for (const char* column : {">critic_loss<", ">actor_loss<", ">steps_per_s<"}) {
+    EXPECT_NE(metrics.find(column), std::string::npos) << column;  // one titled panel each
+  }
+  EXPECT_TRUE(std::filesystem::exists(TempPath("plot_curves-return.svg")));
+}
+
+TEST(DfcCliTest, PlotCurvesFailsNamingTheMissingFileOrColumn) {
+  const std::string empty = TempPath("plot_empty_run");
+  std::filesystem::remove_all(empty);
+  std::filesystem::create_directories(empty);
+  const CommandResult none = RunDfc("plot curves " + empty);
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.output.find("eval.csv"), std::string::npos) << none.output;
+  EXPECT_NE(none.output.find("metrics.csv"), std::string::npos) << none.output;
+
+  const std::string dir = PlotRunDir("plot_no_return", /*with_return=*/false);
+  const CommandResult column = RunDfc("plot curves " + dir);
+  EXPECT_EQ(column.exit_code, 1);
+  EXPECT_NE(column.output.find("return_mean"), std::string::npos) << column.output;
+  EXPECT_NE(column.output.find("eval.csv"), std::string::npos) << column.output;
+
+  const CommandResult jpg = RunDfc("plot curves " + dir + " --out " + dir + "/c.jpg");
+  EXPECT_NE(jpg.exit_code, 0);
+  EXPECT_NE(jpg.output.find(".jpg"), std::string::npos) << jpg.output;
+  EXPECT_EQ(RunDfc("plot curves " + TempPath("plot_no_such_dir")).exit_code, 1);
+}
+
 }  // namespace

@@ -36,6 +36,7 @@ dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/rate_limiter_test.cc DEPS dfc_replay)
 dfc_test(replay/table_test.cc DEPS dfc_replay)
 dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
+dfc_test(replay/server_test.cc DEPS dfc_replay)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 

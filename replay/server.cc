@@ -1,0 +1,252 @@
+#include "replay/server.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "common/transport/topic_traits.h"
+#include "replay/snapshot.h"
+
+namespace dfc::replay {
+namespace {
+
+constexpr int kMaxTakePerPoll = 64;
+// Outstanding credits never exceed the sample-batch topic's history: more batches in flight than
+// the learner's reader keeps would overwrite ones it has not taken yet.
+constexpr int kMaxCredits = transport::TopicTraits<transport::SampleBatch>::kDepth;
+
+double SecondsBetween(std::chrono::steady_clock::time_point a,
+                      std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Make(ReplayServerOptions options,
+                                                           transport::Bus& bus) {
+  if (options.obs_dim <= 0 || options.action_dim <= 0 || options.capacity <= 0) {
+    return Status::Error("replay server: obs_dim, action_dim and capacity must be positive");
+  }
+  auto limiter = RateLimiterOptions::SampleToInsertRatio(options.samples_per_insert,
+                                                         options.min_size, options.error_buffer);
+  if (!limiter.ok()) return limiter.status();
+  std::unique_ptr<ReplayServer> s(new ReplayServer(std::move(options), *limiter, bus));
+  auto t = bus.TransitionSubscriber();
+  if (!t.ok()) return t.status();
+  s->transitions_ = std::move(t).value();
+  auto r = bus.SampleRequestSubscriber();
+  if (!r.ok()) return r.status();
+  s->requests_ = std::move(r).value();
+  auto b = bus.SampleBatchPublisher();
+  if (!b.ok()) return b.status();
+  s->batches_ = std::move(b).value();
+  auto st = bus.StatusPublisher();
+  if (!st.ok()) return st.status();
+  s->status_ = std::move(st).value();
+  s->PublishStatus("starting");
+  return s;
+}
+
+ReplayServer::ReplayServer(ReplayServerOptions options, RateLimiterOptions limiter,
+                           transport::Bus& /*bus*/)
+    : options_(std::move(options)),
+      table_(std::make_unique<ReplayTable>(TableSpec{.obs_dim = options_.obs_dim,
+                                                     .action_dim = options_.action_dim,
+                                                     .capacity = options_.capacity})),
+      limiter_(limiter),
+      rng_(options_.seed ^ 0xA5A5A5A5ull),
+      start_(std::chrono::steady_clock::now()),
+      last_status_(start_),
+      last_snapshot_(start_) {
+  inbox_.reserve(kMaxTakePerPoll);
+}
+
+Status ReplayServer::LoadOffline(const Dataset& dataset) { return table_->LoadOffline(dataset); }
+
+StatusOr<bool> ReplayServer::Restore() {
+  if (options_.snapshot_path.empty() || !std::filesystem::exists(options_.snapshot_path)) {
+    return false;
+  }
+  RateLimiter::State state;
+  DFC_RETURN_IF_ERROR(ReadTableSnapshot(options_.snapshot_path, *table_, &state));
+  // The limiter counts online transitions; recentre its cursor so a restored replay serves at
+  // once (replay/rate_limiter.h's restore rule) instead of waiting for new inserts forever.
+  limiter_.Restore(state, table_->total_appended(), RestoreMode::kRecentre);
+  online_ = state.inserts > 0;
+  return true;
+}
+
+Status ReplayServer::Snapshot() {
+  if (options_.snapshot_path.empty()) return Status::Ok();
+  DFC_RETURN_IF_ERROR(WriteTableSnapshot(*table_, options_.snapshot_path, &limiter_, "online"));
+  ++counters_.snapshots;
+  last_snapshot_ = std::chrono::steady_clock::now();
+  return Status::Ok();
+}
+
+void ReplayServer::Ingest(const transport::TransitionBatch& b) {
+  ++counters_.batches_received;
+  if (Status s = transport::Validate(b, options_.obs_dim, options_.action_dim); !s.ok()) {
+    ++counters_.rejected;
+    counters_.last_error = s.message();
+    return;
+  }
+  ActorStream& stream = actors_[b.actor_id];
+  if (b.incarnation != stream.incarnation) {
+    if (b.incarnation < stream.incarnation) {  // a stale process from before a restart
+      ++counters_.rejected;
+      counters_.last_error = "transitions from actor " + std::to_string(b.actor_id) +
+                             " incarnation " + std::to_string(b.incarnation) +
+                             " after incarnation " + std::to_string(stream.incarnation);
+      return;
+    }
+    if (stream.next_seq > 0 || stream.incarnation > 0) ++counters_.restarts;
+    stream = ActorStream{b.incarnation, 0, 0};
+  }
+  if (b.seq < stream.next_seq) {
+    ++counters_.duplicates;
+    return;
+  }
+  counters_.gaps += static_cast<std::int64_t>(b.seq - stream.next_seq);
+  stream.next_seq = b.seq + 1;
+  stream.policy_version = b.policy_version;
+  const int o = b.obs_dim, a = b.action_dim;
+  for (int r = 0; r < b.rows; ++r) {
+    table_->Append({.observation = &b.observations[r * o],
+                    .action = &b.actions[r * a],
+                    .reward = b.rewards[r],
+                    .next_observation = &b.next_observations[r * o],
+                    .mask = b.masks[r],
+                    .terminal = b.terminals[r]});
+  }
+  if (online_) {
+    if (!limiter_.CanInsert(b.rows)) counters_.over_limit += b.rows;
+    limiter_.Insert(b.rows);
+  }
+  counters_.transitions_inserted += b.rows;
+}
+
+void ReplayServer::Serve() {
+  if (table_->size() == 0) return;
+  for (auto& [learner_id, c] : learners_) {
+    while (c.credits > 0) {
+      if (online_ && !limiter_.CanSample(c.batch_size)) return;
+      if (batch_rows_ != c.batch_size) {
+        batch_ = table_->MakeBatch(c.batch_size);
+        batch_rows_ = c.batch_size;
+      }
+      table_->Sample(rng_, batch_);
+      transport::SampleBatch& out = outgoing_;
+      out.learner_id = learner_id;
+      out.seq = c.next_seq++;
+      out.obs_dim = options_.obs_dim;
+      out.action_dim = options_.action_dim;
+      out.rows = c.batch_size;
+      const std::size_t n = static_cast<std::size_t>(c.batch_size);
+      out.observations.assign(batch_.observations.data(),
+                              batch_.observations.data() + n * options_.obs_dim);
+      out.actions.assign(batch_.actions.data(), batch_.actions.data() + n * options_.action_dim);
+      out.rewards.assign(batch_.rewards.data(), batch_.rewards.data() + n);
+      out.next_observations.assign(batch_.next_observations.data(),
+                                   batch_.next_observations.data() + n * options_.obs_dim);
+      out.masks.assign(batch_.masks.data(), batch_.masks.data() + n);
+      transport::Seal(out);
+      if (Status s = batches_->Write(out); !s.ok()) {
+        counters_.last_error = "sample batch: " + s.message();
+        return;  // keep the credit; try again next round
+      }
+      if (online_) limiter_.Sample(c.batch_size);
+      --c.credits;
+      ++counters_.batches_served;
+    }
+  }
+}
+
+StatusOr<bool> ReplayServer::Poll(std::chrono::milliseconds wait) {
+  bool serving = false;
+  for (const auto& [id, c] : learners_) serving = serving || c.credits > 0;
+  const bool can_serve = serving && table_->size() > 0 &&
+                         (!online_ || limiter_.CanSample(learners_.begin()->second.batch_size));
+  if (!can_serve) {
+    // Wait for transitions first (they unblock a limited learner), then for requests.
+    const auto half = std::max(std::chrono::milliseconds(1), wait / 2);
+    if (!transitions_->Wait(half)) requests_->Wait(half);
+  }
+  bool did = false;
+  inbox_.clear();
+  transitions_->Take(inbox_, kMaxTakePerPoll);
+  for (const auto& b : inbox_) Ingest(b);
+  did = did || !inbox_.empty();
+  request_inbox_.clear();
+  requests_->Take(request_inbox_, kMaxTakePerPoll);
+  for (const transport::SampleRequest& r : request_inbox_) {
+    ++counters_.requests;
+    Credits& c = learners_[r.learner_id];
+    if (r.batch_size <= 0 || r.credits < 0) {
+      ++counters_.rejected;
+      counters_.last_error = "sample request with batch size " + std::to_string(r.batch_size) +
+                             " and credits " + std::to_string(r.credits);
+      continue;
+    }
+    c.credits = std::min(kMaxCredits, c.credits + r.credits);
+    c.batch_size = r.batch_size;
+    if (r.online && !online_) online_ = true;  // the learner's online phase starts the limiter
+  }
+  did = did || !request_inbox_.empty();
+  const std::int64_t served_before = counters_.batches_served;
+  Serve();
+  did = did || counters_.batches_served != served_before;
+
+  const auto now = std::chrono::steady_clock::now();
+  if (SecondsBetween(last_status_, now) >= options_.status_every_s) PublishStatus("running");
+  if (options_.snapshot_every_s > 0 &&
+      SecondsBetween(last_snapshot_, now) >= options_.snapshot_every_s) {
+    DFC_RETURN_IF_ERROR(Snapshot());
+  }
+  return did;
+}
+
+transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) const {
+  transport::ProcessStatus s;
+  s.role = "replay";
+  s.id = options_.id;
+  s.host = options_.host;
+  s.pid = options_.pid;
+  s.state = state;
+  s.steps = counters_.transitions_inserted;
+  s.time_s = SecondsBetween(start_, std::chrono::steady_clock::now());
+  const bool can_insert = !online_ || limiter_.CanInsert(1);
+  s.metrics = {{"size", static_cast<double>(table_->size())},
+               {"offline_rows", static_cast<double>(table_->offline_rows())},
+               {"online_rows", static_cast<double>(table_->total_appended())},
+               {"inserts_per_s", insert_rate_},
+               {"batches_served", static_cast<double>(counters_.batches_served)},
+               {"requests", static_cast<double>(counters_.requests)},
+               {"rejected", static_cast<double>(counters_.rejected)},
+               {"duplicates", static_cast<double>(counters_.duplicates)},
+               {"gaps", static_cast<double>(counters_.gaps)},
+               {"restarts", static_cast<double>(counters_.restarts)},
+               {"over_limit", static_cast<double>(counters_.over_limit)},
+               {"snapshots", static_cast<double>(counters_.snapshots)},
+               {"actors", static_cast<double>(actors_.size())},
+               {"online", online_ ? 1.0 : 0.0},
+               {"limiter_cursor", limiter_.cursor()},
+               {"limiter_inserts", static_cast<double>(limiter_.state().inserts)},
+               {"limiter_samples", static_cast<double>(limiter_.state().samples)},
+               {"can_insert", can_insert ? 1.0 : 0.0}};
+  s.last_error = counters_.last_error;
+  return s;
+}
+
+void ReplayServer::PublishStatus(const std::string& state) {
+  const auto now = std::chrono::steady_clock::now();
+  const double dt = SecondsBetween(last_status_, now);
+  if (dt > 0) {
+    insert_rate_ =
+        static_cast<double>(counters_.transitions_inserted - inserted_at_last_status_) / dt;
+  }
+  inserted_at_last_status_ = counters_.transitions_inserted;
+  last_status_ = now;
+  status_->Write(MakeStatus(state));  // best effort: a status that fails is replaced by the next
+}
+
+}  // namespace dfc::replay

@@ -1,0 +1,220 @@
+// ReplayServer over an InProcessBus: ingest (validation, per-actor sequence numbers, restarts),
+// the credit protocol, the online rate limiter holding samples to inserts (and never blocking
+// inserts), status, and snapshot / restore with sampling resuming at once.
+#include "replay/server.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "common/transport/in_process.h"
+#include "tests/support/temp_dir.h"
+
+namespace dfc::replay {
+namespace {
+
+using transport::TransitionBatch;
+
+TransitionBatch Batch(std::uint32_t actor, std::uint32_t incarnation, std::uint64_t seq, int rows) {
+  TransitionBatch b;
+  b.actor_id = actor;
+  b.incarnation = incarnation;
+  b.seq = seq;
+  b.obs_dim = 2;
+  b.action_dim = 1;
+  for (int r = 0; r < rows; ++r) {
+    const float obs[2] = {float(actor), float(seq)}, act[1] = {0.5f}, next[2] = {1, 1};
+    b.Append(obs, act, -1.0f, next, 1.0f, 0.0f);
+  }
+  transport::Seal(b);
+  return b;
+}
+
+class ReplayServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    options_.obs_dim = 2;
+    options_.action_dim = 1;
+    options_.capacity = 1000;
+    options_.samples_per_insert = 4;  // batch 4: one learner step per inserted transition
+    options_.min_size = 1;
+    options_.error_buffer = 8;  // +-2 steps
+    options_.status_every_s = 0;
+    auto s = ReplayServer::Make(options_, bus_);
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    server_ = std::move(s).value();
+    actor_ = std::move(bus_.TransitionPublisher()).value();
+    requests_ = std::move(bus_.SampleRequestPublisher()).value();
+    batches_ = std::move(bus_.SampleBatchSubscriber()).value();
+    status_ = std::move(bus_.StatusSubscriber()).value();
+  }
+  void Poll(int rounds = 3) {
+    for (int i = 0; i < rounds; ++i) ASSERT_TRUE(server_->Poll(std::chrono::milliseconds(1)).ok());
+  }
+  int Received() {
+    std::vector<transport::SampleBatch> got;
+    batches_->Take(got, 1000);
+    for (const auto& b : got) EXPECT_TRUE(transport::Validate(b, 2, 1, b.rows).ok());
+    return static_cast<int>(got.size());
+  }
+  void Request(int credits, bool online) {
+    ASSERT_TRUE(requests_
+                    ->Write({.learner_id = 0,
+                             .request_seq = ++request_seq_,
+                             .credits = credits,
+                             .batch_size = 4,
+                             .online = online})
+                    .ok());
+  }
+  double Metric(const std::string& name) {
+    std::vector<transport::ProcessStatus> got;
+    status_->Take(got, 1000);
+    if (!got.empty()) last_status_ = got.back();
+    for (const auto& [k, v] : last_status_.metrics) {
+      if (k == name) return v;
+    }
+    ADD_FAILURE() << "no metric " << name;
+    return NAN;
+  }
+
+  transport::InProcessBus bus_;
+  ReplayServerOptions options_;
+  std::unique_ptr<ReplayServer> server_;
+  std::unique_ptr<transport::Publisher<TransitionBatch>> actor_;
+  std::unique_ptr<transport::Publisher<transport::SampleRequest>> requests_;
+  std::unique_ptr<transport::Subscriber<transport::SampleBatch>> batches_;
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status_;
+  transport::ProcessStatus last_status_;
+  std::uint64_t request_seq_ = 0;
+};
+
+TEST_F(ReplayServerTest, CountsDuplicatesGapsRestartsAndRejects) {
+  for (std::uint64_t seq : {0, 1, 1, 2, 5}) ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 3)).ok());
+  Poll();
+  EXPECT_EQ(server_->counters().duplicates, 1);
+  EXPECT_EQ(server_->counters().gaps, 2);  // 3 and 4 never came
+  EXPECT_EQ(server_->table().size(), 4 * 3);
+  // The launcher restarted actor 1: its new incarnation starts at seq 0 again.
+  ASSERT_TRUE(actor_->Write(Batch(1, 1, 0, 3)).ok());
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 6, 3)).ok());  // the old process, late: refused
+  Poll();
+  EXPECT_EQ(server_->counters().restarts, 1);
+  EXPECT_EQ(server_->counters().rejected, 1);
+  EXPECT_EQ(server_->table().size(), 5 * 3);
+  // Malformed: wrong dims, corrupted after sealing, NaN.
+  TransitionBatch dims = Batch(2, 0, 0, 2);
+  dims.obs_dim = 3;
+  TransitionBatch corrupt = Batch(2, 0, 0, 2);
+  corrupt.rewards[1] = 5.0f;
+  TransitionBatch nan = Batch(2, 0, 0, 2);
+  nan.next_observations[0] = std::nanf("");
+  transport::Seal(nan);
+  for (const auto* b : {&dims, &corrupt, &nan}) ASSERT_TRUE(actor_->Write(*b).ok());
+  Poll();
+  EXPECT_EQ(server_->counters().rejected, 4);
+  EXPECT_EQ(server_->table().size(), 5 * 3);
+  EXPECT_NE(server_->counters().last_error.find("not finite"), std::string::npos);
+  EXPECT_EQ(Metric("rejected"), 4);
+  EXPECT_EQ(Metric("duplicates"), 1);
+  EXPECT_EQ(last_status_.role, "replay");
+  EXPECT_EQ(last_status_.steps, 5 * 3);
+}
+
+TEST_F(ReplayServerTest, ServesExactlyTheCreditsOfflineWithoutALimit) {
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());
+  Poll();
+  Request(3, /*online=*/false);
+  Poll();
+  EXPECT_EQ(Received(), 3);
+  Poll();
+  EXPECT_EQ(Received(), 0);  // no credits left
+  Request(8, false);
+  Poll();
+  EXPECT_EQ(Received(), 8);  // offline: no inserts needed
+  Request(20, false);        // more than the topic keeps in flight: capped at 8
+  Poll();
+  EXPECT_EQ(Received(), 8);
+  EXPECT_EQ(server_->limiter().state().samples, 0);
+}
+
+TEST_F(ReplayServerTest, OnlineTheLimiterHoldsSamplesToInsertsAndSaysSoInItsStatus) {
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());  // offline-phase data
+  Poll();
+  // The learner keeps 8 credits outstanding, as its prefetch does.
+  int requested = 0, served = 0;
+  auto top_up = [&](bool online) {
+    Request(8 - (requested - served), online);
+    requested += 8 - (requested - served);
+  };
+  top_up(/*online=*/true);
+  Poll();
+  served += Received();
+  // Online samples wait for the first online transition (min_size 1 of online inserts).
+  EXPECT_EQ(served, 0);
+  EXPECT_TRUE(server_->online());
+  EXPECT_EQ(Metric("can_insert"), 1.0);
+  // Then each inserted transition allows one more batch of 4 (SPI 4), plus the error buffer's
+  // slack: min_diff = 1 * 4 - 8 = -4 lets the cursor go one batch below zero.
+  std::uint64_t seq = 1;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(actor_->Write(Batch(1, 0, seq++, 1)).ok());
+    Poll();
+    served += Received();
+    top_up(true);
+  }
+  EXPECT_EQ(served, 11);
+  EXPECT_EQ(server_->limiter().state().inserts, 10);
+  EXPECT_EQ(server_->limiter().state().samples, 11 * 4);
+  // An actor running ahead: inserts beyond max_diff (4 + 8) are stored anyway and counted, and
+  // the status tells actors to pause.
+  const std::int64_t before = server_->table().size();
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, seq++, 60)).ok());
+  Poll();
+  served += Received();
+  EXPECT_EQ(server_->table().size(), before + 60);
+  EXPECT_EQ(server_->counters().over_limit, 60);
+  EXPECT_EQ(Metric("can_insert"), 0.0);
+  // The learner catches up: 60 more batches bring the cursor back into range.
+  for (int i = 0; i < 20; ++i) {
+    top_up(true);
+    Poll();
+    served += Received();
+  }
+  EXPECT_EQ(served, 11 + 60);
+  EXPECT_EQ(Metric("can_insert"), 1.0);
+}
+
+TEST_F(ReplayServerTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
+  testing::ScopedTempDir dir;
+  options_.snapshot_path = dir.path() + "/replay.dfcsnap";
+  auto s = ReplayServer::Make(options_, bus_);
+  ASSERT_TRUE(s.ok());
+  std::unique_ptr<ReplayServer> first = std::move(s).value();
+  server_.reset();  // one server on this bus
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 7)).ok());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(first->Poll(std::chrono::milliseconds(1)).ok());
+  Request(2, true);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(first->Poll(std::chrono::milliseconds(1)).ok());
+  Received();
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 1, 5)).ok());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(first->Poll(std::chrono::milliseconds(1)).ok());
+  ASSERT_TRUE(first->Snapshot().ok());
+  const std::int64_t rows = first->table().size();
+  first.reset();  // the replay dies
+
+  auto restarted = ReplayServer::Make(options_, bus_);
+  ASSERT_TRUE(restarted.ok());
+  auto restored = (*restarted)->Restore();
+  ASSERT_TRUE(restored.ok()) << restored.status().message();
+  EXPECT_TRUE(*restored);
+  EXPECT_EQ((*restarted)->table().size(), rows);
+  EXPECT_TRUE((*restarted)->online());
+  // Sampling resumes without new inserts (the limiter was recentred, not left blocking).
+  Request(2, true);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE((*restarted)->Poll(std::chrono::milliseconds(1)).ok());
+  EXPECT_GE(Received(), 1);
+}
+
+}  // namespace
+}  // namespace dfc::replay

@@ -11,7 +11,7 @@
 //       two routes of equal length (8 cells); the expert picks one per episode at random, so at
 //       the start a Gaussian policy averages "left" and "right" into the wall while a flow
 //       policy keeps both.
-//   pointmaze-risky-v0      (ours) multimodal returns: from (1,1) to (1,7). The top corridor is
+//   pointmaze-risky-v0      (ours) multimodal returns: from (1,1) to (1,7). The row-1 corridor is
 //       a 6-cell shortcut whose middle cells (1,3)-(1,5) are risky: each step taken from a risky
 //       cell costs an extra 50 with probability 0.02 (about 60 steps there: no penalty 30 %,
 //       one 36 %, two 22 %, three or more 12 %). The 12-cell detour below is safe. The shortcut

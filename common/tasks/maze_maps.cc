@@ -43,8 +43,9 @@ const std::vector<MazeMap>& AllMaps() {
       {"tworoute",
        {"#######", "#.....#", "#.###.#", "#.###.#", "#.###.#", "#.....#", "#######"},
        {{{1, 3}, {5, 3}}}},
-      // Ours. risky: start (1,1), goal (1,7); the top corridor is the 6-cell shortcut (its middle
-      // cells are risky, see actor/envs/maze_specs.cc), the bottom loop the 12-cell safe detour.
+      // Ours. risky: start (1,1), goal (1,7); the row-1 corridor (y = 0) is the 6-cell shortcut
+      // (its middle cells are risky, see actor/envs/maze_specs.h), the loop through row 4 the
+      // 12-cell detour.
       {"risky",
        {"#########", "#.......#", "#.#####.#", "#.#####.#", "#.......#", "#########"},
        {{{1, 1}, {1, 7}}}},

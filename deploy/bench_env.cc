@@ -60,7 +60,7 @@ double RunOne(const Options& o, Case c) {
     std::vector<float> w(policy->weight_count());
     Rng init(3);
     for (float& v : w) v = static_cast<float>(init.Uniform(-0.05, 0.05));
-    policy->SetWeights(w.data(), w.size());
+    if (!policy->SetWeights(w.data(), w.size()).ok()) return 0;
   }
   auto model = actor::MazeModel(*e.maze().map);
   actor::DataPtr data = actor::MakeData(model->get());

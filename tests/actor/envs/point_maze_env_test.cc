@@ -157,7 +157,9 @@ TEST(PointMazeEnvTest, TruncatesAtTheTimeLimitWithoutTerminating) {
   do {
     r = env->Step(still, obs);
     ++steps;
-    if (steps < 1000) EXPECT_FALSE(r.truncated) << steps;
+    if (steps < 1000) {
+      EXPECT_FALSE(r.truncated) << steps;
+    }
   } while (!r.truncated && !r.terminated);
   EXPECT_EQ(steps, 1000);
   EXPECT_TRUE(r.truncated);

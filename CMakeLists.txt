@@ -6,6 +6,7 @@
 #   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
 #   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common
 #   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
+#   dfc_dds      (common/dds/)    the Cyclone DDS transport::Bus; the only user of dfc_idl
 #   dfc          (deploy/)        the user-facing binary
 # dfc_check_no_dds() below fails the configure step if the learner's math ever links Cyclone DDS.
 cmake_minimum_required(VERSION 3.25)
@@ -40,9 +41,11 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
+find_package(CycloneDDS REQUIRED)  # CycloneDDS::ddsc and idlc_generate (keyword form)
 
 add_subdirectory(common)
 add_subdirectory(idl)
+add_subdirectory(common/dds)  # dfc_dds: its own target, so dfc_common never links DDS
 add_subdirectory(replay)
 add_subdirectory(learner)
 add_subdirectory(actor)

@@ -21,6 +21,9 @@ dfc_test(common/log/progress_test.cc)
 dfc_test(common/log/csv_table_test.cc)
 dfc_test(common/checkpoint/checkpoint_io_test.cc)
 dfc_test(common/transport/in_process_test.cc)
+# Real Cyclone DDS on loopback: the Bus contract, tags, a 3.2 MB policy, the shipped configs.
+dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
+target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dfc_test(common/plot/plot_test.cc)
 dfc_test(common/plot/tile_test.cc)
 

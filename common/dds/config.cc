@@ -1,0 +1,133 @@
+#include "common/dds/config.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "common/check.h"
+
+namespace dfc::dds {
+namespace {
+
+// Every <Domain id="..."> in `xml` must say "any" (or have no id): see DomainConfig.
+Status CheckDomainIds(const std::string& xml, const std::string& where) {
+  static const std::regex kDomainId(R"re(<Domain\b[^>]*\b[Ii][Dd]\s*=\s*["']([^"']*)["'])re");
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), kDomainId);
+       it != std::sregex_iterator(); ++it) {
+    const std::string id = (*it)[1].str();
+    if (id != "any") {
+      return Status::Error(
+          where + ": <Domain id=\"" + id +
+          "\"> would be ignored: dfc gives every bus its own process-local Cyclone domain and "
+          "sets the network domain id through Discovery/ExternalDomainId (the --domain option). "
+          "Write <Domain id=\"any\"> instead");
+    }
+  }
+  return Status::Ok();
+}
+
+// The contents of every file:// URI in `config`, checked like inline XML.
+Status CheckConfigFiles(const std::string& config) {
+  static const std::regex kFileUri(R"(file://([^,<\s]+))");
+  for (auto it = std::sregex_iterator(config.begin(), config.end(), kFileUri);
+       it != std::sregex_iterator(); ++it) {
+    const std::string path = (*it)[1].str();
+    std::ifstream in(path);
+    if (!in) {
+      return Status::Error("Cyclone DDS config " + path +
+                           ": cannot be read (give an existing file as file:///absolute/path)");
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    DFC_RETURN_IF_ERROR(CheckDomainIds(text.str(), "Cyclone DDS config " + path));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string XmlEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning tuning) {
+  // Port numbers are 7400 + 250 * domain + 2 * index + 11 at most: beyond index 119 one domain's
+  // ports run into the next one's.
+  DFC_CHECK(max_participants >= 1 && max_participants <= 120)
+      << "max_participants " << max_participants << " outside 1 .. 120";
+  const bool tuned = tuning == Tuning::kLargeSamples;
+  std::string xml =
+      "<CycloneDDS><Domain id=\"any\">"
+      "<General>"
+      "<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+      "<AllowMulticast>false</AllowMulticast>";
+  if (tuned) xml += "<MaxMessageSize>65500B</MaxMessageSize><FragmentSize>65000B</FragmentSize>";
+  xml +=
+      "</General>"
+      "<Discovery>"
+      "<ParticipantIndex>auto</ParticipantIndex>"
+      "<MaxAutoParticipantIndex>" +
+      std::to_string(max_participants - 1) +
+      "</MaxAutoParticipantIndex>"
+      "<Peers><Peer address=\"127.0.0.1\"/></Peers>"
+      "<LeaseDuration>2s</LeaseDuration>";
+  if (!tag.empty()) xml += "<Tag>" + XmlEscape(tag) + "</Tag>";
+  xml += "</Discovery>";
+  if (tuned) {
+    xml +=
+        "<Internal>"
+        "<SocketReceiveBufferSize max=\"4MiB\"/>"
+        "<SocketSendBufferSize max=\"4MiB\"/>"
+        "<Watermarks><WhcHigh>16MiB</WhcHigh></Watermarks>"
+        "</Internal>";
+  }
+  xml += "</Domain></CycloneDDS>";
+  return xml;
+}
+
+StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const std::string& tag,
+                                   int domain_id) {
+  // Ports 7400 + 250 * id + ... must stay below 65536.
+  if (domain_id < 0 || domain_id > 232) {
+    return Status::Error("DDS domain id " + std::to_string(domain_id) +
+                         " outside 0 .. 232 (Cyclone maps ids to UDP ports 7400 + 250 * id)");
+  }
+  std::string base = config_xml_or_uri;
+  if (base.empty()) {
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    base = env != nullptr && *env != '\0' ? std::string(env)
+                                          : LocalConfigXml(tag, kDefaultMaxParticipants);
+  }
+  DFC_RETURN_IF_ERROR(CheckDomainIds(base, "Cyclone DDS config"));
+  DFC_RETURN_IF_ERROR(CheckConfigFiles(base));
+  std::string config =
+      base + ",<Discovery><ExternalDomainId>" + std::to_string(domain_id) + "</ExternalDomainId>";
+  if (!tag.empty()) config += "<Tag>" + XmlEscape(tag) + "</Tag>";
+  return config + "</Discovery>";
+}
+
+}  // namespace dfc::dds

@@ -1,0 +1,48 @@
+// Cyclone DDS configuration for dfc's buses: the tuned loopback config tests, benchmarks and
+// single-host runs use, and the rules that turn a user's config into the one a DdsBus's domain is
+// created with. Plain strings; no DDS headers, so the front end can print or write them.
+//
+// Why the tuning (notes/distributed.md 4.2, 4.4, 5): with Cyclone's defaults a multi-MB sample
+// (the policy weights) crawls at ~12 samples/s and 100+ ms because fragments overrun the socket
+// receive buffer and are retransmitted; 64 KB messages and fragments, a 4 MiB receive buffer and
+// a writer history high-water mark above the sample size bring it to ~1.5 ms.
+#pragma once
+
+#include <string>
+
+#include "common/status.h"
+
+namespace dfc::dds {
+
+enum class Tuning {
+  kLargeSamples,     // MaxMessageSize / FragmentSize 65000 B, 4 MiB socket buffers, WhcHigh 16 MiB
+  kLibraryDefaults,  // only what loopback discovery needs: Cyclone's own sizes (for comparison)
+};
+
+// Participant indices a LocalConfigXml host offers when nobody says otherwise: each DdsBus takes
+// one (one per process in a deployment; tests and benchmarks make several per process).
+inline constexpr int kDefaultMaxParticipants = 32;
+
+// A complete <CycloneDDS><Domain id="any"> document for one host: loopback only, no multicast,
+// unicast discovery of 127.0.0.1 over participant indices 0 .. max_participants - 1, lease 2 s,
+// Discovery/Tag `tag` (processes with another tag never see each other; may be empty), and the
+// `tuning` above. The socket receive buffer is requested with max= (not min=): on a kernel whose
+// net.core.rmem_max is smaller the participant still starts, with what the kernel allows.
+// deploy/cyclonedds-local.xml is the same document with comments.
+std::string LocalConfigXml(const std::string& tag, int max_participants,
+                           Tuning tuning = Tuning::kLargeSamples);
+
+// The config string a DdsBus creates its Cyclone domain with: `config_xml_or_uri` (inline XML, a
+// file://PATH URI, or a comma-separated list of them, as CYCLONEDDS_URI takes; empty: the
+// CYCLONEDDS_URI environment variable, or LocalConfigXml(tag, kDefaultMaxParticipants) when that
+// is unset) followed by a fragment that sets Discovery/ExternalDomainId to `domain_id` and, when
+// `tag` is not empty, Discovery/Tag to `tag` (later settings win in Cyclone's config lists).
+// Errors: a file:// config that cannot be read, and any <Domain id="N"> other than "any": each
+// bus's domain has its own process-local id (participant.h), so such a config would be skipped.
+StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const std::string& tag,
+                                   int domain_id);
+
+// `text` with XML's five special characters escaped, for element text and attribute values.
+std::string XmlEscape(const std::string& text);
+
+}  // namespace dfc::dds

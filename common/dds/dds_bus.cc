@@ -1,0 +1,46 @@
+#include "common/dds/dds_bus.h"
+
+#include "common/dds/config.h"
+#include "common/dds/endpoints.h"
+#include "common/dds/participant.h"
+
+namespace dfc::dds {
+
+using transport::Publisher;
+using transport::Subscriber;
+
+StatusOr<std::unique_ptr<DdsBus>> DdsBus::Create(const DdsOptions& options) {
+  StatusOr<std::string> config =
+      DomainConfig(options.config_xml_or_uri, options.tag, options.domain_id);
+  if (!config.ok()) return config.status();
+  StatusOr<std::shared_ptr<Participant>> participant =
+      Participant::Create(options.domain_id, *config);
+  if (!participant.ok()) return participant.status();
+  return std::unique_ptr<DdsBus>(new DdsBus(options, std::move(*participant)));
+}
+
+DdsBus::DdsBus(DdsOptions options, std::shared_ptr<const Participant> participant)
+    : options_(std::move(options)), participant_(std::move(participant)) {}
+
+DdsBus::~DdsBus() = default;
+
+#define DFC_DDS_TOPIC(Type, Name)                                                     \
+  StatusOr<std::unique_ptr<Publisher<transport::Type>>> DdsBus::Name##Publisher() {   \
+    return DdsPublisher<transport::Type>::Create(participant_);                       \
+  }                                                                                   \
+  StatusOr<std::unique_ptr<Subscriber<transport::Type>>> DdsBus::Name##Subscriber() { \
+    return DdsSubscriber<transport::Type>::Create(participant_);                      \
+  }
+
+DFC_DDS_TOPIC(PolicyWeights, Policy)
+DFC_DDS_TOPIC(TransitionBatch, Transition)
+DFC_DDS_TOPIC(SampleRequest, SampleRequest)
+DFC_DDS_TOPIC(SampleBatch, SampleBatch)
+DFC_DDS_TOPIC(ProcessStatus, Status)
+DFC_DDS_TOPIC(Control, Control)
+DFC_DDS_TOPIC(EvalRequest, EvalRequest)
+DFC_DDS_TOPIC(EvalResult, EvalResult)
+
+#undef DFC_DDS_TOPIC
+
+}  // namespace dfc::dds

@@ -1,0 +1,79 @@
+// DdsBus: the transport::Bus of common/transport/bus.h over Cyclone DDS, across processes and
+// hosts, with the per-topic semantics of bus.h's table (QoS in qos.h).
+//
+// One DdsBus is one Cyclone domain instance and one participant (participant.h): made from
+// DdsOptions, it joins network domain `domain_id` with the config `config_xml_or_uri` and the
+// Discovery/Tag `tag` (config.h's DomainConfig says how they combine). Buses with the same domain
+// id and tag discover each other, in one process or many; any other pair never does. Every
+// Publisher / Subscriber it makes owns its own DDS writer or reader (endpoints.h) and keeps the
+// participant alive, so they may outlive the bus.
+//
+// Discovery takes a few milliseconds on loopback (up to the SPDP interval when a peer starts
+// later): wait for matched() before writing to a volatile topic that must be heard.
+// Thread-safety: as bus.h; the factories may be called from any thread.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "common/status.h"
+#include "common/transport/bus.h"
+
+namespace dfc::dds {
+
+class Participant;
+
+struct DdsOptions {
+  int domain_id = 0;              // the DDS domain on the network, 0 .. 232
+  std::string config_xml_or_uri;  // inline XML, file://PATH, or a list; empty: see DomainConfig
+  std::string tag;                // Discovery/Tag: only buses with the same tag meet; may be empty
+};
+
+class DdsBus final : public transport::Bus {
+ public:
+  // Errors: a bad domain id or config (config.h), or Cyclone refusing the domain (its reason is
+  // printed on stderr; the message says so).
+  static StatusOr<std::unique_ptr<DdsBus>> Create(const DdsOptions& options);
+  ~DdsBus() override;
+
+  StatusOr<std::unique_ptr<transport::Publisher<transport::PolicyWeights>>> PolicyPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::PolicyWeights>>> PolicySubscriber()
+      override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::TransitionBatch>>> TransitionPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::TransitionBatch>>>
+  TransitionSubscriber() override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::SampleRequest>>> SampleRequestPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::SampleRequest>>>
+  SampleRequestSubscriber() override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::SampleBatch>>> SampleBatchPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::SampleBatch>>> SampleBatchSubscriber()
+      override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::ProcessStatus>>> StatusPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::ProcessStatus>>> StatusSubscriber()
+      override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::Control>>> ControlPublisher() override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::Control>>> ControlSubscriber() override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::EvalRequest>>> EvalRequestPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::EvalRequest>>> EvalRequestSubscriber()
+      override;
+  StatusOr<std::unique_ptr<transport::Publisher<transport::EvalResult>>> EvalResultPublisher()
+      override;
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::EvalResult>>> EvalResultSubscriber()
+      override;
+
+  const DdsOptions& options() const { return options_; }
+
+ private:
+  DdsBus(DdsOptions options, std::shared_ptr<const Participant> participant);
+
+  DdsOptions options_;
+  std::shared_ptr<const Participant> participant_;
+};
+
+}  // namespace dfc::dds

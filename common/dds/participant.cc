@@ -1,0 +1,30 @@
+#include "common/dds/participant.h"
+
+#include <atomic>
+
+namespace dfc::dds {
+
+StatusOr<std::shared_ptr<Participant>> Participant::Create(int domain_id,
+                                                           const std::string& config) {
+  static std::atomic<std::uint32_t> next_local_id{kFirstLocalDomainId};
+  const std::string what =
+      "creating the Cyclone DDS domain for network domain " + std::to_string(domain_id) +
+      " (Cyclone printed the reason on stderr; the config was: " + config + ")";
+  // Skip local ids some other code in this process took with dds_create_domain.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const std::uint32_t local_id = next_local_id.fetch_add(1);
+    const dds_entity_t domain = dds_create_domain(local_id, config.c_str());
+    if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) continue;
+    StatusOr<Entity> d = Created(what, domain);
+    if (!d.ok()) return d.status();
+    StatusOr<Entity> p =
+        Created("creating a participant in Cyclone DDS domain " + std::to_string(domain_id),
+                dds_create_participant(local_id, nullptr, nullptr));
+    if (!p.ok()) return p.status();
+    return std::shared_ptr<Participant>(new Participant(domain_id, std::move(*d), std::move(*p)));
+  }
+  return Status::Error("creating a Cyclone DDS domain: 100 process-local domain ids from " +
+                       std::to_string(kFirstLocalDomainId) + " up are all taken");
+}
+
+}  // namespace dfc::dds

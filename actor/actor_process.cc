@@ -1,0 +1,305 @@
+#include "actor/actor_process.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "actor/envs/registry.h"
+#include "actor/rollout.h"
+
+namespace dfc::actor {
+namespace {
+
+double Since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+double MetricOr(const transport::ProcessStatus& s, const char* name, double fallback) {
+  for (const auto& [k, v] : s.metrics) {
+    if (k == name) return v;
+  }
+  return fallback;
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorOptions options,
+                                                           transport::Bus& bus) {
+  auto env = MakeEnv(options.env);
+  if (!env.ok()) return env.status();
+  auto eval_env = MakeEnv(options.env);
+  if (!eval_env.ok()) return eval_env.status();
+  if (options.batch_rows <= 0) return Status::Error("actor: batch_rows must be positive");
+  std::unique_ptr<ActorProcess> a(
+      new ActorProcess(std::move(options), std::move(env).value(), std::move(eval_env).value()));
+#define DFC_ACTOR_ENDPOINT(member, factory) \
+  {                                         \
+    auto e = bus.factory();                 \
+    if (!e.ok()) return e.status();         \
+    a->member = std::move(e).value();       \
+  }
+  DFC_ACTOR_ENDPOINT(weights_, PolicySubscriber)
+  DFC_ACTOR_ENDPOINT(status_in_, StatusSubscriber)
+  DFC_ACTOR_ENDPOINT(control_, ControlSubscriber)
+  DFC_ACTOR_ENDPOINT(eval_requests_, EvalRequestSubscriber)
+  DFC_ACTOR_ENDPOINT(transitions_, TransitionPublisher)
+  DFC_ACTOR_ENDPOINT(status_out_, StatusPublisher)
+  DFC_ACTOR_ENDPOINT(eval_results_, EvalResultPublisher)
+#undef DFC_ACTOR_ENDPOINT
+  a->PublishStatus();
+  return a;
+}
+
+ActorProcess::ActorProcess(ActorOptions options, std::unique_ptr<Env> env,
+                           std::unique_ptr<Env> eval_env)
+    : options_(std::move(options)),
+      env_(std::move(env)),
+      eval_env_(std::move(eval_env)),
+      rng_(options_.seed * 0x9E3779B97F4A7C15ull + options_.id * 7919ull + options_.incarnation),
+      episode_seed_(options_.seed * 1000003ull + options_.id * 10007ull +
+                    options_.incarnation * 101ull),
+      start_(std::chrono::steady_clock::now()),
+      learner_last_seen_(start_),
+      weights_time_(start_),
+      last_status_(start_) {
+  const EnvSpec& spec = env_->spec();
+  obs_.resize(spec.obs_dim);
+  next_obs_.resize(spec.obs_dim);
+  action_.resize(spec.action_dim);
+  batch_.obs_dim = spec.obs_dim;
+  batch_.action_dim = spec.action_dim;
+  batch_.actor_id = options_.id;
+  batch_.incarnation = options_.incarnation;
+  for (auto* c : {&batch_.observations, &batch_.next_observations}) {
+    c->reserve(static_cast<std::size_t>(options_.batch_rows) * spec.obs_dim);
+  }
+  batch_.actions.reserve(static_cast<std::size_t>(options_.batch_rows) * spec.action_dim);
+  for (auto* c : {&batch_.rewards, &batch_.masks, &batch_.terminals}) {
+    c->reserve(options_.batch_rows);
+  }
+}
+
+void ActorProcess::ReadWeights() {
+  weights_inbox_.clear();
+  weights_->Take(weights_inbox_, 16);
+  for (transport::PolicyWeights& w : weights_inbox_) {
+    const EnvSpec& spec = env_->spec();
+    if (w.version <= policy_version_) continue;  // not newer than what we act with
+    if (w.obs_dim != spec.obs_dim || w.action_dim != spec.action_dim) {
+      ++counters_.weights_rejected;
+      counters_.last_error = "weights v" + std::to_string(w.version) + " are for obs " +
+                             std::to_string(w.obs_dim) + " / action " +
+                             std::to_string(w.action_dim) + "; " + spec.name + " has " +
+                             std::to_string(spec.obs_dim) + " / " + std::to_string(spec.action_dim);
+      continue;
+    }
+    std::unique_ptr<OneStepPolicy> fresh;
+    OneStepPolicy* target = policy_.get();
+    if (!policy_ || w.layout_id != policy_layout_) {
+      fresh =
+          std::make_unique<OneStepPolicy>(spec.obs_dim, spec.action_dim,
+                                          nn::MlpSpec{.input_dim = spec.obs_dim + spec.action_dim,
+                                                      .hidden = w.hidden,
+                                                      .output_dim = spec.action_dim,
+                                                      .layer_norm = w.layer_norm});
+      target = fresh.get();
+    }
+    if (Status s = transport::Validate(w, target->weight_count()); !s.ok()) {
+      ++counters_.weights_rejected;
+      counters_.last_error = s.message();
+      continue;
+    }
+    if (Status s = target->SetWeights(w.weights.data(), w.weights.size()); !s.ok()) {
+      ++counters_.weights_rejected;
+      counters_.last_error = s.message();
+      continue;
+    }
+    if (fresh) {
+      policy_ = std::move(fresh);
+      policy_layout_ = w.layout_id;
+    }
+    policy_version_ = w.version;
+    weights_time_ = std::chrono::steady_clock::now();
+    ++counters_.weights_adopted;
+  }
+}
+
+void ActorProcess::ReadStatus() {
+  status_inbox_.clear();
+  status_in_->Take(status_inbox_, 256);
+  for (const transport::ProcessStatus& s : status_inbox_) {
+    if (s.role == "learner") {
+      learner_seen_ = true;
+      learner_last_seen_ = std::chrono::steady_clock::now();
+      learner_collect_ = MetricOr(s, "collect", 0.0) != 0.0 && s.state != "stopped";
+    } else if (s.role == "replay") {
+      replay_can_insert_ = MetricOr(s, "can_insert", 1.0) != 0.0;
+    }
+  }
+}
+
+bool ActorProcess::ReadControl() {
+  control_inbox_.clear();
+  control_->Take(control_inbox_, 16);
+  for (const transport::Control& c : control_inbox_) {
+    if (c.generation <= control_generation_) continue;  // each generation acts once
+    control_generation_ = c.generation;
+    if (c.command == transport::Command::kPause) paused_by_control_ = true;
+    if (c.command == transport::Command::kResume) paused_by_control_ = false;
+    if (c.command == transport::Command::kStop) return false;
+  }
+  return true;
+}
+
+Status ActorProcess::MaybeEvaluate() {
+  eval_inbox_.clear();
+  eval_requests_->Take(eval_inbox_, 16);
+  transport::EvalRequest& pending = pending_eval_;
+  for (const transport::EvalRequest& r : eval_inbox_) {
+    if (r.request_id > eval_request_done_ && r.request_id >= pending.request_id) pending = r;
+  }
+  if (pending.request_id <= eval_request_done_ || !policy_ ||
+      policy_version_ < pending.min_policy_version) {
+    return Status::Ok();  // nothing asked, or our weights are older than asked: wait for newer
+  }
+  state_ = "evaluating";
+  const EvalSummary s = Evaluate(*eval_env_, *policy_, std::max(1, pending.episodes),
+                                 pending.seed + 1000003ull * options_.id);
+  transport::EvalResult r;
+  r.actor_id = options_.id;
+  r.request_id = pending.request_id;
+  r.policy_version = policy_version_;
+  r.episodes = s.episodes;
+  for (const EpisodeResult& e : s.results) {
+    r.successes += e.success ? 1 : 0;
+    r.return_sum += e.episode_return;
+    r.return_sq_sum += e.episode_return * e.episode_return;
+    r.length_sum += e.length;
+  }
+  eval_request_done_ = pending.request_id;
+  ++counters_.evaluations;
+  return eval_results_->Write(r);
+}
+
+Status ActorProcess::Flush() {
+  if (batch_.rows == 0) return Status::Ok();
+  batch_.seq = next_seq_++;
+  batch_.policy_version = policy_version_;
+  transport::Seal(batch_);
+  const Status s = transitions_->Write(batch_);
+  if (s.ok()) {
+    ++counters_.batches_sent;
+  } else {
+    // Lost: the replay sees the gap in seq and counts it.
+    ++counters_.send_failures;
+    counters_.last_error = "transitions: " + s.message();
+  }
+  batch_.Clear();
+  return Status::Ok();
+}
+
+Status ActorProcess::CollectStep() {
+  if (!episode_running_) {
+    env_->Reset(episode_seed_++, obs_.data());
+    episode_running_ = true;
+    episode_return_ = 0;
+  }
+  policy_->Act(obs_.data(), action_.data(), rng_);
+  if (options_.exploration_noise > 0) {
+    for (float& a : action_) {
+      a = std::clamp(static_cast<float>(a + options_.exploration_noise * rng_.Normal()), -1.0f,
+                     1.0f);
+    }
+  }
+  const StepResult r = env_->Step(action_.data(), next_obs_.data());
+  const bool end = r.terminated || r.truncated;
+  batch_.Append(obs_.data(), action_.data(), r.reward, next_obs_.data(), r.terminated ? 0.0f : 1.0f,
+                end ? 1.0f : 0.0f);
+  ++counters_.env_steps;
+  episode_return_ += r.reward;
+  obs_.swap(next_obs_);
+  if (end) {
+    episode_running_ = false;
+    ++counters_.episodes;
+    counters_.successes += r.success ? 1 : 0;
+    counters_.last_return = episode_return_;
+  }
+  if (end || batch_.rows >= options_.batch_rows) return Flush();
+  return Status::Ok();
+}
+
+std::string ActorProcess::DecideState() const {
+  if (!policy_) return "waiting";  // no weights yet
+  if (paused_by_control_) return "paused";
+  if (learner_seen_ && Since(learner_last_seen_) > options_.stale_after_s) return "stale";
+  if (!learner_collect_) return "idle";  // the learner is not collecting (offline phase)
+  if (!replay_can_insert_) return "throttled";
+  return "running";
+}
+
+StatusOr<bool> ActorProcess::Tick(std::chrono::milliseconds idle_wait) {
+  ReadWeights();
+  ReadStatus();
+  if (!ReadControl()) {
+    DFC_RETURN_IF_ERROR(Flush());
+    state_ = "stopped";
+    PublishStatus();
+    return false;
+  }
+  DFC_RETURN_IF_ERROR(MaybeEvaluate());
+  state_ = DecideState();
+  if (state_ == "running") {
+    DFC_RETURN_IF_ERROR(CollectStep());
+  } else {
+    DFC_RETURN_IF_ERROR(Flush());  // do not sit on collected data while paused
+    status_in_->Wait(idle_wait);
+  }
+  if (Since(last_status_) >= options_.status_every_s) PublishStatus();
+  return true;
+}
+
+Status ActorProcess::Run(const std::atomic<bool>& stop) {
+  while (!stop.load(std::memory_order_relaxed)) {
+    StatusOr<bool> more = Tick();
+    if (!more.ok()) return more.status();
+    if (!*more) return Status::Ok();
+  }
+  DFC_RETURN_IF_ERROR(Flush());
+  state_ = "stopped";
+  PublishStatus();
+  return Status::Ok();
+}
+
+void ActorProcess::PublishStatus() {
+  const double dt = Since(last_status_);
+  if (dt > 0) steps_per_s_ = static_cast<double>(counters_.env_steps - steps_at_last_status_) / dt;
+  steps_at_last_status_ = counters_.env_steps;
+  last_status_ = std::chrono::steady_clock::now();
+  transport::ProcessStatus s;
+  s.role = "actor";
+  s.id = options_.id;
+  s.incarnation = options_.incarnation;
+  s.host = options_.host;
+  s.pid = options_.pid;
+  s.state = state_;
+  s.steps = counters_.env_steps;
+  s.policy_version = policy_version_;
+  s.time_s = Since(start_);
+  const double success_rate =
+      counters_.episodes > 0 ? 100.0 * counters_.successes / counters_.episodes : 0.0;
+  s.metrics = {{"env_steps_per_s", steps_per_s_},
+               {"episodes", static_cast<double>(counters_.episodes)},
+               {"success", success_rate},
+               {"last_return", counters_.last_return},
+               {"batches_sent", static_cast<double>(counters_.batches_sent)},
+               {"send_failures", static_cast<double>(counters_.send_failures)},
+               {"weights_adopted", static_cast<double>(counters_.weights_adopted)},
+               {"weights_rejected", static_cast<double>(counters_.weights_rejected)},
+               {"weights_age_s", policy_ ? Since(weights_time_) : -1.0},
+               {"evaluations", static_cast<double>(counters_.evaluations)},
+               {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
+  s.last_error = counters_.last_error;
+  status_out_->Write(s);
+}
+
+}  // namespace dfc::actor

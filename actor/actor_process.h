@@ -1,0 +1,133 @@
+// ActorProcess: the dfc-actor role. One env and one-step-policy inference; talks to the run only
+// through a transport::Bus:
+//
+//   policy weights   -> adopts the newest valid version (layout, checksum and NaN checked;
+//                       refusals counted, the old weights kept)
+//   learner status   -> collects only while the learner says "collect" (its online phase);
+//                       pauses when the learner has been silent for stale_after_s (its weights
+//                       are then stale: keep acting that long, then stop and say so)
+//   replay status    -> pauses while the replay's limiter says can_insert = 0
+//   control          -> pause / resume / stop
+//   eval requests    -> runs the requested episodes without exploration noise in a separate env
+//                       (no data written) and publishes an EvalResult
+//   transitions      <- batches of batch_rows, stamped with the policy version, (actor id,
+//                       incarnation, seq) for the replay's gap / duplicate accounting
+//   status           <- state, env steps, episodes, rates, policy version and its age
+//
+// Exploration: clip(mu(s, eps) + N(0, noise^2)) while collecting (DESIGN.md section 3.6).
+//
+// Call order: Make, then Tick in a loop (or Run until stop). Thread-safety: none; one thread.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "actor/envs/env.h"
+#include "actor/one_step_policy.h"
+#include "common/rng.h"
+#include "common/status.h"
+#include "common/transport/bus.h"
+
+namespace dfc::actor {
+
+struct ActorOptions {
+  std::uint32_t id = 0;
+  std::uint32_t incarnation = 0;
+  std::string env;
+  int batch_rows = 64;
+  double exploration_noise = 0.0;
+  std::uint64_t seed = 0;
+  double stale_after_s = 30.0;
+  double status_every_s = 0.5;
+  std::string host;
+  int pid = 0;
+};
+
+struct ActorCounters {
+  std::int64_t env_steps = 0;
+  std::int64_t episodes = 0;
+  std::int64_t successes = 0;
+  std::int64_t batches_sent = 0;
+  std::int64_t send_failures = 0;
+  std::int64_t weights_adopted = 0;
+  std::int64_t weights_rejected = 0;
+  std::int64_t evaluations = 0;
+  double last_return = 0;
+  std::string last_error;
+};
+
+class ActorProcess {
+ public:
+  static StatusOr<std::unique_ptr<ActorProcess>> Make(ActorOptions options, transport::Bus& bus);
+
+  // One round: reads weights / status / control / eval requests, then takes one env step if
+  // collecting, or waits up to `idle_wait` if not. Returns false once a stop was received.
+  StatusOr<bool> Tick(std::chrono::milliseconds idle_wait = std::chrono::milliseconds(10));
+  // Ticks until `stop` is set or a stop command arrives; publishes a final status.
+  Status Run(const std::atomic<bool>& stop);
+
+  const std::string& state() const { return state_; }
+  std::int64_t policy_version() const { return policy_version_; }
+  const ActorCounters& counters() const { return counters_; }
+
+ private:
+  ActorProcess(ActorOptions options, std::unique_ptr<Env> env, std::unique_ptr<Env> eval_env);
+  void ReadWeights();
+  void ReadStatus();
+  bool ReadControl();  // false: stop
+  Status MaybeEvaluate();
+  Status CollectStep();
+  Status Flush();
+  void PublishStatus();
+  std::string DecideState() const;
+
+  ActorOptions options_;
+  std::unique_ptr<Env> env_;
+  std::unique_ptr<Env> eval_env_;
+  std::unique_ptr<OneStepPolicy> policy_;
+  std::uint32_t policy_layout_ = 0;
+  std::int64_t policy_version_ = -1;
+  Rng rng_;
+  std::uint64_t episode_seed_;
+
+  std::unique_ptr<transport::Subscriber<transport::PolicyWeights>> weights_;
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status_in_;
+  std::unique_ptr<transport::Subscriber<transport::Control>> control_;
+  std::unique_ptr<transport::Subscriber<transport::EvalRequest>> eval_requests_;
+  std::unique_ptr<transport::Publisher<transport::TransitionBatch>> transitions_;
+  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_out_;
+  std::unique_ptr<transport::Publisher<transport::EvalResult>> eval_results_;
+
+  std::vector<transport::PolicyWeights> weights_inbox_;
+  std::vector<transport::ProcessStatus> status_inbox_;
+  std::vector<transport::Control> control_inbox_;
+  std::vector<transport::EvalRequest> eval_inbox_;
+
+  // Collection state.
+  std::vector<float> obs_, next_obs_, action_;
+  bool episode_running_ = false;
+  double episode_return_ = 0;
+  transport::TransitionBatch batch_;
+  std::uint64_t next_seq_ = 0;
+
+  // What the others said.
+  bool learner_collect_ = false;
+  bool learner_seen_ = false;
+  bool replay_can_insert_ = true;
+  bool paused_by_control_ = false;
+  std::uint64_t control_generation_ = 0;
+  std::uint64_t eval_request_done_ = 0;
+  transport::EvalRequest pending_eval_;  // the newest request not yet served
+  std::chrono::steady_clock::time_point start_, learner_last_seen_, weights_time_, last_status_;
+  std::int64_t steps_at_last_status_ = 0;
+  double steps_per_s_ = 0;
+
+  std::string state_ = "starting";
+  ActorCounters counters_;
+};
+
+}  // namespace dfc::actor

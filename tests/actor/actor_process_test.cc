@@ -1,0 +1,209 @@
+// ActorProcess over an InProcessBus: waits for weights, adopts only valid newer ones, collects
+// only while the learner asks and the replay admits, stamps its batches, serves evaluation
+// requests, pauses on stale weights and on control, and stops.
+#include "actor/actor_process.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "common/transport/in_process.h"
+
+namespace dfc::actor {
+namespace {
+
+constexpr char kEnv[] = "pointmaze-medium-navigate-singletask-task1-v0";
+
+transport::PolicyWeights Weights(std::int64_t version, std::size_t count) {
+  transport::PolicyWeights w;
+  w.version = version;
+  w.obs_dim = 2;
+  w.action_dim = 2;
+  w.hidden = {16, 16};
+  w.weights.assign(count, 0.01f);
+  transport::Seal(w);
+  return w;
+}
+
+transport::ProcessStatus Learner(bool collect) {
+  transport::ProcessStatus s;
+  s.role = "learner";
+  s.state = "running";
+  s.metrics = {{"collect", collect ? 1.0 : 0.0}};
+  return s;
+}
+
+transport::ProcessStatus Replay(bool can_insert) {
+  transport::ProcessStatus s;
+  s.role = "replay";
+  s.state = "running";
+  s.metrics = {{"can_insert", can_insert ? 1.0 : 0.0}};
+  return s;
+}
+
+// The flat parameter count of [s | eps] (2 + 2) -> hidden -> 2 (nn::ParamSet pads its blocks).
+std::size_t Count(std::vector<int> hidden) {
+  return OneStepPolicy(2, 2, {.input_dim = 4, .hidden = std::move(hidden), .output_dim = 2})
+      .weight_count();
+}
+
+class ActorProcessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ActorOptions o;
+    o.id = 3;
+    o.incarnation = 2;
+    o.env = kEnv;
+    o.batch_rows = 8;
+    o.exploration_noise = 0.3;
+    o.stale_after_s = 0.3;
+    o.status_every_s = 0;
+    auto a = ActorProcess::Make(o, bus_);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    actor_ = std::move(a).value();
+    weights_ = std::move(bus_.PolicyPublisher()).value();
+    learner_ = std::move(bus_.StatusPublisher()).value();
+    replay_ = std::move(bus_.StatusPublisher()).value();
+    transitions_ = std::move(bus_.TransitionSubscriber()).value();
+    control_ = std::move(bus_.ControlPublisher()).value();
+    eval_ = std::move(bus_.EvalRequestPublisher()).value();
+    results_ = std::move(bus_.EvalResultSubscriber()).value();
+    count_ = Count({16, 16});
+  }
+  void Tick(int n) {
+    for (int i = 0; i < n; ++i) ASSERT_TRUE(actor_->Tick(std::chrono::milliseconds(1)).ok());
+  }
+  std::vector<transport::TransitionBatch> Sent() {
+    std::vector<transport::TransitionBatch> got;
+    transitions_->Take(got, 1000);
+    return got;
+  }
+
+  transport::InProcessBus bus_;
+  std::unique_ptr<ActorProcess> actor_;
+  std::unique_ptr<transport::Publisher<transport::PolicyWeights>> weights_;
+  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> learner_, replay_;
+  std::unique_ptr<transport::Subscriber<transport::TransitionBatch>> transitions_;
+  std::unique_ptr<transport::Publisher<transport::Control>> control_;
+  std::unique_ptr<transport::Publisher<transport::EvalRequest>> eval_;
+  std::unique_ptr<transport::Subscriber<transport::EvalResult>> results_;
+  std::size_t count_ = 0;
+};
+
+TEST_F(ActorProcessTest, CollectsOnlyWithWeightsWhileTheLearnerAsksAndTheReplayAdmits) {
+  Tick(3);
+  EXPECT_EQ(actor_->state(), "waiting");
+  ASSERT_TRUE(weights_->Write(Weights(100, count_)).ok());
+  Tick(3);
+  EXPECT_EQ(actor_->policy_version(), 100);
+  EXPECT_EQ(actor_->state(), "idle");  // the learner is offline: nothing collected
+  EXPECT_TRUE(Sent().empty());
+
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  Tick(40);
+  EXPECT_EQ(actor_->state(), "running");
+  std::vector<transport::TransitionBatch> sent = Sent();
+  ASSERT_GE(sent.size(), 4u);
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    EXPECT_EQ(sent[i].seq, i);
+    EXPECT_EQ(sent[i].actor_id, 3u);
+    EXPECT_EQ(sent[i].incarnation, 2u);
+    EXPECT_EQ(sent[i].policy_version, 100);
+    EXPECT_TRUE(transport::Validate(sent[i], 2, 2).ok());
+  }
+  EXPECT_EQ(actor_->counters().env_steps, 40);  // one env step per tick once collecting
+
+  ASSERT_TRUE(replay_->Write(Replay(false)).ok());
+  Tick(20);
+  EXPECT_EQ(actor_->state(), "throttled");
+  Sent();  // the partial batch flushed when pausing
+  const std::int64_t steps = actor_->counters().env_steps;
+  Tick(20);
+  EXPECT_EQ(actor_->counters().env_steps, steps);
+  ASSERT_TRUE(replay_->Write(Replay(true)).ok());
+  Tick(5);
+  EXPECT_EQ(actor_->state(), "running");
+}
+
+TEST_F(ActorProcessTest, RefusesBadWeightsAndKeepsActingWithTheOld) {
+  ASSERT_TRUE(weights_->Write(Weights(10, count_)).ok());
+  Tick(2);
+  ASSERT_EQ(actor_->policy_version(), 10);
+  transport::PolicyWeights corrupt = Weights(11, count_);
+  corrupt.weights[3] = 5.0f;  // after sealing
+  ASSERT_TRUE(weights_->Write(corrupt).ok());
+  Tick(2);
+  transport::PolicyWeights dims = Weights(12, count_);
+  dims.obs_dim = 29;
+  transport::Seal(dims);
+  ASSERT_TRUE(weights_->Write(dims).ok());
+  Tick(2);
+  transport::PolicyWeights nan = Weights(13, count_);
+  nan.weights[0] = std::nanf("");
+  transport::Seal(nan);
+  ASSERT_TRUE(weights_->Write(nan).ok());
+  Tick(2);
+  transport::PolicyWeights short_w = Weights(14, count_ - 1);
+  ASSERT_TRUE(weights_->Write(short_w).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), 10);
+  EXPECT_EQ(actor_->counters().weights_rejected, 4);
+  ASSERT_TRUE(weights_->Write(Weights(9, count_)).ok());  // older than ours: ignored
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), 10);
+  // A different layout is a new network, built on the fly.
+  transport::PolicyWeights wider = Weights(20, Count({32}));
+  wider.hidden = {32};
+  transport::Seal(wider);
+  ASSERT_TRUE(weights_->Write(wider).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), 20);
+}
+
+TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {
+  ASSERT_TRUE(weights_->Write(Weights(50, count_)).ok());
+  ASSERT_TRUE(
+      eval_->Write({.channel = 0, .request_id = 1, .min_policy_version = 60, .episodes = 2}).ok());
+  Tick(3);
+  std::vector<transport::EvalResult> got;
+  EXPECT_EQ(results_->Take(got, 10), 0);  // our weights are older than asked: wait
+  ASSERT_TRUE(weights_->Write(Weights(60, count_)).ok());
+  Tick(3);
+  ASSERT_EQ(results_->Take(got, 10), 1);
+  EXPECT_EQ(got[0].actor_id, 3u);
+  EXPECT_EQ(got[0].request_id, 1u);
+  EXPECT_EQ(got[0].policy_version, 60);
+  EXPECT_EQ(got[0].episodes, 2);
+  EXPECT_EQ(got[0].length_sum, 2000.0);  // a near-zero policy never reaches the goal
+  EXPECT_DOUBLE_EQ(got[0].return_sum, -2000.0);
+  Tick(3);
+  EXPECT_EQ(results_->Take(got, 10), 0);  // once per request
+  EXPECT_TRUE(Sent().empty());            // evaluation writes no data
+}
+
+TEST_F(ActorProcessTest, PausesWhenTheLearnerFallsSilentAndStopsOnCommand) {
+  ASSERT_TRUE(weights_->Write(Weights(5, count_)).ok());
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  Tick(5);
+  EXPECT_EQ(actor_->state(), "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));  // > stale_after_s, no status
+  Tick(2);
+  EXPECT_EQ(actor_->state(), "stale");
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->state(), "running");
+  ASSERT_TRUE(
+      control_->Write({.channel = 0, .generation = 1, .command = transport::Command::kPause}).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->state(), "paused");
+  ASSERT_TRUE(
+      control_->Write({.channel = 0, .generation = 2, .command = transport::Command::kStop}).ok());
+  auto more = actor_->Tick(std::chrono::milliseconds(1));
+  ASSERT_TRUE(more.ok());
+  EXPECT_FALSE(*more);
+  EXPECT_EQ(actor_->state(), "stopped");
+}
+
+}  // namespace
+}  // namespace dfc::actor

@@ -1,6 +1,7 @@
 # The user-facing binary: `dfc <command> ...` (deploy/dfc_main.cc lists the commands).
 add_executable(dfc
   dfc_main.cc
+  bench_dds.cc
   bench_env.cc
   bench_nn.cc
   bench_replay.cc
@@ -13,5 +14,5 @@ add_executable(dfc
   plot_cmd.cc
   train_cmd.cc
 )
-target_link_libraries(dfc PRIVATE dfc_common dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

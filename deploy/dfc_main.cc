@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "deploy/bench_dds.h"
 #include "deploy/bench_env.h"
 #include "deploy/bench_nn.h"
 #include "deploy/bench_replay.h"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
 
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks, reported against this machine's peak");
   bench->require_subcommand(1);
+  dfc::deploy::AddBenchDdsCommand(*bench);
   dfc::deploy::AddBenchEnvCommand(*bench);
   dfc::deploy::AddBenchNnCommand(*bench);
   dfc::deploy::AddBenchReplayCommand(*bench);

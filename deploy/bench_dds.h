@@ -1,0 +1,22 @@
+// `dfc bench dds`: what the Cyclone DDS bus (common/dds) costs, with dfc's tuned loopback config
+// beside Cyclone's own sizes (lo only, nothing else tuned) in the same run:
+//   policy    latency of the paper-size one-step policy (obs 29, act 8, 4 x 512: 811,528 floats,
+//             3.25 MB a sample) from Write to Take returning it (serialisation, loopback UDP,
+//             deserialisation and the copy into the message), median / p90 / max over --sends
+//             sends, each sent once the previous one arrived (5 warm-up sends not counted);
+//   streams   transition batches (256 rows of obs 29 / act 8, 70.7 KB) and sample batches (256
+//             rows, 69.6 KB) per second: one writer thread as fast as a window of batches in
+//             flight allows (32 transition batches; 8 sample batches, the learner's credit), one
+//             reader thread taking; `lost` counts batches keep-last replaced (0 expected).
+// Both ends are buses in this process, each its own Cyclone domain instance talking over loopback
+// UDP (common/dds/participant.h): the network path of two processes on one host, without a
+// second process. Figures between processes and hosts come with `dfc launch`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace dfc::deploy {
+
+void AddBenchDdsCommand(CLI::App& bench);
+
+}  // namespace dfc::deploy

@@ -134,6 +134,15 @@ void ActorProcess::ReadStatus() {
       learner_collect_ = MetricOr(s, "collect", 0.0) != 0.0 && s.state != "stopped";
     } else if (s.role == "replay") {
       replay_can_insert_ = MetricOr(s, "can_insert", 1.0) != 0.0;
+      // A fresh budget: our share of it, less what we sent that it has not counted yet (rows in
+      // flight, and rows still in our batch).
+      const double actors = std::max(1.0, MetricOr(s, "actors", 1.0));
+      const double ingested = MetricOr(s, ("rows/" + std::to_string(options_.id)).c_str(), -1.0);
+      const double in_flight =
+          (ingested >= 0 ? std::max(0.0, static_cast<double>(rows_sent_) - ingested) : 0.0) +
+          batch_.rows;
+      insert_budget_ = MetricOr(s, "insert_budget", 1e9) / actors - in_flight;
+      sent_since_budget_ = 0;
     }
   }
 }
@@ -187,6 +196,7 @@ Status ActorProcess::Flush() {
   batch_.policy_version = policy_version_;
   transport::Seal(batch_);
   const Status s = transitions_->Write(batch_);
+  rows_sent_ += batch_.rows;  // sent or lost: the replay's per-actor count only grows
   if (s.ok()) {
     ++counters_.batches_sent;
   } else {
@@ -216,6 +226,7 @@ Status ActorProcess::CollectStep() {
   batch_.Append(obs_.data(), action_.data(), r.reward, next_obs_.data(), r.terminated ? 0.0f : 1.0f,
                 end ? 1.0f : 0.0f);
   ++counters_.env_steps;
+  ++sent_since_budget_;
   episode_return_ += r.reward;
   obs_.swap(next_obs_);
   if (end) {
@@ -233,7 +244,7 @@ std::string ActorProcess::DecideState() const {
   if (paused_by_control_) return "paused";
   if (learner_seen_ && Since(learner_last_seen_) > options_.stale_after_s) return "stale";
   if (!learner_collect_) return "idle";  // the learner is not collecting (offline phase)
-  if (!replay_can_insert_) return "throttled";
+  if (!replay_can_insert_ || sent_since_budget_ >= insert_budget_) return "throttled";
   return "running";
 }
 
@@ -299,7 +310,7 @@ void ActorProcess::PublishStatus() {
                {"evaluations", static_cast<double>(counters_.evaluations)},
                {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
   s.last_error = counters_.last_error;
-  status_out_->Write(s);
+  static_cast<void>(status_out_->Write(s));  // best effort: the next status replaces it
 }
 
 }  // namespace dfc::actor

@@ -6,7 +6,8 @@
 //   learner status   -> collects only while the learner says "collect" (its online phase);
 //                       pauses when the learner has been silent for stale_after_s (its weights
 //                       are then stale: keep acting that long, then stop and say so)
-//   replay status    -> pauses while the replay's limiter says can_insert = 0
+//   replay status    -> pauses while the replay's limiter says can_insert = 0, or once this
+//                       actor's share of the announced insert budget is spent
 //   control          -> pause / resume / stop
 //   eval requests    -> runs the requested episodes without exploration noise in a separate env
 //                       (no data written) and publishes an EvalResult
@@ -118,6 +119,9 @@ class ActorProcess {
   bool learner_collect_ = false;
   bool learner_seen_ = false;
   bool replay_can_insert_ = true;
+  double insert_budget_ = 1e9;    // our share of the replay's last announced budget
+  double sent_since_budget_ = 0;  // transitions collected since that announcement
+  std::int64_t rows_sent_ = 0;    // rows flushed by this incarnation
   bool paused_by_control_ = false;
   std::uint64_t control_generation_ = 0;
   std::uint64_t eval_request_done_ = 0;

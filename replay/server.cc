@@ -1,6 +1,7 @@
 #include "replay/server.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "common/transport/topic_traits.h"
@@ -10,6 +11,9 @@ namespace dfc::replay {
 namespace {
 
 constexpr int kMaxTakePerPoll = 64;
+constexpr int kMaxActorRowsInStatus = 32;
+// While online, a status with a fresh insert budget at most this often after traffic.
+constexpr double kBudgetStatusEveryS = 0.005;
 // Outstanding credits never exceed the sample-batch topic's history: more batches in flight than
 // the learner's reader keeps would overwrite ones it has not taken yet.
 constexpr int kMaxCredits = transport::TopicTraits<transport::SampleBatch>::kDepth;
@@ -100,7 +104,7 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
       return;
     }
     if (stream.next_seq > 0 || stream.incarnation > 0) ++counters_.restarts;
-    stream = ActorStream{b.incarnation, 0, 0};
+    stream = ActorStream{b.incarnation, 0, 0, 0, {}};
   }
   if (b.seq < stream.next_seq) {
     ++counters_.duplicates;
@@ -109,6 +113,8 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   counters_.gaps += static_cast<std::int64_t>(b.seq - stream.next_seq);
   stream.next_seq = b.seq + 1;
   stream.policy_version = b.policy_version;
+  stream.rows += b.rows;
+  stream.last_seen = std::chrono::steady_clock::now();
   const int o = b.obs_dim, a = b.action_dim;
   for (int r = 0; r < b.rows; ++r) {
     table_->Append({.observation = &b.observations[r * o],
@@ -197,7 +203,14 @@ StatusOr<bool> ReplayServer::Poll(std::chrono::milliseconds wait) {
   did = did || counters_.batches_served != served_before;
 
   const auto now = std::chrono::steady_clock::now();
-  if (SecondsBetween(last_status_, now) >= options_.status_every_s) PublishStatus("running");
+  // Admission goes out soon after it changes (actors spend the insert budget of the last status
+  // they saw), the rest periodically.
+  const bool can_insert = !online_ || limiter_.CanInsert(1);
+  const double since = SecondsBetween(last_status_, now);
+  if (can_insert != announced_can_insert_ || since >= options_.status_every_s ||
+      (online_ && did && since >= kBudgetStatusEveryS)) {
+    PublishStatus("running");
+  }
   if (options_.snapshot_every_s > 0 &&
       SecondsBetween(last_snapshot_, now) >= options_.snapshot_every_s) {
     DFC_RETURN_IF_ERROR(Snapshot());
@@ -215,6 +228,15 @@ transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) cons
   s.steps = counters_.transitions_inserted;
   s.time_s = SecondsBetween(start_, std::chrono::steady_clock::now());
   const bool can_insert = !online_ || limiter_.CanInsert(1);
+  // Transitions the limiter admits before refusing, shared by the actors that send them.
+  double budget = 1e9;
+  if (online_) {
+    const RateLimiterOptions& lo = limiter_.options();
+    budget = std::max(0.0, std::floor((lo.max_diff - limiter_.cursor()) / lo.samples_per_insert));
+  }
+  int active = 0;
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& [id, a] : actors_) active += SecondsBetween(a.last_seen, now) < 5.0;
   s.metrics = {{"size", static_cast<double>(table_->size())},
                {"offline_rows", static_cast<double>(table_->offline_rows())},
                {"online_rows", static_cast<double>(table_->total_appended())},
@@ -227,12 +249,18 @@ transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) cons
                {"restarts", static_cast<double>(counters_.restarts)},
                {"over_limit", static_cast<double>(counters_.over_limit)},
                {"snapshots", static_cast<double>(counters_.snapshots)},
-               {"actors", static_cast<double>(actors_.size())},
+               {"actors", static_cast<double>(active)},
                {"online", online_ ? 1.0 : 0.0},
                {"limiter_cursor", limiter_.cursor()},
                {"limiter_inserts", static_cast<double>(limiter_.state().inserts)},
                {"limiter_samples", static_cast<double>(limiter_.state().samples)},
-               {"can_insert", can_insert ? 1.0 : 0.0}};
+               {"can_insert", can_insert ? 1.0 : 0.0},
+               {"insert_budget", budget}};
+  int listed = 0;
+  for (const auto& [id, a] : actors_) {
+    if (listed++ == kMaxActorRowsInStatus) break;
+    s.metrics.emplace_back("rows/" + std::to_string(id), static_cast<double>(a.rows));
+  }
   s.last_error = counters_.last_error;
   return s;
 }
@@ -246,7 +274,9 @@ void ReplayServer::PublishStatus(const std::string& state) {
   }
   inserted_at_last_status_ = counters_.transitions_inserted;
   last_status_ = now;
-  status_->Write(MakeStatus(state));  // best effort: a status that fails is replaced by the next
+  announced_can_insert_ = !online_ || limiter_.CanInsert(1);
+  // Best effort: a status that fails to go out is replaced by the next one.
+  static_cast<void>(status_->Write(MakeStatus(state)));
 }
 
 }  // namespace dfc::replay

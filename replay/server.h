@@ -6,7 +6,8 @@
 //                                          allows (online phase only; offline: unlimited);
 //                                          outstanding credits are capped at the sample-batch
 //                                          topic's depth (8), a learner's maximum prefetch
-//   status (every status_every_s)       -> sizes, counters, limiter cursor, can_insert
+//   status (every status_every_s, and at  -> sizes, counters, limiter cursor, can_insert
+//   once when can_insert changes)
 //
 // Per-actor sequence numbers: each (actor_id, incarnation) stream starts at 0; a seq below the
 // next expected one is a duplicate (dropped, counted), above it a gap (accepted, the missing
@@ -18,6 +19,11 @@
 // first online request waits for the first online transition, then SPI holds.
 // The limiter never blocks the network: an insert the limiter would refuse is still stored and
 // counted as over-limit, and the status says can_insert = false so actors pause (DESIGN.md 1a).
+// The status also carries insert_budget, the transitions the limiter admits from now on, the
+// number of actors sending (active in the last 5 s) and, for up to 32 actors, "rows/<id>": the
+// rows ingested from each one's current incarnation. An actor takes its share of the budget and
+// subtracts what it sent that the replay has not ingested yet, so the overshoot stays bounded by
+// one batch per actor however late statuses arrive.
 //
 // Snapshots: Snapshot() writes the table and limiter counters atomically (replay/snapshot.h);
 // Restore() reads them back with the limiter's explicit restore rule.
@@ -105,6 +111,8 @@ class ReplayServer {
     std::uint32_t incarnation = 0;
     std::uint64_t next_seq = 0;
     std::int64_t policy_version = 0;
+    std::int64_t rows = 0;  // ingested from this incarnation
+    std::chrono::steady_clock::time_point last_seen;
   };
   struct Credits {
     int credits = 0;
@@ -132,6 +140,7 @@ class ReplayServer {
   std::chrono::steady_clock::time_point start_, last_status_, last_snapshot_;
   std::int64_t inserted_at_last_status_ = 0;
   double insert_rate_ = 0;
+  bool announced_can_insert_ = true;
 };
 
 }  // namespace dfc::replay

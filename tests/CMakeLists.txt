@@ -60,6 +60,7 @@ dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor)
+dfc_test(learner/learner_process_test.cc DEPS dfc_actor dfc_learner)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")

@@ -1,0 +1,137 @@
+// LearnerProcess: the dfc-learner role. The agents of learner/agents, fed over a transport::Bus:
+//
+//   sample batches  <- the replay's, through the credit protocol: `prefetch` credits are kept
+//                      outstanding, so in steady state a batch is waiting when a step ends
+//   weights         -> every publish_every steps (and at start and end), version-stamped:
+//                      versions strictly increase, also across restarts (the last published
+//                      version is kept in RUN_DIR/published_version, written atomically)
+//   eval requests   -> every eval_every steps, at the offline -> online switch and at the end;
+//                      results from every live actor are combined into one RUN_DIR/eval.csv row
+//   status          -> state, step, phase ("collect" = 1 in the online phase: actors collect
+//                      then), steps/s, losses, policy version
+//   checkpoints     -> RUN_DIR/checkpoints every checkpoint_every steps and at the end; Make
+//                      with resume = true continues the run from the latest one
+//
+// The offline phase (offline_steps) samples the offline data without limit; the online phase
+// (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step
+// per inserted transition (DESIGN.md section 4).
+//
+// A NaN / Inf loss stops the run with an error naming the loss and the step, keeping the last
+// good checkpoint. No replay batch within sample_timeout_s: the learner says "waiting" in its
+// status and keeps waiting (a restarted replay resumes the run).
+//
+// Call order: Make, then Run (one thread). Thread-safety: none.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/log/metrics_log.h"
+#include "common/status.h"
+#include "common/transport/bus.h"
+#include "learner/agents/agent.h"
+#include "learner/config.pb.h"
+#include "replay/table.h"
+
+namespace dfc::learner {
+
+struct LearnerProcessOptions {
+  RunConfig config;  // agent, seed, log_every, checkpoint_every, eval_every, eval_episodes
+  int obs_dim = 0;
+  int action_dim = 0;
+  std::int64_t offline_steps = 0;
+  std::int64_t online_steps = 0;
+  int prefetch = 4;
+  std::int64_t publish_every = 100;
+  std::string out;  // run directory
+  bool resume = false;
+  double eval_timeout_s = 120;  // waiting for the last results of a request
+  double status_every_s = 0.5;
+  std::uint32_t id = 0;
+  std::string host;
+  int pid = 0;
+  bool progress = true;  // a progress line on stderr
+};
+
+class LearnerProcess {
+ public:
+  static StatusOr<std::unique_ptr<LearnerProcess>> Make(LearnerProcessOptions options,
+                                                        transport::Bus& bus);
+  // Trains until offline_steps + online_steps, `stop`, or a stop command. Returns the error that
+  // ended the run early, if any.
+  Status Run(const std::atomic<bool>& stop);
+
+  std::int64_t step() const { return step_; }
+  std::int64_t published_version() const { return published_version_; }
+  Agent& agent() { return *agent_; }
+
+ private:
+  explicit LearnerProcess(LearnerProcessOptions options);
+  Status Publish();
+  Status RequestCredits();
+  // Waits for the next batch; false when `stop` or a stop command arrives first.
+  StatusOr<bool> NextBatch(const std::atomic<bool>& stop);
+  Status RequestEvaluation();
+  Status CollectEvalResults(bool final_wait);
+  Status Checkpoint();
+  void ReadStatusAndControl();
+  void PublishStatus(const std::string& state);
+  bool online() const { return step_ >= options_.offline_steps; }
+
+  LearnerProcessOptions options_;
+  std::unique_ptr<Agent> agent_;
+  Rng sampler_rng_{0};  // unused by the remote source; kept so checkpoints match `dfc train`
+  std::string config_text_;
+  std::int64_t step_ = 0;
+  std::int64_t total_steps_ = 0;
+  std::int64_t published_version_ = 0;
+
+  std::unique_ptr<transport::Publisher<transport::PolicyWeights>> weights_;
+  std::unique_ptr<transport::Publisher<transport::SampleRequest>> requests_;
+  std::unique_ptr<transport::Subscriber<transport::SampleBatch>> batches_;
+  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_out_;
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status_in_;
+  std::unique_ptr<transport::Subscriber<transport::Control>> control_;
+  std::unique_ptr<transport::Publisher<transport::EvalRequest>> eval_requests_;
+  std::unique_ptr<transport::Subscriber<transport::EvalResult>> eval_results_;
+
+  int outstanding_ = 0;
+  std::uint64_t request_seq_ = 0;
+  std::uint64_t next_batch_seq_ = 0;
+  std::int64_t batches_rejected_ = 0;
+  std::int64_t batches_skipped_ = 0;
+  std::vector<transport::SampleBatch> batch_inbox_;
+  replay::Batch batch_;
+  transport::PolicyWeights outgoing_;
+  StepMetrics metrics_;
+
+  struct PendingEval {
+    std::int64_t step = 0;
+    std::int64_t policy_version = 0;
+    std::chrono::steady_clock::time_point asked;
+    int expected = 0;
+    int reported = 0;
+    int episodes = 0, successes = 0;
+    double return_sum = 0, return_sq_sum = 0, length_sum = 0;
+  };
+  std::map<std::uint64_t, PendingEval> evals_;
+  std::map<std::uint32_t, std::string> actors_;  // id -> state, from their status
+  std::uint64_t control_generation_ = 0;
+  bool stop_requested_ = false;
+
+  std::unique_ptr<logging::MetricsLog> metrics_log_;
+  std::unique_ptr<logging::MetricsLog> eval_log_;
+  std::chrono::steady_clock::time_point start_, last_status_, window_start_;
+  std::int64_t window_steps_ = 0;
+  double steps_per_s_ = 0;
+  double wait_s_ = 0;  // time spent waiting for batches since the last status
+  std::string state_ = "starting";
+  std::string last_error_;
+};
+
+}  // namespace dfc::learner

@@ -1,0 +1,157 @@
+// The three roles of a distributed run — replay server, learner, actor — on one InProcessBus, each
+// on its own thread, as `dfc launch` runs them as processes: a short offline-to-online job on a
+// simulated maze. Checks the protocol end to end: weights reach the actor, its transitions reach
+// the replay, the online phase holds learner steps to inserted transitions within the limiter's
+// buffer, evaluation results come back into eval.csv, and checkpoints and versions behave.
+#include "learner/learner_process.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "actor/actor_process.h"
+#include "actor/envs/maze_specs.h"
+#include "actor/experts/maze_collector.h"
+#include "common/transport/in_process.h"
+#include "learner/config.h"
+#include "replay/datasets/load.h"
+#include "replay/server.h"
+#include "tests/support/temp_dir.h"
+
+namespace dfc {
+namespace {
+
+constexpr char kEnv[] = "pointmaze-tworoute-v0";
+
+int CsvRows(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(in, line)) rows += !line.empty();
+  return rows;
+}
+
+TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
+  omp_set_num_threads(1);
+  testing::ScopedTempDir dir;
+  // Offline data: 4 expert episodes of the two-route maze.
+  auto spec = actor::FindMazeSpec(kEnv);
+  ASSERT_TRUE(spec.ok());
+  actor::CollectOptions collect = actor::DefaultCollectOptions(*spec);
+  collect.episodes = 4;
+  auto raw = actor::CollectMazeData(*spec, collect);
+  ASSERT_TRUE(raw.ok());
+  const std::string data_path = dir.path() + "/data.npz";
+  ASSERT_TRUE(replay::SaveOgbenchNpz(data_path, *raw).ok());
+  auto data = replay::LoadDataset(data_path, kEnv);
+  ASSERT_TRUE(data.ok());
+
+  transport::InProcessBus bus;
+  const int batch = 16;
+  replay::ReplayServerOptions ro;
+  ro.obs_dim = 2;
+  ro.action_dim = 2;
+  ro.capacity = 10000;
+  ro.samples_per_insert = batch;  // one learner step per inserted transition
+  ro.error_buffer = batch * 8.0;
+  ro.status_every_s = 0.05;
+  auto server = replay::ReplayServer::Make(ro, bus);
+  ASSERT_TRUE(server.ok()) << server.status().message();
+  ASSERT_TRUE((*server)->LoadOffline(*data).ok());
+
+  learner::LearnerProcessOptions lo;
+  lo.config = learner::DefaultRunConfig();
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "agent.agent=dfc").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "hidden_dims=16,16").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "batch_size=16").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "num_return_samples=4").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "flow_steps=2").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "eval_every=100").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "eval_episodes=2").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "checkpoint_every=100").ok());
+  ASSERT_TRUE(learner::ApplyOverride(&lo.config, "log_every=20").ok());
+  lo.config.set_env(kEnv);
+  lo.obs_dim = 2;
+  lo.action_dim = 2;
+  lo.offline_steps = 100;
+  lo.online_steps = 200;
+  lo.publish_every = 20;
+  lo.out = dir.path() + "/run";
+  lo.status_every_s = 0.05;
+  lo.progress = false;
+  lo.eval_timeout_s = 20;
+  auto learner = learner::LearnerProcess::Make(lo, bus);
+  ASSERT_TRUE(learner.ok()) << learner.status().message();
+
+  actor::ActorOptions ao;
+  ao.id = 1;
+  ao.env = kEnv;
+  ao.batch_rows = 8;
+  ao.exploration_noise = 0.3;
+  ao.status_every_s = 0.05;
+  auto actor = actor::ActorProcess::Make(ao, bus);
+  ASSERT_TRUE(actor.ok()) << actor.status().message();
+
+  std::atomic<bool> stop{false};
+  Status replay_status = Status::Ok(), actor_status = Status::Ok();
+  std::thread replay_thread([&] {
+    while (!stop) {
+      auto r = (*server)->Poll(std::chrono::milliseconds(2));
+      if (!r.ok()) {
+        replay_status = r.status();
+        return;
+      }
+    }
+  });
+  std::thread actor_thread([&] { actor_status = (*actor)->Run(stop); });
+  const Status learner_status = (*learner)->Run(stop);
+  stop = true;
+  replay_thread.join();
+  actor_thread.join();
+  ASSERT_TRUE(learner_status.ok()) << learner_status.message();
+  ASSERT_TRUE(replay_status.ok()) << replay_status.message();
+  ASSERT_TRUE(actor_status.ok()) << actor_status.message();
+
+  EXPECT_EQ((*learner)->step(), 300);
+  // Weights reached the actor: it acted with a version the learner published.
+  EXPECT_GE((*actor)->counters().weights_adopted, 2);
+  EXPECT_GE((*actor)->policy_version(), 100);
+  // Transitions reached the replay, counted once each, and the online phase held the ratio: the
+  // limiter's cursor (inserts x 16 - samples) ended inside its error buffer [-112, 144], give or
+  // take one actor batch (8 rows = 128) in flight. Measured: inserts 190-198 for 196-200 steps.
+  const replay::ReplayCounters& rc = (*server)->counters();
+  EXPECT_EQ(rc.rejected, 0);
+  EXPECT_EQ(rc.duplicates, 0);
+  EXPECT_EQ(rc.gaps, 0);
+  const replay::RateLimiterOptions& lim = (*server)->limiter().options();
+  EXPECT_GE((*server)->limiter().cursor(), lim.min_diff - batch);
+  EXPECT_LE((*server)->limiter().cursor(), lim.max_diff + 8 * batch);
+  EXPECT_LE(rc.over_limit, 16);
+  // Every online step's batch was counted, but for the up to `prefetch` (4) credits asked for
+  // before the switch, which the replay may still serve as offline ones.
+  EXPECT_LE((*server)->limiter().state().samples, 200 * batch);
+  EXPECT_GE((*server)->limiter().state().samples, (200 - 4) * batch);
+  EXPECT_EQ(rc.transitions_inserted, (*actor)->counters().env_steps);
+  // Evaluations at steps 100 (the offline -> online switch), 200 and 300 came back.
+  EXPECT_EQ(CsvRows(lo.out + "/eval.csv"), 3);
+  EXPECT_GE((*actor)->counters().evaluations, 3);
+  EXPECT_EQ(CsvRows(lo.out + "/metrics.csv"), 15);
+  // Checkpoints and the version file: a resumed learner continues with a newer version.
+  const std::int64_t published = (*learner)->published_version();
+  EXPECT_GE(published, 300);
+  learner->reset();
+  lo.resume = true;
+  lo.online_steps = 220;  // 20 more steps
+  auto resumed = learner::LearnerProcess::Make(lo, bus);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().message();
+  EXPECT_EQ((*resumed)->step(), 300);
+  // Its next publication must be newer than anything the actors saw from the first learner.
+  EXPECT_EQ((*resumed)->published_version(), published);
+}
+
+}  // namespace
+}  // namespace dfc

@@ -7,11 +7,15 @@ add_executable(dfc
   bench_replay.cc
   bench_step.cc
   curve_figures.cc
+  config_flags.cc
   dataset_cmd.cc
+  dds_flags.cc
   eval_cmd.cc
   generate_cmd.cc
   inspect_cmd.cc
   plot_cmd.cc
+  role_cmds.cc
+  stop_signal.cc
   train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -17,6 +17,7 @@
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "deploy/config_flags.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
@@ -28,12 +29,7 @@ namespace dfc::deploy {
 namespace {
 
 struct Options {
-  std::string agent;
-  std::string dataset;
-  std::string env;
-  std::string config_file;
-  std::vector<std::string> presets;
-  std::vector<std::string> sets;
+  ConfigFlags config;
   long long steps = -1;
   std::string out;
   bool resume = false;
@@ -111,30 +107,11 @@ class TrainEval {
 
 int Run(const Options& o) {
   namespace fs = std::filesystem;
-  learner::RunConfig cfg = learner::DefaultRunConfig();
   const std::string effective_path = (fs::path(o.out) / "config.txt").string();
-  if (o.resume) {
-    auto loaded = learner::LoadRunConfigFile(effective_path);
-    if (!loaded.ok()) return Fail(loaded.status().message() + " (--resume needs the run's config)");
-    cfg = *loaded;
-  } else {
-    if (!o.config_file.empty()) {
-      auto loaded = learner::LoadRunConfigFile(o.config_file);
-      if (!loaded.ok()) return Fail(loaded.status().message(), 2);
-      cfg = *loaded;
-    }
-    for (const auto& p : o.presets) {
-      if (Status s = learner::ApplyPreset(&cfg, p); !s.ok()) return Fail(s.message(), 2);
-    }
-    if (!o.agent.empty()) cfg.mutable_agent()->set_agent(o.agent);
-    if (!o.dataset.empty()) cfg.set_dataset(o.dataset);
-    if (!o.env.empty()) cfg.set_env(o.env);
-  }
+  auto built = BuildRunConfig(o.config, o.resume ? effective_path : "");
+  if (!built.ok()) return Fail(built.status().message(), o.resume ? 1 : 2);
+  learner::RunConfig cfg = std::move(built).value();
   if (o.steps >= 0) cfg.set_steps(o.steps);
-  for (const auto& a : o.sets) {
-    if (Status s = learner::ApplyOverride(&cfg, a); !s.ok()) return Fail(s.message(), 2);
-  }
-  if (Status s = learner::Validate(cfg); !s.ok()) return Fail(s.message(), 2);
   if (cfg.dataset().empty()) return Fail("no dataset: pass --dataset FILE", 2);
   if (cfg.threads() > 0) omp_set_num_threads(cfg.threads());
 
@@ -225,15 +202,8 @@ void AddTrainCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "train",
       "Offline training of an agent (fql, dfc; ablations fc, dc) on a dataset, single process");
-  cmd->add_option("--agent", o->agent, "fql, dfc, fc or dc (default: the config's, dfc)");
-  cmd->add_option("--dataset", o->dataset, "Dataset file (any format `dfc dataset info` reads)");
-  cmd->add_option("--env", o->env, "Env name: checks dims, relabels OGBench rewards");
-  cmd->add_option("--config", o->config_file, "A RunConfig text file to start from");
-  cmd->add_option("--preset", o->presets,
-                  "Presets applied in order, e.g. ogbench/antmaze-large-"
-                  "navigate, cpu-small");
+  AddConfigFlags(*cmd, o->config);
   cmd->add_option("--steps", o->steps, "Gradient steps (default: the config's)");
-  cmd->add_option("--set", o->sets, "Override any config field: field=value (repeatable)");
   cmd->add_option("--out", o->out, "Run directory: config.txt, metrics.csv/.jsonl, checkpoints/")
       ->required();
   cmd->add_flag("--resume", o->resume,

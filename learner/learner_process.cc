@@ -262,7 +262,7 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
                                     {"episodes", n},
                                     {"actors", static_cast<double>(p.reported)},
                                     {"policy_version", static_cast<double>(p.policy_version)},
-                                    {"online", p.step >= options_.offline_steps ? 1.0 : 0.0}}));
+                                    {"online", p.step > options_.offline_steps ? 1.0 : 0.0}}));
         if (options_.progress) {
           std::fprintf(stderr, "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes\n",
                        static_cast<long long>(p.step),

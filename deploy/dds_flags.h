@@ -1,0 +1,29 @@
+// The DDS flags of every networked command (replay, learner, actor, launch, monitor):
+//   --domain D       the DDS domain id on the network (0 .. 232); processes of one run share it
+//   --tag T          Cyclone's Discovery/Tag: only processes with the same tag meet, so runs on
+//                    one machine stay apart even in one domain
+//   --dds-config C   a Cyclone config (file://PATH or inline XML) replacing the built-in tuned
+//                    loopback one; deploy/cyclonedds-cluster.xml is the template for several hosts
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "common/dds/dds_bus.h"
+#include "common/status.h"
+
+namespace dfc::deploy {
+
+struct DdsFlags {
+  int domain = 0;
+  std::string tag;
+  std::string config;
+};
+
+void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);
+StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags);
+// The flags as command-line arguments, for the launcher's children.
+std::vector<std::string> DdsArgs(const DdsFlags& flags);
+
+}  // namespace dfc::deploy

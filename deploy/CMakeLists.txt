@@ -13,9 +13,11 @@ add_executable(dfc
   eval_cmd.cc
   generate_cmd.cc
   inspect_cmd.cc
+  launch_cmd.cc
   plot_cmd.cc
   role_cmds.cc
   stop_signal.cc
+  supervisor.cc
   train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@
 #include "deploy/dataset_cmd.h"
 #include "deploy/eval_cmd.h"
 #include "deploy/inspect_cmd.h"
+#include "deploy/launch_cmd.h"
 #include "deploy/role_cmds.h"
 #include "deploy/plot_cmd.h"
 #include "deploy/train_cmd.h"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddInspectCommand(app);
   dfc::deploy::AddEvalCommand(app);
   dfc::deploy::AddRoleCommands(app);
+  dfc::deploy::AddLaunchCommand(app);
   dfc::deploy::AddPlotCommands(app);
 
   try {

@@ -1,0 +1,313 @@
+#include "deploy/launch_cmd.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "actor/envs/maze_specs.h"
+#include "actor/experts/maze_collector.h"
+#include "common/log/csv_table.h"
+#include "common/log/progress.h"
+#include "deploy/config_flags.h"
+#include "deploy/dds_flags.h"
+#include "deploy/stop_signal.h"
+#include "deploy/supervisor.h"
+#include "replay/datasets/npz_dataset.h"
+
+namespace dfc::deploy {
+namespace {
+
+struct LaunchFlags {
+  ConfigFlags config;
+  DdsFlags dds;
+  int actors = 2;
+  std::int64_t offline_steps = 10000;
+  std::int64_t online_steps = 10000;
+  std::string out;
+  std::string roles = "replay,learner,actors";
+  int actor_id_base = 0;
+  double noise = -1;  // < 0: the config's exploration_noise
+  double snapshot_every_s = 30;
+  int prefetch = 4;
+  std::int64_t publish_every = 100;
+};
+
+int Fail(const std::string& message, int code = 1) {
+  std::cerr << "dfc launch: " << message << std::endl;
+  return code;
+}
+
+std::string SelfExe() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("dfc") : p.string();
+}
+
+bool Has(const std::string& roles, const std::string& role) {
+  std::stringstream ss(roles);
+  std::string r;
+  while (std::getline(ss, r, ',')) {
+    if (r == role) return true;
+  }
+  return false;
+}
+
+// The default dataset of a simulated task, generated once into the run's data folder.
+StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
+  const std::string path = dir + "/" + env + ".npz";
+  if (std::filesystem::exists(path)) return path;
+  auto spec = actor::FindMazeSpec(env);
+  if (!spec.ok()) {
+    return Status::Error("no --dataset, and " + env +
+                         " is not a task dfc can generate data for: " + spec.status().message());
+  }
+  actor::CollectOptions c = actor::DefaultCollectOptions(*spec);
+  c.threads = std::max(1u, std::thread::hardware_concurrency());
+  std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
+               path.c_str(), c.episodes, c.episode_steps);
+  logging::Progress progress("episodes", c.episodes);
+  c.progress = [&](int done, int) { progress.Update(done); };
+  auto raw = actor::CollectMazeData(*spec, c);
+  if (!raw.ok()) return raw.status();
+  progress.Finish();
+  std::filesystem::create_directories(dir);
+  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, *raw));
+  return path;
+}
+
+// The success rates in eval.csv: the last offline one (before fine-tuning) and the last online one.
+std::string ResultsSummary(const std::string& run) {
+  auto table = logging::ReadCsvTable(run + "/eval.csv");
+  if (!table.ok()) return "no evaluations were recorded (" + table.status().message() + ")";
+  const auto* step = table->Find("step");
+  const auto* success = table->Find("success");
+  const auto* online = table->Find("online");
+  if (step == nullptr || success == nullptr || step->empty()) return "no evaluations recorded";
+  double before = NAN, after = NAN;
+  std::int64_t before_step = -1, after_step = -1;
+  for (std::size_t i = 0; i < step->size(); ++i) {
+    const bool is_online = online != nullptr && (*online)[i] > 0.5;
+    (is_online ? after : before) = (*success)[i];
+    (is_online ? after_step : before_step) = static_cast<std::int64_t>((*step)[i]);
+  }
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "success before online fine-tuning %.1f%% (step %lld), after %.1f%% (step %lld)",
+                before, static_cast<long long>(before_step), after,
+                static_cast<long long>(after_step));
+  return line;
+}
+
+double Metric(const transport::ProcessStatus& s, const char* name) {
+  for (const auto& [k, v] : s.metrics) {
+    if (k == name) return v;
+  }
+  return NAN;
+}
+
+int Run(LaunchFlags f) {
+  namespace fs = std::filesystem;
+  const std::atomic<bool>& stop = InstallStopSignals();
+  if (f.out.empty()) return Fail("give --out DIR", 2);
+  const std::string out = fs::absolute(f.out).string();
+  if (f.dds.tag.empty()) f.dds.tag = "dfc-" + fs::path(out).filename().string();
+  auto cfg = BuildRunConfig(f.config);
+  if (!cfg.ok()) return Fail(cfg.status().message(), 2);
+  if (cfg->env().empty()) return Fail("give --env NAME", 2);
+  const std::string env = cfg->env();
+  std::error_code ec;
+  fs::create_directories(out + "/logs", ec);
+  if (ec) return Fail("cannot create " + out + "/logs: " + ec.message());
+
+  std::string dataset = cfg->dataset();
+  if (Has(f.roles, "replay") && dataset.empty()) {
+    auto made = EnsureDataset(env, out + "/data");
+    if (!made.ok()) return Fail(made.status().message(), 2);
+    dataset = *made;
+  }
+  const std::vector<std::string> dds = DdsArgs(f.dds);
+  auto with_dds = [&](std::vector<std::string> args) {
+    args.insert(args.end(), dds.begin(), dds.end());
+    return args;
+  };
+  // The learner gets the same config flags the user gave (it writes the effective config).
+  std::vector<std::string> config_args;
+  if (!f.config.config_file.empty())
+    config_args.insert(config_args.end(), {"--config", f.config.config_file});
+  for (const auto& p : f.config.presets) config_args.insert(config_args.end(), {"--preset", p});
+  if (!f.config.agent.empty()) config_args.insert(config_args.end(), {"--agent", f.config.agent});
+  config_args.insert(config_args.end(), {"--env", env});
+  for (const auto& s : f.config.sets) config_args.insert(config_args.end(), {"--set", s});
+
+  Supervisor sup(SelfExe(), out + "/logs");
+  const int batch = cfg->agent().batch_size();
+  if (Has(f.roles, "replay")) {
+    ChildSpec replay{
+        "replay",
+        with_dds({"replay", "--dataset", dataset, "--env", env, "--batch-size",
+                  std::to_string(batch), "--snapshot", out + "/replay.dfcsnap", "--snapshot-every",
+                  std::to_string(f.snapshot_every_s), "--seed", std::to_string(cfg->seed())}),
+        {},
+        false,
+        10,
+        false};
+    if (Status s = sup.Start(replay); !s.ok()) return Fail(s.message());
+  }
+  if (Has(f.roles, "learner")) {
+    std::vector<std::string> args = {"learner",
+                                     "--out",
+                                     out,
+                                     "--offline-steps",
+                                     std::to_string(f.offline_steps),
+                                     "--online-steps",
+                                     std::to_string(f.online_steps),
+                                     "--prefetch",
+                                     std::to_string(f.prefetch),
+                                     "--publish-every",
+                                     std::to_string(f.publish_every)};
+    args.insert(args.end(), config_args.begin(), config_args.end());
+    ChildSpec learner{"learner", with_dds(args), {"--resume"}, false, 5, true};
+    if (Status s = sup.Start(learner); !s.ok()) return Fail(s.message());
+  }
+  if (Has(f.roles, "actors")) {
+    const double noise = f.noise >= 0 ? f.noise : cfg->agent().exploration_noise();
+    for (int i = 0; i < f.actors; ++i) {
+      const int id = f.actor_id_base + i;
+      ChildSpec a{
+          "actor-" + std::to_string(id),
+          with_dds({"actor", "--env", env, "--id", std::to_string(id), "--noise",
+                    std::to_string(noise), "--seed", std::to_string(cfg->seed() * 1000 + id)}),
+          {},
+          true,
+          20,
+          false};
+      if (Status s = sup.Start(a); !s.ok()) return Fail(s.message());
+    }
+  }
+  std::fprintf(stderr,
+               "launch: %s on %s, %lld offline + %lld online steps, %d actor(s); run in %s\n"
+               "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
+               cfg->agent().agent().c_str(), env.c_str(), static_cast<long long>(f.offline_steps),
+               static_cast<long long>(f.online_steps), Has(f.roles, "actors") ? f.actors : 0,
+               out.c_str(), out.c_str(), f.dds.domain, f.dds.tag.c_str());
+
+  // Progress from the processes' own status.
+  auto bus = MakeBus(f.dds);
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
+  if (bus.ok()) {
+    auto s = (*bus)->StatusSubscriber();
+    if (s.ok()) status = std::move(s).value();
+  }
+  std::map<std::string, transport::ProcessStatus> latest;
+  std::vector<transport::ProcessStatus> inbox;
+  auto last_print = std::chrono::steady_clock::now();
+  const bool learner_here = Has(f.roles, "learner");
+  while (!stop.load()) {
+    for (const std::string& line : sup.Poll()) std::fprintf(stderr, "launch: %s\n", line.c_str());
+    if (learner_here && (sup.essential_done() || sup.essential_failed())) break;
+    if (status) {
+      inbox.clear();
+      status->Take(inbox, 256);
+      for (auto& s : inbox) latest[s.role + "/" + std::to_string(s.id)] = std::move(s);
+    }
+    if (std::chrono::steady_clock::now() - last_print > std::chrono::seconds(5)) {
+      last_print = std::chrono::steady_clock::now();
+      std::string line = "launch:";
+      int running = 0, actors = 0;
+      for (const auto& [key, s] : latest) {
+        if (s.role == "learner") {
+          char b[160];
+          std::snprintf(b, sizeof(b), " learner %lld/%lld (%s, %.0f steps/s)",
+                        static_cast<long long>(s.steps),
+                        static_cast<long long>(f.offline_steps + f.online_steps),
+                        Metric(s, "online") > 0.5 ? "online" : "offline", Metric(s, "steps_per_s"));
+          line += b;
+        } else if (s.role == "replay") {
+          char b[96];
+          std::snprintf(b, sizeof(b), " | replay %.0f rows", Metric(s, "size"));
+          line += b;
+        } else if (s.role == "actor") {
+          ++actors;
+          running += s.state == "running";
+        }
+      }
+      if (actors > 0)
+        line +=
+            " | actors " + std::to_string(running) + "/" + std::to_string(actors) + " collecting";
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const bool interrupted = stop.load();
+  const bool failed = sup.essential_failed();
+  std::fprintf(stderr, "launch: stopping every process...\n");
+  sup.Stop(15.0);
+  if (interrupted) {
+    std::fprintf(stderr,
+                 "launch: interrupted; the run can continue with the same command plus "
+                 "--set ... (the learner resumes from %s/checkpoints)\n",
+                 out.c_str());
+    return 130;
+  }
+  if (failed) return Fail("the learner failed; see " + out + "/logs/learner.log");
+  if (learner_here) {
+    std::printf(
+        "run done: %s\n  %s\n  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
+        "  plots: dfc plot curves %s --online-start %lld\n",
+        out.c_str(), ResultsSummary(out).c_str(), out.c_str(), out.c_str(), out.c_str(),
+        out.c_str(), static_cast<long long>(f.offline_steps));
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddLaunchCommand(CLI::App& app) {
+  auto f = std::make_shared<LaunchFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "launch",
+      "Run offline-to-online training as separate processes on this host (replay, learner, N "
+      "actors over DDS), or only some roles (--roles) for a multi-host run");
+  AddConfigFlags(*cmd, f->config);
+  AddDdsFlags(*cmd, f->dds);
+  cmd->add_option("--actors", f->actors, "Actor processes")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  cmd->add_option("--offline-steps", f->offline_steps, "Gradient steps on the offline data")
+      ->capture_default_str();
+  cmd->add_option("--online-steps", f->online_steps,
+                  "Gradient steps online (one per collected transition)")
+      ->capture_default_str();
+  cmd->add_option("--out", f->out, "Run directory")->required();
+  cmd->add_option("--roles", f->roles,
+                  "Roles started here, comma-separated: replay, learner, actors")
+      ->capture_default_str();
+  cmd->add_option("--actor-id-base", f->actor_id_base,
+                  "First actor id (multi-host: give each host its own range)")
+      ->capture_default_str();
+  cmd->add_option("--noise", f->noise,
+                  "Exploration noise std while collecting (default: the config's "
+                  "agent.exploration_noise)");
+  cmd->add_option("--snapshot-every", f->snapshot_every_s, "Seconds between replay snapshots")
+      ->capture_default_str();
+  cmd->add_option("--prefetch", f->prefetch, "Sample batches in flight to the learner (1..8)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--publish-every", f->publish_every, "Learner steps between weight publications")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->callback([f] { throw CLI::RuntimeError(Run(*f)); });
+}
+
+}  // namespace dfc::deploy

@@ -14,8 +14,11 @@ add_executable(dfc
   generate_cmd.cc
   inspect_cmd.cc
   launch_cmd.cc
+  monitor_cmd.cc
+  monitor_view.cc
   plot_cmd.cc
   role_cmds.cc
+  status_board.cc
   stop_signal.cc
   supervisor.cc
   train_cmd.cc

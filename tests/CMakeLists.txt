@@ -68,6 +68,10 @@ add_dependencies(dfc_cli_test dfc)
 dfc_test(deploy/actor_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(actor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(actor_cli_test dfc)
+# `dfc monitor` against statuses this test publishes over loopback DDS.
+dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
+target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(monitor_cli_test dfc)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -9,6 +9,7 @@ dfc_add_library(dfc_dds
     dds_bus.cc
     entity.cc
     participant.cc
+    participants.cc
     qos.cc
   DEPS
     dfc_common

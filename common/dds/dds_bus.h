@@ -68,6 +68,10 @@ class DdsBus final : public transport::Bus {
       override;
 
   const DdsOptions& options() const { return options_; }
+  // The bus's participant, for code in common/dds that reads Cyclone's built-in topics through it
+  // (participants.h). Participant is an incomplete type outside common/dds, so this exposes no
+  // DDS to the bus's users.
+  const std::shared_ptr<const Participant>& participant() const { return participant_; }
 
  private:
   DdsBus(DdsOptions options, std::shared_ptr<const Participant> participant);

@@ -1,0 +1,226 @@
+// `dfc monitor` as a user runs it against a live domain: this test process plays a run (a DdsBus
+// publishing a learner's and an actor's status) and the monitor, a separate process, must report
+// both statuses field by field and this process among the domain's DDS participants; a monitor on
+// another tag sees nothing and still succeeds.
+//
+// Real Cyclone DDS over loopback only (LocalConfigXml, the monitor's default config too), on
+// domain 150 + pid % 50 with a tag unique to this process and test, so test binaries running side
+// by side never see each other. Each monitor run waits 1-2 s for discovery.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "common/dds/config.h"
+#include "common/dds/dds_bus.h"
+
+namespace {
+
+using dfc::transport::ProcessStatus;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string stdout_text;
+  std::string output;  // stderr
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Runs dfc with stdout captured and stderr kept apart in a file. CYCLONEDDS_URI is removed so
+// the monitor takes dfc's loopback config, as this process's bus does.
+CommandResult RunDfc(const std::string& args) {
+  CommandResult run;
+  char err_path[] = "/tmp/dfc_monitor_stderr_XXXXXX";
+  const int fd = mkstemp(err_path);
+  if (fd < 0) return run;
+  close(fd);
+  const std::string command =
+      "env -u CYCLONEDDS_URI " + std::string(DFC_BINARY) + " " + args + " 2>" + err_path;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.stdout_text.append(buffer, n);
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.output = Slurp(err_path);
+  std::remove(err_path);
+  return run;
+}
+
+int TestDomainId() { return 150 + static_cast<int>(getpid() % 50); }
+
+std::string UniqueTag() {
+  static std::atomic<int> counter{0};
+  return "dfc-monitor-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+}
+
+std::string Hostname() {
+  char name[256] = {};
+  gethostname(name, sizeof(name) - 1);
+  return name;
+}
+
+std::string MonitorArgs(const std::string& tag, double wait_s) {
+  return "monitor --once --domain " + std::to_string(TestDomainId()) + " --tag " + tag +
+         " --wait " + std::to_string(wait_s);
+}
+
+// A stand-in for a run: one bus on the test domain and `tag`, publishing statuses.
+struct FakeRun {
+  explicit FakeRun(const std::string& tag) {
+    auto created = dfc::dds::DdsBus::Create(
+        {.domain_id = TestDomainId(),
+         .config_xml_or_uri = dfc::dds::LocalConfigXml(tag, dfc::dds::kDefaultMaxParticipants),
+         .tag = tag});
+    DFC_CHECK(created.ok()) << created.status().message();
+    bus = std::move(*created);
+    auto publisher = bus->StatusPublisher();
+    DFC_CHECK(publisher.ok()) << publisher.status().message();
+    statuses = std::move(*publisher);
+  }
+  void Publish(const ProcessStatus& s) {
+    const dfc::Status written = statuses->Write(s);
+    DFC_CHECK(written.ok()) << written.message();
+  }
+
+  std::unique_ptr<dfc::dds::DdsBus> bus;
+  std::unique_ptr<dfc::transport::Publisher<ProcessStatus>> statuses;
+};
+
+ProcessStatus MakeLearnerStatus(int pid, const std::string& host) {
+  ProcessStatus s;
+  s.role = "learner";
+  s.id = 0;
+  s.incarnation = 2;
+  s.host = host;
+  s.pid = pid;
+  s.state = "running";
+  s.steps = 1234;
+  s.policy_version = 1200;
+  s.time_s = 60;
+  s.metrics = {{"steps_per_s", 55.5},
+               {"main_critic_loss", 0.25},
+               {"flow_critic_loss", 1.5},
+               {"actor_loss", -3.0}};
+  return s;
+}
+
+ProcessStatus MakeActorStatus(int pid, const std::string& host) {
+  ProcessStatus s;
+  s.role = "actor";
+  s.id = 3;
+  s.incarnation = 1;
+  s.host = host;
+  s.pid = pid;
+  s.state = "waiting";
+  s.steps = 5000;
+  s.policy_version = 1000;
+  s.metrics = {{"env_steps_per_s", 800}, {"success", 40}, {"weights_age_s", 0.5}};
+  s.last_error = "weights rejected: layout differs";
+  return s;
+}
+
+TEST(MonitorCliTest, HelpAndUsageErrors) {
+  const CommandResult help = RunDfc("monitor --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.stdout_text.find("--interval"), std::string::npos) << help.stdout_text;
+  EXPECT_EQ(RunDfc("monitor --interval 0").exit_code, 2);
+  EXPECT_EQ(RunDfc("monitor --domain 233 --once").exit_code, 2);
+}
+
+TEST(MonitorCliTest, JsonListsEveryStatusAndThisProcessAsAParticipant) {
+  const std::string tag = UniqueTag();
+  FakeRun run(tag);
+  run.Publish(MakeLearnerStatus(getpid(), Hostname()));
+  run.Publish(MakeActorStatus(/*pid=*/1, "elsewhere"));
+
+  const CommandResult monitor = RunDfc(MonitorArgs(tag, /*wait_s=*/2) + " --json");
+  ASSERT_EQ(monitor.exit_code, 0) << monitor.output;
+  const auto j = nlohmann::json::parse(monitor.stdout_text);  // exactly one object
+  ASSERT_EQ(j.at("processes").size(), 2u) << monitor.stdout_text;
+
+  // launcher, replay, learner, actor: the learner comes first
+  const auto& learner = j["processes"][0];
+  EXPECT_EQ(learner.at("role"), "learner");
+  EXPECT_EQ(learner.at("id"), 0);
+  EXPECT_EQ(learner.at("incarnation"), 2);
+  EXPECT_EQ(learner.at("host"), Hostname());
+  EXPECT_EQ(learner.at("pid"), getpid());
+  EXPECT_EQ(learner.at("state"), "running");
+  EXPECT_EQ(learner.at("steps"), 1234);
+  EXPECT_EQ(learner.at("policy_version"), 1200);
+  EXPECT_GE(learner.at("age_s").get<double>(), 0.0);
+  EXPECT_LE(learner.at("age_s").get<double>(), 10.0);
+  EXPECT_EQ(learner.at("metrics"), nlohmann::json({{"steps_per_s", 55.5},
+                                                   {"main_critic_loss", 0.25},
+                                                   {"flow_critic_loss", 1.5},
+                                                   {"actor_loss", -3.0}}));
+  EXPECT_EQ(learner.at("last_error"), "");
+
+  const auto& actor = j["processes"][1];
+  EXPECT_EQ(actor.at("role"), "actor");
+  EXPECT_EQ(actor.at("id"), 3);
+  EXPECT_EQ(actor.at("host"), "elsewhere");
+  EXPECT_EQ(actor.at("state"), "waiting");
+  EXPECT_EQ(actor.at("steps"), 5000);
+  EXPECT_EQ(actor.at("metrics").at("success"), 40.0);
+  EXPECT_EQ(actor.at("metrics").at("weights_age_s"), 0.5);
+  EXPECT_EQ(actor.at("last_error"), "weights rejected: layout differs");
+
+  // this process, from the built-in topic, known to publish a status (the learner's pid)
+  int mine = 0;
+  for (const auto& p : j.at("participants")) {
+    if (p.at("pid") != getpid()) continue;
+    ++mine;
+    EXPECT_EQ(p.at("host"), Hostname());
+    EXPECT_NE(p.at("process").get<std::string>().find("monitor_cli_test"), std::string::npos) << p;
+    EXPECT_EQ(p.at("has_status"), true);
+  }
+  EXPECT_EQ(mine, 1) << j.at("participants");
+}
+
+TEST(MonitorCliTest, TableShowsRoleFiguresAndParticipantsWithoutStatus) {
+  const std::string tag = UniqueTag();
+  FakeRun run(tag);
+  // pids of no process here: this process then publishes "no dfc status" as far as DDS can tell
+  run.Publish(MakeLearnerStatus(/*pid=*/1, "elsewhere"));
+  run.Publish(MakeActorStatus(/*pid=*/1, "elsewhere"));
+
+  const CommandResult monitor = RunDfc(MonitorArgs(tag, /*wait_s=*/2));
+  ASSERT_EQ(monitor.exit_code, 0) << monitor.output;
+  const std::string& table = monitor.stdout_text;
+  EXPECT_EQ(table.find('\x1b'), std::string::npos) << "no ANSI codes into a pipe";
+  for (const char* expected :
+       {"ROLE", "AGE_S", "learner", "55.5", "critic=0.25 flow=1.5 actor=-3", "actor",
+        "success=40.0% weights_age=0.5s", "actor 3 last error: weights rejected: layout differs",
+        "other DDS participants (no dfc status):", "monitor_cli_test"}) {
+    EXPECT_NE(table.find(expected), std::string::npos) << expected << " in\n" << table;
+  }
+  EXPECT_NE(table.find(std::to_string(getpid())), std::string::npos) << table;
+}
+
+TEST(MonitorCliTest, AnotherTagSeesNothing) {
+  const std::string tag = UniqueTag();
+  FakeRun run(tag);
+  run.Publish(MakeLearnerStatus(getpid(), Hostname()));
+
+  const CommandResult monitor = RunDfc(MonitorArgs(tag + "-other", /*wait_s=*/1) + " --json");
+  ASSERT_EQ(monitor.exit_code, 0) << monitor.output;
+  const auto j = nlohmann::json::parse(monitor.stdout_text);
+  EXPECT_TRUE(j.at("processes").empty()) << j;
+  EXPECT_TRUE(j.at("participants").empty()) << j;
+}
+
+}  // namespace

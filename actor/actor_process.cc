@@ -137,10 +137,14 @@ void ActorProcess::ReadStatus() {
       // A fresh budget: our share of it, less what we sent that it has not counted yet (rows in
       // flight, and rows still in our batch).
       const double actors = std::max(1.0, MetricOr(s, "actors", 1.0));
-      const double ingested = MetricOr(s, ("rows/" + std::to_string(options_.id)).c_str(), -1.0);
-      const double in_flight =
-          (ingested >= 0 ? std::max(0.0, static_cast<double>(rows_sent_) - ingested) : 0.0) +
-          batch_.rows;
+      const double next = MetricOr(s, ("seq/" + std::to_string(options_.id)).c_str(), -1.0);
+      double in_flight = batch_.rows;
+      if (next >= 0) {
+        while (!unacked_.empty() && static_cast<double>(unacked_.front().first) < next) {
+          unacked_.pop_front();
+        }
+        for (const auto& [seq, rows] : unacked_) in_flight += rows;
+      }
       insert_budget_ = MetricOr(s, "insert_budget", 1e9) / actors - in_flight;
       sent_since_budget_ = 0;
     }
@@ -196,7 +200,9 @@ Status ActorProcess::Flush() {
   batch_.policy_version = policy_version_;
   transport::Seal(batch_);
   const Status s = transitions_->Write(batch_);
-  rows_sent_ += batch_.rows;  // sent or lost: the replay's per-actor count only grows
+  // Sent or lost, the replay's budget has not counted it until it reports a later seq.
+  unacked_.emplace_back(batch_.seq, batch_.rows);
+  if (unacked_.size() > 4096) unacked_.pop_front();
   if (s.ok()) {
     ++counters_.batches_sent;
   } else {

@@ -23,6 +23,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -121,7 +122,7 @@ class ActorProcess {
   bool replay_can_insert_ = true;
   double insert_budget_ = 1e9;    // our share of the replay's last announced budget
   double sent_since_budget_ = 0;  // transitions collected since that announcement
-  std::int64_t rows_sent_ = 0;    // rows flushed by this incarnation
+  std::deque<std::pair<std::uint64_t, int>> unacked_;  // (seq, rows) not yet seen ingested
   bool paused_by_control_ = false;
   std::uint64_t control_generation_ = 0;
   std::uint64_t eval_request_done_ = 0;

@@ -15,8 +15,8 @@
 #include "deploy/inspect_cmd.h"
 #include "deploy/launch_cmd.h"
 #include "deploy/monitor_cmd.h"
-#include "deploy/role_cmds.h"
 #include "deploy/plot_cmd.h"
+#include "deploy/role_cmds.h"
 #include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {

@@ -101,9 +101,17 @@ int RunReplay(const ReplayFlags& f) {
   (*server)->PublishStatus("stopping");
   if (Status s = (*server)->Snapshot(); !s.ok()) return Fail("replay", s.message());
   (*server)->PublishStatus("stopped");
-  std::fprintf(stderr, "replay: stopped (%lld transitions inserted, %lld batches served)\n",
-               static_cast<long long>((*server)->counters().transitions_inserted),
-               static_cast<long long>((*server)->counters().batches_served));
+  const replay::ReplayCounters& c = (*server)->counters();
+  std::fprintf(stderr,
+               "replay: stopped; transitions_inserted %lld batches_served %lld rejected %lld "
+               "duplicates %lld gaps %lld restarts %lld over_limit %lld limiter_inserts %lld "
+               "limiter_samples %lld\n",
+               static_cast<long long>(c.transitions_inserted),
+               static_cast<long long>(c.batches_served), static_cast<long long>(c.rejected),
+               static_cast<long long>(c.duplicates), static_cast<long long>(c.gaps),
+               static_cast<long long>(c.restarts), static_cast<long long>(c.over_limit),
+               static_cast<long long>((*server)->limiter().state().inserts),
+               static_cast<long long>((*server)->limiter().state().samples));
   return 0;
 }
 

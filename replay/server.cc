@@ -94,7 +94,13 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
     counters_.last_error = s.message();
     return;
   }
-  ActorStream& stream = actors_[b.actor_id];
+  auto found = actors_.find(b.actor_id);
+  if (found == actors_.end()) {
+    // First batch this server sees from the actor (a new actor, or this server restarted from a
+    // snapshot, which keeps no streams): it sets the baseline, nothing before it is a gap.
+    found = actors_.emplace(b.actor_id, ActorStream{b.incarnation, b.seq, 0, {}}).first;
+  }
+  ActorStream& stream = found->second;
   if (b.incarnation != stream.incarnation) {
     if (b.incarnation < stream.incarnation) {  // a stale process from before a restart
       ++counters_.rejected;
@@ -104,7 +110,7 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
       return;
     }
     if (stream.next_seq > 0 || stream.incarnation > 0) ++counters_.restarts;
-    stream = ActorStream{b.incarnation, 0, 0, 0, {}};
+    stream = ActorStream{b.incarnation, 0, 0, {}};
   }
   if (b.seq < stream.next_seq) {
     ++counters_.duplicates;
@@ -113,7 +119,6 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   counters_.gaps += static_cast<std::int64_t>(b.seq - stream.next_seq);
   stream.next_seq = b.seq + 1;
   stream.policy_version = b.policy_version;
-  stream.rows += b.rows;
   stream.last_seen = std::chrono::steady_clock::now();
   const int o = b.obs_dim, a = b.action_dim;
   for (int r = 0; r < b.rows; ++r) {
@@ -259,7 +264,7 @@ transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) cons
   int listed = 0;
   for (const auto& [id, a] : actors_) {
     if (listed++ == kMaxActorRowsInStatus) break;
-    s.metrics.emplace_back("rows/" + std::to_string(id), static_cast<double>(a.rows));
+    s.metrics.emplace_back("seq/" + std::to_string(id), static_cast<double>(a.next_seq));
   }
   s.last_error = counters_.last_error;
   return s;

@@ -20,10 +20,11 @@
 // The limiter never blocks the network: an insert the limiter would refuse is still stored and
 // counted as over-limit, and the status says can_insert = false so actors pause (DESIGN.md 1a).
 // The status also carries insert_budget, the transitions the limiter admits from now on, the
-// number of actors sending (active in the last 5 s) and, for up to 32 actors, "rows/<id>": the
-// rows ingested from each one's current incarnation. An actor takes its share of the budget and
-// subtracts what it sent that the replay has not ingested yet, so the overshoot stays bounded by
-// one batch per actor however late statuses arrive.
+// number of actors sending (active in the last 5 s) and, for up to 32 actors, "seq/<id>": the
+// next sequence number expected from each. An actor takes its share of the budget and subtracts
+// the rows of its batches the replay has not ingested yet, so the overshoot stays bounded by one
+// batch per actor however late statuses arrive (and a restarted replay, which knows no streams
+// yet, costs no budget).
 //
 // Snapshots: Snapshot() writes the table and limiter counters atomically (replay/snapshot.h);
 // Restore() reads them back with the limiter's explicit restore rule.
@@ -111,7 +112,6 @@ class ReplayServer {
     std::uint32_t incarnation = 0;
     std::uint64_t next_seq = 0;
     std::int64_t policy_version = 0;
-    std::int64_t rows = 0;  // ingested from this incarnation
     std::chrono::steady_clock::time_point last_seen;
   };
   struct Credits {

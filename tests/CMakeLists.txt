@@ -73,6 +73,11 @@ dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(monitor_cli_test dfc)
 
+# Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
+dfc_test(integration/launch_test.cc)
+target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(launch_test dfc)
+
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.
 add_test(NAME Interop.ReferenceWriters

@@ -1,0 +1,297 @@
+// Multi-process runs as a user starts them: `dfc launch` with a replay, a learner and actors as
+// real processes over Cyclone DDS on loopback, each test with its own domain and tag, in bounded
+// time. Covers the end-to-end protocol (weights, transitions, the rate limiter's ratio,
+// evaluations), a SIGKILLed actor (restarted with a new incarnation; nothing stalls, nothing is
+// counted twice), a SIGKILLed replay (restored from its snapshot; sampling resumes), a SIGKILLed
+// learner (resumed from its checkpoint; versions keep increasing), and two runs side by side that
+// never see each other.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A domain id of its own per test (DDS ports are per domain), from the pid and a counter.
+int UniqueDomain() {
+  static int counter = 0;
+  return 20 + (static_cast<int>(getpid()) * 7 + counter++ * 13) % 200;
+}
+
+// A discovery tag of its own per launch, so no two runs of these tests ever meet.
+std::string UniqueTag() {
+  static int counter = 0;
+  return "launch-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+}
+
+// `dfc launch ARGS` (space-separated, no quoting) in the background, its output in `log`. The
+// pid is the launcher's own, so a SIGTERM to it stops the whole run.
+pid_t Launch(const std::string& args, const std::string& log) {
+  std::vector<std::string> argv_s = {DFC_BINARY, "launch", "--tag", UniqueTag()};
+  std::istringstream in(args);
+  for (std::string a; in >> a;) argv_s.push_back(a);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+    (void)out;
+    dup2(fileno(stdout), fileno(stderr));
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(DFC_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// The exit code, or -1 after `seconds` (the launch is then killed).
+int WaitExit(pid_t pid, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGTERM);  // the launcher stops its children, then exits
+  std::this_thread::sleep_for(std::chrono::seconds(20));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+// The pid of the role process whose command line contains all of `needles`, or -1.
+pid_t FindProcess(const std::vector<std::string>& needles) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = Slurp(entry.path().string() + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    bool all = !cmdline.empty();
+    for (const auto& n : needles) all = all && cmdline.find(n) != std::string::npos;
+    if (all) return static_cast<pid_t>(std::stoi(name));
+  }
+  return -1;
+}
+
+// Waits until `pred` or `seconds` pass.
+bool WaitFor(const std::function<bool()>& pred, double seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return pred();
+}
+
+// "key value" pairs of the replay's last "stopped;" line.
+std::map<std::string, long long> ReplayCounters(const std::string& replay_log) {
+  std::map<std::string, long long> out;
+  const std::string text = Slurp(replay_log);
+  const std::size_t at = text.rfind("replay: stopped;");
+  if (at == std::string::npos) return out;
+  std::istringstream in(text.substr(at + 16, text.find('\n', at) - at - 16));
+  std::string key;
+  long long value;
+  while (in >> key >> value) out[key] = value;
+  return out;
+}
+
+struct CsvRows {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  double At(std::size_t r, const std::string& column) const {
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (header[c] == column) return rows[r][c];
+    }
+    ADD_FAILURE() << "no column " << column;
+    return 0;
+  }
+};
+
+CsvRows ReadCsv(const std::string& path) {
+  CsvRows t;
+  std::istringstream in(Slurp(path));
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  if (!std::getline(in, line)) return t;
+  t.header = split(line);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<double> row;
+    for (const auto& c : split(line)) row.push_back(c.empty() ? NAN : std::stod(c));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// A small, fast job: FQL, [64, 64], batch 64, on the two-route maze.
+std::string Job(const std::string& out, int domain, int actors, long offline, long online,
+                const std::string& extra = "") {
+  std::ostringstream s;
+  s << "--env pointmaze-tworoute-v0 --agent fql --set hidden_dims=64,64 --set batch_size=64"
+    << " --set eval_every=" << offline << " --set eval_episodes=4 --set checkpoint_every=200"
+    << " --actors " << actors << " --offline-steps " << offline << " --online-steps " << online
+    << " --domain " << domain << " --out " << out << " " << extra;
+  return s.str();
+}
+
+TEST(LaunchTest, OfflineToOnlineEndToEnd) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/run";
+  const pid_t pid = Launch(Job(out, UniqueDomain(), 2, 300, 600), dir.path() + "/launch.log");
+  ASSERT_EQ(WaitExit(pid, 240), 0) << Slurp(dir.path() + "/launch.log");
+  const std::string log = Slurp(dir.path() + "/launch.log");
+  EXPECT_NE(log.find("success before online fine-tuning"), std::string::npos) << log;
+  for (const char* f : {"/logs/replay.log", "/logs/learner.log", "/logs/actor-0.log",
+                        "/logs/actor-1.log", "/config.txt", "/metrics.csv", "/replay.dfcsnap"}) {
+    EXPECT_TRUE(fs::exists(out + f)) << f;
+  }
+  // Evaluations came back at the switch (offline) and during / after the online phase.
+  const CsvRows eval = ReadCsv(out + "/eval.csv");
+  ASSERT_EQ(eval.rows.size(), 3u) << Slurp(out + "/eval.csv");
+  EXPECT_EQ(eval.At(0, "step"), 300);
+  EXPECT_EQ(eval.At(0, "online"), 0);
+  EXPECT_EQ(eval.At(2, "step"), 900);
+  EXPECT_EQ(eval.At(2, "online"), 1);
+  EXPECT_EQ(eval.At(2, "actors"), 2);  // both actors evaluated
+  EXPECT_GE(eval.At(2, "episodes"), 4);
+  // Weight versions reached the actors (they evaluated with the version asked for).
+  EXPECT_GE(eval.At(2, "policy_version"), 900);
+  // Transitions reached the replay, once each, and the limiter held one learner step per
+  // inserted transition: 600 online steps, within the error buffer (16 steps) plus what the two
+  // actors still held in their unsent batches (up to 64 rows each) at the end.
+  const auto c = ReplayCounters(out + "/logs/replay.log");
+  ASSERT_FALSE(c.empty()) << Slurp(out + "/logs/replay.log");
+  EXPECT_EQ(c.at("rejected"), 0);
+  EXPECT_EQ(c.at("duplicates"), 0);
+  EXPECT_EQ(c.at("gaps"), 0);
+  EXPECT_GE(c.at("limiter_inserts"), 600 - 16 - 2 * 64);
+  EXPECT_LE(c.at("limiter_inserts"), 600 + 16 + 2 * 64);
+  EXPECT_GE(c.at("limiter_samples"), (600 - 8) * 64);
+}
+
+TEST(LaunchTest, AKilledActorIsRestartedAndNothingStalls) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/run";
+  const int domain = UniqueDomain();
+  const pid_t pid = Launch(Job(out, domain, 2, 200, 3000), dir.path() + "/launch.log");
+  // Once the online phase is under way, SIGKILL actor 0.
+  ASSERT_TRUE(
+      WaitFor([&] { return Slurp(out + "/metrics.csv").find(",1\n") != std::string::npos; }, 120))
+      << Slurp(dir.path() + "/launch.log");
+  const pid_t victim = FindProcess(
+      {" actor ", "--id 0 ", "--domain " + std::to_string(domain) + " ", "launch-test-"});
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  ASSERT_EQ(WaitExit(pid, 300), 0) << Slurp(dir.path() + "/launch.log");
+  const std::string log = Slurp(dir.path() + "/launch.log");
+  EXPECT_NE(log.find("actor-0 was killed by signal 9; restarted (incarnation 1"), std::string::npos)
+      << log;
+  const auto c = ReplayCounters(out + "/logs/replay.log");
+  ASSERT_FALSE(c.empty());
+  EXPECT_EQ(c.at("restarts"), 1);    // the replay saw the new incarnation
+  EXPECT_EQ(c.at("duplicates"), 0);  // nothing counted twice
+  EXPECT_EQ(c.at("rejected"), 0);
+  // The run finished all its steps: nothing stalled on the dead actor.
+  EXPECT_EQ(ReadCsv(out + "/eval.csv").rows.back()[0], 3200);
+}
+
+TEST(LaunchTest, AKilledReplayRestoresItsSnapshotAndSamplingResumes) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/run";
+  const pid_t pid = Launch(Job(out, UniqueDomain(), 1, 200, 3000, "--snapshot-every 1"),
+                           dir.path() + "/launch.log");
+  ASSERT_TRUE(
+      WaitFor([&] { return Slurp(out + "/metrics.csv").find(",1\n") != std::string::npos; }, 120));
+  ASSERT_TRUE(WaitFor([&] { return fs::exists(out + "/replay.dfcsnap"); }, 30));
+  const pid_t victim = FindProcess({"replay", "--snapshot", out + "/replay.dfcsnap"});
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  ASSERT_EQ(WaitExit(pid, 300), 0) << Slurp(dir.path() + "/launch.log");
+  EXPECT_NE(Slurp(dir.path() + "/launch.log").find("replay was killed by signal 9; restarted"),
+            std::string::npos);
+  const std::string replay_log = Slurp(out + "/logs/replay.log");
+  // Nothing snapshotted is lost: at least the 80,000 offline rows (200 episodes x 400) came back.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(replay_log, m, std::regex("replay: restored (\\d+) rows")))
+      << replay_log;
+  EXPECT_GE(std::stol(m[1]), 80000);
+  // The learner got through all its steps after the restart (no limiter deadlock).
+  EXPECT_EQ(ReadCsv(out + "/eval.csv").rows.back()[0], 3200);
+}
+
+TEST(LaunchTest, AKilledLearnerResumesFromItsCheckpointWithNewerVersions) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/run";
+  const pid_t pid = Launch(Job(out, UniqueDomain(), 1, 200, 1500), dir.path() + "/launch.log");
+  ASSERT_TRUE(WaitFor([&] { return fs::exists(out + "/checkpoints/ckpt-0000000400.pb"); }, 120));
+  const long before = std::stol(Slurp(out + "/published_version"));
+  const pid_t victim = FindProcess({"learner", "--out " + out});
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  ASSERT_EQ(WaitExit(pid, 300), 0) << Slurp(dir.path() + "/launch.log");
+  EXPECT_NE(Slurp(dir.path() + "/launch.log").find("learner was killed by signal 9; restarted"),
+            std::string::npos);
+  EXPECT_NE(Slurp(out + "/logs/learner.log").find(", resumed"), std::string::npos);
+  const long after = std::stol(Slurp(out + "/published_version"));
+  EXPECT_GT(after, before);
+  EXPECT_GE(after, 1700);
+  EXPECT_EQ(ReadCsv(out + "/eval.csv").rows.back()[0], 1700);
+}
+
+TEST(LaunchTest, TwoRunsWithDifferentTagsNeverSeeEachOther) {
+  dfc::testing::ScopedTempDir dir;
+  const int domain = UniqueDomain();  // the same domain for both: only the tags differ
+  const std::string a = dir.path() + "/run-a", b = dir.path() + "/run-b";
+  const pid_t pa = Launch(Job(a, domain, 2, 200, 400), dir.path() + "/a.log");
+  const pid_t pb = Launch(Job(b, domain, 2, 200, 400), dir.path() + "/b.log");
+  ASSERT_EQ(WaitExit(pa, 300), 0) << Slurp(dir.path() + "/a.log");
+  ASSERT_EQ(WaitExit(pb, 300), 0) << Slurp(dir.path() + "/b.log");
+  for (const std::string& run : {a, b}) {
+    const CsvRows eval = ReadCsv(run + "/eval.csv");
+    ASSERT_FALSE(eval.rows.empty());
+    for (std::size_t r = 0; r < eval.rows.size(); ++r) {
+      EXPECT_LE(eval.At(r, "actors"), 2) << run;  // never the other run's actors
+    }
+    const auto c = ReplayCounters(run + "/logs/replay.log");
+    ASSERT_FALSE(c.empty());
+    EXPECT_EQ(c.at("rejected"), 0);
+    EXPECT_EQ(c.at("restarts"), 0);
+    EXPECT_LE(c.at("limiter_inserts"), 400 + 16 + 2 * 64);  // only its own actors' data
+  }
+}
+
+}  // namespace

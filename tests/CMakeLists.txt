@@ -77,6 +77,7 @@ add_dependencies(monitor_cli_test dfc)
 dfc_test(integration/launch_test.cc)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
+dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -1,20 +1,15 @@
 // The behaviour every transport::Bus promises (common/transport/bus.h), as a parameterised test
-// suite: InProcessBus runs it here (in_process_test.cc) and the Cyclone DDS bus runs the same
-// cases over loopback (tests/common/dds/dds_bus_test.cc). A BusPair gives two endpoints of one
-// "network" (two participants for DDS; the same bus twice in process).
-//
-// Waits poll with a deadline because discovery takes time over DDS; in process they return at once.
+// suite: InProcessBus runs it (in_process_test.cc) and the Cyclone DDS bus runs the same cases over
+// loopback (tests/common/dds/dds_bus_test.cc). A BusPair gives two endpoints of one "network" (two
+// participants for DDS; the same bus twice in process).
 #pragma once
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <functional>
 #include <memory>
-#include <thread>
-#include <vector>
 
-#include "common/transport/bus.h"
+#include "tests/common/transport/bus_testing.h"
 
 namespace dfc::transport::testing {
 
@@ -23,57 +18,6 @@ struct BusPair {
   std::shared_ptr<Bus> b;
 };
 using BusPairFactory = std::function<BusPair()>;
-
-inline bool WaitUntil(const std::function<bool()>& done, double seconds = 10.0) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return done();
-}
-
-// Takes from `sub` until `n` messages arrived or `seconds` passed.
-template <typename T>
-std::vector<T> TakeAtLeast(Subscriber<T>& sub, std::size_t n, double seconds = 10.0) {
-  std::vector<T> got;
-  WaitUntil(
-      [&] {
-        sub.Wait(std::chrono::milliseconds(10));
-        sub.Take(got, 1 << 20);
-        return got.size() >= n;
-      },
-      seconds);
-  return got;
-}
-
-inline PolicyWeights MakeWeights(std::int64_t version, std::size_t n) {
-  PolicyWeights w;
-  w.version = version;
-  w.obs_dim = 2;
-  w.action_dim = 2;
-  w.hidden = {8, 8};
-  w.weights.resize(n);
-  for (std::size_t i = 0; i < n; ++i) w.weights[i] = 0.001f * static_cast<float>(i) + version;
-  Seal(w);
-  return w;
-}
-
-inline TransitionBatch MakeTransitions(std::uint32_t actor, std::uint64_t seq, int rows) {
-  TransitionBatch b;
-  b.actor_id = actor;
-  b.incarnation = 3;
-  b.seq = seq;
-  b.policy_version = 40 + static_cast<std::int64_t>(seq);
-  b.obs_dim = 2;
-  b.action_dim = 2;
-  for (int r = 0; r < rows; ++r) {
-    const float obs[2] = {float(r), float(seq)}, act[2] = {0.5f, -0.5f}, next[2] = {1, 2};
-    b.Append(obs, act, -1.0f, next, 1.0f, r + 1 == rows ? 1.0f : 0.0f);
-  }
-  Seal(b);
-  return b;
-}
 
 class BusContractTest : public ::testing::TestWithParam<BusPairFactory> {
  protected:

@@ -17,6 +17,7 @@ add_executable(dfc
   monitor_cmd.cc
   monitor_view.cc
   plot_cmd.cc
+  report_cmd.cc
   role_cmds.cc
   status_board.cc
   stop_signal.cc

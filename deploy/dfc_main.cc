@@ -14,6 +14,7 @@
 #include "deploy/eval_cmd.h"
 #include "deploy/inspect_cmd.h"
 #include "deploy/launch_cmd.h"
+#include "deploy/report_cmd.h"
 #include "deploy/monitor_cmd.h"
 #include "deploy/plot_cmd.h"
 #include "deploy/role_cmds.h"
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddEvalCommand(app);
   dfc::deploy::AddRoleCommands(app);
   dfc::deploy::AddLaunchCommand(app);
+  dfc::deploy::AddReportCommand(app);
   dfc::deploy::AddMonitorCommand(app);
   dfc::deploy::AddPlotCommands(app);
 

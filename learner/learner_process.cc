@@ -85,6 +85,11 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
     DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, (fs::path(o.out) / "config.txt").string()));
   }
   l->published_version_ = ReadVersionFile((fs::path(o.out) / "published_version").string());
+  // The run's phases, for reports and plots (the offline -> online switch).
+  DFC_RETURN_IF_ERROR(
+      WriteFileAtomically((fs::path(o.out) / "phases.json").string(),
+                          "{\"offline_steps\": " + std::to_string(o.offline_steps) +
+                              ", \"online_steps\": " + std::to_string(o.online_steps) + "}\n"));
   const std::optional<std::int64_t> resume_at =
       o.resume ? std::optional<std::int64_t>(l->step_ + 1) : std::nullopt;
   auto metrics = logging::MetricsLog::Open(o.out, "metrics", o.resume, resume_at);

@@ -11,6 +11,7 @@
 //                      then), steps/s, losses, policy version
 //   checkpoints     -> RUN_DIR/checkpoints every checkpoint_every steps and at the end; Make
 //                      with resume = true continues the run from the latest one
+//   RUN_DIR/phases.json {"offline_steps": N, "online_steps": M}, for reports and plots
 //
 // The offline phase (offline_steps) samples the offline data without limit; the online phase
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step

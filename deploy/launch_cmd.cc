@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -86,27 +87,36 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
   return path;
 }
 
-// The success rates in eval.csv: the last offline one (before fine-tuning) and the last online one.
+// The last offline evaluation (before fine-tuning) and the last online one, from eval.csv.
 std::string ResultsSummary(const std::string& run) {
   auto table = logging::ReadCsvTable(run + "/eval.csv");
   if (!table.ok()) return "no evaluations were recorded (" + table.status().message() + ")";
   const auto* step = table->Find("step");
   const auto* success = table->Find("success");
+  const auto* ret = table->Find("return_mean");
   const auto* online = table->Find("online");
-  if (step == nullptr || success == nullptr || step->empty()) return "no evaluations recorded";
-  double before = NAN, after = NAN;
-  std::int64_t before_step = -1, after_step = -1;
-  for (std::size_t i = 0; i < step->size(); ++i) {
-    const bool is_online = online != nullptr && (*online)[i] > 0.5;
-    (is_online ? after : before) = (*success)[i];
-    (is_online ? after_step : before_step) = static_cast<std::int64_t>((*step)[i]);
+  if (step == nullptr || success == nullptr || ret == nullptr || step->empty()) {
+    return "no evaluations recorded";
   }
-  char line[256];
-  std::snprintf(line, sizeof(line),
-                "success before online fine-tuning %.1f%% (step %lld), after %.1f%% (step %lld)",
-                before, static_cast<long long>(before_step), after,
-                static_cast<long long>(after_step));
-  return line;
+  std::string out;
+  for (const bool want_online : {false, true}) {
+    std::int64_t row = -1;
+    for (std::size_t i = 0; i < step->size(); ++i) {
+      if ((online != nullptr && (*online)[i] > 0.5) == want_online)
+        row = static_cast<std::int64_t>(i);
+    }
+    char line[200];
+    if (row < 0) {
+      std::snprintf(line, sizeof(line), "%s: no evaluation\n",
+                    want_online ? "after online fine-tuning" : "before online fine-tuning");
+    } else {
+      std::snprintf(line, sizeof(line), "%s (step %.0f): success %.1f%%, return %.1f\n",
+                    want_online ? "after online fine-tuning " : "before online fine-tuning",
+                    (*step)[row], (*success)[row], (*ret)[row]);
+    }
+    out += "  " + std::string(line);
+  }
+  return out;
 }
 
 double Metric(const transport::ProcessStatus& s, const char* name) {
@@ -195,12 +205,27 @@ int Run(LaunchFlags f) {
       if (Status s = sup.Start(a); !s.ok()) return Fail(s.message());
     }
   }
-  std::fprintf(stderr,
-               "launch: %s on %s, %lld offline + %lld online steps, %d actor(s); run in %s\n"
-               "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
-               cfg->agent().agent().c_str(), env.c_str(), static_cast<long long>(f.offline_steps),
-               static_cast<long long>(f.online_steps), Has(f.roles, "actors") ? f.actors : 0,
-               out.c_str(), out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  // Without the learner this launcher is one host's share of a multi-host run: it knows neither
+  // the step counts nor when the run ends, so it says what it started and runs until stopped.
+  const bool learner_here = Has(f.roles, "learner");
+  if (learner_here) {
+    std::fprintf(stderr,
+                 "launch: %s on %s, %lld offline + %lld online steps, %d actor(s); run in %s\n"
+                 "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
+                 cfg->agent().agent().c_str(), env.c_str(), static_cast<long long>(f.offline_steps),
+                 static_cast<long long>(f.online_steps), Has(f.roles, "actors") ? f.actors : 0,
+                 out.c_str(), out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  } else {
+    const std::string ids = Has(f.roles, "actors") && f.actors > 0
+                                ? " (actor ids " + std::to_string(f.actor_id_base) + ".." +
+                                      std::to_string(f.actor_id_base + f.actors - 1) + ")"
+                                : "";
+    std::fprintf(stderr,
+                 "launch: %s%s on %s for the run tagged %s on domain %d, until Ctrl-C / SIGTERM\n"
+                 "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
+                 f.roles.c_str(), ids.c_str(), env.c_str(), f.dds.tag.c_str(), f.dds.domain,
+                 out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  }
 
   // Progress from the processes' own status.
   auto bus = MakeBus(f.dds);
@@ -212,10 +237,14 @@ int Run(LaunchFlags f) {
   std::map<std::string, transport::ProcessStatus> latest;
   std::vector<transport::ProcessStatus> inbox;
   auto last_print = std::chrono::steady_clock::now();
-  const bool learner_here = Has(f.roles, "learner");
+  bool all_gone = false;
   while (!stop.load()) {
     for (const std::string& line : sup.Poll()) std::fprintf(stderr, "launch: %s\n", line.c_str());
     if (learner_here && (sup.essential_done() || sup.essential_failed())) break;
+    // Nothing left to supervise (each child stopped on a stop command or ran out of restarts).
+    all_gone = std::all_of(sup.children().begin(), sup.children().end(),
+                           [](const ChildState& c) { return c.finished; });
+    if (!learner_here && all_gone) break;
     if (status) {
       inbox.clear();
       status->Take(inbox, 256);
@@ -228,9 +257,11 @@ int Run(LaunchFlags f) {
       for (const auto& [key, s] : latest) {
         if (s.role == "learner") {
           char b[160];
-          std::snprintf(b, sizeof(b), " learner %lld/%lld (%s, %.0f steps/s)",
-                        static_cast<long long>(s.steps),
-                        static_cast<long long>(f.offline_steps + f.online_steps),
+          // The total is known only where the learner was started with this launcher's flags.
+          const std::string total =
+              learner_here ? "/" + std::to_string(f.offline_steps + f.online_steps) : "";
+          std::snprintf(b, sizeof(b), " learner %lld%s (%s, %.0f steps/s)",
+                        static_cast<long long>(s.steps), total.c_str(),
                         Metric(s, "online") > 0.5 ? "online" : "offline", Metric(s, "steps_per_s"));
           line += b;
         } else if (s.role == "replay") {
@@ -254,19 +285,32 @@ int Run(LaunchFlags f) {
   std::fprintf(stderr, "launch: stopping every process...\n");
   sup.Stop(15.0);
   if (interrupted) {
-    std::fprintf(stderr,
-                 "launch: interrupted; the run can continue with the same command plus "
-                 "--set ... (the learner resumes from %s/checkpoints)\n",
-                 out.c_str());
+    if (learner_here) {
+      std::fprintf(stderr,
+                   "launch: interrupted; the run can continue with the same command plus "
+                   "--set ... (the learner resumes from %s/checkpoints)\n",
+                   out.c_str());
+    } else {
+      std::fprintf(stderr, "launch: interrupted; every process on this host stopped\n");
+    }
     return 130;
+  }
+  if (!learner_here && all_gone) {
+    for (const ChildState& c : sup.children()) {
+      if (c.last_exit != 0) {
+        return Fail(c.spec.name + " stopped for good (exit " + std::to_string(c.last_exit) +
+                    "); see " + out + "/logs/" + c.spec.name + ".log");
+      }
+    }
+    std::fprintf(stderr, "launch: every process on this host stopped\n");
   }
   if (failed) return Fail("the learner failed; see " + out + "/logs/learner.log");
   if (learner_here) {
     std::printf(
-        "run done: %s\n  %s\n  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
-        "  plots: dfc plot curves %s --online-start %lld\n",
+        "run done: %s\n%s  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
+        "  report: dfc report %s\n",
         out.c_str(), ResultsSummary(out).c_str(), out.c_str(), out.c_str(), out.c_str(),
-        out.c_str(), static_cast<long long>(f.offline_steps));
+        out.c_str());
   }
   return 0;
 }

@@ -174,7 +174,8 @@ TEST(LaunchTest, OfflineToOnlineEndToEnd) {
   const pid_t pid = Launch(Job(out, UniqueDomain(), 2, 300, 600), dir.path() + "/launch.log");
   ASSERT_EQ(WaitExit(pid, 240), 0) << Slurp(dir.path() + "/launch.log");
   const std::string log = Slurp(dir.path() + "/launch.log");
-  EXPECT_NE(log.find("success before online fine-tuning"), std::string::npos) << log;
+  EXPECT_NE(log.find("before online fine-tuning (step 300): success"), std::string::npos) << log;
+  EXPECT_NE(log.find("after online fine-tuning  (step 900): success"), std::string::npos) << log;
   for (const char* f : {"/logs/replay.log", "/logs/learner.log", "/logs/actor-0.log",
                         "/logs/actor-1.log", "/config.txt", "/metrics.csv", "/replay.dfcsnap"}) {
     EXPECT_TRUE(fs::exists(out + f)) << f;

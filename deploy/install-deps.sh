@@ -17,6 +17,8 @@
 #   nlohmann-json3-dev                 JSON output (--json) and Minari metadata.json
 #   python3-numpy python3-h5py         tests only: files written by the reference writers (numpy's
 #                                      savez_compressed as OGBench, h5py as D4RL / Minari) and read back
+#   iproute2                           tests only: `ip netns` / veth for the multi-host test (slim
+#                                      Debian images lack it; the test skips without it)
 set -euo pipefail
 
 PACKAGES=(
@@ -32,6 +34,7 @@ PACKAGES=(
   libcli11-dev
   nlohmann-json3-dev
   python3-numpy python3-h5py
+  iproute2
 )
 
 missing=()

@@ -77,6 +77,12 @@ add_dependencies(monitor_cli_test dfc)
 dfc_test(integration/launch_test.cc)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
+# The same over two network namespaces joined by a veth pair, with the cluster config (needs root
+# and iproute2; skips otherwise).
+dfc_test(integration/multihost_test.cc)
+target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                  DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(multihost_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh

@@ -1,0 +1,394 @@
+// A multi-host run on one machine: two network namespaces joined by a veth pair stand for two
+// hosts on one link. Replay and learner run in one (`dfc launch --roles replay,learner`), two
+// actors in the other (`dfc launch --roles actors`), each side with its own copy of the shipped
+// cluster config (deploy/cyclonedds-cluster.xml) edited as docs/multi-host.md tells a user to:
+// the interface by name and the peers' addresses. The namespaces share nothing but the veth, so
+// weights, transitions, statuses and evaluations can only have crossed that link, by unicast
+// discovery with multicast off, as on a cluster.
+//
+// Creating namespaces needs root (or CAP_NET_ADMIN with a writable /run/netns) and iproute2's
+// `ip`; without them the test skips, saying what failed. Everything it creates is removed at the
+// end whatever the outcome: the processes left in its namespaces, the namespaces, the veth pair.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// iproute2's `ip`, or empty. Looked for beyond PATH because a non-root PATH often lacks sbin.
+std::string FindIp() {
+  std::vector<std::string> dirs;
+  std::stringstream path(getenv("PATH") != nullptr ? getenv("PATH") : "");
+  for (std::string d; std::getline(path, d, ':');) dirs.push_back(d);
+  dirs.insert(dirs.end(), {"/usr/sbin", "/sbin", "/usr/bin", "/bin"});
+  for (const auto& d : dirs) {
+    const std::string p = d + "/ip";
+    if (!d.empty() && access(p.c_str(), X_OK) == 0) return p;
+  }
+  return "";
+}
+
+struct CmdResult {
+  int rc = -1;
+  std::string output;  // stdout and stderr
+};
+
+// `command` through the shell. Only for names this test makes up (no quoting needed).
+CmdResult Sh(const std::string& command) {
+  CmdResult r;
+  std::FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof(buf), p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+// Whether this process holds CAP_NET_ADMIN (bit 12 of CapEff), for the skip message.
+bool HasNetAdmin() {
+  std::istringstream in(Slurp("/proc/self/status"));
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("CapEff:", 0) == 0) {
+      return (std::stoull(line.substr(7), nullptr, 16) >> 12) & 1;
+    }
+  }
+  return false;
+}
+
+// Two network namespaces A and B joined by a veth pair (if_a in A with addr_a, if_b in B with
+// addr_b, one /30), loopback and both ends up. The destructor SIGKILLs whatever still runs in
+// either namespace and deletes them (deleting a namespace deletes the veth end in it, and with it
+// the pair), so a failed or interrupted test leaves nothing behind.
+class TwoHosts {
+ public:
+  explicit TwoHosts(std::string ip) : ip_(std::move(ip)) {
+    const int pid = static_cast<int>(getpid());
+    ns_a = "dfc-a-" + std::to_string(pid);
+    ns_b = "dfc-b-" + std::to_string(pid);
+    if_a = "dfcva" + std::to_string(pid % 10000000);  // interface names: at most 15 characters
+    if_b = "dfcvb" + std::to_string(pid % 10000000);
+    // 10.213.x.(4k+1, 4k+2)/30 from the pid: distinct for concurrent tests, although the
+    // namespaces would keep even equal addresses apart.
+    const std::string net = "10.213." + std::to_string(pid % 256) + ".";
+    const int base = 4 * ((pid / 256) % 64);
+    addr_a = net + std::to_string(base + 1);
+    addr_b = net + std::to_string(base + 2);
+  }
+  TwoHosts(const TwoHosts&) = delete;
+  TwoHosts& operator=(const TwoHosts&) = delete;
+
+  // Empty when both hosts are up; else the command that failed and what it said.
+  std::string Create() {
+    if (std::string e = Step("netns add " + ns_a); !e.empty()) return e;
+    made_a_ = true;
+    if (std::string e = Step("netns add " + ns_b); !e.empty()) return e;
+    made_b_ = true;
+    if (std::string e = Step("link add " + if_a + " type veth peer name " + if_b); !e.empty())
+      return e;
+    made_veth_ = true;
+    for (const std::string& cmd :
+         {"link set " + if_a + " netns " + ns_a, "link set " + if_b + " netns " + ns_b,
+          "-n " + ns_a + " addr add " + addr_a + "/30 dev " + if_a,
+          "-n " + ns_b + " addr add " + addr_b + "/30 dev " + if_b,
+          "-n " + ns_a + " link set lo up", "-n " + ns_b + " link set lo up",
+          "-n " + ns_a + " link set " + if_a + " up", "-n " + ns_b + " link set " + if_b + " up"}) {
+      if (std::string e = Step(cmd); !e.empty()) return e;
+    }
+    return "";
+  }
+
+  ~TwoHosts() {
+    for (const auto& [made, ns] : {std::pair{made_a_, ns_a}, std::pair{made_b_, ns_b}}) {
+      if (!made) continue;
+      // Only processes this test started can be in its namespaces (children of its launchers
+      // that outlived them, if any): each by its pid.
+      std::istringstream pids(Sh(ip_ + " netns pids " + ns).output);
+      for (long p; pids >> p;) kill(static_cast<pid_t>(p), SIGKILL);
+      Sh(ip_ + " netns del " + ns);
+    }
+    // Still in this namespace only when moving it into A failed; gone with A otherwise.
+    if (made_veth_) Sh(ip_ + " link del " + if_a + " 2>/dev/null");
+  }
+
+  // A file of a namespace's sysfs (`ip netns exec` mounts the namespace's own /sys).
+  std::string SysFile(const std::string& ns, const std::string& path) const {
+    return Sh(ip_ + " netns exec " + ns + " cat " + path).output;
+  }
+
+  std::string ns_a, ns_b, if_a, if_b, addr_a, addr_b;
+
+ private:
+  std::string Step(const std::string& args) {
+    const CmdResult r = Sh(ip_ + " " + args);
+    if (r.rc == 0) return "";
+    const std::size_t end = r.output.find_last_not_of(" \n");
+    return "'ip " + args +
+           "' failed: " + r.output.substr(0, end == std::string::npos ? 0 : end + 1);
+  }
+
+  std::string ip_;
+  bool made_a_ = false, made_b_ = false, made_veth_ = false;
+};
+
+// `ip netns exec NS dfc launch ARGS` in the background, output to `log`. `ip netns exec` execs
+// the command in place, so the pid is the launcher's own: a SIGTERM to it stops its side of the
+// run. The destructor stops a launcher still running (SIGTERM, then SIGKILL) and reaps it.
+class Launcher {
+ public:
+  Launcher(const std::string& ip, const std::string& ns, const std::vector<std::string>& args,
+           const std::string& log) {
+    std::vector<std::string> argv_s = {ip, "netns", "exec", ns, DFC_BINARY, "launch"};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+      (void)out;
+      dup2(fileno(stdout), fileno(stderr));
+      std::vector<char*> argv;
+      for (auto& a : argv_s) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(ip.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  Launcher(const Launcher&) = delete;
+  Launcher& operator=(const Launcher&) = delete;
+  ~Launcher() {
+    if (pid_ > 0 && exit_code_ < 0) {
+      kill(pid_, SIGTERM);
+      if (Wait(30) < 0) {
+        kill(pid_, SIGKILL);
+        Wait(10);
+      }
+    }
+  }
+
+  // The exit code (128 + signal when killed), or -1 if it still runs after `seconds`.
+  int Wait(double seconds) {
+    if (exit_code_ >= 0 || pid_ <= 0) return exit_code_;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    do {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        return exit_code_;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    } while (std::chrono::steady_clock::now() < deadline);
+    return -1;
+  }
+  // SIGTERM (the launcher stops its children within its grace period), then the exit code.
+  int Stop(double seconds) {
+    if (exit_code_ < 0 && pid_ > 0) kill(pid_, SIGTERM);
+    return Wait(seconds);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int exit_code_ = -1;
+};
+
+// One side's Cyclone config: the shipped cluster template with its two per-host edits made, the
+// interface (by name) and the Peers list (both hosts; a host's own entry is harmless, the
+// template says). Everything else, multicast off and the tuning included, stays as shipped, so
+// this tests the template a user copies. Empty when the template no longer has those parts.
+std::string ClusterConfig(const std::string& interface, const std::vector<std::string>& peers) {
+  std::string xml = Slurp(std::string(DFC_SOURCE_DIR) + "/deploy/cyclonedds-cluster.xml");
+  const std::regex iface(R"(<NetworkInterface name="[^"]*"\s*/>)");
+  const std::regex peer_list(R"(<Peers>[\s\S]*?</Peers>)");
+  if (!std::regex_search(xml, iface) || !std::regex_search(xml, peer_list) ||
+      xml.find("<AllowMulticast>false</AllowMulticast>") == std::string::npos) {
+    return "";
+  }
+  std::string peer_xml = "<Peers>";
+  for (const auto& p : peers) peer_xml += "<Peer address=\"" + p + "\"/>";
+  peer_xml += "</Peers>";
+  xml = std::regex_replace(xml, iface, "<NetworkInterface name=\"" + interface + "\"/>");
+  return std::regex_replace(xml, peer_list, peer_xml);
+}
+
+// "key value" pairs of the replay's last "stopped;" line.
+std::map<std::string, long long> ReplayCounters(const std::string& replay_log) {
+  std::map<std::string, long long> out;
+  const std::string text = Slurp(replay_log);
+  const std::size_t at = text.rfind("replay: stopped;");
+  if (at == std::string::npos) return out;
+  std::istringstream in(text.substr(at + 16, text.find('\n', at) - at - 16));
+  std::string key;
+  long long value;
+  while (in >> key >> value) out[key] = value;
+  return out;
+}
+
+struct CsvRows {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  double At(std::size_t r, const std::string& column) const {
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (header[c] == column) return rows[r][c];
+    }
+    ADD_FAILURE() << "no column " << column;
+    return NAN;
+  }
+};
+
+CsvRows ReadCsv(const std::string& path) {
+  CsvRows t;
+  std::istringstream in(Slurp(path));
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  t.header = split(line);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<double> row;
+    for (const auto& c : split(line)) row.push_back(c.empty() ? NAN : std::stod(c));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+long long Counter(const std::string& text) {
+  try {
+    return std::stoll(text);
+  } catch (...) {
+    return -1;
+  }
+}
+
+TEST(MultiHostTest, ReplayAndLearnerOnOneHostActorsOnAnotherOverTheClusterConfig) {
+  const std::string how =
+      "; run this test as root (or with CAP_NET_ADMIN) on a Linux host with iproute2 "
+      "(apt-get install iproute2) and network namespaces";
+  const std::string ip = FindIp();
+  if (ip.empty()) GTEST_SKIP() << "iproute2's `ip` was not found (PATH, /usr/sbin, /sbin)" << how;
+  if (geteuid() != 0 && !HasNetAdmin()) {
+    GTEST_SKIP() << "not root and no CAP_NET_ADMIN: network namespaces cannot be made" << how;
+  }
+  // Before the hosts, so it outlives their cleanup (which ends anything still writing into it).
+  dfc::testing::ScopedTempDir dir;
+  TwoHosts hosts(ip);
+  if (std::string e = hosts.Create(); !e.empty()) {
+    GTEST_SKIP() << "cannot create the two network namespaces and their veth pair: " << e << how;
+  }
+
+  const std::string cfg_a = dir.File("cyclonedds-a.xml"), cfg_b = dir.File("cyclonedds-b.xml");
+  for (const auto& [path, iface] : {std::pair{cfg_a, hosts.if_a}, std::pair{cfg_b, hosts.if_b}}) {
+    const std::string xml = ClusterConfig(iface, {hosts.addr_a, hosts.addr_b});
+    ASSERT_FALSE(xml.empty()) << "deploy/cyclonedds-cluster.xml lost its NetworkInterface, "
+                                 "Peers or AllowMulticast=false (docs/multi-host.md edits them)";
+    std::ofstream(path) << xml;
+  }
+
+  // One run across both hosts: the same domain, tag and training config on each side.
+  const int pid = static_cast<int>(getpid());
+  const std::string domain = std::to_string(20 + pid % 200);
+  const std::string tag = "multihost-test-" + std::to_string(pid);
+  const std::vector<std::string> job = {"--env",    "pointmaze-tworoute-v0",
+                                        "--agent",  "fql",
+                                        "--set",    "hidden_dims=64,64",
+                                        "--set",    "batch_size=64",
+                                        "--set",    "eval_every=200",
+                                        "--set",    "eval_episodes=4",
+                                        "--set",    "checkpoint_every=200",
+                                        "--domain", domain,
+                                        "--tag",    tag};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = job;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const std::string run_a = dir.File("run"), run_b = dir.File("run-b");
+  const std::string log_a = dir.File("launch-a.log"), log_b = dir.File("launch-b.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  Launcher learner_side(
+      ip, hosts.ns_a,
+      with({"--roles", "replay,learner", "--offline-steps", "200", "--online-steps", "400",
+            "--dds-config", "file://" + cfg_a, "--out", run_a}),
+      log_a);
+  Launcher actor_side(ip, hosts.ns_b,
+                      with({"--roles", "actors", "--actors", "2", "--actor-id-base", "0",
+                            "--dds-config", "file://" + cfg_b, "--out", run_b}),
+                      log_b);
+
+  // The learner side ends on its own once the learner is done; the actor side runs until told to
+  // stop, as on a real cluster, and reports the interruption with 130.
+  const int code_a = learner_side.Wait(300);
+  const int code_b = actor_side.Stop(60);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("multi-host run: %.1f s (learner side exit %d, actor side exit %d)\n", seconds,
+              code_a, code_b);
+  const std::string logs = "--- learner side ---\n" + Slurp(log_a) + "--- actor side ---\n" +
+                           Slurp(log_b) + "--- replay.log ---\n" +
+                           Slurp(run_a + "/logs/replay.log");
+  ASSERT_EQ(code_a, 0) << (code_a < 0 ? "the learner side ran past 300 s\n" : "") << logs;
+  EXPECT_TRUE(code_b == 0 || code_b == 130) << code_b << "\n" << logs;
+
+  // Each role ran where it was placed: actors only on B, replay and learner only on A.
+  EXPECT_TRUE(fs::exists(run_b + "/logs/actor-0.log")) << logs;
+  EXPECT_TRUE(fs::exists(run_b + "/logs/actor-1.log")) << logs;
+  EXPECT_FALSE(fs::exists(run_a + "/logs/actor-0.log"));
+  EXPECT_FALSE(fs::exists(run_b + "/logs/replay.log"));
+  EXPECT_FALSE(fs::exists(run_b + "/logs/learner.log"));
+  EXPECT_FALSE(fs::exists(run_b + "/data")) << "the actor side generated a dataset it never uses";
+
+  // Both actors across the link evaluated the policy asked for, online (evaluations at 200, the
+  // switch, then 400 and 600).
+  const CsvRows eval = ReadCsv(run_a + "/eval.csv");
+  ASSERT_FALSE(eval.rows.empty()) << Slurp(run_a + "/eval.csv") << logs;
+  const std::size_t last = eval.rows.size() - 1;
+  EXPECT_EQ(eval.At(last, "step"), 600) << Slurp(run_a + "/eval.csv");
+  EXPECT_EQ(eval.At(last, "online"), 1);
+  EXPECT_EQ(eval.At(last, "actors"), 2) << Slurp(run_a + "/eval.csv");
+  EXPECT_GE(eval.At(last, "episodes"), 4);
+  EXPECT_GE(eval.At(last, "policy_version"), 600);
+
+  // Their transitions reached the replay, valid and once each, at the limiter's ratio: one learner
+  // step per inserted transition over 400 online steps, within the error buffer (16) plus what
+  // the two actors still held unsent (up to 64 rows each), as in launch_test.
+  const auto c = ReplayCounters(run_a + "/logs/replay.log");
+  ASSERT_FALSE(c.empty()) << logs;
+  EXPECT_GT(c.at("limiter_inserts"), 0);
+  EXPECT_GE(c.at("limiter_inserts"), 400 - 16 - 2 * 64);
+  EXPECT_LE(c.at("limiter_inserts"), 400 + 16 + 2 * 64);
+  EXPECT_EQ(c.at("rejected"), 0);
+  EXPECT_EQ(c.at("duplicates"), 0);
+  EXPECT_EQ(c.at("gaps"), 0);
+
+  // And it all went over the veth: host A's end received and sent the run's traffic.
+  const std::string stats = "/sys/class/net/" + hosts.if_a + "/statistics/";
+  EXPECT_GT(Counter(hosts.SysFile(hosts.ns_a, stats + "rx_bytes")), 10000);
+  EXPECT_GT(Counter(hosts.SysFile(hosts.ns_a, stats + "tx_bytes")), 10000);
+}
+
+}  // namespace

@@ -25,16 +25,16 @@
 #include <thread>
 #include <vector>
 
+#include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using dfc::testing::CsvRows;
+using dfc::testing::ReadCsv;
+using dfc::testing::ReplayCounters;
+using dfc::testing::Slurp;
 
 // A domain id of its own per test (DDS ports are per domain), from the pid and a counter.
 int UniqueDomain() {
@@ -108,53 +108,6 @@ bool WaitFor(const std::function<bool()>& pred, double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return pred();
-}
-
-// "key value" pairs of the replay's last "stopped;" line.
-std::map<std::string, long long> ReplayCounters(const std::string& replay_log) {
-  std::map<std::string, long long> out;
-  const std::string text = Slurp(replay_log);
-  const std::size_t at = text.rfind("replay: stopped;");
-  if (at == std::string::npos) return out;
-  std::istringstream in(text.substr(at + 16, text.find('\n', at) - at - 16));
-  std::string key;
-  long long value;
-  while (in >> key >> value) out[key] = value;
-  return out;
-}
-
-struct CsvRows {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  double At(std::size_t r, const std::string& column) const {
-    for (std::size_t c = 0; c < header.size(); ++c) {
-      if (header[c] == column) return rows[r][c];
-    }
-    ADD_FAILURE() << "no column " << column;
-    return 0;
-  }
-};
-
-CsvRows ReadCsv(const std::string& path) {
-  CsvRows t;
-  std::istringstream in(Slurp(path));
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    return cells;
-  };
-  if (!std::getline(in, line)) return t;
-  t.header = split(line);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<double> row;
-    for (const auto& c : split(line)) row.push_back(c.empty() ? NAN : std::stod(c));
-    t.rows.push_back(row);
-  }
-  return t;
 }
 
 // A small, fast job: FQL, [64, 64], batch 64, on the two-route maze.

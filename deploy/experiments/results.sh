@@ -61,6 +61,7 @@ for agent in fql dfc; do
   run="$OUT/o2o/$TWO/$agent"
   if [[ ! -f "$run/eval.csv" ]]; then
     rm -rf "$run"
+    mkdir -p "$(dirname "$run")"
     "$DFC" launch --env "$TWO" --agent "$agent" --preset cpu-small --dataset "$OUT/data/tworoute.npz" \
       --set eval_every=1000 --set eval_episodes=20 --actors 2 \
       --offline-steps "$O2O_OFFLINE" --online-steps "$O2O_ONLINE" --out "$run" --domain 91 \
@@ -72,24 +73,28 @@ done
 python3 - "$OUT" "$SEEDS" "$AGENTS" "$MEDIUM" "$TWO" <<'PY'
 import json, os, statistics, sys, csv
 out, seeds, agents, medium, two = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4], sys.argv[5]
-print("| task | " + " | ".join(a.upper() for a in agents) + " |")
-print("|---|" + "---:|" * len(agents))
-for env in (medium, two):
-    cells = []
-    for a in agents:
-        vals = []
-        for s in seeds:
-            p = os.path.join(out, "offline", env, f"{a}-s{s}", "final.json")
-            if os.path.exists(p):
-                vals.append(json.load(open(p))["success"])
-        if vals:
-            sd = statistics.pstdev(vals) if len(vals) > 1 else 0.0
-            cells.append(f"{statistics.mean(vals):.1f} ± {sd:.1f} (n={len(vals)})")
-        else:
-            cells.append("–")
-    print(f"| {env} | " + " | ".join(cells) + " |")
-print()
-print("| offline-to-online on " + two + " | before online | after online |")
+for key, title, digits in (("success", "final success (%, 50 episodes)", 1),
+                           ("return_mean", "final mean return (undiscounted)", 1)):
+    print(f"**Offline, {title}**, mean ± std over seeds:\n")
+    print("| task | " + " | ".join(a.upper() for a in agents) + " |")
+    print("|---|" + "---:|" * len(agents))
+    for env in (medium, two):
+        cells = []
+        for a in agents:
+            vals = []
+            for s in seeds:
+                p = os.path.join(out, "offline", env, f"{a}-s{s}", "final.json")
+                if os.path.exists(p):
+                    vals.append(json.load(open(p))[key])
+            if vals:
+                sd = statistics.pstdev(vals) if len(vals) > 1 else 0.0
+                cells.append(f"{statistics.mean(vals):.{digits}f} ± {sd:.{digits}f} (n={len(vals)})")
+            else:
+                cells.append("–")
+        print(f"| {env} | " + " | ".join(cells) + " |")
+    print()
+print("**Offline-to-online** on " + two + " (dfc launch, 2 actors), success % and mean return:\n")
+print("| agent | before online | after online |")
 print("|---|---:|---:|")
 for a in ("fql", "dfc"):
     p = os.path.join(out, "o2o", two, a, "eval.csv")
@@ -98,7 +103,9 @@ for a in ("fql", "dfc"):
     rows = list(csv.DictReader(open(p)))
     off = [r for r in rows if float(r.get("online", 0)) < 0.5]
     on = [r for r in rows if float(r.get("online", 0)) >= 0.5]
-    b = f"{float(off[-1]['success']):.1f} (step {off[-1]['step']})" if off else "–"
-    e = f"{float(on[-1]['success']):.1f} (step {on[-1]['step']})" if on else "–"
+    b = (f"{float(off[-1]['success']):.1f} %, return {float(off[-1]['return_mean']):.1f} "
+         f"(step {off[-1]['step']})") if off else "–"
+    e = (f"{float(on[-1]['success']):.1f} %, return {float(on[-1]['return_mean']):.1f} "
+         f"(step {on[-1]['step']})") if on else "–"
     print(f"| {a.upper()} | {b} | {e} |")
 PY

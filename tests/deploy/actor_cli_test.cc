@@ -16,37 +16,14 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/run_dfc.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string stdout_text;
-  std::string output;  // stderr: progress and messages
-};
+using dfc::testing::CommandResult;
 
-std::string Slurp(const std::string& path);
-
-// Runs dfc with stdout captured (JSON) and stderr kept apart in a file.
-CommandResult RunDfc(const std::string& args) {
-  CommandResult run;
-  char err_path[] = "/tmp/dfc_cli_stderr_XXXXXX";
-  const int fd = mkstemp(err_path);
-  if (fd < 0) return run;
-  close(fd);
-  const std::string command = std::string(DFC_BINARY) + " " + args + " 2>" + err_path;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.stdout_text.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.output = Slurp(err_path);
-  std::remove(err_path);
-  return run;
-}
+CommandResult RunDfc(const std::string& args) { return dfc::testing::RunCommand(DFC_BINARY, args); }
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -21,42 +21,17 @@
 
 #include "common/dds/config.h"
 #include "common/dds/dds_bus.h"
+#include "tests/support/run_dfc.h"
 
 namespace {
 
 using dfc::transport::ProcessStatus;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string stdout_text;
-  std::string output;  // stderr
-};
+using dfc::testing::CommandResult;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// Runs dfc with stdout captured and stderr kept apart in a file. CYCLONEDDS_URI is removed so
-// the monitor takes dfc's loopback config, as this process's bus does.
+// CYCLONEDDS_URI is removed so the monitor takes dfc's loopback config, as this process's bus does.
 CommandResult RunDfc(const std::string& args) {
-  CommandResult run;
-  char err_path[] = "/tmp/dfc_monitor_stderr_XXXXXX";
-  const int fd = mkstemp(err_path);
-  if (fd < 0) return run;
-  close(fd);
-  const std::string command =
-      "env -u CYCLONEDDS_URI " + std::string(DFC_BINARY) + " " + args + " 2>" + err_path;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.stdout_text.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.output = Slurp(err_path);
-  std::remove(err_path);
-  return run;
+  return dfc::testing::RunCommand(DFC_BINARY, args, "env -u CYCLONEDDS_URI");
 }
 
 int TestDomainId() { return 150 + static_cast<int>(getpid() % 50); }

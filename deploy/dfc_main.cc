@@ -14,9 +14,9 @@
 #include "deploy/eval_cmd.h"
 #include "deploy/inspect_cmd.h"
 #include "deploy/launch_cmd.h"
-#include "deploy/report_cmd.h"
 #include "deploy/monitor_cmd.h"
 #include "deploy/plot_cmd.h"
+#include "deploy/report_cmd.h"
 #include "deploy/role_cmds.h"
 #include "deploy/train_cmd.h"
 

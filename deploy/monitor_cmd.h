@@ -21,7 +21,7 @@
 // Cyclone's own tool sees the same domain. With the run's config and tag, ddsperf appears in
 // dfc monitor's "other DDS participants", which shows whether a host can join the run at all:
 //
-//   export CYCLONEDDS_URI="file://deploy/cyclonedds-local.xml,<Discovery><Tag>myrun</Tag></Discovery>"
+//   export CYCLONEDDS_URI="file://deploy/cyclonedds-local.xml,<Discovery><Tag>T</Tag></Discovery>"
 //   ddsperf -i 43 -D 10 sanity
 //
 // and a ping / pong pair measures the link's latency (per-second percentiles; ~12 us median on

@@ -10,7 +10,20 @@
 //             reader thread taking; `lost` counts batches keep-last replaced (0 expected).
 // Both ends are buses in this process, each its own Cyclone domain instance talking over loopback
 // UDP (common/dds/participant.h): the network path of two processes on one host, without a
-// second process. Figures between processes and hosts come with `dfc launch`.
+// second process.
+// The role cases run the real roles as processes of this binary (unique --tag per case, data and
+// logs in a /tmp directory removed at the end), each against a baseline measured in the same run:
+//   learner   gradient steps/s of the same agent and config (default FQL, cpu-small: [256, 256],
+//             batch 256, on random obs 29 / act 8 data), (a) sampling a replay::ReplayTable in
+//             process (`dfc train`'s loop) and (b) learner::LearnerProcess, the `dfc learner`
+//             code, fed by a `dfc replay` process through the credit protocol with prefetch;
+//             the ratio b / a (target >= 0.95), per OpenMP thread count, from interleaved rounds
+//             (a, b, b, a, ...) so drifting load weighs on both;
+//   actors    env steps/s of N `dfc actor` processes (OMP_WAIT_POLICY=passive, as `dfc launch`
+//             starts them) collecting into this process, which plays the learner (weights,
+//             collect = 1) and the replay (drains the transitions); aggregate and per actor,
+//             against one thread stepping env + policy with no DDS (the bare loop).
+// --cases picks among latency, batches, learner, actors.
 #pragma once
 
 #include <CLI/CLI.hpp>

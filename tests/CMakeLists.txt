@@ -72,6 +72,10 @@ add_dependencies(actor_cli_test dfc)
 dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(monitor_cli_test dfc)
+# `dfc bench dds` at tiny sizes: a replay process and actor processes over loopback DDS.
+dfc_test(deploy/bench_dds_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_dds_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(bench_dds_cli_test dfc)
 
 # Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
 dfc_test(integration/launch_test.cc)

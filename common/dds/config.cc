@@ -47,33 +47,6 @@ Status CheckConfigFiles(const std::string& config) {
 
 }  // namespace
 
-std::string XmlEscape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning tuning) {
   // Port numbers are 7400 + 250 * domain + 2 * index + 11 at most: beyond index 119 one domain's
   // ports run into the next one's.

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/status.h"
+#include "common/xml_escape.h"
 
 namespace dfc::dds {
 
@@ -42,7 +43,6 @@ std::string LocalConfigXml(const std::string& tag, int max_participants,
 StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const std::string& tag,
                                    int domain_id);
 
-// `text` with XML's five special characters escaped, for element text and attribute values.
-std::string XmlEscape(const std::string& text);
+using ::dfc::XmlEscape;  // common/xml_escape.h
 
 }  // namespace dfc::dds

@@ -9,12 +9,12 @@
 #include <string>
 
 #include "common/plot/canvas.h"
+#include "common/xml_escape.h"
 
 namespace dfc::plot {
 
 std::string RenderSvg(const Canvas& canvas);
 
-// `text` with & < > " ' replaced by their XML entities, safe in element content and attributes.
-std::string XmlEscape(const std::string& text);
+using ::dfc::XmlEscape;  // common/xml_escape.h
 
 }  // namespace dfc::plot

@@ -510,6 +510,108 @@ void Sgemm(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a,
   PackedGemm(ks, pr, threads);
 }
 
+namespace {
+
+// Narrow B (n <= kSmallNMax) is "packed" as its transpose, n x k, which the dot kernel reads.
+bool PackedIsSmallN(const gemm_internal::KernelSet& ks, int n) {
+  return n <= gemm_internal::kSmallNMax && ks.small_n_dot != nullptr;
+}
+
+}  // namespace
+
+std::size_t SgemmPackedBSize(int k, int n) {
+  using namespace gemm_internal;
+  const KernelSet& ks = ActiveKernels();
+  // Rounded up to whole cache lines, so that packed forms laid end to end stay 64-byte aligned.
+  const std::size_t floats = PackedIsSmallN(ks, n)
+                                 ? static_cast<std::size_t>(n) * k
+                                 : static_cast<std::size_t>(k) * ((n + ks.nr - 1) / ks.nr * ks.nr);
+  return (floats + 15) / 16 * 16;
+}
+
+void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, int part,
+                int parts) {
+  using namespace gemm_internal;
+  const KernelSet& ks = ActiveKernels();
+  if (k <= 0 || n <= 0) return;
+  if (PackedIsSmallN(ks, n)) {
+    if (part != 0) return;  // n * k floats: one share
+    for (int j = 0; j < n; ++j) {
+      for (int p = 0; p < k; ++p) {
+        packed[static_cast<std::size_t>(j) * k + p] =
+            tb == Trans::kNo ? b[static_cast<std::ptrdiff_t>(p) * ldb + j]
+                             : b[static_cast<std::ptrdiff_t>(j) * ldb + p];
+      }
+    }
+    return;
+  }
+  const Problem pr{Trans::kNo, tb, 0, n, k, 1.0f, nullptr, 0, b, ldb, 0.0f, nullptr, 0, nullptr};
+  const Packers pk = PackersFor(ks);
+  const int panels = (n + ks.nr - 1) / ks.nr;
+  const int kc_max = KcFor(k);
+  int q_begin, q_end;
+  SplitRange(panels, parts, part, &q_begin, &q_end);
+  // Block pc (k rows [pc, pc + kc)) at pc * panels * nr; panel q of it at q * kc * nr, as
+  // PackedBody's shared panel holds it.
+  for (int pc = 0; pc < k; pc += kc_max) {
+    const int kc = std::min(kc_max, k - pc);
+    pk.pack_b(ks, pr, pc, kc, 0, n, q_begin, q_end,
+              packed + static_cast<std::size_t>(pc) * panels * ks.nr);
+  }
+}
+
+void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float* packed,
+                       float beta, float* c, int ldc, const float* bias) {
+  using namespace gemm_internal;
+  if (m <= 0 || n <= 0) return;
+  const Problem pr{Trans::kNo, Trans::kNo, m, n, k, 1.0f, a, lda, nullptr, 0, beta, c, ldc, bias};
+  if (k <= 0) {
+    ScaleOnly(pr);
+    return;
+  }
+  const KernelSet& ks = ActiveKernels();
+  if (PackedIsSmallN(ks, n)) {
+    ks.small_n_dot(m, n, k, 1.0f, a, lda, packed, k, beta, c, ldc, bias);
+    return;
+  }
+  const Packers pk = PackersFor(ks);
+  const int mr = ks.mr, nr = ks.nr;
+  const int panels = (n + nr - 1) / nr;
+  const int kc_max = KcFor(k);
+  const int mc_max = std::max(mr, g_mc / mr * mr);
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
+  // Same per-element order as PackedBody: k blocks in sequence, bias and beta with the first.
+  for (int ic = 0; ic < m; ic += mc_max) {
+    const int mc = std::min(mc_max, m - ic);
+    for (int pc = 0; pc < k; pc += kc_max) {
+      const int kc = std::min(kc_max, k - pc);
+      const bool first = pc == 0;
+      const float beta_k = first ? beta : 1.0f;
+      pk.pack_a(ks, pr, ic, mc, pc, kc, a_pack);
+      const float* block = packed + static_cast<std::size_t>(pc) * panels * nr;
+      for (int q = 0; q < panels; ++q) {
+        const int j0 = q * nr;
+        const int cols = std::min(nr, n - j0);
+        const float* bp = block + static_cast<std::size_t>(q) * kc * nr;
+        const float* bias_q = first && bias != nullptr ? bias + j0 : nullptr;
+        for (int ir = 0; ir < mc; ir += mr) {
+          ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir), cols,
+                   1.0f, beta_k, bias_q, c + static_cast<std::ptrdiff_t>(ic + ir) * ldc + j0, ldc);
+        }
+      }
+    }
+  }
+}
+
+void SgemmReserveSerial() {
+  using namespace gemm_internal;
+  const KernelSet& ks = ActiveKernels();
+  const int mc_max = std::max(ks.mr, g_mc / ks.mr * ks.mr);
+  ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
+}
+
+int SgemmRowUnit() { return gemm_internal::ActiveKernels().mr; }
+
 std::string SgemmKernelName() { return gemm_internal::ActiveKernels().name; }
 
 }  // namespace dfc::nn

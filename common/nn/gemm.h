@@ -46,6 +46,29 @@ inline void Gemm(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, i
   }
 }
 
+// Pre-packed op(B), for many products with one B: a layer's kernel streamed past the row blocks of
+// one inference call (Mlp<float>::Infer). The packed form is exactly what Sgemm builds internally,
+// so SgemmPackedSerial(m, A, packed) is bitwise equal to Sgemm(m, A, B) for every m > 4 (Sgemm's
+// few-row kernel, m <= 4, sums in another order), and independent of how the rows are split.
+//
+// SgemmPackedBSize: floats the packed form of a k x n op(B) needs (a multiple of 16, so forms laid
+// end to end in one buffer keep its alignment); `packed` must be 64-byte aligned. SgemmPackB packs
+// the share `part` of `parts` of it (parts threads may pack one B together, each its own share).
+// SgemmPackedSerial: C[m x n] = op(A)[m x k] * B + beta * C (+ bias), op(A) = A (lda >= k), on the
+// calling thread only; allocates nothing once the thread's packing buffer exists.
+std::size_t SgemmPackedBSize(int k, int n);
+void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, int part = 0,
+                int parts = 1);
+void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float* packed,
+                       float beta, float* c, int ldc, const float* bias = nullptr);
+// Allocates the calling thread's packing buffer for SgemmPackedSerial now, if it has none: called
+// by every thread of a parallel region before its work is shared out, so that a thread which got
+// no work on the first call does not allocate on a later one.
+void SgemmReserveSerial();
+// The packed kernel's row unit (its micro-tile height, e.g. 14): row blocks that are multiples of
+// it waste no lanes.
+int SgemmRowUnit();
+
 // Which float micro-kernel Sgemm uses on this CPU, e.g. "avx512 14x32" or "generic 4x16", for
 // benchmark reports.
 std::string SgemmKernelName();

@@ -1,8 +1,11 @@
 #include "common/nn/mlp.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 
 #include "common/check.h"
@@ -12,6 +15,11 @@
 #include "common/nn/row_blocks.h"
 
 namespace dfc::nn {
+
+namespace {
+// Calls of at most this many rows take the layered path (Sgemm's few-row kernel, as Forward).
+constexpr int kFewRows = 4;
+}  // namespace
 
 std::string MlpSpec::DebugString() const {
   std::ostringstream out;
@@ -91,9 +99,21 @@ InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
   DFC_CHECK(max_rows > 0) << "workspace needs at least one row";
   InferenceWorkspace<T> ws;
   ws.max_rows_ = max_rows;
-  const std::size_t n = static_cast<std::size_t>(max_rows) * spec_.max_width();
+  // float: the ping-pong buffers serve only the few-row path; larger calls run fused.
+  const int layered_rows = std::is_same_v<T, float> ? std::min(max_rows, kFewRows) : max_rows;
+  const std::size_t n = static_cast<std::size_t>(layered_rows) * spec_.max_width();
   ws.a_ = AlignedBuffer<T>(n);
   ws.b_ = AlignedBuffer<T>(n);
+  if constexpr (std::is_same_v<T, float>) {
+    std::size_t total = 0;
+    for (const Hidden& layer : hidden_) {
+      ws.packed_offset_.push_back(total);
+      total += SgemmPackedBSize(layer.linear.in, layer.linear.out);
+    }
+    ws.packed_offset_.push_back(total);
+    total += SgemmPackedBSize(output_.in, output_.out);
+    ws.packed_ = AlignedBuffer<float>(total);
+  }
   return ws;
 }
 
@@ -199,8 +219,129 @@ void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
 
 template <typename T>
 void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
+  if (std::is_same_v<T, float> && rows > kFewRows) PackForInference(ws);
+  InferPacked(x, rows, y, ws);
+}
+
+template <typename T>
+void Mlp<T>::PackForInference(InferenceWorkspace<T>& ws) const {
+  if constexpr (std::is_same_v<T, float>) {
+    DFC_CHECK(ws.packed_offset_.size() == hidden_.size() + 1)
+        << "inference workspace made for another network";
+    const int layers = static_cast<int>(hidden_.size()) + 1;
+    auto pack = [&](long unit) {
+      const int l = static_cast<int>(unit % layers), part = static_cast<int>(unit / layers);
+      const Linear<T>& lin = l < static_cast<int>(hidden_.size()) ? hidden_[l].linear : output_;
+      SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out,
+                 ws.packed_.data() + ws.packed_offset_[l], part, 2);
+    };
+    // Two shares per layer: the copy is ~1 MB per 512-wide layer, worth both cores when the
+    // network is large (the threshold keeps a parallel region out of the small actors' calls).
+    dfc::MaybeParallelFor(2L * layers, params_.values().size() > (1u << 18), pack);
+  }
+}
+
+template <typename T>
+void Mlp<T>::InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
   DFC_CHECK(rows > 0 && rows <= ws.max_rows_)
       << "Infer of " << rows << " rows on a workspace sized for " << ws.max_rows_;
+  if constexpr (std::is_same_v<T, float>) {
+    if (rows > kFewRows) {
+      InferFused(x, rows, y, ws);
+      return;
+    }
+  }
+  InferLayered(x, rows, y, ws);
+}
+
+namespace {
+
+// Per-thread row-block activations of the fused inference path: grow-only, so steady state never
+// allocates.
+struct FusedBlockBuffers {
+  AlignedBuffer<float> a, b;
+  void Ensure(std::size_t size) {
+    if (a.size() < size) a = AlignedBuffer<float>(size);
+    if (b.size() < size) b = AlignedBuffer<float>(size);
+  }
+};
+thread_local FusedBlockBuffers t_fused;
+
+// Rows per fused block, in units of the GEMM's micro-tile height: 8 x 14 = 112 rows of 512 floats
+// is 224 KiB per activation buffer, so a block's input, output and A packing stay in L2 while a
+// layer's packed kernel streams past from L3.
+constexpr int kFusedPanels = 8;
+
+}  // namespace
+
+template <typename T>
+void Mlp<T>::InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const {
+  if constexpr (std::is_same_v<T, float>) {
+    const int unit = SgemmRowUnit();
+    const int panels = (rows + unit - 1) / unit;
+    int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
+    // Below ~1 MFLOP a parallel region costs more than a second core gains (as in Sgemm).
+    if (2.0 * rows * MacsPerRow() < 1.0e6) threads = 1;
+    int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
+    if (threads > 1) {
+      // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
+      blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
+    }
+    const std::size_t block_floats =
+        static_cast<std::size_t>(kFusedPanels) * unit * spec_.max_width();
+    auto run_block = [&](int blk) {
+      const int p0 = static_cast<int>(static_cast<long>(panels) * blk / blocks);
+      const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
+      const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit), n = r1 - r0;
+      if (n <= 0) return;
+      float* out = t_fused.a.data();
+      float* next = t_fused.b.data();
+      const float* in = x + static_cast<std::size_t>(r0) * spec_.input_dim;
+      int ld = spec_.input_dim;
+      for (std::size_t l = 0; l < hidden_.size(); ++l) {
+        const Hidden& layer = hidden_[l];
+        const int width = layer.linear.out;
+        SgemmPackedSerial(n, width, layer.linear.in, in, ld,
+                          ws.packed_.data() + ws.packed_offset_[l], 0.0f, out, width,
+                          params_.value(layer.linear.b));
+        const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+        const float* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
+        for (int i = 0; i < n; ++i) {
+          float* h = out + static_cast<std::size_t>(i) * width;
+          GeluForward(h, width, h, static_cast<float*>(nullptr));
+          if (gamma != nullptr)
+            LayerNormRowForward(h, width, gamma, beta, static_cast<float*>(nullptr), h);
+        }
+        in = out;
+        ld = width;
+        std::swap(out, next);
+      }
+      SgemmPackedSerial(n, output_.out, output_.in, in, ld,
+                        ws.packed_.data() + ws.packed_offset_[hidden_.size()], 0.0f,
+                        y + static_cast<std::size_t>(r0) * output_.out, output_.out,
+                        params_.value(output_.b));
+    };
+    auto reserve = [&] {
+      t_fused.Ensure(block_floats);
+      SgemmReserveSerial();
+    };
+    if (threads > 1 && blocks > 1) {
+#pragma omp parallel num_threads(threads)
+      {
+        reserve();  // every thread, whether or not it gets a block this time
+        // Dynamic: a core that goes missing for a while (this VM) leaves its blocks to the other.
+#pragma omp for schedule(dynamic, 1)
+        for (int blk = 0; blk < blocks; ++blk) run_block(blk);
+      }
+    } else {
+      reserve();
+      for (int blk = 0; blk < blocks; ++blk) run_block(blk);
+    }
+  }
+}
+
+template <typename T>
+void Mlp<T>::InferLayered(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
   const T* in = x;
   T* out = ws.a_.data();
   T* next = ws.b_.data();

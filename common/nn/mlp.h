@@ -70,7 +70,10 @@ class MlpWorkspace {
   AlignedBuffer<T> partials_;         // per-row-block partial sums for bias / LayerNorm grads
 };
 
-// Two ping-pong activation buffers for Mlp::Infer, sized once for max_rows.
+// What Mlp::Infer needs, sized once for max_rows. float: every layer's kernel in the GEMM's packed
+// form (packed by Infer / PackForInference) and ping-pong buffers for the few-row path; the row
+// blocks of the fused path live in per-thread buffers of the nn core. double: two ping-pong
+// activation buffers of max_rows rows.
 template <typename T>
 class InferenceWorkspace {
  public:
@@ -80,6 +83,8 @@ class InferenceWorkspace {
   friend class Mlp<T>;
   int max_rows_ = 0;
   AlignedBuffer<T> a_, b_;
+  AlignedBuffer<float> packed_;             // float only: all layers' packed kernels
+  std::vector<std::size_t> packed_offset_;  // per layer (hidden layers, then the output layer)
 };
 
 template <typename T>
@@ -109,8 +114,17 @@ class Mlp {
   // input_dim) when dx is not null. Overwrites the workspace's caches.
   void Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode = GradMode::kAccumulate);
 
-  // Inference forward: y (rows x output_dim) for x, no caches.
+  // Inference forward: y (rows x output_dim) for x, no caches. Bitwise equal to Forward for the
+  // same rows. float, rows > 4: fused row blocks, each taken through every layer while it is in
+  // L2 (GEMM, GELU, LayerNorm), the blocks spread over OpenMP threads; the kernels are packed into
+  // ws first.
   void Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
+
+  // Infer split in two, for many calls with unchanged parameters (the K steps of an ODE): pack the
+  // kernels into ws once, then InferPacked any number of times. InferPacked after the parameters
+  // changed would use the old ones: pack again after every update.
+  void PackForInference(InferenceWorkspace<T>& ws) const;
+  void InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
 
   // Multiply-add count of one forward row (2x this is its FLOPs).
   double MacsPerRow() const;
@@ -127,6 +141,9 @@ class Mlp {
     std::size_t gamma = 0;  // LayerNorm scale offset (LayerNorm only)
     std::size_t beta = 0;   // LayerNorm bias offset (LayerNorm only)
   };
+
+  void InferLayered(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
+  void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
 
   MlpSpec spec_;
   ParamSet<T> params_;

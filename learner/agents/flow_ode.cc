@@ -12,6 +12,7 @@ void EulerIntegrate(const nn::Mlp<T>& field, int rows, int cond_dim, int x_dim, 
                     T* x, T* velocity, nn::InferenceWorkspace<T>& ws) {
   const int width = cond_dim + x_dim + 1;
   const T dt = T(1) / static_cast<T>(steps);
+  field.PackForInference(ws);  // the field is fixed over the steps: its kernels are packed once
   for (int k = 0; k < steps; ++k) {
     const T t = static_cast<T>(k) * dt;
     for (int r = 0; r < rows; ++r) {
@@ -19,7 +20,7 @@ void EulerIntegrate(const nn::Mlp<T>& field, int rows, int cond_dim, int x_dim, 
       for (int d = 0; d < x_dim; ++d) row[d] = x[static_cast<long>(r) * x_dim + d];
       row[x_dim] = t;
     }
-    field.Infer(input, rows, velocity, ws);
+    field.InferPacked(input, rows, velocity, ws);
     const long n = static_cast<long>(rows) * x_dim;
     for (long i = 0; i < n; ++i) x[i] += dt * velocity[i];
   }

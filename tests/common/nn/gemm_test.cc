@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
 
+#include "common/aligned_buffer.h"
 #include "common/nn/gemm_kernels.h"
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
@@ -199,6 +201,47 @@ TEST(GemmTest, BitwiseIdenticalForOneAndTwoThreads) {
       }
     }
   }
+}
+
+// The pre-packed B path against Sgemm: bitwise equal for m > 4 (several k blocks, ragged n, the
+// narrow dot-kernel case, beta 0 and 1, B transposed or not), whatever the row split of the calls
+// and however many shares the packing was done in; with the AVX-512 and the generic kernels.
+TEST(GemmTest, PackedSerialEqualsSgemmBitwise) {
+  const Shape shapes[] = {{5, 512, 512}, {300, 130, 39},  {140, 8, 512},
+                          {97, 1, 600},  {113, 600, 700}, {29, 33, 1}};
+  for (const bool generic : {false, true}) {
+    gemm_internal::ForceGenericKernels(generic);
+    for (Trans tb : {Trans::kNo, Trans::kYes}) {
+      for (const Shape& s : shapes) {
+        for (const float beta : {0.0f, 1.0f}) {
+          const Operands op(Trans::kNo, tb, s.m, s.n, s.k, 17 + s.m + s.k);
+          std::vector<float> want = op.c, got = op.c;
+          op.Run(1.0f, beta, true, want);
+          AlignedBuffer<float> packed(SgemmPackedBSize(s.k, s.n));
+          const int parts = 1 + (s.m % 3);
+          for (int part = 0; part < parts; ++part) {
+            SgemmPackB(tb, s.k, s.n, op.b.data(), op.ldb, packed.data(), part, parts);
+          }
+          // Rows in two uneven calls, split at a micro-tile boundary (as the fused MLP path splits
+          // them): no row's result may depend on which call computed it. (The generic kernel's
+          // compiled partial-tile variants may contract multiply-adds differently, so a split
+          // inside a tile is only required to agree for AVX-512.)
+          const int unit = SgemmRowUnit();
+          const int split = std::min(s.m, (s.m / 3 + unit - 1) / unit * unit);
+          SgemmPackedSerial(split, s.n, s.k, op.a.data(), op.lda, packed.data(), beta, got.data(),
+                            s.n, op.bias.data());
+          if (split < s.m) {
+            SgemmPackedSerial(s.m - split, s.n, s.k, op.a.data() + split * op.lda, op.lda,
+                              packed.data(), beta, got.data() + split * s.n, s.n, op.bias.data());
+          }
+          ASSERT_EQ(std::memcmp(want.data(), got.data(), want.size() * sizeof(float)), 0)
+              << "m=" << s.m << " n=" << s.n << " k=" << s.k << " tb=" << (tb == Trans::kYes)
+              << " beta=" << beta << " generic=" << generic;
+        }
+      }
+    }
+  }
+  gemm_internal::ForceGenericKernels(false);
 }
 
 TEST(GemmTest, RunsSingleThreadedInsideParallelRegion) {

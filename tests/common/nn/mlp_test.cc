@@ -159,6 +159,40 @@ TEST(MlpTest, InferEqualsTrainingForward) {
   for (int j = 0; j < 8; ++j) EXPECT_NEAR(y1[j], y[17 * 8 + j], 1e-5f * (1 + std::abs(y1[j])));
 }
 
+// The fused inference path (row blocks through every layer) against the layered training forward:
+// bitwise equal for row counts that leave partial micro-tiles and blocks, for narrow (dot kernel)
+// and wide (packed kernel) outputs, with and without LayerNorm, on 1 and 2 threads; and
+// InferPacked after one PackForInference equals Infer.
+TEST(MlpTest, FusedInferEqualsTrainingForwardForAnyRowsAndThreads) {
+  const int saved = omp_get_max_threads();
+  for (const bool ln : {false, true}) {
+    for (const int out : {1, 51}) {
+      const MlpSpec spec{.input_dim = 39, .hidden = {96, 80}, .output_dim = out, .layer_norm = ln};
+      Mlp<float> mlp(spec, 21);
+      const int max_rows = 700;
+      auto x = RandomVector<float>(22, max_rows * 39);
+      auto ws = mlp.MakeWorkspace(max_rows);
+      auto iws = mlp.MakeInferenceWorkspace(max_rows);
+      std::vector<float> y(max_rows * out), yp(max_rows * out);
+      for (const int rows : {5, 13, 15, 112, 257, 700}) {
+        const float* yt = mlp.Forward(x.data(), rows, ws);
+        for (const int threads : {1, 2}) {
+          omp_set_num_threads(threads);
+          mlp.Infer(x.data(), rows, y.data(), iws);
+          mlp.PackForInference(iws);
+          mlp.InferPacked(x.data(), rows, yp.data(), iws);
+          for (int i = 0; i < rows * out; ++i) {
+            ASSERT_EQ(y[i], yt[i]) << "ln " << ln << " out " << out << " rows " << rows
+                                   << " threads " << threads << " at " << i;
+            ASSERT_EQ(yp[i], yt[i]) << i;
+          }
+        }
+      }
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
 TEST(MlpTest, BitwiseIdenticalForOneAndTwoThreads) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};

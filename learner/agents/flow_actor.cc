@@ -84,12 +84,23 @@ double FlowActor<T>::ComputeBcFlowGrad(const T* obs, const T* actions, Rng& rng)
 
 template <typename T>
 void FlowActor<T>::ComputeDistillTarget(const T* obs, Rng& rng) {
+  DrawDistillNoise(obs, rng);
+  IntegrateDistillTarget();
+}
+
+template <typename T>
+void FlowActor<T>::DrawDistillNoise(const T* obs, Rng& rng) {
   const int s = o_.obs_dim, a = o_.action_dim;
   // eps: the one-step policy's noise and the ODE's start, shared (FQL).
   FillNormal(rng, a_bc_.data(), static_cast<long>(batch_) * a);
   PutColumns(pi_input_.data(), s + a, 0, obs, s, batch_);
   PutColumns(pi_input_.data(), s + a, s, a_bc_.data(), a, batch_);
   PutColumns(ode_input_.data(), s + a + 1, 0, obs, s, batch_);
+}
+
+template <typename T>
+void FlowActor<T>::IntegrateDistillTarget() {
+  const int s = o_.obs_dim, a = o_.action_dim;
   EulerIntegrate(bc_flow_, batch_, s, a, o_.flow_steps, ode_input_.data(), a_bc_.data(),
                  ode_velocity_.data(), ode_ws_);
   for (long i = 0; i < static_cast<long>(batch_) * a; ++i)

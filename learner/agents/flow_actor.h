@@ -6,11 +6,15 @@
 // Call order within one agent step:
 //   ComputeBcFlowGrad(s, a)          -> BC flow loss; gradients into v_theta (from current params)
 //   ComputeDistillTarget(s)          -> fresh eps, a_bc = clip(ODE_theta(s, eps)), no gradient
+//                                       (or DrawDistillNoise, then IntegrateDistillTarget any
+//                                       time before BackwardOneStep)
 //   ForwardOneStep(s)                -> mu(s, eps) with caches; a_pi = clip(mu) for the critic
 //   (the agent evaluates its critic at (s, a_pi) and computes dQ/da_pi)
 //   BackwardOneStep(dq_da)           -> distillation loss; gradients into mu_omega
 //   AdamStep()                       -> one Adam step for each of the two networks
-// Owns both networks, their Adams and every buffer for its batch size. Not thread-safe.
+// Owns both networks, their Adams and every buffer for its batch size. Not thread-safe, except
+// that Act may run beside ComputeBcFlowGrad and IntegrateDistillTarget (disjoint networks and
+// buffers; FQL's step does so).
 #pragma once
 
 #include <memory>
@@ -35,6 +39,10 @@ class FlowActor {
 
   double ComputeBcFlowGrad(const T* obs, const T* actions, Rng& rng);
   void ComputeDistillTarget(const T* obs, Rng& rng);
+  // ComputeDistillTarget in two: draw eps (which ForwardOneStep needs), then integrate the ODE
+  // (which only BackwardOneStep needs), so that the ODE can run beside other work.
+  void DrawDistillNoise(const T* obs, Rng& rng);
+  void IntegrateDistillTarget();
   // Returns a_pi = clip(mu(s, eps), -1, 1), B x A, valid until the next call.
   const T* ForwardOneStep(const T* obs);
   // dq_da: dLoss_q / d a_pi (B x A), i.e. the gradient of the Q part of the actor loss (for

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "common/nn/polyak.h"
+#include "common/parallel.h"
 #include "learner/agents/rows.h"
 #include "learner/agents/state.h"
 #include "learner/losses.h"
@@ -63,51 +64,67 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   DFC_CHECK(batch.rows == o_.batch_size)
       << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
   const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim;
-  // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', clip(mu(s', eps'))).
-  actor_.Act(batch.next_observations, B, next_action_.data(), rng_);
-  PutCondition(batch.next_observations, next_action_.data(), B, 1, s, a, s + a, next_sa_.data());
-  for (int i = 0; i < B; ++i) y_[i] = o_.q_agg_min ? INFINITY : T(0.0);
-  for (auto& target : targets_) {
-    target.Infer(next_sa_.data(), B, q_target_.data(), infer_ws_);
-    for (int i = 0; i < B; ++i) {
-      y_[i] = o_.q_agg_min ? std::min(y_[i], q_target_[i]) : y_[i] + q_target_[i] / o_.num_critics;
-    }
-  }
-  const T gamma = static_cast<T>(o_.discount);
-  for (int i = 0; i < B; ++i) y_[i] = batch.rewards[i] + gamma * batch.masks[i] * y_[i];
+  // Two streams drawn from the agent's: the critic half and the actor half below may run at once,
+  // and each must see the same numbers whichever runs first.
+  Rng critic_rng = rng_.Split();
+  Rng actor_rng = rng_.Split();
 
-  // Critic loss: the mean of the members' MSEs.
-  PutCondition(batch.observations, batch.actions, B, 1, s, a, s + a, sa_.data());
-  double critic_loss = 0, q_mean = 0;
-  for (int k = 0; k < o_.num_critics; ++k) {
-    const T* q = critics_[k].Forward(sa_.data(), B, critic_ws_[k]);
-    critic_loss += MseLoss(q, y_.data(), B, q_grad_.data()) / o_.num_critics;
-    for (int i = 0; i < B; ++i) {
-      q_mean += q[i] / (B * o_.num_critics);
-      q_grad_[i] /= static_cast<T>(o_.num_critics);
-    }
-    critics_[k].ZeroGrad();
-    critics_[k].Backward(q_grad_.data(), critic_ws_[k], nullptr);
-  }
-
-  // Actor: BC flow, distillation target, and the Q term through the frozen (pre-update) critics.
-  const double bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, rng_);
-  actor_.ComputeDistillTarget(batch.observations, rng_);
+  // The one-step policy's action a_pi = clip(mu(s, eps)), which the critic half's Q term needs.
+  actor_.DrawDistillNoise(batch.observations, actor_rng);
   const T* a_pi = actor_.ForwardOneStep(batch.observations);
-  PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
-  std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
-  double q_pi_mean = 0, q_abs_mean = 0;
-  for (int k = 0; k < o_.num_critics; ++k) {
-    const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
-    for (int i = 0; i < B; ++i) {
-      q_pi_mean += q[i] / (B * o_.num_critics);
-      q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
+
+  double critic_loss = 0, q_mean = 0, q_pi_mean = 0, q_abs_mean = 0, bc_loss = 0;
+  auto critic_half = [&] {
+    // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', clip(mu(s', eps'))).
+    actor_.Act(batch.next_observations, B, next_action_.data(), critic_rng);
+    PutCondition(batch.next_observations, next_action_.data(), B, 1, s, a, s + a, next_sa_.data());
+    for (int i = 0; i < B; ++i) y_[i] = o_.q_agg_min ? INFINITY : T(0.0);
+    for (auto& target : targets_) {
+      target.Infer(next_sa_.data(), B, q_target_.data(), infer_ws_);
+      for (int i = 0; i < B; ++i) {
+        y_[i] =
+            o_.q_agg_min ? std::min(y_[i], q_target_[i]) : y_[i] + q_target_[i] / o_.num_critics;
+      }
     }
-    // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
-    std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
-    critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(), nn::GradMode::kInputOnly);
-    SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
-  }
+    const T gamma = static_cast<T>(o_.discount);
+    for (int i = 0; i < B; ++i) y_[i] = batch.rewards[i] + gamma * batch.masks[i] * y_[i];
+
+    // Critic loss: the mean of the members' MSEs.
+    PutCondition(batch.observations, batch.actions, B, 1, s, a, s + a, sa_.data());
+    for (int k = 0; k < o_.num_critics; ++k) {
+      const T* q = critics_[k].Forward(sa_.data(), B, critic_ws_[k]);
+      critic_loss += MseLoss(q, y_.data(), B, q_grad_.data()) / o_.num_critics;
+      for (int i = 0; i < B; ++i) {
+        q_mean += q[i] / (B * o_.num_critics);
+        q_grad_[i] /= static_cast<T>(o_.num_critics);
+      }
+      critics_[k].ZeroGrad();
+      critics_[k].Backward(q_grad_.data(), critic_ws_[k], nullptr);
+    }
+
+    // The actor's Q term through the frozen (pre-update) critics: dQ/da at a_pi.
+    PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
+    std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
+    for (int k = 0; k < o_.num_critics; ++k) {
+      const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
+      for (int i = 0; i < B; ++i) {
+        q_pi_mean += q[i] / (B * o_.num_critics);
+        q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
+      }
+      // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
+      std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
+      critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(),
+                           nn::GradMode::kInputOnly);
+      SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
+    }
+  };
+  auto actor_half = [&] {
+    // BC flow loss and the distillation target: the actor's networks only.
+    bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, actor_rng);
+    actor_.IntegrateDistillTarget();
+  };
+  RunSideBySide(critic_half, actor_half);
+
   const T q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
   if (q_scale != T(1.0)) {
     for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= q_scale;

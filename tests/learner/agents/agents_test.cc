@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -63,6 +64,35 @@ TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
       }
     }
   }
+}
+
+// On two threads FQL's step runs its critic and actor halves at once (RunSideBySide), on one
+// thread one after the other; DFC's GEMMs and fused inference split rows over threads. Either way
+// a step's result may not depend on the thread count: same losses, same parameters, bit for bit.
+TEST(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
+  const int saved = omp_get_max_threads();
+  for (const char* name : {"fql", "dfc"}) {
+    AgentOptions o = Small(name);
+    const replay::Batch batch = RandomBatch(o, 12);
+    auto run = [&](int threads) {
+      omp_set_num_threads(threads);
+      auto agent = std::move(MakeAgent(o).value());
+      StepMetrics m;
+      for (int i = 0; i < 3; ++i) EXPECT_TRUE(agent->TrainStep(batch, m).ok());
+      std::vector<float> out;
+      for (const auto& [metric, value] : m) out.push_back(static_cast<float>(value));
+      for (const auto& t : agent->State()) out.insert(out.end(), t.data, t.data + t.size);
+      return out;
+    };
+    const auto one = run(1), two = run(2);
+    ASSERT_EQ(one.size(), two.size());
+    std::size_t first_diff = one.size();
+    for (std::size_t i = 0; i < one.size() && first_diff == one.size(); ++i) {
+      if (std::memcmp(&one[i], &two[i], sizeof(float)) != 0) first_diff = i;
+    }
+    EXPECT_EQ(first_diff, one.size()) << name << ": 1 and 2 threads differ at value " << first_diff;
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(AgentsTest, ActionsAreClippedAndVaryWithTheNoise) {

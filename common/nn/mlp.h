@@ -126,6 +126,17 @@ class Mlp {
   void PackForInference(InferenceWorkspace<T>& ws) const;
   void InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
 
+  // Euler integration of the flow dx/dt = v(c, x, t) this network computes from input rows
+  // [c | x | t] (output_dim = x_dim, input_dim = cond_dim + x_dim + 1): x (rows x x_dim) from
+  // t = 0 to 1 in `steps` steps, in place. `input` holds the rows with their c columns filled.
+  // float: `input` is only read and `velocity` unused; each row block goes through all the steps
+  // while it stays in L2, and the conditioning's share of the first layer, c W_c + b, is computed
+  // once per block instead of once per step (the rows change only in x and t), so it agrees with
+  // step-by-step Infer to rounding, not bitwise. double: step by step through Infer, writing the
+  // x and t columns of `input` and the field into `velocity` (rows x x_dim).
+  void IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
+                      InferenceWorkspace<T>& ws) const;
+
   // Multiply-add count of one forward row (2x this is its FLOPs).
   double MacsPerRow() const;
 
@@ -144,6 +155,11 @@ class Mlp {
 
   void InferLayered(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
   void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
+  // The fused path's pieces, for one row block of n rows on the calling thread: GELU (and
+  // LayerNorm) of hidden layer l in place; layers first.. and the output layer from `in`.
+  void FusedTail(int l, float* h, int n) const;
+  void FusedFrom(int first, const float* in, int ld, int n, float* y,
+                 const InferenceWorkspace<T>& ws) const;
 
   MlpSpec spec_;
   ParamSet<T> params_;

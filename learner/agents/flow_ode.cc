@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/check.h"
 #include "learner/agents/flow_actor.h"
 #include "learner/agents/rows.h"
 
@@ -10,20 +11,10 @@ namespace dfc::learner {
 template <typename T>
 void EulerIntegrate(const nn::Mlp<T>& field, int rows, int cond_dim, int x_dim, int steps, T* input,
                     T* x, T* velocity, nn::InferenceWorkspace<T>& ws) {
-  const int width = cond_dim + x_dim + 1;
-  const T dt = T(1) / static_cast<T>(steps);
-  field.PackForInference(ws);  // the field is fixed over the steps: its kernels are packed once
-  for (int k = 0; k < steps; ++k) {
-    const T t = static_cast<T>(k) * dt;
-    for (int r = 0; r < rows; ++r) {
-      T* row = input + static_cast<long>(r) * width + cond_dim;
-      for (int d = 0; d < x_dim; ++d) row[d] = x[static_cast<long>(r) * x_dim + d];
-      row[x_dim] = t;
-    }
-    field.InferPacked(input, rows, velocity, ws);
-    const long n = static_cast<long>(rows) * x_dim;
-    for (long i = 0; i < n; ++i) x[i] += dt * velocity[i];
-  }
+  DFC_CHECK(field.spec().input_dim == cond_dim + x_dim + 1 && field.spec().output_dim == x_dim)
+      << "vector field " << field.spec().DebugString() << " for cond " << cond_dim << ", x "
+      << x_dim;
+  field.IntegrateEuler(input, x, rows, steps, velocity, ws);
 }
 
 template <typename T>

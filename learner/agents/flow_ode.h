@@ -1,10 +1,11 @@
 // Euler integration of a flow-matching vector field, FQL's sampler (notes/algorithm.md 1.3):
 //   x <- x0; for k = 0 .. K-1: x <- x + v(cond, x, k / K) / K
 // over an Mlp whose input row is [cond | x | t]. The caller fills the cond columns of `input` once
-// (they do not change between steps); each step writes x and t, runs the inference forward and
-// moves x. Used for the BC flow policy's distillation target (cond = s, x = action) and for DFC's
-// return samples (cond = (s', a'), x = z, over B x M rows). Final clipping is the caller's (FQL
-// clips actions to [-1, 1]; returns are not clipped).
+// (they do not change between steps); Mlp::IntegrateEuler does the rest (float: fused row blocks
+// through all K steps, the conditioning's first-layer share computed once). Used for the BC flow
+// policy's distillation target (cond = s, x = action) and for DFC's return samples (cond = (s',
+// a'), x = z, over B x M rows). Final clipping is the caller's (FQL clips actions to [-1, 1];
+// returns are not clipped).
 #pragma once
 
 #include "common/nn/mlp.h"

@@ -15,9 +15,12 @@ dfc_add_library(dfc_common
     log/progress.cc
     nn/adam.cc
     nn/gemm.cc
+    nn/gelu_tail.cc
+    nn/gelu_tail_avx512.cc
     nn/gemm_avx512.cc
     nn/gemm_reference.cc
     nn/mlp.cc
+    nn/mlp_euler.cc
     perf/fma_peak.cc
     plot/canvas.cc
     plot/color.cc
@@ -44,7 +47,7 @@ dfc_add_library(dfc_common
 # includes "checkpoint/checkpoint.pb.h" (the build tree's common/).
 target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
                                       PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-# The AVX-512 kernels build with AVX-512 flags even when DFC_NATIVE=OFF; gemm.cc only calls them
-# after checking the CPU at run time.
-set_source_files_properties(nn/gemm_avx512.cc PROPERTIES
+# The AVX-512 kernels build with AVX-512 flags even when DFC_NATIVE=OFF; gemm.cc and gelu_tail.cc
+# only call them after checking the CPU at run time.
+set_source_files_properties(nn/gemm_avx512.cc nn/gelu_tail_avx512.cc PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mfma")

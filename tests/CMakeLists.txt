@@ -11,6 +11,7 @@ dfc_target_defaults(dfc_test_support)
 
 dfc_test(support/alloc_counter_test.cc)
 dfc_test(common/nn/gemm_test.cc)
+dfc_test(common/nn/gelu_tail_test.cc)
 dfc_test(common/nn/layers_test.cc)
 dfc_test(common/nn/mlp_test.cc)
 dfc_test(common/nn/optim_test.cc)

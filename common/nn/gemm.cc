@@ -603,6 +603,31 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
   }
 }
 
+void SgemmScalePackedRows(int k, int n, const float* scale, float* packed) {
+  using namespace gemm_internal;
+  const KernelSet& ks = ActiveKernels();
+  if (k <= 0 || n <= 0) return;
+  if (PackedIsSmallN(ks, n)) {
+    for (int j = 0; j < n; ++j) {
+      float* col = packed + static_cast<std::size_t>(j) * k;
+      for (int p = 0; p < k; ++p) col[p] *= scale[p];
+    }
+    return;
+  }
+  const int nr = ks.nr, panels = (n + nr - 1) / nr, kc_max = KcFor(k);
+  for (int pc = 0; pc < k; pc += kc_max) {
+    const int kc = std::min(kc_max, k - pc);
+    float* block = packed + static_cast<std::size_t>(pc) * panels * nr;
+    for (int q = 0; q < panels; ++q) {
+      float* panel = block + static_cast<std::size_t>(q) * kc * nr;
+      for (int p = 0; p < kc; ++p) {
+        const float sp = scale[pc + p];
+        for (int j = 0; j < nr; ++j) panel[p * nr + j] *= sp;
+      }
+    }
+  }
+}
+
 void SgemmReserveSerial() {
   using namespace gemm_internal;
   const KernelSet& ks = ActiveKernels();

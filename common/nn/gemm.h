@@ -61,6 +61,9 @@ void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, 
                 int parts = 1);
 void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float* packed,
                        float beta, float* c, int ldc, const float* bias = nullptr);
+// Multiplies row p of the packed op(B) (k x n) by scale[p], in place: diag(scale) B without
+// repacking (IntegrateEuler folds a LayerNorm scale into the next layer's kernel this way).
+void SgemmScalePackedRows(int k, int n, const float* scale, float* packed);
 // Allocates the calling thread's packing buffer for SgemmPackedSerial now, if it has none: called
 // by every thread of a parallel region before its work is shared out, so that a thread which got
 // no work on the first call does not allocate on a later one.

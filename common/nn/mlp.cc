@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "common/check.h"
+#include "common/nn/fused_blocks.h"
 #include "common/nn/gelu.h"
 #include "common/nn/init.h"
 #include "common/nn/layer_norm.h"
@@ -113,6 +114,15 @@ InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
     ws.packed_offset_.push_back(total);
     total += SgemmPackedBSize(output_.in, output_.out);
     ws.packed_ = AlignedBuffer<float>(total);
+    std::size_t fold = 0;
+    for (std::size_t l = 1; l <= hidden_.size(); ++l) {
+      ws.fold_offset_.push_back(fold);
+      fold +=
+          2 * static_cast<std::size_t>(l < hidden_.size() ? hidden_[l].linear.out : output_.out);
+    }
+    ws.fold_offset_.push_back(fold);
+    fold += static_cast<std::size_t>(output_.in);
+    ws.fold_ = AlignedBuffer<float>(fold);
   }
   return ws;
 }
@@ -254,60 +264,10 @@ void Mlp<T>::InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) 
   InferLayered(x, rows, y, ws);
 }
 
-namespace {
-
-// Per-thread row-block buffers of the fused paths: grow-only, so steady state never allocates.
-// a, b: ping-pong activations; base: IntegrateEuler's conditioning share of the first layer;
-// velocity: its field values.
-struct FusedBlockBuffers {
-  AlignedBuffer<float> a, b, base, velocity;
-  static void Grow(AlignedBuffer<float>& buffer, std::size_t size) {
-    if (buffer.size() < size) buffer = AlignedBuffer<float>(size);
-  }
-};
-thread_local FusedBlockBuffers t_fused;
-
-// Rows per fused block, in units of the GEMM's micro-tile height: 8 x 14 = 112 rows of 512 floats
-// is 224 KiB per activation buffer, so a block's input, output and A packing stay in L2 while a
-// layer's packed kernel streams past from L3.
-constexpr int kFusedPanels = 8;
-
-// Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
-// block(r0, n) for each, over OpenMP threads with dynamic scheduling (a core that goes missing
-// for a while, as on this VM, leaves its blocks to the other). Every thread first calls
-// reserve(), whether or not it gets a block, so that no later call allocates.
-template <typename Reserve, typename Block>
-void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
-  const int unit = SgemmRowUnit();
-  const int panels = (rows + unit - 1) / unit;
-  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
-  // Below ~1 MFLOP a parallel region costs more than a second core gains (as in Sgemm).
-  if (flops < 1.0e6) threads = 1;
-  int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
-  if (threads > 1) {
-    // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
-    blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
-  }
-  auto run = [&](int blk) {
-    const int p0 = static_cast<int>(static_cast<long>(panels) * blk / blocks);
-    const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
-    const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit);
-    if (r1 > r0) block(r0, r1 - r0);
-  };
-  if (threads > 1 && blocks > 1) {
-#pragma omp parallel num_threads(threads)
-    {
-      reserve();
-#pragma omp for schedule(dynamic, 1)
-      for (int blk = 0; blk < blocks; ++blk) run(blk);
-    }
-  } else {
-    reserve();
-    for (int blk = 0; blk < blocks; ++blk) run(blk);
-  }
+FusedBlockBuffers& ThreadFusedBuffers() {
+  thread_local FusedBlockBuffers buffers;
+  return buffers;
 }
-
-}  // namespace
 
 template <typename T>
 void Mlp<T>::FusedTail(int l, float* h, int n) const {
@@ -329,8 +289,8 @@ template <typename T>
 void Mlp<T>::FusedFrom(int first, const float* in, int ld, int n, float* y,
                        const InferenceWorkspace<T>& ws) const {
   if constexpr (std::is_same_v<T, float>) {
-    float* out = t_fused.a.data();
-    float* next = t_fused.b.data();
+    float* out = ThreadFusedBuffers().a.data();
+    float* next = ThreadFusedBuffers().b.data();
     if (in == out) std::swap(out, next);  // the caller's input is already in buffer a
     for (std::size_t l = first; l < hidden_.size(); ++l) {
       const Hidden& layer = hidden_[l];
@@ -356,94 +316,13 @@ void Mlp<T>::InferFused(const float* x, int rows, float* y, InferenceWorkspace<T
     ForEachFusedBlock(
         rows, 2.0 * rows * MacsPerRow(),
         [&] {
-          FusedBlockBuffers::Grow(t_fused.a, block_floats);
-          FusedBlockBuffers::Grow(t_fused.b, block_floats);
+          FusedBlockBuffers::Grow(ThreadFusedBuffers().a, block_floats);
+          FusedBlockBuffers::Grow(ThreadFusedBuffers().b, block_floats);
           SgemmReserveSerial();
         },
         [&](int r0, int n) {
           FusedFrom(0, x + static_cast<std::size_t>(r0) * spec_.input_dim, spec_.input_dim, n,
                     y + static_cast<std::size_t>(r0) * output_.out, ws);
-        });
-  }
-}
-
-template <typename T>
-void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
-                            InferenceWorkspace<T>& ws) const {
-  const int x_dim = spec_.output_dim, width_in = spec_.input_dim;
-  const int cond_dim = width_in - x_dim - 1;
-  DFC_CHECK(cond_dim >= 0) << "IntegrateEuler needs input [cond | x | t] and output x: "
-                           << spec_.DebugString();
-  DFC_CHECK(rows > 0 && rows <= ws.max_rows_)
-      << "IntegrateEuler of " << rows << " rows on a workspace sized for " << ws.max_rows_;
-  const T dt = T(1) / static_cast<T>(steps);
-  if constexpr (!std::is_same_v<T, float>) {
-    // double (the reference): step by step through Infer, x and t written into the input rows.
-    for (int k = 0; k < steps; ++k) {
-      const T t = static_cast<T>(k) * dt;
-      for (int r = 0; r < rows; ++r) {
-        T* row = input + static_cast<long>(r) * width_in + cond_dim;
-        for (int d = 0; d < x_dim; ++d) row[d] = x[static_cast<long>(r) * x_dim + d];
-        row[x_dim] = t;
-      }
-      Infer(input, rows, velocity, ws);
-      for (long i = 0; i < static_cast<long>(rows) * x_dim; ++i) x[i] += dt * velocity[i];
-    }
-  } else {
-    (void)velocity;  // the fused path keeps its field values per block
-    const float* cond = input;
-    const int cond_ld = width_in;
-    DFC_CHECK(!hidden_.empty()) << "IntegrateEuler needs a hidden layer";
-    const Linear<float>& first = hidden_[0].linear;
-    const int width = first.out;
-    // The first layer's kernel split by input rows: the conditioning's cond_dim rows packed (into
-    // the first layer's slot, which is larger), the x and t rows read as they are.
-    SgemmPackB(Trans::kNo, cond_dim, width, params_.value(first.w), width,
-               ws.packed_.data() + ws.packed_offset_[0]);
-    for (std::size_t l = 1; l <= hidden_.size(); ++l) {
-      const Linear<float>& lin = l < hidden_.size() ? hidden_[l].linear : output_;
-      SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out,
-                 ws.packed_.data() + ws.packed_offset_[l]);
-    }
-    const float* w_x = params_.value(first.w) + static_cast<std::size_t>(cond_dim) * width;
-    const float* w_t = w_x + static_cast<std::size_t>(x_dim) * width;
-    const std::size_t block_rows = static_cast<std::size_t>(kFusedPanels) * SgemmRowUnit();
-    const std::size_t block_floats = block_rows * spec_.max_width();
-    ForEachFusedBlock(
-        rows, 2.0 * rows * MacsPerRow() * steps,
-        [&] {
-          FusedBlockBuffers::Grow(t_fused.a, block_floats);
-          FusedBlockBuffers::Grow(t_fused.b, block_floats);
-          FusedBlockBuffers::Grow(t_fused.base, block_rows * width);
-          FusedBlockBuffers::Grow(t_fused.velocity, block_rows * x_dim);
-          SgemmReserveSerial();
-        },
-        [&](int r0, int n) {
-          // base = cond W_c + b, once for all steps: the conditioning does not change along the
-          // path, and it is cond_dim of the first layer's cond_dim + x_dim + 1 inputs.
-          float* base = t_fused.base.data();
-          SgemmPackedSerial(n, width, cond_dim, cond + static_cast<std::size_t>(r0) * cond_ld,
-                            cond_ld, ws.packed_.data() + ws.packed_offset_[0], 0.0f, base, width,
-                            params_.value(first.b));
-          float* xb = x + static_cast<std::size_t>(r0) * x_dim;
-          float* v = t_fused.velocity.data();
-          for (int k = 0; k < steps; ++k) {
-            const float t = static_cast<float>(k) * dt;
-            float* z = t_fused.a.data();
-            for (int i = 0; i < n; ++i) {
-              const float* bi = base + static_cast<std::size_t>(i) * width;
-              float* zi = z + static_cast<std::size_t>(i) * width;
-              for (int j = 0; j < width; ++j) zi[j] = bi[j] + t * w_t[j];
-              for (int d = 0; d < x_dim; ++d) {
-                const float xd = xb[static_cast<std::size_t>(i) * x_dim + d];
-                const float* wd = w_x + static_cast<std::size_t>(d) * width;
-                for (int j = 0; j < width; ++j) zi[j] += xd * wd[j];
-              }
-            }
-            FusedTail(0, z, n);
-            FusedFrom(1, z, width, n, v, ws);
-            for (long i = 0; i < static_cast<long>(n) * x_dim; ++i) xb[i] += dt * v[i];
-          }
         });
   }
 }

@@ -85,6 +85,11 @@ class InferenceWorkspace {
   AlignedBuffer<T> a_, b_;
   AlignedBuffer<float> packed_;             // float only: all layers' packed kernels
   std::vector<std::size_t> packed_offset_;  // per layer (hidden layers, then the output layer)
+  // float only, IntegrateEuler's LayerNorm folding: per layer l >= 1 (hidden layers 1.., then the
+  // output layer) c1 = gamma_{l-1} W_l and c2 = beta_{l-1} W_l + b_l at fold_offset_[l - 1], then
+  // gamma_L * w_out (the output dot's weights, for a scalar output).
+  AlignedBuffer<float> fold_;
+  std::vector<std::size_t> fold_offset_;
 };
 
 template <typename T>

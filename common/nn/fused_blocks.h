@@ -1,0 +1,67 @@
+// Internal to the nn core's fused paths (Mlp::Infer for float, Mlp::IntegrateEuler): how rows are
+// cut into blocks and spread over threads, and each thread's block buffers. Not part of the nn API.
+#pragma once
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cstddef>
+
+#include "common/aligned_buffer.h"
+#include "common/nn/gemm.h"
+
+namespace dfc::nn {
+
+// Rows per fused block, in units of the GEMM's micro-tile height: 8 x 14 = 112 rows of 512 floats
+// is 224 KiB per activation buffer, so a block's input, output and A packing stay in L2 while a
+// layer's packed kernel streams past from L3 (measured: 4 to 16 tiles within noise).
+inline constexpr int kFusedPanels = 8;
+
+// One thread's block buffers, grow-only, so steady state never allocates. a, b: ping-pong
+// activations; base: IntegrateEuler's conditioning share of the first layer; velocity: its field
+// values; stats: per-row LayerNorm statistics (two layers' mean and rstd) and dot products.
+struct FusedBlockBuffers {
+  AlignedBuffer<float> a, b, base, velocity, stats;
+  static void Grow(AlignedBuffer<float>& buffer, std::size_t size) {
+    if (buffer.size() < size) buffer = AlignedBuffer<float>(size);
+  }
+};
+FusedBlockBuffers& ThreadFusedBuffers();  // the calling thread's (mlp.cc)
+
+// Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
+// block(r0, n) for each, over OpenMP threads with dynamic scheduling (a core that goes missing
+// for a while, as on this VM, leaves its blocks to the other). Every thread first calls
+// reserve(), whether or not it gets a block, so that no later call allocates. Inside a parallel
+// region it runs on the calling thread.
+template <typename Reserve, typename Block>
+void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
+  const int unit = SgemmRowUnit();
+  const int panels = (rows + unit - 1) / unit;
+  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
+  // Below ~1 MFLOP a parallel region costs more than a second core gains (as in Sgemm).
+  if (flops < 1.0e6) threads = 1;
+  int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
+  if (threads > 1) {
+    // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
+    blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
+  }
+  auto run = [&](int blk) {
+    const int p0 = static_cast<int>(static_cast<long>(panels) * blk / blocks);
+    const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
+    const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit);
+    if (r1 > r0) block(r0, r1 - r0);
+  };
+  if (threads > 1 && blocks > 1) {
+#pragma omp parallel num_threads(threads)
+    {
+      reserve();
+#pragma omp for schedule(dynamic, 1)
+      for (int blk = 0; blk < blocks; ++blk) run(blk);
+    }
+  } else {
+    reserve();
+    for (int blk = 0; blk < blocks; ++blk) run(blk);
+  }
+}
+
+}  // namespace dfc::nn

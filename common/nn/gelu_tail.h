@@ -1,0 +1,60 @@
+// GeluTailRows: the element-wise pass of Mlp::IntegrateEuler's fused path over one row block (see
+// mlp.h). For each of n rows and each of `width` columns it forms the layer's pre-activation z
+// (one of three forms below), writes g = gelu(z) (FQL's tanh GELU, gelu.h), and optionally
+// gathers per-row statistics of g: LayerNorm's mean and rstd, and a dot product with a vector.
+//
+// Why statistics instead of normalising: LayerNorm's affine map is folded into the next layer
+// (z' = rstd (g W~ - mean c1) + c2 with W~ = diag(gamma) W, c1 = gamma W, c2 = beta W + b), so the
+// normalised row is never written; the pre-activation form `kFolded` applies that map as it reads
+// the next GEMM's output. The variance is E[g^2] - E[g]^2 (clamped at 0), as Flax's LayerNorm
+// computes it.
+//
+// Pre-activation forms, z(i, j):
+//   kFirst:  base(i, j) + sum_d x(i, d) wx(d, j) + t wt(j)   (the first layer: conditioning share
+//            `base` computed once, x and t per step)
+//   kPlain:  acc(i, j)                                        (bias already added by the GEMM)
+//   kFolded: rstd_prev(i) (acc(i, j) - mean_prev(i) c1(j)) + c2(j)
+// acc / base rows have stride ld; g (rows of stride width) may be the same memory as acc.
+// Outputs: mean / rstd (n each) when not null (LayerNorm, epsilon 1e-6); dot(i) = sum_j g(i, j)
+// w_dot(j) when w_dot is not null. AVX-512 when the CPU has it, else portable (Eigen's GELU).
+// Stateless and thread-safe on disjoint rows.
+#pragma once
+
+namespace dfc::nn {
+
+enum class PreActivation { kFirst, kPlain, kFolded };
+
+struct GeluTailIn {
+  PreActivation form = PreActivation::kPlain;
+  const float* acc = nullptr;  // kPlain / kFolded: the GEMM output; kFirst: base
+  int ld = 0;
+  // kFirst
+  const float* x = nullptr;  // n x x_dim
+  int x_dim = 0;
+  const float* wx = nullptr;  // x_dim x width
+  const float* wt = nullptr;  // width
+  float t = 0;
+  // kFolded
+  const float* mean_prev = nullptr;  // n
+  const float* rstd_prev = nullptr;  // n
+  const float* c1 = nullptr;         // width
+  const float* c2 = nullptr;         // width
+};
+
+struct GeluTailOut {
+  float* g = nullptr;  // n x width
+  float* mean = nullptr;
+  float* rstd = nullptr;
+  const float* w_dot = nullptr;  // width
+  float* dot = nullptr;          // n
+};
+
+void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
+
+namespace gelu_tail_internal {
+using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
+RowsFn Avx512Rows();  // null when the CPU lacks AVX-512
+void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
+}  // namespace gelu_tail_internal
+
+}  // namespace dfc::nn

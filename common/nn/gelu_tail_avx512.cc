@@ -1,0 +1,98 @@
+// GeluTailRows's AVX-512 path (gelu_tail.h). Compiled with AVX-512 flags whatever DFC_NATIVE says
+// (common/CMakeLists.txt); handed out only after checking the CPU.
+//
+// gelu(x) = x / (1 + exp(-2u)), u = sqrt(2/pi) (x + 0.044715 x^3): the tanh form rewritten
+// (0.5 (1 + tanh u) = sigmoid(2u)), which has no cancellation for negative x and costs one exp and
+// one division. exp by Cody-Waite range reduction and Cephes's degree-5 polynomial for e^r on
+// |r| <= ln2 / 2 (relative error about 1e-7), scaled by 2^m with scalef.
+#include <immintrin.h>
+
+#include <cmath>
+#include <cstddef>
+
+#include "common/nn/gelu_tail.h"
+
+namespace dfc::nn::gelu_tail_internal {
+namespace {
+
+// kLayerNormEps<float> (layer_norm.h), which is not included here: its Eigen code must not be
+// compiled with AVX-512 flags into a portable build.
+constexpr float kEps = 1e-6f;
+
+inline __mmask16 TailMask(int count) {
+  return count >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << count) - 1);
+}
+
+inline __m512 Exp(__m512 y) {
+  const __m512 m = _mm512_roundscale_ps(_mm512_mul_ps(y, _mm512_set1_ps(1.44269504088896341f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(m, _mm512_set1_ps(0.693359375f), y);
+  r = _mm512_fnmadd_ps(m, _mm512_set1_ps(-2.12194440e-4f), r);
+  __m512 p = _mm512_set1_ps(1.9875691500e-4f);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.3981999507e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(8.3334519073e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(4.1665795894e-2f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.6666665459e-1f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(5.0000001201e-1f));
+  p = _mm512_fmadd_ps(p, _mm512_mul_ps(r, r), _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
+  return _mm512_scalef_ps(p, m);
+}
+
+inline __m512 Gelu(__m512 x) {
+  const __m512 inner =
+      _mm512_fmadd_ps(_mm512_set1_ps(0.044715f), _mm512_mul_ps(x, x), _mm512_set1_ps(1.0f));
+  __m512 y = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-2.0f * 0.7978845608028654f), x), inner);
+  // Clamped so that exp stays finite; NaN in x still gives NaN (x divides).
+  y = _mm512_max_ps(_mm512_min_ps(y, _mm512_set1_ps(80.0f)), _mm512_set1_ps(-87.0f));
+  return _mm512_div_ps(x, _mm512_add_ps(_mm512_set1_ps(1.0f), Exp(y)));
+}
+
+void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
+  for (int i = 0; i < n; ++i) {
+    const float* a = in.acc + static_cast<std::size_t>(i) * in.ld;
+    float* g = out.g + static_cast<std::size_t>(i) * width;
+    const float* xi = in.x != nullptr ? in.x + static_cast<std::size_t>(i) * in.x_dim : nullptr;
+    const __m512 m_prev = _mm512_set1_ps(in.form == PreActivation::kFolded ? in.mean_prev[i] : 0);
+    const __m512 r_prev = _mm512_set1_ps(in.form == PreActivation::kFolded ? in.rstd_prev[i] : 0);
+    __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps(), dot = _mm512_setzero_ps();
+    for (int j = 0; j < width; j += 16) {
+      const __mmask16 mask = TailMask(width - j);
+      __m512 z = _mm512_maskz_loadu_ps(mask, a + j);
+      if (in.form == PreActivation::kFirst) {
+        z = _mm512_fmadd_ps(_mm512_set1_ps(in.t), _mm512_maskz_loadu_ps(mask, in.wt + j), z);
+        for (int d = 0; d < in.x_dim; ++d) {
+          z = _mm512_fmadd_ps(
+              _mm512_set1_ps(xi[d]),
+              _mm512_maskz_loadu_ps(mask, in.wx + static_cast<std::size_t>(d) * width + j), z);
+        }
+      } else if (in.form == PreActivation::kFolded) {
+        const __m512 c1 = _mm512_maskz_loadu_ps(mask, in.c1 + j);
+        const __m512 c2 = _mm512_maskz_loadu_ps(mask, in.c2 + j);
+        z = _mm512_fmadd_ps(r_prev, _mm512_fnmadd_ps(m_prev, c1, z), c2);
+      }
+      const __m512 h = _mm512_maskz_mov_ps(mask, Gelu(z));  // lanes past the row: 0
+      _mm512_mask_storeu_ps(g + j, mask, h);
+      sum = _mm512_add_ps(sum, h);
+      sq = _mm512_fmadd_ps(h, h, sq);
+      if (out.w_dot != nullptr)
+        dot = _mm512_fmadd_ps(h, _mm512_maskz_loadu_ps(mask, out.w_dot + j), dot);
+    }
+    if (out.mean != nullptr) {
+      const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
+      float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - mean * mean;
+      var = var > 0.0f ? var : 0.0f;
+      out.mean[i] = mean;
+      out.rstd[i] = 1.0f / std::sqrt(var + kEps);
+    }
+    if (out.w_dot != nullptr) out.dot[i] = _mm512_reduce_add_ps(dot);
+  }
+}
+
+}  // namespace
+
+RowsFn Avx512Rows() {
+  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return has_avx512 ? &Rows : nullptr;
+}
+
+}  // namespace dfc::nn::gelu_tail_internal

@@ -1,0 +1,119 @@
+// GeluTailRows (the fused ODE's element-wise pass) against a double-precision reference of what it
+// promises: each pre-activation form, GELU by the tanh formula, LayerNorm's mean and rstd, the dot
+// product; the AVX-512 and the portable paths both; NaN propagates; in place over its input.
+#include "common/nn/gelu_tail.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "common/rng.h"
+
+namespace dfc::nn {
+namespace {
+
+double GeluRef(double x) {
+  return 0.5 * x * (1.0 + std::tanh(std::sqrt(2.0 / M_PI) * (x + 0.044715 * x * x * x)));
+}
+
+std::vector<float> Random(Rng& rng, std::size_t n, double scale) {
+  std::vector<float> v(n);
+  for (auto& x : v) x = static_cast<float>(scale * rng.Normal());
+  return v;
+}
+
+using RowsFn = gelu_tail_internal::RowsFn;
+
+std::vector<std::pair<const char*, RowsFn>> Paths() {
+  std::vector<std::pair<const char*, RowsFn>> paths = {
+      {"portable", &gelu_tail_internal::PortableRows}};
+  if (RowsFn avx = gelu_tail_internal::Avx512Rows()) paths.emplace_back("avx512", avx);
+  return paths;
+}
+
+TEST(GeluTailTest, EachFormMatchesTheDoubleReference) {
+  const int n = 7, x_dim = 3;
+  for (const int width : {5, 16, 67, 512}) {
+    Rng rng(40 + width);
+    const auto acc = Random(rng, n * width, 2.0), x = Random(rng, n * x_dim, 1.0);
+    const auto wx = Random(rng, x_dim * width, 0.5), wt = Random(rng, width, 0.5);
+    const auto c1 = Random(rng, width, 0.3), c2 = Random(rng, width, 0.3);
+    const auto w_dot = Random(rng, width, 0.1);
+    std::vector<float> mean_prev(n), rstd_prev(n);
+    for (int i = 0; i < n; ++i) {
+      mean_prev[i] = static_cast<float>(0.3 * rng.Normal());
+      rstd_prev[i] = static_cast<float>(0.5 + rng.UniformDouble());
+    }
+    for (const PreActivation form :
+         {PreActivation::kFirst, PreActivation::kPlain, PreActivation::kFolded}) {
+      GeluTailIn in{.form = form,
+                    .acc = acc.data(),
+                    .ld = width,
+                    .x = x.data(),
+                    .x_dim = x_dim,
+                    .wx = wx.data(),
+                    .wt = wt.data(),
+                    .t = 0.3f,
+                    .mean_prev = mean_prev.data(),
+                    .rstd_prev = rstd_prev.data(),
+                    .c1 = c1.data(),
+                    .c2 = c2.data()};
+      for (const auto& [name, rows] : Paths()) {
+        std::vector<float> g(n * width), mean(n), rstd(n), dot(n);
+        rows(n, width, in,
+             {.g = g.data(),
+              .mean = mean.data(),
+              .rstd = rstd.data(),
+              .w_dot = w_dot.data(),
+              .dot = dot.data()});
+        for (int i = 0; i < n; ++i) {
+          double sum = 0, sq = 0, d = 0;
+          for (int j = 0; j < width; ++j) {
+            const double a = acc[i * width + j];
+            double z = a;
+            if (form == PreActivation::kFirst) {
+              z = a + 0.3 * wt[j];
+              for (int q = 0; q < x_dim; ++q) z += double(x[i * x_dim + q]) * wx[q * width + j];
+            } else if (form == PreActivation::kFolded) {
+              z = double(rstd_prev[i]) * (a - double(mean_prev[i]) * c1[j]) + c2[j];
+            }
+            const double want = GeluRef(z);
+            ASSERT_NEAR(g[i * width + j], want, 2e-6 * (1 + std::abs(z)))
+                << name << " width " << width << " form " << int(form) << " at " << i << "," << j;
+            sum += want;
+            sq += want * want;
+            d += want * w_dot[j];
+          }
+          const double m = sum / width, var = std::max(0.0, sq / width - m * m);
+          EXPECT_NEAR(mean[i], m, 1e-5 * (1 + std::abs(m))) << name;
+          EXPECT_NEAR(rstd[i], 1.0 / std::sqrt(var + 1e-6), 1e-4 / std::sqrt(var + 1e-6)) << name;
+          EXPECT_NEAR(dot[i], d, 1e-5 * (1 + std::abs(d))) << name;
+        }
+      }
+    }
+  }
+}
+
+TEST(GeluTailTest, InPlaceExtremesAndNaN) {
+  const int width = 40;
+  std::vector<float> z(width);
+  for (int j = 0; j < width; ++j) z[j] = -60.0f + 3.0f * j;  // deep into both saturations
+  z[7] = std::numeric_limits<float>::quiet_NaN();
+  for (const auto& [name, rows] : Paths()) {
+    std::vector<float> g = z;
+    rows(1, width, {.form = PreActivation::kPlain, .acc = g.data(), .ld = width}, {.g = g.data()});
+    for (int j = 0; j < width; ++j) {
+      if (j == 7) {
+        EXPECT_TRUE(std::isnan(g[j])) << name;
+        continue;
+      }
+      ASSERT_TRUE(std::isfinite(g[j])) << name << " at z=" << z[j];
+      EXPECT_NEAR(g[j], GeluRef(z[j]), 2e-6 * (1 + std::abs(z[j]))) << name << " at z=" << z[j];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dfc::nn

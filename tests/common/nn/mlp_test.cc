@@ -194,46 +194,49 @@ TEST(MlpTest, FusedInferEqualsTrainingForwardForAnyRowsAndThreads) {
 }
 
 // The fused Euler integration (row blocks through all steps, the conditioning's first-layer share
-// once per block) against the plain loop of step-by-step Infer: equal to float rounding, for a
-// scalar flow (DFC's returns, LayerNorm) and an 8-dim one (the BC flow's actions), ragged row
-// counts; and bitwise the same on 1 and 2 threads.
+// once per block, LayerNorm folded into the next layer) against the plain loop of step-by-step
+// Infer: equal to float rounding, for scalar flows (DFC's returns: the output as a dot product)
+// and 8-dim ones (the BC flow's actions), with and without LayerNorm, ragged row counts; and
+// bitwise the same on 1 and 2 threads.
 TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
   const int saved = omp_get_max_threads();
   for (const int x_dim : {1, 8}) {
-    const int cond_dim = 37;
-    const MlpSpec spec{.input_dim = cond_dim + x_dim + 1,
-                       .hidden = {96, 96, 64},
-                       .output_dim = x_dim,
-                       .layer_norm = x_dim == 1};
-    Mlp<float> field(spec, 31);
-    const int steps = 10, max_rows = 400;
-    auto ws = field.MakeInferenceWorkspace(max_rows);
-    for (const int rows : {5, 113, 400}) {
-      const int w = spec.input_dim;
-      auto input = RandomVector<float>(32, rows * w);
-      auto x0 = RandomVector<float>(33, rows * x_dim);
-      // Reference: x and t written into the rows, Infer, x += dt v.
-      std::vector<float> ref = x0, v(rows * x_dim), rows_in = input;
-      for (int k = 0; k < steps; ++k) {
-        for (int r = 0; r < rows; ++r) {
-          for (int d = 0; d < x_dim; ++d) rows_in[r * w + cond_dim + d] = ref[r * x_dim + d];
-          rows_in[r * w + cond_dim + x_dim] = static_cast<float>(k) / steps;
+    for (const bool ln : {false, true}) {
+      const int cond_dim = 37;
+      const MlpSpec spec{.input_dim = cond_dim + x_dim + 1,
+                         .hidden = {96, 96, 64},
+                         .output_dim = x_dim,
+                         .layer_norm = ln};
+      Mlp<float> field(spec, 31);
+      const int steps = 10, max_rows = 400;
+      auto ws = field.MakeInferenceWorkspace(max_rows);
+      for (const int rows : {5, 113, 400}) {
+        const int w = spec.input_dim;
+        auto input = RandomVector<float>(32, rows * w);
+        auto x0 = RandomVector<float>(33, rows * x_dim);
+        // Reference: x and t written into the rows, Infer, x += dt v.
+        std::vector<float> ref = x0, v(rows * x_dim), rows_in = input;
+        for (int k = 0; k < steps; ++k) {
+          for (int r = 0; r < rows; ++r) {
+            for (int d = 0; d < x_dim; ++d) rows_in[r * w + cond_dim + d] = ref[r * x_dim + d];
+            rows_in[r * w + cond_dim + x_dim] = static_cast<float>(k) / steps;
+          }
+          field.Infer(rows_in.data(), rows, v.data(), ws);
+          for (int i = 0; i < rows * x_dim; ++i) ref[i] += v[i] / steps;
         }
-        field.Infer(rows_in.data(), rows, v.data(), ws);
-        for (int i = 0; i < rows * x_dim; ++i) ref[i] += v[i] / steps;
+        std::vector<std::vector<float>> got;
+        for (const int threads : {1, 2}) {
+          omp_set_num_threads(threads);
+          std::vector<float> x = x0, scratch(rows * x_dim);
+          field.IntegrateEuler(input.data(), x.data(), rows, steps, scratch.data(), ws);
+          got.push_back(x);
+        }
+        for (int i = 0; i < rows * x_dim; ++i) {
+          ASSERT_NEAR(got[0][i], ref[i], 2e-5f * (1 + std::abs(ref[i])))
+              << "x_dim " << x_dim << " rows " << rows << " at " << i;
+        }
+        EXPECT_TRUE(got[0] == got[1]) << "x_dim " << x_dim << " rows " << rows;
       }
-      std::vector<std::vector<float>> got;
-      for (const int threads : {1, 2}) {
-        omp_set_num_threads(threads);
-        std::vector<float> x = x0, scratch(rows * x_dim);
-        field.IntegrateEuler(input.data(), x.data(), rows, steps, scratch.data(), ws);
-        got.push_back(x);
-      }
-      for (int i = 0; i < rows * x_dim; ++i) {
-        ASSERT_NEAR(got[0][i], ref[i], 2e-5f * (1 + std::abs(ref[i])))
-            << "x_dim " << x_dim << " rows " << rows << " at " << i;
-      }
-      EXPECT_TRUE(got[0] == got[1]) << "x_dim " << x_dim << " rows " << rows;
     }
   }
   omp_set_num_threads(saved);

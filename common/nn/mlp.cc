@@ -92,6 +92,8 @@ MlpWorkspace<T> Mlp<T>::MakeWorkspace(int max_rows) const {
   ws.grad_a_ = AlignedBuffer<T>(rows * width);
   ws.grad_b_ = AlignedBuffer<T>(rows * width);
   ws.partials_ = AlignedBuffer<T>(static_cast<std::size_t>(RowBlockCount(max_rows)) * 3 * width);
+  if constexpr (std::is_same_v<T, float>)
+    ws.packed_ = AlignedBuffer<float>(PackedLayout(&ws.packed_offset_));
   return ws;
 }
 
@@ -106,14 +108,7 @@ InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
   ws.a_ = AlignedBuffer<T>(n);
   ws.b_ = AlignedBuffer<T>(n);
   if constexpr (std::is_same_v<T, float>) {
-    std::size_t total = 0;
-    for (const Hidden& layer : hidden_) {
-      ws.packed_offset_.push_back(total);
-      total += SgemmPackedBSize(layer.linear.in, layer.linear.out);
-    }
-    ws.packed_offset_.push_back(total);
-    total += SgemmPackedBSize(output_.in, output_.out);
-    ws.packed_ = AlignedBuffer<float>(total);
+    ws.packed_ = AlignedBuffer<float>(PackedLayout(&ws.packed_offset_));
     std::size_t fold = 0;
     for (std::size_t l = 1; l <= hidden_.size(); ++l) {
       ws.fold_offset_.push_back(fold);
@@ -134,6 +129,12 @@ const T* Mlp<T>::Forward(const T* x, int rows, MlpWorkspace<T>& ws) const {
   DFC_CHECK(ws.layers_.size() == hidden_.size()) << "workspace made for another network";
   ws.rows_ = rows;
   ws.input_ = x;
+  if constexpr (std::is_same_v<T, float>) {
+    if (rows > kFewRows) {
+      ForwardFused(x, rows, ws);
+      return ws.output_.data();
+    }
+  }
   const T* in = x;
   for (std::size_t l = 0; l < hidden_.size(); ++l) {
     const Hidden& layer = hidden_[l];
@@ -157,6 +158,48 @@ const T* Mlp<T>::Forward(const T* x, int rows, MlpWorkspace<T>& ws) const {
   }
   output_.Forward(params_, in, rows, ws.output_.data());
   return ws.output_.data();
+}
+
+template <typename T>
+void Mlp<T>::ForwardFused(const float* x, int rows, MlpWorkspace<T>& ws) const {
+  if constexpr (std::is_same_v<T, float>) {
+    PackKernels(ws.packed_.data(), ws.packed_offset_);
+    ForEachFusedBlock(
+        rows, 2.0 * rows * MacsPerRow(), [] { SgemmReserveSerial(); },
+        [&](int r0, int n) {
+          // The block's rows of every cache, layer after layer: each GEMM reads the previous
+          // layer's h while it is still in L2, and GELU / LayerNorm read z straight after it.
+          const float* in = x + static_cast<std::size_t>(r0) * spec_.input_dim;
+          int ld = spec_.input_dim;
+          for (std::size_t l = 0; l < hidden_.size(); ++l) {
+            const Hidden& layer = hidden_[l];
+            auto& cache = ws.layers_[l];
+            const int width = layer.linear.out;
+            const std::size_t off = static_cast<std::size_t>(r0) * width;
+            float* z = cache.z_dgelu.data() + off;
+            float* h = cache.h.data() + off;
+            SgemmPackedSerial(n, width, layer.linear.in, in, ld,
+                              ws.packed_.data() + ws.packed_offset_[l], 0.0f, z, width,
+                              params_.value(layer.linear.b));
+            const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+            const float* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
+            for (int i = 0; i < n; ++i) {
+              const std::size_t row = static_cast<std::size_t>(i) * width;
+              GeluForward(z + row, width, h + row, z + row);  // h = gelu(z), z <- gelu'(z)
+              if (gamma != nullptr) {
+                cache.rstd[r0 + i] = LayerNormRowForward(h + row, width, gamma, beta,
+                                                         cache.xhat.data() + off + row, h + row);
+              }
+            }
+            in = h;
+            ld = width;
+          }
+          SgemmPackedSerial(n, output_.out, output_.in, in, ld,
+                            ws.packed_.data() + ws.packed_offset_[hidden_.size()], 0.0f,
+                            ws.output_.data() + static_cast<std::size_t>(r0) * output_.out,
+                            output_.out, params_.value(output_.b));
+        });
+  }
 }
 
 template <typename T>
@@ -234,21 +277,40 @@ void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const 
 }
 
 template <typename T>
-void Mlp<T>::PackForInference(InferenceWorkspace<T>& ws) const {
+std::size_t Mlp<T>::PackedLayout(std::vector<std::size_t>* offsets) const {
+  offsets->clear();
+  std::size_t total = 0;
+  for (const Hidden& layer : hidden_) {
+    offsets->push_back(total);
+    total += SgemmPackedBSize(layer.linear.in, layer.linear.out);
+  }
+  offsets->push_back(total);
+  return total + SgemmPackedBSize(output_.in, output_.out);
+}
+
+template <typename T>
+void Mlp<T>::PackKernels(float* packed, const std::vector<std::size_t>& offsets) const {
   if constexpr (std::is_same_v<T, float>) {
-    DFC_CHECK(ws.packed_offset_.size() == hidden_.size() + 1)
-        << "inference workspace made for another network";
+    DFC_CHECK(offsets.size() == hidden_.size() + 1) << "workspace made for another network";
     const int layers = static_cast<int>(hidden_.size()) + 1;
     auto pack = [&](long unit) {
       const int l = static_cast<int>(unit % layers), part = static_cast<int>(unit / layers);
       const Linear<T>& lin = l < static_cast<int>(hidden_.size()) ? hidden_[l].linear : output_;
-      SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out,
-                 ws.packed_.data() + ws.packed_offset_[l], part, 2);
+      SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out, packed + offsets[l],
+                 part, 2);
     };
     // Two shares per layer: the copy is ~1 MB per 512-wide layer, worth both cores when the
     // network is large (the threshold keeps a parallel region out of the small actors' calls).
     dfc::MaybeParallelFor(2L * layers, params_.values().size() > (1u << 18), pack);
+  } else {
+    (void)packed;
+    (void)offsets;
   }
+}
+
+template <typename T>
+void Mlp<T>::PackForInference(InferenceWorkspace<T>& ws) const {
+  if constexpr (std::is_same_v<T, float>) PackKernels(ws.packed_.data(), ws.packed_offset_);
 }
 
 template <typename T>

@@ -68,6 +68,8 @@ class MlpWorkspace {
   AlignedBuffer<T> output_;
   AlignedBuffer<T> grad_a_, grad_b_;  // ping-pong gradient buffers, max_rows x max_width
   AlignedBuffer<T> partials_;         // per-row-block partial sums for bias / LayerNorm grads
+  AlignedBuffer<float> packed_;       // float only: the kernels packed for the fused forward
+  std::vector<std::size_t> packed_offset_;
 };
 
 // What Mlp::Infer needs, sized once for max_rows. float: every layer's kernel in the GEMM's packed
@@ -112,6 +114,8 @@ class Mlp {
   InferenceWorkspace<T> MakeInferenceWorkspace(int max_rows) const;
 
   // Training forward of x (rows x input_dim, rows <= ws.max_rows()). Returns ws.output().
+  // float, rows > 4: fused like Infer (row blocks through every layer while in L2, the caches
+  // written as each block passes), with the same arithmetic, so the two agree bitwise.
   const T* Forward(const T* x, int rows, MlpWorkspace<T>& ws) const;
 
   // Backward of the last Forward on ws, given dy = dLoss/dOutput (rows x output_dim). Accumulates
@@ -159,6 +163,11 @@ class Mlp {
   };
 
   void InferLayered(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
+  // Every layer's kernel in Sgemm's packed form at packed + offsets[l] (float only); the offsets
+  // (and the size needed, returned) from PackedLayout.
+  std::size_t PackedLayout(std::vector<std::size_t>* offsets) const;
+  void PackKernels(float* packed, const std::vector<std::size_t>& offsets) const;
+  void ForwardFused(const float* x, int rows, MlpWorkspace<T>& ws) const;
   void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
   // The fused path's pieces, for one row block of n rows on the calling thread: GELU (and
   // LayerNorm) of hidden layer l in place; layers first.. and the output layer from `in`.

@@ -39,52 +39,90 @@ inline __m512 Exp(__m512 y) {
 }
 
 inline __m512 Gelu(__m512 x) {
-  const __m512 inner =
-      _mm512_fmadd_ps(_mm512_set1_ps(0.044715f), _mm512_mul_ps(x, x), _mm512_set1_ps(1.0f));
-  __m512 y = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-2.0f * 0.7978845608028654f), x), inner);
-  // Clamped so that exp stays finite; NaN in x still gives NaN (x divides).
-  y = _mm512_max_ps(_mm512_min_ps(y, _mm512_set1_ps(80.0f)), _mm512_set1_ps(-87.0f));
+  // y = -2u = x (-2c - 2ck x^2), c = sqrt(2/pi), k = 0.044715.
+  constexpr float kC = 0.7978845608028654f;
+  const __m512 y =
+      _mm512_mul_ps(x, _mm512_fmadd_ps(_mm512_set1_ps(-2.0f * kC * 0.044715f), _mm512_mul_ps(x, x),
+                                       _mm512_set1_ps(-2.0f * kC)));
+  // No clamp needed: scalef saturates, so exp(y) is +inf for large y (x / inf = -0, gelu's limit
+  // for x -> -inf) and 0 for very negative y (x / 1 = x); NaN in x gives NaN.
   return _mm512_div_ps(x, _mm512_add_ps(_mm512_set1_ps(1.0f), Exp(y)));
 }
 
-void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
+// One vector of 16 columns starting at j (lanes outside `mask` read as 0 and are not stored).
+template <PreActivation kForm, bool kStats, bool kDot>
+inline void Columns(int width, int j, __mmask16 mask, const float* a, const float* xi,
+                    __m512 m_prev, __m512 r_prev, const GeluTailIn& in, const GeluTailOut& out,
+                    float* g, __m512& sum, __m512& sq, __m512& dot) {
+  __m512 z = _mm512_maskz_loadu_ps(mask, a + j);
+  if constexpr (kForm == PreActivation::kFirst) {
+    z = _mm512_fmadd_ps(_mm512_set1_ps(in.t), _mm512_maskz_loadu_ps(mask, in.wt + j), z);
+    for (int d = 0; d < in.x_dim; ++d) {
+      z = _mm512_fmadd_ps(
+          _mm512_set1_ps(xi[d]),
+          _mm512_maskz_loadu_ps(mask, in.wx + static_cast<std::size_t>(d) * width + j), z);
+    }
+  } else if constexpr (kForm == PreActivation::kFolded) {
+    const __m512 c1 = _mm512_maskz_loadu_ps(mask, in.c1 + j);
+    const __m512 c2 = _mm512_maskz_loadu_ps(mask, in.c2 + j);
+    z = _mm512_fmadd_ps(r_prev, _mm512_fnmadd_ps(m_prev, c1, z), c2);
+  }
+  const __m512 h = _mm512_maskz_mov_ps(mask, Gelu(z));  // lanes past the row: 0
+  _mm512_mask_storeu_ps(g + j, mask, h);
+  if constexpr (kStats) {
+    sum = _mm512_add_ps(sum, h);
+    sq = _mm512_fmadd_ps(h, h, sq);
+  }
+  if constexpr (kDot) dot = _mm512_fmadd_ps(h, _mm512_maskz_loadu_ps(mask, out.w_dot + j), dot);
+}
+
+template <PreActivation kForm, bool kStats, bool kDot>
+void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   for (int i = 0; i < n; ++i) {
     const float* a = in.acc + static_cast<std::size_t>(i) * in.ld;
     float* g = out.g + static_cast<std::size_t>(i) * width;
-    const float* xi = in.x != nullptr ? in.x + static_cast<std::size_t>(i) * in.x_dim : nullptr;
-    const __m512 m_prev = _mm512_set1_ps(in.form == PreActivation::kFolded ? in.mean_prev[i] : 0);
-    const __m512 r_prev = _mm512_set1_ps(in.form == PreActivation::kFolded ? in.rstd_prev[i] : 0);
+    const float* xi =
+        kForm == PreActivation::kFirst ? in.x + static_cast<std::size_t>(i) * in.x_dim : nullptr;
+    const __m512 m_prev = _mm512_set1_ps(kForm == PreActivation::kFolded ? in.mean_prev[i] : 0);
+    const __m512 r_prev = _mm512_set1_ps(kForm == PreActivation::kFolded ? in.rstd_prev[i] : 0);
     __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps(), dot = _mm512_setzero_ps();
-    for (int j = 0; j < width; j += 16) {
-      const __mmask16 mask = TailMask(width - j);
-      __m512 z = _mm512_maskz_loadu_ps(mask, a + j);
-      if (in.form == PreActivation::kFirst) {
-        z = _mm512_fmadd_ps(_mm512_set1_ps(in.t), _mm512_maskz_loadu_ps(mask, in.wt + j), z);
-        for (int d = 0; d < in.x_dim; ++d) {
-          z = _mm512_fmadd_ps(
-              _mm512_set1_ps(xi[d]),
-              _mm512_maskz_loadu_ps(mask, in.wx + static_cast<std::size_t>(d) * width + j), z);
-        }
-      } else if (in.form == PreActivation::kFolded) {
-        const __m512 c1 = _mm512_maskz_loadu_ps(mask, in.c1 + j);
-        const __m512 c2 = _mm512_maskz_loadu_ps(mask, in.c2 + j);
-        z = _mm512_fmadd_ps(r_prev, _mm512_fnmadd_ps(m_prev, c1, z), c2);
-      }
-      const __m512 h = _mm512_maskz_mov_ps(mask, Gelu(z));  // lanes past the row: 0
-      _mm512_mask_storeu_ps(g + j, mask, h);
-      sum = _mm512_add_ps(sum, h);
-      sq = _mm512_fmadd_ps(h, h, sq);
-      if (out.w_dot != nullptr)
-        dot = _mm512_fmadd_ps(h, _mm512_maskz_loadu_ps(mask, out.w_dot + j), dot);
+    int j = 0;
+    for (; j + 16 <= width; j += 16) {
+      Columns<kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum, sq,
+                                   dot);
     }
-    if (out.mean != nullptr) {
+    if (j < width) {
+      Columns<kForm, kStats, kDot>(width, j, TailMask(width - j), a, xi, m_prev, r_prev, in, out, g,
+                                   sum, sq, dot);
+    }
+    if constexpr (kStats) {
       const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
       float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - mean * mean;
       var = var > 0.0f ? var : 0.0f;
       out.mean[i] = mean;
       out.rstd[i] = 1.0f / std::sqrt(var + kEps);
     }
-    if (out.w_dot != nullptr) out.dot[i] = _mm512_reduce_add_ps(dot);
+    if constexpr (kDot) out.dot[i] = _mm512_reduce_add_ps(dot);
+  }
+}
+
+template <PreActivation kForm>
+void RowsForm(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
+  const bool stats = out.mean != nullptr, dot = out.w_dot != nullptr;
+  if (stats && dot) return RowsT<kForm, true, true>(n, width, in, out);
+  if (stats) return RowsT<kForm, true, false>(n, width, in, out);
+  if (dot) return RowsT<kForm, false, true>(n, width, in, out);
+  RowsT<kForm, false, false>(n, width, in, out);
+}
+
+void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
+  switch (in.form) {
+    case PreActivation::kFirst:
+      return RowsForm<PreActivation::kFirst>(n, width, in, out);
+    case PreActivation::kPlain:
+      return RowsForm<PreActivation::kPlain>(n, width, in, out);
+    case PreActivation::kFolded:
+      return RowsForm<PreActivation::kFolded>(n, width, in, out);
   }
 }
 

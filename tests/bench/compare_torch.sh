@@ -2,8 +2,9 @@
 # Side-by-side step timings: dfc's agents against the PyTorch reference of ../shared/bench
 # (fql_dfc_step.py: FQL, and DFC with an M-output quantile head, at the paper's size), in one run so
 # the ratios are measured on the same machine state. Not part of CI (it needs python3-torch and
-# downloads Debian's OpenBLAS .deb, unpacked under /tmp, not installed).
-#   bash tests/bench/compare_torch.sh [build-dir]
+# downloads Debian's OpenBLAS .deb, unpacked under /tmp, not installed). Each case alternates the
+# reference and dfc ROUNDS times (default 2) and prints the ratio of every round.
+#   [ROUNDS=3] bash tests/bench/compare_torch.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD="${1:-build}"
@@ -19,9 +20,26 @@ ref() {
       OPENBLAS_CORETYPE=SkylakeX MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=1073741824 \
       /usr/bin/python3 "$REF_DIR/fql_dfc_step.py" "$@" 2>&1 | grep RESULT
 }
-for threads in 1 2; do
-  ref --algo fql --threads "$threads" --warmup 3 --steps 15
-  "$BUILD/deploy/dfc" bench step --agent fql --threads "$threads" --steps 15 2>/dev/null
-done
-ref --algo dfc --threads 2 --warmup 1 --steps 4
-"$BUILD/deploy/dfc" bench step --agent dfc --set main_critic=quantile_head --threads 2 --steps 4 2>/dev/null
+ours() { "$BUILD/deploy/dfc" bench step "$@" 2>/dev/null; }
+# One case: reference and dfc alternately, ROUNDS times (the host's load drifts by 5-20 % over
+# minutes, so each ratio compares two runs seconds apart), then each round's ratio.
+ROUNDS="${ROUNDS:-2}"
+compare() {
+  local label="$1" ref_args="$2" our_args="$3" ratios=""
+  for ((round = 1; round <= ROUNDS; round++)); do
+    local r o
+    r="$(ref $ref_args)"
+    o="$(ours $our_args)"
+    echo "$r"
+    echo "$o"
+    local rms oms
+    rms="$(sed -E 's/.*median ([0-9.]+) ms\/step.*/\1/' <<<"$r")"
+    oms="$(sed -E 's/.*: +([0-9.]+) ms\/step.*/\1/' <<<"$o")"
+    ratios="$ratios $(awk -v a="$rms" -v b="$oms" 'BEGIN { printf "%.2f", a / b }')x"
+  done
+  echo "RATIO $label (reference / dfc, per round):$ratios"
+}
+compare "fql 1 thread" "--algo fql --threads 1 --warmup 3 --steps 15" "--agent fql --threads 1 --steps 15"
+compare "fql 2 threads" "--algo fql --threads 2 --warmup 3 --steps 15" "--agent fql --threads 2 --steps 15"
+compare "dfc quantile head 2 threads" "--algo dfc --threads 2 --warmup 1 --steps 4" \
+  "--agent dfc --set main_critic=quantile_head --threads 2 --steps 4"

@@ -145,7 +145,14 @@ void ActorProcess::ReadStatus() {
         }
         for (const auto& [seq, rows] : unacked_) in_flight += rows;
       }
-      insert_budget_ = MetricOr(s, "insert_budget", 1e9) / actors - in_flight;
+      // A replay that says it is still offline announces no limit, and an actor that saw the
+      // learner's collect flag before the replay saw the learner's first online request would
+      // spend that (measured: 258 transitions over the limit in one run under load). So an
+      // offline replay's budget is none; its first online status (within ~5 ms of traffic)
+      // brings the real one. A status without "online" (not a dfc replay) keeps its budget.
+      const bool replay_offline = MetricOr(s, "online", -1.0) == 0.0;
+      insert_budget_ =
+          replay_offline ? 0.0 : MetricOr(s, "insert_budget", 1e9) / actors - in_flight;
       sent_since_budget_ = 0;
     }
   }

@@ -35,7 +35,8 @@ inline void ForEachElementChunk(long n, Fn&& fn) {
 // 256-row products two single-threaded halves keep both cores busy without the barrier per packed
 // panel a two-thread GEMM meets, and the halves of an agent step are independent (DESIGN.md 3:
 // every loss from the pre-update parameters). Results are the same either way, since no kernel's
-// result depends on its thread count.
+// result depends on its thread count. g may wait for something f publishes (f runs first when
+// they run one after the other), never the reverse: that would deadlock on one thread.
 template <typename F, typename G>
 inline void RunSideBySide(F&& f, G&& g) {
   if (omp_in_parallel() || omp_get_max_threads() != 2) {

@@ -1,8 +1,10 @@
 #include "learner/agents/fql.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "common/nn/polyak.h"
 #include "common/parallel.h"
@@ -73,8 +75,33 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   actor_.DrawDistillNoise(batch.observations, actor_rng);
   const T* a_pi = actor_.ForwardOneStep(batch.observations);
 
-  double critic_loss = 0, q_mean = 0, q_pi_mean = 0, q_abs_mean = 0, bc_loss = 0;
+  double critic_loss = 0, q_mean = 0, q_pi_mean = 0, q_abs_mean = 0, bc_loss = 0, distill = 0;
+  T q_scale = T(1.0);
+  std::atomic<bool> dq_ready{false};  // the critic half's dQ/da (scaled) is complete
   auto critic_half = [&] {
+    // First the actor's Q term through the frozen (pre-update) critics, dQ/da at a_pi, which the
+    // actor half's last part waits for; it reads the critics' parameters only, not their
+    // gradients, so it may come before the critic loss.
+    PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
+    std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
+    for (int k = 0; k < o_.num_critics; ++k) {
+      const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
+      for (int i = 0; i < B; ++i) {
+        q_pi_mean += q[i] / (B * o_.num_critics);
+        q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
+      }
+      // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
+      std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
+      critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(),
+                           nn::GradMode::kInputOnly);
+      SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
+    }
+    q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
+    if (q_scale != T(1.0)) {
+      for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= q_scale;
+    }
+    dq_ready.store(true, std::memory_order_release);
+
     // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', clip(mu(s', eps'))).
     actor_.Act(batch.next_observations, B, next_action_.data(), critic_rng);
     PutCondition(batch.next_observations, next_action_.data(), B, 1, s, a, s + a, next_sa_.data());
@@ -101,35 +128,17 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
       critics_[k].ZeroGrad();
       critics_[k].Backward(q_grad_.data(), critic_ws_[k], nullptr);
     }
-
-    // The actor's Q term through the frozen (pre-update) critics: dQ/da at a_pi.
-    PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
-    std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
-    for (int k = 0; k < o_.num_critics; ++k) {
-      const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
-      for (int i = 0; i < B; ++i) {
-        q_pi_mean += q[i] / (B * o_.num_critics);
-        q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
-      }
-      // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
-      std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
-      critics_[k].Backward(ones_.data(), critic_ws_[k], dq_dinput_.data(),
-                           nn::GradMode::kInputOnly);
-      SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
-    }
   };
   auto actor_half = [&] {
-    // BC flow loss and the distillation target: the actor's networks only.
+    // BC flow loss and the distillation target: the actor's networks only; then the one-step
+    // policy's backward, once the critic half has dQ/da (ready long before: it is that half's
+    // first part, and that half runs first when the two run one after the other).
     bc_loss = actor_.ComputeBcFlowGrad(batch.observations, batch.actions, actor_rng);
     actor_.IntegrateDistillTarget();
+    while (!dq_ready.load(std::memory_order_acquire)) std::this_thread::yield();
+    distill = actor_.BackwardOneStep(dq_da_.data());
   };
   RunSideBySide(critic_half, actor_half);
-
-  const T q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
-  if (q_scale != T(1.0)) {
-    for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= q_scale;
-  }
-  const double distill = actor_.BackwardOneStep(dq_da_.data());
   const double actor_loss = bc_loss + o_.alpha * distill - q_scale * q_pi_mean;
 
   metrics.clear();

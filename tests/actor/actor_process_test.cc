@@ -126,6 +126,32 @@ TEST_F(ActorProcessTest, CollectsOnlyWithWeightsWhileTheLearnerAsksAndTheReplayA
   EXPECT_EQ(actor_->state(), "running");
 }
 
+// The switch to online: the learner's collect flag can reach the actor before the replay has seen
+// the learner's first online request, while the replay's last status is still an offline one
+// (online 0, no limit). The actor may not spend that: it waits for the replay's online budget, and
+// then sends no more than its share of it (plus the rows of one batch).
+TEST_F(ActorProcessTest, WaitsForTheOnlineReplaysBudgetAtTheSwitch) {
+  ASSERT_TRUE(weights_->Write(Weights(100, count_)).ok());
+  transport::ProcessStatus offline = Replay(true);
+  offline.metrics.push_back({"online", 0.0});
+  offline.metrics.push_back({"insert_budget", 1e9});
+  ASSERT_TRUE(replay_->Write(offline).ok());
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  Tick(30);
+  EXPECT_EQ(actor_->state(), "throttled");
+  EXPECT_EQ(actor_->counters().env_steps, 0);
+  EXPECT_TRUE(Sent().empty());
+
+  transport::ProcessStatus online = Replay(true);
+  online.metrics.push_back({"online", 1.0});
+  online.metrics.push_back({"insert_budget", 12.0});
+  online.metrics.push_back({"actors", 1.0});
+  ASSERT_TRUE(replay_->Write(online).ok());
+  Tick(60);
+  EXPECT_EQ(actor_->state(), "throttled");  // the 12 admitted rows are spent
+  EXPECT_EQ(actor_->counters().env_steps, 12);
+}
+
 TEST_F(ActorProcessTest, RefusesBadWeightsAndKeepsActingWithTheOld) {
   ASSERT_TRUE(weights_->Write(Weights(10, count_)).ok());
   Tick(2);

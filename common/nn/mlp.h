@@ -10,9 +10,14 @@
 // Forward caches what Backward needs in the workspace and remembers the input pointer, so the input
 // must stay alive and unchanged until Backward. Infer keeps no caches (ODE integration, actors).
 //
-// Thread-safety: Forward and Infer are const and may run concurrently on distinct workspaces;
-// Backward writes the gradients and needs exclusive access. Each call uses OpenMP internally and
-// gives bitwise-identical results for any thread count.
+// Speed (float): Forward, Infer and IntegrateEuler are fused: rows go in blocks of whole GEMM
+// micro-tiles through every layer while the block is in L2 (fused_blocks.h), with the kernels
+// packed once per call into the workspace. Inside a parallel region (RunSideBySide) every call
+// runs on the calling thread.
+//
+// Thread-safety: Forward, Infer and IntegrateEuler are const and may run concurrently on distinct
+// workspaces; Backward writes the gradients and needs exclusive access. Each call uses OpenMP
+// internally and gives bitwise-identical results for any thread count.
 //
 // Instantiated for float (the fast path) and double (finite-difference gradient checks).
 #pragma once
@@ -129,8 +134,9 @@ class Mlp {
   // ws first.
   void Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
 
-  // Infer split in two, for many calls with unchanged parameters (the K steps of an ODE): pack the
-  // kernels into ws once, then InferPacked any number of times. InferPacked after the parameters
+  // Infer split in two, for many calls with unchanged parameters (batches through a frozen net):
+  // pack the kernels into ws once, then InferPacked any number of times (IntegrateEuler packs forms
+  // of its own into the same workspace: pack again after it). InferPacked after the parameters
   // changed would use the old ones: pack again after every update.
   void PackForInference(InferenceWorkspace<T>& ws) const;
   void InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;

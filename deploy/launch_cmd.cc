@@ -270,7 +270,9 @@ int Run(LaunchFlags f) {
           line += b;
         } else if (s.role == "actor") {
           ++actors;
-          running += s.state == "running";
+          // Throttled actors collect too, paced by the replay's rate limiter (online, most of
+          // the time an actor waits for the learner to sample what it sent).
+          running += s.state == "running" || s.state == "throttled";
         }
       }
       if (actors > 0)

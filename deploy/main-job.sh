@@ -2,7 +2,7 @@
 # The main job, on the built-in default: a short offline-to-online DFC run on a built-in point
 # maze with `dfc launch` — the replay server, the learner and 2 actors as separate processes over
 # Cyclone DDS on loopback — at CPU scale (cpu-small preset), then its report. The default dataset
-# is generated on first use. About 10 minutes on a 2-core machine. Run from the repository root
+# is generated on first use. About 6 minutes on a 2-core machine. Run from the repository root
 # after building.
 #
 #   deploy/main-job.sh [RUN_DIR]      (default runs/main)

@@ -46,7 +46,10 @@ inline void RunSideBySide(F&& f, G&& g) {
   }
 #pragma omp parallel num_threads(2)
   {
-    if (omp_get_thread_num() == 0) {
+    if (omp_get_num_threads() < 2) {  // the runtime gave one thread (a thread limit, dynamic teams)
+      f();
+      g();
+    } else if (omp_get_thread_num() == 0) {
       f();
     } else {
       g();

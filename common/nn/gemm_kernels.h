@@ -60,7 +60,8 @@ const KernelSet& Avx512Kernels();
 const KernelSet& GenericKernels();
 
 // Test hook: when true, Sgemm uses GenericKernels() even on an AVX-512 CPU. Not thread-safe with
-// concurrent Sgemm calls; set it between calls.
+// concurrent Sgemm calls; set it between calls. Packed forms (SgemmPackB, and the workspaces that
+// hold them) depend on the active kernels: make them after setting it.
 void ForceGenericKernels(bool force);
 
 // Tuning hook (benchmarks): overrides the cache blocking, KC (k block), MC (rows of A per packed

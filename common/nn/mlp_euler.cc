@@ -15,7 +15,7 @@
 // variance is E[g^2] - E[g]^2, as Flax's LayerNorm computes it, so the result agrees with
 // step-by-step Infer to float rounding, not bitwise (tested).
 #include <cstddef>
-#include <cstring>
+#include <utility>
 
 #include "common/check.h"
 #include "common/nn/fused_blocks.h"

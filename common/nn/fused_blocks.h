@@ -1,5 +1,6 @@
-// Internal to the nn core's fused paths (Mlp::Infer for float, Mlp::IntegrateEuler): how rows are
-// cut into blocks and spread over threads, and each thread's block buffers. Not part of the nn API.
+// Internal to the nn core's fused paths (Mlp::Forward, Infer and Backward for float,
+// Mlp::IntegrateEuler): how rows are cut into blocks and spread over threads, and each thread's
+// block buffers. Not part of the nn API.
 #pragma once
 
 #include <omp.h>
@@ -50,6 +51,38 @@ void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block)
     const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
     const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit);
     if (r1 > r0) block(r0, r1 - r0);
+  };
+  if (threads > 1 && blocks > 1) {
+#pragma omp parallel num_threads(threads)
+    {
+      reserve();
+#pragma omp for schedule(dynamic, 1)
+      for (int blk = 0; blk < blocks; ++blk) run(blk);
+    }
+  } else {
+    reserve();
+    for (int blk = 0; blk < blocks; ++blk) run(blk);
+  }
+}
+
+// The thread-independent partition, for passes that reduce over rows (Mlp::Backward's bias and
+// LayerNorm gradients): blocks of exactly kFusedPanels micro-tiles (the last may be short), their
+// number a function of rows alone, so per-block partial sums added in block order give the same
+// bits for any thread count. block(blk, r0, n) for each, dynamic scheduling, reserve() as above.
+inline int FixedBlockCount(int rows) {
+  const int unit = SgemmRowUnit() * kFusedPanels;
+  return (rows + unit - 1) / unit;
+}
+
+template <typename Reserve, typename Block>
+void ForEachFixedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
+  const int unit = SgemmRowUnit() * kFusedPanels;
+  const int blocks = FixedBlockCount(rows);
+  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
+  if (flops < 1.0e6) threads = 1;
+  auto run = [&](int blk) {
+    const int r0 = blk * unit;
+    block(blk, r0, std::min(unit, rows - r0));
   };
   if (threads > 1 && blocks > 1) {
 #pragma omp parallel num_threads(threads)

@@ -14,6 +14,7 @@
 #include "common/nn/init.h"
 #include "common/nn/layer_norm.h"
 #include "common/nn/row_blocks.h"
+#include "common/parallel.h"
 
 namespace dfc::nn {
 
@@ -92,8 +93,16 @@ MlpWorkspace<T> Mlp<T>::MakeWorkspace(int max_rows) const {
   ws.grad_a_ = AlignedBuffer<T>(rows * width);
   ws.grad_b_ = AlignedBuffer<T>(rows * width);
   ws.partials_ = AlignedBuffer<T>(static_cast<std::size_t>(RowBlockCount(max_rows)) * 3 * width);
-  if constexpr (std::is_same_v<T, float>)
+  if constexpr (std::is_same_v<T, float>) {
     ws.packed_ = AlignedBuffer<float>(PackedLayout(&ws.packed_offset_));
+    if (max_rows >= kFusedBackwardRows && !hidden_.empty()) {
+      ws.packed_t_ = AlignedBuffer<float>(TransposedLayout(&ws.packed_t_offset_));
+      std::size_t largest = static_cast<std::size_t>(output_.in) * output_.out;
+      for (const Hidden& layer : hidden_)
+        largest = std::max(largest, static_cast<std::size_t>(layer.linear.in) * layer.linear.out);
+      ws.lanes_ = AlignedBuffer<float>(2 * largest);
+    }
+  }
   return ws;
 }
 
@@ -207,6 +216,12 @@ void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
   DFC_CHECK(ws.input_ != nullptr) << "Backward without a Forward on this workspace";
   const int rows = ws.rows_;
   const bool accumulate = mode == GradMode::kAccumulate;
+  if constexpr (std::is_same_v<T, float>) {
+    if (rows >= kFusedBackwardRows && !hidden_.empty()) {
+      BackwardFused(dy, ws, dx, accumulate);
+      return;
+    }
+  }
   const int blocks = RowBlockCount(rows);
   const long width_stride = spec_.max_width();
 
@@ -271,6 +286,124 @@ void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
 }
 
 template <typename T>
+void Mlp<T>::SplitWeightGrad(const Linear<T>& lin, const float* x, const float* dz, int rows,
+                             MlpWorkspace<T>& ws) {
+  if constexpr (std::is_same_v<T, float>) {
+    // dW += x^T dz as two products over fixed halves of the rows, one per thread with no barrier
+    // between them (the two-thread product splits C's 37 row panels 19 / 18 and meets at a barrier
+    // every 256 rows of k), added in a fixed order: the same bits on any thread count.
+    const int half = rows / 2;
+    const std::size_t size = static_cast<std::size_t>(lin.in) * lin.out;
+    float* lane0 = ws.lanes_.data();
+    float* lane1 = lane0 + size;
+    auto product = [&](int r0, int n, float* c) {
+      Sgemm(Trans::kYes, Trans::kNo, lin.in, lin.out, n, 1.0f,
+            x + static_cast<std::size_t>(r0) * lin.in, lin.in,
+            dz + static_cast<std::size_t>(r0) * lin.out, lin.out, 0.0f, c, lin.out);
+    };
+    dfc::RunSideBySide([&] { product(0, half, lane0); },
+                       [&] { product(half, rows - half, lane1); });
+    float* dw = params_.grad(lin.w);
+    dfc::ForEachElementChunk(static_cast<long>(size), [&](long begin, long end) {
+      for (long i = begin; i < end; ++i) dw[i] += lane0[i] + lane1[i];
+    });
+  } else {
+    (void)lin;
+    (void)x;
+    (void)dz;
+    (void)rows;
+    (void)ws;
+  }
+}
+
+template <typename T>
+void Mlp<T>::BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool accumulate) {
+  if constexpr (std::is_same_v<T, float>) {
+    const int rows = ws.rows_;
+    const int layers = static_cast<int>(hidden_.size());
+    const long width_stride = spec_.max_width();
+    const float* packed = ws.packed_t_.data();
+    const std::vector<std::size_t>& offset = ws.packed_t_offset_;
+    PackTransposedKernels(ws.packed_t_.data(), offset, dx != nullptr);
+    if (accumulate) {
+      output_.AccumulateWeightGrad(params_, ws.layers_.back().h.data(), dy, rows);
+      AccumulateColumnSums(dy, rows, output_.out, output_.out, ws.partials_.data(),
+                           params_.grad(output_.b));
+    }
+    const int blocks = FixedBlockCount(rows);
+    // upper: dLoss / d(pre-activation) of the layer above (dy for the output layer), complete;
+    // the pass over layer l writes its own into `grad`, block by block.
+    const float* upper = dy;
+    float* grad = ws.grad_a_.data();
+    float* spare = ws.grad_b_.data();
+    for (int l = layers - 1; l >= 0; --l) {
+      const Hidden& layer = hidden_[l];
+      const Linear<T>& above = l + 1 < layers ? hidden_[l + 1].linear : output_;
+      const float* above_t = packed + offset[l + 1];
+      const auto& cache = ws.layers_[l];
+      const int width = layer.linear.out;
+      const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+      float* partials = ws.partials_.data();  // per block: [db | dgamma | dbeta]
+      ForEachFixedBlock(
+          rows, 2.0 * rows * above.in * above.out, [] { SgemmReserveSerial(); },
+          [&](int blk, int r0, int n) {
+            const std::size_t off = static_cast<std::size_t>(r0) * width;
+            // dL/dh of the block's rows, then (in place, while they are in L2) dL/dz.
+            SgemmPackedSerial(n, width, above.out, upper + static_cast<std::size_t>(r0) * above.out,
+                              above.out, above_t, 0.0f, grad + off, width);
+            float* part = partials + blk * 3 * width_stride;
+            float* db = part;
+            float* dgamma = part + width_stride;
+            float* dbeta = part + 2 * width_stride;
+            if (accumulate) std::memset(part, 0, sizeof(float) * 3 * width_stride);
+            for (int i = 0; i < n; ++i) {
+              const std::size_t row = off + static_cast<std::size_t>(i) * width;
+              float* g = grad + row;
+              if (gamma != nullptr) {
+                LayerNormRowBackward(g, cache.xhat.data() + row, cache.rstd[r0 + i], gamma, width,
+                                     g, accumulate ? dgamma : nullptr,
+                                     accumulate ? dbeta : nullptr);
+              }
+              GeluBackward(g, cache.z_dgelu.data() + row, width, g);
+              if (accumulate) {
+                for (int j = 0; j < width; ++j) db[j] += g[j];
+              }
+            }
+          });
+      if (accumulate) {
+        AddPartials(partials, blocks, width, 3 * width_stride, params_.grad(layer.linear.b));
+        if (gamma != nullptr) {
+          AddPartials(partials + width_stride, blocks, width, 3 * width_stride,
+                      params_.grad(layer.gamma));
+          AddPartials(partials + 2 * width_stride, blocks, width, 3 * width_stride,
+                      params_.grad(layer.beta));
+        }
+        // The layer above's kernel gradient (its input is this layer's output h).
+        if (l + 1 < layers) SplitWeightGrad(above, cache.h.data(), upper, rows, ws);
+      }
+      upper = grad;
+      std::swap(grad, spare);
+    }
+    const Linear<T>& first = hidden_[0].linear;
+    if (accumulate) SplitWeightGrad(first, ws.input_, upper, rows, ws);
+    if (dx != nullptr) {
+      ForEachFixedBlock(
+          rows, 2.0 * rows * first.in * first.out, [] { SgemmReserveSerial(); },
+          [&](int, int r0, int n) {
+            SgemmPackedSerial(
+                n, first.in, first.out, upper + static_cast<std::size_t>(r0) * first.out, first.out,
+                packed + offset[0], 0.0f, dx + static_cast<std::size_t>(r0) * first.in, first.in);
+          });
+    }
+  } else {
+    (void)dy;
+    (void)ws;
+    (void)dx;
+    (void)accumulate;
+  }
+}
+
+template <typename T>
 void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
   if (std::is_same_v<T, float> && rows > kFewRows) PackForInference(ws);
   InferPacked(x, rows, y, ws);
@@ -286,6 +419,40 @@ std::size_t Mlp<T>::PackedLayout(std::vector<std::size_t>* offsets) const {
   }
   offsets->push_back(total);
   return total + SgemmPackedBSize(output_.in, output_.out);
+}
+
+template <typename T>
+std::size_t Mlp<T>::TransposedLayout(std::vector<std::size_t>* offsets) const {
+  offsets->clear();
+  std::size_t total = 0;
+  for (const Hidden& layer : hidden_) {
+    offsets->push_back(total);
+    total += SgemmPackedBSize(layer.linear.out, layer.linear.in);
+  }
+  offsets->push_back(total);
+  return total + SgemmPackedBSize(output_.out, output_.in);
+}
+
+template <typename T>
+void Mlp<T>::PackTransposedKernels(float* packed, const std::vector<std::size_t>& offsets,
+                                   bool with_first) const {
+  if constexpr (std::is_same_v<T, float>) {
+    DFC_CHECK(offsets.size() == hidden_.size() + 1) << "workspace made for another network";
+    const int layers = static_cast<int>(hidden_.size()) + 1;
+    auto pack = [&](long unit) {
+      const int l = static_cast<int>(unit % layers), part = static_cast<int>(unit / layers);
+      if (l == 0 && !with_first) return;
+      const Linear<T>& lin = l < static_cast<int>(hidden_.size()) ? hidden_[l].linear : output_;
+      // op(B) = W^T (out x in) of the kernel W stored in x out.
+      SgemmPackB(Trans::kYes, lin.out, lin.in, params_.value(lin.w), lin.out, packed + offsets[l],
+                 part, 2);
+    };
+    dfc::MaybeParallelFor(2L * layers, params_.values().size() > (1u << 18), pack);
+  } else {
+    (void)packed;
+    (void)offsets;
+    (void)with_first;
+  }
 }
 
 template <typename T>

@@ -43,6 +43,10 @@ struct MlpSpec {
   int max_width() const;            // the widest of input, hidden and output
 };
 
+// Backward calls of at least this many rows take the fused path (float): below it the blocks are
+// too few to share out evenly, and the layered products split each layer exactly in two.
+inline constexpr int kFusedBackwardRows = 1024;
+
 // Whether Backward accumulates parameter gradients or only propagates the input gradient (for a
 // frozen network, e.g. the critic inside the actor's loss).
 enum class GradMode { kAccumulate, kInputOnly };
@@ -75,6 +79,11 @@ class MlpWorkspace {
   AlignedBuffer<T> partials_;         // per-row-block partial sums for bias / LayerNorm grads
   AlignedBuffer<float> packed_;       // float only: the kernels packed for the fused forward
   std::vector<std::size_t> packed_offset_;
+  // float, max_rows >= kFusedBackwardRows only: every layer's transposed kernel W^T packed for the
+  // fused backward's input-gradient products (hidden layers, then the output layer).
+  AlignedBuffer<float> packed_t_;
+  std::vector<std::size_t> packed_t_offset_;
+  AlignedBuffer<float> lanes_;  // the fused backward's two partial kernel gradients
 };
 
 // What Mlp::Infer needs, sized once for max_rows. float: every layer's kernel in the GEMM's packed
@@ -125,7 +134,12 @@ class Mlp {
 
   // Backward of the last Forward on ws, given dy = dLoss/dOutput (rows x output_dim). Accumulates
   // (+=) the parameter gradients unless mode is kInputOnly; writes dx = dLoss/dx (rows x
-  // input_dim) when dx is not null. Overwrites the workspace's caches.
+  // input_dim) when dx is not null. Overwrites the workspace's gradient buffers, not its caches.
+  // float, rows >= kFusedBackwardRows: fused per layer, each row block's input-gradient product
+  // followed at once by the layer's GELU / LayerNorm backward while the block is in L2, the
+  // blocks spread over threads without barriers (fused_blocks.h); the weight gradients stay
+  // whole-batch products. Bitwise identical for any thread count, equal to the layered path to
+  // rounding (the bias and LayerNorm sums go by other blocks).
   void Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode = GradMode::kAccumulate);
 
   // Inference forward: y (rows x output_dim) for x, no caches. Bitwise equal to Forward for the
@@ -174,6 +188,13 @@ class Mlp {
   std::size_t PackedLayout(std::vector<std::size_t>* offsets) const;
   void PackKernels(float* packed, const std::vector<std::size_t>& offsets) const;
   void ForwardFused(const float* x, int rows, MlpWorkspace<T>& ws) const;
+  // The transposed kernels W^T in packed form, for the fused backward (layer 0's only with_first).
+  std::size_t TransposedLayout(std::vector<std::size_t>* offsets) const;
+  void PackTransposedKernels(float* packed, const std::vector<std::size_t>& offsets,
+                             bool with_first) const;
+  void BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool accumulate);
+  void SplitWeightGrad(const Linear<T>& lin, const float* x, const float* dz, int rows,
+                       MlpWorkspace<T>& ws);
   void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
   // The fused path's pieces, for one row block of n rows on the calling thread: GELU (and
   // LayerNorm) of hidden layer l in place; layers first.. and the output layer from `in`.

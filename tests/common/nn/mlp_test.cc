@@ -1,11 +1,14 @@
 // Mlp: finite-difference gradient checks of 3-hidden-layer MLPs with and without LayerNorm
-// (parameters and input, double precision), the float path against the double path, determinism,
+// (parameters and input, double precision), the float path against the double path (layered and
+// fused backward), determinism,
 // fitting a fixed 2-D regression, and no heap allocation in steady state.
 #include "common/nn/mlp.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -113,32 +116,78 @@ TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
   EXPECT_FALSE(std::equal(mlp.params().begin(), mlp.params().end(), other.params().begin()));
 }
 
-TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
-  const MlpSpec spec{
-      .input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
-  Mlp<float> mf(spec, 5);
-  Mlp<double> md(spec, 5);  // same seed: the same weights, rounded to float
-  const int rows = 40;
-  auto xf = RandomVector<float>(6, rows * 39);
+// The float path (fused forward; layered backward below kFusedBackwardRows rows, fused above it)
+// against the double reference, same weights: outputs, input gradient and every parameter
+// gradient (the scalar output's 1 x 512 kernel, the 512-wide hidden kernels, the 39-input first
+// layer, biases and LayerNorm parameters).
+void ExpectFloatMatchesDouble(const MlpSpec& spec, int rows, std::uint64_t seed) {
+  Mlp<float> mf(spec, seed);
+  Mlp<double> md(spec, seed);  // same seed: the same weights, rounded to float
+  auto xf = RandomVector<float>(seed + 1, rows * spec.input_dim);
   std::vector<double> xd(xf.begin(), xf.end());
   auto wsf = mf.MakeWorkspace(rows);
   auto wsd = md.MakeWorkspace(rows);
   const float* yf = mf.Forward(xf.data(), rows, wsf);
   const double* yd = md.Forward(xd.data(), rows, wsd);
-  for (int i = 0; i < rows; ++i) EXPECT_NEAR(yf[i], yd[i], 1e-4 * (1 + std::abs(yd[i])));
-  std::vector<float> dyf(rows, 1.0f), dxf(rows * 39);
-  std::vector<double> dyd(rows, 1.0), dxd(rows * 39);
+  const int outputs = rows * spec.output_dim;
+  for (int i = 0; i < outputs; ++i) ASSERT_NEAR(yf[i], yd[i], 1e-4 * (1 + std::abs(yd[i])));
+  // A loss that weighs rows differently, so that the row sums of the gradients do not cancel.
+  auto dyf = RandomVector<float>(seed + 2, outputs, 1.0 / rows);
+  std::vector<double> dyd(dyf.begin(), dyf.end());
+  std::vector<float> dxf(rows * spec.input_dim);
+  std::vector<double> dxd(rows * spec.input_dim);
   mf.ZeroGrad();
   md.ZeroGrad();
   mf.Backward(dyf.data(), wsf, dxf.data());
   md.Backward(dyd.data(), wsd, dxd.data());
-  for (int i = 0; i < rows * 39; ++i) EXPECT_NEAR(dxf[i], dxd[i], 1e-4 * (1 + std::abs(dxd[i])));
-  double max_rel = 0;
-  for (std::size_t i = 0; i < mf.grads().size(); ++i) {
-    max_rel = std::max(max_rel,
-                       std::abs(mf.grads()[i] - md.grads()[i]) / (1e-2 + std::abs(md.grads()[i])));
+  double dx_scale = 0;
+  for (double v : dxd) dx_scale = std::max(dx_scale, std::abs(v));
+  for (std::size_t i = 0; i < dxd.size(); ++i) ASSERT_NEAR(dxf[i], dxd[i], 1e-4 * dx_scale);
+  // Parameter by parameter (the two layouts pad blocks to different alignments).
+  std::vector<std::array<std::size_t, 3>> blocks;  // float offset, double offset, size
+  auto add = [&](const Linear<float>& lf, const Linear<double>& ld) {
+    blocks.push_back({lf.w, ld.w, static_cast<std::size_t>(lf.in) * lf.out});
+    blocks.push_back({lf.b, ld.b, static_cast<std::size_t>(lf.out)});
+  };
+  for (int l = 0; l < static_cast<int>(spec.hidden.size()); ++l) {
+    add(mf.hidden_linear(l), md.hidden_linear(l));
+    if (spec.layer_norm) {
+      const std::size_t width = spec.hidden[l];
+      blocks.push_back({mf.ln_scale_offset(l), md.ln_scale_offset(l), width});
+      blocks.push_back({mf.ln_bias_offset(l), md.ln_bias_offset(l), width});
+    }
+  }
+  add(mf.output_linear(), md.output_linear());
+  double max_rel = 0, grad_scale = 0;
+  for (double g : md.grads()) grad_scale = std::max(grad_scale, std::abs(g));
+  for (const auto& [of, od, n] : blocks) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double gf = mf.grads()[of + i], gd = md.grads()[od + i];
+      max_rel = std::max(max_rel, std::abs(gf - gd) / (1e-3 * grad_scale + std::abs(gd)));
+    }
   }
   EXPECT_LT(max_rel, 1e-3);
+  // The same Backward without parameter gradients: the same dx, the gradients untouched.
+  std::vector<float> dx_only(dxf.size());
+  std::vector<float> grads(mf.grads().begin(), mf.grads().end());
+  mf.Backward(dyf.data(), wsf, dx_only.data(), GradMode::kInputOnly);
+  EXPECT_TRUE(dx_only == dxf);
+  EXPECT_TRUE(std::equal(grads.begin(), grads.end(), mf.grads().begin()));
+}
+
+TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
+  ExpectFloatMatchesDouble(
+      {.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true}, 40,
+      5);
+}
+
+TEST(MlpTest, FusedBackwardMatchesDoubleReference) {
+  // Past kFusedBackwardRows, ragged (not a whole number of row blocks, an odd row count).
+  static_assert(kFusedBackwardRows <= 1101);
+  ExpectFloatMatchesDouble(
+      {.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 1101, 7);
+  ExpectFloatMatchesDouble(
+      {.input_dim = 20, .hidden = {96, 64}, .output_dim = 16, .layer_norm = false}, 1500, 8);
 }
 
 TEST(MlpTest, InferEqualsTrainingForward) {
@@ -242,10 +291,15 @@ TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
   omp_set_num_threads(saved);
 }
 
-TEST(MlpTest, BitwiseIdenticalForOneAndTwoThreads) {
+class MlpThreadsTest : public ::testing::TestWithParam<int> {};
+
+// 600 rows: the layered backward; 1501: the fused one (fixed row blocks, split kernel gradients).
+INSTANTIATE_TEST_SUITE_P(Rows, MlpThreadsTest, ::testing::Values(600, 1501));
+
+TEST_P(MlpThreadsTest, BitwiseIdenticalForOneAndTwoThreads) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};
-  const int rows = 600;
+  const int rows = GetParam();
   auto x = RandomVector<float>(10, rows * 39);
   auto dy = RandomVector<float>(11, rows);
   auto run = [&](int threads) {
@@ -309,12 +363,12 @@ TEST(MlpTest, FitsFixedNonlinearRegression) {
   EXPECT_LT(mse, 5e-3);
 }
 
-TEST(MlpTest, NoHeapAllocationInSteadyState) {
+TEST_P(MlpThreadsTest, NoHeapAllocationInSteadyState) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
   Mlp<float> mlp(spec, 13);
   Adam<float> adam(mlp.params().size(), {});
-  const int rows = 300;
+  const int rows = GetParam() / 2 * 2;  // 600 or 1500, then 550 / 500 or 1450 / 1400 rows
   auto ws = mlp.MakeWorkspace(rows);
   auto iws = mlp.MakeInferenceWorkspace(rows);
   auto x = RandomVector<float>(14, rows * 39);

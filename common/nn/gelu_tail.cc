@@ -1,4 +1,4 @@
-// GeluTailRows's dispatch and its portable path (gelu_tail.h).
+// GeluTailRows's and GeluLayerNormRows's dispatch and their portable paths (gelu_tail.h).
 #include "common/nn/gelu_tail.h"
 
 #include <algorithm>
@@ -53,7 +53,42 @@ void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out
   }
 }
 
+void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
+  for (int i = 0; i < n; ++i) {
+    const std::size_t off = static_cast<std::size_t>(i) * width;
+    float* h = out.h + off;
+    GeluForward(z + off, width, h, out.dgelu != nullptr ? out.dgelu + off : nullptr);
+    if (out.gamma == nullptr) continue;
+    // Written out rather than layer_norm.h's Eigen expressions, which may round differently with
+    // and without xhat: the same loop serves training and inference.
+    float sum = 0, sq = 0;
+    for (int j = 0; j < width; ++j) {
+      sum += h[j];
+      sq += h[j] * h[j];
+    }
+    const float mean = sum / static_cast<float>(width);
+    const float var = std::max(0.0f, sq / static_cast<float>(width) - mean * mean);
+    const float rstd = 1.0f / std::sqrt(var + kLayerNormEps<float>);
+    if (out.rstd != nullptr) out.rstd[i] = rstd;
+    float* xhat = out.xhat != nullptr ? out.xhat + off : nullptr;
+    for (int j = 0; j < width; ++j) {
+      const float xh = (h[j] - mean) * rstd;
+      if (xhat != nullptr) xhat[j] = xh;
+      h[j] = out.gamma[j] * xh + out.beta[j];
+    }
+  }
+}
+
 }  // namespace gelu_tail_internal
+
+void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
+  static const gelu_tail_internal::LayerRowsFn kAvx512 = gelu_tail_internal::Avx512LayerRows();
+  if (kAvx512 != nullptr) {
+    kAvx512(n, width, z, out);
+  } else {
+    gelu_tail_internal::PortableLayerRows(n, width, z, out);
+  }
+}
 
 void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   static const gelu_tail_internal::RowsFn kAvx512 = gelu_tail_internal::Avx512Rows();

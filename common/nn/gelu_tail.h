@@ -51,10 +51,33 @@ struct GeluTailOut {
 
 void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
 
+// GeluLayerNormRows: the element-wise pass of a hidden layer in every other float forward path of
+// Mlp (training Forward, Infer, fused or layered: one function, so they agree bitwise). For each
+// of n rows of `width` values at z (row stride width): h = gelu(z), then, when gamma is not null,
+// LayerNorm of h in place (epsilon 1e-6; the variance as E[h^2] - E[h]^2, clamped at 0, gathered
+// in the GELU pass, as Flax computes it; one pass fewer over the row than layer_norm.h's two-pass
+// form, which the double path keeps). Training caches, each when not null: dgelu = gelu'(z) (may be
+// z itself: each vector of z is read before its derivative is stored), xhat (n x width) and rstd
+// (n). h may be z when dgelu is null. AVX-512 (GELU in the division form above) when the CPU has
+// it, else gelu.h's GELU and a scalar LayerNorm. Stateless and thread-safe on disjoint rows.
+struct GeluLayerNormOut {
+  float* h = nullptr;
+  float* dgelu = nullptr;
+  const float* gamma = nullptr;  // LayerNorm scale; null: no LayerNorm
+  const float* beta = nullptr;
+  float* xhat = nullptr;
+  float* rstd = nullptr;
+};
+
+void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut& out);
+
 namespace gelu_tail_internal {
 using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
 RowsFn Avx512Rows();  // null when the CPU lacks AVX-512
 void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
+using LayerRowsFn = void (*)(int n, int width, const float* z, const GeluLayerNormOut& out);
+LayerRowsFn Avx512LayerRows();  // null when the CPU lacks AVX-512
+void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut& out);
 }  // namespace gelu_tail_internal
 
 }  // namespace dfc::nn

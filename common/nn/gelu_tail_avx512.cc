@@ -1,5 +1,5 @@
-// GeluTailRows's AVX-512 path (gelu_tail.h). Compiled with AVX-512 flags whatever DFC_NATIVE says
-// (common/CMakeLists.txt); handed out only after checking the CPU.
+// GeluTailRows's and GeluLayerNormRows's AVX-512 paths (gelu_tail.h). Compiled with AVX-512 flags
+// whatever DFC_NATIVE says (common/CMakeLists.txt); handed out only after checking the CPU.
 //
 // gelu(x) = x / (1 + exp(-2u)), u = sqrt(2/pi) (x + 0.044715 x^3): the tanh form rewritten
 // (0.5 (1 + tanh u) = sigmoid(2u)), which has no cancellation for negative x and costs one exp and
@@ -126,7 +126,75 @@ void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   }
 }
 
+// gelu'(x) from s = sigmoid(2u) = 0.5 (1 + tanh u): 1 - tanh^2 u = 4 s (1 - s), so
+// gelu'(x) = s + 2 x s (1 - s) u'(x), u' = c (1 + 3k x^2).
+inline void GeluAndDerivative(__m512 x, __m512& h, __m512& d) {
+  constexpr float kC = 0.7978845608028654f;
+  const __m512 x2 = _mm512_mul_ps(x, x);
+  const __m512 y = _mm512_mul_ps(
+      x, _mm512_fmadd_ps(_mm512_set1_ps(-2.0f * kC * 0.044715f), x2, _mm512_set1_ps(-2.0f * kC)));
+  const __m512 den = _mm512_add_ps(_mm512_set1_ps(1.0f), Exp(y));
+  h = _mm512_div_ps(x, den);  // as Gelu computes it: the inference paths give the same bits
+  const __m512 s = _mm512_div_ps(_mm512_set1_ps(1.0f), den);
+  const __m512 du =
+      _mm512_fmadd_ps(_mm512_set1_ps(3.0f * kC * 0.044715f), x2, _mm512_set1_ps(kC));  // u'
+  const __m512 s1 = _mm512_fnmadd_ps(s, s, s);                                         // s (1 - s)
+  d = _mm512_fmadd_ps(_mm512_mul_ps(_mm512_add_ps(x, x), s1), du, s);
+}
+
+void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
+  const int full = width / 16 * 16;
+  const __mmask16 tail = TailMask(width - full);
+  for (int i = 0; i < n; ++i) {
+    const std::size_t off = static_cast<std::size_t>(i) * width;
+    const float* zi = z + off;
+    float* h = out.h + off;
+    float* dg = out.dgelu != nullptr ? out.dgelu + off : nullptr;
+    __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps();
+    auto gelu = [&](int j, __mmask16 mask) {
+      const __m512 x = _mm512_maskz_loadu_ps(mask, zi + j);
+      __m512 hv;
+      if (dg != nullptr) {
+        __m512 d;
+        GeluAndDerivative(x, hv, d);
+        _mm512_mask_storeu_ps(dg + j, mask, d);
+      } else {
+        hv = Gelu(x);
+      }
+      hv = _mm512_maskz_mov_ps(mask, hv);
+      _mm512_mask_storeu_ps(h + j, mask, hv);
+      sum = _mm512_add_ps(sum, hv);
+      sq = _mm512_fmadd_ps(hv, hv, sq);
+    };
+    for (int j = 0; j < full; j += 16) gelu(j, 0xFFFF);
+    if (full < width) gelu(full, tail);
+    if (out.gamma == nullptr) continue;
+    const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
+    const __m512 vmean = _mm512_set1_ps(mean);
+    float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - mean * mean;
+    var = var > 0.0f ? var : 0.0f;
+    const float rstd = 1.0f / std::sqrt(var + kEps);
+    if (out.rstd != nullptr) out.rstd[i] = rstd;
+    const __m512 vrstd = _mm512_set1_ps(rstd);
+    float* xh = out.xhat != nullptr ? out.xhat + off : nullptr;
+    for (int j = 0; j < width; j += 16) {
+      const __mmask16 mask = j < full ? static_cast<__mmask16>(0xFFFF) : tail;
+      const __m512 x =
+          _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_loadu_ps(mask, h + j), vmean), vrstd);
+      if (xh != nullptr) _mm512_mask_storeu_ps(xh + j, mask, x);
+      const __m512 y = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, out.gamma + j), x,
+                                       _mm512_maskz_loadu_ps(mask, out.beta + j));
+      _mm512_mask_storeu_ps(h + j, mask, y);
+    }
+  }
+}
+
 }  // namespace
+
+LayerRowsFn Avx512LayerRows() {
+  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return has_avx512 ? &LayerRows : nullptr;
+}
 
 RowsFn Avx512Rows() {
   const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");

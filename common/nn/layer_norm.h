@@ -5,7 +5,9 @@
 //   xhat = (x - mean) * rstd,  y = gamma * xhat + beta
 //
 // The variance is computed in two passes over the row (it is in L1), which is the same quantity
-// Flax computes as E[x^2] - E[x]^2 with less cancellation. Backward:
+// Flax computes as E[x^2] - E[x]^2 with less cancellation. The forward serves the double path;
+// float hidden layers go through GeluLayerNormRows (gelu_tail.h), which gathers E[x^2] - E[x]^2 in
+// its GELU pass as Flax does. Backward:
 //   dgamma += dy * xhat, dbeta += dy, g = dy * gamma,
 //   dx = rstd * (g - mean(g) - xhat * mean(g * xhat)).
 // Stateless row kernels; thread-safe on disjoint rows.

@@ -11,6 +11,7 @@
 #include "common/check.h"
 #include "common/nn/fused_blocks.h"
 #include "common/nn/gelu.h"
+#include "common/nn/gelu_tail.h"
 #include "common/nn/init.h"
 #include "common/nn/layer_norm.h"
 #include "common/nn/row_blocks.h"
@@ -21,6 +22,30 @@ namespace dfc::nn {
 namespace {
 // Calls of at most this many rows take the layered path (Sgemm's few-row kernel, as Forward).
 constexpr int kFewRows = 4;
+
+// A hidden layer's element-wise forward over n rows of width values: h = gelu(z), LayerNorm
+// when gamma is not null, and the training caches that are not null (dgelu may be z). float goes
+// through GeluLayerNormRows in every path, so fused, layered, training and inference agree
+// bitwise; double through gelu.h's and layer_norm.h's row kernels.
+template <typename T>
+void HiddenActivation(int n, int width, T* z, T* h, T* dgelu, const T* gamma, const T* beta,
+                      T* xhat, T* rstd) {
+  if constexpr (std::is_same_v<T, float>) {
+    GeluLayerNormRows(
+        n, width, z,
+        {.h = h, .dgelu = dgelu, .gamma = gamma, .beta = beta, .xhat = xhat, .rstd = rstd});
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const std::size_t off = static_cast<std::size_t>(i) * width;
+      GeluForward(z + off, width, h + off, dgelu != nullptr ? dgelu + off : nullptr);
+      if (gamma != nullptr) {
+        const T r = LayerNormRowForward(h + off, width, gamma, beta,
+                                        xhat != nullptr ? xhat + off : nullptr, h + off);
+        if (rstd != nullptr) rstd[i] = r;
+      }
+    }
+  }
+}
 }  // namespace
 
 std::string MlpSpec::DebugString() const {
@@ -153,15 +178,12 @@ const T* Mlp<T>::Forward(const T* x, int rows, MlpWorkspace<T>& ws) const {
     const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
     const T* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
     ForEachRowBlock(rows, [&](int, int begin, int end) {
-      for (int i = begin; i < end; ++i) {
-        const std::size_t off = static_cast<std::size_t>(i) * width;
-        T* z = cache.z_dgelu.data() + off;
-        T* h = cache.h.data() + off;
-        GeluForward(z, width, h, z);  // h = gelu(z), z <- gelu'(z)
-        if (gamma != nullptr) {
-          cache.rstd[i] = LayerNormRowForward(h, width, gamma, beta, cache.xhat.data() + off, h);
-        }
-      }
+      const std::size_t off = static_cast<std::size_t>(begin) * width;
+      T* z = cache.z_dgelu.data() + off;
+      // h = gelu(z), z <- gelu'(z), LayerNorm of h
+      HiddenActivation(end - begin, width, z, cache.h.data() + off, z, gamma, beta,
+                       gamma != nullptr ? cache.xhat.data() + off : nullptr,
+                       gamma != nullptr ? cache.rstd.data() + begin : nullptr);
     });
     in = cache.h.data();
   }
@@ -192,14 +214,9 @@ void Mlp<T>::ForwardFused(const float* x, int rows, MlpWorkspace<T>& ws) const {
                               params_.value(layer.linear.b));
             const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
             const float* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
-            for (int i = 0; i < n; ++i) {
-              const std::size_t row = static_cast<std::size_t>(i) * width;
-              GeluForward(z + row, width, h + row, z + row);  // h = gelu(z), z <- gelu'(z)
-              if (gamma != nullptr) {
-                cache.rstd[r0 + i] = LayerNormRowForward(h + row, width, gamma, beta,
-                                                         cache.xhat.data() + off + row, h + row);
-              }
-            }
+            HiddenActivation(n, width, z, h, z, gamma, beta,
+                             gamma != nullptr ? cache.xhat.data() + off : nullptr,
+                             gamma != nullptr ? cache.rstd.data() + r0 : nullptr);
             in = h;
             ld = width;
           }
@@ -505,12 +522,8 @@ void Mlp<T>::FusedTail(int l, float* h, int n) const {
     const int width = layer.linear.out;
     const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
     const float* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
-    for (int i = 0; i < n; ++i) {
-      float* row = h + static_cast<std::size_t>(i) * width;
-      GeluForward(row, width, row, static_cast<float*>(nullptr));
-      if (gamma != nullptr)
-        LayerNormRowForward(row, width, gamma, beta, static_cast<float*>(nullptr), row);
-    }
+    HiddenActivation(n, width, h, h, static_cast<float*>(nullptr), gamma, beta,
+                     static_cast<float*>(nullptr), static_cast<float*>(nullptr));
   }
 }
 
@@ -567,12 +580,9 @@ void Mlp<T>::InferLayered(const T* x, int rows, T* y, InferenceWorkspace<T>& ws)
     const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
     const T* beta = spec_.layer_norm ? params_.value(layer.beta) : nullptr;
     ForEachRowBlock(rows, [&](int, int begin, int end) {
-      for (int i = begin; i < end; ++i) {
-        T* h = out + static_cast<std::size_t>(i) * width;
-        GeluForward(h, width, h, static_cast<T*>(nullptr));
-        if (gamma != nullptr)
-          LayerNormRowForward(h, width, gamma, beta, static_cast<T*>(nullptr), h);
-      }
+      T* h = out + static_cast<std::size_t>(begin) * width;
+      HiddenActivation(end - begin, width, h, h, static_cast<T*>(nullptr), gamma, beta,
+                       static_cast<T*>(nullptr), static_cast<T*>(nullptr));
     });
     in = out;
     std::swap(out, next);

@@ -1,6 +1,7 @@
 // GeluTailRows (the fused ODE's element-wise pass) against a double-precision reference of what it
 // promises: each pre-activation form, GELU by the tanh formula, LayerNorm's mean and rstd, the dot
-// product; the AVX-512 and the portable paths both; NaN propagates; in place over its input.
+// product; the AVX-512 and the portable paths both; NaN propagates; in place over its input. And
+// GeluLayerNormRows (the training forward's pass) with its caches.
 #include "common/nn/gelu_tail.h"
 
 #include <gtest/gtest.h>
@@ -111,6 +112,77 @@ TEST(GeluTailTest, InPlaceExtremesAndNaN) {
       }
       ASSERT_TRUE(std::isfinite(g[j])) << name << " at z=" << z[j];
       EXPECT_NEAR(g[j], GeluRef(z[j]), 2e-6 * (1 + std::abs(z[j]))) << name << " at z=" << z[j];
+    }
+  }
+}
+
+double GeluDerivativeRef(double x) {
+  const double c = std::sqrt(2.0 / M_PI), t = std::tanh(c * (x + 0.044715 * x * x * x));
+  return 0.5 * (1 + t) + 0.5 * x * (1 - t * t) * c * (1 + 3 * 0.044715 * x * x);
+}
+
+using LayerRowsFn = gelu_tail_internal::LayerRowsFn;
+
+std::vector<std::pair<const char*, LayerRowsFn>> LayerPaths() {
+  std::vector<std::pair<const char*, LayerRowsFn>> paths = {
+      {"portable", &gelu_tail_internal::PortableLayerRows}};
+  if (LayerRowsFn avx = gelu_tail_internal::Avx512LayerRows()) paths.emplace_back("avx512", avx);
+  return paths;
+}
+
+// GeluLayerNormRows, the training forward's pass: h, gelu'(z) over z, xhat and rstd against the
+// double formulas, with and without LayerNorm, for widths with and without a ragged last vector;
+// then the inference form (in place, no caches) must give the training form's h bit for bit.
+TEST(GeluLayerNormRowsTest, TrainingCachesMatchTheDoubleReference) {
+  const int n = 5;
+  for (const int width : {5, 16, 67, 512}) {
+    Rng rng(70 + width);
+    const auto z = Random(rng, n * width, 2.5);
+    const auto gamma = Random(rng, width, 1.0), beta = Random(rng, width, 0.5);
+    for (const bool ln : {false, true}) {
+      for (const auto& [name, rows] : LayerPaths()) {
+        std::vector<float> zd = z, h(n * width), xhat(n * width), rstd(n);
+        rows(n, width, zd.data(),
+             {.h = h.data(),
+              .dgelu = zd.data(),  // over z, as Mlp's forward caches it
+              .gamma = ln ? gamma.data() : nullptr,
+              .beta = ln ? beta.data() : nullptr,
+              .xhat = ln ? xhat.data() : nullptr,
+              .rstd = ln ? rstd.data() : nullptr});
+        for (int i = 0; i < n; ++i) {
+          std::vector<double> g(width);
+          double sum = 0;
+          for (int j = 0; j < width; ++j) {
+            const double x = z[i * width + j];
+            g[j] = GeluRef(x);
+            sum += g[j];
+            ASSERT_NEAR(zd[i * width + j], GeluDerivativeRef(x), 4e-6 * (1 + x * x))
+                << name << " width " << width << " at " << i << "," << j << " z=" << x;
+          }
+          const double mean = sum / width;
+          double var = 0;  // two-pass in double: the float path's E[h^2] - E[h]^2 must agree
+          for (double v : g) var += (v - mean) * (v - mean) / width;
+          const double r = 1.0 / std::sqrt(var + 1e-6);
+          if (ln) {
+            EXPECT_NEAR(rstd[i], r, 1e-5 * r) << name;
+          }
+          for (int j = 0; j < width; ++j) {
+            const double xh = (g[j] - mean) * r;
+            const double want = ln ? gamma[j] * xh + beta[j] : g[j];
+            ASSERT_NEAR(h[i * width + j], want, 1e-5 * (1 + std::abs(want)))
+                << name << " width " << width << " ln " << ln << " at " << i << "," << j;
+            if (ln) {
+              ASSERT_NEAR(xhat[i * width + j], xh, 1e-5 * (1 + std::abs(xh))) << name;
+            }
+          }
+        }
+        std::vector<float> inplace = z;
+        rows(n, width, inplace.data(),
+             {.h = inplace.data(),
+              .gamma = ln ? gamma.data() : nullptr,
+              .beta = ln ? beta.data() : nullptr});
+        EXPECT_TRUE(inplace == h) << name << " width " << width << " ln " << ln;
+      }
     }
   }
 }

@@ -587,7 +587,10 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
       const int kc = std::min(kc_max, k - pc);
       const bool first = pc == 0;
       const float beta_k = first ? beta : 1.0f;
-      pk.pack_a(ks, pr, ic, mc, pc, kc, a_pack);
+      // A read in place where the kernels can (the fused paths' row blocks are in L2 already):
+      // the packing pass cost ~2% of a DFC step on one thread; same bits either way.
+      const bool direct = ks.micro_direct != nullptr;
+      if (!direct) pk.pack_a(ks, pr, ic, mc, pc, kc, a_pack);
       const float* block = packed + static_cast<std::size_t>(pc) * panels * nr;
       for (int q = 0; q < panels; ++q) {
         const int j0 = q * nr;
@@ -595,8 +598,14 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
         const float* bp = block + static_cast<std::size_t>(q) * kc * nr;
         const float* bias_q = first && bias != nullptr ? bias + j0 : nullptr;
         for (int ir = 0; ir < mc; ir += mr) {
-          ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir), cols,
-                   1.0f, beta_k, bias_q, c + static_cast<std::ptrdiff_t>(ic + ir) * ldc + j0, ldc);
+          float* ct = c + static_cast<std::ptrdiff_t>(ic + ir) * ldc + j0;
+          if (direct) {
+            ks.micro_direct(kc, a + static_cast<std::ptrdiff_t>(ic + ir) * lda + pc, lda, bp,
+                            std::min(mr, mc - ir), cols, 1.0f, beta_k, bias_q, ct, ldc);
+          } else {
+            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir),
+                     cols, 1.0f, beta_k, bias_q, ct, ldc);
+          }
         }
       }
     }

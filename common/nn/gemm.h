@@ -55,7 +55,8 @@ inline void Gemm(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, i
 // end to end in one buffer keep its alignment); `packed` must be 64-byte aligned. SgemmPackB packs
 // the share `part` of `parts` of it (parts threads may pack one B together, each its own share).
 // SgemmPackedSerial: C[m x n] = op(A)[m x k] * B + beta * C (+ bias), op(A) = A (lda >= k), on the
-// calling thread only; allocates nothing once the thread's packing buffer exists.
+// calling thread only; allocates nothing once the thread's packing buffer exists. The AVX-512
+// kernels read A in place, row by row (no A packing: the callers' row blocks sit in L2).
 std::size_t SgemmPackedBSize(int k, int n);
 void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, int part = 0,
                 int parts = 1);

@@ -68,6 +68,70 @@ void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, 
   }
 }
 
+// Kernel14x32 reading A straight from its rows (row r at a + r * lda) instead of a packed
+// micro-panel: the same FMAs in the same order, so the same bits, without the packing pass.
+template <int R>
+void Kernel14x32Direct(int kc, const float* a, long lda, const float* b, int cols, float alpha,
+                       float beta, const float* bias, float* c, int ldc) {
+  __m512 acc0[R], acc1[R];
+#pragma GCC unroll 14
+  for (int r = 0; r < R; ++r) {
+    __builtin_prefetch(c + static_cast<long>(r) * ldc, 1, 3);
+    __builtin_prefetch(c + static_cast<long>(r) * ldc + 16, 1, 3);
+    acc0[r] = _mm512_setzero_ps();
+    acc1[r] = _mm512_setzero_ps();
+  }
+  const float* a7 = a + 7 * lda;
+  for (int p = 0; p < kc; ++p) {
+    const __m512 b0 = _mm512_load_ps(b);
+    const __m512 b1 = _mm512_load_ps(b + 16);
+#pragma GCC unroll 14
+    for (int r = 0; r < R; ++r) {
+      const float* row = r < 7 ? a + r * lda : a7 + (r - 7) * lda;
+      const __m512 av = _mm512_set1_ps(row[p]);
+      acc0[r] = _mm512_fmadd_ps(av, b0, acc0[r]);
+      acc1[r] = _mm512_fmadd_ps(av, b1, acc1[r]);
+    }
+    b += kNr;
+  }
+  const __mmask16 m0 = LaneMask(cols);
+  const __mmask16 m1 = LaneMask(cols - 16);
+  const __m512 valpha = _mm512_set1_ps(alpha);
+  const float* bias1 = bias != nullptr ? bias + 16 : nullptr;
+#pragma GCC unroll 14
+  for (int r = 0; r < R; ++r) {
+    float* cr = c + static_cast<long>(r) * ldc;
+    StoreVector(acc0[r], m0, valpha, beta, bias, cr);
+    StoreVector(acc1[r], m1, valpha, beta, bias1, cr + 16);
+  }
+}
+
+void MicroDirect14x32(int kc, const float* a, long lda, const float* b, int rows, int cols,
+                      float alpha, float beta, const float* bias, float* c, int ldc) {
+  using Fn =
+      void (*)(int, const float*, long, const float*, int, float, float, const float*, float*, int);
+  static constexpr Fn kTable[] = {nullptr,
+                                  &Kernel14x32Direct<1>,
+                                  &Kernel14x32Direct<2>,
+                                  &Kernel14x32Direct<3>,
+                                  &Kernel14x32Direct<4>,
+                                  &Kernel14x32Direct<5>,
+                                  &Kernel14x32Direct<6>,
+                                  &Kernel14x32Direct<7>,
+                                  &Kernel14x32Direct<8>,
+                                  &Kernel14x32Direct<9>,
+                                  &Kernel14x32Direct<10>,
+                                  &Kernel14x32Direct<11>,
+                                  &Kernel14x32Direct<12>,
+                                  &Kernel14x32Direct<13>,
+                                  &Kernel14x32Direct<14>};
+  if (rows == kMr) {
+    Kernel14x32Direct<kMr>(kc, a, lda, b, cols, alpha, beta, bias, c, ldc);
+  } else {
+    kTable[rows](kc, a, lda, b, cols, alpha, beta, bias, c, ldc);
+  }
+}
+
 using RowKernelFn = void (*)(int kc, const float* a, const float* b, int cols, float alpha,
                              float beta, const float* bias, float* c, int ldc);
 
@@ -359,8 +423,9 @@ void SmallNOuter(int rows, int n, int k, float alpha, const float* a, int lda, c
 }  // namespace
 
 const KernelSet& Avx512Kernels() {
-  static const KernelSet kSet{"avx512 14x32", kMr,        kNr,        &Micro14x32, &SmallM,
-                              &PackARows,     &PackBCols, &SmallNDot, &SmallNOuter};
+  static const KernelSet kSet{
+      "avx512 14x32", kMr,        kNr,        &Micro14x32,  &SmallM,
+      &PackARows,     &PackBCols, &SmallNDot, &SmallNOuter, &MicroDirect14x32};
   return kSet;
 }
 

@@ -43,6 +43,12 @@ using SmallNOuterFn = void (*)(int rows, int n, int k, float alpha, const float*
                                const float* b, int b_row_stride, int b_col_stride, float beta,
                                float* c, int ldc, const float* bias);
 
+// The micro-kernel with A read in place: row r of the tile at a + r * lda (kc floats each), the
+// same arithmetic as MicroKernelFn on the packed panel, so the same bits.
+using MicroDirectFn = void (*)(int kc, const float* a, long lda, const float* b_panel, int rows,
+                               int cols, float alpha, float beta, const float* bias, float* c,
+                               int ldc);
+
 struct KernelSet {
   const char* name;  // for SgemmKernelName(), e.g. "avx512 14x32"
   int mr;
@@ -51,8 +57,9 @@ struct KernelSet {
   SmallMFn small_m;
   PackARowsFn pack_a_rows;
   PackBColsFn pack_b_cols;
-  SmallNDotFn small_n_dot;      // null: narrow C goes through the packed path
-  SmallNOuterFn small_n_outer;  // null: likewise
+  SmallNDotFn small_n_dot;               // null: narrow C goes through the packed path
+  SmallNOuterFn small_n_outer;           // null: likewise
+  MicroDirectFn micro_direct = nullptr;  // null: A is always packed
 };
 
 // The AVX-512 set (gemm_avx512.cc; needs avx512f/dq/bw/vl at run time) and the portable one.

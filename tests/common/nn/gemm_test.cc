@@ -244,6 +244,23 @@ TEST(GemmTest, PackedSerialEqualsSgemmBitwise) {
   gemm_internal::ForceGenericKernels(false);
 }
 
+// The AVX-512 kernels read A in place: with a row stride above k (IntegrateEuler's first layer
+// reads the conditioning columns of wider input rows) the tile's rows must still come from the
+// right places. Against Sgemm, which packs A.
+TEST(GemmTest, PackedSerialReadsAWithARowStrideAboveK) {
+  const int m = 61, n = 70, k = 37, lda = 45;
+  Rng rng(23);
+  std::vector<float> a(static_cast<std::size_t>(m) * lda), b(static_cast<std::size_t>(k) * n);
+  for (auto& x : a) x = static_cast<float>(rng.Normal());
+  for (auto& x : b) x = static_cast<float>(rng.Normal());
+  std::vector<float> want(static_cast<std::size_t>(m) * n), got(want.size(), 7.0f);
+  Sgemm(Trans::kNo, Trans::kNo, m, n, k, 1.0f, a.data(), lda, b.data(), n, 0.0f, want.data(), n);
+  AlignedBuffer<float> packed(SgemmPackedBSize(k, n));
+  SgemmPackB(Trans::kNo, k, n, b.data(), n, packed.data());
+  SgemmPackedSerial(m, n, k, a.data(), lda, packed.data(), 0.0f, got.data(), n);
+  EXPECT_EQ(std::memcmp(want.data(), got.data(), want.size() * sizeof(float)), 0);
+}
+
 TEST(GemmTest, RunsSingleThreadedInsideParallelRegion) {
   ThreadCountGuard guard;
   omp_set_num_threads(2);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <utility>
 
 #include "common/atomic_file.h"
 #include "common/checkpoint/checkpoint_io.h"
@@ -148,7 +149,14 @@ void LearnerProcess::ReadStatusAndControl() {
   std::vector<transport::ProcessStatus> statuses;
   status_in_->Take(statuses, 256);
   for (const auto& s : statuses) {
-    if (s.role == "actor") actors_[s.id] = s.state;
+    if (s.role != "actor") continue;
+    actors_[s.id] = {s.state, s.incarnation};
+    const bool gone = s.state == "stopped" || s.state == "failed";
+    for (auto& [request, pending] : evals_) {
+      auto it = pending.awaiting.find(s.id);
+      if (it != pending.awaiting.end() && (gone || it->second != s.incarnation))
+        pending.awaiting.erase(it);
+    }
   }
   std::vector<transport::Control> controls;
   control_->Take(controls, 16);
@@ -209,21 +217,24 @@ StatusOr<bool> LearnerProcess::NextBatch(const std::atomic<bool>& stop) {
 }
 
 Status LearnerProcess::RequestEvaluation() {
-  int live = 0;
-  for (const auto& [id, state] : actors_) live += state != "stopped" && state != "failed";
-  if (live == 0) return Status::Ok();  // no actor to evaluate with
+  std::map<std::uint32_t, std::uint32_t> live;
+  for (const auto& [id, seen] : actors_) {
+    if (seen.state != "stopped" && seen.state != "failed") live[id] = seen.incarnation;
+  }
+  if (live.empty()) return Status::Ok();  // no actor to evaluate with
   const int total = std::max(1, options_.config.eval_episodes());
   transport::EvalRequest r;
   r.request_id = static_cast<std::uint64_t>(step_) + 1;
   r.min_policy_version = published_version_;
-  r.episodes = (total + live - 1) / live;
+  const int n = static_cast<int>(live.size());
+  r.episodes = (total + n - 1) / n;
   r.seed = static_cast<std::uint64_t>(options_.config.seed()) * 7919ull + r.request_id;
   DFC_RETURN_IF_ERROR(eval_requests_->Write(r));
   PendingEval& p = evals_[r.request_id];
   p.step = step_;
   p.policy_version = published_version_;
   p.asked = std::chrono::steady_clock::now();
-  p.expected = live;
+  p.awaiting = std::move(live);
   return Status::Ok();
 }
 
@@ -240,6 +251,7 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
       if (it == evals_.end()) continue;
       PendingEval& p = it->second;
       ++p.reported;
+      p.awaiting.erase(r.actor_id);
       p.episodes += r.episodes;
       p.successes += r.successes;
       p.return_sum += r.return_sum;
@@ -248,7 +260,7 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
     }
     for (auto it = evals_.begin(); it != evals_.end();) {
       PendingEval& p = it->second;
-      const bool complete = p.reported >= p.expected;
+      const bool complete = p.awaiting.empty();
       if (!complete && Since(p.asked) < options_.eval_timeout_s) {
         ++it;
         continue;

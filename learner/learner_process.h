@@ -115,13 +115,20 @@ class LearnerProcess {
     std::int64_t step = 0;
     std::int64_t policy_version = 0;
     std::chrono::steady_clock::time_point asked;
-    int expected = 0;
+    // The actors asked (id -> incarnation): the request is complete when each has answered or is
+    // known not to (it restarted, stopped or failed: a new incarnation never sees old requests),
+    // so a dead actor does not hold the run's end for eval_timeout_s.
+    std::map<std::uint32_t, std::uint32_t> awaiting;
     int reported = 0;
     int episodes = 0, successes = 0;
     double return_sum = 0, return_sq_sum = 0, length_sum = 0;
   };
   std::map<std::uint64_t, PendingEval> evals_;
-  std::map<std::uint32_t, std::string> actors_;  // id -> state, from their status
+  struct ActorSeen {
+    std::string state;
+    std::uint32_t incarnation = 0;
+  };
+  std::map<std::uint32_t, ActorSeen> actors_;  // from their status
   std::uint64_t control_generation_ = 0;
   bool stop_requested_ = false;
 

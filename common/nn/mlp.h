@@ -12,8 +12,9 @@
 //
 // Speed (float): Forward, Infer and IntegrateEuler are fused: rows go in blocks of whole GEMM
 // micro-tiles through every layer while the block is in L2 (fused_blocks.h), with the kernels
-// packed once per call into the workspace. Inside a parallel region (RunSideBySide) every call
-// runs on the calling thread.
+// packed once per call into the workspace; Backward of kFusedBackwardRows rows or more goes layer
+// by layer, each block's input-gradient product then its element-wise backward. Inside a parallel
+// region (RunSideBySide) every call runs on the calling thread.
 //
 // Thread-safety: Forward, Infer and IntegrateEuler are const and may run concurrently on distinct
 // workspaces; Backward writes the gradients and needs exclusive access. Each call uses OpenMP

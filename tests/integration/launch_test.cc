@@ -179,8 +179,14 @@ TEST(LaunchTest, AKilledActorIsRestartedAndNothingStalls) {
   EXPECT_EQ(c.at("restarts"), 1);    // the replay saw the new incarnation
   EXPECT_EQ(c.at("duplicates"), 0);  // nothing counted twice
   EXPECT_EQ(c.at("rejected"), 0);
-  // The run finished all its steps: nothing stalled on the dead actor.
-  EXPECT_EQ(ReadCsv(out + "/eval.csv").rows.back()[0], 3200);
+  // The run finished all its steps: nothing stalled on the dead actor. And no evaluation waited
+  // for it: the one it was asked for completed with the other actor's episodes (it once stayed
+  // pending until the learner's 120 s timeout and was logged after the final one).
+  const CsvRows eval = ReadCsv(out + "/eval.csv");
+  ASSERT_FALSE(eval.rows.empty());
+  EXPECT_EQ(eval.rows.back()[0], 3200);
+  for (std::size_t i = 1; i < eval.rows.size(); ++i)
+    EXPECT_LT(eval.rows[i - 1][0], eval.rows[i][0]) << Slurp(out + "/eval.csv");
 }
 
 TEST(LaunchTest, AKilledReplayRestoresItsSnapshotAndSamplingResumes) {

@@ -122,13 +122,17 @@ const KernelSet& ActiveKernels() {
 // ---------------------------------------------------------------------------------------------
 // Blocking. Loop nest (BLIS): jc over NC columns -> pc over KC of k -> pack B panel (KC x NC,
 // shared by the team) -> ic over MC rows -> pack A block (MC x KC, per thread) -> jr over NR ->
-// ir over MR -> micro-kernel. The KC x NR B micro-panel (32 KiB at KC = 256) stays in L1 while
-// the MC x KC A block (336 KiB) streams from L2. Measured on Zen 5 (best of 3, 1 thread, 13056-row
-// forward / weight gradient, GFLOP/s): KC 128: 134 / 158, KC 192: 163 / 180, KC 256: 174-204 /
-// 180-189, KC 384 and 512: no better than 256 within noise; MC 168 / 336 / 504 within noise.
-// The isolated 14x32 kernel runs at 220 GFLOP/s (95% of peak) with A and B in cache, so the rest
-// is packing and C traffic. NC 2048 covers every layer width in one panel.
-int g_kc = 256;
+// ir over MR -> micro-kernel. The KC x NR B micro-panel (64 KiB at KC = 512) streams from L2
+// past the A rows of the tile. Measured on Zen 5 (best of 3, 1 thread, 13056-row forward / weight
+// gradient, GFLOP/s), with A packed: KC 128: 134 / 158, KC 192: 163 / 180, KC 256: 174-204 /
+// 180-189, KC 384 and 512 no better than 256; MC 168 / 336 / 504 within noise. Since the fused
+// paths read A in place, KC 512 (a 512-wide layer in one k block: C read and written once, half
+// the kernel epilogues) is ahead, alternating in one session: 13056-row GEMM 35.1-35.7 ms against
+// 38.4-39.0 on 1 thread, the return ODE 1,017-1,035 ms against 1,031-1,051, DFC's step 1-2 %;
+// 256-row products and FQL's step equal or better. The isolated 14x32 kernel runs at 220 GFLOP/s
+// (95% of peak) with A and B in cache, so the rest is packing and C traffic. NC 2048 covers every
+// layer width in one panel.
+int g_kc = 512;
 int g_mc = 336;
 int g_nc = 2048;
 

@@ -308,7 +308,7 @@ void Mlp<T>::SplitWeightGrad(const Linear<T>& lin, const float* x, const float* 
   if constexpr (std::is_same_v<T, float>) {
     // dW += x^T dz as two products over fixed halves of the rows, one per thread with no barrier
     // between them (the two-thread product splits C's 37 row panels 19 / 18 and meets at a barrier
-    // every 256 rows of k), added in a fixed order: the same bits on any thread count.
+    // per k block), added in a fixed order: the same bits on any thread count.
     const int half = rows / 2;
     const std::size_t size = static_cast<std::size_t>(lin.in) * lin.out;
     float* lane0 = ws.lanes_.data();

@@ -29,29 +29,11 @@ struct FusedBlockBuffers {
 };
 FusedBlockBuffers& ThreadFusedBuffers();  // the calling thread's (mlp.cc)
 
-// Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
-// block(r0, n) for each, over OpenMP threads with dynamic scheduling (a core that goes missing
-// for a while, as on this VM, leaves its blocks to the other). Every thread first calls
-// reserve(), whether or not it gets a block, so that no later call allocates. Inside a parallel
-// region it runs on the calling thread.
-template <typename Reserve, typename Block>
-void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
-  const int unit = SgemmRowUnit();
-  const int panels = (rows + unit - 1) / unit;
-  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
-  // Below ~1 MFLOP a parallel region costs more than a second core gains (as in Sgemm).
-  if (flops < 1.0e6) threads = 1;
-  int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
-  if (threads > 1) {
-    // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
-    blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
-  }
-  auto run = [&](int blk) {
-    const int p0 = static_cast<int>(static_cast<long>(panels) * blk / blocks);
-    const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
-    const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit);
-    if (r1 > r0) block(r0, r1 - r0);
-  };
+// run(blk) for blk in [0, blocks): over `threads` OpenMP threads with dynamic scheduling (a core
+// that goes missing for a while, as on this VM, leaves its blocks to the other), or on this thread.
+// Every thread first calls reserve(), whether or not it gets a block.
+template <typename Reserve, typename Run>
+void RunBlocks(int blocks, int threads, Reserve& reserve, const Run& run) {
   if (threads > 1 && blocks > 1) {
 #pragma omp parallel num_threads(threads)
     {
@@ -63,6 +45,33 @@ void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block)
     reserve();
     for (int blk = 0; blk < blocks; ++blk) run(blk);
   }
+}
+
+// The threads a block loop of `flops` gets: one inside a parallel region, and below ~1 MFLOP,
+// where a parallel region costs more than a second core gains (as in Sgemm).
+inline int BlockThreads(double flops) {
+  return omp_in_parallel() || flops < 1.0e6 ? 1 : omp_get_max_threads();
+}
+
+// Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
+// block(r0, n) for each, through RunBlocks (so reserve() in every thread first: no later call
+// allocates). Inside a parallel region it runs on the calling thread.
+template <typename Reserve, typename Block>
+void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
+  const int unit = SgemmRowUnit();
+  const int panels = (rows + unit - 1) / unit;
+  const int threads = BlockThreads(flops);
+  int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
+  if (threads > 1) {
+    // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
+    blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
+  }
+  RunBlocks(blocks, threads, reserve, [&](int blk) {
+    const int p0 = static_cast<int>(static_cast<long>(panels) * blk / blocks);
+    const int p1 = static_cast<int>(static_cast<long>(panels) * (blk + 1) / blocks);
+    const int r0 = p0 * unit, r1 = std::min(rows, p1 * unit);
+    if (r1 > r0) block(r0, r1 - r0);
+  });
 }
 
 // The thread-independent partition, for passes that reduce over rows (Mlp::Backward's bias and
@@ -78,23 +87,10 @@ template <typename Reserve, typename Block>
 void ForEachFixedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
   const int unit = SgemmRowUnit() * kFusedPanels;
   const int blocks = FixedBlockCount(rows);
-  int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
-  if (flops < 1.0e6) threads = 1;
-  auto run = [&](int blk) {
+  RunBlocks(blocks, BlockThreads(flops), reserve, [&](int blk) {
     const int r0 = blk * unit;
     block(blk, r0, std::min(unit, rows - r0));
-  };
-  if (threads > 1 && blocks > 1) {
-#pragma omp parallel num_threads(threads)
-    {
-      reserve();
-#pragma omp for schedule(dynamic, 1)
-      for (int blk = 0; blk < blocks; ++blk) run(blk);
-    }
-  } else {
-    reserve();
-    for (int blk = 0; blk < blocks; ++blk) run(blk);
-  }
+  });
 }
 
 }  // namespace dfc::nn

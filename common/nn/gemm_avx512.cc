@@ -31,10 +31,12 @@ inline void StoreVector(__m512 acc, __mmask16 mask, __m512 alpha, float beta, co
 // values are broadcast straight from memory into the FMAs (vfmadd231ps zmm, zmm, m32{1to16}), so
 // each k step is 2 vector loads + 14 broadcast loads for 28 FMAs: FMA-bound on Zen 5 (2 FMA and 2
 // or more loads per cycle), and 28 independent chains cover the 4-cycle FMA latency 3.5 times over.
-// R < 14 instances serve the bottom edge of C; the packed A stride stays kMr.
-template <int R>
-void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, float beta,
-                 const float* bias, float* c, int ldc) {
+// R < 14 instances serve the bottom edge of C. kDirect: A read in place, row r at a + r * lda
+// (SgemmPackedSerial's row blocks, already in L2); else a packed micro-panel of stride kMr. Both
+// forms make the same FMAs in the same order, so the same bits.
+template <int R, bool kDirect>
+void Kernel14x32T(int kc, const float* a, long lda, const float* b, int cols, float alpha,
+                  float beta, const float* bias, float* c, int ldc) {
   __m512 acc0[R], acc1[R];
 #pragma GCC unroll 14
   for (int r = 0; r < R; ++r) {
@@ -44,16 +46,23 @@ void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, 
     acc0[r] = _mm512_setzero_ps();
     acc1[r] = _mm512_setzero_ps();
   }
+  const float* a7 = a + 7 * lda;  // kDirect: a second base for rows 7-13
   for (int p = 0; p < kc; ++p) {
     const __m512 b0 = _mm512_load_ps(b);
     const __m512 b1 = _mm512_load_ps(b + 16);
 #pragma GCC unroll 14
     for (int r = 0; r < R; ++r) {
-      const __m512 av = _mm512_set1_ps(a[r]);
+      float value;
+      if constexpr (kDirect) {
+        value = (r < 7 ? a + r * lda : a7 + (r - 7) * lda)[p];
+      } else {
+        value = a[r];
+      }
+      const __m512 av = _mm512_set1_ps(value);
       acc0[r] = _mm512_fmadd_ps(av, b0, acc0[r]);
       acc1[r] = _mm512_fmadd_ps(av, b1, acc1[r]);
     }
-    a += kMr;
+    if constexpr (!kDirect) a += kMr;
     b += kNr;
   }
   const __mmask16 m0 = LaneMask(cols);
@@ -68,42 +77,16 @@ void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, 
   }
 }
 
-// Kernel14x32 reading A straight from its rows (row r at a + r * lda) instead of a packed
-// micro-panel: the same FMAs in the same order, so the same bits, without the packing pass.
+template <int R>
+void Kernel14x32(int kc, const float* a, const float* b, int cols, float alpha, float beta,
+                 const float* bias, float* c, int ldc) {
+  Kernel14x32T<R, false>(kc, a, 0, b, cols, alpha, beta, bias, c, ldc);
+}
+
 template <int R>
 void Kernel14x32Direct(int kc, const float* a, long lda, const float* b, int cols, float alpha,
                        float beta, const float* bias, float* c, int ldc) {
-  __m512 acc0[R], acc1[R];
-#pragma GCC unroll 14
-  for (int r = 0; r < R; ++r) {
-    __builtin_prefetch(c + static_cast<long>(r) * ldc, 1, 3);
-    __builtin_prefetch(c + static_cast<long>(r) * ldc + 16, 1, 3);
-    acc0[r] = _mm512_setzero_ps();
-    acc1[r] = _mm512_setzero_ps();
-  }
-  const float* a7 = a + 7 * lda;
-  for (int p = 0; p < kc; ++p) {
-    const __m512 b0 = _mm512_load_ps(b);
-    const __m512 b1 = _mm512_load_ps(b + 16);
-#pragma GCC unroll 14
-    for (int r = 0; r < R; ++r) {
-      const float* row = r < 7 ? a + r * lda : a7 + (r - 7) * lda;
-      const __m512 av = _mm512_set1_ps(row[p]);
-      acc0[r] = _mm512_fmadd_ps(av, b0, acc0[r]);
-      acc1[r] = _mm512_fmadd_ps(av, b1, acc1[r]);
-    }
-    b += kNr;
-  }
-  const __mmask16 m0 = LaneMask(cols);
-  const __mmask16 m1 = LaneMask(cols - 16);
-  const __m512 valpha = _mm512_set1_ps(alpha);
-  const float* bias1 = bias != nullptr ? bias + 16 : nullptr;
-#pragma GCC unroll 14
-  for (int r = 0; r < R; ++r) {
-    float* cr = c + static_cast<long>(r) * ldc;
-    StoreVector(acc0[r], m0, valpha, beta, bias, cr);
-    StoreVector(acc1[r], m1, valpha, beta, bias1, cr + 16);
-  }
+  Kernel14x32T<R, true>(kc, a, lda, b, cols, alpha, beta, bias, c, ldc);
 }
 
 void MicroDirect14x32(int kc, const float* a, long lda, const float* b, int rows, int cols,

@@ -258,39 +258,11 @@ void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
 
   for (int l = static_cast<int>(hidden_.size()) - 1; l >= 0; --l) {
     const Hidden& layer = hidden_[l];
-    auto& cache = ws.layers_[l];
-    const int width = layer.linear.out;
-    const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
-    // Per-block partial rows: [db | dgamma | dbeta], each `width` long.
-    T* partials = ws.partials_.data();
+    T* partials = ws.partials_.data();  // per block: [db | dgamma | dbeta]
     ForEachRowBlock(rows, [&](int blk, int begin, int end) {
-      T* part = partials + blk * 3 * width_stride;
-      T* db = part;
-      T* dgamma = part + width_stride;
-      T* dbeta = part + 2 * width_stride;
-      if (accumulate) std::memset(static_cast<void*>(part), 0, sizeof(T) * 3 * width_stride);
-      for (int i = begin; i < end; ++i) {
-        const std::size_t off = static_cast<std::size_t>(i) * width;
-        T* g = grad + off;  // dL/dh on entry, dL/dz on exit
-        if (gamma != nullptr) {
-          LayerNormRowBackward(g, cache.xhat.data() + off, cache.rstd[i], gamma, width, g,
-                               accumulate ? dgamma : nullptr, accumulate ? dbeta : nullptr);
-        }
-        GeluBackward(g, cache.z_dgelu.data() + off, width, g);
-        if (accumulate) {
-          for (int j = 0; j < width; ++j) db[j] += g[j];
-        }
-      }
+      HiddenBackwardRows(l, ws, begin, end, grad, partials + blk * 3 * width_stride, accumulate);
     });
-    if (accumulate) {
-      AddPartials(partials, blocks, width, 3 * width_stride, params_.grad(layer.linear.b));
-      if (gamma != nullptr) {
-        AddPartials(partials + width_stride, blocks, width, 3 * width_stride,
-                    params_.grad(layer.gamma));
-        AddPartials(partials + 2 * width_stride, blocks, width, 3 * width_stride,
-                    params_.grad(layer.beta));
-      }
-    }
+    if (accumulate) AddHiddenPartials(l, partials, blocks);
     const T* in = l == 0 ? ws.input_ : ws.layers_[l - 1].h.data();
     if (accumulate) layer.linear.AccumulateWeightGrad(params_, in, grad, rows);
     if (l > 0) {
@@ -299,6 +271,44 @@ void Mlp<T>::Backward(const T* dy, MlpWorkspace<T>& ws, T* dx, GradMode mode) {
     } else if (dx != nullptr) {
       layer.linear.InputGrad(params_, grad, rows, dx);
     }
+  }
+}
+
+template <typename T>
+void Mlp<T>::HiddenBackwardRows(int l, const MlpWorkspace<T>& ws, int begin, int end, T* grad,
+                                T* part, bool accumulate) const {
+  const Hidden& layer = hidden_[l];
+  const auto& cache = ws.layers_[l];
+  const int width = layer.linear.out;
+  const long stride = spec_.max_width();
+  const T* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
+  T* db = part;
+  T* dgamma = part + stride;
+  T* dbeta = part + 2 * stride;
+  if (accumulate) std::memset(static_cast<void*>(part), 0, sizeof(T) * 3 * stride);
+  for (int i = begin; i < end; ++i) {
+    const std::size_t off = static_cast<std::size_t>(i) * width;
+    T* g = grad + off;  // dL/dh on entry, dL/dz on exit
+    if (gamma != nullptr) {
+      LayerNormRowBackward(g, cache.xhat.data() + off, cache.rstd[i], gamma, width, g,
+                           accumulate ? dgamma : nullptr, accumulate ? dbeta : nullptr);
+    }
+    GeluBackward(g, cache.z_dgelu.data() + off, width, g);
+    if (accumulate) {
+      for (int j = 0; j < width; ++j) db[j] += g[j];
+    }
+  }
+}
+
+template <typename T>
+void Mlp<T>::AddHiddenPartials(int l, const T* partials, int blocks) {
+  const Hidden& layer = hidden_[l];
+  const int width = layer.linear.out;
+  const long stride = 3L * spec_.max_width();
+  AddPartials(partials, blocks, width, stride, params_.grad(layer.linear.b));
+  if (spec_.layer_norm) {
+    AddPartials(partials + stride / 3, blocks, width, stride, params_.grad(layer.gamma));
+    AddPartials(partials + 2 * stride / 3, blocks, width, stride, params_.grad(layer.beta));
   }
 }
 
@@ -357,9 +367,7 @@ void Mlp<T>::BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool
       const Hidden& layer = hidden_[l];
       const Linear<T>& above = l + 1 < layers ? hidden_[l + 1].linear : output_;
       const float* above_t = packed + offset[l + 1];
-      const auto& cache = ws.layers_[l];
       const int width = layer.linear.out;
-      const float* gamma = spec_.layer_norm ? params_.value(layer.gamma) : nullptr;
       float* partials = ws.partials_.data();  // per block: [db | dgamma | dbeta]
       ForEachFixedBlock(
           rows, 2.0 * rows * above.in * above.out, [] { SgemmReserveSerial(); },
@@ -368,35 +376,13 @@ void Mlp<T>::BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool
             // dL/dh of the block's rows, then (in place, while they are in L2) dL/dz.
             SgemmPackedSerial(n, width, above.out, upper + static_cast<std::size_t>(r0) * above.out,
                               above.out, above_t, 0.0f, grad + off, width);
-            float* part = partials + blk * 3 * width_stride;
-            float* db = part;
-            float* dgamma = part + width_stride;
-            float* dbeta = part + 2 * width_stride;
-            if (accumulate) std::memset(part, 0, sizeof(float) * 3 * width_stride);
-            for (int i = 0; i < n; ++i) {
-              const std::size_t row = off + static_cast<std::size_t>(i) * width;
-              float* g = grad + row;
-              if (gamma != nullptr) {
-                LayerNormRowBackward(g, cache.xhat.data() + row, cache.rstd[r0 + i], gamma, width,
-                                     g, accumulate ? dgamma : nullptr,
-                                     accumulate ? dbeta : nullptr);
-              }
-              GeluBackward(g, cache.z_dgelu.data() + row, width, g);
-              if (accumulate) {
-                for (int j = 0; j < width; ++j) db[j] += g[j];
-              }
-            }
+            HiddenBackwardRows(l, ws, r0, r0 + n, grad, partials + blk * 3 * width_stride,
+                               accumulate);
           });
       if (accumulate) {
-        AddPartials(partials, blocks, width, 3 * width_stride, params_.grad(layer.linear.b));
-        if (gamma != nullptr) {
-          AddPartials(partials + width_stride, blocks, width, 3 * width_stride,
-                      params_.grad(layer.gamma));
-          AddPartials(partials + 2 * width_stride, blocks, width, 3 * width_stride,
-                      params_.grad(layer.beta));
-        }
+        AddHiddenPartials(l, partials, blocks);
         // The layer above's kernel gradient (its input is this layer's output h).
-        if (l + 1 < layers) SplitWeightGrad(above, cache.h.data(), upper, rows, ws);
+        if (l + 1 < layers) SplitWeightGrad(above, ws.layers_[l].h.data(), upper, rows, ws);
       }
       upper = grad;
       std::swap(grad, spare);

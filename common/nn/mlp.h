@@ -196,6 +196,13 @@ class Mlp {
   void BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool accumulate);
   void SplitWeightGrad(const Linear<T>& lin, const float* x, const float* dz, int rows,
                        MlpWorkspace<T>& ws);
+  // Both backward paths' element-wise part of hidden layer l, for rows [begin, end) of grad
+  // (dL/dh in, dL/dz out; row stride = the layer's width): LayerNorm's and GELU's backward, and
+  // when accumulating the rows' sums into part = [db | dgamma | dbeta] (max_width apart).
+  // AddHiddenPartials adds `blocks` such partial rows, in order, into the layer's gradients.
+  void HiddenBackwardRows(int l, const MlpWorkspace<T>& ws, int begin, int end, T* grad, T* part,
+                          bool accumulate) const;
+  void AddHiddenPartials(int l, const T* partials, int blocks);
   void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
   // The fused path's pieces, for one row block of n rows on the calling thread: GELU (and
   // LayerNorm) of hidden layer l in place; layers first.. and the output layer from `in`.

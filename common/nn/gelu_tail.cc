@@ -79,7 +79,31 @@ void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut&
   }
 }
 
+void PortableLayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
+  for (int i = 0; i < n; ++i) {
+    const std::size_t off = static_cast<std::size_t>(i) * width;
+    float* gi = g + off;
+    if (in.gamma != nullptr) {
+      LayerNormRowBackward(gi, in.xhat + off, in.rstd[i], in.gamma, width, gi, in.dgamma, in.dbeta);
+    }
+    GeluBackward(gi, in.dgelu + off, width, gi);
+    if (in.db != nullptr) {
+      for (int j = 0; j < width; ++j) in.db[j] += gi[j];
+    }
+  }
+}
+
 }  // namespace gelu_tail_internal
+
+void GeluLayerNormBackwardRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
+  static const gelu_tail_internal::LayerBackRowsFn kAvx512 =
+      gelu_tail_internal::Avx512LayerBackRows();
+  if (kAvx512 != nullptr) {
+    kAvx512(n, width, g, in);
+  } else {
+    gelu_tail_internal::PortableLayerBackRows(n, width, g, in);
+  }
+}
 
 void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
   static const gelu_tail_internal::LayerRowsFn kAvx512 = gelu_tail_internal::Avx512LayerRows();

@@ -71,6 +71,25 @@ struct GeluLayerNormOut {
 
 void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut& out);
 
+// GeluLayerNormBackwardRows: the backward of GeluLayerNormRows's training form over n rows (row
+// stride width), in place: g holds dL/dh on entry (h the LayerNorm output, or GELU's without
+// LayerNorm) and dL/dz on exit, from the forward's caches (layer_norm.h's formulas: dx = rstd (dy
+// gamma - mean(dy gamma) - xhat mean(dy gamma xhat)), then times gelu'(z)). When db is not null,
+// each row's dL/dz is added into db and, with LayerNorm, dy xhat into dgamma and dy into dbeta.
+// Two passes over each row (AVX-512) where the row kernels make seven. Thread-safe on disjoint
+// rows and accumulators.
+struct GeluLayerNormGrad {
+  const float* dgelu = nullptr;  // n x width
+  const float* gamma = nullptr;  // null: no LayerNorm
+  const float* xhat = nullptr;   // n x width (LayerNorm)
+  const float* rstd = nullptr;   // n (LayerNorm)
+  float* db = nullptr;           // width each, accumulated; null: no parameter gradients
+  float* dgamma = nullptr;
+  float* dbeta = nullptr;
+};
+
+void GeluLayerNormBackwardRows(int n, int width, float* g, const GeluLayerNormGrad& in);
+
 namespace gelu_tail_internal {
 using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
 RowsFn Avx512Rows();  // null when the CPU lacks AVX-512
@@ -78,6 +97,9 @@ void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out
 using LayerRowsFn = void (*)(int n, int width, const float* z, const GeluLayerNormOut& out);
 LayerRowsFn Avx512LayerRows();  // null when the CPU lacks AVX-512
 void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut& out);
+using LayerBackRowsFn = void (*)(int n, int width, float* g, const GeluLayerNormGrad& in);
+LayerBackRowsFn Avx512LayerBackRows();  // null when the CPU lacks AVX-512
+void PortableLayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in);
 }  // namespace gelu_tail_internal
 
 }  // namespace dfc::nn

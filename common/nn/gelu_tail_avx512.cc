@@ -189,7 +189,70 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
   }
 }
 
+void LayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
+  const int full = width / 16 * 16;
+  const __mmask16 tail = TailMask(width - full);
+  auto mask_at = [&](int j) { return j < full ? static_cast<__mmask16>(0xFFFF) : tail; };
+  for (int i = 0; i < n; ++i) {
+    const std::size_t off = static_cast<std::size_t>(i) * width;
+    float* gi = g + off;
+    const float* dg = in.dgelu + off;
+    if (in.gamma == nullptr) {
+      for (int j = 0; j < width; j += 16) {
+        const __mmask16 mask = mask_at(j);
+        const __m512 dz =
+            _mm512_mul_ps(_mm512_maskz_loadu_ps(mask, gi + j), _mm512_maskz_loadu_ps(mask, dg + j));
+        _mm512_mask_storeu_ps(gi + j, mask, dz);
+        if (in.db != nullptr) {
+          _mm512_mask_storeu_ps(in.db + j, mask,
+                                _mm512_add_ps(_mm512_maskz_loadu_ps(mask, in.db + j), dz));
+        }
+      }
+      continue;
+    }
+    const float* xh = in.xhat + off;
+    // Pass 1: the parameter gradients and the two row means.
+    __m512 sg = _mm512_setzero_ps(), sgx = _mm512_setzero_ps();
+    for (int j = 0; j < width; j += 16) {
+      const __mmask16 mask = mask_at(j);
+      const __m512 dy = _mm512_maskz_loadu_ps(mask, gi + j);
+      const __m512 x = _mm512_maskz_loadu_ps(mask, xh + j);
+      if (in.db != nullptr) {
+        _mm512_mask_storeu_ps(in.dgamma + j, mask,
+                              _mm512_fmadd_ps(dy, x, _mm512_maskz_loadu_ps(mask, in.dgamma + j)));
+        _mm512_mask_storeu_ps(in.dbeta + j, mask,
+                              _mm512_add_ps(dy, _mm512_maskz_loadu_ps(mask, in.dbeta + j)));
+      }
+      const __m512 gg = _mm512_mul_ps(dy, _mm512_maskz_loadu_ps(mask, in.gamma + j));
+      sg = _mm512_add_ps(sg, gg);
+      sgx = _mm512_fmadd_ps(gg, x, sgx);
+    }
+    const __m512 mg = _mm512_set1_ps(_mm512_reduce_add_ps(sg) / static_cast<float>(width));
+    const __m512 mgx = _mm512_set1_ps(_mm512_reduce_add_ps(sgx) / static_cast<float>(width));
+    const __m512 rstd = _mm512_set1_ps(in.rstd[i]);
+    // Pass 2: dL/dz = rstd (dy gamma - mean_g - xhat mean_gx) gelu'(z).
+    for (int j = 0; j < width; j += 16) {
+      const __mmask16 mask = mask_at(j);
+      const __m512 gg = _mm512_mul_ps(_mm512_maskz_loadu_ps(mask, gi + j),
+                                      _mm512_maskz_loadu_ps(mask, in.gamma + j));
+      const __m512 dx = _mm512_mul_ps(
+          rstd, _mm512_fnmadd_ps(_mm512_maskz_loadu_ps(mask, xh + j), mgx, _mm512_sub_ps(gg, mg)));
+      const __m512 dz = _mm512_mul_ps(dx, _mm512_maskz_loadu_ps(mask, dg + j));
+      _mm512_mask_storeu_ps(gi + j, mask, dz);
+      if (in.db != nullptr) {
+        _mm512_mask_storeu_ps(in.db + j, mask,
+                              _mm512_add_ps(_mm512_maskz_loadu_ps(mask, in.db + j), dz));
+      }
+    }
+  }
+}
+
 }  // namespace
+
+LayerBackRowsFn Avx512LayerBackRows() {
+  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return has_avx512 ? &LayerBackRows : nullptr;
+}
 
 LayerRowsFn Avx512LayerRows() {
   const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");

@@ -286,6 +286,18 @@ void Mlp<T>::HiddenBackwardRows(int l, const MlpWorkspace<T>& ws, int begin, int
   T* dgamma = part + stride;
   T* dbeta = part + 2 * stride;
   if (accumulate) std::memset(static_cast<void*>(part), 0, sizeof(T) * 3 * stride);
+  if constexpr (std::is_same_v<T, float>) {
+    const std::size_t off = static_cast<std::size_t>(begin) * width;
+    GeluLayerNormBackwardRows(end - begin, width, grad + off,
+                              {.dgelu = cache.z_dgelu.data() + off,
+                               .gamma = gamma,
+                               .xhat = gamma != nullptr ? cache.xhat.data() + off : nullptr,
+                               .rstd = gamma != nullptr ? cache.rstd.data() + begin : nullptr,
+                               .db = accumulate ? db : nullptr,
+                               .dgamma = accumulate ? dgamma : nullptr,
+                               .dbeta = accumulate ? dbeta : nullptr});
+    return;
+  }
   for (int i = begin; i < end; ++i) {
     const std::size_t off = static_cast<std::size_t>(i) * width;
     T* g = grad + off;  // dL/dh on entry, dL/dz on exit

@@ -1,7 +1,7 @@
 // GeluTailRows (the fused ODE's element-wise pass) against a double-precision reference of what it
 // promises: each pre-activation form, GELU by the tanh formula, LayerNorm's mean and rstd, the dot
 // product; the AVX-512 and the portable paths both; NaN propagates; in place over its input. And
-// GeluLayerNormRows (the training forward's pass) with its caches.
+// GeluLayerNormRows (the training forward's pass) with its caches, and its backward.
 #include "common/nn/gelu_tail.h"
 
 #include <gtest/gtest.h>
@@ -182,6 +182,65 @@ TEST(GeluLayerNormRowsTest, TrainingCachesMatchTheDoubleReference) {
               .gamma = ln ? gamma.data() : nullptr,
               .beta = ln ? beta.data() : nullptr});
         EXPECT_TRUE(inplace == h) << name << " width " << width << " ln " << ln;
+      }
+    }
+  }
+}
+
+using LayerBackRowsFn = gelu_tail_internal::LayerBackRowsFn;
+
+// GeluLayerNormBackwardRows against LayerNorm's and GELU's backward in double: dL/dz in place,
+// and the accumulated db, dgamma and dbeta (added onto nonzero partial rows), with and without
+// LayerNorm, for ragged widths, both paths.
+TEST(GeluLayerNormRowsTest, BackwardMatchesTheDoubleReference) {
+  const int n = 4;
+  std::vector<std::pair<const char*, LayerBackRowsFn>> paths = {
+      {"portable", &gelu_tail_internal::PortableLayerBackRows}};
+  if (LayerBackRowsFn avx = gelu_tail_internal::Avx512LayerBackRows())
+    paths.emplace_back("avx512", avx);
+  for (const int width : {5, 16, 67, 512}) {
+    Rng rng(90 + width);
+    const auto dy = Random(rng, n * width, 1.0), xhat = Random(rng, n * width, 1.0);
+    const auto dgelu = Random(rng, n * width, 0.6), gamma = Random(rng, width, 1.0);
+    const auto acc0 = Random(rng, 3 * width, 0.1);
+    std::vector<float> rstd(n);
+    for (int i = 0; i < n; ++i) rstd[i] = static_cast<float>(0.5 + rng.UniformDouble());
+    for (const bool ln : {false, true}) {
+      for (const auto& [name, rows] : paths) {
+        std::vector<float> g = dy, acc = acc0;
+        rows(n, width, g.data(),
+             {.dgelu = dgelu.data(),
+              .gamma = ln ? gamma.data() : nullptr,
+              .xhat = ln ? xhat.data() : nullptr,
+              .rstd = ln ? rstd.data() : nullptr,
+              .db = acc.data(),
+              .dgamma = acc.data() + width,
+              .dbeta = acc.data() + 2 * width});
+        std::vector<double> want_acc(acc0.begin(), acc0.end());
+        for (int i = 0; i < n; ++i) {
+          const int o = i * width;
+          double mg = 0, mgx = 0;
+          for (int j = 0; j < width; ++j) {
+            mg += double(dy[o + j]) * gamma[j] / width;
+            mgx += double(dy[o + j]) * gamma[j] * xhat[o + j] / width;
+          }
+          for (int j = 0; j < width; ++j) {
+            const double d = dy[o + j];
+            const double dx = ln ? rstd[i] * (d * gamma[j] - mg - double(xhat[o + j]) * mgx) : d;
+            const double dz = dx * dgelu[o + j];
+            ASSERT_NEAR(g[o + j], dz, 1e-5 * (1 + std::abs(dz)))
+                << name << " width " << width << " ln " << ln << " at " << i << "," << j;
+            want_acc[j] += dz;
+            if (ln) {
+              want_acc[width + j] += d * xhat[o + j];
+              want_acc[2 * width + j] += d;
+            }
+          }
+        }
+        for (int j = 0; j < 3 * width; ++j) {
+          EXPECT_NEAR(acc[j], want_acc[j], 1e-5 * (1 + std::abs(want_acc[j])))
+              << name << " width " << width << " ln " << ln << " accumulator " << j;
+        }
       }
     }
   }

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <initializer_list>
 
 #include "common/nn/gelu_tail.h"
 
@@ -23,57 +24,100 @@ inline __mmask16 TailMask(int count) {
   return count >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << count) - 1);
 }
 
-inline __m512 Exp(__m512 y) {
-  const __m512 m = _mm512_roundscale_ps(_mm512_mul_ps(y, _mm512_set1_ps(1.44269504088896341f)),
-                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m512 r = _mm512_fnmadd_ps(m, _mm512_set1_ps(0.693359375f), y);
-  r = _mm512_fnmadd_ps(m, _mm512_set1_ps(-2.12194440e-4f), r);
-  __m512 p = _mm512_set1_ps(1.9875691500e-4f);
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.3981999507e-3f));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(8.3334519073e-3f));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(4.1665795894e-2f));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.6666665459e-1f));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(5.0000001201e-1f));
-  p = _mm512_fmadd_ps(p, _mm512_mul_ps(r, r), _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
-  return _mm512_scalef_ps(p, m);
-}
+// The helpers below work on U vectors at once, each step done for all U before the next: one
+// vector's chain (~60 cycles of dependent latency through the exp and the division) leaves the FP
+// scheduler too few independent operations to fill both FMA pipes, so the row loops interleave
+// four vectors' chains in program order (the tail 20 % faster in isolation: 0.26 against 0.32
+// ns per value, 112 x 512 from L2). U = 1 serves the ragged last vector with the same operations,
+// so every path gives the same bits.
 
-inline __m512 Gelu(__m512 x) {
-  // y = -2u = x (-2c - 2ck x^2), c = sqrt(2/pi), k = 0.044715.
+// y = -2u = x (-2c - 2ck x^2), c = sqrt(2/pi), k = 0.044715; x2 = x^2 kept for gelu'.
+template <int U>
+inline void GeluArgU(const __m512 (&x)[U], __m512 (&x2)[U], __m512 (&y)[U]) {
   constexpr float kC = 0.7978845608028654f;
-  const __m512 y =
-      _mm512_mul_ps(x, _mm512_fmadd_ps(_mm512_set1_ps(-2.0f * kC * 0.044715f), _mm512_mul_ps(x, x),
-                                       _mm512_set1_ps(-2.0f * kC)));
-  // No clamp needed: scalef saturates, so exp(y) is +inf for large y (x / inf = -0, gelu's limit
-  // for x -> -inf) and 0 for very negative y (x / 1 = x); NaN in x gives NaN.
-  return _mm512_div_ps(x, _mm512_add_ps(_mm512_set1_ps(1.0f), Exp(y)));
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    x2[u] = _mm512_mul_ps(x[u], x[u]);
+    y[u] = _mm512_mul_ps(x[u], _mm512_fmadd_ps(_mm512_set1_ps(-2.0f * kC * 0.044715f), x2[u],
+                                               _mm512_set1_ps(-2.0f * kC)));
+  }
 }
 
-// One vector of 16 columns starting at j (lanes outside `mask` read as 0 and are not stored).
-template <PreActivation kForm, bool kStats, bool kDot>
+// den = 1 + exp(y). No clamp needed: scalef saturates, so exp(y) is +inf for large y (x / inf =
+// -0, gelu's limit for x -> -inf) and 0 for very negative y (x / 1 = x); NaN gives NaN.
+template <int U>
+inline void OnePlusExpU(const __m512 (&y)[U], __m512 (&den)[U]) {
+  __m512 m[U], r[U];
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    m[u] = _mm512_roundscale_ps(_mm512_mul_ps(y[u], _mm512_set1_ps(1.44269504088896341f)),
+                                _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  }
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    r[u] = _mm512_fnmadd_ps(m[u], _mm512_set1_ps(0.693359375f), y[u]);
+    r[u] = _mm512_fnmadd_ps(m[u], _mm512_set1_ps(-2.12194440e-4f), r[u]);
+    den[u] = _mm512_set1_ps(1.9875691500e-4f);
+  }
+  for (const float c : {1.3981999507e-3f, 8.3334519073e-3f, 4.1665795894e-2f, 1.6666665459e-1f,
+                        5.0000001201e-1f}) {
+#pragma GCC unroll 4
+    for (int u = 0; u < U; ++u) den[u] = _mm512_fmadd_ps(den[u], r[u], _mm512_set1_ps(c));
+  }
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    den[u] = _mm512_fmadd_ps(den[u], _mm512_mul_ps(r[u], r[u]),
+                             _mm512_add_ps(r[u], _mm512_set1_ps(1.0f)));
+    den[u] = _mm512_add_ps(_mm512_set1_ps(1.0f), _mm512_scalef_ps(den[u], m[u]));
+  }
+}
+
+// v <- gelu(v), in place.
+template <int U>
+inline void GeluU(__m512 (&v)[U]) {
+  __m512 x2[U], y[U], den[U];
+  GeluArgU<U>(v, x2, y);
+  OnePlusExpU<U>(y, den);
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) v[u] = _mm512_div_ps(v[u], den[u]);
+}
+
+// U vectors of 16 columns from j (lanes outside `mask` read as 0 and are not stored; only the
+// ragged last vector, U = 1, has a partial mask).
+template <int U, PreActivation kForm, bool kStats, bool kDot>
 inline void Columns(int width, int j, __mmask16 mask, const float* a, const float* xi,
                     __m512 m_prev, __m512 r_prev, const GeluTailIn& in, const GeluTailOut& out,
                     float* g, __m512& sum, __m512& sq, __m512& dot) {
-  __m512 z = _mm512_maskz_loadu_ps(mask, a + j);
-  if constexpr (kForm == PreActivation::kFirst) {
-    z = _mm512_fmadd_ps(_mm512_set1_ps(in.t), _mm512_maskz_loadu_ps(mask, in.wt + j), z);
-    for (int d = 0; d < in.x_dim; ++d) {
-      z = _mm512_fmadd_ps(
-          _mm512_set1_ps(xi[d]),
-          _mm512_maskz_loadu_ps(mask, in.wx + static_cast<std::size_t>(d) * width + j), z);
+  __m512 z[U];
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    const int c = j + 16 * u;
+    z[u] = _mm512_maskz_loadu_ps(mask, a + c);
+    if constexpr (kForm == PreActivation::kFirst) {
+      z[u] = _mm512_fmadd_ps(_mm512_set1_ps(in.t), _mm512_maskz_loadu_ps(mask, in.wt + c), z[u]);
+      for (int d = 0; d < in.x_dim; ++d) {
+        z[u] = _mm512_fmadd_ps(
+            _mm512_set1_ps(xi[d]),
+            _mm512_maskz_loadu_ps(mask, in.wx + static_cast<std::size_t>(d) * width + c), z[u]);
+      }
+    } else if constexpr (kForm == PreActivation::kFolded) {
+      const __m512 c1 = _mm512_maskz_loadu_ps(mask, in.c1 + c);
+      const __m512 c2 = _mm512_maskz_loadu_ps(mask, in.c2 + c);
+      z[u] = _mm512_fmadd_ps(r_prev, _mm512_fnmadd_ps(m_prev, c1, z[u]), c2);
     }
-  } else if constexpr (kForm == PreActivation::kFolded) {
-    const __m512 c1 = _mm512_maskz_loadu_ps(mask, in.c1 + j);
-    const __m512 c2 = _mm512_maskz_loadu_ps(mask, in.c2 + j);
-    z = _mm512_fmadd_ps(r_prev, _mm512_fnmadd_ps(m_prev, c1, z), c2);
   }
-  const __m512 h = _mm512_maskz_mov_ps(mask, Gelu(z));  // lanes past the row: 0
-  _mm512_mask_storeu_ps(g + j, mask, h);
-  if constexpr (kStats) {
-    sum = _mm512_add_ps(sum, h);
-    sq = _mm512_fmadd_ps(h, h, sq);
+  GeluU<U>(z);
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    const int c = j + 16 * u;
+    const __m512 h = _mm512_maskz_mov_ps(mask, z[u]);  // lanes past the row: 0
+    _mm512_mask_storeu_ps(g + c, mask, h);
+    if constexpr (kStats) {
+      sum = _mm512_add_ps(sum, h);
+      sq = _mm512_fmadd_ps(h, h, sq);
+    }
+    if constexpr (kDot) dot = _mm512_fmadd_ps(h, _mm512_maskz_loadu_ps(mask, out.w_dot + c), dot);
   }
-  if constexpr (kDot) dot = _mm512_fmadd_ps(h, _mm512_maskz_loadu_ps(mask, out.w_dot + j), dot);
 }
 
 template <PreActivation kForm, bool kStats, bool kDot>
@@ -87,13 +131,17 @@ void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
     const __m512 r_prev = _mm512_set1_ps(kForm == PreActivation::kFolded ? in.rstd_prev[i] : 0);
     __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps(), dot = _mm512_setzero_ps();
     int j = 0;
+    for (; j + 64 <= width; j += 64) {
+      Columns<4, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum,
+                                      sq, dot);
+    }
     for (; j + 16 <= width; j += 16) {
-      Columns<kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum, sq,
-                                   dot);
+      Columns<1, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum,
+                                      sq, dot);
     }
     if (j < width) {
-      Columns<kForm, kStats, kDot>(width, j, TailMask(width - j), a, xi, m_prev, r_prev, in, out, g,
-                                   sum, sq, dot);
+      Columns<1, kForm, kStats, kDot>(width, j, TailMask(width - j), a, xi, m_prev, r_prev, in,
+                                      out, g, sum, sq, dot);
     }
     if constexpr (kStats) {
       const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
@@ -127,19 +175,23 @@ void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
 }
 
 // gelu'(x) from s = sigmoid(2u) = 0.5 (1 + tanh u): 1 - tanh^2 u = 4 s (1 - s), so
-// gelu'(x) = s + 2 x s (1 - s) u'(x), u' = c (1 + 3k x^2).
-inline void GeluAndDerivative(__m512 x, __m512& h, __m512& d) {
+// gelu'(x) = s + 2 x s (1 - s) u'(x), u' = c (1 + 3k x^2). h as GeluU computes it, so the
+// inference paths give the same bits.
+template <int U>
+inline void GeluAndDerivativeU(const __m512 (&x)[U], __m512 (&h)[U], __m512 (&d)[U]) {
   constexpr float kC = 0.7978845608028654f;
-  const __m512 x2 = _mm512_mul_ps(x, x);
-  const __m512 y = _mm512_mul_ps(
-      x, _mm512_fmadd_ps(_mm512_set1_ps(-2.0f * kC * 0.044715f), x2, _mm512_set1_ps(-2.0f * kC)));
-  const __m512 den = _mm512_add_ps(_mm512_set1_ps(1.0f), Exp(y));
-  h = _mm512_div_ps(x, den);  // as Gelu computes it: the inference paths give the same bits
-  const __m512 s = _mm512_div_ps(_mm512_set1_ps(1.0f), den);
-  const __m512 du =
-      _mm512_fmadd_ps(_mm512_set1_ps(3.0f * kC * 0.044715f), x2, _mm512_set1_ps(kC));  // u'
-  const __m512 s1 = _mm512_fnmadd_ps(s, s, s);                                         // s (1 - s)
-  d = _mm512_fmadd_ps(_mm512_mul_ps(_mm512_add_ps(x, x), s1), du, s);
+  __m512 x2[U], y[U], den[U];
+  GeluArgU<U>(x, x2, y);
+  OnePlusExpU<U>(y, den);
+#pragma GCC unroll 4
+  for (int u = 0; u < U; ++u) {
+    h[u] = _mm512_div_ps(x[u], den[u]);
+    const __m512 s = _mm512_div_ps(_mm512_set1_ps(1.0f), den[u]);
+    const __m512 du =
+        _mm512_fmadd_ps(_mm512_set1_ps(3.0f * kC * 0.044715f), x2[u], _mm512_set1_ps(kC));  // u'
+    const __m512 s1 = _mm512_fnmadd_ps(s, s, s);  // s (1 - s)
+    d[u] = _mm512_fmadd_ps(_mm512_mul_ps(_mm512_add_ps(x[u], x[u]), s1), du, s);
+  }
 }
 
 void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
@@ -151,23 +203,31 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
     float* h = out.h + off;
     float* dg = out.dgelu != nullptr ? out.dgelu + off : nullptr;
     __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps();
-    auto gelu = [&](int j, __mmask16 mask) {
-      const __m512 x = _mm512_maskz_loadu_ps(mask, zi + j);
-      __m512 hv;
+    // U vectors from j (the last, ragged one alone with its mask; lanes past the row are 0).
+    auto gelu = [&]<int U>(int j, __mmask16 mask) {
+      __m512 x[U], hv[U], d[U];
+#pragma GCC unroll 4
+      for (int u = 0; u < U; ++u) x[u] = _mm512_maskz_loadu_ps(mask, zi + j + 16 * u);
       if (dg != nullptr) {
-        __m512 d;
-        GeluAndDerivative(x, hv, d);
-        _mm512_mask_storeu_ps(dg + j, mask, d);
+        GeluAndDerivativeU<U>(x, hv, d);
       } else {
-        hv = Gelu(x);
+        GeluU<U>(x);
+#pragma GCC unroll 4
+        for (int u = 0; u < U; ++u) hv[u] = x[u];
       }
-      hv = _mm512_maskz_mov_ps(mask, hv);
-      _mm512_mask_storeu_ps(h + j, mask, hv);
-      sum = _mm512_add_ps(sum, hv);
-      sq = _mm512_fmadd_ps(hv, hv, sq);
+#pragma GCC unroll 4
+      for (int u = 0; u < U; ++u) {
+        if (dg != nullptr) _mm512_mask_storeu_ps(dg + j + 16 * u, mask, d[u]);
+        hv[u] = _mm512_maskz_mov_ps(mask, hv[u]);
+        _mm512_mask_storeu_ps(h + j + 16 * u, mask, hv[u]);
+        sum = _mm512_add_ps(sum, hv[u]);
+        sq = _mm512_fmadd_ps(hv[u], hv[u], sq);
+      }
     };
-    for (int j = 0; j < full; j += 16) gelu(j, 0xFFFF);
-    if (full < width) gelu(full, tail);
+    int j0 = 0;
+    for (; j0 + 64 <= full; j0 += 64) gelu.template operator()<4>(j0, 0xFFFF);
+    for (; j0 < full; j0 += 16) gelu.template operator()<1>(j0, 0xFFFF);
+    if (full < width) gelu.template operator()<1>(full, tail);
     if (out.gamma == nullptr) continue;
     const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
     const __m512 vmean = _mm512_set1_ps(mean);

@@ -130,6 +130,28 @@ std::vector<std::pair<const char*, LayerRowsFn>> LayerPaths() {
   return paths;
 }
 
+// The row loops take four full vectors at a time with their operations interleaved, and a
+// single vector otherwise (rows narrower than 64 columns, the rest of a row): the two must give
+// the same bits per value. The same 64 values as one row of 64 (four at once) and as four rows
+// of 16 (one at a time), for the ODE's pass and the training forward's.
+TEST(GeluTailTest, FourVectorsAtOnceGiveTheOneVectorBits) {
+  Rng rng(91);
+  const auto z = Random(rng, 64, 3.0);
+  for (const auto& [name, rows] : Paths()) {
+    std::vector<float> wide(64), narrow(64);
+    rows(1, 64, {.form = PreActivation::kPlain, .acc = z.data(), .ld = 64}, {.g = wide.data()});
+    rows(4, 16, {.form = PreActivation::kPlain, .acc = z.data(), .ld = 16}, {.g = narrow.data()});
+    EXPECT_TRUE(wide == narrow) << name;
+  }
+  for (const auto& [name, rows] : LayerPaths()) {
+    std::vector<float> wide(64), narrow(64), dwide(64), dnarrow(64);
+    rows(1, 64, z.data(), {.h = wide.data(), .dgelu = dwide.data()});
+    rows(4, 16, z.data(), {.h = narrow.data(), .dgelu = dnarrow.data()});
+    EXPECT_TRUE(wide == narrow) << name;
+    EXPECT_TRUE(dwide == dnarrow) << name;
+  }
+}
+
 // GeluLayerNormRows, the training forward's pass: h, gelu'(z) over z, xhat and rstd against the
 // double formulas, with and without LayerNorm, for widths with and without a ragged last vector;
 // then the inference form (in place, no caches) must give the training form's h bit for bit.

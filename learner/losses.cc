@@ -44,16 +44,20 @@ double QuantileHuberLoss(const T* pred, const T* target, int batch, int m, doubl
       for (int i = 0; i < m; ++i) {
         const T tau = (T(2) * i + T(1)) / (T(2) * m);  // (2i - 1) / 2M for 1-based i
         const T zi = p[ord[i]];
-        T gi = 0;
+        // Over the M targets in vector lanes (the sums in lane order, the same for any thread
+        // count): this loop is B M^2 pairs, as costly as the critic's forward when scalar.
+        T gi = 0, row = 0;
+#pragma omp simd reduction(+ : gi, row)
         for (int j = 0; j < m; ++j) {
           const T u = t[j] - zi;
           const T weight = u < T(0) ? T(1) - tau : tau;  // |tau - 1{u < 0}|
           const T au = std::abs(u);
           const T huber = au <= k ? T(0.5) * u * u : k * (au - T(0.5) * k);
           const T dhuber = au <= k ? u : (u > 0 ? k : -k);  // dH/du
-          sum += static_cast<double>(weight * huber);
+          row += weight * huber;
           gi -= weight * dhuber;  // du/dz_i = -1
         }
+        sum += static_cast<double>(row);
         g[ord[i]] = gi * norm;
       }
     }

@@ -59,8 +59,8 @@ inline void OnePlusExpU(const __m512 (&y)[U], __m512 (&den)[U]) {
     r[u] = _mm512_fnmadd_ps(m[u], _mm512_set1_ps(-2.12194440e-4f), r[u]);
     den[u] = _mm512_set1_ps(1.9875691500e-4f);
   }
-  for (const float c : {1.3981999507e-3f, 8.3334519073e-3f, 4.1665795894e-2f, 1.6666665459e-1f,
-                        5.0000001201e-1f}) {
+  for (const float c :
+       {1.3981999507e-3f, 8.3334519073e-3f, 4.1665795894e-2f, 1.6666665459e-1f, 5.0000001201e-1f}) {
 #pragma GCC unroll 4
     for (int u = 0; u < U; ++u) den[u] = _mm512_fmadd_ps(den[u], r[u], _mm512_set1_ps(c));
   }
@@ -132,16 +132,16 @@ void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
     __m512 sum = _mm512_setzero_ps(), sq = _mm512_setzero_ps(), dot = _mm512_setzero_ps();
     int j = 0;
     for (; j + 64 <= width; j += 64) {
-      Columns<4, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum,
-                                      sq, dot);
+      Columns<4, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum, sq,
+                                      dot);
     }
     for (; j + 16 <= width; j += 16) {
-      Columns<1, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum,
-                                      sq, dot);
+      Columns<1, kForm, kStats, kDot>(width, j, 0xFFFF, a, xi, m_prev, r_prev, in, out, g, sum, sq,
+                                      dot);
     }
     if (j < width) {
-      Columns<1, kForm, kStats, kDot>(width, j, TailMask(width - j), a, xi, m_prev, r_prev, in,
-                                      out, g, sum, sq, dot);
+      Columns<1, kForm, kStats, kDot>(width, j, TailMask(width - j), a, xi, m_prev, r_prev, in, out,
+                                      g, sum, sq, dot);
     }
     if constexpr (kStats) {
       const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);

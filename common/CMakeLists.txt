@@ -21,6 +21,8 @@ dfc_add_library(dfc_common
     nn/gemm_reference.cc
     nn/mlp.cc
     nn/mlp_euler.cc
+    nn/mlp_euler_strassen.cc
+    nn/strassen.cc
     perf/fma_peak.cc
     plot/canvas.cc
     plot/color.cc

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/stats.h"
 #include "learner/agent_options.h"
@@ -84,9 +85,18 @@ int Run(const Options& o) {
       samples.push_back(sw.Seconds());
     }
     const perf::SampleStats t = perf::Summarize(samples);
+    // The classical count, as the reference counts it: with the Strassen ODE, 7/8 of the ODE's
+    // hidden-layer multiply-adds are done, so the rate is an effective one.
     const double gflop = 2.0 * agent.MacsPerStep() * 1e-9;
+    const bool strassen =
+        (options.agent == "dfc" || options.agent == "fc") && options.return_ode_strassen &&
+        nn::StrassenEulerApplies({.input_dim = options.obs_dim + options.action_dim + 2,
+                                  .hidden = options.hidden,
+                                  .output_dim = 1,
+                                  .layer_norm = options.critic_layer_norm});
     const nlohmann::json line = {{"agent", agent.name()},
                                  {"main_critic", config.agent().main_critic()},
+                                 {"return_ode_matmul", strassen ? "strassen" : "classic"},
                                  {"threads", threads},
                                  {"steps", steps},
                                  {"seconds_per_step", t.median},
@@ -101,10 +111,11 @@ int Run(const Options& o) {
     } else {
       std::printf(
           "%-4s %-14s threads %d: %8.1f ms/step [%.1f-%.1f], %.1f GFLOP/step, %.1f GFLOP/s "
-          "(%.0f%% of the %.0f GFLOP/s FMA peak)\n",
+          "(%.0f%% of the %.0f GFLOP/s FMA peak)%s\n",
           agent.name(), options.agent == "dfc" ? config.agent().main_critic().c_str() : "", threads,
           t.median * 1e3, t.min * 1e3, t.max * 1e3, gflop, gflop / t.median,
-          100.0 * gflop / t.median / peak.gflops, peak.gflops);
+          100.0 * gflop / t.median / peak.gflops, peak.gflops,
+          strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
     }
   }
   return 0;

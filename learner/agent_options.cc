@@ -27,6 +27,7 @@ AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int ac
   o.quantile_head = a.main_critic() == "quantile_head";
   o.huber_kappa = a.huber_kappa();
   o.tau_per_sample = a.tau_per_sample();
+  o.return_ode_strassen = a.return_ode_matmul() == "strassen";
   o.batch_size = a.batch_size();
   o.seed = static_cast<std::uint64_t>(config.seed());
   return o;

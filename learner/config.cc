@@ -548,6 +548,8 @@ Status Validate(const RunConfig& cfg) {
   }
   DFC_RETURN_IF_ERROR(Positive("agent.num_return_samples", a.num_return_samples()));
   DFC_RETURN_IF_ERROR(OneOf("agent.main_critic", a.main_critic(), {"noise", "quantile_head"}));
+  DFC_RETURN_IF_ERROR(
+      OneOf("agent.return_ode_matmul", a.return_ode_matmul(), {"strassen", "classic"}));
   DFC_RETURN_IF_ERROR(Finite("agent.exploration_noise", a.exploration_noise()));
   DFC_RETURN_IF_ERROR(NonNegative("agent.exploration_noise", a.exploration_noise()));
   DFC_RETURN_IF_ERROR(Positive("agent.batch_size", a.batch_size()));

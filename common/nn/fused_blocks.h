@@ -20,9 +20,10 @@ inline constexpr int kFusedPanels = 8;
 
 // One thread's block buffers, grow-only, so steady state never allocates. a, b: ping-pong
 // activations; base: IntegrateEuler's conditioning share of the first layer; velocity: its field
-// values; stats: per-row LayerNorm statistics (two layers' mean and rstd) and dot products.
+// values; stats: per-row LayerNorm statistics (two layers' mean and rstd) and dot products;
+// strassen: IntegrateEuler's Strassen operands and products (14 half-block quarters).
 struct FusedBlockBuffers {
-  AlignedBuffer<float> a, b, base, velocity, stats;
+  AlignedBuffer<float> a, b, base, velocity, stats, strassen;
   static void Grow(AlignedBuffer<float>& buffer, std::size_t size) {
     if (buffer.size() < size) buffer = AlignedBuffer<float>(size);
   }
@@ -55,15 +56,22 @@ inline int BlockThreads(double flops) {
 
 // Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
 // block(r0, n) for each, through RunBlocks (so reserve() in every thread first: no later call
-// allocates). Inside a parallel region it runs on the calling thread.
+// allocates). Inside a parallel region it runs on the calling thread. The block count is a
+// multiple of the thread count, so every thread gets the same number of rows (to a panel). With
+// thread_independent (IntegrateEuler's Strassen path, where a row's result depends on the other
+// rows of its block): blocks of whole pairs of micro-tiles, so that their halves are whole tiles
+// too, and an even count whatever the thread count (balanced on two cores).
 template <typename Reserve, typename Block>
-void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
-  const int unit = SgemmRowUnit();
+void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block,
+                       bool thread_independent = false) {
+  const int unit = SgemmRowUnit() * (thread_independent ? 2 : 1);
+  const int per_block = thread_independent ? kFusedPanels / 2 : kFusedPanels;
   const int panels = (rows + unit - 1) / unit;
   const int threads = BlockThreads(flops);
-  int blocks = (panels + kFusedPanels - 1) / kFusedPanels;
-  if (threads > 1) {
-    // A multiple of the thread count, so every thread gets the same number of rows (to a panel).
+  int blocks = (panels + per_block - 1) / per_block;
+  if (thread_independent) {
+    blocks = std::min(panels, (blocks + 1) / 2 * 2);
+  } else if (threads > 1) {
     blocks = std::min(panels, (std::max(blocks, threads) + threads - 1) / threads * threads);
   }
   RunBlocks(blocks, threads, reserve, [&](int blk) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "common/check.h"
 #include "common/nn/gelu.h"
 #include "common/nn/layer_norm.h"
 
@@ -112,6 +113,16 @@ void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut&
   } else {
     gelu_tail_internal::PortableLayerRows(n, width, z, out);
   }
+}
+
+bool StrassenTailAvailable() { return gelu_tail_internal::Avx512StrassenRows() != nullptr; }
+
+void StrassenTailRows(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out) {
+  static const gelu_tail_internal::StrassenRowsFn kAvx512 =
+      gelu_tail_internal::Avx512StrassenRows();
+  DFC_CHECK(kAvx512 != nullptr) << "StrassenTailRows needs AVX-512 (check StrassenTailAvailable)";
+  DFC_CHECK(width % 32 == 0) << "StrassenTailRows of width " << width << " (needs halves of 16k)";
+  kAvx512(n, width, in, out);
 }
 
 void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {

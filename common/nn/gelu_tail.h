@@ -90,7 +90,37 @@ struct GeluLayerNormGrad {
 
 void GeluLayerNormBackwardRows(int n, int width, float* g, const GeluLayerNormGrad& in);
 
+// StrassenTailRows: GeluTailRows for IntegrateEuler's Strassen path (strassen.h), over a block of
+// n rows cut into halves of h = (n + 1) / 2: row i pairs with row i + h (absent for i + h >= n,
+// when n is odd). The layer's width w is split in halves w2 = w / 2 (a multiple of 16).
+//   Input, kFirst: as GeluTailRows (base rows of stride ld, x, wx, wt, t). kFolded: the seven
+//   products M1..M7 of the layer (m[q], h x w2 each, row stride w2), from which the pass forms
+//   C11 = M1 + M4 - M5 + M7, C12 = M3 + M5, C21 = M2 + M4, C22 = M1 - M2 + M3 + M6 (C11 | C12 are
+//   rows i < h, C21 | C22 rows i + h) and then z = rstd_prev (C - mean_prev c1) + c2.
+//   Output: g = gelu(z) not as rows but as the next layer's seven A operands (operands[o], h x w2
+//   each, order StrassenOperand of strassen.h; an absent bottom row counts as zeros), or nothing
+//   when operands[0] is null (the last hidden layer, which feeds only the output dot); mean /
+//   rstd / dot of every row (n) as GeluTailRows. The same GELU operations as GeluTailRows, four
+//   vectors at a time. AVX-512 only: StrassenTailAvailable() says whether it may be called.
+// Stateless and thread-safe on disjoint blocks.
+struct StrassenTailIn {
+  GeluTailIn rows;         // form (kFirst or kFolded), kFirst's inputs, kFolded's stats
+  const float* m[7] = {};  // kFolded: the products
+};
+struct StrassenTailOut {
+  float* operands[7] = {};  // the next layer's A operands; all null: none
+  float* mean = nullptr;    // n
+  float* rstd = nullptr;    // n
+  const float* w_dot = nullptr;
+  float* dot = nullptr;  // n
+};
+bool StrassenTailAvailable();
+void StrassenTailRows(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out);
+
 namespace gelu_tail_internal {
+using StrassenRowsFn = void (*)(int n, int width, const StrassenTailIn& in,
+                                const StrassenTailOut& out);
+StrassenRowsFn Avx512StrassenRows();  // null when the CPU lacks AVX-512
 using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
 RowsFn Avx512Rows();  // null when the CPU lacks AVX-512
 void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);

@@ -12,6 +12,7 @@
 #include <initializer_list>
 
 #include "common/nn/gelu_tail.h"
+#include "common/nn/strassen.h"
 
 namespace dfc::nn::gelu_tail_internal {
 namespace {
@@ -174,6 +175,126 @@ void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   }
 }
 
+// StrassenTailRows (gelu_tail.h): one row pair (i, i + h) at a time; at each column step j < w2
+// the four values (i, j), (i, j + w2), (i + h, j), (i + h, j + w2), i.e. C11, C12, C21, C22, go
+// through GeluU<4> together and leave as the next layer's seven operands.
+inline void RowStats(__m512 sum, __m512 sq, int width, float* mean, float* rstd) {
+  const float m = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
+  float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - m * m;
+  var = var > 0.0f ? var : 0.0f;
+  *mean = m;
+  *rstd = 1.0f / std::sqrt(var + kEps);
+}
+
+template <PreActivation kForm, bool kOperands, bool kDot>
+void StrassenRowsT(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out) {
+  const GeluTailIn& r = in.rows;
+  const int h = (n + 1) / 2, w2 = width / 2;
+  for (int i = 0; i < h; ++i) {
+    const int ib = i + h;
+    const bool bottom = ib < n;
+    const std::size_t o = static_cast<std::size_t>(i) * w2;
+    __m512 m_prev[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+    __m512 r_prev[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+    const float* base[2] = {nullptr, nullptr};
+    const float* xi[2] = {nullptr, nullptr};
+    if constexpr (kForm == PreActivation::kFolded) {
+      m_prev[0] = _mm512_set1_ps(r.mean_prev[i]);
+      r_prev[0] = _mm512_set1_ps(r.rstd_prev[i]);
+      if (bottom) {
+        m_prev[1] = _mm512_set1_ps(r.mean_prev[ib]);
+        r_prev[1] = _mm512_set1_ps(r.rstd_prev[ib]);
+      }
+    } else {
+      base[0] = r.acc + static_cast<std::size_t>(i) * r.ld;
+      xi[0] = r.x + static_cast<std::size_t>(i) * r.x_dim;
+      base[1] = bottom ? r.acc + static_cast<std::size_t>(ib) * r.ld : nullptr;
+      xi[1] = bottom ? r.x + static_cast<std::size_t>(ib) * r.x_dim : nullptr;
+    }
+    __m512 sum[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+    __m512 sq[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+    __m512 dot[2] = {_mm512_setzero_ps(), _mm512_setzero_ps()};
+    for (int j = 0; j < w2; j += 16) {
+      __m512 z[4];  // C11, C12 (row i), C21, C22 (row i + h)
+      if constexpr (kForm == PreActivation::kFolded) {
+        __m512 p[7];
+#pragma GCC unroll 7
+        for (int q = 0; q < 7; ++q) p[q] = _mm512_loadu_ps(in.m[q] + o + j);
+        z[0] = _mm512_add_ps(_mm512_sub_ps(_mm512_add_ps(p[0], p[3]), p[4]), p[6]);
+        z[1] = _mm512_add_ps(p[2], p[4]);
+        z[2] = _mm512_add_ps(p[1], p[3]);
+        z[3] = _mm512_add_ps(_mm512_add_ps(_mm512_sub_ps(p[0], p[1]), p[2]), p[5]);
+#pragma GCC unroll 4
+        for (int u = 0; u < 4; ++u) {
+          const int c = j + (u & 1) * w2;
+          z[u] = _mm512_fmadd_ps(r_prev[u >> 1],
+                                 _mm512_fnmadd_ps(m_prev[u >> 1], _mm512_loadu_ps(r.c1 + c), z[u]),
+                                 _mm512_loadu_ps(r.c2 + c));
+        }
+      } else {
+#pragma GCC unroll 4
+        for (int u = 0; u < 4; ++u) {
+          const int c = j + (u & 1) * w2, row = u >> 1;
+          if (base[row] == nullptr) {
+            z[u] = _mm512_setzero_ps();
+            continue;
+          }
+          z[u] = _mm512_fmadd_ps(_mm512_set1_ps(r.t), _mm512_loadu_ps(r.wt + c),
+                                 _mm512_loadu_ps(base[row] + c));
+          for (int d = 0; d < r.x_dim; ++d) {
+            z[u] = _mm512_fmadd_ps(_mm512_set1_ps(xi[row][d]),
+                                   _mm512_loadu_ps(r.wx + static_cast<std::size_t>(d) * width + c),
+                                   z[u]);
+          }
+        }
+      }
+      GeluU<4>(z);
+      if (!bottom) z[2] = z[3] = _mm512_setzero_ps();
+#pragma GCC unroll 4
+      for (int u = 0; u < 4; ++u) {
+        sum[u >> 1] = _mm512_add_ps(sum[u >> 1], z[u]);
+        sq[u >> 1] = _mm512_fmadd_ps(z[u], z[u], sq[u >> 1]);
+        if constexpr (kDot) {
+          dot[u >> 1] =
+              _mm512_fmadd_ps(z[u], _mm512_loadu_ps(out.w_dot + j + (u & 1) * w2), dot[u >> 1]);
+        }
+      }
+      if constexpr (kOperands) {
+        float* const* a = out.operands;
+        _mm512_storeu_ps(a[kA11] + o + j, z[0]);
+        _mm512_storeu_ps(a[kA22] + o + j, z[3]);
+        _mm512_storeu_ps(a[kA11PlusA22] + o + j, _mm512_add_ps(z[0], z[3]));
+        _mm512_storeu_ps(a[kA21PlusA22] + o + j, _mm512_add_ps(z[2], z[3]));
+        _mm512_storeu_ps(a[kA11PlusA12] + o + j, _mm512_add_ps(z[0], z[1]));
+        _mm512_storeu_ps(a[kA21MinusA11] + o + j, _mm512_sub_ps(z[2], z[0]));
+        _mm512_storeu_ps(a[kA12MinusA22] + o + j, _mm512_sub_ps(z[1], z[3]));
+      }
+    }
+    RowStats(sum[0], sq[0], width, out.mean + i, out.rstd + i);
+    if constexpr (kDot) out.dot[i] = _mm512_reduce_add_ps(dot[0]);
+    if (bottom) {
+      RowStats(sum[1], sq[1], width, out.mean + ib, out.rstd + ib);
+      if constexpr (kDot) out.dot[ib] = _mm512_reduce_add_ps(dot[1]);
+    }
+  }
+}
+
+template <PreActivation kForm>
+void StrassenRowsForm(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out) {
+  const bool operands = out.operands[0] != nullptr, dot = out.w_dot != nullptr;
+  if (operands && dot) return StrassenRowsT<kForm, true, true>(n, width, in, out);
+  if (operands) return StrassenRowsT<kForm, true, false>(n, width, in, out);
+  if (dot) return StrassenRowsT<kForm, false, true>(n, width, in, out);
+  StrassenRowsT<kForm, false, false>(n, width, in, out);
+}
+
+void StrassenRows(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out) {
+  if (in.rows.form == PreActivation::kFirst) {
+    return StrassenRowsForm<PreActivation::kFirst>(n, width, in, out);
+  }
+  StrassenRowsForm<PreActivation::kFolded>(n, width, in, out);
+}
+
 // gelu'(x) from s = sigmoid(2u) = 0.5 (1 + tanh u): 1 - tanh^2 u = 4 s (1 - s), so
 // gelu'(x) = s + 2 x s (1 - s) u'(x), u' = c (1 + 3k x^2). h as GeluU computes it, so the
 // inference paths give the same bits.
@@ -317,6 +438,11 @@ LayerBackRowsFn Avx512LayerBackRows() {
 LayerRowsFn Avx512LayerRows() {
   const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   return has_avx512 ? &LayerRows : nullptr;
+}
+
+StrassenRowsFn Avx512StrassenRows() {
+  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  return has_avx512 ? &StrassenRows : nullptr;
 }
 
 RowsFn Avx512Rows() {

@@ -15,6 +15,7 @@
 #include "common/nn/init.h"
 #include "common/nn/layer_norm.h"
 #include "common/nn/row_blocks.h"
+#include "common/nn/strassen.h"
 #include "common/parallel.h"
 
 namespace dfc::nn {
@@ -132,7 +133,8 @@ MlpWorkspace<T> Mlp<T>::MakeWorkspace(int max_rows) const {
 }
 
 template <typename T>
-InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
+InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows,
+                                                     MatmulAlgorithm algorithm) const {
   DFC_CHECK(max_rows > 0) << "workspace needs at least one row";
   InferenceWorkspace<T> ws;
   ws.max_rows_ = max_rows;
@@ -152,8 +154,23 @@ InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows) const {
     ws.fold_offset_.push_back(fold);
     fold += static_cast<std::size_t>(output_.in);
     ws.fold_ = AlignedBuffer<float>(fold);
+    if (algorithm == MatmulAlgorithm::kStrassen && StrassenEulerApplies(spec_)) {
+      const int w = hidden_[0].linear.out;
+      ws.strassen_ = true;
+      ws.strassen_forms_ = AlignedBuffer<float>((hidden_.size() - 1) * StrassenPackedBSize(w, w));
+      ws.strassen_scratch_ = AlignedBuffer<float>(StrassenPackScratchSize(w, w));
+    }
   }
   return ws;
+}
+
+bool StrassenEulerApplies(const MlpSpec& spec) {
+  if (!StrassenTailAvailable() || spec.hidden.size() < 2 || !spec.layer_norm) return false;
+  if (spec.output_dim != 1) return false;
+  for (const int w : spec.hidden) {
+    if (w != spec.hidden[0]) return false;
+  }
+  return StrassenPays(spec.hidden[0]);
 }
 
 template <typename T>

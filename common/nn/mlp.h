@@ -52,6 +52,18 @@ inline constexpr int kFusedBackwardRows = 1024;
 // frozen network, e.g. the critic inside the actor's loss).
 enum class GradMode { kAccumulate, kInputOnly };
 
+// How IntegrateEuler (float) multiplies a row block by its hidden layers' kernels: the classical
+// kernel, or one level of Strassen's algorithm (strassen.h: seven half-size products instead of
+// eight, their sums formed inside the element-wise pass; a slightly larger rounding error). Chosen
+// per inference workspace; kStrassen applies where StrassenEulerApplies, else it runs classic.
+// Infer and Forward always use the classical kernel.
+enum class MatmulAlgorithm { kClassic, kStrassen };
+
+// Whether IntegrateEuler's Strassen path takes a float network of this spec on this CPU: AVX-512,
+// at least two hidden layers of one width that StrassenPays for, LayerNorm, and a scalar output
+// (DFC's return field at the paper's size).
+bool StrassenEulerApplies(const MlpSpec& spec);
+
 template <typename T>
 class Mlp;
 
@@ -107,6 +119,10 @@ class InferenceWorkspace {
   // gamma_L * w_out (the output dot's weights, for a scalar output).
   AlignedBuffer<float> fold_;
   std::vector<std::size_t> fold_offset_;
+  // float, kStrassen where it applies: the seven packed B combinations of every hidden layer l >=
+  // 1's (LayerNorm-scaled) kernel, layer after layer, and StrassenPackB's scratch.
+  bool strassen_ = false;
+  AlignedBuffer<float> strassen_forms_, strassen_scratch_;
 };
 
 template <typename T>
@@ -126,7 +142,8 @@ class Mlp {
   void ZeroGrad() { params_.ZeroGrad(); }
 
   MlpWorkspace<T> MakeWorkspace(int max_rows) const;
-  InferenceWorkspace<T> MakeInferenceWorkspace(int max_rows) const;
+  InferenceWorkspace<T> MakeInferenceWorkspace(
+      int max_rows, MatmulAlgorithm algorithm = MatmulAlgorithm::kClassic) const;
 
   // Training forward of x (rows x input_dim, rows <= ws.max_rows()). Returns ws.output().
   // float, rows > 4: fused like Infer (row blocks through every layer while in L2, the caches
@@ -162,8 +179,11 @@ class Mlp {
   // float: `input` is only read and `velocity` unused; each row block goes through all the steps
   // while it stays in L2, and the conditioning's share of the first layer, c W_c + b, is computed
   // once per block instead of once per step (the rows change only in x and t), so it agrees with
-  // step-by-step Infer to rounding, not bitwise. double: step by step through Infer, writing the
-  // x and t columns of `input` and the field into `velocity` (rows x x_dim).
+  // step-by-step Infer to rounding, not bitwise. A workspace made with kStrassen, where
+  // StrassenEulerApplies, multiplies the hidden layers by one Strassen level
+  // (mlp_euler_strassen.cc; blocks cut independently of the thread count, so the bits still are).
+  // double: step by step through Infer, writing the x and t columns of `input` and the field into
+  // `velocity`.
   void IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
                       InferenceWorkspace<T>& ws) const;
 
@@ -204,6 +224,10 @@ class Mlp {
                           bool accumulate) const;
   void AddHiddenPartials(int l, const T* partials, int blocks);
   void InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
+  // IntegrateEuler's Strassen path (mlp_euler_strassen.cc), after IntegrateEuler packed the first
+  // layer's conditioning kernel and the LayerNorm folds into ws.
+  void IntegrateEulerStrassen(const float* input, float* x, int rows, int steps,
+                              InferenceWorkspace<T>& ws) const;
   // The fused path's pieces, for one row block of n rows on the calling thread: GELU (and
   // LayerNorm) of hidden layer l in place; layers first.. and the output layer from `in`.
   void FusedTail(int l, float* h, int n) const;

@@ -90,6 +90,10 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
       const float* w = params_.value(output_.w);
       for (int p = 0; p < output_.in; ++p) w_dot[p] = gamma[p] * w[p];
     }
+    if (ws.strassen_) {  // made for a spec StrassenEulerApplies to: LayerNorm, scalar output
+      IntegrateEulerStrassen(input, x, rows, steps, ws);
+      return;
+    }
     const float* w_x = params_.value(first.w) + static_cast<std::size_t>(cond_dim) * width0;
     const float* w_t = w_x + static_cast<std::size_t>(x_dim) * width0;
     const std::size_t block_rows = static_cast<std::size_t>(kFusedPanels) * SgemmRowUnit();

@@ -41,6 +41,7 @@ struct AgentOptions {
   bool quantile_head = false;   // DFC main critic: M-output head instead of noise input
   double huber_kappa = 1.0;
   bool tau_per_sample = true;
+  bool return_ode_strassen = true;  // the target ODE's products (nn::MatmulAlgorithm)
   int batch_size = 256;
   std::uint64_t seed = 0;
 };

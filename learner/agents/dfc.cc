@@ -38,7 +38,9 @@ DfcAgent<T>::DfcAgent(const AgentOptions& o)
       main_adam_(main_.params().size(), {.learning_rate = o.critic_lr}),
       flow_ws_(flow_.MakeWorkspace(static_cast<int>(BM_))),
       main_ws_(main_.MakeWorkspace(o.quantile_head ? o.batch_size : static_cast<int>(BM_))),
-      ode_ws_(flow_target_.MakeInferenceWorkspace(static_cast<int>(BM_))),
+      ode_ws_(flow_target_.MakeInferenceWorkspace(
+          static_cast<int>(BM_),
+          o.return_ode_strassen ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic)),
       actor_(o, o.seed) {
   const std::size_t s = o.obs_dim, a = o.action_dim, bm = BM_, b = o.batch_size;
   next_action_ = AlignedBuffer<T>(b * a);

@@ -37,7 +37,9 @@ FcAgent<T>::FcAgent(const AgentOptions& o)
       flow_target_(FlowCriticSpec(o), o.seed + 21),
       flow_adam_(flow_.params().size(), {.learning_rate = o.flow_critic_lr}),
       flow_ws_(flow_.MakeWorkspace(static_cast<int>(BM_))),
-      ode_ws_(flow_target_.MakeInferenceWorkspace(static_cast<int>(BM_))),
+      ode_ws_(flow_target_.MakeInferenceWorkspace(
+          static_cast<int>(BM_),
+          o.return_ode_strassen ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic)),
       actor_(o, o.seed) {
   const std::size_t s = o.obs_dim, a = o.action_dim, bm = BM_, b = o.batch_size, w = s + a + 2;
   pi_inputs_.reserve(o.flow_steps);

@@ -291,6 +291,56 @@ TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
   omp_set_num_threads(saved);
 }
 
+// The Strassen path of the Euler integration (DFC's return ODE at widths of 384 and more): against
+// step-by-step Infer to float rounding, as the classical fused path, for row counts with a short
+// last block and an odd one (a row without its Strassen partner); bitwise the same on 1 and 2
+// threads; and really another path (not the classical bits).
+TEST(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
+  const MlpSpec spec{
+      .input_dim = 39, .hidden = {384, 384, 384}, .output_dim = 1, .layer_norm = true};
+  if (!StrassenEulerApplies(spec)) GTEST_SKIP() << "no AVX-512: IntegrateEuler runs classic";
+  EXPECT_FALSE(StrassenEulerApplies({.input_dim = 39,
+                                     .hidden = {256, 256},
+                                     .output_dim = 1,
+                                     .layer_norm = true}));  // too narrow to pay
+  EXPECT_FALSE(StrassenEulerApplies(
+      {.input_dim = 39, .hidden = {384, 384}, .output_dim = 1, .layer_norm = false}));
+  const int saved = omp_get_max_threads();
+  Mlp<float> field(spec, 41);
+  const int steps = 10, max_rows = 400, w = spec.input_dim;
+  auto strassen = field.MakeInferenceWorkspace(max_rows, MatmulAlgorithm::kStrassen);
+  auto classic = field.MakeInferenceWorkspace(max_rows);
+  for (const int rows : {5, 113, 400}) {
+    auto input = RandomVector<float>(42, rows * w);
+    auto x0 = RandomVector<float>(43, rows);
+    std::vector<float> ref = x0, v(rows), rows_in = input;
+    for (int k = 0; k < steps; ++k) {
+      for (int r = 0; r < rows; ++r) {
+        rows_in[r * w + 37] = ref[r];
+        rows_in[r * w + 38] = static_cast<float>(k) / steps;
+      }
+      field.Infer(rows_in.data(), rows, v.data(), classic);
+      for (int i = 0; i < rows; ++i) ref[i] += v[i] / steps;
+    }
+    std::vector<std::vector<float>> got;
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<float> x = x0, scratch(rows);
+      field.IntegrateEuler(input.data(), x.data(), rows, steps, scratch.data(), strassen);
+      got.push_back(x);
+    }
+    std::vector<float> xc = x0, scratch(rows);
+    field.IntegrateEuler(input.data(), xc.data(), rows, steps, scratch.data(), classic);
+    for (int i = 0; i < rows; ++i) {
+      ASSERT_NEAR(got[0][i], ref[i], 2e-5f * (1 + std::abs(ref[i])))
+          << "rows " << rows << " at " << i;
+    }
+    EXPECT_TRUE(got[0] == got[1]) << "rows " << rows;
+    EXPECT_FALSE(got[0] == xc) << "rows " << rows << ": the Strassen workspace ran classic";
+  }
+  omp_set_num_threads(saved);
+}
+
 class MlpThreadsTest : public ::testing::TestWithParam<int> {};
 
 // 600 rows: the layered backward; 1501: the fused one (fixed row blocks, split kernel gradients).

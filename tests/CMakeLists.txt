@@ -14,6 +14,7 @@ dfc_test(common/nn/gemm_test.cc)
 dfc_test(common/nn/gelu_tail_test.cc)
 dfc_test(common/nn/layers_test.cc)
 dfc_test(common/nn/mlp_test.cc)
+dfc_test(common/nn/strassen_test.cc)
 dfc_test(common/nn/optim_test.cc)
 
 dfc_test(common/tasks/task_registry_test.cc)

@@ -66,7 +66,11 @@ Status WriteArchive(const std::string& path, const std::string& tmp,
       zip_discard(archive);
       return Status::Error("writing " + path + ": adding key '" + key + "': " + error);
     }
-    if (zip_set_file_compression(archive, static_cast<zip_uint64_t>(index),
+    // A fixed member time (1980-01-01 00:00, the DOS epoch) rather than the clock's: the same
+    // arrays give the same bytes (two generations 2 s apart used to differ in the headers).
+    if (zip_file_set_dostime(archive, static_cast<zip_uint64_t>(index), 0, (0 << 9) | (1 << 5) | 1,
+                             0) != 0 ||
+        zip_set_file_compression(archive, static_cast<zip_uint64_t>(index),
                                  compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0) {
       const std::string error = zip_strerror(archive);
       zip_discard(archive);

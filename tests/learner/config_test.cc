@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "learner/agent_options.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::learner {
@@ -71,6 +72,7 @@ TEST(ConfigDefaults, MatchThePapers) {
   EXPECT_TRUE(a.tau_per_sample());
   EXPECT_DOUBLE_EQ(a.exploration_noise(), 0.3);
   EXPECT_EQ(a.batch_size(), 256);
+  EXPECT_EQ(a.return_ode_matmul(), "strassen");
 
   EXPECT_EQ(cfg.dataset(), "");
   EXPECT_EQ(cfg.env(), "");
@@ -379,7 +381,8 @@ TEST(ConfigValidate, DefaultsAndPresetsOfFieldsPass) {
   EXPECT_TRUE(Validate(RunConfig()).ok());
   for (const char* ok :
        {"agent=fql", "agent=fc", "agent=dc", "q_agg=min", "main_critic=quantile_head", "discount=1",
-        "target_tau=1", "alpha=0", "exploration_noise=0", "threads=4", "eval_every=0"}) {
+        "target_tau=1", "alpha=0", "exploration_noise=0", "threads=4", "eval_every=0",
+        "return_ode_matmul=classic"}) {
     const Status s = Validate(Overridden(ok));
     EXPECT_TRUE(s.ok()) << ok << ": " << s.message();
   }
@@ -389,6 +392,8 @@ TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
   EXPECT_THAT(ValidationError("agent=sac"), HasSubstr("agent.agent = \"sac\": must be one of"));
   EXPECT_THAT(ValidationError("q_agg=max"), HasSubstr("agent.q_agg = \"max\": must be one of"));
   EXPECT_THAT(ValidationError("main_critic=iqn"), HasSubstr("agent.main_critic = \"iqn\""));
+  EXPECT_THAT(ValidationError("return_ode_matmul=fast"),
+              HasSubstr("agent.return_ode_matmul = \"fast\": must be one of"));
   EXPECT_THAT(ValidationError("hidden_dims=256,0"),
               HasSubstr("agent.hidden_dims[1] = 0: must be > 0"));
   EXPECT_THAT(ValidationError("discount=0"), HasSubstr("agent.discount = 0: must be in (0, 1]"));
@@ -414,6 +419,12 @@ TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
   EXPECT_THAT(ValidationError("checkpoint_every=-1"), HasSubstr("checkpoint_every = -1"));
   EXPECT_THAT(ValidationError("eval_every=-5"), HasSubstr("eval_every = -5"));
   EXPECT_THAT(ValidationError("eval_episodes=-1"), HasSubstr("eval_episodes = -1"));
+}
+
+TEST(AgentOptionsFromConfig, ReturnOdeMatmulPicksTheOdeProducts) {
+  EXPECT_TRUE(AgentOptionsFromConfig(DefaultRunConfig(), 4, 2).return_ode_strassen);
+  EXPECT_FALSE(
+      AgentOptionsFromConfig(Overridden("return_ode_matmul=classic"), 4, 2).return_ode_strassen);
 }
 
 }  // namespace

@@ -33,12 +33,21 @@ TEST(AgentsTest, MakeAgentBuildsFqlAndDfcAndRefusesOthers) {
   EXPECT_NE(unknown.status().message().find("fql, dfc"), std::string::npos);
 }
 
+// Wide: DFC with 384-wide critics, where the return ODE takes its Strassen path (on AVX-512 CPUs;
+// nn::StrassenEulerApplies), whose row blocks must be cut the same way on any thread count.
+AgentOptions Wide() {
+  AgentOptions o = Small("dfc");
+  o.hidden = {384, 384};
+  o.batch_size = 16;
+  return o;
+}
+
 TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
   omp_set_num_threads(2);
-  for (const char* name : {"fql", "dfc"}) {
+  for (const char* name : {"fql", "dfc", "dfc-wide"}) {
     for (bool head : {false, true}) {
       if (std::string(name) == "fql" && head) continue;
-      AgentOptions o = Small(name);
+      AgentOptions o = std::string(name) == "dfc-wide" ? Wide() : Small(name);
       o.quantile_head = head;
       auto a = std::move(MakeAgent(o).value());
       auto b = std::move(MakeAgent(o).value());
@@ -71,8 +80,8 @@ TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
 // a step's result may not depend on the thread count: same losses, same parameters, bit for bit.
 TEST(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
-  for (const char* name : {"fql", "dfc"}) {
-    AgentOptions o = Small(name);
+  for (const char* name : {"fql", "dfc", "dfc-wide"}) {
+    AgentOptions o = std::string(name) == "dfc-wide" ? Wide() : Small(name);
     const replay::Batch batch = RandomBatch(o, 12);
     auto run = [&](int threads) {
       omp_set_num_threads(threads);

@@ -26,7 +26,7 @@ constexpr Combination kB[7] = {
 
 }  // namespace
 
-bool StrassenPays(int width) { return width % 32 == 0 && width >= 384; }
+bool StrassenPays(int width) { return width % 32 == 0 && width >= 256; }
 
 std::size_t StrassenFormSize(int k, int n) { return SgemmPackedBSize(k / 2, n / 2); }
 

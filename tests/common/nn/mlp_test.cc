@@ -291,7 +291,7 @@ TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
   omp_set_num_threads(saved);
 }
 
-// The Strassen path of the Euler integration (DFC's return ODE at widths of 384 and more): against
+// The Strassen path of the Euler integration (DFC's return ODE at widths of 256 and more): against
 // step-by-step Infer to float rounding, as the classical fused path, for row counts with a short
 // last block and an odd one (a row without its Strassen partner); bitwise the same on 1 and 2
 // threads; and really another path (not the classical bits).
@@ -299,10 +299,12 @@ TEST(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {384, 384, 384}, .output_dim = 1, .layer_norm = true};
   if (!StrassenEulerApplies(spec)) GTEST_SKIP() << "no AVX-512: IntegrateEuler runs classic";
-  EXPECT_FALSE(StrassenEulerApplies({.input_dim = 39,
-                                     .hidden = {256, 256},
-                                     .output_dim = 1,
-                                     .layer_norm = true}));  // too narrow to pay
+  EXPECT_FALSE(StrassenEulerApplies(
+      {.input_dim = 39, .hidden = {128, 128}, .output_dim = 1, .layer_norm = true}));  // narrow
+  EXPECT_FALSE(StrassenEulerApplies(
+      {.input_dim = 39, .hidden = {384, 256}, .output_dim = 1, .layer_norm = true}));  // unequal
+  EXPECT_FALSE(StrassenEulerApplies(
+      {.input_dim = 39, .hidden = {384, 384}, .output_dim = 2, .layer_norm = true}));  // no dot
   EXPECT_FALSE(StrassenEulerApplies(
       {.input_dim = 39, .hidden = {384, 384}, .output_dim = 1, .layer_norm = false}));
   const int saved = omp_get_max_threads();

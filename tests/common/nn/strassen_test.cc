@@ -23,8 +23,8 @@ std::vector<float> Random(Rng& rng, std::size_t n) {
 
 TEST(StrassenTest, PaysOnlyForWideWholeVectorHalves) {
   EXPECT_TRUE(StrassenPays(512));
-  EXPECT_TRUE(StrassenPays(384));
-  EXPECT_FALSE(StrassenPays(256));  // the element-wise work outweighs the saved products
+  EXPECT_TRUE(StrassenPays(256));
+  EXPECT_FALSE(StrassenPays(128));  // the gain is within noise
   EXPECT_FALSE(StrassenPays(400));  // halves of 200: not whole 16-float vectors
 }
 

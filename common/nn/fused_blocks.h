@@ -17,6 +17,7 @@ namespace dfc::nn {
 // is 224 KiB per activation buffer, so a block's input, output and A packing stay in L2 while a
 // layer's packed kernel streams past from L3 (measured: 4 to 16 tiles within noise).
 inline constexpr int kFusedPanels = 8;
+static_assert(kFusedPanels % 2 == 0, "thread-independent blocks are cut in pairs of tiles");
 
 // One thread's block buffers, grow-only, so steady state never allocates. a, b: ping-pong
 // activations; base: IntegrateEuler's conditioning share of the first layer; velocity: its field

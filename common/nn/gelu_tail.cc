@@ -1,4 +1,5 @@
-// GeluTailRows's and GeluLayerNormRows's dispatch and their portable paths (gelu_tail.h).
+// GeluTailRows's, StrassenTailRows's and GeluLayerNormRows's dispatch, and the portable paths of
+// the first and last (gelu_tail.h; StrassenTailRows has none: IntegrateEuler runs classic there).
 #include "common/nn/gelu_tail.h"
 
 #include <algorithm>

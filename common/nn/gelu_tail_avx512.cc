@@ -1,5 +1,6 @@
-// GeluTailRows's and GeluLayerNormRows's AVX-512 paths (gelu_tail.h). Compiled with AVX-512 flags
-// whatever DFC_NATIVE says (common/CMakeLists.txt); handed out only after checking the CPU.
+// GeluTailRows's, StrassenTailRows's and GeluLayerNormRows's AVX-512 paths (gelu_tail.h). Compiled
+// with AVX-512 flags whatever DFC_NATIVE says (common/CMakeLists.txt); handed out only after
+// checking the CPU.
 //
 // gelu(x) = x / (1 + exp(-2u)), u = sqrt(2/pi) (x + 0.044715 x^3): the tanh form rewritten
 // (0.5 (1 + tanh u) = sigmoid(2u)), which has no cancellation for negative x and costs one exp and

@@ -26,6 +26,15 @@ inline __mmask16 TailMask(int count) {
   return count >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << count) - 1);
 }
 
+// LayerNorm's row statistics from the row's sums of h and h^2: E[h^2] - E[h]^2, clamped at 0.
+inline void RowStats(__m512 sum, __m512 sq, int width, float* mean, float* rstd) {
+  const float m = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
+  float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - m * m;
+  var = var > 0.0f ? var : 0.0f;
+  *mean = m;
+  *rstd = 1.0f / std::sqrt(var + kEps);
+}
+
 // The helpers below work on U vectors at once, each step done for all U before the next: one
 // vector's chain (~60 cycles of dependent latency through the exp and the division) leaves the FP
 // scheduler too few independent operations to fill both FMA pipes, so the row loops interleave
@@ -146,11 +155,7 @@ void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
                                       g, sum, sq, dot);
     }
     if constexpr (kStats) {
-      const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
-      float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - mean * mean;
-      var = var > 0.0f ? var : 0.0f;
-      out.mean[i] = mean;
-      out.rstd[i] = 1.0f / std::sqrt(var + kEps);
+      RowStats(sum, sq, width, out.mean + i, out.rstd + i);
     }
     if constexpr (kDot) out.dot[i] = _mm512_reduce_add_ps(dot);
   }
@@ -179,13 +184,6 @@ void Rows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
 // StrassenTailRows (gelu_tail.h): one row pair (i, i + h) at a time; at each column step j < w2
 // the four values (i, j), (i, j + w2), (i + h, j), (i + h, j + w2), i.e. C11, C12, C21, C22, go
 // through GeluU<4> together and leave as the next layer's seven operands.
-inline void RowStats(__m512 sum, __m512 sq, int width, float* mean, float* rstd) {
-  const float m = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
-  float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - m * m;
-  var = var > 0.0f ? var : 0.0f;
-  *mean = m;
-  *rstd = 1.0f / std::sqrt(var + kEps);
-}
 
 template <PreActivation kForm, bool kOperands, bool kDot>
 void StrassenRowsT(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out) {
@@ -351,11 +349,9 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
     for (; j0 < full; j0 += 16) gelu.template operator()<1>(j0, 0xFFFF);
     if (full < width) gelu.template operator()<1>(full, tail);
     if (out.gamma == nullptr) continue;
-    const float mean = _mm512_reduce_add_ps(sum) / static_cast<float>(width);
+    float mean, rstd;
+    RowStats(sum, sq, width, &mean, &rstd);
     const __m512 vmean = _mm512_set1_ps(mean);
-    float var = _mm512_reduce_add_ps(sq) / static_cast<float>(width) - mean * mean;
-    var = var > 0.0f ? var : 0.0f;
-    const float rstd = 1.0f / std::sqrt(var + kEps);
     if (out.rstd != nullptr) out.rstd[i] = rstd;
     const __m512 vrstd = _mm512_set1_ps(rstd);
     float* xh = out.xhat != nullptr ? out.xhat + off : nullptr;

@@ -61,7 +61,11 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
     for (int l = 1; l <= layers; ++l) {
       const Linear<float>& lin = l < layers ? hidden_[l].linear : output_;
       float* packed = ws.packed_.data() + ws.packed_offset_[l];
-      SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out, packed);
+      // The Strassen path packs forms of its own and takes the scalar output as a dot product:
+      // it needs only the folds below.
+      const bool classic_forms = !ws.strassen_;
+      if (classic_forms)
+        SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out, packed);
       if (!ln) continue;
       const float* gamma = params_.value(hidden_[l - 1].gamma);
       const float* beta = params_.value(hidden_[l - 1].beta);
@@ -80,7 +84,7 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
           c2[j] += beta[p] * wp[j];
         }
       }
-      SgemmScalePackedRows(lin.in, lin.out, gamma, packed);
+      if (classic_forms) SgemmScalePackedRows(lin.in, lin.out, gamma, packed);
     }
     // A scalar output after a LayerNorm: a dot product with gamma_L * w_out in the last pass.
     const bool output_dot = ln && x_dim == 1;

@@ -12,6 +12,22 @@
 
 namespace dfc::nn {
 namespace gelu_tail_internal {
+namespace {
+
+// LayerNorm's row statistics as the AVX-512 passes gather them: E[h^2] - E[h]^2, clamped at 0.
+void RowStats(const float* h, int width, float* mean, float* rstd) {
+  float sum = 0, sq = 0;
+  for (int j = 0; j < width; ++j) {
+    sum += h[j];
+    sq += h[j] * h[j];
+  }
+  const float m = sum / static_cast<float>(width);
+  const float var = std::max(0.0f, sq / static_cast<float>(width) - m * m);
+  *mean = m;
+  *rstd = 1.0f / std::sqrt(var + kLayerNormEps<float>);
+}
+
+}  // namespace
 
 void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   for (int i = 0; i < n; ++i) {
@@ -37,15 +53,7 @@ void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out
     }
     GeluForward(g, width, g, static_cast<float*>(nullptr));
     if (out.mean != nullptr) {
-      float sum = 0, sq = 0;
-      for (int j = 0; j < width; ++j) {
-        sum += g[j];
-        sq += g[j] * g[j];
-      }
-      const float mean = sum / static_cast<float>(width);
-      const float var = std::max(0.0f, sq / static_cast<float>(width) - mean * mean);
-      out.mean[i] = mean;
-      out.rstd[i] = 1.0f / std::sqrt(var + kLayerNormEps<float>);
+      RowStats(g, width, out.mean + i, out.rstd + i);
     }
     if (out.w_dot != nullptr) {
       float dot = 0;
@@ -63,14 +71,8 @@ void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut&
     if (out.gamma == nullptr) continue;
     // Written out rather than layer_norm.h's Eigen expressions, which may round differently with
     // and without xhat: the same loop serves training and inference.
-    float sum = 0, sq = 0;
-    for (int j = 0; j < width; ++j) {
-      sum += h[j];
-      sq += h[j] * h[j];
-    }
-    const float mean = sum / static_cast<float>(width);
-    const float var = std::max(0.0f, sq / static_cast<float>(width) - mean * mean);
-    const float rstd = 1.0f / std::sqrt(var + kLayerNormEps<float>);
+    float mean, rstd;
+    RowStats(h, width, &mean, &rstd);
     if (out.rstd != nullptr) out.rstd[i] = rstd;
     float* xhat = out.xhat != nullptr ? out.xhat + off : nullptr;
     for (int j = 0; j < width; ++j) {

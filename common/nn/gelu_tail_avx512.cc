@@ -425,26 +425,16 @@ void LayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
   }
 }
 
+bool HasAvx512() { return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq"); }
+
 }  // namespace
 
-LayerBackRowsFn Avx512LayerBackRows() {
-  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return has_avx512 ? &LayerBackRows : nullptr;
-}
+LayerBackRowsFn Avx512LayerBackRows() { return HasAvx512() ? &LayerBackRows : nullptr; }
 
-LayerRowsFn Avx512LayerRows() {
-  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return has_avx512 ? &LayerRows : nullptr;
-}
+LayerRowsFn Avx512LayerRows() { return HasAvx512() ? &LayerRows : nullptr; }
 
-StrassenRowsFn Avx512StrassenRows() {
-  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return has_avx512 ? &StrassenRows : nullptr;
-}
+StrassenRowsFn Avx512StrassenRows() { return HasAvx512() ? &StrassenRows : nullptr; }
 
-RowsFn Avx512Rows() {
-  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  return has_avx512 ? &Rows : nullptr;
-}
+RowsFn Avx512Rows() { return HasAvx512() ? &Rows : nullptr; }
 
 }  // namespace dfc::nn::gelu_tail_internal

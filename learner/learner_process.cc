@@ -258,13 +258,13 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
       p.return_sq_sum += r.return_sq_sum;
       p.length_sum += r.length_sum;
     }
+    // In request (step) order, stopping at the first still waiting: a later evaluation that
+    // completes first (its actors answered while an earlier one waits on a restarted or slow
+    // actor) is logged after it, so eval.csv's steps stay in order.
     for (auto it = evals_.begin(); it != evals_.end();) {
       PendingEval& p = it->second;
       const bool complete = p.awaiting.empty();
-      if (!complete && Since(p.asked) < options_.eval_timeout_s) {
-        ++it;
-        continue;
-      }
+      if (!complete && Since(p.asked) < options_.eval_timeout_s) break;
       if (p.episodes > 0) {
         const double n = p.episodes;
         const double rate = p.successes / n;

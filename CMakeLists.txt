@@ -16,8 +16,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release by default)" FORCE)
 endif()
 
-option(DFC_NATIVE "Compile for this machine's CPU (-march=native). OFF gives a portable x86-64 build; \
-AVX-512 kernels are still used at run time where the CPU has them." ON)
+option(DFC_NATIVE "Compile everything for this machine's CPU (-march=native): the binary then runs only \
+on CPUs like it. OFF (the default) gives one binary for every x86-64 host, whose kernel sets (avx512, \
+avx2, portable: common/nn/isa.h) are chosen at run time." OFF)
 option(DFC_BUILD_TESTS "Build the GoogleTest suite and the Google Benchmark binaries" ON)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -18,6 +18,25 @@ function(dfc_target_defaults target)
   endif()
 endfunction()
 
+# dfc_isa_sources(target avx512|avx2 file...): adds a kernel set's files to target, compiled with
+# its ISA's flags (common/nn/isa.h), on x86 processors only (elsewhere DFC_X86_KERNELS is 0 and the
+# portable set is the only one).
+function(dfc_isa_sources target isa)
+  if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    return()
+  endif()
+  target_compile_definitions(${target} PRIVATE DFC_X86_KERNELS=1)
+  if(isa STREQUAL "avx512")
+    set(flags "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx2;-mfma")
+  elseif(isa STREQUAL "avx2")
+    set(flags "-mavx2;-mfma;-mno-avx512f")
+  else()
+    message(FATAL_ERROR "dfc_isa_sources: unknown ISA ${isa}")
+  endif()
+  target_sources(${target} PRIVATE ${ARGN})
+  set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "${flags}")
+endfunction()
+
 # dfc_add_library(name SOURCES a.cc b.cc DEPS lib1 lib2)
 function(dfc_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})

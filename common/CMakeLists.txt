@@ -15,10 +15,11 @@ dfc_add_library(dfc_common
     log/progress.cc
     nn/adam.cc
     nn/gemm.cc
-    nn/gelu_tail.cc
-    nn/gelu_tail_avx512.cc
-    nn/gemm_avx512.cc
+    nn/gemm_portable.cc
     nn/gemm_reference.cc
+    nn/gelu_tail.cc
+    nn/gelu_tail_portable.cc
+    nn/isa.cc
     nn/mlp.cc
     nn/mlp_euler.cc
     nn/mlp_euler_strassen.cc
@@ -49,7 +50,10 @@ dfc_add_library(dfc_common
 # includes "checkpoint/checkpoint.pb.h" (the build tree's common/).
 target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
                                       PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-# The AVX-512 kernels build with AVX-512 flags even when DFC_NATIVE=OFF; gemm.cc and gelu_tail.cc
-# only call them after checking the CPU at run time.
-set_source_files_properties(nn/gemm_avx512.cc nn/gelu_tail_avx512.cc PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mfma")
+# The kernel sets' files (common/nn/isa.h): each is compiled for its ISA whatever the build's own
+# flags, and nothing calls into one before the CPU has been checked. Only these files may hold
+# AVX2 / AVX-512 code in the default (portable) build: tests/deploy/isa_test.sh checks the binary.
+# -mno-avx512f keeps the AVX2 set AVX2 in a -march=native build on an AVX-512 host.
+# On other processors (ARM) they are left out and the portable set is the only one.
+dfc_isa_sources(dfc_common avx512 nn/gemm_avx512.cc nn/gelu_tail_avx512.cc)
+dfc_isa_sources(dfc_common avx2 nn/gemm_avx2.cc nn/gelu_tail_avx2.cc)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/nn/gemm.h"
+#include "common/nn/isa.h"
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/nn_cases.h"
@@ -88,9 +89,10 @@ int Run(const Options& options) {
   int max_rows = 1;
   for (int r : options.rows) max_rows = std::max(max_rows, r);
   if (!options.json) {
-    std::printf("dfc bench nn: critic %s, actor %s; GEMM kernel %s\n",
+    std::printf("dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512|avx2|"
+                "portable), GEMM kernel %s\n",
                 critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
-                nn::SgemmKernelName().c_str());
+                nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str());
     std::printf("allocating workspaces for %d rows...\n", max_rows);
   }
   auto ws = critic.MakeWorkspace(max_rows);
@@ -114,6 +116,7 @@ int Run(const Options& options) {
       std::cout << nlohmann::json{{"case", "fma_peak"},
                                   {"threads", threads},
                                   {"isa", peak.isa},
+                                  {"kernels", nn::KernelIsaName(nn::ActiveIsa())},
                                   {"gflops", peak.gflops},
                                   {"gemm_kernel", nn::SgemmKernelName()}}
                        .dump()

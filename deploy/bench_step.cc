@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/gemm.h"
+#include "common/nn/isa.h"
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/stats.h"
@@ -105,17 +107,19 @@ int Run(const Options& o) {
                                  {"gflop_per_step", gflop},
                                  {"gflops", gflop / t.median},
                                  {"fma_peak_gflops", peak.gflops},
+                                 {"kernels", nn::KernelIsaName(nn::ActiveIsa())},
+                                 {"gemm_kernel", nn::SgemmKernelName()},
                                  {"peak_fraction", gflop / t.median / peak.gflops}};
     if (o.json) {
       std::cout << line.dump() << std::endl;
     } else {
       std::printf(
           "%-4s %-14s threads %d: %8.1f ms/step [%.1f-%.1f], %.1f GFLOP/step, %.1f GFLOP/s "
-          "(%.0f%% of the %.0f GFLOP/s FMA peak)%s\n",
+          "(%.0f%% of the %.0f GFLOP/s %s FMA peak, kernels %s)%s\n",
           agent.name(), options.agent == "dfc" ? config.agent().main_critic().c_str() : "", threads,
           t.median * 1e3, t.min * 1e3, t.max * 1e3, gflop, gflop / t.median,
-          100.0 * gflop / t.median / peak.gflops, peak.gflops,
-          strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
+          100.0 * gflop / t.median / peak.gflops, peak.gflops, peak.isa.c_str(),
+          nn::SgemmKernelName().c_str(), strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
     }
   }
   return 0;

@@ -4,6 +4,9 @@
 // error (unknown command or option, bad value).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
+
+#include "common/nn/isa.h"
 
 #include "deploy/bench_dds.h"
 #include "deploy/bench_env.h"
@@ -21,6 +24,11 @@
 #include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {
+  // A kernel set this CPU lacks (or a misspelt one) is refused before any command runs.
+  if (const std::string bad = dfc::nn::CheckKernelsEnvironment(); !bad.empty()) {
+    std::cerr << "dfc: " << bad << "\n";
+    return 2;
+  }
   CLI::App app{
       "dfc: Distributional Flow Critic — offline and offline-to-online RL with flow policies,\n"
       "trained by a distributed actor-learner over Cyclone DDS.",

@@ -99,3 +99,17 @@ add_test(NAME Interop.ReferenceWriters
 set_tests_properties(Interop.ReferenceWriters PROPERTIES TIMEOUT 300)
 
 add_subdirectory(bench)
+
+# The default (portable) build holds AVX / AVX-512 code only inside the dispatched kernel sets
+# (common/nn/isa.h): the binary runs on any x86-64 host. The probe, an -mavx2 function with a
+# baseline name, must be refused, so the check can fail.
+if(NOT DFC_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  add_test(NAME IsaCheck.DfcHasNoAvxOutsideTheKernelSets
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/isa_check.sh $<TARGET_FILE:dfc>)
+  add_executable(isa_check_probe deploy/isa_check_probe.cc)
+  target_compile_options(isa_check_probe PRIVATE -O3 -mavx2)
+  add_test(NAME IsaCheck.RefusesAnAvx2FunctionWithABaselineName
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/isa_check.sh $<TARGET_FILE:isa_check_probe>)
+  set_tests_properties(IsaCheck.RefusesAnAvx2FunctionWithABaselineName PROPERTIES
+                       PASS_REGULAR_EXPRESSION "AVX code in ScaleRow")
+endif()

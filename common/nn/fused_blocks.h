@@ -13,11 +13,11 @@
 
 namespace dfc::nn {
 
-// Rows per fused block, in units of the GEMM's micro-tile height: 8 x 14 = 112 rows of 512 floats
-// is 224 KiB per activation buffer, so a block's input, output and A packing stay in L2 while a
-// layer's packed kernel streams past from L3 (measured: 4 to 16 tiles within noise).
-inline constexpr int kFusedPanels = 8;
-static_assert(kFusedPanels % 2 == 0, "thread-independent blocks are cut in pairs of tiles");
+// Rows per fused block, in units of the GEMM's micro-tile height: the kernel set's
+// SgemmBlockPanels() (even: thread-independent blocks are cut in pairs of tiles). AVX-512: 8 x 14
+// = 112 rows of 512 floats is 224 KiB per activation buffer, so a block's input and output stay
+// in L2 while a layer's packed kernel streams past from L3 (measured: 4 to 16 tiles within noise).
+inline int FusedPanels() { return SgemmBlockPanels(); }
 
 // One thread's block buffers, grow-only, so steady state never allocates. a, b: ping-pong
 // activations; base: IntegrateEuler's conditioning share of the first layer; velocity: its field
@@ -55,7 +55,7 @@ inline int BlockThreads(double flops) {
   return omp_in_parallel() || flops < 1.0e6 ? 1 : omp_get_max_threads();
 }
 
-// Splits rows into blocks of whole micro-tiles (at most kFusedPanels each) and calls
+// Splits rows into blocks of whole micro-tiles (at most FusedPanels() each) and calls
 // block(r0, n) for each, through RunBlocks (so reserve() in every thread first: no later call
 // allocates). Inside a parallel region it runs on the calling thread. The block count is a
 // multiple of the thread count, so every thread gets the same number of rows (to a panel). With
@@ -66,7 +66,7 @@ template <typename Reserve, typename Block>
 void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block,
                        bool thread_independent = false) {
   const int unit = SgemmRowUnit() * (thread_independent ? 2 : 1);
-  const int per_block = thread_independent ? kFusedPanels / 2 : kFusedPanels;
+  const int per_block = thread_independent ? FusedPanels() / 2 : FusedPanels();
   const int panels = (rows + unit - 1) / unit;
   const int threads = BlockThreads(flops);
   int blocks = (panels + per_block - 1) / per_block;
@@ -84,17 +84,17 @@ void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block,
 }
 
 // The thread-independent partition, for passes that reduce over rows (Mlp::Backward's bias and
-// LayerNorm gradients): blocks of exactly kFusedPanels micro-tiles (the last may be short), their
+// LayerNorm gradients): blocks of exactly FusedPanels() micro-tiles (the last may be short), their
 // number a function of rows alone, so per-block partial sums added in block order give the same
 // bits for any thread count. block(blk, r0, n) for each, dynamic scheduling, reserve() as above.
 inline int FixedBlockCount(int rows) {
-  const int unit = SgemmRowUnit() * kFusedPanels;
+  const int unit = SgemmRowUnit() * FusedPanels();
   return (rows + unit - 1) / unit;
 }
 
 template <typename Reserve, typename Block>
 void ForEachFixedBlock(int rows, double flops, Reserve&& reserve, Block&& block) {
-  const int unit = SgemmRowUnit() * kFusedPanels;
+  const int unit = SgemmRowUnit() * FusedPanels();
   const int blocks = FixedBlockCount(rows);
   RunBlocks(blocks, BlockThreads(flops), reserve, [&](int blk) {
     const int r0 = blk * unit;

@@ -16,9 +16,12 @@
 //   kFolded: rstd_prev(i) (acc(i, j) - mean_prev(i) c1(j)) + c2(j)
 // acc / base rows have stride ld; g (rows of stride width) may be the same memory as acc.
 // Outputs: mean / rstd (n each) when not null (LayerNorm, epsilon 1e-6); dot(i) = sum_j g(i, j)
-// w_dot(j) when w_dot is not null. AVX-512 when the CPU has it, else portable (Eigen's GELU).
-// Stateless and thread-safe on disjoint rows.
+// w_dot(j) when w_dot is not null. Every pass here runs the active kernel set's code (isa.h;
+// gelu_tail_simd.h, one source for avx512, avx2 and portable). Stateless and thread-safe on
+// disjoint rows.
 #pragma once
+
+#include "common/nn/isa.h"
 
 namespace dfc::nn {
 
@@ -58,8 +61,8 @@ void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out
 // in the GELU pass, as Flax computes it; one pass fewer over the row than layer_norm.h's two-pass
 // form, which the double path keeps). Training caches, each when not null: dgelu = gelu'(z) (may be
 // z itself: each vector of z is read before its derivative is stored), xhat (n x width) and rstd
-// (n). h may be z when dgelu is null. AVX-512 (GELU in the division form above) when the CPU has
-// it, else gelu.h's GELU and a scalar LayerNorm. Stateless and thread-safe on disjoint rows.
+// (n). h may be z when dgelu is null. GELU in the division form of gelu_tail_simd.h. Stateless
+// and thread-safe on disjoint rows.
 struct GeluLayerNormOut {
   float* h = nullptr;
   float* dgelu = nullptr;
@@ -76,8 +79,8 @@ void GeluLayerNormRows(int n, int width, const float* z, const GeluLayerNormOut&
 // LayerNorm) and dL/dz on exit, from the forward's caches (layer_norm.h's formulas: dx = rstd (dy
 // gamma - mean(dy gamma) - xhat mean(dy gamma xhat)), then times gelu'(z)). When db is not null,
 // each row's dL/dz is added into db and, with LayerNorm, dy xhat into dgamma and dy into dbeta.
-// Two passes over each row (AVX-512) where the row kernels make seven. Thread-safe on disjoint
-// rows and accumulators.
+// Two passes over each row where the row kernels make seven. Thread-safe on disjoint rows and
+// accumulators.
 struct GeluLayerNormGrad {
   const float* dgelu = nullptr;  // n x width
   const float* gamma = nullptr;  // null: no LayerNorm
@@ -101,7 +104,9 @@ void GeluLayerNormBackwardRows(int n, int width, float* g, const GeluLayerNormGr
 //   each, order StrassenOperand of strassen.h; an absent bottom row counts as zeros), or nothing
 //   when operands[0] is null (the last hidden layer, which feeds only the output dot); mean /
 //   rstd / dot of every row (n) as GeluTailRows. The same GELU operations as GeluTailRows, four
-//   vectors at a time. AVX-512 only: StrassenTailAvailable() says whether it may be called.
+//   vectors at a time. w2 must be a multiple of 16 (every set's vector lanes divide it).
+//   StrassenTailAvailable() says whether the active set uses the Strassen ODE at all (where it
+//   was measured to pay).
 // Stateless and thread-safe on disjoint blocks.
 struct StrassenTailIn {
   GeluTailIn rows;         // form (kFirst or kFolded), kFirst's inputs, kFolded's stats
@@ -118,18 +123,24 @@ bool StrassenTailAvailable();
 void StrassenTailRows(int n, int width, const StrassenTailIn& in, const StrassenTailOut& out);
 
 namespace gelu_tail_internal {
+using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
+using LayerRowsFn = void (*)(int n, int width, const float* z, const GeluLayerNormOut& out);
+using LayerBackRowsFn = void (*)(int n, int width, float* g, const GeluLayerNormGrad& in);
 using StrassenRowsFn = void (*)(int n, int width, const StrassenTailIn& in,
                                 const StrassenTailOut& out);
-StrassenRowsFn Avx512StrassenRows();  // null when the CPU lacks AVX-512
-using RowsFn = void (*)(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
-RowsFn Avx512Rows();  // null when the CPU lacks AVX-512
-void PortableRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out);
-using LayerRowsFn = void (*)(int n, int width, const float* z, const GeluLayerNormOut& out);
-LayerRowsFn Avx512LayerRows();  // null when the CPU lacks AVX-512
-void PortableLayerRows(int n, int width, const float* z, const GeluLayerNormOut& out);
-using LayerBackRowsFn = void (*)(int n, int width, float* g, const GeluLayerNormGrad& in);
-LayerBackRowsFn Avx512LayerBackRows();  // null when the CPU lacks AVX-512
-void PortableLayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in);
+// One kernel set's passes (gelu_tail_simd.h instantiated in gelu_tail_avx512.cc,
+// gelu_tail_avx2.cc, gelu_tail_portable.cc). Call a set's only where CpuHasIsa says so.
+struct TailKernels {
+  RowsFn rows;
+  LayerRowsFn layer_rows;
+  LayerBackRowsFn layer_back_rows;
+  StrassenRowsFn strassen_rows;
+  bool strassen_pays;  // whether IntegrateEuler takes the Strassen path on this set (measured)
+};
+const TailKernels& Avx512Tail();
+const TailKernels& Avx2Tail();
+const TailKernels& PortableTail();
+const TailKernels& TailKernelsFor(KernelIsa isa);
 }  // namespace gelu_tail_internal
 
 }  // namespace dfc::nn

@@ -1,5 +1,5 @@
-// Sgemm's driver: run-time kernel dispatch, BLIS-style blocking and packing, OpenMP threading over
-// blocks of C, per-thread packing buffers, and the portable (compiler-vectorised) kernels.
+// Sgemm's driver: the kernel set's dispatch (isa.h), BLIS-style blocking and packing, OpenMP
+// threading over blocks of C, per-thread packing buffers. The kernels are the sets' own files.
 #include "common/nn/gemm.h"
 
 #include <omp.h>
@@ -10,114 +10,58 @@
 #include <cstring>
 
 #include "common/aligned_buffer.h"
+#include "common/check.h"
 #include "common/nn/gemm_kernels.h"
 
 namespace dfc::nn {
 namespace gemm_internal {
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// Portable kernels: plain C++ the compiler vectorises (SSE2 in a portable build, AVX-512 with
-// -march=native). Independent accumulators per lane, so no float reassociation is needed.
+// The kernel set in use, with SetBlocking's overrides: one copy per set, made at the first call.
+struct EffectiveSets {
+  KernelSet sets[kKernelIsaCount];
+};
 
-constexpr int kGenericMr = 4;
-constexpr int kGenericNr = 16;
-
-template <int R>
-void GenericMicroRows(int kc, const float* a, const float* b, int cols, float alpha, float beta,
-                      const float* bias, float* c, int ldc) {
-  float acc[R][kGenericNr] = {};
-  for (int p = 0; p < kc; ++p) {
-    for (int r = 0; r < R; ++r) {
-      const float av = a[r];
-      for (int j = 0; j < kGenericNr; ++j) acc[r][j] += av * b[j];
-    }
-    a += kGenericMr;
-    b += kGenericNr;
-  }
-  for (int r = 0; r < R; ++r) {
-    float* cr = c + static_cast<std::ptrdiff_t>(r) * ldc;
-    for (int j = 0; j < cols; ++j) {
-      float v = alpha * acc[r][j];
-      if (beta != 0.0f) v += beta * cr[j];
-      if (bias != nullptr) v += bias[j];
-      cr[j] = v;
-    }
-  }
+EffectiveSets& Effective() {
+  static EffectiveSets effective = [] {
+    EffectiveSets e;
+    for (int i = 0; i < kKernelIsaCount; ++i) e.sets[i] = KernelsFor(static_cast<KernelIsa>(i));
+    return e;
+  }();
+  return effective;
 }
-
-void GenericMicro(int kc, const float* a, const float* b, int rows, int cols, float alpha,
-                  float beta, const float* bias, float* c, int ldc) {
-  switch (rows) {
-    case 1:
-      GenericMicroRows<1>(kc, a, b, cols, alpha, beta, bias, c, ldc);
-      break;
-    case 2:
-      GenericMicroRows<2>(kc, a, b, cols, alpha, beta, bias, c, ldc);
-      break;
-    case 3:
-      GenericMicroRows<3>(kc, a, b, cols, alpha, beta, bias, c, ldc);
-      break;
-    default:
-      GenericMicroRows<4>(kc, a, b, cols, alpha, beta, bias, c, ldc);
-      break;
-  }
-}
-
-// One row of C at a time, 64 columns per block held in a local accumulator array.
-void GenericSmallM(int rows, int n, int k, float alpha, const float* a, int a_row_stride,
-                   int a_col_stride, const float* b, int ldb, float beta, float* c, int ldc,
-                   const float* bias) {
-  constexpr int kBlock = 64;
-  for (int i = 0; i < rows; ++i) {
-    const float* ai = a + static_cast<std::ptrdiff_t>(i) * a_row_stride;
-    float* ci = c + static_cast<std::ptrdiff_t>(i) * ldc;
-    for (int j0 = 0; j0 < n; j0 += kBlock) {
-      const int w = std::min(kBlock, n - j0);
-      float acc[kBlock] = {};
-      const float* bp = b + j0;
-      if (w == kBlock) {
-        for (int p = 0; p < k; ++p, bp += ldb) {
-          const float av = ai[static_cast<std::ptrdiff_t>(p) * a_col_stride];
-          for (int j = 0; j < kBlock; ++j) acc[j] += av * bp[j];
-        }
-      } else {
-        for (int p = 0; p < k; ++p, bp += ldb) {
-          const float av = ai[static_cast<std::ptrdiff_t>(p) * a_col_stride];
-          for (int j = 0; j < w; ++j) acc[j] += av * bp[j];
-        }
-      }
-      for (int j = 0; j < w; ++j) {
-        float v = alpha * acc[j];
-        if (beta != 0.0f) v += beta * ci[j0 + j];
-        if (bias != nullptr) v += bias[j0 + j];
-        ci[j0 + j] = v;
-      }
-    }
-  }
-}
-
-std::atomic<bool> g_force_generic{false};
 
 }  // namespace
 
-const KernelSet& GenericKernels() {
-  static const KernelSet kSet{"generic 4x16", kGenericMr, kGenericNr, &GenericMicro, &GenericSmallM,
-                              nullptr,        nullptr,    nullptr,    nullptr};
-  return kSet;
+const KernelSet& KernelsFor(KernelIsa isa) {
+#if DFC_X86_KERNELS
+  switch (isa) {
+    case KernelIsa::kAvx512:
+      return Avx512Kernels();
+    case KernelIsa::kAvx2:
+      return Avx2Kernels();
+    case KernelIsa::kPortable:
+      break;
+  }
+#else
+  (void)isa;  // CpuHasIsa never allows another set here
+#endif
+  return PortableKernels();
 }
 
-void ForceGenericKernels(bool force) { g_force_generic.store(force); }
+const KernelSet& ActiveKernels() { return Effective().sets[static_cast<int>(ActiveIsa())]; }
+
+void SetBlocking(int kc, int mc, int nc) {
+  for (int i = 0; i < kKernelIsaCount; ++i) {
+    const KernelSet& base = KernelsFor(static_cast<KernelIsa>(i));
+    KernelSet& set = Effective().sets[i];
+    set.kc = kc > 0 ? kc : base.kc;
+    set.mc = mc > 0 ? std::max(base.mr, mc / base.mr * base.mr) : base.mc;
+    set.nc = nc > 0 ? nc : base.nc;
+  }
+}
 
 namespace {
-
-const KernelSet& ActiveKernels() {
-  static const bool has_avx512 =
-      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-  if (has_avx512 && !g_force_generic.load(std::memory_order_relaxed)) return Avx512Kernels();
-  return GenericKernels();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Blocking. Loop nest (BLIS): jc over NC columns -> pc over KC of k -> pack B panel (KC x NC,
@@ -131,20 +75,8 @@ const KernelSet& ActiveKernels() {
 // 38.4-39.0 on 1 thread, the return ODE 1,017-1,035 ms against 1,031-1,051, DFC's step 1-2 %;
 // 256-row products and FQL's step equal or better. The isolated 14x32 kernel runs at 220 GFLOP/s
 // (95% of peak) with A and B in cache, so the rest is packing and C traffic. NC 2048 covers every
-// layer width in one panel.
-int g_kc = 512;
-int g_mc = 336;
-int g_nc = 2048;
-
-}  // namespace
-
-void SetBlocking(int kc, int mc, int nc) {
-  if (kc > 0) g_kc = kc;
-  if (mc > 0) g_mc = mc;
-  if (nc > 0) g_nc = nc;
-}
-
-namespace {
+// layer width in one panel. Each set carries its own (gemm_avx512.cc, gemm_avx2.cc,
+// gemm_portable.cc); the figures above are the AVX-512 set's.
 
 struct Problem {
   Trans ta, tb;
@@ -294,9 +226,13 @@ struct Packers {
   PackBBlockFn pack_b;
 };
 
+// The tile shapes of the three sets (gemm_avx512.cc 14 x 32, gemm_avx2.cc 6 x 16,
+// gemm_portable.cc 6 x 8).
 Packers PackersFor(const KernelSet& ks) {
   if (ks.mr == 14 && ks.nr == 32) return {&PackABlock<14>, &PackBBlock<32>};
-  return {&PackABlock<kGenericMr>, &PackBBlock<kGenericNr>};
+  if (ks.mr == 6 && ks.nr == 16) return {&PackABlock<6>, &PackBBlock<16>};
+  DFC_CHECK(ks.mr == 6 && ks.nr == 8) << "no packers for the " << ks.name << " tile";
+  return {&PackABlock<6>, &PackBBlock<8>};
 }
 
 // Splits [0, units) into `parts` contiguous near-equal ranges; returns range `index`.
@@ -305,9 +241,9 @@ inline void SplitRange(int units, int parts, int index, int* begin, int* end) {
   *end = static_cast<int>(static_cast<long>(units) * (index + 1) / parts);
 }
 
-// k blocks of near-equal size <= g_kc, a function of k alone (so of no thread count).
-inline int KcFor(int k) {
-  const int blocks = (k + g_kc - 1) / g_kc;
+// k blocks of near-equal size <= ks.kc, a function of k alone (so of no thread count).
+inline int KcFor(const KernelSet& ks, int k) {
+  const int blocks = (k + ks.kc - 1) / ks.kc;
   return (k + blocks - 1) / blocks;
 }
 
@@ -318,15 +254,15 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
                 int row_end, int col_begin, int col_end, int tid, int nt, float* b_shared,
                 std::size_t b_panel_size) {
   const int mr = ks.mr, nr = ks.nr;
-  const int kc_max = KcFor(pr.k);
-  const int mc_max = std::max(mr, g_mc / mr * mr);
-  // Sized for the largest kc any k can give (g_kc), not this k's: KcFor is not monotonic in k
+  const int kc_max = KcFor(ks, pr.k);
+  const int mc_max = std::max(mr, ks.mc / mr * mr);
+  // Sized for the largest kc any k can give (ks.kc), not this k's: KcFor is not monotonic in k
   // (k = 250 gives one block of 250, k = 300 two of 150), so a shape-sized buffer would regrow
   // when a smaller batch follows a larger one.
-  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
   int iteration = 0;
-  for (int jc = col_begin; jc < col_end; jc += g_nc) {
-    const int nc = std::min(g_nc, col_end - jc);
+  for (int jc = col_begin; jc < col_end; jc += ks.nc) {
+    const int nc = std::min(ks.nc, col_end - jc);
     const int b_panels = (nc + nr - 1) / nr;
     for (int pc = 0; pc < pr.k; pc += kc_max) {
       const int kc = std::min(kc_max, pr.k - pc);
@@ -360,14 +296,14 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
 }
 
 std::size_t BPanelSize(const KernelSet& ks, const Problem& pr, int cols) {
-  const int nc = std::min(g_nc, cols);
-  return static_cast<std::size_t>(KcFor(pr.k)) * ((nc + ks.nr - 1) / ks.nr * ks.nr);
+  const int nc = std::min(ks.nc, cols);
+  return static_cast<std::size_t>(KcFor(ks, pr.k)) * ((nc + ks.nr - 1) / ks.nr * ks.nr);
 }
 
 // The largest BPanelSize any shape can ask for: what the B buffers are allocated at, so that
 // steady state never regrows them whatever the sequence of shapes.
 std::size_t MaxBPanelSize(const KernelSet& ks) {
-  return static_cast<std::size_t>(g_kc) * ((g_nc + ks.nr - 1) / ks.nr * ks.nr);
+  return static_cast<std::size_t>(ks.kc) * ((ks.nc + ks.nr - 1) / ks.nr * ks.nr);
 }
 
 void PackedGemm(const KernelSet& ks, const Problem& pr, int threads) {
@@ -552,7 +488,7 @@ void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, 
   const Problem pr{Trans::kNo, tb, 0, n, k, 1.0f, nullptr, 0, b, ldb, 0.0f, nullptr, 0, nullptr};
   const Packers pk = PackersFor(ks);
   const int panels = (n + ks.nr - 1) / ks.nr;
-  const int kc_max = KcFor(k);
+  const int kc_max = KcFor(ks, k);
   int q_begin, q_end;
   SplitRange(panels, parts, part, &q_begin, &q_end);
   // Block pc (k rows [pc, pc + kc)) at pc * panels * nr; panel q of it at q * kc * nr, as
@@ -581,9 +517,9 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
   const Packers pk = PackersFor(ks);
   const int mr = ks.mr, nr = ks.nr;
   const int panels = (n + nr - 1) / nr;
-  const int kc_max = KcFor(k);
-  const int mc_max = std::max(mr, g_mc / mr * mr);
-  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
+  const int kc_max = KcFor(ks, k);
+  const int mc_max = std::max(mr, ks.mc / mr * mr);
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
   // Same per-element order as PackedBody: k blocks in sequence, bias and beta with the first.
   for (int ic = 0; ic < m; ic += mc_max) {
     const int mc = std::min(mc_max, m - ic);
@@ -627,7 +563,7 @@ void SgemmScalePackedRows(int k, int n, const float* scale, float* packed) {
     }
     return;
   }
-  const int nr = ks.nr, panels = (n + nr - 1) / nr, kc_max = KcFor(k);
+  const int nr = ks.nr, panels = (n + nr - 1) / nr, kc_max = KcFor(ks, k);
   for (int pc = 0; pc < k; pc += kc_max) {
     const int kc = std::min(kc_max, k - pc);
     float* block = packed + static_cast<std::size_t>(pc) * panels * nr;
@@ -644,11 +580,13 @@ void SgemmScalePackedRows(int k, int n, const float* scale, float* packed) {
 void SgemmReserveSerial() {
   using namespace gemm_internal;
   const KernelSet& ks = ActiveKernels();
-  const int mc_max = std::max(ks.mr, g_mc / ks.mr * ks.mr);
-  ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * g_kc);
+  const int mc_max = std::max(ks.mr, ks.mc / ks.mr * ks.mr);
+  ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
 }
 
 int SgemmRowUnit() { return gemm_internal::ActiveKernels().mr; }
+
+int SgemmBlockPanels() { return gemm_internal::ActiveKernels().fused_panels; }
 
 std::string SgemmKernelName() { return gemm_internal::ActiveKernels().name; }
 

@@ -7,8 +7,8 @@
 // when ta == Trans::kYes (A stored k x m, lda >= m); likewise op(B) with ldb. beta == 0 never reads
 // C, so C may hold garbage (NaN included). bias may be null.
 //
-// The float path (Sgemm) is the fast one: packed panels and a register-blocked micro-kernel
-// (AVX-512 when the CPU has it, chosen at run time; a portable kernel otherwise), multi-threaded
+// The float path (Sgemm) is the fast one: packed panels and a register-blocked micro-kernel of the
+// active kernel set (isa.h: avx512, avx2 or portable, chosen at run time), multi-threaded
 // with OpenMP over row and column blocks of C, never over k, so every element of C is summed in the
 // same order whatever the thread count: results are bitwise identical for 1 and 2 threads. Called
 // from inside an OpenMP parallel region it runs on the calling thread only. Packing buffers are
@@ -55,8 +55,8 @@ inline void Gemm(Trans ta, Trans tb, int m, int n, int k, T alpha, const T* a, i
 // end to end in one buffer keep its alignment); `packed` must be 64-byte aligned. SgemmPackB packs
 // the share `part` of `parts` of it (parts threads may pack one B together, each its own share).
 // SgemmPackedSerial: C[m x n] = op(A)[m x k] * B + beta * C (+ bias), op(A) = A (lda >= k), on the
-// calling thread only; allocates nothing once the thread's packing buffer exists. The AVX-512
-// kernels read A in place, row by row (no A packing: the callers' row blocks sit in L2).
+// calling thread only; allocates nothing once the thread's packing buffer exists. The kernels read
+// A in place, row by row (no A packing: the callers' row blocks sit in L2).
 std::size_t SgemmPackedBSize(int k, int n);
 void SgemmPackB(Trans tb, int k, int n, const float* b, int ldb, float* packed, int part = 0,
                 int parts = 1);
@@ -72,8 +72,11 @@ void SgemmReserveSerial();
 // The packed kernel's row unit (its micro-tile height, e.g. 14): row blocks that are multiples of
 // it waste no lanes.
 int SgemmRowUnit();
+// Micro-tiles per row block of the fused MLP paths on the active set (even): SgemmRowUnit() times
+// this is a block's rows, sized so the block's activations stay in that set's target L2.
+int SgemmBlockPanels();
 
-// Which float micro-kernel Sgemm uses on this CPU, e.g. "avx512 14x32" or "generic 4x16", for
+// Which float micro-kernel Sgemm uses, e.g. "avx512 14x32", "avx2 6x16" or "portable 6x8", for
 // benchmark reports.
 std::string SgemmKernelName();
 

@@ -1,6 +1,9 @@
-// Internal to Sgemm: the micro-kernel interface shared by gemm.cc (driver, packing, generic kernel)
-// and gemm_avx512.cc (AVX-512 kernels), plus test hooks. Not part of the public nn API.
+// Internal to Sgemm: the micro-kernel interface shared by gemm.cc (driver, packing) and the kernel
+// sets' files (gemm_avx512.cc, gemm_avx2.cc, gemm_portable.cc, written once in gemm_simd.h), plus
+// tuning hooks. Not part of the public nn API.
 #pragma once
+
+#include "common/nn/isa.h"
 
 namespace dfc::nn::gemm_internal {
 
@@ -55,25 +58,32 @@ struct KernelSet {
   int nr;
   MicroKernelFn micro;
   SmallMFn small_m;
-  PackARowsFn pack_a_rows;
-  PackBColsFn pack_b_cols;
-  SmallNDotFn small_n_dot;               // null: narrow C goes through the packed path
-  SmallNOuterFn small_n_outer;           // null: likewise
-  MicroDirectFn micro_direct = nullptr;  // null: A is always packed
+  PackARowsFn pack_a_rows;     // null: the driver's portable packing
+  PackBColsFn pack_b_cols;     // likewise
+  SmallNDotFn small_n_dot;     // null: narrow C goes through the packed path
+  SmallNOuterFn small_n_outer; // likewise
+  MicroDirectFn micro_direct;  // null: A is always packed
+  // Cache blocking of the driver's loop nest (gemm.cc): KC (k block: the KC x NR B micro-panel
+  // stays in L1 while the A tiles stream past), MC (rows of A per packed block, a multiple of
+  // mr: the MC x KC block stays in L2) and NC (columns of B per packed panel).
+  int kc;
+  int mc;
+  int nc;
+  // Micro-tiles per row block of the fused MLP paths (fused_blocks.h; even, for the Strassen
+  // path's tile pairs): the block's activations stay in L2 while each layer's kernel streams past.
+  int fused_panels;
 };
 
-// The AVX-512 set (gemm_avx512.cc; needs avx512f/dq/bw/vl at run time) and the portable one.
+// The three sets (each file compiled for its ISA; call only where CpuHasIsa says so).
 const KernelSet& Avx512Kernels();
-const KernelSet& GenericKernels();
+const KernelSet& Avx2Kernels();
+const KernelSet& PortableKernels();
+const KernelSet& KernelsFor(KernelIsa isa);
+// KernelsFor(ActiveIsa()), with SetBlocking's overrides applied to kc, mc and nc.
+const KernelSet& ActiveKernels();
 
-// Test hook: when true, Sgemm uses GenericKernels() even on an AVX-512 CPU. Not thread-safe with
-// concurrent Sgemm calls; set it between calls. Packed forms (SgemmPackB, and the workspaces that
-// hold them) depend on the active kernels: make them after setting it.
-void ForceGenericKernels(bool force);
-
-// Tuning hook (benchmarks): overrides the cache blocking, KC (k block), MC (rows of A per packed
-// block) and NC (columns of B per packed panel); values <= 0 keep the current setting. Call between
-// Sgemm calls only.
+// Tuning hook (benchmarks): overrides the active set's cache blocking, KC, MC and NC; values <= 0
+// restore the set's own. Call between Sgemm calls only.
 void SetBlocking(int kc, int mc, int nc);
 
 }  // namespace dfc::nn::gemm_internal

@@ -569,7 +569,7 @@ template <typename T>
 void Mlp<T>::InferFused(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const {
   if constexpr (std::is_same_v<T, float>) {
     const std::size_t block_floats =
-        static_cast<std::size_t>(kFusedPanels) * SgemmRowUnit() * spec_.max_width();
+        static_cast<std::size_t>(FusedPanels()) * SgemmRowUnit() * spec_.max_width();
     ForEachFusedBlock(
         rows, 2.0 * rows * MacsPerRow(),
         [&] {

@@ -100,7 +100,7 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
     }
     const float* w_x = params_.value(first.w) + static_cast<std::size_t>(cond_dim) * width0;
     const float* w_t = w_x + static_cast<std::size_t>(x_dim) * width0;
-    const std::size_t block_rows = static_cast<std::size_t>(kFusedPanels) * SgemmRowUnit();
+    const std::size_t block_rows = static_cast<std::size_t>(FusedPanels()) * SgemmRowUnit();
     const std::size_t block_floats = block_rows * spec_.max_width();
     ForEachFusedBlock(
         rows, 2.0 * rows * MacsPerRow() * steps,

@@ -41,7 +41,7 @@ void Mlp<T>::IntegrateEulerStrassen(const float* input, float* x, int rows, int 
     const float* w_dot = ws.fold_.data() + ws.fold_offset_[layers];
     const float* out_fold = ws.fold_.data() + ws.fold_offset_[layers - 1];  // c1, c2 of the output
     const float dt = 1.0f / static_cast<float>(steps);
-    const std::size_t block_rows = static_cast<std::size_t>(kFusedPanels) * SgemmRowUnit();
+    const std::size_t block_rows = static_cast<std::size_t>(FusedPanels()) * SgemmRowUnit();
     const std::size_t quarter = (block_rows + 1) / 2 * static_cast<std::size_t>(w2);
     ForEachFusedBlock(
         rows, 2.0 * rows * MacsPerRow() * steps,

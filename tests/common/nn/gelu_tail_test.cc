@@ -1,6 +1,6 @@
 // GeluTailRows (the fused ODE's element-wise pass) against a double-precision reference of what it
 // promises: each pre-activation form, GELU by the tanh formula, LayerNorm's mean and rstd, the dot
-// product; the AVX-512 and the portable paths both; NaN propagates; in place over its input. And
+// product; every kernel set's path this CPU has; NaN propagates; in place over its input. And
 // GeluLayerNormRows (the training forward's pass) with its caches, and its backward.
 #include "common/nn/gelu_tail.h"
 
@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "common/nn/isa.h"
 #include "common/rng.h"
 
 namespace dfc::nn {
@@ -27,11 +28,18 @@ std::vector<float> Random(Rng& rng, std::size_t n, double scale) {
 
 using RowsFn = gelu_tail_internal::RowsFn;
 
-std::vector<std::pair<const char*, RowsFn>> Paths() {
-  std::vector<std::pair<const char*, RowsFn>> paths = {
-      {"portable", &gelu_tail_internal::PortableRows}};
-  if (RowsFn avx = gelu_tail_internal::Avx512Rows()) paths.emplace_back("avx512", avx);
+// Each kernel set this CPU has, by name, with one of its passes.
+template <typename Fn>
+std::vector<std::pair<const char*, Fn>> SetPaths(Fn gelu_tail_internal::TailKernels::*member) {
+  std::vector<std::pair<const char*, Fn>> paths;
+  for (const KernelIsa isa : CpuIsas()) {
+    paths.emplace_back(KernelIsaName(isa), gelu_tail_internal::TailKernelsFor(isa).*member);
+  }
   return paths;
+}
+
+std::vector<std::pair<const char*, RowsFn>> Paths() {
+  return SetPaths(&gelu_tail_internal::TailKernels::rows);
 }
 
 TEST(GeluTailTest, EachFormMatchesTheDoubleReference) {
@@ -121,7 +129,8 @@ TEST(GeluTailTest, InPlaceExtremesAndNaN) {
 // seven operands of the next layer, with an odd row count (the last top row has no partner: its
 // partner counts as zeros in the operands).
 TEST(GeluTailTest, StrassenTailMatchesItsFormulas) {
-  if (!StrassenTailAvailable()) GTEST_SKIP() << "no AVX-512";
+  for (const auto& [set, strassen_rows] : SetPaths(&gelu_tail_internal::TailKernels::strassen_rows)) {
+  SCOPED_TRACE(set);
   const int n = 7, h = 4, width = 64, w2 = 32;
   Rng rng(93);
   std::vector<std::vector<float>> m(7);
@@ -155,7 +164,7 @@ TEST(GeluTailTest, StrassenTailMatchesItsFormulas) {
     StrassenTailOut out{
         .mean = mean.data(), .rstd = rstd.data(), .w_dot = w_dot.data(), .dot = dot.data()};
     for (int q = 0; q < 7; ++q) out.operands[q] = ops[q].data();
-    StrassenTailRows(n, width, in, out);
+    strassen_rows(n, width, in, out);
     std::vector<double> g(static_cast<std::size_t>(2 * h) * width, 0.0);  // rows 0..2h-1
     for (int i = 0; i < n; ++i) {
       const int r = i % h, top = i < h;
@@ -198,6 +207,7 @@ TEST(GeluTailTest, StrassenTailMatchesItsFormulas) {
       }
     }
   }
+  }
 }
 
 double GeluDerivativeRef(double x) {
@@ -208,10 +218,7 @@ double GeluDerivativeRef(double x) {
 using LayerRowsFn = gelu_tail_internal::LayerRowsFn;
 
 std::vector<std::pair<const char*, LayerRowsFn>> LayerPaths() {
-  std::vector<std::pair<const char*, LayerRowsFn>> paths = {
-      {"portable", &gelu_tail_internal::PortableLayerRows}};
-  if (LayerRowsFn avx = gelu_tail_internal::Avx512LayerRows()) paths.emplace_back("avx512", avx);
-  return paths;
+  return SetPaths(&gelu_tail_internal::TailKernels::layer_rows);
 }
 
 // The row loops take four full vectors at a time with their operations interleaved, and a
@@ -300,10 +307,7 @@ using LayerBackRowsFn = gelu_tail_internal::LayerBackRowsFn;
 // LayerNorm, for ragged widths, both paths.
 TEST(GeluLayerNormRowsTest, BackwardMatchesTheDoubleReference) {
   const int n = 4;
-  std::vector<std::pair<const char*, LayerBackRowsFn>> paths = {
-      {"portable", &gelu_tail_internal::PortableLayerBackRows}};
-  if (LayerBackRowsFn avx = gelu_tail_internal::Avx512LayerBackRows())
-    paths.emplace_back("avx512", avx);
+  const auto paths = SetPaths(&gelu_tail_internal::TailKernels::layer_back_rows);
   for (const int width : {5, 16, 67, 512}) {
     Rng rng(90 + width);
     const auto dy = Random(rng, n * width, 1.0), xhat = Random(rng, n * width, 1.0);

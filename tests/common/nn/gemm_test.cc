@@ -1,7 +1,8 @@
 // Sgemm (the fast float kernel) against GemmReference over every transpose combination and shapes
-// that hit the micro-kernel's edges, with the AVX-512 and the generic kernels; the MLP's large hot
-// shapes spot-checked in double; bitwise determinism across thread counts; beta == 0 with NaN in C;
-// single-threaded use inside a parallel region; no heap allocation once warmed up.
+// that hit the micro-kernel's edges; the MLP's large hot shapes spot-checked in double; bitwise
+// determinism across thread counts; beta == 0 with NaN in C; single-threaded use inside a parallel
+// region; no heap allocation once warmed up. Every test runs on each kernel set this CPU has
+// (tests/support/isa_test.h).
 #include "common/nn/gemm.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include "common/nn/gemm_kernels.h"
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::nn {
 namespace {
@@ -83,16 +85,16 @@ void RunReferenceSuite() {
   }
 }
 
-TEST(GemmTest, MatchesReferenceForAllTransposesAndEdgeShapes) { RunReferenceSuite(); }
+class GemmTest : public testing::IsaTest {};
+DFC_ISA_TEST_SUITE(GemmTest);
 
-TEST(GemmTest, GenericKernelMatchesReference) {
-  gemm_internal::ForceGenericKernels(true);
-  EXPECT_NE(SgemmKernelName().find("generic"), std::string::npos);
+TEST_P(GemmTest, MatchesReferenceForAllTransposesAndEdgeShapes) {
+  // The set under test is the one that runs (its name leads the kernel's).
+  EXPECT_EQ(SgemmKernelName().rfind(KernelIsaName(isa()), 0), 0u) << SgemmKernelName();
   RunReferenceSuite();
-  gemm_internal::ForceGenericKernels(false);
 }
 
-TEST(GemmTest, KZeroScalesAndAddsBias) {
+TEST_P(GemmTest, KZeroScalesAndAddsBias) {
   std::vector<float> c = {1, 2, 3, 4}, bias = {10, 20};
   Sgemm(Trans::kNo, Trans::kNo, 2, 2, 0, 1.0f, nullptr, 1, nullptr, 2, 0.5f, c.data(), 2,
         bias.data());
@@ -133,7 +135,7 @@ struct Operands {
 
 // The MLP's hot shapes at full size (13056 rows): forward, input gradient, weight gradient
 // (k = 13056, beta = 1), each spot-checked on a sample of entries against a double dot product.
-TEST(GemmTest, LargeHotShapesMatchDoubleOnSampledEntries) {
+TEST_P(GemmTest, LargeHotShapesMatchDoubleOnSampledEntries) {
   struct Case {
     Trans ta, tb;
     int m, n, k;
@@ -181,7 +183,7 @@ class ThreadCountGuard {
   int saved_;
 };
 
-TEST(GemmTest, BitwiseIdenticalForOneAndTwoThreads) {
+TEST_P(GemmTest, BitwiseIdenticalForOneAndTwoThreads) {
   ThreadCountGuard guard;
   const Shape shapes[] = {{3000, 512, 512}, {256, 512, 512}, {2, 512, 512},  {1, 512, 37},
                           {40, 512, 512},   {300, 8, 512},   {300, 1, 512},  {777, 130, 39},
@@ -205,12 +207,11 @@ TEST(GemmTest, BitwiseIdenticalForOneAndTwoThreads) {
 
 // The pre-packed B path against Sgemm: bitwise equal for m > 4 (several k blocks, ragged n, the
 // narrow dot-kernel case, beta 0 and 1, B transposed or not), whatever the row split of the calls
-// and however many shares the packing was done in; with the AVX-512 and the generic kernels.
-TEST(GemmTest, PackedSerialEqualsSgemmBitwise) {
+// and however many shares the packing was done in.
+TEST_P(GemmTest, PackedSerialEqualsSgemmBitwise) {
   const Shape shapes[] = {{5, 512, 512}, {300, 130, 39},  {140, 8, 512},
                           {97, 1, 600},  {113, 600, 700}, {29, 33, 1}};
-  for (const bool generic : {false, true}) {
-    gemm_internal::ForceGenericKernels(generic);
+  {
     for (Trans tb : {Trans::kNo, Trans::kYes}) {
       for (const Shape& s : shapes) {
         for (const float beta : {0.0f, 1.0f}) {
@@ -223,9 +224,7 @@ TEST(GemmTest, PackedSerialEqualsSgemmBitwise) {
             SgemmPackB(tb, s.k, s.n, op.b.data(), op.ldb, packed.data(), part, parts);
           }
           // Rows in two uneven calls, split at a micro-tile boundary (as the fused MLP path splits
-          // them): no row's result may depend on which call computed it. (The generic kernel's
-          // compiled partial-tile variants may contract multiply-adds differently, so a split
-          // inside a tile is only required to agree for AVX-512.)
+          // them): no row's result may depend on which call computed it.
           const int unit = SgemmRowUnit();
           const int split = std::min(s.m, (s.m / 3 + unit - 1) / unit * unit);
           SgemmPackedSerial(split, s.n, s.k, op.a.data(), op.lda, packed.data(), beta, got.data(),
@@ -236,18 +235,17 @@ TEST(GemmTest, PackedSerialEqualsSgemmBitwise) {
           }
           ASSERT_EQ(std::memcmp(want.data(), got.data(), want.size() * sizeof(float)), 0)
               << "m=" << s.m << " n=" << s.n << " k=" << s.k << " tb=" << (tb == Trans::kYes)
-              << " beta=" << beta << " generic=" << generic;
+              << " beta=" << beta;
         }
       }
     }
   }
-  gemm_internal::ForceGenericKernels(false);
 }
 
 // The AVX-512 kernels read A in place: with a row stride above k (IntegrateEuler's first layer
 // reads the conditioning columns of wider input rows) the tile's rows must still come from the
 // right places. Against Sgemm, which packs A.
-TEST(GemmTest, PackedSerialReadsAWithARowStrideAboveK) {
+TEST_P(GemmTest, PackedSerialReadsAWithARowStrideAboveK) {
   const int m = 61, n = 70, k = 37, lda = 45;
   Rng rng(23);
   std::vector<float> a(static_cast<std::size_t>(m) * lda), b(static_cast<std::size_t>(k) * n);
@@ -261,7 +259,7 @@ TEST(GemmTest, PackedSerialReadsAWithARowStrideAboveK) {
   EXPECT_EQ(std::memcmp(want.data(), got.data(), want.size() * sizeof(float)), 0);
 }
 
-TEST(GemmTest, RunsSingleThreadedInsideParallelRegion) {
+TEST_P(GemmTest, RunsSingleThreadedInsideParallelRegion) {
   ThreadCountGuard guard;
   omp_set_num_threads(2);
   const Operands op(Trans::kNo, Trans::kNo, 300, 200, 100, 11);
@@ -276,7 +274,7 @@ TEST(GemmTest, RunsSingleThreadedInsideParallelRegion) {
   for (const auto& out : outs) EXPECT_EQ(out, expected);
 }
 
-TEST(GemmTest, NoHeapAllocationInSteadyState) {
+TEST_P(GemmTest, NoHeapAllocationInSteadyState) {
   ThreadCountGuard guard;
   struct Case {
     Trans ta, tb;

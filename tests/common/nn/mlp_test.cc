@@ -1,7 +1,7 @@
 // Mlp: finite-difference gradient checks of 3-hidden-layer MLPs with and without LayerNorm
 // (parameters and input, double precision), the float path against the double path (layered and
-// fused backward), determinism,
-// fitting a fixed 2-D regression, and no heap allocation in steady state.
+// fused backward), determinism, fitting a fixed 2-D regression, and no heap allocation in steady
+// state. The float tests run on each kernel set this CPU has (tests/support/isa_test.h).
 #include "common/nn/mlp.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +16,7 @@
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
 #include "tests/support/grad_check.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::nn {
 namespace {
@@ -37,6 +38,8 @@ MlpSpec SmallSpec(bool layer_norm) {
 }
 
 class MlpGradTest : public ::testing::TestWithParam<bool> {};
+class MlpTest : public testing::IsaTest {};
+DFC_ISA_TEST_SUITE(MlpTest);
 
 TEST_P(MlpGradTest, GradMatchesFiniteDifferencesForParamsAndInput) {
   const bool layer_norm = GetParam();
@@ -89,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(WithAndWithoutLayerNorm, MlpGradTest, ::testing::Values
                            return param_info.param ? "LayerNorm" : "Plain";
                          });
 
-TEST(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
+TEST_P(MlpTest, InitIsGlorotUniformWithZeroBiasesAndUnitScale) {
   Mlp<float> mlp({.input_dim = 39, .hidden = {512, 512}, .output_dim = 1, .layer_norm = true}, 3);
   const auto& first = mlp.hidden_linear(0);
   const double limit = std::sqrt(6.0 / (39 + 512));
@@ -175,13 +178,13 @@ void ExpectFloatMatchesDouble(const MlpSpec& spec, int rows, std::uint64_t seed)
   EXPECT_TRUE(std::equal(grads.begin(), grads.end(), mf.grads().begin()));
 }
 
-TEST(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
+TEST_P(MlpTest, FloatPathMatchesDoubleReferenceAtPaperWidth) {
   ExpectFloatMatchesDouble(
       {.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true}, 40,
       5);
 }
 
-TEST(MlpTest, FusedBackwardMatchesDoubleReference) {
+TEST_P(MlpTest, FusedBackwardMatchesDoubleReference) {
   // Past kFusedBackwardRows, ragged (not a whole number of row blocks, an odd row count).
   static_assert(kFusedBackwardRows <= 1101);
   ExpectFloatMatchesDouble(
@@ -190,7 +193,7 @@ TEST(MlpTest, FusedBackwardMatchesDoubleReference) {
       {.input_dim = 20, .hidden = {96, 64}, .output_dim = 16, .layer_norm = false}, 1500, 8);
 }
 
-TEST(MlpTest, InferEqualsTrainingForward) {
+TEST_P(MlpTest, InferEqualsTrainingForward) {
   const MlpSpec spec{
       .input_dim = 29, .hidden = {512, 512, 512}, .output_dim = 8, .layer_norm = true};
   Mlp<float> mlp(spec, 8);
@@ -212,7 +215,7 @@ TEST(MlpTest, InferEqualsTrainingForward) {
 // bitwise equal for row counts that leave partial micro-tiles and blocks, for narrow (dot kernel)
 // and wide (packed kernel) outputs, with and without LayerNorm, on 1 and 2 threads; and
 // InferPacked after one PackForInference equals Infer.
-TEST(MlpTest, FusedInferEqualsTrainingForwardForAnyRowsAndThreads) {
+TEST_P(MlpTest, FusedInferEqualsTrainingForwardForAnyRowsAndThreads) {
   const int saved = omp_get_max_threads();
   for (const bool ln : {false, true}) {
     for (const int out : {1, 51}) {
@@ -247,7 +250,7 @@ TEST(MlpTest, FusedInferEqualsTrainingForwardForAnyRowsAndThreads) {
 // Infer: equal to float rounding, for scalar flows (DFC's returns: the output as a dot product)
 // and 8-dim ones (the BC flow's actions), with and without LayerNorm, ragged row counts; and
 // bitwise the same on 1 and 2 threads.
-TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
+TEST_P(MlpTest, FusedEulerMatchesStepByStepInfer) {
   const int saved = omp_get_max_threads();
   for (const int x_dim : {1, 8}) {
     for (const bool ln : {false, true}) {
@@ -295,10 +298,10 @@ TEST(MlpTest, FusedEulerMatchesStepByStepInfer) {
 // step-by-step Infer to float rounding, as the classical fused path, for row counts with a short
 // last block and an odd one (a row without its Strassen partner); bitwise the same on 1 and 2
 // threads; and really another path (not the classical bits).
-TEST(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
+TEST_P(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {384, 384, 384}, .output_dim = 1, .layer_norm = true};
-  if (!StrassenEulerApplies(spec)) GTEST_SKIP() << "no AVX-512: IntegrateEuler runs classic";
+  if (!StrassenEulerApplies(spec)) GTEST_SKIP() << KernelIsaName(isa()) << ": IntegrateEuler runs classic";
   EXPECT_FALSE(StrassenEulerApplies(
       {.input_dim = 39, .hidden = {128, 128}, .output_dim = 1, .layer_norm = true}));  // narrow
   EXPECT_FALSE(StrassenEulerApplies(
@@ -343,15 +346,15 @@ TEST(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
   omp_set_num_threads(saved);
 }
 
-class MlpThreadsTest : public ::testing::TestWithParam<int> {};
+class MlpThreadsTest : public testing::IsaTestWithParam<int> {};
 
 // 600 rows: the layered backward; 1501: the fused one (fixed row blocks, split kernel gradients).
-INSTANTIATE_TEST_SUITE_P(Rows, MlpThreadsTest, ::testing::Values(600, 1501));
+DFC_ISA_TEST_SUITE_WITH(MlpThreadsTest, int, ::testing::Values(600, 1501));
 
 TEST_P(MlpThreadsTest, BitwiseIdenticalForOneAndTwoThreads) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {512, 512, 512}, .output_dim = 1, .layer_norm = true};
-  const int rows = GetParam();
+  const int rows = param();
   auto x = RandomVector<float>(10, rows * 39);
   auto dy = RandomVector<float>(11, rows);
   auto run = [&](int threads) {
@@ -374,7 +377,7 @@ TEST_P(MlpThreadsTest, BitwiseIdenticalForOneAndTwoThreads) {
   EXPECT_TRUE(one == two);
 }
 
-TEST(MlpTest, FitsFixedNonlinearRegression) {
+TEST_P(MlpTest, FitsFixedNonlinearRegression) {
   // y = sin(2 x1) cos(x2) + 0.5 x1 x2 on [-1, 1]^2 (variance ~0.2). A 2 -> [64, 64] -> 1 MLP with
   // LayerNorm and Adam (lr 1e-3, batch 256, 1500 steps, seed 1) must reach held-out MSE < 5e-3.
   auto target = [](double a, double b) { return std::sin(2 * a) * std::cos(b) + 0.5 * a * b; };
@@ -420,7 +423,7 @@ TEST_P(MlpThreadsTest, NoHeapAllocationInSteadyState) {
       .input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};
   Mlp<float> mlp(spec, 13);
   Adam<float> adam(mlp.params().size(), {});
-  const int rows = GetParam() / 2 * 2;  // 600 or 1500, then 550 / 500 or 1450 / 1400 rows
+  const int rows = param() / 2 * 2;  // 600 or 1500, then 550 / 500 or 1450 / 1400 rows
   auto ws = mlp.MakeWorkspace(rows);
   auto iws = mlp.MakeInferenceWorkspace(rows);
   auto x = RandomVector<float>(14, rows * 39);

@@ -11,6 +11,7 @@
 #include "common/aligned_buffer.h"
 #include "common/nn/gemm.h"
 #include "common/rng.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::nn {
 namespace {
@@ -21,14 +22,17 @@ std::vector<float> Random(Rng& rng, std::size_t n) {
   return v;
 }
 
-TEST(StrassenTest, PaysOnlyForWideWholeVectorHalves) {
+class StrassenTest : public testing::IsaTest {};
+DFC_ISA_TEST_SUITE(StrassenTest);
+
+TEST_P(StrassenTest, PaysOnlyForWideWholeVectorHalves) {
   EXPECT_TRUE(StrassenPays(512));
   EXPECT_TRUE(StrassenPays(256));
   EXPECT_FALSE(StrassenPays(128));  // the gain is within noise
   EXPECT_FALSE(StrassenPays(400));  // halves of 200: not whole 16-float vectors
 }
 
-TEST(StrassenTest, PackedFormsAreTheScaledCombinations) {
+TEST_P(StrassenTest, PackedFormsAreTheScaledCombinations) {
   const int k = 64, n = 96, k2 = k / 2, n2 = n / 2;
   Rng rng(3);
   const auto b = Random(rng, k * n), scale = Random(rng, k);
@@ -62,7 +66,7 @@ TEST(StrassenTest, PackedFormsAreTheScaledCombinations) {
   }
 }
 
-TEST(StrassenTest, SevenProductsRebuildTheProduct) {
+TEST_P(StrassenTest, SevenProductsRebuildTheProduct) {
   const int m = 30, k = 64, n = 96, h = m / 2, k2 = k / 2, n2 = n / 2;
   Rng rng(4);
   const auto a = Random(rng, m * k), b = Random(rng, k * n);

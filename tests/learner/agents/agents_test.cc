@@ -15,13 +15,17 @@
 #include "learner/agents/fql.h"
 #include "tests/learner/agents/agent_testing.h"
 #include "tests/support/alloc_counter.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::learner {
 namespace {
 
 using namespace dfc::learner::testing;  // NOLINT: the shared agent-test helpers
 
-TEST(AgentsTest, MakeAgentBuildsFqlAndDfcAndRefusesOthers) {
+class AgentsTest : public ::dfc::testing::IsaTest {};
+DFC_ISA_TEST_SUITE(AgentsTest);
+
+TEST_P(AgentsTest, MakeAgentBuildsFqlAndDfcAndRefusesOthers) {
   for (const char* name : {"fql", "dfc"}) {
     auto agent = MakeAgent(Small(name));
     ASSERT_TRUE(agent.ok()) << agent.status().message();
@@ -42,7 +46,7 @@ AgentOptions Wide() {
   return o;
 }
 
-TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
+TEST_P(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
   omp_set_num_threads(2);
   for (const char* name : {"fql", "dfc", "dfc-wide"}) {
     for (bool head : {false, true}) {
@@ -78,7 +82,7 @@ TEST(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
 // On two threads FQL's step runs its critic and actor halves at once (RunSideBySide), on one
 // thread one after the other; DFC's GEMMs and fused inference split rows over threads. Either way
 // a step's result may not depend on the thread count: same losses, same parameters, bit for bit.
-TEST(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
+TEST_P(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
   for (const char* name : {"fql", "dfc", "dfc-wide"}) {
     AgentOptions o = std::string(name) == "dfc-wide" ? Wide() : Small(name);
@@ -104,7 +108,7 @@ TEST(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
   omp_set_num_threads(saved);
 }
 
-TEST(AgentsTest, ActionsAreClippedAndVaryWithTheNoise) {
+TEST_P(AgentsTest, ActionsAreClippedAndVaryWithTheNoise) {
   AgentOptions o = Small("dfc");
   auto agent = std::move(MakeAgent(o).value());
   std::vector<float> obs(o.batch_size * o.obs_dim, 0.3f), a1(o.batch_size * 2),

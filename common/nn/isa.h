@@ -1,0 +1,48 @@
+// The kernel sets of the nn core and which one runs. A kernel set is one instruction set's
+// implementation of every fast path (GEMM micro-kernels, the fused GELU / LayerNorm passes, the
+// return ODE's element-wise passes, the FMA peak): `avx512` (AVX-512F/DQ/BW/VL + FMA), `avx2` (AVX2 +
+// FMA3) and `portable` (any CPU and compiler: GCC / Clang vector extensions, SSE2 on x86-64's
+// baseline, NEON on ARM). The binary is built for x86-64's baseline (DFC_NATIVE=OFF, the default);
+// the avx2 and avx512 files alone are compiled with their ISA's flags, and nothing calls into them
+// before the CPU has been checked here.
+//
+// Choice: the environment variable DFC_KERNELS=auto|avx512|avx2|portable, read at the first call
+// (auto, the default: the widest set this CPU and OS support). Naming a set the CPU lacks, or an
+// unknown name, is an error: ActiveIsa() then prints the message and exits with status 2, and the
+// dfc front end checks it before any command runs (CheckKernelsEnvironment). SetActiveIsa is the
+// tests' and benchmarks' override. Thread-safety: ActiveIsa() may be called from any thread;
+// SetActiveIsa must not race with nn calls (set it between them), and packed forms made under one
+// set (SgemmPackB, inference workspaces) must not be used under another.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dfc::nn {
+
+enum class KernelIsa { kPortable = 0, kAvx2 = 1, kAvx512 = 2 };
+inline constexpr int kKernelIsaCount = 3;
+
+const char* KernelIsaName(KernelIsa isa);  // "portable", "avx2", "avx512"
+
+// Whether this CPU (and its OS's saved register state) runs the set; portable always.
+bool CpuHasIsa(KernelIsa isa);
+// The widest set CpuHasIsa accepts.
+KernelIsa BestCpuIsa();
+// Every set this CPU runs, portable first: what the tests parameterise over.
+std::vector<KernelIsa> CpuIsas();
+
+// The set a DFC_KERNELS value selects on a CPU whose widest set is `best`: empty or "auto" gives
+// `best`. On an unknown name or a set above `best`, returns false and sets *error to a message
+// that names the value, what this CPU has and the fix. Pure, so tests can try any CPU.
+bool ResolveKernelIsa(std::string_view value, KernelIsa best, KernelIsa* isa, std::string* error);
+
+// The set in use (see above).
+KernelIsa ActiveIsa();
+// Overrides the choice (DFC_CHECK: the CPU must have it).
+void SetActiveIsa(KernelIsa isa);
+// Empty when DFC_KERNELS is unset or valid here, else ResolveKernelIsa's message.
+std::string CheckKernelsEnvironment();
+
+}  // namespace dfc::nn

@@ -14,6 +14,8 @@ dfc_add_library(dfc_common
     log/metrics_log.cc
     log/progress.cc
     nn/adam.cc
+    nn/elementwise.cc
+    nn/elementwise_portable.cc
     nn/gemm.cc
     nn/gemm_portable.cc
     nn/gemm_reference.cc
@@ -55,5 +57,6 @@ target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
 # AVX2 / AVX-512 code in the default (portable) build: tests/deploy/isa_test.sh checks the binary.
 # -mno-avx512f keeps the AVX2 set AVX2 in a -march=native build on an AVX-512 host.
 # On other processors (ARM) they are left out and the portable set is the only one.
-dfc_isa_sources(dfc_common avx512 nn/gemm_avx512.cc nn/gelu_tail_avx512.cc)
-dfc_isa_sources(dfc_common avx2 nn/gemm_avx2.cc nn/gelu_tail_avx2.cc)
+dfc_isa_sources(dfc_common avx512 nn/elementwise_avx512.cc nn/gemm_avx512.cc
+                nn/gelu_tail_avx512.cc)
+dfc_isa_sources(dfc_common avx2 nn/elementwise_avx2.cc nn/gemm_avx2.cc nn/gelu_tail_avx2.cc)

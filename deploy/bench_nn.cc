@@ -89,10 +89,11 @@ int Run(const Options& options) {
   int max_rows = 1;
   for (int r : options.rows) max_rows = std::max(max_rows, r);
   if (!options.json) {
-    std::printf("dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512|avx2|"
-                "portable), GEMM kernel %s\n",
-                critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
-                nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str());
+    std::printf(
+        "dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512|avx2|"
+        "portable), GEMM kernel %s\n",
+        critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
+        nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str());
     std::printf("allocating workspaces for %d rows...\n", max_rows);
   }
   auto ws = critic.MakeWorkspace(max_rows);

@@ -119,7 +119,8 @@ int Run(const Options& o) {
           agent.name(), options.agent == "dfc" ? config.agent().main_critic().c_str() : "", threads,
           t.median * 1e3, t.min * 1e3, t.max * 1e3, gflop, gflop / t.median,
           100.0 * gflop / t.median / peak.gflops, peak.gflops, peak.isa.c_str(),
-          nn::SgemmKernelName().c_str(), strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
+          nn::SgemmKernelName().c_str(),
+          strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
     }
   }
   return 0;

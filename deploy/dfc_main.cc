@@ -7,7 +7,6 @@
 #include <string>
 
 #include "common/nn/isa.h"
-
 #include "deploy/bench_dds.h"
 #include "deploy/bench_env.h"
 #include "deploy/bench_nn.h"

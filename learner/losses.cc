@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
+#include "common/nn/elementwise.h"
 #include "common/parallel.h"
 
 namespace dfc::learner {
@@ -44,6 +46,13 @@ double QuantileHuberLoss(const T* pred, const T* target, int batch, int m, doubl
       for (int i = 0; i < m; ++i) {
         const T tau = (T(2) * i + T(1)) / (T(2) * m);  // (2i - 1) / 2M for 1-based i
         const T zi = p[ord[i]];
+        if constexpr (std::is_same_v<T, float>) {
+          // The active kernel set's copy of the loop below (common/nn/elementwise.h).
+          float gi;
+          sum += static_cast<double>(nn::QuantileHuberRow(t, m, zi, tau, k, &gi));
+          g[ord[i]] = gi * norm;
+          continue;
+        }
         // Over the M targets in vector lanes (the sums in lane order, the same for any thread
         // count): this loop is B M^2 pairs, as costly as the critic's forward when scalar.
         T gi = 0, row = 0;

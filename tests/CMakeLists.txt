@@ -10,6 +10,7 @@ target_link_libraries(dfc_test_support PUBLIC dfc_common GTest::gtest)
 dfc_target_defaults(dfc_test_support)
 
 dfc_test(support/alloc_counter_test.cc)
+dfc_test(common/nn/isa_test.cc)
 dfc_test(common/nn/gemm_test.cc)
 dfc_test(common/nn/gelu_tail_test.cc)
 dfc_test(common/nn/layers_test.cc)

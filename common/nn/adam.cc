@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "common/check.h"
+#include "common/nn/elementwise.h"
 #include "common/parallel.h"
 
 namespace dfc::nn {
@@ -36,6 +38,12 @@ void Adam<T>::Step(std::span<T> params, std::span<const T> grads) {
   T* m = m_.data();
   T* v = v_.data();
   const long n = static_cast<long>(m_.size());
+  if constexpr (std::is_same_v<T, float>) {
+    // The active kernel set's copy of the loop below (elementwise.h): the same arithmetic.
+    const AdamScalars s{b1, b2, one_minus_b1, one_minus_b2, step_size, inv_sqrt_c2, eps};
+    ForEachElementChunk(n, [&](long begin, long end) { AdamUpdate(begin, end, p, g, m, v, s); });
+    return;
+  }
   ForEachElementChunk(n, [&](long begin, long end) {
 #pragma omp simd
     for (long i = begin; i < end; ++i) {

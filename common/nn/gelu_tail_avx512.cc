@@ -1,6 +1,6 @@
-// The element-wise passes of gelu_tail.h on the avx512 kernel set: gelu_tail_simd.h on simd::Avx512.
-// Compiled with -mavx512f/dq/bw/vl -mfma in every build (common/CMakeLists.txt); handed out
-// only when the active set is avx512.
+// The element-wise passes of gelu_tail.h on the avx512 kernel set: gelu_tail_simd.h on
+// simd::Avx512. Compiled with -mavx512f/dq/bw/vl -mfma in every build (common/CMakeLists.txt);
+// handed out only when the active set is avx512.
 #include "common/nn/gelu_tail_simd.h"
 #include "common/nn/simd_avx512.h"
 

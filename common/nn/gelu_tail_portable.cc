@@ -1,5 +1,5 @@
-// The element-wise passes of gelu_tail.h on the portable kernel set: gelu_tail_simd.h on simd::Portable.
-// Compiled with the build's own flags: runs on any CPU the binary does.
+// The element-wise passes of gelu_tail.h on the portable kernel set: gelu_tail_simd.h on
+// simd::Portable. Compiled with the build's own flags: runs on any CPU the binary does.
 #include "common/nn/gelu_tail_simd.h"
 #include "common/nn/simd_portable.h"
 

@@ -378,7 +378,8 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
       const int count = width - j;
       const Reg x = V::Mul(V::Sub(LoadLanes<V>(count, h + j), vmean), vrstd);
       if (xh != nullptr) StoreLanes<V>(count, xh + j, x);
-      const Reg y = V::Fmadd(LoadLanes<V>(count, out.gamma + j), x, LoadLanes<V>(count, out.beta + j));
+      const Reg y =
+          V::Fmadd(LoadLanes<V>(count, out.gamma + j), x, LoadLanes<V>(count, out.beta + j));
       StoreLanes<V>(count, h + j, y);
     }
   }

@@ -58,11 +58,11 @@ struct KernelSet {
   int nr;
   MicroKernelFn micro;
   SmallMFn small_m;
-  PackARowsFn pack_a_rows;     // null: the driver's portable packing
-  PackBColsFn pack_b_cols;     // likewise
-  SmallNDotFn small_n_dot;     // null: narrow C goes through the packed path
-  SmallNOuterFn small_n_outer; // likewise
-  MicroDirectFn micro_direct;  // null: A is always packed
+  PackARowsFn pack_a_rows;      // null: the driver's portable packing
+  PackBColsFn pack_b_cols;      // likewise
+  SmallNDotFn small_n_dot;      // null: narrow C goes through the packed path
+  SmallNOuterFn small_n_outer;  // likewise
+  MicroDirectFn micro_direct;   // null: A is always packed
   // Cache blocking of the driver's loop nest (gemm.cc): KC (k block: the KC x NR B micro-panel
   // stays in L1 while the A tiles stream past), MC (rows of A per packed block, a multiple of
   // mr: the MC x KC block stays in L2) and NC (columns of B per packed panel).

@@ -195,17 +195,20 @@ void SmallM(int rows, int n, int k, float alpha, const float* a, int a_row_strid
   constexpr bool kWide = V::kRegisters >= 32;
   switch (rows) {
     case 1:
-      return SmallMBlock<V, 1, kWide ? 16 : 8>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb,
-                                               beta, c, ldc, bias);
+      return SmallMBlock < V, 1,
+             kWide ? 16
+                   : 8 > (n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
     case 2:
-      return SmallMBlock<V, 2, kWide ? 8 : 6>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb,
-                                              beta, c, ldc, bias);
+      return SmallMBlock < V, 2,
+             kWide ? 8
+                   : 6 > (n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
     case 3:
       return SmallMBlock<V, 3, 4>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc,
                                   bias);
     default:
-      return SmallMBlock<V, 4, kWide ? 4 : 3>(n, k, alpha, a, a_row_stride, a_col_stride, b, ldb,
-                                              beta, c, ldc, bias);
+      return SmallMBlock < V, 4,
+             kWide ? 4
+                   : 3 > (n, k, alpha, a, a_row_stride, a_col_stride, b, ldb, beta, c, ldc, bias);
   }
 }
 
@@ -288,7 +291,8 @@ struct DotTables<V, std::integer_sequence<int, J...>> {
 template <class V>
 void SmallNDot(int rows, int n, int k, float alpha, const float* a, int lda, const float* bt,
                int ldbt, float beta, float* c, int ldc, const float* bias) {
-  DotTables<V, std::make_integer_sequence<int, kSmallNMax>>::kFns[n](rows, k, alpha, a, lda, bt, ldbt, beta, c, ldc, bias);
+  DotTables<V, std::make_integer_sequence<int, kSmallNMax>>::kFns[n](rows, k, alpha, a, lda, bt,
+                                                                     ldbt, beta, c, ldc, bias);
 }
 
 // Narrow C, outer-product form (op(A) = A^T, A stored k x m, so a row of the stored A holds
@@ -351,7 +355,8 @@ template <class V>
 void SmallNOuter(int rows, int n, int k, float alpha, const float* a, int lda, const float* b,
                  int b_row_stride, int b_col_stride, float beta, float* c, int ldc,
                  const float* bias) {
-  OuterTables<V, std::make_integer_sequence<int, kSmallNMax>>::kFns[n](rows, k, alpha, a, lda, b, b_row_stride, b_col_stride, beta, c, ldc, bias);
+  OuterTables<V, std::make_integer_sequence<int, kSmallNMax>>::kFns[n](
+      rows, k, alpha, a, lda, b, b_row_stride, b_col_stride, beta, c, ldc, bias);
 }
 
 }  // namespace dfc::nn::gemm_internal::simd_kernels

@@ -92,8 +92,8 @@ FmaPeak MeasureFmaPeak(int threads, int repetitions, nn::KernelIsa isa) {
 #endif
   // About the same ~18 ms of work per repetition on every ISA.
   const long iterations = kIterations * 16 * 16 / (lanes * chains);
-  float sink[64] = {};          // results kept so the chains are not optimised away
-  run(iterations / 10, 1.0f);   // wake the core up to its clock
+  float sink[64] = {};         // results kept so the chains are not optimised away
+  run(iterations / 10, 1.0f);  // wake the core up to its clock
   for (int rep = 0; rep < repetitions; ++rep) {
     const auto start = std::chrono::steady_clock::now();
 #pragma omp parallel num_threads(threads)

@@ -13,11 +13,19 @@ REF_DIR="${DFC_SHARED:-../shared}/bench"
 dpkg-query -W -f='${Status}' python3-torch 2>/dev/null | grep -q 'install ok installed' ||
   { echo "compare_torch: needs Debian's python3-torch (apt-get install python3-torch)" >&2; exit 1; }
 bash "$REF_DIR/setup_openblas.sh" >/dev/null
-# The reference's strongest setup here (notes/perf.md section 3): OpenBLAS AVX-512 kernels and tuned
-# malloc, set for the reference only.
+# The reference's strongest setup here (README, performance): OpenBLAS's kernels for this CPU
+# (SkylakeX on AVX-512, Haswell on AVX2: OpenBLAS's own core types for them) and tuned malloc, set
+# for the reference only. DFC_KERNELS passes through to dfc (e.g. DFC_KERNELS=avx2 on an AVX-512
+# host gives dfc's AVX2 set, and then the reference gets Haswell too, the same ISA for both).
+if [ "${DFC_KERNELS:-auto}" = avx2 ] || ! grep -qw avx512f /proc/cpuinfo; then
+  CORETYPE=Haswell
+else
+  CORETYPE=SkylakeX
+fi
+echo "compare_torch: OpenBLAS core type $CORETYPE for the reference; dfc kernels ${DFC_KERNELS:-auto}"
 ref() {
   env LD_LIBRARY_PATH=/tmp/openblas-omp/usr/lib/x86_64-linux-gnu/openblas-openmp \
-      OPENBLAS_CORETYPE=SkylakeX MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=1073741824 \
+      OPENBLAS_CORETYPE=$CORETYPE MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=1073741824 \
       /usr/bin/python3 "$REF_DIR/fql_dfc_step.py" "$@" 2>&1 | grep RESULT
 }
 ours() { "$BUILD/deploy/dfc" bench step "$@" 2>/dev/null; }

@@ -26,9 +26,11 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-CommandResult RunDfc(const std::string& args) {
+// env: assignments put before the binary, e.g. "DFC_KERNELS=portable".
+CommandResult RunDfc(const std::string& args, const std::string& env = "") {
   CommandResult run;
-  const std::string command = std::string(DFC_BINARY) + " " + args + " 2>&1";
+  const std::string command =
+      (env.empty() ? "" : "env " + env + " ") + std::string(DFC_BINARY) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return run;
   char buffer[4096];
@@ -56,6 +58,17 @@ TEST(DfcCliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(RunDfc("no-such-command").exit_code, 2);
   EXPECT_EQ(RunDfc("bench nn --threads 0").exit_code, 2);
   EXPECT_EQ(RunDfc("bench nn --no-such-flag").exit_code, 2);
+}
+
+// DFC_KERNELS naming no set is refused before any command runs, with the values that work.
+// (A set the CPU lacks is refused the same way: IsaTest covers that message for every CPU.)
+TEST(DfcCliTest, AnUnknownKernelSetExitsWithTwoAndNamesTheChoices) {
+  const CommandResult run = RunDfc("bench nn --help", "DFC_KERNELS=avx9");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("DFC_KERNELS=avx9 is not a kernel set"), std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("auto, avx512, avx2 or portable"), std::string::npos) << run.output;
+  EXPECT_EQ(RunDfc("bench nn --help", "DFC_KERNELS=portable").exit_code, 0);
 }
 
 TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {

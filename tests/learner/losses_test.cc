@@ -10,6 +10,7 @@
 
 #include "common/rng.h"
 #include "tests/support/grad_check.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::learner {
 namespace {
@@ -50,6 +51,31 @@ TEST(LossesTest, QuantileHuberGradMatchesFiniteDifferencesSortedAndUnsorted) {
       auto r = CheckGradient(pred, grad, loss, 1e-6);
       EXPECT_LT(r.max_error, 1e-5)
           << "sort " << sort << " kappa " << kappa << " at " << r.worst_index;
+    }
+  }
+}
+
+// The float loss (each kernel set's vector copy of the row loop, common/nn/elementwise.h) against
+// the double one: loss and gradients to float rounding, M = 51 (whole vectors and a ragged end).
+TEST(LossesTest, FloatQuantileHuberMatchesDoubleOnEveryKernelSet) {
+  const int batch = 5, m = 51;
+  const auto pred = Normal(5, batch * m, 2.0), target = Normal(6, batch * m, 2.0);
+  const std::vector<float> pf(pred.begin(), pred.end()), tf(target.begin(), target.end());
+  std::vector<double> grad(batch * m);
+  std::vector<int> order(batch * m);
+  for (const double kappa : {1.0, 0.1}) {
+    const double want = QuantileHuberLoss(pred.data(), target.data(), batch, m, kappa, true,
+                                          order.data(), grad.data());
+    for (const nn::KernelIsa isa : nn::CpuIsas()) {
+      ::dfc::testing::ScopedIsa scoped(isa);
+      std::vector<float> gf(batch * m);
+      const double got =
+          QuantileHuberLoss(pf.data(), tf.data(), batch, m, kappa, true, order.data(), gf.data());
+      EXPECT_NEAR(got, want, 1e-5 * (1 + std::abs(want))) << nn::KernelIsaName(isa);
+      for (int i = 0; i < batch * m; ++i) {
+        ASSERT_NEAR(gf[i], grad[i], 1e-6 + 1e-5 * std::abs(grad[i]))
+            << nn::KernelIsaName(isa) << " kappa " << kappa << " at " << i;
+      }
     }
   }
 }

@@ -7,10 +7,17 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <ostream>
 #include <string>
 #include <tuple>
 
 #include "common/nn/isa.h"
+
+namespace dfc::nn {
+// gtest prints a KernelIsa parameter (ctest's test names) by its set's name.
+inline void PrintTo(KernelIsa isa, std::ostream* os) { *os << KernelIsaName(isa); }
+}  // namespace dfc::nn
 
 namespace dfc::testing {
 
@@ -60,11 +67,11 @@ std::string IsaAndParamName(const ::testing::TestParamInfo<std::tuple<nn::Kernel
 
 }  // namespace dfc::testing
 
-#define DFC_ISA_TEST_SUITE(Suite)                                                    \
+#define DFC_ISA_TEST_SUITE(Suite)                                                 \
   INSTANTIATE_TEST_SUITE_P(Isa, Suite, ::testing::ValuesIn(::dfc::nn::CpuIsas()), \
                            ::dfc::testing::IsaName)
 
-#define DFC_ISA_TEST_SUITE_WITH(Suite, P, generator)                                      \
-  INSTANTIATE_TEST_SUITE_P(                                                               \
+#define DFC_ISA_TEST_SUITE_WITH(Suite, P, generator)                                        \
+  INSTANTIATE_TEST_SUITE_P(                                                                 \
       Isa, Suite, ::testing::Combine(::testing::ValuesIn(::dfc::nn::CpuIsas()), generator), \
       ::dfc::testing::IsaAndParamName<P>)

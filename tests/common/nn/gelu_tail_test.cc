@@ -129,84 +129,86 @@ TEST(GeluTailTest, InPlaceExtremesAndNaN) {
 // seven operands of the next layer, with an odd row count (the last top row has no partner: its
 // partner counts as zeros in the operands).
 TEST(GeluTailTest, StrassenTailMatchesItsFormulas) {
-  for (const auto& [set, strassen_rows] : SetPaths(&gelu_tail_internal::TailKernels::strassen_rows)) {
-  SCOPED_TRACE(set);
-  const int n = 7, h = 4, width = 64, w2 = 32;
-  Rng rng(93);
-  std::vector<std::vector<float>> m(7);
-  for (auto& v : m) v = Random(rng, h * w2, 0.7);
-  const auto base = Random(rng, n * width, 1.5), x = Random(rng, n, 1.0);
-  const auto wx = Random(rng, width, 0.5), wt = Random(rng, width, 0.5);
-  const auto c1 = Random(rng, width, 0.3), c2 = Random(rng, width, 0.3);
-  const auto w_dot = Random(rng, width, 0.2);
-  std::vector<float> mean_prev(n), rstd_prev(n);
-  for (int i = 0; i < n; ++i) {
-    mean_prev[i] = static_cast<float>(0.3 * rng.Normal());
-    rstd_prev[i] = static_cast<float>(0.5 + rng.UniformDouble());
-  }
-  for (const PreActivation form : {PreActivation::kFirst, PreActivation::kFolded}) {
-    StrassenTailIn in;
-    in.rows = {.form = form,
-               .acc = base.data(),
-               .ld = width,
-               .x = x.data(),
-               .x_dim = 1,
-               .wx = wx.data(),
-               .wt = wt.data(),
-               .t = 0.4f,
-               .mean_prev = mean_prev.data(),
-               .rstd_prev = rstd_prev.data(),
-               .c1 = c1.data(),
-               .c2 = c2.data()};
-    for (int q = 0; q < 7; ++q) in.m[q] = m[q].data();
-    std::vector<std::vector<float>> ops(7, std::vector<float>(h * w2, -9.0f));
-    std::vector<float> mean(n), rstd(n), dot(n);
-    StrassenTailOut out{
-        .mean = mean.data(), .rstd = rstd.data(), .w_dot = w_dot.data(), .dot = dot.data()};
-    for (int q = 0; q < 7; ++q) out.operands[q] = ops[q].data();
-    strassen_rows(n, width, in, out);
-    std::vector<double> g(static_cast<std::size_t>(2 * h) * width, 0.0);  // rows 0..2h-1
+  for (const auto& [set, strassen_rows] :
+       SetPaths(&gelu_tail_internal::TailKernels::strassen_rows)) {
+    SCOPED_TRACE(set);
+    const int n = 7, h = 4, width = 64, w2 = 32;
+    Rng rng(93);
+    std::vector<std::vector<float>> m(7);
+    for (auto& v : m) v = Random(rng, h * w2, 0.7);
+    const auto base = Random(rng, n * width, 1.5), x = Random(rng, n, 1.0);
+    const auto wx = Random(rng, width, 0.5), wt = Random(rng, width, 0.5);
+    const auto c1 = Random(rng, width, 0.3), c2 = Random(rng, width, 0.3);
+    const auto w_dot = Random(rng, width, 0.2);
+    std::vector<float> mean_prev(n), rstd_prev(n);
     for (int i = 0; i < n; ++i) {
-      const int r = i % h, top = i < h;
-      for (int j = 0; j < width; ++j) {
-        const int c = j % w2, left = j < w2;
-        double z;
-        if (form == PreActivation::kFirst) {
-          z = base[i * width + j] + double(x[i]) * wx[j] + 0.4 * wt[j];
-        } else {
-          auto M = [&](int q) { return double(m[q - 1][r * w2 + c]); };
-          const double cc = top ? (left ? M(1) + M(4) - M(5) + M(7) : M(3) + M(5))
-                                : (left ? M(2) + M(4) : M(1) - M(2) + M(3) + M(6));
-          z = rstd_prev[i] * (cc - mean_prev[i] * c1[j]) + c2[j];
-        }
-        g[i * width + j] = GeluRef(z);
-      }
-      double sum = 0, d = 0;
-      for (int j = 0; j < width; ++j) {
-        sum += g[i * width + j];
-        d += g[i * width + j] * w_dot[j];
-      }
-      const double mu = sum / width;
-      double var = 0;
-      for (int j = 0; j < width; ++j) var += (g[i * width + j] - mu) * (g[i * width + j] - mu);
-      const double want_rstd = 1.0 / std::sqrt(var / width + 1e-6);
-      EXPECT_NEAR(mean[i], mu, 1e-5) << "row " << i;
-      EXPECT_NEAR(rstd[i], want_rstd, 1e-4 * want_rstd) << "row " << i;
-      EXPECT_NEAR(dot[i], d, 1e-5 * (1 + std::abs(d))) << "row " << i;
+      mean_prev[i] = static_cast<float>(0.3 * rng.Normal());
+      rstd_prev[i] = static_cast<float>(0.5 + rng.UniformDouble());
     }
-    for (int i = 0; i < h; ++i) {
-      for (int c = 0; c < w2; ++c) {
-        auto G = [&](int row, int col) { return g[(row * h + i) * width + col * w2 + c]; };
-        const double want[7] = {G(0, 0),           G(1, 1),           G(0, 0) + G(1, 1),
-                                G(1, 0) + G(1, 1), G(0, 0) + G(0, 1), G(1, 0) - G(0, 0),
-                                G(0, 1) - G(1, 1)};
-        for (int o = 0; o < 7; ++o) {
-          ASSERT_NEAR(ops[o][i * w2 + c], want[o], 2e-5 * (1 + std::abs(want[o])))
-              << "operand " << o << " at " << i << "," << c << (i + h >= n ? " (no partner)" : "");
+    for (const PreActivation form : {PreActivation::kFirst, PreActivation::kFolded}) {
+      StrassenTailIn in;
+      in.rows = {.form = form,
+                 .acc = base.data(),
+                 .ld = width,
+                 .x = x.data(),
+                 .x_dim = 1,
+                 .wx = wx.data(),
+                 .wt = wt.data(),
+                 .t = 0.4f,
+                 .mean_prev = mean_prev.data(),
+                 .rstd_prev = rstd_prev.data(),
+                 .c1 = c1.data(),
+                 .c2 = c2.data()};
+      for (int q = 0; q < 7; ++q) in.m[q] = m[q].data();
+      std::vector<std::vector<float>> ops(7, std::vector<float>(h * w2, -9.0f));
+      std::vector<float> mean(n), rstd(n), dot(n);
+      StrassenTailOut out{
+          .mean = mean.data(), .rstd = rstd.data(), .w_dot = w_dot.data(), .dot = dot.data()};
+      for (int q = 0; q < 7; ++q) out.operands[q] = ops[q].data();
+      strassen_rows(n, width, in, out);
+      std::vector<double> g(static_cast<std::size_t>(2 * h) * width, 0.0);  // rows 0..2h-1
+      for (int i = 0; i < n; ++i) {
+        const int r = i % h, top = i < h;
+        for (int j = 0; j < width; ++j) {
+          const int c = j % w2, left = j < w2;
+          double z;
+          if (form == PreActivation::kFirst) {
+            z = base[i * width + j] + double(x[i]) * wx[j] + 0.4 * wt[j];
+          } else {
+            auto M = [&](int q) { return double(m[q - 1][r * w2 + c]); };
+            const double cc = top ? (left ? M(1) + M(4) - M(5) + M(7) : M(3) + M(5))
+                                  : (left ? M(2) + M(4) : M(1) - M(2) + M(3) + M(6));
+            z = rstd_prev[i] * (cc - mean_prev[i] * c1[j]) + c2[j];
+          }
+          g[i * width + j] = GeluRef(z);
+        }
+        double sum = 0, d = 0;
+        for (int j = 0; j < width; ++j) {
+          sum += g[i * width + j];
+          d += g[i * width + j] * w_dot[j];
+        }
+        const double mu = sum / width;
+        double var = 0;
+        for (int j = 0; j < width; ++j) var += (g[i * width + j] - mu) * (g[i * width + j] - mu);
+        const double want_rstd = 1.0 / std::sqrt(var / width + 1e-6);
+        EXPECT_NEAR(mean[i], mu, 1e-5) << "row " << i;
+        EXPECT_NEAR(rstd[i], want_rstd, 1e-4 * want_rstd) << "row " << i;
+        EXPECT_NEAR(dot[i], d, 1e-5 * (1 + std::abs(d))) << "row " << i;
+      }
+      for (int i = 0; i < h; ++i) {
+        for (int c = 0; c < w2; ++c) {
+          auto G = [&](int row, int col) { return g[(row * h + i) * width + col * w2 + c]; };
+          const double want[7] = {G(0, 0),           G(1, 1),           G(0, 0) + G(1, 1),
+                                  G(1, 0) + G(1, 1), G(0, 0) + G(0, 1), G(1, 0) - G(0, 0),
+                                  G(0, 1) - G(1, 1)};
+          for (int o = 0; o < 7; ++o) {
+            ASSERT_NEAR(ops[o][i * w2 + c], want[o], 2e-5 * (1 + std::abs(want[o])))
+                << "operand " << o << " at " << i << "," << c
+                << (i + h >= n ? " (no partner)" : "");
+          }
         }
       }
     }
-  }
   }
 }
 

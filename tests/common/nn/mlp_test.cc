@@ -301,7 +301,8 @@ TEST_P(MlpTest, FusedEulerMatchesStepByStepInfer) {
 TEST_P(MlpTest, StrassenEulerMatchesStepByStepInferOnAnyThreadCount) {
   const MlpSpec spec{
       .input_dim = 39, .hidden = {384, 384, 384}, .output_dim = 1, .layer_norm = true};
-  if (!StrassenEulerApplies(spec)) GTEST_SKIP() << KernelIsaName(isa()) << ": IntegrateEuler runs classic";
+  if (!StrassenEulerApplies(spec))
+    GTEST_SKIP() << KernelIsaName(isa()) << ": IntegrateEuler runs classic";
   EXPECT_FALSE(StrassenEulerApplies(
       {.input_dim = 39, .hidden = {128, 128}, .output_dim = 1, .layer_norm = true}));  // narrow
   EXPECT_FALSE(StrassenEulerApplies(

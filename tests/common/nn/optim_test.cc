@@ -6,6 +6,8 @@
 
 #include "common/nn/adam.h"
 #include "common/nn/polyak.h"
+#include "common/rng.h"
+#include "tests/support/isa_test.h"
 
 namespace dfc::nn {
 namespace {
@@ -27,6 +29,31 @@ TEST(AdamTest, MatchesHandComputedSequence) {
     EXPECT_EQ(adam.step(), t + 1);
     EXPECT_NEAR(p[0], expected[t][0], 1e-14) << "step " << t + 1;
     EXPECT_NEAR(p[1], expected[t][1], 1e-14) << "step " << t + 1;
+  }
+}
+
+// Each kernel set's float update (common/nn/elementwise.h) against the double one over 1,003
+// parameters (whole vectors on every ISA and a ragged end), 50 steps.
+TEST(AdamTest, FloatMatchesDoubleOnEveryKernelSet) {
+  const int n = 1003;
+  Rng rng(5);
+  std::vector<double> p0(n), grads(50 * n);
+  for (auto& x : p0) x = rng.Normal();
+  for (auto& x : grads) x = 0.1 * rng.Normal();
+  Adam<double> ad(n, {.learning_rate = 1e-2});
+  std::vector<double> pd = p0;
+  for (int t = 0; t < 50; ++t) ad.Step(pd, std::span<const double>(grads.data() + t * n, n));
+  for (const KernelIsa isa : CpuIsas()) {
+    testing::ScopedIsa scoped(isa);
+    Adam<float> af(n, {.learning_rate = 1e-2});
+    std::vector<float> pf(p0.begin(), p0.end()), gf(n);
+    for (int t = 0; t < 50; ++t) {
+      for (int i = 0; i < n; ++i) gf[i] = static_cast<float>(grads[t * n + i]);
+      af.Step(pf, gf);
+    }
+    for (int i = 0; i < n; ++i) {
+      ASSERT_NEAR(pf[i], pd[i], 2e-5 * (1 + std::abs(pd[i]))) << KernelIsaName(isa) << " at " << i;
+    }
   }
 }
 

@@ -81,6 +81,33 @@ void BM_FmaPeak(benchmark::State& state) {
 }
 
 BENCHMARK(BM_FmaPeak)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime();
+// DFC's return ODE: K = 10 Euler steps of the critic field over 13,056 rows (256 x 51), the input
+// rows' last two columns the state and time. Args: {threads, strassen}. Run it per kernel set
+// (DFC_KERNELS) to see where the Strassen path pays.
+void BM_ReturnOde(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  const auto algorithm =
+      state.range(1) != 0 ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic;
+  const int rows = 13056, steps = 10;
+  nn::Mlp<float> mlp(perf::PaperCriticSpec(), 1);
+  auto ws = mlp.MakeInferenceWorkspace(rows, algorithm);
+  auto input = RandomInput(static_cast<std::size_t>(rows) * 39, 2);
+  std::vector<float> x0 = RandomInput(rows, 3), x(rows), velocity(rows);
+  for (auto _ : state) {
+    x = x0;
+    mlp.IntegrateEuler(input.data(), x.data(), rows, steps, velocity.data(), ws);
+    benchmark::DoNotOptimize(x.data());
+  }
+  SetFlops(state, steps * perf::ForwardFlops(mlp, rows));
+  state.SetLabel(nn::StrassenEulerApplies(perf::PaperCriticSpec()) && state.range(1) != 0
+                     ? "strassen"
+                     : "classic");
+}
+BENCHMARK(BM_ReturnOde)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_MlpFwd)
     ->ArgsProduct({{256, 13056}, {1, 2}})
     ->UseRealTime()

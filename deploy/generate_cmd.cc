@@ -5,10 +5,10 @@
 #include <iostream>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
+#include "common/cpu_cores.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
 #include "replay/datasets/npz_dataset.h"
@@ -42,8 +42,7 @@ int Run(const Options& o) {
   if (o.episode_steps > 0) c.episode_steps = o.episode_steps;
   c.noise = o.noise;
   c.seed = o.seed;
-  c.threads = o.threads > 0 ? o.threads
-                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  c.threads = o.threads > 0 ? o.threads : UsableCores();
   const char* kind_name = c.kind == actor::DataKind::kNavigate ? "navigate"
                           : c.kind == actor::DataKind::kStitch ? "stitch"
                                                                : "task";
@@ -102,7 +101,7 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
   cmd->add_option("--seed", o->seed, "Seed; the dataset is a pure function of it")
       ->capture_default_str();
   cmd->add_option("--threads", o->threads,
-                  "Collector threads (default: all cores); the data "
+                  "Collector threads (default: the usable cores, sched_getaffinity); the data "
                   "does not depend on it");
   cmd->add_option("--out", o->out, "Output .npz file (written atomically)")->required();
   cmd->callback([o] { throw CLI::RuntimeError(Run(*o)); });

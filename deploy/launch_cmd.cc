@@ -18,6 +18,7 @@
 
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
+#include "common/cpu_cores.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
 #include "deploy/config_flags.h"
@@ -42,6 +43,7 @@ struct LaunchFlags {
   double snapshot_every_s = 30;
   int prefetch = 4;
   std::int64_t publish_every = 100;
+  int learner_threads = 0;  // > 0: the learner's OpenMP threads (--set threads=N)
 };
 
 int Fail(const std::string& message, int code = 1) {
@@ -74,7 +76,7 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
                          " is not a task dfc can generate data for: " + spec.status().message());
   }
   actor::CollectOptions c = actor::DefaultCollectOptions(*spec);
-  c.threads = std::max(1u, std::thread::hardware_concurrency());
+  c.threads = UsableCores();
   std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
                path.c_str(), c.episodes, c.episode_steps);
   logging::Progress progress("episodes", c.episodes);
@@ -159,6 +161,9 @@ int Run(LaunchFlags f) {
   if (!f.config.agent.empty()) config_args.insert(config_args.end(), {"--agent", f.config.agent});
   config_args.insert(config_args.end(), {"--env", env});
   for (const auto& s : f.config.sets) config_args.insert(config_args.end(), {"--set", s});
+  // Last, so it wins over a --set threads=N before it.
+  if (f.learner_threads > 0)
+    config_args.insert(config_args.end(), {"--set", "threads=" + std::to_string(f.learner_threads)});
 
   Supervisor sup(SelfExe(), out + "/logs");
   const int batch = cfg->agent().batch_size();
@@ -187,6 +192,10 @@ int Run(LaunchFlags f) {
                                      "--publish-every",
                                      std::to_string(f.publish_every)};
     args.insert(args.end(), config_args.begin(), config_args.end());
+    // Who shares this host's cores, for the learner's thread rule (common/cpu_cores.h).
+    args.insert(args.end(),
+                {"--actors-on-host", std::to_string(Has(f.roles, "actors") ? f.actors : 0)});
+    if (Has(f.roles, "replay")) args.push_back("--replay-on-host");
     ChildSpec learner{"learner", with_dds(args), {"--resume"}, false, 5, true};
     if (Status s = sup.Start(learner); !s.ok()) return Fail(s.message());
   }
@@ -353,6 +362,10 @@ void AddLaunchCommand(CLI::App& app) {
   cmd->add_option("--publish-every", f->publish_every, "Learner steps between weight publications")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--learner-threads", f->learner_threads,
+                  "The learner's OpenMP threads (same as --set threads=N; wins over it). Default: "
+                  "the usable cores less one per 4 actors on this host (docs/running.md, Threads)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([f] { throw CLI::RuntimeError(Run(*f)); });
 }
 

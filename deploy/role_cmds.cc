@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "actor/actor_process.h"
+#include "common/cpu_cores.h"
 #include "common/tasks/task_registry.h"
 #include "deploy/config_flags.h"
 #include "deploy/dds_flags.h"
@@ -146,6 +148,9 @@ struct LearnerFlags {
   std::int64_t publish_every = 100;
   std::string out;
   bool resume = false;
+  // The other roles `dfc launch` started on this host: they pick the learner's OpenMP threads
+  // when the config's `threads` is 0 (common/cpu_cores.h).
+  HostRoles host;
 };
 
 int RunLearner(const LearnerFlags& f) {
@@ -156,7 +161,10 @@ int RunLearner(const LearnerFlags& f) {
   if (cfg->env().empty()) return Fail("learner", "give --env NAME (the task's dims)", 2);
   auto task = tasks::FindTask(cfg->env());
   if (!task.ok()) return Fail("learner", task.status().message(), 2);
-  if (cfg->threads() > 0) omp_set_num_threads(cfg->threads());
+  const ThreadChoice threads =
+      ChooseLearnerThreads(cfg->threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), f.host);
+  omp_set_num_threads(threads.threads);
+  std::fprintf(stderr, "learner: %s\n", threads.reason.c_str());
   auto bus = MakeBus(f.dds);
   if (!bus.ok()) return Fail("learner", bus.status().message());
   learner::LearnerProcessOptions o;
@@ -259,6 +267,14 @@ void AddRoleCommands(CLI::App& app) {
       ->capture_default_str();
   learner_cmd->add_option("--out", l->out, "Run directory")->required();
   learner_cmd->add_flag("--resume", l->resume, "Continue from the run directory's checkpoint");
+  learner_cmd
+      ->add_option("--actors-on-host", l->host.actors,
+                   "Actor processes sharing this host's cores (dfc launch passes it); with "
+                   "threads = 0 they pick the OpenMP threads (docs/running.md, Threads)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  learner_cmd->add_flag("--replay-on-host", l->host.replay,
+                        "The replay shares this host's cores (dfc launch passes it)");
   learner_cmd->callback([l] { throw CLI::RuntimeError(RunLearner(*l)); });
 }
 

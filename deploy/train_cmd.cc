@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "actor/one_step_policy.h"
 #include "actor/rollout.h"
 #include "common/checkpoint/checkpoint_io.h"
+#include "common/cpu_cores.h"
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
@@ -113,7 +115,12 @@ int Run(const Options& o) {
   learner::RunConfig cfg = std::move(built).value();
   if (o.steps >= 0) cfg.set_steps(o.steps);
   if (cfg.dataset().empty()) return Fail("no dataset: pass --dataset FILE", 2);
-  if (cfg.threads() > 0) omp_set_num_threads(cfg.threads());
+  // One process, no actors beside it: every usable core unless the config or OMP_NUM_THREADS
+  // says otherwise (common/cpu_cores.h).
+  const ThreadChoice threads =
+      ChooseLearnerThreads(cfg.threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), {});
+  omp_set_num_threads(threads.threads);
+  std::fprintf(stderr, "train: %s\n", threads.reason.c_str());
 
   std::fprintf(stderr, "loading %s ...\n", cfg.dataset().c_str());
   auto data = replay::LoadDataset(cfg.dataset(), cfg.env());

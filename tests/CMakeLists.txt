@@ -17,6 +17,7 @@ dfc_test(common/nn/mlp_test.cc)
 dfc_test(common/nn/strassen_test.cc)
 dfc_test(common/nn/optim_test.cc)
 
+dfc_test(common/cpu_cores_test.cc)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/log/metrics_log_test.cc)
 dfc_test(common/log/progress_test.cc)

@@ -2,12 +2,14 @@
 // and `dfc bench replay --json` printing one well-formed object per line with the documented
 // fields, and `dfc dataset info / convert` on real files.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -247,6 +249,48 @@ TEST(DfcCliTest, TrainWritesMetricsAndCheckpointsAndResumesExactly) {
     EXPECT_NE(ReadFile(straight + "/config.txt").find("agent: \"" + std::string(agent)),
               std::string::npos);
   }
+}
+
+// `taskset -c N dfc train ...`: the process may run on one core, so it takes one OpenMP thread
+// and says why; an explicit threads=N still wins. The child inherits this thread's mask.
+TEST(DfcCliTest, TrainTakesOneThreadPerUsableCoreUnlessTold) {
+  const std::string data = TrainingData();
+  const std::string base = "train --agent fql --dataset " + data +
+                           " --set hidden_dims=16,16 --set batch_size=16 --steps 2 --out ";
+  const char* omp = std::getenv("OMP_NUM_THREADS");
+  const std::string saved_omp = omp != nullptr ? omp : "";
+  unsetenv("OMP_NUM_THREADS");
+  for (const char* d : {"threads_pinned", "threads_told", "threads_all"})
+    std::filesystem::remove_all(TempPath(d));
+  cpu_set_t saved;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(saved), &saved), 0);
+  int first = 0;
+  while (!CPU_ISSET(first, &saved)) ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof(one), &one), 0);
+  const CommandResult pinned = RunDfc(base + TempPath("threads_pinned"));
+  const CommandResult told = RunDfc(base + TempPath("threads_told") + " --set threads=2");
+  sched_setaffinity(0, sizeof(saved), &saved);
+  const CommandResult all = RunDfc(base + TempPath("threads_all"));
+  if (omp != nullptr) setenv("OMP_NUM_THREADS", saved_omp.c_str(), 1);
+
+  ASSERT_EQ(pinned.exit_code, 0) << pinned.output;
+  EXPECT_NE(pinned.output.find("train: 1 OpenMP thread (1 usable core, 0 actors on this host"),
+            std::string::npos)
+      << pinned.output;
+  ASSERT_EQ(told.exit_code, 0) << told.output;
+  EXPECT_NE(told.output.find("train: 2 OpenMP threads (set by threads=2; 1 usable core, so "
+                             "threads will share cores)"),
+            std::string::npos)
+      << told.output;
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  const int cores = CPU_COUNT(&saved);
+  const std::string expected = "train: " + std::to_string(cores) + " OpenMP thread" +
+                               (cores == 1 ? "" : "s") + " (" + std::to_string(cores) +
+                               " usable core";
+  EXPECT_NE(all.output.find(expected), std::string::npos) << all.output;
 }
 
 TEST(DfcCliTest, InspectPrintsEachCriticsReturnDistribution) {

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -25,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/cpu_cores.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
 
@@ -155,6 +157,14 @@ TEST(LaunchTest, OfflineToOnlineEndToEnd) {
   EXPECT_GE(c.at("limiter_inserts"), 600 - 16 - 2 * 64);
   EXPECT_LE(c.at("limiter_inserts"), 600 + 16 + 2 * 64);
   EXPECT_GE(c.at("limiter_samples"), (600 - 8) * 64);
+  // The learner chose its threads from this host's cores and the 2 actors and the replay the
+  // launcher started beside it, and said so (the launcher passes its own affinity mask on).
+  const dfc::ThreadChoice threads = dfc::ChooseLearnerThreads(
+      0, std::getenv("OMP_NUM_THREADS"), dfc::UsableCores(), {.actors = 2, .replay = true});
+  EXPECT_NE(Slurp(out + "/logs/learner.log").find("learner: " + threads.reason + "\n"),
+            std::string::npos)
+      << threads.reason << "\n"
+      << Slurp(out + "/logs/learner.log");
 }
 
 TEST(LaunchTest, AKilledActorIsRestartedAndNothingStalls) {
@@ -216,7 +226,8 @@ TEST(LaunchTest, AKilledReplayRestoresItsSnapshotAndSamplingResumes) {
 TEST(LaunchTest, AKilledLearnerResumesFromItsCheckpointWithNewerVersions) {
   dfc::testing::ScopedTempDir dir;
   const std::string out = dir.path() + "/run";
-  const pid_t pid = Launch(Job(out, UniqueDomain(), 1, 200, 1500), dir.path() + "/launch.log");
+  const pid_t pid = Launch(Job(out, UniqueDomain(), 1, 200, 1500, "--learner-threads 1"),
+                           dir.path() + "/launch.log");
   ASSERT_TRUE(WaitFor([&] { return fs::exists(out + "/checkpoints/ckpt-0000000400.pb"); }, 120));
   const long before = std::stol(Slurp(out + "/published_version"));
   const pid_t victim = FindProcess({"learner", "--out " + out});
@@ -225,7 +236,13 @@ TEST(LaunchTest, AKilledLearnerResumesFromItsCheckpointWithNewerVersions) {
   ASSERT_EQ(WaitExit(pid, 300), 0) << Slurp(dir.path() + "/launch.log");
   EXPECT_NE(Slurp(dir.path() + "/launch.log").find("learner was killed by signal 9; restarted"),
             std::string::npos);
-  EXPECT_NE(Slurp(out + "/logs/learner.log").find(", resumed"), std::string::npos);
+  const std::string learner_log = Slurp(out + "/logs/learner.log");
+  EXPECT_NE(learner_log.find(", resumed"), std::string::npos);
+  // --learner-threads wins over the rule, at the start and again on the resume.
+  const std::string told = "learner: 1 OpenMP thread (set by threads=1; ";
+  const auto first = learner_log.find(told);
+  ASSERT_NE(first, std::string::npos) << learner_log;
+  EXPECT_NE(learner_log.find(told, first + 1), std::string::npos) << learner_log;
   const long after = std::stol(Slurp(out + "/published_version"));
   EXPECT_GT(after, before);
   EXPECT_GE(after, 1700);

@@ -27,16 +27,21 @@ function(dfc_add_library name)
   dfc_target_defaults(${name})
 endfunction()
 
-# One line per test: dfc_test(common/nn/mlp_test.cc [DEPS extra libs]).
+# One line per test: dfc_test(common/nn/mlp_test.cc [DEPS extra libs] [LABELS slow]).
 # The test binary is named after the file (mlp_test) and registered with CTest through
-# gtest_discover_tests, so every TEST shows up by name in ctest's output.
+# gtest_discover_tests, so every TEST shows up by name in ctest's output. LABELS go on every test
+# the binary holds (`ctest -LE slow` leaves out the slow ones).
 function(dfc_test source)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;LABELS" ${ARGN})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE dfc_test_support ${ARG_DEPS} GTest::gtest_main GTest::gmock)
   dfc_target_defaults(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(labels "")
+  if(ARG_LABELS)
+    set(labels LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${labels})
 endfunction()
 
 # Fails the configure step if `target` reaches Cyclone DDS through its link graph: the learner's

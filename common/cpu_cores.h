@@ -1,17 +1,18 @@
 // UsableCores and ChooseLearnerThreads: how many OpenMP threads the learner's math gets, from the
 // cores this process may run on and the other dfc processes `dfc launch` started beside it.
 //
-// The rule (docs/running.md, "Threads"), in order:
+// The rule (docs/running.md, "Threads"), first that applies:
 //   1. the config's `threads` when > 0 (`--set threads=N`, `dfc launch --learner-threads N`): the
-//      user's number, even above the usable cores (then the log line says so);
-//   2. else OMP_NUM_THREADS when it is set to a positive number;
-//   3. else the usable cores less one core per kActorsPerReservedCore actors on this host (rounded
-//      up), and never fewer than 1: LearnerThreads below. The replay is not counted.
-// Why so few cores for the others: online, every actor is paced by the replay's rate limiter to
-// one transition per learner step (UTD 1), i.e. one 1-row policy forward and one env step
-// (~15 us) per learner step of several ms: the actors and the replay together kept ~X % of a
-// core busy in the main job (docs/running.md), while the learner's 2-thread step is 1.5-1.9x its
-// 1-thread one. Offline, the actors wait. A core is kept back only once many actors share it.
+//      user's number, even above the usable cores (the reason then says so);
+//   2. else OMP_NUM_THREADS when it is set to a positive number (its first level);
+//   3. else the usable cores less one core per whole group of kActorsPerReservedCore actors on
+//      this host, never fewer than 1 (LearnerThreads). The replay is not counted.
+// Why the actors count for so little: online, the replay's rate limiter paces them to one
+// transition per learner step (UTD 1: one env step and one 1-row policy forward, ~15 us, per
+// learner step of several ms), and offline they wait; in the main job each actor used ~1 % of a
+// core and the replay ~3 %, while the learner's 2-thread step is 1.5-1.9x its 1-thread one. So 2
+// actors on 2 cores leave the learner both cores; a core is kept back per 4 actors (their polling,
+// heavier envs, the evaluation bursts).
 //
 // Header-only (dfc_common's source list belongs to the nn core's build); no DDS, no state.
 // Thread-safety: every function is safe to call from any thread; UsableCores reads the calling
@@ -50,10 +51,9 @@ struct HostRoles {
 // How many actors on the host keep one core back from the learner (see the file comment).
 inline constexpr int kActorsPerReservedCore = 4;
 
-// Rule 3 alone: the usable cores less ceil(actors / kActorsPerReservedCore), at least 1.
+// Rule 3 alone: the usable cores less floor(actors / kActorsPerReservedCore), at least 1.
 inline int LearnerThreads(int usable_cores, const HostRoles& host) {
-  const int actors = std::max(0, host.actors);
-  const int reserved = (actors + kActorsPerReservedCore - 1) / kActorsPerReservedCore;
+  const int reserved = std::max(0, host.actors) / kActorsPerReservedCore;
   return std::max(1, std::max(1, usable_cores) - reserved);
 }
 

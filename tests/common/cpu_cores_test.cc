@@ -17,12 +17,17 @@ TEST(LearnerThreadsTest, AllUsableCoresWithoutActors) {
   EXPECT_EQ(LearnerThreads(16, {.actors = 0, .replay = true}), 16);  // the replay is not counted
 }
 
-TEST(LearnerThreadsTest, OneCoreKeptBackPerStartedGroupOfActors) {
-  EXPECT_EQ(LearnerThreads(16, {.actors = 1}), 15);
-  EXPECT_EQ(LearnerThreads(16, {.actors = kActorsPerReservedCore}), 15);
-  EXPECT_EQ(LearnerThreads(16, {.actors = kActorsPerReservedCore + 1}), 14);
-  EXPECT_EQ(LearnerThreads(16, {.actors = 8 * kActorsPerReservedCore}), 8);
-  EXPECT_EQ(LearnerThreads(2, {.actors = 2, .replay = true}), 1);
+TEST(LearnerThreadsTest, OneCoreKeptBackPerWholeGroupOfActors) {
+  static_assert(kActorsPerReservedCore == 4, "the cases below and docs/running.md say 4");
+  // The main job on this 2-core machine: 2 actors, rate-limited, leave the learner both cores.
+  EXPECT_EQ(LearnerThreads(2, {.actors = 2, .replay = true}), 2);
+  EXPECT_EQ(LearnerThreads(2, {.actors = 3}), 2);
+  EXPECT_EQ(LearnerThreads(2, {.actors = 4}), 1);
+  EXPECT_EQ(LearnerThreads(16, {.actors = 1}), 16);
+  EXPECT_EQ(LearnerThreads(16, {.actors = 8}), 14);
+  EXPECT_EQ(LearnerThreads(16, {.actors = 9}), 14);
+  EXPECT_EQ(LearnerThreads(16, {.actors = 32}), 8);
+  EXPECT_EQ(LearnerThreads(16, {.actors = 256}), 1);
 }
 
 TEST(LearnerThreadsTest, NeverFewerThanOneNorMoreThanTheUsableCores) {
@@ -41,14 +46,17 @@ TEST(LearnerThreadsTest, NeverFewerThanOneNorMoreThanTheUsableCores) {
 
 TEST(ChooseLearnerThreadsTest, TheRuleWhenNothingIsSet) {
   const ThreadChoice c = ChooseLearnerThreads(0, nullptr, 2, {.actors = 2, .replay = true});
-  EXPECT_EQ(c.threads, LearnerThreads(2, {.actors = 2, .replay = true}));
-  EXPECT_EQ(c.reason, "1 OpenMP thread (2 usable cores, 2 actors and the replay on this host; "
+  EXPECT_EQ(c.threads, 2);
+  EXPECT_EQ(c.reason, "2 OpenMP threads (2 usable cores, 2 actors and the replay on this host; "
                       "override with --set threads=N)");
+  EXPECT_EQ(ChooseLearnerThreads(0, nullptr, 2, {.actors = 4, .replay = true}).reason,
+            "1 OpenMP thread (2 usable cores, 4 actors and the replay on this host; override "
+            "with --set threads=N)");
   EXPECT_EQ(ChooseLearnerThreads(0, nullptr, 1, {}).reason,
             "1 OpenMP thread (1 usable core, 0 actors on this host; override with --set "
             "threads=N)");
-  EXPECT_EQ(ChooseLearnerThreads(0, nullptr, 8, {.actors = 1}).reason,
-            "7 OpenMP threads (8 usable cores, 1 actor on this host; override with --set "
+  EXPECT_EQ(ChooseLearnerThreads(0, nullptr, 8, {.actors = 5}).reason,
+            "7 OpenMP threads (8 usable cores, 5 actors on this host; override with --set "
             "threads=N)");
 }
 
@@ -69,7 +77,7 @@ TEST(ChooseLearnerThreadsTest, OmpNumThreadsWinsOverTheRuleOnlyWhenItIsAPositive
             "3 OpenMP threads (from OMP_NUM_THREADS; 2 usable cores; override with --set "
             "threads=N)");
   for (const char* bad : {"", "0", "-2", "two", "2x", " 2", "99999999999"}) {
-    EXPECT_EQ(ChooseLearnerThreads(0, bad, 8, {.actors = 1}).threads, 7) << "'" << bad << "'";
+    EXPECT_EQ(ChooseLearnerThreads(0, bad, 8, {.actors = 5}).threads, 7) << "'" << bad << "'";
   }
 }
 

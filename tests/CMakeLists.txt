@@ -1,5 +1,9 @@
 # Tests mirror the source tree: tests/common/nn/mlp_test.cc tests common/nn/mlp.{h,cc}.
-# A new test costs one line: dfc_test(path/to/x_test.cc [DEPS libs]).
+# A new test costs one line: dfc_test(path/to/x_test.cc [DEPS libs] [LABELS slow]).
+# `slow`: the binaries that train agents to a result or run whole multi-process jobs, whose time
+# grows with the host's load (ctest -j1 here, 2026-12-17: learning_test 29 s, launch_test 26 s,
+# offline_pointmaze_test 15 s, multihost_test 5 s of the suite's 114 s). `ctest -LE slow` is the
+# fast loop; plain `ctest` still runs everything.
 include(GoogleTest)
 
 # Linked into every test: the counting allocator (replaces malloc/new, counts only when asked)
@@ -53,7 +57,7 @@ dfc_test(learner/presets_test.cc DEPS dfc_learner)
 dfc_test(learner/losses_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/agents_test.cc DEPS dfc_learner)
-dfc_test(learner/agents/learning_test.cc DEPS dfc_learner)
+dfc_test(learner/agents/learning_test.cc DEPS dfc_learner LABELS slow)
 dfc_test(learner/agents/ablations_test.cc DEPS dfc_learner)
 
 # --- actor: environments, experts, policy, rollouts ---
@@ -61,7 +65,7 @@ dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/maze_collector_test.cc DEPS dfc_actor)
 dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
-dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner)
+dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner LABELS slow)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor)
 dfc_test(learner/learner_process_test.cc DEPS dfc_actor dfc_learner)
 
@@ -81,12 +85,12 @@ target_compile_definitions(bench_dds_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:
 add_dependencies(bench_dds_cli_test dfc)
 
 # Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
-dfc_test(integration/launch_test.cc)
+dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
 # The same over two network namespaces joined by a veth pair, with the cluster config (needs root
 # and iproute2; skips otherwise).
-dfc_test(integration/multihost_test.cc)
+dfc_test(integration/multihost_test.cc LABELS slow)
 target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)

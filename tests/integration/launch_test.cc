@@ -230,7 +230,9 @@ TEST(LaunchTest, AKilledLearnerResumesFromItsCheckpointWithNewerVersions) {
                            dir.path() + "/launch.log");
   ASSERT_TRUE(WaitFor([&] { return fs::exists(out + "/checkpoints/ckpt-0000000400.pb"); }, 120));
   const long before = std::stol(Slurp(out + "/published_version"));
-  const pid_t victim = FindProcess({"learner", "--out " + out});
+  // The role's own command line ("dfc learner --out RUN ..."), not the launcher's, which holds
+  // "--learner-threads" and "--out RUN" too.
+  const pid_t victim = FindProcess({" learner --out " + out + " "});
   ASSERT_GT(victim, 0);
   ASSERT_EQ(kill(victim, SIGKILL), 0);
   ASSERT_EQ(WaitExit(pid, 300), 0) << Slurp(dir.path() + "/launch.log");

@@ -163,7 +163,8 @@ int Run(LaunchFlags f) {
   for (const auto& s : f.config.sets) config_args.insert(config_args.end(), {"--set", s});
   // Last, so it wins over a --set threads=N before it.
   if (f.learner_threads > 0)
-    config_args.insert(config_args.end(), {"--set", "threads=" + std::to_string(f.learner_threads)});
+    config_args.insert(config_args.end(),
+                       {"--set", "threads=" + std::to_string(f.learner_threads)});
 
   Supervisor sup(SelfExe(), out + "/logs");
   const int batch = cfg->agent().batch_size();

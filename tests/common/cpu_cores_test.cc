@@ -37,7 +37,8 @@ TEST(LearnerThreadsTest, NeverFewerThanOneNorMoreThanTheUsableCores) {
       EXPECT_GE(t, 1) << cores << " cores, " << actors << " actors";
       EXPECT_LE(t, cores) << cores << " cores, " << actors << " actors";
       // More actors never give the learner more threads.
-      EXPECT_LE(LearnerThreads(cores, {.actors = actors + 1}), LearnerThreads(cores, {.actors = actors}));
+      EXPECT_LE(LearnerThreads(cores, {.actors = actors + 1}),
+                LearnerThreads(cores, {.actors = actors}));
     }
   }
   EXPECT_EQ(LearnerThreads(1, {.actors = 256, .replay = true}), 1);
@@ -47,8 +48,9 @@ TEST(LearnerThreadsTest, NeverFewerThanOneNorMoreThanTheUsableCores) {
 TEST(ChooseLearnerThreadsTest, TheRuleWhenNothingIsSet) {
   const ThreadChoice c = ChooseLearnerThreads(0, nullptr, 2, {.actors = 2, .replay = true});
   EXPECT_EQ(c.threads, 2);
-  EXPECT_EQ(c.reason, "2 OpenMP threads (2 usable cores, 2 actors and the replay on this host; "
-                      "override with --set threads=N)");
+  EXPECT_EQ(c.reason,
+            "2 OpenMP threads (2 usable cores, 2 actors and the replay on this host; "
+            "override with --set threads=N)");
   EXPECT_EQ(ChooseLearnerThreads(0, nullptr, 2, {.actors = 4, .replay = true}).reason,
             "1 OpenMP thread (2 usable cores, 4 actors and the replay on this host; override "
             "with --set threads=N)");
@@ -63,8 +65,9 @@ TEST(ChooseLearnerThreadsTest, TheRuleWhenNothingIsSet) {
 TEST(ChooseLearnerThreadsTest, TheConfigsThreadsWinsEvenAboveTheUsableCores) {
   const ThreadChoice c = ChooseLearnerThreads(4, "3", 2, {.actors = 2});
   EXPECT_EQ(c.threads, 4);
-  EXPECT_EQ(c.reason, "4 OpenMP threads (set by threads=4; 2 usable cores, so threads will share "
-                      "cores)");
+  EXPECT_EQ(c.reason,
+            "4 OpenMP threads (set by threads=4; 2 usable cores, so threads will share "
+            "cores)");
   const ThreadChoice one = ChooseLearnerThreads(1, nullptr, 16, {});
   EXPECT_EQ(one.threads, 1);
   EXPECT_EQ(one.reason, "1 OpenMP thread (set by threads=1; 16 usable cores)");

@@ -168,16 +168,26 @@ void PackABlock(const KernelSet& ks, const Problem& pr, int i0, int mc, int p0, 
         for (int r = rem; r < MR; ++r) d[r] = 0.0f;
       }
     }
-    return;
+  } else {
+    for (int ir = 0; ir < mc; ir += MR) {
+      const int rows = std::min(MR, mc - ir);
+      float* o = out + static_cast<std::size_t>(ir) * kc;
+      if (ks.pack_a_rows != nullptr) {
+        ks.pack_a_rows(pr.a + static_cast<std::ptrdiff_t>(i0 + ir) * pr.lda + p0, pr.lda, rows, kc,
+                       o);
+      } else {
+        PackAPanel<MR>(pr, i0 + ir, rows, p0, kc, o);
+      }
+    }
   }
-  for (int ir = 0; ir < mc; ir += MR) {
-    const int rows = std::min(MR, mc - ir);
-    float* o = out + static_cast<std::size_t>(ir) * kc;
-    if (ks.pack_a_rows != nullptr) {
-      ks.pack_a_rows(pr.a + static_cast<std::ptrdiff_t>(i0 + ir) * pr.lda + p0, pr.lda, rows, kc,
-                     o);
-    } else {
-      PackAPanel<MR>(pr, i0 + ir, rows, p0, kc, o);
+  if (ks.a_copies > 1) {
+    // Each value a_copies times, expanded in place from the end (a value's copies land at or
+    // past it, on values already read).
+    const std::size_t n = static_cast<std::size_t>((mc + MR - 1) / MR * MR) * kc;
+    const int copies = ks.a_copies;
+    for (std::size_t idx = n; idx-- > 0;) {
+      const float v = out[idx];
+      for (int c = copies - 1; c >= 0; --c) out[idx * copies + c] = v;
     }
   }
 }
@@ -227,12 +237,12 @@ struct Packers {
 };
 
 // The tile shapes of the three sets (gemm_avx512.cc 14 x 32, gemm_avx2.cc 6 x 16,
-// gemm_portable.cc 6 x 8).
+// gemm_portable.cc 5 x 8).
 Packers PackersFor(const KernelSet& ks) {
   if (ks.mr == 14 && ks.nr == 32) return {&PackABlock<14>, &PackBBlock<32>};
   if (ks.mr == 6 && ks.nr == 16) return {&PackABlock<6>, &PackBBlock<16>};
-  DFC_CHECK(ks.mr == 6 && ks.nr == 8) << "no packers for the " << ks.name << " tile";
-  return {&PackABlock<6>, &PackBBlock<8>};
+  DFC_CHECK(ks.mr == 5 && ks.nr == 8) << "no packers for the " << ks.name << " tile";
+  return {&PackABlock<5>, &PackBBlock<8>};
 }
 
 // Splits [0, units) into `parts` contiguous near-equal ranges; returns range `index`.
@@ -259,7 +269,8 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
   // Sized for the largest kc any k can give (ks.kc), not this k's: KcFor is not monotonic in k
   // (k = 250 gives one block of 250, k = 300 two of 150), so a shape-sized buffer would regrow
   // when a smaller batch follows a larger one.
-  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack,
+                                        static_cast<std::size_t>(mc_max) * ks.kc * ks.a_copies);
   int iteration = 0;
   for (int jc = col_begin; jc < col_end; jc += ks.nc) {
     const int nc = std::min(ks.nc, col_end - jc);
@@ -285,8 +296,8 @@ void PackedBody(const KernelSet& ks, const Packers& pk, const Problem& pr, int r
           const float* bp = b_pack + static_cast<std::size_t>(q) * kc * nr;
           const float* bias = first && pr.bias != nullptr ? pr.bias + j0 : nullptr;
           for (int ir = 0; ir < mc; ir += mr) {
-            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir),
-                     cols, pr.alpha, beta, bias,
+            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc * ks.a_copies, bp,
+                     std::min(mr, mc - ir), cols, pr.alpha, beta, bias,
                      pr.c + static_cast<std::ptrdiff_t>(ic + ir) * pr.ldc + j0, pr.ldc);
           }
         }
@@ -519,7 +530,8 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
   const int panels = (n + nr - 1) / nr;
   const int kc_max = KcFor(ks, k);
   const int mc_max = std::max(mr, ks.mc / mr * mr);
-  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
+  float* a_pack = ThreadBuffers::Ensure(t_buffers.a_pack,
+                                        static_cast<std::size_t>(mc_max) * ks.kc * ks.a_copies);
   // Same per-element order as PackedBody: k blocks in sequence, bias and beta with the first.
   for (int ic = 0; ic < m; ic += mc_max) {
     const int mc = std::min(mc_max, m - ic);
@@ -543,8 +555,8 @@ void SgemmPackedSerial(int m, int n, int k, const float* a, int lda, const float
             ks.micro_direct(kc, a + static_cast<std::ptrdiff_t>(ic + ir) * lda + pc, lda, bp,
                             std::min(mr, mc - ir), cols, 1.0f, beta_k, bias_q, ct, ldc);
           } else {
-            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc, bp, std::min(mr, mc - ir),
-                     cols, 1.0f, beta_k, bias_q, ct, ldc);
+            ks.micro(kc, a_pack + static_cast<std::size_t>(ir) * kc * ks.a_copies, bp,
+                     std::min(mr, mc - ir), cols, 1.0f, beta_k, bias_q, ct, ldc);
           }
         }
       }
@@ -581,7 +593,7 @@ void SgemmReserveSerial() {
   using namespace gemm_internal;
   const KernelSet& ks = ActiveKernels();
   const int mc_max = std::max(ks.mr, ks.mc / ks.mr * ks.mr);
-  ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc);
+  ThreadBuffers::Ensure(t_buffers.a_pack, static_cast<std::size_t>(mc_max) * ks.kc * ks.a_copies);
 }
 
 int SgemmRowUnit() { return gemm_internal::ActiveKernels().mr; }

@@ -76,7 +76,7 @@ int SgemmRowUnit();
 // this is a block's rows, sized so the block's activations stay in that set's target L2.
 int SgemmBlockPanels();
 
-// Which float micro-kernel Sgemm uses, e.g. "avx512 14x32", "avx2 6x16" or "portable 6x8", for
+// Which float micro-kernel Sgemm uses, e.g. "avx512 14x32", "avx2 6x16" or "portable 5x8", for
 // benchmark reports.
 std::string SgemmKernelName();
 

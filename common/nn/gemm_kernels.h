@@ -9,7 +9,7 @@ namespace dfc::nn::gemm_internal {
 
 // Packed layouts (what the packing routines in gemm.cc write and the micro-kernels read):
 //   A micro-panel: for each p in [0, kc), mr consecutive floats op(A)(i0 + r, p0 + p), r < mr,
-//                  rows past the matrix edge zero-filled;
+//                  rows past the matrix edge zero-filled (each a_copies times, KernelSet);
 //   B micro-panel: for each p in [0, kc), nr consecutive floats op(B)(p0 + p, j0 + j), j < nr,
 //                  columns past the matrix edge zero-filled.
 // The micro-kernel computes the rows x cols tile (rows <= mr, cols <= nr)
@@ -72,6 +72,10 @@ struct KernelSet {
   // Micro-tiles per row block of the fused MLP paths (fused_blocks.h; even, for the Strassen
   // path's tile pairs): the block's activations stay in L2 while each layer's kernel streams past.
   int fused_panels;
+  // Copies of each packed A value (1, or the vector lanes: the packed micro-kernel then loads a
+  // whole vector instead of broadcasting one float; the portable set's SSE2 baseline has no
+  // broadcast load, and its six broadcast shuffles per k step cost more than the wider panel).
+  int a_copies = 1;
 };
 
 // The three sets (each file compiled for its ISA; call only where CpuHasIsa says so).

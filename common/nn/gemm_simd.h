@@ -36,8 +36,9 @@ inline void StoreLanes(typename V::Reg acc, int count, typename V::Reg alpha, fl
 
 // R <= MR rows of the MR x (NV kLanes) tile. kDirect: A read in place, row r at a + r * lda
 // (SgemmPackedSerial's row blocks, already in L2: two base pointers keep the addressing in
-// registers); else a packed micro-panel of stride MR.
-template <class V, int MR, int NV, int R, bool kDirect>
+// registers); else a packed micro-panel of stride MR, each value kCopies times (kCopies ==
+// kLanes: a vector load instead of a broadcast; KernelSet::a_copies).
+template <class V, int MR, int NV, int R, bool kDirect, int kCopies = 1>
 void MicroT(int kc, const float* a, long lda, const float* b, int cols, float alpha, float beta,
             const float* bias, float* c, int ldc) {
   using Reg = typename V::Reg;
@@ -61,17 +62,19 @@ void MicroT(int kc, const float* a, long lda, const float* b, int cols, float al
     for (int v = 0; v < NV; ++v) bv[v] = V::Load(b + v * V::kLanes);
 #pragma GCC unroll 16
     for (int r = 0; r < R; ++r) {
-      float value;
+      Reg av;
       if constexpr (kDirect) {
-        value = (r < kHalf ? a + r * lda : a_half + (r - kHalf) * lda)[p];
+        av = V::Set1((r < kHalf ? a + r * lda : a_half + (r - kHalf) * lda)[p]);
+      } else if constexpr (kCopies == V::kLanes) {
+        av = V::Load(a + r * V::kLanes);
       } else {
-        value = a[r];
+        static_assert(kCopies == 1, "A values packed once or once per lane");
+        av = V::Set1(a[r]);
       }
-      const Reg av = V::Set1(value);
 #pragma GCC unroll 4
       for (int v = 0; v < NV; ++v) acc[v][r] = V::Fmadd(av, bv[v], acc[v][r]);
     }
-    if constexpr (!kDirect) a += MR;
+    if constexpr (!kDirect) a += MR * kCopies;
     b += kNr;
   }
   const Reg valpha = V::Set1(alpha);
@@ -88,10 +91,10 @@ void MicroT(int kc, const float* a, long lda, const float* b, int cols, float al
   }
 }
 
-template <class V, int MR, int NV, int R>
+template <class V, int MR, int NV, int R, int kCopies>
 void MicroPacked(int kc, const float* a, const float* b, int cols, float alpha, float beta,
                  const float* bias, float* c, int ldc) {
-  MicroT<V, MR, NV, R, false>(kc, a, 0, b, cols, alpha, beta, bias, c, ldc);
+  MicroT<V, MR, NV, R, false, kCopies>(kc, a, 0, b, cols, alpha, beta, bias, c, ldc);
 }
 
 template <class V, int MR, int NV, int R>
@@ -102,27 +105,27 @@ void MicroDirectRows(int kc, const float* a, long lda, const float* b, int cols,
 
 // Function tables by tile height (index R, 1..MR), as static members of a class template (not
 // std::array, whose member functions all ISAs would instantiate under one symbol).
-template <class V, int MR, int NV, class Seq>
+template <class V, int MR, int NV, int kCopies, class Seq>
 struct MicroTables;
-template <class V, int MR, int NV, int... R>
-struct MicroTables<V, MR, NV, std::integer_sequence<int, R...>> {
+template <class V, int MR, int NV, int kCopies, int... R>
+struct MicroTables<V, MR, NV, kCopies, std::integer_sequence<int, R...>> {
   using PackedFn = void (*)(int, const float*, const float*, int, float, float, const float*,
                             float*, int);
   using DirectFn = void (*)(int, const float*, long, const float*, int, float, float, const float*,
                             float*, int);
-  static constexpr PackedFn kPacked[] = {nullptr, &MicroPacked<V, MR, NV, R + 1>...};
+  static constexpr PackedFn kPacked[] = {nullptr, &MicroPacked<V, MR, NV, R + 1, kCopies>...};
   static constexpr DirectFn kDirect[] = {nullptr, &MicroDirectRows<V, MR, NV, R + 1>...};
 };
-template <class V, int MR, int NV>
-using MicroTablesFor = MicroTables<V, MR, NV, std::make_integer_sequence<int, MR>>;
+template <class V, int MR, int NV, int kCopies = 1>
+using MicroTablesFor = MicroTables<V, MR, NV, kCopies, std::make_integer_sequence<int, MR>>;
 
-template <class V, int MR, int NV>
+template <class V, int MR, int NV, int kCopies = 1>
 void Micro(int kc, const float* a, const float* b, int rows, int cols, float alpha, float beta,
            const float* bias, float* c, int ldc) {
   if (rows == MR) {
-    MicroPacked<V, MR, NV, MR>(kc, a, b, cols, alpha, beta, bias, c, ldc);
+    MicroPacked<V, MR, NV, MR, kCopies>(kc, a, b, cols, alpha, beta, bias, c, ldc);
   } else {
-    MicroTablesFor<V, MR, NV>::kPacked[rows](kc, a, b, cols, alpha, beta, bias, c, ldc);
+    MicroTablesFor<V, MR, NV, kCopies>::kPacked[rows](kc, a, b, cols, alpha, beta, bias, c, ldc);
   }
 }
 

@@ -16,9 +16,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Release by default)" FORCE)
 endif()
 
-option(DFC_NATIVE "Compile everything for this machine's CPU (-march=native): the binary then runs only \
-on CPUs like it. OFF (the default) gives one binary for every x86-64 host, whose kernel sets (avx512, \
-avx2, portable: common/nn/isa.h) are chosen at run time." OFF)
+# No -march=native option: the build is for x86-64's baseline and the kernel sets (avx512, avx2,
+# portable; common/nn/isa.h) are chosen at run time. A -march=native build measured the same as
+# this one on the paper-size steps (within 1-3 %, this VM's noise), and its binary dies with
+# SIGILL on an older CPU of a mixed cluster.
 option(DFC_BUILD_TESTS "Build the GoogleTest suite and the Google Benchmark binaries" ON)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -1,6 +1,6 @@
 # Helpers shared by every folder's CMakeLists.txt.
 
-# Warnings and CPU flags every dfc target gets.
+# Warnings and flags every dfc target gets.
 function(dfc_target_defaults target)
   get_target_property(type ${target} TYPE)
   if(type STREQUAL "INTERFACE_LIBRARY")
@@ -13,9 +13,6 @@ function(dfc_target_defaults target)
   # -fno-math-errno: dfc never reads errno after a math call, and with it GCC keeps sqrt inside
   # vectorised loops (Adam's update was scalar vsqrtss without it: ~10 % of an FQL step).
   target_compile_options(${target} PRIVATE -fno-math-errno)
-  if(DFC_NATIVE)
-    target_compile_options(${target} PRIVATE -march=native)
-  endif()
 endfunction()
 
 # dfc_isa_sources(target avx512|avx2 file...): adds a kernel set's files to target, compiled with
@@ -29,7 +26,7 @@ function(dfc_isa_sources target isa)
   if(isa STREQUAL "avx512")
     set(flags "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx2;-mfma")
   elseif(isa STREQUAL "avx2")
-    set(flags "-mavx2;-mfma;-mno-avx512f")
+    set(flags "-mavx2;-mfma")
   else()
     message(FATAL_ERROR "dfc_isa_sources: unknown ISA ${isa}")
   endif()

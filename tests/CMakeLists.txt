@@ -109,7 +109,7 @@ add_subdirectory(bench)
 # The default (portable) build holds AVX / AVX-512 code only inside the dispatched kernel sets
 # (common/nn/isa.h): the binary runs on any x86-64 host. The probe, an -mavx2 function with a
 # baseline name, must be refused, so the check can fail.
-if(NOT DFC_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   add_test(NAME IsaCheck.DfcHasNoAvxOutsideTheKernelSets
            COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/isa_check.sh $<TARGET_FILE:dfc>)
   add_executable(isa_check_probe deploy/isa_check_probe.cc)

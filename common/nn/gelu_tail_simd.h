@@ -436,4 +436,17 @@ void LayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
   }
 }
 
+// The set's passes, for TailKernelsFor (gelu_tail.h).
+template <class V>
+const TailKernels& KernelsOf(bool strassen_pays) {
+  static const TailKernels kKernels{
+      .rows = &Rows<V>,
+      .layer_rows = &LayerRows<V>,
+      .layer_back_rows = &LayerBackRows<V>,
+      .strassen_rows = &StrassenRows<V>,
+      .strassen_pays = strassen_pays,
+  };
+  return kKernels;
+}
+
 }  // namespace dfc::nn::gelu_tail_internal::simd_tail

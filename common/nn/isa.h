@@ -2,8 +2,8 @@
 // implementation of every fast path (GEMM micro-kernels, the fused GELU / LayerNorm passes, the
 // return ODE's element-wise passes, the FMA peak): `avx512` (AVX-512F/DQ/BW/VL + FMA), `avx2` (AVX2
 // + FMA3) and `portable` (any CPU and compiler: GCC / Clang vector extensions, SSE2 on x86-64's
-// baseline, NEON on ARM). The binary is built for x86-64's baseline (DFC_NATIVE=OFF, the default);
-// the avx2 and avx512 files alone are compiled with their ISA's flags, and nothing calls into them
+// baseline, NEON on ARM). The binary is built for x86-64's baseline; the avx2 and avx512 files
+// alone are compiled with their ISA's flags, and nothing calls into them
 // before the CPU has been checked here.
 //
 // Choice: the environment variable DFC_KERNELS=auto|avx512|avx2|portable, read at the first call

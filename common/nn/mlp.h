@@ -59,9 +59,10 @@ enum class GradMode { kAccumulate, kInputOnly };
 // Infer and Forward always use the classical kernel.
 enum class MatmulAlgorithm { kClassic, kStrassen };
 
-// Whether IntegrateEuler's Strassen path takes a float network of this spec on this CPU: AVX-512,
-// at least two hidden layers of one width that StrassenPays for, LayerNorm, and a scalar output
-// (DFC's return field at the paper's size).
+// Whether IntegrateEuler's Strassen path takes a float network of this spec on the active kernel
+// set (one where it was measured to pay: StrassenTailAvailable): at least two hidden layers of one
+// width that StrassenPays for, LayerNorm, and a scalar output (DFC's return field at the paper's
+// size).
 bool StrassenEulerApplies(const MlpSpec& spec);
 
 template <typename T>

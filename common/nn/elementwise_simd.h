@@ -42,7 +42,7 @@ float QuantileHuberRow(const float* t, int m, float zi, float tau, float kappa, 
 
 template <class V>
 const ElementwiseKernels& Kernels() {
-  static const ElementwiseKernels kKernels{&AdamUpdate<V>, &QuantileHuberRow<V>};
+  static constexpr ElementwiseKernels kKernels{&AdamUpdate<V>, &QuantileHuberRow<V>};
   return kKernels;
 }
 

@@ -8,6 +8,6 @@
 
 namespace dfc::nn::gelu_tail_internal {
 
-const TailKernels& Avx2Tail() { return simd_tail::KernelsOf<simd::Avx2>(/*strassen_pays=*/true); }
+const TailKernels& Avx2Tail() { return simd_tail::KernelsOf<simd::Avx2, /*kStrassenPays=*/true>(); }
 
 }  // namespace dfc::nn::gelu_tail_internal

@@ -8,7 +8,7 @@
 namespace dfc::nn::gelu_tail_internal {
 
 const TailKernels& Avx512Tail() {
-  return simd_tail::KernelsOf<simd::Avx512>(/*strassen_pays=*/true);
+  return simd_tail::KernelsOf<simd::Avx512, /*kStrassenPays=*/true>();
 }
 
 }  // namespace dfc::nn::gelu_tail_internal

@@ -8,7 +8,7 @@
 namespace dfc::nn::gelu_tail_internal {
 
 const TailKernels& PortableTail() {
-  return simd_tail::KernelsOf<simd::Portable>(/*strassen_pays=*/true);
+  return simd_tail::KernelsOf<simd::Portable, /*kStrassenPays=*/true>();
 }
 
 }  // namespace dfc::nn::gelu_tail_internal

@@ -436,15 +436,16 @@ void LayerBackRows(int n, int width, float* g, const GeluLayerNormGrad& in) {
   }
 }
 
-// The set's passes, for TailKernelsFor (gelu_tail.h).
-template <class V>
-const TailKernels& KernelsOf(bool strassen_pays) {
-  static const TailKernels kKernels{
+// The set's passes, for TailKernelsFor (gelu_tail.h): a constant table, so asking for a set's
+// table runs none of its code.
+template <class V, bool kStrassenPays>
+const TailKernels& KernelsOf() {
+  static constexpr TailKernels kKernels{
       .rows = &Rows<V>,
       .layer_rows = &LayerRows<V>,
       .layer_back_rows = &LayerBackRows<V>,
       .strassen_rows = &StrassenRows<V>,
-      .strassen_pays = strassen_pays,
+      .strassen_pays = kStrassenPays,
   };
   return kKernels;
 }

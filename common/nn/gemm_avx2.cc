@@ -21,7 +21,7 @@ using V = simd::Avx2;
 
 const KernelSet& Kernels() {
   using namespace simd_kernels;
-  static const KernelSet kSet{
+  static constexpr KernelSet kSet{
       .name = "avx2 6x16",
       .mr = kMr,
       .nr = kNr,

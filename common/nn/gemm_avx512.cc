@@ -86,7 +86,7 @@ void PackBCols(const float* b, int ldb, int cols, int kc, float* out) {
 // loads per cycle), and 28 independent chains cover the 4-cycle FMA latency 3.5 times over.
 const KernelSet& Kernels() {
   using namespace simd_kernels;
-  static const KernelSet kSet{
+  static constexpr KernelSet kSet{
       .name = "avx512 14x32",
       .mr = kMr,
       .nr = kNr,

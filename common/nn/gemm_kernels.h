@@ -78,7 +78,9 @@ struct KernelSet {
   int a_copies = 1;
 };
 
-// The three sets (each file compiled for its ISA; call only where CpuHasIsa says so).
+// The three sets (each file compiled for its ISA). Their tables are constexpr, so asking for one
+// runs none of its ISA's code (gemm.cc keeps a copy of each); call its kernels only where
+// CpuHasIsa says so.
 const KernelSet& Avx512Kernels();
 const KernelSet& Avx2Kernels();
 const KernelSet& PortableKernels();

@@ -5,10 +5,10 @@
 // The 5x8 tile: 10 four-lane accumulators, 2 for the B row and temporaries for the products, in
 // SSE2's 16 registers (a 6x8 tile with A copies spilled an accumulator: 24-26 GFLOP/s against
 // 36-38 for 5x8 on Zen 5; 6x8 broadcasting A, 34-37; 4x12 and 8x8 slower; Eigen's SSE2 GEMM in
-// the same runs ~41). Without FMA each step is a multiply and an add. Packing is the driver's, with each A value stored four times
-// (a_copies): SSE2 has no broadcast load, and a broadcast is a load and a shuffle; with the copies
-// the packed kernel's A operands are plain aligned loads (the direct kernel, reading A in place,
-// still broadcasts).
+// the same runs ~41). Without FMA each step is a multiply and an add. Packing is the driver's, with
+// each A value stored four times (a_copies): SSE2 has no broadcast load, and a broadcast is a load
+// and a shuffle; with the copies the packed kernel's A operands are plain aligned loads (the direct
+// kernel, reading A in place, still broadcasts).
 #include "common/nn/gemm_kernels.h"
 #include "common/nn/gemm_simd.h"
 #include "common/nn/simd_portable.h"
@@ -23,7 +23,7 @@ using V = simd::Portable;
 
 const KernelSet& Kernels() {
   using namespace simd_kernels;
-  static const KernelSet kSet{
+  static constexpr KernelSet kSet{
       .name = "portable 5x8",
       .mr = kMr,
       .nr = kNr,

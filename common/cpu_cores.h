@@ -14,7 +14,7 @@
 // actors on 2 cores leave the learner both cores; a core is kept back per 4 actors (their polling,
 // heavier envs, the evaluation bursts).
 //
-// Header-only (dfc_common's source list belongs to the nn core's build); no DDS, no state.
+// Header-only; no DDS, no state.
 // Thread-safety: every function is safe to call from any thread; UsableCores reads the calling
 // thread's affinity mask (sched_getaffinity(0)), which a new process inherits from the thread
 // that forked it.

@@ -3,9 +3,10 @@
 //   gelu(x)  = 0.5 x (1 + tanh(u)),  u = sqrt(2/pi) (x + 0.044715 x^3)
 //   gelu'(x) = 0.5 (1 + t) + 0.5 x (1 - t^2) sqrt(2/pi) (1 + 3 * 0.044715 x^2),  t = tanh(u)
 //
-// Row kernels over contiguous arrays. The float path is vectorised through Eigen's packet tanh
-// (AVX-512 where compiled for it); the forward computes the derivative in the same pass, so the
-// backward is one multiply and never re-evaluates tanh. Stateless and thread-safe.
+// Row kernels over contiguous arrays, through Eigen's packet tanh: the double (reference) path's
+// GELU; float networks go through gelu_tail.h's passes of the active kernel set instead. The
+// forward computes the derivative in the same pass, so the backward is one multiply and never
+// re-evaluates tanh. Stateless and thread-safe.
 #pragma once
 
 #include <Eigen/Core>

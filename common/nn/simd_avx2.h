@@ -30,7 +30,14 @@ struct Avx2 {
   static Reg Add(Reg a, Reg b) { return _mm256_add_ps(a, b); }
   static Reg Sub(Reg a, Reg b) { return _mm256_sub_ps(a, b); }
   static Reg Mul(Reg a, Reg b) { return _mm256_mul_ps(a, b); }
-  static Reg Div(Reg a, Reg b) { return _mm256_div_ps(a, b); }
+  // a / b as a times the reciprocal refined by one Newton step (~23 bits, within 2 ulp of the
+  // division): vdivps holds its pipe for several cycles per vector, and GELU divides once or twice
+  // per value. b near FLT_MAX gives 0 (rcpps makes no denormals), gelu's limit; NaN stays NaN.
+  static Reg Div(Reg a, Reg b) {
+    const Reg x0 = _mm256_rcp_ps(b);
+    const Reg x1 = _mm256_fmadd_ps(x0, _mm256_fnmadd_ps(b, x0, _mm256_set1_ps(1.0f)), x0);
+    return _mm256_mul_ps(a, x1);
+  }
   static Reg Fmadd(Reg a, Reg b, Reg c) { return _mm256_fmadd_ps(a, b, c); }
   static Reg Fnmadd(Reg a, Reg b, Reg c) { return _mm256_fnmadd_ps(a, b, c); }
   static float ReduceAdd(Reg v) {  // a fixed tree: (lo + hi) halves, then pairs

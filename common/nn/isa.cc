@@ -76,21 +76,28 @@ bool ResolveKernelIsa(std::string_view value, KernelIsa best, KernelIsa* isa, st
   return false;
 }
 
-std::string CheckKernelsEnvironment() {
+namespace {
+
+// DFC_KERNELS resolved on this CPU (ResolveKernelIsa's contract).
+bool ResolveEnvironment(KernelIsa* isa, std::string* error) {
   const char* value = std::getenv("DFC_KERNELS");
+  return ResolveKernelIsa(value != nullptr ? value : "", BestCpuIsa(), isa, error);
+}
+
+}  // namespace
+
+std::string CheckKernelsEnvironment() {
   KernelIsa isa;
   std::string error;
-  if (ResolveKernelIsa(value != nullptr ? value : "", BestCpuIsa(), &isa, &error)) return "";
-  return error;
+  return ResolveEnvironment(&isa, &error) ? "" : error;
 }
 
 KernelIsa ActiveIsa() {
   int active = g_active.load(std::memory_order_relaxed);
   if (active >= 0) return static_cast<KernelIsa>(active);
-  const char* value = std::getenv("DFC_KERNELS");
   KernelIsa isa;
   std::string error;
-  if (!ResolveKernelIsa(value != nullptr ? value : "", BestCpuIsa(), &isa, &error)) {
+  if (!ResolveEnvironment(&isa, &error)) {
     std::fprintf(stderr, "dfc: %s\n", error.c_str());
     std::exit(2);
   }

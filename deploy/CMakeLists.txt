@@ -22,6 +22,7 @@ add_executable(dfc
   status_board.cc
   stop_signal.cc
   supervisor.cc
+  trace_cmd.cc
   train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -20,6 +20,7 @@
 #include "deploy/plot_cmd.h"
 #include "deploy/report_cmd.h"
 #include "deploy/role_cmds.h"
+#include "deploy/trace_cmd.h"
 #include "deploy/train_cmd.h"
 
 int main(int argc, char** argv) {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddDatasetCommands(app);
   dfc::deploy::AddTrainCommand(app);
   dfc::deploy::AddInspectCommand(app);
+  dfc::deploy::AddTraceCommand(app);
   dfc::deploy::AddEvalCommand(app);
   dfc::deploy::AddRoleCommands(app);
   dfc::deploy::AddLaunchCommand(app);

@@ -22,6 +22,7 @@ dfc_add_library(dfc_learner
     losses.cc
     learner_process.cc
     policy_export.cc
+    step_trace.cc
   DEPS
     dfc_common
     dfc_replay

@@ -170,6 +170,15 @@ std::vector<std::pair<std::string, std::int64_t*>> DcAgent<T>::Counters() {
 }
 
 template <typename T>
+void DcAgent<T>::AppendTrace(TraceParts<T>& out) {
+  const int B = o_.batch_size;
+  out.nets.push_back({"main_critic", &main_, &main_adam_, &main_target_});
+  actor_.AppendTrace(out);
+  out.draws.push_back(BufferDraw("xi_tilde", xi_tilde_.data(), {B, M_}));
+  out.draws.push_back(BufferDraw("xi", xi_.data(), {B, M_}));
+}
+
+template <typename T>
 double DcAgent<T>::MacsPerStep() const {
   // Per step: next action (B one-step rows); the target's forward over its rows; the main critic
   // forward + backward (3x) and the actor's Q term (forward + input-only backward, 2x) over its

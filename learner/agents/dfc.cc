@@ -230,6 +230,17 @@ std::vector<std::pair<std::string, std::int64_t*>> DfcAgent<T>::Counters() {
 }
 
 template <typename T>
+void DfcAgent<T>::AppendTrace(TraceParts<T>& out) {
+  const int B = o_.batch_size, w = o_.obs_dim + o_.action_dim + 2;
+  out.nets.push_back({"flow_critic", &flow_, &flow_adam_, &flow_target_});
+  out.nets.push_back({"main_critic", &main_, &main_adam_, nullptr});
+  actor_.AppendTrace(out);
+  out.draws.push_back(BufferDraw("xi_tilde", xi_tilde_.data(), {B, M_}));
+  out.draws.push_back(ColumnDraw("fm_tau", fm_input_.data(), BM_, w, w - 1, {B, M_}));
+  out.draws.push_back(BufferDraw("xi", xi_.data(), {B, M_}));
+}
+
+template <typename T>
 double DfcAgent<T>::MacsPerStep() const {
   // Per step: next action (B one-step rows); the target ODE, K forwards over B*M rows; flow
   // matching forward + backward over B*M rows (3x); the main critic forward + backward (3x) and the

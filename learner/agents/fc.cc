@@ -191,6 +191,17 @@ std::vector<std::pair<std::string, std::int64_t*>> FcAgent<T>::Counters() {
 }
 
 template <typename T>
+void FcAgent<T>::AppendTrace(TraceParts<T>& out) {
+  const int B = o_.batch_size, w = o_.obs_dim + o_.action_dim + 2;
+  out.nets.push_back({"flow_critic", &flow_, &flow_adam_, &flow_target_});
+  actor_.AppendTrace(out);
+  out.draws.push_back(BufferDraw("xi_tilde", xi_tilde_.data(), {B, M_}));
+  out.draws.push_back(ColumnDraw("fm_tau", fm_input_.data(), BM_, w, w - 1, {B, M_}));
+  // The actor's ODE start x_0: the z column of its first Euler step's input rows.
+  out.draws.push_back(ColumnDraw("actor_x0", pi_inputs_[0].data(), BM_, w, w - 2, {B, M_}));
+}
+
+template <typename T>
 double FcAgent<T>::MacsPerStep() const {
   // Per step: next action (B one-step rows); the target ODE, K forwards over B*M rows; flow
   // matching forward + backward (3x) over B*M rows; the actor's ODE, K forwards + K input-only

@@ -29,6 +29,7 @@
 #include "common/nn/mlp.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/flow_actor.h"
+#include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
@@ -45,6 +46,8 @@ class FcAgent {
   std::vector<std::pair<std::string, std::int64_t*>> Counters();
   Rng& rng() { return rng_; }
   double MacsPerStep() const;
+  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
+  void AppendTrace(TraceParts<T>& out);
 
   // The phases of TrainStep, public for the finite-difference tests and benchmarks. Each computes
   // its loss and leaves the gradients in its networks' grad buffers without updating anything.

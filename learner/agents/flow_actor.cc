@@ -164,6 +164,17 @@ void FlowActor<T>::AppendCounters(std::vector<std::pair<std::string, std::int64_
 }
 
 template <typename T>
+void FlowActor<T>::AppendTrace(TraceParts<T>& out) {
+  const int s = o_.obs_dim, a = o_.action_dim;
+  out.nets.push_back({"bc_flow", &bc_flow_, &bc_adam_, nullptr});
+  out.nets.push_back({"one_step", &one_step_, &one_step_adam_, nullptr});
+  out.draws.push_back(ColumnsDraw("next_eps", act_input_.data(), batch_, s + a, s, a));
+  out.draws.push_back(BufferDraw("bc_x0", x0_.data(), {batch_, a}));
+  out.draws.push_back(ColumnDraw("bc_t", bc_input_.data(), batch_, s + a + 1, s + a, {batch_}));
+  out.draws.push_back(ColumnsDraw("distill_eps", pi_input_.data(), batch_, s + a, s, a));
+}
+
+template <typename T>
 double FlowActor<T>::MacsPerStep() const {
   const double b = batch_;
   // BC flow fwd+bwd (3x), K-step ODE forwards, one-step policy fwd+bwd (3x).

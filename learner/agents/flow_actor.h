@@ -26,6 +26,7 @@
 #include "common/nn/mlp.h"
 #include "common/rng.h"
 #include "learner/agents/agent.h"
+#include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
@@ -55,6 +56,9 @@ class FlowActor {
 
   void AppendState(std::vector<StateTensorT<T>>& out);
   void AppendCounters(std::vector<std::pair<std::string, std::int64_t*>>& out);
+  // bc_flow and one_step, and the draws of the last step: next_eps (the last Act of a full
+  // batch), bc_x0, bc_t, distill_eps (tests/reference/README.md).
+  void AppendTrace(TraceParts<T>& out);
   double MacsPerStep() const;
   double OneStepMacsPerRow() const { return one_step_.MacsPerRow(); }
   nn::Mlp<T>& one_step() { return one_step_; }

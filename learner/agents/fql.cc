@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <thread>
 
 #include "common/nn/polyak.h"
@@ -192,6 +193,14 @@ std::vector<std::pair<std::string, std::int64_t*>> FqlAgent<T>::Counters() {
   }
   actor_.AppendCounters(out);
   return out;
+}
+
+template <typename T>
+void FqlAgent<T>::AppendTrace(TraceParts<T>& out) {
+  for (int k = 0; k < o_.num_critics; ++k) {
+    out.nets.push_back({"critic" + std::to_string(k), &critics_[k], &critic_adams_[k], &targets_[k]});
+  }
+  actor_.AppendTrace(out);
 }
 
 template <typename T>

@@ -15,6 +15,7 @@
 #include "common/nn/mlp.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/flow_actor.h"
+#include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
@@ -31,6 +32,8 @@ class FqlAgent {
   std::vector<std::pair<std::string, std::int64_t*>> Counters();
   Rng& rng() { return rng_; }
   double MacsPerStep() const;
+  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
+  void AppendTrace(TraceParts<T>& out);
 
   // Every loss and gradient of a step from the current parameters, without updating them
   // (TrainStep = this + the Adam steps + Polyak). Public for the finite-difference tests.

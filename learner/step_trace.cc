@@ -1,0 +1,217 @@
+#include "learner/step_trace.h"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "common/rng.h"
+#include "learner/agent_options.h"
+#include "learner/agents/dc.h"
+#include "learner/agents/dfc.h"
+#include "learner/agents/fc.h"
+#include "learner/agents/fql.h"
+#include "learner/agents/trace_parts.h"
+#include "learner/config.h"
+#include "replay/datasets/npz.h"
+
+namespace dfc::learner {
+namespace {
+
+using Arrays = std::vector<std::pair<std::string, replay::NpyArray>>;
+
+template <typename T>
+replay::NpyArray Npy(const T* data, std::vector<std::int64_t> shape) {
+  std::int64_t n = 1;
+  for (std::int64_t s : shape) n *= s;
+  if constexpr (std::is_same_v<T, float>) {
+    return replay::MakeNpyF32(std::vector<float>(data, data + n), std::move(shape));
+  } else {
+    return replay::MakeNpyF64(std::vector<double>(data, data + n), std::move(shape));
+  }
+}
+
+// One parameter block of an Mlp: its trace name, offset in the flat buffer and shape.
+struct Block {
+  std::string name;
+  std::size_t offset;
+  std::vector<std::int64_t> shape;
+};
+
+template <typename T>
+std::vector<Block> Blocks(const nn::Mlp<T>& net) {
+  std::vector<Block> out;
+  const nn::MlpSpec& spec = net.spec();
+  for (int l = 0; l < static_cast<int>(spec.hidden.size()); ++l) {
+    const auto& lin = net.hidden_linear(l);
+    const std::string h = "h" + std::to_string(l) + "/";
+    out.push_back({h + "kernel", lin.w, {lin.in, lin.out}});
+    out.push_back({h + "bias", lin.b, {lin.out}});
+    if (spec.layer_norm) {
+      out.push_back({h + "ln_scale", net.ln_scale_offset(l), {lin.out}});
+      out.push_back({h + "ln_bias", net.ln_bias_offset(l), {lin.out}});
+    }
+  }
+  const auto& lin = net.output_linear();
+  out.push_back({"out/kernel", lin.w, {lin.in, lin.out}});
+  out.push_back({"out/bias", lin.b, {lin.out}});
+  return out;
+}
+
+// Every block of a flat buffer laid out as `net`'s parameters, as "<prefix>/<net>/<block>".
+template <typename T>
+void PutBlocks(Arrays& out, const std::string& prefix, const std::string& name,
+               const nn::Mlp<T>& net, const T* flat) {
+  for (const Block& b : Blocks(net)) {
+    out.emplace_back(prefix + "/" + name + "/" + b.name, Npy(flat + b.offset, b.shape));
+  }
+}
+
+template <typename T>
+void PutNetsBefore(Arrays& out, const std::vector<TraceNet<T>>& nets) {
+  for (const TraceNet<T>& n : nets) {
+    PutBlocks(out, "before", n.name, *n.net, n.net->params().data());
+    PutBlocks(out, "adam_m", n.name, *n.net, n.adam->first_moment().data());
+    PutBlocks(out, "adam_v", n.name, *n.net, n.adam->second_moment().data());
+    out.emplace_back("adam_step/" + n.name, replay::MakeNpyI64({n.adam->step()}, {}));
+    if (n.target != nullptr) {
+      PutBlocks(out, "before", n.name + "_target", *n.target, n.target->params().data());
+    }
+  }
+}
+
+template <typename T>
+void PutNetsAfter(Arrays& out, const std::vector<TraceNet<T>>& nets) {
+  for (const TraceNet<T>& n : nets) {
+    PutBlocks(out, "grad", n.name, *n.net, n.net->grads().data());
+    PutBlocks(out, "after", n.name, *n.net, n.net->params().data());
+    if (n.target != nullptr) {
+      PutBlocks(out, "after", n.name + "_target", *n.target, n.target->params().data());
+    }
+  }
+}
+
+std::string Bool(bool b) { return b ? "true" : "false"; }
+
+std::string MetaJson(const AgentConfig& a, const AgentOptions& o, const StepTraceOptions& t) {
+  std::ostringstream j;
+  j.precision(17);
+  j << "{\"agent\": \"" << o.agent << "\", \"dtype\": \""
+    << (t.double_precision ? "float64" : "float32") << "\", \"obs_dim\": " << o.obs_dim
+    << ", \"action_dim\": " << o.action_dim << ", \"hidden\": [";
+  for (std::size_t i = 0; i < o.hidden.size(); ++i) j << (i ? ", " : "") << o.hidden[i];
+  const nn::AdamOptions adam;
+  j << "], \"actor_layer_norm\": " << Bool(o.actor_layer_norm)
+    << ", \"critic_layer_norm\": " << Bool(o.critic_layer_norm) << ", \"discount\": " << o.discount
+    << ", \"target_tau\": " << o.target_tau << ", \"alpha\": " << o.alpha
+    << ", \"flow_steps\": " << o.flow_steps << ", \"q_agg\": \"" << a.q_agg()
+    << "\", \"num_critics\": " << o.num_critics
+    << ", \"normalize_q_loss\": " << Bool(o.normalize_q_loss) << ", \"actor_lr\": " << o.actor_lr
+    << ", \"critic_lr\": " << o.critic_lr << ", \"flow_critic_lr\": " << o.flow_critic_lr
+    << ", \"num_return_samples\": " << o.num_return_samples << ", \"main_critic\": \""
+    << a.main_critic() << "\", \"huber_kappa\": " << o.huber_kappa
+    << ", \"tau_per_sample\": " << Bool(o.tau_per_sample) << ", \"batch_size\": " << o.batch_size
+    << ", \"adam_b1\": " << adam.beta1 << ", \"adam_b2\": " << adam.beta2
+    << ", \"adam_eps\": " << adam.eps << ", \"layer_norm_eps\": 1e-06"
+    << ", \"warm_steps\": " << t.warm_steps << "}";
+  return j.str();
+}
+
+// A random batch in the agents' layout (see WriteStepTrace).
+template <typename T>
+struct RandomBatch {
+  std::vector<T> obs, actions, rewards, next_obs, masks;
+
+  RandomBatch(int rows, int s, int a, Rng& rng)
+      : obs(rows * s), actions(rows * a), rewards(rows), next_obs(rows * s), masks(rows) {
+    for (T& v : obs) v = static_cast<T>(rng.Normal());
+    for (T& v : actions) v = static_cast<T>(rng.Uniform(-0.95, 0.95));
+    for (T& v : rewards) v = static_cast<T>(rng.Normal());
+    for (T& v : next_obs) v = static_cast<T>(rng.Normal());
+    for (T& v : masks) v = rng.UniformDouble() < 0.25 ? T(0) : T(1);
+  }
+  BatchView<T> View() const {
+    return {static_cast<int>(rewards.size()), obs.data(), actions.data(), rewards.data(),
+            next_obs.data(), masks.data()};
+  }
+};
+
+template <typename T, typename Impl>
+Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::string& path,
+                 std::string* summary) {
+  const AgentOptions o = AgentOptionsFromConfig(config, t.obs_dim, t.action_dim);
+  auto agent = std::make_unique<Impl>(o);
+  Rng batch_rng(t.batch_seed);
+  StepMetrics metrics;
+  for (int i = 0; i < t.warm_steps; ++i) {
+    const RandomBatch<T> warm(o.batch_size, o.obs_dim, o.action_dim, batch_rng);
+    if (Status s = agent->TrainStep(warm.View(), metrics); !s.ok()) {
+      return Status::Error("warm-up step " + std::to_string(i + 1) + ": " + s.message());
+    }
+  }
+  const RandomBatch<T> batch(o.batch_size, o.obs_dim, o.action_dim, batch_rng);
+  TraceParts<T> before;
+  agent->AppendTrace(before);
+  Arrays arrays;
+  const std::string meta = MetaJson(config.agent(), o, t);
+  arrays.emplace_back("meta_json",
+                      replay::NpyArray{"|u1", {static_cast<std::int64_t>(meta.size())},
+                                       std::vector<char>(meta.begin(), meta.end())});
+  const std::int64_t B = o.batch_size, S = o.obs_dim, A = o.action_dim;
+  arrays.emplace_back("batch/observations", Npy(batch.obs.data(), {B, S}));
+  arrays.emplace_back("batch/actions", Npy(batch.actions.data(), {B, A}));
+  arrays.emplace_back("batch/rewards", Npy(batch.rewards.data(), {B}));
+  arrays.emplace_back("batch/next_observations", Npy(batch.next_obs.data(), {B, S}));
+  arrays.emplace_back("batch/masks", Npy(batch.masks.data(), {B}));
+  PutNetsBefore(arrays, before.nets);
+
+  if (Status s = agent->TrainStep(batch.View(), metrics); !s.ok()) {
+    return Status::Error("traced step: " + s.message());
+  }
+  TraceParts<T> after;
+  agent->AppendTrace(after);
+  PutNetsAfter(arrays, after.nets);
+  for (const TraceDraw<T>& d : after.draws) {
+    arrays.emplace_back("draw/" + d.name, Npy(d.values.data(), d.shape));
+  }
+  for (const auto& [name, value] : metrics) {
+    arrays.emplace_back(std::string("loss/") + name, replay::MakeNpyF64({value}, {}));
+  }
+  DFC_RETURN_IF_ERROR(replay::WriteNpz(path, arrays, /*compress=*/false));
+  if (summary != nullptr) {
+    *summary = o.agent + " (" + config.agent().main_critic() + ", " +
+               (t.double_precision ? "double" : "float") + ") step " +
+               std::to_string(t.warm_steps + 1) + ": " + std::to_string(arrays.size()) +
+               " arrays in " + path;
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+Status TraceTyped(const RunConfig& config, const StepTraceOptions& t, const std::string& path,
+                  std::string* summary) {
+  const std::string& agent = config.agent().agent();
+  if (agent == "fql") return TraceWith<T, FqlAgent<T>>(config, t, path, summary);
+  if (agent == "dfc") return TraceWith<T, DfcAgent<T>>(config, t, path, summary);
+  if (agent == "fc") return TraceWith<T, FcAgent<T>>(config, t, path, summary);
+  if (agent == "dc") return TraceWith<T, DcAgent<T>>(config, t, path, summary);
+  return Status::Error("unknown agent '" + agent + "'; available: fql, dfc, fc, dc");
+}
+
+}  // namespace
+
+Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,
+                      const std::string& path, std::string* summary) {
+  DFC_RETURN_IF_ERROR(Validate(config));
+  if (options.obs_dim <= 0 || options.action_dim <= 0) {
+    return Status::Error("trace: --obs-dim and --action-dim must be positive");
+  }
+  if (options.warm_steps < 0) return Status::Error("trace: --warm-steps must be 0 or more");
+  return options.double_precision ? TraceTyped<double>(config, options, path, summary)
+                                  : TraceTyped<float>(config, options, path, summary);
+}
+
+}  // namespace dfc::learner

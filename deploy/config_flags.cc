@@ -29,8 +29,15 @@ StatusOr<learner::RunConfig> BuildRunConfig(const ConfigFlags& f, const std::str
       if (!loaded.ok()) return loaded.status();
       cfg = *loaded;
     }
-    for (const auto& p : f.presets) DFC_RETURN_IF_ERROR(learner::ApplyPreset(&cfg, p));
+    // The agent first: a task preset's q_agg depends on it (learner/presets.h). A --set that
+    // names the agent wins over --agent, as it would after the presets.
     if (!f.agent.empty()) cfg.mutable_agent()->set_agent(f.agent);
+    if (!f.presets.empty()) {
+      learner::RunConfig scratch = cfg;
+      for (const auto& a : f.sets) DFC_RETURN_IF_ERROR(learner::ApplyOverride(&scratch, a));
+      cfg.mutable_agent()->set_agent(scratch.agent().agent());
+    }
+    for (const auto& p : f.presets) DFC_RETURN_IF_ERROR(learner::ApplyPreset(&cfg, p));
     if (!f.dataset.empty()) cfg.set_dataset(f.dataset);
     if (!f.env.empty()) cfg.set_env(f.env);
   }

@@ -25,6 +25,8 @@
 #include "deploy/dds_flags.h"
 #include "deploy/stop_signal.h"
 #include "deploy/supervisor.h"
+#include "learner/agent_options.h"
+#include "learner/o2o.h"
 #include "replay/datasets/npz_dataset.h"
 
 namespace dfc::deploy {
@@ -34,12 +36,12 @@ struct LaunchFlags {
   ConfigFlags config;
   DdsFlags dds;
   int actors = 2;
-  std::int64_t offline_steps = 10000;
-  std::int64_t online_steps = 10000;
+  std::int64_t offline_steps = -1;  // < 0: the config's o2o_offline_steps
+  std::int64_t online_steps = -1;   // < 0: the config's online_steps
   std::string out;
   std::string roles = "replay,learner,actors";
   int actor_id_base = 0;
-  double noise = -1;  // < 0: the config's exploration_noise
+  double noise = -1;  // < 0: the config's (learner::ExplorationNoise)
   double snapshot_every_s = 30;
   int prefetch = 4;
   std::int64_t publish_every = 100;
@@ -138,6 +140,7 @@ int Run(LaunchFlags f) {
   if (!cfg.ok()) return Fail(cfg.status().message(), 2);
   if (cfg->env().empty()) return Fail("give --env NAME", 2);
   const std::string env = cfg->env();
+  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
   std::error_code ec;
   fs::create_directories(out + "/logs", ec);
   if (ec) return Fail("cannot create " + out + "/logs: " + ec.message());
@@ -185,9 +188,9 @@ int Run(LaunchFlags f) {
                                      "--out",
                                      out,
                                      "--offline-steps",
-                                     std::to_string(f.offline_steps),
+                                     std::to_string(plan.offline_steps),
                                      "--online-steps",
-                                     std::to_string(f.online_steps),
+                                     std::to_string(plan.online_steps),
                                      "--prefetch",
                                      std::to_string(f.prefetch),
                                      "--publish-every",
@@ -201,7 +204,12 @@ int Run(LaunchFlags f) {
     if (Status s = sup.Start(learner); !s.ok()) return Fail(s.message());
   }
   if (Has(f.roles, "actors")) {
-    const double noise = f.noise >= 0 ? f.noise : cfg->agent().exploration_noise();
+    const double noise = f.noise >= 0 ? f.noise : learner::ExplorationNoise(cfg->agent());
+    std::fprintf(stderr, "launch: actors explore with Gaussian noise std %g (%s)\n", noise,
+                 f.noise >= 0 ? "--noise"
+                              : (cfg->agent().exploration_noise() >= 0
+                                     ? "config exploration_noise"
+                                     : ("the default for " + cfg->agent().agent()).c_str()));
     for (int i = 0; i < f.actors; ++i) {
       const int id = f.actor_id_base + i;
       ChildSpec a{
@@ -220,11 +228,12 @@ int Run(LaunchFlags f) {
   const bool learner_here = Has(f.roles, "learner");
   if (learner_here) {
     std::fprintf(stderr,
-                 "launch: %s on %s, %lld offline + %lld online steps, %d actor(s); run in %s\n"
+                 "launch: %s on %s, %d actor(s); run in %s\n"
+                 "launch: %s\n"
                  "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
-                 cfg->agent().agent().c_str(), env.c_str(), static_cast<long long>(f.offline_steps),
-                 static_cast<long long>(f.online_steps), Has(f.roles, "actors") ? f.actors : 0,
-                 out.c_str(), out.c_str(), f.dds.domain, f.dds.tag.c_str());
+                 cfg->agent().agent().c_str(), env.c_str(), Has(f.roles, "actors") ? f.actors : 0,
+                 out.c_str(), plan.Describe().c_str(), out.c_str(), f.dds.domain,
+                 f.dds.tag.c_str());
   } else {
     const std::string ids = Has(f.roles, "actors") && f.actors > 0
                                 ? " (actor ids " + std::to_string(f.actor_id_base) + ".." +
@@ -269,7 +278,7 @@ int Run(LaunchFlags f) {
           char b[160];
           // The total is known only where the learner was started with this launcher's flags.
           const std::string total =
-              learner_here ? "/" + std::to_string(f.offline_steps + f.online_steps) : "";
+              learner_here ? "/" + std::to_string(plan.offline_steps + plan.online_steps) : "";
           std::snprintf(b, sizeof(b), " learner %lld%s (%s, %.0f steps/s)",
                         static_cast<long long>(s.steps), total.c_str(),
                         Metric(s, "online") > 0.5 ? "online" : "offline", Metric(s, "steps_per_s"));
@@ -340,11 +349,12 @@ void AddLaunchCommand(CLI::App& app) {
   cmd->add_option("--actors", f->actors, "Actor processes")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
-  cmd->add_option("--offline-steps", f->offline_steps, "Gradient steps on the offline data")
-      ->capture_default_str();
+  cmd->add_option("--offline-steps", f->offline_steps,
+                  "Gradient steps on the offline data (default: the config's o2o_offline_steps, "
+                  "FQL's 1M, or the task preset's)");
   cmd->add_option("--online-steps", f->online_steps,
-                  "Gradient steps online (one per collected transition)")
-      ->capture_default_str();
+                  "Gradient steps online, one per collected transition (default: the config's "
+                  "online_steps, FQL's 1M)");
   cmd->add_option("--out", f->out, "Run directory")->required();
   cmd->add_option("--roles", f->roles,
                   "Roles started here, comma-separated: replay, learner, actors")
@@ -353,8 +363,8 @@ void AddLaunchCommand(CLI::App& app) {
                   "First actor id (multi-host: give each host its own range)")
       ->capture_default_str();
   cmd->add_option("--noise", f->noise,
-                  "Exploration noise std while collecting (default: the config's "
-                  "agent.exploration_noise)");
+                  "Exploration noise std while collecting, never in evaluations (default: the "
+                  "config's agent.exploration_noise; -1 there = 0 for fql, 0.3 for dfc, fc, dc)");
   cmd->add_option("--snapshot-every", f->snapshot_every_s, "Seconds between replay snapshots")
       ->capture_default_str();
   cmd->add_option("--prefetch", f->prefetch, "Sample batches in flight to the learner (1..8)")

@@ -16,7 +16,9 @@
 #include "deploy/config_flags.h"
 #include "deploy/dds_flags.h"
 #include "deploy/stop_signal.h"
+#include "learner/agent_options.h"
 #include "learner/learner_process.h"
+#include "learner/o2o.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
 
@@ -142,8 +144,8 @@ int RunActor(ActorFlags f) {
 struct LearnerFlags {
   DdsFlags dds;
   ConfigFlags config;
-  std::int64_t offline_steps = 0;
-  std::int64_t online_steps = 0;
+  std::int64_t offline_steps = -1;  // < 0: the config's o2o_offline_steps
+  std::int64_t online_steps = -1;   // < 0: the config's online_steps
   int prefetch = 4;
   std::int64_t publish_every = 100;
   std::string out;
@@ -167,12 +169,14 @@ int RunLearner(const LearnerFlags& f) {
   std::fprintf(stderr, "learner: %s\n", threads.reason.c_str());
   auto bus = MakeBus(f.dds);
   if (!bus.ok()) return Fail("learner", bus.status().message());
+  // An offline-to-online run: FQL's one alpha for both phases (learner/o2o.h).
+  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
   learner::LearnerProcessOptions o;
-  o.config = *cfg;
+  o.config = plan.online_steps > 0 ? learner::O2oRunConfig(*cfg) : *cfg;
   o.obs_dim = task->obs_dim;
   o.action_dim = task->action_dim;
-  o.offline_steps = f.offline_steps;
-  o.online_steps = f.online_steps;
+  o.offline_steps = plan.offline_steps;
+  o.online_steps = plan.online_steps;
   o.prefetch = f.prefetch;
   o.publish_every = f.publish_every;
   o.out = f.out;
@@ -181,10 +185,8 @@ int RunLearner(const LearnerFlags& f) {
   o.pid = getpid();
   auto l = learner::LearnerProcess::Make(o, **bus);
   if (!l.ok()) return Fail("learner", l.status().message(), 2);
-  std::fprintf(stderr, "learner: %s on %s, %lld offline + %lld online steps%s\n",
-               cfg->agent().agent().c_str(), cfg->env().c_str(),
-               static_cast<long long>(o.offline_steps), static_cast<long long>(o.online_steps),
-               o.resume ? ", resumed" : "");
+  std::fprintf(stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(),
+               cfg->env().c_str(), plan.Describe().c_str(), o.resume ? ", resumed" : "");
   if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
   std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
                static_cast<long long>((*l)->step()), f.out.c_str());
@@ -224,7 +226,7 @@ void AddRoleCommands(CLI::App& app) {
   replay_cmd->callback([r] { throw CLI::RuntimeError(RunReplay(*r)); });
 
   auto a = std::make_shared<ActorFlags>();
-  a->options.exploration_noise = 0.3;
+  a->options.exploration_noise = learner::kDfcExplorationNoise;
   CLI::App* actor_cmd = app.add_subcommand(
       "actor", "One actor of a distributed run: env rollouts with the newest one-step policy");
   AddDdsFlags(*actor_cmd, a->dds);
@@ -236,7 +238,8 @@ void AddRoleCommands(CLI::App& app) {
       ->capture_default_str();
   actor_cmd
       ->add_option("--noise", a->options.exploration_noise,
-                   "Exploration noise std added to actions while collecting (DFC: 0.3)")
+                   "Exploration noise std added to actions while collecting, never in "
+                   "evaluations (DFC: 0.3; FQL: 0; dfc launch sets it from the agent's config)")
       ->capture_default_str();
   actor_cmd->add_option("--batch-rows", a->options.batch_rows, "Transitions per message")
       ->check(CLI::Range(1, 4096))
@@ -253,12 +256,12 @@ void AddRoleCommands(CLI::App& app) {
       "learner", "The learner of a distributed run: offline then online training over DDS");
   AddDdsFlags(*learner_cmd, l->dds);
   AddConfigFlags(*learner_cmd, l->config);
-  learner_cmd->add_option("--offline-steps", l->offline_steps, "Gradient steps on offline data")
-      ->capture_default_str();
-  learner_cmd
-      ->add_option("--online-steps", l->online_steps,
-                   "Gradient steps online, one per collected transition")
-      ->capture_default_str();
+  learner_cmd->add_option("--offline-steps", l->offline_steps,
+                          "Gradient steps on offline data (default: the config's "
+                          "o2o_offline_steps)");
+  learner_cmd->add_option("--online-steps", l->online_steps,
+                          "Gradient steps online, one per collected transition (default: the "
+                          "config's online_steps)");
   learner_cmd->add_option("--prefetch", l->prefetch, "Sample batches kept in flight (1..8)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();

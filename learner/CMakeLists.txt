@@ -20,6 +20,7 @@ dfc_add_library(dfc_learner
     agents/fql.cc
     agents/make_agent.cc
     losses.cc
+    o2o.cc
     learner_process.cc
     policy_export.cc
     step_trace.cc

@@ -33,4 +33,9 @@ AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int ac
   return o;
 }
 
+double ExplorationNoise(const AgentConfig& agent) {
+  if (agent.exploration_noise() >= 0) return agent.exploration_noise();
+  return agent.agent() == "fql" ? 0.0 : kDfcExplorationNoise;
+}
+
 }  // namespace dfc::learner

@@ -9,4 +9,12 @@ namespace dfc::learner {
 
 AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int action_dim);
 
+// The std delta of the Gaussian noise actors add while collecting online: agent.exploration_noise
+// when it is >= 0, else the agent's default, 0 for fql and 0.3 (the DFC table's delta) for dfc,
+// fc and dc (learner/config.proto).
+double ExplorationNoise(const AgentConfig& agent);
+
+// The default above, by agent name.
+inline constexpr double kDfcExplorationNoise = 0.3;
+
 }  // namespace dfc::learner

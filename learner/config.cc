@@ -537,6 +537,12 @@ Status Validate(const RunConfig& cfg) {
   DFC_RETURN_IF_ERROR(NonNegative("agent.alpha", a.alpha()));
   DFC_RETURN_IF_ERROR(Positive("agent.flow_steps", a.flow_steps()));
   DFC_RETURN_IF_ERROR(OneOf("agent.q_agg", a.q_agg(), {"mean", "min"}));
+  if (a.q_agg() == "min" && a.agent() != "fql") {
+    return Status::Error("agent.q_agg = min with agent " + a.agent() +
+                         ": q_agg is FQL's aggregation over its critic ensemble, and " + a.agent() +
+                         " has a single critic, so there is no minimum to take; set q_agg=mean "
+                         "(the task presets already do for " + a.agent() + "), or agent=fql");
+  }
   DFC_RETURN_IF_ERROR(Positive("agent.num_critics", a.num_critics()));
   for (const auto& [field, v] :
        std::vector<std::pair<std::string, double>>{{"agent.actor_lr", a.actor_lr()},
@@ -551,10 +557,18 @@ Status Validate(const RunConfig& cfg) {
   DFC_RETURN_IF_ERROR(
       OneOf("agent.return_ode_matmul", a.return_ode_matmul(), {"strassen", "classic"}));
   DFC_RETURN_IF_ERROR(Finite("agent.exploration_noise", a.exploration_noise()));
-  DFC_RETURN_IF_ERROR(NonNegative("agent.exploration_noise", a.exploration_noise()));
+  if (a.exploration_noise() < 0 && a.exploration_noise() != -1) {
+    return Status::Error("agent.exploration_noise = " + Show(a.exploration_noise()) +
+                         ": must be >= 0 (the noise std), or -1 for the agent's default (0 for "
+                         "fql, 0.3 for dfc, fc and dc)");
+  }
   DFC_RETURN_IF_ERROR(Positive("agent.batch_size", a.batch_size()));
 
   DFC_RETURN_IF_ERROR(Positive("steps", cfg.steps()));
+  DFC_RETURN_IF_ERROR(NonNegative("o2o_offline_steps", cfg.o2o_offline_steps()));
+  DFC_RETURN_IF_ERROR(NonNegative("online_steps", cfg.online_steps()));
+  DFC_RETURN_IF_ERROR(Finite("o2o_alpha", cfg.o2o_alpha()));
+  DFC_RETURN_IF_ERROR(NonNegative("o2o_alpha", cfg.o2o_alpha()));
   DFC_RETURN_IF_ERROR(NonNegative("threads", cfg.threads()));
   DFC_RETURN_IF_ERROR(NonNegative("log_every", cfg.log_every()));
   DFC_RETURN_IF_ERROR(NonNegative("checkpoint_every", cfg.checkpoint_every()));

@@ -7,11 +7,16 @@ namespace {
 
 constexpr std::int64_t kOgbenchSteps = 1000000;  // FQL / DFC default
 constexpr std::int64_t kD4rlSteps = 500000;      // offline D4RL (FQL README, DFC table)
+// FQL's offline-to-online protocol, every task: 1M offline steps (D4RL too), then 1M online.
+constexpr std::int64_t kO2oOfflineSteps = 1000000;
+constexpr std::int64_t kO2oOnlineSteps = 1000000;
 
 const char kOgbenchNote[] =
     "DFC paper's per-environment table (FQL's alpha), applying to all 5 tasks of the "
     "environment; q_agg and discount from FQL's README flags.";
 const char kO2oKeeps[] = " FQL's offline-to-online runs keep the offline alpha.";
+const char kQaggSingle[] =
+    " q_agg min is FQL's (its two-critic ensemble); dfc, fc and dc have one critic and get mean.";
 const char kO2oNone[] =
     " FQL publishes no offline-to-online alpha for it; the offline alpha is used (reading A17).";
 const char kPointmazeNote[] =
@@ -20,17 +25,18 @@ const char kPointmazeNote[] =
 const char kD4rlAntmazeNote[] =
     "DFC paper's table (FQL's alpha); rewards are shifted r - 1 by the loader. 500K offline steps "
     "for offline D4RL; FQL's offline-to-online D4RL runs use 1M offline steps instead "
-    "(--set steps=1000000) and keep the offline alpha.";
+    "(o2o_offline_steps, which dfc launch uses) and keep the offline alpha.";
 const char kAdroitNote[] =
     "DFC paper's table (FQL's alpha), q_agg min from FQL's README. 500K offline steps for offline "
-    "D4RL; FQL's offline-to-online D4RL runs use 1M offline steps instead (--set steps=1000000).";
+    "D4RL; FQL's offline-to-online D4RL runs use 1M offline steps instead (o2o_offline_steps, "
+    "which dfc launch uses).";
 
 std::vector<TaskPreset> MakeTaskPresets() {
   std::vector<TaskPreset> rows;
   auto ogbench = [&](const std::string& env, double alpha, double discount, const char* q_agg,
                      std::optional<double> online_alpha, const std::string& o2o_note) {
     rows.push_back(TaskPreset{"ogbench/" + env, alpha, discount, q_agg, kOgbenchSteps, online_alpha,
-                              kOgbenchNote + o2o_note});
+                              kO2oOfflineSteps, kO2oOnlineSteps, kOgbenchNote + o2o_note});
   };
   ogbench("antmaze-large-navigate", 10, 0.99, "min", std::nullopt, kO2oNone);
   ogbench("antmaze-giant-navigate", 10, 0.995, "min", std::nullopt, kO2oNone);
@@ -44,12 +50,14 @@ std::vector<TaskPreset> MakeTaskPresets() {
   ogbench("puzzle-4x4-play", 1000, 0.99, "mean", std::nullopt, kO2oKeeps);
   for (const char* size : {"medium", "large", "giant", "teleport"}) {
     rows.push_back(TaskPreset{"ogbench/pointmaze-" + std::string(size) + "-navigate", 10, 0.99,
-                              "mean", kOgbenchSteps, std::nullopt, kPointmazeNote});
+                              "mean", kOgbenchSteps, std::nullopt, kO2oOfflineSteps,
+                              kO2oOnlineSteps, kPointmazeNote});
   }
 
   auto d4rl = [&](const std::string& task, double alpha, const char* q_agg,
                   std::optional<double> online_alpha, const char* note) {
-    rows.push_back(TaskPreset{"d4rl/" + task, alpha, 0.99, q_agg, kD4rlSteps, online_alpha, note});
+    rows.push_back(TaskPreset{"d4rl/" + task, alpha, 0.99, q_agg, kD4rlSteps, online_alpha,
+                              kO2oOfflineSteps, kO2oOnlineSteps, note});
   };
   d4rl("antmaze-umaze-v2", 10, "mean", std::nullopt, kD4rlAntmazeNote);
   d4rl("antmaze-umaze-diverse-v2", 10, "mean", std::nullopt, kD4rlAntmazeNote);
@@ -157,8 +165,12 @@ Status ApplyPreset(RunConfig* cfg, const std::string& name) {
     AgentConfig* a = cfg->mutable_agent();
     a->set_alpha(p->alpha);
     a->set_discount(p->discount);
-    a->set_q_agg(p->q_agg);
+    // FQL's ensemble aggregation; the single-critic agents have no ensemble (config.proto).
+    a->set_q_agg(a->agent() == "fql" ? p->q_agg : "mean");
     cfg->set_steps(p->steps);
+    cfg->set_o2o_offline_steps(p->o2o_offline_steps);
+    cfg->set_online_steps(p->online_steps);
+    cfg->set_o2o_alpha(p->online_alpha.value_or(0));
     AppendProvenance(cfg, name);
     return Status::Ok();
   }
@@ -178,10 +190,13 @@ Status ApplyPreset(RunConfig* cfg, const std::string& name) {
 std::string DescribePreset(const std::string& name) {
   if (const TaskPreset* p = FindTaskPreset(name)) {
     std::string text = p->name + ": alpha " + Num(p->alpha) + ", discount " + Num(p->discount) +
-                       ", q_agg " + p->q_agg + ", " + std::to_string(p->steps) +
-                       " offline steps; offline-to-online alpha " +
-                       Num(p->online_alpha.value_or(p->alpha)) +
-                       (p->online_alpha ? " (FQL README)" : "") + ". " + p->note;
+                       ", q_agg " + p->q_agg + " (fql; mean for dfc, fc, dc), " +
+                       std::to_string(p->steps) + " offline steps; offline-to-online: " +
+                       std::to_string(p->o2o_offline_steps) + " offline + " +
+                       std::to_string(p->online_steps) + " online steps, alpha " +
+                       Num(p->online_alpha.value_or(p->alpha)) + " in both phases" +
+                       (p->online_alpha ? " (FQL README)" : "") + ". " + p->note +
+                       (p->q_agg == "min" ? kQaggSingle : "");
     return text;
   }
   if (const ScalePreset* p = FindScalePreset(name)) {
@@ -192,16 +207,6 @@ std::string DescribePreset(const std::string& name) {
            ", batch_size " + std::to_string(p->batch_size) + ". " + p->note;
   }
   return "";
-}
-
-StatusOr<double> OnlineAlpha(const std::string& name) {
-  if (const TaskPreset* p = FindTaskPreset(name)) return p->online_alpha.value_or(p->alpha);
-  if (FindScalePreset(name) != nullptr) {
-    return Status::Error("preset \"" + name +
-                         "\" is a compute scale and has no alpha; name a task preset "
-                         "(ogbench/<env> or d4rl/<task>)");
-  }
-  return UnknownPreset(name);
 }
 
 }  // namespace dfc::learner

@@ -4,7 +4,12 @@
 // Two kinds, which compose in the order applied (`--preset ogbench/antmaze-large-navigate
 // --preset cpu-small`):
 //   - task presets ("ogbench/<env>", "d4rl/<task>") set exactly agent.alpha, agent.discount,
-//     agent.q_agg and steps: the values the paper varies per task. Never widths or sample sizes.
+//     agent.q_agg, steps, and the offline-to-online run's o2o_offline_steps, online_steps and
+//     o2o_alpha: the values the paper and FQL vary per task. Never widths or sample sizes.
+//     agent.q_agg is FQL's ensemble aggregation: it is set to the table's value for fql and to
+//     mean for the single-critic agents (dfc, fc, dc), so the preset reads the agent the config
+//     names when it is applied (deploy/config_flags.cc applies --agent and any --set agent=...
+//     first, so the order of the flags does not matter).
 //   - scale presets ("paper", "cpu-small") set exactly agent.hidden_dims, agent.num_return_samples,
 //     agent.flow_steps and agent.batch_size: how much compute a step costs. Never alpha, discount,
 //     q_agg or steps, so a scale never silently changes the task's hyperparameters.
@@ -30,10 +35,13 @@ struct TaskPreset {
   double alpha;        // offline distillation weight (FQL convention, see config.proto)
   double discount;     // gamma
   std::string q_agg;   // FQL's ensemble aggregation in the target: "mean" | "min"
-  std::int64_t steps;  // offline gradient steps
-  // Alpha for the offline-to-online phase where FQL's README published one that differs from
-  // the offline alpha; empty = keep the offline alpha (reading A17).
+  std::int64_t steps;  // offline gradient steps of an offline run
+  // Alpha of an offline-to-online run (both phases) where FQL's README published one that differs
+  // from the offline alpha; empty = keep the offline alpha (reading A17).
   std::optional<double> online_alpha;
+  // An offline-to-online run's phases: FQL's 1M offline (D4RL too) and 1M online steps.
+  std::int64_t o2o_offline_steps;
+  std::int64_t online_steps;
   std::string note;  // source and caveats, shown by DescribePreset
 };
 
@@ -60,9 +68,5 @@ Status ApplyPreset(RunConfig* cfg, const std::string& name);
 
 // One paragraph: the values the preset sets, their source and caveats; empty for an unknown name.
 std::string DescribePreset(const std::string& name);
-
-// The alpha for the online phase of task preset `name`: FQL's published O2O value, else the
-// offline alpha. Errors for a scale preset or an unknown name.
-StatusOr<double> OnlineAlpha(const std::string& name);
 
 }  // namespace dfc::learner

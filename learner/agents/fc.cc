@@ -120,11 +120,19 @@ double FcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
     const T* v = flow_.Forward(input, rows, pi_ws_[k]);
     for (long r = 0; r < BM_; ++r) x_[r] += dt * v[r];
   }
-  double q_pi = 0;
-  for (long r = 0; r < BM_; ++r) q_pi += x_[r] / BM_;
-  // Backward: the loss's Q term is -mean_{b, j} x_K, so the adjoint starts at -1 / (B M). The
-  // flow critic is frozen here (input gradients only); its grads keep the flow-matching phase's.
-  std::fill_n(adjoint_.data(), BM_, T(-1) / static_cast<T>(BM_));
+  double q_pi = 0, q_abs = 0;
+  for (int b = 0; b < B; ++b) {
+    double q_b = 0;
+    for (int j = 0; j < M_; ++j) q_b += x_[static_cast<long>(b) * M_ + j] / M_;
+    q_pi += q_b / B;
+    q_abs += std::abs(q_b) / B;
+  }
+  // normalize_q_loss: FQL's lam = stop_grad(1 / mean_b |Q_b|) on the flow-sample mean Q_b.
+  const double q_scale = o_.normalize_q_loss ? 1.0 / std::max(q_abs, 1e-6) : 1.0;
+  // Backward: the loss's Q term is -lam mean_{b, j} x_K, so the adjoint starts at -lam / (B M).
+  // The flow critic is frozen here (input gradients only); its grads keep the flow-matching
+  // phase's.
+  std::fill_n(adjoint_.data(), BM_, static_cast<T>(-q_scale) / static_cast<T>(BM_));
   std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0));
   for (int k = K - 1; k >= 0; --k) {
     flow_.Backward(adjoint_.data(), pi_ws_[k], dv_dinput_.data(), nn::GradMode::kInputOnly);
@@ -142,7 +150,7 @@ double FcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
   metrics.emplace_back("bc_flow_loss", bc_loss);
   metrics.emplace_back("distill_loss", distill);
   metrics.emplace_back("q_pi_mean", q_pi);
-  return bc_loss + o_.alpha * distill - q_pi;
+  return bc_loss + o_.alpha * distill - q_scale * q_pi;
 }
 
 template <typename T>

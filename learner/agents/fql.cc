@@ -85,11 +85,12 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
     // gradients, so it may come before the critic loss.
     PutCondition(batch.observations, a_pi, B, 1, s, a, s + a, pi_sa_.data());
     std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
+    std::fill_n(q_pi_.data(), B, T(0.0));
     for (int k = 0; k < o_.num_critics; ++k) {
       const T* q = critics_[k].Forward(pi_sa_.data(), B, critic_ws_[k]);
       for (int i = 0; i < B; ++i) {
         q_pi_mean += q[i] / (B * o_.num_critics);
-        q_abs_mean += std::abs(q[i]) / (B * o_.num_critics);
+        q_pi_[i] += q[i] / static_cast<T>(o_.num_critics);  // the ensemble mean Q(s_i, a_pi)
       }
       // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
       std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * o_.num_critics));
@@ -97,6 +98,8 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
                            nn::GradMode::kInputOnly);
       SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
     }
+    // FQL's lam = stop_grad(1 / mean_b |Q_b|), Q_b the ensemble mean the actor maximises.
+    for (int i = 0; i < B; ++i) q_abs_mean += std::abs(q_pi_[i]) / B;
     q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
     if (q_scale != T(1.0)) {
       for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= q_scale;

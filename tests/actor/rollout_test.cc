@@ -175,5 +175,28 @@ TEST(RolloutTest, ExplorationNoiseChangesActionsButNotTheEnvsSeedStream) {
   EXPECT_NEAR(std::sqrt(sq / moved.size()), 0.3, 0.03);  // N(0, 0.3^2) added to 0
 }
 
+// Evaluation episodes never get exploration noise: Evaluate, the path every evaluation takes (the
+// actors' requests, dfc eval), gives exactly the noise-free episodes, where the same episodes with
+// the DFC table's noise (0.3) come out differently.
+TEST(RolloutTest, EvaluationEpisodesNeverGetExplorationNoise) {
+  auto env = MakeMazeEnv("pointmaze-medium-navigate-singletask-task3-v0");
+  ASSERT_TRUE(env.ok());
+  OraclePolicy expert(**env);
+  const int episodes = 4;
+  const std::uint64_t seed = 10;
+  const EvalSummary eval = Evaluate(**env, expert, episodes, seed);
+  ASSERT_EQ(eval.results.size(), static_cast<std::size_t>(episodes));
+  int differ_with_noise = 0;
+  for (int e = 0; e < episodes; ++e) {
+    Rng rng(1);
+    const EpisodeResult clean = RunEpisode(**env, expert, seed + e, rng, 0.0);
+    const EpisodeResult noisy = RunEpisode(**env, expert, seed + e, rng, 0.3);
+    EXPECT_EQ(eval.results[e].length, clean.length) << e;
+    EXPECT_DOUBLE_EQ(eval.results[e].episode_return, clean.episode_return) << e;
+    differ_with_noise += noisy.length != clean.length ? 1 : 0;
+  }
+  EXPECT_GT(differ_with_noise, 0) << "noise 0.3 should change some episode (the check's control)";
+}
+
 }  // namespace
 }  // namespace dfc::actor

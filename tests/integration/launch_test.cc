@@ -126,9 +126,22 @@ std::string Job(const std::string& out, int domain, int actors, long offline, lo
 TEST(LaunchTest, OfflineToOnlineEndToEnd) {
   dfc::testing::ScopedTempDir dir;
   const std::string out = dir.path() + "/run";
-  const pid_t pid = Launch(Job(out, UniqueDomain(), 2, 300, 600), dir.path() + "/launch.log");
+  // An O2O alpha of its own (a task preset's o2o_alpha, as humanoidmaze-medium's 100).
+  const pid_t pid = Launch(Job(out, UniqueDomain(), 2, 300, 600, "--set o2o_alpha=77"),
+                           dir.path() + "/launch.log");
   ASSERT_EQ(WaitExit(pid, 240), 0) << Slurp(dir.path() + "/launch.log");
   const std::string log = Slurp(dir.path() + "/launch.log");
+  // The plan, with where each number came from; FQL's actors add no noise.
+  EXPECT_NE(log.find("300 offline steps (--offline-steps), 600 online (--online-steps), alpha 77 "
+                     "in both phases (config o2o_alpha; offline runs use 10)"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("actors explore with Gaussian noise std 0 (the default for fql)"),
+            std::string::npos)
+      << log;
+  // The learner trained both phases with that alpha (its effective config).
+  EXPECT_NE(Slurp(out + "/config.txt").find("  alpha: 77\n"), std::string::npos)
+      << Slurp(out + "/config.txt");
   EXPECT_NE(log.find("before online fine-tuning (step 300): success"), std::string::npos) << log;
   EXPECT_NE(log.find("after online fine-tuning  (step 900): success"), std::string::npos) << log;
   for (const char* f : {"/logs/replay.log", "/logs/learner.log", "/logs/actor-0.log",

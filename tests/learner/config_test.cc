@@ -70,13 +70,16 @@ TEST(ConfigDefaults, MatchThePapers) {
   EXPECT_EQ(a.main_critic(), "noise");
   EXPECT_DOUBLE_EQ(a.huber_kappa(), 1.0);
   EXPECT_TRUE(a.tau_per_sample());
-  EXPECT_DOUBLE_EQ(a.exploration_noise(), 0.3);
+  EXPECT_DOUBLE_EQ(a.exploration_noise(), -1);  // the agent's default (ExplorationNoise)
   EXPECT_EQ(a.batch_size(), 256);
   EXPECT_EQ(a.return_ode_matmul(), "strassen");
 
   EXPECT_EQ(cfg.dataset(), "");
   EXPECT_EQ(cfg.env(), "");
   EXPECT_EQ(cfg.steps(), 1000000);
+  EXPECT_EQ(cfg.o2o_offline_steps(), 1000000);  // FQL's O2O: 1M offline, then 1M online
+  EXPECT_EQ(cfg.online_steps(), 1000000);
+  EXPECT_DOUBLE_EQ(cfg.o2o_alpha(), 0);  // = agent.alpha
   EXPECT_EQ(cfg.seed(), 0);
   EXPECT_EQ(cfg.threads(), 0);
   EXPECT_EQ(cfg.log_every(), 1000);
@@ -380,7 +383,7 @@ TEST(ConfigValidate, DefaultsAndPresetsOfFieldsPass) {
   EXPECT_TRUE(Validate(DefaultRunConfig()).ok());
   EXPECT_TRUE(Validate(RunConfig()).ok());
   for (const char* ok :
-       {"agent=fql", "agent=fc", "agent=dc", "q_agg=min", "main_critic=quantile_head", "discount=1",
+       {"agent=fql", "agent=fc", "agent=dc", "main_critic=quantile_head", "discount=1",
         "target_tau=1", "alpha=0", "exploration_noise=0", "threads=4", "eval_every=0",
         "return_ode_matmul=classic"}) {
     const Status s = Validate(Overridden(ok));
@@ -412,6 +415,9 @@ TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
   EXPECT_THAT(ValidationError("huber_kappa=0"), HasSubstr("agent.huber_kappa = 0"));
   EXPECT_THAT(ValidationError("exploration_noise=-0.1"),
               HasSubstr("agent.exploration_noise = -0.1: must be >= 0"));
+  EXPECT_THAT(ValidationError("o2o_alpha=-1"), HasSubstr("o2o_alpha = -1: must be >= 0"));
+  EXPECT_THAT(ValidationError("online_steps=-1"), HasSubstr("online_steps = -1: must be >= 0"));
+  EXPECT_THAT(ValidationError("o2o_offline_steps=-2"), HasSubstr("o2o_offline_steps = -2"));
   EXPECT_THAT(ValidationError("batch_size=0"), HasSubstr("agent.batch_size = 0: must be > 0"));
   EXPECT_THAT(ValidationError("steps=0"), HasSubstr("steps = 0: must be > 0"));
   EXPECT_THAT(ValidationError("threads=-1"), HasSubstr("threads = -1: must be >= 0"));
@@ -419,6 +425,36 @@ TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
   EXPECT_THAT(ValidationError("checkpoint_every=-1"), HasSubstr("checkpoint_every = -1"));
   EXPECT_THAT(ValidationError("eval_every=-5"), HasSubstr("eval_every = -5"));
   EXPECT_THAT(ValidationError("eval_episodes=-1"), HasSubstr("eval_episodes = -1"));
+}
+
+// q_agg is FQL's ensemble aggregation; the single-critic agents refuse min rather than ignore it.
+TEST(ConfigValidate, QaggMinIsFqlOnly) {
+  RunConfig fql = Overridden("agent=fql");
+  ASSERT_TRUE(ApplyOverride(&fql, "q_agg=min").ok());
+  EXPECT_TRUE(Validate(fql).ok());
+  for (const char* agent : {"dfc", "fc", "dc"}) {
+    RunConfig c = Overridden(std::string("agent=") + agent);
+    ASSERT_TRUE(ApplyOverride(&c, "q_agg=min").ok());
+    const Status s = Validate(c);
+    ASSERT_FALSE(s.ok()) << agent;
+    EXPECT_THAT(s.message(), HasSubstr("agent.q_agg = min with agent " + std::string(agent)));
+    EXPECT_THAT(s.message(), HasSubstr("single critic"));
+    EXPECT_THAT(s.message(), HasSubstr("set q_agg=mean"));
+  }
+}
+
+// Official FQL acts with its one-step policy's own noise and adds none; DFC's table gives 0.3.
+TEST(ExplorationNoise, PerAgentDefaultsAndAnExplicitValueWins) {
+  EXPECT_DOUBLE_EQ(ExplorationNoise(Overridden("agent=fql").agent()), 0.0);
+  for (const char* agent : {"dfc", "fc", "dc"}) {
+    EXPECT_DOUBLE_EQ(ExplorationNoise(Overridden(std::string("agent=") + agent).agent()), 0.3)
+        << agent;
+  }
+  RunConfig fql = Overridden("agent=fql");
+  ASSERT_TRUE(ApplyOverride(&fql, "exploration_noise=0.1").ok());
+  EXPECT_DOUBLE_EQ(ExplorationNoise(fql.agent()), 0.1);
+  EXPECT_DOUBLE_EQ(ExplorationNoise(Overridden("exploration_noise=0").agent()), 0.0);
+  EXPECT_TRUE(Validate(Overridden("exploration_noise=-1")).ok());
 }
 
 TEST(AgentOptionsFromConfig, ReturnOdeMatmulPicksTheOdeProducts) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "learner/config.h"
+#include "learner/o2o.h"
 
 namespace dfc::learner {
 namespace {
@@ -18,8 +19,11 @@ namespace {
 using ::google::protobuf::util::MessageDifferencer;
 using ::testing::HasSubstr;
 
-RunConfig WithPresets(const std::vector<std::string>& names) {
+// The presets applied in order to the defaults with `agent` (fql by default: the tables' q_agg is
+// FQL's, and only fql keeps a min).
+RunConfig WithPresets(const std::vector<std::string>& names, const std::string& agent = "fql") {
   RunConfig cfg = DefaultRunConfig();
+  cfg.mutable_agent()->set_agent(agent);
   for (const std::string& name : names) {
     const Status s = ApplyPreset(&cfg, name);
     EXPECT_TRUE(s.ok()) << name << ": " << s.message();
@@ -31,11 +35,13 @@ RunConfig WithPresets(const std::vector<std::string>& names) {
 struct TaskFields {
   double alpha, discount;
   std::string q_agg;
-  std::int64_t steps;
+  std::int64_t steps, o2o_offline_steps, online_steps;
+  double o2o_alpha;
   bool operator==(const TaskFields&) const = default;
 };
 TaskFields TaskPart(const RunConfig& c) {
-  return {c.agent().alpha(), c.agent().discount(), c.agent().q_agg(), c.steps()};
+  return {c.agent().alpha(), c.agent().discount(), c.agent().q_agg(), c.steps(),
+          c.o2o_offline_steps(), c.online_steps(), c.o2o_alpha()};
 }
 struct ScaleFields {
   std::vector<int> hidden;
@@ -115,26 +121,51 @@ TEST(Presets, D4rlRows) {
   }
 }
 
-TEST(Presets, OnlineAlphaWherePublishedElseOffline) {
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/pen-cloned-v1"), 1000);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/door-cloned-v1"), 1000);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/hammer-cloned-v1"), 1000);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/relocate-cloned-v1"), 10000);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("ogbench/humanoidmaze-medium-navigate"), 100);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("ogbench/antsoccer-arena-navigate"), 30);
-  // No published O2O value: the offline alpha.
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("ogbench/cube-double-play"), 300);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/antmaze-large-play-v2"), 3);
-  EXPECT_DOUBLE_EQ(*OnlineAlpha("d4rl/pen-human-v1"), 10000);
-  EXPECT_FALSE(FindTaskPreset("d4rl/pen-human-v1")->online_alpha.has_value());
+// FQL's O2O runs: one alpha for both phases, its README's value where it gives one (o2o_alpha),
+// else 0 = the offline alpha; 1M offline steps (D4RL too, not its offline 500K) and 1M online.
+TEST(Presets, OfflineToOnlineAlphaAndStepsAsFqlRunsThem) {
+  const auto o2o_alpha = [](const std::string& name) {
+    return O2oRunConfig(WithPresets({name})).agent().alpha();
+  };
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/pen-cloned-v1"), 1000);
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/door-cloned-v1"), 1000);
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/hammer-cloned-v1"), 1000);
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/relocate-cloned-v1"), 10000);
+  EXPECT_DOUBLE_EQ(o2o_alpha("ogbench/humanoidmaze-medium-navigate"), 100);
+  EXPECT_DOUBLE_EQ(o2o_alpha("ogbench/antsoccer-arena-navigate"), 30);
+  // No published O2O value: the offline alpha, and o2o_alpha 0 says so.
+  EXPECT_DOUBLE_EQ(o2o_alpha("ogbench/cube-double-play"), 300);
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/antmaze-large-play-v2"), 3);
+  EXPECT_DOUBLE_EQ(o2o_alpha("d4rl/pen-human-v1"), 10000);
+  EXPECT_DOUBLE_EQ(WithPresets({"d4rl/pen-human-v1"}).o2o_alpha(), 0);
+  // The offline run keeps the offline alpha.
+  EXPECT_DOUBLE_EQ(WithPresets({"ogbench/humanoidmaze-medium-navigate"}).agent().alpha(), 30);
+  for (const std::string& name : PresetNames()) {
+    if (FindTaskPreset(name) == nullptr) continue;
+    const RunConfig c = WithPresets({name});
+    EXPECT_EQ(c.o2o_offline_steps(), 1000000) << name;
+    EXPECT_EQ(c.online_steps(), 1000000) << name;
+  }
+  EXPECT_EQ(WithPresets({"d4rl/pen-cloned-v1"}).steps(), 500000);  // offline D4RL
+  EXPECT_THAT(DescribePreset("d4rl/pen-cloned-v1"),
+              HasSubstr("1000000 offline + 1000000 online steps, alpha 1000 in both phases"));
+}
 
-  EXPECT_THAT(OnlineAlpha("cpu-small").status().message(), HasSubstr("compute scale"));
-  EXPECT_THAT(OnlineAlpha("nope").status().message(), HasSubstr("known presets"));
-  EXPECT_THAT(DescribePreset("d4rl/pen-cloned-v1"), HasSubstr("offline-to-online alpha 1000"));
+// q_agg is FQL's ensemble aggregation: a preset gives the single-critic agents mean, FQL its min.
+TEST(Presets, QaggMinOnlyForFqlTheOthersGetMean) {
+  for (const char* name : {"ogbench/antmaze-large-navigate", "d4rl/pen-cloned-v1"}) {
+    EXPECT_EQ(WithPresets({name}, "fql").agent().q_agg(), "min") << name;
+    for (const char* agent : {"dfc", "fc", "dc"}) {
+      const RunConfig c = WithPresets({name}, agent);
+      EXPECT_EQ(c.agent().q_agg(), "mean") << name << " " << agent;
+      EXPECT_TRUE(Validate(c).ok()) << name << " " << agent;
+    }
+  }
+  EXPECT_THAT(DescribePreset("ogbench/antmaze-large-navigate"), HasSubstr("get mean"));
 }
 
 TEST(Presets, PaperScaleEqualsTheDefaults) {
-  const RunConfig paper = WithPresets({"paper"});
+  const RunConfig paper = WithPresets({"paper"}, DefaultRunConfig().agent().agent());
   EXPECT_EQ(ScalePart(paper), ScalePart(DefaultRunConfig()));
   EXPECT_EQ(ScalePart(paper), (ScaleFields{{512, 512, 512, 512}, 51, 10, 256}));
   RunConfig expected = DefaultRunConfig();
@@ -186,6 +217,9 @@ TEST(Presets, ScalesNeverTouchTaskFieldsAndTasksNeverTouchWidths) {
       r->mutable_agent()->clear_discount();
       r->mutable_agent()->clear_q_agg();
       r->clear_steps();
+      r->clear_o2o_offline_steps();
+      r->clear_online_steps();
+      r->clear_o2o_alpha();
       r->mutable_agent()->clear_hidden_dims();
       r->mutable_agent()->clear_num_return_samples();
       r->mutable_agent()->clear_flow_steps();
@@ -210,7 +244,6 @@ TEST(Presets, EveryNameAppliesValidatesAndIsDescribed) {
     EXPECT_TRUE((FindTaskPreset(name) != nullptr) != (FindScalePreset(name) != nullptr)) << name;
     if (FindTaskPreset(name) != nullptr) {
       EXPECT_TRUE(name.rfind("ogbench/", 0) == 0 || name.rfind("d4rl/", 0) == 0) << name;
-      EXPECT_TRUE(OnlineAlpha(name).ok()) << name;
     }
     // Applied on top of the other scale, too.
     ASSERT_TRUE(ApplyPreset(&cfg, "cpu-small").ok());

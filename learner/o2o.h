@@ -1,0 +1,37 @@
+// An offline-to-online run's plan: the two phases' step counts and the one alpha both phases
+// use, from the run config (o2o_offline_steps, online_steps, o2o_alpha: learner/config.proto)
+// and the command line (--offline-steps / --online-steps), each with where it came from, so that
+// `dfc launch` and `dfc learner` can say which one won.
+//
+// FQL's protocol (docs/presets.md): 1M offline steps then 1M online, for D4RL too; one alpha for
+// the whole run, FQL's O2O value where its README gives one. Plain functions on values; safe to
+// call concurrently.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "learner/config.pb.h"
+
+namespace dfc::learner {
+
+struct O2oPlan {
+  std::int64_t offline_steps = 0;
+  std::int64_t online_steps = 0;
+  double alpha = 0;  // agent.alpha of the learner, in both phases
+  // Where each value came from: "--offline-steps", "config o2o_offline_steps", ...
+  std::string offline_from, online_from, alpha_from;
+
+  // "5000 offline steps (--offline-steps), 1000000 online (config online_steps), alpha 100 in
+  // both phases (config o2o_alpha; the offline alpha is 30)".
+  std::string Describe() const;
+};
+
+// flag_offline / flag_online < 0: the flag was not given, the config's value is used.
+O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t flag_online);
+
+// The config an O2O run's learner trains with: agent.alpha set to o2o_alpha when that is > 0.
+// Idempotent (a resumed run's saved config gives itself back).
+RunConfig O2oRunConfig(const RunConfig& cfg);
+
+}  // namespace dfc::learner

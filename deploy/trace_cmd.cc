@@ -51,6 +51,11 @@ void AddTraceCommand(CLI::App& app) {
                   "Ordinary steps before the traced one (targets then differ from online nets)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--perturb-targets", f->trace.perturb_targets,
+                  "Std of noise added to the target networks before the traced step, so that "
+                  "they differ clearly from the online ones")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--batch-seed", f->trace.batch_seed, "Seed of the random batches")
       ->capture_default_str();
   cmd->add_flag("--double", f->trace.double_precision,

@@ -116,7 +116,8 @@ std::string MetaJson(const AgentConfig& a, const AgentOptions& o, const StepTrac
     << ", \"tau_per_sample\": " << Bool(o.tau_per_sample) << ", \"batch_size\": " << o.batch_size
     << ", \"adam_b1\": " << adam.beta1 << ", \"adam_b2\": " << adam.beta2
     << ", \"adam_eps\": " << adam.eps << ", \"layer_norm_eps\": 1e-06"
-    << ", \"warm_steps\": " << t.warm_steps << "}";
+    << ", \"warm_steps\": " << t.warm_steps << ", \"perturb_targets\": " << t.perturb_targets
+    << "}";
   return j.str();
 }
 
@@ -155,6 +156,17 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
   const RandomBatch<T> batch(o.batch_size, o.obs_dim, o.action_dim, batch_rng);
   TraceParts<T> before;
   agent->AppendTrace(before);
+  for (const TraceNet<T>& n : before.nets) {
+    if (n.target == nullptr) continue;
+    T* p = n.target->params().data();
+    for (const Block& b : Blocks(*n.target)) {
+      std::int64_t size = 1;
+      for (std::int64_t d : b.shape) size *= d;
+      for (std::int64_t i = 0; i < size; ++i) {
+        p[b.offset + i] += static_cast<T>(t.perturb_targets * batch_rng.Normal());
+      }
+    }
+  }
   Arrays arrays;
   const std::string meta = MetaJson(config.agent(), o, t);
   arrays.emplace_back("meta_json",
@@ -210,6 +222,9 @@ Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,
     return Status::Error("trace: --obs-dim and --action-dim must be positive");
   }
   if (options.warm_steps < 0) return Status::Error("trace: --warm-steps must be 0 or more");
+  if (!(options.perturb_targets >= 0)) {
+    return Status::Error("trace: --perturb-targets must be 0 or more");
+  }
   return options.double_precision ? TraceTyped<double>(config, options, path, summary)
                                   : TraceTyped<float>(config, options, path, summary);
 }

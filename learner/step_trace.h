@@ -4,9 +4,10 @@
 // gradients before Adam and the parameters after the update. The format is specified in
 // tests/reference/README.md (docs for users: docs/reference.md).
 //
-// The traced step comes after `warm_steps` ordinary steps on random batches, so that the target
-// networks differ from the online ones and the Adam moments are non-zero, which is what lets the
-// reference tell a target network from an online one, or a step count from another.
+// The traced step comes after `warm_steps` ordinary steps on random batches (the Adam moments and
+// step counts then are non-zero) and a perturbation of the target networks (perturb_targets), so
+// that the reference can tell a target network from an online one and one step count from
+// another.
 //
 // A diagnostic, not a training path: it allocates freely. Stateless free functions; safe to call
 // concurrently with different paths.
@@ -25,6 +26,10 @@ struct StepTraceOptions {
   int action_dim = 2;
   int warm_steps = 3;
   bool double_precision = false;  // trace the double agents (the reference then checks in float64)
+  // Std of Gaussian noise added to every target network's parameters after the warm-up, so that
+  // a target and its online network give clearly different outputs (a few EMA steps at tau 0.005
+  // leave them within 1e-4 of each other, too close to tell apart at float32 tolerances).
+  double perturb_targets = 0.02;
   std::uint64_t batch_seed = 1;   // the random batches' stream (the agent's is config.seed)
 };
 

@@ -17,6 +17,8 @@
 #   nlohmann-json3-dev                 JSON output (--json) and Minari metadata.json
 #   python3-numpy python3-h5py         tests only: files written by the reference writers (numpy's
 #                                      savez_compressed as OGBench, h5py as D4RL / Minari) and read back
+#   python3-torch                      tests only: the independent PyTorch reference of one gradient
+#                                      step of every agent (tests/reference/)
 #   iproute2                           tests only: `ip netns` / veth for the multi-host test (slim
 #                                      Debian images lack it; the test skips without it)
 set -euo pipefail
@@ -34,6 +36,7 @@ PACKAGES=(
   libcli11-dev
   nlohmann-json3-dev
   python3-numpy python3-h5py
+  python3-torch
   iproute2
 )
 

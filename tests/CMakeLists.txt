@@ -123,3 +123,29 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_tests_properties(IsaCheck.RefusesAnAvx2FunctionWithABaselineName PROPERTIES
                        PASS_REGULAR_EXPRESSION "AVX code in ScaleRow")
 endif()
+
+# --- the independent PyTorch reference (tests/reference/README.md): one traced step of each agent
+# recomputed with autograd. Small networks, so the fast tier keeps them; distinct learning rates
+# for the three kinds of network, so that a rate reaching the wrong network shows. ---
+set(DFC_REFERENCE_SMALL --obs-dim 5 --action-dim 2 --set hidden_dims=32,32 --set batch_size=16
+    --set num_return_samples=8 --set flow_steps=3 --set alpha=3 --set actor_lr=3e-4
+    --set critic_lr=2e-4 --set flow_critic_lr=1e-4)
+foreach(case
+    "fql;--agent;fql"
+    "fql_min_normalized;--agent;fql;--set;q_agg=min;--set;normalize_q_loss=true"
+    "fql_double;--agent;fql;--double"
+    "dfc_noise;--agent;dfc"
+    "dfc_quantile_head;--agent;dfc;--set;main_critic=quantile_head"
+    "dfc_normalized_one_tau;--agent;dfc;--set;normalize_q_loss=true;--set;tau_per_sample=false"
+    "dfc_double;--agent;dfc;--double"
+    "fc;--agent;fc"
+    "fc_double;--agent;fc;--double"
+    "dc_noise;--agent;dc"
+    "dc_quantile_head;--agent;dc;--set;main_critic=quantile_head"
+    "dc_double;--agent;dc;--double")
+  list(GET case 0 name)
+  list(SUBLIST case 1 -1 args)
+  add_test(NAME StepReference.${name}
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/reference/run_step_reference.sh $<TARGET_FILE:dfc>
+                   ${CMAKE_CURRENT_BINARY_DIR}/reference/${name}.npz ${args} ${DFC_REFERENCE_SMALL})
+endforeach()

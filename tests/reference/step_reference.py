@@ -1,0 +1,722 @@
+#!/usr/bin/python3
+"""An independent PyTorch reference for one gradient step of dfc's agents.
+
+    /usr/bin/python3 tests/reference/step_reference.py TRACE.npz [--verbose]
+
+TRACE.npz is written by `dfc trace` (format: tests/reference/README.md). This script rebuilds every
+network from `before/`, recomputes the step with autograd from the batch and the recorded draws
+(it draws no random numbers of its own), applies Adam and the EMA of the targets itself, and
+compares every `loss/`, `grad/` and `after/` member of the trace with its own result.
+
+It is written from the equations, not from dfc's C++:
+  * FQL: Park et al., "Flow Q-Learning" (2025), as published; notes/algorithm.md section 1
+    (sections 1.2 and 1.3 are cited below as [FQL 1.2], [FQL 1.3]).
+  * DFC: shared/paper/dfc-paper.tex, Section 3 (the Bellman samples, L_Flow, L_critic with the
+    quantile Huber loss, the actor objective) and Algorithm 1 (cited as [Alg.1 line "..."]);
+    the readings A1-A17 of notes/algorithm.md section 4 ([A1] ...) and DESIGN.md section 3.
+  * FC / DC: DESIGN.md section 3, "Ablations" (the paper names them only: Section 4, Table
+    "overall").
+
+The reference is computed in float64 whatever the trace's dtype (float32 inputs are cast up, which
+is exact); it is then compared at the tolerances of the trace's dtype (below).
+
+Exit status: 0 when every comparison is within tolerance, 1 with the list of failures otherwise,
+2 when the trace is malformed (a missing key, a wrong shape, an unknown agent).
+"""
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+import torch
+
+# ------------------------------------------------------------------------------------------------
+# Tolerances.
+#
+# Losses and gradients, per tensor:   max |trace - ref| <= ATOL + RTOL * max |ref|.
+#   The reference is float64 and exact up to ~1e-15; what the float32 trace adds is the rounding of
+#   float32 GEMMs (sums of up to B*M*width products), of the K-step ODEs, and of the Bellman
+#   samples they feed, which is a relative error of ~1e-6..1e-5 of the tensor's scale. RTOL is set
+#   an order of magnitude above the largest error observed on real traces (see the report) while
+#   staying well below what a wrong reading of the algorithm gives (the alternative readings that
+#   --verbose evaluates land at 1e-2..1 relative).
+# Parameters after the step, per element:
+#   |trace - ref| <= P_ATOL + P_RTOL * |p| + |d(update)/dg| * gtol,
+#   where gtol is the gradient tolerance of that tensor (so a gradient within its tolerance cannot
+#   fail its parameter check) and d(update)/dg is the derivative of Adam's step with respect to the
+#   gradient, computed per element from m, v and t: Adam amplifies a gradient error by
+#   lr * (1 - b1) / bias_corr1 / (sqrt(v_hat) + eps), large where v_hat is small. P_RTOL covers the
+#   float32 rounding of the stored parameter itself (a few ulp). Targets: tau times the same bound.
+# ------------------------------------------------------------------------------------------------
+TOLERANCES = {
+    "float32": {
+        "loss_atol": 1e-6, "loss_rtol": 2e-5,
+        "grad_atol": 1e-7, "grad_rtol": 2e-4,
+        "param_atol": 1e-9, "param_rtol": 6e-7,
+    },
+    "float64": {
+        "loss_atol": 1e-12, "loss_rtol": 1e-10,
+        "grad_atol": 1e-13, "grad_rtol": 1e-9,
+        "param_atol": 1e-15, "param_rtol": 1e-13,
+    },
+}
+
+REF = torch.float64  # the reference's precision, whatever the trace's
+
+
+class TraceError(Exception):
+    """The trace is malformed (exit 2)."""
+
+
+# ------------------------------------------------------------------------------------------------
+# Trace loading
+# ------------------------------------------------------------------------------------------------
+class Trace:
+    def __init__(self, path):
+        try:
+            self.npz = np.load(path, allow_pickle=False)
+        except Exception as e:  # noqa: BLE001 - any unreadable file is a malformed trace
+            raise TraceError(f"{path}: cannot read as .npz: {e}")
+        self.path = path
+        self.keys = set(self.npz.files)
+        if "meta_json" not in self.keys:
+            raise TraceError(f"{path}: no member 'meta_json'")
+        raw = self.npz["meta_json"]
+        try:
+            self.meta = json.loads(bytes(np.asarray(raw, dtype=np.uint8).tobytes()).decode("utf-8"))
+        except Exception as e:  # noqa: BLE001
+            raise TraceError(f"{path}: meta_json is not UTF-8 JSON: {e}")
+        self.used = {"meta_json"}
+
+    def m(self, key):
+        if key not in self.meta:
+            raise TraceError(f"{self.path}: meta_json has no '{key}'")
+        return self.meta[key]
+
+    def has(self, key):
+        return key in self.keys
+
+    def raw(self, key):
+        if key not in self.keys:
+            raise TraceError(f"{self.path}: missing member '{key}'")
+        self.used.add(key)
+        return self.npz[key]
+
+    def t(self, key, shape=None):
+        """A member as a float64 torch tensor (exact cast of float32), shape-checked."""
+        a = self.raw(key)
+        if shape is not None and tuple(a.shape) != tuple(shape):
+            raise TraceError(f"{self.path}: '{key}' has shape {tuple(a.shape)}, expected {tuple(shape)}")
+        if not np.all(np.isfinite(a)):
+            raise TraceError(f"{self.path}: '{key}' has non-finite values")
+        return torch.from_numpy(np.array(a, dtype=np.float64))
+
+
+# ------------------------------------------------------------------------------------------------
+# Networks: MLP = [Dense -> GELU(tanh) -> LayerNorm?] x len(hidden) -> Dense   [FQL 1.1]
+# ------------------------------------------------------------------------------------------------
+def gelu_tanh(x):
+    # jax.nn.gelu(approximate=True): 0.5 x (1 + tanh(sqrt(2/pi) (x + 0.044715 x^3)))
+    return 0.5 * x * (1.0 + torch.tanh(math.sqrt(2.0 / math.pi) * (x + 0.044715 * x * x * x)))
+
+
+def layer_norm(x, scale, bias, eps):
+    mean = x.mean(dim=-1, keepdim=True)
+    var = ((x - mean) ** 2).mean(dim=-1, keepdim=True)  # biased variance (Flax)
+    return (x - mean) / torch.sqrt(var + eps) * scale + bias
+
+
+class Mlp:
+    """Parameters in a dict keyed as the trace keys them: h<i>/kernel, ..., out/bias."""
+
+    def __init__(self, name, params, n_hidden, use_ln, ln_eps):
+        self.name, self.params, self.n_hidden, self.use_ln, self.ln_eps = (
+            name, params, n_hidden, use_ln, ln_eps)
+
+    def param_names(self):
+        names = []
+        for i in range(self.n_hidden):
+            names += [f"h{i}/kernel", f"h{i}/bias"]
+            if self.use_ln:
+                names += [f"h{i}/ln_scale", f"h{i}/ln_bias"]
+        return names + ["out/kernel", "out/bias"]
+
+    def __call__(self, x, params=None):
+        p = self.params if params is None else params
+        for i in range(self.n_hidden):
+            x = gelu_tanh(x @ p[f"h{i}/kernel"] + p[f"h{i}/bias"])
+            if self.use_ln:
+                x = layer_norm(x, p[f"h{i}/ln_scale"], p[f"h{i}/ln_bias"], self.ln_eps)
+        return x @ p["out/kernel"] + p["out/bias"]
+
+    def with_params(self, params):
+        return Mlp(self.name, params, self.n_hidden, self.use_ln, self.ln_eps)
+
+    def detached(self):
+        return self.with_params({k: v.detach() for k, v in self.params.items()})
+
+
+def load_mlp(tr, prefix, name, in_dim, out_dim, use_ln, grad):
+    hidden = list(tr.m("hidden"))
+    net = Mlp(name, {}, len(hidden), use_ln, float(tr.m("layer_norm_eps")))
+    dims = [in_dim] + hidden
+    shapes = {}
+    for i, w in enumerate(hidden):
+        shapes[f"h{i}/kernel"] = (dims[i], w)
+        shapes[f"h{i}/bias"] = (w,)
+        if use_ln:
+            shapes[f"h{i}/ln_scale"] = (w,)
+            shapes[f"h{i}/ln_bias"] = (w,)
+    shapes["out/kernel"] = (dims[-1], out_dim)
+    shapes["out/bias"] = (out_dim,)
+    for pn in net.param_names():
+        t = tr.t(f"{prefix}/{name}/{pn}", shapes[pn])
+        net.params[pn] = t.requires_grad_(grad)
+    extra = [k for k in tr.keys if k.startswith(f"{prefix}/{name}/")
+             and k[len(prefix) + len(name) + 2:] not in shapes]
+    if extra:
+        raise TraceError(f"{tr.path}: unexpected members {sorted(extra)} (layer norm "
+                         f"{'on' if use_ln else 'off'} for '{name}' by meta_json)")
+    return net
+
+
+# ------------------------------------------------------------------------------------------------
+# Building blocks shared by the agents
+# ------------------------------------------------------------------------------------------------
+def rows(*parts):
+    """Concatenate input-row parts along the last axis. Parts are B x D or B x M x D; a B x D part
+    next to B x M x D parts is repeated over the M axis (one transition, M samples)."""
+    lead = max((p.shape[:-1] for p in parts), key=len)
+    out = []
+    for p in parts:
+        if p.dim() < len(lead) + 1:
+            p = p.unsqueeze(-2)
+        out.append(p.expand(*lead, p.shape[-1]))
+    return torch.cat(out, dim=-1)
+
+
+def col(x):
+    return x.unsqueeze(-1)
+
+
+def euler_ode(velocity, x0, K):
+    """x <- x0; for k = 0..K-1: x <- x + v(x, k/K) / K   (README "Draws"; [FQL 1.3])."""
+    x = x0
+    for k in range(K):
+        x = x + velocity(x, k / K) / K
+    return x
+
+
+def one_step_mu(one_step, s, eps):
+    return one_step(rows(s, eps))  # input row [s, eps]
+
+
+def bc_ode(bc_flow, s, x0, K):
+    """The BC flow's K-step Euler ODE from x0, clipped to [-1, 1] at the end [FQL 1.3]."""
+    v = lambda x, t: bc_flow(rows(s, x, torch.full_like(x[..., :1], t)))
+    return torch.clamp(euler_ode(v, x0, K), -1.0, 1.0)
+
+
+def quantile_huber(pred, target, kappa):
+    """Paper eq. L_critic: mean_b (1/M^2) sum_i sum_j |tau_i - 1{u<0}| H_kappa(u),
+    u = target_bj - pred_b(i), tau_i = (2i - 1) / (2M)."""
+    M = pred.shape[-1]
+    tau_hat = (2.0 * torch.arange(1, M + 1, dtype=REF) - 1.0) / (2.0 * M)
+    u = target.unsqueeze(-2) - pred.unsqueeze(-1)  # [b, i, j]
+    absu = u.abs()
+    huber = torch.where(absu <= kappa, 0.5 * u * u, kappa * (absu - 0.5 * kappa))
+    weight = (tau_hat.view(1, M, 1) - (u < 0).to(REF)).abs()
+    return (weight * huber).sum(dim=(-2, -1)).mean() / (M * M)
+
+
+def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None):
+    """FQL's actor [FQL 1.2], shared by every agent; q_of(a_pi) -> per-row Q (B,).
+
+    bc_flow_loss = mean_{b,d} (v(s, x_t, t) - (a - x0))^2, x_t = (1 - t) x0 + t a
+    distill_loss = mean_{b,d} (mu(s, eps) - clip(ODE_bc(s, eps)))^2 (the ODE target without gradient)
+    actor_loss   = bc_flow_loss + alpha * distill_loss - q_scale * mean_b Q(s, clip(mu(s, eps)))
+    with q_scale = stop_grad(1 / mean_b |Q|) under normalize_q_loss, else 1.
+    The distillation target uses the BC flow before the step unless distill_net says otherwise
+    (an alternative reading evaluated only as a diagnostic).
+    """
+    s, a = batch["s"], batch["a"]
+    x0, t = draws["bc_x0"], col(draws["bc_t"])
+    x_t = (1.0 - t) * x0 + t * a
+    v = nets["bc_flow"](rows(s, x_t, t))
+    bc_flow_loss = ((v - (a - x0)) ** 2).mean()
+
+    eps = draws["distill_eps"]
+    with torch.no_grad():
+        target = bc_ode((distill_net or nets["bc_flow"]).detached(), s, eps, cfg["K"])
+    mu = one_step_mu(nets["one_step"], s, eps)
+    distill_loss = ((mu - target) ** 2).mean()
+
+    a_pi = torch.clamp(mu, -1.0, 1.0)  # same eps as the distillation term; gradient only inside
+    q = q_of(a_pi)
+    q_pi_mean = q.mean()
+    q_scale = 1.0 / q.detach().abs().mean() if cfg["normalize_q_loss"] else 1.0
+    actor_loss = bc_flow_loss + cfg["alpha"] * distill_loss - q_scale * q_pi_mean
+    return actor_loss, {"bc_flow_loss": bc_flow_loss, "distill_loss": distill_loss,
+                        "q_pi_mean": q_pi_mean, "actor_loss": actor_loss}
+
+
+def next_action(nets, batch, draws):
+    """a' = clip(mu(s', eps'), -1, 1), one per transition, no gradient [FQL 1.2], [A10]."""
+    with torch.no_grad():
+        return torch.clamp(one_step_mu(nets["one_step"].detached(), batch["s2"], draws["next_eps"]),
+                           -1.0, 1.0)
+
+
+def bellman(batch, cfg, z_next):
+    """z~ = r + gamma * mask * z'   [paper eq. z~_j; A11 for the mask]; z_next is B x M or B."""
+    r, m = batch["r"], batch["mask"]
+    if z_next.dim() == 2:
+        r, m = col(r), col(m)
+    return r + cfg["gamma"] * m * z_next
+
+
+def flow_critic_ode(flow, s, a, z0, K):
+    """Z(s, a, z0): the K-step Euler ODE of the return velocity v(s, a, z, tau), z0 B x M."""
+    v = lambda z, t: flow(rows(s, a, col(z), torch.full_like(col(z), t))).squeeze(-1)
+    return euler_ode(v, z0, K)
+
+
+def flow_matching(nets, batch, draws, z_tilde):
+    """L_Flow (paper eq. L_Flow; Alg.1 "Update phi~ ..."): the same xi~ as the Bellman sample is
+    the interpolation base [A8]: z_tau = (1 - tau) xi~ + tau z~, target velocity z~ - xi~;
+    mean over (b, j)."""
+    xi_t, tau = draws["xi_tilde"], draws["fm_tau"]
+    z_tau = (1.0 - tau) * xi_t + tau * z_tilde
+    v = nets["flow_critic"](rows(batch["s"], batch["a"], col(z_tau), col(tau))).squeeze(-1)
+    return ((v - (z_tilde - xi_t)) ** 2).mean()
+
+
+def main_critic_outputs(net, cfg, s, a, xi):
+    """The M return quantiles of the one-step critic at (s, a), B x M, in the order L_critic pairs
+    them with tau_i [A1]: noise reading Z(s, a, xi_i) sorted ascending (the sort's values carry
+    the gradient through the permutation); quantile_head reading the M outputs in order."""
+    if cfg["main_critic"] == "noise":
+        z = net(rows(s, a, col(xi))).squeeze(-1)
+        return torch.sort(z, dim=-1).values
+    return net(rows(s, a))
+
+
+def main_critic_q(net, cfg, s, a_pi, xi):
+    """Q(s, a) = (1/M) sum_i Z(s, a, xi_i)   (paper, "Actor Update"); the head: mean of its M."""
+    if cfg["main_critic"] == "noise":
+        return net(rows(s, a_pi, col(xi))).squeeze(-1).mean(-1)
+    return net(rows(s, a_pi)).mean(-1)
+
+
+# ------------------------------------------------------------------------------------------------
+# Adam (optax) and EMA
+# ------------------------------------------------------------------------------------------------
+def adam(p, g, m, v, t, lr, b1, b2, eps):
+    """optax.adam: m' = b1 m + (1-b1) g, v' = b2 v + (1-b2) g^2, t' = t + 1,
+    p' = p - lr * (m'/(1-b1^t')) / (sqrt(v'/(1-b2^t')) + eps). Returns p' and d(p')/dg per element
+    (for the tolerance of the parameter check)."""
+    t1 = t + 1
+    bc1, bc2 = 1.0 - b1 ** t1, 1.0 - b2 ** t1
+    m1 = b1 * m + (1.0 - b1) * g
+    v1 = b2 * v + (1.0 - b2) * g * g
+    mh, vh = m1 / bc1, v1 / bc2
+    sq = torch.sqrt(vh)
+    den = sq + eps
+    p1 = p - lr * mh / den
+    dvh_dg = 2.0 * (1.0 - b2) * g / bc2
+    dsq_dg = torch.where(sq > 0, dvh_dg / (2.0 * torch.where(sq > 0, sq, torch.ones_like(sq))),
+                         torch.zeros_like(sq))
+    dupd_dg = lr * ((1.0 - b1) / bc1 / den - mh * dsq_dg / (den * den))
+    return p1, dupd_dg.abs()
+
+
+# ------------------------------------------------------------------------------------------------
+# The agents' steps. Each returns (losses dict, grads {net: {param: tensor}}, the actor closure)
+# ------------------------------------------------------------------------------------------------
+def grads_of(loss, nets, names):
+    params, index = [], []
+    for n in names:
+        for pn in nets[n].param_names():
+            params.append(nets[n].params[pn])
+            index.append((n, pn))
+    gs = torch.autograd.grad(loss, params, allow_unused=True)
+    out = {n: {} for n in names}
+    for (n, pn), g, p in zip(index, gs, params):
+        out[n][pn] = torch.zeros_like(p) if g is None else g
+    return out
+
+
+def step_fql(nets, batch, draws, cfg, ctx):
+    """FQL [FQL 1.2]: every loss from the parameters before the step, one gradient of the sum.
+    y = r + gamma * mask * agg_k Qtarget_k(s', a'), agg = q_agg (mean or min);
+    critic_loss = mean_{k,b} (Q_k(s, a) - y)^2; the actor's Q = mean_k Q_k (critics frozen)."""
+    s, a = batch["s"], batch["a"]
+    nc = cfg["num_critics"]
+    a2 = next_action(nets, batch, draws)
+    with torch.no_grad():
+        qn = torch.stack([nets[f"critic{k}_target"](rows(batch["s2"], a2)).squeeze(-1)
+                          for k in range(nc)])
+        agg = qn.mean(0) if cfg["q_agg"] == "mean" else qn.min(0).values
+        y = bellman(batch, cfg, agg)
+    q = torch.stack([nets[f"critic{k}"](rows(s, a)).squeeze(-1) for k in range(nc)])
+    critic_loss = ((q - y) ** 2).mean()
+
+    frozen = [nets[f"critic{k}"].detached() for k in range(nc)]
+    q_of = lambda a_pi: torch.stack([c(rows(s, a_pi)).squeeze(-1) for c in frozen]).mean(0)
+    actor_loss, losses = actor_losses(nets, batch, draws, cfg, q_of)
+    losses.update({"critic_loss": critic_loss, "q_mean": q.mean()})
+    names = [f"critic{k}" for k in range(nc)] + ["bc_flow", "one_step"]
+    grads = grads_of(critic_loss + actor_loss, nets, names)
+    return losses, grads, {}
+
+
+def step_dfc_family(nets, batch, draws, cfg, ctx):
+    """DFC, FC and DC. The step follows Algorithm 1's order (DESIGN.md 3, A15):
+      1. Bellman samples z~ (B x M) from the *target* critic at (s', a')     [Alg.1 "Bellman Update"]
+         dfc, fc: z'_j = K-step ODE of flow_critic_target from xi~_j; dc: z'_j = main_critic_target
+      2. dfc, fc: L_Flow on flow_critic, Adam                                [Alg.1 "Update phi~"]
+      3. dfc, dc: L_critic (quantile Huber vs the same z~, A2(B)) on main_critic, Adam
+                                                                             [Alg.1 "Update phi"]
+      4. BC flow + one-step actor (one Adam over theta and omega, DESIGN.md 3 "Three Adams":
+         the distillation target is the BC flow before the step, as in FQL)
+         Q of the actor: dfc, dc: (1/M) sum_i Z_phi(s, clip(mu), xi_i) with the main critic
+         *after* its update of step 3 and the *same* xi_i that step 3 used (Algorithm 1 draws
+         xi_i once, in "Train distributional critic Z_phi", and its actor line reuses them; the
+         text: "The actor is then updated using the distilled critic Z_phi"); fc: the mean of the
+         K-step ODE of the *updated online* flow critic at (s, clip(mu)) from actor_x0, the
+         gradient taken through the ODE (DESIGN.md 3 "Ablations" FC, with A15's order).
+    """
+    agent = cfg["agent"]
+    s, a = batch["s"], batch["a"]
+    K = cfg["K"]
+    a2 = next_action(nets, batch, draws)
+    xi_t = draws["xi_tilde"]
+    with torch.no_grad():
+        if agent in ("dfc", "fc"):
+            z_next = flow_critic_ode(nets["flow_critic_target"].detached(), batch["s2"], a2, xi_t, K)
+        else:  # dc
+            tgt = nets["main_critic_target"].detached()
+            if cfg["main_critic"] == "noise":
+                z_next = tgt(rows(batch["s2"], a2, col(xi_t))).squeeze(-1)
+            else:
+                z_next = tgt(rows(batch["s2"], a2))
+        z_tilde = bellman(batch, cfg, z_next)
+    losses = {"bellman_mean": z_tilde.mean()}
+    grads = {}
+    updated = {}
+
+    if agent in ("dfc", "fc"):
+        fl = flow_matching(nets, batch, draws, z_tilde)
+        losses["flow_critic_loss"] = fl
+        grads.update(grads_of(fl, nets, ["flow_critic"]))
+        updated["flow_critic"] = ctx["adam_net"]("flow_critic", grads["flow_critic"])
+
+    if agent in ("dfc", "dc"):
+        pred = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"))
+        ml = quantile_huber(pred, z_tilde, cfg["kappa"])
+        losses["main_critic_loss"] = ml
+        losses["main_critic_mean"] = pred.mean()
+        grads.update(grads_of(ml, nets, ["main_critic"]))
+        updated["main_critic"] = ctx["adam_net"]("main_critic", grads["main_critic"])
+
+    def q_of_for(which):
+        """The actor's Q with the critic `which` = 'after' (this reference's reading) or 'before'
+        (the alternative, evaluated only as a diagnostic)."""
+        if agent in ("dfc", "dc"):
+            net = (nets["main_critic"].with_params(updated["main_critic"]) if which == "after"
+                   else nets["main_critic"].detached())
+            return lambda a_pi: main_critic_q(net, cfg, s, a_pi, draws.get("xi"))
+        net = (nets["flow_critic"].with_params(updated["flow_critic"]) if which == "after"
+               else nets["flow_critic"].detached())
+        return lambda a_pi: flow_critic_ode(net, s, a_pi, draws["actor_x0"], K).mean(-1)
+
+    actor_loss, al = actor_losses(nets, batch, draws, cfg, q_of_for("after"))
+    losses.update(al)
+    grads.update(grads_of(actor_loss, nets, ["bc_flow", "one_step"]))
+
+    alternatives = {}
+    if ctx["verbose"]:
+        # Alternative readings, to show the tolerances tell them apart from this reference's.
+        crit = "main critic" if agent in ("dfc", "dc") else "flow critic"
+        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_of_for("before"))
+        alternatives[f"actor's Q through the {crit} *before* its update"] = grads_of(
+            l_alt, nets, ["one_step"])["one_step"]
+        bc_after = nets["bc_flow"].with_params(ctx["adam_net"]("bc_flow", grads["bc_flow"]))
+        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_of_for("after"), distill_net=bc_after)
+        alternatives["distillation target from the BC flow *after* its update"] = grads_of(
+            l_alt, nets, ["one_step"])["one_step"]
+    return losses, grads, alternatives
+
+
+EXPECTED_LOSSES = {
+    "fql": ["critic_loss", "actor_loss", "bc_flow_loss", "distill_loss", "q_mean", "q_pi_mean"],
+    "dfc": ["bellman_mean", "flow_critic_loss", "main_critic_loss", "main_critic_mean",
+            "bc_flow_loss", "distill_loss", "q_pi_mean", "actor_loss"],
+    "fc": ["bellman_mean", "flow_critic_loss", "bc_flow_loss", "distill_loss", "q_pi_mean",
+           "actor_loss"],
+    "dc": ["bellman_mean", "main_critic_loss", "main_critic_mean", "bc_flow_loss",
+           "distill_loss", "q_pi_mean", "actor_loss"],
+}
+
+
+# ------------------------------------------------------------------------------------------------
+# Comparison
+# ------------------------------------------------------------------------------------------------
+class Checker:
+    """Records and prints each comparison; a tensor fails when any element is outside its
+    tolerance."""
+
+    def __init__(self, tol):
+        self.tol = tol
+        self.n = 0
+        self.failures = []
+        self.worst = {}  # kind -> (fraction of tolerance, name, error, tolerance)
+
+    def _record(self, kind, name, max_err, err, tol, where):
+        """max_err: the tensor's largest error; err, tol: at the element nearest its tolerance."""
+        self.n += 1
+        frac = err / tol if tol > 0 else (0.0 if err == 0 else float("inf"))
+        ok = frac <= 1.0
+        if kind not in self.worst or frac > self.worst[kind][0]:
+            self.worst[kind] = (frac, name, err, tol)
+        extra = "" if err == max_err else f"  (nearest its tolerance: {err:.3e} of {tol:.3e})"
+        print(f"  {'ok  ' if ok else 'FAIL'} {name:42s} max_err {max_err:.3e}  tol {tol:.3e}  "
+              f"{frac:6.3f} of tol{extra}{'  at ' + where if not ok else ''}")
+        if not ok:
+            self.failures.append((name, err, tol, where))
+
+    def scalar(self, name, got, ref):
+        got, ref = float(got), float(ref)
+        err = abs(got - ref)
+        tol = self.tol["loss_atol"] + self.tol["loss_rtol"] * abs(ref)
+        self._record("loss", name, err, err, tol, f"trace {got:.9g}, reference {ref:.9g}")
+
+    def tensor(self, kind, name, got, ref, tol_elem=None):
+        """Per tensor: |got - ref| <= atol + rtol * max|ref| (tol_elem None); or per element
+        |got - ref| <= tol_elem. Returns the per-tensor tolerance (None for per element)."""
+        got = torch.as_tensor(np.array(got, dtype=np.float64))
+        ref = ref.detach()
+        if tuple(got.shape) != tuple(ref.shape):
+            raise TraceError(f"'{name}' has shape {tuple(got.shape)}, expected {tuple(ref.shape)}")
+        diff = (got - ref).abs()
+        scalar_tol = None
+        if tol_elem is None:
+            scalar_tol = self.tol["grad_atol"] + self.tol["grad_rtol"] * float(ref.abs().max())
+            tol_elem = torch.full_like(ref, scalar_tol)
+        i = int((diff / tol_elem).argmax())
+        idx = tuple(int(x) for x in np.unravel_index(i, tuple(ref.shape)))
+        self._record(kind, name, float(diff.max()), float(diff.flatten()[i]),
+                     float(tol_elem.flatten()[i]),
+                     f"index {idx}: trace {float(got.flatten()[i]):.9g}, "
+                     f"reference {float(ref.flatten()[i]):.9g}")
+        return scalar_tol
+
+
+# ------------------------------------------------------------------------------------------------
+# Main
+# ------------------------------------------------------------------------------------------------
+def read_config(tr):
+    agent = tr.m("agent")
+    if agent not in EXPECTED_LOSSES:
+        raise TraceError(f"{tr.path}: unknown agent '{agent}' (expected fql, dfc, fc, dc)")
+    dtype = tr.m("dtype")
+    if dtype not in TOLERANCES:
+        raise TraceError(f"{tr.path}: dtype '{dtype}' (expected float32 or float64)")
+    cfg = {
+        "agent": agent, "dtype": dtype,
+        "S": int(tr.m("obs_dim")), "A": int(tr.m("action_dim")), "B": int(tr.m("batch_size")),
+        "K": int(tr.m("flow_steps")), "gamma": float(tr.m("discount")),
+        "alpha": float(tr.m("alpha")), "tau_target": float(tr.m("target_tau")),
+        "normalize_q_loss": bool(tr.m("normalize_q_loss")),
+        "b1": float(tr.m("adam_b1")), "b2": float(tr.m("adam_b2")), "adam_eps": float(tr.m("adam_eps")),
+        "actor_ln": bool(tr.m("actor_layer_norm")), "critic_ln": bool(tr.m("critic_layer_norm")),
+        "lr": {"actor": float(tr.m("actor_lr")), "critic": float(tr.m("critic_lr"))},
+    }
+    if agent == "fql":
+        cfg["num_critics"] = int(tr.m("num_critics"))
+        cfg["q_agg"] = tr.m("q_agg")
+        if cfg["q_agg"] not in ("mean", "min"):
+            raise TraceError(f"{tr.path}: q_agg '{cfg['q_agg']}' (expected mean or min)")
+        cfg["main_critic"] = "-"
+    else:
+        cfg["M"] = int(tr.m("num_return_samples"))
+        cfg["kappa"] = float(tr.m("huber_kappa"))
+        cfg["main_critic"] = tr.m("main_critic") if agent in ("dfc", "dc") else "-"
+        if cfg["main_critic"] not in ("noise", "quantile_head", "-"):
+            raise TraceError(f"{tr.path}: main_critic '{cfg['main_critic']}'")
+        if agent in ("dfc", "fc"):
+            cfg["lr"]["flow"] = float(tr.m("flow_critic_lr"))
+    return cfg
+
+
+def net_specs(cfg):
+    """(name, input width, output width, layer norm, lr key, online?) per README "Networks"."""
+    S, A = cfg["S"], cfg["A"]
+    specs = [("bc_flow", S + A + 1, A, cfg["actor_ln"], "actor"),
+             ("one_step", S + A, A, cfg["actor_ln"], "actor")]
+    agent = cfg["agent"]
+    if agent == "fql":
+        for k in range(cfg["num_critics"]):
+            specs.append((f"critic{k}", S + A, 1, cfg["critic_ln"], "critic"))
+    if agent in ("dfc", "fc"):
+        specs.append(("flow_critic", S + A + 2, 1, cfg["critic_ln"], "flow"))
+    if agent in ("dfc", "dc"):
+        if cfg["main_critic"] == "noise":
+            specs.append(("main_critic", S + A + 1, 1, cfg["critic_ln"], "critic"))
+        else:
+            specs.append(("main_critic", S + A, cfg["M"], cfg["critic_ln"], "critic"))
+    targets = {"fql": [f"critic{k}" for k in range(cfg.get("num_critics", 0))],
+               "dfc": ["flow_critic"], "fc": ["flow_critic"], "dc": ["main_critic"]}[agent]
+    return specs, targets
+
+
+def run(path, verbose):
+    tr = Trace(path)
+    cfg = read_config(tr)
+    tol = TOLERANCES[cfg["dtype"]]
+    B, S, A, K = cfg["B"], cfg["S"], cfg["A"], cfg["K"]
+    print(f"step_reference: {path}: agent {cfg['agent']}, main_critic {cfg['main_critic']}, "
+          f"dtype {cfg['dtype']}, B {B}, S {S}, A {A}, K {K}"
+          + (f", M {cfg['M']}" if "M" in cfg else "") + f", hidden {tr.m('hidden')}")
+
+    # Networks
+    specs, targets = net_specs(cfg)
+    nets, lr_of = {}, {}
+    for name, din, dout, ln, lr in specs:
+        nets[name] = load_mlp(tr, "before", name, din, dout, ln, grad=True)
+        lr_of[name] = cfg["lr"][lr]
+        if name in targets:
+            nets[name + "_target"] = load_mlp(tr, "before", name + "_target", din, dout, ln, grad=False)
+    known = set(nets)
+    for k in tr.keys:
+        if k.startswith("before/") and k.split("/")[1] not in known:
+            raise TraceError(f"{path}: unexpected network '{k.split('/')[1]}' for agent {cfg['agent']}")
+
+    # Batch and draws
+    batch = {"s": tr.t("batch/observations", (B, S)), "s2": tr.t("batch/next_observations", (B, S)),
+             "a": tr.t("batch/actions", (B, A)), "r": tr.t("batch/rewards", (B,)),
+             "mask": tr.t("batch/masks", (B,))}
+    draw_shapes = {"next_eps": (B, A), "bc_x0": (B, A), "bc_t": (B,), "distill_eps": (B, A)}
+    if cfg["agent"] != "fql":
+        M = cfg["M"]
+        draw_shapes["xi_tilde"] = (B, M)
+        if cfg["agent"] in ("dfc", "fc"):
+            draw_shapes["fm_tau"] = None  # B x M, or B with tau_per_sample off (checked below)
+        if cfg["agent"] in ("dfc", "dc") and cfg["main_critic"] == "noise":
+            draw_shapes["xi"] = (B, M)
+        if cfg["agent"] == "fc":
+            draw_shapes["actor_x0"] = (B, M)
+    draws = {n: tr.t(f"draw/{n}", shp) for n, shp in draw_shapes.items()}
+    if "fm_tau" in draws:
+        ft = draws["fm_tau"]
+        if tuple(ft.shape) == (B,):
+            draws["fm_tau"] = col(ft).expand(B, cfg["M"])
+        elif tuple(ft.shape) != (B, cfg["M"]):
+            raise TraceError(f"{path}: 'draw/fm_tau' has shape {tuple(ft.shape)}, expected "
+                             f"{(B, cfg['M'])} (or {(B,)} with one tau per transition)")
+    if cfg["agent"] in ("dfc", "dc") and cfg["main_critic"] == "quantile_head" and tr.has("draw/xi"):
+        tr.raw("draw/xi")  # drawn but unused by the head (README "Draws")
+
+    # Adam state
+    adam_state = {}
+    for name in lr_of:
+        m = {pn: tr.t(f"adam_m/{name}/{pn}", nets[name].params[pn].shape) for pn in nets[name].param_names()}
+        v = {pn: tr.t(f"adam_v/{name}/{pn}", nets[name].params[pn].shape) for pn in nets[name].param_names()}
+        step = tr.raw(f"adam_step/{name}")
+        if step.shape != () or not np.issubdtype(step.dtype, np.integer):
+            raise TraceError(f"{path}: 'adam_step/{name}' must be an integer scalar")
+        adam_state[name] = (m, v, int(step))
+
+    def adam_net(name, grads, with_jac=False):
+        m, v, t = adam_state[name]
+        out, jac = {}, {}
+        for pn in nets[name].param_names():
+            p1, j = adam(nets[name].params[pn].detach(), grads[pn].detach(), m[pn], v[pn], t,
+                         lr_of[name], cfg["b1"], cfg["b2"], cfg["adam_eps"])
+            out[pn], jac[pn] = p1, j
+        return (out, jac) if with_jac else out
+
+    ctx = {"adam_net": adam_net, "verbose": verbose}
+    step = step_fql if cfg["agent"] == "fql" else step_dfc_family
+    losses, grads, alternatives = step(nets, batch, draws, cfg, ctx)
+
+    chk = Checker(tol)
+    print("losses:")
+    for name in EXPECTED_LOSSES[cfg["agent"]]:
+        got = tr.raw(f"loss/{name}")
+        chk.scalar(f"loss/{name}", got, losses[name].detach())
+    print("gradients (before Adam):")
+    gtol = {}
+    for name in lr_of:
+        for pn in nets[name].param_names():
+            gtol[(name, pn)] = chk.tensor("grad", f"grad/{name}/{pn}",
+                                          tr.raw(f"grad/{name}/{pn}"), grads[name][pn])
+    print("parameters after the step (Adam; targets: EMA with target_tau):")
+    after = {}
+    for name in lr_of:
+        p1, jac = adam_net(name, grads[name], with_jac=True)
+        after[name] = p1
+        for pn in nets[name].param_names():
+            got = tr.raw(f"after/{name}/{pn}")
+            tol_e = tol["param_atol"] + tol["param_rtol"] * p1[pn].abs() + jac[pn] * gtol[(name, pn)]
+            chk.tensor("after", f"after/{name}/{pn}", got, p1[pn], tol_e)
+        if name in targets:
+            tn = name + "_target"
+            tau = cfg["tau_target"]
+            for pn in nets[name].param_names():
+                before_t = nets[tn].params[pn].detach()
+                ref = tau * after[name][pn] + (1.0 - tau) * before_t
+                tol_e = (tol["param_atol"] + tol["param_rtol"] * ref.abs()
+                         + tau * jac[pn] * gtol[(name, pn)])
+                chk.tensor("after", f"after/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref, tol_e)
+
+    if verbose and alternatives:
+        print("alternative readings (diagnostic, not checked): distance of the trace's one_step "
+              "gradients to each")
+        for what, g_alt in alternatives.items():
+            worst = 0.0
+            for pn, g in g_alt.items():
+                got = torch.as_tensor(np.array(tr.raw(f"grad/one_step/{pn}"), dtype=np.float64))
+                worst = max(worst, float((got - g).abs().max()) / gtol[("one_step", pn)])
+            ref_gap = max(float((g_alt[pn] - grads["one_step"][pn]).abs().max()) / gtol[("one_step", pn)]
+                          for pn in g_alt)
+            print(f"  {what}: trace at {worst:.3g} x tol; this reading vs the reference's: "
+                  f"{ref_gap:.3g} x tol")
+
+    unused = sorted(k for k in tr.keys - tr.used
+                    if k.split("/")[0] in ("loss", "grad", "after", "draw", "batch", "adam_m",
+                                           "adam_v", "adam_step", "before"))
+    if unused:
+        print(f"note: trace members not checked by this reference: {unused}")
+
+    print("worst per kind: " + ", ".join(
+        f"{k} {w[1]} {w[2]:.2e} ({w[0]:.3f} of tol)" for k, w in chk.worst.items()))
+    head = f"step_reference: {cfg['agent']} {cfg['main_critic']} {cfg['dtype']}"
+    if chk.failures:
+        print(f"{head}: {len(chk.failures)} of {chk.n} tensors outside tolerance:")
+        for name, err, t, where in chk.failures:
+            print(f"  {name}: max error {err:.3e} > tolerance {t:.3e} ({where})")
+        return 1
+    print(f"{head}: {chk.n} tensors checked, all within tolerance")
+    return 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("trace", help="a step trace written by `dfc trace` (.npz)")
+    ap.add_argument("--verbose", action="store_true",
+                    help="also evaluate alternative readings of the algorithm (diagnostic)")
+    args = ap.parse_args()
+    torch.set_default_dtype(REF)
+    try:
+        rc = run(args.trace, args.verbose)
+    except TraceError as e:
+        print(f"step_reference: malformed trace: {e}", file=sys.stderr)
+        return 2
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -124,14 +124,19 @@ std::string MetaJson(const AgentConfig& a, const AgentOptions& o, const StepTrac
 // A random batch in the agents' layout (see WriteStepTrace).
 template <typename T>
 struct RandomBatch {
+  static constexpr double kObsStd = 4.0;
+
   std::vector<T> obs, actions, rewards, next_obs, masks;
 
   RandomBatch(int rows, int s, int a, Rng& rng)
       : obs(rows * s), actions(rows * a), rewards(rows), next_obs(rows * s), masks(rows) {
-    for (T& v : obs) v = static_cast<T>(rng.Normal());
+    // Observations N(0, 4^2): wide enough that part of the one-step policy's actions fall
+    // outside [-1, 1] at initialisation, so that the clips (the target action's, the actor's Q
+    // term's gradient gate) are exercised; N(0, 1) leaves every |mu| below 0.8.
+    for (T& v : obs) v = static_cast<T>(kObsStd * rng.Normal());
     for (T& v : actions) v = static_cast<T>(rng.Uniform(-0.95, 0.95));
     for (T& v : rewards) v = static_cast<T>(rng.Normal());
-    for (T& v : next_obs) v = static_cast<T>(rng.Normal());
+    for (T& v : next_obs) v = static_cast<T>(kObsStd * rng.Normal());
     for (T& v : masks) v = rng.UniformDouble() < 0.25 ? T(0) : T(1);
   }
   BatchView<T> View() const {

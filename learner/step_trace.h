@@ -2,7 +2,7 @@
 // (tests/reference/step_reference.py) to recompute: the parameters of every network (targets and
 // Adam moments included) before the step, the batch, the step's random draws, its losses, the
 // gradients before Adam and the parameters after the update. The format is specified in
-// tests/reference/README.md (docs for users: docs/reference.md).
+// tests/reference/README.md.
 //
 // The traced step comes after `warm_steps` ordinary steps on random batches (the Adam moments and
 // step counts then are non-zero) and a perturbation of the target networks (perturb_targets), so
@@ -34,7 +34,7 @@ struct StepTraceOptions {
 };
 
 // Builds the agent `config` describes, runs warm_steps + 1 steps on random batches (observations
-// N(0, 1), actions U(-0.95, 0.95), rewards N(0, 1), a quarter of the masks 0), and writes the
+// N(0, 4^2), actions U(-0.95, 0.95), rewards N(0, 1), a quarter of the masks 0), and writes the
 // last step's trace to `path` atomically (.npz). `summary`, when not null, gets a one-line
 // description. Errors: an invalid config or dims, a non-finite step, an unwritable path.
 Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,

@@ -27,39 +27,56 @@ Exit status: 0 when every comparison is within tolerance, 1 with the list of fai
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
 import torch
+import torch.utils.checkpoint
 
 # ------------------------------------------------------------------------------------------------
 # Tolerances.
 #
-# Losses and gradients, per tensor:   max |trace - ref| <= ATOL + RTOL * max |ref|.
-#   The reference is float64 and exact up to ~1e-15; what the float32 trace adds is the rounding of
-#   float32 GEMMs (sums of up to B*M*width products), of the K-step ODEs, and of the Bellman
-#   samples they feed, which is a relative error of ~1e-6..1e-5 of the tensor's scale. RTOL is set
-#   an order of magnitude above the largest error observed on real traces (see the report) while
-#   staying well below what a wrong reading of the algorithm gives (the alternative readings that
-#   --verbose evaluates land at 1e-2..1 relative).
+# Losses, per scalar:           |trace - ref| <= LOSS_ATOL + LOSS_RTOL * scale, where scale is
+#   |ref| for the means of squares and, for the means of signed terms (bellman_mean, q_mean,
+#   q_pi_mean, main_critic_mean, actor_loss), the mean of the terms' absolute values: a mean
+#   near zero is no more precise than its terms.
+# Gradients, per tensor:        max |trace - ref| <= GRAD_ATOL + GRAD_RTOL * scale,
+#   scale = max(max |ref|, GRAD_NET_FLOOR * the largest max |ref| of the network's tensors).
+#   The floor is for tensors whose gradient is a sum that nearly cancels (the last layer's biases
+#   under the quantile loss: ~1e-3 of the network's scale at tiny sizes), whose rounding error is
+#   set by the size of the summands, not of the sum.
+#   The reference is float64 and exact to ~1e-15. What a float32 trace adds is the rounding of its
+#   float32 GEMMs (sums of up to B*M*width products), of the K-step ODEs and of the Bellman samples
+#   they feed: observed at most ~1.1e-5 of the tensor's scale (paper size and cpu-small, every
+#   agent), so GRAD_RTOL 1e-4 leaves a margin of ~9x. It still tells apart the nearest wrong
+#   reading we know of: the actor's Q through the critic before its update instead of after it
+#   changes the one-step policy's gradient by 14x..5000x this tolerance (printed by --verbose).
 # Parameters after the step, per element:
-#   |trace - ref| <= P_ATOL + P_RTOL * |p| + |d(update)/dg| * gtol,
-#   where gtol is the gradient tolerance of that tensor (so a gradient within its tolerance cannot
-#   fail its parameter check) and d(update)/dg is the derivative of Adam's step with respect to the
-#   gradient, computed per element from m, v and t: Adam amplifies a gradient error by
-#   lr * (1 - b1) / bias_corr1 / (sqrt(v_hat) + eps), large where v_hat is small. P_RTOL covers the
-#   float32 rounding of the stored parameter itself (a few ulp). Targets: tau times the same bound.
+#   |trace - ref| <= PARAM_ATOL + PARAM_RTOL * (|p'| + |update|) + |d(update)/dg| * gtol,
+#   where gtol is the gradient tolerance of the tensor (a gradient within its tolerance cannot
+#   fail the parameter check) and d(update)/dg the derivative of Adam's step in the gradient, per
+#   element from m, v and t: Adam amplifies a gradient error by up to
+#   lr * (1 - b1) / bias_corr1 / (sqrt(v_hat) + eps), large where v_hat is small. PARAM_RTOL is a
+#   few ulp of the stored parameter (float32: 5 ulp). Targets: the EMA's rounding plus tau times
+#   the online bound. Because the gradient term can be loose where v_hat is small, the Adam step
+#   is also checked on its own: the trace's `after` against this reference's Adam and EMA applied
+#   to the *trace's* gradient, with the rounding terms only ("adam(trace grad)/...").
+# float64 traces: the same forms, each tolerance about a million times tighter (observed errors
+# there are ~1e-16 of scale: the double agents and this reference differ only in summation order).
 # ------------------------------------------------------------------------------------------------
 TOLERANCES = {
     "float32": {
-        "loss_atol": 1e-6, "loss_rtol": 2e-5,
-        "grad_atol": 1e-7, "grad_rtol": 2e-4,
-        "param_atol": 1e-9, "param_rtol": 6e-7,
+        "loss_atol": 1e-6, "loss_rtol": 1e-5,
+        "grad_atol": 1e-9, "grad_rtol": 1e-4, "grad_net_floor": 1e-2,
+        "param_atol": 1e-10, "param_rtol": 6e-7,
+        "tie_rtol": 4e-6, "clip_atol": 4e-6,
     },
     "float64": {
-        "loss_atol": 1e-12, "loss_rtol": 1e-10,
-        "grad_atol": 1e-13, "grad_rtol": 1e-9,
-        "param_atol": 1e-15, "param_rtol": 1e-13,
+        "loss_atol": 1e-12, "loss_rtol": 1e-11,
+        "grad_atol": 1e-15, "grad_rtol": 1e-10, "grad_net_floor": 1e-2,
+        "param_atol": 1e-16, "param_rtol": 1e-13,
+        "tie_rtol": 1e-13, "clip_atol": 1e-13,
     },
 }
 
@@ -89,6 +106,7 @@ class Trace:
         except Exception as e:  # noqa: BLE001
             raise TraceError(f"{path}: meta_json is not UTF-8 JSON: {e}")
         self.used = {"meta_json"}
+        self.float_dtype = None  # the meta's dtype, once read: every float member must have it
 
     def m(self, key):
         if key not in self.meta:
@@ -109,6 +127,8 @@ class Trace:
         a = self.raw(key)
         if shape is not None and tuple(a.shape) != tuple(shape):
             raise TraceError(f"{self.path}: '{key}' has shape {tuple(a.shape)}, expected {tuple(shape)}")
+        if self.float_dtype is not None and key.split("/")[0] != "loss" and a.dtype != self.float_dtype:
+            raise TraceError(f"{self.path}: '{key}' is {a.dtype}, meta_json says {self.float_dtype}")
         if not np.all(np.isfinite(a)):
             raise TraceError(f"{self.path}: '{key}' has non-finite values")
         return torch.from_numpy(np.array(a, dtype=np.float64))
@@ -117,15 +137,47 @@ class Trace:
 # ------------------------------------------------------------------------------------------------
 # Networks: MLP = [Dense -> GELU(tanh) -> LayerNorm?] x len(hidden) -> Dense   [FQL 1.1]
 # ------------------------------------------------------------------------------------------------
-def gelu_tanh(x):
+def gelu_tanh_formula(x):
     # jax.nn.gelu(approximate=True): 0.5 x (1 + tanh(sqrt(2/pi) (x + 0.044715 x^3)))
     return 0.5 * x * (1.0 + torch.tanh(math.sqrt(2.0 / math.pi) * (x + 0.044715 * x * x * x)))
 
 
-def layer_norm(x, scale, bias, eps):
+def layer_norm_formula(x, scale, bias, eps):
     mean = x.mean(dim=-1, keepdim=True)
     var = ((x - mean) ** 2).mean(dim=-1, keepdim=True)  # biased variance (Flax)
     return (x - mean) / torch.sqrt(var + eps) * scale + bias
+
+
+# The networks use torch's fused kernels for the two formulas above (several times faster and a
+# fraction of the autograd memory at B*M rows); check_fused_kernels() asserts at start-up that
+# they compute exactly these formulas, values and gradients, in float64.
+def gelu_tanh(x):
+    return torch.nn.functional.gelu(x, approximate="tanh")
+
+
+def layer_norm(x, scale, bias, eps):
+    return torch.nn.functional.layer_norm(x, (x.shape[-1],), scale, bias, eps)
+
+
+def check_fused_kernels():
+    g = torch.Generator().manual_seed(0)
+    x = (3.0 * torch.randn(64, 33, generator=g, dtype=REF)).requires_grad_(True)
+    sc = (1.0 + 0.3 * torch.randn(33, generator=g, dtype=REF)).requires_grad_(True)
+    bi = (0.3 * torch.randn(33, generator=g, dtype=REF)).requires_grad_(True)
+    w = torch.randn(64, 33, generator=g, dtype=REF)
+    for name, fused, formula in [
+            ("gelu", lambda: gelu_tanh(x), lambda: gelu_tanh_formula(x)),
+            ("layer_norm", lambda: layer_norm(x, sc, bi, 1e-6),
+             lambda: layer_norm_formula(x, sc, bi, 1e-6))]:
+        a, b = fused(), formula()
+        ga = torch.autograd.grad((a * w).sum(), [x, sc, bi], allow_unused=True)
+        gb = torch.autograd.grad((b * w).sum(), [x, sc, bi], allow_unused=True)
+        err = float((a - b).abs().max())
+        for u, v in zip(ga, gb):
+            if u is not None or v is not None:
+                err = max(err, float((u - v).abs().max()))
+        if err > 1e-12:
+            raise RuntimeError(f"torch's fused {name} differs from its formula by {err:.3e}")
 
 
 class Mlp:
@@ -201,11 +253,19 @@ def col(x):
     return x.unsqueeze(-1)
 
 
-def euler_ode(velocity, x0, K):
-    """x <- x0; for k = 0..K-1: x <- x + v(x, k/K) / K   (README "Draws"; [FQL 1.3])."""
+def euler_ode(velocity, x0, K, checkpoint=False):
+    """x <- x0; for k = 0..K-1: x <- x + v(x, k/K) / K   (README "Draws"; [FQL 1.3]).
+    checkpoint: recompute each step's forward in the backward pass instead of keeping it (the FC
+    actor differentiates through K steps over B*M rows: ~1.6 GB per step in float64 at paper
+    size otherwise); the gradient is the same."""
     x = x0
     for k in range(K):
-        x = x + velocity(x, k / K) / K
+        if checkpoint and torch.is_grad_enabled():
+            v = torch.utils.checkpoint.checkpoint(lambda x_, t_=k / K: velocity(x_, t_), x,
+                                                  use_reentrant=False)
+        else:
+            v = velocity(x, k / K)
+        x = x + v / K
     return x
 
 
@@ -231,7 +291,7 @@ def quantile_huber(pred, target, kappa):
     return (weight * huber).sum(dim=(-2, -1)).mean() / (M * M)
 
 
-def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None):
+def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None, flip_gates_within=None):
     """FQL's actor [FQL 1.2], shared by every agent; q_of(a_pi) -> per-row Q (B,).
 
     bc_flow_loss = mean_{b,d} (v(s, x_t, t) - (a - x0))^2, x_t = (1 - t) x0 + t a
@@ -239,7 +299,8 @@ def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None):
     actor_loss   = bc_flow_loss + alpha * distill_loss - q_scale * mean_b Q(s, clip(mu(s, eps)))
     with q_scale = stop_grad(1 / mean_b |Q|) under normalize_q_loss, else 1.
     The distillation target uses the BC flow before the step unless distill_net says otherwise
-    (an alternative reading evaluated only as a diagnostic).
+    (an alternative reading evaluated only as a diagnostic). flip_gates_within: the clip's
+    gradient gate is flipped where ||mu| - 1| is below it (ambiguity_slack).
     """
     s, a = batch["s"], batch["a"]
     x0, t = draws["bc_x0"], col(draws["bc_t"])
@@ -253,13 +314,38 @@ def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None):
     mu = one_step_mu(nets["one_step"], s, eps)
     distill_loss = ((mu - target) ** 2).mean()
 
-    a_pi = torch.clamp(mu, -1.0, 1.0)  # same eps as the distillation term; gradient only inside
+    # a_pi = clip(mu, -1, 1) with the same eps as the distillation term; the gradient passes
+    # where mu is strictly inside (-1, 1) and is zero where the clip is active.
+    gate = mu.detach().abs() < 1.0
+    if flip_gates_within is not None:
+        gate = gate ^ ((mu.detach().abs() - 1.0).abs() < flip_gates_within)
+    a_pi = torch.where(gate, mu, mu.detach().clamp(-1.0, 1.0))
     q = q_of(a_pi)
     q_pi_mean = q.mean()
     q_scale = 1.0 / q.detach().abs().mean() if cfg["normalize_q_loss"] else 1.0
     actor_loss = bc_flow_loss + cfg["alpha"] * distill_loss - q_scale * q_pi_mean
+    # the scale of each statistic for its tolerance: the mean of |terms| (loss_scale)
+    scales = {"q_pi_mean": q.detach().abs().mean(),
+              "actor_loss": bc_flow_loss.detach() + cfg["alpha"] * distill_loss.detach()
+              + q_scale * q.detach().abs().mean()}
     return actor_loss, {"bc_flow_loss": bc_flow_loss, "distill_loss": distill_loss,
-                        "q_pi_mean": q_pi_mean, "actor_loss": actor_loss}
+                        "q_pi_mean": q_pi_mean, "actor_loss": actor_loss, "_scales": scales}
+
+
+def clip_slack(nets, batch, draws, cfg, q_of, grads, ctx):
+    """The clip's gradient gate where |mu| is within clip_atol of 1 (ambiguity_slack): the change
+    of the actor's gradients when those gates flip, into ctx["slack"]."""
+    with torch.no_grad():
+        mu = one_step_mu(nets["one_step"].detached(), batch["s"], draws["distill_eps"])
+    n = int(((mu.abs() - 1.0).abs() < ctx["clip_atol"]).sum())
+    if n == 0:
+        return
+    l_alt, _ = actor_losses(nets, batch, draws, cfg, q_of, flip_gates_within=ctx["clip_atol"])
+    g_alt = grads_of(l_alt, nets, ["one_step"])["one_step"]
+    ctx["slack"]["one_step"] = {pn: (g_alt[pn] - g).abs() for pn, g in grads["one_step"].items()}
+    print(f"note: {n} entries of mu are within {ctx['clip_atol']:.1e} of the clip at +-1: whether "
+          f"their gradient passes is ambiguous at the trace's precision, so the one-step policy's "
+          f"gradient tolerance includes the change of flipping them")
 
 
 def next_action(nets, batch, draws):
@@ -277,10 +363,10 @@ def bellman(batch, cfg, z_next):
     return r + cfg["gamma"] * m * z_next
 
 
-def flow_critic_ode(flow, s, a, z0, K):
+def flow_critic_ode(flow, s, a, z0, K, checkpoint=False):
     """Z(s, a, z0): the K-step Euler ODE of the return velocity v(s, a, z, tau), z0 B x M."""
     v = lambda z, t: flow(rows(s, a, col(z), torch.full_like(col(z), t))).squeeze(-1)
-    return euler_ode(v, z0, K)
+    return euler_ode(v, z0, K, checkpoint)
 
 
 def flow_matching(nets, batch, draws, z_tilde):
@@ -293,14 +379,29 @@ def flow_matching(nets, batch, draws, z_tilde):
     return ((v - (z_tilde - xi_t)) ** 2).mean()
 
 
-def main_critic_outputs(net, cfg, s, a, xi):
+def main_critic_outputs(net, cfg, s, a, xi, flip_ties_below=None):
     """The M return quantiles of the one-step critic at (s, a), B x M, in the order L_critic pairs
-    them with tau_i [A1]: noise reading Z(s, a, xi_i) sorted ascending (the sort's values carry
-    the gradient through the permutation); quantile_head reading the M outputs in order."""
-    if cfg["main_critic"] == "noise":
-        z = net(rows(s, a, col(xi))).squeeze(-1)
-        return torch.sort(z, dim=-1).values
-    return net(rows(s, a))
+    them with tau_i [A1]: noise reading Z(s, a, xi_i) sorted ascending (the gathered values carry
+    the gradient through the permutation); quantile_head reading the M outputs in order.
+    Returns (outputs, n): with flip_ties_below, adjacent sorted outputs closer than it are
+    swapped (n pairs), the order a less precise computation may have found (see ambiguity_slack)."""
+    if cfg["main_critic"] != "noise":
+        return net(rows(s, a)), 0
+    z = net(rows(s, a, col(xi))).squeeze(-1)
+    order = torch.argsort(z.detach(), dim=-1)
+    n = 0
+    if flip_ties_below is not None:
+        zs = torch.gather(z.detach(), -1, order)
+        close = ((zs[:, 1:] - zs[:, :-1]) < flip_ties_below).nonzero().tolist()
+        order = order.clone()
+        last = {}
+        for b, i in close:  # non-overlapping pairs (i, i+1), in order
+            if last.get(b, -2) == i - 1:
+                continue
+            order[b, i], order[b, i + 1] = order[b, i + 1].clone(), order[b, i].clone()
+            last[b] = i
+            n += 1
+    return torch.gather(z, -1, order), n
 
 
 def main_critic_q(net, cfg, s, a_pi, xi):
@@ -315,8 +416,8 @@ def main_critic_q(net, cfg, s, a_pi, xi):
 # ------------------------------------------------------------------------------------------------
 def adam(p, g, m, v, t, lr, b1, b2, eps):
     """optax.adam: m' = b1 m + (1-b1) g, v' = b2 v + (1-b2) g^2, t' = t + 1,
-    p' = p - lr * (m'/(1-b1^t')) / (sqrt(v'/(1-b2^t')) + eps). Returns p' and d(p')/dg per element
-    (for the tolerance of the parameter check)."""
+    p' = p - lr * (m'/(1-b1^t')) / (sqrt(v'/(1-b2^t')) + eps).
+    Returns p', |p' - p| and |d(p')/dg| per element (the last two for the tolerances)."""
     t1 = t + 1
     bc1, bc2 = 1.0 - b1 ** t1, 1.0 - b2 ** t1
     m1 = b1 * m + (1.0 - b1) * g
@@ -324,16 +425,17 @@ def adam(p, g, m, v, t, lr, b1, b2, eps):
     mh, vh = m1 / bc1, v1 / bc2
     sq = torch.sqrt(vh)
     den = sq + eps
-    p1 = p - lr * mh / den
-    dvh_dg = 2.0 * (1.0 - b2) * g / bc2
-    dsq_dg = torch.where(sq > 0, dvh_dg / (2.0 * torch.where(sq > 0, sq, torch.ones_like(sq))),
-                         torch.zeros_like(sq))
+    update = lr * mh / den
+    # d sqrt(v_hat) / dg = (1 - b2) g / (bc2 sqrt(v_hat)), 0 where v_hat = 0 (then g = 0 too)
+    safe = torch.where(sq > 0, sq, torch.ones_like(sq))
+    dsq_dg = torch.where(sq > 0, (1.0 - b2) * g / (bc2 * safe), torch.zeros_like(sq))
     dupd_dg = lr * ((1.0 - b1) / bc1 / den - mh * dsq_dg / (den * den))
-    return p1, dupd_dg.abs()
+    return p - update, update.abs(), dupd_dg.abs()
 
 
 # ------------------------------------------------------------------------------------------------
-# The agents' steps. Each returns (losses dict, grads {net: {param: tensor}}, the actor closure)
+# The agents' steps. Each returns (losses {name: scalar}, grads {net: {param: tensor}},
+# alternatives {reading: one_step grads}, filled with --verbose only)
 # ------------------------------------------------------------------------------------------------
 def grads_of(loss, nets, names):
     params, index = [], []
@@ -367,9 +469,19 @@ def step_fql(nets, batch, draws, cfg, ctx):
     q_of = lambda a_pi: torch.stack([c(rows(s, a_pi)).squeeze(-1) for c in frozen]).mean(0)
     actor_loss, losses = actor_losses(nets, batch, draws, cfg, q_of)
     losses.update({"critic_loss": critic_loss, "q_mean": q.mean()})
+    losses["_scales"]["q_mean"] = q.detach().abs().mean()
     names = [f"critic{k}" for k in range(nc)] + ["bc_flow", "one_step"]
     grads = grads_of(critic_loss + actor_loss, nets, names)
-    return losses, grads, {}
+    clip_slack(nets, batch, draws, cfg, q_of, grads, ctx)
+
+    alternatives = {}
+    if ctx["verbose"] and nc > 1:
+        # An alternative reading, to show the tolerances tell it apart from FQL's mean.
+        q_min = lambda a_pi: torch.stack([c(rows(s, a_pi)).squeeze(-1) for c in frozen]).min(0).values
+        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_min)
+        alternatives["actor's Q as the ensemble's min instead of its mean"] = grads_of(
+            l_alt, nets, ["one_step"])["one_step"]
+    return losses, grads, alternatives
 
 
 def step_dfc_family(nets, batch, draws, cfg, ctx):
@@ -404,6 +516,7 @@ def step_dfc_family(nets, batch, draws, cfg, ctx):
                 z_next = tgt(rows(batch["s2"], a2))
         z_tilde = bellman(batch, cfg, z_next)
     losses = {"bellman_mean": z_tilde.mean()}
+    scales = {"bellman_mean": z_tilde.abs().mean()}
     grads = {}
     updated = {}
 
@@ -414,11 +527,24 @@ def step_dfc_family(nets, batch, draws, cfg, ctx):
         updated["flow_critic"] = ctx["adam_net"]("flow_critic", grads["flow_critic"])
 
     if agent in ("dfc", "dc"):
-        pred = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"))
+        pred, _ = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"))
         ml = quantile_huber(pred, z_tilde, cfg["kappa"])
         losses["main_critic_loss"] = ml
         losses["main_critic_mean"] = pred.mean()
+        scales["main_critic_mean"] = pred.detach().abs().mean()
         grads.update(grads_of(ml, nets, ["main_critic"]))
+        if cfg["main_critic"] == "noise":
+            # near-ties of the sort (ambiguity_slack)
+            thr = ctx["tie_rtol"] * float(pred.detach().abs().max())
+            alt, n = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"),
+                                         flip_ties_below=thr)
+            if n:
+                g_alt = grads_of(quantile_huber(alt, z_tilde, cfg["kappa"]), nets, ["main_critic"])
+                ctx["slack"]["main_critic"] = {pn: (g_alt["main_critic"][pn] - g).abs()
+                                               for pn, g in grads["main_critic"].items()}
+                print(f"note: {n} pairs of the main critic's sorted outputs are closer than "
+                      f"{thr:.2e}: their order is ambiguous at the trace's precision, so the "
+                      f"main critic's gradient tolerance includes the change of swapping them")
         updated["main_critic"] = ctx["adam_net"]("main_critic", grads["main_critic"])
 
     def q_of_for(which):
@@ -430,11 +556,15 @@ def step_dfc_family(nets, batch, draws, cfg, ctx):
             return lambda a_pi: main_critic_q(net, cfg, s, a_pi, draws.get("xi"))
         net = (nets["flow_critic"].with_params(updated["flow_critic"]) if which == "after"
                else nets["flow_critic"].detached())
-        return lambda a_pi: flow_critic_ode(net, s, a_pi, draws["actor_x0"], K).mean(-1)
+        return lambda a_pi: flow_critic_ode(net, s, a_pi, draws["actor_x0"], K,
+                                            checkpoint=True).mean(-1)
 
     actor_loss, al = actor_losses(nets, batch, draws, cfg, q_of_for("after"))
+    scales.update(al.pop("_scales"))
     losses.update(al)
+    losses["_scales"] = scales
     grads.update(grads_of(actor_loss, nets, ["bc_flow", "one_step"]))
+    clip_slack(nets, batch, draws, cfg, q_of_for("after"), grads, ctx)
 
     alternatives = {}
     if ctx["verbose"]:
@@ -474,44 +604,58 @@ class Checker:
         self.failures = []
         self.worst = {}  # kind -> (fraction of tolerance, name, error, tolerance)
 
-    def _record(self, kind, name, max_err, err, tol, where):
-        """max_err: the tensor's largest error; err, tol: at the element nearest its tolerance."""
+    def _record(self, kind, name, max_err, err, tol, where, per_element=False):
+        """max_err: the largest error; err, tol: at the element nearest its tolerance (the
+        same element and one tolerance unless per_element)."""
         self.n += 1
         frac = err / tol if tol > 0 else (0.0 if err == 0 else float("inf"))
         ok = frac <= 1.0
         if kind not in self.worst or frac > self.worst[kind][0]:
             self.worst[kind] = (frac, name, err, tol)
-        extra = "" if err == max_err else f"  (nearest its tolerance: {err:.3e} of {tol:.3e})"
-        print(f"  {'ok  ' if ok else 'FAIL'} {name:42s} max_err {max_err:.3e}  tol {tol:.3e}  "
-              f"{frac:6.3f} of tol{extra}{'  at ' + where if not ok else ''}")
+        if per_element:
+            detail = (f"max_err {max_err:.3e}  per-element tol: worst {frac:.3g} of it "
+                      f"({err:.3e} vs {tol:.3e})")
+        else:
+            detail = f"max_err {max_err:.3e}  tol {tol:.3e}  {frac:.3g} of tol"
+        print(f"  {'ok  ' if ok else 'FAIL'} {name:44s} {detail}{'  at ' + where if not ok else ''}")
         if not ok:
             self.failures.append((name, err, tol, where))
 
-    def scalar(self, name, got, ref):
+    def scalar(self, name, got, ref, scale=None):
+        """|got - ref| <= LOSS_ATOL + LOSS_RTOL * scale, scale = |ref| unless given."""
         got, ref = float(got), float(ref)
         err = abs(got - ref)
-        tol = self.tol["loss_atol"] + self.tol["loss_rtol"] * abs(ref)
+        tol = self.tol["loss_atol"] + self.tol["loss_rtol"] * (abs(ref) if scale is None else float(scale))
         self._record("loss", name, err, err, tol, f"trace {got:.9g}, reference {ref:.9g}")
 
-    def tensor(self, kind, name, got, ref, tol_elem=None):
-        """Per tensor: |got - ref| <= atol + rtol * max|ref| (tol_elem None); or per element
-        |got - ref| <= tol_elem. Returns the per-tensor tolerance (None for per element)."""
+    def tensor(self, kind, name, got, ref, tol_elem=None, slack=None, floor=0.0):
+        """tol_elem None: |got - ref| <= GRAD_ATOL + GRAD_RTOL * max(max|ref|, floor) (plus
+        `slack` per element when given); else |got - ref| <= tol_elem per element. Returns the
+        tolerance used (a float, or a tensor per element)."""
         got = torch.as_tensor(np.array(got, dtype=np.float64))
         ref = ref.detach()
         if tuple(got.shape) != tuple(ref.shape):
             raise TraceError(f"'{name}' has shape {tuple(got.shape)}, expected {tuple(ref.shape)}")
+        if not bool(torch.isfinite(got).all()):
+            self._record(kind, name, float("inf"), float("inf"), 0.0, "non-finite values in the trace")
+            return 0.0
         diff = (got - ref).abs()
-        scalar_tol = None
+        ret = None
         if tol_elem is None:
-            scalar_tol = self.tol["grad_atol"] + self.tol["grad_rtol"] * float(ref.abs().max())
-            tol_elem = torch.full_like(ref, scalar_tol)
+            ret = self.tol["grad_atol"] + self.tol["grad_rtol"] * max(float(ref.abs().max()), floor)
+            if slack is not None:
+                ret = ret + slack
+                tol_elem = ret
+            else:
+                tol_elem = torch.full_like(ref, ret)
         i = int((diff / tol_elem).argmax())
         idx = tuple(int(x) for x in np.unravel_index(i, tuple(ref.shape)))
         self._record(kind, name, float(diff.max()), float(diff.flatten()[i]),
                      float(tol_elem.flatten()[i]),
                      f"index {idx}: trace {float(got.flatten()[i]):.9g}, "
-                     f"reference {float(ref.flatten()[i]):.9g}")
-        return scalar_tol
+                     f"reference {float(ref.flatten()[i]):.9g}",
+                     per_element=not isinstance(ret, float))
+        return ret if ret is not None else tol_elem
 
 
 # ------------------------------------------------------------------------------------------------
@@ -575,6 +719,7 @@ def net_specs(cfg):
 def run(path, verbose):
     tr = Trace(path)
     cfg = read_config(tr)
+    tr.float_dtype = np.dtype(cfg["dtype"])
     tol = TOLERANCES[cfg["dtype"]]
     B, S, A, K = cfg["B"], cfg["S"], cfg["A"], cfg["K"]
     print(f"step_reference: {path}: agent {cfg['agent']}, main_critic {cfg['main_critic']}, "
@@ -609,6 +754,7 @@ def run(path, verbose):
         if cfg["agent"] == "fc":
             draw_shapes["actor_x0"] = (B, M)
     draws = {n: tr.t(f"draw/{n}", shp) for n, shp in draw_shapes.items()}
+    draw_failures = []
     if "fm_tau" in draws:
         ft = draws["fm_tau"]
         if tuple(ft.shape) == (B,):
@@ -616,6 +762,12 @@ def run(path, verbose):
         elif tuple(ft.shape) != (B, cfg["M"]):
             raise TraceError(f"{path}: 'draw/fm_tau' has shape {tuple(ft.shape)}, expected "
                              f"{(B, cfg['M'])} (or {(B,)} with one tau per transition)")
+        if not bool(tr.m("tau_per_sample")):
+            # [A9] tau_per_sample off: one tau per transition (Algorithm 1 read literally)
+            spread = float((draws["fm_tau"] - draws["fm_tau"][:, :1]).abs().max())
+            if spread != 0.0:
+                draw_failures.append(("draw/fm_tau", spread, 0.0,
+                                      "tau_per_sample is false but tau varies within a transition"))
     if cfg["agent"] in ("dfc", "dc") and cfg["main_critic"] == "quantile_head" and tr.has("draw/xi"):
         tr.raw("draw/xi")  # drawn but unused by the head (README "Draws")
 
@@ -629,61 +781,77 @@ def run(path, verbose):
             raise TraceError(f"{path}: 'adam_step/{name}' must be an integer scalar")
         adam_state[name] = (m, v, int(step))
 
-    def adam_net(name, grads, with_jac=False):
+    def adam_net(name, grads, full=False):
+        """Adam on network `name` with gradients `grads`: its new parameters, and with full also
+        |update| and |d(update)/dg| per parameter."""
         m, v, t = adam_state[name]
-        out, jac = {}, {}
+        out, upd, jac = {}, {}, {}
         for pn in nets[name].param_names():
-            p1, j = adam(nets[name].params[pn].detach(), grads[pn].detach(), m[pn], v[pn], t,
-                         lr_of[name], cfg["b1"], cfg["b2"], cfg["adam_eps"])
-            out[pn], jac[pn] = p1, j
-        return (out, jac) if with_jac else out
+            out[pn], upd[pn], jac[pn] = adam(
+                nets[name].params[pn].detach(), torch.as_tensor(grads[pn]).detach(), m[pn], v[pn],
+                t, lr_of[name], cfg["b1"], cfg["b2"], cfg["adam_eps"])
+        return (out, upd, jac) if full else out
 
-    ctx = {"adam_net": adam_net, "verbose": verbose}
+    ctx = {"adam_net": adam_net, "verbose": verbose, "slack": {},
+           "tie_rtol": tol["tie_rtol"], "clip_atol": tol["clip_atol"]}
     step = step_fql if cfg["agent"] == "fql" else step_dfc_family
     losses, grads, alternatives = step(nets, batch, draws, cfg, ctx)
 
     chk = Checker(tol)
+    for f in draw_failures:
+        print(f"  FAIL {f[0]}: {f[3]} (max spread {f[1]:.3e})")
+        chk.failures.append(f)
     print("losses:")
     for name in EXPECTED_LOSSES[cfg["agent"]]:
         got = tr.raw(f"loss/{name}")
-        chk.scalar(f"loss/{name}", got, losses[name].detach())
+        chk.scalar(f"loss/{name}", got, losses[name].detach(), losses["_scales"].get(name))
     print("gradients (before Adam):")
     gtol = {}
     for name in lr_of:
+        net_scale = max(float(g.abs().max()) for g in grads[name].values())
         for pn in nets[name].param_names():
-            gtol[(name, pn)] = chk.tensor("grad", f"grad/{name}/{pn}",
-                                          tr.raw(f"grad/{name}/{pn}"), grads[name][pn])
+            gtol[(name, pn)] = chk.tensor("grad", f"grad/{name}/{pn}", tr.raw(f"grad/{name}/{pn}"),
+                                          grads[name][pn],
+                                          slack=ctx["slack"].get(name, {}).get(pn),
+                                          floor=tol["grad_net_floor"] * net_scale)
     print("parameters after the step (Adam; targets: EMA with target_tau):")
-    after = {}
+    tau = cfg["tau_target"]
+    rt, at = tol["param_rtol"], tol["param_atol"]
     for name in lr_of:
-        p1, jac = adam_net(name, grads[name], with_jac=True)
-        after[name] = p1
+        p1, upd, jac = adam_net(name, grads[name], full=True)
         for pn in nets[name].param_names():
-            got = tr.raw(f"after/{name}/{pn}")
-            tol_e = tol["param_atol"] + tol["param_rtol"] * p1[pn].abs() + jac[pn] * gtol[(name, pn)]
-            chk.tensor("after", f"after/{name}/{pn}", got, p1[pn], tol_e)
+            chk.tensor("after", f"after/{name}/{pn}", tr.raw(f"after/{name}/{pn}"), p1[pn],
+                       at + rt * (p1[pn].abs() + upd[pn]) + jac[pn] * gtol[(name, pn)])
         if name in targets:
             tn = name + "_target"
-            tau = cfg["tau_target"]
             for pn in nets[name].param_names():
-                before_t = nets[tn].params[pn].detach()
-                ref = tau * after[name][pn] + (1.0 - tau) * before_t
-                tol_e = (tol["param_atol"] + tol["param_rtol"] * ref.abs()
-                         + tau * jac[pn] * gtol[(name, pn)])
-                chk.tensor("after", f"after/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref, tol_e)
+                ref = tau * p1[pn] + (1.0 - tau) * nets[tn].params[pn].detach()
+                chk.tensor("after", f"after/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref,
+                           at + rt * (ref.abs() + tau * upd[pn]) + tau * jac[pn] * gtol[(name, pn)])
+    print("Adam and EMA on their own: the trace's `after` against this reference's Adam applied to "
+          "the trace's own gradient:")
+    for name in lr_of:
+        g_trace = {pn: torch.from_numpy(np.array(tr.raw(f"grad/{name}/{pn}"), dtype=np.float64))
+                   for pn in nets[name].param_names()}
+        p1, upd, _ = adam_net(name, g_trace, full=True)
+        for pn in nets[name].param_names():
+            chk.tensor("adam", f"adam(trace grad)/{name}/{pn}", tr.raw(f"after/{name}/{pn}"),
+                       p1[pn], at + rt * (p1[pn].abs() + upd[pn]))
+        if name in targets:
+            tn = name + "_target"
+            for pn in nets[name].param_names():
+                ref = tau * p1[pn] + (1.0 - tau) * nets[tn].params[pn].detach()
+                chk.tensor("adam", f"adam(trace grad)/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref,
+                           at + rt * (ref.abs() + tau * upd[pn]))
 
     if verbose and alternatives:
-        print("alternative readings (diagnostic, not checked): distance of the trace's one_step "
-              "gradients to each")
+        print("alternative readings (diagnostic, not checked): how far the trace's one_step "
+              "gradient is from each, in units of its tolerance")
         for what, g_alt in alternatives.items():
-            worst = 0.0
-            for pn, g in g_alt.items():
-                got = torch.as_tensor(np.array(tr.raw(f"grad/one_step/{pn}"), dtype=np.float64))
-                worst = max(worst, float((got - g).abs().max()) / gtol[("one_step", pn)])
-            ref_gap = max(float((g_alt[pn] - grads["one_step"][pn]).abs().max()) / gtol[("one_step", pn)]
-                          for pn in g_alt)
-            print(f"  {what}: trace at {worst:.3g} x tol; this reading vs the reference's: "
-                  f"{ref_gap:.3g} x tol")
+            worst = max(float((tr.t(f"grad/one_step/{pn}") - g).abs().max())
+                        / (tol["grad_atol"] + tol["grad_rtol"] * float(grads["one_step"][pn].abs().max()))
+                        for pn, g in g_alt.items())
+            print(f"  {what}: {worst:.3g} x tol")
 
     unused = sorted(k for k in tr.keys - tr.used
                     if k.split("/")[0] in ("loss", "grad", "after", "draw", "batch", "adam_m",
@@ -692,7 +860,7 @@ def run(path, verbose):
         print(f"note: trace members not checked by this reference: {unused}")
 
     print("worst per kind: " + ", ".join(
-        f"{k} {w[1]} {w[2]:.2e} ({w[0]:.3f} of tol)" for k, w in chk.worst.items()))
+        f"{k} {w[1]} {w[2]:.2e} ({w[0]:.3g} of tol)" for k, w in chk.worst.items()))
     head = f"step_reference: {cfg['agent']} {cfg['main_critic']} {cfg['dtype']}"
     if chk.failures:
         print(f"{head}: {len(chk.failures)} of {chk.n} tensors outside tolerance:")
@@ -710,6 +878,8 @@ def main():
                     help="also evaluate alternative readings of the algorithm (diagnostic)")
     args = ap.parse_args()
     torch.set_default_dtype(REF)
+    torch.set_num_threads(max(1, len(os.sched_getaffinity(0))))
+    check_fused_kernels()
     try:
         rc = run(args.trace, args.verbose)
     except TraceError as e:

@@ -9,7 +9,7 @@
 //                         L = mean_b (1/M^2) sum_i sum_j rho_i(target_bj - pred_b(i)),
 //                         rho_i(u) = |tau_i - 1{u < 0}| * H(u),  tau_i = (2i - 1) / (2M),
 //                         H(u) = u^2/2 (|u| <= kappa), kappa (|u| - kappa/2) otherwise.
-//                       With sort = true (the noise-input critic, DESIGN.md section 3 item 4)
+//                       With sort = true (the noise-input critic, docs/readings.md A1)
 //                       pred_b(i) is the i-th smallest of the M predictions: the gradient of a sort
 //                       is the permutation, so each prediction receives the gradient of the rank it
 //                       holds. With sort = false (the M-output quantile head) output i is quantile

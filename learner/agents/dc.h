@@ -1,4 +1,4 @@
-// DcAgent: the paper's "DC" ablation (DESIGN.md section 3, "Ablations"): DFC without the flow
+// DcAgent: the paper's "DC" ablation (docs/readings.md, "One DFC gradient step"): DFC without the flow
 // critic. The distributional one-step critic bootstraps from its own EMA target instead of from
 // the flow critic's ODE samples, i.e. a quantile-regression critic (noise-to-return generator by
 // default) under FQL's actor.

@@ -1,5 +1,5 @@
-// DfcAgent: the Distributional Flow Critic (paper Algorithm 1; DESIGN.md section 3, readings
-// A1-A17 of notes/algorithm.md section 4) on FQL's actor (FlowActor).
+// DfcAgent: the Distributional Flow Critic (paper Algorithm 1; the readings
+// A1-A17 of docs/readings.md) on FQL's actor (FlowActor).
 //
 // Networks: the target distributional flow critic v(s, a, z, tau) -> 1 (critic MLP) with an EMA
 // copy; the one-step main critic Z(s, a, xi) -> 1 ("noise", default) or Z(s, a) -> M quantiles

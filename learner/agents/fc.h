@@ -1,4 +1,4 @@
-// FcAgent: the paper's "FC" ablation (DESIGN.md section 3, "Ablations"): DFC with the flow critic
+// FcAgent: the paper's "FC" ablation (docs/readings.md, "One DFC gradient step"): DFC with the flow critic
 // alone. There is no one-step main critic, so the actor's value is read off the flow critic's ODE
 // and its gradient is taken through the K Euler steps: the design the paper argues against (deep,
 // K-fold recurrent gradients), kept to reproduce the ablation, not as a recommended agent.

@@ -1,4 +1,4 @@
-// FlowActor: FQL's actor, shared by FQL and DFC (DESIGN.md section 3): a BC flow policy v_theta(s,
+// FlowActor: FQL's actor, shared by FQL and DFC (docs/readings.md): a BC flow policy v_theta(s,
 // x_t, t) trained by flow matching on the dataset actions, and a one-step policy mu_omega(s, eps)
 // trained to stay close to the flow's K-step Euler samples (distillation, weight alpha, FQL's mean
 // over batch and action dims) while maximising the critic's value of clip(mu(s, eps)).

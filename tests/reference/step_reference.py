@@ -9,13 +9,15 @@ network from `before/`, recomputes the step with autograd from the batch and the
 compares every `loss/`, `grad/` and `after/` member of the trace with its own result.
 
 It is written from the equations, not from dfc's C++:
-  * FQL: Park et al., "Flow Q-Learning" (2025), as published; notes/algorithm.md section 1
-    (sections 1.2 and 1.3 are cited below as [FQL 1.2], [FQL 1.3]).
-  * DFC: shared/paper/dfc-paper.tex, Section 3 (the Bellman samples, L_Flow, L_critic with the
-    quantile Huber loss, the actor objective) and Algorithm 1 (cited as [Alg.1 line "..."]);
-    the readings A1-A17 of notes/algorithm.md section 4 ([A1] ...) and DESIGN.md section 3.
-  * FC / DC: DESIGN.md section 3, "Ablations" (the paper names them only: Section 4, Table
-    "overall").
+  * FQL: Park et al., "Flow Q-Learning" (2025), and its official code (seohongpark/fql,
+    agents/fql.py) as published: [FQL 1.2] below is its critic loss and target, [FQL 1.3] its
+    actor loss (BC flow, distillation, Q term).
+  * DFC: the DFC paper ("Distributional Flow Critic"), Section 3 (the Bellman samples, L_Flow,
+    L_critic with the quantile Huber loss, the actor objective) and Algorithm 1 (cited as
+    [Alg.1 line "..."]); the readings A1-A17 of docs/readings.md ([A1] ...) and its "One DFC
+    gradient step".
+  * FC / DC: docs/readings.md, "One DFC gradient step" (the paper names them only: Section 4,
+    Table "overall").
 
 The reference is computed in float64 whatever the trace's dtype (float32 inputs are cast up, which
 is exact); it is then compared at the tolerances of the trace's dtype (below).
@@ -35,35 +37,43 @@ import torch
 import torch.utils.checkpoint
 
 # ------------------------------------------------------------------------------------------------
-# Tolerances.
+# Tolerances. Every comparison prints its largest error and its tolerance.
 #
-# Losses, per scalar:           |trace - ref| <= LOSS_ATOL + LOSS_RTOL * scale, where scale is
-#   |ref| for the means of squares and, for the means of signed terms (bellman_mean, q_mean,
-#   q_pi_mean, main_critic_mean, actor_loss), the mean of the terms' absolute values: a mean
-#   near zero is no more precise than its terms.
-# Gradients, per tensor:        max |trace - ref| <= GRAD_ATOL + GRAD_RTOL * scale,
-#   scale = max(max |ref|, GRAD_NET_FLOOR * the largest max |ref| of the network's tensors).
+# Losses, per scalar:      |trace - ref| <= LOSS_ATOL + LOSS_RTOL * scale, where scale is |ref|
+#   for the means of squares and, for the means of signed terms (bellman_mean, q_mean,
+#   q_pi_mean, main_critic_mean, actor_loss), the mean of the terms' absolute values: a mean near
+#   zero is no more precise than its terms.
+# Gradients, per tensor:   max |trace - ref| <= GRAD_ATOL + GRAD_RTOL * scale (+ slack, below),
+#   scale = max(max |ref|, GRAD_NET_FLOOR * the largest max |ref| among the network's tensors).
 #   The floor is for tensors whose gradient is a sum that nearly cancels (the last layer's biases
 #   under the quantile loss: ~1e-3 of the network's scale at tiny sizes), whose rounding error is
 #   set by the size of the summands, not of the sum.
-#   The reference is float64 and exact to ~1e-15. What a float32 trace adds is the rounding of its
-#   float32 GEMMs (sums of up to B*M*width products), of the K-step ODEs and of the Bellman samples
-#   they feed: observed at most ~1.1e-5 of the tensor's scale (paper size and cpu-small, every
-#   agent), so GRAD_RTOL 1e-4 leaves a margin of ~9x. It still tells apart the nearest wrong
-#   reading we know of: the actor's Q through the critic before its update instead of after it
-#   changes the one-step policy's gradient by 14x..5000x this tolerance (printed by --verbose).
 # Parameters after the step, per element:
 #   |trace - ref| <= PARAM_ATOL + PARAM_RTOL * (|p'| + |update|) + |d(update)/dg| * gtol,
-#   where gtol is the gradient tolerance of the tensor (a gradient within its tolerance cannot
-#   fail the parameter check) and d(update)/dg the derivative of Adam's step in the gradient, per
+#   gtol being the gradient tolerance of the tensor (a gradient within its tolerance cannot fail
+#   the parameter check) and d(update)/dg the derivative of Adam's step in the gradient, per
 #   element from m, v and t: Adam amplifies a gradient error by up to
 #   lr * (1 - b1) / bias_corr1 / (sqrt(v_hat) + eps), large where v_hat is small. PARAM_RTOL is a
-#   few ulp of the stored parameter (float32: 5 ulp). Targets: the EMA's rounding plus tau times
-#   the online bound. Because the gradient term can be loose where v_hat is small, the Adam step
-#   is also checked on its own: the trace's `after` against this reference's Adam and EMA applied
-#   to the *trace's* gradient, with the rounding terms only ("adam(trace grad)/...").
-# float64 traces: the same forms, each tolerance about a million times tighter (observed errors
-# there are ~1e-16 of scale: the double agents and this reference differ only in summation order).
+#   few ulp (float32: 5). Targets: the same with the EMA's operands, tau times the gradient term.
+#   Because that gradient term is loose where v_hat is small, Adam and the EMA are also checked
+#   on their own: the trace's `after` against this reference's Adam and EMA applied to the
+#   *trace's* gradient, with the rounding terms only ("adam(trace grad)/...").
+# Ambiguity slack: two things in a step are discontinuous in their inputs, the order of the noise
+#   main critic's M outputs (the sort) and the clip's gradient gate at |mu| = 1. Where the float64
+#   reference finds two sorted outputs closer than TIE_RTOL * max|z|, or |mu| within CLIP_ATOL of
+#   1, a float32 trace may have taken the other branch; the gradient tolerance of the main critic
+#   (one-step policy) then also includes, per element, the change of the gradient when those
+#   pairs are swapped (gates flipped), and a note says so. It is rare and small at the paper's
+#   size (B*M^2 terms share the effect) and matters at tiny sizes.
+#
+# Chosen from what real traces give (dfc trace, every agent and option: the paper's size at
+# obs 5 / act 2 and obs 29 / act 8, cpu-small, the ctest size and a tiny one, several seeds;
+# float32 unless said): largest errors seen, as a fraction of these tolerances, losses 0.03,
+# gradients 0.23 (2.3e-5 of scale), parameters after 0.25, adam(trace grad) 0.44; float64 traces
+# 2e-4, 2e-4, 2e-3, 2e-3. The nearest wrong reading we know of still lands far outside: the
+# actor's Q through the critic *before* its update instead of after it moves the one-step
+# policy's gradient by 28x..7000x its float32 tolerance (1e8..1e10x in float64); a 1% error
+# of a learning rate, a discount of 0.995 for 0.99 or alpha 10.01 for 10 fail many tensors.
 # ------------------------------------------------------------------------------------------------
 TOLERANCES = {
     "float32": {
@@ -484,100 +494,141 @@ def step_fql(nets, batch, draws, cfg, ctx):
     return losses, grads, alternatives
 
 
-def step_dfc_family(nets, batch, draws, cfg, ctx):
-    """DFC, FC and DC. The step follows Algorithm 1's order (DESIGN.md 3, A15):
-      1. Bellman samples z~ (B x M) from the *target* critic at (s', a')     [Alg.1 "Bellman Update"]
-         dfc, fc: z'_j = K-step ODE of flow_critic_target from xi~_j; dc: z'_j = main_critic_target
-      2. dfc, fc: L_Flow on flow_critic, Adam                                [Alg.1 "Update phi~"]
-      3. dfc, dc: L_critic (quantile Huber vs the same z~, A2(B)) on main_critic, Adam
-                                                                             [Alg.1 "Update phi"]
-      4. BC flow + one-step actor (one Adam over theta and omega, DESIGN.md 3 "Three Adams":
-         the distillation target is the BC flow before the step, as in FQL)
-         Q of the actor: dfc, dc: (1/M) sum_i Z_phi(s, clip(mu), xi_i) with the main critic
-         *after* its update of step 3 and the *same* xi_i that step 3 used (Algorithm 1 draws
-         xi_i once, in "Train distributional critic Z_phi", and its actor line reuses them; the
-         text: "The actor is then updated using the distilled critic Z_phi"); fc: the mean of the
-         K-step ODE of the *updated online* flow critic at (s, clip(mu)) from actor_x0, the
-         gradient taken through the ODE (DESIGN.md 3 "Ablations" FC, with A15's order).
-    """
-    agent = cfg["agent"]
-    s, a = batch["s"], batch["a"]
-    K = cfg["K"]
+# DFC, FC and DC follow Algorithm 1's order (docs/readings.md A15): Bellman samples from a target
+# critic; the flow critic's update; the main critic's update; then the actor (BC flow + one-step
+# policy, one Adam over theta and omega: docs/readings.md A15, "Three Adams"; so the distillation target is
+# the BC flow before the step, as in FQL). The phases below are shared by the three agents.
+def flow_bellman_samples(nets, batch, draws, cfg):
+    """[Alg.1 "Bellman Update"] a' = clip(mu(s', eps')) [A10]; z'_j = K-step Euler ODE of the
+    *target* flow critic at (s', a') from xi~_j [A3]; z~_j = r + gamma * mask * z'_j [A11]."""
     a2 = next_action(nets, batch, draws)
-    xi_t = draws["xi_tilde"]
     with torch.no_grad():
-        if agent in ("dfc", "fc"):
-            z_next = flow_critic_ode(nets["flow_critic_target"].detached(), batch["s2"], a2, xi_t, K)
-        else:  # dc
-            tgt = nets["main_critic_target"].detached()
-            if cfg["main_critic"] == "noise":
-                z_next = tgt(rows(batch["s2"], a2, col(xi_t))).squeeze(-1)
-            else:
-                z_next = tgt(rows(batch["s2"], a2))
-        z_tilde = bellman(batch, cfg, z_next)
-    losses = {"bellman_mean": z_tilde.mean()}
-    scales = {"bellman_mean": z_tilde.abs().mean()}
-    grads = {}
-    updated = {}
+        z_next = flow_critic_ode(nets["flow_critic_target"].detached(), batch["s2"], a2,
+                                 draws["xi_tilde"], cfg["K"])
+        return bellman(batch, cfg, z_next)
 
-    if agent in ("dfc", "fc"):
-        fl = flow_matching(nets, batch, draws, z_tilde)
-        losses["flow_critic_loss"] = fl
-        grads.update(grads_of(fl, nets, ["flow_critic"]))
-        updated["flow_critic"] = ctx["adam_net"]("flow_critic", grads["flow_critic"])
 
-    if agent in ("dfc", "dc"):
-        pred, _ = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"))
-        ml = quantile_huber(pred, z_tilde, cfg["kappa"])
-        losses["main_critic_loss"] = ml
-        losses["main_critic_mean"] = pred.mean()
-        scales["main_critic_mean"] = pred.detach().abs().mean()
-        grads.update(grads_of(ml, nets, ["main_critic"]))
+def dc_bellman_samples(nets, batch, draws, cfg):
+    """DC (docs/readings.md, the ablations): the main critic's own EMA target gives z' at (s', a'):
+    noise reading Z_target(s', a', xi~_j), head reading its M outputs; z~ = r + gamma mask z'."""
+    a2 = next_action(nets, batch, draws)
+    with torch.no_grad():
+        tgt = nets["main_critic_target"].detached()
         if cfg["main_critic"] == "noise":
-            # near-ties of the sort (ambiguity_slack)
-            thr = ctx["tie_rtol"] * float(pred.detach().abs().max())
-            alt, n = main_critic_outputs(nets["main_critic"], cfg, s, a, draws.get("xi"),
-                                         flip_ties_below=thr)
-            if n:
-                g_alt = grads_of(quantile_huber(alt, z_tilde, cfg["kappa"]), nets, ["main_critic"])
-                ctx["slack"]["main_critic"] = {pn: (g_alt["main_critic"][pn] - g).abs()
-                                               for pn, g in grads["main_critic"].items()}
-                print(f"note: {n} pairs of the main critic's sorted outputs are closer than "
-                      f"{thr:.2e}: their order is ambiguous at the trace's precision, so the "
-                      f"main critic's gradient tolerance includes the change of swapping them")
-        updated["main_critic"] = ctx["adam_net"]("main_critic", grads["main_critic"])
+            z_next = tgt(rows(batch["s2"], a2, col(draws["xi_tilde"]))).squeeze(-1)
+        else:
+            z_next = tgt(rows(batch["s2"], a2))
+        return bellman(batch, cfg, z_next)
 
-    def q_of_for(which):
-        """The actor's Q with the critic `which` = 'after' (this reference's reading) or 'before'
-        (the alternative, evaluated only as a diagnostic)."""
-        if agent in ("dfc", "dc"):
-            net = (nets["main_critic"].with_params(updated["main_critic"]) if which == "after"
-                   else nets["main_critic"].detached())
-            return lambda a_pi: main_critic_q(net, cfg, s, a_pi, draws.get("xi"))
-        net = (nets["flow_critic"].with_params(updated["flow_critic"]) if which == "after"
-               else nets["flow_critic"].detached())
-        return lambda a_pi: flow_critic_ode(net, s, a_pi, draws["actor_x0"], K,
-                                            checkpoint=True).mean(-1)
 
-    actor_loss, al = actor_losses(nets, batch, draws, cfg, q_of_for("after"))
+def bellman_stats(z_tilde):
+    """The step's (losses, their scales, grads) dicts, started with bellman_mean = mean z~."""
+    return {"bellman_mean": z_tilde.mean()}, {"bellman_mean": z_tilde.abs().mean()}, {}
+
+
+def flow_critic_phase(nets, batch, draws, z_tilde, ctx, losses, grads):
+    """[Alg.1 "Update phi~"] L_Flow on the online flow critic; returns its parameters after Adam."""
+    fl = flow_matching(nets, batch, draws, z_tilde)
+    losses["flow_critic_loss"] = fl
+    grads.update(grads_of(fl, nets, ["flow_critic"]))
+    return ctx["adam_net"]("flow_critic", grads["flow_critic"])
+
+
+def main_critic_phase(nets, batch, draws, cfg, z_tilde, ctx, losses, scales, grads):
+    """[Alg.1 "Update phi"] L_critic: the quantile Huber loss of the main critic's M outputs
+    against the same Bellman samples z~ [A2(B)]; returns its parameters after Adam."""
+    s, a, xi = batch["s"], batch["a"], draws.get("xi")
+    pred, _ = main_critic_outputs(nets["main_critic"], cfg, s, a, xi)
+    ml = quantile_huber(pred, z_tilde, cfg["kappa"])
+    losses["main_critic_loss"] = ml
+    losses["main_critic_mean"] = pred.mean()
+    scales["main_critic_mean"] = pred.detach().abs().mean()
+    grads.update(grads_of(ml, nets, ["main_critic"]))
+    if cfg["main_critic"] == "noise":  # near-ties of the sort (ambiguity_slack)
+        thr = ctx["tie_rtol"] * float(pred.detach().abs().max())
+        alt, n = main_critic_outputs(nets["main_critic"], cfg, s, a, xi, flip_ties_below=thr)
+        if n:
+            g_alt = grads_of(quantile_huber(alt, z_tilde, cfg["kappa"]), nets, ["main_critic"])
+            ctx["slack"]["main_critic"] = {pn: (g_alt["main_critic"][pn] - g).abs()
+                                           for pn, g in grads["main_critic"].items()}
+            print(f"note: {n} pairs of the main critic's sorted outputs are closer than "
+                  f"{thr:.2e}: their order is ambiguous at the trace's precision, so the main "
+                  f"critic's gradient tolerance includes the change of swapping them")
+    return ctx["adam_net"]("main_critic", grads["main_critic"])
+
+
+def actor_phase(nets, batch, draws, cfg, ctx, q_after, q_before, critic, losses, scales, grads):
+    """The actor's losses and gradients with q_after (this reference's reading); with --verbose
+    also the one-step policy's gradients under alternative readings (q_before: the critic before
+    its update; the distillation target from the BC flow after its update)."""
+    actor_loss, al = actor_losses(nets, batch, draws, cfg, q_after)
     scales.update(al.pop("_scales"))
     losses.update(al)
     losses["_scales"] = scales
     grads.update(grads_of(actor_loss, nets, ["bc_flow", "one_step"]))
-    clip_slack(nets, batch, draws, cfg, q_of_for("after"), grads, ctx)
-
+    clip_slack(nets, batch, draws, cfg, q_after, grads, ctx)
     alternatives = {}
     if ctx["verbose"]:
-        # Alternative readings, to show the tolerances tell them apart from this reference's.
-        crit = "main critic" if agent in ("dfc", "dc") else "flow critic"
-        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_of_for("before"))
-        alternatives[f"actor's Q through the {crit} *before* its update"] = grads_of(
+        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_before)
+        alternatives[f"actor's Q through the {critic} *before* its update"] = grads_of(
             l_alt, nets, ["one_step"])["one_step"]
         bc_after = nets["bc_flow"].with_params(ctx["adam_net"]("bc_flow", grads["bc_flow"]))
-        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_of_for("after"), distill_net=bc_after)
+        l_alt, _ = actor_losses(nets, batch, draws, cfg, q_after, distill_net=bc_after)
         alternatives["distillation target from the BC flow *after* its update"] = grads_of(
             l_alt, nets, ["one_step"])["one_step"]
     return losses, grads, alternatives
+
+
+def main_critic_actor_q(nets, batch, draws, cfg, params=None):
+    """The actor's Q for DFC and DC (paper, "Actor Update"; Alg.1 last line):
+    (1/M) sum_i Z_phi(s, a_pi, xi_i), the critic with `params` (after its update: "The actor is
+    then updated using the distilled critic Z_phi") and the *same* xi_i as the critic's loss
+    (Algorithm 1 draws xi_i once, under "Train distributional critic", and its actor line reuses
+    them). The critic is frozen: the gradient reaches the actor only through a_pi."""
+    net = nets["main_critic"].with_params(params) if params else nets["main_critic"].detached()
+    return lambda a_pi: main_critic_q(net, cfg, batch["s"], a_pi, draws.get("xi"))
+
+
+def step_dfc(nets, batch, draws, cfg, ctx):
+    """DFC (paper Section 3, Algorithm 1): flow critic, then main critic, then the actor through
+    the updated main critic."""
+    z_tilde = flow_bellman_samples(nets, batch, draws, cfg)
+    losses, scales, grads = bellman_stats(z_tilde)
+    flow_critic_phase(nets, batch, draws, z_tilde, ctx, losses, grads)
+    main_after = main_critic_phase(nets, batch, draws, cfg, z_tilde, ctx, losses, scales, grads)
+    return actor_phase(nets, batch, draws, cfg, ctx,
+                       main_critic_actor_q(nets, batch, draws, cfg, main_after),
+                       main_critic_actor_q(nets, batch, draws, cfg), "main critic",
+                       losses, scales, grads)
+
+
+def step_dc(nets, batch, draws, cfg, ctx):
+    """DC: the main critic bootstrapped from its own EMA target, then the actor through the
+    updated main critic (as DFC, without the flow critic)."""
+    z_tilde = dc_bellman_samples(nets, batch, draws, cfg)
+    losses, scales, grads = bellman_stats(z_tilde)
+    main_after = main_critic_phase(nets, batch, draws, cfg, z_tilde, ctx, losses, scales, grads)
+    return actor_phase(nets, batch, draws, cfg, ctx,
+                       main_critic_actor_q(nets, batch, draws, cfg, main_after),
+                       main_critic_actor_q(nets, batch, draws, cfg), "main critic",
+                       losses, scales, grads)
+
+
+def step_fc(nets, batch, draws, cfg, ctx):
+    """FC (docs/readings.md, the ablations): no main critic; the actor's Q is the mean over M of the
+    K-step ODE of the flow critic at (s, a_pi) from actor_x0, differentiated through the ODE. The
+    flow critic is the *updated online* one: the step order of A15 (critic, then actor) with the
+    flow critic in the main critic's place."""
+    z_tilde = flow_bellman_samples(nets, batch, draws, cfg)
+    losses, scales, grads = bellman_stats(z_tilde)
+    flow_after = flow_critic_phase(nets, batch, draws, z_tilde, ctx, losses, grads)
+
+    def ode_q(params):
+        net = nets["flow_critic"].with_params(params) if params else nets["flow_critic"].detached()
+        return lambda a_pi: flow_critic_ode(net, batch["s"], a_pi, draws["actor_x0"], cfg["K"],
+                                            checkpoint=True).mean(-1)
+    return actor_phase(nets, batch, draws, cfg, ctx, ode_q(flow_after), ode_q(None),
+                       "flow critic", losses, scales, grads)
 
 
 EXPECTED_LOSSES = {
@@ -794,7 +845,7 @@ def run(path, verbose):
 
     ctx = {"adam_net": adam_net, "verbose": verbose, "slack": {},
            "tie_rtol": tol["tie_rtol"], "clip_atol": tol["clip_atol"]}
-    step = step_fql if cfg["agent"] == "fql" else step_dfc_family
+    step = {"fql": step_fql, "dfc": step_dfc, "fc": step_fc, "dc": step_dc}[cfg["agent"]]
     losses, grads, alternatives = step(nets, batch, draws, cfg, ctx)
 
     chk = Checker(tol)
@@ -825,9 +876,11 @@ def run(path, verbose):
         if name in targets:
             tn = name + "_target"
             for pn in nets[name].param_names():
-                ref = tau * p1[pn] + (1.0 - tau) * nets[tn].params[pn].detach()
+                before_t = nets[tn].params[pn].detach()
+                ref = tau * p1[pn] + (1.0 - tau) * before_t
                 chk.tensor("after", f"after/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref,
-                           at + rt * (ref.abs() + tau * upd[pn]) + tau * jac[pn] * gtol[(name, pn)])
+                           at + rt * (ref.abs() + before_t.abs() + tau * (p1[pn].abs() + upd[pn]))
+                           + tau * jac[pn] * gtol[(name, pn)])
     print("Adam and EMA on their own: the trace's `after` against this reference's Adam applied to "
           "the trace's own gradient:")
     for name in lr_of:
@@ -840,9 +893,10 @@ def run(path, verbose):
         if name in targets:
             tn = name + "_target"
             for pn in nets[name].param_names():
-                ref = tau * p1[pn] + (1.0 - tau) * nets[tn].params[pn].detach()
+                before_t = nets[tn].params[pn].detach()
+                ref = tau * p1[pn] + (1.0 - tau) * before_t
                 chk.tensor("adam", f"adam(trace grad)/{tn}/{pn}", tr.raw(f"after/{tn}/{pn}"), ref,
-                           at + rt * (ref.abs() + tau * upd[pn]))
+                           at + rt * (ref.abs() + before_t.abs() + tau * (p1[pn].abs() + upd[pn])))
 
     if verbose and alternatives:
         print("alternative readings (diagnostic, not checked): how far the trace's one_step "
@@ -861,7 +915,7 @@ def run(path, verbose):
 
     print("worst per kind: " + ", ".join(
         f"{k} {w[1]} {w[2]:.2e} ({w[0]:.3g} of tol)" for k, w in chk.worst.items()))
-    head = f"step_reference: {cfg['agent']} {cfg['main_critic']} {cfg['dtype']}"
+    head = f"step_reference: {cfg['agent']} {cfg['main_critic']} {cfg['dtype']}"  # '-': none
     if chk.failures:
         print(f"{head}: {len(chk.failures)} of {chk.n} tensors outside tolerance:")
         for name, err, t, where in chk.failures:

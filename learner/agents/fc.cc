@@ -120,13 +120,8 @@ double FcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
     const T* v = flow_.Forward(input, rows, pi_ws_[k]);
     for (long r = 0; r < BM_; ++r) x_[r] += dt * v[r];
   }
-  double q_pi = 0, q_abs = 0;
-  for (int b = 0; b < B; ++b) {
-    double q_b = 0;
-    for (int j = 0; j < M_; ++j) q_b += x_[static_cast<long>(b) * M_ + j] / M_;
-    q_pi += q_b / B;
-    q_abs += std::abs(q_b) / B;
-  }
+  double q_abs = 0;
+  const double q_pi = MeanOfTransitionMeans(x_.data(), B, M_, &q_abs);
   // normalize_q_loss: FQL's lam = stop_grad(1 / mean_b |Q_b|) on the flow-sample mean Q_b.
   const double q_scale = o_.normalize_q_loss ? 1.0 / std::max(q_abs, 1e-6) : 1.0;
   // Backward: the loss's Q term is -lam mean_{b, j} x_K, so the adjoint starts at -lam / (B M).

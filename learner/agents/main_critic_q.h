@@ -5,7 +5,6 @@
 #pragma once
 
 #include <algorithm>
-#include <cmath>
 
 #include "common/nn/mlp.h"
 #include "learner/agents/rows.h"
@@ -24,13 +23,8 @@ double MainCriticQGradient(nn::Mlp<T>& main, nn::MlpWorkspace<T>& ws, const T* i
   const long bm = static_cast<long>(batch) * m;
   const int rows = quantile_head ? batch : static_cast<int>(bm);
   const T* z = main.Forward(input, rows, ws);
-  double q = 0, q_abs = 0;
-  for (int b = 0; b < batch; ++b) {
-    double q_b = 0;
-    for (int i = 0; i < m; ++i) q_b += z[static_cast<long>(b) * m + i] / m;
-    q += q_b / batch;
-    q_abs += std::abs(q_b) / batch;
-  }
+  double q_abs = 0;
+  const double q = MeanOfTransitionMeans(z, batch, m, &q_abs);
   *q_scale = normalize ? 1.0 / std::max(q_abs, 1e-6) : 1.0;
   // d(-lam mean_b mean_i Z)/dZ
   std::fill_n(q_grad, bm, static_cast<T>(-*q_scale) / static_cast<T>(bm));

@@ -33,6 +33,22 @@ void SumActionColumns(const T* grad_input, int batch, int reps, int width, int s
   }
 }
 
+// The mean over B transitions of their sample means Q_b = (1/m) sum_j z_bj (B x m row-major),
+// and mean_b |Q_b| in *abs_mean: the actor's Q and normalize_q_loss's scale for the
+// distributional agents.
+template <typename T>
+double MeanOfTransitionMeans(const T* z, int batch, int m, double* abs_mean) {
+  double q = 0;
+  *abs_mean = 0;
+  for (int b = 0; b < batch; ++b) {
+    double q_b = 0;
+    for (int j = 0; j < m; ++j) q_b += z[static_cast<long>(b) * m + j] / m;
+    q += q_b / batch;
+    *abs_mean += (q_b < 0 ? -q_b : q_b) / batch;
+  }
+  return q;
+}
+
 // Distributional Bellman samples z~_bj = r_b + gamma * mask_b * z'_bj for B transitions with M
 // next-state return samples each (B x M row-major). Returns their mean.
 template <typename T>

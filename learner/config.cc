@@ -541,7 +541,8 @@ Status Validate(const RunConfig& cfg) {
     return Status::Error("agent.q_agg = min with agent " + a.agent() +
                          ": q_agg is FQL's aggregation over its critic ensemble, and " + a.agent() +
                          " has a single critic, so there is no minimum to take; set q_agg=mean "
-                         "(the task presets already do for " + a.agent() + "), or agent=fql");
+                         "(the task presets already do for " +
+                         a.agent() + "), or agent=fql");
   }
   DFC_RETURN_IF_ERROR(Positive("agent.num_critics", a.num_critics()));
   for (const auto& [field, v] :

@@ -26,10 +26,9 @@ O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t fl
   p.online_from =
       flag_online >= 0 ? std::string("--online-steps") : FromConfig(cfg, "online_steps");
   p.alpha = O2oRunConfig(cfg).agent().alpha();
-  p.alpha_from = cfg.o2o_alpha() > 0
-                     ? FromConfig(cfg, "o2o_alpha") + "; offline runs use " +
-                           Num(cfg.agent().alpha())
-                     : FromConfig(cfg, "agent.alpha") + "; o2o_alpha 0 keeps it";
+  p.alpha_from = cfg.o2o_alpha() > 0 ? FromConfig(cfg, "o2o_alpha") + "; offline runs use " +
+                                           Num(cfg.agent().alpha())
+                                     : FromConfig(cfg, "agent.alpha") + "; o2o_alpha 0 keeps it";
   return p;
 }
 

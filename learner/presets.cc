@@ -189,14 +189,14 @@ Status ApplyPreset(RunConfig* cfg, const std::string& name) {
 
 std::string DescribePreset(const std::string& name) {
   if (const TaskPreset* p = FindTaskPreset(name)) {
-    std::string text = p->name + ": alpha " + Num(p->alpha) + ", discount " + Num(p->discount) +
-                       ", q_agg " + p->q_agg + " (fql; mean for dfc, fc, dc), " +
-                       std::to_string(p->steps) + " offline steps; offline-to-online: " +
-                       std::to_string(p->o2o_offline_steps) + " offline + " +
-                       std::to_string(p->online_steps) + " online steps, alpha " +
-                       Num(p->online_alpha.value_or(p->alpha)) + " in both phases" +
-                       (p->online_alpha ? " (FQL README)" : "") + ". " + p->note +
-                       (p->q_agg == "min" ? kQaggSingle : "");
+    std::string text =
+        p->name + ": alpha " + Num(p->alpha) + ", discount " + Num(p->discount) + ", q_agg " +
+        p->q_agg + " (fql; mean for dfc, fc, dc), " + std::to_string(p->steps) +
+        " offline steps; offline-to-online: " + std::to_string(p->o2o_offline_steps) +
+        " offline + " + std::to_string(p->online_steps) + " online steps, alpha " +
+        Num(p->online_alpha.value_or(p->alpha)) + " in both phases" +
+        (p->online_alpha ? " (FQL README)" : "") + ". " + p->note +
+        (p->q_agg == "min" ? kQaggSingle : "");
     return text;
   }
   if (const ScalePreset* p = FindScalePreset(name)) {

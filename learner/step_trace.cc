@@ -140,8 +140,12 @@ struct RandomBatch {
     for (T& v : masks) v = rng.UniformDouble() < 0.25 ? T(0) : T(1);
   }
   BatchView<T> View() const {
-    return {static_cast<int>(rewards.size()), obs.data(), actions.data(), rewards.data(),
-            next_obs.data(), masks.data()};
+    return {static_cast<int>(rewards.size()),
+            obs.data(),
+            actions.data(),
+            rewards.data(),
+            next_obs.data(),
+            masks.data()};
   }
 };
 
@@ -174,9 +178,9 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
   }
   Arrays arrays;
   const std::string meta = MetaJson(config.agent(), o, t);
-  arrays.emplace_back("meta_json",
-                      replay::NpyArray{"|u1", {static_cast<std::int64_t>(meta.size())},
-                                       std::vector<char>(meta.begin(), meta.end())});
+  arrays.emplace_back("meta_json", replay::NpyArray{"|u1",
+                                                    {static_cast<std::int64_t>(meta.size())},
+                                                    std::vector<char>(meta.begin(), meta.end())});
   const std::int64_t B = o.batch_size, S = o.obs_dim, A = o.action_dim;
   arrays.emplace_back("batch/observations", Npy(batch.obs.data(), {B, S}));
   arrays.emplace_back("batch/actions", Npy(batch.actions.data(), {B, A}));

@@ -30,7 +30,7 @@ struct StepTraceOptions {
   // a target and its online network give clearly different outputs (a few EMA steps at tau 0.005
   // leave them within 1e-4 of each other, too close to tell apart at float32 tolerances).
   double perturb_targets = 0.02;
-  std::uint64_t batch_seed = 1;   // the random batches' stream (the agent's is config.seed)
+  std::uint64_t batch_seed = 1;  // the random batches' stream (the agent's is config.seed)
 };
 
 // Builds the agent `config` describes, runs warm_steps + 1 steps on random batches (observations

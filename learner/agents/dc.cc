@@ -109,9 +109,9 @@ double DcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
   // Q(s, a_pi) = (1/M) sum_i Z(s, a_pi, xi_i), with the xi_i of the main-critic phase.
   MainCriticInput(batch.observations, a_pi, xi_.data(), B, pi_input_.data());
   double q_scale = 1;
-  const double q_pi = MainCriticQGradient(main_, main_ws_, pi_input_.data(), B, M_,
-                                          o_.quantile_head, s, a, o_.normalize_q_loss,
-                                          q_grad_.data(), dq_dinput_.data(), dq_da_.data(), &q_scale);
+  const double q_pi = MainCriticQGradient(
+      main_, main_ws_, pi_input_.data(), B, M_, o_.quantile_head, s, a, o_.normalize_q_loss,
+      q_grad_.data(), dq_dinput_.data(), dq_da_.data(), &q_scale);
   const double distill = actor_.BackwardOneStep(dq_da_.data());
   metrics.emplace_back("bc_flow_loss", bc_loss);
   metrics.emplace_back("distill_loss", distill);

@@ -1,7 +1,7 @@
-// DcAgent: the paper's "DC" ablation (docs/readings.md, "One DFC gradient step"): DFC without the flow
-// critic. The distributional one-step critic bootstraps from its own EMA target instead of from
-// the flow critic's ODE samples, i.e. a quantile-regression critic (noise-to-return generator by
-// default) under FQL's actor.
+// DcAgent: the paper's "DC" ablation (docs/readings.md, "One DFC gradient step"): DFC without the
+// flow critic. The distributional one-step critic bootstraps from its own EMA target instead of
+// from the flow critic's ODE samples, i.e. a quantile-regression critic (noise-to-return generator
+// by default) under FQL's actor.
 //
 // Networks: the main critic Z(s, a, xi) -> 1 ("noise", default) or Z(s, a) -> M quantiles
 // ("quantile_head"), with an EMA copy; FlowActor. Adams: main critic at critic_lr, actor at

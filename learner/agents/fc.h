@@ -1,7 +1,8 @@
-// FcAgent: the paper's "FC" ablation (docs/readings.md, "One DFC gradient step"): DFC with the flow critic
-// alone. There is no one-step main critic, so the actor's value is read off the flow critic's ODE
-// and its gradient is taken through the K Euler steps: the design the paper argues against (deep,
-// K-fold recurrent gradients), kept to reproduce the ablation, not as a recommended agent.
+// FcAgent: the paper's "FC" ablation (docs/readings.md, "One DFC gradient step"): DFC with the flow
+// critic alone. There is no one-step main critic, so the actor's value is read off the flow
+// critic's ODE and its gradient is taken through the K Euler steps: the design the paper argues
+// against (deep, K-fold recurrent gradients), kept to reproduce the ablation, not as a recommended
+// agent.
 //
 // Networks: the distributional flow critic v(s, a, z, tau) -> 1 (critic MLP) with an EMA copy, and
 // FlowActor. Adams: flow critic at flow_critic_lr, actor at actor_lr.

@@ -201,7 +201,8 @@ std::vector<std::pair<std::string, std::int64_t*>> FqlAgent<T>::Counters() {
 template <typename T>
 void FqlAgent<T>::AppendTrace(TraceParts<T>& out) {
   for (int k = 0; k < o_.num_critics; ++k) {
-    out.nets.push_back({"critic" + std::to_string(k), &critics_[k], &critic_adams_[k], &targets_[k]});
+    out.nets.push_back(
+        {"critic" + std::to_string(k), &critics_[k], &critic_adams_[k], &targets_[k]});
   }
   actor_.AppendTrace(out);
 }

@@ -17,17 +17,17 @@ namespace dfc::learner {
 
 template <typename T>
 struct TraceNet {
-  std::string name;             // "critic0", "flow_critic", "bc_flow", ...
-  nn::Mlp<T>* net = nullptr;    // the online network
-  nn::Adam<T>* adam = nullptr;  // its optimizer
-  nn::Mlp<T>* target = nullptr; // its EMA copy ("<name>_target" in the trace), or null
+  std::string name;              // "critic0", "flow_critic", "bc_flow", ...
+  nn::Mlp<T>* net = nullptr;     // the online network
+  nn::Adam<T>* adam = nullptr;   // its optimizer
+  nn::Mlp<T>* target = nullptr;  // its EMA copy ("<name>_target" in the trace), or null
 };
 
 template <typename T>
 struct TraceDraw {
-  std::string name;                  // "next_eps", "xi_tilde", ...
+  std::string name;                 // "next_eps", "xi_tilde", ...
   std::vector<std::int64_t> shape;  // e.g. {B, A}
-  std::vector<T> values;             // C order
+  std::vector<T> values;            // C order
 };
 
 template <typename T>

@@ -40,8 +40,8 @@ struct TaskFields {
   bool operator==(const TaskFields&) const = default;
 };
 TaskFields TaskPart(const RunConfig& c) {
-  return {c.agent().alpha(), c.agent().discount(), c.agent().q_agg(), c.steps(),
-          c.o2o_offline_steps(), c.online_steps(), c.o2o_alpha()};
+  return {c.agent().alpha(),     c.agent().discount(), c.agent().q_agg(), c.steps(),
+          c.o2o_offline_steps(), c.online_steps(),     c.o2o_alpha()};
 }
 struct ScaleFields {
   std::vector<int> hidden;

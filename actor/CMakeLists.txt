@@ -14,6 +14,7 @@ dfc_add_library(dfc_actor
     experts/maze_oracle.cc
     maze_figure.cc
     one_step_policy.cc
+    return_truth.cc
     rollout.cc
   DEPS
     dfc_common

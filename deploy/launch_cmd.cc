@@ -39,6 +39,7 @@ struct LaunchFlags {
   std::int64_t offline_steps = -1;  // < 0: the config's o2o_offline_steps
   std::int64_t online_steps = -1;   // < 0: the config's online_steps
   std::string out;
+  std::string init_from;  // the learner starts from this checkpoint (dfc learner --init-from)
   std::string roles = "replay,learner,actors";
   int actor_id_base = 0;
   double noise = -1;  // < 0: the config's (learner::ExplorationNoise)
@@ -195,6 +196,7 @@ int Run(LaunchFlags f) {
                                      std::to_string(f.prefetch),
                                      "--publish-every",
                                      std::to_string(f.publish_every)};
+    if (!f.init_from.empty()) args.insert(args.end(), {"--init-from", f.init_from});
     args.insert(args.end(), config_args.begin(), config_args.end());
     // Who shares this host's cores, for the learner's thread rule (common/cpu_cores.h).
     args.insert(args.end(),
@@ -229,10 +231,12 @@ int Run(LaunchFlags f) {
   if (learner_here) {
     std::fprintf(stderr,
                  "launch: %s on %s, %d actor(s); run in %s\n"
-                 "launch: %s\n"
+                 "launch: %s%s\n"
                  "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
                  cfg->agent().agent().c_str(), env.c_str(), Has(f.roles, "actors") ? f.actors : 0,
-                 out.c_str(), plan.Describe().c_str(), out.c_str(), f.dds.domain,
+                 out.c_str(), plan.Describe().c_str(),
+                 f.init_from.empty() ? "" : ("; the learner starts from " + f.init_from).c_str(),
+                 out.c_str(), f.dds.domain,
                  f.dds.tag.c_str());
   } else {
     const std::string ids = Has(f.roles, "actors") && f.actors > 0
@@ -356,6 +360,12 @@ void AddLaunchCommand(CLI::App& app) {
                   "Gradient steps online, one per collected transition (default: the config's "
                   "online_steps, FQL's 1M)");
   cmd->add_option("--out", f->out, "Run directory")->required();
+  cmd->add_option("--init-from", f->init_from,
+                  "The learner starts from this checkpoint (file or run directory, e.g. the end of "
+                  "a `dfc train` run with the same agent and presets) instead of fresh networks; "
+                  "its step counts toward --offline-steps, so a checkpoint at or past them goes "
+                  "straight online")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--roles", f->roles,
                   "Roles started here, comma-separated: replay, learner, actors")
       ->capture_default_str();

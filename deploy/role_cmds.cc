@@ -150,6 +150,7 @@ struct LearnerFlags {
   std::int64_t publish_every = 100;
   std::string out;
   bool resume = false;
+  std::string init_from;  // a checkpoint to start from instead of fresh networks
   // The other roles `dfc launch` started on this host: they pick the learner's OpenMP threads
   // when the config's `threads` is 0 (common/cpu_cores.h).
   HostRoles host;
@@ -181,12 +182,15 @@ int RunLearner(const LearnerFlags& f) {
   o.publish_every = f.publish_every;
   o.out = f.out;
   o.resume = f.resume && fs::exists(fs::path(f.out) / "checkpoints");
+  o.init_from = f.init_from;
   o.host = HostName();
   o.pid = getpid();
   auto l = learner::LearnerProcess::Make(o, **bus);
   if (!l.ok()) return Fail("learner", l.status().message(), 2);
   std::fprintf(stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(),
-               cfg->env().c_str(), plan.Describe().c_str(), o.resume ? ", resumed" : "");
+               cfg->env().c_str(), plan.Describe().c_str(),
+               o.resume ? ", resumed"
+                        : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
   if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
   std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
                static_cast<long long>((*l)->step()), f.out.c_str());
@@ -270,6 +274,10 @@ void AddRoleCommands(CLI::App& app) {
       ->capture_default_str();
   learner_cmd->add_option("--out", l->out, "Run directory")->required();
   learner_cmd->add_flag("--resume", l->resume, "Continue from the run directory's checkpoint");
+  learner_cmd->add_option("--init-from", l->init_from,
+                          "Start from this checkpoint (file or run directory, e.g. a `dfc train` "
+                          "run) instead of fresh networks; its step counts as offline steps done. "
+                          "--resume wins once the run has checkpoints of its own");
   learner_cmd
       ->add_option("--actors-on-host", l->host.actors,
                    "Actor processes sharing this host's cores (dfc launch passes it); with "

@@ -83,6 +83,17 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
     DFC_RETURN_IF_ERROR(RestoreCheckpoint(*ckpt, *l->agent_, l->sampler_rng_));
     l->step_ = ckpt->step();
   } else {
+    if (!o.init_from.empty()) {
+      auto ckpt = checkpoint::ReadCheckpoint(o.init_from);
+      if (!ckpt.ok()) return ckpt.status().WithContext("--init-from");
+      const Status s = RestoreCheckpoint(*ckpt, *l->agent_, l->sampler_rng_);
+      if (!s.ok()) {
+        return s.WithContext("--init-from " + o.init_from +
+                             ": the checkpoint does not fit this run's agent (give the same "
+                             "--agent, presets and network sizes as the run that wrote it)");
+      }
+      l->step_ = ckpt->step();
+    }
     DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, (fs::path(o.out) / "config.txt").string()));
   }
   l->published_version_ = ReadVersionFile((fs::path(o.out) / "published_version").string());

@@ -51,6 +51,11 @@ struct LearnerProcessOptions {
   std::int64_t publish_every = 100;
   std::string out;  // run directory
   bool resume = false;
+  // Without resume: start from this checkpoint (a file, or a run directory's latest), e.g. the
+  // end of a `dfc train` run, instead of fresh networks. Its step counts toward offline_steps:
+  // a checkpoint at or past offline_steps goes straight online. The agent and network shapes
+  // must match the config's; the checkpoint's own config is not read.
+  std::string init_from;
   double eval_timeout_s = 120;  // waiting for the last results of a request
   double status_every_s = 0.5;
   std::uint32_t id = 0;

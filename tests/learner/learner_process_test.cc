@@ -18,6 +18,7 @@
 #include "actor/experts/maze_collector.h"
 #include "common/transport/in_process.h"
 #include "learner/config.h"
+#include "learner/policy_export.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
 #include "tests/support/temp_dir.h"
@@ -151,6 +152,35 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   EXPECT_EQ((*resumed)->step(), 300);
   // Its next publication must be newer than anything the actors saw from the first learner.
   EXPECT_EQ((*resumed)->published_version(), published);
+
+  // --init-from: a new run starts from this run's checkpoint, at its step and with its weights
+  // (the one-step policy the actors would get), not from fresh networks.
+  auto saved_span = learner::OneStepPolicyWeights((*resumed)->agent());
+  ASSERT_TRUE(saved_span.ok());
+  const std::vector<float> saved(saved_span->begin(), saved_span->end());
+  resumed->reset();
+  learner::LearnerProcessOptions init = lo;
+  init.resume = false;
+  init.init_from = lo.out;
+  init.out = dir.path() + "/continued";
+  auto continued = learner::LearnerProcess::Make(init, bus);
+  ASSERT_TRUE(continued.ok()) << continued.status().message();
+  EXPECT_EQ((*continued)->step(), 300);
+  auto weights = learner::OneStepPolicyWeights((*continued)->agent());
+  ASSERT_TRUE(weights.ok());
+  EXPECT_EQ(std::vector<float>(weights->begin(), weights->end()), saved);
+  EXPECT_TRUE(std::ifstream(init.out + "/config.txt").good());
+  continued->reset();
+  // A checkpoint of other network shapes is refused with the fix, not loaded half-way.
+  ASSERT_TRUE(learner::ApplyOverride(&init.config, "hidden_dims=32,32").ok());
+  init.out = dir.path() + "/mismatched";
+  auto mismatched = learner::LearnerProcess::Make(init, bus);
+  ASSERT_FALSE(mismatched.ok());
+  EXPECT_NE(mismatched.status().message().find("--init-from"), std::string::npos)
+      << mismatched.status().message();
+  EXPECT_NE(mismatched.status().message().find("same --agent, presets and network sizes"),
+            std::string::npos)
+      << mismatched.status().message();
 }
 
 }  // namespace

@@ -93,7 +93,8 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
 }
 
 // The last offline evaluation (before fine-tuning) and the last online one, from eval.csv.
-std::string ResultsSummary(const std::string& run) {
+// `init_from`: the checkpoint the learner started from, which stands for the offline phase.
+std::string ResultsSummary(const std::string& run, const std::string& init_from) {
   auto table = logging::ReadCsvTable(run + "/eval.csv");
   if (!table.ok()) return "no evaluations were recorded (" + table.status().message() + ")";
   const auto* step = table->Find("step");
@@ -111,6 +112,11 @@ std::string ResultsSummary(const std::string& run) {
         row = static_cast<std::int64_t>(i);
     }
     char line[200];
+    if (row < 0 && !want_online && !init_from.empty()) {
+      out += "  before online fine-tuning: the learner started from " + init_from +
+             "; measure it with: dfc eval --checkpoint " + init_from + "\n";
+      continue;
+    }
     if (row < 0) {
       std::snprintf(line, sizeof(line), "%s: no evaluation\n",
                     want_online ? "after online fine-tuning" : "before online fine-tuning");
@@ -334,7 +340,7 @@ int Run(LaunchFlags f) {
     std::printf(
         "run done: %s\n%s  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
         "  report: dfc report %s\n",
-        out.c_str(), ResultsSummary(out).c_str(), out.c_str(), out.c_str(), out.c_str(),
+        out.c_str(), ResultsSummary(out, f.init_from).c_str(), out.c_str(), out.c_str(), out.c_str(),
         out.c_str());
   }
   return 0;

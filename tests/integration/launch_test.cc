@@ -180,6 +180,45 @@ TEST(LaunchTest, OfflineToOnlineEndToEnd) {
       << Slurp(out + "/logs/learner.log");
 }
 
+// Pre-train with `dfc train`, fine-tune with `dfc launch --init-from`: the learner starts at
+// the offline run's last step with its networks, so the run is all online.
+TEST(LaunchTest, InitFromADfcTrainRunGoesStraightOnline) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string data = dir.path() + "/data.npz", offline = dir.path() + "/offline";
+  const std::string dfc = DFC_BINARY;
+  ASSERT_EQ(std::system((dfc + " dataset generate --env pointmaze-tworoute-v0 --episodes 20 "
+                               "--out " + data + " > /dev/null 2>&1").c_str()),
+            0);
+  ASSERT_EQ(std::system((dfc + " train --agent fql --env pointmaze-tworoute-v0 --dataset " + data +
+                         " --set hidden_dims=64,64 --set batch_size=64 --set eval_every=0"
+                         " --steps 200 --out " + offline + " > " + dir.path() + "/train.log 2>&1")
+                            .c_str()),
+            0)
+      << Slurp(dir.path() + "/train.log");
+  const std::string out = dir.path() + "/run";
+  const pid_t pid =
+      Launch(Job(out, UniqueDomain(), 1, 200, 150, "--dataset " + data + " --init-from " + offline),
+             dir.path() + "/launch.log");
+  ASSERT_EQ(WaitExit(pid, 240), 0) << Slurp(dir.path() + "/launch.log");
+  const std::string log = Slurp(dir.path() + "/launch.log");
+  EXPECT_NE(log.find("; the learner starts from " + offline), std::string::npos) << log;
+  EXPECT_NE(log.find("before online fine-tuning: the learner started from " + offline),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("after online fine-tuning  (step 350): success"), std::string::npos) << log;
+  EXPECT_NE(Slurp(out + "/logs/learner.log").find(", from " + offline), std::string::npos)
+      << Slurp(out + "/logs/learner.log");
+  // Every logged step is online and past the checkpoint's 200; the replay fed 150 of them.
+  const CsvRows metrics = ReadCsv(out + "/metrics.csv");
+  ASSERT_FALSE(metrics.rows.empty());
+  EXPECT_GT(metrics.At(0, "step"), 200);
+  EXPECT_EQ(metrics.At(0, "online"), 1);
+  const auto c = ReplayCounters(out + "/logs/replay.log");
+  ASSERT_FALSE(c.empty()) << Slurp(out + "/logs/replay.log");
+  EXPECT_GE(c.at("limiter_inserts"), 150 - 16 - 64);
+  EXPECT_LE(c.at("limiter_inserts"), 150 + 16 + 64);
+}
+
 TEST(LaunchTest, AKilledActorIsRestartedAndNothingStalls) {
   dfc::testing::ScopedTempDir dir;
   const std::string out = dir.path() + "/run";

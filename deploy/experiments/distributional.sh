@@ -17,7 +17,7 @@
 #
 # Knobs: SEEDS ("0 1 2"), STEPS (offline steps, 3000), ONLINE (online steps, 2000), JOBS
 # (parallel runs, 2), AGENTS ("fql dfc fc dc"), SMALL_KAPPA (0.01), ROLLOUTS (1000), SECTIONS
-# ("offline o2o fork bandit tables": any subset, in that order).
+# ("offline o2o fork bandit stitch tables": any subset, in that order).
 set -euo pipefail
 
 DFC=${DFC:-build/deploy/dfc}
@@ -29,7 +29,7 @@ AGENTS=${AGENTS:-"fql dfc fc dc"}
 JOBS=${JOBS:-2}
 SMALL_KAPPA=${SMALL_KAPPA:-0.01}
 ROLLOUTS=${ROLLOUTS:-1000}
-SECTIONS=${SECTIONS:-"offline o2o fork bandit tables"}
+SECTIONS=${SECTIONS:-"offline o2o fork bandit stitch tables"}
 has() { [[ " $SECTIONS " == *" $1 "* ]]; }
 export OMP_WAIT_POLICY=passive
 
@@ -157,6 +157,18 @@ PY
     "$DFC" inspect --checkpoint "$OUT/offline/bandit-dfc-kappa$kappa-s0" --obs 0.5 --action 0 \
       --truth "$D/bandit-truth.txt" --plot "$f.png" --json > "$f.json"
   done
+fi
+
+# Stitching needs values carried across episodes, about 130 steps here; the paper's tau 0.005
+# moves the targets by ~15 backups in 3,000 steps. The same runs with tau 0.05.
+if has stitch; then
+  stitch=()
+  for seed in $SEEDS; do
+    for agent in $AGENTS; do
+      stitch+=("$STITCH|$D/tworoute-stitch.npz|tau0.05-$agent|$agent|target_tau=0.05|$seed")
+    done
+  done
+  printf '%s\n' "${stitch[@]}" | xargs -P "$JOBS" -I{} bash -c 'offline_run "$@"' _ {}
 fi
 
 if has tables; then

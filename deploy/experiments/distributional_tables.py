@@ -42,6 +42,17 @@ for key, title in (("success", "final success (%, 50 episodes)"),
                                           for a in agents) + " |")
     print()
 
+stitch = "pointmaze-tworoute-v0"
+print(f"**Stitching with faster targets** ({stitch}, stitch data, τ 0.05 instead of 0.005), "
+      "final success (%) and mean return, mean ± std over seeds:\n")
+print("| agent | success | return |")
+print("|---|---:|---:|")
+for a in agents:
+    rs = finals("offline", stitch, f"tau0.05-{a}")
+    print(f"| {a.upper()} | {cell([r['success'] for r in rs])} | "
+          f"{cell([r['return_mean'] for r in rs])} |")
+print()
+
 print("**Offline to online**, final success (%) and mean return, 50 episodes, mean ± std over "
       "seeds; *before* is the offline run's final checkpoint, which the online run starts from:\n")
 print("| task | agent | success before | success after | return before | return after |")

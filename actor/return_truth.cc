@@ -9,8 +9,8 @@
 namespace dfc::actor {
 
 MonteCarloReturns RolloutReturns(PointMazeEnv& env, Policy& policy, std::array<double, 2> xy,
-                                 const std::vector<float>& first_action, double gamma,
-                                 int rollouts, std::uint64_t seed) {
+                                 const std::vector<float>& first_action, double gamma, int rollouts,
+                                 std::uint64_t seed) {
   const int obs_dim = env.spec().obs_dim;
   const int action_dim = env.spec().action_dim;
   DFC_CHECK(static_cast<int>(first_action.size()) == action_dim)

@@ -30,8 +30,8 @@ struct MonteCarloReturns {
 // action `first_action`, then the policy (its noise from an Rng seeded with seed + k), no
 // exploration noise. Discounted by `gamma`.
 MonteCarloReturns RolloutReturns(PointMazeEnv& env, Policy& policy, std::array<double, 2> xy,
-                                 const std::vector<float>& first_action, double gamma,
-                                 int rollouts, std::uint64_t seed);
+                                 const std::vector<float>& first_action, double gamma, int rollouts,
+                                 std::uint64_t seed);
 
 // The quantile midpoints tau_i = (2i - 1) / 2M, i = 1..M, of an M-atom critic.
 std::vector<double> QuantileMidpoints(int m);

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -27,9 +27,9 @@ struct Options {
   std::vector<float> obs;
   std::vector<float> action;
   bool json = false;
-  int rollouts = 0;      // > 0: Monte Carlo truth from the env
+  int rollouts = 0;  // > 0: Monte Carlo truth from the env
   std::uint64_t seed = 0;
-  double kappa = -1;     // < 0: the checkpoint's huber_kappa
+  double kappa = -1;       // < 0: the checkpoint's huber_kappa
   std::string truth_file;  // return samples to compare with, instead of rollouts
   std::string plot;        // quantile-function figure (.png / .svg)
 };
@@ -70,8 +70,8 @@ Status SaveQuantileFigure(const Options& o, const learner::ReturnDistribution& d
               "flow critic (sorted ODE samples)", 3.0, 0.8f);
   }
   if (!d.main.empty()) {
-    f.Scatter(at_midpoints(d.main.size()), ToDouble(d.main), plot::PaletteColor(0),
-              "main critic", 4.0);
+    f.Scatter(at_midpoints(d.main.size()), ToDouble(d.main), plot::PaletteColor(0), "main critic",
+              4.0);
   }
   return f.Save(o.plot);
 }
@@ -106,13 +106,15 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
   }
   const std::string& env_name = loaded.config.env();
   if (env_name.empty()) {
-    return Status::Error("--rollouts: the checkpoint's config names no env to roll out in; give "
-                         "--truth FILE with return samples instead");
+    return Status::Error(
+        "--rollouts: the checkpoint's config names no env to roll out in; give "
+        "--truth FILE with return samples instead");
   }
   auto env = actor::MakeMazeEnv(env_name);
   if (!env.ok()) {
-    return env.status().WithContext("--rollouts needs a simulated point maze (its observation is "
-                                    "the position); give --truth FILE for other tasks");
+    return env.status().WithContext(
+        "--rollouts needs a simulated point maze (its observation is "
+        "the position); give --truth FILE for other tasks");
   }
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
@@ -137,13 +139,13 @@ Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
     at_taus.push_back(actor::EmpiricalQuantile(mc.returns, tau));
     huber.push_back(actor::HuberQuantile(mc.returns, tau, kappa));
   }
-  out["truth"] = {{"source", o.truth_file.empty() ? "rollouts in " + loaded.config.env()
-                                                  : o.truth_file},
-                  {"quantiles", at_taus},
-                  {"mean", mc.mean},
-                  {"std", mc.std},
-                  {"samples", static_cast<int>(mc.returns.size())},
-                  {"truncated", mc.truncated}};
+  out["truth"] = {
+      {"source", o.truth_file.empty() ? "rollouts in " + loaded.config.env() : o.truth_file},
+      {"quantiles", at_taus},
+      {"mean", mc.mean},
+      {"std", mc.std},
+      {"samples", static_cast<int>(mc.returns.size())},
+      {"truncated", mc.truncated}};
   out["huber_quantiles"] = {{"kappa", kappa}, {"quantiles", huber}};
   nlohmann::json w1 = nlohmann::json::object();
   if (!d.main.empty()) {

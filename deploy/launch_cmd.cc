@@ -242,8 +242,7 @@ int Run(LaunchFlags f) {
                  cfg->agent().agent().c_str(), env.c_str(), Has(f.roles, "actors") ? f.actors : 0,
                  out.c_str(), plan.Describe().c_str(),
                  f.init_from.empty() ? "" : ("; the learner starts from " + f.init_from).c_str(),
-                 out.c_str(), f.dds.domain,
-                 f.dds.tag.c_str());
+                 out.c_str(), f.dds.domain, f.dds.tag.c_str());
   } else {
     const std::string ids = Has(f.roles, "actors") && f.actors > 0
                                 ? " (actor ids " + std::to_string(f.actor_id_base) + ".." +
@@ -340,8 +339,8 @@ int Run(LaunchFlags f) {
     std::printf(
         "run done: %s\n%s  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
         "  report: dfc report %s\n",
-        out.c_str(), ResultsSummary(out, f.init_from).c_str(), out.c_str(), out.c_str(), out.c_str(),
-        out.c_str());
+        out.c_str(), ResultsSummary(out, f.init_from).c_str(), out.c_str(), out.c_str(),
+        out.c_str(), out.c_str());
   }
   return 0;
 }

@@ -187,10 +187,10 @@ int RunLearner(const LearnerFlags& f) {
   o.pid = getpid();
   auto l = learner::LearnerProcess::Make(o, **bus);
   if (!l.ok()) return Fail("learner", l.status().message(), 2);
-  std::fprintf(stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(),
-               cfg->env().c_str(), plan.Describe().c_str(),
-               o.resume ? ", resumed"
-                        : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
+  std::fprintf(
+      stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(), cfg->env().c_str(),
+      plan.Describe().c_str(),
+      o.resume ? ", resumed" : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
   if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
   std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
                static_cast<long long>((*l)->step()), f.out.c_str());

@@ -100,10 +100,10 @@ TEST(RolloutReturnsTest, RiskyShortcutReturnsAreMultimodalAndSeeded) {
   ASSERT_TRUE(env.ok()) << env.status().message();
   ConstantPolicy right(1, 0);
   const auto start = (*env)->grid().Center((*env)->maze().start);
-  const MonteCarloReturns a = RolloutReturns(**env, right, {start[0], start[1]}, {1, 0}, 1.0,
-                                             200, /*seed=*/7);
-  const MonteCarloReturns b = RolloutReturns(**env, right, {start[0], start[1]}, {1, 0}, 1.0,
-                                             200, /*seed=*/7);
+  const MonteCarloReturns a =
+      RolloutReturns(**env, right, {start[0], start[1]}, {1, 0}, 1.0, 200, /*seed=*/7);
+  const MonteCarloReturns b =
+      RolloutReturns(**env, right, {start[0], start[1]}, {1, 0}, 1.0, 200, /*seed=*/7);
   EXPECT_EQ(a.returns, b.returns);
   EXPECT_EQ(a.truncated, 0);  // the corridor leads to the goal
   // Undiscounted: -(steps to the goal) - 50 x penalties. The best return is the clean walk;
@@ -118,11 +118,14 @@ TEST(RolloutReturnsTest, RiskyShortcutReturnsAreMultimodalAndSeeded) {
   EXPECT_GT(penalised, 20);
   EXPECT_LT(penalised, 180);
   EXPECT_GE(modes.size(), 2u);
-  EXPECT_NEAR(a.mean, [&] {
-    double s = 0;
-    for (double g : a.returns) s += g;
-    return s / a.returns.size();
-  }(), 1e-9);
+  EXPECT_NEAR(
+      a.mean,
+      [&] {
+        double s = 0;
+        for (double g : a.returns) s += g;
+        return s / a.returns.size();
+      }(),
+      1e-9);
 }
 
 }  // namespace

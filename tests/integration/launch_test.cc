@@ -186,12 +186,16 @@ TEST(LaunchTest, InitFromADfcTrainRunGoesStraightOnline) {
   dfc::testing::ScopedTempDir dir;
   const std::string data = dir.path() + "/data.npz", offline = dir.path() + "/offline";
   const std::string dfc = DFC_BINARY;
-  ASSERT_EQ(std::system((dfc + " dataset generate --env pointmaze-tworoute-v0 --episodes 20 "
-                               "--out " + data + " > /dev/null 2>&1").c_str()),
+  ASSERT_EQ(std::system((dfc +
+                         " dataset generate --env pointmaze-tworoute-v0 --episodes 20 "
+                         "--out " +
+                         data + " > /dev/null 2>&1")
+                            .c_str()),
             0);
   ASSERT_EQ(std::system((dfc + " train --agent fql --env pointmaze-tworoute-v0 --dataset " + data +
                          " --set hidden_dims=64,64 --set batch_size=64 --set eval_every=0"
-                         " --steps 200 --out " + offline + " > " + dir.path() + "/train.log 2>&1")
+                         " --steps 200 --out " +
+                         offline + " > " + dir.path() + "/train.log 2>&1")
                             .c_str()),
             0)
       << Slurp(dir.path() + "/train.log");

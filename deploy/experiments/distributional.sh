@@ -105,7 +105,7 @@ if has o2o; then
 fi
 
 # The risky fork. With the paper's gamma 0.99 and tau 0.005 the critics hold ~15 Bellman backups'
-# worth of value after 3,000 steps (about -16 against a true -100), far from any fixed point; this
+# worth of value after 3,000 steps (about -16 against a true -100 to -113), far from a fixed point; this
 # study shortens the horizon (gamma 0.95) and speeds the targets (tau 0.05) so that they converge
 # within the budget, and reads DFC's two critics against rollouts of its own policy, at the
 # paper's kappa 1 and at a small kappa.

@@ -27,6 +27,7 @@ struct Options {
   std::vector<float> obs;
   std::vector<float> action;
   bool json = false;
+  int calls = 1;     // critic calls pooled (each M fresh samples)
   int rollouts = 0;  // > 0: Monte Carlo truth from the env
   std::uint64_t seed = 0;
   double kappa = -1;       // < 0: the checkpoint's huber_kappa
@@ -132,7 +133,8 @@ Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
   if (!truth.ok()) return truth.status();
   const actor::MonteCarloReturns& mc = *truth;
   const double kappa = o.kappa > 0 ? o.kappa : loaded.agent->options().huber_kappa;
-  const int m = d.main.empty() ? 51 : static_cast<int>(d.main.size());
+  // The truth's quantiles at the critic's own M midpoints (the levels its outputs are trained at).
+  const int m = std::max(1, loaded.agent->options().num_return_samples);
   const std::vector<double> taus = actor::QuantileMidpoints(m);
   std::vector<double> at_taus, huber;
   for (double tau : taus) {
@@ -183,7 +185,16 @@ int Run(const Options& o) {
               << o.obs.size() << " and --action with " << o.action.size() << std::endl;
     return 2;
   }
-  const learner::ReturnDistribution d = agent.Inspect(o.obs.data(), o.action.data());
+  // Pooled over --calls draws of the critics' noise (each call is M fresh samples).
+  learner::ReturnDistribution d = agent.Inspect(o.obs.data(), o.action.data());
+  for (int c = 1; c < o.calls; ++c) {
+    const learner::ReturnDistribution more = agent.Inspect(o.obs.data(), o.action.data());
+    d.main.insert(d.main.end(), more.main.begin(), more.main.end());
+    d.flow.insert(d.flow.end(), more.flow.begin(), more.flow.end());
+    d.main_mean += (more.main_mean - d.main_mean) / (c + 1);
+  }
+  std::sort(d.main.begin(), d.main.end());
+  std::sort(d.flow.begin(), d.flow.end());
   nlohmann::json out;
   if (d.main.empty()) {
     out["main"] = {{"mean", d.main_mean}};
@@ -248,6 +259,12 @@ void AddInspectCommand(CLI::App& app) {
                 R"(One object: {"main": {"quantiles", "mean", "std"}, "flow": {...}}; FQL: )"
                 R"({"main": {"mean"}}; with --rollouts / --truth also "truth", "huber_quantiles", )"
                 R"("w1", "mean_error")");
+  cmd->add_option("--calls", o->calls,
+                  "Pool this many calls of each critic, each with fresh noise (M samples a "
+                  "call), for a smoother estimate of its distribution; 1 gives the M samples "
+                  "one training target uses")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--rollouts", o->rollouts,
                   "Also measure the true distribution: this many Monte Carlo episodes in the "
                   "run's env from the position --obs, first action --action, then the "

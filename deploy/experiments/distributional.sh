@@ -17,7 +17,8 @@
 #
 # Knobs: SEEDS ("0 1 2"), STEPS (offline steps, 3000), ONLINE (online steps, 2000), JOBS
 # (parallel runs, 2), AGENTS ("fql dfc fc dc"), SMALL_KAPPA (0.01), ROLLOUTS (1000), SECTIONS
-# ("offline o2o fork bandit stitch tables": any subset, in that order).
+# ("offline o2o fork forklong bandit stitch tables": any subset, in that order), FORK_LONG_STEPS
+# (12000).
 set -euo pipefail
 
 DFC=${DFC:-build/deploy/dfc}
@@ -29,7 +30,8 @@ AGENTS=${AGENTS:-"fql dfc fc dc"}
 JOBS=${JOBS:-2}
 SMALL_KAPPA=${SMALL_KAPPA:-0.01}
 ROLLOUTS=${ROLLOUTS:-1000}
-SECTIONS=${SECTIONS:-"offline o2o fork bandit stitch tables"}
+SECTIONS=${SECTIONS:-"offline o2o fork forklong bandit stitch tables"}
+FORK_LONG_STEPS=${FORK_LONG_STEPS:-12000}
 has() { [[ " $SECTIONS " == *" $1 "* ]]; }
 export OMP_WAIT_POLICY=passive
 
@@ -126,9 +128,24 @@ if has fork; then
       mkdir -p "$OUT/fork"
       [[ -f "$f.json" ]] && continue
       OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$run" --obs "$FORK_OBS" --action "${a#*:}" \
-        --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json > "$f.json.tmp" &&
+        --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json > "$f.json.tmp" &&
         mv "$f.json.tmp" "$f.json"
     done
+  done
+fi
+
+# One fork run 4x longer (seed 0, kappa 1): do the critics' distributions tighten with training?
+if has forklong; then
+  run="$OUT/offline/$RISKY/fork-long-dfc-kappa1-s0"
+  STEPS=$FORK_LONG_STEPS offline_run \
+    "$RISKY|$D/risky.npz|fork-long-dfc-kappa1|dfc|discount=0.95 target_tau=0.05 huber_kappa=1|0"
+  for a in shortcut:1,0 detour:0,1; do
+    f="$OUT/fork/fork-long-dfc-kappa1-s0-${a%%:*}"
+    mkdir -p "$OUT/fork"
+    [[ -f "$f.json" ]] && continue
+    OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$run" --obs "$FORK_OBS" --action "${a#*:}" \
+      --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json > "$f.json.tmp" &&
+      mv "$f.json.tmp" "$f.json"
   done
 fi
 
@@ -155,7 +172,7 @@ PY
     f="$OUT/bandit/dfc-kappa$kappa"
     mkdir -p "$OUT/bandit"
     "$DFC" inspect --checkpoint "$OUT/offline/bandit-dfc-kappa$kappa-s0" --obs 0.5 --action 0 \
-      --truth "$D/bandit-truth.txt" --plot "$f.png" --json > "$f.json"
+      --calls 32 --truth "$D/bandit-truth.txt" --plot "$f.png" --json > "$f.json"
   done
 fi
 

@@ -68,14 +68,15 @@ print()
 
 print("**DFC at the risky fork** (γ 0.95, τ 0.05; start cell, first action given, then DFC's "
       "policy), mean ± std over seeds of each seed's numbers; returns discounted:\n")
-print("| κ | first action | truth mean | truth std | main mean | main std | flow mean | "
+print("| run | first action | truth mean | truth std | main mean | main std | flow mean | "
       "flow std | W1 main→truth | W1 flow→truth | W1 main→Huber quantiles | "
       "W1 Huber quantiles→truth |")
 print("|---|---|" + "---:|" * 10)
-for kappa in ("1", small_kappa):
+variants = [(f"fork-dfc-kappa{k}", f"κ {k}, 3,000 steps", seeds) for k in ("1", small_kappa)]
+variants.append(("fork-long-dfc-kappa1", "κ 1, 12,000 steps", ["0"]))
+for label, name, vseeds in variants:
     for action in ("shortcut", "detour"):
-        js = [load(os.path.join(out, "fork", f"fork-dfc-kappa{kappa}-s{s}-{action}.json"))
-              for s in seeds]
+        js = [load(os.path.join(out, "fork", f"{label}-s{s}-{action}.json")) for s in vseeds]
         js = [j for j in js if j]
         if not js:
             continue
@@ -85,14 +86,16 @@ for kappa in ("1", small_kappa):
                 [j["w1"]["main_to_truth"] for j in js], [j["w1"]["flow_to_truth"] for j in js],
                 [j["w1"]["main_to_huber_quantiles"] for j in js],
                 [j["w1"]["huber_quantiles_to_truth"] for j in js]]
-        print(f"| {kappa} | {action} | " + " | ".join(cell(c, 2) for c in cols) + " |")
+        print(f"| {name} | {action} | " + " | ".join(cell(c, 2) for c in cols) + " |")
 print()
 print("Policy of the fork runs (final, 50 episodes):\n")
-print("| κ | success | return (undiscounted) |")
+print("| run | success | return (undiscounted) |")
 print("|---|---:|---:|")
-for kappa in ("1", small_kappa):
-    rs = finals("offline", "pointmaze-risky-v0", f"fork-dfc-kappa{kappa}")
-    print(f"| {kappa} | {cell([r['success'] for r in rs])} | "
+for label, name, vseeds in variants:
+    rs = [load(os.path.join(out, "offline", "pointmaze-risky-v0", f"{label}-s{s}", "final.json"))
+          for s in vseeds]
+    rs = [r for r in rs if r and "success" in r]
+    print(f"| {name} | {cell([r['success'] for r in rs])} | "
           f"{cell([r['return_mean'] for r in rs])} |")
 print()
 

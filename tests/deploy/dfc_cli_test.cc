@@ -335,6 +335,41 @@ TEST(DfcCliTest, InspectPrintsEachCriticsReturnDistribution) {
       }
     }
     EXPECT_EQ(RunDfc("inspect --checkpoint " + out + " --obs 1,2,3 --action 0,0").exit_code, 2);
+    if (std::string(agent) == "fql") continue;
+    // Against a known law (--truth): pooled calls, W1 to it and to its Huber quantiles, a figure.
+    const std::string truth = out + "/truth.txt", figure = out + "/returns.png";
+    std::ofstream(truth) << "-1\n1\n-1 1\n";
+    const CommandResult read = RunDfc("inspect --checkpoint " + out +
+                                      " --obs 0.5,-0.5 --action 0.1,0.2 --calls 4 --truth " +
+                                      truth + " --kappa 1 --plot " + figure + " --json");
+    ASSERT_EQ(read.exit_code, 0) << read.output;
+    const auto t = nlohmann::json::parse(read.output);
+    EXPECT_EQ(t["main"]["quantiles"].size(), 24u);  // 4 calls x M 6
+    EXPECT_EQ(t["flow"]["quantiles"].size(), 24u);
+    EXPECT_EQ(t["truth"]["samples"].get<int>(), 4);
+    EXPECT_DOUBLE_EQ(t["truth"]["mean"].get<double>(), 0.0);
+    EXPECT_EQ(t["truth"]["quantiles"].get<std::vector<double>>(),
+              (std::vector<double>{-1, -1, -1, 1, 1, 1}));
+    EXPECT_EQ(t["huber_quantiles"]["quantiles"].size(), 6u);
+    for (const char* w : {"main_to_truth", "flow_to_truth", "main_to_huber_quantiles",
+                          "huber_quantiles_to_truth"}) {
+      EXPECT_GE(t["w1"][w].get<double>(), 0.0) << w;
+    }
+    EXPECT_GT(std::filesystem::file_size(figure), 1000u);
+    // A figure needs a truth; a bad truth file and a run without an env are refused, with fixes.
+    const CommandResult no_truth =
+        RunDfc("inspect --checkpoint " + out + " --obs 0.5,-0.5 --action 0,0 --plot " + figure);
+    EXPECT_EQ(no_truth.exit_code, 2);
+    EXPECT_NE(no_truth.output.find("--rollouts N"), std::string::npos) << no_truth.output;
+    std::ofstream(truth) << "-1\nnan\n";
+    const CommandResult bad =
+        RunDfc("inspect --checkpoint " + out + " --obs 0.5,-0.5 --action 0,0 --truth " + truth);
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.output.find("'nan' is not a finite number"), std::string::npos) << bad.output;
+    const CommandResult no_env =
+        RunDfc("inspect --checkpoint " + out + " --obs 0.5,-0.5 --action 0,0 --rollouts 5");
+    EXPECT_EQ(no_env.exit_code, 2);
+    EXPECT_NE(no_env.output.find("names no env"), std::string::npos) << no_env.output;
   }
   EXPECT_EQ(RunDfc("inspect --checkpoint " + TempPath("no_run") + " --obs 1 --action 1").exit_code,
             1);

@@ -281,8 +281,8 @@ void AddInspectCommand(CLI::App& app) {
                   "Huber threshold for the truth's Huber quantiles, the main critic's fixed "
                   "point (default: the checkpoint's huber_kappa)");
   cmd->add_option("--plot", o->plot,
-                  "With --rollouts: draw every distribution as a quantile function (.png or "
-                  ".svg): the truth, its Huber quantiles, the flow and main critics");
+                  "With --rollouts or --truth: draw every distribution as a quantile function "
+                  "(.png or .svg): the truth, its Huber quantiles, the flow and main critics");
   cmd->callback([o] { throw CLI::RuntimeError(Run(*o)); });
 }
 

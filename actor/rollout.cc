@@ -35,6 +35,7 @@ EpisodeResult RunEpisode(Env& env, Policy& policy, std::uint64_t seed, Rng& rng,
     trajectory->action_dim = spec.action_dim;
     trajectory->qpos_dim = spec.qpos_dim;
     trajectory->qvel_dim = spec.qvel_dim;
+    trajectory->env = spec.name;
   }
   env.Reset(seed, obs);
   EpisodeResult result;

@@ -168,6 +168,7 @@ StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectO
 
   replay::OgbenchEpisodes raw;
   raw.obs_dim = raw.action_dim = raw.qpos_dim = raw.qvel_dim = 2;
+  raw.env = spec.env_name;  // so that `dfc dataset info FILE` needs no --env
   const std::size_t rows = static_cast<std::size_t>(o.episodes) * o.episode_steps;
   raw.observations.reserve(rows * 2);
   raw.actions.reserve(rows * 2);

@@ -118,23 +118,54 @@ std::optional<tasks::TaskInfo> TaskFromFileName(const std::string& path) {
   return std::move(task).value();
 }
 
-// The task to check against: the one given, else the one the file name names.
+constexpr char kEnvKey[] = "dfc_env";
+
+// The env a dfc-written file stores (OgbenchEpisodes::env), if any and if known.
+StatusOr<std::optional<tasks::TaskInfo>> TaskStoredInFile(NpzReader& reader) {
+  if (!reader.Has(kEnvKey)) return std::optional<tasks::TaskInfo>();
+  StatusOr<NpyArray> a = reader.Read(kEnvKey);
+  if (!a.ok()) return a.status();
+  if (a->dtype != "|u1" || a->shape.size() != 1) {
+    return Status::Error(KeyContext(reader.path(), kEnvKey) +
+                         ": expected the env's name as a 1-d "
+                         "uint8 array, found dtype " +
+                         a->dtype);
+  }
+  const std::string name(a->data.begin(), a->data.end());
+  StatusOr<tasks::TaskInfo> task = tasks::FindTask(name);
+  if (!task.ok()) {
+    return task.status().WithContext(KeyContext(reader.path(), kEnvKey) + ": names env '" + name +
+                                     "'");
+  }
+  return std::optional<tasks::TaskInfo>(std::move(task).value());
+}
+
+// The task to check against: the one given, else the one the file name names, else the one the
+// file stores.
 struct ResolvedTask {
   std::optional<tasks::TaskInfo> info;
-  bool inferred = false;
+  std::string inferred_from;  // empty when the caller gave the task
   std::string Describe() const {
-    return "env '" + info->name + "'" + (inferred ? " (inferred from the file name)" : "");
+    return "env '" + info->name + "'" +
+           (inferred_from.empty() ? "" : " (inferred from " + inferred_from + ")");
   }
 };
 
-ResolvedTask ResolveTask(const std::string& path, const tasks::TaskInfo* task) {
+StatusOr<ResolvedTask> ResolveTask(NpzReader& reader, const tasks::TaskInfo* task) {
   ResolvedTask r;
   if (task != nullptr) {
     r.info = *task;
-  } else {
-    r.info = TaskFromFileName(path);
-    r.inferred = r.info.has_value();
+    return r;
   }
+  r.info = TaskFromFileName(reader.path());
+  if (r.info) {
+    r.inferred_from = "the file name";
+    return r;
+  }
+  StatusOr<std::optional<tasks::TaskInfo>> stored = TaskStoredInFile(reader);
+  if (!stored.ok()) return stored.status();
+  r.info = std::move(stored).value();
+  if (r.info) r.inferred_from = "the file's dfc_env";
   return r;
 }
 
@@ -358,10 +389,11 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
 StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo* task) {
   StatusOr<NpzReader> reader = NpzReader::Open(path);
   if (!reader.ok()) return reader.status();
-  const ResolvedTask resolved = ResolveTask(path, task);
+  StatusOr<ResolvedTask> resolved = ResolveTask(*reader, task);
+  if (!resolved.ok()) return resolved.status();
   const bool generic = reader->Has("rewards") && reader->Has("next_observations");
   StatusOr<Dataset> loaded =
-      generic ? LoadGeneric(*reader, resolved) : LoadOgbench(*reader, resolved);
+      generic ? LoadGeneric(*reader, *resolved) : LoadOgbench(*reader, *resolved);
   if (!loaded.ok()) return loaded.status();
   Dataset d = std::move(loaded).value();
   d.source = path;
@@ -432,6 +464,13 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   if (labelled) {
     arrays.emplace_back("rewards", MakeNpyF32(raw.rewards, {n}));
     arrays.emplace_back("masks", MakeNpyF32(raw.masks, {n}));
+  }
+  if (!raw.env.empty()) {
+    NpyArray env;
+    env.dtype = "|u1";
+    env.shape = {static_cast<std::int64_t>(raw.env.size())};
+    env.data.assign(raw.env.begin(), raw.env.end());
+    arrays.emplace_back(kEnvKey, std::move(env));
   }
   return WriteNpz(path, arrays, /*compress=*/true);
 }

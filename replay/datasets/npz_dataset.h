@@ -38,7 +38,7 @@
 namespace dfc::replay {
 
 // Loads `path` (see above). `task` may be null: then the file name is tried (tasks::FindTask on the
-// base name without ".npz" and "-val").
+// base name without ".npz" and "-val"), then the env the file stores (`dfc_env`, see below).
 StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo* task);
 
 // Writes `d` in the generic layout (observations, actions, rewards, next_observations, masks,
@@ -63,6 +63,10 @@ struct OgbenchEpisodes {
   // tasks whose rewards cannot be relabelled from qpos (random penalties). OGBench has neither.
   std::vector<float> rewards;
   std::vector<float> masks;
+  // Optional (empty = not written): the env the episodes come from, stored as the extra member
+  // `dfc_env` (its name's bytes, uint8), which OGBench's loader never reads. LoadNpzDataset falls
+  // back on it when neither the caller nor the file name names the env.
+  std::string env;
 
   std::int64_t rows() const { return static_cast<std::int64_t>(terminals.size()); }
   // Appends one stored step; the pointers hold obs_dim / action_dim / qpos_dim / qvel_dim floats.

@@ -413,6 +413,10 @@ TEST(DfcCliTest, PlotTrajectoriesDrawsAGeneratedDatasetAsPngOrSvg) {
   const CommandResult gen =
       RunDfc("dataset generate --env pointmaze-tworoute-v0 --episodes 4 --out " + data);
   ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  // The file's name names no env, but the file stores it: info relabels without --env.
+  const CommandResult info = RunDfc("dataset info " + data + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.output)["transitions"].get<int>(), 4 * 400) << info.output;
 
   const std::string png = TempPath("plot_t.png");
   std::filesystem::remove(png);

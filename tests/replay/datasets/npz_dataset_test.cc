@@ -146,6 +146,33 @@ TEST(NpzDatasetTest, OgbenchWithoutATaskAsksForTheEnv) {
   EXPECT_TRUE(ErrorMentions(LoadNpzDataset(path, nullptr).status(), {path, "'rewards'", "--env"}));
 }
 
+// dfc's own files store their env (`dfc_env`), so a file of any name loads without --env; the
+// caller's task and the file name still come first.
+TEST(NpzDatasetTest, OgbenchFileThatStoresItsEnvNeedsNoTask) {
+  const ScopedTempDir tmp;
+  const std::string path = tmp.path() + "/foo.npz";
+  OgbenchEpisodes raw = PointmazeEpisodes();
+  raw.env = "pointmaze-medium-navigate-singletask-task1-v0";
+  ASSERT_TRUE(SaveOgbenchNpz(path, raw).ok());
+  StatusOr<Dataset> d = LoadNpzDataset(path, nullptr);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  const tasks::TaskInfo task = Task("pointmaze-medium-navigate-singletask-task1-v0");
+  StatusOr<Dataset> given = LoadNpzDataset(path, &task);
+  ASSERT_TRUE(given.ok()) << given.status().message();
+  EXPECT_EQ(d->rewards, given->rewards);  // relabelled for the stored env's task
+  EXPECT_EQ(d->masks, given->masks);
+  // A stored env of other dims is checked like one named by the file name, and says where it
+  // came from; an unknown stored name is refused naming the key.
+  raw.env = "antmaze-large-navigate-v0";
+  ASSERT_TRUE(SaveOgbenchNpz(path, raw).ok());
+  EXPECT_TRUE(ErrorMentions(LoadNpzDataset(path, nullptr).status(),
+                            {path, "'observations'", "29", "inferred from the file's dfc_env"}));
+  raw.env = "no-such-env-v0";
+  ASSERT_TRUE(SaveOgbenchNpz(path, raw).ok());
+  EXPECT_TRUE(
+      ErrorMentions(LoadNpzDataset(path, nullptr).status(), {path, "'dfc_env'", "no-such-env-v0"}));
+}
+
 TEST(NpzDatasetTest, OgbenchWithoutQposCannotBeRelabelled) {
   const ScopedTempDir tmp;
   const std::string path = tmp.path() + "/noqpos.npz";

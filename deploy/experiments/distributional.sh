@@ -11,7 +11,7 @@
 #     started, the task's route is 8 cells, so success needs stitching.
 # Then DFC's two critics at the risky fork against Monte Carlo rollouts (dfc inspect --rollouts),
 # with the paper's Huber kappa = 1 and with a small kappa, and the same on a one-step bimodal
-# +-1 return where the difference is visible (dfc dataset bandit).
+# +-1 return where the difference is visible (a numpy-written dataset whose truth is known).
 #
 #   deploy/experiments/distributional.sh [OUT]          (default runs/distributional)
 #
@@ -106,9 +106,9 @@ if has o2o; then
     xargs -P "$JOBS" -I{} bash -c 'o2o_run "$@"' _ {}
 fi
 
-# The risky fork. With the paper's gamma 0.99 and tau 0.005 the critics hold ~15 Bellman backups'
-# worth of value after 3,000 steps (about -16 against a true -100 to -113), far from a fixed point; this
-# study shortens the horizon (gamma 0.95) and speeds the targets (tau 0.05) so that they converge
+# The risky fork. With the paper's gamma 0.99 and tau 0.005 the critics hold ~15 Bellman
+# backups' worth of value after 3,000 steps (about -16 against a true -100 to -113), far from a
+# fixed point; this study shortens the horizon (gamma 0.95) and speeds the targets (tau 0.05) so that they converge
 # within the budget, and reads DFC's two critics against rollouts of its own policy, at the
 # paper's kappa 1 and at a small kappa.
 FORK_OBS=0,0          # the centre of the start cell (1, 1): the shortcut goes +x, the detour +y

@@ -108,9 +108,9 @@ fi
 
 # The risky fork. With the paper's gamma 0.99 and tau 0.005 the critics hold ~15 Bellman
 # backups' worth of value after 3,000 steps (about -16 against a true -100 to -113), far from a
-# fixed point; this study shortens the horizon (gamma 0.95) and speeds the targets (tau 0.05) so that they converge
-# within the budget, and reads DFC's two critics against rollouts of its own policy, at the
-# paper's kappa 1 and at a small kappa.
+# fixed point; this study shortens the horizon (gamma 0.95) and speeds the targets (tau 0.05) so
+# that they converge within the budget, and reads DFC's two critics against rollouts of its own
+# policy, at the paper's kappa 1 and at a small kappa.
 FORK_OBS=0,0          # the centre of the start cell (1, 1): the shortcut goes +x, the detour +y
 if has fork; then
   fork=()

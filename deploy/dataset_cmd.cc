@@ -10,6 +10,8 @@
 #include "deploy/generate_cmd.h"
 #include "replay/dataset_stats.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npy.h"
+#include "replay/datasets/npz.h"
 
 namespace dfc::deploy {
 namespace {
@@ -35,10 +37,69 @@ int Fail(const char* command, const std::string& message) {
   return 1;
 }
 
+// What an .npz file holds when it cannot be loaded as a dataset (no rewards and no env to
+// relabel them, say): every key's dtype and shape, its rows and episodes, and what was not
+// computed and why. Exit 0 when the file's structure is readable; 1 when it is not an npz.
+int NpzStructure(const InfoOptions& o, const std::string& why) {
+  auto reader = replay::NpzReader::Open(o.file);
+  if (!reader.ok()) return Fail("info", why);
+  nlohmann::json keys = nlohmann::json::object();
+  std::int64_t rows = -1, episodes = -1, obs_dim = -1, action_dim = -1;
+  for (const std::string& key : reader->keys()) {
+    auto a = reader->Read(key);
+    if (!a.ok()) return Fail("info", a.status().message());
+    keys[key] = {{"dtype", a->dtype}, {"shape", a->shape}};
+    const std::int64_t width = a->shape.size() > 1 ? a->shape[1] : 1;
+    if (key == "observations" && !a->shape.empty()) {
+      rows = a->shape[0];
+      obs_dim = width;
+    }
+    if (key == "actions") action_dim = width;
+    if (key == "terminals") {
+      auto t = replay::ToFloat32(*a, o.file + ": key 'terminals'");
+      if (!t.ok()) return Fail("info", t.status().message());
+      episodes = 0;
+      for (float v : *t) episodes += v != 0;
+    }
+  }
+  if (o.json) {
+    std::cout << nlohmann::json{{"file", o.file},
+                                {"structure_only", true},
+                                {"keys", keys},
+                                {"rows", rows},
+                                {"episodes", episodes},
+                                {"obs_dim", obs_dim},
+                                {"action_dim", action_dim},
+                                {"not_computed", {"rewards", "masks", "returns", "success"}},
+                                {"reason", why}}
+                     .dump()
+              << std::endl;
+    return 0;
+  }
+  std::printf("file          %s (its structure only; it does not load as a dataset as is)\n",
+              o.file.c_str());
+  for (const auto& [key, k] : keys.items()) {
+    std::printf("key           %-16s %s %s\n", key.c_str(), k["dtype"].get<std::string>().c_str(),
+                k["shape"].dump().c_str());
+  }
+  std::printf("rows          %lld stored steps, %lld episodes (terminals set)\n",
+              static_cast<long long>(rows), static_cast<long long>(episodes));
+  std::printf("dims          obs %lld, action %lld\n", static_cast<long long>(obs_dim),
+              static_cast<long long>(action_dim));
+  std::printf("not computed  rewards, masks, returns, success: %s\n", why.c_str());
+  return 0;
+}
+
 int RunInfo(const InfoOptions& o) {
   if (!o.json) std::fprintf(stderr, "loading %s ...\n", o.file.c_str());
   auto loaded = replay::LoadDataset(o.file, o.env);
-  if (!loaded.ok()) return Fail("info", loaded.status().message());
+  if (!loaded.ok()) {
+    // A file that only lacks what relabelling needs still has a structure worth showing.
+    const std::string& why = loaded.status().message();
+    const bool unlabelled = why.find("key 'rewards': missing") != std::string::npos;
+    if (unlabelled) return NpzStructure(o, why);
+    return Fail("info", why);
+  }
   const replay::Dataset& d = *loaded;
   const replay::DatasetStats s = replay::ComputeStats(d);
   if (o.json) {

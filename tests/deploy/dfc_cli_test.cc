@@ -20,6 +20,7 @@
 
 #include "common/rng.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 
 namespace {
 
@@ -117,6 +118,33 @@ std::string TempPath(const std::string& name) {
   return (std::filesystem::path(::testing::TempDir()) /
           ("dfc_cli_" + std::to_string(::getpid()) + "_" + name))
       .string();
+}
+
+// An OGBench-layout file with no rewards, whose env nothing names: info shows its structure and
+// says what it could not compute and why, instead of only refusing.
+TEST(DfcCliTest, DatasetInfoShowsTheStructureOfAFileItCannotLabel) {
+  dfc::replay::OgbenchEpisodes raw;
+  raw.obs_dim = raw.action_dim = raw.qpos_dim = raw.qvel_dim = 2;
+  const float row[2] = {0.5f, -0.5f};
+  for (int i = 0; i < 7; ++i) raw.Append(row, row, row, row, i == 2 || i == 6);
+  const std::string path = TempPath("unlabelled_collection.npz");
+  ASSERT_TRUE(dfc::replay::SaveOgbenchNpz(path, raw).ok());
+  const CommandResult json = RunDfc("dataset info " + path + " --json");
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  const auto j = nlohmann::json::parse(json.output);
+  EXPECT_TRUE(j.at("structure_only").get<bool>());
+  EXPECT_EQ(j.at("rows"), 7);
+  EXPECT_EQ(j.at("episodes"), 2);
+  EXPECT_EQ(j.at("obs_dim"), 2);
+  EXPECT_EQ(j.at("action_dim"), 2);
+  EXPECT_EQ(j.at("keys").at("terminals").at("dtype"), "|b1");
+  EXPECT_NE(j.at("reason").get<std::string>().find("--env"), std::string::npos);
+  EXPECT_EQ(j.at("not_computed").size(), 4u);
+  const CommandResult text = RunDfc("dataset info " + path);
+  EXPECT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("not computed  rewards"), std::string::npos) << text.output;
+  // With the env it loads as a dataset again.
+  EXPECT_EQ(RunDfc("dataset info " + path + " --env pointmaze-medium-navigate-v0").exit_code, 0);
 }
 
 TEST(DfcCliTest, DatasetInfoJsonAndConvertRoundTrip) {

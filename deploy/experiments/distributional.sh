@@ -112,6 +112,17 @@ fi
 # that they converge within the budget, and reads DFC's two critics against rollouts of its own
 # policy, at the paper's kappa 1 and at a small kappa.
 FORK_OBS=0,0          # the centre of the start cell (1, 1): the shortcut goes +x, the detour +y
+# DFC's critics at the fork against rollouts, for both first actions, of the run RISKY/NAME.
+inspect_fork() {  # NAME (label-sSEED)
+  mkdir -p "$OUT/fork"
+  for a in shortcut:1,0 detour:0,1; do
+    local f="$OUT/fork/$1-${a%%:*}"
+    [[ -f "$f.json" ]] && continue
+    OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$OUT/offline/$RISKY/$1" --obs "$FORK_OBS" \
+      --action "${a#*:}" --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json \
+      > "$f.json.tmp" && mv "$f.json.tmp" "$f.json"
+  done
+}
 if has fork; then
   fork=()
   for seed in $SEEDS; do
@@ -122,31 +133,15 @@ if has fork; then
   printf '%s\n' "${fork[@]}" | xargs -P "$JOBS" -I{} bash -c 'offline_run "$@"' _ {}
   for r in "${fork[@]}"; do
     IFS='|' read -r env data label agent extra seed <<< "$r"
-    run="$OUT/offline/$env/$label-s$seed"
-    for a in shortcut:1,0 detour:0,1; do
-      f="$OUT/fork/$label-s$seed-${a%%:*}"
-      mkdir -p "$OUT/fork"
-      [[ -f "$f.json" ]] && continue
-      OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$run" --obs "$FORK_OBS" --action "${a#*:}" \
-        --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json > "$f.json.tmp" &&
-        mv "$f.json.tmp" "$f.json"
-    done
+    inspect_fork "$label-s$seed"
   done
 fi
 
 # One fork run 4x longer (seed 0, kappa 1): do the critics' distributions tighten with training?
 if has forklong; then
-  run="$OUT/offline/$RISKY/fork-long-dfc-kappa1-s0"
   STEPS=$FORK_LONG_STEPS offline_run \
     "$RISKY|$D/risky.npz|fork-long-dfc-kappa1|dfc|discount=0.95 target_tau=0.05 huber_kappa=1|0"
-  for a in shortcut:1,0 detour:0,1; do
-    f="$OUT/fork/fork-long-dfc-kappa1-s0-${a%%:*}"
-    mkdir -p "$OUT/fork"
-    [[ -f "$f.json" ]] && continue
-    OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$run" --obs "$FORK_OBS" --action "${a#*:}" \
-      --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --plot "$f.png" --json > "$f.json.tmp" &&
-      mv "$f.json.tmp" "$f.json"
-  done
+  inspect_fork fork-long-dfc-kappa1-s0
 fi
 
 # The one-step bimodal return: r = +-1 with probability 1/2 whatever the action, no bootstrap

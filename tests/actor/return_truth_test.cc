@@ -9,6 +9,7 @@
 #include <set>
 
 #include "actor/envs/registry.h"
+#include "tests/support/constant_policy.h"
 
 namespace dfc::actor {
 namespace {
@@ -56,20 +57,7 @@ TEST(HuberQuantileTest, BimodalCoinAtKappaOneSitsW1PointThreeEightFromTheLaw) {
   EXPECT_LT(Wasserstein1(huber, coin), 0.01);
 }
 
-// A policy that always pushes in one direction.
-class ConstantPolicy final : public Policy {
- public:
-  ConstantPolicy(float x, float y) : a_{x, y} {}
-  int obs_dim() const override { return 2; }
-  int action_dim() const override { return 2; }
-  void Act(const float*, float* action, Rng&) override {
-    action[0] = a_[0];
-    action[1] = a_[1];
-  }
-
- private:
-  float a_[2];
-};
+using testing::ConstantPolicy;
 
 TEST(RolloutReturnsTest, StandingStillIsTheDiscountedTimeLimit) {
   auto env = MakeMazeEnv("pointmaze-tworoute-v0");

@@ -15,6 +15,7 @@
 #include "learner/policy_export.h"
 #include "replay/datasets/load.h"
 #include "tests/support/alloc_counter.h"
+#include "tests/support/constant_policy.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::actor {
@@ -49,20 +50,7 @@ class OraclePolicy final : public Policy {
   MazeOracle oracle_;
 };
 
-// A policy that always pushes in one direction.
-class ConstantPolicy final : public Policy {
- public:
-  ConstantPolicy(float x, float y) : a_{x, y} {}
-  int obs_dim() const override { return 2; }
-  int action_dim() const override { return 2; }
-  void Act(const float*, float* action, Rng&) override {
-    action[0] = a_[0];
-    action[1] = a_[1];
-  }
-
- private:
-  float a_[2];
-};
+using testing::ConstantPolicy;
 
 TEST(OneStepPolicyTest, ActsExactlyAsTheLearnerWithTheSameWeightsAndNoise) {
   const learner::AgentOptions o = PolicyOptions();

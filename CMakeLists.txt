@@ -62,3 +62,6 @@ endif()
 
 dfc_check_no_dds(dfc_learner)
 dfc_check_no_dds(dfc_common)
+dfc_check_no_dds(dfc_replay)
+dfc_check_no_dds(dfc_actor)
+dfc_check_links_only(dfc_agents dfc_common)

@@ -427,7 +427,7 @@ StatusOr<double> LocalSeconds(const Options& o, const learner::RunConfig& config
   auto agent = learner::MakeAgent(options);
   if (!agent.ok()) return agent.status();
   Rng sampler(static_cast<std::uint64_t>(config.seed()) + 7919);
-  replay::Batch batch = table.MakeBatch(options.batch_size);
+  Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
   metrics.reserve(16);
   perf::Stopwatch sw;

@@ -49,7 +49,7 @@ void Emit(const Options& o, nlohmann::json line) {
 }
 
 // Batches sampled per second over `seconds`.
-double SampleRate(const replay::ReplayTable& table, replay::Batch& batch, double seconds) {
+double SampleRate(const replay::ReplayTable& table, Batch& batch, double seconds) {
   Rng rng(1);
   perf::Stopwatch sw;
   long batches = 0;
@@ -81,7 +81,7 @@ int Run(const Options& o) {
   table.RestoreRows(o.rows, o.rows, 0, 0);
 
   // Sampling, alone and while another thread appends as fast as it can.
-  replay::Batch batch = table.MakeBatch(o.batch);
+  Batch batch = table.MakeBatch(o.batch);
   const double alone = SampleRate(table, batch, o.seconds);
   std::atomic<bool> stop{false};
   std::atomic<long> appended{0};

@@ -55,8 +55,7 @@ int Run(const Options& o) {
     if (!made.ok())
       return std::cerr << "dfc bench step: " << made.status().message() << std::endl, 2;
     learner::Agent& agent = **made;
-    replay::ReplayTable table({.obs_dim = o.obs_dim, .action_dim = o.action_dim, .capacity = 1});
-    replay::Batch batch = table.MakeBatch(options.batch_size);
+    Batch batch = MakeBatch(options.batch_size, o.obs_dim, o.action_dim);
     Rng rng(1);
     for (std::size_t i = 0; i < batch.observations.size(); ++i) {
       batch.observations[i] = static_cast<float>(rng.Normal());

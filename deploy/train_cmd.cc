@@ -26,6 +26,7 @@
 #include "learner/policy_export.h"
 #include "learner/presets.h"
 #include "replay/datasets/load.h"
+#include "replay/table.h"
 
 namespace dfc::deploy {
 namespace {
@@ -158,7 +159,7 @@ int Run(const Options& o) {
   auto eval = TrainEval::Make(cfg, options, o.out, o.resume, step);
   if (!eval.ok()) return Fail(eval.status().message(), 2);
 
-  replay::Batch batch = table.MakeBatch(options.batch_size);
+  Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
   metrics.reserve(16);
   std::vector<std::pair<std::string, double>> row;

@@ -1,6 +1,9 @@
-# dfc_learner: the agents (FQL, DFC, ablations), presets and trainers. Links dfc_common and
-# dfc_replay, never DDS (checked at configure time by dfc_check_no_dds). Sources arrive with the
-# algorithm issue.
+# dfc_learner: what turns the agents (agents/, their own target dfc_agents) into runs — the
+# config schema and presets, agent options and checkpoints, the training loop (Trainer) and the
+# learner role. Links dfc_agents, dfc_common and dfc_replay, never DDS (checked at configure time
+# by dfc_check_no_dds).
+add_subdirectory(agents)
+
 protobuf_generate_cpp(DFC_LEARNER_PROTO_SRCS DFC_LEARNER_PROTO_HDRS config.proto)
 
 dfc_add_library(dfc_learner
@@ -9,22 +12,15 @@ dfc_add_library(dfc_learner
     config.cc
     presets.cc
     ${DFC_LEARNER_PROTO_SRCS}
-    # --- agents ---
+    # --- agents: options from the config, checkpoints ---
     agent_checkpoint.cc
     agent_options.cc
-    agents/dc.cc
-    agents/dfc.cc
-    agents/fc.cc
-    agents/flow_actor.cc
-    agents/flow_ode.cc
-    agents/fql.cc
-    agents/make_agent.cc
-    losses.cc
     o2o.cc
     learner_process.cc
     policy_export.cc
     step_trace.cc
   DEPS
+    dfc_agents
     dfc_common
     dfc_replay
     protobuf::libprotobuf

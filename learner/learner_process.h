@@ -37,7 +37,7 @@
 #include "common/transport/bus.h"
 #include "learner/agents/agent.h"
 #include "learner/config.pb.h"
-#include "replay/table.h"
+#include "common/batch.h"
 
 namespace dfc::learner {
 
@@ -112,7 +112,7 @@ class LearnerProcess {
   std::int64_t batches_rejected_ = 0;
   std::int64_t batches_skipped_ = 0;
   std::vector<transport::SampleBatch> batch_inbox_;
-  replay::Batch batch_;
+  Batch batch_;
   transport::PolicyWeights outgoing_;
   StepMetrics metrics_;
 

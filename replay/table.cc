@@ -117,17 +117,7 @@ void ReplayTable::Append(const TransitionView& t) {
 }
 
 Batch ReplayTable::MakeBatch(int rows) const {
-  DFC_CHECK(rows > 0) << "batch needs rows";
-  Batch b;
-  b.rows = rows;
-  const auto n = static_cast<std::size_t>(rows);
-  b.observations = AlignedBuffer<float>(n * spec_.obs_dim);
-  b.actions = AlignedBuffer<float>(n * spec_.action_dim);
-  b.rewards = AlignedBuffer<float>(n);
-  b.next_observations = AlignedBuffer<float>(n * spec_.obs_dim);
-  b.masks = AlignedBuffer<float>(n);
-  b.terminals = AlignedBuffer<float>(n);
-  return b;
+  return dfc::MakeBatch(rows, spec_.obs_dim, spec_.action_dim);
 }
 
 void ReplayTable::CopyRow(std::int64_t src, int out, Batch& b) const {

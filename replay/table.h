@@ -19,6 +19,7 @@
 #include <mutex>
 
 #include "common/aligned_buffer.h"
+#include "common/batch.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "replay/dataset.h"
@@ -43,12 +44,6 @@ struct TransitionView {
   float terminal = 0;
   const float* qpos = nullptr;  // may be null when the spec has no qpos
   const float* qvel = nullptr;
-};
-
-// A sampled batch: rows x width columns, owned by the caller and reused.
-struct Batch {
-  int rows = 0;
-  AlignedBuffer<float> observations, actions, rewards, next_observations, masks, terminals;
 };
 
 class ReplayTable {

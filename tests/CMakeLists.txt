@@ -59,11 +59,11 @@ dfc_test(learner/o2o_test.cc DEPS dfc_learner)
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
 target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/config_flags.cc)
 
-dfc_test(learner/losses_test.cc DEPS dfc_learner)
-dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_learner)
-dfc_test(learner/agents/agents_test.cc DEPS dfc_learner)
+dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
+dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_agents)
+dfc_test(learner/agents/agents_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/learning_test.cc DEPS dfc_learner LABELS slow)
-dfc_test(learner/agents/ablations_test.cc DEPS dfc_learner)
+dfc_test(learner/agents/ablations_test.cc DEPS dfc_agents)
 
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)

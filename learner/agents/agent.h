@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
+#include "common/batch.h"
 #include "common/rng.h"
 #include "common/status.h"
-#include "replay/table.h"
 
 namespace dfc::learner {
 
@@ -59,7 +59,7 @@ struct StateTensorT {
 using StateTensor = StateTensorT<float>;
 
 // A batch of transitions as the agents read it: row-major columns, `rows` rows. The float view of
-// a replay::Batch is View(batch); tests build double views of their own data.
+// a Batch is View(batch); tests build double views of their own data.
 template <typename T>
 struct BatchView {
   int rows = 0;
@@ -70,7 +70,7 @@ struct BatchView {
   const T* masks = nullptr;
 };
 
-inline BatchView<float> View(const replay::Batch& b) {
+inline BatchView<float> View(const Batch& b) {
   return {b.rows,           b.observations.data(),      b.actions.data(),
           b.rewards.data(), b.next_observations.data(), b.masks.data()};
 }
@@ -92,7 +92,7 @@ class Agent {
   // One gradient step. metrics is overwritten (its capacity is reused: no allocation after the
   // first call). A non-finite loss returns an error naming the loss; the parameters are then not
   // updated.
-  virtual Status TrainStep(const replay::Batch& batch, StepMetrics& metrics) = 0;
+  virtual Status TrainStep(const Batch& batch, StepMetrics& metrics) = 0;
 
   // a = clip(mu(s, eps), -1, 1) for `rows` observations (rows <= the batch size), fresh eps.
   virtual void Act(const float* obs, int rows, float* actions) = 0;

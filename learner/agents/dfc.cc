@@ -9,7 +9,7 @@
 #include "learner/agents/main_critic_q.h"
 #include "learner/agents/rows.h"
 #include "learner/agents/state.h"
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 namespace dfc::learner {
 namespace {

@@ -8,7 +8,7 @@
 #include "learner/agents/flow_ode.h"
 #include "learner/agents/rows.h"
 #include "learner/agents/state.h"
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 namespace dfc::learner {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "learner/agents/flow_ode.h"
 #include "learner/agents/state.h"
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 namespace dfc::learner {
 namespace {

@@ -11,7 +11,7 @@
 #include "common/parallel.h"
 #include "learner/agents/rows.h"
 #include "learner/agents/state.h"
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 namespace dfc::learner {
 namespace {

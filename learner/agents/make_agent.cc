@@ -16,7 +16,7 @@ class AgentFor : public Agent {
  public:
   explicit AgentFor(const AgentOptions& options) : impl_(options) {}
   const char* name() const override { return impl_.name(); }
-  Status TrainStep(const replay::Batch& batch, StepMetrics& metrics) override {
+  Status TrainStep(const Batch& batch, StepMetrics& metrics) override {
     return impl_.TrainStep(View(batch), metrics);
   }
   void Act(const float* obs, int rows, float* actions) override { impl_.Act(obs, rows, actions); }

@@ -57,7 +57,7 @@ TEST(OfflinePointmazeTest, FqlCpuSmallSolvesMediumTask1FromExpertDemos) {
   replay::ReplayTable table(
       {.obs_dim = data->obs_dim, .action_dim = data->action_dim, .capacity = data->size()});
   ASSERT_TRUE(table.LoadOffline(*data).ok());
-  replay::Batch batch = table.MakeBatch(options.batch_size);
+  Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
   Rng sampler(7919);
   // 4,000 steps: measured 100 % success at 3,000 and 4,000 (55 % at 1,000; the policy is

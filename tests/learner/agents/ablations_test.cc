@@ -180,7 +180,7 @@ TEST(AblationsTest, StepsAreFiniteReproducibleAndAllocationFree) {
     const AgentOptions o = Small(v.agent, v.head);
     auto a = std::move(MakeAgent(o).value());
     auto b = std::move(MakeAgent(o).value());
-    const replay::Batch batch = RandomBatch(o, 9);
+    const Batch batch = RandomBatch(o, 9);
     StepMetrics ma, mb;
     ma.reserve(16);
     ASSERT_TRUE(a->TrainStep(batch, ma).ok());  // warm-up: thread pool, GEMM packing buffers
@@ -215,7 +215,7 @@ TEST(AblationsTest, StateCountersAndRngResumeExactly) {
     other.seed = 77;
     auto a = std::move(MakeAgent(o).value());
     auto c = std::move(MakeAgent(other).value());
-    const replay::Batch batch = RandomBatch(o, 9);
+    const Batch batch = RandomBatch(o, 9);
     StepMetrics ma, mc;
     for (int i = 0; i < 2; ++i) ASSERT_TRUE(a->TrainStep(batch, ma).ok());
     const auto sa = a->State(), sc = c->State();
@@ -248,7 +248,7 @@ TEST(AblationsTest, TargetsTrackTheOnlineNetworkByEma) {
     AgentOptions o = Small(v.agent, v.head);
     o.target_tau = 0.25;
     auto agent = std::move(MakeAgent(o).value());
-    const replay::Batch batch = RandomBatch(o, 9);
+    const Batch batch = RandomBatch(o, 9);
     const std::string prefix = std::string(v.agent) == "fc" ? "flow_critic/" : "main_critic/";
     auto find = [&](const std::vector<StateTensor>& s, const std::string& name) {
       for (const StateTensor& t : s) {
@@ -282,7 +282,7 @@ TEST(AblationsTest, MakeAgentAndInspect) {
     Agent& agent = **made;
     EXPECT_STREQ(agent.name(), v.agent);
     EXPECT_GT(agent.MacsPerStep(), 0);
-    const replay::Batch batch = RandomBatch(o, 9);
+    const Batch batch = RandomBatch(o, 9);
     StepMetrics m;
     ASSERT_TRUE(agent.TrainStep(batch, m).ok());
     const ReturnDistribution d = agent.Inspect(batch.observations.data(), batch.actions.data());
@@ -306,7 +306,7 @@ TEST(AblationsTest, NonFiniteLossNamesTheLoss) {
   for (const Variant& v : kVariants) {
     const AgentOptions o = Small(v.agent, v.head);
     auto agent = std::move(MakeAgent(o).value());
-    replay::Batch batch = RandomBatch(o, 9);
+    Batch batch = RandomBatch(o, 9);
     batch.rewards[1] = std::nanf("");
     StepMetrics m;
     const Status s = agent->TrainStep(batch, m);

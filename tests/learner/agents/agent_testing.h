@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "common/batch.h"
 #include "common/nn/mlp.h"
 #include "common/rng.h"
 #include "learner/agents/agent.h"
-#include "replay/table.h"
 #include "tests/support/grad_check.h"
 
 namespace dfc::learner::testing {
@@ -100,9 +100,8 @@ inline AgentOptions Small(const char* agent, bool head = false) {
   return o;
 }
 
-inline replay::Batch RandomBatch(const AgentOptions& o, std::uint64_t seed) {
-  replay::ReplayTable table({.obs_dim = o.obs_dim, .action_dim = o.action_dim, .capacity = 10});
-  replay::Batch b = table.MakeBatch(o.batch_size);
+inline Batch RandomBatch(const AgentOptions& o, std::uint64_t seed) {
+  Batch b = MakeBatch(o.batch_size, o.obs_dim, o.action_dim);
   Rng rng(seed);
   for (int i = 0; i < o.batch_size * o.obs_dim; ++i) {
     b.observations[i] = float(rng.Normal());

@@ -55,7 +55,7 @@ TEST_P(AgentsTest, StepsAreFiniteReproducibleAndAllocationFree) {
       o.quantile_head = head;
       auto a = std::move(MakeAgent(o).value());
       auto b = std::move(MakeAgent(o).value());
-      const replay::Batch batch = RandomBatch(o, 9);
+      const Batch batch = RandomBatch(o, 9);
       StepMetrics ma, mb;
       ma.reserve(16);
       ASSERT_TRUE(a->TrainStep(batch, ma).ok());  // warm-up: thread pool, GEMM packing buffers
@@ -86,7 +86,7 @@ TEST_P(AgentsTest, StepsAreBitwiseIdenticalOnOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
   for (const char* name : {"fql", "dfc", "dfc-wide"}) {
     AgentOptions o = std::string(name) == "dfc-wide" ? Wide() : Small(name);
-    const replay::Batch batch = RandomBatch(o, 12);
+    const Batch batch = RandomBatch(o, 12);
     auto run = [&](int threads) {
       omp_set_num_threads(threads);
       auto agent = std::move(MakeAgent(o).value());

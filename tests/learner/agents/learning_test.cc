@@ -63,7 +63,7 @@ std::unique_ptr<replay::ReplayTable> MakeTable(int obs_dim, int action_dim, int 
 // `steps` gradient steps of any agent with a TrainStep(BatchView<float>, StepMetrics&).
 template <typename AgentT>
 void Train(AgentT& agent, const replay::ReplayTable& table, int steps, std::uint64_t seed) {
-  replay::Batch batch = table.MakeBatch(agent.options().batch_size);
+  Batch batch = table.MakeBatch(agent.options().batch_size);
   Rng rng(seed);
   StepMetrics metrics;
   for (int i = 0; i < steps; ++i) {

@@ -1,4 +1,4 @@
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // Finite-difference checks (double) of the losses' gradients, and the quantile loss's defining
 // properties: the sorted form fits quantiles, the unsorted form collapses to a median fit.
-#include "learner/losses.h"
+#include "learner/agents/losses.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,17 @@
+# dfc_agents: the algorithm alone — FQL, DFC and the ablations FC and DC, built from their parts
+# (flow actor, flow critic, main critic, critic ensemble), and their losses. Links dfc_common and
+# nothing else of dfc (checked at configure time by dfc_check_links_only): no replay formats, no
+# config schema, no transport.
+dfc_add_library(dfc_agents
+  SOURCES
+    dc.cc
+    dfc.cc
+    fc.cc
+    flow_actor.cc
+    flow_ode.cc
+    fql.cc
+    losses.cc
+    make_agent.cc
+  DEPS
+    dfc_common
+)

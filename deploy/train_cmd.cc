@@ -25,6 +25,8 @@
 #include "learner/config.h"
 #include "learner/policy_export.h"
 #include "learner/presets.h"
+#include "learner/trainer/table_batch_source.h"
+#include "learner/trainer/trainer.h"
 #include "replay/datasets/load.h"
 #include "replay/table.h"
 
@@ -159,47 +161,32 @@ int Run(const Options& o) {
   auto eval = TrainEval::Make(cfg, options, o.out, o.resume, step);
   if (!eval.ok()) return Fail(eval.status().message(), 2);
 
-  Batch batch = table.MakeBatch(options.batch_size);
-  learner::StepMetrics metrics;
-  metrics.reserve(16);
-  std::vector<std::pair<std::string, double>> row;
   logging::Progress progress(std::string("train ") + agent.name(), cfg.steps());
   progress.set_start(step);
-  std::string last_checkpoint = "none";
-  perf::Stopwatch window;
-  std::int64_t window_start = step;
-  while (step < cfg.steps()) {
-    table.Sample(sampler, batch);
-    if (Status s = agent.TrainStep(batch, metrics); !s.ok()) {
-      return Fail("step " + std::to_string(step + 1) + ": " + s.message() +
-                  ". Stopped; the last good checkpoint is " + last_checkpoint);
-    }
-    ++step;
-    const bool log_now = cfg.log_every() > 0 && step % cfg.log_every() == 0;
-    if (log_now || step == cfg.steps()) {
-      row.clear();
-      for (const auto& [name, value] : metrics) row.emplace_back(name, value);
-      row.emplace_back("steps_per_s", (step - window_start) / std::max(1e-9, window.Seconds()));
-      window = perf::Stopwatch();
-      window_start = step;
-      if (Status s = log->Log(step, row); !s.ok()) return Fail(s.message());
-    }
-    if ((cfg.checkpoint_every() > 0 && step % cfg.checkpoint_every() == 0) || step == cfg.steps()) {
-      const Status s = checkpoint::WriteCheckpoint(
-          learner::MakeCheckpoint(agent, sampler, config_text, step), o.out);
-      if (!s.ok()) return Fail(s.message());
-      last_checkpoint = checkpoint::CheckpointPath(o.out, step);
-    }
-    if ((*eval)->Due(step, cfg.steps())) {
-      auto line = (*eval)->Run(agent, step);
-      if (!line.ok()) return Fail(line.status().message());
+  learner::TableBatchSource source(table, sampler);
+  learner::TrainerHooks hooks;
+  hooks.after_step = [&](std::int64_t at, const learner::MetricsRow& row) -> Status {
+    if ((*eval)->Due(at, cfg.steps())) {
+      auto line = (*eval)->Run(agent, at);
+      if (!line.ok()) return line.status();
       progress.Note(*line);
     }
-    progress.Update(step, row);
-  }
+    progress.Update(at, row);
+    return Status::Ok();
+  };
+  learner::Trainer trainer(agent, sampler, source, *log,
+                           {.end_step = cfg.steps(),
+                            .log_every = cfg.log_every(),
+                            .checkpoint_every = cfg.checkpoint_every(),
+                            .out = o.out,
+                            .config_text = config_text},
+                           std::move(hooks));
+  trainer.StartAt(step, o.resume ? checkpoint::CheckpointPath(o.out, step) : "");
+  if (Status s = trainer.Run(); !s.ok()) return Fail(s.message());
   progress.Finish();
   std::fprintf(stderr, "done: %lld steps; metrics in %s, checkpoint %s\n",
-               static_cast<long long>(step), log->csv_path().c_str(), last_checkpoint.c_str());
+               static_cast<long long>(trainer.step()), log->csv_path().c_str(),
+               trainer.last_checkpoint().c_str());
   return 0;
 }
 

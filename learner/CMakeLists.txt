@@ -19,6 +19,10 @@ dfc_add_library(dfc_learner
     learner_process.cc
     policy_export.cc
     step_trace.cc
+    # --- the training loop: Trainer, its batch sources, evaluation bookkeeping ---
+    trainer/credited_batch_source.cc
+    trainer/eval_aggregator.cc
+    trainer/trainer.cc
   DEPS
     dfc_agents
     dfc_common

@@ -23,8 +23,6 @@ double Since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-constexpr double kCreditRefreshS = 2.0;  // re-ask for credits a restarted replay forgot
-
 std::int64_t ReadVersionFile(const std::string& path) {
   std::ifstream in(path);
   std::int64_t v = 0;
@@ -36,6 +34,7 @@ std::int64_t ReadVersionFile(const std::string& path) {
 
 LearnerProcess::LearnerProcess(LearnerProcessOptions options)
     : options_(std::move(options)),
+      evals_(options_.eval_timeout_s),
       start_(std::chrono::steady_clock::now()),
       last_status_(start_),
       window_start_(start_) {}
@@ -46,9 +45,6 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   if (options.obs_dim <= 0 || options.action_dim <= 0) {
     return Status::Error("learner: obs_dim and action_dim must be positive");
   }
-  if (options.prefetch < 1 || options.prefetch > 8) {
-    return Status::Error("learner: prefetch must be 1..8 (the sample-batch topic keeps 8)");
-  }
   std::unique_ptr<LearnerProcess> l(new LearnerProcess(std::move(options)));
   LearnerProcessOptions& o = l->options_;
   l->total_steps_ = o.offline_steps + o.online_steps;
@@ -56,7 +52,6 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   auto agent = MakeAgent(agent_options);
   if (!agent.ok()) return agent.status();
   l->agent_ = std::move(agent).value();
-  l->config_text_ = ToText(o.config);
 
 #define DFC_LEARNER_ENDPOINT(member, factory) \
   {                                           \
@@ -65,14 +60,32 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
     l->member = std::move(e).value();         \
   }
   DFC_LEARNER_ENDPOINT(weights_, PolicyPublisher)
-  DFC_LEARNER_ENDPOINT(requests_, SampleRequestPublisher)
-  DFC_LEARNER_ENDPOINT(batches_, SampleBatchSubscriber)
   DFC_LEARNER_ENDPOINT(status_out_, StatusPublisher)
   DFC_LEARNER_ENDPOINT(status_in_, StatusSubscriber)
   DFC_LEARNER_ENDPOINT(control_, ControlSubscriber)
   DFC_LEARNER_ENDPOINT(eval_requests_, EvalRequestPublisher)
   DFC_LEARNER_ENDPOINT(eval_results_, EvalResultSubscriber)
 #undef DFC_LEARNER_ENDPOINT
+  LearnerProcess* self = l.get();
+  auto source = CreditedBatchSource::Make(
+      {.learner_id = o.id,
+       .prefetch = o.prefetch,
+       .batch_size = agent_options.batch_size,
+       .obs_dim = o.obs_dim,
+       .action_dim = o.action_dim,
+       .online = [self] { return self->online(); },
+       .stopped = [self] { return self->stop_ && self->stopping(*self->stop_); },
+       .while_waiting = [self]() -> Status {
+         self->ReadStatusAndControl();
+         DFC_RETURN_IF_ERROR(self->CollectEvalResults(false));
+         if (Since(self->last_status_) >= self->options_.status_every_s) {
+           self->PublishStatus(self->source_->state());
+         }
+         return Status::Ok();
+       }},
+      bus);
+  if (!source.ok()) return source.status();
+  l->source_ = std::move(source).value();
 
   std::error_code ec;
   fs::create_directories(o.out, ec);
@@ -81,7 +94,8 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
     auto ckpt = checkpoint::ReadCheckpoint(o.out);
     if (!ckpt.ok()) return ckpt.status();
     DFC_RETURN_IF_ERROR(RestoreCheckpoint(*ckpt, *l->agent_, l->sampler_rng_));
-    l->step_ = ckpt->step();
+    l->start_step_ = ckpt->step();
+    l->start_checkpoint_ = checkpoint::CheckpointPath(o.out, ckpt->step());
   } else {
     if (!o.init_from.empty()) {
       auto ckpt = checkpoint::ReadCheckpoint(o.init_from);
@@ -92,7 +106,7 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
                              ": the checkpoint does not fit this run's agent (give the same "
                              "--agent, presets and network sizes as the run that wrote it)");
       }
-      l->step_ = ckpt->step();
+      l->start_step_ = ckpt->step();
     }
     DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, (fs::path(o.out) / "config.txt").string()));
   }
@@ -103,7 +117,7 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
                           "{\"offline_steps\": " + std::to_string(o.offline_steps) +
                               ", \"online_steps\": " + std::to_string(o.online_steps) + "}\n"));
   const std::optional<std::int64_t> resume_at =
-      o.resume ? std::optional<std::int64_t>(l->step_ + 1) : std::nullopt;
+      o.resume ? std::optional<std::int64_t>(l->start_step_ + 1) : std::nullopt;
   auto metrics = logging::MetricsLog::Open(o.out, "metrics", o.resume, resume_at);
   if (!metrics.ok()) return metrics.status();
   l->metrics_log_ = std::make_unique<logging::MetricsLog>(std::move(metrics).value());
@@ -111,15 +125,24 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   if (!eval.ok()) return eval.status();
   l->eval_log_ = std::make_unique<logging::MetricsLog>(std::move(eval).value());
 
-  const int b = agent_options.batch_size;
-  l->batch_.rows = b;
-  l->batch_.observations = AlignedBuffer<float>(static_cast<std::size_t>(b) * o.obs_dim);
-  l->batch_.actions = AlignedBuffer<float>(static_cast<std::size_t>(b) * o.action_dim);
-  l->batch_.rewards = AlignedBuffer<float>(b);
-  l->batch_.next_observations = AlignedBuffer<float>(static_cast<std::size_t>(b) * o.obs_dim);
-  l->batch_.masks = AlignedBuffer<float>(b);
-  l->batch_.terminals = AlignedBuffer<float>(b);
-  l->metrics_.reserve(16);
+  TrainerHooks hooks;
+  hooks.stop = [self] {
+    self->ReadStatusAndControl();
+    return self->stop_ && self->stopping(*self->stop_);
+  };
+  hooks.log_columns = [self](std::int64_t, MetricsRow& row) {
+    row.emplace_back("online", self->online() ? 1.0 : 0.0);
+  };
+  hooks.after_step = [self](std::int64_t step, const MetricsRow&) { return self->AfterStep(step); };
+  l->trainer_ =
+      std::make_unique<Trainer>(*l->agent_, l->sampler_rng_, *l->source_, *l->metrics_log_,
+                                TrainerOptions{.end_step = l->total_steps_,
+                                               .log_every = o.config.log_every(),
+                                               .checkpoint_every = o.config.checkpoint_every(),
+                                               .out = o.out,
+                                               .config_text = ToText(o.config)},
+                                std::move(hooks));
+  l->trainer_->StartAt(l->start_step_, l->start_checkpoint_);
   l->PublishStatus("starting");
   return l;
 }
@@ -130,7 +153,7 @@ Status LearnerProcess::Publish() {
   const AgentOptions& a = agent_->options();
   transport::PolicyWeights& w = outgoing_;
   // Strictly increasing, also after a restart from a checkpoint older than what was published.
-  w.version = std::max(step_, published_version_ + 1);
+  w.version = std::max(step(), published_version_ + 1);
   w.obs_dim = a.obs_dim;
   w.action_dim = a.action_dim;
   w.hidden = a.hidden;
@@ -143,31 +166,13 @@ Status LearnerProcess::Publish() {
                              std::to_string(published_version_) + "\n");
 }
 
-Status LearnerProcess::RequestCredits() {
-  if (outstanding_ >= options_.prefetch) return Status::Ok();
-  transport::SampleRequest r;
-  r.learner_id = options_.id;
-  r.request_seq = ++request_seq_;
-  r.credits = options_.prefetch - outstanding_;
-  r.batch_size = agent_->options().batch_size;
-  r.online = online();
-  DFC_RETURN_IF_ERROR(requests_->Write(r));
-  outstanding_ = options_.prefetch;
-  return Status::Ok();
-}
-
 void LearnerProcess::ReadStatusAndControl() {
-  std::vector<transport::ProcessStatus> statuses;
-  status_in_->Take(statuses, 256);
-  for (const auto& s : statuses) {
+  statuses_in_.clear();
+  status_in_->Take(statuses_in_, 256);
+  for (const auto& s : statuses_in_) {
     if (s.role != "actor") continue;
     actors_[s.id] = {s.state, s.incarnation};
-    const bool gone = s.state == "stopped" || s.state == "failed";
-    for (auto& [request, pending] : evals_) {
-      auto it = pending.awaiting.find(s.id);
-      if (it != pending.awaiting.end() && (gone || it->second != s.incarnation))
-        pending.awaiting.erase(it);
-    }
+    evals_.ActorStatus(s.id, s.incarnation, s.state == "stopped" || s.state == "failed");
   }
   std::vector<transport::Control> controls;
   control_->Take(controls, 16);
@@ -176,54 +181,8 @@ void LearnerProcess::ReadStatusAndControl() {
     control_generation_ = c.generation;
     if (c.command == transport::Command::kStop) stop_requested_ = true;
     if (c.command == transport::Command::kCheckpoint) {
-      if (Status s = Checkpoint(); !s.ok()) last_error_ = s.message();
+      if (Status s = trainer_->Checkpoint(); !s.ok()) last_error_ = s.message();
     }
-  }
-}
-
-StatusOr<bool> LearnerProcess::NextBatch(const std::atomic<bool>& stop) {
-  const int want = agent_->options().batch_size;
-  auto waiting_since = std::chrono::steady_clock::now();
-  auto last_refresh = waiting_since;
-  for (;;) {
-    batch_inbox_.clear();
-    batches_->Take(batch_inbox_, 1);
-    if (!batch_inbox_.empty()) {
-      transport::SampleBatch& b = batch_inbox_.front();
-      outstanding_ = std::max(0, outstanding_ - 1);
-      if (Status s = transport::Validate(b, options_.obs_dim, options_.action_dim, want); !s.ok()) {
-        ++batches_rejected_;
-        last_error_ = s.message();
-        DFC_RETURN_IF_ERROR(RequestCredits());
-        continue;
-      }
-      if (b.seq > next_batch_seq_)
-        batches_skipped_ += static_cast<std::int64_t>(b.seq - next_batch_seq_);
-      next_batch_seq_ = b.seq + 1;
-      const std::size_t n = static_cast<std::size_t>(want);
-      std::memcpy(batch_.observations.data(), b.observations.data(),
-                  sizeof(float) * n * options_.obs_dim);
-      std::memcpy(batch_.actions.data(), b.actions.data(), sizeof(float) * n * options_.action_dim);
-      std::memcpy(batch_.rewards.data(), b.rewards.data(), sizeof(float) * n);
-      std::memcpy(batch_.next_observations.data(), b.next_observations.data(),
-                  sizeof(float) * n * options_.obs_dim);
-      std::memcpy(batch_.masks.data(), b.masks.data(), sizeof(float) * n);
-      wait_s_ += Since(waiting_since);
-      if (state_ != "running") state_ = "running";
-      return true;
-    }
-    if (stop.load(std::memory_order_relaxed) || stop_requested_) return false;
-    batches_->Wait(std::chrono::milliseconds(20));
-    if (Since(waiting_since) > 0.5) state_ = "waiting";  // on the replay (or its limiter)
-    if (Since(last_refresh) > kCreditRefreshS) {
-      // A replay that restarted has forgotten our credits: ask again (it caps them).
-      outstanding_ = 0;
-      DFC_RETURN_IF_ERROR(RequestCredits());
-      last_refresh = std::chrono::steady_clock::now();
-    }
-    ReadStatusAndControl();
-    DFC_RETURN_IF_ERROR(CollectEvalResults(false));
-    if (Since(last_status_) >= options_.status_every_s) PublishStatus(state_);
   }
 }
 
@@ -235,17 +194,14 @@ Status LearnerProcess::RequestEvaluation() {
   if (live.empty()) return Status::Ok();  // no actor to evaluate with
   const int total = std::max(1, options_.config.eval_episodes());
   transport::EvalRequest r;
-  r.request_id = static_cast<std::uint64_t>(step_) + 1;
+  r.request_id = static_cast<std::uint64_t>(step()) + 1;
   r.min_policy_version = published_version_;
   const int n = static_cast<int>(live.size());
   r.episodes = (total + n - 1) / n;
   r.seed = static_cast<std::uint64_t>(options_.config.seed()) * 7919ull + r.request_id;
   DFC_RETURN_IF_ERROR(eval_requests_->Write(r));
-  PendingEval& p = evals_[r.request_id];
-  p.step = step_;
-  p.policy_version = published_version_;
-  p.asked = std::chrono::steady_clock::now();
-  p.awaiting = std::move(live);
+  evals_.Ask(r.request_id, step(), published_version_, std::move(live),
+             std::chrono::steady_clock::now());
   return Status::Ok();
 }
 
@@ -255,50 +211,26 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(final_wait ? options_.eval_timeout_s : 0.0));
   do {
-    std::vector<transport::EvalResult> results;
-    eval_results_->Take(results, 64);
-    for (const auto& r : results) {
-      auto it = evals_.find(r.request_id);
-      if (it == evals_.end()) continue;
-      PendingEval& p = it->second;
-      ++p.reported;
-      p.awaiting.erase(r.actor_id);
-      p.episodes += r.episodes;
-      p.successes += r.successes;
-      p.return_sum += r.return_sum;
-      p.return_sq_sum += r.return_sq_sum;
-      p.length_sum += r.length_sum;
-    }
-    // In request (step) order, stopping at the first still waiting: a later evaluation that
-    // completes first (its actors answered while an earlier one waits on a restarted or slow
-    // actor) is logged after it, so eval.csv's steps stay in order.
-    for (auto it = evals_.begin(); it != evals_.end();) {
-      PendingEval& p = it->second;
-      const bool complete = p.awaiting.empty();
-      if (!complete && Since(p.asked) < options_.eval_timeout_s) break;
-      if (p.episodes > 0) {
-        const double n = p.episodes;
-        const double rate = p.successes / n;
-        const double mean = p.return_sum / n;
-        const double var = std::max(0.0, p.return_sq_sum / n - mean * mean);
-        DFC_RETURN_IF_ERROR(
-            eval_log_->Log(p.step, {{"success", 100.0 * rate},
-                                    {"success_std", 100.0 * std::sqrt(rate * (1 - rate))},
-                                    {"return_mean", mean},
-                                    {"return_std", std::sqrt(var)},
-                                    {"length_mean", p.length_sum / n},
-                                    {"episodes", n},
-                                    {"actors", static_cast<double>(p.reported)},
-                                    {"policy_version", static_cast<double>(p.policy_version)},
-                                    {"online", p.step > options_.offline_steps ? 1.0 : 0.0}}));
-        if (options_.progress) {
-          std::fprintf(stderr, "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes\n",
-                       static_cast<long long>(p.step),
-                       p.step > options_.offline_steps ? "online" : "offline", 100.0 * rate, mean,
-                       p.episodes);
-        }
+    results_in_.clear();
+    eval_results_->Take(results_in_, 64);
+    for (const auto& r : results_in_) evals_.Add(r);
+    for (const EvalSummaryRow& e : evals_.TakeDone(std::chrono::steady_clock::now())) {
+      const bool online_eval = e.step > options_.offline_steps;
+      DFC_RETURN_IF_ERROR(
+          eval_log_->Log(e.step, {{"success", e.success},
+                                  {"success_std", e.success_std},
+                                  {"return_mean", e.return_mean},
+                                  {"return_std", e.return_std},
+                                  {"length_mean", e.length_mean},
+                                  {"episodes", static_cast<double>(e.episodes)},
+                                  {"actors", static_cast<double>(e.actors)},
+                                  {"policy_version", static_cast<double>(e.policy_version)},
+                                  {"online", online_eval ? 1.0 : 0.0}}));
+      if (options_.progress) {
+        std::fprintf(stderr, "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes\n",
+                     static_cast<long long>(e.step), online_eval ? "online" : "offline", e.success,
+                     e.return_mean, e.episodes);
       }
-      it = evals_.erase(it);
     }
     if (!final_wait || evals_.empty()) break;
     ReadStatusAndControl();
@@ -308,17 +240,17 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
   return Status::Ok();
 }
 
-Status LearnerProcess::Checkpoint() {
-  return checkpoint::WriteCheckpoint(MakeCheckpoint(*agent_, sampler_rng_, config_text_, step_),
-                                     options_.out);
-}
-
 void LearnerProcess::PublishStatus(const std::string& state) {
+  const std::int64_t at = step();
   const double dt = Since(window_start_);
   if (dt > 0.2) {
-    steps_per_s_ = static_cast<double>(step_ - window_steps_) / dt;
-    window_steps_ = step_;
+    steps_per_s_ = static_cast<double>(at - window_steps_) / dt;
+    window_steps_ = at;
     window_start_ = std::chrono::steady_clock::now();
+  }
+  if (source_->rejected() != rejected_seen_) {
+    rejected_seen_ = source_->rejected();
+    last_error_ = source_->last_rejection();
   }
   transport::ProcessStatus s;
   s.role = "learner";
@@ -326,19 +258,19 @@ void LearnerProcess::PublishStatus(const std::string& state) {
   s.host = options_.host;
   s.pid = options_.pid;
   s.state = state;
-  s.steps = step_;
+  s.steps = at;
   s.policy_version = published_version_;
   s.time_s = Since(start_);
-  const bool collect = online() && step_ < total_steps_ && state != "stopped";
+  const bool collect = online() && at < total_steps_ && state != "stopped";
   s.metrics = {{"collect", collect ? 1.0 : 0.0},
                {"online", online() ? 1.0 : 0.0},
                {"total_steps", static_cast<double>(total_steps_)},
                {"steps_per_s", steps_per_s_},
-               {"wait_s", wait_s_},
-               {"batches_rejected", static_cast<double>(batches_rejected_)},
-               {"batches_skipped", static_cast<double>(batches_skipped_)},
+               {"wait_s", source_->wait_seconds()},
+               {"batches_rejected", static_cast<double>(source_->rejected())},
+               {"batches_skipped", static_cast<double>(source_->skipped())},
                {"actors", static_cast<double>(actors_.size())}};
-  for (const auto& [name, value] : metrics_) {
+  for (const auto& [name, value] : trainer_->metrics()) {
     if (s.metrics.size() >= 24) break;
     s.metrics.emplace_back(name, value);
   }
@@ -347,48 +279,26 @@ void LearnerProcess::PublishStatus(const std::string& state) {
   static_cast<void>(status_out_->Write(s));  // best effort: the next status replaces it
 }
 
+Status LearnerProcess::AfterStep(std::int64_t step) {
+  const RunConfig& c = options_.config;
+  const bool eval_now = (c.eval_every() > 0 && step % c.eval_every() == 0) ||
+                        step == options_.offline_steps || step == total_steps_;
+  if (step % options_.publish_every == 0 || eval_now) DFC_RETURN_IF_ERROR(Publish());
+  if (eval_now) DFC_RETURN_IF_ERROR(RequestEvaluation());
+  DFC_RETURN_IF_ERROR(CollectEvalResults(false));
+  if (Since(last_status_) >= options_.status_every_s) PublishStatus(source_->state());
+  return Status::Ok();
+}
+
 Status LearnerProcess::Run(const std::atomic<bool>& stop) {
+  stop_ = &stop;
   DFC_RETURN_IF_ERROR(Publish());
   PublishStatus("running");
-  std::vector<std::pair<std::string, double>> row;
-  std::int64_t log_window_start = step_;
-  auto log_window = std::chrono::steady_clock::now();
-  while (step_ < total_steps_) {
-    ReadStatusAndControl();
-    if (stop.load(std::memory_order_relaxed) || stop_requested_) break;
-    DFC_RETURN_IF_ERROR(RequestCredits());
-    StatusOr<bool> got = NextBatch(stop);
-    if (!got.ok()) return got.status();
-    if (!*got) break;
-    if (Status s = agent_->TrainStep(batch_, metrics_); !s.ok()) {
-      PublishStatus("failed");
-      return Status::Error("step " + std::to_string(step_ + 1) + ": " + s.message() +
-                           ". Stopped; the last good checkpoint is in " + options_.out +
-                           "/checkpoints");
-    }
-    ++step_;
-    const RunConfig& c = options_.config;
-    if ((c.log_every() > 0 && step_ % c.log_every() == 0) || step_ == total_steps_) {
-      row.clear();
-      for (const auto& [name, value] : metrics_) row.emplace_back(name, value);
-      row.emplace_back("steps_per_s",
-                       (step_ - log_window_start) / std::max(1e-9, Since(log_window)));
-      row.emplace_back("online", online() ? 1.0 : 0.0);
-      log_window_start = step_;
-      log_window = std::chrono::steady_clock::now();
-      DFC_RETURN_IF_ERROR(metrics_log_->Log(step_, row));
-    }
-    const bool eval_now = (c.eval_every() > 0 && step_ % c.eval_every() == 0) ||
-                          step_ == options_.offline_steps || step_ == total_steps_;
-    if (step_ % options_.publish_every == 0 || eval_now) DFC_RETURN_IF_ERROR(Publish());
-    if (eval_now) DFC_RETURN_IF_ERROR(RequestEvaluation());
-    if (c.checkpoint_every() > 0 && step_ % c.checkpoint_every() == 0) {
-      DFC_RETURN_IF_ERROR(Checkpoint());
-    }
-    DFC_RETURN_IF_ERROR(CollectEvalResults(false));
-    if (Since(last_status_) >= options_.status_every_s) PublishStatus(state_);
+  if (Status s = trainer_->Run(); !s.ok()) {
+    last_error_ = s.message();
+    PublishStatus("failed");
+    return s;
   }
-  DFC_RETURN_IF_ERROR(Checkpoint());
   DFC_RETURN_IF_ERROR(Publish());
   PublishStatus("evaluating");
   DFC_RETURN_IF_ERROR(CollectEvalResults(true));

@@ -1,12 +1,15 @@
-// LearnerProcess: the dfc-learner role. The agents of learner/agents, fed over a transport::Bus:
+// LearnerProcess: the dfc-learner role. The training loop is the Trainer's (the same as
+// `dfc train`'s), fed by a CreditedBatchSource over a transport::Bus; this class adds the role's
+// traffic around it:
 //
-//   sample batches  <- the replay's, through the credit protocol: `prefetch` credits are kept
-//                      outstanding, so in steady state a batch is waiting when a step ends
+//   sample batches  <- the replay's, through the credit protocol (CreditedBatchSource): `prefetch`
+//                      credits are kept outstanding, so in steady state a batch is waiting
 //   weights         -> every publish_every steps (and at start and end), version-stamped:
 //                      versions strictly increase, also across restarts (the last published
 //                      version is kept in RUN_DIR/published_version, written atomically)
 //   eval requests   -> every eval_every steps, at the offline -> online switch and at the end;
 //                      results from every live actor are combined into one RUN_DIR/eval.csv row
+//                      (EvalAggregator)
 //   status          -> state, step, phase ("collect" = 1 in the online phase: actors collect
 //                      then), steps/s, losses, policy version
 //   checkpoints     -> RUN_DIR/checkpoints every checkpoint_every steps and at the end; Make
@@ -37,7 +40,9 @@
 #include "common/transport/bus.h"
 #include "learner/agents/agent.h"
 #include "learner/config.pb.h"
-#include "common/batch.h"
+#include "learner/trainer/credited_batch_source.h"
+#include "learner/trainer/eval_aggregator.h"
+#include "learner/trainer/trainer.h"
 
 namespace dfc::learner {
 
@@ -72,63 +77,47 @@ class LearnerProcess {
   // ended the run early, if any.
   Status Run(const std::atomic<bool>& stop);
 
-  std::int64_t step() const { return step_; }
+  std::int64_t step() const { return trainer_ ? trainer_->step() : start_step_; }
   std::int64_t published_version() const { return published_version_; }
   Agent& agent() { return *agent_; }
 
  private:
   explicit LearnerProcess(LearnerProcessOptions options);
   Status Publish();
-  Status RequestCredits();
-  // Waits for the next batch; false when `stop` or a stop command arrives first.
-  StatusOr<bool> NextBatch(const std::atomic<bool>& stop);
   Status RequestEvaluation();
+  // Logs the evaluations that are done; with final_wait, waits up to eval_timeout_s for all.
   Status CollectEvalResults(bool final_wait);
-  Status Checkpoint();
+  // After each step: weights, evaluation requests and results, status.
+  Status AfterStep(std::int64_t step);
   void ReadStatusAndControl();
   void PublishStatus(const std::string& state);
-  bool online() const { return step_ >= options_.offline_steps; }
+  bool stopping(const std::atomic<bool>& stop) const {
+    return stop.load(std::memory_order_relaxed) || stop_requested_;
+  }
+  bool online() const { return step() >= options_.offline_steps; }
 
   LearnerProcessOptions options_;
   std::unique_ptr<Agent> agent_;
   Rng sampler_rng_{0};  // unused by the remote source; kept so checkpoints match `dfc train`
-  std::string config_text_;
-  std::int64_t step_ = 0;
   std::int64_t total_steps_ = 0;
   std::int64_t published_version_ = 0;
+  std::int64_t start_step_ = 0;
+  std::string start_checkpoint_;  // the checkpoint a resumed run started from
 
   std::unique_ptr<transport::Publisher<transport::PolicyWeights>> weights_;
-  std::unique_ptr<transport::Publisher<transport::SampleRequest>> requests_;
-  std::unique_ptr<transport::Subscriber<transport::SampleBatch>> batches_;
   std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_out_;
   std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status_in_;
   std::unique_ptr<transport::Subscriber<transport::Control>> control_;
   std::unique_ptr<transport::Publisher<transport::EvalRequest>> eval_requests_;
   std::unique_ptr<transport::Subscriber<transport::EvalResult>> eval_results_;
+  std::unique_ptr<CreditedBatchSource> source_;
+  std::unique_ptr<Trainer> trainer_;  // made by Run (its hooks see Run's stop flag)
+  const std::atomic<bool>* stop_ = nullptr;
 
-  int outstanding_ = 0;
-  std::uint64_t request_seq_ = 0;
-  std::uint64_t next_batch_seq_ = 0;
-  std::int64_t batches_rejected_ = 0;
-  std::int64_t batches_skipped_ = 0;
-  std::vector<transport::SampleBatch> batch_inbox_;
-  Batch batch_;
   transport::PolicyWeights outgoing_;
-  StepMetrics metrics_;
-
-  struct PendingEval {
-    std::int64_t step = 0;
-    std::int64_t policy_version = 0;
-    std::chrono::steady_clock::time_point asked;
-    // The actors asked (id -> incarnation): the request is complete when each has answered or is
-    // known not to (it restarted, stopped or failed: a new incarnation never sees old requests),
-    // so a dead actor does not hold the run's end for eval_timeout_s.
-    std::map<std::uint32_t, std::uint32_t> awaiting;
-    int reported = 0;
-    int episodes = 0, successes = 0;
-    double return_sum = 0, return_sq_sum = 0, length_sum = 0;
-  };
-  std::map<std::uint64_t, PendingEval> evals_;
+  std::vector<transport::ProcessStatus> statuses_in_;
+  std::vector<transport::EvalResult> results_in_;
+  EvalAggregator evals_;
   struct ActorSeen {
     std::string state;
     std::uint32_t incarnation = 0;
@@ -136,14 +125,13 @@ class LearnerProcess {
   std::map<std::uint32_t, ActorSeen> actors_;  // from their status
   std::uint64_t control_generation_ = 0;
   bool stop_requested_ = false;
+  std::int64_t rejected_seen_ = 0;
 
   std::unique_ptr<logging::MetricsLog> metrics_log_;
   std::unique_ptr<logging::MetricsLog> eval_log_;
   std::chrono::steady_clock::time_point start_, last_status_, window_start_;
   std::int64_t window_steps_ = 0;
   double steps_per_s_ = 0;
-  double wait_s_ = 0;  // time spent waiting for batches since the last status
-  std::string state_ = "starting";
   std::string last_error_;
 };
 

@@ -55,6 +55,10 @@ dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 dfc_test(learner/config_test.cc DEPS dfc_learner)
 dfc_test(learner/presets_test.cc DEPS dfc_learner)
 dfc_test(learner/o2o_test.cc DEPS dfc_learner)
+# --- learner/trainer: the training loop and its seams ---
+dfc_test(learner/trainer/trainer_test.cc DEPS dfc_learner)
+dfc_test(learner/trainer/eval_aggregator_test.cc DEPS dfc_learner)
+dfc_test(learner/trainer/credited_batch_source_test.cc DEPS dfc_learner)
 # deploy/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
 target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/config_flags.cc)

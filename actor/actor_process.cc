@@ -25,13 +25,11 @@ double MetricOr(const transport::ProcessStatus& s, const char* name, double fall
 
 StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorOptions options,
                                                            transport::Bus& bus) {
-  auto env = MakeEnv(options.env);
-  if (!env.ok()) return env.status();
-  auto eval_env = MakeEnv(options.env);
-  if (!eval_env.ok()) return eval_env.status();
+  DFC_ASSIGN_OR_RETURN(auto env, MakeEnv(options.env));
+  DFC_ASSIGN_OR_RETURN(auto eval_env, MakeEnv(options.env));
   if (options.batch_rows <= 0) return Status::Error("actor: batch_rows must be positive");
   std::unique_ptr<ActorProcess> a(
-      new ActorProcess(std::move(options), std::move(env).value(), std::move(eval_env).value()));
+      new ActorProcess(std::move(options), std::move(env), std::move(eval_env)));
 #define DFC_ACTOR_ENDPOINT(member, factory) \
   {                                         \
     auto e = bus.factory();                 \
@@ -284,9 +282,8 @@ StatusOr<bool> ActorProcess::Tick(std::chrono::milliseconds idle_wait) {
 
 Status ActorProcess::Run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
-    StatusOr<bool> more = Tick();
-    if (!more.ok()) return more.status();
-    if (!*more) return Status::Ok();
+    DFC_ASSIGN_OR_RETURN(auto more, Tick());
+    if (!more) return Status::Ok();
   }
   DFC_RETURN_IF_ERROR(Flush());
   state_ = "stopped";

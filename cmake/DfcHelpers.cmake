@@ -60,9 +60,8 @@ function(dfc_test source)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${labels})
 endfunction()
 
-# Fails the configure step if `target` reaches Cyclone DDS through its link graph: the learner's
-# math and the nn core must stay testable and benchmarkable without a DDS stack.
-function(dfc_check_no_dds target)
+# Every target `target` reaches through its link graph (itself included), into `out`.
+function(dfc_link_closure target out)
   set(seen "")
   set(queue ${target})
   while(queue)
@@ -71,10 +70,6 @@ function(dfc_check_no_dds target)
       continue()
     endif()
     list(APPEND seen ${t})
-    if(t MATCHES "^CycloneDDS::|^dfc_idl$|^dfc_dds$")
-      message(FATAL_ERROR "${target} links ${t}: the learner and common/nn must never link DDS "
-                          "(DESIGN.md section 1). Move the DDS code behind an interface in common/dds.")
-    endif()
     get_target_property(deps ${t} INTERFACE_LINK_LIBRARIES)
     if(deps)
       list(APPEND queue ${deps})
@@ -87,34 +82,30 @@ function(dfc_check_no_dds target)
       endif()
     endif()
   endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+# Fails the configure step if `target` reaches Cyclone DDS through its link graph: the learner's
+# math and the nn core must stay testable and benchmarkable without a DDS stack.
+function(dfc_check_no_dds target)
+  dfc_link_closure(${target} reached)
+  foreach(t IN LISTS reached)
+    if(t MATCHES "^CycloneDDS::|^dfc_idl$|^dfc_dds$")
+      message(FATAL_ERROR "${target} links ${t}: the learner and common/nn must never link DDS "
+                          "(DESIGN.md section 1). Move the DDS code behind an interface in common/dds.")
+    endif()
+  endforeach()
 endfunction()
 
 # Fails the configure step if `target` reaches a dfc_* library other than `allowed...` through
 # its link graph: a layer may only depend on the layers below it (dfc_agents on dfc_common only,
 # so the algorithm builds and tests without replay's HDF5 / libzip or any transport).
 function(dfc_check_links_only target)
-  set(seen "")
-  set(queue ${target})
-  while(queue)
-    list(POP_FRONT queue t)
-    if(t IN_LIST seen OR NOT TARGET ${t})
-      continue()
-    endif()
-    list(APPEND seen ${t})
+  dfc_link_closure(${target} reached)
+  foreach(t IN LISTS reached)
     if(NOT t STREQUAL target AND t MATCHES "^dfc_" AND NOT t IN_LIST ARGN)
       message(FATAL_ERROR "${target} links ${t}, but may link only ${ARGN} among dfc's libraries. "
                           "Move what it needs from ${t} down a layer, or the code up one.")
     endif()
-    get_target_property(deps ${t} INTERFACE_LINK_LIBRARIES)
-    if(deps)
-      list(APPEND queue ${deps})
-    endif()
-    get_target_property(type ${t} TYPE)
-    if(NOT type STREQUAL "INTERFACE_LIBRARY")
-      get_target_property(pdeps ${t} LINK_LIBRARIES)
-      if(pdeps)
-        list(APPEND queue ${pdeps})
-      endif()
-    endif()
-  endwhile()
+  endforeach()
 endfunction()

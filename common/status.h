@@ -72,4 +72,17 @@ class [[nodiscard]] StatusOr {
     if (!dfc_status_.ok()) return dfc_status_; \
   } while (false)
 
+// Declares or assigns `lhs` from `expr` (a StatusOr<T>), or returns its error from the enclosing
+// function:
+//   DFC_ASSIGN_OR_RETURN(auto table, ReadCsvTable(path));   // table is the T, moved out
+// `expr` may hold commas (template arguments); `lhs` may not (use auto).
+#define DFC_ASSIGN_OR_RETURN(lhs, ...) \
+  DFC_ASSIGN_OR_RETURN_IMPL_(DFC_STATUS_CONCAT_(dfc_statusor_, __LINE__), lhs, __VA_ARGS__)
+#define DFC_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, ...) \
+  auto tmp = (__VA_ARGS__);                       \
+  if (!tmp.ok()) return tmp.status();             \
+  lhs = std::move(tmp).value()
+#define DFC_STATUS_CONCAT_(a, b) DFC_STATUS_CONCAT_INNER_(a, b)
+#define DFC_STATUS_CONCAT_INNER_(a, b) a##b
+
 }  // namespace dfc

@@ -96,11 +96,9 @@ StatusOr<Pair> MakePair(const Options& o, const Config& c, const std::string& wh
       .domain_id = o.domain,
       .config_xml_or_uri = dds::LocalConfigXml(tag, dds::kDefaultMaxParticipants, c.tuning),
       .tag = tag};
-  auto a = dds::DdsBus::Create(options);
-  if (!a.ok()) return a.status();
-  auto b = dds::DdsBus::Create(options);
-  if (!b.ok()) return b.status();
-  return Pair{std::move(*a), std::move(*b)};
+  DFC_ASSIGN_OR_RETURN(auto a, dds::DdsBus::Create(options));
+  DFC_ASSIGN_OR_RETURN(auto b, dds::DdsBus::Create(options));
+  return Pair{std::move(a), std::move(b)};
 }
 
 bool WaitMatched(const auto& pub, const auto& sub) {
@@ -131,10 +129,9 @@ std::size_t PaperPolicyWeights() {
 }
 
 StatusOr<nlohmann::json> PolicyLatency(const Options& o, const Config& c) {
-  StatusOr<Pair> pair = MakePair(o, c, "policy");
-  if (!pair.ok()) return pair.status();
-  auto pub = pair->writer->PolicyPublisher();
-  auto sub = pair->reader->PolicySubscriber();
+  DFC_ASSIGN_OR_RETURN(auto pair, MakePair(o, c, "policy"));
+  auto pub = pair.writer->PolicyPublisher();
+  auto sub = pair.reader->PolicySubscriber();
   if (!pub.ok()) return pub.status();
   if (!sub.ok()) return sub.status();
   if (!WaitMatched(**pub, **sub)) return Status::Error("policy: the two buses never matched");
@@ -280,10 +277,9 @@ nlohmann::json Stream(const Options& o, const Config& c, const char* name, int w
 }
 
 StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c) {
-  StatusOr<Pair> pair = MakePair(o, c, "transitions");
-  if (!pair.ok()) return pair.status();
-  auto pub = pair->writer->TransitionPublisher();
-  auto sub = pair->reader->TransitionSubscriber();
+  DFC_ASSIGN_OR_RETURN(auto pair, MakePair(o, c, "transitions"));
+  auto pub = pair.writer->TransitionPublisher();
+  auto sub = pair.reader->TransitionSubscriber();
   if (!pub.ok()) return pub.status();
   if (!sub.ok()) return sub.status();
   if (!WaitMatched(**pub, **sub)) return Status::Error("transitions: the buses never matched");
@@ -291,10 +287,9 @@ StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c) {
 }
 
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c) {
-  StatusOr<Pair> pair = MakePair(o, c, "samples");
-  if (!pair.ok()) return pair.status();
-  auto pub = pair->writer->SampleBatchPublisher();
-  auto sub = pair->reader->SampleBatchSubscriber();
+  DFC_ASSIGN_OR_RETURN(auto pair, MakePair(o, c, "samples"));
+  auto pub = pair.writer->SampleBatchPublisher();
+  auto sub = pair.reader->SampleBatchSubscriber();
   if (!pub.ok()) return pub.status();
   if (!sub.ok()) return sub.status();
   if (!WaitMatched(**pub, **sub)) return Status::Error("sample batches: the buses never matched");
@@ -424,8 +419,7 @@ StatusOr<double> LocalSeconds(const Options& o, const learner::RunConfig& config
                               const replay::ReplayTable& table, std::int64_t steps) {
   const learner::AgentOptions options =
       learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
-  auto agent = learner::MakeAgent(options);
-  if (!agent.ok()) return agent.status();
+  DFC_ASSIGN_OR_RETURN(auto agent, learner::MakeAgent(options));
   Rng sampler(static_cast<std::uint64_t>(config.seed()) + 7919);
   Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
@@ -434,7 +428,7 @@ StatusOr<double> LocalSeconds(const Options& o, const learner::RunConfig& config
   for (std::int64_t i = 0; i < o.warmup_steps + steps; ++i) {
     if (i == o.warmup_steps) sw = perf::Stopwatch();
     table.Sample(sampler, batch);
-    DFC_RETURN_IF_ERROR((*agent)->TrainStep(batch, metrics));
+    DFC_RETURN_IF_ERROR(agent->TrainStep(batch, metrics));
   }
   return sw.Seconds();
 }
@@ -458,22 +452,18 @@ StatusOr<double> RemoteSeconds(const Options& o, learner::RunConfig config, tran
   lo.id = id;
   lo.pid = getpid();
   lo.progress = false;
-  auto l = learner::LearnerProcess::Make(lo, bus);
-  if (!l.ok()) return l.status();
+  DFC_ASSIGN_OR_RETURN(auto l, learner::LearnerProcess::Make(lo, bus));
   // The replay knows this participant already (WaitForReplay); its reader meets the learner's
   // new request writer within milliseconds. A request sent before that is lost and re-sent
   // after 2 s: harmless (warm-up), only slower.
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  DFC_RETURN_IF_ERROR((*l)->Run(InstallStopSignals()));
+  DFC_RETURN_IF_ERROR(l->Run(InstallStopSignals()));
   if (InstallStopSignals().load()) return Status::Error("interrupted");
-  auto csv = logging::ReadCsvTable(out + "/metrics.csv");
-  if (!csv.ok()) return csv.status();
-  auto step = csv->Require("step");
-  if (!step.ok()) return step.status();
-  auto wall = csv->Require("wall_s");
-  if (!wall.ok()) return wall.status();
-  const std::vector<double>& s = **step;
-  const std::vector<double>& w = **wall;
+  DFC_ASSIGN_OR_RETURN(auto csv, logging::ReadCsvTable(out + "/metrics.csv"));
+  DFC_ASSIGN_OR_RETURN(auto step, csv.Require("step"));
+  DFC_ASSIGN_OR_RETURN(auto wall, csv.Require("wall_s"));
+  const std::vector<double>& s = *step;
+  const std::vector<double>& w = *wall;
   for (std::size_t r = 0; r < s.size(); ++r) {
     if (s[r] != static_cast<double>(o.warmup_steps)) continue;
     return std::max(1e-3, w.back() - w[r]);  // wall_s is rounded to milliseconds
@@ -503,16 +493,14 @@ Status WaitForReplay(transport::Subscriber<transport::ProcessStatus>& status, Su
 }
 
 StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
-  auto config = BenchConfig(o);
-  if (!config.ok()) return config.status();
+  DFC_ASSIGN_OR_RETURN(auto config, BenchConfig(o));
   const learner::AgentOptions agent =
-      learner::AgentOptionsFromConfig(*config, o.obs_dim, o.action_dim);
+      learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
   // Whole multiples of the warm-up, the metrics log's interval (RemoteSeconds).
   const std::int64_t steps =
       (o.learner_steps + o.warmup_steps - 1) / o.warmup_steps * o.warmup_steps;
-  auto scratch = ScratchDir::Make();
-  if (!scratch.ok()) return scratch.status();
-  const std::string dir = (*scratch)->path();
+  DFC_ASSIGN_OR_RETURN(auto scratch, ScratchDir::Make());
+  const std::string dir = scratch->path();
   const std::string data_path = dir + "/bench.dfcsnap";
   replay::ReplayTable table({.obs_dim = o.obs_dim,
                              .action_dim = o.action_dim,
@@ -523,10 +511,8 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
     DFC_RETURN_IF_ERROR(replay::WriteDatasetSnapshot(data, data_path));
   }
   const DdsFlags dds = RoleDds(o, "learner");
-  auto bus = MakeBus(dds);
-  if (!bus.ok()) return bus.status();
-  auto status = (*bus)->StatusSubscriber();
-  if (!status.ok()) return status.status();
+  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds));
+  DFC_ASSIGN_OR_RETURN(auto status, bus->StatusSubscriber());
   std::filesystem::create_directories(dir + "/logs");
   Supervisor sup(SelfExe(), dir + "/logs");
   DFC_RETURN_IF_ERROR(sup.Start(
@@ -534,7 +520,7 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
             WithDds({"replay", "--dataset", data_path, "--capacity", std::to_string(o.replay_rows),
                      "--batch-size", std::to_string(agent.batch_size), "--seed", "1"},
                     dds))));
-  DFC_RETURN_IF_ERROR(WaitForReplay(**status, sup, dir + "/logs"));
+  DFC_RETURN_IF_ERROR(WaitForReplay(*status, sup, dir + "/logs"));
 
   const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
   std::vector<nlohmann::json> lines;
@@ -546,15 +532,14 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
     double local_s = 0, remote_s = 0;
     for (int round = 0; round < 2 * o.rounds; ++round) {
       if (round % 4 == 0 || round % 4 == 3) {
-        auto t = LocalSeconds(o, *config, table, steps);
-        if (!t.ok()) return t.status();
-        local_s += *t;
+        DFC_ASSIGN_OR_RETURN(auto t, LocalSeconds(o, config, table, steps));
+        local_s += t;
       } else {
         ++learner_id;
-        auto t = RemoteSeconds(o, *config, **bus, dir + "/learner-" + std::to_string(learner_id),
-                               learner_id, steps);
-        if (!t.ok()) return t.status();
-        remote_s += *t;
+        DFC_ASSIGN_OR_RETURN(
+            auto t, RemoteSeconds(o, config, *bus, dir + "/learner-" + std::to_string(learner_id),
+                                  learner_id, steps));
+        remote_s += t;
       }
       const std::string dead = DeadChild(sup, dir + "/logs");
       if (!dead.empty()) return Status::Error(dead);
@@ -564,7 +549,7 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
     lines.push_back(nlohmann::json{
         {"case", "learner_remote_replay"},
         {"agent", agent.agent},
-        {"preset", config->preset()},
+        {"preset", config.preset()},
         {"hidden", agent.hidden},
         {"batch_size", agent.batch_size},
         {"obs_dim", o.obs_dim},
@@ -594,9 +579,8 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
 StatusOr<double> BareLoopStepsPerS(const Options& o, const std::vector<int>& hidden,
                                    bool layer_norm, const std::vector<float>& weights) {
   omp_set_num_threads(1);
-  auto env = actor::MakeEnv(o.env);
-  if (!env.ok()) return env.status();
-  const actor::EnvSpec& spec = (*env)->spec();
+  DFC_ASSIGN_OR_RETURN(auto env, actor::MakeEnv(o.env));
+  const actor::EnvSpec& spec = env->spec();
   actor::OneStepPolicy policy(spec.obs_dim, spec.action_dim,
                               nn::MlpSpec{.input_dim = spec.obs_dim + spec.action_dim,
                                           .hidden = hidden,
@@ -606,7 +590,7 @@ StatusOr<double> BareLoopStepsPerS(const Options& o, const std::vector<int>& hid
   std::vector<float> obs(spec.obs_dim), action(spec.action_dim);
   Rng rng(5);
   std::uint64_t seed = 0;
-  (*env)->Reset(seed++, obs.data());
+  env->Reset(seed++, obs.data());
   long steps = 0;
   perf::Stopwatch sw;
   while (sw.Seconds() < o.actor_seconds) {
@@ -615,8 +599,8 @@ StatusOr<double> BareLoopStepsPerS(const Options& o, const std::vector<int>& hid
       for (float& a : action) {
         a = std::clamp(static_cast<float>(a + kActorNoise * rng.Normal()), -1.0f, 1.0f);
       }
-      const actor::StepResult r = (*env)->Step(action.data(), obs.data());
-      if (r.terminated || r.truncated) (*env)->Reset(seed++, obs.data());
+      const actor::StepResult r = env->Step(action.data(), obs.data());
+      if (r.terminated || r.truncated) env->Reset(seed++, obs.data());
     }
   }
   return static_cast<double>(steps) / sw.Seconds();
@@ -627,21 +611,16 @@ StatusOr<double> BareLoopStepsPerS(const Options& o, const std::vector<int>& hid
 // no replay status, so no insert budget holds them back). Transitions received per second over
 // o.actor_seconds, once every actor has delivered a batch.
 StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::PolicyWeights& w) {
-  auto scratch = ScratchDir::Make();
-  if (!scratch.ok()) return scratch.status();
-  const std::string logs = (*scratch)->path() + "/logs";
+  DFC_ASSIGN_OR_RETURN(auto scratch, ScratchDir::Make());
+  const std::string logs = scratch->path() + "/logs";
   std::filesystem::create_directories(logs);
   const DdsFlags dds = RoleDds(o, "actors" + std::to_string(n));
-  auto bus = MakeBus(dds);
-  if (!bus.ok()) return bus.status();
-  auto weights = (*bus)->PolicyPublisher();
-  if (!weights.ok()) return weights.status();
-  auto status = (*bus)->StatusPublisher();
-  if (!status.ok()) return status.status();
-  auto transitions = (*bus)->TransitionSubscriber();
-  if (!transitions.ok()) return transitions.status();
+  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds));
+  DFC_ASSIGN_OR_RETURN(auto weights, bus->PolicyPublisher());
+  DFC_ASSIGN_OR_RETURN(auto status, bus->StatusPublisher());
+  DFC_ASSIGN_OR_RETURN(auto transitions, bus->TransitionSubscriber());
   // Transient-local: actors that join later still get it.
-  DFC_RETURN_IF_ERROR((*weights)->Write(w));
+  DFC_RETURN_IF_ERROR(weights->Write(w));
   transport::ProcessStatus learner_status;
   learner_status.role = "learner";
   learner_status.state = "running";
@@ -669,7 +648,7 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
     if (InstallStopSignals().load()) return Status::Error("interrupted");
     if (now - last_status > std::chrono::milliseconds(200)) {
       learner_status.time_s = Seconds(now - start);
-      static_cast<void>((*status)->Write(learner_status));  // the next one replaces a lost one
+      static_cast<void>(status->Write(learner_status));  // the next one replaces a lost one
       last_status = now;
       const std::string dead = DeadChild(sup, logs);
       if (!dead.empty()) return Status::Error(dead);
@@ -685,9 +664,9 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
       return Status::Error("only " + std::to_string(rows.size()) + " of " + std::to_string(n) +
                            " actors delivered transitions within 60 s; logs in " + logs);
     }
-    (*transitions)->Wait(std::chrono::milliseconds(5));
+    transitions->Wait(std::chrono::milliseconds(5));
     got.clear();
-    (*transitions)->Take(got, 1024);
+    transitions->Take(got, 1024);
     for (const auto& b : got) rows[b.actor_id] += b.rows;
   }
   const double seconds = Seconds(std::chrono::steady_clock::now() - window_start);
@@ -711,14 +690,12 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
 }
 
 StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o) {
-  auto config = BenchConfig(o);
-  if (!config.ok()) return config.status();
-  auto env = actor::MakeEnv(o.env);
-  if (!env.ok()) return env.status();
-  const actor::EnvSpec& spec = (*env)->spec();
+  DFC_ASSIGN_OR_RETURN(auto config, BenchConfig(o));
+  DFC_ASSIGN_OR_RETURN(auto env, actor::MakeEnv(o.env));
+  const actor::EnvSpec& spec = env->spec();
   // The policy the learner case's config would publish for this task.
   const learner::AgentOptions agent =
-      learner::AgentOptionsFromConfig(*config, spec.obs_dim, spec.action_dim);
+      learner::AgentOptionsFromConfig(config, spec.obs_dim, spec.action_dim);
   transport::PolicyWeights w;
   w.version = 1;
   w.obs_dim = spec.obs_dim;
@@ -738,17 +715,14 @@ StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o) {
   transport::Seal(w);
   // The bare loop before and after the actor runs, the faster one kept: load from elsewhere
   // only ever slows it, and one slow reading would flatter every ratio.
-  auto before = BareLoopStepsPerS(o, w.hidden, w.layer_norm, w.weights);
-  if (!before.ok()) return before.status();
+  DFC_ASSIGN_OR_RETURN(auto before, BareLoopStepsPerS(o, w.hidden, w.layer_norm, w.weights));
   std::vector<nlohmann::json> lines;
   for (int n : o.actor_counts) {
-    auto r = ActorsRun(o, n, w);
-    if (!r.ok()) return r.status();
-    lines.push_back(std::move(*r));
+    DFC_ASSIGN_OR_RETURN(auto r, ActorsRun(o, n, w));
+    lines.push_back(std::move(r));
   }
-  auto after = BareLoopStepsPerS(o, w.hidden, w.layer_norm, w.weights);
-  if (!after.ok()) return after.status();
-  const double bare = std::max(*before, *after);
+  DFC_ASSIGN_OR_RETURN(auto after, BareLoopStepsPerS(o, w.hidden, w.layer_norm, w.weights));
+  const double bare = std::max(before, after);
   for (nlohmann::json& r : lines) {
     r["bare_loop_steps_per_s"] = bare;
     r["aggregate_vs_bare_loop"] = r["aggregate_steps_per_s"].get<double>() / bare;

@@ -25,9 +25,8 @@ StatusOr<learner::RunConfig> BuildRunConfig(const ConfigFlags& f, const std::str
     cfg = *loaded;
   } else {
     if (!f.config_file.empty()) {
-      auto loaded = learner::LoadRunConfigFile(f.config_file);
-      if (!loaded.ok()) return loaded.status();
-      cfg = *loaded;
+      DFC_ASSIGN_OR_RETURN(auto loaded, learner::LoadRunConfigFile(f.config_file));
+      cfg = loaded;
     }
     // The agent first: a task preset's q_agg depends on it (learner/presets.h). A --set that
     // names the agent wins over --agent, as it would after the presets.

@@ -64,12 +64,10 @@ struct Extent {
 
 StatusOr<plot::Figure> EvalCurveFigure(const logging::CsvTable& log, const std::string& column,
                                        const std::string& std_column, const CurveOptions& options) {
-  auto steps = log.Require("step");
-  if (!steps.ok()) return steps.status();
-  auto values = log.Require(column);
-  if (!values.ok()) return values.status();
-  const std::vector<double>& xs = **steps;
-  const std::vector<double>& ys = **values;
+  DFC_ASSIGN_OR_RETURN(auto steps, log.Require("step"));
+  DFC_ASSIGN_OR_RETURN(auto values, log.Require(column));
+  const std::vector<double>& xs = *steps;
+  const std::vector<double>& ys = *values;
   const std::vector<double>* stds = std_column.empty() ? nullptr : log.Find(std_column);
 
   plot::Figure figure;
@@ -111,8 +109,7 @@ StatusOr<plot::Figure> EvalCurveFigure(const logging::CsvTable& log, const std::
 
 StatusOr<MetricsPage> MakeMetricsPage(const logging::CsvTable& log,
                                       std::optional<std::int64_t> online_start) {
-  auto steps = log.Require("step");
-  if (!steps.ok()) return steps.status();
+  DFC_ASSIGN_OR_RETURN(auto steps, log.Require("step"));
   std::vector<std::string> metrics;
   for (const std::string& c : log.columns) {
     if (c != "step" && c != "wall_s") metrics.push_back(c);
@@ -141,7 +138,7 @@ StatusOr<MetricsPage> MakeMetricsPage(const logging::CsvTable& log,
     plot::Figure f(small);
     f.SetTitle(metrics[k]);
     f.SetXLabel("step");
-    f.Line(**steps, *log.Find(metrics[k]), plot::PaletteColor(static_cast<int>(k)));
+    f.Line(*steps, *log.Find(metrics[k]), plot::PaletteColor(static_cast<int>(k)));
     if (online_start) f.VerticalMarker(static_cast<double>(*online_start), "online");
     tiles.push_back(f.Render());
   }

@@ -120,18 +120,16 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
   actor::OneStepPolicy policy(a.obs_dim, a.action_dim, learner::OneStepPolicySpec(a));
-  auto w = learner::OneStepPolicyWeights(agent);
-  if (!w.ok()) return w.status();
-  DFC_RETURN_IF_ERROR(policy.SetWeights(w->data(), w->size()));
+  DFC_ASSIGN_OR_RETURN(auto w, learner::OneStepPolicyWeights(agent));
+  DFC_RETURN_IF_ERROR(policy.SetWeights(w.data(), w.size()));
   return actor::RolloutReturns(**env, policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }
 
 Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
                 const learner::ReturnDistribution& d, nlohmann::json& out) {
-  auto truth = TruthSamples(o, loaded);
-  if (!truth.ok()) return truth.status();
-  const actor::MonteCarloReturns& mc = *truth;
+  DFC_ASSIGN_OR_RETURN(auto truth, TruthSamples(o, loaded));
+  const actor::MonteCarloReturns& mc = truth;
   const double kappa = o.kappa > 0 ? o.kappa : loaded.agent->options().huber_kappa;
   // The truth's quantiles at the critic's own M midpoints (the levels its outputs are trained at).
   const int m = std::max(1, loaded.agent->options().num_return_samples);

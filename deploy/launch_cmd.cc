@@ -84,11 +84,10 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
                path.c_str(), c.episodes, c.episode_steps);
   logging::Progress progress("episodes", c.episodes);
   c.progress = [&](int done, int) { progress.Update(done); };
-  auto raw = actor::CollectMazeData(*spec, c);
-  if (!raw.ok()) return raw.status();
+  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectMazeData(*spec, c));
   progress.Finish();
   std::filesystem::create_directories(dir);
-  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, *raw));
+  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, raw));
   return path;
 }
 

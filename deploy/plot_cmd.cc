@@ -112,9 +112,8 @@ int RunTrajectories(const TrajectoriesOptions& o) {
 StatusOr<std::optional<logging::CsvTable>> ReadIfPresent(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return std::optional<logging::CsvTable>();
-  auto table = logging::ReadCsvTable(path.string());
-  if (!table.ok()) return table.status();
-  return std::optional<logging::CsvTable>(std::move(*table));
+  DFC_ASSIGN_OR_RETURN(auto table, logging::ReadCsvTable(path.string()));
+  return std::optional<logging::CsvTable>(std::move(table));
 }
 
 int RunCurves(const CurvesOptions& o) {

@@ -67,10 +67,11 @@ class TrainEval {
     e->every_ = cfg.eval_every();
     e->episodes_ = cfg.eval_episodes();
     e->seed_ = static_cast<std::uint64_t>(cfg.seed()) * 1000003ull + 17;
-    auto log = logging::MetricsLog::Open(
-        out, "eval", resume, resume ? std::optional<std::int64_t>(step + 1) : std::nullopt);
-    if (!log.ok()) return log.status();
-    e->log_ = std::make_unique<logging::MetricsLog>(std::move(log).value());
+    DFC_ASSIGN_OR_RETURN(
+        auto log,
+        logging::MetricsLog::Open(out, "eval", resume,
+                                  resume ? std::optional<std::int64_t>(step + 1) : std::nullopt));
+    e->log_ = std::make_unique<logging::MetricsLog>(std::move(log));
     return e;
   }
 
@@ -80,9 +81,8 @@ class TrainEval {
 
   // Evaluates the agent's current policy; returns the summary line for the terminal.
   StatusOr<std::string> Run(learner::Agent& agent, std::int64_t step) {
-    auto weights = learner::OneStepPolicyWeights(agent);
-    if (!weights.ok()) return weights.status();
-    DFC_RETURN_IF_ERROR(policy_->SetWeights(weights->data(), weights->size()));
+    DFC_ASSIGN_OR_RETURN(auto weights, learner::OneStepPolicyWeights(agent));
+    DFC_RETURN_IF_ERROR(policy_->SetWeights(weights.data(), weights.size()));
     perf::Stopwatch sw;
     const actor::EvalSummary s =
         actor::Evaluate(*env_, *policy_, episodes_, seed_ + static_cast<std::uint64_t>(step));
@@ -167,9 +167,8 @@ int Run(const Options& o) {
   learner::TrainerHooks hooks;
   hooks.after_step = [&](std::int64_t at, const learner::MetricsRow& row) -> Status {
     if ((*eval)->Due(at, cfg.steps())) {
-      auto line = (*eval)->Run(agent, at);
-      if (!line.ok()) return line.status();
-      progress.Note(*line);
+      DFC_ASSIGN_OR_RETURN(auto line, (*eval)->Run(agent, at));
+      progress.Note(line);
     }
     progress.Update(at, row);
     return Status::Ok();

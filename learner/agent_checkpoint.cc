@@ -31,9 +31,8 @@ Status RestoreCheckpoint(const checkpoint::Checkpoint& ckpt, Agent& agent, Rng& 
     DFC_RETURN_IF_ERROR(checkpoint::ReadTensor(ckpt, t.name, {t.data, t.size}));
   }
   for (const auto& [name, value] : agent.Counters()) {
-    auto v = checkpoint::GetCounter(ckpt, name);
-    if (!v.ok()) return v.status();
-    *value = *v;
+    DFC_ASSIGN_OR_RETURN(auto v, checkpoint::GetCounter(ckpt, name));
+    *value = v;
   }
   std::uint64_t words[2 * Rng::kStateWords];
   if (ckpt.rng_state().size() != sizeof(words)) {
@@ -46,29 +45,28 @@ Status RestoreCheckpoint(const checkpoint::Checkpoint& ckpt, Agent& agent, Rng& 
 }
 
 StatusOr<LoadedAgent> LoadAgent(const std::string& checkpoint_or_run_dir) {
-  auto ckpt = checkpoint::ReadCheckpoint(checkpoint_or_run_dir);
-  if (!ckpt.ok()) return ckpt.status();
-  auto obs = checkpoint::GetCounter(*ckpt, "env/obs_dim");
-  auto act = checkpoint::GetCounter(*ckpt, "env/action_dim");
+  DFC_ASSIGN_OR_RETURN(auto ckpt, checkpoint::ReadCheckpoint(checkpoint_or_run_dir));
+  auto obs = checkpoint::GetCounter(ckpt, "env/obs_dim");
+  auto act = checkpoint::GetCounter(ckpt, "env/action_dim");
   if (!obs.ok() || !act.ok()) {
     return Status::Error(checkpoint_or_run_dir + ": checkpoint has no env/obs_dim, env/action_dim");
   }
   const int obs_dim = static_cast<int>(*obs), action_dim = static_cast<int>(*act);
   LoadedAgent out;
-  auto config = ParseRunConfigText(ckpt->config_text(), checkpoint_or_run_dir + " (config)");
+  auto config = ParseRunConfigText(ckpt.config_text(), checkpoint_or_run_dir + " (config)");
   if (!config.ok()) return config.status();
   out.config = *config;
   auto agent = MakeAgent(AgentOptionsFromConfig(out.config, obs_dim, action_dim));
   if (!agent.ok()) return agent.status();
   out.agent = std::move(*agent);
   Rng sampler(0);
-  const Status s = RestoreCheckpoint(*ckpt, *out.agent, sampler);
+  const Status s = RestoreCheckpoint(ckpt, *out.agent, sampler);
   if (!s.ok()) {
     return s.WithContext(checkpoint_or_run_dir +
                          ": the checkpoint does not fit an agent with obs " +
                          std::to_string(obs_dim) + " / action " + std::to_string(action_dim));
   }
-  out.step = ckpt->step();
+  out.step = ckpt.step();
   auto latest = checkpoint::LatestCheckpointPath(checkpoint_or_run_dir);
   out.path = latest.ok() ? *latest : checkpoint_or_run_dir;
   return out;

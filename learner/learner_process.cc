@@ -49,9 +49,8 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   LearnerProcessOptions& o = l->options_;
   l->total_steps_ = o.offline_steps + o.online_steps;
   const AgentOptions agent_options = AgentOptionsFromConfig(o.config, o.obs_dim, o.action_dim);
-  auto agent = MakeAgent(agent_options);
-  if (!agent.ok()) return agent.status();
-  l->agent_ = std::move(agent).value();
+  DFC_ASSIGN_OR_RETURN(auto agent, MakeAgent(agent_options));
+  l->agent_ = std::move(agent);
 
 #define DFC_LEARNER_ENDPOINT(member, factory) \
   {                                           \
@@ -91,11 +90,10 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   fs::create_directories(o.out, ec);
   if (ec) return Status::Error("cannot create " + o.out + ": " + ec.message());
   if (o.resume) {
-    auto ckpt = checkpoint::ReadCheckpoint(o.out);
-    if (!ckpt.ok()) return ckpt.status();
-    DFC_RETURN_IF_ERROR(RestoreCheckpoint(*ckpt, *l->agent_, l->sampler_rng_));
-    l->start_step_ = ckpt->step();
-    l->start_checkpoint_ = checkpoint::CheckpointPath(o.out, ckpt->step());
+    DFC_ASSIGN_OR_RETURN(auto ckpt, checkpoint::ReadCheckpoint(o.out));
+    DFC_RETURN_IF_ERROR(RestoreCheckpoint(ckpt, *l->agent_, l->sampler_rng_));
+    l->start_step_ = ckpt.step();
+    l->start_checkpoint_ = checkpoint::CheckpointPath(o.out, ckpt.step());
   } else {
     if (!o.init_from.empty()) {
       auto ckpt = checkpoint::ReadCheckpoint(o.init_from);
@@ -118,12 +116,11 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
                               ", \"online_steps\": " + std::to_string(o.online_steps) + "}\n"));
   const std::optional<std::int64_t> resume_at =
       o.resume ? std::optional<std::int64_t>(l->start_step_ + 1) : std::nullopt;
-  auto metrics = logging::MetricsLog::Open(o.out, "metrics", o.resume, resume_at);
-  if (!metrics.ok()) return metrics.status();
-  l->metrics_log_ = std::make_unique<logging::MetricsLog>(std::move(metrics).value());
-  auto eval = logging::MetricsLog::Open(o.out, "eval", o.resume, resume_at);
-  if (!eval.ok()) return eval.status();
-  l->eval_log_ = std::make_unique<logging::MetricsLog>(std::move(eval).value());
+  DFC_ASSIGN_OR_RETURN(auto metrics,
+                       logging::MetricsLog::Open(o.out, "metrics", o.resume, resume_at));
+  l->metrics_log_ = std::make_unique<logging::MetricsLog>(std::move(metrics));
+  DFC_ASSIGN_OR_RETURN(auto eval, logging::MetricsLog::Open(o.out, "eval", o.resume, resume_at));
+  l->eval_log_ = std::make_unique<logging::MetricsLog>(std::move(eval));
 
   TrainerHooks hooks;
   hooks.stop = [self] {
@@ -148,8 +145,7 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
 }
 
 Status LearnerProcess::Publish() {
-  auto weights = OneStepPolicyWeights(*agent_);
-  if (!weights.ok()) return weights.status();
+  DFC_ASSIGN_OR_RETURN(auto weights, OneStepPolicyWeights(*agent_));
   const AgentOptions& a = agent_->options();
   transport::PolicyWeights& w = outgoing_;
   // Strictly increasing, also after a restart from a checkpoint older than what was published.
@@ -158,7 +154,7 @@ Status LearnerProcess::Publish() {
   w.action_dim = a.action_dim;
   w.hidden = a.hidden;
   w.layer_norm = a.actor_layer_norm;
-  w.weights.assign(weights->begin(), weights->end());
+  w.weights.assign(weights.begin(), weights.end());
   transport::Seal(w);
   DFC_RETURN_IF_ERROR(weights_->Write(w));
   published_version_ = w.version;

@@ -30,22 +30,18 @@ StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Make(ReplayServerOptions o
   if (options.obs_dim <= 0 || options.action_dim <= 0 || options.capacity <= 0) {
     return Status::Error("replay server: obs_dim, action_dim and capacity must be positive");
   }
-  auto limiter = RateLimiterOptions::SampleToInsertRatio(options.samples_per_insert,
-                                                         options.min_size, options.error_buffer);
-  if (!limiter.ok()) return limiter.status();
-  std::unique_ptr<ReplayServer> s(new ReplayServer(std::move(options), *limiter, bus));
-  auto t = bus.TransitionSubscriber();
-  if (!t.ok()) return t.status();
-  s->transitions_ = std::move(t).value();
-  auto r = bus.SampleRequestSubscriber();
-  if (!r.ok()) return r.status();
-  s->requests_ = std::move(r).value();
-  auto b = bus.SampleBatchPublisher();
-  if (!b.ok()) return b.status();
-  s->batches_ = std::move(b).value();
-  auto st = bus.StatusPublisher();
-  if (!st.ok()) return st.status();
-  s->status_ = std::move(st).value();
+  DFC_ASSIGN_OR_RETURN(auto limiter,
+                       RateLimiterOptions::SampleToInsertRatio(
+                           options.samples_per_insert, options.min_size, options.error_buffer));
+  std::unique_ptr<ReplayServer> s(new ReplayServer(std::move(options), limiter, bus));
+  DFC_ASSIGN_OR_RETURN(auto t, bus.TransitionSubscriber());
+  s->transitions_ = std::move(t);
+  DFC_ASSIGN_OR_RETURN(auto r, bus.SampleRequestSubscriber());
+  s->requests_ = std::move(r);
+  DFC_ASSIGN_OR_RETURN(auto b, bus.SampleBatchPublisher());
+  s->batches_ = std::move(b);
+  DFC_ASSIGN_OR_RETURN(auto st, bus.StatusPublisher());
+  s->status_ = std::move(st);
   s->PublishStatus("starting");
   return s;
 }

@@ -64,18 +64,17 @@ Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
   std::memcpy(prefix.data() + 16, header_bytes.data(), length);
 
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  auto file = BlockFile::Create(tmp);
-  if (!file.ok()) return file.status();
+  DFC_ASSIGN_OR_RETURN(auto file, BlockFile::Create(tmp));
   auto fail = [&](const Status& s) {
     ::unlink(tmp.c_str());
     return s;
   };
-  Status s = file->WriteAt(prefix.data(), prefix.size(), 0);
+  Status s = file.WriteAt(prefix.data(), prefix.size(), 0);
   for (int i = 0; s.ok() && i < header.columns_size(); ++i) {
-    s = file->WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset());
+    s = file.WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset());
   }
   if (!s.ok()) return fail(s);
-  s = file->SyncAndClose();
+  s = file.SyncAndClose();
   if (!s.ok()) return fail(s);
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     return fail(Status::Error(Errno("cannot rename " + tmp + " to", path)));
@@ -98,9 +97,8 @@ struct OpenSnapshot {
 };
 
 Status OpenAndValidate(const std::string& path, OpenSnapshot& snap) {
-  auto opened = BlockFile::Open(path);
-  if (!opened.ok()) return opened.status();
-  snap.file.emplace(std::move(*opened));
+  DFC_ASSIGN_OR_RETURN(auto opened, BlockFile::Open(path));
+  snap.file.emplace(std::move(opened));
   BlockFile& file = *snap.file;
   const std::uint64_t file_size = file.size();
   char prefix[16];

@@ -45,9 +45,8 @@ StatusOr<MazeSpec> FindMazeSpec(const std::string& env_name) {
                          "'; the environments dfc simulates are:" + known);
   }
   // The registry's facts (episode length) are the single source for loaders and envs alike.
-  StatusOr<tasks::TaskInfo> info = tasks::FindTask(env_name);
-  if (!info.ok()) return info.status();
-  spec.max_episode_steps = info->max_episode_steps;
+  DFC_ASSIGN_OR_RETURN(auto info, tasks::FindTask(env_name));
+  spec.max_episode_steps = info.max_episode_steps;
   return spec;
 }
 

@@ -134,9 +134,8 @@ StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectO
     return Status::Error("episode_steps must be at least 2 (got " +
                          std::to_string(o.episode_steps) + ")");
   }
-  StatusOr<tasks::TaskInfo> info = tasks::FindTask(spec.env_name);
-  if (!info.ok()) return info.status();
-  const bool labelled = !info->success.has_value();  // rewards cannot be relabelled from qpos
+  DFC_ASSIGN_OR_RETURN(auto info, tasks::FindTask(spec.env_name));
+  const bool labelled = !info.success.has_value();  // rewards cannot be relabelled from qpos
 
   MazeEnvOptions env_options;
   env_options.terminate_at_goal = false;

@@ -159,9 +159,8 @@ StatusOr<std::string> ReadWholeFile(const std::string& path) {
 }
 
 StatusOr<Checkpoint> ReadCheckpointFile(const std::string& path) {
-  StatusOr<std::string> file = ReadWholeFile(path);
-  if (!file.ok()) return file.status();
-  const std::string& bytes = *file;
+  DFC_ASSIGN_OR_RETURN(auto file, ReadWholeFile(path));
+  const std::string& bytes = file;
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kCheckpointMagic, 8) != 0) {
     return Status::Error(path + ": not a dfc checkpoint (expected the magic 'DFCCKPT1' at the " +
                          "start)");
@@ -288,33 +287,28 @@ Status WriteCheckpoint(const Checkpoint& ckpt, const std::string& run_dir, int k
 }
 
 StatusOr<std::vector<std::string>> ListCheckpoints(const std::string& run_dir) {
-  StatusOr<fs::path> dir = CheckpointDir(run_dir);
-  if (!dir.ok()) return dir.status();
-  StatusOr<std::vector<Entry>> entries = ScanDir(*dir);
-  if (!entries.ok()) return entries.status();
+  DFC_ASSIGN_OR_RETURN(auto dir, CheckpointDir(run_dir));
+  DFC_ASSIGN_OR_RETURN(auto entries, ScanDir(dir));
   std::vector<std::string> paths;
-  for (const Entry& e : *entries) paths.push_back(e.path.string());
+  for (const Entry& e : entries) paths.push_back(e.path.string());
   return paths;
 }
 
 StatusOr<std::string> LatestCheckpointPath(const std::string& run_dir) {
-  StatusOr<fs::path> dir = CheckpointDir(run_dir);
-  if (!dir.ok()) return dir.status();
-  StatusOr<std::vector<Entry>> entries = ScanDir(*dir);
-  if (!entries.ok()) return entries.status();
-  if (entries->empty()) {
-    return Status::Error("no checkpoints in " + dir->string() +
+  DFC_ASSIGN_OR_RETURN(auto dir, CheckpointDir(run_dir));
+  DFC_ASSIGN_OR_RETURN(auto entries, ScanDir(dir));
+  if (entries.empty()) {
+    return Status::Error("no checkpoints in " + dir.string() +
                          " (expected files named ckpt-<step>.pb)");
   }
-  return entries->back().path.string();
+  return entries.back().path.string();
 }
 
 StatusOr<Checkpoint> ReadCheckpoint(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(path, ec)) return ReadCheckpointFile(path);
-  StatusOr<std::string> latest = LatestCheckpointPath(path);
-  if (!latest.ok()) return latest.status();
-  return ReadCheckpointFile(*latest);
+  DFC_ASSIGN_OR_RETURN(auto latest, LatestCheckpointPath(path));
+  return ReadCheckpointFile(latest);
 }
 
 void AddTensor(Checkpoint* ckpt, const std::string& name, std::span<const float> values,

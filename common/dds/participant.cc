@@ -15,13 +15,12 @@ StatusOr<std::shared_ptr<Participant>> Participant::Create(int domain_id,
     const std::uint32_t local_id = next_local_id.fetch_add(1);
     const dds_entity_t domain = dds_create_domain(local_id, config.c_str());
     if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) continue;
-    StatusOr<Entity> d = Created(what, domain);
-    if (!d.ok()) return d.status();
+    DFC_ASSIGN_OR_RETURN(auto d, Created(what, domain));
     StatusOr<Entity> p =
         Created("creating a participant in Cyclone DDS domain " + std::to_string(domain_id),
                 dds_create_participant(local_id, nullptr, nullptr));
     if (!p.ok()) return p.status();
-    return std::shared_ptr<Participant>(new Participant(domain_id, std::move(*d), std::move(*p)));
+    return std::shared_ptr<Participant>(new Participant(domain_id, std::move(d), std::move(*p)));
   }
   return Status::Error("creating a Cyclone DDS domain: 100 process-local domain ids from " +
                        std::to_string(kFirstLocalDomainId) + " up are all taken");

@@ -103,21 +103,20 @@ StatusOr<MetricsLog> MetricsLog::Open(const std::string& dir, const std::string&
 
   if (resume) {
     // CSV: the header restores the columns; rows at or after resume_step go.
-    StatusOr<std::vector<std::string>> csv = ReadCompleteLines(log.csv_path_);
-    if (!csv.ok()) return csv.status();
+    DFC_ASSIGN_OR_RETURN(auto csv, ReadCompleteLines(log.csv_path_));
     std::vector<std::string> kept;
-    if (!csv->empty()) {
-      const std::vector<std::string> header = Split(csv->front(), ',');
+    if (!csv.empty()) {
+      const std::vector<std::string> header = Split(csv.front(), ',');
       if (header.size() < 2 || header[0] != "step" || header[1] != "wall_s") {
-        return Status::Error(log.csv_path_ + ": the header '" + csv->front() +
+        return Status::Error(log.csv_path_ + ": the header '" + csv.front() +
                              "' does not start with step,wall_s: not a dfc metrics log");
       }
       log.columns_.assign(header.begin() + 2, header.end());
       for (std::size_t i = 0; i < log.columns_.size(); ++i) log.column_index_[log.columns_[i]] = i;
       log.header_written_ = true;
-      kept.push_back(csv->front());
-      for (std::size_t i = 1; i < csv->size(); ++i) {
-        const std::string& line = (*csv)[i];
+      kept.push_back(csv.front());
+      for (std::size_t i = 1; i < csv.size(); ++i) {
+        const std::string& line = csv[i];
         const std::vector<std::string> cells = Split(line, ',');
         std::int64_t step;
         if (cells.size() != header.size() || !ParseInt(cells[0], &step)) {
@@ -133,12 +132,11 @@ StatusOr<MetricsLog> MetricsLog::Open(const std::string& dir, const std::string&
     // Rewritten even when no row goes: that also drops a partial last line (or header).
     if (fs::exists(log.csv_path_, ec)) DFC_RETURN_IF_ERROR(RewriteLines(log.csv_path_, kept));
     // JSONL: the same rows, by their "step".
-    StatusOr<std::vector<std::string>> jsonl = ReadCompleteLines(log.jsonl_path_);
-    if (!jsonl.ok()) return jsonl.status();
+    DFC_ASSIGN_OR_RETURN(auto jsonl, ReadCompleteLines(log.jsonl_path_));
     if (fs::exists(log.jsonl_path_, ec)) {
       kept.clear();
-      for (std::size_t i = 0; i < jsonl->size(); ++i) {
-        const std::string& line = (*jsonl)[i];
+      for (std::size_t i = 0; i < jsonl.size(); ++i) {
+        const std::string& line = jsonl[i];
         const nlohmann::json row = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
         if (row.is_discarded() || !row.is_object() || !row.contains("step") ||
             !row["step"].is_number_integer()) {

@@ -31,12 +31,10 @@ StatusOr<std::unique_ptr<CreditedBatchSource>> CreditedBatchSource::Make(
     return Status::Error("learner: batch size and dims must be positive");
   }
   std::unique_ptr<CreditedBatchSource> s(new CreditedBatchSource(std::move(options)));
-  auto requests = bus.SampleRequestPublisher();
-  if (!requests.ok()) return requests.status();
-  s->requests_ = std::move(requests).value();
-  auto batches = bus.SampleBatchSubscriber();
-  if (!batches.ok()) return batches.status();
-  s->batches_ = std::move(batches).value();
+  DFC_ASSIGN_OR_RETURN(auto requests, bus.SampleRequestPublisher());
+  s->requests_ = std::move(requests);
+  DFC_ASSIGN_OR_RETURN(auto batches, bus.SampleBatchSubscriber());
+  s->batches_ = std::move(batches);
   return s;
 }
 

@@ -52,9 +52,8 @@ Status Trainer::LogStep() {
 Status Trainer::Run() {
   while (step_ < options_.end_step) {
     if (hooks_.stop && hooks_.stop()) break;
-    StatusOr<bool> got = source_.Next(batch_);
-    if (!got.ok()) return got.status();
-    if (!*got) break;
+    DFC_ASSIGN_OR_RETURN(auto got, source_.Next(batch_));
+    if (!got) break;
     if (Status s = agent_.TrainStep(batch_, metrics_); !s.ok()) {
       return Status::Error("step " + std::to_string(step_ + 1) + ": " + s.message() +
                            ". Stopped; the last good checkpoint is " + last_checkpoint_);

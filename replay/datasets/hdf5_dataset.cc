@@ -42,13 +42,12 @@ std::string ShapeString(const std::vector<std::int64_t>& shape) {
 // key and row (after the D4RL reshuffle a bad last observation would surface as
 // 'next_observations').
 StatusOr<Hdf5Array> ReadFinite(const Hdf5File& file, const std::string& key) {
-  StatusOr<Hdf5Array> array = file.ReadFloat(key);
-  if (!array.ok()) return array.status();
-  const std::int64_t width = std::max<std::int64_t>(1, array->width());
-  for (std::size_t i = 0; i < array->values.size(); ++i) {
-    if (!std::isfinite(array->values[i])) {
+  DFC_ASSIGN_OR_RETURN(auto array, file.ReadFloat(key));
+  const std::int64_t width = std::max<std::int64_t>(1, array.width());
+  for (std::size_t i = 0; i < array.values.size(); ++i) {
+    if (!std::isfinite(array.values[i])) {
       std::ostringstream msg;
-      msg << "non-finite value (" << array->values[i] << ") at row " << i / width
+      msg << "non-finite value (" << array.values[i] << ") at row " << i / width
           << "; expected finite numbers (fix or drop those rows)";
       return KeyError(file.path(), key, msg.str());
     }
@@ -172,51 +171,46 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
                     "is missing and so is 'terminals'; a generic HDF5 file needs at least one "
                     "of them");
   }
-  StatusOr<Hdf5Array> obs = ReadFinite(file, "observations");
-  if (!obs.ok()) return obs.status();
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", *obs, "(N, obs_dim)"));
-  const std::int64_t n = obs->rows();
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadFinite(file, "observations"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", obs, "(N, obs_dim)"));
+  const std::int64_t n = obs.rows();
   StatusOr<Hdf5Array> actions = ReadFinite(file, "actions");
   if (!actions.ok()) return actions.status();
   DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", *actions, "(N, action_dim)"));
   DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", *actions, n, "observations"));
-  StatusOr<Hdf5Array> next = ReadFinite(file, "next_observations");
-  if (!next.ok()) return next.status();
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "next_observations", *next, "(N, obs_dim)"));
-  DFC_RETURN_IF_ERROR(ExpectRows(file, "next_observations", *next, n, "observations"));
-  if (next->width() != obs->width()) {
+  DFC_ASSIGN_OR_RETURN(auto next, ReadFinite(file, "next_observations"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "next_observations", next, "(N, obs_dim)"));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, "next_observations", next, n, "observations"));
+  if (next.width() != obs.width()) {
     return KeyError(file.path(), "next_observations",
-                    "has width " + std::to_string(next->width()) + " but 'observations' has " +
-                        std::to_string(obs->width()));
+                    "has width " + std::to_string(next.width()) + " but 'observations' has " +
+                        std::to_string(obs.width()));
   }
 
   Dataset d;
   d.source = file.path();
   d.format = "hdf5";
-  d.obs_dim = static_cast<int>(obs->width());
+  d.obs_dim = static_cast<int>(obs.width());
   d.action_dim = static_cast<int>(actions->width());
   DFC_RETURN_IF_ERROR(
       CheckTaskDims(file.path(), "observations", "actions", d.obs_dim, d.action_dim, task));
 
   auto read_vector = [&](const std::string& key) -> StatusOr<std::vector<float>> {
-    StatusOr<Hdf5Array> a = ReadFinite(file, key);
-    if (!a.ok()) return a.status();
-    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, *a));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, *a, n, "observations"));
-    return std::move(a->values);
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    return std::move(a.values);
   };
   StatusOr<std::vector<float>> rewards = read_vector("rewards");
   if (!rewards.ok()) return rewards.status();
   d.rewards = std::move(rewards).value();
   if (has_terminals) {
-    StatusOr<std::vector<float>> t = read_vector("terminals");
-    if (!t.ok()) return t.status();
-    d.terminals = std::move(t).value();
+    DFC_ASSIGN_OR_RETURN(auto t, read_vector("terminals"));
+    d.terminals = std::move(t);
   }
   if (has_masks) {
-    StatusOr<std::vector<float>> m = read_vector("masks");
-    if (!m.ok()) return m.status();
-    d.masks = std::move(m).value();
+    DFC_ASSIGN_OR_RETURN(auto m, read_vector("masks"));
+    d.masks = std::move(m);
   } else {
     d.masks.resize(n);
     for (std::int64_t i = 0; i < n; ++i) d.masks[i] = 1.0f - d.terminals[i];
@@ -226,28 +220,27 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
     d.terminals.resize(n);
     for (std::int64_t i = 0; i < n; ++i) {
       const bool last = i + 1 == n;
-      d.terminals[i] = last || SquaredDistance(obs->values.data() + (i + 1) * d.obs_dim,
-                                               next->values.data() + i * d.obs_dim,
+      d.terminals[i] = last || SquaredDistance(obs.values.data() + (i + 1) * d.obs_dim,
+                                               next.values.data() + i * d.obs_dim,
                                                d.obs_dim) > kSameObservation * kSameObservation;
     }
   }
   for (const char* key : {"qpos", "qvel"}) {
     if (!Has(entries, key)) continue;
-    StatusOr<Hdf5Array> a = ReadFinite(file, key);
-    if (!a.ok()) return a.status();
-    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, *a, "(N, dim)"));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, *a, n, "observations"));
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
     if (std::string(key) == "qpos") {
-      d.qpos_dim = static_cast<int>(a->width());
-      d.qpos = std::move(a->values);
+      d.qpos_dim = static_cast<int>(a.width());
+      d.qpos = std::move(a.values);
     } else {
-      d.qvel_dim = static_cast<int>(a->width());
-      d.qvel = std::move(a->values);
+      d.qvel_dim = static_cast<int>(a.width());
+      d.qvel = std::move(a.values);
     }
   }
-  d.observations = std::move(obs->values);
+  d.observations = std::move(obs.values);
   d.actions = std::move(actions->values);
-  d.next_observations = std::move(next->values);
+  d.next_observations = std::move(next.values);
   return Finish(std::move(d));
 }
 
@@ -263,39 +256,33 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
   DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", *obs, "(N, obs_dim)"));
   const std::int64_t n = obs->rows();
   const int obs_dim = static_cast<int>(obs->width());
-  StatusOr<Hdf5Array> actions = ReadFinite(file, "actions");
-  if (!actions.ok()) return actions.status();
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", *actions, "(N, action_dim)"));
-  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", *actions, n, "observations"));
-  const int action_dim = static_cast<int>(actions->width());
+  DFC_ASSIGN_OR_RETURN(auto actions, ReadFinite(file, "actions"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", actions, "(N, action_dim)"));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", actions, n, "observations"));
+  const int action_dim = static_cast<int>(actions.width());
   DFC_RETURN_IF_ERROR(
       CheckTaskDims(file.path(), "observations", "actions", obs_dim, action_dim, task));
 
   auto read_vector = [&](const std::string& key) -> StatusOr<Hdf5Array> {
-    StatusOr<Hdf5Array> a = ReadFinite(file, key);
-    if (!a.ok()) return a.status();
-    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, *a));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, *a, n, "observations"));
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
     return a;
   };
-  StatusOr<Hdf5Array> rewards = read_vector("rewards");
-  if (!rewards.ok()) return rewards.status();
-  StatusOr<Hdf5Array> terminals = read_vector("terminals");
-  if (!terminals.ok()) return terminals.status();
+  DFC_ASSIGN_OR_RETURN(auto rewards, read_vector("rewards"));
+  DFC_ASSIGN_OR_RETURN(auto terminals, read_vector("terminals"));
   std::optional<Hdf5Array> timeouts;
   if (Has(entries, "timeouts")) {
-    StatusOr<Hdf5Array> t = read_vector("timeouts");
-    if (!t.ok()) return t.status();
-    timeouts = std::move(t).value();
+    DFC_ASSIGN_OR_RETURN(auto t, read_vector("timeouts"));
+    timeouts = std::move(t);
   }
   std::optional<Hdf5Array> qpos, qvel;
   for (const char* key : {"infos/qpos", "infos/qvel"}) {
     if (!Has(entries, key)) continue;
-    StatusOr<Hdf5Array> a = ReadFinite(file, key);
-    if (!a.ok()) return a.status();
-    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, *a, "(N, dim)"));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, *a, n, "observations"));
-    (std::string(key) == "infos/qpos" ? qpos : qvel) = std::move(a).value();
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    (std::string(key) == "infos/qpos" ? qpos : qvel) = std::move(a);
   }
   // Other infos/* and metadata/* (policy weights, strings) are not transitions: left unread.
 
@@ -315,7 +302,7 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
   kept.reserve(std::max<std::int64_t>(0, n - 1));
   int episode_step = 0;
   for (std::int64_t i = 0; i + 1 < n; ++i) {
-    const bool terminal = terminals->values[i] != 0.0f;
+    const bool terminal = terminals.values[i] != 0.0f;
     const bool final_step =
         timeouts ? timeouts->values[i] != 0.0f : step_limit > 0 && episode_step == step_limit - 1;
     if (final_step) {
@@ -345,12 +332,12 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
     const std::int64_t i = kept[p];
     AppendRow(d.observations, obs->values, i, obs_dim);
     AppendRow(d.next_observations, obs->values, i + 1, obs_dim);
-    AppendRow(d.actions, actions->values, i, action_dim);
+    AppendRow(d.actions, actions.values, i, action_dim);
     if (qpos) AppendRow(d.qpos, qpos->values, i, d.qpos_dim);
     if (qvel) AppendRow(d.qvel, qvel->values, i, d.qvel_dim);
-    const bool terminal = terminals->values[i] != 0.0f;
+    const bool terminal = terminals.values[i] != 0.0f;
     // FQL: antmaze rewards are shifted to -1 per step / 0 at the goal.
-    d.rewards.push_back(antmaze ? rewards->values[i] - 1.0f : rewards->values[i]);
+    d.rewards.push_back(antmaze ? rewards.values[i] - 1.0f : rewards.values[i]);
     d.masks.push_back(terminal ? 0.0f : 1.0f);
     // Boundary: the next kept row does not start at this transition's next observation (a
     // skipped timeout row or a reset after a terminal); the last kept transition always ends an
@@ -467,25 +454,22 @@ StatusOr<MinariMetadata> ReadMinariMetadata(const std::string& path) {
                         "\"; only Minari's hdf5 backend is supported");
   }
   if (j.contains("observation_space")) {
-    StatusOr<std::int64_t> size = BoxSize(path, "observation_space", j["observation_space"]);
-    if (!size.ok()) return size.status();
-    meta.observation_size = *size;
+    DFC_ASSIGN_OR_RETURN(auto size, BoxSize(path, "observation_space", j["observation_space"]));
+    meta.observation_size = size;
   }
   if (j.contains("action_space")) {
-    StatusOr<std::int64_t> size = BoxSize(path, "action_space", j["action_space"]);
-    if (!size.ok()) return size.status();
-    meta.action_size = *size;
+    DFC_ASSIGN_OR_RETURN(auto size, BoxSize(path, "action_space", j["action_space"]));
+    meta.action_size = size;
   }
   return meta;
 }
 
 // The episode_<k> groups at the root in numeric order of k (episode_10 after episode_9).
 StatusOr<std::vector<std::pair<std::int64_t, std::string>>> MinariEpisodes(const Hdf5File& file) {
-  StatusOr<std::vector<std::string>> groups = file.ListGroups("");
-  if (!groups.ok()) return groups.status();
+  DFC_ASSIGN_OR_RETURN(auto groups, file.ListGroups(""));
   std::vector<std::pair<std::int64_t, std::string>> episodes;
   static const std::string kPrefix = "episode_";
-  for (const std::string& g : *groups) {
+  for (const std::string& g : groups) {
     if (g.rfind(kPrefix, 0) != 0 || g.size() == kPrefix.size() || g.size() > kPrefix.size() + 18) {
       continue;
     }
@@ -533,15 +517,13 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
   const fs::path meta_path = fs::path(file.path()).parent_path() / "metadata.json";
   std::error_code ec;
   if (fs::exists(meta_path, ec)) {
-    StatusOr<MinariMetadata> m = ReadMinariMetadata(meta_path.string());
-    if (!m.ok()) return m.status();
-    meta = std::move(m).value();
+    DFC_ASSIGN_OR_RETURN(auto m, ReadMinariMetadata(meta_path.string()));
+    meta = std::move(m);
     out.had_metadata_json = true;
   }
 
-  StatusOr<std::vector<std::pair<std::int64_t, std::string>>> episodes = MinariEpisodes(file);
-  if (!episodes.ok()) return episodes.status();
-  if (episodes->empty()) {
+  DFC_ASSIGN_OR_RETURN(auto episodes, MinariEpisodes(file));
+  if (episodes.empty()) {
     return KeyError(file.path(), "episode_0",
                     "is missing; a Minari main_data.hdf5 holds groups episode_0, episode_1, ...");
   }
@@ -549,7 +531,7 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
   Dataset d;
   d.source = file.path();
   d.format = "minari";
-  for (const auto& [index, ep] : *episodes) {
+  for (const auto& [index, ep] : episodes) {
     (void)index;
     const std::string obs_key = ep + "/observations";
     const std::string act_key = ep + "/actions";
@@ -560,17 +542,15 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
                         "are supported");
       }
     }
-    StatusOr<Hdf5Array> obs = ReadFinite(file, obs_key);
-    if (!obs.ok()) return obs.status();
+    DFC_ASSIGN_OR_RETURN(auto obs, ReadFinite(file, obs_key));
     DFC_RETURN_IF_ERROR(
-        ExpectMatrix(file, obs_key, *obs, "(T+1, obs_dim...)", /*allow_higher=*/true));
-    StatusOr<Hdf5Array> actions = ReadFinite(file, act_key);
-    if (!actions.ok()) return actions.status();
+        ExpectMatrix(file, obs_key, obs, "(T+1, obs_dim...)", /*allow_higher=*/true));
+    DFC_ASSIGN_OR_RETURN(auto actions, ReadFinite(file, act_key));
     DFC_RETURN_IF_ERROR(
-        ExpectMatrix(file, act_key, *actions, "(T, action_dim...)", /*allow_higher=*/true));
-    const std::int64_t steps = actions->rows();
-    const int obs_dim = static_cast<int>(obs->width());
-    const int action_dim = static_cast<int>(actions->width());
+        ExpectMatrix(file, act_key, actions, "(T, action_dim...)", /*allow_higher=*/true));
+    const std::int64_t steps = actions.rows();
+    const int obs_dim = static_cast<int>(obs.width());
+    const int action_dim = static_cast<int>(actions.width());
     if (d.obs_dim == 0) {
       d.obs_dim = obs_dim;
       d.action_dim = action_dim;
@@ -580,43 +560,41 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
                           " but earlier episodes have " +
                           std::to_string(obs_dim != d.obs_dim ? d.obs_dim : d.action_dim));
     }
-    StatusOr<std::optional<std::int64_t>> stated = file.ReadIntAttribute(ep, "total_steps");
-    if (!stated.ok()) return stated.status();
-    if (stated->has_value() && **stated != steps) {
+    DFC_ASSIGN_OR_RETURN(auto stated, file.ReadIntAttribute(ep, "total_steps"));
+    if (stated.has_value() && *stated != steps) {
       return KeyError(file.path(), act_key,
                       "has " + std::to_string(steps) +
                           " rows but the group's total_steps "
                           "attribute says " +
-                          std::to_string(**stated));
+                          std::to_string(*stated));
     }
 
     std::vector<std::vector<float>> per_step;
     for (const char* name : {"rewards", "terminations", "truncations"}) {
       const std::string key = ep + "/" + name;
-      StatusOr<Hdf5Array> a = ReadFinite(file, key);
-      if (!a.ok()) return a.status();
-      DFC_RETURN_IF_ERROR(SqueezeVector(file, key, *a));
-      DFC_RETURN_IF_ERROR(ExpectRows(file, key, *a, steps, act_key));
-      per_step.push_back(std::move(a->values));
+      DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+      DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+      DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, steps, act_key));
+      per_step.push_back(std::move(a.values));
     }
     const std::vector<float>& rewards = per_step[0];
     const std::vector<float>& terminations = per_step[1];
 
     std::int64_t count = steps;
-    if (obs->rows() == steps) {
+    if (obs.rows() == steps) {
       // Minari #199: the final observation is missing, so the last step has no next state.
       count = std::max<std::int64_t>(0, steps - 1);
       ++out.short_episodes;
-    } else if (obs->rows() != steps + 1) {
+    } else if (obs.rows() != steps + 1) {
       return KeyError(file.path(), obs_key,
-                      "has " + std::to_string(obs->rows()) + " rows but '" + act_key + "' has " +
+                      "has " + std::to_string(obs.rows()) + " rows but '" + act_key + "' has " +
                           std::to_string(steps) + "; expected T+1 = " + std::to_string(steps + 1) +
                           " observations (or T)");
     }
     for (std::int64_t t = 0; t < count; ++t) {
-      AppendRow(d.observations, obs->values, t, obs_dim);
-      AppendRow(d.next_observations, obs->values, t + 1, obs_dim);
-      AppendRow(d.actions, actions->values, t, action_dim);
+      AppendRow(d.observations, obs.values, t, obs_dim);
+      AppendRow(d.next_observations, obs.values, t + 1, obs_dim);
+      AppendRow(d.actions, actions.values, t, action_dim);
       d.rewards.push_back(rewards[t]);
       d.masks.push_back(terminations[t] != 0.0f ? 0.0f : 1.0f);
       d.terminals.push_back(t + 1 == count ? 1.0f : 0.0f);
@@ -678,46 +656,40 @@ Status FsyncPath(const std::string& path, bool directory) {
 
 Status WriteGeneric(const Dataset& d, const std::string& path) {
   const std::int64_t n = d.size();
-  StatusOr<Hdf5File> file = Hdf5File::Create(path);
-  if (!file.ok()) return file.status();
-  DFC_RETURN_IF_ERROR(file->Write("observations", {n, d.obs_dim}, d.observations));
-  DFC_RETURN_IF_ERROR(file->Write("actions", {n, d.action_dim}, d.actions));
-  DFC_RETURN_IF_ERROR(file->Write("rewards", {n}, d.rewards));
-  DFC_RETURN_IF_ERROR(file->Write("next_observations", {n, d.obs_dim}, d.next_observations));
-  DFC_RETURN_IF_ERROR(file->Write("masks", {n}, d.masks));
-  DFC_RETURN_IF_ERROR(file->Write("terminals", {n}, d.terminals));
-  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(file->Write("qpos", {n, d.qpos_dim}, d.qpos));
-  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(file->Write("qvel", {n, d.qvel_dim}, d.qvel));
-  return file->Close();
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
+  DFC_RETURN_IF_ERROR(file.Write("observations", {n, d.obs_dim}, d.observations));
+  DFC_RETURN_IF_ERROR(file.Write("actions", {n, d.action_dim}, d.actions));
+  DFC_RETURN_IF_ERROR(file.Write("rewards", {n}, d.rewards));
+  DFC_RETURN_IF_ERROR(file.Write("next_observations", {n, d.obs_dim}, d.next_observations));
+  DFC_RETURN_IF_ERROR(file.Write("masks", {n}, d.masks));
+  DFC_RETURN_IF_ERROR(file.Write("terminals", {n}, d.terminals));
+  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qpos", {n, d.qpos_dim}, d.qpos));
+  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qvel", {n, d.qvel_dim}, d.qvel));
+  return file.Close();
 }
 
 }  // namespace
 
 StatusOr<Dataset> LoadHdf5Dataset(const std::string& path, const tasks::TaskInfo* task,
                                   MinariLoadInfo* minari_info) {
-  StatusOr<Hdf5File> file = Hdf5File::OpenReadOnly(path);
-  if (!file.ok()) return file.status();
-  if (LooksLikeMinari(*file)) {
-    StatusOr<Dataset> d = LoadMinariFile(*file, minari_info);
-    if (!d.ok()) return d.status();
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::OpenReadOnly(path));
+  if (LooksLikeMinari(file)) {
+    DFC_ASSIGN_OR_RETURN(auto d, LoadMinariFile(file, minari_info));
     DFC_RETURN_IF_ERROR(CheckTaskDims(path, "episode_*/observations", "episode_*/actions",
-                                      d->obs_dim, d->action_dim, task));
+                                      d.obs_dim, d.action_dim, task));
     return d;
   }
-  StatusOr<std::vector<Hdf5Entry>> entries = file->ListDatasets();
-  if (!entries.ok()) return entries.status();
-  if (Has(*entries, "next_observations") && Has(*entries, "rewards")) {
-    return LoadGeneric(*file, *entries, task);
+  DFC_ASSIGN_OR_RETURN(auto entries, file.ListDatasets());
+  if (Has(entries, "next_observations") && Has(entries, "rewards")) {
+    return LoadGeneric(file, entries, task);
   }
-  return LoadD4rl(*file, *entries, task);
+  return LoadD4rl(file, entries, task);
 }
 
 StatusOr<Dataset> LoadMinari(const std::string& path, MinariLoadInfo* info) {
-  StatusOr<std::string> resolved = ResolveMinariFile(path);
-  if (!resolved.ok()) return resolved.status();
-  StatusOr<Hdf5File> file = Hdf5File::OpenReadOnly(*resolved);
-  if (!file.ok()) return file.status();
-  return LoadMinariFile(*file, info);
+  DFC_ASSIGN_OR_RETURN(auto resolved, ResolveMinariFile(path));
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::OpenReadOnly(resolved));
+  return LoadMinariFile(file, info);
 }
 
 Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
@@ -762,25 +734,24 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   if (data.qvel_dim > 0) {
     DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qvel", data.qvel, n, data.qvel_dim));
   }
-  StatusOr<Hdf5File> file = Hdf5File::Create(path);
-  if (!file.ok()) return file.status();
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
   auto shape1 = [n](bool column) {
     return column ? std::vector<std::int64_t>{n, 1} : std::vector<std::int64_t>{n};
   };
-  DFC_RETURN_IF_ERROR(file->Write("observations", {n, data.obs_dim}, data.observations));
-  DFC_RETURN_IF_ERROR(file->Write("actions", {n, data.action_dim}, data.actions));
+  DFC_RETURN_IF_ERROR(file.Write("observations", {n, data.obs_dim}, data.observations));
+  DFC_RETURN_IF_ERROR(file.Write("actions", {n, data.action_dim}, data.actions));
   DFC_RETURN_IF_ERROR(
-      file->Write("rewards", shape1(options.column_rewards), data.rewards, options.rewards_type));
-  DFC_RETURN_IF_ERROR(file->Write("terminals", shape1(options.column_terminals), data.terminals,
-                                  options.terminals_type));
+      file.Write("rewards", shape1(options.column_rewards), data.rewards, options.rewards_type));
+  DFC_RETURN_IF_ERROR(file.Write("terminals", shape1(options.column_terminals), data.terminals,
+                                 options.terminals_type));
   if (!data.timeouts.empty()) {
-    DFC_RETURN_IF_ERROR(file->Write("timeouts", {n}, data.timeouts, options.timeouts_type));
+    DFC_RETURN_IF_ERROR(file.Write("timeouts", {n}, data.timeouts, options.timeouts_type));
   }
   if (data.qpos_dim > 0) {
-    DFC_RETURN_IF_ERROR(file->Write("infos/qpos", {n, data.qpos_dim}, data.qpos));
+    DFC_RETURN_IF_ERROR(file.Write("infos/qpos", {n, data.qpos_dim}, data.qpos));
   }
   if (data.qvel_dim > 0) {
-    DFC_RETURN_IF_ERROR(file->Write("infos/qvel", {n, data.qvel_dim}, data.qvel));
+    DFC_RETURN_IF_ERROR(file.Write("infos/qvel", {n, data.qvel_dim}, data.qvel));
   }
   for (const auto& [key, values] : options.extra_infos) {
     if (n == 0 || values.size() % n != 0) {
@@ -789,12 +760,12 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
                           std::to_string(n) + " rows");
     }
     const std::int64_t width = static_cast<std::int64_t>(values.size()) / n;
-    DFC_RETURN_IF_ERROR(file->Write("infos/" + key, {n, width}, values));
+    DFC_RETURN_IF_ERROR(file.Write("infos/" + key, {n, width}, values));
   }
   for (const auto& [key, text] : options.metadata_strings) {
-    DFC_RETURN_IF_ERROR(file->WriteString("metadata/" + key, text));
+    DFC_RETURN_IF_ERROR(file.WriteString("metadata/" + key, text));
   }
-  return file->Close();
+  return file.Close();
 }
 
 Status SaveMinari(const MinariArrays& data, const std::string& directory) {
@@ -806,8 +777,7 @@ Status SaveMinari(const MinariArrays& data, const std::string& directory) {
 
   std::int64_t total_steps = 0;
   {
-    StatusOr<Hdf5File> file = Hdf5File::Create(h5_path);
-    if (!file.ok()) return file.status();
+    DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(h5_path));
     for (std::size_t k = 0; k < data.episodes.size(); ++k) {
       const MinariEpisode& e = data.episodes[k];
       const std::string ep = "episode_" + std::to_string(k);
@@ -819,22 +789,22 @@ Status SaveMinari(const MinariArrays& data, const std::string& directory) {
       DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/actions", e.actions, steps, data.action_dim));
       DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/terminations", e.terminations, steps, 1));
       DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/truncations", e.truncations, steps, 1));
-      DFC_RETURN_IF_ERROR(file->CreateGroup(ep));
-      DFC_RETURN_IF_ERROR(file->WriteIntAttribute(ep, "id", static_cast<std::int64_t>(k)));
-      DFC_RETURN_IF_ERROR(file->WriteIntAttribute(ep, "total_steps", steps));
+      DFC_RETURN_IF_ERROR(file.CreateGroup(ep));
+      DFC_RETURN_IF_ERROR(file.WriteIntAttribute(ep, "id", static_cast<std::int64_t>(k)));
+      DFC_RETURN_IF_ERROR(file.WriteIntAttribute(ep, "total_steps", steps));
       DFC_RETURN_IF_ERROR(
-          file->Write(ep + "/observations", {obs_rows, data.obs_dim}, e.observations));
-      DFC_RETURN_IF_ERROR(file->Write(ep + "/actions", {steps, data.action_dim}, e.actions));
+          file.Write(ep + "/observations", {obs_rows, data.obs_dim}, e.observations));
+      DFC_RETURN_IF_ERROR(file.Write(ep + "/actions", {steps, data.action_dim}, e.actions));
       // Gymnasium rewards are Python floats, so Minari stores them as float64.
       DFC_RETURN_IF_ERROR(
-          file->Write(ep + "/rewards", {steps}, e.rewards, Hdf5StoredType::kFloat64));
+          file.Write(ep + "/rewards", {steps}, e.rewards, Hdf5StoredType::kFloat64));
       DFC_RETURN_IF_ERROR(
-          file->Write(ep + "/terminations", {steps}, e.terminations, Hdf5StoredType::kBool));
+          file.Write(ep + "/terminations", {steps}, e.terminations, Hdf5StoredType::kBool));
       DFC_RETURN_IF_ERROR(
-          file->Write(ep + "/truncations", {steps}, e.truncations, Hdf5StoredType::kBool));
+          file.Write(ep + "/truncations", {steps}, e.truncations, Hdf5StoredType::kBool));
       total_steps += steps;
     }
-    DFC_RETURN_IF_ERROR(file->Close());
+    DFC_RETURN_IF_ERROR(file.Close());
   }
 
   // Spaces are stored as JSON strings inside metadata.json, with Python's bare -Infinity /

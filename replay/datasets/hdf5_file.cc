@@ -351,9 +351,8 @@ StatusOr<std::vector<Hdf5Entry>> Hdf5File::ListDatasets(const std::string& group
     }
     if (H5Iget_type(obj.get()) != H5I_DATASET) continue;
     std::string full = root.empty() ? name : root + "/" + name;
-    StatusOr<Hdf5Entry> entry = Describe(full);
-    if (!entry.ok()) return entry.status();
-    entries.push_back(std::move(entry).value());
+    DFC_ASSIGN_OR_RETURN(auto entry, Describe(full));
+    entries.push_back(std::move(entry));
   }
   std::sort(entries.begin(), entries.end(),
             [](const Hdf5Entry& a, const Hdf5Entry& b) { return a.path < b.path; });
@@ -411,11 +410,10 @@ StatusOr<Hdf5Entry> Hdf5File::Describe(const std::string& path) const {
 
 StatusOr<Hdf5Array> Hdf5File::ReadFloat(const std::string& path) const {
   LibraryCall call;
-  StatusOr<Hdf5Entry> entry = Describe(path);
-  if (!entry.ok()) return entry.status();
-  const std::string& key = entry->path;
-  if (entry->kind == Hdf5Kind::kString || entry->kind == Hdf5Kind::kOther) {
-    return KeyError(key, std::string("holds ") + Hdf5KindName(entry->kind) +
+  DFC_ASSIGN_OR_RETURN(auto entry, Describe(path));
+  const std::string& key = entry.path;
+  if (entry.kind == Hdf5Kind::kString || entry.kind == Hdf5Kind::kOther) {
+    return KeyError(key, std::string("holds ") + Hdf5KindName(entry.kind) +
                              " data, expected a numeric or boolean array");
   }
   Handle ds(H5Dopen2(id_, key.c_str(), H5P_DEFAULT), H5Dclose);
@@ -423,7 +421,7 @@ StatusOr<Hdf5Array> Hdf5File::ReadFloat(const std::string& path) const {
   if (!ds.ok() || !dtype.ok()) return KeyError(key, WithDetail("cannot open dataset"));
 
   Hdf5Array out;
-  out.shape = entry->shape;
+  out.shape = entry.shape;
   const std::int64_t n = Product(out.shape);
   out.values.resize(n);
   if (n == 0) return out;

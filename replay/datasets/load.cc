@@ -36,9 +36,8 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 StatusOr<Dataset> LoadDataset(const std::string& path, const std::string& env_name) {
   std::optional<tasks::TaskInfo> task;
   if (!env_name.empty()) {
-    auto found = tasks::FindTask(env_name);
-    if (!found.ok()) return found.status();
-    task = *found;
+    DFC_ASSIGN_OR_RETURN(auto found, tasks::FindTask(env_name));
+    task = found;
   }
   const tasks::TaskInfo* task_ptr = task ? &*task : nullptr;
   std::error_code ec;

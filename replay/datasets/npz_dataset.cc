@@ -39,16 +39,15 @@ std::string KeyList(const NpzReader& reader) {
 StatusOr<Column> ReadColumn(NpzReader& reader, const std::string& key, bool matrix,
                             const std::string& expected_shape) {
   const std::string context = KeyContext(reader.path(), key);
-  StatusOr<NpyArray> array = reader.Read(key);
-  if (!array.ok()) return array.status();
-  const std::vector<std::int64_t>& shape = array->shape;
+  DFC_ASSIGN_OR_RETURN(auto array, reader.Read(key));
+  const std::vector<std::int64_t>& shape = array.shape;
   const bool rank_ok = matrix ? shape.size() == 2 && shape[1] >= 1
                               : shape.size() == 1 || (shape.size() == 2 && shape[1] == 1);
   if (!rank_ok) {
     return Status::Error(context + ": shape " + ShapeString(shape) + ", expected " +
                          expected_shape);
   }
-  StatusOr<std::vector<float>> values = ToFloat32(*array, context);
+  StatusOr<std::vector<float>> values = ToFloat32(array, context);
   if (!values.ok()) return values.status();
   Column c;
   c.rows = shape[0];
@@ -123,15 +122,14 @@ constexpr char kEnvKey[] = "dfc_env";
 // The env a dfc-written file stores (OgbenchEpisodes::env), if any and if known.
 StatusOr<std::optional<tasks::TaskInfo>> TaskStoredInFile(NpzReader& reader) {
   if (!reader.Has(kEnvKey)) return std::optional<tasks::TaskInfo>();
-  StatusOr<NpyArray> a = reader.Read(kEnvKey);
-  if (!a.ok()) return a.status();
-  if (a->dtype != "|u1" || a->shape.size() != 1) {
+  DFC_ASSIGN_OR_RETURN(auto a, reader.Read(kEnvKey));
+  if (a.dtype != "|u1" || a.shape.size() != 1) {
     return Status::Error(KeyContext(reader.path(), kEnvKey) +
                          ": expected the env's name as a 1-d "
                          "uint8 array, found dtype " +
-                         a->dtype);
+                         a.dtype);
   }
-  const std::string name(a->data.begin(), a->data.end());
+  const std::string name(a.data.begin(), a.data.end());
   StatusOr<tasks::TaskInfo> task = tasks::FindTask(name);
   if (!task.ok()) {
     return task.status().WithContext(KeyContext(reader.path(), kEnvKey) + ": names env '" + name +
@@ -162,9 +160,8 @@ StatusOr<ResolvedTask> ResolveTask(NpzReader& reader, const tasks::TaskInfo* tas
     r.inferred_from = "the file name";
     return r;
   }
-  StatusOr<std::optional<tasks::TaskInfo>> stored = TaskStoredInFile(reader);
-  if (!stored.ok()) return stored.status();
-  r.info = std::move(stored).value();
+  DFC_ASSIGN_OR_RETURN(auto stored, TaskStoredInFile(reader));
+  r.info = std::move(stored);
   if (r.info) r.inferred_from = "the file's dfc_env";
   return r;
 }
@@ -189,10 +186,9 @@ Status CheckTaskDims(const std::string& path, const ResolvedTask& task, const Co
 Status ReadOptionalMatrix(NpzReader& reader, const std::string& key, std::int64_t rows,
                           std::optional<Column>& out) {
   if (!reader.Has(key)) return Status::Ok();
-  StatusOr<Column> c = ReadColumn(reader, key, true, "(N, " + key + "_dim)");
-  if (!c.ok()) return c.status();
-  DFC_RETURN_IF_ERROR(CheckRows(reader.path(), key, *c, rows));
-  out = std::move(c).value();
+  DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, true, "(N, " + key + "_dim)"));
+  DFC_RETURN_IF_ERROR(CheckRows(reader.path(), key, c, rows));
+  out = std::move(c);
   return Status::Ok();
 }
 
@@ -213,45 +209,42 @@ StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
                          "one of them (the file has: " +
                          KeyList(reader) + ")");
   }
-  StatusOr<Column> obs = ReadColumn(reader, "observations", true, "(N, obs_dim)");
-  if (!obs.ok()) return obs.status();
-  const std::int64_t n = obs->rows;
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadColumn(reader, "observations", true, "(N, obs_dim)"));
+  const std::int64_t n = obs.rows;
   StatusOr<Column> actions = ReadColumn(reader, "actions", true, "(N, action_dim)");
   if (!actions.ok()) return actions.status();
   DFC_RETURN_IF_ERROR(CheckRows(path, "actions", *actions, n));
   StatusOr<Column> rewards = ReadColumn(reader, "rewards", false, "(N,) or (N, 1)");
   if (!rewards.ok()) return rewards.status();
   DFC_RETURN_IF_ERROR(CheckRows(path, "rewards", *rewards, n));
-  StatusOr<Column> next = ReadColumn(reader, "next_observations", true, "(N, obs_dim)");
-  if (!next.ok()) return next.status();
-  DFC_RETURN_IF_ERROR(CheckRows(path, "next_observations", *next, n));
-  if (next->width != obs->width) {
+  DFC_ASSIGN_OR_RETURN(auto next, ReadColumn(reader, "next_observations", true, "(N, obs_dim)"));
+  DFC_RETURN_IF_ERROR(CheckRows(path, "next_observations", next, n));
+  if (next.width != obs.width) {
     return Status::Error(KeyContext(path, "next_observations") + ": has width " +
-                         std::to_string(next->width) + " but 'observations' has " +
-                         std::to_string(obs->width));
+                         std::to_string(next.width) + " but 'observations' has " +
+                         std::to_string(obs.width));
   }
-  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, *obs, *actions));
+  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, *actions));
 
   std::optional<Column> terminals, masks, qpos, qvel;
   for (const char* key : {"terminals", "masks"}) {
     if (!reader.Has(key)) continue;
-    StatusOr<Column> c = ReadColumn(reader, key, false, "(N,) or (N, 1)");
-    if (!c.ok()) return c.status();
-    DFC_RETURN_IF_ERROR(CheckRows(path, key, *c, n));
-    DFC_RETURN_IF_ERROR(CheckBinary(path, key, *c));
-    (std::string(key) == "terminals" ? terminals : masks) = std::move(c).value();
+    DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, false, "(N,) or (N, 1)"));
+    DFC_RETURN_IF_ERROR(CheckRows(path, key, c, n));
+    DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
+    (std::string(key) == "terminals" ? terminals : masks) = std::move(c);
   }
   DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
   DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
 
   Dataset d;
   d.format = "npz";
-  d.obs_dim = obs->width;
+  d.obs_dim = obs.width;
   d.action_dim = actions->width;
-  d.observations = std::move(obs->values);
+  d.observations = std::move(obs.values);
   d.actions = std::move(actions->values);
   d.rewards = std::move(rewards->values);
-  d.next_observations = std::move(next->values);
+  d.next_observations = std::move(next.values);
   if (terminals) {
     d.terminals = std::move(terminals->values);
   } else {
@@ -314,17 +307,15 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
                                     "both from qpos)"));
   }
 
-  StatusOr<Column> obs = ReadColumn(reader, "observations", true, "(N, obs_dim)");
-  if (!obs.ok()) return obs.status();
-  const std::int64_t n = obs->rows;
-  StatusOr<Column> actions = ReadColumn(reader, "actions", true, "(N, action_dim)");
-  if (!actions.ok()) return actions.status();
-  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", *actions, n));
-  StatusOr<Column> stored_terminals = ReadColumn(reader, "terminals", false, "(N,) or (N, 1)");
-  if (!stored_terminals.ok()) return stored_terminals.status();
-  DFC_RETURN_IF_ERROR(CheckRows(path, "terminals", *stored_terminals, n));
-  DFC_RETURN_IF_ERROR(CheckBinary(path, "terminals", *stored_terminals));
-  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, *obs, *actions));
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadColumn(reader, "observations", true, "(N, obs_dim)"));
+  const std::int64_t n = obs.rows;
+  DFC_ASSIGN_OR_RETURN(auto actions, ReadColumn(reader, "actions", true, "(N, action_dim)"));
+  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", actions, n));
+  DFC_ASSIGN_OR_RETURN(auto stored_terminals,
+                       ReadColumn(reader, "terminals", false, "(N,) or (N, 1)"));
+  DFC_RETURN_IF_ERROR(CheckRows(path, "terminals", stored_terminals, n));
+  DFC_RETURN_IF_ERROR(CheckBinary(path, "terminals", stored_terminals));
+  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, actions));
   std::optional<Column> qpos, qvel, rewards, masks;
   DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
   DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
@@ -339,14 +330,13 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
     }
   } else {
     for (const char* key : {"rewards", "masks"}) {
-      StatusOr<Column> c = ReadColumn(reader, key, false, "(N,) or (N, 1)");
-      if (!c.ok()) return c.status();
-      DFC_RETURN_IF_ERROR(CheckRows(path, key, *c, n));
-      if (std::string(key) == "masks") DFC_RETURN_IF_ERROR(CheckBinary(path, key, *c));
-      (std::string(key) == "rewards" ? rewards : masks) = std::move(c).value();
+      DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, false, "(N,) or (N, 1)"));
+      DFC_RETURN_IF_ERROR(CheckRows(path, key, c, n));
+      if (std::string(key) == "masks") DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
+      (std::string(key) == "rewards" ? rewards : masks) = std::move(c);
     }
   }
-  const std::vector<float>& stored = stored_terminals->values;
+  const std::vector<float>& stored = stored_terminals.values;
   if (n > 0 && stored[n - 1] == 0.0f) {
     return Status::Error(KeyContext(path, "terminals") + ": the last row (" +
                          std::to_string(n - 1) +
@@ -359,15 +349,15 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   // the trajectory's last transition exactly when that next row is the marked one.
   Dataset d;
   d.format = "ogbench_npz";
-  d.obs_dim = obs->width;
-  d.action_dim = actions->width;
+  d.obs_dim = obs.width;
+  d.action_dim = actions.width;
   d.qpos_dim = qpos ? qpos->width : 0;
   d.qvel_dim = qvel ? qvel->width : 0;
   for (std::int64_t i = 0; i < n; ++i) {
     if (stored[i] != 0.0f) continue;
-    AppendRow(*obs, i, d.observations);
-    AppendRow(*obs, i + 1, d.next_observations);
-    AppendRow(*actions, i, d.actions);
+    AppendRow(obs, i, d.observations);
+    AppendRow(obs, i + 1, d.next_observations);
+    AppendRow(actions, i, d.actions);
     d.terminals.push_back(stored[i + 1]);
     if (qpos) AppendRow(*qpos, i, d.qpos);
     if (qvel) AppendRow(*qvel, i, d.qvel);
@@ -387,13 +377,11 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
 }  // namespace
 
 StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo* task) {
-  StatusOr<NpzReader> reader = NpzReader::Open(path);
-  if (!reader.ok()) return reader.status();
-  StatusOr<ResolvedTask> resolved = ResolveTask(*reader, task);
-  if (!resolved.ok()) return resolved.status();
-  const bool generic = reader->Has("rewards") && reader->Has("next_observations");
+  DFC_ASSIGN_OR_RETURN(auto reader, NpzReader::Open(path));
+  DFC_ASSIGN_OR_RETURN(auto resolved, ResolveTask(reader, task));
+  const bool generic = reader.Has("rewards") && reader.Has("next_observations");
   StatusOr<Dataset> loaded =
-      generic ? LoadGeneric(*reader, *resolved) : LoadOgbench(*reader, *resolved);
+      generic ? LoadGeneric(reader, resolved) : LoadOgbench(reader, resolved);
   if (!loaded.ok()) return loaded.status();
   Dataset d = std::move(loaded).value();
   d.source = path;

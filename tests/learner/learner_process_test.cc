@@ -21,6 +21,7 @@
 #include "learner/policy_export.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc {
@@ -28,13 +29,7 @@ namespace {
 
 constexpr char kEnv[] = "pointmaze-tworoute-v0";
 
-int CsvRows(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  int rows = -1;  // the header
-  while (std::getline(in, line)) rows += !line.empty();
-  return rows;
-}
+using testing::CsvRows;
 
 TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   omp_set_num_threads(1);

@@ -17,15 +17,13 @@ using std::chrono::seconds;
 
 transport::EvalResult Result(std::uint32_t actor, std::uint64_t request, int episodes,
                              int successes, double ret, double ret_sq, double len) {
-  transport::EvalResult r;
-  r.actor_id = actor;
-  r.request_id = request;
-  r.episodes = episodes;
-  r.successes = successes;
-  r.return_sum = ret;
-  r.return_sq_sum = ret_sq;
-  r.length_sum = len;
-  return r;
+  return {.actor_id = actor,
+          .request_id = request,
+          .episodes = episodes,
+          .successes = successes,
+          .return_sum = ret,
+          .return_sq_sum = ret_sq,
+          .length_sum = len};
 }
 
 TEST(EvalAggregatorTest, CombinesEveryActorsEpisodesIntoOneRow) {

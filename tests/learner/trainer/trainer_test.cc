@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
-#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "common/checkpoint/checkpoint_io.h"
 #include "tests/learner/agents/agent_testing.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::learner {
@@ -47,20 +47,8 @@ class FakeSource final : public BatchSource {
   int calls_ = 0;
 };
 
-int CsvRows(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  int rows = -1;  // the header
-  while (std::getline(in, line)) rows += !line.empty();
-  return rows;
-}
-
-std::string Header(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
+using dfc::testing::CsvHeader;
+using dfc::testing::CsvRows;
 
 std::vector<std::int64_t> CheckpointSteps(const std::string& dir) {
   std::vector<std::int64_t> steps;
@@ -116,7 +104,7 @@ TEST(TrainerTest, OneBatchPerStepLogsAndCheckpointsOnSchedule) {
   EXPECT_EQ(after.back(), 25);
   // Rows at 10, 20 and the end (25); the role's column after steps_per_s.
   EXPECT_EQ(CsvRows(f.log->csv_path()), 3);
-  const std::string header = Header(f.log->csv_path());
+  const std::string header = CsvHeader(f.log->csv_path());
   EXPECT_NE(header.find("steps_per_s,role_column"), std::string::npos) << header;
   // Checkpoints at 10, 20 and the final one at 25.
   EXPECT_EQ(CheckpointSteps(f.dir.path()), (std::vector<std::int64_t>{10, 20, 25}));

@@ -4,13 +4,16 @@
 # config schema, no transport.
 dfc_add_library(dfc_agents
   SOURCES
+    critic_ensemble.cc
     dc.cc
     dfc.cc
     fc.cc
     flow_actor.cc
+    flow_critic.cc
     flow_ode.cc
     fql.cc
     losses.cc
+    main_critic.cc
     make_agent.cc
   DEPS
     dfc_common

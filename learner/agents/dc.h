@@ -21,31 +21,28 @@
 // Not thread-safe; TrainStep allocates nothing.
 #pragma once
 
+#include <tuple>
 #include <vector>
 
 #include "common/nn/adam.h"
 #include "common/nn/mlp.h"
+#include "learner/agents/actor_critic_agent.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/flow_actor.h"
+#include "learner/agents/main_critic.h"
 #include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
 template <typename T>
-class DcAgent {
+class DcAgent : public ActorCriticAgent<T, DcAgent<T>> {
  public:
   explicit DcAgent(const AgentOptions& options);
 
-  const AgentOptions& options() const { return o_; }
   const char* name() const { return "dc"; }
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
-  void Act(const T* obs, int rows, T* actions);
-  std::vector<StateTensorT<T>> State();
-  std::vector<std::pair<std::string, std::int64_t*>> Counters();
-  Rng& rng() { return rng_; }
-  double MacsPerStep() const;
-  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
-  void AppendTrace(TraceParts<T>& out);
+  // The main critic's M sorted samples; the value is their mean.
+  ReturnDistribution Inspect(const T* obs, const T* action);
 
   // The phases of TrainStep, public for the finite-difference tests and benchmarks. Each computes
   // its loss and leaves the gradients in its networks' grad buffers without updating anything.
@@ -54,33 +51,25 @@ class DcAgent {
   void BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics);
   double MainCriticGradients(const BatchView<T>& batch, double* main_mean);
   double ActorGradients(const BatchView<T>& batch, StepMetrics& metrics);
-  nn::Mlp<T>& main_critic() { return main_; }
-  nn::Mlp<T>& main_target() { return main_target_; }
-  FlowActor<T>& actor() { return actor_; }
+  nn::Mlp<T>& main_critic() { return main_.net(); }
+  nn::Mlp<T>& main_target() { return main_.target(); }
   // The Bellman samples of the last BellmanSamples, B x M.
-  const T* bellman_samples() const { return z_tilde_.data(); }
+  const T* bellman_samples() const { return main_.bellman_samples(); }
 
   // M samples (noise: fresh xi) or the M quantiles of the online main critic at one (s, a),
   // ascending.
   void ReturnSamples(const T* obs, const T* action, T* main_sorted);
 
  private:
-  void MainCriticInput(const T* obs, const T* actions, const T* xi, int batch, T* input) const;
+  using Base = ActorCriticAgent<T, DcAgent<T>>;
+  friend Base;
+  using Base::actor_;
+  using Base::o_;
+  using Base::rng_;
+  auto Critics() { return std::tie(main_); }
+  auto Critics() const { return std::tie(main_); }
 
-  AgentOptions o_;
-  int M_;
-  long BM_;
-  int main_rows_;  // rows of one batch's critic forward: B (head) or B * M (noise)
-  Rng rng_;
-  nn::Mlp<T> main_;         // Z(s, a, xi) -> 1, or Z(s, a) -> M
-  nn::Mlp<T> main_target_;  // its EMA
-  nn::Adam<T> main_adam_;
-  nn::MlpWorkspace<T> main_ws_;
-  nn::InferenceWorkspace<T> target_ws_;
-  FlowActor<T> actor_;
-  AlignedBuffer<T> next_action_, xi_tilde_, target_input_, z_next_, z_tilde_;
-  AlignedBuffer<T> xi_, main_input_, main_grad_, pi_input_, dq_dinput_, dq_da_, q_grad_;
-  AlignedBuffer<int> order_;
+  MainCritic<T> main_;  // with its EMA target, which its Bellman samples come from
 };
 
 extern template class DcAgent<float>;

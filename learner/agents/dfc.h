@@ -20,31 +20,29 @@
 // Not thread-safe; TrainStep allocates nothing.
 #pragma once
 
+#include <tuple>
 #include <vector>
 
 #include "common/nn/adam.h"
 #include "common/nn/mlp.h"
+#include "learner/agents/actor_critic_agent.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/flow_actor.h"
+#include "learner/agents/flow_critic.h"
+#include "learner/agents/main_critic.h"
 #include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
 template <typename T>
-class DfcAgent {
+class DfcAgent : public ActorCriticAgent<T, DfcAgent<T>> {
  public:
   explicit DfcAgent(const AgentOptions& options);
 
-  const AgentOptions& options() const { return o_; }
   const char* name() const { return "dfc"; }
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
-  void Act(const T* obs, int rows, T* actions);
-  std::vector<StateTensorT<T>> State();
-  std::vector<std::pair<std::string, std::int64_t*>> Counters();
-  Rng& rng() { return rng_; }
-  double MacsPerStep() const;
-  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
-  void AppendTrace(TraceParts<T>& out);
+  // The main critic's M sorted samples and the flow critic's; the value is the main critic's mean.
+  ReturnDistribution Inspect(const T* obs, const T* action);
 
   // The phases of TrainStep, public for the finite-difference tests and benchmarks. Each computes
   // its loss and leaves the gradients in its networks' grad buffers without updating anything.
@@ -54,34 +52,24 @@ class DfcAgent {
   double FlowCriticGradients(const BatchView<T>& batch);
   double MainCriticGradients(const BatchView<T>& batch, double* main_mean);
   double ActorGradients(const BatchView<T>& batch, StepMetrics& metrics);
-  nn::Mlp<T>& flow_critic() { return flow_; }
-  nn::Mlp<T>& main_critic() { return main_; }
-  FlowActor<T>& actor() { return actor_; }
+  nn::Mlp<T>& flow_critic() { return flow_.net(); }
+  nn::Mlp<T>& main_critic() { return main_.net(); }
 
   // The return distribution at (s, a) for one state-action pair: M sorted samples of the main
   // critic and M samples of the flow critic (its K-step ODE, online network), ascending.
   void ReturnSamples(const T* obs, const T* action, T* main_sorted, T* flow_sorted);
 
  private:
-  void MainCriticInput(const T* obs, const T* actions, const T* xi, T* input) const;
+  using Base = ActorCriticAgent<T, DfcAgent<T>>;
+  friend Base;
+  using Base::actor_;
+  using Base::o_;
+  using Base::rng_;
+  auto Critics() { return std::tie(flow_, main_); }
+  auto Critics() const { return std::tie(flow_, main_); }
 
-  AgentOptions o_;
-  int M_;
-  long BM_;
-  Rng rng_;
-  nn::Mlp<T> flow_;         // v(s, a, z, tau) -> 1
-  nn::Mlp<T> flow_target_;  // its EMA
-  nn::Mlp<T> main_;         // Z(s, a, xi) -> 1, or Z(s, a) -> M
-  nn::Adam<T> flow_adam_;
-  nn::Adam<T> main_adam_;
-  nn::MlpWorkspace<T> flow_ws_;
-  nn::MlpWorkspace<T> main_ws_;
-  nn::InferenceWorkspace<T> ode_ws_;
-  FlowActor<T> actor_;
-  AlignedBuffer<T> next_action_, ode_input_, xi_tilde_, z_, velocity_, z_tilde_;
-  AlignedBuffer<T> fm_input_, fm_target_, fm_grad_;
-  AlignedBuffer<T> xi_, main_input_, main_grad_, pi_input_, dq_dinput_, dq_da_, q_grad_;
-  AlignedBuffer<int> order_;
+  FlowCritic<T> flow_;  // v(s, a, z, tau) -> 1 and its EMA: the Bellman samples
+  MainCritic<T> main_;  // Z(s, a, xi) -> 1, or Z(s, a) -> M: the actor's value
 };
 
 extern template class DfcAgent<float>;

@@ -24,31 +24,28 @@
 // Not thread-safe; TrainStep allocates nothing.
 #pragma once
 
+#include <tuple>
 #include <vector>
 
 #include "common/nn/adam.h"
 #include "common/nn/mlp.h"
+#include "learner/agents/actor_critic_agent.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/flow_actor.h"
+#include "learner/agents/flow_critic.h"
 #include "learner/agents/trace_parts.h"
 
 namespace dfc::learner {
 
 template <typename T>
-class FcAgent {
+class FcAgent : public ActorCriticAgent<T, FcAgent<T>> {
  public:
   explicit FcAgent(const AgentOptions& options);
 
-  const AgentOptions& options() const { return o_; }
   const char* name() const { return "fc"; }
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
-  void Act(const T* obs, int rows, T* actions);
-  std::vector<StateTensorT<T>> State();
-  std::vector<std::pair<std::string, std::int64_t*>> Counters();
-  Rng& rng() { return rng_; }
-  double MacsPerStep() const;
-  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
-  void AppendTrace(TraceParts<T>& out);
+  // The flow critic's M sorted samples; the value is their mean (FC has no main critic).
+  ReturnDistribution Inspect(const T* obs, const T* action);
 
   // The phases of TrainStep, public for the finite-difference tests and benchmarks. Each computes
   // its loss and leaves the gradients in its networks' grad buffers without updating anything.
@@ -57,30 +54,23 @@ class FcAgent {
   void BellmanSamples(const BatchView<T>& batch, StepMetrics& metrics);
   double FlowCriticGradients(const BatchView<T>& batch);
   double ActorGradients(const BatchView<T>& batch, StepMetrics& metrics);
-  nn::Mlp<T>& flow_critic() { return flow_; }
-  FlowActor<T>& actor() { return actor_; }
+  nn::Mlp<T>& flow_critic() { return flow_.net(); }
 
   // M samples of the online flow critic's K-step ODE at one (s, a), ascending.
   void ReturnSamples(const T* obs, const T* action, T* flow_sorted);
 
  private:
-  AgentOptions o_;
-  int M_;
-  long BM_;
-  Rng rng_;
-  nn::Mlp<T> flow_;         // v(s, a, z, tau) -> 1
-  nn::Mlp<T> flow_target_;  // its EMA
-  nn::Adam<T> flow_adam_;
-  nn::MlpWorkspace<T> flow_ws_;
-  nn::InferenceWorkspace<T> ode_ws_;
-  // The actor's differentiable ODE: step k's input rows [s | a_pi | x_k | t_k] and its forward
-  // caches stay alive until the backward pass reaches step k.
-  std::vector<AlignedBuffer<T>> pi_inputs_;
-  std::vector<nn::MlpWorkspace<T>> pi_ws_;
-  FlowActor<T> actor_;
-  AlignedBuffer<T> next_action_, ode_input_, xi_tilde_, z_, velocity_, z_tilde_;
-  AlignedBuffer<T> fm_input_, fm_target_, fm_grad_;
-  AlignedBuffer<T> x_, adjoint_, dv_dinput_, dq_da_;
+  using Base = ActorCriticAgent<T, FcAgent<T>>;
+  friend Base;
+  using Base::actor_;
+  using Base::o_;
+  using Base::rng_;
+  auto Critics() { return std::tie(flow_); }
+  auto Critics() const { return std::tie(flow_); }
+
+  // With the actor's differentiable ODE: step k's input rows [s | a_pi | x_k | t_k] and its
+  // forward caches stay alive until the backward pass reaches step k.
+  FlowCritic<T> flow_;
 };
 
 extern template class FcAgent<float>;

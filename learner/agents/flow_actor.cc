@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "learner/agents/flow_ode.h"
-#include "learner/agents/state.h"
 #include "learner/agents/losses.h"
+#include "learner/agents/state.h"
 
 namespace dfc::learner {
 namespace {

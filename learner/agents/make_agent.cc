@@ -1,6 +1,5 @@
 // MakeAgent: the float agents behind the trainer's Agent interface.
 #include <memory>
-#include <type_traits>
 
 #include "learner/agents/agent.h"
 #include "learner/agents/dc.h"
@@ -28,30 +27,7 @@ class AgentFor : public Agent {
   double MacsPerStep() const override { return impl_.MacsPerStep(); }
   const AgentOptions& options() const override { return impl_.options(); }
   ReturnDistribution Inspect(const float* obs, const float* action) override {
-    ReturnDistribution d;
-    if constexpr (std::is_same_v<Impl, FqlAgent<float>>) {
-      float q = 0;
-      impl_.QValues(obs, action, 1, &q);
-      d.main_mean = q;
-    } else if constexpr (std::is_same_v<Impl, FcAgent<float>>) {
-      // FC has no main critic: its actor maximises the mean of the flow samples.
-      const int m = impl_.options().num_return_samples;
-      d.flow.resize(m);
-      impl_.ReturnSamples(obs, action, d.flow.data());
-      for (float z : d.flow) d.main_mean += z / m;
-    } else if constexpr (std::is_same_v<Impl, DcAgent<float>>) {
-      const int m = impl_.options().num_return_samples;
-      d.main.resize(m);
-      impl_.ReturnSamples(obs, action, d.main.data());
-      for (float z : d.main) d.main_mean += z / m;
-    } else {
-      const int m = impl_.options().num_return_samples;
-      d.main.resize(m);
-      d.flow.resize(m);
-      impl_.ReturnSamples(obs, action, d.main.data(), d.flow.data());
-      for (float z : d.main) d.main_mean += z / m;
-    }
-    return d;
+    return impl_.Inspect(obs, action);
   }
   Impl& impl() { return impl_; }
 

@@ -1,0 +1,90 @@
+// ActorCriticAgent: what every agent is made of besides its critics — FQL's FlowActor, the
+// agent's random stream, its options and the next-action buffer of its Bellman targets — and
+// the parts of the agent interface that only go through its parts: Act, State, Counters,
+// AppendTrace and MacsPerStep. An agent derives from it (CRTP) and lists its critics:
+//
+//   DFC = FlowActor + FlowCritic + MainCritic      FC  = FlowActor + FlowCritic
+//   DC  = FlowActor + MainCritic (with target)     FQL = FlowActor + CriticEnsemble
+//
+//   class DfcAgent : public ActorCriticAgent<T, DfcAgent<T>> {
+//     auto Critics() { return std::tie(flow_, main_); }              // and a const overload
+//   };
+//
+// A critic part has AppendState, AppendCounters, AppendTrace and MacsPerStep. State, counters
+// and trace list the critics first, then the actor, in Critics() order (checkpoint names do not
+// depend on it). Thread-safety: none, as the agents.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "common/aligned_buffer.h"
+#include "common/rng.h"
+#include "learner/agents/agent.h"
+#include "learner/agents/flow_actor.h"
+#include "learner/agents/trace_parts.h"
+
+namespace dfc::learner {
+
+template <typename T, typename Derived>
+class ActorCriticAgent {
+ public:
+  explicit ActorCriticAgent(const AgentOptions& o)
+      : o_(o),
+        rng_(o.seed),
+        actor_(o, o.seed),
+        next_action_(static_cast<std::size_t>(o.batch_size) * o.action_dim) {}
+
+  const AgentOptions& options() const { return o_; }
+  Rng& rng() { return rng_; }
+  FlowActor<T>& actor() { return actor_; }
+  // clip(mu(s, eps)) with fresh eps for rows <= the batch size.
+  void Act(const T* obs, int rows, T* actions) { actor_.Act(obs, rows, actions, rng_); }
+
+  std::vector<StateTensorT<T>> State() {
+    std::vector<StateTensorT<T>> out;
+    std::apply([&](auto&... c) { (c.AppendState(out), ...); }, self().Critics());
+    actor_.AppendState(out);
+    return out;
+  }
+  std::vector<std::pair<std::string, std::int64_t*>> Counters() {
+    std::vector<std::pair<std::string, std::int64_t*>> out;
+    std::apply([&](auto&... c) { (c.AppendCounters(out), ...); }, self().Critics());
+    actor_.AppendCounters(out);
+    return out;
+  }
+  // Its networks and the last TrainStep's draws, for a step trace (learner/step_trace.h).
+  void AppendTrace(TraceParts<T>& out) {
+    std::apply([&](auto&... c) { (c.AppendTrace(out), ...); }, self().Critics());
+    actor_.AppendTrace(out);
+  }
+  // Multiply-adds of one step: the next actions (B one-step rows), the critics' phases, the
+  // actor's networks.
+  double MacsPerStep() const {
+    double macs = o_.batch_size * actor_.OneStepMacsPerRow();
+    std::apply([&](const auto&... c) { ((macs += c.MacsPerStep()), ...); },
+               static_cast<const Derived&>(*this).Critics());
+    return macs + actor_.MacsPerStep();
+  }
+
+ protected:
+  // a' = clip(mu(s', eps')) for the batch's next observations: one per transition, shared by
+  // its M Bellman samples. `rng` is the agent's stream unless the agent splits it.
+  const T* NextActions(const BatchView<T>& batch, Rng& rng) {
+    actor_.Act(batch.next_observations, o_.batch_size, next_action_.data(), rng);
+    return next_action_.data();
+  }
+
+  AgentOptions o_;
+  Rng rng_;
+  FlowActor<T> actor_;
+
+ private:
+  Derived& self() { return static_cast<Derived&>(*this); }
+  AlignedBuffer<T> next_action_;
+};
+
+}  // namespace dfc::learner

@@ -1,0 +1,154 @@
+#include "learner/agents/critic_ensemble.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/nn/polyak.h"
+#include "learner/agents/losses.h"
+#include "learner/agents/rows.h"
+#include "learner/agents/state.h"
+
+namespace dfc::learner {
+namespace {
+
+nn::MlpSpec CriticSpec(const AgentOptions& o) {
+  return {.input_dim = o.obs_dim + o.action_dim,
+          .hidden = o.hidden,
+          .output_dim = 1,
+          .layer_norm = o.critic_layer_norm};
+}
+
+}  // namespace
+
+template <typename T>
+CriticEnsemble<T>::CriticEnsemble(const AgentOptions& o) : o_(o) {
+  DFC_CHECK(o.num_critics >= 1) << "FQL needs at least one critic";
+  for (int k = 0; k < o.num_critics; ++k) {
+    critics_.emplace_back(CriticSpec(o), o.seed + 11 + k);
+    targets_.emplace_back(CriticSpec(o), o.seed + 11 + k);  // same seed: an exact copy
+    adams_.emplace_back(critics_.back().params().size(),
+                        nn::AdamOptions{.learning_rate = o.critic_lr});
+    ws_.push_back(critics_.back().MakeWorkspace(o.batch_size));
+  }
+  infer_ws_ = critics_[0].MakeInferenceWorkspace(o.batch_size);
+  const std::size_t b = o.batch_size, s = o.obs_dim, a = o.action_dim;
+  sa_ = AlignedBuffer<T>(b * (s + a));
+  next_sa_ = AlignedBuffer<T>(b * (s + a));
+  q_target_ = AlignedBuffer<T>(b);
+  y_ = AlignedBuffer<T>(b);
+  q_grad_ = AlignedBuffer<T>(b);
+  pi_sa_ = AlignedBuffer<T>(b * (s + a));
+  dq_dinput_ = AlignedBuffer<T>(b * (s + a));
+  dq_da_ = AlignedBuffer<T>(b * a);
+  q_pi_ = AlignedBuffer<T>(b);
+  ones_ = AlignedBuffer<T>(b);
+}
+
+template <typename T>
+double CriticEnsemble<T>::QTermGradient(const T* obs, const T* a_pi, T* q_scale) {
+  const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim, K = o_.num_critics;
+  PutCondition(obs, a_pi, B, 1, s, a, s + a, pi_sa_.data());
+  std::fill_n(dq_da_.data(), static_cast<long>(B) * a, T(0.0));
+  std::fill_n(q_pi_.data(), B, T(0.0));
+  double q_pi_mean = 0, q_abs_mean = 0;
+  for (int k = 0; k < K; ++k) {
+    const T* q = critics_[k].Forward(pi_sa_.data(), B, ws_[k]);
+    for (int i = 0; i < B; ++i) {
+      q_pi_mean += q[i] / (B * K);
+      q_pi_[i] += q[i] / static_cast<T>(K);  // the ensemble mean Q(s_i, a_pi)
+    }
+    // d(-mean_b mean_k Q)/dQ_k = -1 / (B K).
+    std::fill_n(ones_.data(), B, T(-1.0) / static_cast<T>(B * K));
+    critics_[k].Backward(ones_.data(), ws_[k], dq_dinput_.data(), nn::GradMode::kInputOnly);
+    SumActionColumns(dq_dinput_.data(), B, 1, s + a, s, a, dq_da_.data());
+  }
+  // FQL's lam = stop_grad(1 / mean_b |Q_b|), Q_b the ensemble mean the actor maximises.
+  for (int i = 0; i < B; ++i) q_abs_mean += std::abs(q_pi_[i]) / B;
+  *q_scale = o_.normalize_q_loss ? static_cast<T>(1.0 / std::max(q_abs_mean, 1e-6)) : T(1.0);
+  if (*q_scale != T(1.0)) {
+    for (long i = 0; i < static_cast<long>(B) * a; ++i) dq_da_[i] *= *q_scale;
+  }
+  return q_pi_mean;
+}
+
+template <typename T>
+double CriticEnsemble<T>::Gradients(const BatchView<T>& batch, const T* next_action,
+                                    double* q_mean) {
+  const int B = o_.batch_size, s = o_.obs_dim, a = o_.action_dim, K = o_.num_critics;
+  // Critic target: y = r + gamma * mask * agg_k Qtarget_k(s', a').
+  PutCondition(batch.next_observations, next_action, B, 1, s, a, s + a, next_sa_.data());
+  for (int i = 0; i < B; ++i) y_[i] = o_.q_agg_min ? INFINITY : T(0.0);
+  for (auto& target : targets_) {
+    target.Infer(next_sa_.data(), B, q_target_.data(), infer_ws_);
+    for (int i = 0; i < B; ++i) {
+      y_[i] = o_.q_agg_min ? std::min(y_[i], q_target_[i]) : y_[i] + q_target_[i] / K;
+    }
+  }
+  const T gamma = static_cast<T>(o_.discount);
+  for (int i = 0; i < B; ++i) y_[i] = batch.rewards[i] + gamma * batch.masks[i] * y_[i];
+  // Critic loss: the mean of the members' MSEs.
+  PutCondition(batch.observations, batch.actions, B, 1, s, a, s + a, sa_.data());
+  double loss = 0;
+  *q_mean = 0;
+  for (int k = 0; k < K; ++k) {
+    const T* q = critics_[k].Forward(sa_.data(), B, ws_[k]);
+    loss += MseLoss(q, y_.data(), B, q_grad_.data()) / K;
+    for (int i = 0; i < B; ++i) {
+      *q_mean += q[i] / (B * K);
+      q_grad_[i] /= static_cast<T>(K);
+    }
+    critics_[k].ZeroGrad();
+    critics_[k].Backward(q_grad_.data(), ws_[k], nullptr);
+  }
+  return loss;
+}
+
+template <typename T>
+void CriticEnsemble<T>::Update() {
+  for (int k = 0; k < o_.num_critics; ++k) {
+    adams_[k].Step(critics_[k].params(), critics_[k].grads());
+    nn::PolyakUpdate<T>(critics_[k].params(), targets_[k].params(), static_cast<T>(o_.target_tau));
+  }
+}
+
+template <typename T>
+void CriticEnsemble<T>::QValues(const T* obs, const T* actions, int rows, T* q) {
+  PutCondition(obs, actions, rows, 1, o_.obs_dim, o_.action_dim, o_.obs_dim + o_.action_dim,
+               sa_.data());
+  std::fill_n(q, rows, T(0.0));
+  for (auto& critic : critics_) {
+    critic.Infer(sa_.data(), rows, q_target_.data(), infer_ws_);
+    for (int i = 0; i < rows; ++i) q[i] += q_target_[i] / o_.num_critics;
+  }
+}
+
+template <typename T>
+void CriticEnsemble<T>::AppendState(std::vector<StateTensorT<T>>& out) {
+  for (int k = 0; k < o_.num_critics; ++k) {
+    AppendNetworkState(out, "critic" + std::to_string(k), critics_[k], adams_[k], &targets_[k]);
+  }
+}
+
+template <typename T>
+void CriticEnsemble<T>::AppendCounters(std::vector<std::pair<std::string, std::int64_t*>>& out) {
+  for (int k = 0; k < o_.num_critics; ++k) {
+    out.emplace_back("critic" + std::to_string(k) + "/adam_step", adams_[k].mutable_step());
+  }
+}
+
+template <typename T>
+void CriticEnsemble<T>::AppendTrace(TraceParts<T>& out) {
+  for (int k = 0; k < o_.num_critics; ++k) {
+    out.nets.push_back({"critic" + std::to_string(k), &critics_[k], &adams_[k], &targets_[k]});
+  }
+}
+
+template <typename T>
+double CriticEnsemble<T>::MacsPerStep() const {
+  return o_.batch_size * critics_[0].MacsPerRow() * o_.num_critics * (1 + 3 + 2);
+}
+
+template class CriticEnsemble<float>;
+template class CriticEnsemble<double>;
+
+}  // namespace dfc::learner

@@ -1,0 +1,64 @@
+// CriticEnsemble: FQL's critics — num_critics scalar Q(s, a) networks (critic MLPs), each with
+// its EMA target and Adam (critic_lr), and the buffers of their phases:
+//
+//   QTermGradient(s, a_pi)   the actor's value: the ensemble mean Q(s, a_pi), averaged over the
+//                            batch, through the frozen (pre-update) critics; dq_da() gets
+//                            dLoss/da_pi of -lam Q (lam = FQL's normalisation, else 1). It reads
+//                            parameters only, so it may come before Gradients
+//   Gradients(batch, a')     y = r + gamma * mask * agg_k Qtarget_k(s', a') (agg: min or mean),
+//                            the mean of the members' MSEs; gradients left in the critics
+//   Update()                 each member's Adam step, then its EMA (target_tau)
+//
+// Owns every buffer for the batch size: no phase allocates. Thread-safety: none (FQL runs the
+// two phases on one thread, beside the actor's work on another).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
+#include "learner/agents/agent.h"
+#include "learner/agents/trace_parts.h"
+
+namespace dfc::learner {
+
+template <typename T>
+class CriticEnsemble {
+ public:
+  explicit CriticEnsemble(const AgentOptions& options);
+
+  // Returns mean_b Q(s_b, a_pi_b); *q_scale gets lam.
+  double QTermGradient(const T* obs, const T* a_pi, T* q_scale);
+  const T* dq_da() const { return dq_da_.data(); }
+  // Returns the critic loss; *q_mean: the members' mean Q(s, a) on the batch.
+  double Gradients(const BatchView<T>& batch, const T* next_action, double* q_mean);
+  void Update();
+
+  // The ensemble mean Q(s, a) for `rows` pairs (rows <= the batch size).
+  void QValues(const T* obs, const T* actions, int rows, T* q);
+
+  nn::Mlp<T>& critic(int k) { return critics_[k]; }
+  void AppendState(std::vector<StateTensorT<T>>& out);
+  void AppendCounters(std::vector<std::pair<std::string, std::int64_t*>>& out);
+  void AppendTrace(TraceParts<T>& out);
+  // Per member and batch row: the target forward, forward + backward (3x), the actor's Q term
+  // (forward + input-only backward, 2x).
+  double MacsPerStep() const;
+
+ private:
+  AgentOptions o_;
+  std::vector<nn::Mlp<T>> critics_;
+  std::vector<nn::Mlp<T>> targets_;
+  std::vector<nn::Adam<T>> adams_;
+  std::vector<nn::MlpWorkspace<T>> ws_;
+  nn::InferenceWorkspace<T> infer_ws_;
+  AlignedBuffer<T> sa_, next_sa_, q_target_, y_, q_grad_, pi_sa_, dq_dinput_, dq_da_, q_pi_, ones_;
+};
+
+extern template class CriticEnsemble<float>;
+extern template class CriticEnsemble<double>;
+
+}  // namespace dfc::learner

@@ -7,7 +7,11 @@
 //   DC  = FlowActor + MainCritic (with target)     FQL = FlowActor + CriticEnsemble
 //
 //   class DfcAgent : public ActorCriticAgent<T, DfcAgent<T>> {
-//     auto Critics() { return std::tie(flow_, main_); }              // and a const overload
+//     ...
+//    private:
+//     DFC_AGENT_PARTS(DfcAgent, flow_, main_)   // Critics(), and the base's members by name
+//     FlowCritic<T> flow_;
+//     MainCritic<T> main_;
 //   };
 //
 // A critic part has AppendState, AppendCounters, AppendTrace and MacsPerStep. State, counters
@@ -86,5 +90,30 @@ class ActorCriticAgent {
   Derived& self() { return static_cast<Derived&>(*this); }
   AlignedBuffer<T> next_action_;
 };
+
+// Inside an agent's class body: its base as Base, the base's members by their names, and the
+// Critics() tuple of the listed parts.
+#define DFC_AGENT_PARTS(Agent, ...)                \
+  using Base = ActorCriticAgent<T, Agent<T>>;      \
+  friend Base;                                     \
+  using Base::actor_;                              \
+  using Base::o_;                                  \
+  using Base::rng_;                                \
+  auto Critics() { return std::tie(__VA_ARGS__); } \
+  auto Critics() const { return std::tie(__VA_ARGS__); }
+
+// What Inspect returns: the main critic's and the flow critic's sorted samples (either may be
+// empty) and the value the actor maximises, the mean of the main samples (of the flow samples
+// when there is no main critic).
+template <typename T>
+ReturnDistribution MakeDistribution(const std::vector<T>& main, const std::vector<T>& flow) {
+  ReturnDistribution d;
+  d.main.assign(main.begin(), main.end());
+  d.flow.assign(flow.begin(), flow.end());
+  const std::vector<float>& value = d.main.empty() ? d.flow : d.main;
+  const int m = static_cast<int>(value.size());
+  for (float z : value) d.main_mean += z / m;
+  return d;
+}
 
 }  // namespace dfc::learner

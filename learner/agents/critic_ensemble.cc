@@ -9,23 +9,13 @@
 #include "learner/agents/state.h"
 
 namespace dfc::learner {
-namespace {
-
-nn::MlpSpec CriticSpec(const AgentOptions& o) {
-  return {.input_dim = o.obs_dim + o.action_dim,
-          .hidden = o.hidden,
-          .output_dim = 1,
-          .layer_norm = o.critic_layer_norm};
-}
-
-}  // namespace
 
 template <typename T>
 CriticEnsemble<T>::CriticEnsemble(const AgentOptions& o) : o_(o) {
   DFC_CHECK(o.num_critics >= 1) << "FQL needs at least one critic";
   for (int k = 0; k < o.num_critics; ++k) {
-    critics_.emplace_back(CriticSpec(o), o.seed + 11 + k);
-    targets_.emplace_back(CriticSpec(o), o.seed + 11 + k);  // same seed: an exact copy
+    critics_.emplace_back(CriticMlpSpec(o, 0, 1), o.seed + 11 + k);
+    targets_.emplace_back(CriticMlpSpec(o, 0, 1), o.seed + 11 + k);  // same seed: an exact copy
     adams_.emplace_back(critics_.back().params().size(),
                         nn::AdamOptions{.learning_rate = o.critic_lr});
     ws_.push_back(critics_.back().MakeWorkspace(o.batch_size));

@@ -53,13 +53,9 @@ void DcAgent<T>::ReturnSamples(const T* obs, const T* action, T* main_sorted) {
 
 template <typename T>
 ReturnDistribution DcAgent<T>::Inspect(const T* obs, const T* action) {
-  const int m = o_.num_return_samples;
-  std::vector<T> main(m);
+  std::vector<T> main(o_.num_return_samples);
   ReturnSamples(obs, action, main.data());
-  ReturnDistribution d;
-  d.main.assign(main.begin(), main.end());
-  for (float z : d.main) d.main_mean += z / m;
-  return d;
+  return MakeDistribution<T>(main, {});
 }
 
 template class DcAgent<float>;

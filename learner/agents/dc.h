@@ -61,13 +61,7 @@ class DcAgent : public ActorCriticAgent<T, DcAgent<T>> {
   void ReturnSamples(const T* obs, const T* action, T* main_sorted);
 
  private:
-  using Base = ActorCriticAgent<T, DcAgent<T>>;
-  friend Base;
-  using Base::actor_;
-  using Base::o_;
-  using Base::rng_;
-  auto Critics() { return std::tie(main_); }
-  auto Critics() const { return std::tie(main_); }
+  DFC_AGENT_PARTS(DcAgent, main_)
 
   MainCritic<T> main_;  // with its EMA target, which its Bellman samples come from
 };

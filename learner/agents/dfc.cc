@@ -67,11 +67,7 @@ ReturnDistribution DfcAgent<T>::Inspect(const T* obs, const T* action) {
   const int m = o_.num_return_samples;
   std::vector<T> main(m), flow(m);
   ReturnSamples(obs, action, main.data(), flow.data());
-  ReturnDistribution d;
-  d.main.assign(main.begin(), main.end());
-  d.flow.assign(flow.begin(), flow.end());
-  for (float z : d.main) d.main_mean += z / m;
-  return d;
+  return MakeDistribution(main, flow);
 }
 
 template class DfcAgent<float>;

@@ -60,13 +60,7 @@ class DfcAgent : public ActorCriticAgent<T, DfcAgent<T>> {
   void ReturnSamples(const T* obs, const T* action, T* main_sorted, T* flow_sorted);
 
  private:
-  using Base = ActorCriticAgent<T, DfcAgent<T>>;
-  friend Base;
-  using Base::actor_;
-  using Base::o_;
-  using Base::rng_;
-  auto Critics() { return std::tie(flow_, main_); }
-  auto Critics() const { return std::tie(flow_, main_); }
+  DFC_AGENT_PARTS(DfcAgent, flow_, main_)
 
   FlowCritic<T> flow_;  // v(s, a, z, tau) -> 1 and its EMA: the Bellman samples
   MainCritic<T> main_;  // Z(s, a, xi) -> 1, or Z(s, a) -> M: the actor's value

@@ -52,13 +52,9 @@ void FcAgent<T>::ReturnSamples(const T* obs, const T* action, T* flow_sorted) {
 
 template <typename T>
 ReturnDistribution FcAgent<T>::Inspect(const T* obs, const T* action) {
-  const int m = o_.num_return_samples;
-  std::vector<T> flow(m);
+  std::vector<T> flow(o_.num_return_samples);
   ReturnSamples(obs, action, flow.data());
-  ReturnDistribution d;
-  d.flow.assign(flow.begin(), flow.end());
-  for (float z : d.flow) d.main_mean += z / m;  // FC's actor maximises the flow samples' mean
-  return d;
+  return MakeDistribution<T>({}, flow);  // FC's actor maximises the flow samples' mean
 }
 
 template class FcAgent<float>;

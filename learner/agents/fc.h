@@ -60,13 +60,7 @@ class FcAgent : public ActorCriticAgent<T, FcAgent<T>> {
   void ReturnSamples(const T* obs, const T* action, T* flow_sorted);
 
  private:
-  using Base = ActorCriticAgent<T, FcAgent<T>>;
-  friend Base;
-  using Base::actor_;
-  using Base::o_;
-  using Base::rng_;
-  auto Critics() { return std::tie(flow_); }
-  auto Critics() const { return std::tie(flow_); }
+  DFC_AGENT_PARTS(FcAgent, flow_)
 
   // With the actor's differentiable ODE: step k's input rows [s | a_pi | x_k | t_k] and its
   // forward caches stay alive until the backward pass reaches step k.

@@ -11,16 +11,6 @@
 #include "learner/agents/state.h"
 
 namespace dfc::learner {
-namespace {
-
-nn::MlpSpec FieldSpec(const AgentOptions& o) {
-  return {.input_dim = o.obs_dim + o.action_dim + 2,
-          .hidden = o.hidden,
-          .output_dim = 1,
-          .layer_norm = o.critic_layer_norm};
-}
-
-}  // namespace
 
 template <typename T>
 FlowCritic<T>::FlowCritic(const AgentOptions& o, bool actor_gradient)
@@ -28,8 +18,8 @@ FlowCritic<T>::FlowCritic(const AgentOptions& o, bool actor_gradient)
       M_(o.num_return_samples),
       BM_(static_cast<long>(o.batch_size) * o.num_return_samples),
       actor_gradient_(actor_gradient),
-      net_(FieldSpec(o), o.seed + 21),
-      target_(FieldSpec(o), o.seed + 21),  // same seed: an exact copy
+      net_(CriticMlpSpec(o, 2, 1), o.seed + 21),
+      target_(CriticMlpSpec(o, 2, 1), o.seed + 21),  // same seed: an exact copy
       adam_(net_.params().size(), {.learning_rate = o.flow_critic_lr}),
       ws_(net_.MakeWorkspace(static_cast<int>(BM_))),
       ode_ws_(target_.MakeInferenceWorkspace(

@@ -41,13 +41,7 @@ class FqlAgent : public ActorCriticAgent<T, FqlAgent<T>> {
   ReturnDistribution Inspect(const T* obs, const T* action);
 
  private:
-  using Base = ActorCriticAgent<T, FqlAgent<T>>;
-  friend Base;
-  using Base::actor_;
-  using Base::o_;
-  using Base::rng_;
-  auto Critics() { return std::tie(critics_); }
-  auto Critics() const { return std::tie(critics_); }
+  DFC_AGENT_PARTS(FqlAgent, critics_)
 
   CriticEnsemble<T> critics_;
 };

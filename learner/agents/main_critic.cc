@@ -11,17 +11,6 @@
 #include "learner/agents/state.h"
 
 namespace dfc::learner {
-namespace {
-
-nn::MlpSpec NetSpec(const AgentOptions& o) {
-  const bool head = o.quantile_head;
-  return {.input_dim = o.obs_dim + o.action_dim + (head ? 0 : 1),
-          .hidden = o.hidden,
-          .output_dim = head ? o.num_return_samples : 1,
-          .layer_norm = o.critic_layer_norm};
-}
-
-}  // namespace
 
 template <typename T>
 MainCritic<T>::MainCritic(const AgentOptions& o, bool with_target)
@@ -30,14 +19,17 @@ MainCritic<T>::MainCritic(const AgentOptions& o, bool with_target)
       BM_(static_cast<long>(o.batch_size) * o.num_return_samples),
       rows_(o.quantile_head ? o.batch_size : static_cast<int>(BM_)),
       with_target_(with_target),
-      net_(NetSpec(o), o.seed + 22),
+      net_(CriticMlpSpec(o, o.quantile_head ? 0 : 1, o.quantile_head ? o.num_return_samples : 1),
+           o.seed + 22),
       adam_(net_.params().size(), {.learning_rate = o.critic_lr}),
       ws_(net_.MakeWorkspace(rows_)) {
   const std::size_t s = o.obs_dim, a = o.action_dim, bm = BM_, b = o.batch_size;
   const std::size_t width = o.quantile_head ? s + a : s + a + 1;
   const std::size_t rows = rows_;
   if (with_target) {
-    target_.emplace(NetSpec(o), o.seed + 22);  // same seed: an exact copy
+    target_.emplace(
+        CriticMlpSpec(o, o.quantile_head ? 0 : 1, o.quantile_head ? o.num_return_samples : 1),
+        o.seed + 22);  // same seed: an exact copy
     target_ws_ = target_->MakeInferenceWorkspace(rows_);
     xi_tilde_ = AlignedBuffer<T>(bm);
     target_input_ = AlignedBuffer<T>(rows * width);

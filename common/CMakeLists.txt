@@ -54,7 +54,7 @@ target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
                                       PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # The kernel sets' files (common/nn/isa.h): each is compiled for its ISA whatever the build's own
 # flags, and nothing calls into one before the CPU has been checked. Only these files may hold
-# AVX2 / AVX-512 code in the default (portable) build: tests/deploy/isa_test.sh checks the binary.
+# AVX2 / AVX-512 code in the default (portable) build: tests/deploy/isa_check.sh checks the binary.
 # On other processors (ARM) they are left out and the portable set is the only one.
 dfc_isa_sources(dfc_common avx512 nn/elementwise_avx512.cc nn/gemm_avx512.cc
                 nn/gelu_tail_avx512.cc)

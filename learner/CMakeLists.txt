@@ -1,6 +1,6 @@
-# dfc_learner: the agents (FQL, DFC, ablations), presets and trainers. Links dfc_common and
-# dfc_replay, never DDS (checked at configure time by dfc_check_no_dds). Sources arrive with the
-# algorithm issue.
+# dfc_learner: the agents (FQL, DFC, the ablations FC and DC), config and presets, and the learner
+# process. Links dfc_common and dfc_replay, never DDS (checked at configure time by
+# dfc_check_no_dds).
 protobuf_generate_cpp(DFC_LEARNER_PROTO_SRCS DFC_LEARNER_PROTO_HDRS config.proto)
 
 dfc_add_library(dfc_learner

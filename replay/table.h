@@ -10,7 +10,7 @@
 // Sampling is uniform with replacement over the rows present, seeded by the caller's Rng, into a
 // caller-owned Batch made once by MakeBatch.
 //
-// Thread-safety: Append / AppendBatch from one thread while Sample runs on another is supported
+// Thread-safety: Append from one thread while Sample runs on another is supported
 // (one mutex, held for the copy of a batch or a row); LoadOffline and RestoreRows need exclusive
 // use (no concurrent calls).
 #pragma once

@@ -1,4 +1,4 @@
-// InProcessBus: the Bus of bus.h inside one process (tests, single-process runs), with the same
+// InProcessBus: the Bus of bus.h inside one process (the tests of the roles), with the same
 // delivery semantics as the DDS topics: per-key history depth (the oldest sample of a key is
 // replaced when a subscriber falls behind), the newest sample per key kept for late subscribers on
 // transient-local topics, and a subscriber that never takes costing the publisher nothing.

@@ -1,9 +1,9 @@
 // Agent: what a trainer drives. One gradient step on a sampled batch, acting, and the state that a
 // checkpoint must hold to resume a run exactly.
 //
-// Implementations (FqlAgent, DfcAgent) own every network, target network, optimizer and
-// preallocated buffer for their batch size: TrainStep allocates nothing. Thread-safety: none; one
-// trainer thread drives an agent (the GEMMs inside use OpenMP).
+// Implementations (FqlAgent, DfcAgent, and the ablations FcAgent, DcAgent) own every network,
+// target network, optimizer and preallocated buffer for their batch size: TrainStep allocates
+// nothing. Thread-safety: none; one trainer thread drives an agent (the GEMMs inside use OpenMP).
 #pragma once
 
 #include <cstdint>
@@ -77,13 +77,13 @@ inline BatchView<float> View(const replay::Batch& b) {
 
 // The return distribution an agent's critics give one (s, a) pair, for `dfc inspect`.
 struct ReturnDistribution {
-  std::vector<float> main;  // main critic's samples / quantiles, ascending (empty for FQL)
-  std::vector<float> flow;  // flow critic's ODE samples, ascending (DFC only)
-  double main_mean = 0;     // the value the actor maximises: FQL's ensemble mean, DFC's sample mean
+  std::vector<float> main;  // main critic's samples / quantiles, ascending (empty: FQL, FC)
+  std::vector<float> flow;  // flow critic's ODE samples, ascending (DFC and FC only)
+  double main_mean = 0;     // the value the actor maximises: FQL's ensemble mean, else a mean
 };
 
-// The trainer's view of an agent (float). MakeAgent builds FqlAgent<float> or DfcAgent<float>
-// behind it.
+// The trainer's view of an agent (float). MakeAgent builds FqlAgent<float>, DfcAgent<float>,
+// FcAgent<float> or DcAgent<float> behind it.
 class Agent {
  public:
   virtual ~Agent() = default;

@@ -1,10 +1,11 @@
 # dfc: Distributional Flow Critic, offline and offline-to-online RL as a DDS actor-learner system.
 #
-# One library target per top-level folder; the link graph is the architecture (DESIGN.md section 1-2):
+# One library target per top-level folder; the link graph is the architecture
+# (docs/architecture.md section 10):
 #   dfc_common   (common/)        core utilities and common/nn, the neural-network core; no DDS, no MuJoCo
 #   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common
 #   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
-#   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common
+#   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common + dfc_replay
 #   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
 #   dfc_dds      (common/dds/)    the Cyclone DDS transport::Bus; the only user of dfc_idl
 #   dfc          (deploy/)        the user-facing binary

@@ -15,7 +15,7 @@
 //                       incarnation, seq) for the replay's gap / duplicate accounting
 //   status           <- state, env steps, episodes, rates, policy version and its age
 //
-// Exploration: clip(mu(s, eps) + N(0, noise^2)) while collecting (DESIGN.md section 3.6).
+// Exploration: clip(mu(s, eps) + N(0, noise^2)) while collecting (docs/readings.md A5).
 //
 // Call order: Make, then Tick in a loop (or Run until stop). Thread-safety: none; one thread.
 #pragma once

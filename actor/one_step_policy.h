@@ -1,5 +1,5 @@
 // OneStepPolicy: the acting half of FQL / DFC's actor, a = clip(mu_omega(s, eps), -1, 1) with a
-// fresh eps ~ N(0, I) per call (DESIGN.md section 3), for processes that hold only the policy's
+// fresh eps ~ N(0, I) per call (docs/readings.md F5), for processes that hold only the policy's
 // weights (actors, evaluation). The network layout is the learner's: an MLP on [s | eps]
 // (learner/policy_export.h gives the spec and the flat weights of a trained agent), so the same
 // weights and the same noise stream give the learner's own Act results bit for bit.

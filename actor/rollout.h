@@ -1,8 +1,8 @@
 // Episodes of a policy in an env: the one loop actors (online collection, evaluation requests),
 // `dfc eval` and the env benchmark share.
 //
-// Exploration: with noise > 0 each action is clip(policy action + N(0, noise^2)) (DESIGN.md
-// section 3.6's delta; 0 for evaluation). An episode's success is whether any step succeeded
+// Exploration: with noise > 0 each action is clip(policy action + N(0, noise^2)) (the delta of
+// docs/readings.md A5; 0 for evaluation). An episode's success is whether any step succeeded
 // (OGBench: the episode terminates on success); its return is the undiscounted sum of rewards.
 //
 // Thread-safety: the functions are reentrant; the env, policy and rng belong to the caller.

@@ -73,7 +73,8 @@ function(dfc_check_no_dds target)
     list(APPEND seen ${t})
     if(t MATCHES "^CycloneDDS::|^dfc_idl$|^dfc_dds$")
       message(FATAL_ERROR "${target} links ${t}: the learner and common/nn must never link DDS "
-                          "(DESIGN.md section 1). Move the DDS code behind an interface in common/dds.")
+                          "(docs/architecture.md section 10). Move the DDS code behind an "
+                          "interface in common/dds.")
     endif()
     get_target_property(deps ${t} INTERFACE_LINK_LIBRARIES)
     if(deps)

@@ -1,6 +1,6 @@
 // WriteFileAtomically: replaces a file with new contents so that readers, and a crash at any
-// moment, see either the previous file or the complete new one, never a torn mix (DESIGN.md
-// section 7: temp file, fsync, rename).
+// moment, see either the previous file or the complete new one, never a torn mix
+// (docs/architecture.md section 11: temp file, fsync, rename).
 //
 // The bytes go to a dot-prefixed temp file in the same directory as `path` (a rename is atomic
 // only within one file system), which is fsynced, renamed over `path`, and then the directory is

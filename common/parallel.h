@@ -33,10 +33,11 @@ inline void ForEachElementChunk(long n, Fn&& fn) {
 // run at once, one per thread, and everything inside them (GEMMs, row-block loops, fused
 // inference) runs on its own thread; otherwise f then g, each with all threads. Why: on FQL's
 // 256-row products two single-threaded halves keep both cores busy without the barrier per packed
-// panel a two-thread GEMM meets, and the halves of an agent step are independent (DESIGN.md 3:
-// every loss from the pre-update parameters). Results are the same either way, since no kernel's
-// result depends on its thread count. g may wait for something f publishes (f runs first when
-// they run one after the other), never the reverse: that would deadlock on one thread.
+// panel a two-thread GEMM meets, and the halves of an agent step are independent (FQL's update,
+// docs/readings.md F4: every loss from the pre-update parameters). Results are the same either
+// way, since no kernel's result depends on its thread count. g may wait for something f publishes
+// (f runs first when they run one after the other), never the reverse: that would deadlock on one
+// thread.
 template <typename F, typename G>
 inline void RunSideBySide(F&& f, G&& g) {
   if (omp_in_parallel() || omp_get_max_threads() != 2) {

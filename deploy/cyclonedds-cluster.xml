@@ -18,7 +18,7 @@
   Check the network with ddsperf (cyclonedds-tools) before a run, e.g. on two hosts with
     CYCLONEDDS_URI=file://$PWD/cyclonedds-cluster.xml ddsperf pong   and
     CYCLONEDDS_URI=file://$PWD/cyclonedds-cluster.xml ddsperf ping size 4MiB
-  (more in shared/notes/distributed.md section 5).
+  (more in docs/multi-host.md, "Checking the network first").
 -->
 <CycloneDDS xmlns="https://cdds.io/config"
             xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"

@@ -15,7 +15,7 @@
 //
 // The offline phase (offline_steps) samples the offline data without limit; the online phase
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step
-// per inserted transition (DESIGN.md section 4).
+// per inserted transition (docs/architecture.md sections 6 and 8).
 //
 // A NaN / Inf loss stops the run with an error naming the loss and the step, keeping the last
 // good checkpoint. No replay batch within sample_timeout_s: the learner says "waiting" in its

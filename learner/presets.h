@@ -1,5 +1,5 @@
-// Named presets for RunConfig: the paper's per-task hyperparameters (notes/algorithm.md section 5,
-// FQL's README flags and offline-to-online alphas, section 2) and compute scales.
+// Named presets for RunConfig: the paper's per-task hyperparameters (with FQL's README flags and
+// offline-to-online alphas; docs/presets.md, "Task presets") and compute scales.
 //
 // Two kinds, which compose in the order applied (`--preset ogbench/antmaze-large-navigate
 // --preset cpu-small`):

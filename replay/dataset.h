@@ -1,8 +1,8 @@
 // Dataset: the transitions of an offline dataset as every loader returns them, before they enter
 // the replay table. It is the dict FQL's data pipeline produces (observations, actions, rewards,
 // next_observations, masks, terminals), in flat row-major float32 columns, plus qpos / qvel when
-// the file has them. Loaders apply their format's conventions (DESIGN.md section 5, notes/envs.md)
-// and clip actions; nothing is normalised.
+// the file has them. Loaders apply their format's conventions (docs/datasets.md, "Format
+// conventions") and clip actions; nothing is normalised.
 //
 //   masks[i]     = 1 - terminated: 0 where the episode ended by reaching a terminal state
 //                  (no bootstrap), 1 otherwise, including time-limit ends.

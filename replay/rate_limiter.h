@@ -1,5 +1,5 @@
 // RateLimiter: Reverb's MinSize and SampleToInsertRatio arithmetic as plain counters
-// (notes/distributed.md section 1.2). It never blocks: the replay asks CanSample / CanInsert and
+// (docs/architecture.md section 6). It never blocks: the replay asks CanSample / CanInsert and
 // decides (serve a credit later, announce can_insert = false in its status, count an over-limit
 // insert); waiting belongs to the caller, which is where Reverb's design ended up too.
 //

@@ -18,7 +18,8 @@
 // The online limiter counts online transitions only (the offline data is not "inserted"): the
 // first online request waits for the first online transition, then SPI holds.
 // The limiter never blocks the network: an insert the limiter would refuse is still stored and
-// counted as over-limit, and the status says can_insert = false so actors pause (DESIGN.md 1a).
+// counted as over-limit, and the status says can_insert = false so actors pause
+// (docs/architecture.md section 6).
 // The status also carries insert_budget, the transitions the limiter admits from now on, the
 // number of actors sending (active in the last 5 s) and, for up to 32 actors, "seq/<id>": the
 // next sequence number expected from each. An actor takes its share of the budget and subtracts

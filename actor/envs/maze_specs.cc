@@ -22,7 +22,7 @@ StatusOr<MazeSpec> FindMazeSpec(const std::string& env_name) {
     if (m[1] == "teleport") {
       // OGBench's teleport maze: two inbound teleporters, three random exits.
       spec.teleporters = Teleporters{{{4, 6}, {5, 1}}, {{1, 7}, {6, 1}, {6, 10}}, 1.5};
-      // Our collector's choice (notes/envs.md 6(b)1): half the episodes walk around the
+      // Our collector's choice (docs/tasks.md section 5): half the episodes walk around the
       // teleporters, half follow the plain BFS through them, so the data holds both the
       // deterministic walk and the three-way gamble.
       spec.routes = {{"walk", spec.teleporters->inbound}, {"teleport", {}}};

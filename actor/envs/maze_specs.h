@@ -4,7 +4,7 @@
 //
 // Known names (also in common/tasks/task_registry.h):
 //   pointmaze-{medium,large,giant,teleport}-{navigate,stitch}[-singletask[-task1..5]]-v0
-//       OGBench's point mazes (notes/envs.md section 2); a dataset name without a task is task1.
+//       OGBench's point mazes (docs/tasks.md section 2); a dataset name without a task is task1.
 //       teleport: two inbound teleporters send the point to one of three exits at random; its
 //       expert walks around them in half the episodes and goes through them in the other half.
 //   pointmaze-tworoute-v0   (ours) multimodal actions: from (1,3) to (5,3) around a 3x3 block,

@@ -1,4 +1,4 @@
-// PointMazeEnv: OGBench's point maze (notes/envs.md section 2) on our generated MJCF, plus the
+// PointMazeEnv: OGBench's point maze (docs/tasks.md section 2) on our generated MJCF, plus the
 // mechanics of our showcase mazes (maze_specs.h).
 //
 // Semantics (OGBench singletask, success_timing 'pre'):

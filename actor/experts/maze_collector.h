@@ -1,4 +1,4 @@
-// Maze data collection as OGBench's generate_locomaze.py does it (notes/envs.md section 2.5), for
+// Maze data collection as OGBench's generate_locomaze.py does it (docs/tasks.md section 4), for
 // every point maze, and the per-task collection of our showcase mazes:
 //   navigate: start in a uniformly random free cell; the goal is a random vertex cell, re-drawn
 //             whenever the point reaches it; the episode runs to its time limit (1001 steps).

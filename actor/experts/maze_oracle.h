@@ -1,4 +1,4 @@
-// MazeOracle: OGBench's waypoint expert for mazes (notes/envs.md section 2.5). The subgoal is the
+// MazeOracle: OGBench's waypoint expert for mazes (docs/tasks.md section 4). The subgoal is the
 // centre of the neighbouring cell with the smallest BFS distance to the goal (ties broken by the
 // neighbour order (i-1, j), (i, j-1), (i+1, j), (i, j+1): the first strict minimum wins), or the
 // goal itself once in the goal's cell; the action is the unit vector toward the subgoal.

@@ -1,5 +1,5 @@
 // Mlp<T>: FQL's MLP. Every hidden layer is Dense -> GELU (tanh) -> LayerNorm (when enabled; FQL
-// enables it for critics only), and the output layer is a plain Dense (DESIGN.md section 3).
+// enables it for critics only), and the output layer is a plain Dense (docs/readings.md F1).
 // Glorot-uniform kernels, zero biases, LayerNorm scale 1 and bias 0, from a seed.
 //
 // Ownership: an Mlp owns its parameters and gradients (one ParamSet). Activations live in

@@ -1,5 +1,5 @@
 // The maze layouts and evaluation tasks of OGBench's locomaze (pointmaze / antmaze), as published
-// (notes/envs.md section 2.4): '#' wall, '.' free. Cell (i, j) has its centre at
+// (docs/tasks.md section 3): '#' wall, '.' free. Cell (i, j) has its centre at
 // x = 4 j - 4, y = 4 i - 4 (maze unit 4, offset 4); medium and large are D4RL's layouts too.
 // Two layouts of our own sit beside them (actor/envs/maze_specs.cc documents their tasks):
 // "tworoute" (two equally short routes around a central block: multimodal expert actions) and

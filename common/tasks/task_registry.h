@@ -1,7 +1,8 @@
 // What dfc knows about a task by name: dimensions, episode length, the dataset conventions of its
 // family and, for OGBench singletask tasks, the success rule the dataset's rewards and masks are
-// relabelled from (notes/envs.md sections 1.2, 2.1-2.4). Loaders use it to check a file against
-// the env a user names (`--env`) and to relabel; later the environments use the same entries.
+// relabelled from (docs/datasets.md, "Format conventions"; docs/tasks.md sections 1-3). Loaders
+// use it to check a file against the env a user names (`--env`) and to relabel; the environments
+// use the same entries.
 //
 // Known names:
 //   OGBench: {pointmaze,antmaze}-{medium,large,giant,teleport}-{navigate,stitch}

@@ -1,5 +1,6 @@
 // Bus: the typed publish / subscribe channels dfc's processes talk over, one per message type
-// (messages.h), each with the delivery semantics of its DDS topic (DESIGN.md section 1a):
+// (messages.h), each with the delivery semantics of its DDS topic (docs/architecture.md
+// section 2):
 //
 //   type              topic               kept for a late subscriber   history per key
 //   PolicyWeights     dfc_policy          the newest (transient-local) 1
@@ -17,7 +18,7 @@
 // costs it nothing.
 //
 // Implementations: dds::DdsBus (common/dds, Cyclone DDS; across processes and hosts) and
-// InProcessBus (in_process.h; one process, for tests and `dfc train`).
+// InProcessBus (in_process.h; one process, for tests: `dfc train` samples its table directly).
 // Thread-safety: a Bus, and each Publisher / Subscriber it makes, may be used from one thread at
 // a time; distinct publishers and subscribers may be used concurrently.
 #pragma once

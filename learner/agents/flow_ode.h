@@ -1,4 +1,4 @@
-// Euler integration of a flow-matching vector field, FQL's sampler (notes/algorithm.md 1.3):
+// Euler integration of a flow-matching vector field, FQL's sampler (docs/readings.md F5):
 //   x <- x0; for k = 0 .. K-1: x <- x + v(cond, x, k / K) / K
 // over an Mlp whose input row is [cond | x | t]. The caller fills the cond columns of `input` once
 // (they do not change between steps); Mlp::IntegrateEuler does the rest (float: fused row blocks

@@ -1,4 +1,4 @@
-// FqlAgent: Flow Q-Learning as published (seohongpark/fql agents/fql.py; notes/algorithm.md 1.2):
+// FqlAgent: Flow Q-Learning as published (seohongpark/fql agents/fql.py; docs/readings.md F2-F4):
 // a critic ensemble Q_k(s, a) (num_critics members, LayerNorm) with an EMA target, and FlowActor.
 // One step computes every loss and gradient from the same pre-update parameters, then takes the
 // Adam steps and the Polyak update:

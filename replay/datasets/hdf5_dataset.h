@@ -1,6 +1,6 @@
 // HDF5 dataset loaders and writers: D4RL files, Minari datasets and dfc's generic HDF5 layout
 // (the dict FQL's pipeline produces), all turned into a replay::Dataset with the conventions of
-// notes/envs.md sections 1.1-1.2 and 3:
+// docs/datasets.md, "Format conventions":
 //
 //   generic   ("hdf5"):      observations, actions, rewards, next_observations, masks and/or
 //                            terminals [, qpos, qvel] at the root; loaded as stored.

@@ -9,10 +9,11 @@
 //     used even when a task is given (the task only checks the dims): the file is already labelled.
 //   * "ogbench_npz": observations, actions, terminals (1 on the last *stored* step of each
 //     episode), qpos, qvel, maybe button_states (ignored). Loaded with ogbench.utils.load_dataset's
-//     regular-mode semantics (notes/envs.md 2.1): rows with terminals = 1 are dropped, the next
-//     observation is the following row, terminals = 1 on each trajectory's last transition, qpos /
-//     qvel of the kept rows (the state before the action). Singletask relabelling from the task's
-//     success rule on the current row's qpos: rewards = success - 1, masks = 1 - success.
+//     regular-mode semantics (docs/datasets.md, "Format conventions"): rows with terminals = 1
+//     are dropped, the next observation is the following row, terminals = 1 on each trajectory's
+//     last transition, qpos / qvel of the kept rows (the state before the action). Singletask
+//     relabelling from the task's success rule on the current row's qpos: rewards = success - 1,
+//     masks = 1 - success.
 //     The task is the one given, else the one the file name names (OGBench's
 //     `<env>.npz` / `<env>-val.npz`); without either, stored rewards and masks are used if the file
 //     has them, else it is an error asking for --env.

@@ -80,7 +80,7 @@ TEST(LossesTest, FloatQuantileHuberMatchesDoubleOnEveryKernelSet) {
   }
 }
 
-// Why DFC sorts (DESIGN.md section 3 item 4): a noise-to-return generator z(xi) = a + b xi trained
+// Why DFC sorts (docs/readings.md A1): a noise-to-return generator z(xi) = a + b xi trained
 // with the quantile Huber loss (kappa 1) against samples of N(3, 2^2). Pairing the i-th *smallest*
 // output with tau_i fits the distribution's spread; pairing outputs with tau_i in draw order makes
 // every tau act on the whole distribution, which averages to a median fit and collapses the

@@ -1,5 +1,5 @@
-// Tests learner/presets.{h,cc}: table values against notes/algorithm.md section 5 (and FQL's O2O
-// alphas, section 2), composition, the task/scale separation, and that every preset validates.
+// Tests learner/presets.{h,cc}: table values against the paper's and FQL's tables (docs/presets.md,
+// "Task presets"), composition, the task/scale separation, and that every preset validates.
 #include "learner/presets.h"
 
 #include <gmock/gmock.h>

@@ -1,4 +1,4 @@
-// PointMazeEnv against OGBench's published semantics (notes/envs.md section 2) on our generated
+// PointMazeEnv against OGBench's published semantics (docs/tasks.md section 2) on our generated
 // MJCF: geometry, motion, success / reward / termination, truncation, determinism, teleporters,
 // the risky zone, and MuJoCo's refusal of a bad state.
 #include "actor/envs/point_maze_env.h"

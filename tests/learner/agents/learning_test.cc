@@ -340,11 +340,11 @@ TEST_F(LearningTest, DfcQuantileHeadMatchesABimodalOneStepReturn) {
   CheckBimodalQuantiles(/*quantile_head=*/true);
 }
 
-// With the default kappa = 1 (DESIGN.md 3, item 4), equal to the returns' scale here, the main
-// critic converges to its loss's minimiser, the Huber quantiles of the law, not to the quantiles
-// (its std is ~0.66 against the law's 1.0): the expected behaviour of the quantile Huber loss, not
-// a defect, and negligible at the O(100) returns of the benchmarks. The flow critic (flow matching,
-// no kappa) still gets the law itself.
+// With the default kappa = 1 (docs/readings.md, "What the paper states"), equal to the returns'
+// scale here, the main critic converges to its loss's minimiser, the Huber quantiles of the law,
+// not to the quantiles (its std is ~0.66 against the law's 1.0): the expected behaviour of the
+// quantile Huber loss, not a defect, and negligible at the O(100) returns of the benchmarks. The
+// flow critic (flow matching, no kappa) still gets the law itself.
 TEST_F(LearningTest, DfcMainCriticWithDefaultKappaLearnsHuberQuantiles) {
   const std::vector<Pooled> pooled = TrainDfcOnBimodalReturns(/*quantile_head=*/false, 1.0);
   auto huber_quantile = [](double tau) { return BimodalHuberQuantile(tau, 1.0); };
@@ -481,7 +481,7 @@ void CheckChain(bool quantile_head, double std_tolerance) {
 // 0.97 at s1 (true 1.0). The noise critic is trained by sorting M fresh draws Z(xi_1..M) against
 // tau_i, and at finite M the law it settles on is narrower than the target's: the same run at
 // M = 32 measured 0.977 at s0, and the quantile head (next test) 1.009, the M-quantile spread.
-// A finite-M property of that training (DESIGN.md 3, item 4), not a bootstrapping error: the
+// A finite-M property of that training (docs/readings.md A1), not a bootstrapping error: the
 // means, the flow critic and the quantile head are all on target.
 TEST_F(LearningTest, DfcBootstrapsAStochasticChainThroughTheFlowCritic) {
   CheckChain(/*quantile_head=*/false, /*std_tolerance=*/0.15);

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Side-by-side step timings: dfc's agents against the PyTorch reference of ../shared/bench
-# (fql_dfc_step.py: FQL, and DFC with an M-output quantile head, at the paper's size), in one run so
-# the ratios are measured on the same machine state. Not part of CI (it needs python3-torch and
-# downloads Debian's OpenBLAS .deb, unpacked under /tmp, not installed). Each case alternates the
-# reference and dfc ROUNDS times (default 2) and prints the ratio of every round.
+# Side-by-side step timings: dfc's agents against a PyTorch reference kept outside this repository
+# ($DFC_SHARED/bench, default ../shared/bench: fql_dfc_step.py, FQL and DFC with an M-output
+# quantile head, at the paper's size), in one run so the ratios are measured on the same machine
+# state. Not part of CI (it needs python3-torch and downloads Debian's OpenBLAS .deb, unpacked
+# under /tmp, not installed). Each case alternates the reference and dfc ROUNDS times (default 2)
+# and prints the ratio of every round.
 #   [ROUNDS=3] bash tests/bench/compare_torch.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/../.."

@@ -10,8 +10,9 @@ compares every `loss/`, `grad/` and `after/` member of the trace with its own re
 
 It is written from the equations, not from dfc's C++:
   * FQL: Park et al., "Flow Q-Learning" (2025), and its official code (seohongpark/fql,
-    agents/fql.py) as published: [FQL 1.2] below is its critic loss and target, [FQL 1.3] its
-    actor loss (BC flow, distillation, Q term).
+    agents/fql.py) as published, cited as the facts F1-F5 of docs/readings.md, "FQL as
+    published": [F1] networks, [F2] critic loss and target, [F3] actor loss (BC flow,
+    distillation, Q term), [F4] one update, [F5] the Euler ODE and acting.
   * DFC: the DFC paper ("Distributional Flow Critic"), Section 3 (the Bellman samples, L_Flow,
     L_critic with the quantile Huber loss, the actor objective) and Algorithm 1 (cited as
     [Alg.1 line "..."]); the readings A1-A17 of docs/readings.md ([A1] ...) and its "One DFC
@@ -145,7 +146,7 @@ class Trace:
 
 
 # ------------------------------------------------------------------------------------------------
-# Networks: MLP = [Dense -> GELU(tanh) -> LayerNorm?] x len(hidden) -> Dense   [FQL 1.1]
+# Networks: MLP = [Dense -> GELU(tanh) -> LayerNorm?] x len(hidden) -> Dense   [F1]
 # ------------------------------------------------------------------------------------------------
 def gelu_tanh_formula(x):
     # jax.nn.gelu(approximate=True): 0.5 x (1 + tanh(sqrt(2/pi) (x + 0.044715 x^3)))
@@ -264,7 +265,7 @@ def col(x):
 
 
 def euler_ode(velocity, x0, K, checkpoint=False):
-    """x <- x0; for k = 0..K-1: x <- x + v(x, k/K) / K   (README "Draws"; [FQL 1.3]).
+    """x <- x0; for k = 0..K-1: x <- x + v(x, k/K) / K   (README "Draws"; [F5]).
     checkpoint: recompute each step's forward in the backward pass instead of keeping it (the FC
     actor differentiates through K steps over B*M rows: ~1.6 GB per step in float64 at paper
     size otherwise); the gradient is the same."""
@@ -284,7 +285,7 @@ def one_step_mu(one_step, s, eps):
 
 
 def bc_ode(bc_flow, s, x0, K):
-    """The BC flow's K-step Euler ODE from x0, clipped to [-1, 1] at the end [FQL 1.3]."""
+    """The BC flow's K-step Euler ODE from x0, clipped to [-1, 1] at the end [F5]."""
     v = lambda x, t: bc_flow(rows(s, x, torch.full_like(x[..., :1], t)))
     return torch.clamp(euler_ode(v, x0, K), -1.0, 1.0)
 
@@ -302,7 +303,7 @@ def quantile_huber(pred, target, kappa):
 
 
 def actor_losses(nets, batch, draws, cfg, q_of, distill_net=None, flip_gates_within=None):
-    """FQL's actor [FQL 1.2], shared by every agent; q_of(a_pi) -> per-row Q (B,).
+    """FQL's actor [F3], shared by every agent; q_of(a_pi) -> per-row Q (B,).
 
     bc_flow_loss = mean_{b,d} (v(s, x_t, t) - (a - x0))^2, x_t = (1 - t) x0 + t a
     distill_loss = mean_{b,d} (mu(s, eps) - clip(ODE_bc(s, eps)))^2 (the ODE target without gradient)
@@ -359,7 +360,7 @@ def clip_slack(nets, batch, draws, cfg, q_of, grads, ctx):
 
 
 def next_action(nets, batch, draws):
-    """a' = clip(mu(s', eps'), -1, 1), one per transition, no gradient [FQL 1.2], [A10]."""
+    """a' = clip(mu(s', eps'), -1, 1), one per transition, no gradient [F2], [A10]."""
     with torch.no_grad():
         return torch.clamp(one_step_mu(nets["one_step"].detached(), batch["s2"], draws["next_eps"]),
                            -1.0, 1.0)
@@ -461,7 +462,7 @@ def grads_of(loss, nets, names):
 
 
 def step_fql(nets, batch, draws, cfg, ctx):
-    """FQL [FQL 1.2]: every loss from the parameters before the step, one gradient of the sum.
+    """FQL [F4]: every loss from the parameters before the step, one gradient of the sum.
     y = r + gamma * mask * agg_k Qtarget_k(s', a'), agg = q_agg (mean or min);
     critic_loss = mean_{k,b} (Q_k(s, a) - y)^2; the actor's Q = mean_k Q_k (critics frozen)."""
     s, a = batch["s"], batch["a"]

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Side-by-side step timings: dfc's agents against the PyTorch reference of ../shared/bench
-# (fql_dfc_step.py: FQL, and DFC with an M-output quantile head, at the paper's size), in one run so
-# the ratios are measured on the same machine state. Not part of CI (it needs python3-torch and
-# downloads Debian's OpenBLAS .deb, unpacked under /tmp, not installed). Each case alternates the
-# reference and dfc ROUNDS times (default 2) and prints the ratio of every round.
+# Side-by-side step timings: dfc's agents against a PyTorch reference kept outside this repository
+# ($DFC_SHARED/bench, default ../shared/bench: fql_dfc_step.py, FQL and DFC with an M-output
+# quantile head, at the paper's size), in one run so the ratios are measured on the same machine
+# state. Not part of CI (it needs python3-torch and downloads Debian's OpenBLAS .deb, unpacked
+# under /tmp, not installed). Each case alternates the reference and dfc ROUNDS times (default 2)
+# and prints the ratio of every round.
 #   [ROUNDS=3] bash tests/bench/compare_torch.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -13,10 +14,11 @@ REF_DIR="${DFC_SHARED:-../shared}/bench"
 dpkg-query -W -f='${Status}' python3-torch 2>/dev/null | grep -q 'install ok installed' ||
   { echo "compare_torch: needs Debian's python3-torch (apt-get install python3-torch)" >&2; exit 1; }
 bash "$REF_DIR/setup_openblas.sh" >/dev/null
-# The reference's strongest setup here (README, performance): OpenBLAS's kernels for this CPU
-# (SkylakeX on AVX-512, Haswell on AVX2: OpenBLAS's own core types for them) and tuned malloc, set
-# for the reference only. DFC_KERNELS passes through to dfc (e.g. DFC_KERNELS=avx2 on an AVX-512
-# host gives dfc's AVX2 set, and then the reference gets Haswell too, the same ISA for both).
+# The reference's strongest setup here (docs/performance.md section 5): OpenBLAS's kernels for
+# this CPU (SkylakeX on AVX-512, Haswell on AVX2: OpenBLAS's own core types for them) and tuned
+# malloc, set for the reference only. DFC_KERNELS passes through to dfc (e.g. DFC_KERNELS=avx2 on
+# an AVX-512 host gives dfc's AVX2 set, and then the reference gets Haswell too, the same ISA for
+# both).
 if [ "${DFC_KERNELS:-auto}" = avx2 ] || ! grep -qw avx512f /proc/cpuinfo; then
   CORETYPE=Haswell
 else

@@ -3,7 +3,6 @@
 # MuJoCo; never DDS (the actor process adds that in common/dds).
 dfc_add_library(dfc_actor
   SOURCES
-    actor_process.cc
     envs/maze_grid.cc
     envs/maze_mjcf.cc
     envs/maze_specs.cc
@@ -22,3 +21,6 @@ dfc_add_library(dfc_actor
     mujoco::mujoco
     OpenMP::OpenMP_CXX
 )
+
+# dfc_actor_role: the dfc-actor role (ActorProcess: rollouts with the latest policy over a Bus).
+dfc_add_library(dfc_actor_role SOURCES actor_process.cc DEPS dfc_actor)

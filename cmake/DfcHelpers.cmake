@@ -8,8 +8,11 @@ function(dfc_target_defaults target)
   endif()
   # -Wno-(maybe-)uninitialized: GCC 12 reports false positives inside Eigen's AVX-512 packet code
   # (pmin/pmax in the vectorised tanh) once it is inlined into our loops.
+  # -Wno-missing-field-initializers: options structs are built with designated initializers
+  # that name only what differs from the defaults; GCC 12 warns for every field left out.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                           -Wno-maybe-uninitialized -Wno-uninitialized)
+                                           -Wno-maybe-uninitialized -Wno-uninitialized
+                                           -Wno-missing-field-initializers)
   # -fno-math-errno: dfc never reads errno after a math call, and with it GCC keeps sqrt inside
   # vectorised loops (Adam's update was scalar vsqrtss without it: ~10 % of an FQL step).
   target_compile_options(${target} PRIVATE -fno-math-errno)

@@ -9,12 +9,15 @@
 
 #include "common/aligned_buffer.h"
 #include "common/check.h"
+#include "common/columns.h"
 
 namespace dfc {
 
 struct Batch {
   int rows = 0;
-  AlignedBuffer<float> observations, actions, rewards, next_observations, masks, terminals;
+#define DFC_BATCH_COLUMN(name, width) AlignedBuffer<float> name;
+  DFC_TRANSITION_COLUMNS(DFC_BATCH_COLUMN)
+#undef DFC_BATCH_COLUMN
 };
 
 // A batch of `rows` rows for the given widths (zero-filled).
@@ -23,12 +26,11 @@ inline Batch MakeBatch(int rows, int obs_dim, int action_dim) {
   Batch b;
   b.rows = rows;
   const auto n = static_cast<std::size_t>(rows);
-  b.observations = AlignedBuffer<float>(n * obs_dim);
-  b.actions = AlignedBuffer<float>(n * action_dim);
-  b.rewards = AlignedBuffer<float>(n);
-  b.next_observations = AlignedBuffer<float>(n * obs_dim);
-  b.masks = AlignedBuffer<float>(n);
-  b.terminals = AlignedBuffer<float>(n);
+  const ColumnDims dims{.obs = static_cast<std::size_t>(obs_dim),
+                        .action = static_cast<std::size_t>(action_dim)};
+#define DFC_MAKE_COLUMN(name, width) b.name = AlignedBuffer<float>(n * dims.width);
+  DFC_TRANSITION_COLUMNS(DFC_MAKE_COLUMN)
+#undef DFC_MAKE_COLUMN
   return b;
 }
 

@@ -1,29 +1,43 @@
-# The user-facing binary: `dfc <command> ...` (deploy/dfc_main.cc lists the commands).
-add_executable(dfc
-  dfc_main.cc
-  bench_dds.cc
-  bench_env.cc
-  bench_nn.cc
-  bench_replay.cc
-  bench_step.cc
-  curve_figures.cc
-  config_flags.cc
-  dataset_cmd.cc
-  dds_flags.cc
-  eval_cmd.cc
-  generate_cmd.cc
-  inspect_cmd.cc
-  launch_cmd.cc
-  monitor_cmd.cc
-  monitor_view.cc
-  plot_cmd.cc
-  report_cmd.cc
-  role_cmds.cc
-  status_board.cc
-  stop_signal.cc
-  supervisor.cc
-  trace_cmd.cc
-  train_cmd.cc
+# deploy/: what a user runs.
+#   launcher/  dfc_launcher: the supervisor of child processes, the stop signal, the status board
+#              and the monitor's view of it (used by `dfc launch` and `dfc monitor`)
+#   bench/     the `dfc bench` cases (nn, step, env, replay, dds)
+#   cli/       the commands, one file each (cli/dfc_main.cc lists them), and cli/command.h
+# and the scripts (main-job.sh, quickstart.sh, install-deps.sh, experiments/) and DDS configs.
+dfc_add_library(dfc_launcher
+  SOURCES
+    launcher/monitor_view.cc
+    launcher/status_board.cc
+    launcher/stop_signal.cc
+    launcher/supervisor.cc
+  DEPS
+    dfc_common
+    dfc_dds
 )
-target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_replay dfc_learner dfc_actor CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(dfc
+  cli/dfc_main.cc
+  bench/bench_dds.cc
+  bench/bench_env.cc
+  bench/bench_nn.cc
+  bench/bench_replay.cc
+  bench/bench_step.cc
+  cli/config_flags.cc
+  cli/curve_figures.cc
+  cli/dataset_cmd.cc
+  cli/dds_flags.cc
+  cli/eval_cmd.cc
+  cli/generate_cmd.cc
+  cli/inspect_cmd.cc
+  cli/launch_cmd.cc
+  cli/launch_plan.cc
+  cli/monitor_cmd.cc
+  cli/plot_cmd.cc
+  cli/report_cmd.cc
+  cli/role_cmds.cc
+  cli/trace_cmd.cc
+  cli/train_cmd.cc
+)
+target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_launcher dfc_replay_role dfc_learner_role
+                                  dfc_actor_role CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

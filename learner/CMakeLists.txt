@@ -16,11 +16,9 @@ dfc_add_library(dfc_learner
     agent_checkpoint.cc
     agent_options.cc
     o2o.cc
-    learner_process.cc
     policy_export.cc
     step_trace.cc
     # --- the training loop: Trainer, its batch sources, evaluation bookkeeping ---
-    trainer/credited_batch_source.cc
     trainer/eval_aggregator.cc
     trainer/trainer.cc
   DEPS
@@ -31,3 +29,8 @@ dfc_add_library(dfc_learner
 )
 # The generated config.pb.h lands in the build tree ("learner/config.pb.h").
 target_include_directories(dfc_learner PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
+
+# dfc_learner_role: the dfc-learner role (LearnerProcess: the Trainer fed over a Bus by the
+# credit protocol).
+dfc_add_library(dfc_learner_role SOURCES learner_process.cc trainer/credited_batch_source.cc
+                DEPS dfc_learner)

@@ -8,7 +8,7 @@
 //     o2o_alpha: the values the paper and FQL vary per task. Never widths or sample sizes.
 //     agent.q_agg is FQL's ensemble aggregation: it is set to the table's value for fql and to
 //     mean for the single-critic agents (dfc, fc, dc), so the preset reads the agent the config
-//     names when it is applied (deploy/config_flags.cc applies --agent and any --set agent=...
+//     names when it is applied (deploy/cli/config_flags.cc applies --agent and any --set agent=...
 //     first, so the order of the flags does not matter).
 //   - scale presets ("paper", "cpu-small") set exactly agent.hidden_dims, agent.num_return_samples,
 //     agent.flow_steps and agent.batch_size: how much compute a step costs. Never alpha, discount,

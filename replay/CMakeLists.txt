@@ -12,12 +12,15 @@ dfc_add_library(dfc_replay
     # --- HDF5 / D4RL / Minari loaders ---
     datasets/hdf5_file.cc
     datasets/hdf5_dataset.cc
+    datasets/hdf5_internal.cc
+    datasets/hdf5_generic.cc
+    datasets/d4rl_hdf5.cc
+    datasets/minari_hdf5.cc
     # --- table, rate limiter, snapshot, format dispatch ---
     dataset_stats.cc
     datasets/load.cc
     direct_io.cc
     rate_limiter.cc
-    server.cc
     snapshot.cc
     table.cc
     ${DFC_REPLAY_PROTO_SRCS}
@@ -31,3 +34,6 @@ dfc_add_library(dfc_replay
 )
 # The generated snapshot.pb.h lands in the build tree.
 target_include_directories(dfc_replay PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
+
+# dfc_replay_role: the dfc-replay role (ReplayServer: the table served over a transport::Bus).
+dfc_add_library(dfc_replay_role SOURCES server.cc DEPS dfc_replay)

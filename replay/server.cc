@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "common/transport/topic_traits.h"
@@ -148,14 +149,11 @@ void ReplayServer::Serve() {
       out.obs_dim = options_.obs_dim;
       out.action_dim = options_.action_dim;
       out.rows = c.batch_size;
-      const std::size_t n = static_cast<std::size_t>(c.batch_size);
-      out.observations.assign(batch_.observations.data(),
-                              batch_.observations.data() + n * options_.obs_dim);
-      out.actions.assign(batch_.actions.data(), batch_.actions.data() + n * options_.action_dim);
-      out.rewards.assign(batch_.rewards.data(), batch_.rewards.data() + n);
-      out.next_observations.assign(batch_.next_observations.data(),
-                                   batch_.next_observations.data() + n * options_.obs_dim);
-      out.masks.assign(batch_.masks.data(), batch_.masks.data() + n);
+      // batch_ holds exactly batch_size rows of each column (MakeBatch).
+#define DFC_COPY_COLUMN(name, width) \
+  out.name.assign(batch_.name.data(), batch_.name.data() + batch_.name.size());
+      DFC_SAMPLE_COLUMNS(DFC_COPY_COLUMN)
+#undef DFC_COPY_COLUMN
       transport::Seal(out);
       if (Status s = batches_->Write(out); !s.ok()) {
         counters_.last_error = "sample batch: " + s.message();
@@ -278,6 +276,33 @@ void ReplayServer::PublishStatus(const std::string& state) {
   announced_can_insert_ = !online_ || limiter_.CanInsert(1);
   // Best effort: a status that fails to go out is replaced by the next one.
   static_cast<void>(status_->Write(MakeStatus(state)));
+}
+
+Status ReplayServer::Run(const std::atomic<bool>& stop, bool summary) {
+  while (!stop.load()) {
+    auto r = Poll(std::chrono::milliseconds(5));
+    if (!r.ok()) return r.status();
+  }
+  PublishStatus("stopping");
+  DFC_RETURN_IF_ERROR(Snapshot());
+  PublishStatus("stopped");
+  if (summary) std::fprintf(stderr, "replay: stopped; %s\n", Summary().c_str());
+  return Status::Ok();
+}
+
+std::string ReplayServer::Summary() const {
+  const ReplayCounters& c = counters_;
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "transitions_inserted %lld batches_served %lld rejected %lld duplicates %lld "
+                "gaps %lld restarts %lld over_limit %lld limiter_inserts %lld limiter_samples %lld",
+                static_cast<long long>(c.transitions_inserted),
+                static_cast<long long>(c.batches_served), static_cast<long long>(c.rejected),
+                static_cast<long long>(c.duplicates), static_cast<long long>(c.gaps),
+                static_cast<long long>(c.restarts), static_cast<long long>(c.over_limit),
+                static_cast<long long>(limiter_.state().inserts),
+                static_cast<long long>(limiter_.state().samples));
+  return line;
 }
 
 }  // namespace dfc::replay

@@ -30,10 +30,11 @@
 // Snapshots: Snapshot() writes the table and limiter counters atomically (replay/snapshot.h);
 // Restore() reads them back with the limiter's explicit restore rule.
 //
-// Call order: construct, LoadOffline and/or Restore, then Poll in a loop (one thread).
+// Call order: construct, LoadOffline and/or Restore, then Run (or Poll in a loop) on one thread.
 // Thread-safety: none; one thread drives the server.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -97,6 +98,12 @@ class ReplayServer {
   StatusOr<bool> Poll(std::chrono::milliseconds wait);
   // Publishes a final status with `state` (e.g. "stopped").
   void PublishStatus(const std::string& state);
+
+  // The role's life after loading: Poll until `stop`, then a final snapshot (when a snapshot
+  // path is set), the "stopped" status and, with `summary`, the counters on one stderr line.
+  Status Run(const std::atomic<bool>& stop, bool summary = true);
+  // "transitions_inserted N batches_served N rejected N ..." (the counters and the limiter's).
+  std::string Summary() const;
 
   const ReplayCounters& counters() const { return counters_; }
   const ReplayTable& table() const { return *table_; }

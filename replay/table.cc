@@ -48,15 +48,15 @@ int ReplayTable::ColumnWidth(int column) const {
 }
 
 std::int64_t ReplayTable::size() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   return size_;
 }
 std::int64_t ReplayTable::total_appended() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   return total_appended_;
 }
 std::int64_t ReplayTable::write_cursor() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   return cursor_;
 }
 
@@ -86,7 +86,7 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
     if (ColumnWidth(c) == 0) continue;
     std::memcpy(columns_[c].data(), sources[c]->data(), sources[c]->size() * sizeof(float));
   }
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   offline_rows_ = d.size();
   size_ = d.size();
   cursor_ = d.size() % spec_.capacity;
@@ -95,7 +95,7 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
 }
 
 void ReplayTable::Append(const TransitionView& t) {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   const std::int64_t row = cursor_;
   auto put = [&](int c, const float* src) {
     const int w = ColumnWidth(c);
@@ -134,7 +134,7 @@ void ReplayTable::CopyRow(std::int64_t src, int out, Batch& b) const {
 }
 
 void ReplayTable::Sample(Rng& rng, Batch& batch) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   DFC_CHECK(size_ > 0) << "Sample from an empty replay table";
   // Draw indices in chunks, then copy with the rows a few ahead already requested from memory:
   // the table is far larger than the caches and each row is a handful of cache misses.
@@ -161,7 +161,7 @@ void ReplayTable::RestoreRows(std::int64_t size, std::int64_t offline_rows,
   DFC_CHECK(size >= 0 && size <= spec_.capacity && write_cursor >= 0 &&
             write_cursor < spec_.capacity)
       << "inconsistent restore";
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(mu_);
   size_ = size;
   offline_rows_ = offline_rows;
   cursor_ = write_cursor;

@@ -16,10 +16,10 @@
 #pragma once
 
 #include <cstdint>
-#include <mutex>
 
 #include "common/aligned_buffer.h"
 #include "common/batch.h"
+#include "common/mutex.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "replay/dataset.h"
@@ -89,16 +89,15 @@ class ReplayTable {
                    std::int64_t total_appended);
 
  private:
-  void CopyRow(std::int64_t src, int out_row, Batch& batch) const;
+  void CopyRow(std::int64_t src, int out_row, Batch& batch) const DFC_REQUIRES(mu_);
 
   TableSpec spec_;
   AlignedBuffer<float> columns_[kNumColumns];
   std::int64_t offline_rows_ = 0;
-  mutable std::mutex mu_;
-  // Guarded by mu_.
-  std::int64_t size_ = 0;
-  std::int64_t cursor_ = 0;
-  std::int64_t total_appended_ = 0;
+  mutable Mutex mu_;
+  std::int64_t size_ DFC_GUARDED_BY(mu_) = 0;
+  std::int64_t cursor_ DFC_GUARDED_BY(mu_) = 0;
+  std::int64_t total_appended_ DFC_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace dfc::replay

@@ -23,6 +23,8 @@ dfc_test(common/nn/strassen_test.cc)
 dfc_test(common/nn/optim_test.cc)
 
 dfc_test(common/cpu_cores_test.cc)
+# The main DFC_CHECKs abort, naming the broken precondition.
+dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/log/metrics_log_test.cc)
 dfc_test(common/log/progress_test.cc)
@@ -32,6 +34,8 @@ dfc_test(common/transport/in_process_test.cc)
 # Real Cyclone DDS on loopback: the Bus contract, tags, a 3.2 MB policy, the shipped configs.
 dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
 target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The one column list (common/columns.h) through MakeBatch, Seal / Validate and the IDL structs.
+dfc_test(common/dds/columns_round_trip_test.cc DEPS dfc_dds dfc_idl)
 dfc_test(common/plot/plot_test.cc)
 dfc_test(common/plot/tile_test.cc)
 
@@ -47,7 +51,7 @@ dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/rate_limiter_test.cc DEPS dfc_replay)
 dfc_test(replay/table_test.cc DEPS dfc_replay)
 dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
-dfc_test(replay/server_test.cc DEPS dfc_replay)
+dfc_test(replay/server_test.cc DEPS dfc_replay_role)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 
@@ -58,10 +62,17 @@ dfc_test(learner/o2o_test.cc DEPS dfc_learner)
 # --- learner/trainer: the training loop and its seams ---
 dfc_test(learner/trainer/trainer_test.cc DEPS dfc_learner)
 dfc_test(learner/trainer/eval_aggregator_test.cc DEPS dfc_learner)
-dfc_test(learner/trainer/credited_batch_source_test.cc DEPS dfc_learner)
-# deploy/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
+dfc_test(learner/trainer/credited_batch_source_test.cc DEPS dfc_learner_role)
+# deploy/cli/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
-target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/config_flags.cc)
+target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
+# --- deploy/launcher: the supervisor and the status board ---
+dfc_test(deploy/launcher/supervisor_test.cc DEPS dfc_launcher)
+dfc_test(deploy/launcher/status_board_test.cc DEPS dfc_launcher)
+# What `dfc launch` starts (deploy/cli/launch_plan.cc, part of the binary), without starting it.
+dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
+target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
+                                        ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc)
 
 dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_agents)
@@ -76,8 +87,8 @@ dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)
 dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner LABELS slow)
-dfc_test(actor/actor_process_test.cc DEPS dfc_actor)
-dfc_test(learner/learner_process_test.cc DEPS dfc_actor dfc_learner)
+dfc_test(actor/actor_process_test.cc DEPS dfc_actor_role)
+dfc_test(learner/learner_process_test.cc DEPS dfc_actor_role dfc_learner_role dfc_replay_role)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
@@ -104,7 +115,7 @@ dfc_test(integration/multihost_test.cc LABELS slow)
 target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
-dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor)
+dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.
@@ -114,6 +125,12 @@ add_test(NAME Interop.ReferenceWriters
 set_tests_properties(Interop.ReferenceWriters PROPERTIES TIMEOUT 300)
 
 add_subdirectory(bench)
+
+# clang's -Wthread-safety over the lock-annotated classes (common/thread_annotations.h), with a
+# control that must be refused.
+add_test(NAME ThreadSafety.AnnotatedClassesPassClangsAnalysis
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/common/thread_safety_check.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR})
 
 # The default (portable) build holds AVX / AVX-512 code only inside the dispatched kernel sets
 # (common/nn/isa.h): the binary runs on any x86-64 host. The probe, an -mavx2 function with a

@@ -107,6 +107,10 @@ void FromIdl(const dfc_msg_PolicyWeights& s, transport::PolicyWeights& m) {
   CopyOut(s.weights, m.weights);
 }
 
+// The batches' columns (common/columns.h): the IDL members have the same names.
+#define DFC_BORROW_COLUMN(name, width) s.name = Borrow<dds_sequence_float>(m.name);
+#define DFC_COPY_OUT_COLUMN(name, width) CopyOut(s.name, m.name);
+
 dfc_msg_TransitionBatch ToIdl(const transport::TransitionBatch& m) {
   dfc_msg_TransitionBatch s{};
   s.actor_id = m.actor_id;
@@ -116,12 +120,7 @@ dfc_msg_TransitionBatch ToIdl(const transport::TransitionBatch& m) {
   s.obs_dim = m.obs_dim;
   s.action_dim = m.action_dim;
   s.rows = m.rows;
-  s.observations = Borrow<dds_sequence_float>(m.observations);
-  s.actions = Borrow<dds_sequence_float>(m.actions);
-  s.rewards = Borrow<dds_sequence_float>(m.rewards);
-  s.next_observations = Borrow<dds_sequence_float>(m.next_observations);
-  s.masks = Borrow<dds_sequence_float>(m.masks);
-  s.terminals = Borrow<dds_sequence_float>(m.terminals);
+  DFC_TRANSITION_COLUMNS(DFC_BORROW_COLUMN)
   s.checksum = m.checksum;
   return s;
 }
@@ -134,12 +133,7 @@ void FromIdl(const dfc_msg_TransitionBatch& s, transport::TransitionBatch& m) {
   m.obs_dim = s.obs_dim;
   m.action_dim = s.action_dim;
   m.rows = s.rows;
-  CopyOut(s.observations, m.observations);
-  CopyOut(s.actions, m.actions);
-  CopyOut(s.rewards, m.rewards);
-  CopyOut(s.next_observations, m.next_observations);
-  CopyOut(s.masks, m.masks);
-  CopyOut(s.terminals, m.terminals);
+  DFC_TRANSITION_COLUMNS(DFC_COPY_OUT_COLUMN)
   m.checksum = s.checksum;
 }
 
@@ -166,11 +160,7 @@ dfc_msg_SampleBatch ToIdl(const transport::SampleBatch& m) {
   s.obs_dim = m.obs_dim;
   s.action_dim = m.action_dim;
   s.rows = m.rows;
-  s.observations = Borrow<dds_sequence_float>(m.observations);
-  s.actions = Borrow<dds_sequence_float>(m.actions);
-  s.rewards = Borrow<dds_sequence_float>(m.rewards);
-  s.next_observations = Borrow<dds_sequence_float>(m.next_observations);
-  s.masks = Borrow<dds_sequence_float>(m.masks);
+  DFC_SAMPLE_COLUMNS(DFC_BORROW_COLUMN)
   s.checksum = m.checksum;
   return s;
 }
@@ -181,11 +171,7 @@ void FromIdl(const dfc_msg_SampleBatch& s, transport::SampleBatch& m) {
   m.obs_dim = s.obs_dim;
   m.action_dim = s.action_dim;
   m.rows = s.rows;
-  CopyOut(s.observations, m.observations);
-  CopyOut(s.actions, m.actions);
-  CopyOut(s.rewards, m.rewards);
-  CopyOut(s.next_observations, m.next_observations);
-  CopyOut(s.masks, m.masks);
+  DFC_SAMPLE_COLUMNS(DFC_COPY_OUT_COLUMN)
   m.checksum = s.checksum;
 }
 

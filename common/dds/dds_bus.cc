@@ -32,14 +32,7 @@ DdsBus::~DdsBus() = default;
     return DdsSubscriber<transport::Type>::Create(participant_);                      \
   }
 
-DFC_DDS_TOPIC(PolicyWeights, Policy)
-DFC_DDS_TOPIC(TransitionBatch, Transition)
-DFC_DDS_TOPIC(SampleRequest, SampleRequest)
-DFC_DDS_TOPIC(SampleBatch, SampleBatch)
-DFC_DDS_TOPIC(ProcessStatus, Status)
-DFC_DDS_TOPIC(Control, Control)
-DFC_DDS_TOPIC(EvalRequest, EvalRequest)
-DFC_DDS_TOPIC(EvalResult, EvalResult)
+DFC_TOPICS(DFC_DDS_TOPIC)
 
 #undef DFC_DDS_TOPIC
 

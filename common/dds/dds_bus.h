@@ -36,36 +36,11 @@ class DdsBus final : public transport::Bus {
   static StatusOr<std::unique_ptr<DdsBus>> Create(const DdsOptions& options);
   ~DdsBus() override;
 
-  StatusOr<std::unique_ptr<transport::Publisher<transport::PolicyWeights>>> PolicyPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::PolicyWeights>>> PolicySubscriber()
-      override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::TransitionBatch>>> TransitionPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::TransitionBatch>>>
-  TransitionSubscriber() override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::SampleRequest>>> SampleRequestPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::SampleRequest>>>
-  SampleRequestSubscriber() override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::SampleBatch>>> SampleBatchPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::SampleBatch>>> SampleBatchSubscriber()
-      override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::ProcessStatus>>> StatusPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::ProcessStatus>>> StatusSubscriber()
-      override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::Control>>> ControlPublisher() override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::Control>>> ControlSubscriber() override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::EvalRequest>>> EvalRequestPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::EvalRequest>>> EvalRequestSubscriber()
-      override;
-  StatusOr<std::unique_ptr<transport::Publisher<transport::EvalResult>>> EvalResultPublisher()
-      override;
-  StatusOr<std::unique_ptr<transport::Subscriber<transport::EvalResult>>> EvalResultSubscriber()
-      override;
+#define DFC_DDS_TOPIC(Type, Name)                                                              \
+  StatusOr<std::unique_ptr<transport::Publisher<transport::Type>>> Name##Publisher() override; \
+  StatusOr<std::unique_ptr<transport::Subscriber<transport::Type>>> Name##Subscriber() override;
+  DFC_TOPICS(DFC_DDS_TOPIC)
+#undef DFC_DDS_TOPIC
 
   const DdsOptions& options() const { return options_; }
   // The bus's participant, for code in common/dds that reads Cyclone's built-in topics through it

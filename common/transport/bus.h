@@ -29,6 +29,7 @@
 
 #include "common/status.h"
 #include "common/transport/messages.h"
+#include "common/transport/topic_traits.h"
 
 namespace dfc::transport {
 
@@ -55,26 +56,33 @@ class Subscriber {
   virtual int matched() const = 0;
 };
 
+// One factory pair per topic of DFC_TOPICS (topic_traits.h): Name##Publisher(), Name##Subscriber().
+// Generic code names the message type instead: bus.MakePublisher<SampleBatch>().
 class Bus {
  public:
   virtual ~Bus() = default;
+#define DFC_BUS_TOPIC(Type, Name)                                           \
+  virtual StatusOr<std::unique_ptr<Publisher<Type>>> Name##Publisher() = 0; \
+  virtual StatusOr<std::unique_ptr<Subscriber<Type>>> Name##Subscriber() = 0;
+  DFC_TOPICS(DFC_BUS_TOPIC)
+#undef DFC_BUS_TOPIC
 
-  virtual StatusOr<std::unique_ptr<Publisher<PolicyWeights>>> PolicyPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<PolicyWeights>>> PolicySubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<TransitionBatch>>> TransitionPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<TransitionBatch>>> TransitionSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<SampleRequest>>> SampleRequestPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<SampleRequest>>> SampleRequestSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<SampleBatch>>> SampleBatchPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<SampleBatch>>> SampleBatchSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<ProcessStatus>>> StatusPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<ProcessStatus>>> StatusSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<Control>>> ControlPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<Control>>> ControlSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<EvalRequest>>> EvalRequestPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<EvalRequest>>> EvalRequestSubscriber() = 0;
-  virtual StatusOr<std::unique_ptr<Publisher<EvalResult>>> EvalResultPublisher() = 0;
-  virtual StatusOr<std::unique_ptr<Subscriber<EvalResult>>> EvalResultSubscriber() = 0;
+  template <typename T>
+  StatusOr<std::unique_ptr<Publisher<T>>> MakePublisher();
+  template <typename T>
+  StatusOr<std::unique_ptr<Subscriber<T>>> MakeSubscriber();
 };
+
+#define DFC_BUS_GENERIC(Type, Name)                                                \
+  template <>                                                                      \
+  inline StatusOr<std::unique_ptr<Publisher<Type>>> Bus::MakePublisher<Type>() {   \
+    return Name##Publisher();                                                      \
+  }                                                                                \
+  template <>                                                                      \
+  inline StatusOr<std::unique_ptr<Subscriber<Type>>> Bus::MakeSubscriber<Type>() { \
+    return Name##Subscriber();                                                     \
+  }
+DFC_TOPICS(DFC_BUS_GENERIC)
+#undef DFC_BUS_GENERIC
 
 }  // namespace dfc::transport

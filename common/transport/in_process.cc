@@ -143,38 +143,26 @@ class InProcessSubscriber final : public Subscriber<T> {
 }  // namespace
 
 struct InProcessBus::Channels {
-  std::shared_ptr<Channel<PolicyWeights>> policy = std::make_shared<Channel<PolicyWeights>>();
-  std::shared_ptr<Channel<TransitionBatch>> transitions =
-      std::make_shared<Channel<TransitionBatch>>();
-  std::shared_ptr<Channel<SampleRequest>> requests = std::make_shared<Channel<SampleRequest>>();
-  std::shared_ptr<Channel<SampleBatch>> batches = std::make_shared<Channel<SampleBatch>>();
-  std::shared_ptr<Channel<ProcessStatus>> status = std::make_shared<Channel<ProcessStatus>>();
-  std::shared_ptr<Channel<Control>> control = std::make_shared<Channel<Control>>();
-  std::shared_ptr<Channel<EvalRequest>> eval_requests = std::make_shared<Channel<EvalRequest>>();
-  std::shared_ptr<Channel<EvalResult>> eval_results = std::make_shared<Channel<EvalResult>>();
+#define DFC_CHANNEL(Type, Name) \
+  std::shared_ptr<Channel<Type>> Name##_ = std::make_shared<Channel<Type>>();
+  DFC_TOPICS(DFC_CHANNEL)
+#undef DFC_CHANNEL
 };
 
 InProcessBus::InProcessBus() : channels_(std::make_shared<Channels>()) {}
 InProcessBus::~InProcessBus() = default;
 
-#define DFC_IN_PROCESS_TOPIC(Type, Name, member)                                 \
+#define DFC_IN_PROCESS_TOPIC(Type, Name)                                         \
   StatusOr<std::unique_ptr<Publisher<Type>>> InProcessBus::Name##Publisher() {   \
     return std::unique_ptr<Publisher<Type>>(                                     \
-        std::make_unique<InProcessPublisher<Type>>(channels_->member));          \
+        std::make_unique<InProcessPublisher<Type>>(channels_->Name##_));         \
   }                                                                              \
   StatusOr<std::unique_ptr<Subscriber<Type>>> InProcessBus::Name##Subscriber() { \
     return std::unique_ptr<Subscriber<Type>>(                                    \
-        std::make_unique<InProcessSubscriber<Type>>(channels_->member));         \
+        std::make_unique<InProcessSubscriber<Type>>(channels_->Name##_));        \
   }
 
-DFC_IN_PROCESS_TOPIC(PolicyWeights, Policy, policy)
-DFC_IN_PROCESS_TOPIC(TransitionBatch, Transition, transitions)
-DFC_IN_PROCESS_TOPIC(SampleRequest, SampleRequest, requests)
-DFC_IN_PROCESS_TOPIC(SampleBatch, SampleBatch, batches)
-DFC_IN_PROCESS_TOPIC(ProcessStatus, Status, status)
-DFC_IN_PROCESS_TOPIC(Control, Control, control)
-DFC_IN_PROCESS_TOPIC(EvalRequest, EvalRequest, eval_requests)
-DFC_IN_PROCESS_TOPIC(EvalResult, EvalResult, eval_results)
+DFC_TOPICS(DFC_IN_PROCESS_TOPIC)
 
 #undef DFC_IN_PROCESS_TOPIC
 

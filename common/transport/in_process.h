@@ -19,22 +19,11 @@ class InProcessBus final : public Bus {
   InProcessBus();
   ~InProcessBus() override;
 
-  StatusOr<std::unique_ptr<Publisher<PolicyWeights>>> PolicyPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<PolicyWeights>>> PolicySubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<TransitionBatch>>> TransitionPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<TransitionBatch>>> TransitionSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<SampleRequest>>> SampleRequestPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<SampleRequest>>> SampleRequestSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<SampleBatch>>> SampleBatchPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<SampleBatch>>> SampleBatchSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<ProcessStatus>>> StatusPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<ProcessStatus>>> StatusSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<Control>>> ControlPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<Control>>> ControlSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<EvalRequest>>> EvalRequestPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<EvalRequest>>> EvalRequestSubscriber() override;
-  StatusOr<std::unique_ptr<Publisher<EvalResult>>> EvalResultPublisher() override;
-  StatusOr<std::unique_ptr<Subscriber<EvalResult>>> EvalResultSubscriber() override;
+#define DFC_IN_PROCESS_TOPIC(Type, Name)                                 \
+  StatusOr<std::unique_ptr<Publisher<Type>>> Name##Publisher() override; \
+  StatusOr<std::unique_ptr<Subscriber<Type>>> Name##Subscriber() override;
+  DFC_TOPICS(DFC_IN_PROCESS_TOPIC)
+#undef DFC_IN_PROCESS_TOPIC
 
  private:
   struct Channels;

@@ -51,6 +51,17 @@ Status CheckBinary(const char* what, const char* name, const std::vector<float>&
   return Status::Ok();
 }
 
+ColumnDims Dims(int obs_dim, int action_dim) {
+  return {.obs = static_cast<std::size_t>(obs_dim), .action = static_cast<std::size_t>(action_dim)};
+}
+
+// Expansions of the column lists (common/columns.h) over a batch `b`: its columns' addresses,
+// in order, and one size / finiteness check per column (n rows, `dims` widths, `what` names
+// the batch).
+#define DFC_ADDRESS(name, width) &b.name,
+#define DFC_CHECK_COLUMN(name, width) \
+  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), #name, b.name, n* dims.width));
+
 }  // namespace
 
 std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>& hidden,
@@ -86,9 +97,9 @@ Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
 
 void TransitionBatch::Clear() {
   rows = 0;
-  for (auto* c : {&observations, &actions, &rewards, &next_observations, &masks, &terminals}) {
-    c->clear();
-  }
+#define DFC_CLEAR(name, width) name.clear();
+  DFC_TRANSITION_COLUMNS(DFC_CLEAR)
+#undef DFC_CLEAR
 }
 
 void TransitionBatch::Append(const float* obs, const float* action, float reward,
@@ -102,10 +113,7 @@ void TransitionBatch::Append(const float* obs, const float* action, float reward
   ++rows;
 }
 
-void Seal(TransitionBatch& b) {
-  b.checksum = ColumnsCrc(
-      {&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks, &b.terminals});
-}
+void Seal(TransitionBatch& b) { b.checksum = ColumnsCrc({DFC_TRANSITION_COLUMNS(DFC_ADDRESS)}); }
 
 Status Validate(const TransitionBatch& b, int obs_dim, int action_dim) {
   const std::string what =
@@ -117,25 +125,16 @@ Status Validate(const TransitionBatch& b, int obs_dim, int action_dim) {
   }
   if (b.rows <= 0) return Status::Error(what + ": no rows");
   const std::size_t n = static_cast<std::size_t>(b.rows);
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "observations", b.observations, n * obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "actions", b.actions, n * action_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "rewards", b.rewards, n));
-  DFC_RETURN_IF_ERROR(
-      CheckColumn(what.c_str(), "next_observations", b.next_observations, n * obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "masks", b.masks, n));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "terminals", b.terminals, n));
+  const ColumnDims dims = Dims(obs_dim, action_dim);
+  DFC_TRANSITION_COLUMNS(DFC_CHECK_COLUMN)
   DFC_RETURN_IF_ERROR(CheckBinary(what.c_str(), "masks", b.masks));
   DFC_RETURN_IF_ERROR(CheckBinary(what.c_str(), "terminals", b.terminals));
-  const std::uint32_t crc = ColumnsCrc(
-      {&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks, &b.terminals});
+  const std::uint32_t crc = ColumnsCrc({DFC_TRANSITION_COLUMNS(DFC_ADDRESS)});
   if (crc != b.checksum) return Status::Error(what + ": checksum mismatch");
   return Status::Ok();
 }
 
-void Seal(SampleBatch& b) {
-  b.checksum =
-      ColumnsCrc({&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks});
-}
+void Seal(SampleBatch& b) { b.checksum = ColumnsCrc({DFC_SAMPLE_COLUMNS(DFC_ADDRESS)}); }
 
 Status Validate(const SampleBatch& b, int obs_dim, int action_dim, int rows) {
   const std::string what = "sample batch " + std::to_string(b.seq);
@@ -146,14 +145,9 @@ Status Validate(const SampleBatch& b, int obs_dim, int action_dim, int rows) {
                          ", " + std::to_string(action_dim) + ")");
   }
   const std::size_t n = static_cast<std::size_t>(rows);
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "observations", b.observations, n * obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "actions", b.actions, n * action_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "rewards", b.rewards, n));
-  DFC_RETURN_IF_ERROR(
-      CheckColumn(what.c_str(), "next_observations", b.next_observations, n * obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(what.c_str(), "masks", b.masks, n));
-  const std::uint32_t crc =
-      ColumnsCrc({&b.observations, &b.actions, &b.rewards, &b.next_observations, &b.masks});
+  const ColumnDims dims = Dims(obs_dim, action_dim);
+  DFC_SAMPLE_COLUMNS(DFC_CHECK_COLUMN)
+  const std::uint32_t crc = ColumnsCrc({DFC_SAMPLE_COLUMNS(DFC_ADDRESS)});
   if (crc != b.checksum) return Status::Error(what + ": checksum mismatch");
   return Status::Ok();
 }

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/columns.h"
 #include "common/status.h"
 
 namespace dfc::transport {
@@ -37,6 +38,9 @@ void Seal(PolicyWeights& w);
 Status Validate(const PolicyWeights& w, std::size_t expected_weights);
 
 // Transitions from one actor, row-major columns.
+// The columns of the two batches below (common/columns.h), as vectors.
+#define DFC_TRANSPORT_COLUMN(name, width) std::vector<float> name;
+
 struct TransitionBatch {
   std::uint32_t actor_id = 0;
   std::uint32_t incarnation = 0;
@@ -45,7 +49,7 @@ struct TransitionBatch {
   int obs_dim = 0;
   int action_dim = 0;
   int rows = 0;
-  std::vector<float> observations, actions, rewards, next_observations, masks, terminals;
+  DFC_TRANSITION_COLUMNS(DFC_TRANSPORT_COLUMN)
   std::uint32_t checksum = 0;
 
   void Clear();  // rows = 0, columns emptied (capacity kept)
@@ -64,7 +68,8 @@ struct SampleBatch {
   int obs_dim = 0;
   int action_dim = 0;
   int rows = 0;
-  std::vector<float> observations, actions, rewards, next_observations, masks;
+  DFC_SAMPLE_COLUMNS(DFC_TRANSPORT_COLUMN)
+#undef DFC_TRANSPORT_COLUMN
   std::uint32_t checksum = 0;
 };
 void Seal(SampleBatch& b);

@@ -1,3 +1,6 @@
+// The topics, once. DFC_TOPICS lists every message type with the name of its Bus factories
+// (Name##Publisher / Name##Subscriber): Bus, InProcessBus and DdsBus expand it, so a new topic is
+// one line there, its TopicTraits below, its IdlTraits (common/dds/idl_traits.h) and its IDL.
 // TopicTraits<T>: each message type's topic name, history depth per key, durability and key, the
 // one table both Bus implementations read (bus.h documents the semantics).
 #pragma once
@@ -6,6 +9,16 @@
 #include <string>
 
 #include "common/transport/messages.h"
+
+#define DFC_TOPICS(X)             \
+  X(PolicyWeights, Policy)        \
+  X(TransitionBatch, Transition)  \
+  X(SampleRequest, SampleRequest) \
+  X(SampleBatch, SampleBatch)     \
+  X(ProcessStatus, Status)        \
+  X(Control, Control)             \
+  X(EvalRequest, EvalRequest)     \
+  X(EvalResult, EvalResult)
 
 namespace dfc::transport {
 

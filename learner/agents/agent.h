@@ -63,16 +63,18 @@ using StateTensor = StateTensorT<float>;
 template <typename T>
 struct BatchView {
   int rows = 0;
-  const T* observations = nullptr;
-  const T* actions = nullptr;
-  const T* rewards = nullptr;
-  const T* next_observations = nullptr;
-  const T* masks = nullptr;
+#define DFC_VIEW_COLUMN(name, width) const T* name = nullptr;
+  DFC_SAMPLE_COLUMNS(DFC_VIEW_COLUMN)
+#undef DFC_VIEW_COLUMN
 };
 
 inline BatchView<float> View(const Batch& b) {
-  return {b.rows,           b.observations.data(),      b.actions.data(),
-          b.rewards.data(), b.next_observations.data(), b.masks.data()};
+  BatchView<float> v;
+  v.rows = b.rows;
+#define DFC_VIEW_DATA(name, width) v.name = b.name.data();
+  DFC_SAMPLE_COLUMNS(DFC_VIEW_DATA)
+#undef DFC_VIEW_DATA
+  return v;
 }
 
 // The return distribution an agent's critics give one (s, a) pair, for `dfc inspect`.

@@ -70,14 +70,11 @@ StatusOr<bool> CreditedBatchSource::Next(Batch& batch) {
       }
       if (b.seq > next_seq_) skipped_ += static_cast<std::int64_t>(b.seq - next_seq_);
       next_seq_ = b.seq + 1;
-      const std::size_t n = static_cast<std::size_t>(want);
-      std::memcpy(batch.observations.data(), b.observations.data(),
-                  sizeof(float) * n * options_.obs_dim);
-      std::memcpy(batch.actions.data(), b.actions.data(), sizeof(float) * n * options_.action_dim);
-      std::memcpy(batch.rewards.data(), b.rewards.data(), sizeof(float) * n);
-      std::memcpy(batch.next_observations.data(), b.next_observations.data(),
-                  sizeof(float) * n * options_.obs_dim);
-      std::memcpy(batch.masks.data(), b.masks.data(), sizeof(float) * n);
+      // Validate checked every column's size: rows x its width.
+#define DFC_COPY_COLUMN(name, width) \
+  std::memcpy(batch.name.data(), b.name.data(), sizeof(float) * b.name.size());
+      DFC_SAMPLE_COLUMNS(DFC_COPY_COLUMN)
+#undef DFC_COPY_COLUMN
       wait_s_ += Since(waiting_since);
       state_ = "running";
       return true;

@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <string>
+#include <thread>
 
 #include "common/transport/in_process.h"
 #include "tests/support/temp_dir.h"
@@ -214,6 +217,45 @@ TEST_F(ReplayServerTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
   Request(2, true);
   for (int i = 0; i < 3; ++i) ASSERT_TRUE((*restarted)->Poll(std::chrono::milliseconds(1)).ok());
   EXPECT_GE(Received(), 1);
+}
+
+}  // namespace
+}  // namespace dfc::replay
+
+namespace dfc::replay {
+namespace {
+
+// Run: the role's loop, and what it leaves when stopped — its rows in a final snapshot, a
+// "stopped" status, the counters in Summary().
+TEST_F(ReplayServerTest, RunServesUntilStoppedThenSnapshotsAndSaysStopped) {
+  testing::ScopedTempDir dir;
+  options_.snapshot_path = dir.path() + "/replay.dfcsnap";
+  server_.reset();
+  auto s = ReplayServer::Make(options_, bus_);
+  ASSERT_TRUE(s.ok());
+  std::unique_ptr<ReplayServer> server = std::move(s).value();
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 6)).ok());
+  std::atomic<bool> stop{false};
+  std::thread runner([&] { EXPECT_TRUE(server->Run(stop, /*summary=*/false).ok()); });
+  for (int i = 0; i < 500 && server->counters().transitions_inserted < 6; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  stop = true;
+  runner.join();
+  EXPECT_EQ(server->counters().transitions_inserted, 6);
+  EXPECT_TRUE(std::filesystem::exists(options_.snapshot_path));
+  EXPECT_NE(server->Summary().find("transitions_inserted 6"), std::string::npos)
+      << server->Summary();
+  std::vector<transport::ProcessStatus> got;
+  status_->Take(got, 1000);
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back().state, "stopped");
+  server.reset();  // one server on this bus
+  auto restarted = ReplayServer::Make(options_, bus_);
+  ASSERT_TRUE(restarted.ok());
+  auto restored = (*restarted)->Restore();
+  ASSERT_TRUE(restored.ok() && *restored);
+  EXPECT_EQ((*restarted)->table().size(), 6);
 }
 
 }  // namespace

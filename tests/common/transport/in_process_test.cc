@@ -3,6 +3,9 @@
 #include "common/transport/in_process.h"
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "tests/common/transport/bus_contract.h"
 
@@ -56,6 +59,30 @@ TEST(MessagesTest, ValidateNamesWhatIsWrong) {
   flipped.weights[7] += 1.0f;
   EXPECT_NE(Validate(flipped, 50).message().find("checksum"), std::string::npos);
   EXPECT_NE(PolicyLayoutId(2, 2, {8, 8}, false), PolicyLayoutId(2, 2, {8, 8}, true));
+}
+
+// Every topic of DFC_TOPICS through the generic factories: a message written is taken once,
+// and its TopicTraits name is its own. A topic added to the list is covered here unchanged.
+template <typename T>
+void RoundTrip(InProcessBus& bus, std::set<std::string>& names) {
+  auto sub = bus.MakeSubscriber<T>();
+  auto pub = bus.MakePublisher<T>();
+  ASSERT_TRUE(sub.ok() && pub.ok()) << TopicTraits<T>::kTopic;
+  EXPECT_EQ((*pub)->matched(), 1) << TopicTraits<T>::kTopic;
+  ASSERT_TRUE((*pub)->Write(T{}).ok());
+  std::vector<T> got;
+  EXPECT_EQ((*sub)->Take(got, 8), 1) << TopicTraits<T>::kTopic;
+  EXPECT_TRUE(names.insert(TopicTraits<T>::kTopic).second) << TopicTraits<T>::kTopic;
+  EXPECT_GE(TopicTraits<T>::kDepth, 1);
+}
+
+TEST(InProcessBusTest, EveryTopicOfTheListRoundTripsThroughTheGenericFactories) {
+  InProcessBus bus;
+  std::set<std::string> names;
+#define DFC_ROUND_TRIP(Type, Name) RoundTrip<Type>(bus, names);
+  DFC_TOPICS(DFC_ROUND_TRIP)
+#undef DFC_ROUND_TRIP
+  EXPECT_EQ(names.size(), 8u);
 }
 
 }  // namespace

@@ -1,0 +1,149 @@
+#include "deploy/cli/curve_figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "common/plot/color.h"
+#include "common/plot/tile.h"
+
+namespace dfc::deploy {
+namespace {
+
+using plot::Canvas;
+using plot::DataTransform;
+
+constexpr int kPageColumns = 3;
+constexpr float kBandAlpha = 0.2f;
+
+bool Finite(double a, double b, double c) {
+  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
+}
+
+// A filled band between lo and hi, linear between the points: one 1-px-wide rectangle per pixel
+// column (the canvas has no polygons), each column drawn once so a translucent band stays even.
+// A lone point (no finite neighbour) gets a short bar instead.
+void DrawBand(Canvas& canvas, const DataTransform& t, const std::vector<double>& xs,
+              const std::vector<double>& lo, const std::vector<double>& hi, plot::Rgb color) {
+  auto column = [&](double px, double y_lo, double y_hi, double width) {
+    const double top = t.PixelY(y_hi), bottom = t.PixelY(y_lo);
+    canvas.FillRect({px, top, width, bottom - top}, color, kBandAlpha);
+  };
+  const std::size_t n = xs.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!Finite(xs[i], lo[i], hi[i])) continue;
+    const bool next = i + 1 < n && Finite(xs[i + 1], lo[i + 1], hi[i + 1]) && xs[i + 1] > xs[i];
+    const bool prev = i > 0 && Finite(xs[i - 1], lo[i - 1], hi[i - 1]) && xs[i - 1] < xs[i];
+    if (!next) {
+      if (!prev) column(t.PixelX(xs[i]) - 3, lo[i], hi[i], 6);
+      continue;
+    }
+    // Columns whose centre lies in [px0, px1): the next segment owns px1's column, and the last
+    // segment of a run also takes its end column.
+    const double px0 = t.PixelX(xs[i]), px1 = t.PixelX(xs[i + 1]);
+    const bool run_ends =
+        !(i + 2 < n && Finite(xs[i + 2], lo[i + 2], hi[i + 2]) && xs[i + 2] > xs[i + 1]);
+    for (double c = std::ceil(px0 - 0.5); c + 0.5 < px1 || (run_ends && c + 0.5 <= px1); ++c) {
+      const double f = std::clamp((c + 0.5 - px0) / (px1 - px0), 0.0, 1.0);
+      column(c, lo[i] + f * (lo[i + 1] - lo[i]), hi[i] + f * (hi[i + 1] - hi[i]), 1);
+    }
+  }
+}
+
+struct Extent {
+  double lo = INFINITY;
+  double hi = -INFINITY;
+  void Take(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+};
+
+}  // namespace
+
+StatusOr<plot::Figure> EvalCurveFigure(const logging::CsvTable& log, const std::string& column,
+                                       const std::string& std_column, const CurveOptions& options) {
+  DFC_ASSIGN_OR_RETURN(auto steps, log.Require("step"));
+  DFC_ASSIGN_OR_RETURN(auto values, log.Require(column));
+  const std::vector<double>& xs = *steps;
+  const std::vector<double>& ys = *values;
+  const std::vector<double>* stds = std_column.empty() ? nullptr : log.Find(std_column);
+
+  plot::Figure figure;
+  figure.SetTitle(options.title);
+  figure.SetXLabel("step");
+  figure.SetYLabel(options.y_label);
+  const plot::Rgb color = plot::PaletteColor(0);
+  Extent y;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    if (std::isfinite(xs[i])) y.Take(ys[i]);
+  }
+  if (stds != nullptr) {
+    std::vector<double> lo(xs.size()), hi(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      lo[i] = std::max(ys[i] - (*stds)[i], options.band_min);
+      hi[i] = std::min(ys[i] + (*stds)[i], options.band_max);
+      if (std::isfinite(xs[i])) {
+        y.Take(lo[i]);
+        y.Take(hi[i]);
+      }
+    }
+    figure.Custom(
+        [xs, lo = std::move(lo), hi = std::move(hi), color](
+            Canvas& canvas, const DataTransform& t) { DrawBand(canvas, t, xs, lo, hi, color); });
+    // The band is custom drawing, outside the auto range: the y range is set to hold it.
+    if (y.lo < y.hi) {
+      const double pad = 0.05 * (y.hi - y.lo);
+      figure.SetYRange(y.lo - pad, y.hi + pad);
+    }
+  }
+  const std::string label = stds != nullptr ? column + " +- " + std_column : "";
+  figure.Line(xs, ys, color, label);
+  figure.Scatter(xs, ys, color, "", /*radius=*/3);
+  if (options.online_start) {
+    figure.VerticalMarker(static_cast<double>(*options.online_start), "online");
+  }
+  return figure;
+}
+
+StatusOr<MetricsPage> MakeMetricsPage(const logging::CsvTable& log,
+                                      std::optional<std::int64_t> online_start) {
+  DFC_ASSIGN_OR_RETURN(auto steps, log.Require("step"));
+  std::vector<std::string> metrics;
+  for (const std::string& c : log.columns) {
+    if (c != "step" && c != "wall_s") metrics.push_back(c);
+  }
+  if (metrics.empty()) {
+    return Status::Error(log.path + " has no metric columns besides step and wall_s");
+  }
+
+  plot::FigureOptions small;
+  small.width = 420;
+  small.height = 280;
+  small.margin_left = 64;
+  small.margin_right = 16;
+  small.margin_top = 32;
+  small.margin_bottom = 46;
+  small.title_size = 13;
+  small.target_ticks = 5;
+  small.legend = plot::LegendPosition::kNone;
+  const int columns = std::min(kPageColumns, static_cast<int>(metrics.size()));
+  const int fit = plot::MaxTilesPerPage(small.width, small.height, columns);
+  const int left_out = std::max(0, static_cast<int>(metrics.size()) - fit);
+  metrics.resize(metrics.size() - static_cast<std::size_t>(left_out));
+
+  std::vector<Canvas> tiles;
+  for (std::size_t k = 0; k < metrics.size(); ++k) {
+    plot::Figure f(small);
+    f.SetTitle(metrics[k]);
+    f.SetXLabel("step");
+    f.Line(*steps, *log.Find(metrics[k]), plot::PaletteColor(static_cast<int>(k)));
+    if (online_start) f.VerticalMarker(static_cast<double>(*online_start), "online");
+    tiles.push_back(f.Render());
+  }
+  return MetricsPage{plot::TileCanvases(tiles, columns), static_cast<int>(metrics.size()),
+                     left_out};
+}
+
+}  // namespace dfc::deploy

@@ -1,0 +1,28 @@
+#include "deploy/cli/dds_flags.h"
+
+namespace dfc::deploy {
+
+void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
+  cmd.add_option("--domain", f.domain, "DDS domain id shared by the run's processes")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd.add_option("--tag", f.tag,
+                 "Discovery tag: only processes with the same tag see each other (runs on one "
+                 "machine stay apart)");
+  cmd.add_option("--dds-config", f.config,
+                 "Cyclone DDS config (file://PATH or XML) instead of the built-in loopback one; "
+                 "see deploy/cyclonedds-cluster.xml for several hosts");
+}
+
+StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f) {
+  return dds::DdsBus::Create({.domain_id = f.domain, .config_xml_or_uri = f.config, .tag = f.tag});
+}
+
+std::vector<std::string> DdsArgs(const DdsFlags& f) {
+  std::vector<std::string> args = {"--domain", std::to_string(f.domain)};
+  if (!f.tag.empty()) args.insert(args.end(), {"--tag", f.tag});
+  if (!f.config.empty()) args.insert(args.end(), {"--dds-config", f.config});
+  return args;
+}
+
+}  // namespace dfc::deploy

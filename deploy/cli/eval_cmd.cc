@@ -1,0 +1,125 @@
+#include "deploy/cli/eval_cmd.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "actor/envs/registry.h"
+#include "actor/one_step_policy.h"
+#include "actor/rollout.h"
+#include "common/log/progress.h"
+#include "common/perf/stats.h"
+#include "deploy/cli/command.h"
+#include "learner/agent_checkpoint.h"
+#include "learner/policy_export.h"
+#include "replay/datasets/npz_dataset.h"
+
+namespace dfc::deploy {
+namespace {
+
+struct Options {
+  std::string checkpoint;
+  std::string env;
+  int episodes = 50;
+  std::uint64_t seed = 0;
+  std::string trajectories;
+  bool json = false;
+};
+
+constexpr char kCommand[] = "eval";
+
+int Run(const Options& o) {
+  auto loaded = learner::LoadAgent(o.checkpoint);
+  if (!loaded.ok()) return Fail(kCommand, loaded.status().message());
+  const std::string env_name = o.env.empty() ? loaded->config.env() : o.env;
+  if (env_name.empty()) {
+    return Fail(kCommand,
+                "the checkpoint's run names no env; give one with --env (e.g. "
+                "pointmaze-medium-navigate-singletask-task1-v0)",
+                2);
+  }
+  auto env = actor::MakeEnv(env_name);
+  if (!env.ok()) return Fail(kCommand, env.status().message(), 2);
+  const learner::AgentOptions& opt = loaded->agent->options();
+  const actor::EnvSpec& spec = (*env)->spec();
+  if (spec.obs_dim != opt.obs_dim || spec.action_dim != opt.action_dim) {
+    return Fail(kCommand,
+                "the checkpoint's policy takes observations of " + std::to_string(opt.obs_dim) +
+                    " and gives actions of " + std::to_string(opt.action_dim) + " values; " +
+                    env_name + " has " + std::to_string(spec.obs_dim) + " and " +
+                    std::to_string(spec.action_dim) + ": pick the env the agent was trained on",
+                2);
+  }
+  auto weights = learner::OneStepPolicyWeights(*loaded->agent);
+  if (!weights.ok()) return Fail(kCommand, weights.status().message());
+  actor::OneStepPolicy policy(opt.obs_dim, opt.action_dim, learner::OneStepPolicySpec(opt));
+  const Status set = policy.SetWeights(weights->data(), weights->size());
+  if (!set.ok()) return Fail(kCommand, set.message());
+
+  if (!o.json) {
+    std::fprintf(stderr, "evaluating %s (step %lld) on %s: %d episodes\n", loaded->path.c_str(),
+                 static_cast<long long>(loaded->step), env_name.c_str(), o.episodes);
+  }
+  replay::OgbenchEpisodes trajectories;
+  logging::Progress progress("episodes", o.episodes);
+  perf::Stopwatch sw;
+  const actor::EvalSummary s = actor::Evaluate(**env, policy, o.episodes, o.seed,
+                                               o.trajectories.empty() ? nullptr : &trajectories,
+                                               [&](int done, int) { progress.Update(done); });
+  progress.Finish();
+  if (!o.trajectories.empty()) {
+    const Status w = replay::SaveOgbenchNpz(o.trajectories, trajectories);
+    if (!w.ok()) return Fail(kCommand, w.message());
+  }
+  if (o.json) {
+    nlohmann::json j = {{"env", env_name},
+                        {"checkpoint", loaded->path},
+                        {"step", loaded->step},
+                        {"episodes", s.episodes},
+                        {"success", s.success},
+                        {"success_std", s.success_std},
+                        {"return_mean", s.mean_return},
+                        {"return_std", s.return_std},
+                        {"length_mean", s.mean_length},
+                        {"seconds", sw.Seconds()}};
+    if (!o.trajectories.empty()) j["trajectories"] = o.trajectories;
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  std::printf("env         %s\n", env_name.c_str());
+  std::printf("checkpoint  %s (step %lld)\n", loaded->path.c_str(),
+              static_cast<long long>(loaded->step));
+  std::printf("success     %.1f +- %.1f  (x 100, std over %d episodes)\n", s.success, s.success_std,
+              s.episodes);
+  std::printf("return      %.2f +- %.2f  (undiscounted)\n", s.mean_return, s.return_std);
+  std::printf("length      %.1f steps\n", s.mean_length);
+  if (!o.trajectories.empty()) std::printf("trajectories %s\n", o.trajectories.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate a checkpoint's policy in a simulated task: success rate and return");
+  cmd->add_option("--checkpoint", o->checkpoint, "Checkpoint file or run directory (its latest)")
+      ->required();
+  cmd->add_option("--env", o->env, "Task to evaluate in (default: the run's env)");
+  cmd->add_option("--episodes", o->episodes, "Evaluation episodes (FQL / OGBench: 50)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the episodes' starts and the policy's noise")
+      ->capture_default_str();
+  cmd->add_option("--trajectories", o->trajectories,
+                  "Also write the episodes to this .npz (OGBench layout; `dfc plot trajectories` "
+                  "draws it)");
+  cmd->add_flag("--json", o->json,
+                "One JSON object: env, episodes, success, success_std, return_mean, return_std, "
+                "length_mean");
+  OnRun(cmd, [o] { return Run(*o); });
+}
+
+}  // namespace dfc::deploy

@@ -1,0 +1,111 @@
+#include "deploy/cli/generate_cmd.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "actor/envs/maze_specs.h"
+#include "actor/experts/maze_collector.h"
+#include "common/cpu_cores.h"
+#include "common/log/progress.h"
+#include "common/perf/stats.h"
+#include "deploy/cli/command.h"
+#include "replay/datasets/npz_dataset.h"
+
+namespace dfc::deploy {
+namespace {
+
+struct Options {
+  std::string env;
+  std::string kind;  // navigate | stitch | task; empty: the env's default
+  int episodes = 0;
+  int episode_steps = 0;
+  double noise = 0.5;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  std::string out;
+};
+
+int Run(const Options& o) {
+  auto spec = actor::FindMazeSpec(o.env);
+  if (!spec.ok()) {
+    std::cerr << "dfc dataset generate: " << spec.status().message() << std::endl;
+    return 2;
+  }
+  actor::MazeSpec collect_as = *spec;  // the kind asked for picks its default sizes
+  if (o.kind == "navigate") collect_as.data_kind = actor::DataKind::kNavigate;
+  if (o.kind == "stitch") collect_as.data_kind = actor::DataKind::kStitch;
+  if (o.kind == "task") collect_as.data_kind = actor::DataKind::kTask;
+  actor::CollectOptions c = actor::DefaultCollectOptions(collect_as);
+  if (o.episodes > 0) c.episodes = o.episodes;
+  if (o.episode_steps > 0) c.episode_steps = o.episode_steps;
+  c.noise = o.noise;
+  c.seed = o.seed;
+  c.threads = o.threads > 0 ? o.threads : UsableCores();
+  const char* kind_name = c.kind == actor::DataKind::kNavigate ? "navigate"
+                          : c.kind == actor::DataKind::kStitch ? "stitch"
+                                                               : "task";
+  std::fprintf(stderr, "generating %s: %s data, %d episodes x %d steps, noise %.2f, seed %llu\n",
+               o.env.c_str(), kind_name, c.episodes, c.episode_steps, c.noise,
+               static_cast<unsigned long long>(c.seed));
+  logging::Progress progress("episodes", c.episodes);
+  c.progress = [&](int done, int) { progress.Update(done); };
+  perf::Stopwatch sw;
+  auto raw = actor::CollectMazeData(*spec, c);
+  if (!raw.ok()) {
+    std::cerr << "dfc dataset generate: " << raw.status().message() << std::endl;
+    return 1;
+  }
+  progress.Finish();
+  const double seconds = sw.Seconds();
+  const Status s = replay::SaveOgbenchNpz(o.out, *raw);
+  if (!s.ok()) {
+    std::cerr << "dfc dataset generate: " << s.message() << std::endl;
+    return 1;
+  }
+  std::fprintf(stderr,
+               "wrote %s: %lld stored steps (%lld transitions) in %.1f s (%.0f env steps/s)\n",
+               o.out.c_str(), static_cast<long long>(raw->rows()),
+               static_cast<long long>(raw->rows() - c.episodes), seconds,
+               static_cast<double>(raw->rows()) / std::max(seconds, 1e-9));
+  return 0;
+}
+
+}  // namespace
+
+void AddDatasetGenerateCommand(CLI::App& dataset) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = dataset.add_subcommand(
+      "generate",
+      "Collect a dataset of a simulated task with its scripted expert (OGBench's BFS waypoint "
+      "expert with Gaussian noise), written in OGBench's npz layout");
+  cmd->add_option("--env", o->env,
+                  "Task, e.g. pointmaze-medium-navigate-v0, pointmaze-teleport-stitch-v0, "
+                  "pointmaze-tworoute-v0, pointmaze-risky-v0")
+      ->required();
+  cmd->add_option("--kind", o->kind,
+                  "navigate (random vertex goals), stitch (goals 4 cells away) or task (start -> "
+                  "goal of the task); default: navigate / stitch as the name says, task for "
+                  "tworoute and risky")
+      ->check(CLI::IsMember({"navigate", "stitch", "task"}));
+  cmd->add_option("--episodes", o->episodes,
+                  "Episodes (default: navigate 1000, stitch 5000, task 200)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--episode-steps", o->episode_steps,
+                  "Stored steps per episode (default: navigate 1001, stitch 201, task 401)")
+      ->check(CLI::Range(2, 100000));
+  cmd->add_option("--noise", o->noise, "Std of the Gaussian action noise (OGBench pointmaze: 0.5)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed; the dataset is a pure function of it")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads,
+                  "Collector threads (default: the usable cores, sched_getaffinity); the data "
+                  "does not depend on it");
+  cmd->add_option("--out", o->out, "Output .npz file (written atomically)")->required();
+  OnRun(cmd, [o] { return Run(*o); });
+}
+
+}  // namespace dfc::deploy

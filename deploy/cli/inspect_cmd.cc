@@ -1,0 +1,288 @@
+#include "deploy/cli/inspect_cmd.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "actor/envs/registry.h"
+#include "actor/one_step_policy.h"
+#include "actor/return_truth.h"
+#include "common/plot/color.h"
+#include "common/plot/figure.h"
+#include "deploy/cli/command.h"
+#include "learner/agent_checkpoint.h"
+#include "learner/policy_export.h"
+
+namespace dfc::deploy {
+namespace {
+
+struct Options {
+  std::string checkpoint;
+  std::vector<float> obs;
+  std::vector<float> action;
+  bool json = false;
+  int calls = 1;     // critic calls pooled (each M fresh samples)
+  int rollouts = 0;  // > 0: Monte Carlo truth from the env
+  std::uint64_t seed = 0;
+  double kappa = -1;       // < 0: the checkpoint's huber_kappa
+  std::string truth_file;  // return samples to compare with, instead of rollouts
+  std::string plot;        // quantile-function figure (.png / .svg)
+};
+
+nlohmann::json Summary(const std::vector<float>& sorted) {
+  double mean = 0, sq = 0;
+  for (float z : sorted) mean += z / static_cast<double>(sorted.size());
+  for (float z : sorted) sq += (z - mean) * (z - mean) / static_cast<double>(sorted.size());
+  return {{"quantiles", sorted}, {"mean", mean}, {"std", std::sqrt(sq)}};
+}
+
+std::vector<double> ToDouble(const std::vector<float>& v) { return {v.begin(), v.end()}; }
+
+// The figure: every distribution as its quantile function, return against tau.
+Status SaveQuantileFigure(const Options& o, const learner::ReturnDistribution& d,
+                          const std::vector<double>& truth, const std::vector<double>& huber,
+                          const std::vector<double>& taus, double kappa) {
+  auto at_midpoints = [](std::size_t n) {
+    std::vector<double> u(n);
+    for (std::size_t i = 0; i < n; ++i) u[i] = (i + 0.5) / static_cast<double>(n);
+    return u;
+  };
+  plot::Figure f;
+  char title[200];
+  std::snprintf(title, sizeof(title), "return distribution at s = (%.2f, %.2f), a = (%.2f, %.2f)",
+                o.obs[0], o.obs.size() > 1 ? o.obs[1] : 0.0f, o.action[0],
+                o.action.size() > 1 ? o.action[1] : 0.0f);
+  f.SetTitle(title);
+  f.SetXLabel("tau (quantile level)");
+  f.SetYLabel("discounted return");
+  f.Line(at_midpoints(truth.size()), truth, plot::kBlack,
+         "truth (" + std::to_string(truth.size()) + " samples)", 2.0);
+  char label[80];
+  std::snprintf(label, sizeof(label), "Huber quantiles of the truth (kappa %g)", kappa);
+  f.Line(taus, huber, plot::kDarkGray, label, 1.0);
+  if (!d.flow.empty()) {
+    f.Scatter(at_midpoints(d.flow.size()), ToDouble(d.flow), plot::PaletteColor(1),
+              "flow critic (sorted ODE samples)", 3.0, 0.8f);
+  }
+  if (!d.main.empty()) {
+    f.Scatter(at_midpoints(d.main.size()), ToDouble(d.main), plot::PaletteColor(0), "main critic",
+              4.0);
+  }
+  return f.Save(o.plot);
+}
+
+// The truth the critics are read against: Monte Carlo rollouts of the checkpoint's one-step
+// policy from (s, a) in its env, or the samples of a file; its Huber quantiles at the main
+// critic's kappa; W1 distances.
+StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::LoadedAgent& loaded) {
+  actor::MonteCarloReturns mc;
+  if (!o.truth_file.empty()) {
+    std::ifstream in(o.truth_file);
+    if (!in) return Status::Error("--truth: cannot read " + o.truth_file);
+    std::string token;
+    while (in >> token) {
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0' || !std::isfinite(v)) {
+        return Status::Error("--truth " + o.truth_file + ": '" + token +
+                             "' is not a finite number (the file holds return samples, one per "
+                             "line or separated by spaces)");
+      }
+      mc.returns.push_back(v);
+    }
+    if (mc.returns.empty()) return Status::Error("--truth " + o.truth_file + " holds no samples");
+    std::sort(mc.returns.begin(), mc.returns.end());
+    double sum = 0, sq = 0;
+    for (double g : mc.returns) sum += g;
+    mc.mean = sum / mc.returns.size();
+    for (double g : mc.returns) sq += (g - mc.mean) * (g - mc.mean);
+    mc.std = std::sqrt(sq / mc.returns.size());
+    return mc;
+  }
+  const std::string& env_name = loaded.config.env();
+  if (env_name.empty()) {
+    return Status::Error(
+        "--rollouts: the checkpoint's config names no env to roll out in; give "
+        "--truth FILE with return samples instead");
+  }
+  auto env = actor::MakeMazeEnv(env_name);
+  if (!env.ok()) {
+    return env.status().WithContext(
+        "--rollouts needs a simulated point maze (its observation is "
+        "the position); give --truth FILE for other tasks");
+  }
+  learner::Agent& agent = *loaded.agent;
+  const learner::AgentOptions& a = agent.options();
+  actor::OneStepPolicy policy(a.obs_dim, a.action_dim, learner::OneStepPolicySpec(a));
+  DFC_ASSIGN_OR_RETURN(auto w, learner::OneStepPolicyWeights(agent));
+  DFC_RETURN_IF_ERROR(policy.SetWeights(w.data(), w.size()));
+  return actor::RolloutReturns(**env, policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
+                               o.rollouts, o.seed);
+}
+
+Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
+                const learner::ReturnDistribution& d, nlohmann::json& out) {
+  DFC_ASSIGN_OR_RETURN(auto truth, TruthSamples(o, loaded));
+  const actor::MonteCarloReturns& mc = truth;
+  const double kappa = o.kappa > 0 ? o.kappa : loaded.agent->options().huber_kappa;
+  // The truth's quantiles at the critic's own M midpoints (the levels its outputs are trained at).
+  const int m = std::max(1, loaded.agent->options().num_return_samples);
+  const std::vector<double> taus = actor::QuantileMidpoints(m);
+  std::vector<double> at_taus, huber;
+  for (double tau : taus) {
+    at_taus.push_back(actor::EmpiricalQuantile(mc.returns, tau));
+    huber.push_back(actor::HuberQuantile(mc.returns, tau, kappa));
+  }
+  out["truth"] = {
+      {"source", o.truth_file.empty() ? "rollouts in " + loaded.config.env() : o.truth_file},
+      {"quantiles", at_taus},
+      {"mean", mc.mean},
+      {"std", mc.std},
+      {"samples", static_cast<int>(mc.returns.size())},
+      {"truncated", mc.truncated}};
+  out["huber_quantiles"] = {{"kappa", kappa}, {"quantiles", huber}};
+  nlohmann::json w1 = nlohmann::json::object();
+  if (!d.main.empty()) {
+    w1["main_to_truth"] = actor::Wasserstein1(ToDouble(d.main), mc.returns);
+    w1["main_to_huber_quantiles"] = actor::Wasserstein1(ToDouble(d.main), huber);
+  }
+  if (!d.flow.empty()) w1["flow_to_truth"] = actor::Wasserstein1(ToDouble(d.flow), mc.returns);
+  w1["huber_quantiles_to_truth"] = actor::Wasserstein1(huber, mc.returns);
+  out["w1"] = w1;
+  out["mean_error"] = d.main_mean - mc.mean;
+  if (!o.plot.empty()) {
+    DFC_RETURN_IF_ERROR(SaveQuantileFigure(o, d, mc.returns, huber, taus, kappa));
+  }
+  return Status::Ok();
+}
+
+int Run(const Options& o) {
+  if (!o.plot.empty() && o.rollouts == 0 && o.truth_file.empty()) {
+    std::cerr << "dfc inspect: --plot draws the critics against the true distribution; give "
+                 "--rollouts N (e.g. 1000) or --truth FILE too"
+              << std::endl;
+    return 2;
+  }
+  auto loaded = learner::LoadAgent(o.checkpoint);
+  if (!loaded.ok()) {
+    std::cerr << "dfc inspect: " << loaded.status().message() << std::endl;
+    return 1;
+  }
+  learner::Agent& agent = *loaded->agent;
+  const learner::AgentOptions& opt = agent.options();
+  if (static_cast<int>(o.obs.size()) != opt.obs_dim ||
+      static_cast<int>(o.action.size()) != opt.action_dim) {
+    std::cerr << "dfc inspect: the checkpoint's agent takes observations of " << opt.obs_dim
+              << " values and actions of " << opt.action_dim << "; given --obs with "
+              << o.obs.size() << " and --action with " << o.action.size() << std::endl;
+    return 2;
+  }
+  // Pooled over --calls draws of the critics' noise (each call is M fresh samples).
+  learner::ReturnDistribution d = agent.Inspect(o.obs.data(), o.action.data());
+  for (int c = 1; c < o.calls; ++c) {
+    const learner::ReturnDistribution more = agent.Inspect(o.obs.data(), o.action.data());
+    d.main.insert(d.main.end(), more.main.begin(), more.main.end());
+    d.flow.insert(d.flow.end(), more.flow.begin(), more.flow.end());
+    d.main_mean += (more.main_mean - d.main_mean) / (c + 1);
+  }
+  std::sort(d.main.begin(), d.main.end());
+  std::sort(d.flow.begin(), d.flow.end());
+  nlohmann::json out;
+  if (d.main.empty()) {
+    out["main"] = {{"mean", d.main_mean}};
+  } else {
+    out["main"] = Summary(d.main);
+  }
+  if (!d.flow.empty()) out["flow"] = Summary(d.flow);
+  if (o.rollouts > 0 || !o.truth_file.empty()) {
+    if (Status s = AddTruth(o, *loaded, d, out); !s.ok()) {
+      std::cerr << "dfc inspect: " << s.message() << std::endl;
+      return 2;
+    }
+  }
+  if (o.json) {
+    std::cout << out.dump() << std::endl;
+    return 0;
+  }
+  std::printf("%s agent, step %lld (%s)\n", agent.name(), static_cast<long long>(loaded->step),
+              loaded->path.c_str());
+  for (const char* critic : {"main", "flow"}) {
+    if (!out.contains(critic)) continue;
+    const auto& c = out[critic];
+    std::printf("%-5s mean %.4f", critic, c["mean"].get<double>());
+    if (c.contains("std")) {
+      const auto q = c["quantiles"].get<std::vector<double>>();
+      std::printf("  std %.4f  min %.4f  median %.4f  max %.4f  (%zu samples)",
+                  c["std"].get<double>(), q.front(), q[q.size() / 2], q.back(), q.size());
+    }
+    std::printf("\n");
+  }
+  if (out.contains("truth")) {
+    const auto& mc = out["truth"];
+    std::printf("truth mean %.4f  std %.4f  (%d samples: %s; %d cut by the time limit)\n",
+                mc["mean"].get<double>(), mc["std"].get<double>(), mc["samples"].get<int>(),
+                mc["source"].get<std::string>().c_str(), mc["truncated"].get<int>());
+    for (const auto& [name, w1] : out["w1"].items()) {
+      std::printf("W1 %-28s %.4f\n", name.c_str(), w1.get<double>());
+    }
+  }
+  if (!o.plot.empty()) std::printf("figure: %s\n", o.plot.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddInspectCommand(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "inspect",
+      "The return distribution at (s, a) from each critic of a checkpoint: sorted "
+      "quantiles, mean, std");
+  cmd->add_option("--checkpoint", o->checkpoint,
+                  "A checkpoint file, or a run directory (its latest checkpoint)")
+      ->required();
+  cmd->add_option("--obs", o->obs, "Observation values, comma separated")
+      ->delimiter(',')
+      ->required();
+  cmd->add_option("--action", o->action, "Action values, comma separated")
+      ->delimiter(',')
+      ->required();
+  cmd->add_flag("--json", o->json,
+                R"(One object: {"main": {"quantiles", "mean", "std"}, "flow": {...}}; FQL: )"
+                R"({"main": {"mean"}}; with --rollouts / --truth also "truth", "huber_quantiles", )"
+                R"("w1", "mean_error")");
+  cmd->add_option("--calls", o->calls,
+                  "Pool this many calls of each critic, each with fresh noise (M samples a "
+                  "call), for a smoother estimate of its distribution; 1 gives the M samples "
+                  "one training target uses")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--rollouts", o->rollouts,
+                  "Also measure the true distribution: this many Monte Carlo episodes in the "
+                  "run's env from the position --obs, first action --action, then the "
+                  "checkpoint's one-step policy (no exploration noise), discounted by its gamma; "
+                  "prints W1 of each critic to it")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--truth", o->truth_file,
+                  "Compare with these return samples (a text file of numbers) instead of "
+                  "rollouts, e.g. a known law or returns measured elsewhere")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--seed", o->seed, "Seed of the rollouts (rollout k uses seed + k)")
+      ->capture_default_str();
+  cmd->add_option("--kappa", o->kappa,
+                  "Huber threshold for the truth's Huber quantiles, the main critic's fixed "
+                  "point (default: the checkpoint's huber_kappa)");
+  cmd->add_option("--plot", o->plot,
+                  "With --rollouts or --truth: draw every distribution as a quantile function "
+                  "(.png or .svg): the truth, its Huber quantiles, the flow and main critics");
+  OnRun(cmd, [o] { return Run(*o); });
+}
+
+}  // namespace dfc::deploy

@@ -1,0 +1,312 @@
+#include "deploy/cli/launch_cmd.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "actor/envs/maze_specs.h"
+#include "actor/experts/maze_collector.h"
+#include "common/cpu_cores.h"
+#include "common/log/csv_table.h"
+#include "common/log/progress.h"
+#include "deploy/cli/command.h"
+#include "deploy/cli/config_flags.h"
+#include "deploy/cli/dds_flags.h"
+#include "deploy/cli/launch_plan.h"
+#include "deploy/launcher/stop_signal.h"
+#include "deploy/launcher/supervisor.h"
+#include "learner/agent_options.h"
+#include "learner/o2o.h"
+#include "replay/datasets/npz_dataset.h"
+
+namespace dfc::deploy {
+namespace {
+
+constexpr char kCommand[] = "launch";
+
+std::string SelfExe() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("dfc") : p.string();
+}
+
+// The default dataset of a simulated task, generated once into the run's data folder.
+StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
+  const std::string path = dir + "/" + env + ".npz";
+  if (std::filesystem::exists(path)) return path;
+  auto spec = actor::FindMazeSpec(env);
+  if (!spec.ok()) {
+    return Status::Error("no --dataset, and " + env +
+                         " is not a task dfc can generate data for: " + spec.status().message());
+  }
+  actor::CollectOptions c = actor::DefaultCollectOptions(*spec);
+  c.threads = UsableCores();
+  std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
+               path.c_str(), c.episodes, c.episode_steps);
+  logging::Progress progress("episodes", c.episodes);
+  c.progress = [&](int done, int) { progress.Update(done); };
+  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectMazeData(*spec, c));
+  progress.Finish();
+  std::filesystem::create_directories(dir);
+  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, raw));
+  return path;
+}
+
+// The last offline evaluation (before fine-tuning) and the last online one, from eval.csv.
+// `init_from`: the checkpoint the learner started from, which stands for the offline phase.
+std::string ResultsSummary(const std::string& run, const std::string& init_from) {
+  auto table = logging::ReadCsvTable(run + "/eval.csv");
+  if (!table.ok()) return "no evaluations were recorded (" + table.status().message() + ")";
+  const auto* step = table->Find("step");
+  const auto* success = table->Find("success");
+  const auto* ret = table->Find("return_mean");
+  const auto* online = table->Find("online");
+  if (step == nullptr || success == nullptr || ret == nullptr || step->empty()) {
+    return "no evaluations recorded";
+  }
+  std::string out;
+  for (const bool want_online : {false, true}) {
+    std::int64_t row = -1;
+    for (std::size_t i = 0; i < step->size(); ++i) {
+      if ((online != nullptr && (*online)[i] > 0.5) == want_online)
+        row = static_cast<std::int64_t>(i);
+    }
+    char line[200];
+    if (row < 0 && !want_online && !init_from.empty()) {
+      out += "  before online fine-tuning: the learner started from " + init_from +
+             "; measure it with: dfc eval --checkpoint " + init_from + "\n";
+      continue;
+    }
+    if (row < 0) {
+      std::snprintf(line, sizeof(line), "%s: no evaluation\n",
+                    want_online ? "after online fine-tuning" : "before online fine-tuning");
+    } else {
+      std::snprintf(line, sizeof(line), "%s (step %.0f): success %.1f%%, return %.1f\n",
+                    want_online ? "after online fine-tuning " : "before online fine-tuning",
+                    (*step)[row], (*success)[row], (*ret)[row]);
+    }
+    out += "  " + std::string(line);
+  }
+  return out;
+}
+
+double Metric(const transport::ProcessStatus& s, const char* name) {
+  for (const auto& [k, v] : s.metrics) {
+    if (k == name) return v;
+  }
+  return NAN;
+}
+
+int Run(LaunchFlags f) {
+  namespace fs = std::filesystem;
+  const std::atomic<bool>& stop = InstallStopSignals();
+  if (f.out.empty()) return Fail(kCommand, "give --out DIR", 2);
+  const std::string out = fs::absolute(f.out).string();
+  if (f.dds.tag.empty()) f.dds.tag = "dfc-" + fs::path(out).filename().string();
+  auto cfg = BuildRunConfig(f.config);
+  if (!cfg.ok()) return Fail(kCommand, cfg.status().message(), 2);
+  if (cfg->env().empty()) return Fail(kCommand, "give --env NAME", 2);
+  const std::string env = cfg->env();
+  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
+  std::error_code ec;
+  fs::create_directories(out + "/logs", ec);
+  if (ec) return Fail(kCommand, "cannot create " + out + "/logs: " + ec.message());
+
+  std::string dataset = cfg->dataset();
+  if (HasRole(f.roles, "replay") && dataset.empty()) {
+    auto made = EnsureDataset(env, out + "/data");
+    if (!made.ok()) return Fail(kCommand, made.status().message(), 2);
+    dataset = *made;
+  }
+  Supervisor sup(SelfExe(), out + "/logs");
+  double noise = 0;
+  if (HasRole(f.roles, "actors")) {
+    noise = f.noise >= 0 ? f.noise : learner::ExplorationNoise(cfg->agent());
+    std::fprintf(stderr, "launch: actors explore with Gaussian noise std %g (%s)\n", noise,
+                 f.noise >= 0 ? "--noise"
+                              : (cfg->agent().exploration_noise() >= 0
+                                     ? "config exploration_noise"
+                                     : ("the default for " + cfg->agent().agent()).c_str()));
+  }
+  for (const ChildSpec& spec :
+       LaunchChildSpecs(f, *cfg, plan, {.out = out, .dataset = dataset, .actor_noise = noise})) {
+    if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
+  }
+  // Without the learner this launcher is one host's share of a multi-host run: it knows neither
+  // the step counts nor when the run ends, so it says what it started and runs until stopped.
+  const bool learner_here = HasRole(f.roles, "learner");
+  if (learner_here) {
+    std::fprintf(stderr,
+                 "launch: %s on %s, %d actor(s); run in %s\n"
+                 "launch: %s%s\n"
+                 "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
+                 cfg->agent().agent().c_str(), env.c_str(),
+                 HasRole(f.roles, "actors") ? f.actors : 0, out.c_str(), plan.Describe().c_str(),
+                 f.init_from.empty() ? "" : ("; the learner starts from " + f.init_from).c_str(),
+                 out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  } else {
+    const std::string ids = HasRole(f.roles, "actors") && f.actors > 0
+                                ? " (actor ids " + std::to_string(f.actor_id_base) + ".." +
+                                      std::to_string(f.actor_id_base + f.actors - 1) + ")"
+                                : "";
+    std::fprintf(stderr,
+                 "launch: %s%s on %s for the run tagged %s on domain %d, until Ctrl-C / SIGTERM\n"
+                 "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
+                 f.roles.c_str(), ids.c_str(), env.c_str(), f.dds.tag.c_str(), f.dds.domain,
+                 out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  }
+
+  // Progress from the processes' own status.
+  auto bus = MakeBus(f.dds);
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
+  if (bus.ok()) {
+    auto s = (*bus)->StatusSubscriber();
+    if (s.ok()) status = std::move(s).value();
+  }
+  std::map<std::string, transport::ProcessStatus> latest;
+  std::vector<transport::ProcessStatus> inbox;
+  auto last_print = std::chrono::steady_clock::now();
+  bool all_gone = false;
+  while (!stop.load()) {
+    for (const std::string& line : sup.Poll()) std::fprintf(stderr, "launch: %s\n", line.c_str());
+    if (learner_here && (sup.essential_done() || sup.essential_failed())) break;
+    // Nothing left to supervise (each child stopped on a stop command or ran out of restarts).
+    all_gone = std::all_of(sup.children().begin(), sup.children().end(),
+                           [](const ChildState& c) { return c.finished; });
+    if (!learner_here && all_gone) break;
+    if (status) {
+      inbox.clear();
+      status->Take(inbox, 256);
+      for (auto& s : inbox) latest[s.role + "/" + std::to_string(s.id)] = std::move(s);
+    }
+    if (std::chrono::steady_clock::now() - last_print > std::chrono::seconds(5)) {
+      last_print = std::chrono::steady_clock::now();
+      std::string line = "launch:";
+      int running = 0, actors = 0;
+      for (const auto& [key, s] : latest) {
+        if (s.role == "learner") {
+          char b[160];
+          // The total is known only where the learner was started with this launcher's flags.
+          const std::string total =
+              learner_here ? "/" + std::to_string(plan.offline_steps + plan.online_steps) : "";
+          std::snprintf(b, sizeof(b), " learner %lld%s (%s, %.0f steps/s)",
+                        static_cast<long long>(s.steps), total.c_str(),
+                        Metric(s, "online") > 0.5 ? "online" : "offline", Metric(s, "steps_per_s"));
+          line += b;
+        } else if (s.role == "replay") {
+          char b[96];
+          std::snprintf(b, sizeof(b), " | replay %.0f rows", Metric(s, "size"));
+          line += b;
+        } else if (s.role == "actor") {
+          ++actors;
+          // Throttled actors collect too, paced by the replay's rate limiter (online, most of
+          // the time an actor waits for the learner to sample what it sent).
+          running += s.state == "running" || s.state == "throttled";
+        }
+      }
+      if (actors > 0)
+        line +=
+            " | actors " + std::to_string(running) + "/" + std::to_string(actors) + " collecting";
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const bool interrupted = stop.load();
+  const bool failed = sup.essential_failed();
+  std::fprintf(stderr, "launch: stopping every process...\n");
+  sup.Stop(15.0);
+  if (interrupted) {
+    if (learner_here) {
+      std::fprintf(stderr,
+                   "launch: interrupted; the run can continue with the same command plus "
+                   "--set ... (the learner resumes from %s/checkpoints)\n",
+                   out.c_str());
+    } else {
+      std::fprintf(stderr, "launch: interrupted; every process on this host stopped\n");
+    }
+    return 130;
+  }
+  if (!learner_here && all_gone) {
+    for (const ChildState& c : sup.children()) {
+      if (c.last_exit != 0) {
+        return Fail(kCommand, c.spec.name + " stopped for good (exit " +
+                                  std::to_string(c.last_exit) + "); see " + out + "/logs/" +
+                                  c.spec.name + ".log");
+      }
+    }
+    std::fprintf(stderr, "launch: every process on this host stopped\n");
+  }
+  if (failed) return Fail(kCommand, "the learner failed; see " + out + "/logs/learner.log");
+  if (learner_here) {
+    std::printf(
+        "run done: %s\n%s  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
+        "  report: dfc report %s\n",
+        out.c_str(), ResultsSummary(out, f.init_from).c_str(), out.c_str(), out.c_str(),
+        out.c_str(), out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddLaunchCommand(CLI::App& app) {
+  auto f = std::make_shared<LaunchFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "launch",
+      "Run offline-to-online training as separate processes on this host (replay, learner, N "
+      "actors over DDS), or only some roles (--roles) for a multi-host run");
+  AddConfigFlags(*cmd, f->config);
+  AddDdsFlags(*cmd, f->dds);
+  cmd->add_option("--actors", f->actors, "Actor processes")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  cmd->add_option("--offline-steps", f->offline_steps,
+                  "Gradient steps on the offline data (default: the config's o2o_offline_steps, "
+                  "FQL's 1M, or the task preset's)");
+  cmd->add_option("--online-steps", f->online_steps,
+                  "Gradient steps online, one per collected transition (default: the config's "
+                  "online_steps, FQL's 1M)");
+  cmd->add_option("--out", f->out, "Run directory")->required();
+  cmd->add_option("--init-from", f->init_from,
+                  "The learner starts from this checkpoint (file or run directory, e.g. the end of "
+                  "a `dfc train` run with the same agent and presets) instead of fresh networks; "
+                  "its step counts toward --offline-steps, so a checkpoint at or past them goes "
+                  "straight online")
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--roles", f->roles,
+                  "Roles started here, comma-separated: replay, learner, actors")
+      ->capture_default_str();
+  cmd->add_option("--actor-id-base", f->actor_id_base,
+                  "First actor id (multi-host: give each host its own range)")
+      ->capture_default_str();
+  cmd->add_option("--noise", f->noise,
+                  "Exploration noise std while collecting, never in evaluations (default: the "
+                  "config's agent.exploration_noise; -1 there = 0 for fql, 0.3 for dfc, fc, dc)");
+  cmd->add_option("--snapshot-every", f->snapshot_every_s, "Seconds between replay snapshots")
+      ->capture_default_str();
+  cmd->add_option("--prefetch", f->prefetch, "Sample batches in flight to the learner (1..8)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--publish-every", f->publish_every, "Learner steps between weight publications")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--learner-threads", f->learner_threads,
+                  "The learner's OpenMP threads (same as --set threads=N; wins over it). Default: "
+                  "the usable cores less one per 4 actors on this host (docs/running.md, Threads)")
+      ->check(CLI::NonNegativeNumber);
+  OnRun(cmd, [f] { return Run(*f); });
+}
+
+}  // namespace dfc::deploy

@@ -1,0 +1,313 @@
+#include "deploy/cli/report_cmd.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "actor/envs/registry.h"
+#include "actor/maze_figure.h"
+#include "actor/one_step_policy.h"
+#include "actor/rollout.h"
+#include "common/log/csv_table.h"
+#include "common/plot/color.h"
+#include "common/plot/figure.h"
+#include "deploy/cli/command.h"
+#include "deploy/cli/curve_figures.h"
+#include "learner/agent_checkpoint.h"
+#include "learner/config.h"
+#include "learner/policy_export.h"
+#include "replay/datasets/load.h"
+
+namespace dfc::deploy {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Options {
+  std::string run;
+  std::string out;
+  std::vector<std::string> states;  // "x,y"
+  int episodes = 20;
+  std::uint64_t seed = 12345;
+};
+
+constexpr char kCommand[] = "report";
+
+std::string Fmt(const char* format, double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), format, v);
+  return b;
+}
+
+double Mean(const std::vector<double>& v, std::size_t from, std::size_t to) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = from; i < to && i < v.size(); ++i) {
+    if (std::isfinite(v[i])) {
+      s += v[i];
+      ++n;
+    }
+  }
+  return n > 0 ? s / n : NAN;
+}
+
+// The step where the online phase began: RUN/phases.json (written by the learner of `dfc
+// launch`), else the last metrics row before the first one flagged online.
+std::optional<std::int64_t> OnlineStart(const fs::path& run,
+                                        const std::optional<logging::CsvTable>& metrics) {
+  std::ifstream phases(run / "phases.json");
+  if (phases) {
+    const nlohmann::json j = nlohmann::json::parse(phases, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object() && j.contains("offline_steps") && j.contains("online_steps") &&
+        j["online_steps"].get<std::int64_t>() > 0) {
+      return j["offline_steps"].get<std::int64_t>();
+    }
+    if (j.is_object() && j.contains("online_steps")) return std::nullopt;  // offline only
+  }
+  if (!metrics) return std::nullopt;
+  const auto* online = metrics->Find("online");
+  const auto* step = metrics->Find("step");
+  if (online == nullptr || step == nullptr) return std::nullopt;
+  for (std::size_t i = 0; i < online->size(); ++i) {
+    if ((*online)[i] > 0.5) {
+      return i == 0 ? static_cast<std::int64_t>((*step)[0])
+                    : static_cast<std::int64_t>((*step)[i - 1]);
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<logging::CsvTable> ReadIfPresent(const fs::path& p) {
+  if (!fs::exists(p)) return std::nullopt;
+  auto t = logging::ReadCsvTable(p.string());
+  if (!t.ok()) return std::nullopt;
+  return std::move(t).value();
+}
+
+// Figure: histograms of the critics' return samples at one (s, a).
+StatusOr<std::string> ReturnFigure(learner::Agent& agent, const float* obs, const float* action,
+                                   const std::string& title, const std::string& path) {
+  const learner::ReturnDistribution d = agent.Inspect(obs, action);
+  plot::Figure f;
+  f.SetTitle(title);
+  f.SetXLabel("return");
+  f.SetYLabel("samples");
+  std::vector<double> main(d.main.begin(), d.main.end()), flow(d.flow.begin(), d.flow.end());
+  const int bins = 20;
+  if (!flow.empty()) f.Histogram(flow, bins, plot::PaletteColor(1), "flow critic (ODE samples)");
+  if (!main.empty()) f.Histogram(main, bins, plot::PaletteColor(0), "main critic (quantiles)");
+  f.VerticalMarker(d.main_mean, "mean " + Fmt("%.1f", d.main_mean));
+  DFC_RETURN_IF_ERROR(f.Save(path));
+  std::ostringstream line;
+  line << "mean " << Fmt("%.2f", d.main_mean);
+  if (!main.empty()) {
+    line << "; main critic quantiles " << Fmt("%.2f", main.front()) << " .. "
+         << Fmt("%.2f", main.back());
+  }
+  if (!flow.empty()) {
+    line << "; flow critic samples " << Fmt("%.2f", flow.front()) << " .. "
+         << Fmt("%.2f", flow.back());
+  }
+  return line.str();
+}
+
+int Run(const Options& o) {
+  const fs::path run = fs::path(o.run).lexically_normal();
+  if (!fs::is_directory(run)) return Fail(kCommand, o.run + " is not a run directory");
+  const fs::path out = o.out.empty() ? run / "report" : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) return Fail(kCommand, "cannot create " + out.string() + ": " + ec.message());
+  auto cfg = learner::LoadRunConfigFile((run / "config.txt").string());
+  if (!cfg.ok())
+    return Fail(kCommand, cfg.status().message() + " (is " + o.run + " a dfc run directory?)");
+  const auto eval = ReadIfPresent(run / "eval.csv");
+  const auto metrics = ReadIfPresent(run / "metrics.csv");
+  const std::optional<std::int64_t> online = OnlineStart(run, metrics);
+
+  std::ostringstream md;
+  md << "# dfc run report: " << run.filename().string() << "\n\n";
+  md << "| | |\n|---|---|\n";
+  md << "| env | `" << cfg->env() << "` |\n";
+  md << "| agent | `" << cfg->agent().agent() << "` |\n";
+  md << "| presets | `" << (cfg->preset().empty() ? "none" : cfg->preset()) << "` |\n";
+  md << "| offline -> online switch | "
+     << (online ? "step " + std::to_string(*online) : std::string("offline only")) << " |\n";
+  md << "| run directory | `" << run.string() << "` |\n\n";
+
+  // Evaluations.
+  if (eval) {
+    const auto* step = eval->Find("step");
+    const auto* success = eval->Find("success");
+    const auto* ret = eval->Find("return_mean");
+    const auto* eps = eval->Find("episodes");
+    const auto* on = eval->Find("online");
+    if (step && success && ret) {
+      md << "## Evaluations\n\n| step | phase | success (%) | return | episodes |\n"
+            "|---:|---|---:|---:|---:|\n";
+      double before = NAN, after = NAN;
+      for (std::size_t i = 0; i < step->size(); ++i) {
+        const bool is_online = on != nullptr && (*on)[i] > 0.5;
+        (is_online ? after : before) = (*success)[i];
+        md << "| " << Fmt("%.0f", (*step)[i]) << " | " << (is_online ? "online" : "offline")
+           << " | " << Fmt("%.1f", (*success)[i]) << " | " << Fmt("%.1f", (*ret)[i]) << " | "
+           << (eps ? Fmt("%.0f", (*eps)[i]) : "") << " |\n";
+      }
+      md << "\nSuccess before online fine-tuning: **" << Fmt("%.1f", before) << " %**; after: **"
+         << Fmt("%.1f", after) << " %**.\n\n";
+      auto s = EvalCurveFigure(*eval, "success", "success_std",
+                               {"evaluation success rate", "success rate (%)", online, 0, 100});
+      if (s.ok() && s->Save((out / "success.png").string()).ok()) {
+        md << "![success](success.png)\n\n";
+      }
+      auto r = EvalCurveFigure(*eval, "return_mean", "return_std",
+                               {"evaluation return", "return (undiscounted)", online});
+      if (r.ok() && r->Save((out / "return.png").string()).ok()) md << "![return](return.png)\n\n";
+    }
+  } else {
+    md << "No evaluations (eval.csv) in this run.\n\n";
+  }
+
+  // Training metrics and throughput.
+  if (metrics) {
+    auto page = MakeMetricsPage(*metrics, online);
+    if (page.ok() && plot::SaveFigure(page->canvas, (out / "metrics.png").string()).ok()) {
+      md << "## Training\n\n![metrics](metrics.png)\n\n";
+    }
+    const auto* sps = metrics->Find("steps_per_s");
+    const auto* step = metrics->Find("step");
+    const auto* wall = metrics->Find("wall_s");
+    if (sps && step) {
+      std::size_t split = sps->size();
+      for (std::size_t i = 0; online && i < step->size(); ++i) {
+        if ((*step)[i] > *online) {
+          split = i;
+          break;
+        }
+      }
+      md << "## Throughput\n\n| | |\n|---|---:|\n";
+      md << "| learner steps/s, offline | " << Fmt("%.1f", Mean(*sps, 0, split)) << " |\n";
+      if (online) {
+        md << "| learner steps/s, online (held to the actors' env steps) | "
+           << Fmt("%.1f", Mean(*sps, split, sps->size())) << " |\n";
+      }
+      if (wall && !wall->empty()) {
+        md << "| wall time of training (s) | " << Fmt("%.0f", wall->back()) << " |\n";
+      }
+      md << "\n";
+    }
+  }
+  const std::string replay_log = (run / "logs" / "replay.log").string();
+  if (fs::exists(replay_log)) {
+    std::ifstream in(replay_log);
+    std::string line, last;
+    while (std::getline(in, line)) {
+      if (line.rfind("replay: stopped;", 0) == 0) last = line;
+    }
+    if (!last.empty()) md << "Replay counters at the end: `" << last.substr(17) << "`\n\n";
+  }
+
+  // The final policy in the env, and its critics' return distributions.
+  auto loaded = learner::LoadAgent(run.string());
+  auto env = actor::MakeMazeEnv(cfg->env());
+  if (loaded.ok() && env.ok()) {
+    learner::Agent& agent = *loaded->agent;
+    const learner::AgentOptions& a = agent.options();
+    actor::OneStepPolicy policy(a.obs_dim, a.action_dim, learner::OneStepPolicySpec(a));
+    auto w = learner::OneStepPolicyWeights(agent);
+    if (w.ok() && policy.SetWeights(w->data(), w->size()).ok()) {
+      replay::OgbenchEpisodes traj;
+      const actor::EvalSummary s = actor::Evaluate(**env, policy, o.episodes, o.seed, &traj);
+      const std::string traj_path = (out / "trajectories.npz").string();
+      if (replay::SaveOgbenchNpz(traj_path, traj).ok()) {
+        auto data = replay::LoadDataset(traj_path, cfg->env());
+        if (data.ok()) {
+          plot::Figure f = actor::MakeMazeFigure((*env)->maze());
+          std::vector<actor::XyPath> paths;
+          actor::XyPath p;
+          for (std::int64_t i = 0; i < data->size(); ++i) {
+            p.xs.push_back(data->observations[2 * i]);
+            p.ys.push_back(data->observations[2 * i + 1]);
+            if (data->terminals[i] > 0.5) {
+              p.xs.push_back(data->next_observations[2 * i]);
+              p.ys.push_back(data->next_observations[2 * i + 1]);
+              paths.push_back(std::move(p));
+              p = {};
+            }
+          }
+          actor::AddTrajectories(f, paths);
+          if (f.Save((out / "trajectories.png").string()).ok()) {
+            md << "## The final policy (step " << loaded->step << ")\n\n"
+               << s.episodes << " evaluation episodes: success " << Fmt("%.1f", s.success)
+               << " %, return " << Fmt("%.1f", s.mean_return)
+               << ".\n\n![trajectories](trajectories.png)\n\n";
+          }
+        }
+      }
+      // Return distributions at chosen states, for the policy's action there.
+      std::vector<std::array<float, 2>> states;
+      for (const std::string& text : o.states) {
+        float x = 0, y = 0;
+        if (std::sscanf(text.c_str(), "%f,%f", &x, &y) == 2) states.push_back({x, y});
+      }
+      if (states.empty()) {
+        const auto start = (*env)->grid().Center((*env)->maze().start);
+        const auto goal = (*env)->grid().Center((*env)->maze().goal);
+        states.push_back({float(start[0]), float(start[1])});
+        states.push_back({float((start[0] + goal[0]) / 2), float((start[1] + goal[1]) / 2)});
+      }
+      md << "## Return distributions\n\nAt each state, for the final policy's action there "
+            "(one draw of its noise):\n\n";
+      Rng rng(o.seed);
+      for (std::size_t k = 0; k < states.size(); ++k) {
+        float action[2];
+        policy.Act(states[k].data(), action, rng);
+        const std::string name = "returns-" + std::to_string(k) + ".png";
+        char title[160];
+        std::snprintf(title, sizeof(title), "return at s = (%.1f, %.1f), a = (%.2f, %.2f)",
+                      states[k][0], states[k][1], action[0], action[1]);
+        auto line = ReturnFigure(agent, states[k].data(), action, title, (out / name).string());
+        if (line.ok())
+          md << "- " << title << ": " << *line << "\n\n  ![" << name << "](" << name << ")\n\n";
+      }
+    }
+  } else if (!loaded.ok()) {
+    md << "No checkpoint to evaluate: " << loaded.status().message() << "\n\n";
+  }
+
+  const std::string md_path = (out / "report.md").string();
+  std::ofstream f(md_path);
+  f << md.str();
+  f.close();
+  if (!f) return Fail(kCommand, "cannot write " + md_path);
+  std::cout << md_path << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "report",
+      "A Markdown report of a run: evaluations, learning curves, trajectories, return "
+      "distributions, throughput");
+  cmd->add_option("run", o->run, "Run directory (of dfc launch or dfc train)")->required();
+  cmd->add_option("--out", o->out, "Output directory (default RUN/report)");
+  cmd->add_option("--state", o->states,
+                  "x,y of a state whose return distribution to draw (repeatable; default: the "
+                  "task's start and a point halfway to the goal)");
+  cmd->add_option("--episodes", o->episodes, "Evaluation episodes for the trajectories")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  OnRun(cmd, [o] { return Run(*o); });
+}
+
+}  // namespace dfc::deploy

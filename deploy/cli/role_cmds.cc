@@ -1,0 +1,271 @@
+#include "deploy/cli/role_cmds.h"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "actor/actor_process.h"
+#include "common/cpu_cores.h"
+#include "common/tasks/task_registry.h"
+#include "deploy/cli/command.h"
+#include "deploy/cli/config_flags.h"
+#include "deploy/cli/dds_flags.h"
+#include "deploy/launcher/stop_signal.h"
+#include "learner/agent_options.h"
+#include "learner/learner_process.h"
+#include "learner/o2o.h"
+#include "replay/datasets/load.h"
+#include "replay/server.h"
+
+namespace dfc::deploy {
+namespace {
+
+std::string HostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof(buf) - 1) != 0) return "?";
+  return buf;
+}
+
+// --- dfc replay --------------------------------------------------------------------------------
+
+struct ReplayFlags {
+  DdsFlags dds;
+  std::string dataset;
+  std::string env;
+  std::int64_t capacity = 1'000'000;
+  int batch_size = 256;
+  double error_steps = 16;
+  std::string snapshot;
+  double snapshot_every_s = 0;
+  std::uint32_t id = 0;
+  std::uint64_t seed = 0;
+};
+
+int RunReplay(const ReplayFlags& f) {
+  omp_set_num_threads(1);
+  const std::atomic<bool>& stop = InstallStopSignals();
+  int obs_dim = 0, action_dim = 0;
+  std::optional<replay::Dataset> data;
+  const bool restore = !f.snapshot.empty() && std::filesystem::exists(f.snapshot);
+  if (!f.dataset.empty() && !restore) {
+    auto loaded = replay::LoadDataset(f.dataset, f.env);
+    if (!loaded.ok()) return Fail("replay", loaded.status().message());
+    data = std::move(loaded).value();
+    obs_dim = data->obs_dim;
+    action_dim = data->action_dim;
+  } else if (!f.env.empty()) {
+    auto task = tasks::FindTask(f.env);
+    if (!task.ok()) return Fail("replay", task.status().message(), 2);
+    obs_dim = task->obs_dim;
+    action_dim = task->action_dim;
+  } else {
+    return Fail("replay", "give --dataset FILE (the offline data) or --env NAME (its dims)", 2);
+  }
+  auto bus = MakeBus(f.dds);
+  if (!bus.ok()) return Fail("replay", bus.status().message());
+  replay::ReplayServerOptions o;
+  o.id = f.id;
+  o.obs_dim = obs_dim;
+  o.action_dim = action_dim;
+  o.capacity = std::max<std::int64_t>(f.capacity, data ? data->size() : 0);
+  o.samples_per_insert = f.batch_size;
+  o.error_buffer = f.batch_size * f.error_steps;
+  o.snapshot_path = f.snapshot;
+  o.snapshot_every_s = f.snapshot_every_s;
+  o.seed = f.seed;
+  o.host = HostName();
+  o.pid = getpid();
+  auto server = replay::ReplayServer::Make(o, **bus);
+  if (!server.ok()) return Fail("replay", server.status().message(), 2);
+  if (restore) {
+    auto r = (*server)->Restore();
+    if (!r.ok()) return Fail("replay", r.status().message());
+    std::fprintf(stderr, "replay: restored %lld rows from %s\n",
+                 static_cast<long long>((*server)->table().size()), f.snapshot.c_str());
+  } else if (data) {
+    if (Status s = (*server)->LoadOffline(*data); !s.ok()) return Fail("replay", s.message());
+    std::fprintf(stderr, "replay: %lld offline transitions from %s\n",
+                 static_cast<long long>(data->size()), f.dataset.c_str());
+  }
+  data.reset();
+  if (Status s = (*server)->Run(stop); !s.ok()) return Fail("replay", s.message());
+  return 0;
+}
+
+// --- dfc actor ---------------------------------------------------------------------------------
+
+struct ActorFlags {
+  DdsFlags dds;
+  actor::ActorOptions options;
+};
+
+int RunActor(ActorFlags f) {
+  omp_set_num_threads(1);  // one core per actor; inference is one row at a time
+  const std::atomic<bool>& stop = InstallStopSignals();
+  auto bus = MakeBus(f.dds);
+  if (!bus.ok()) return Fail("actor", bus.status().message());
+  f.options.host = HostName();
+  f.options.pid = getpid();
+  auto a = actor::ActorProcess::Make(f.options, **bus);
+  if (!a.ok()) return Fail("actor", a.status().message(), 2);
+  if (Status s = (*a)->Run(stop); !s.ok()) return Fail("actor", s.message());
+  return 0;
+}
+
+// --- dfc learner -------------------------------------------------------------------------------
+
+struct LearnerFlags {
+  DdsFlags dds;
+  ConfigFlags config;
+  std::int64_t offline_steps = -1;  // < 0: the config's o2o_offline_steps
+  std::int64_t online_steps = -1;   // < 0: the config's online_steps
+  int prefetch = 4;
+  std::int64_t publish_every = 100;
+  std::string out;
+  bool resume = false;
+  std::string init_from;  // a checkpoint to start from instead of fresh networks
+  // The other roles `dfc launch` started on this host: they pick the learner's OpenMP threads
+  // when the config's `threads` is 0 (common/cpu_cores.h).
+  HostRoles host;
+};
+
+int RunLearner(const LearnerFlags& f) {
+  const std::atomic<bool>& stop = InstallStopSignals();
+  namespace fs = std::filesystem;
+  auto cfg = BuildRunConfig(f.config, f.resume ? (fs::path(f.out) / "config.txt").string() : "");
+  if (!cfg.ok()) return Fail("learner", cfg.status().message(), 2);
+  if (cfg->env().empty()) return Fail("learner", "give --env NAME (the task's dims)", 2);
+  auto task = tasks::FindTask(cfg->env());
+  if (!task.ok()) return Fail("learner", task.status().message(), 2);
+  const ThreadChoice threads =
+      ChooseLearnerThreads(cfg->threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), f.host);
+  omp_set_num_threads(threads.threads);
+  std::fprintf(stderr, "learner: %s\n", threads.reason.c_str());
+  auto bus = MakeBus(f.dds);
+  if (!bus.ok()) return Fail("learner", bus.status().message());
+  // An offline-to-online run: FQL's one alpha for both phases (learner/o2o.h).
+  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
+  learner::LearnerProcessOptions o;
+  o.config = plan.online_steps > 0 ? learner::O2oRunConfig(*cfg) : *cfg;
+  o.obs_dim = task->obs_dim;
+  o.action_dim = task->action_dim;
+  o.offline_steps = plan.offline_steps;
+  o.online_steps = plan.online_steps;
+  o.prefetch = f.prefetch;
+  o.publish_every = f.publish_every;
+  o.out = f.out;
+  o.resume = f.resume && fs::exists(fs::path(f.out) / "checkpoints");
+  o.init_from = f.init_from;
+  o.host = HostName();
+  o.pid = getpid();
+  auto l = learner::LearnerProcess::Make(o, **bus);
+  if (!l.ok()) return Fail("learner", l.status().message(), 2);
+  std::fprintf(
+      stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(), cfg->env().c_str(),
+      plan.Describe().c_str(),
+      o.resume ? ", resumed" : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
+  if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
+  std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
+               static_cast<long long>((*l)->step()), f.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddRoleCommands(CLI::App& app) {
+  auto r = std::make_shared<ReplayFlags>();
+  CLI::App* replay_cmd = app.add_subcommand(
+      "replay",
+      "The replay server of a distributed run (offline data + online ring, rate limiter)");
+  AddDdsFlags(*replay_cmd, r->dds);
+  replay_cmd->add_option("--dataset", r->dataset, "Offline dataset (any format dfc reads)");
+  replay_cmd->add_option("--env", r->env, "Env: checks / relabels the dataset, gives the dims");
+  replay_cmd->add_option("--capacity", r->capacity, "Rows, offline + online")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd
+      ->add_option("--batch-size", r->batch_size,
+                   "The learner's batch size: samples per insert online (UTD 1)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd
+      ->add_option("--error-steps", r->error_steps,
+                   "Rate limiter slack, in learner steps either way")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd->add_option("--snapshot", r->snapshot,
+                         "Snapshot file: written on stop (and periodically); restored at start "
+                         "when it exists");
+  replay_cmd->add_option("--snapshot-every", r->snapshot_every_s, "Seconds between snapshots")
+      ->capture_default_str();
+  replay_cmd->add_option("--id", r->id, "Replay id")->capture_default_str();
+  replay_cmd->add_option("--seed", r->seed, "Sampling seed")->capture_default_str();
+  OnRun(replay_cmd, [r] { return RunReplay(*r); });
+
+  auto a = std::make_shared<ActorFlags>();
+  a->options.exploration_noise = learner::kDfcExplorationNoise;
+  CLI::App* actor_cmd = app.add_subcommand(
+      "actor", "One actor of a distributed run: env rollouts with the newest one-step policy");
+  AddDdsFlags(*actor_cmd, a->dds);
+  actor_cmd->add_option("--env", a->options.env, "Task to act in")->required();
+  actor_cmd->add_option("--id", a->options.id, "Actor id (unique in the run)")
+      ->capture_default_str();
+  actor_cmd
+      ->add_option("--incarnation", a->options.incarnation, "Restart count (the launcher bumps it)")
+      ->capture_default_str();
+  actor_cmd
+      ->add_option("--noise", a->options.exploration_noise,
+                   "Exploration noise std added to actions while collecting, never in "
+                   "evaluations (DFC: 0.3; FQL: 0; dfc launch sets it from the agent's config)")
+      ->capture_default_str();
+  actor_cmd->add_option("--batch-rows", a->options.batch_rows, "Transitions per message")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  actor_cmd
+      ->add_option("--stale-after", a->options.stale_after_s,
+                   "Seconds without the learner before pausing on stale weights")
+      ->capture_default_str();
+  actor_cmd->add_option("--seed", a->options.seed, "Seed")->capture_default_str();
+  OnRun(actor_cmd, [a] { return RunActor(*a); });
+
+  auto l = std::make_shared<LearnerFlags>();
+  CLI::App* learner_cmd = app.add_subcommand(
+      "learner", "The learner of a distributed run: offline then online training over DDS");
+  AddDdsFlags(*learner_cmd, l->dds);
+  AddConfigFlags(*learner_cmd, l->config);
+  learner_cmd->add_option("--offline-steps", l->offline_steps,
+                          "Gradient steps on offline data (default: the config's "
+                          "o2o_offline_steps)");
+  learner_cmd->add_option("--online-steps", l->online_steps,
+                          "Gradient steps online, one per collected transition (default: the "
+                          "config's online_steps)");
+  learner_cmd->add_option("--prefetch", l->prefetch, "Sample batches kept in flight (1..8)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  learner_cmd->add_option("--publish-every", l->publish_every, "Steps between weight publications")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  learner_cmd->add_option("--out", l->out, "Run directory")->required();
+  learner_cmd->add_flag("--resume", l->resume, "Continue from the run directory's checkpoint");
+  learner_cmd->add_option("--init-from", l->init_from,
+                          "Start from this checkpoint (file or run directory, e.g. a `dfc train` "
+                          "run) instead of fresh networks; its step counts as offline steps done. "
+                          "--resume wins once the run has checkpoints of its own");
+  learner_cmd
+      ->add_option("--actors-on-host", l->host.actors,
+                   "Actor processes sharing this host's cores (dfc launch passes it); with "
+                   "threads = 0 they pick the OpenMP threads (docs/running.md, Threads)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  learner_cmd->add_flag("--replay-on-host", l->host.replay,
+                        "The replay shares this host's cores (dfc launch passes it)");
+  OnRun(learner_cmd, [l] { return RunLearner(*l); });
+}
+
+}  // namespace dfc::deploy

@@ -1,0 +1,161 @@
+#include "deploy/launcher/monitor_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+namespace dfc::deploy {
+namespace {
+
+using transport::ProcessStatus;
+
+// The value of metric `name`; the last one when a status repeats a name.
+std::optional<double> Metric(const ProcessStatus& s, const char* name) {
+  std::optional<double> value;
+  for (const auto& [key, v] : s.metrics) {
+    if (key == name) value = v;
+  }
+  return value;
+}
+
+std::string Format(const char* format, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, value);
+  return buffer;
+}
+
+// The one rate that says whether a role is making progress.
+std::string Rate(const ProcessStatus& s) {
+  const char* name = s.role == "learner"  ? "steps_per_s"
+                     : s.role == "actor"  ? "env_steps_per_s"
+                     : s.role == "replay" ? "inserts_per_s"
+                                          : nullptr;
+  const std::optional<double> rate = name ? Metric(s, name) : std::nullopt;
+  return rate ? Format("%.1f", *rate) : "-";
+}
+
+// "label=value" for each metric present, with `format` for the value.
+void AddFigure(std::string& out, const ProcessStatus& s, const char* label, const char* name,
+               const char* format) {
+  const std::optional<double> value = Metric(s, name);
+  if (!value) return;
+  if (!out.empty()) out += ' ';
+  out += std::string(label) + "=" + Format(format, *value);
+}
+
+std::string Details(const ProcessStatus& s) {
+  std::string out;
+  if (s.role == "replay") {
+    AddFigure(out, s, "size", "size", "%.0f");
+    AddFigure(out, s, "can_insert", "can_insert", "%.0f");
+    AddFigure(out, s, "cursor", "limiter_cursor", "%.4g");
+  } else if (s.role == "learner") {
+    // DFC names its critics main_ / flow_; the other agents have one critic_loss
+    AddFigure(out, s, "critic", Metric(s, "main_critic_loss") ? "main_critic_loss" : "critic_loss",
+              "%.4g");
+    AddFigure(out, s, "flow", "flow_critic_loss", "%.4g");
+    AddFigure(out, s, "actor", "actor_loss", "%.4g");
+  } else if (s.role == "actor") {
+    AddFigure(out, s, "success", "success", "%.1f%%");
+    AddFigure(out, s, "weights_age", "weights_age_s", "%.1fs");
+  }
+  return out;
+}
+
+// Rows of cells printed in columns as wide as their widest cell; `right[i]` right-aligns column
+// i (numbers). The last column is not padded, so lines carry no trailing blanks.
+void AppendColumns(std::string& out, const std::vector<std::vector<std::string>>& rows,
+                   const std::vector<bool>& right) {
+  std::vector<std::size_t> width(right.size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) width[i] = std::max(width[i], row[i].size());
+  }
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      const std::string pad(width[i] - row[i].size(), ' ');
+      if (i > 0) line += "  ";
+      line += right[i] ? pad + row[i] : (i + 1 < row.size() ? row[i] + pad : row[i]);
+    }
+    line.erase(line.find_last_not_of(' ') + 1);
+    out += line + "\n";
+  }
+}
+
+}  // namespace
+
+bool PublishesStatus(const std::vector<SeenStatus>& processes,
+                     const dds::ParticipantInfo& participant) {
+  if (participant.pid == 0) return false;
+  return std::any_of(processes.begin(), processes.end(), [&](const SeenStatus& seen) {
+    return seen.status.pid == participant.pid &&
+           (seen.status.host.empty() || seen.status.host == participant.host);
+  });
+}
+
+nlohmann::ordered_json ToJson(const MonitorView& view) {
+  nlohmann::ordered_json processes = nlohmann::ordered_json::array();
+  for (const SeenStatus& seen : view.processes) {
+    const ProcessStatus& s = seen.status;
+    nlohmann::ordered_json metrics = nlohmann::ordered_json::object();
+    for (const auto& [name, value] : s.metrics) {
+      metrics[name] = std::isfinite(value) ? nlohmann::ordered_json(value) : nullptr;
+    }
+    processes.push_back({{"role", s.role},
+                         {"id", s.id},
+                         {"incarnation", s.incarnation},
+                         {"host", s.host},
+                         {"pid", s.pid},
+                         {"state", s.state},
+                         {"steps", s.steps},
+                         {"policy_version", s.policy_version},
+                         {"age_s", seen.age_s},
+                         {"metrics", std::move(metrics)},
+                         {"last_error", s.last_error}});
+  }
+  nlohmann::ordered_json participants = nlohmann::ordered_json::array();
+  for (const dds::ParticipantInfo& p : view.participants) {
+    participants.push_back({{"process", p.process},
+                            {"pid", p.pid},
+                            {"host", p.host},
+                            {"has_status", PublishesStatus(view.processes, p)}});
+  }
+  return {{"processes", std::move(processes)}, {"participants", std::move(participants)}};
+}
+
+std::string FormatTable(const MonitorView& view, const std::string& title) {
+  std::string out = title + "\n\n";
+  if (view.processes.empty()) {
+    out += "no dfc status seen (yet) on this domain and tag\n";
+  } else {
+    std::vector<std::vector<std::string>> rows = {
+        {"ROLE", "ID", "HOST", "PID", "STATE", "STEPS", "RATE/S", "VERSION", "AGE_S", "DETAILS"}};
+    for (const SeenStatus& seen : view.processes) {
+      const ProcessStatus& s = seen.status;
+      rows.push_back({s.role, std::to_string(s.id), s.host, std::to_string(s.pid), s.state,
+                      std::to_string(s.steps), Rate(s), std::to_string(s.policy_version),
+                      Format("%.1f", seen.age_s), Details(s)});
+    }
+    AppendColumns(out, rows, {false, true, false, true, false, true, true, true, true, false});
+    for (const SeenStatus& seen : view.processes) {
+      if (seen.status.last_error.empty()) continue;
+      out += seen.status.role + " " + std::to_string(seen.status.id) +
+             " last error: " + seen.status.last_error + "\n";
+    }
+  }
+
+  std::vector<std::vector<std::string>> others = {{"PROCESS", "PID", "HOST"}};
+  for (const dds::ParticipantInfo& p : view.participants) {
+    if (PublishesStatus(view.processes, p)) continue;
+    others.push_back({p.process.empty() ? "?" : p.process, p.pid ? std::to_string(p.pid) : "?",
+                      p.host.empty() ? "?" : p.host});
+  }
+  if (others.size() > 1) {
+    out += "\nother DDS participants (no dfc status):\n";
+    AppendColumns(out, others, {false, true, false});
+  }
+  return out;
+}
+
+}  // namespace dfc::deploy

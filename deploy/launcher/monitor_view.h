@@ -1,0 +1,41 @@
+// What `dfc monitor` prints: dfc's processes (their newest status, StatusBoard) and every other
+// DDS participant on the domain, as a text table for people or a JSON object for scripts. Pure
+// functions of a MonitorView; the command (monitor_cmd.cc) gathers it.
+//
+// Table columns: role, id, host, pid, state, steps, a rate (learner steps_per_s, actor
+// env_steps_per_s, replay inserts_per_s), policy version, age of the status in seconds, and a
+// role's own figures: replay size, can_insert and limiter cursor; the learner's critic, flow critic
+// and actor losses; an actor's success rate and weights age. Below it, each non-empty last_error,
+// then the DDS participants that publish no dfc status (ddsperf, a DDS tool, a dfc process that
+// has not published yet).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common/dds/participants.h"
+#include "deploy/launcher/status_board.h"
+
+namespace dfc::deploy {
+
+struct MonitorView {
+  std::vector<SeenStatus> processes;               // StatusBoard::Snapshot's order
+  std::vector<dds::ParticipantInfo> participants;  // every participant but the monitor's own
+};
+
+// True when `participant` is the process behind one of `processes`: the same pid, on the same host
+// where the status names one. (Statuses carry no DDS identity, only what the process says.)
+bool PublishesStatus(const std::vector<SeenStatus>& processes,
+                     const dds::ParticipantInfo& participant);
+
+// {"processes": [{role, id, incarnation, host, pid, state, steps, policy_version, age_s,
+// metrics: {name: value}, last_error}], "participants": [{process, pid, host, has_status}]}.
+// Participants lists every one; has_status says whether PublishesStatus holds. Non-finite metric
+// values are null (JSON has no NaN).
+nlohmann::ordered_json ToJson(const MonitorView& view);
+
+// `title` on the first line, then the tables described above; ends with a newline.
+std::string FormatTable(const MonitorView& view, const std::string& title);
+
+}  // namespace dfc::deploy

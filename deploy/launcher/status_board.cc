@@ -1,0 +1,40 @@
+#include "deploy/launcher/status_board.h"
+
+#include <algorithm>
+#include <tuple>
+
+namespace dfc::deploy {
+namespace {
+
+// The order a run's processes are read in: the supervisor, the data, its consumer, its producers.
+int RoleRank(const std::string& role) {
+  static const char* const kRoles[] = {"launcher", "replay", "learner", "actor"};
+  for (int i = 0; i < 4; ++i) {
+    if (role == kRoles[i]) return i;
+  }
+  return 4;
+}
+
+}  // namespace
+
+void StatusBoard::Update(std::vector<transport::ProcessStatus>& received, Clock::time_point now) {
+  for (transport::ProcessStatus& s : received) {
+    auto key = std::make_pair(s.role, s.id);
+    entries_.insert_or_assign(std::move(key), Entry{std::move(s), now});
+  }
+}
+
+std::vector<SeenStatus> StatusBoard::Snapshot(Clock::time_point now) const {
+  std::vector<SeenStatus> out;
+  out.reserve(entries_.size());
+  for (const auto& [key, entry] : entries_) {
+    out.push_back({entry.status, std::chrono::duration<double>(now - entry.received).count()});
+  }
+  std::sort(out.begin(), out.end(), [](const SeenStatus& a, const SeenStatus& b) {
+    return std::make_tuple(RoleRank(a.status.role), a.status.role, a.status.id) <
+           std::make_tuple(RoleRank(b.status.role), b.status.role, b.status.id);
+  });
+  return out;
+}
+
+}  // namespace dfc::deploy

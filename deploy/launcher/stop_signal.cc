@@ -1,0 +1,29 @@
+#include "deploy/launcher/stop_signal.h"
+
+#include <csignal>
+
+namespace dfc::deploy {
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+
+extern "C" void OnStopSignal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
+
+}  // namespace
+
+const std::atomic<bool>& InstallStopSignals() {
+  struct sigaction sa = {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  return g_stop;
+}
+
+int StopSignal() { return g_signal.load(); }
+
+}  // namespace dfc::deploy

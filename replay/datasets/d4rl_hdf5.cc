@@ -1,0 +1,192 @@
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "replay/datasets/hdf5_dataset.h"
+#include "replay/datasets/hdf5_internal.h"
+
+namespace dfc::replay {
+namespace hdf5_detail {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// D4RL layout.
+
+StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& entries,
+                           const tasks::TaskInfo* task) {
+  DFC_RETURN_IF_ERROR(RequireKeys(
+      file, entries, {"observations", "actions", "rewards", "terminals"}, "D4RL (d4rl_hdf5)"));
+  StatusOr<Hdf5Array> obs = ReadFinite(file, "observations");
+  if (!obs.ok()) return obs.status();
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", *obs, "(N, obs_dim)"));
+  const std::int64_t n = obs->rows();
+  const int obs_dim = static_cast<int>(obs->width());
+  DFC_ASSIGN_OR_RETURN(auto actions, ReadFinite(file, "actions"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", actions, "(N, action_dim)"));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", actions, n, "observations"));
+  const int action_dim = static_cast<int>(actions.width());
+  DFC_RETURN_IF_ERROR(
+      CheckTaskDims(file.path(), "observations", "actions", obs_dim, action_dim, task));
+
+  auto read_vector = [&](const std::string& key) -> StatusOr<Hdf5Array> {
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    return a;
+  };
+  DFC_ASSIGN_OR_RETURN(auto rewards, read_vector("rewards"));
+  DFC_ASSIGN_OR_RETURN(auto terminals, read_vector("terminals"));
+  std::optional<Hdf5Array> timeouts;
+  if (Has(entries, "timeouts")) {
+    DFC_ASSIGN_OR_RETURN(auto t, read_vector("timeouts"));
+    timeouts = std::move(t);
+  }
+  std::optional<Hdf5Array> qpos, qvel;
+  for (const char* key : {"infos/qpos", "infos/qvel"}) {
+    if (!Has(entries, key)) continue;
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    (std::string(key) == "infos/qpos" ? qpos : qvel) = std::move(a);
+  }
+  // Other infos/* and metadata/* (policy weights, strings) are not transitions: left unread.
+
+  const bool antmaze =
+      task != nullptr
+          ? task->family == tasks::Family::kD4rlAntmaze
+          : fs::path(file.path()).filename().string().find("antmaze") != std::string::npos;
+  // Without `timeouts`, qlearning_dataset counts steps against the env's limit; with no task we
+  // know no limit and treat the file as having no time-limit ends.
+  const int step_limit = task != nullptr ? task->max_episode_steps : 0;
+
+  // d4rl.qlearning_dataset(terminate_on_end=False): rows i = 0..N-2, next obs = row i+1, a row
+  // that is the final step of an episode by time limit is skipped (its successor row is the next
+  // episode's reset). Reproduced with its quirk: after a terminal the counter restarts at 1, not
+  // 0, because the kept row still increments it.
+  std::vector<std::int64_t> kept;
+  kept.reserve(std::max<std::int64_t>(0, n - 1));
+  int episode_step = 0;
+  for (std::int64_t i = 0; i + 1 < n; ++i) {
+    const bool terminal = terminals.values[i] != 0.0f;
+    const bool final_step =
+        timeouts ? timeouts->values[i] != 0.0f : step_limit > 0 && episode_step == step_limit - 1;
+    if (final_step) {
+      episode_step = 0;
+      continue;
+    }
+    if (terminal) episode_step = 0;
+    kept.push_back(i);
+    ++episode_step;
+  }
+
+  Dataset d;
+  d.source = file.path();
+  d.format = "d4rl_hdf5";
+  d.obs_dim = obs_dim;
+  d.action_dim = action_dim;
+  d.qpos_dim = qpos ? static_cast<int>(qpos->width()) : 0;
+  d.qvel_dim = qvel ? static_cast<int>(qvel->width()) : 0;
+  const std::size_t m = kept.size();
+  d.observations.reserve(m * obs_dim);
+  d.next_observations.reserve(m * obs_dim);
+  d.actions.reserve(m * action_dim);
+  d.rewards.reserve(m);
+  d.masks.reserve(m);
+  d.terminals.reserve(m);
+  for (std::size_t p = 0; p < m; ++p) {
+    const std::int64_t i = kept[p];
+    AppendRow(d.observations, obs->values, i, obs_dim);
+    AppendRow(d.next_observations, obs->values, i + 1, obs_dim);
+    AppendRow(d.actions, actions.values, i, action_dim);
+    if (qpos) AppendRow(d.qpos, qpos->values, i, d.qpos_dim);
+    if (qvel) AppendRow(d.qvel, qvel->values, i, d.qvel_dim);
+    const bool terminal = terminals.values[i] != 0.0f;
+    // FQL: antmaze rewards are shifted to -1 per step / 0 at the goal.
+    d.rewards.push_back(antmaze ? rewards.values[i] - 1.0f : rewards.values[i]);
+    d.masks.push_back(terminal ? 0.0f : 1.0f);
+    // Boundary: the next kept row does not start at this transition's next observation (a
+    // skipped timeout row or a reset after a terminal); the last kept transition always ends an
+    // episode. Antmaze terminals mark goal hits that do not end the episode in the data, so
+    // there only the mismatch counts; elsewhere a terminal also ends the episode.
+    bool boundary = p + 1 == m;
+    if (!boundary) {
+      boundary = SquaredDistance(obs->values.data() + kept[p + 1] * obs_dim,
+                                 obs->values.data() + (i + 1) * obs_dim,
+                                 obs_dim) > kSameObservation * kSameObservation;
+    }
+    if (!antmaze && terminal) boundary = true;
+    d.terminals.push_back(boundary ? 1.0f : 0.0f);
+  }
+  return Finish(std::move(d));
+}
+
+}  // namespace hdf5_detail
+
+using namespace hdf5_detail;  // NOLINT: this file's own layout helpers
+namespace fs = std::filesystem;
+
+Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
+                    const D4rlWriteOptions& options) {
+  const std::int64_t n =
+      data.obs_dim > 0 ? static_cast<std::int64_t>(data.observations.size()) / data.obs_dim : 0;
+  DFC_RETURN_IF_ERROR(CheckSize(path, "observations", data.observations, n, data.obs_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "actions", data.actions, n, data.action_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "rewards", data.rewards, n, 1));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "terminals", data.terminals, n, 1));
+  if (!data.timeouts.empty()) {
+    DFC_RETURN_IF_ERROR(CheckSize(path, "timeouts", data.timeouts, n, 1));
+  }
+  if (data.qpos_dim > 0) {
+    DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qpos", data.qpos, n, data.qpos_dim));
+  }
+  if (data.qvel_dim > 0) {
+    DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qvel", data.qvel, n, data.qvel_dim));
+  }
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
+  auto shape1 = [n](bool column) {
+    return column ? std::vector<std::int64_t>{n, 1} : std::vector<std::int64_t>{n};
+  };
+  DFC_RETURN_IF_ERROR(file.Write("observations", {n, data.obs_dim}, data.observations));
+  DFC_RETURN_IF_ERROR(file.Write("actions", {n, data.action_dim}, data.actions));
+  DFC_RETURN_IF_ERROR(
+      file.Write("rewards", shape1(options.column_rewards), data.rewards, options.rewards_type));
+  DFC_RETURN_IF_ERROR(file.Write("terminals", shape1(options.column_terminals), data.terminals,
+                                 options.terminals_type));
+  if (!data.timeouts.empty()) {
+    DFC_RETURN_IF_ERROR(file.Write("timeouts", {n}, data.timeouts, options.timeouts_type));
+  }
+  if (data.qpos_dim > 0) {
+    DFC_RETURN_IF_ERROR(file.Write("infos/qpos", {n, data.qpos_dim}, data.qpos));
+  }
+  if (data.qvel_dim > 0) {
+    DFC_RETURN_IF_ERROR(file.Write("infos/qvel", {n, data.qvel_dim}, data.qvel));
+  }
+  for (const auto& [key, values] : options.extra_infos) {
+    if (n == 0 || values.size() % n != 0) {
+      return KeyError(path, "infos/" + key,
+                      "given " + std::to_string(values.size()) + " values, not a multiple of " +
+                          std::to_string(n) + " rows");
+    }
+    const std::int64_t width = static_cast<std::int64_t>(values.size()) / n;
+    DFC_RETURN_IF_ERROR(file.Write("infos/" + key, {n, width}, values));
+  }
+  for (const auto& [key, text] : options.metadata_strings) {
+    DFC_RETURN_IF_ERROR(file.WriteString("metadata/" + key, text));
+  }
+  return file.Close();
+}
+
+}  // namespace dfc::replay

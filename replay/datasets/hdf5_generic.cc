@@ -1,0 +1,157 @@
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "replay/datasets/hdf5_dataset.h"
+#include "replay/datasets/hdf5_internal.h"
+
+namespace dfc::replay {
+namespace hdf5_detail {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------------
+// Generic layout.
+
+StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>& entries,
+                              const tasks::TaskInfo* task) {
+  DFC_RETURN_IF_ERROR(RequireKeys(file, entries,
+                                  {"observations", "actions", "rewards", "next_observations"},
+                                  "generic HDF5 (hdf5)"));
+  const bool has_masks = Has(entries, "masks");
+  const bool has_terminals = Has(entries, "terminals");
+  if (!has_masks && !has_terminals) {
+    return KeyError(file.path(), "masks",
+                    "is missing and so is 'terminals'; a generic HDF5 file needs at least one "
+                    "of them");
+  }
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadFinite(file, "observations"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", obs, "(N, obs_dim)"));
+  const std::int64_t n = obs.rows();
+  StatusOr<Hdf5Array> actions = ReadFinite(file, "actions");
+  if (!actions.ok()) return actions.status();
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", *actions, "(N, action_dim)"));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", *actions, n, "observations"));
+  DFC_ASSIGN_OR_RETURN(auto next, ReadFinite(file, "next_observations"));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "next_observations", next, "(N, obs_dim)"));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, "next_observations", next, n, "observations"));
+  if (next.width() != obs.width()) {
+    return KeyError(file.path(), "next_observations",
+                    "has width " + std::to_string(next.width()) + " but 'observations' has " +
+                        std::to_string(obs.width()));
+  }
+
+  Dataset d;
+  d.source = file.path();
+  d.format = "hdf5";
+  d.obs_dim = static_cast<int>(obs.width());
+  d.action_dim = static_cast<int>(actions->width());
+  DFC_RETURN_IF_ERROR(
+      CheckTaskDims(file.path(), "observations", "actions", d.obs_dim, d.action_dim, task));
+
+  auto read_vector = [&](const std::string& key) -> StatusOr<std::vector<float>> {
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    return std::move(a.values);
+  };
+  StatusOr<std::vector<float>> rewards = read_vector("rewards");
+  if (!rewards.ok()) return rewards.status();
+  d.rewards = std::move(rewards).value();
+  if (has_terminals) {
+    DFC_ASSIGN_OR_RETURN(auto t, read_vector("terminals"));
+    d.terminals = std::move(t);
+  }
+  if (has_masks) {
+    DFC_ASSIGN_OR_RETURN(auto m, read_vector("masks"));
+    d.masks = std::move(m);
+  } else {
+    d.masks.resize(n);
+    for (std::int64_t i = 0; i < n; ++i) d.masks[i] = 1.0f - d.terminals[i];
+  }
+  if (!has_terminals) {
+    // Boundary where the next row does not continue this transition; the last row always ends.
+    d.terminals.resize(n);
+    for (std::int64_t i = 0; i < n; ++i) {
+      const bool last = i + 1 == n;
+      d.terminals[i] = last || SquaredDistance(obs.values.data() + (i + 1) * d.obs_dim,
+                                               next.values.data() + i * d.obs_dim,
+                                               d.obs_dim) > kSameObservation * kSameObservation;
+    }
+  }
+  for (const char* key : {"qpos", "qvel"}) {
+    if (!Has(entries, key)) continue;
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    if (std::string(key) == "qpos") {
+      d.qpos_dim = static_cast<int>(a.width());
+      d.qpos = std::move(a.values);
+    } else {
+      d.qvel_dim = static_cast<int>(a.width());
+      d.qvel = std::move(a.values);
+    }
+  }
+  d.observations = std::move(obs.values);
+  d.actions = std::move(actions->values);
+  d.next_observations = std::move(next.values);
+  return Finish(std::move(d));
+}
+
+Status WriteGenericFile(const Dataset& d, const std::string& path) {
+  const std::int64_t n = d.size();
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
+  DFC_RETURN_IF_ERROR(file.Write("observations", {n, d.obs_dim}, d.observations));
+  DFC_RETURN_IF_ERROR(file.Write("actions", {n, d.action_dim}, d.actions));
+  DFC_RETURN_IF_ERROR(file.Write("rewards", {n}, d.rewards));
+  DFC_RETURN_IF_ERROR(file.Write("next_observations", {n, d.obs_dim}, d.next_observations));
+  DFC_RETURN_IF_ERROR(file.Write("masks", {n}, d.masks));
+  DFC_RETURN_IF_ERROR(file.Write("terminals", {n}, d.terminals));
+  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qpos", {n, d.qpos_dim}, d.qpos));
+  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qvel", {n, d.qvel_dim}, d.qvel));
+  return file.Close();
+}
+
+}  // namespace hdf5_detail
+
+using namespace hdf5_detail;  // NOLINT: this file's own layout helpers
+namespace fs = std::filesystem;
+
+Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
+  const std::int64_t n = d.size();
+  DFC_RETURN_IF_ERROR(CheckSize(path, "observations", d.observations, n, d.obs_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "actions", d.actions, n, d.action_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "next_observations", d.next_observations, n, d.obs_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "masks", d.masks, n, 1));
+  DFC_RETURN_IF_ERROR(CheckSize(path, "terminals", d.terminals, n, 1));
+  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qpos", d.qpos, n, d.qpos_dim));
+  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qvel", d.qvel, n, d.qvel_dim));
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  Status s = WriteGenericFile(d, tmp);
+  if (s.ok()) s = FsyncPath(tmp, /*directory=*/false);
+  if (s.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) {
+    s = Status::Error(path + ": renaming " + tmp + " into place failed: " + std::strerror(errno));
+  }
+  if (!s.ok()) {
+    std::remove(tmp.c_str());
+    return s;
+  }
+  // The rename itself is durable once the directory entry is synced.
+  std::string dir = fs::path(path).parent_path().string();
+  return FsyncPath(dir.empty() ? "." : dir, /*directory=*/true);
+}
+
+}  // namespace dfc::replay

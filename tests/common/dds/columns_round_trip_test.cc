@@ -1,0 +1,108 @@
+// Tests the one column list (common/columns.h) through everything that expands it: a batch made
+// with MakeBatch, the transport batches' Seal / Validate, and their IDL conversions
+// (common/dds/convert.cc). Each check loops over the list itself, so a column added to the list
+// is covered here without a new line; a column the IDL lacks fails to compile.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/batch.h"
+#include "common/columns.h"
+#include "common/dds/convert.h"
+#include "common/transport/messages.h"
+
+namespace dfc {
+namespace {
+
+constexpr int kObs = 3, kAct = 2, kRows = 4;
+const ColumnDims kDims{.obs = kObs, .action = kAct};
+
+// Column c (its index in the list) holds 100 c + i at value i; masks and terminals 0 / 1.
+template <typename B>
+void Fill(B& b) {
+  int c = 0;
+#define DFC_FILL(name, width)                                                               \
+  b.name.resize(kRows* kDims.width);                                                        \
+  for (std::size_t i = 0; i < b.name.size(); ++i) {                                         \
+    const bool binary = std::string(#name) == "masks" || std::string(#name) == "terminals"; \
+    b.name[i] = binary ? static_cast<float>(i % 2) : 100.0f * c + i;                        \
+  }                                                                                         \
+  ++c;
+  if constexpr (std::is_same_v<B, transport::TransitionBatch>) {
+    DFC_TRANSITION_COLUMNS(DFC_FILL)
+  } else {
+    DFC_SAMPLE_COLUMNS(DFC_FILL)
+  }
+#undef DFC_FILL
+}
+
+TEST(ColumnListTest, MakeBatchSizesEveryColumnByItsWidth) {
+  const Batch b = MakeBatch(kRows, kObs, kAct);
+#define DFC_SIZE(name, width) \
+  EXPECT_EQ(b.name.size(), static_cast<std::size_t>(kRows) * kDims.width) << #name;
+  DFC_TRANSITION_COLUMNS(DFC_SIZE)
+#undef DFC_SIZE
+}
+
+TEST(ColumnListTest, TransitionBatchRoundTripsThroughIdlAndValidates) {
+  transport::TransitionBatch m;
+  m.actor_id = 3;
+  m.seq = 9;
+  m.obs_dim = kObs;
+  m.action_dim = kAct;
+  m.rows = kRows;
+  Fill(m);
+  transport::Seal(m);
+  transport::TransitionBatch back;
+  dds::FromIdl(dds::ToIdl(m), back);
+  EXPECT_EQ(back.checksum, m.checksum);
+#define DFC_SAME(name, width) EXPECT_EQ(back.name, m.name) << #name;
+  DFC_TRANSITION_COLUMNS(DFC_SAME)
+  EXPECT_TRUE(transport::Validate(back, kObs, kAct).ok());
+  // One changed value in any column breaks the checksum; a NaN is named by its column.
+#define DFC_CORRUPT(name, width)                                                        \
+  {                                                                                     \
+    transport::TransitionBatch bad = back;                                              \
+    bad.name[1] = bad.name[1] == 0.0f ? 1.0f : 0.0f;                                    \
+    const Status s = transport::Validate(bad, kObs, kAct);                              \
+    EXPECT_FALSE(s.ok()) << #name;                                                      \
+    EXPECT_NE(s.message().find("checksum"), std::string::npos) << #name << s.message(); \
+    bad = back;                                                                         \
+    bad.name[0] = NAN;                                                                  \
+    const Status n = transport::Validate(bad, kObs, kAct);                              \
+    EXPECT_NE(n.message().find("column " #name), std::string::npos) << n.message();     \
+  }
+  DFC_TRANSITION_COLUMNS(DFC_CORRUPT)
+#undef DFC_CORRUPT
+}
+
+TEST(ColumnListTest, SampleBatchRoundTripsThroughIdlAndValidates) {
+  transport::SampleBatch m;
+  m.learner_id = 1;
+  m.seq = 2;
+  m.obs_dim = kObs;
+  m.action_dim = kAct;
+  m.rows = kRows;
+  Fill(m);
+  transport::Seal(m);
+  transport::SampleBatch back;
+  dds::FromIdl(dds::ToIdl(m), back);
+  DFC_SAMPLE_COLUMNS(DFC_SAME)
+  EXPECT_TRUE(transport::Validate(back, kObs, kAct, kRows).ok());
+  // A column of the wrong size is named.
+#define DFC_SHORT(name, width)                                                             \
+  {                                                                                        \
+    transport::SampleBatch bad = back;                                                     \
+    bad.name.pop_back();                                                                   \
+    const Status s = transport::Validate(bad, kObs, kAct, kRows);                          \
+    EXPECT_NE(s.message().find("column " #name " has"), std::string::npos) << s.message(); \
+  }
+  DFC_SAMPLE_COLUMNS(DFC_SHORT)
+#undef DFC_SHORT
+#undef DFC_SAME
+}
+
+}  // namespace
+}  // namespace dfc

@@ -19,6 +19,7 @@
 // depend on it). Thread-safety: none, as the agents.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <tuple>
@@ -75,6 +76,25 @@ class ActorCriticAgent {
   }
 
  protected:
+  // The start of every TrainStep: the batch is the agent's size; metrics start empty.
+  void BeginStep(const BatchView<T>& batch, StepMetrics& metrics) const {
+    DFC_CHECK(batch.rows == o_.batch_size)
+        << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
+    metrics.clear();
+  }
+  // Records a part's loss under `name` and takes the part's Adam step, or abandons the step at a
+  // non-finite loss (the part is then not updated). The actor is a part too.
+  template <typename Part>
+  Status Update(Part& part, const char* name, double loss, StepMetrics& metrics) {
+    metrics.emplace_back(name, loss);
+    if (!std::isfinite(loss)) {
+      return Status::Error(std::string("non-finite ") + name +
+                           "; the step was abandoned before that network's update");
+    }
+    part.AdamStep();
+    return Status::Ok();
+  }
+
   // a' = clip(mu(s', eps')) for the batch's next observations: one per transition, shared by
   // its M Bellman samples. `rng` is the agent's stream unless the agent splits it.
   const T* NextActions(const BatchView<T>& batch, Rng& rng) {

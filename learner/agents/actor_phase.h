@@ -30,10 +30,4 @@ double ActorPhase(FlowActor<T>& actor, Critic& critic, const BatchView<T>& batch
   return bc_loss + alpha * distill - q_scale * q_pi;
 }
 
-// The error of a step abandoned at a non-finite loss, before that network's update.
-inline Status NonFiniteLoss(const char* name) {
-  return Status::Error(std::string("non-finite ") + name +
-                       "; the step was abandoned before that network's update");
-}
-
 }  // namespace dfc::learner

@@ -28,21 +28,15 @@ double DcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
 
 template <typename T>
 Status DcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
-  DFC_CHECK(batch.rows == o_.batch_size)
-      << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
-  metrics.clear();
+  this->BeginStep(batch, metrics);
   BellmanSamples(batch, metrics);  // 1-3
   double main_mean = 0;
-  const double main_loss = MainCriticGradients(batch, &main_mean);  // 4
-  metrics.emplace_back("main_critic_loss", main_loss);
+  DFC_RETURN_IF_ERROR(this->Update(main_, "main_critic_loss",
+                                   MainCriticGradients(batch, &main_mean), metrics));  // 4
   metrics.emplace_back("main_critic_mean", main_mean);
-  if (!std::isfinite(main_loss)) return NonFiniteLoss("main_critic_loss");
-  main_.AdamStep();
-  const double actor_loss = ActorGradients(batch, metrics);  // 5-6
-  metrics.emplace_back("actor_loss", actor_loss);
-  if (!std::isfinite(actor_loss)) return NonFiniteLoss("actor_loss");
-  actor_.AdamStep();
-  main_.UpdateTarget();  // 7
+  DFC_RETURN_IF_ERROR(
+      this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));  // 5-6
+  main_.UpdateTarget();                                                              // 7
   return Status::Ok();
 }
 

@@ -34,25 +34,17 @@ double DfcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metri
 
 template <typename T>
 Status DfcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
-  DFC_CHECK(batch.rows == o_.batch_size)
-      << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
-  metrics.clear();
-  BellmanSamples(batch, metrics);                       // 1-3
-  const double flow_loss = FlowCriticGradients(batch);  // 4
-  metrics.emplace_back("flow_critic_loss", flow_loss);
-  if (!std::isfinite(flow_loss)) return NonFiniteLoss("flow_critic_loss");
-  flow_.AdamStep();
+  this->BeginStep(batch, metrics);
+  BellmanSamples(batch, metrics);  // 1-3
+  DFC_RETURN_IF_ERROR(
+      this->Update(flow_, "flow_critic_loss", FlowCriticGradients(batch), metrics));  // 4
   double main_mean = 0;
-  const double main_loss = MainCriticGradients(batch, &main_mean);  // 5
-  metrics.emplace_back("main_critic_loss", main_loss);
+  DFC_RETURN_IF_ERROR(this->Update(main_, "main_critic_loss",
+                                   MainCriticGradients(batch, &main_mean), metrics));  // 5
   metrics.emplace_back("main_critic_mean", main_mean);
-  if (!std::isfinite(main_loss)) return NonFiniteLoss("main_critic_loss");
-  main_.AdamStep();
-  const double actor_loss = ActorGradients(batch, metrics);  // 6-7
-  metrics.emplace_back("actor_loss", actor_loss);
-  if (!std::isfinite(actor_loss)) return NonFiniteLoss("actor_loss");
-  actor_.AdamStep();
-  flow_.UpdateTarget();  // 8
+  DFC_RETURN_IF_ERROR(
+      this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));  // 6-7
+  flow_.UpdateTarget();                                                              // 8
   return Status::Ok();
 }
 

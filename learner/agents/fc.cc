@@ -29,18 +29,12 @@ double FcAgent<T>::ActorGradients(const BatchView<T>& batch, StepMetrics& metric
 
 template <typename T>
 Status FcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
-  DFC_CHECK(batch.rows == o_.batch_size)
-      << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
-  metrics.clear();
-  BellmanSamples(batch, metrics);                       // 1-3
-  const double flow_loss = FlowCriticGradients(batch);  // 4
-  metrics.emplace_back("flow_critic_loss", flow_loss);
-  if (!std::isfinite(flow_loss)) return NonFiniteLoss("flow_critic_loss");
-  flow_.AdamStep();
-  const double actor_loss = ActorGradients(batch, metrics);  // 5-6, through the updated critic
-  metrics.emplace_back("actor_loss", actor_loss);
-  if (!std::isfinite(actor_loss)) return NonFiniteLoss("actor_loss");
-  actor_.AdamStep();
+  this->BeginStep(batch, metrics);
+  BellmanSamples(batch, metrics);  // 1-3
+  DFC_RETURN_IF_ERROR(
+      this->Update(flow_, "flow_critic_loss", FlowCriticGradients(batch), metrics));  // 4
+  // 5-6, through the updated critic
+  DFC_RETURN_IF_ERROR(this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));
   flow_.UpdateTarget();  // 7
   return Status::Ok();
 }

@@ -46,20 +46,31 @@ TEST(ColumnListTest, MakeBatchSizesEveryColumnByItsWidth) {
 #undef DFC_SIZE
 }
 
-TEST(ColumnListTest, TransitionBatchRoundTripsThroughIdlAndValidates) {
-  transport::TransitionBatch m;
-  m.actor_id = 3;
+// A filled, sealed batch of type B after ToIdl and FromIdl, checked equal column by column.
+template <typename B>
+B RoundTrip() {
+  B m;
   m.seq = 9;
   m.obs_dim = kObs;
   m.action_dim = kAct;
   m.rows = kRows;
   Fill(m);
   transport::Seal(m);
-  transport::TransitionBatch back;
+  B back;
   dds::FromIdl(dds::ToIdl(m), back);
   EXPECT_EQ(back.checksum, m.checksum);
 #define DFC_SAME(name, width) EXPECT_EQ(back.name, m.name) << #name;
-  DFC_TRANSITION_COLUMNS(DFC_SAME)
+  if constexpr (std::is_same_v<B, transport::TransitionBatch>) {
+    DFC_TRANSITION_COLUMNS(DFC_SAME)
+  } else {
+    DFC_SAMPLE_COLUMNS(DFC_SAME)
+  }
+#undef DFC_SAME
+  return back;
+}
+
+TEST(ColumnListTest, TransitionBatchRoundTripsThroughIdlAndValidates) {
+  const transport::TransitionBatch back = RoundTrip<transport::TransitionBatch>();
   EXPECT_TRUE(transport::Validate(back, kObs, kAct).ok());
   // One changed value in any column breaks the checksum; a NaN is named by its column.
 #define DFC_CORRUPT(name, width)                                                        \
@@ -79,17 +90,7 @@ TEST(ColumnListTest, TransitionBatchRoundTripsThroughIdlAndValidates) {
 }
 
 TEST(ColumnListTest, SampleBatchRoundTripsThroughIdlAndValidates) {
-  transport::SampleBatch m;
-  m.learner_id = 1;
-  m.seq = 2;
-  m.obs_dim = kObs;
-  m.action_dim = kAct;
-  m.rows = kRows;
-  Fill(m);
-  transport::Seal(m);
-  transport::SampleBatch back;
-  dds::FromIdl(dds::ToIdl(m), back);
-  DFC_SAMPLE_COLUMNS(DFC_SAME)
+  const transport::SampleBatch back = RoundTrip<transport::SampleBatch>();
   EXPECT_TRUE(transport::Validate(back, kObs, kAct, kRows).ok());
   // A column of the wrong size is named.
 #define DFC_SHORT(name, width)                                                             \
@@ -101,7 +102,6 @@ TEST(ColumnListTest, SampleBatchRoundTripsThroughIdlAndValidates) {
   }
   DFC_SAMPLE_COLUMNS(DFC_SHORT)
 #undef DFC_SHORT
-#undef DFC_SAME
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ add_executable(dfc
   cli/monitor_cmd.cc
   cli/plot_cmd.cc
   cli/report_cmd.cc
+  cli/report_model.cc
   cli/role_cmds.cc
   cli/trace_cmd.cc
   cli/train_cmd.cc

@@ -55,6 +55,9 @@
       <!-- A host or process that dies is seen gone after 2 s (Cyclone's default: 10 s). On a
            congested network raise it (3-5 s) rather than lose healthy peers. -->
       <LeaseDuration>2s</LeaseDuration>
+      <!-- Topics announced on the wire too, so DDS tools (listtopics, the cyclonedds CLI's ls)
+           list dfc's topics. -->
+      <EnableTopicDiscoveryEndpoints>true</EnableTopicDiscoveryEndpoints>
     </Discovery>
     <Internal>
       <!-- Room for a whole multi-MB sample in flight: requests 4 MiB, accepts what the kernel

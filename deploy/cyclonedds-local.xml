@@ -44,6 +44,9 @@
       </Peers>
       <!-- A process killed with SIGKILL is seen gone after 2 s (Cyclone's default: 10 s). -->
       <LeaseDuration>2s</LeaseDuration>
+      <!-- Topics announced on the wire too, so DDS tools (listtopics, the cyclonedds CLI's ls)
+           list dfc's topics. -->
+      <EnableTopicDiscoveryEndpoints>true</EnableTopicDiscoveryEndpoints>
     </Discovery>
     <Internal>
       <!-- Room for a whole multi-MB sample in flight. max= requests 4 MiB and accepts what the

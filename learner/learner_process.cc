@@ -299,6 +299,10 @@ Status LearnerProcess::Run(const std::atomic<bool>& stop) {
   PublishStatus("evaluating");
   DFC_RETURN_IF_ERROR(CollectEvalResults(true));
   PublishStatus("stopped");
+  if (options_.progress) {
+    std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
+                 static_cast<long long>(step()), options_.out.c_str());
+  }
   return Status::Ok();
 }
 

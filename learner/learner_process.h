@@ -66,7 +66,7 @@ struct LearnerProcessOptions {
   std::uint32_t id = 0;
   std::string host;
   int pid = 0;
-  bool progress = true;  // a progress line on stderr
+  bool progress = true;  // evaluation lines and the final "done" line on stderr
 };
 
 class LearnerProcess {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <string_view>
 
 namespace dfc::replay {
 namespace {
@@ -19,33 +20,27 @@ inline std::int64_t UniformIndex(Rng& rng, std::int64_t n) {
 ReplayTable::ReplayTable(TableSpec spec) : spec_(spec) {
   DFC_CHECK(spec_.capacity > 0 && spec_.obs_dim > 0 && spec_.action_dim > 0)
       << "replay table needs a positive capacity and dims";
+  const ColumnDims dims{.obs = static_cast<std::size_t>(spec_.obs_dim),
+                        .action = static_cast<std::size_t>(spec_.action_dim)};
+  int c = 0;
+#define DFC_COLUMN_WIDTH(name, width) widths_[c++] = static_cast<int>(dims.width);
+  DFC_TRANSITION_COLUMNS(DFC_COLUMN_WIDTH)
+#undef DFC_COLUMN_WIDTH
+  widths_[kQpos] = spec_.qpos_dim;
+  widths_[kQvel] = spec_.qvel_dim;
   for (int c = 0; c < kNumColumns; ++c) {
     columns_[c] = AlignedBuffer<float>(static_cast<std::size_t>(spec_.capacity) * ColumnWidth(c));
   }
 }
 
 const char* ReplayTable::ColumnName(int column) {
-  static const char* kNames[kNumColumns] = {
-      "observations", "actions",   "rewards", "next_observations",
-      "masks",        "terminals", "qpos",    "qvel"};
+#define DFC_COLUMN_NAME(name, width) #name,
+  static const char* kNames[kNumColumns] = {DFC_TRANSITION_COLUMNS(DFC_COLUMN_NAME) "qpos", "qvel"};
+#undef DFC_COLUMN_NAME
   return kNames[column];
 }
 
-int ReplayTable::ColumnWidth(int column) const {
-  switch (column) {
-    case kObservations:
-    case kNextObservations:
-      return spec_.obs_dim;
-    case kActions:
-      return spec_.action_dim;
-    case kQpos:
-      return spec_.qpos_dim;
-    case kQvel:
-      return spec_.qvel_dim;
-    default:
-      return 1;
-  }
-}
+int ReplayTable::ColumnWidth(int column) const { return widths_[column]; }
 
 std::int64_t ReplayTable::size() const {
   MutexLock lock(mu_);
@@ -79,9 +74,10 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
                          std::to_string(spec_.qpos_dim) + "/" + std::to_string(spec_.qvel_dim) +
                          ")");
   }
+#define DFC_COLUMN_SOURCE(name, width) &d.name,
   const std::vector<float>* sources[kNumColumns] = {
-      &d.observations, &d.actions,   &d.rewards, &d.next_observations,
-      &d.masks,        &d.terminals, &d.qpos,    &d.qvel};
+      DFC_TRANSITION_COLUMNS(DFC_COLUMN_SOURCE) & d.qpos, &d.qvel};
+#undef DFC_COLUMN_SOURCE
   for (int c = 0; c < kNumColumns; ++c) {
     if (ColumnWidth(c) == 0) continue;
     std::memcpy(columns_[c].data(), sources[c]->data(), sources[c]->size() * sizeof(float));
@@ -121,16 +117,19 @@ Batch ReplayTable::MakeBatch(int rows) const {
 }
 
 void ReplayTable::CopyRow(std::int64_t src, int out, Batch& b) const {
-  const int o = spec_.obs_dim, a = spec_.action_dim;
-  std::memcpy(b.observations.data() + static_cast<std::size_t>(out) * o,
-              columns_[kObservations].data() + src * o, sizeof(float) * o);
-  std::memcpy(b.next_observations.data() + static_cast<std::size_t>(out) * o,
-              columns_[kNextObservations].data() + src * o, sizeof(float) * o);
-  std::memcpy(b.actions.data() + static_cast<std::size_t>(out) * a,
-              columns_[kActions].data() + src * a, sizeof(float) * a);
-  b.rewards[out] = columns_[kRewards][src];
-  b.masks[out] = columns_[kMasks][src];
-  b.terminals[out] = columns_[kTerminals][src];
+  // Column c of the table is the c-th of the list (ColumnName), so the batch's columns follow it.
+  int c = 0;
+#define DFC_COPY_ROW(name, width)                                                           \
+  if constexpr (std::string_view(#width) == "one") {                                        \
+    b.name[out] = columns_[c][src];                                                         \
+  } else {                                                                                  \
+    const std::size_t w = static_cast<std::size_t>(widths_[c]);                             \
+    std::memcpy(b.name.data() + static_cast<std::size_t>(out) * w,                          \
+                columns_[c].data() + static_cast<std::size_t>(src) * w, sizeof(float) * w); \
+  }                                                                                         \
+  ++c;
+  DFC_TRANSITION_COLUMNS(DFC_COPY_ROW)
+#undef DFC_COPY_ROW
 }
 
 void ReplayTable::Sample(Rng& rng, Batch& batch) const {

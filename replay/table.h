@@ -19,6 +19,7 @@
 
 #include "common/aligned_buffer.h"
 #include "common/batch.h"
+#include "common/columns.h"
 #include "common/mutex.h"
 #include "common/rng.h"
 #include "common/status.h"
@@ -68,7 +69,9 @@ class ReplayTable {
   // Fills batch.rows uniform samples (with replacement). Requires size() > 0.
   void Sample(Rng& rng, Batch& batch) const;
 
-  // Raw column access for snapshots: column c of the fixed order below, capacity x width floats.
+  // Raw column access for snapshots: column c, capacity x width floats. The order is
+  // DFC_TRANSITION_COLUMNS' (common/columns.h; ColumnName spells it, table_test checks it), then
+  // qpos and qvel.
   enum Column {
     kObservations,
     kActions,
@@ -92,6 +95,7 @@ class ReplayTable {
   void CopyRow(std::int64_t src, int out_row, Batch& batch) const DFC_REQUIRES(mu_);
 
   TableSpec spec_;
+  int widths_[kNumColumns] = {};
   AlignedBuffer<float> columns_[kNumColumns];
   std::int64_t offline_rows_ = 0;
   mutable Mutex mu_;

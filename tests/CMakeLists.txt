@@ -66,6 +66,9 @@ dfc_test(learner/trainer/credited_batch_source_test.cc DEPS dfc_learner_role)
 # deploy/cli/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
 target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
+# What `dfc report` concludes from a run's files (deploy/cli/report_model.cc, part of the binary).
+dfc_test(deploy/report_model_test.cc DEPS dfc_learner nlohmann_json::nlohmann_json)
+target_sources(report_model_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/report_model.cc)
 # --- deploy/launcher: the supervisor and the status board ---
 dfc_test(deploy/launcher/supervisor_test.cc DEPS dfc_launcher)
 dfc_test(deploy/launcher/status_board_test.cc DEPS dfc_launcher)

@@ -14,7 +14,7 @@ StatusOr<std::unique_ptr<DdsBus>> DdsBus::Create(const DdsOptions& options) {
       DomainConfig(options.config_xml_or_uri, options.tag, options.domain_id);
   if (!config.ok()) return config.status();
   StatusOr<std::shared_ptr<Participant>> participant =
-      Participant::Create(options.domain_id, *config);
+      Participant::Create(options.domain_id, *config, options.name);
   if (!participant.ok()) return participant.status();
   return std::unique_ptr<DdsBus>(new DdsBus(options, std::move(*participant)));
 }

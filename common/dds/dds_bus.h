@@ -27,6 +27,9 @@ struct DdsOptions {
   int domain_id = 0;              // the DDS domain on the network, 0 .. 232
   std::string config_xml_or_uri;  // inline XML, file://PATH, or a list; empty: see DomainConfig
   std::string tag;                // Discovery/Tag: only buses with the same tag meet; may be empty
+  // The participant's entity name and USER_DATA, e.g. "dfc/<tag>/learner/0/0" (ParticipantName
+  // in participants.h); empty: none.
+  std::string name;
 };
 
 class DdsBus final : public transport::Bus {

@@ -4,8 +4,8 @@
 
 namespace dfc::dds {
 
-StatusOr<std::shared_ptr<Participant>> Participant::Create(int domain_id,
-                                                           const std::string& config) {
+StatusOr<std::shared_ptr<Participant>> Participant::Create(int domain_id, const std::string& config,
+                                                           const std::string& name) {
   static std::atomic<std::uint32_t> next_local_id{kFirstLocalDomainId};
   const std::string what =
       "creating the Cyclone DDS domain for network domain " + std::to_string(domain_id) +
@@ -16,9 +16,16 @@ StatusOr<std::shared_ptr<Participant>> Participant::Create(int domain_id,
     const dds_entity_t domain = dds_create_domain(local_id, config.c_str());
     if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) continue;
     DFC_ASSIGN_OR_RETURN(auto d, Created(what, domain));
+    dds_qos_t* qos = nullptr;
+    if (!name.empty()) {
+      qos = dds_create_qos();
+      dds_qset_entity_name(qos, name.c_str());
+      dds_qset_userdata(qos, name.data(), name.size());
+    }
     StatusOr<Entity> p =
         Created("creating a participant in Cyclone DDS domain " + std::to_string(domain_id),
-                dds_create_participant(local_id, nullptr, nullptr));
+                dds_create_participant(local_id, qos, nullptr));
+    if (qos != nullptr) dds_delete_qos(qos);
     if (!p.ok()) return p.status();
     return std::shared_ptr<Participant>(new Participant(domain_id, std::move(d), std::move(*p)));
   }

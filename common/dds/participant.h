@@ -27,9 +27,12 @@ class Participant {
  public:
   static constexpr std::uint32_t kFirstLocalDomainId = 1000;
 
+  // `name` (may be empty) becomes the participant's entity name and its USER_DATA, which every
+  // peer sees in DCPSParticipant: how DDS tools tell dfc's processes apart.
   // Errors: the config was refused (Cyclone prints why on stderr: an unknown element, a
   // SocketReceiveBufferSize min= above net.core.rmem_max, no free participant index, ...).
-  static StatusOr<std::shared_ptr<Participant>> Create(int domain_id, const std::string& config);
+  static StatusOr<std::shared_ptr<Participant>> Create(int domain_id, const std::string& config,
+                                                       const std::string& name = "");
 
   dds_entity_t handle() const { return participant_.get(); }
   int domain_id() const { return domain_id_; }  // the network's (ExternalDomainId)

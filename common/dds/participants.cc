@@ -36,8 +36,28 @@ std::string Property(const dds_qos_t* qos, const char* name) {
   return text;
 }
 
+// The participant's entity name, else its USER_DATA as text, else "".
+std::string Name(const dds_qos_t* qos) {
+  if (qos == nullptr) return "";
+  char* name = nullptr;
+  if (dds_qget_entity_name(qos, &name) && name != nullptr) {
+    std::string text(name);
+    dds_free(name);
+    if (!text.empty()) return text;
+  }
+  void* data = nullptr;
+  std::size_t size = 0;
+  if (dds_qget_userdata(qos, &data, &size) && data != nullptr) {
+    std::string text(static_cast<const char*>(data), size);
+    dds_free(data);
+    return text;
+  }
+  return "";
+}
+
 ParticipantInfo Describe(const dds_builtintopic_participant_t& sample) {
   ParticipantInfo info;
+  info.name = Name(sample.qos);
   info.process = Property(sample.qos, "__ProcessName");
   info.host = Property(sample.qos, "__Hostname");
   info.pid = std::atoi(Property(sample.qos, "__Pid").c_str());  // 0 when absent or not a number
@@ -45,6 +65,12 @@ ParticipantInfo Describe(const dds_builtintopic_participant_t& sample) {
 }
 
 }  // namespace
+
+std::string ParticipantName(const std::string& tag, const std::string& role, std::uint32_t id,
+                            std::uint32_t incarnation) {
+  return "dfc/" + (tag.empty() ? std::string("-") : tag) + "/" + role + "/" + std::to_string(id) +
+         "/" + std::to_string(incarnation);
+}
 
 StatusOr<std::unique_ptr<ParticipantWatcher>> ParticipantWatcher::Create(const DdsBus& bus) {
   auto state = std::make_unique<State>();
@@ -101,7 +127,7 @@ StatusOr<std::vector<ParticipantInfo>> ParticipantWatcher::List() {
     break;
   }
   std::sort(out.begin(), out.end(), [](const ParticipantInfo& a, const ParticipantInfo& b) {
-    return std::tie(a.host, a.process, a.pid) < std::tie(b.host, b.process, b.pid);
+    return std::tie(a.host, a.process, a.pid, a.name) < std::tie(b.host, b.process, b.pid, b.name);
   });
   return out;
 }

@@ -10,6 +10,7 @@
 // Call order: Create, then List as often as wanted. Thread-safety: one thread at a time.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,10 +24,18 @@ class DdsBus;
 // One participant, as its own process describes itself. Fields a peer does not send are empty
 // (pid 0): other DDS implementations need not set Cyclone's properties.
 struct ParticipantInfo {
+  std::string name;     // its entity name (USER_DATA when it has none): dfc's processes send
+                        // "dfc/<tag>/<role>/<id>/<incarnation>" (ParticipantName)
   std::string process;  // __ProcessName: the executable's name
   int pid = 0;          // __Pid
   std::string host;     // __Hostname
 };
+
+// The name a dfc process gives its participant: "dfc/<tag>/<role>/<id>/<incarnation>", so that
+// Cyclone's CLI (ps, ls), Wireshark and `dfc monitor` tell launcher, replay, learner and actor k
+// apart (an empty tag reads "-").
+std::string ParticipantName(const std::string& tag, const std::string& role, std::uint32_t id,
+                            std::uint32_t incarnation);
 
 class ParticipantWatcher {
  public:

@@ -3,10 +3,10 @@
 #include <condition_variable>
 #include <deque>
 #include <map>
-#include <mutex>
 #include <set>
 #include <string>
 
+#include "common/mutex.h"
 #include "common/transport/topic_traits.h"
 
 namespace dfc::transport {
@@ -24,7 +24,7 @@ class Channel {
   };
 
   std::shared_ptr<Queue> Subscribe() {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     auto q = std::make_shared<Queue>();
     if (TopicTraits<T>::kTransientLocal) {
       for (const auto& [key, message] : latched_) PushLocked(*q, key, message);
@@ -33,15 +33,15 @@ class Channel {
     return q;
   }
   void Unsubscribe(const std::shared_ptr<Queue>& q) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     queues_.erase(q);
   }
   void AddPublisher() {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     ++publishers_;
   }
   void RemovePublisher() {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     --publishers_;
     // As a DDS writer's history goes with the writer: nothing latched outlives the last one.
     if (publishers_ == 0) latched_.clear();
@@ -49,14 +49,14 @@ class Channel {
   void Write(const T& m) {
     const std::string key = TopicTraits<T>::Key(m);
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       if (TopicTraits<T>::kTransientLocal) latched_[key] = m;
       for (const auto& q : queues_) PushLocked(*q, key, m);
     }
     ready_.notify_all();
   }
   int Take(Queue& q, std::vector<T>& out, int max) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     int n = 0;
     while (n < max && !q.order.empty()) {
       const std::string key = q.order.front();
@@ -70,20 +70,21 @@ class Channel {
     return n;
   }
   bool Wait(Queue& q, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return ready_.wait_for(lock, timeout, [&] { return q.size > 0; });
+    MutexLock lock(mutex_);
+    // condition_variable_any releases and retakes mutex_ itself while it waits.
+    return ready_.wait_for(mutex_, timeout, [&] { return q.size > 0; });
   }
   int subscribers() const {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     return static_cast<int>(queues_.size());
   }
   int publishers() const {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     return publishers_;
   }
 
  private:
-  void PushLocked(Queue& q, const std::string& key, const T& m) {
+  void PushLocked(Queue& q, const std::string& key, const T& m) DFC_REQUIRES(mutex_) {
     auto& d = q.by_key[key];
     if (static_cast<int>(d.size()) >= TopicTraits<T>::kDepth) {
       // Keep-last: drop this key's oldest sample (and its place in the arrival order).
@@ -101,11 +102,13 @@ class Channel {
     ++q.size;
   }
 
-  mutable std::mutex mutex_;
-  std::condition_variable ready_;
-  std::set<std::shared_ptr<Queue>> queues_;
-  std::map<std::string, T> latched_;
-  int publishers_ = 0;
+  // One mutex for the channel: its subscriber set, latched samples and publisher count, and the
+  // queues' contents (each queue is only touched under it).
+  mutable Mutex mutex_;
+  std::condition_variable_any ready_;
+  std::set<std::shared_ptr<Queue>> queues_ DFC_GUARDED_BY(mutex_);
+  std::map<std::string, T> latched_ DFC_GUARDED_BY(mutex_);
+  int publishers_ DFC_GUARDED_BY(mutex_) = 0;
 };
 
 template <typename T>

@@ -299,16 +299,6 @@ StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c) {
 
 // --- the role cases: `dfc replay` / `dfc actor` processes of this binary over DDS ---------------
 
-std::string SelfExe() {
-  std::error_code ec;
-  std::string p = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-  if (ec) return "dfc";
-  // Rebuilt while this ran: the kernel marks the old file; the children run the new one.
-  const std::string deleted = " (deleted)";
-  if (p.size() > deleted.size() && p.ends_with(deleted)) p.resize(p.size() - deleted.size());
-  return p;
-}
-
 // A fresh directory under /tmp for the children's data and logs, removed with what it holds.
 class ScratchDir {
  public:
@@ -512,7 +502,7 @@ StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o) {
     DFC_RETURN_IF_ERROR(replay::WriteDatasetSnapshot(data, data_path));
   }
   const DdsFlags dds = RoleDds(o, "learner");
-  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds));
+  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds, "bench"));
   DFC_ASSIGN_OR_RETURN(auto status, bus->StatusSubscriber());
   std::filesystem::create_directories(dir + "/logs");
   Supervisor sup(SelfExe(), dir + "/logs");
@@ -616,7 +606,7 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
   const std::string logs = scratch->path() + "/logs";
   std::filesystem::create_directories(logs);
   const DdsFlags dds = RoleDds(o, "actors" + std::to_string(n));
-  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds));
+  DFC_ASSIGN_OR_RETURN(auto bus, MakeBus(dds, "bench"));
   DFC_ASSIGN_OR_RETURN(auto weights, bus->PolicyPublisher());
   DFC_ASSIGN_OR_RETURN(auto status, bus->StatusPublisher());
   DFC_ASSIGN_OR_RETURN(auto transitions, bus->TransitionSubscriber());

@@ -1,5 +1,7 @@
 #include "deploy/cli/dds_flags.h"
 
+#include "common/dds/participants.h"
+
 namespace dfc::deploy {
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
@@ -14,8 +16,12 @@ void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
                  "see deploy/cyclonedds-cluster.xml for several hosts");
 }
 
-StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f) {
-  return dds::DdsBus::Create({.domain_id = f.domain, .config_xml_or_uri = f.config, .tag = f.tag});
+StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::string& role,
+                                               std::uint32_t id, std::uint32_t incarnation) {
+  return dds::DdsBus::Create({.domain_id = f.domain,
+                              .config_xml_or_uri = f.config,
+                              .tag = f.tag,
+                              .name = dds::ParticipantName(f.tag, role, id, incarnation)});
 }
 
 std::vector<std::string> DdsArgs(const DdsFlags& f) {

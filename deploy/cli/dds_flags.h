@@ -22,7 +22,10 @@ struct DdsFlags {
 };
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);
-StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags);
+// The bus of the flags' domain, config and tag, its participant named for `role` `id` (the
+// incarnation a restarted actor counts up): "dfc/<tag>/<role>/<id>/<incarnation>" on the wire.
+StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags, const std::string& role,
+                                               std::uint32_t id = 0, std::uint32_t incarnation = 0);
 // The flags as command-line arguments, for the launcher's children.
 std::vector<std::string> DdsArgs(const DdsFlags& flags);
 

@@ -36,12 +36,6 @@ namespace {
 
 constexpr char kCommand[] = "launch";
 
-std::string SelfExe() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("dfc") : p.string();
-}
-
 // The default dataset of a simulated task, generated once into the run's data folder.
 StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
   const std::string path = dir + "/" + env + ".npz";
@@ -169,7 +163,7 @@ int Run(LaunchFlags f) {
   }
 
   // Progress from the processes' own status.
-  auto bus = MakeBus(f.dds);
+  auto bus = MakeBus(f.dds, "launcher");
   std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
   if (bus.ok()) {
     auto s = (*bus)->StatusSubscriber();

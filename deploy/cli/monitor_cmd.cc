@@ -68,7 +68,7 @@ struct Watch {
 
 StatusOr<Watch> Open(const Options& o) {
   Watch w;
-  StatusOr<std::unique_ptr<dds::DdsBus>> bus = MakeBus(o.dds);
+  StatusOr<std::unique_ptr<dds::DdsBus>> bus = MakeBus(o.dds, "monitor");
   if (!bus.ok()) return bus.status();
   w.bus = std::move(*bus);
   auto statuses = w.bus->StatusSubscriber();

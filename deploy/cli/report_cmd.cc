@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "common/plot/figure.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/curve_figures.h"
+#include "deploy/cli/report_model.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/config.h"
 #include "learner/policy_export.h"
@@ -46,42 +46,12 @@ std::string Fmt(const char* format, double v) {
   return b;
 }
 
-double Mean(const std::vector<double>& v, std::size_t from, std::size_t to) {
-  double s = 0;
-  int n = 0;
-  for (std::size_t i = from; i < to && i < v.size(); ++i) {
-    if (std::isfinite(v[i])) {
-      s += v[i];
-      ++n;
-    }
-  }
-  return n > 0 ? s / n : NAN;
-}
-
-// The step where the online phase began: RUN/phases.json (written by the learner of `dfc
-// launch`), else the last metrics row before the first one flagged online.
-std::optional<std::int64_t> OnlineStart(const fs::path& run,
-                                        const std::optional<logging::CsvTable>& metrics) {
-  std::ifstream phases(run / "phases.json");
-  if (phases) {
-    const nlohmann::json j = nlohmann::json::parse(phases, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object() && j.contains("offline_steps") && j.contains("online_steps") &&
-        j["online_steps"].get<std::int64_t>() > 0) {
-      return j["offline_steps"].get<std::int64_t>();
-    }
-    if (j.is_object() && j.contains("online_steps")) return std::nullopt;  // offline only
-  }
-  if (!metrics) return std::nullopt;
-  const auto* online = metrics->Find("online");
-  const auto* step = metrics->Find("step");
-  if (online == nullptr || step == nullptr) return std::nullopt;
-  for (std::size_t i = 0; i < online->size(); ++i) {
-    if ((*online)[i] > 0.5) {
-      return i == 0 ? static_cast<std::int64_t>((*step)[0])
-                    : static_cast<std::int64_t>((*step)[i - 1]);
-    }
-  }
-  return std::nullopt;
+// The whole file, or "" when it cannot be read.
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 std::optional<logging::CsvTable> ReadIfPresent(const fs::path& p) {
@@ -130,89 +100,27 @@ int Run(const Options& o) {
     return Fail(kCommand, cfg.status().message() + " (is " + o.run + " a dfc run directory?)");
   const auto eval = ReadIfPresent(run / "eval.csv");
   const auto metrics = ReadIfPresent(run / "metrics.csv");
-  const std::optional<std::int64_t> online = OnlineStart(run, metrics);
-
-  std::ostringstream md;
-  md << "# dfc run report: " << run.filename().string() << "\n\n";
-  md << "| | |\n|---|---|\n";
-  md << "| env | `" << cfg->env() << "` |\n";
-  md << "| agent | `" << cfg->agent().agent() << "` |\n";
-  md << "| presets | `" << (cfg->preset().empty() ? "none" : cfg->preset()) << "` |\n";
-  md << "| offline -> online switch | "
-     << (online ? "step " + std::to_string(*online) : std::string("offline only")) << " |\n";
-  md << "| run directory | `" << run.string() << "` |\n\n";
-
-  // Evaluations.
-  if (eval) {
-    const auto* step = eval->Find("step");
-    const auto* success = eval->Find("success");
-    const auto* ret = eval->Find("return_mean");
-    const auto* eps = eval->Find("episodes");
-    const auto* on = eval->Find("online");
-    if (step && success && ret) {
-      md << "## Evaluations\n\n| step | phase | success (%) | return | episodes |\n"
-            "|---:|---|---:|---:|---:|\n";
-      double before = NAN, after = NAN;
-      for (std::size_t i = 0; i < step->size(); ++i) {
-        const bool is_online = on != nullptr && (*on)[i] > 0.5;
-        (is_online ? after : before) = (*success)[i];
-        md << "| " << Fmt("%.0f", (*step)[i]) << " | " << (is_online ? "online" : "offline")
-           << " | " << Fmt("%.1f", (*success)[i]) << " | " << Fmt("%.1f", (*ret)[i]) << " | "
-           << (eps ? Fmt("%.0f", (*eps)[i]) : "") << " |\n";
-      }
-      md << "\nSuccess before online fine-tuning: **" << Fmt("%.1f", before) << " %**; after: **"
-         << Fmt("%.1f", after) << " %**.\n\n";
-      auto s = EvalCurveFigure(*eval, "success", "success_std",
-                               {"evaluation success rate", "success rate (%)", online, 0, 100});
-      if (s.ok() && s->Save((out / "success.png").string()).ok()) {
-        md << "![success](success.png)\n\n";
-      }
-      auto r = EvalCurveFigure(*eval, "return_mean", "return_std",
-                               {"evaluation return", "return (undiscounted)", online});
-      if (r.ok() && r->Save((out / "return.png").string()).ok()) md << "![return](return.png)\n\n";
-    }
-  } else {
-    md << "No evaluations (eval.csv) in this run.\n\n";
+  const ReportModel model =
+      BuildReportModel(run.string(), *cfg, eval, metrics, ReadText(run / "phases.json"),
+                       ReadText(run / "logs" / "replay.log"));
+  // The figures the model's sections link to.
+  ReportFigures figures;
+  if (model.has_evals) {
+    auto s = EvalCurveFigure(
+        *eval, "success", "success_std",
+        {"evaluation success rate", "success rate (%)", model.online_start, 0, 100});
+    figures.success = s.ok() && s->Save((out / "success.png").string()).ok();
+    auto r = EvalCurveFigure(*eval, "return_mean", "return_std",
+                             {"evaluation return", "return (undiscounted)", model.online_start});
+    figures.returns = r.ok() && r->Save((out / "return.png").string()).ok();
   }
-
-  // Training metrics and throughput.
   if (metrics) {
-    auto page = MakeMetricsPage(*metrics, online);
-    if (page.ok() && plot::SaveFigure(page->canvas, (out / "metrics.png").string()).ok()) {
-      md << "## Training\n\n![metrics](metrics.png)\n\n";
-    }
-    const auto* sps = metrics->Find("steps_per_s");
-    const auto* step = metrics->Find("step");
-    const auto* wall = metrics->Find("wall_s");
-    if (sps && step) {
-      std::size_t split = sps->size();
-      for (std::size_t i = 0; online && i < step->size(); ++i) {
-        if ((*step)[i] > *online) {
-          split = i;
-          break;
-        }
-      }
-      md << "## Throughput\n\n| | |\n|---|---:|\n";
-      md << "| learner steps/s, offline | " << Fmt("%.1f", Mean(*sps, 0, split)) << " |\n";
-      if (online) {
-        md << "| learner steps/s, online (held to the actors' env steps) | "
-           << Fmt("%.1f", Mean(*sps, split, sps->size())) << " |\n";
-      }
-      if (wall && !wall->empty()) {
-        md << "| wall time of training (s) | " << Fmt("%.0f", wall->back()) << " |\n";
-      }
-      md << "\n";
-    }
+    auto page = MakeMetricsPage(*metrics, model.online_start);
+    figures.metrics =
+        page.ok() && plot::SaveFigure(page->canvas, (out / "metrics.png").string()).ok();
   }
-  const std::string replay_log = (run / "logs" / "replay.log").string();
-  if (fs::exists(replay_log)) {
-    std::ifstream in(replay_log);
-    std::string line, last;
-    while (std::getline(in, line)) {
-      if (line.rfind("replay: stopped;", 0) == 0) last = line;
-    }
-    if (!last.empty()) md << "Replay counters at the end: `" << last.substr(17) << "`\n\n";
-  }
+  std::ostringstream md;
+  md << RenderReport(model, figures);
 
   // The final policy in the env, and its critics' return distributions.
   auto loaded = learner::LoadAgent(run.string());

@@ -67,7 +67,7 @@ int RunReplay(const ReplayFlags& f) {
   } else {
     return Fail("replay", "give --dataset FILE (the offline data) or --env NAME (its dims)", 2);
   }
-  auto bus = MakeBus(f.dds);
+  auto bus = MakeBus(f.dds, "replay", f.id);
   if (!bus.ok()) return Fail("replay", bus.status().message());
   replay::ReplayServerOptions o;
   o.id = f.id;
@@ -108,7 +108,7 @@ struct ActorFlags {
 int RunActor(ActorFlags f) {
   omp_set_num_threads(1);  // one core per actor; inference is one row at a time
   const std::atomic<bool>& stop = InstallStopSignals();
-  auto bus = MakeBus(f.dds);
+  auto bus = MakeBus(f.dds, "actor", f.options.id, f.options.incarnation);
   if (!bus.ok()) return Fail("actor", bus.status().message());
   f.options.host = HostName();
   f.options.pid = getpid();
@@ -147,7 +147,7 @@ int RunLearner(const LearnerFlags& f) {
       ChooseLearnerThreads(cfg->threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), f.host);
   omp_set_num_threads(threads.threads);
   std::fprintf(stderr, "learner: %s\n", threads.reason.c_str());
-  auto bus = MakeBus(f.dds);
+  auto bus = MakeBus(f.dds, "learner");
   if (!bus.ok()) return Fail("learner", bus.status().message());
   // An offline-to-online run: FQL's one alpha for both phases (learner/o2o.h).
   const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
@@ -171,8 +171,6 @@ int RunLearner(const LearnerFlags& f) {
       plan.Describe().c_str(),
       o.resume ? ", resumed" : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
   if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
-  std::fprintf(stderr, "learner: done at step %lld; results in %s\n",
-               static_cast<long long>((*l)->step()), f.out.c_str());
   return 0;
 }
 

@@ -116,7 +116,8 @@ nlohmann::ordered_json ToJson(const MonitorView& view) {
   }
   nlohmann::ordered_json participants = nlohmann::ordered_json::array();
   for (const dds::ParticipantInfo& p : view.participants) {
-    participants.push_back({{"process", p.process},
+    participants.push_back({{"name", p.name},
+                            {"process", p.process},
                             {"pid", p.pid},
                             {"host", p.host},
                             {"has_status", PublishesStatus(view.processes, p)}});
@@ -145,15 +146,15 @@ std::string FormatTable(const MonitorView& view, const std::string& title) {
     }
   }
 
-  std::vector<std::vector<std::string>> others = {{"PROCESS", "PID", "HOST"}};
+  std::vector<std::vector<std::string>> others = {{"NAME", "PROCESS", "PID", "HOST"}};
   for (const dds::ParticipantInfo& p : view.participants) {
     if (PublishesStatus(view.processes, p)) continue;
-    others.push_back({p.process.empty() ? "?" : p.process, p.pid ? std::to_string(p.pid) : "?",
-                      p.host.empty() ? "?" : p.host});
+    others.push_back({p.name.empty() ? "-" : p.name, p.process.empty() ? "?" : p.process,
+                      p.pid ? std::to_string(p.pid) : "?", p.host.empty() ? "?" : p.host});
   }
   if (others.size() > 1) {
     out += "\nother DDS participants (no dfc status):\n";
-    AppendColumns(out, others, {false, true, false});
+    AppendColumns(out, others, {false, false, true, false});
   }
   return out;
 }

@@ -14,7 +14,7 @@ if ! command -v "$CLANG" > /dev/null; then
 fi
 FLAGS=(-std=c++20 -fsyntax-only -fopenmp -Wthread-safety -Werror=thread-safety
        -I"$SRC" -I"$BUILD" -isystem /usr/include/eigen3)
-ANNOTATED=(replay/table.cc)
+ANNOTATED=(replay/table.cc common/transport/in_process.cc)
 for f in "${ANNOTATED[@]}"; do
   "$CLANG" "${FLAGS[@]}" "$SRC/$f"
   echo "thread_safety_check: $f: clean"

@@ -58,6 +58,28 @@ TEST(ReplayTableTest, OfflineDataThenFifoRingOverTheWholeCapacity) {
   EXPECT_EQ(table.offline_rows(), 3);
 }
 
+// The table's columns are common/columns.h's, in its order, then qpos and qvel: the enumerators
+// that code names must be the columns the list puts at those indices.
+TEST(ReplayTableTest, ColumnsFollowTheColumnList) {
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kObservations), "observations");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kActions), "actions");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kRewards), "rewards");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kNextObservations), "next_observations");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kMasks), "masks");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kTerminals), "terminals");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kQpos), "qpos");
+  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kQvel), "qvel");
+  ReplayTable table({.obs_dim = 3, .action_dim = 2, .qpos_dim = 4, .capacity = 5});
+  int c = 0;
+  const ColumnDims dims{.obs = 3, .action = 2};
+#define DFC_WIDTH(name, width) \
+  EXPECT_EQ(table.ColumnWidth(c++), static_cast<int>(dims.width)) << #name;
+  DFC_TRANSITION_COLUMNS(DFC_WIDTH)
+#undef DFC_WIDTH
+  EXPECT_EQ(table.ColumnWidth(ReplayTable::kQpos), 4);
+  EXPECT_EQ(table.ColumnWidth(ReplayTable::kQvel), 0);
+}
+
 TEST(ReplayTableTest, RefusesDatasetsThatDoNotFit) {
   ReplayTable table({.obs_dim = 2, .action_dim = 1, .capacity = 5});
   const Status too_big = table.LoadOffline(Numbered(6));

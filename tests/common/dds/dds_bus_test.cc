@@ -14,8 +14,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/dds/config.h"
+#include "common/dds/participant.h"
+#include "common/dds/participants.h"
 #include "tests/common/transport/bus_contract.h"
 
 namespace dfc::dds {
@@ -193,6 +197,61 @@ TEST(DdsBusTest, TheShippedConfigsStartABus) {
   auto bus =
       DdsBus::Create({.domain_id = TestDomainId(), .config_xml_or_uri = cluster, .tag = tag});
   EXPECT_TRUE(bus.ok()) << bus.status().message();
+}
+
+// Every dfc process names its participant "dfc/<tag>/<role>/<id>/<incarnation>": Cyclone's
+// built-in DCPSParticipant topic carries it to every peer (entity name and USER_DATA), so DDS tools
+// and `dfc monitor` tell the processes apart.
+TEST(DdsBusTest, ParticipantsAreNamedOnTheWire) {
+  EXPECT_EQ(ParticipantName("run-a", "actor", 3, 2), "dfc/run-a/actor/3/2");
+  EXPECT_EQ(ParticipantName("", "learner", 0, 0), "dfc/-/learner/0/0");
+  const std::string tag = UniqueTag();
+  auto named = DdsBus::Create({.domain_id = TestDomainId(),
+                               .config_xml_or_uri = LocalConfigXml(tag, kDefaultMaxParticipants),
+                               .tag = tag,
+                               .name = ParticipantName(tag, "actor", 3, 2)});
+  ASSERT_TRUE(named.ok()) << named.status().message();
+  std::shared_ptr<DdsBus> watcher_bus = MakeBus(tag);
+  auto watcher = ParticipantWatcher::Create(*watcher_bus);
+  ASSERT_TRUE(watcher.ok()) << watcher.status().message();
+  std::vector<ParticipantInfo> seen;
+  for (int i = 0; i < 200 && seen.empty(); ++i) {
+    auto listed = (*watcher)->List();
+    ASSERT_TRUE(listed.ok()) << listed.status().message();
+    seen = *listed;
+    if (seen.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].name, "dfc/" + tag + "/actor/3/2");
+  EXPECT_EQ(seen[0].pid, getpid());
+  EXPECT_FALSE(seen[0].process.empty());
+}
+
+// Topic discovery is on in the built-in config: another participant's DCPSTopic lists dfc's
+// topics, which is what tools that list topics (listtopics, the cyclonedds CLI's ls) read.
+TEST(DdsBusTest, DfcTopicsAreAnnouncedToOtherParticipants) {
+  const std::string tag = UniqueTag();
+  std::shared_ptr<DdsBus> writer_bus = MakeBus(tag);
+  auto publisher = writer_bus->PolicyPublisher();
+  ASSERT_TRUE(publisher.ok());
+  std::shared_ptr<DdsBus> tool = MakeBus(tag);
+  const dds_entity_t reader = dds_create_reader(tool->participant()->handle(),
+                                                DDS_BUILTIN_TOPIC_DCPSTOPIC, nullptr, nullptr);
+  ASSERT_GT(reader, 0) << dds_strretcode(reader);
+  bool seen = false;
+  for (int i = 0; i < 200 && !seen; ++i) {
+    void* samples[16] = {};
+    dds_sample_info_t infos[16];
+    const dds_return_t n = dds_read(reader, samples, infos, 16, 16);
+    for (int k = 0; k < n; ++k) {
+      const auto* t = static_cast<const dds_builtintopic_topic_t*>(samples[k]);
+      if (infos[k].valid_data && std::string(t->topic_name) == "dfc_policy") seen = true;
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+    if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  dds_delete(reader);
+  EXPECT_TRUE(seen) << "dfc_policy never appeared in DCPSTopic";
 }
 
 TEST(DdsConfigTest, RefusesWhatWouldBeIgnoredOrCannotBeRead) {

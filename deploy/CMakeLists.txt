@@ -25,6 +25,7 @@ add_executable(dfc
   cli/config_flags.cc
   cli/curve_figures.cc
   cli/dataset_cmd.cc
+  cli/dds_env_cmd.cc
   cli/dds_flags.cc
   cli/eval_cmd.cc
   cli/generate_cmd.cc

@@ -1,5 +1,6 @@
 #include "deploy/cli/dds_flags.h"
 
+#include "common/dds/config.h"
 #include "common/dds/participants.h"
 
 namespace dfc::deploy {
@@ -22,6 +23,15 @@ StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::str
                               .config_xml_or_uri = f.config,
                               .tag = f.tag,
                               .name = dds::ParticipantName(f.tag, role, id, incarnation)});
+}
+
+StatusOr<std::string> ToolRecipe(const DdsFlags& f) {
+  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(f.config, f.tag, f.domain));
+  std::string quoted;  // single-quoted for a POSIX shell: ' becomes '\''
+  for (char c : config) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  const std::string d = std::to_string(f.domain);
+  return "export CYCLONEDDS_URI='" + quoted + "'\n" + "# then, in that shell: cyclonedds ps -i " +
+         d + "   cyclonedds ls -i " + d + "   ddsperf -i " + d + " -D 5 sub\n";
 }
 
 std::vector<std::string> DdsArgs(const DdsFlags& f) {

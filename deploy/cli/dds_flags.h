@@ -22,6 +22,12 @@ struct DdsFlags {
 };
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);
+// The environment that makes DDS tools join the run of `flags`: Cyclone's CLI (cyclonedds ps/ls/
+// subscribe), ddsperf and the C examples read their config from CYCLONEDDS_URI, which must carry
+// dfc's settings and the run's tag (the domain id they take with -i). Lines a user pastes into a
+// shell, the first "export CYCLONEDDS_URI='...'". Errors: as DomainConfig's.
+StatusOr<std::string> ToolRecipe(const DdsFlags& flags);
+
 // The bus of the flags' domain, config and tag, its participant named for `role` `id` (the
 // incarnation a restarted actor counts up): "dfc/<tag>/<role>/<id>/<incarnation>" on the wire.
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags, const std::string& role,

@@ -13,6 +13,7 @@
 #include "deploy/bench/bench_replay.h"
 #include "deploy/bench/bench_step.h"
 #include "deploy/cli/dataset_cmd.h"
+#include "deploy/cli/dds_env_cmd.h"
 #include "deploy/cli/eval_cmd.h"
 #include "deploy/cli/inspect_cmd.h"
 #include "deploy/cli/launch_cmd.h"
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddLaunchCommand(app);
   dfc::deploy::AddReportCommand(app);
   dfc::deploy::AddMonitorCommand(app);
+  dfc::deploy::AddDdsEnvCommand(app);
   dfc::deploy::AddPlotCommands(app);
 
   try {

@@ -18,6 +18,7 @@
 
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
+#include "common/atomic_file.h"
 #include "common/cpu_cores.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
@@ -160,6 +161,16 @@ int Run(LaunchFlags f) {
                  "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
                  f.roles.c_str(), ids.c_str(), env.c_str(), f.dds.tag.c_str(), f.dds.domain,
                  out.c_str(), f.dds.domain, f.dds.tag.c_str());
+  }
+
+  // The recipe for DDS tools, printed and kept as RUN/dds-env.sh (`source` it in another shell).
+  if (auto recipe = ToolRecipe(f.dds); recipe.ok()) {
+    const std::string env_file = out + "/dds-env.sh";
+    if (!WriteFileAtomically(env_file, *recipe).ok()) {
+      std::fprintf(stderr, "launch: could not write %s\n", env_file.c_str());
+    }
+    std::fprintf(stderr, "launch: DDS tools join with (also in %s):\n%s", env_file.c_str(),
+                 recipe->c_str());
   }
 
   // Progress from the processes' own status.

@@ -21,6 +21,7 @@
 
 #include "common/dds/config.h"
 #include "common/dds/dds_bus.h"
+#include "common/dds/participants.h"
 #include "tests/support/run_dfc.h"
 
 namespace {
@@ -58,7 +59,8 @@ struct FakeRun {
     auto created = dfc::dds::DdsBus::Create(
         {.domain_id = TestDomainId(),
          .config_xml_or_uri = dfc::dds::LocalConfigXml(tag, dfc::dds::kDefaultMaxParticipants),
-         .tag = tag});
+         .tag = tag,
+         .name = dfc::dds::ParticipantName(tag, "learner", 0, 2)});
     DFC_CHECK(created.ok()) << created.status().message();
     bus = std::move(*created);
     auto publisher = bus->StatusPublisher();
@@ -162,6 +164,7 @@ TEST(MonitorCliTest, JsonListsEveryStatusAndThisProcessAsAParticipant) {
     EXPECT_EQ(p.at("host"), Hostname());
     EXPECT_NE(p.at("process").get<std::string>().find("monitor_cli_test"), std::string::npos) << p;
     EXPECT_EQ(p.at("has_status"), true);
+    EXPECT_EQ(p.at("name"), "dfc/" + tag + "/learner/0/2") << p;
   }
   EXPECT_EQ(mine, 1) << j.at("participants");
 }
@@ -196,6 +199,38 @@ TEST(MonitorCliTest, AnotherTagSeesNothing) {
   const auto j = nlohmann::json::parse(monitor.stdout_text);
   EXPECT_TRUE(j.at("processes").empty()) << j;
   EXPECT_TRUE(j.at("participants").empty()) << j;
+}
+
+}  // namespace
+
+namespace {
+
+// `dfc dds-env` prints the environment a DDS tool needs to join a run: a client that has only
+// that CYCLONEDDS_URI and the domain id (no --tag, no dfc config) sees the run's participant,
+// named; without it, nothing.
+TEST(MonitorCliTest, TheDdsEnvRecipeLetsAToolWithoutDfcFlagsJoinTheRun) {
+  const std::string tag = UniqueTag();
+  FakeRun run(tag);
+  const std::string domain = std::to_string(TestDomainId());
+  const CommandResult env = RunDfc("dds-env --domain " + domain + " --tag " + tag);
+  ASSERT_EQ(env.exit_code, 0) << env.output;
+  const std::string& text = env.stdout_text;
+  ASSERT_EQ(text.rfind("export CYCLONEDDS_URI='", 0), 0u) << text;
+  EXPECT_NE(text.find("<Tag>" + tag + "</Tag>"), std::string::npos) << text;
+  EXPECT_NE(text.find("cyclonedds ps -i " + domain), std::string::npos) << text;
+  const std::string first_line = text.substr(0, text.find('\n'));
+  const std::string uri = first_line.substr(std::string("export CYCLONEDDS_URI=").size());
+  const CommandResult with = dfc::testing::RunCommand(
+      DFC_BINARY, "monitor --once --json --wait 2 --domain " + domain, "env CYCLONEDDS_URI=" + uri);
+  ASSERT_EQ(with.exit_code, 0) << with.output;
+  const auto j = nlohmann::json::parse(with.stdout_text);
+  bool named = false;
+  for (const auto& p : j.at("participants"))
+    named = named || p.at("name") == "dfc/" + tag + "/learner/0/2";
+  EXPECT_TRUE(named) << j;
+  const CommandResult without = RunDfc("monitor --once --json --wait 1 --domain " + domain);
+  ASSERT_EQ(without.exit_code, 0) << without.output;
+  EXPECT_TRUE(nlohmann::json::parse(without.stdout_text).at("participants").empty());
 }
 
 }  // namespace

@@ -144,6 +144,9 @@ TEST(LaunchTest, OfflineToOnlineEndToEnd) {
       << Slurp(out + "/config.txt");
   EXPECT_NE(log.find("before online fine-tuning (step 300): success"), std::string::npos) << log;
   EXPECT_NE(log.find("after online fine-tuning  (step 900): success"), std::string::npos) << log;
+  // The recipe for DDS tools: printed, and kept in the run for `source`.
+  EXPECT_NE(log.find("DDS tools join with"), std::string::npos) << log;
+  EXPECT_EQ(Slurp(out + "/dds-env.sh").rfind("export CYCLONEDDS_URI='", 0), 0u);
   for (const char* f : {"/logs/replay.log", "/logs/learner.log", "/logs/actor-0.log",
                         "/logs/actor-1.log", "/config.txt", "/metrics.csv", "/replay.dfcsnap"}) {
     EXPECT_TRUE(fs::exists(out + f)) << f;

@@ -176,10 +176,24 @@ int Run(LaunchFlags f) {
   // Progress from the processes' own status.
   auto bus = MakeBus(f.dds, "launcher");
   std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
+  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> own_status;
   if (bus.ok()) {
     auto s = (*bus)->StatusSubscriber();
     if (s.ok()) status = std::move(s).value();
+    auto p = (*bus)->StatusPublisher();
+    if (p.ok()) own_status = std::move(p).value();
   }
+  const auto started = std::chrono::steady_clock::now();
+  char host[256] = {};
+  gethostname(host, sizeof(host) - 1);
+  auto publish_own = [&](const char* state) {
+    if (!own_status) return;
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    static_cast<void>(
+        own_status->Write(LauncherStatus(sup, state, host, getpid(), t)));  // best effort
+  };
+  auto last_own = started - std::chrono::seconds(1);
   std::map<std::string, transport::ProcessStatus> latest;
   std::vector<transport::ProcessStatus> inbox;
   auto last_print = std::chrono::steady_clock::now();
@@ -195,6 +209,10 @@ int Run(LaunchFlags f) {
       inbox.clear();
       status->Take(inbox, 256);
       for (auto& s : inbox) latest[s.role + "/" + std::to_string(s.id)] = std::move(s);
+    }
+    if (std::chrono::steady_clock::now() - last_own >= std::chrono::seconds(1)) {
+      last_own = std::chrono::steady_clock::now();
+      publish_own("running");
     }
     if (std::chrono::steady_clock::now() - last_print > std::chrono::seconds(5)) {
       last_print = std::chrono::steady_clock::now();
@@ -231,7 +249,9 @@ int Run(LaunchFlags f) {
   const bool interrupted = stop.load();
   const bool failed = sup.essential_failed();
   std::fprintf(stderr, "launch: stopping every process...\n");
+  publish_own("stopping");
   sup.Stop(15.0);
+  publish_own("stopped");
   if (interrupted) {
     if (learner_here) {
       std::fprintf(stderr,

@@ -121,6 +121,27 @@ void Supervisor::Stop(double grace_s) {
   }
 }
 
+transport::ProcessStatus LauncherStatus(const Supervisor& sup, const std::string& state,
+                                        const std::string& host, int pid, double time_s) {
+  transport::ProcessStatus s;
+  s.role = "launcher";
+  s.host = host;
+  s.pid = pid;
+  s.state = state;
+  s.time_s = time_s;
+  int running = 0, restarts = 0, gave_up = 0;
+  for (const ChildState& c : sup.children()) {
+    running += c.running;
+    restarts += c.restarts;
+    gave_up += c.finished && c.last_exit != 0;
+  }
+  s.metrics = {{"children", static_cast<double>(sup.children().size())},
+               {"running", static_cast<double>(running)},
+               {"restarts", static_cast<double>(restarts)},
+               {"failed", static_cast<double>(gave_up)}};
+  return s;
+}
+
 bool Supervisor::essential_done() const {
   for (const ChildState& c : children_) {
     if (c.spec.essential && c.finished && c.last_exit == 0) return true;

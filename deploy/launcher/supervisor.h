@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "common/transport/messages.h"
 
 namespace dfc::deploy {
 
@@ -40,6 +41,13 @@ struct ChildState {
   bool finished = false;  // exited 0 (or gave up restarting)
   int last_exit = 0;      // exit code, or 128 + signal
 };
+
+class Supervisor;
+
+// The launcher's own row in dfc_status (role "launcher"): its children, how many run, their
+// restarts so far. Pure: `dfc launch` publishes it every second and `dfc monitor` shows it first.
+transport::ProcessStatus LauncherStatus(const Supervisor& sup, const std::string& state,
+                                        const std::string& host, int pid, double time_s);
 
 class Supervisor {
  public:

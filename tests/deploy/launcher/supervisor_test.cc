@@ -83,3 +83,32 @@ TEST(SupervisorTest, AChildThatCannotStartIsReported) {
 
 }  // namespace
 }  // namespace dfc::deploy
+
+namespace dfc::deploy {
+namespace {
+
+TEST(SupervisorTest, TheLauncherStatusCountsItsChildren) {
+  testing::ScopedTempDir dir;
+  Supervisor sup("/bin/sh", dir.path());
+  ASSERT_TRUE(sup.Start({.name = "replay", .args = {"-c", "sleep 30"}}).ok());
+  ASSERT_TRUE(sup.Start({.name = "actor-0", .args = {"-c", "exit 2"}, .max_restarts = 1}).ok());
+  PollUntil(sup, [&] { return sup.children()[1].finished; });
+  const transport::ProcessStatus s = LauncherStatus(sup, "running", "h", 42, 3.5);
+  EXPECT_EQ(s.role, "launcher");
+  EXPECT_EQ(s.state, "running");
+  EXPECT_EQ(s.pid, 42);
+  auto metric = [&](const char* name) {
+    for (const auto& [k, v] : s.metrics) {
+      if (k == name) return v;
+    }
+    return -1.0;
+  };
+  EXPECT_EQ(metric("children"), 2);
+  EXPECT_EQ(metric("running"), 1);
+  EXPECT_EQ(metric("restarts"), 1);
+  EXPECT_EQ(metric("failed"), 1);
+  sup.Stop(5.0);
+}
+
+}  // namespace
+}  // namespace dfc::deploy

@@ -72,6 +72,7 @@ target_sources(report_model_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/report
 # --- deploy/launcher: the supervisor and the status board ---
 dfc_test(deploy/launcher/supervisor_test.cc DEPS dfc_launcher)
 dfc_test(deploy/launcher/status_board_test.cc DEPS dfc_launcher)
+dfc_test(deploy/launcher/monitor_view_test.cc DEPS dfc_launcher nlohmann_json::nlohmann_json)
 # What `dfc launch` starts (deploy/cli/launch_plan.cc, part of the binary), without starting it.
 dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
 target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc

@@ -83,7 +83,7 @@ StatusOr<Watch> Open(const Options& o) {
 // One print of everything known now: a JSON line, or the table (after clearing a terminal).
 Status Print(const Options& o, Watch& w, bool terminal) {
   DFC_ASSIGN_OR_RETURN(auto participants, w.participants->List());
-  const MonitorView view{w.board.Snapshot(Clock::now()), std::move(participants)};
+  const MonitorView view = MakeView(w.board.Snapshot(Clock::now()), std::move(participants));
   if (o.json) {
     // replace, not throw, on invalid UTF-8: a status's strings are cut at byte bounds on the wire
     std::cout << ToJson(view).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)

@@ -85,6 +85,32 @@ void AppendColumns(std::string& out, const std::vector<std::vector<std::string>>
 
 }  // namespace
 
+bool Alive(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& participants) {
+  const ProcessStatus& s = seen.status;
+  const std::string suffix = "/" + s.role + "/" + std::to_string(s.id) + "/";
+  for (const dds::ParticipantInfo& p : participants) {
+    if (p.name.rfind("dfc/", 0) == 0) {
+      // dfc/<tag>/<role>/<id>/<incarnation>: the tag may hold '/', so match from the end.
+      const std::size_t last = p.name.rfind('/');
+      if (last == std::string::npos || last < suffix.size()) continue;
+      if (p.name.compare(last - suffix.size() + 1, suffix.size(), suffix) == 0) return true;
+    } else if (p.pid != 0 && p.pid == s.pid && (s.host.empty() || s.host == p.host)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+MonitorView MakeView(std::vector<SeenStatus> processes,
+                     std::vector<dds::ParticipantInfo> participants) {
+  MonitorView view{{}, std::move(participants)};
+  for (SeenStatus& seen : processes) {
+    if (!Alive(seen, view.participants) && seen.age_s > kGoneDropS) continue;
+    view.processes.push_back(std::move(seen));
+  }
+  return view;
+}
+
 bool PublishesStatus(const std::vector<SeenStatus>& processes,
                      const dds::ParticipantInfo& participant) {
   if (participant.pid == 0) return false;
@@ -108,6 +134,7 @@ nlohmann::ordered_json ToJson(const MonitorView& view) {
                          {"host", s.host},
                          {"pid", s.pid},
                          {"state", s.state},
+                         {"alive", Alive(seen, view.participants)},
                          {"steps", s.steps},
                          {"policy_version", s.policy_version},
                          {"age_s", seen.age_s},
@@ -134,7 +161,8 @@ std::string FormatTable(const MonitorView& view, const std::string& title) {
         {"ROLE", "ID", "HOST", "PID", "STATE", "STEPS", "RATE/S", "VERSION", "AGE_S", "DETAILS"}};
     for (const SeenStatus& seen : view.processes) {
       const ProcessStatus& s = seen.status;
-      rows.push_back({s.role, std::to_string(s.id), s.host, std::to_string(s.pid), s.state,
+      const std::string state = Alive(seen, view.participants) ? s.state : "gone";
+      rows.push_back({s.role, std::to_string(s.id), s.host, std::to_string(s.pid), state,
                       std::to_string(s.steps), Rate(s), std::to_string(s.policy_version),
                       Format("%.1f", seen.age_s), Details(s)});
     }

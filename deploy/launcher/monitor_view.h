@@ -24,13 +24,27 @@ struct MonitorView {
   std::vector<dds::ParticipantInfo> participants;  // every participant but the monitor's own
 };
 
+// A process whose participant has left the domain (a clean exit, or a lease that expired after
+// a crash) is shown "gone" and dropped kGoneDropS seconds after its last status.
+constexpr double kGoneDropS = 60;
+
+// True while the process behind `seen` still has a participant on the domain: one named
+// "dfc/<tag>/<role>/<id>/<incarnation>" with its role and id, or (a participant without a dfc
+// name) one with its pid on its host.
+bool Alive(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& participants);
+
+// The view of a snapshot: gone processes older than kGoneDropS left out.
+MonitorView MakeView(std::vector<SeenStatus> processes,
+                     std::vector<dds::ParticipantInfo> participants);
+
 // True when `participant` is the process behind one of `processes`: the same pid, on the same host
 // where the status names one. (Statuses carry no DDS identity, only what the process says.)
 bool PublishesStatus(const std::vector<SeenStatus>& processes,
                      const dds::ParticipantInfo& participant);
 
-// {"processes": [{role, id, incarnation, host, pid, state, steps, policy_version, age_s,
-// metrics: {name: value}, last_error}], "participants": [{process, pid, host, has_status}]}.
+// {"processes": [{role, id, incarnation, host, pid, state, alive, steps, policy_version, age_s,
+// metrics: {name: value}, last_error}], "participants": [{name, process, pid, host,
+// has_status}]}. `state` is the process's last; `alive` is Alive (the table shows "gone").
 // Participants lists every one; has_status says whether PublishesStatus holds. Non-finite metric
 // values are null (JSON has no NaN).
 nlohmann::ordered_json ToJson(const MonitorView& view);

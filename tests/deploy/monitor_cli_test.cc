@@ -6,11 +6,14 @@
 // Real Cyclone DDS over loopback only (LocalConfigXml, the monitor's default config too), on
 // domain 150 + pid % 50 with a tag unique to this process and test, so test binaries running side
 // by side never see each other. Each monitor run waits 1-2 s for discovery.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -18,6 +21,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "common/dds/config.h"
 #include "common/dds/dds_bus.h"
@@ -136,6 +140,7 @@ TEST(MonitorCliTest, JsonListsEveryStatusAndThisProcessAsAParticipant) {
   EXPECT_EQ(learner.at("host"), Hostname());
   EXPECT_EQ(learner.at("pid"), getpid());
   EXPECT_EQ(learner.at("state"), "running");
+  EXPECT_EQ(learner.at("alive"), true);  // its participant, named for it, is on the domain
   EXPECT_EQ(learner.at("steps"), 1234);
   EXPECT_EQ(learner.at("policy_version"), 1200);
   EXPECT_GE(learner.at("age_s").get<double>(), 0.0);
@@ -151,6 +156,7 @@ TEST(MonitorCliTest, JsonListsEveryStatusAndThisProcessAsAParticipant) {
   EXPECT_EQ(actor.at("id"), 3);
   EXPECT_EQ(actor.at("host"), "elsewhere");
   EXPECT_EQ(actor.at("state"), "waiting");
+  EXPECT_EQ(actor.at("alive"), false);  // no participant of actor 3 anywhere: gone
   EXPECT_EQ(actor.at("steps"), 5000);
   EXPECT_EQ(actor.at("metrics").at("success"), 40.0);
   EXPECT_EQ(actor.at("metrics").at("weights_age_s"), 0.5);
@@ -231,6 +237,50 @@ TEST(MonitorCliTest, TheDdsEnvRecipeLetsAToolWithoutDfcFlagsJoinTheRun) {
   const CommandResult without = RunDfc("monitor --once --json --wait 1 --domain " + domain);
   ASSERT_EQ(without.exit_code, 0) << without.output;
   EXPECT_TRUE(nlohmann::json::parse(without.stdout_text).at("participants").empty());
+}
+
+}  // namespace
+
+namespace {
+
+// Liveness: a real `dfc actor` process is SIGKILLed while a monitor watches; its status stays
+// (the monitor heard it) but its participant's lease expires (2 s in dfc's config), so the
+// monitor's answer, after lease plus margin, marks it not alive.
+TEST(MonitorCliTest, ASigkilledActorIsShownGoneAfterItsLease) {
+  const std::string tag = UniqueTag();
+  const std::string domain = std::to_string(TestDomainId());
+  const pid_t actor = fork();
+  ASSERT_GE(actor, 0);
+  if (actor == 0) {
+    ::unsetenv("CYCLONEDDS_URI");
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, STDERR_FILENO);
+    ::dup2(null, STDOUT_FILENO);
+    ::execl(DFC_BINARY, DFC_BINARY, "actor", "--env", "pointmaze-tworoute-v0", "--id", "5",
+            "--domain", domain.c_str(), "--tag", tag.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::thread killer([actor] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // it has published by then
+    ::kill(actor, SIGKILL);
+  });
+  // The monitor's one answer comes 7 s after it starts: 4.5 s after the kill.
+  const CommandResult monitor = RunDfc(MonitorArgs(tag, /*wait_s=*/7) + " --json");
+  killer.join();
+  int status = 0;
+  ::waitpid(actor, &status, 0);
+  ASSERT_EQ(monitor.exit_code, 0) << monitor.output;
+  const auto j = nlohmann::json::parse(monitor.stdout_text);
+  bool seen = false;
+  for (const auto& p : j.at("processes")) {
+    if (p.at("role") != "actor" || p.at("id") != 5) continue;
+    seen = true;
+    EXPECT_EQ(p.at("alive"), false) << p;
+  }
+  EXPECT_TRUE(seen) << j;
+  for (const auto& p : j.at("participants")) {
+    EXPECT_NE(p.at("name"), "dfc/" + tag + "/actor/5/0") << "its participant outlived its lease";
+  }
 }
 
 }  // namespace

@@ -167,7 +167,7 @@ void LearnerProcess::ReadStatusAndControl() {
   status_in_->Take(statuses_in_, 256);
   for (const auto& s : statuses_in_) {
     if (s.role != "actor") continue;
-    actors_[s.id] = {s.state, s.incarnation};
+    actors_[s.id] = {s.state, s.incarnation, std::chrono::steady_clock::now()};
     evals_.ActorStatus(s.id, s.incarnation, s.state == "stopped" || s.state == "failed");
   }
   std::vector<transport::Control> controls;
@@ -182,10 +182,22 @@ void LearnerProcess::ReadStatusAndControl() {
   }
 }
 
+void LearnerProcess::ForgetSilentActors() {
+  for (auto& [id, seen] : actors_) {
+    if (seen.state == "stopped" || seen.state == "failed" || seen.state == "silent") continue;
+    if (Since(seen.heard) < options_.actor_silence_s) continue;
+    seen.state = "silent";
+    evals_.ActorStatus(id, seen.incarnation, /*gone=*/true);
+  }
+}
+
 Status LearnerProcess::RequestEvaluation() {
+  ForgetSilentActors();
   std::map<std::uint32_t, std::uint32_t> live;
   for (const auto& [id, seen] : actors_) {
-    if (seen.state != "stopped" && seen.state != "failed") live[id] = seen.incarnation;
+    if (seen.state != "stopped" && seen.state != "failed" && seen.state != "silent") {
+      live[id] = seen.incarnation;
+    }
   }
   if (live.empty()) return Status::Ok();  // no actor to evaluate with
   const int total = std::max(1, options_.config.eval_episodes());
@@ -207,6 +219,7 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
           std::chrono::duration<double>(final_wait ? options_.eval_timeout_s : 0.0));
   do {
+    ForgetSilentActors();
     results_in_.clear();
     eval_results_->Take(results_in_, 64);
     for (const auto& r : results_in_) evals_.Add(r);

@@ -62,6 +62,10 @@ struct LearnerProcessOptions {
   // must match the config's; the checkpoint's own config is not read.
   std::string init_from;
   double eval_timeout_s = 120;  // waiting for the last results of a request
+  // An actor whose status has been silent this long (it publishes every 0.5 s) counts as gone:
+  // it is asked for no more evaluations and owes nothing to those pending, so a dead actor no
+  // supervisor restarts holds an evaluation for this long, not for eval_timeout_s.
+  double actor_silence_s = 5;
   double status_every_s = 0.5;
   std::uint32_t id = 0;
   std::string host;
@@ -121,7 +125,10 @@ class LearnerProcess {
   struct ActorSeen {
     std::string state;
     std::uint32_t incarnation = 0;
+    std::chrono::steady_clock::time_point heard;  // its last status
   };
+  // Actors silent for actor_silence_s: state "silent", released from pending evaluations.
+  void ForgetSilentActors();
   std::map<std::uint32_t, ActorSeen> actors_;  // from their status
   std::uint64_t control_generation_ = 0;
   bool stop_requested_ = false;

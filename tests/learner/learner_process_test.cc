@@ -180,3 +180,80 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
 
 }  // namespace
 }  // namespace dfc
+
+namespace dfc {
+namespace {
+
+// An actor that announced itself and then went silent (killed with no supervisor to restart it)
+// owes an evaluation it will never send: the learner releases it after actor_silence_s, so the
+// run ends without waiting out eval_timeout_s (120 s here).
+TEST(DistributedRunInProcessTest, ASilentActorDoesNotHoldTheLastEvaluation) {
+  omp_set_num_threads(1);
+  testing::ScopedTempDir dir;
+  auto spec = actor::FindMazeSpec(kEnv);
+  ASSERT_TRUE(spec.ok());
+  actor::CollectOptions collect = actor::DefaultCollectOptions(*spec);
+  collect.episodes = 2;
+  auto raw = actor::CollectMazeData(*spec, collect);
+  ASSERT_TRUE(raw.ok());
+  const std::string data_path = dir.path() + "/data.npz";
+  ASSERT_TRUE(replay::SaveOgbenchNpz(data_path, *raw).ok());
+  auto data = replay::LoadDataset(data_path, kEnv);
+  ASSERT_TRUE(data.ok());
+
+  transport::InProcessBus bus;
+  replay::ReplayServerOptions ro;
+  ro.obs_dim = 2;
+  ro.action_dim = 2;
+  ro.capacity = 10000;
+  ro.samples_per_insert = 16;
+  ro.status_every_s = 0.05;
+  auto server = replay::ReplayServer::Make(ro, bus);
+  ASSERT_TRUE(server.ok()) << server.status().message();
+  ASSERT_TRUE((*server)->LoadOffline(*data).ok());
+
+  // The ghost: one "running" status of actor 9, then nothing.
+  auto ghost = bus.StatusPublisher();
+  ASSERT_TRUE(ghost.ok());
+  transport::ProcessStatus s;
+  s.role = "actor";
+  s.id = 9;
+  s.state = "running";
+  ASSERT_TRUE((*ghost)->Write(s).ok());
+
+  learner::LearnerProcessOptions lo;
+  lo.config = learner::DefaultRunConfig();
+  for (const char* o : {"agent.agent=fql", "hidden_dims=8,8", "batch_size=16", "eval_every=20",
+                        "eval_episodes=2", "log_every=10"}) {
+    ASSERT_TRUE(learner::ApplyOverride(&lo.config, o).ok()) << o;
+  }
+  lo.config.set_env(kEnv);
+  lo.obs_dim = 2;
+  lo.action_dim = 2;
+  lo.offline_steps = 40;
+  lo.out = dir.path() + "/run";
+  lo.status_every_s = 0.05;
+  lo.progress = false;
+  lo.eval_timeout_s = 120;
+  lo.actor_silence_s = 1;
+  auto learner = learner::LearnerProcess::Make(lo, bus);
+  ASSERT_TRUE(learner.ok()) << learner.status().message();
+
+  std::atomic<bool> stop{false};
+  std::thread replay_thread([&] {
+    while (!stop) static_cast<void>((*server)->Poll(std::chrono::milliseconds(2)));
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const Status run = (*learner)->Run(stop);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stop = true;
+  replay_thread.join();
+  ASSERT_TRUE(run.ok()) << run.message();
+  EXPECT_EQ((*learner)->step(), 40);
+  // Released after about a second of silence, not after eval_timeout_s.
+  EXPECT_LT(took, 60) << "the learner waited for the silent actor's evaluation";
+}
+
+}  // namespace
+}  // namespace dfc

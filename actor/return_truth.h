@@ -40,8 +40,8 @@ std::vector<double> QuantileMidpoints(int m);
 double EmpiricalQuantile(const std::vector<double>& sorted, double tau);
 
 // The Huber quantile at tau: the minimiser over q of the mean of |tau - 1{z < q}| H_kappa(z - q)
-// over the samples, the fixed point of the quantile Huber loss (learner/agents/losses.h) that the main
-// critic is distilled with. kappa -> 0 gives the quantile; a large kappa pulls it toward the
+// over the samples, the fixed point of the quantile Huber loss (learner/agents/losses.h) that the
+// main critic is distilled with. kappa -> 0 gives the quantile; a large kappa pulls it toward the
 // expectile. Found by bisection on the derivative, which is monotone in q.
 double HuberQuantile(const std::vector<double>& sorted, double tau, double kappa);
 

@@ -1,6 +1,7 @@
-// Tests deploy/cli/config_flags.{h,cc}: the order in which the flags build a RunConfig, in particular
-// that a task preset sees the agent however the agent is named (--agent, --set agent=...), so its
-// q_agg (FQL's ensemble aggregation) lands on FQL only, whatever the order of the flags.
+// Tests deploy/cli/config_flags.{h,cc}: the order in which the flags build a RunConfig, in
+// particular that a task preset sees the agent however the agent is named (--agent, --set
+// agent=...), so its q_agg (FQL's ensemble aggregation) lands on FQL only, whatever the order of
+// the flags.
 #include "deploy/cli/config_flags.h"
 
 #include <gmock/gmock.h>

@@ -31,20 +31,26 @@ constexpr char kEnv[] = "pointmaze-tworoute-v0";
 
 using testing::CsvRows;
 
+// `episodes` expert episodes of the two-route maze, saved as an OGBench file in `dir` and loaded
+// back as the replay reads it.
+replay::Dataset ExpertData(const testing::ScopedTempDir& dir, int episodes) {
+  auto spec = actor::FindMazeSpec(kEnv);
+  DFC_CHECK(spec.ok()) << spec.status().message();
+  actor::CollectOptions collect = actor::DefaultCollectOptions(*spec);
+  collect.episodes = episodes;
+  auto raw = actor::CollectMazeData(*spec, collect);
+  DFC_CHECK(raw.ok()) << raw.status().message();
+  const std::string data_path = dir.path() + "/data.npz";
+  DFC_CHECK(replay::SaveOgbenchNpz(data_path, *raw).ok());
+  auto data = replay::LoadDataset(data_path, kEnv);
+  DFC_CHECK(data.ok()) << data.status().message();
+  return std::move(data).value();
+}
+
 TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   omp_set_num_threads(1);
   testing::ScopedTempDir dir;
-  // Offline data: 4 expert episodes of the two-route maze.
-  auto spec = actor::FindMazeSpec(kEnv);
-  ASSERT_TRUE(spec.ok());
-  actor::CollectOptions collect = actor::DefaultCollectOptions(*spec);
-  collect.episodes = 4;
-  auto raw = actor::CollectMazeData(*spec, collect);
-  ASSERT_TRUE(raw.ok());
-  const std::string data_path = dir.path() + "/data.npz";
-  ASSERT_TRUE(replay::SaveOgbenchNpz(data_path, *raw).ok());
-  auto data = replay::LoadDataset(data_path, kEnv);
-  ASSERT_TRUE(data.ok());
+  const replay::Dataset data = ExpertData(dir, 4);  // the offline data
 
   transport::InProcessBus bus;
   const int batch = 16;
@@ -57,7 +63,7 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   ro.status_every_s = 0.05;
   auto server = replay::ReplayServer::Make(ro, bus);
   ASSERT_TRUE(server.ok()) << server.status().message();
-  ASSERT_TRUE((*server)->LoadOffline(*data).ok());
+  ASSERT_TRUE((*server)->LoadOffline(data).ok());
 
   learner::LearnerProcessOptions lo;
   lo.config = learner::DefaultRunConfig();
@@ -190,16 +196,7 @@ namespace {
 TEST(DistributedRunInProcessTest, ASilentActorDoesNotHoldTheLastEvaluation) {
   omp_set_num_threads(1);
   testing::ScopedTempDir dir;
-  auto spec = actor::FindMazeSpec(kEnv);
-  ASSERT_TRUE(spec.ok());
-  actor::CollectOptions collect = actor::DefaultCollectOptions(*spec);
-  collect.episodes = 2;
-  auto raw = actor::CollectMazeData(*spec, collect);
-  ASSERT_TRUE(raw.ok());
-  const std::string data_path = dir.path() + "/data.npz";
-  ASSERT_TRUE(replay::SaveOgbenchNpz(data_path, *raw).ok());
-  auto data = replay::LoadDataset(data_path, kEnv);
-  ASSERT_TRUE(data.ok());
+  const replay::Dataset data = ExpertData(dir, 2);
 
   transport::InProcessBus bus;
   replay::ReplayServerOptions ro;
@@ -210,7 +207,7 @@ TEST(DistributedRunInProcessTest, ASilentActorDoesNotHoldTheLastEvaluation) {
   ro.status_every_s = 0.05;
   auto server = replay::ReplayServer::Make(ro, bus);
   ASSERT_TRUE(server.ok()) << server.status().message();
-  ASSERT_TRUE((*server)->LoadOffline(*data).ok());
+  ASSERT_TRUE((*server)->LoadOffline(data).ok());
 
   // The ghost: one "running" status of actor 9, then nothing.
   auto ghost = bus.StatusPublisher();

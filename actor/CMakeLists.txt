@@ -17,6 +17,7 @@ dfc_add_library(dfc_actor
     experts/maze_oracle.cc
     maze_figure.cc
     gaussian_policy.cc
+    learned_policy.cc
     one_step_policy.cc
     policy_weights.cc
     return_truth.cc

@@ -91,20 +91,24 @@ void ActorProcess::ReadWeights() {
                              std::to_string(spec.obs_dim) + " / " + std::to_string(spec.action_dim);
       continue;
     }
-    std::unique_ptr<OneStepPolicy> fresh;
-    OneStepPolicy* target = policy_.get();
-    if (!policy_ || w.layout_id != policy_layout_) {
-      fresh =
-          std::make_unique<OneStepPolicy>(spec.obs_dim, spec.action_dim,
-                                          nn::MlpSpec{.input_dim = spec.obs_dim + spec.action_dim,
-                                                      .hidden = w.hidden,
-                                                      .output_dim = spec.action_dim,
-                                                      .layer_norm = w.layer_norm});
-      target = fresh.get();
-    }
-    if (Status s = transport::Validate(w, target->weight_count()); !s.ok()) {
+    // Layout id and kind first: a message that lies about them must not size a network.
+    if (Status s = transport::Validate(w, w.weights.size()); !s.ok()) {
       ++counters_.weights_rejected;
       counters_.last_error = s.message();
+      continue;
+    }
+    std::unique_ptr<LearnedPolicy> fresh;
+    LearnedPolicy* target = policy_.get();
+    if (!policy_ || w.layout_id != policy_layout_) {
+      fresh = MakeLearnedPolicy(w.kind, spec.obs_dim, spec.action_dim, w.hidden, w.layer_norm);
+      target = fresh.get();
+    }
+    if (w.weights.size() != target->weight_count()) {
+      ++counters_.weights_rejected;
+      counters_.last_error = "weights v" + std::to_string(w.version) + ": " +
+                             std::to_string(w.weights.size()) + " values, the " +
+                             PolicyKindName(w.kind) + " network of their layout has " +
+                             std::to_string(target->weight_count());
       continue;
     }
     if (Status s = target->SetWeights(w.weights.data(), w.weights.size()); !s.ok()) {
@@ -181,6 +185,7 @@ Status ActorProcess::MaybeEvaluate() {
     return Status::Ok();  // nothing asked, or our weights are older than asked: wait for newer
   }
   state_ = "evaluating";
+  const DeterministicScope deterministic(*policy_);
   const EvalSummary s = Evaluate(*eval_env_, *policy_, std::max(1, pending.episodes),
                                  pending.seed + 1000003ull * options_.id);
   transport::EvalResult r;

@@ -1,5 +1,6 @@
-// ActorProcess: the dfc-actor role. One env and one-step-policy inference; talks to the run only
-// through a transport::Bus:
+// ActorProcess: the dfc-actor role. One env and the learner's acting policy (the network the
+// weights name: FQL's one-step policy or SAC's Gaussian, actor/learned_policy.h); talks to the run
+// only through a transport::Bus:
 //
 //   policy weights   -> adopts the newest valid version (layout, checksum and NaN checked;
 //                       refusals counted, the old weights kept)
@@ -9,13 +10,14 @@
 //   replay status    -> pauses while the replay's limiter says can_insert = 0, or once this
 //                       actor's share of the announced insert budget is spent
 //   control          -> pause / resume / stop
-//   eval requests    -> runs the requested episodes without exploration noise in a separate env
-//                       (no data written) and publishes an EvalResult
+//   eval requests    -> runs the requested episodes without exploration noise (SAC: the mode)
+//                       in a separate env (no data written) and publishes an EvalResult
 //   transitions      <- batches of batch_rows, stamped with the policy version, (actor id,
 //                       incarnation, seq) for the replay's gap / duplicate accounting
 //   status           <- state, env steps, episodes, rates, policy version and its age
 //
-// Exploration: clip(mu(s, eps) + N(0, noise^2)) while collecting (docs/readings.md A5).
+// Exploration: clip(pi(s) + N(0, noise^2)) while collecting (docs/readings.md A5); SAC's policy
+// samples its own squashed Gaussian, and its runs' noise is 0 (learner::ExplorationNoise).
 //
 // Call order: Make, then Tick in a loop (or Run until stop). Thread-safety: none; one thread.
 #pragma once
@@ -29,7 +31,7 @@
 #include <vector>
 
 #include "actor/envs/env.h"
-#include "actor/one_step_policy.h"
+#include "actor/learned_policy.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "common/transport/bus.h"
@@ -90,7 +92,7 @@ class ActorProcess {
   ActorOptions options_;
   std::unique_ptr<Env> env_;
   std::unique_ptr<Env> eval_env_;
-  std::unique_ptr<OneStepPolicy> policy_;
+  std::unique_ptr<LearnedPolicy> policy_;
   std::uint32_t policy_layout_ = 0;
   std::int64_t policy_version_ = -1;
   Rng rng_;

@@ -11,28 +11,29 @@
 
 #include <cstddef>
 
-#include "actor/policy.h"
+#include "actor/learned_policy.h"
 #include "common/aligned_buffer.h"
 #include "common/nn/mlp.h"
 #include "common/status.h"
 
 namespace dfc::actor {
 
-class GaussianPolicy final : public Policy {
+class GaussianPolicy final : public LearnedPolicy {
  public:
   // spec.input_dim must be obs_dim and spec.output_dim 2 x action_dim.
   GaussianPolicy(int obs_dim, int action_dim, nn::MlpSpec spec);
 
   int obs_dim() const override { return obs_dim_; }
   int action_dim() const override { return action_dim_; }
-  std::size_t weight_count() const { return net_.params().size(); }
-  const nn::MlpSpec& spec() const { return net_.spec(); }
+  PolicyKind kind() const override { return PolicyKind::kGaussian; }
+  std::size_t weight_count() const override { return net_.params().size(); }
+  const nn::MlpSpec& spec() const override { return net_.spec(); }
 
   // Replaces the weights (nn::Mlp's flat layout for this spec). Refuses a buffer of the wrong
   // size or with non-finite values, keeping the old weights.
-  Status SetWeights(const float* weights, std::size_t count);
+  Status SetWeights(const float* weights, std::size_t count) override;
   // Sampling (exploring) or the mode (deterministic) from now on; sampling by default.
-  void set_deterministic(bool deterministic) { deterministic_ = deterministic; }
+  void set_deterministic(bool deterministic) override { deterministic_ = deterministic; }
   void Act(const float* obs, float* action, Rng& rng) override;
 
  private:

@@ -11,26 +11,27 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "actor/policy.h"
+#include "actor/learned_policy.h"
 #include "common/aligned_buffer.h"
 #include "common/nn/mlp.h"
 #include "common/status.h"
 
 namespace dfc::actor {
 
-class OneStepPolicy final : public Policy {
+class OneStepPolicy final : public LearnedPolicy {
  public:
   // spec.input_dim must be obs_dim + action_dim and spec.output_dim action_dim.
   OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec);
 
   int obs_dim() const override { return obs_dim_; }
   int action_dim() const override { return action_dim_; }
-  std::size_t weight_count() const { return net_.params().size(); }
-  const nn::MlpSpec& spec() const { return net_.spec(); }
+  PolicyKind kind() const override { return PolicyKind::kOneStep; }
+  std::size_t weight_count() const override { return net_.params().size(); }
+  const nn::MlpSpec& spec() const override { return net_.spec(); }
 
   // Replaces the weights (the flat parameter layout of nn::Mlp for this spec). Refuses a
   // buffer of the wrong size or with non-finite values, keeping the old weights.
-  Status SetWeights(const float* weights, std::size_t count);
+  Status SetWeights(const float* weights, std::size_t count) override;
   void Act(const float* obs, float* action, Rng& rng) override;
 
  private:

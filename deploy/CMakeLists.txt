@@ -22,6 +22,7 @@ add_executable(dfc
   bench/bench_nn.cc
   bench/bench_replay.cc
   bench/bench_step.cc
+  cli/acting_policy.cc
   cli/config_flags.cc
   cli/curve_figures.cc
   cli/dataset_cmd.cc

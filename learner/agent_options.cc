@@ -35,7 +35,7 @@ AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int ac
 
 double ExplorationNoise(const AgentConfig& agent) {
   if (agent.exploration_noise() >= 0) return agent.exploration_noise();
-  return agent.agent() == "fql" ? 0.0 : kDfcExplorationNoise;
+  return agent.agent() == "fql" || agent.agent() == "sac" ? 0.0 : kDfcExplorationNoise;
 }
 
 }  // namespace dfc::learner

@@ -10,8 +10,8 @@ namespace dfc::learner {
 AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int action_dim);
 
 // The std delta of the Gaussian noise actors add while collecting online: agent.exploration_noise
-// when it is >= 0, else the agent's default, 0 for fql and 0.3 (the DFC table's delta) for dfc,
-// fc and dc (learner/config.proto).
+// when it is >= 0, else the agent's default: 0 for fql and sac (their policies sample their own
+// noise), 0.3 (the DFC table's delta) for dfc, fc and dc (learner/config.proto).
 double ExplorationNoise(const AgentConfig& agent);
 
 // The default above, by agent name.

@@ -525,7 +525,7 @@ Status ApplyOverride(RunConfig* cfg, const std::string& assignment) {
 
 Status Validate(const RunConfig& cfg) {
   const AgentConfig& a = cfg.agent();
-  DFC_RETURN_IF_ERROR(OneOf("agent.agent", a.agent(), {"fql", "dfc", "fc", "dc"}));
+  DFC_RETURN_IF_ERROR(OneOf("agent.agent", a.agent(), {"fql", "dfc", "fc", "dc", "sac"}));
   for (int i = 0; i < a.hidden_dims_size(); ++i) {
     DFC_RETURN_IF_ERROR(Positive("agent.hidden_dims[" + std::to_string(i) + "]", a.hidden_dims(i)));
   }
@@ -537,7 +537,8 @@ Status Validate(const RunConfig& cfg) {
   DFC_RETURN_IF_ERROR(NonNegative("agent.alpha", a.alpha()));
   DFC_RETURN_IF_ERROR(Positive("agent.flow_steps", a.flow_steps()));
   DFC_RETURN_IF_ERROR(OneOf("agent.q_agg", a.q_agg(), {"mean", "min"}));
-  if (a.q_agg() == "min" && a.agent() != "fql") {
+  // (sac takes the minimum over its twins whatever q_agg says: OGBench's min_q.)
+  if (a.q_agg() == "min" && a.agent() != "fql" && a.agent() != "sac") {
     return Status::Error("agent.q_agg = min with agent " + a.agent() +
                          ": q_agg is FQL's aggregation over its critic ensemble, and " + a.agent() +
                          " has a single critic, so there is no minimum to take; set q_agg=mean "
@@ -561,7 +562,7 @@ Status Validate(const RunConfig& cfg) {
   if (a.exploration_noise() < 0 && a.exploration_noise() != -1) {
     return Status::Error("agent.exploration_noise = " + Show(a.exploration_noise()) +
                          ": must be >= 0 (the noise std), or -1 for the agent's default (0 for "
-                         "fql, 0.3 for dfc, fc and dc)");
+                         "fql and sac, 0.3 for dfc, fc and dc)");
   }
   DFC_RETURN_IF_ERROR(Positive("agent.batch_size", a.batch_size()));
 
@@ -570,6 +571,11 @@ Status Validate(const RunConfig& cfg) {
   DFC_RETURN_IF_ERROR(NonNegative("online_steps", cfg.online_steps()));
   DFC_RETURN_IF_ERROR(Finite("o2o_alpha", cfg.o2o_alpha()));
   DFC_RETURN_IF_ERROR(NonNegative("o2o_alpha", cfg.o2o_alpha()));
+  if (cfg.online_warmup() < 0 && cfg.online_warmup() != -1) {
+    return Status::Error("online_warmup = " + std::to_string(cfg.online_warmup()) +
+                         ": must be >= 0 (transitions before the first online step), or -1 for "
+                         "the default (10000 without offline data, else 1)");
+  }
   DFC_RETURN_IF_ERROR(NonNegative("threads", cfg.threads()));
   DFC_RETURN_IF_ERROR(NonNegative("log_every", cfg.log_every()));
   DFC_RETURN_IF_ERROR(NonNegative("checkpoint_every", cfg.checkpoint_every()));

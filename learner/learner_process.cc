@@ -145,9 +145,11 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
 }
 
 Status LearnerProcess::Publish() {
-  DFC_ASSIGN_OR_RETURN(auto weights, OneStepPolicyWeights(*agent_));
+  DFC_ASSIGN_OR_RETURN(ExportedPolicy exported, ExportPolicy(*agent_));
+  const std::span<const float> weights = exported.weights;
   const AgentOptions& a = agent_->options();
   transport::PolicyWeights& w = outgoing_;
+  w.kind = exported.kind;
   // Strictly increasing, also after a restart from a checkpoint older than what was published.
   w.version = std::max(step(), published_version_ + 1);
   w.obs_dim = a.obs_dim;

@@ -1,5 +1,6 @@
 #include "learner/o2o.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace dfc::learner {
@@ -22,6 +23,10 @@ O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t fl
   p.offline_steps = flag_offline >= 0 ? flag_offline : cfg.o2o_offline_steps();
   p.offline_from =
       flag_offline >= 0 ? std::string("--offline-steps") : FromConfig(cfg, "o2o_offline_steps");
+  if (flag_offline < 0 && cfg.agent().agent() == "sac" && cfg.dataset().empty()) {
+    p.offline_steps = 0;
+    p.offline_from = "sac without a dataset: online from scratch";
+  }
   p.online_steps = flag_online >= 0 ? flag_online : cfg.online_steps();
   p.online_from =
       flag_online >= 0 ? std::string("--online-steps") : FromConfig(cfg, "online_steps");
@@ -30,6 +35,15 @@ O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t fl
                                            Num(cfg.agent().alpha())
                                      : FromConfig(cfg, "agent.alpha") + "; o2o_alpha 0 keeps it";
   return p;
+}
+
+bool FromScratch(const RunConfig& cfg, const O2oPlan& plan) {
+  return plan.offline_steps == 0 && cfg.dataset().empty();
+}
+
+std::int64_t OnlineWarmup(const RunConfig& cfg, const O2oPlan& plan) {
+  if (cfg.online_warmup() >= 0) return std::max<std::int64_t>(1, cfg.online_warmup());
+  return FromScratch(cfg, plan) ? kFromScratchWarmup : 1;
 }
 
 RunConfig O2oRunConfig(const RunConfig& cfg) {

@@ -15,6 +15,10 @@
 
 namespace dfc::learner {
 
+// OGBench main_sac.py's seed_steps: transitions collected before an online-from-scratch run's
+// first gradient step.
+inline constexpr std::int64_t kFromScratchWarmup = 10000;
+
 struct O2oPlan {
   std::int64_t offline_steps = 0;
   std::int64_t online_steps = 0;
@@ -27,8 +31,16 @@ struct O2oPlan {
   std::string Describe() const;
 };
 
-// flag_offline / flag_online < 0: the flag was not given, the config's value is used.
+// flag_offline / flag_online < 0: the flag was not given, the config's value is used, except
+// that sac without a dataset runs online from scratch (0 offline steps).
 O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t flag_online);
+
+// Whether a run with this plan starts from an empty replay: no offline steps and no dataset.
+bool FromScratch(const RunConfig& cfg, const O2oPlan& plan);
+
+// The replay's minimum online size before the first online sample (config online_warmup; -1:
+// 10000 from scratch, OGBench's seed_steps, else 1).
+std::int64_t OnlineWarmup(const RunConfig& cfg, const O2oPlan& plan);
 
 // The config an O2O run's learner trains with: agent.alpha set to o2o_alpha when that is > 0.
 // Idempotent (a resumed run's saved config gives itself back).

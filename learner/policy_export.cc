@@ -4,19 +4,28 @@
 
 namespace dfc::learner {
 
-nn::MlpSpec OneStepPolicySpec(const AgentOptions& o) {
-  return {.input_dim = o.obs_dim + o.action_dim,
+PolicyKind ActingPolicyKind(const AgentOptions& o) { return PolicyKindOfAgent(o.agent); }
+
+nn::MlpSpec ActingPolicySpec(const AgentOptions& o) {
+  const PolicyKind kind = ActingPolicyKind(o);
+  return {.input_dim = PolicyInputDim(kind, o.obs_dim, o.action_dim),
           .hidden = o.hidden,
-          .output_dim = o.action_dim,
+          .output_dim = PolicyOutputDim(kind, o.action_dim),
           .layer_norm = o.actor_layer_norm};
 }
 
-StatusOr<std::span<const float>> OneStepPolicyWeights(Agent& agent) {
+StatusOr<ExportedPolicy> ExportPolicy(Agent& agent) {
+  const AgentOptions& o = agent.options();
+  const PolicyKind kind = ActingPolicyKind(o);
+  const char* tensor = kind == PolicyKind::kGaussian ? kGaussianPolicyTensor : kOneStepPolicyTensor;
   for (const StateTensor& t : agent.State()) {
-    if (t.name == kOneStepPolicyTensor) return std::span<const float>(t.data, t.size);
+    if (t.name == tensor) {
+      return ExportedPolicy{.kind = kind,
+                            .spec = ActingPolicySpec(o),
+                            .weights = std::span<const float>(t.data, t.size)};
+    }
   }
-  return Status::Error(std::string("agent ") + agent.name() + " has no tensor " +
-                       kOneStepPolicyTensor);
+  return Status::Error(std::string("agent ") + agent.name() + " has no tensor " + tensor);
 }
 
 }  // namespace dfc::learner

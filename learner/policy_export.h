@@ -1,7 +1,8 @@
-// What the learner hands to processes that only act (actors, `dfc eval`): the one-step policy
-// mu_omega's network spec and its flat weights, in nn::Mlp's parameter layout, so that
-// actor::OneStepPolicy rebuilds the same network. Every agent (FQL, DFC, FC, DC) shares FQL's
-// actor, whose one-step weights are the state tensor "actor/one_step/params".
+// What the learner hands to processes that only act (actors, `dfc eval`, `dfc train`'s
+// evaluation): the acting network's kind (common/policy_kind.h), its spec and its flat weights in
+// nn::Mlp's parameter layout, so that actor::MakeLearnedPolicy rebuilds the same network.
+//   fql, dfc, fc, dc  FQL's one-step policy mu_omega, state tensor "actor/one_step/params"
+//   sac               the squashed Gaussian actor, state tensor "actor/gaussian/params"
 //
 // Thread-safety: as the agent's (the view aliases the agent's live parameters).
 #pragma once
@@ -9,18 +10,27 @@
 #include <span>
 
 #include "common/nn/mlp.h"
+#include "common/policy_kind.h"
 #include "common/status.h"
 #include "learner/agents/agent.h"
 
 namespace dfc::learner {
 
 inline constexpr char kOneStepPolicyTensor[] = "actor/one_step/params";
+inline constexpr char kGaussianPolicyTensor[] = "actor/gaussian/params";
 
-// [s | eps] -> action, the actor's hidden widths, no LayerNorm unless the config asks.
-nn::MlpSpec OneStepPolicySpec(const AgentOptions& options);
+// The acting network of an agent with these options: its kind and its spec (the actor's hidden
+// widths; LayerNorm only when the config asks).
+PolicyKind ActingPolicyKind(const AgentOptions& options);
+nn::MlpSpec ActingPolicySpec(const AgentOptions& options);
 
-// The live weights of the agent's one-step policy (valid while the agent lives; they change with
-// every TrainStep).
-StatusOr<std::span<const float>> OneStepPolicyWeights(Agent& agent);
+struct ExportedPolicy {
+  PolicyKind kind = PolicyKind::kOneStep;
+  nn::MlpSpec spec;
+  std::span<const float> weights;  // the agent's live parameters: they change every TrainStep
+};
+
+// The agent's acting network and its live weights (valid while the agent lives).
+StatusOr<ExportedPolicy> ExportPolicy(Agent& agent);
 
 }  // namespace dfc::learner

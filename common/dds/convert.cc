@@ -86,6 +86,7 @@ dfc_msg_PolicyWeights ToIdl(const transport::PolicyWeights& m) {
   s.policy_id = m.policy_id;
   s.version = m.version;
   s.layout_id = m.layout_id;
+  s.policy_kind = static_cast<std::uint32_t>(m.kind);
   s.obs_dim = m.obs_dim;
   s.action_dim = m.action_dim;
   s.hidden = Borrow<dds_sequence_int32>(m.hidden);
@@ -99,6 +100,7 @@ void FromIdl(const dfc_msg_PolicyWeights& s, transport::PolicyWeights& m) {
   m.policy_id = s.policy_id;
   m.version = s.version;
   m.layout_id = s.layout_id;
+  m.kind = static_cast<PolicyKind>(s.policy_kind);
   m.obs_dim = s.obs_dim;
   m.action_dim = s.action_dim;
   CopyOut(s.hidden, m.hidden);

@@ -64,9 +64,10 @@ ColumnDims Dims(int obs_dim, int action_dim) {
 
 }  // namespace
 
-std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>& hidden,
-                             bool layer_norm) {
+std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
+                             const std::vector<int>& hidden, bool layer_norm) {
   std::uint32_t h = 2166136261u;
+  if (kind != PolicyKind::kOneStep) h = Mix(h, 0x4B494E44u ^ static_cast<std::uint32_t>(kind));
   h = Mix(h, static_cast<std::uint32_t>(obs_dim));
   h = Mix(h, static_cast<std::uint32_t>(action_dim));
   h = Mix(h, static_cast<std::uint32_t>(hidden.size()));
@@ -75,14 +76,19 @@ std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>
 }
 
 void Seal(PolicyWeights& w) {
-  w.layout_id = PolicyLayoutId(w.obs_dim, w.action_dim, w.hidden, w.layer_norm);
+  w.layout_id = PolicyLayoutId(w.kind, w.obs_dim, w.action_dim, w.hidden, w.layer_norm);
   w.checksum = Crc32(w.weights.data(), w.weights.size() * sizeof(float));
 }
 
 Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
-  if (w.layout_id != PolicyLayoutId(w.obs_dim, w.action_dim, w.hidden, w.layer_norm)) {
+  if (w.layout_id != PolicyLayoutId(w.kind, w.obs_dim, w.action_dim, w.hidden, w.layer_norm)) {
     return Status::Error("policy weights v" + std::to_string(w.version) +
                          ": layout id does not match its dims");
+  }
+  if (w.kind != PolicyKind::kOneStep && w.kind != PolicyKind::kGaussian) {
+    return Status::Error("policy weights v" + std::to_string(w.version) + ": unknown policy kind " +
+                         std::to_string(static_cast<std::uint32_t>(w.kind)) +
+                         " (this dfc knows 0 one-step and 1 gaussian: update it)");
   }
   if (w.weights.size() != expected_weights) {
     return Status::Error("policy weights v" + std::to_string(w.version) + ": " +

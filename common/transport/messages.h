@@ -12,15 +12,18 @@
 #include <vector>
 
 #include "common/columns.h"
+#include "common/policy_kind.h"
 #include "common/status.h"
 
 namespace dfc::transport {
 
-// The acting policy's weights (nn::Mlp's flat layout for the spec below).
+// The acting policy's weights (nn::Mlp's flat layout for the network below: its kind, dims,
+// hidden widths and LayerNorm; actor/learned_policy.h builds it).
 struct PolicyWeights {
   std::uint32_t policy_id = 0;
   std::int64_t version = 0;  // the learner step; strictly increasing across restarts
   std::uint32_t layout_id = 0;
+  PolicyKind kind = PolicyKind::kOneStep;
   int obs_dim = 0;
   int action_dim = 0;
   std::vector<int> hidden;
@@ -29,9 +32,10 @@ struct PolicyWeights {
   std::vector<float> weights;
 };
 
-// Hash of the network layout: actors refuse weights whose layout differs from theirs.
-std::uint32_t PolicyLayoutId(int obs_dim, int action_dim, const std::vector<int>& hidden,
-                             bool layer_norm);
+// Hash of the network layout: actors refuse weights whose layout differs from theirs. A kind
+// other than one-step enters the hash, so the one-step ids are the ones of earlier versions.
+std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
+                             const std::vector<int>& hidden, bool layer_norm);
 // Fills layout_id and checksum from the other fields.
 void Seal(PolicyWeights& w);
 // OK, or what is wrong: layout id, checksum, non-finite values, sizes.

@@ -6,7 +6,7 @@
 namespace dfc::deploy {
 
 void AddConfigFlags(CLI::App& cmd, ConfigFlags& f) {
-  cmd.add_option("--agent", f.agent, "fql, dfc, fc or dc (default: the config's, dfc)");
+  cmd.add_option("--agent", f.agent, "fql, dfc, fc, dc or sac (default: the config's, dfc)");
   cmd.add_option("--dataset", f.dataset, "Dataset file (any format `dfc dataset info` reads)");
   cmd.add_option("--env", f.env, "Env name: checks dims, relabels OGBench rewards, evaluates");
   cmd.add_option("--config", f.config_file, "A RunConfig text file to start from");

@@ -7,13 +7,12 @@
 #include <string>
 
 #include "actor/envs/registry.h"
-#include "actor/one_step_policy.h"
 #include "actor/rollout.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
-#include "learner/policy_export.h"
 #include "replay/datasets/npz_dataset.h"
 
 namespace dfc::deploy {
@@ -52,11 +51,10 @@ int Run(const Options& o) {
                     std::to_string(spec.action_dim) + ": pick the env the agent was trained on",
                 2);
   }
-  auto weights = learner::OneStepPolicyWeights(*loaded->agent);
-  if (!weights.ok()) return Fail(kCommand, weights.status().message());
-  actor::OneStepPolicy policy(opt.obs_dim, opt.action_dim, learner::OneStepPolicySpec(opt));
-  const Status set = policy.SetWeights(weights->data(), weights->size());
-  if (!set.ok()) return Fail(kCommand, set.message());
+  auto acting = MakeActingPolicy(*loaded->agent);
+  if (!acting.ok()) return Fail(kCommand, acting.status().message());
+  actor::LearnedPolicy& policy = **acting;
+  policy.set_deterministic(true);  // SAC's mode, as OGBench's evaluation (temperature 0)
 
   if (!o.json) {
     std::fprintf(stderr, "evaluating %s (step %lld) on %s: %d episodes\n", loaded->path.c_str(),

@@ -12,13 +12,12 @@
 #include <vector>
 
 #include "actor/envs/registry.h"
-#include "actor/one_step_policy.h"
 #include "actor/return_truth.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
+#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
-#include "learner/policy_export.h"
 
 namespace dfc::deploy {
 namespace {
@@ -120,10 +119,9 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
   }
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
-  actor::OneStepPolicy policy(a.obs_dim, a.action_dim, learner::OneStepPolicySpec(a));
-  DFC_ASSIGN_OR_RETURN(auto w, learner::OneStepPolicyWeights(agent));
-  DFC_RETURN_IF_ERROR(policy.SetWeights(w.data(), w.size()));
-  return actor::RolloutReturns(**env, policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
+  // The exploring policy: the critics estimate the returns of the policy that is sampled.
+  DFC_ASSIGN_OR_RETURN(auto policy, MakeActingPolicy(agent));
+  return actor::RolloutReturns(**env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }
 

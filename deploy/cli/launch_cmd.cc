@@ -49,7 +49,7 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
     return Status::Error("no --dataset: dfc simulates " + env +
                          " but cannot generate its data yet; give --dataset FILE (the task's "
                          "D4RL HDF5 or OGBench .npz; `dfc dataset info FILE --env " +
-                         env + "` checks it)");
+                         env + "` checks it), or --offline-steps 0 to train online from scratch");
   }
   auto spec = actor::FindMazeSpec(env);
   if (!spec.ok()) {
@@ -143,7 +143,14 @@ int Run(LaunchFlags f) {
   if (ec) return Fail(kCommand, "cannot create " + out + "/logs: " + ec.message());
 
   std::string dataset = cfg->dataset();
-  if (HasRole(f.roles, "replay") && dataset.empty()) {
+  const bool from_scratch = learner::FromScratch(*cfg, plan);
+  const std::int64_t warmup = learner::OnlineWarmup(*cfg, plan);
+  if (from_scratch) {
+    std::fprintf(stderr,
+                 "launch: online from scratch (no dataset, no offline steps): the learner's first "
+                 "step waits for %lld transitions (online_warmup)\n",
+                 static_cast<long long>(warmup));
+  } else if (HasRole(f.roles, "replay") && dataset.empty()) {
     auto made = EnsureDataset(env, out + "/data");
     if (!made.ok()) return Fail(kCommand, made.status().message(), 2);
     dataset = *made;
@@ -159,7 +166,9 @@ int Run(LaunchFlags f) {
                                      : ("the default for " + cfg->agent().agent()).c_str()));
   }
   for (const ChildSpec& spec :
-       LaunchChildSpecs(f, *cfg, plan, {.out = out, .dataset = dataset, .actor_noise = noise})) {
+       LaunchChildSpecs(
+           f, *cfg, plan,
+           {.out = out, .dataset = dataset, .online_warmup = warmup, .actor_noise = noise})) {
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
   }
   // Without the learner this launcher is one host's share of a multi-host run: it knows neither

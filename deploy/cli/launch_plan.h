@@ -40,10 +40,12 @@ struct LaunchFlags {
 bool HasRole(const std::string& roles, const std::string& role);
 
 // What the plan is made from besides the flags: the absolute run directory, the dataset the
-// replay loads, and the actors' exploration noise.
+// replay loads (empty: an online run from scratch), the replay's online warmup
+// (learner::OnlineWarmup) and the actors' exploration noise.
 struct LaunchInputs {
   std::string out;
   std::string dataset;
+  std::int64_t online_warmup = 1;
   double actor_noise = 0;
 };
 

@@ -12,17 +12,16 @@
 
 #include "actor/envs/registry.h"
 #include "actor/maze_figure.h"
-#include "actor/one_step_policy.h"
 #include "actor/rollout.h"
 #include "common/log/csv_table.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
+#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/curve_figures.h"
 #include "deploy/cli/report_model.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/config.h"
-#include "learner/policy_export.h"
 #include "replay/datasets/load.h"
 
 namespace dfc::deploy {
@@ -127,12 +126,11 @@ int Run(const Options& o) {
   auto env = actor::MakeMazeEnv(cfg->env());
   if (loaded.ok() && env.ok()) {
     learner::Agent& agent = *loaded->agent;
-    const learner::AgentOptions& a = agent.options();
-    actor::OneStepPolicy policy(a.obs_dim, a.action_dim, learner::OneStepPolicySpec(a));
-    auto w = learner::OneStepPolicyWeights(agent);
-    if (w.ok() && policy.SetWeights(w->data(), w->size()).ok()) {
+    auto policy = MakeActingPolicy(agent);
+    if (policy.ok()) {
+      (*policy)->set_deterministic(true);
       replay::OgbenchEpisodes traj;
-      const actor::EvalSummary s = actor::Evaluate(**env, policy, o.episodes, o.seed, &traj);
+      const actor::EvalSummary s = actor::Evaluate(**env, **policy, o.episodes, o.seed, &traj);
       const std::string traj_path = (out / "trajectories.npz").string();
       if (replay::SaveOgbenchNpz(traj_path, traj).ok()) {
         auto data = replay::LoadDataset(traj_path, cfg->env());
@@ -176,7 +174,7 @@ int Run(const Options& o) {
       Rng rng(o.seed);
       for (std::size_t k = 0; k < states.size(); ++k) {
         float action[2];
-        policy.Act(states[k].data(), action, rng);
+        (*policy)->Act(states[k].data(), action, rng);
         const std::string name = "returns-" + std::to_string(k) + ".png";
         char title[160];
         std::snprintf(title, sizeof(title), "return at s = (%.1f, %.1f), a = (%.2f, %.2f)",

@@ -41,6 +41,7 @@ struct ReplayFlags {
   std::int64_t capacity = 1'000'000;
   int batch_size = 256;
   double error_steps = 16;
+  std::int64_t min_size = 1;
   std::string snapshot;
   double snapshot_every_s = 0;
   std::uint32_t id = 0;
@@ -76,6 +77,7 @@ int RunReplay(const ReplayFlags& f) {
   o.capacity = std::max<std::int64_t>(f.capacity, data ? data->size() : 0);
   o.samples_per_insert = f.batch_size;
   o.error_buffer = f.batch_size * f.error_steps;
+  o.min_size = f.min_size;
   o.snapshot_path = f.snapshot;
   o.snapshot_every_s = f.snapshot_every_s;
   o.seed = f.seed;
@@ -197,6 +199,12 @@ void AddRoleCommands(CLI::App& app) {
                    "Rate limiter slack, in learner steps either way")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  replay_cmd
+      ->add_option("--min-size", r->min_size,
+                   "Online transitions held before the first online sample (the run's "
+                   "online_warmup; OGBench's seed_steps)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   replay_cmd->add_option("--snapshot", r->snapshot,
                          "Snapshot file: written on stop (and periodically); restored at start "
                          "when it exists");
@@ -209,7 +217,7 @@ void AddRoleCommands(CLI::App& app) {
   auto a = std::make_shared<ActorFlags>();
   a->options.exploration_noise = learner::kDfcExplorationNoise;
   CLI::App* actor_cmd = app.add_subcommand(
-      "actor", "One actor of a distributed run: env rollouts with the newest one-step policy");
+      "actor", "One actor of a distributed run: env rollouts with the learner's newest policy");
   AddDdsFlags(*actor_cmd, a->dds);
   actor_cmd->add_option("--env", a->options.env, "Task to act in")->required();
   actor_cmd->add_option("--id", a->options.id, "Actor id (unique in the run)")

@@ -12,19 +12,18 @@
 #include <vector>
 
 #include "actor/envs/registry.h"
-#include "actor/one_step_policy.h"
 #include "actor/rollout.h"
 #include "common/checkpoint/checkpoint_io.h"
 #include "common/cpu_cores.h"
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
-#include "learner/policy_export.h"
 #include "learner/presets.h"
 #include "learner/trainer/table_batch_source.h"
 #include "learner/trainer/trainer.h"
@@ -49,10 +48,11 @@ constexpr char kCommand[] = "train";
 class TrainEval {
  public:
   static StatusOr<std::unique_ptr<TrainEval>> Make(const learner::RunConfig& cfg,
-                                                   const learner::AgentOptions& agent,
+                                                   learner::Agent& learner_agent,
                                                    const std::string& out, bool resume,
                                                    std::int64_t step) {
     std::unique_ptr<TrainEval> e(new TrainEval);
+    const learner::AgentOptions& agent = learner_agent.options();
     if (cfg.eval_every() <= 0 || cfg.env().empty()) return e;
     auto env = actor::MakeEnv(cfg.env());
     if (!env.ok()) return e;  // not a simulated task (e.g. a D4RL name): nothing to evaluate in
@@ -60,8 +60,7 @@ class TrainEval {
       return Status::Error("env " + cfg.env() + " does not match the dataset's dims");
     }
     e->env_ = std::move(env).value();
-    e->policy_ = std::make_unique<actor::OneStepPolicy>(agent.obs_dim, agent.action_dim,
-                                                        learner::OneStepPolicySpec(agent));
+    DFC_ASSIGN_OR_RETURN(e->policy_, MakeActingPolicy(learner_agent));
     e->every_ = cfg.eval_every();
     e->episodes_ = cfg.eval_episodes();
     e->seed_ = static_cast<std::uint64_t>(cfg.seed()) * 1000003ull + 17;
@@ -79,8 +78,8 @@ class TrainEval {
 
   // Evaluates the agent's current policy; returns the summary line for the terminal.
   StatusOr<std::string> Run(learner::Agent& agent, std::int64_t step) {
-    DFC_ASSIGN_OR_RETURN(auto weights, learner::OneStepPolicyWeights(agent));
-    DFC_RETURN_IF_ERROR(policy_->SetWeights(weights.data(), weights.size()));
+    DFC_RETURN_IF_ERROR(RefreshActingPolicy(agent, *policy_));
+    policy_->set_deterministic(true);
     perf::Stopwatch sw;
     const actor::EvalSummary s =
         actor::Evaluate(*env_, *policy_, episodes_, seed_ + static_cast<std::uint64_t>(step));
@@ -101,7 +100,7 @@ class TrainEval {
  private:
   TrainEval() = default;
   std::unique_ptr<actor::Env> env_;
-  std::unique_ptr<actor::OneStepPolicy> policy_;
+  std::unique_ptr<actor::LearnedPolicy> policy_;
   std::unique_ptr<logging::MetricsLog> log_;
   std::int64_t every_ = 0;
   int episodes_ = 0;
@@ -156,7 +155,7 @@ int Run(const Options& o) {
       o.out, "metrics", o.resume, o.resume ? std::optional<std::int64_t>(step + 1) : std::nullopt);
   if (!log.ok()) return Fail(kCommand, log.status().message());
 
-  auto eval = TrainEval::Make(cfg, options, o.out, o.resume, step);
+  auto eval = TrainEval::Make(cfg, agent, o.out, o.resume, step);
   if (!eval.ok()) return Fail(kCommand, eval.status().message(), 2);
 
   logging::Progress progress(std::string("train ") + agent.name(), cfg.steps());

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <thread>
 
+#include "actor/one_step_policy.h"
 #include "common/transport/in_process.h"
 
 namespace dfc::actor {

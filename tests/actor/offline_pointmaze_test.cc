@@ -70,10 +70,10 @@ TEST(OfflinePointmazeTest, FqlCpuSmallSolvesMediumTask1FromExpertDemos) {
   auto env = actor::MakeEnv(env_name);
   ASSERT_TRUE(env.ok());
   actor::OneStepPolicy policy(options.obs_dim, options.action_dim,
-                              learner::OneStepPolicySpec(options));
-  auto weights = learner::OneStepPolicyWeights(**agent);
+                              learner::ActingPolicySpec(options));
+  auto weights = learner::ExportPolicy(**agent);
   ASSERT_TRUE(weights.ok());
-  ASSERT_TRUE(policy.SetWeights(weights->data(), weights->size()).ok());
+  ASSERT_TRUE(policy.SetWeights(weights->weights.data(), weights->weights.size()).ok());
   const actor::EvalSummary s = actor::Evaluate(**env, policy, 50, /*seed=*/100);
   std::printf("FQL cpu-small, 4000 steps: success %.1f +- %.1f, return %.1f\n", s.success,
               s.success_std, s.mean_return);

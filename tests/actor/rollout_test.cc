@@ -56,11 +56,11 @@ TEST(OneStepPolicyTest, ActsExactlyAsTheLearnerWithTheSameWeightsAndNoise) {
   const learner::AgentOptions o = PolicyOptions();
   auto agent = learner::MakeAgent(o);
   ASSERT_TRUE(agent.ok());
-  auto weights = learner::OneStepPolicyWeights(**agent);
+  auto weights = learner::ExportPolicy(**agent);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
-  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::OneStepPolicySpec(o));
-  ASSERT_EQ(policy.weight_count(), weights->size());
-  ASSERT_TRUE(policy.SetWeights(weights->data(), weights->size()).ok());
+  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::ActingPolicySpec(o));
+  ASSERT_EQ(policy.weight_count(), weights->weights.size());
+  ASSERT_TRUE(policy.SetWeights(weights->weights.data(), weights->weights.size()).ok());
   // The learner's Act draws its noise from the agent's rng; give ours a copy of that stream.
   Rng ours = (*agent)->rng();
   for (int t = 0; t < 20; ++t) {
@@ -76,7 +76,7 @@ TEST(OneStepPolicyTest, ActsExactlyAsTheLearnerWithTheSameWeightsAndNoise) {
 
 TEST(OneStepPolicyTest, RefusesWrongSizesAndNonFiniteWeightsKeepingTheOldOnes) {
   const learner::AgentOptions o = PolicyOptions();
-  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::OneStepPolicySpec(o));
+  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::ActingPolicySpec(o));
   std::vector<float> w(policy.weight_count(), 0.01f);
   ASSERT_TRUE(policy.SetWeights(w.data(), w.size()).ok());
   Rng a(1), b(1);
@@ -96,7 +96,7 @@ TEST(OneStepPolicyTest, RefusesWrongSizesAndNonFiniteWeightsKeepingTheOldOnes) {
 
 TEST(OneStepPolicyTest, ActAllocatesNothing) {
   const learner::AgentOptions o = PolicyOptions();
-  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::OneStepPolicySpec(o));
+  OneStepPolicy policy(o.obs_dim, o.action_dim, learner::ActingPolicySpec(o));
   Rng rng(2);
   const float obs[2] = {0, 0};
   float action[2];

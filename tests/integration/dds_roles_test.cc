@@ -10,6 +10,7 @@
 #include <string>
 
 #include "actor/actor_process.h"
+#include "actor/one_step_policy.h"
 #include "common/dds/config.h"
 #include "common/dds/dds_bus.h"
 #include "replay/server.h"

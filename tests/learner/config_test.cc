@@ -384,14 +384,16 @@ TEST(ConfigValidate, DefaultsAndPresetsOfFieldsPass) {
   EXPECT_TRUE(Validate(RunConfig()).ok());
   for (const char* ok : {"agent=fql", "agent=fc", "agent=dc", "main_critic=quantile_head",
                          "discount=1", "target_tau=1", "alpha=0", "exploration_noise=0",
-                         "threads=4", "eval_every=0", "return_ode_matmul=classic"}) {
+                         "threads=4", "eval_every=0", "return_ode_matmul=classic", "agent=sac",
+                         "online_warmup=0"}) {
     const Status s = Validate(Overridden(ok));
     EXPECT_TRUE(s.ok()) << ok << ": " << s.message();
   }
 }
 
 TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
-  EXPECT_THAT(ValidationError("agent=sac"), HasSubstr("agent.agent = \"sac\": must be one of"));
+  EXPECT_THAT(ValidationError("agent=td3"), HasSubstr("agent.agent = \"td3\": must be one of"));
+  EXPECT_THAT(ValidationError("online_warmup=-2"), HasSubstr("online_warmup = -2: must be >= 0"));
   EXPECT_THAT(ValidationError("q_agg=max"), HasSubstr("agent.q_agg = \"max\": must be one of"));
   EXPECT_THAT(ValidationError("main_critic=iqn"), HasSubstr("agent.main_critic = \"iqn\""));
   EXPECT_THAT(ValidationError("return_ode_matmul=fast"),

@@ -156,9 +156,9 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
 
   // --init-from: a new run starts from this run's checkpoint, at its step and with its weights
   // (the one-step policy the actors would get), not from fresh networks.
-  auto saved_span = learner::OneStepPolicyWeights((*resumed)->agent());
+  auto saved_span = learner::ExportPolicy((*resumed)->agent());
   ASSERT_TRUE(saved_span.ok());
-  const std::vector<float> saved(saved_span->begin(), saved_span->end());
+  const std::vector<float> saved(saved_span->weights.begin(), saved_span->weights.end());
   resumed->reset();
   learner::LearnerProcessOptions init = lo;
   init.resume = false;
@@ -167,9 +167,9 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   auto continued = learner::LearnerProcess::Make(init, bus);
   ASSERT_TRUE(continued.ok()) << continued.status().message();
   EXPECT_EQ((*continued)->step(), 300);
-  auto weights = learner::OneStepPolicyWeights((*continued)->agent());
+  auto weights = learner::ExportPolicy((*continued)->agent());
   ASSERT_TRUE(weights.ok());
-  EXPECT_EQ(std::vector<float>(weights->begin(), weights->end()), saved);
+  EXPECT_EQ(std::vector<float>(weights->weights.begin(), weights->weights.end()), saved);
   EXPECT_TRUE(std::ifstream(init.out + "/config.txt").good());
   continued->reset();
   // A checkpoint of other network shapes is refused with the fix, not loaded half-way.

@@ -58,7 +58,10 @@ TEST(MessagesTest, ValidateNamesWhatIsWrong) {
   PolicyWeights flipped = w;
   flipped.weights[7] += 1.0f;
   EXPECT_NE(Validate(flipped, 50).message().find("checksum"), std::string::npos);
-  EXPECT_NE(PolicyLayoutId(2, 2, {8, 8}, false), PolicyLayoutId(2, 2, {8, 8}, true));
+  EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),
+            PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, true));
+  EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),
+            PolicyLayoutId(PolicyKind::kGaussian, 2, 2, {8, 8}, false));
 }
 
 // Every topic of DFC_TOPICS through the generic factories: a message written is taken once,

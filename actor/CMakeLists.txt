@@ -19,6 +19,7 @@ dfc_add_library(dfc_actor
     gaussian_policy.cc
     learned_policy.cc
     one_step_policy.cc
+    policy_file.cc
     policy_weights.cc
     return_truth.cc
     rollout.cc

@@ -29,6 +29,7 @@ add_executable(dfc
   cli/dds_env_cmd.cc
   cli/dds_flags.cc
   cli/eval_cmd.cc
+  cli/export_policy_cmd.cc
   cli/generate_cmd.cc
   cli/inspect_cmd.cc
   cli/launch_cmd.cc

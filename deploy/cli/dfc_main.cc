@@ -15,6 +15,7 @@
 #include "deploy/cli/dataset_cmd.h"
 #include "deploy/cli/dds_env_cmd.h"
 #include "deploy/cli/eval_cmd.h"
+#include "deploy/cli/export_policy_cmd.h"
 #include "deploy/cli/inspect_cmd.h"
 #include "deploy/cli/launch_cmd.h"
 #include "deploy/cli/monitor_cmd.h"
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddInspectCommand(app);
   dfc::deploy::AddTraceCommand(app);
   dfc::deploy::AddEvalCommand(app);
+  dfc::deploy::AddExportPolicyCommand(app);
   dfc::deploy::AddRoleCommands(app);
   dfc::deploy::AddLaunchCommand(app);
   dfc::deploy::AddReportCommand(app);

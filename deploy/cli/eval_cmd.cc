@@ -7,6 +7,7 @@
 #include <string>
 
 #include "actor/envs/registry.h"
+#include "actor/policy_file.h"
 #include "actor/rollout.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
@@ -20,6 +21,7 @@ namespace {
 
 struct Options {
   std::string checkpoint;
+  std::string policy;
   std::string env;
   int episodes = 50;
   std::uint64_t seed = 0;
@@ -29,31 +31,57 @@ struct Options {
 
 constexpr char kCommand[] = "eval";
 
+// What is evaluated: a checkpoint's acting policy or a policy file's.
+struct Source {
+  std::unique_ptr<actor::LearnedPolicy> policy;
+  std::string env;   // the run's / the file's task
+  std::string path;  // the file read
+  std::int64_t step = 0;
+};
+
+StatusOr<Source> LoadSource(const Options& o) {
+  Source src;
+  if (!o.policy.empty()) {
+    DFC_ASSIGN_OR_RETURN(actor::PolicyFile file, actor::ReadPolicyFile(o.policy));
+    DFC_ASSIGN_OR_RETURN(src.policy, actor::MakePolicy(file));
+    src.env = file.env;
+    src.path = o.policy;
+    src.step = file.step;
+    return src;
+  }
+  DFC_ASSIGN_OR_RETURN(auto loaded, learner::LoadAgent(o.checkpoint));
+  DFC_ASSIGN_OR_RETURN(src.policy, MakeActingPolicy(*loaded.agent));
+  src.env = loaded.config.env();
+  src.path = loaded.path;
+  src.step = loaded.step;
+  return src;
+}
+
 int Run(const Options& o) {
-  auto loaded = learner::LoadAgent(o.checkpoint);
+  if (o.checkpoint.empty() == o.policy.empty()) {
+    return Fail(kCommand, "give --checkpoint RUN or --policy FILE (exactly one)", 2);
+  }
+  auto loaded = LoadSource(o);
   if (!loaded.ok()) return Fail(kCommand, loaded.status().message());
-  const std::string env_name = o.env.empty() ? loaded->config.env() : o.env;
+  const std::string env_name = o.env.empty() ? loaded->env : o.env;
   if (env_name.empty()) {
     return Fail(kCommand,
-                "the checkpoint's run names no env; give one with --env (e.g. "
+                "the policy's run names no env; give one with --env (e.g. "
                 "pointmaze-medium-navigate-singletask-task1-v0)",
                 2);
   }
   auto env = actor::MakeEnv(env_name);
   if (!env.ok()) return Fail(kCommand, env.status().message(), 2);
-  const learner::AgentOptions& opt = loaded->agent->options();
+  actor::LearnedPolicy& policy = *loaded->policy;
   const actor::EnvSpec& spec = (*env)->spec();
-  if (spec.obs_dim != opt.obs_dim || spec.action_dim != opt.action_dim) {
+  if (spec.obs_dim != policy.obs_dim() || spec.action_dim != policy.action_dim()) {
     return Fail(kCommand,
-                "the checkpoint's policy takes observations of " + std::to_string(opt.obs_dim) +
-                    " and gives actions of " + std::to_string(opt.action_dim) + " values; " +
+                "the policy takes observations of " + std::to_string(policy.obs_dim()) +
+                    " and gives actions of " + std::to_string(policy.action_dim()) + " values; " +
                     env_name + " has " + std::to_string(spec.obs_dim) + " and " +
                     std::to_string(spec.action_dim) + ": pick the env the agent was trained on",
                 2);
   }
-  auto acting = MakeActingPolicy(*loaded->agent);
-  if (!acting.ok()) return Fail(kCommand, acting.status().message());
-  actor::LearnedPolicy& policy = **acting;
   policy.set_deterministic(true);  // SAC's mode, as OGBench's evaluation (temperature 0)
 
   if (!o.json) {
@@ -103,8 +131,10 @@ void AddEvalCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a checkpoint's policy in a simulated task: success rate and return");
-  cmd->add_option("--checkpoint", o->checkpoint, "Checkpoint file or run directory (its latest)")
-      ->required();
+  cmd->add_option("--checkpoint", o->checkpoint, "Checkpoint file or run directory (its latest)");
+  cmd->add_option("--policy", o->policy,
+                  "Or a policy file (.dfcpol, `dfc export-policy`), e.g. the ant's walker "
+                  "actor/experts/weights/ant-xy-walker.dfcpol");
   cmd->add_option("--env", o->env, "Task to evaluate in (default: the run's env)");
   cmd->add_option("--episodes", o->episodes, "Evaluation episodes (FQL / OGBench: 50)")
       ->check(CLI::PositiveNumber)

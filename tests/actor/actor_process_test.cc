@@ -8,6 +8,7 @@
 #include <cmath>
 #include <thread>
 
+#include "actor/gaussian_policy.h"
 #include "actor/one_step_policy.h"
 #include "common/transport/in_process.h"
 
@@ -186,6 +187,51 @@ TEST_F(ActorProcessTest, RefusesBadWeightsAndKeepsActingWithTheOld) {
   ASSERT_TRUE(weights_->Write(wider).ok());
   Tick(2);
   EXPECT_EQ(actor_->policy_version(), 20);
+}
+
+// SAC's weights name the Gaussian network: the actor builds it, samples its actions while
+// collecting, and refuses a kind it does not know or a count that does not fit the kind.
+TEST_F(ActorProcessTest, BuildsTheNetworkTheWeightsKindNames) {
+  const std::size_t gaussian =
+      GaussianPolicy(2, 2, {.input_dim = 2, .hidden = {16, 16}, .output_dim = 4}).weight_count();
+  const std::int64_t none = actor_->policy_version();
+  transport::PolicyWeights unknown = Weights(5, gaussian);
+  unknown.kind = static_cast<PolicyKind>(7);
+  transport::Seal(unknown);
+  ASSERT_TRUE(weights_->Write(unknown).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), none);
+  transport::PolicyWeights wrong_count = Weights(6, gaussian + 16);
+  wrong_count.kind = PolicyKind::kGaussian;
+  transport::Seal(wrong_count);
+  ASSERT_TRUE(weights_->Write(wrong_count).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), none);
+  EXPECT_EQ(actor_->counters().weights_rejected, 2);
+  EXPECT_NE(actor_->counters().last_error.find("gaussian network"), std::string::npos)
+      << actor_->counters().last_error;
+
+  transport::PolicyWeights w = Weights(7, gaussian);
+  w.kind = PolicyKind::kGaussian;
+  transport::Seal(w);
+  ASSERT_TRUE(weights_->Write(w).ok());
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  ASSERT_TRUE(replay_->Write(Replay(true)).ok());
+  Tick(20);
+  EXPECT_EQ(actor_->policy_version(), 7);
+  const auto sent = Sent();
+  ASSERT_FALSE(sent.empty());
+  // The same weights at every state: the spread of the actions is the Gaussian's own sampling
+  // (a pre-tanh std near 1, against 0.3 for the one-step policy with this actor's noise).
+  double lo = 1, hi = -1;
+  for (const auto& b : sent) {
+    for (float a : b.actions) {
+      EXPECT_LE(std::abs(a), 1.0f);
+      lo = std::min<double>(lo, a);
+      hi = std::max<double>(hi, a);
+    }
+  }
+  EXPECT_GT(hi - lo, 1.6) << "lo " << lo << " hi " << hi;
 }
 
 TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {

@@ -54,6 +54,7 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   EXPECT_EQ(After(replay.args, "--dataset"), "/d.npz");
   EXPECT_EQ(After(replay.args, "--batch-size"), "64");
   EXPECT_EQ(After(replay.args, "--snapshot"), "/r/replay.dfcsnap");
+  EXPECT_EQ(After(replay.args, "--min-size"), "1");
   EXPECT_EQ(replay.max_restarts, 10);
   EXPECT_FALSE(replay.essential);
   EXPECT_TRUE(replay.restart_args.empty());
@@ -78,6 +79,38 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
     EXPECT_EQ(a.max_restarts, 20);
     EXPECT_FALSE(a.essential);
   }
+}
+
+TEST(LaunchPlanTest, SacWithoutADatasetStartsOnlineFromAnEmptyReplayAfterItsWarmup) {
+  learner::RunConfig cfg = Config();
+  cfg.set_env("ant-xy-v0");
+  cfg.mutable_agent()->set_agent("sac");
+  // sac without a dataset: 0 offline steps unless --offline-steps says otherwise.
+  const learner::O2oPlan plan = learner::PlanO2o(cfg, -1, 5000);
+  EXPECT_EQ(plan.offline_steps, 0);
+  EXPECT_NE(plan.offline_from.find("online from scratch"), std::string::npos);
+  EXPECT_TRUE(learner::FromScratch(cfg, plan));
+  EXPECT_EQ(learner::OnlineWarmup(cfg, plan), learner::kFromScratchWarmup);
+  EXPECT_EQ(learner::PlanO2o(cfg, 300, 5000).offline_steps, 300);
+  LaunchFlags f;
+  f.actors = 1;
+  const auto specs = LaunchChildSpecs(
+      f, cfg, plan,
+      {.out = "/r", .dataset = "", .online_warmup = learner::OnlineWarmup(cfg, plan)});
+  ASSERT_EQ(specs.size(), 3u);
+  const ChildSpec& replay = specs[0];
+  EXPECT_FALSE(HasArg(replay.args, "--dataset"));  // the env gives the dims
+  EXPECT_EQ(After(replay.args, "--env"), "ant-xy-v0");
+  EXPECT_EQ(After(replay.args, "--min-size"), "10000");
+  EXPECT_EQ(After(specs[1].args, "--offline-steps"), "0");
+  // The config's online_warmup wins; a run with offline data needs none by default.
+  cfg.set_online_warmup(2500);
+  EXPECT_EQ(learner::OnlineWarmup(cfg, plan), 2500);
+  learner::RunConfig o2o = Config();
+  o2o.set_dataset("/d.npz");
+  EXPECT_FALSE(learner::FromScratch(o2o, learner::PlanO2o(o2o, 0, 10)));
+  EXPECT_EQ(learner::OnlineWarmup(o2o, learner::PlanO2o(o2o, 0, 10)), 1);
+  EXPECT_EQ(learner::PlanO2o(o2o, -1, 10).offline_steps, o2o.o2o_offline_steps());
 }
 
 TEST(LaunchPlanTest, AnActorsOnlyHostStartsItsActorIdsAndNothingElse) {

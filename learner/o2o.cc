@@ -34,6 +34,7 @@ O2oPlan PlanO2o(const RunConfig& cfg, std::int64_t flag_offline, std::int64_t fl
   p.alpha_from = cfg.o2o_alpha() > 0 ? FromConfig(cfg, "o2o_alpha") + "; offline runs use " +
                                            Num(cfg.agent().alpha())
                                      : FromConfig(cfg, "agent.alpha") + "; o2o_alpha 0 keeps it";
+  if (cfg.agent().agent() == "sac") p.alpha_from = "unused by sac, whose temperature is learned";
   return p;
 }
 

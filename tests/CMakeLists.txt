@@ -118,6 +118,10 @@ add_dependencies(security_test dfc)
 dfc_test(deploy/ant_cli_test.cc DEPS dfc_actor dfc_replay nlohmann_json::nlohmann_json)
 target_compile_definitions(ant_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(ant_cli_test dfc)
+# SAC online from scratch through `dfc launch`, `dfc export-policy` and `dfc eval --policy`.
+dfc_test(deploy/sac_cli_test.cc DEPS nlohmann_json::nlohmann_json LABELS slow)
+target_compile_definitions(sac_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(sac_cli_test dfc)
 # `dfc bench dds` at tiny sizes: a replay process and actor processes over loopback DDS.
 dfc_test(deploy/bench_dds_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_dds_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")

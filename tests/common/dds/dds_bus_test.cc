@@ -86,6 +86,7 @@ TEST(DdsBusTest, PaperSizePolicyArrivesIntact) {
   w.obs_dim = 29;
   w.action_dim = 8;
   w.hidden = {512, 512, 512, 512};
+  w.kind = PolicyKind::kGaussian;  // the kind crosses the wire (SAC's actors need it)
   w.weights.resize(kWeights);
   for (std::size_t i = 0; i < kWeights; ++i) {
     w.weights[i] = 0.01f * static_cast<float>(static_cast<int>(i % 2001) - 1000);
@@ -103,6 +104,7 @@ TEST(DdsBusTest, PaperSizePolicyArrivesIntact) {
   EXPECT_TRUE(valid.ok()) << valid.message();
   EXPECT_EQ(got[0].version, 12345);
   EXPECT_EQ(got[0].hidden, w.hidden);
+  EXPECT_EQ(got[0].kind, PolicyKind::kGaussian);
   EXPECT_TRUE(got[0].weights == w.weights);  // not EXPECT_EQ: no 800k-element failure dump
 }
 

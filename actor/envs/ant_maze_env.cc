@@ -12,7 +12,6 @@
 namespace dfc::actor {
 namespace {
 
-constexpr int kOgbenchRandomSteps = 5;  // random-action steps before the ant is placed
 constexpr double kOgbenchStartNoise = 1.0;
 
 }  // namespace
@@ -62,8 +61,7 @@ AntMazeEnv::AntMazeEnv(AntMazeSpec spec, SharedModel model, AntEnvOptions option
       grid_(*spec_.map),
       options_(options),
       model_(std::move(model)),
-      data_(MakeData(model_.get())),
-      random_action_(kAntActions) {
+      data_(MakeData(model_.get())) {
   DFC_CHECK(model_->nq == kAntQpos && model_->nv == kAntQvel && model_->nu == kAntActions)
       << "AntMazeEnv needs the ant model";
   env_spec_.name = spec_.env_name;
@@ -76,12 +74,14 @@ AntMazeEnv::AntMazeEnv(AntMazeSpec spec, SharedModel model, AntEnvOptions option
   goal_xy_ = grid_.Center(spec_.goal);
 }
 
-void AntMazeEnv::Reset(std::uint64_t seed, float* obs) {
+void AntMazeEnv::Reset(std::uint64_t seed, float* obs) { ResetAt(seed, spec_.start, obs); }
+
+void AntMazeEnv::ResetAt(std::uint64_t seed, Cell start_cell, float* obs) {
   rng_ = Rng(seed);
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   AntPhysics::ResetWithNoise(m, d, rng_);
-  const auto start = grid_.Center(spec_.start);
+  const auto start = grid_.Center(start_cell);
   if (spec_.family == AntFamily::kD4rl) {
     // The start cell (1,1) is the origin, where the model's torso stands.
     d->qpos[0] += start[0];
@@ -90,11 +90,9 @@ void AntMazeEnv::Reset(std::uint64_t seed, float* obs) {
     goal_xy_ = {g[0] + rng_.Uniform(0, 1) + rng_.Uniform(0, 0.5),
                 g[1] + rng_.Uniform(0, 1) + rng_.Uniform(0, 0.5)};
   } else {
-    mj_forward(m, d);
-    for (int s = 0; s < kOgbenchRandomSteps; ++s) {
-      for (double& a : random_action_) a = rng_.Uniform(-1, 1);
-      physics_.Act(m, d, random_action_.data());
-    }
+    // OGBench's maze reset steps the ant 5 times with random actions only to photograph the goal
+    // observation, then resets the ant afresh (the same noise) and moves it to the init cell:
+    // the episode starts from that second reset (ogbench/locomaze/maze.py, reset).
     d->qpos[0] = start[0] + rng_.Uniform(-kOgbenchStartNoise, kOgbenchStartNoise);
     d->qpos[1] = start[1] + rng_.Uniform(-kOgbenchStartNoise, kOgbenchStartNoise);
     goal_xy_ = grid_.Center(spec_.goal);

@@ -12,8 +12,9 @@
 //     U(0, 1) + U(0, 0.5) per coordinate, drawn anew at every reset; reward 1 and terminated
 //     when the state *after* the step succeeds; 700 steps (umaze) or 1000.
 //   OGBench antmaze singletask (antmaze-large-navigate-singletask-task1-v0, ...): reset with the
-//     same noise, 5 steps of uniform random actions, then the torso's xy put at the task's init
-//     cell centre plus U(-1, 1) per coordinate; the goal is the goal cell's centre; reward
+//     same noise, then the torso's xy put at the task's init cell centre plus U(-1, 1) per
+//     coordinate (OGBench's 5 random-action steps only make its goal observation, from a reset
+//     the episode does not start from); the goal is the goal cell's centre; reward
 //     success - 1 and terminated = success judged on the state *before* the step ('pre', as the
 //     datasets are labelled); 1000 steps.
 // A non-finite action or a state MuJoCo refuses (bad qpos / qvel / qacc) ends the episode as
@@ -64,6 +65,8 @@ class AntMazeEnv final : public Env {
 
   const EnvSpec& spec() const override { return env_spec_; }
   void Reset(std::uint64_t seed, float* obs) override;
+  // Reset with the episode starting in `start` instead of the task's start cell (collectors).
+  void ResetAt(std::uint64_t seed, Cell start, float* obs);
   StepResult Step(const float* action, float* obs) override;
   void GetQpos(float* qpos) const override;
   void GetQvel(float* qvel) const override;
@@ -93,7 +96,6 @@ class AntMazeEnv final : public Env {
   Rng rng_{0};
   std::array<double, 2> goal_xy_{};
   AntPhysics physics_;
-  std::vector<double> random_action_;  // the reset's random actions, sized once
   int steps_ = 0;
   bool done_ = true;
   std::int64_t warnings_ = 0;

@@ -240,13 +240,14 @@ TEST(AntMazeEnvTest, D4rlResetNoiseAndGoalJitterHaveThePublishedRanges) {
 TEST(AntMazeEnvTest, OgbenchResetPlacesTheAntAtTheInitCellWithUniformNoise) {
   auto env = MustEnv("antmaze-large-navigate-singletask-task2-v0");  // init (5,4) -> goal (7,1)
   const auto init = env->grid().Center({5, 4});
-  std::vector<double> x, y, z;
+  std::vector<double> x, y, z, qvel;
   std::vector<float> obs(29);
   for (std::uint64_t seed = 0; seed < 200; ++seed) {
     env->Reset(seed, obs.data());
     x.push_back(obs[0] - init[0]);
     y.push_back(obs[1] - init[1]);
     z.push_back(obs[2]);
+    for (int i = 15; i < 29; ++i) qvel.push_back(obs[i]);
     EXPECT_EQ(env->goal_xy()[0], env->grid().Center({7, 1})[0]);
     EXPECT_EQ(env->goal_xy()[1], env->grid().Center({7, 1})[1]);
   }
@@ -256,9 +257,11 @@ TEST(AntMazeEnvTest, OgbenchResetPlacesTheAntAtTheInitCellWithUniformNoise) {
     EXPECT_NEAR(Mean(*c), 0.0, 0.15);
     EXPECT_NEAR(Std(*c), 0.577, 0.08);  // U(-1, 1)
   }
-  // The five random-action steps before the placement leave the ant near its standing height.
-  EXPECT_GT(*std::min_element(z.begin(), z.end()), 0.2);
-  EXPECT_LT(*std::max_element(z.begin(), z.end()), 1.2);
+  // The episode starts from a fresh noisy reset (OGBench's random-action steps only make its goal
+  // observation): standing height and the reset's velocity noise, not a state after 5 steps.
+  EXPECT_NEAR(Mean(z), 0.75, 0.01);
+  EXPECT_NEAR(Mean(qvel), 0.0, 0.005);
+  EXPECT_NEAR(Std(qvel), 0.1, 0.005);
 }
 
 // The ant in the air, `from` the goal, flying at `vx` for one step (0.1 s) with no control.
@@ -354,28 +357,31 @@ TEST(AntMazeEnvTest, ANonFiniteActionIsRefusedAndTheStateKept) {
 TEST(AntMazeEnvTest, AScriptedGaitMovesTheAnt) {
   auto env = MustEnv("antmaze-medium-navigate-v0");
   std::vector<float> obs(29), action(8);
-  env->Reset(11, obs.data());
-  const double x0 = obs[0], y0 = obs[1];
-  // Joint order of the angles: hip_1, ankle_1, ..., ankle_4; motor u drives kAntMotorJoint[u].
-  for (int t = 0; t < 100; ++t) {
-    const double phase = 2 * M_PI * t / 10.0;  // 1 Hz at 10 steps per second
-    for (int u = 0; u < 8; ++u) {
-      const int joint = kAntMotorJoint[u];
-      const int leg = joint / 2;  // 0..3 for legs 1..4
-      const bool hip = joint % 2 == 0;
-      const double leg_phase = phase + ((leg == 0 || leg == 2) ? 0 : M_PI);
-      action[u] = static_cast<float>(hip ? std::sin(leg_phase) : std::cos(leg_phase));
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    env->Reset(seed, obs.data());
+    const double x0 = obs[0], y0 = obs[1];
+    // Joint order of the angles: hip_1, ankle_1, ..., ankle_4; motor u drives kAntMotorJoint[u].
+    // Diagonal legs in phase, the pairs in antiphase, 1.25 Hz at 10 steps per second.
+    for (int t = 0; t < 100; ++t) {
+      const double phase = 2 * M_PI * t / 8.0;
+      for (int u = 0; u < 8; ++u) {
+        const int joint = kAntMotorJoint[u];
+        const int leg = joint / 2;  // 0..3 for legs 1..4
+        const bool hip = joint % 2 == 0;
+        const double leg_phase = phase + ((leg == 0 || leg == 2) ? 0 : M_PI);
+        action[u] = static_cast<float>(hip ? std::sin(leg_phase) : std::cos(leg_phase));
+      }
+      const StepResult r = env->Step(action.data(), obs.data());
+      ASSERT_FALSE(r.truncated);
     }
-    const StepResult r = env->Step(action.data(), obs.data());
-    ASSERT_FALSE(r.truncated);
+    // 2.8 to 4.6 m in these 10 s over the four seeds; standing still it drifts by centimetres.
+    EXPECT_GT(std::hypot(obs[0] - x0, obs[1] - y0), 1.5)
+        << "seed " << seed << ": x " << obs[0] - x0 << " y " << obs[1] - y0;
+    env->Reset(seed, obs.data());
+    std::fill(action.begin(), action.end(), 0.0f);
+    for (int t = 0; t < 100; ++t) env->Step(action.data(), obs.data());
+    EXPECT_LT(std::hypot(obs[0] - x0, obs[1] - y0), 0.3) << "seed " << seed;
   }
-  // 2.5 m in these 10 s here; standing still (no action) it drifts by centimetres.
-  EXPECT_GT(std::hypot(obs[0] - x0, obs[1] - y0), 1.5)
-      << "x " << obs[0] - x0 << " y " << obs[1] - y0;
-  env->Reset(11, obs.data());
-  std::fill(action.begin(), action.end(), 0.0f);
-  for (int t = 0; t < 100; ++t) env->Step(action.data(), obs.data());
-  EXPECT_LT(std::hypot(obs[0] - x0, obs[1] - y0), 0.3);
 }
 
 TEST(AntMazeEnvTest, ResetAndStepAllocateNothing) {

@@ -91,7 +91,11 @@ void CollectEpisode(PointMazeEnv& env, const CollectOptions& o, bool labelled, i
       out.rewards.push_back(r.reward);
       out.masks.push_back(r.success ? 0.0f : 1.0f);
     }
-    if (o.kind != DataKind::kTask && env.AtGoal()) new_goal(grid.CellAt(env.xy()[0], env.xy()[1]));
+    // Only navigate draws a new goal on arrival; a stitch episode keeps its goal 4 cells away
+    // (generate_locomaze.py), so its data is short, local pieces to be stitched.
+    if (o.kind == DataKind::kNavigate && env.AtGoal()) {
+      new_goal(grid.CellAt(env.xy()[0], env.xy()[1]));
+    }
   }
 }
 

@@ -2,7 +2,8 @@
 // every point maze, and the per-task collection of our showcase mazes:
 //   navigate: start in a uniformly random free cell; the goal is a random vertex cell, re-drawn
 //             whenever the point reaches it; the episode runs to its time limit (1001 steps).
-//   stitch:   the same with goals exactly 4 BFS cells away and 201-step episodes.
+//   stitch:   one goal exactly 4 BFS cells away for the whole 201-step episode (no new goal on
+//             arrival: OGBench draws new goals for navigate only).
 //   task:     start -> goal of the task; after arriving the expert holds the goal until the
 //             time limit.
 // Where the task has expert routes (maze_specs.h) the expert commits to one per episode,

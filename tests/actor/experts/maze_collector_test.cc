@@ -189,16 +189,17 @@ TEST(MazeCollectorTest, StitchGoalsAreFourCellsAway) {
   o.episodes = 20;
   auto raw = CollectMazeData(spec, o);
   ASSERT_TRUE(raw.ok());
-  // In 200 steps at 0.2 per step the point covers at most 40 units = 10 cells; goals 4 cells away
-  // keep each episode local: its first and last cells are rarely far apart in BFS terms.
-  int within = 0;
+  // In 200 steps at 0.2 per step the point covers up to 40 units = 10 cells, but its one goal,
+  // 4 cells away, is kept after arrival (no new goal, as OGBench's stitch): every episode ends
+  // 4 BFS cells from where it started, give or take the cell boundary its noise straddles.
   for (int e = 0; e < o.episodes; ++e) {
     const float* first = &raw->observations[2 * (e * 201)];
     const float* last = &raw->observations[2 * (e * 201 + 200)];
     const auto dist = grid.Distances(grid.CellAt(first[0], first[1]));
-    within += dist[grid.Index(grid.CellAt(last[0], last[1]))] <= 10;
+    const int d = dist[grid.Index(grid.CellAt(last[0], last[1]))];
+    EXPECT_GE(d, 3) << "episode " << e;
+    EXPECT_LE(d, 5) << "episode " << e;
   }
-  EXPECT_EQ(within, o.episodes);
 }
 
 TEST(MazeCollectorTest, TwoRouteDataTakesBothRoutes) {

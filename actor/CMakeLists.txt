@@ -13,7 +13,9 @@ dfc_add_library(dfc_actor
     envs/mujoco_model.cc
     envs/point_maze_env.cc
     envs/registry.cc
+    experts/ant_maze_collector.cc
     experts/maze_collector.cc
+    experts/walker.cc
     experts/maze_oracle.cc
     maze_figure.cc
     gaussian_policy.cc
@@ -32,3 +34,6 @@ dfc_add_library(dfc_actor
 
 # dfc_actor_role: the dfc-actor role (ActorProcess: rollouts with the latest policy over a Bus).
 dfc_add_library(dfc_actor_role SOURCES actor_process.cc DEPS dfc_actor)
+# Where the shipped walker lives (actor/experts/walker.h): this source tree.
+set_source_files_properties(experts/walker.cc PROPERTIES
+                            COMPILE_DEFINITIONS DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

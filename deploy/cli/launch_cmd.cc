@@ -12,10 +12,14 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "actor/envs/ant_maze_env.h"
+#include "actor/experts/ant_maze_collector.h"
+#include "actor/experts/walker.h"
 #include "actor/envs/ant_xy_env.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
@@ -39,15 +43,39 @@ namespace {
 
 constexpr char kCommand[] = "launch";
 
+// An OGBench ant maze's dataset (navigate or stitch, as the name says; a singletask name gets its
+// maze's dataset, relabelled when loaded), collected with the shipped walker.
+StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std::string& dir) {
+  static const std::regex singletask("-singletask(-task[1-5])?");
+  actor::AntMazeSpec base = ant;
+  base.env_name = std::regex_replace(ant.env_name, singletask, "");
+  const std::string path = dir + "/" + base.env_name + ".npz";
+  if (std::filesystem::exists(path)) return path;
+  DFC_ASSIGN_OR_RETURN(actor::PolicyFile walker, actor::LoadWalker());
+  actor::AntCollectOptions c = actor::DefaultAntCollectOptions(base);
+  c.threads = UsableCores();
+  std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
+               path.c_str(), c.episodes, c.episode_steps);
+  logging::Progress progress("episodes", c.episodes);
+  c.progress = [&](int done, int) { progress.Update(done); };
+  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectAntMazeData(base, walker, c));
+  progress.Finish();
+  std::filesystem::create_directories(dir);
+  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, raw));
+  return path;
+}
+
 // The default dataset of a simulated task, generated once into the run's data folder.
 StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
   const std::string path = dir + "/" + env + ".npz";
   if (std::filesystem::exists(path)) return path;
+  if (auto ant = actor::FindAntMazeSpec(env); ant.ok() && ant->family == actor::AntFamily::kOgbench) {
+    return EnsureAntDataset(*ant, dir);
+  }
   if (env.rfind("antmaze-", 0) == 0 || env == actor::kAntXyName) {
-    // The ant is simulated (evaluation and online fine-tuning work), but its data needs a
-    // trained walker, which dfc does not ship yet.
+    // D4RL's play / diverse collection is not built; ant-xy has no offline data at all.
     return Status::Error("no --dataset: dfc simulates " + env +
-                         " but cannot generate its data yet; give --dataset FILE (the task's "
+                         " but cannot generate its data; give --dataset FILE (the task's "
                          "D4RL HDF5 or OGBench .npz; `dfc dataset info FILE --env " +
                          env + "` checks it), or --offline-steps 0 to train online from scratch");
   }

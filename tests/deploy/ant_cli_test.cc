@@ -1,8 +1,9 @@
 // The ant through the commands a user runs with an antmaze dataset: `dfc dataset info --env`
 // accepts it, `dfc train` trains on it, `dfc eval` evaluates the checkpoint in the simulated ant
 // maze (OGBench and D4RL semantics), and `dfc launch` fine-tunes it online with an actor process
-// stepping the ant; without a dataset, launch says it cannot generate ant data yet. The dataset
-// is OGBench's layout, written by our writer from episodes of our ant under random actions.
+// stepping the ant (D4RL names without a dataset: launch says it cannot generate their data).
+// The first datasets are OGBench's layout from episodes of our ant under random actions; the
+// offline-to-online smoke runs on data `dfc dataset generate` collects with the shipped walker.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -104,12 +105,49 @@ TEST(AntCliTest, LaunchFineTunesOnlineWithAnActorSteppingTheAnt) {
   EXPECT_EQ(c.at("rejected"), 0);
   EXPECT_GE(c.at("limiter_inserts"), 100 - 16 - 64);  // the ant's 29-float transitions arrived
 
-  const auto none = RunCommand(
-      DFC_BINARY, std::string("launch --env ") + kEnv + " --actors 1 --out " + dir.File("no-data"));
+  // D4RL's play / diverse collection is not built: launch says so and how to go on.
+  const auto none = RunCommand(DFC_BINARY, "launch --env antmaze-medium-play-v2 --actors 1 --out " +
+                                               dir.File("no-data"));
   EXPECT_EQ(none.exit_code, 2);
-  EXPECT_NE(none.output.find("cannot generate its data yet; give --dataset FILE"),
-            std::string::npos)
+  EXPECT_NE(none.output.find("cannot generate its data; give --dataset FILE"), std::string::npos)
       << none.output;
+}
+
+// The offline-to-online smoke: FQL at cpu-small on antmaze-medium navigate data that
+// `dfc dataset generate` collected with the shipped walker, fine-tuned through `dfc launch` with
+// 2 actors on a singletask goal (the data relabelled on load), in bounded time.
+TEST(AntCliTest, FqlFineTunesOnGeneratedAntmazeMediumDataWithTwoActors) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string data = dir.File("antmaze-medium-navigate-v0.npz");
+  const auto gen = RunCommand(DFC_BINARY,
+                              "dataset generate --env antmaze-medium-navigate-v0 --episodes 6 "
+                              "--episode-steps 201 --seed 3 --out " +
+                                  data);
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  EXPECT_NE(gen.output.find("navigate data with the walker"), std::string::npos) << gen.output;
+  const auto info = RunCommand(DFC_BINARY, "dataset info " + data + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("transitions"), 6 * 200);
+
+  const std::string run = dir.File("run");
+  const auto launch = RunCommand(
+      DFC_BINARY,
+      "launch --env antmaze-medium-navigate-singletask-task1-v0 --dataset " + data +
+          " --agent fql --preset cpu-small --set eval_every=100 --set eval_episodes=1"
+          " --actors 2 --offline-steps 100 --online-steps 100 --tag ant-o2o-" +
+          std::to_string(getpid()) + " --domain " + std::to_string(20 + (getpid() + 7) % 200) +
+          " --out " + run);
+  ASSERT_EQ(launch.exit_code, 0) << launch.output;
+  const auto eval = testing::ReadCsv(run + "/eval.csv");
+  ASSERT_GE(eval.rows.size(), 2u) << testing::Slurp(run + "/eval.csv");
+  EXPECT_EQ(eval.At(0, "online"), 0);
+  EXPECT_EQ(eval.At(eval.rows.size() - 1, "step"), 200);
+  EXPECT_EQ(eval.At(eval.rows.size() - 1, "online"), 1);
+  EXPECT_EQ(eval.At(eval.rows.size() - 1, "actors"), 2);
+  const auto c = testing::ReplayCounters(run + "/logs/replay.log");
+  ASSERT_FALSE(c.empty()) << testing::Slurp(run + "/logs/replay.log");
+  EXPECT_EQ(c.at("rejected"), 0);
+  EXPECT_GE(c.at("limiter_inserts"), 100 - 16 - 64);
 }
 
 }  // namespace

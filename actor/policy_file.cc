@@ -106,8 +106,8 @@ StatusOr<PolicyFile> ReadPolicyFile(const std::string& path) {
   } else if (h["kind"] != "one-step") {
     return fail("unknown kind '" + h["kind"] + "' (this dfc knows one-step and gaussian)");
   }
-  for (auto [key, out] : {std::pair<const char*, int*>{"obs_dim", &f.obs_dim},
-                          {"action_dim", &f.action_dim}}) {
+  for (auto [key, out] :
+       {std::pair<const char*, int*>{"obs_dim", &f.obs_dim}, {"action_dim", &f.action_dim}}) {
     auto v = Integer(h, key);
     if (!v.ok()) return fail(v.status().message());
     if (*v <= 0) return fail(std::string(key) + " must be positive");

@@ -17,7 +17,7 @@ namespace dfc::actor {
 namespace {
 
 constexpr int kObs = kAntQpos + kAntQvel;  // 29
-constexpr double kGoalNoise = 1.0;          // OGBench's add_noise: U(-1, 1) x maze_unit / 4
+constexpr double kGoalNoise = 1.0;         // OGBench's add_noise: U(-1, 1) x maze_unit / 4
 
 std::uint64_t EpisodeSeed(std::uint64_t seed, int episode) {
   Rng mixer(seed ^ (0xA24BAED4963EE407ull * static_cast<std::uint64_t>(episode + 1)));
@@ -143,8 +143,7 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
                          std::to_string(o.episode_steps) + ")");
   }
   DFC_ASSIGN_OR_RETURN(SharedModel model, AntMazeModel(*maze.map));
-  const AntEnvOptions env_options{.terminate_at_goal = false,
-                                  .max_episode_steps = o.episode_steps};
+  const AntEnvOptions env_options{.terminate_at_goal = false, .max_episode_steps = o.episode_steps};
   std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
   std::atomic<int> done{0};
   const int threads = std::max(1, std::min(o.threads, o.episodes));

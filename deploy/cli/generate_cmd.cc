@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
-#include "actor/envs/maze_specs.h"
 #include "actor/envs/ant_maze_env.h"
+#include "actor/envs/maze_specs.h"
 #include "actor/experts/ant_maze_collector.h"
 #include "actor/experts/maze_collector.h"
 #include "actor/experts/walker.h"
@@ -69,9 +69,8 @@ int RunAnt(const Options& o, const actor::AntMazeSpec& spec) {
                "generating %s: %s data with the walker %s, %d episodes x %d steps, noise %.2f, "
                "seed %llu, %d threads\n",
                o.env.c_str(), c.kind == actor::DataKind::kStitch ? "stitch" : "navigate",
-               o.walker.empty() ? actor::DefaultWalkerPath().c_str() : o.walker.c_str(),
-               c.episodes, c.episode_steps, c.noise, static_cast<unsigned long long>(c.seed),
-               c.threads);
+               o.walker.empty() ? actor::DefaultWalkerPath().c_str() : o.walker.c_str(), c.episodes,
+               c.episode_steps, c.noise, static_cast<unsigned long long>(c.seed), c.threads);
   logging::Progress progress("episodes", c.episodes);
   c.progress = [&](int done, int) { progress.Update(done); };
   perf::Stopwatch sw;

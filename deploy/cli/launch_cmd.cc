@@ -11,18 +11,18 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "actor/envs/ant_maze_env.h"
-#include "actor/experts/ant_maze_collector.h"
-#include "actor/experts/walker.h"
 #include "actor/envs/ant_xy_env.h"
 #include "actor/envs/maze_specs.h"
+#include "actor/experts/ant_maze_collector.h"
 #include "actor/experts/maze_collector.h"
+#include "actor/experts/walker.h"
 #include "common/atomic_file.h"
 #include "common/cpu_cores.h"
 #include "common/dds/security.h"
@@ -69,7 +69,8 @@ StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std:
 StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
   const std::string path = dir + "/" + env + ".npz";
   if (std::filesystem::exists(path)) return path;
-  if (auto ant = actor::FindAntMazeSpec(env); ant.ok() && ant->family == actor::AntFamily::kOgbench) {
+  if (auto ant = actor::FindAntMazeSpec(env);
+      ant.ok() && ant->family == actor::AntFamily::kOgbench) {
     return EnsureAntDataset(*ant, dir);
   }
   if (env.rfind("antmaze-", 0) == 0 || env == actor::kAntXyName) {
@@ -193,8 +194,7 @@ int Run(LaunchFlags f) {
                                      ? "config exploration_noise"
                                      : ("the default for " + cfg->agent().agent()).c_str()));
   }
-  for (const ChildSpec& spec :
-       LaunchChildSpecs(
+  for (const ChildSpec& spec : LaunchChildSpecs(
            f, *cfg, plan,
            {.out = out, .dataset = dataset, .online_warmup = warmup, .actor_noise = noise})) {
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());

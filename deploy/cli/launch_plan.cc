@@ -26,11 +26,11 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     std::vector<std::string> args = {"replay"};
     // No dataset: an online run from scratch; the replay takes its dims from the env.
     if (!in.dataset.empty()) args.insert(args.end(), {"--dataset", in.dataset});
-    args.insert(args.end(), {"--env", env, "--batch-size", std::to_string(cfg.agent().batch_size()),
-                             "--min-size", std::to_string(in.online_warmup), "--snapshot",
-                             in.out + "/replay.dfcsnap", "--snapshot-every",
-                             std::to_string(f.snapshot_every_s), "--seed",
-                             std::to_string(cfg.seed())});
+    args.insert(args.end(),
+                {"--env", env, "--batch-size", std::to_string(cfg.agent().batch_size()),
+                 "--min-size", std::to_string(in.online_warmup), "--snapshot",
+                 in.out + "/replay.dfcsnap", "--snapshot-every", std::to_string(f.snapshot_every_s),
+                 "--seed", std::to_string(cfg.seed())});
     specs.push_back({.name = "replay", .args = with_dds(args), .max_restarts = 10});
   }
   if (HasRole(f.roles, "learner")) {

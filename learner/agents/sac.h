@@ -9,9 +9,9 @@
 //                      through the frozen critics
 //   temperature loss = alpha (-mean_b log pi(a_b|s_b) - target),  target = -0.5 |A|
 // The actor's last layer starts at a tenth of Glorot's scale (variance scale 0.01, as there).
-// Act samples from the policy. Not built yet (issue 18): a policy kind on the weights topic, so
-// that actors, `dfc train`'s evaluation and `dfc eval` run actor::GaussianPolicy, and online runs
-// from scratch. Until then the run config refuses the agent by name.
+// Act samples from the policy. Its acting network is exported as PolicyKind::kGaussian
+// (learner/policy_export.h), which actors, `dfc eval` and `dfc train`'s evaluation run as
+// actor::GaussianPolicy; `dfc launch --agent sac` without a dataset trains it online from scratch.
 //
 // Owns every network, optimizer and buffer for its batch size: TrainStep allocates nothing.
 // Thread-safety: none.

@@ -106,8 +106,8 @@ TEST(AntCliTest, LaunchFineTunesOnlineWithAnActorSteppingTheAnt) {
   EXPECT_GE(c.at("limiter_inserts"), 100 - 16 - 64);  // the ant's 29-float transitions arrived
 
   // D4RL's play / diverse collection is not built: launch says so and how to go on.
-  const auto none = RunCommand(DFC_BINARY, "launch --env antmaze-medium-play-v2 --actors 1 --out " +
-                                               dir.File("no-data"));
+  const auto none = RunCommand(
+      DFC_BINARY, "launch --env antmaze-medium-play-v2 --actors 1 --out " + dir.File("no-data"));
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.output.find("cannot generate its data; give --dataset FILE"), std::string::npos)
       << none.output;
@@ -131,12 +131,11 @@ TEST(AntCliTest, FqlFineTunesOnGeneratedAntmazeMediumDataWithTwoActors) {
 
   const std::string run = dir.File("run");
   const auto launch = RunCommand(
-      DFC_BINARY,
-      "launch --env antmaze-medium-navigate-singletask-task1-v0 --dataset " + data +
-          " --agent fql --preset cpu-small --set eval_every=100 --set eval_episodes=1"
-          " --actors 2 --offline-steps 100 --online-steps 100 --tag ant-o2o-" +
-          std::to_string(getpid()) + " --domain " + std::to_string(20 + (getpid() + 7) % 200) +
-          " --out " + run);
+      DFC_BINARY, "launch --env antmaze-medium-navigate-singletask-task1-v0 --dataset " + data +
+                      " --agent fql --preset cpu-small --set eval_every=100 --set eval_episodes=1"
+                      " --actors 2 --offline-steps 100 --online-steps 100 --tag ant-o2o-" +
+                      std::to_string(getpid()) + " --domain " +
+                      std::to_string(20 + (getpid() + 7) % 200) + " --out " + run);
   ASSERT_EQ(launch.exit_code, 0) << launch.output;
   const auto eval = testing::ReadCsv(run + "/eval.csv");
   ASSERT_GE(eval.rows.size(), 2u) << testing::Slurp(run + "/eval.csv");

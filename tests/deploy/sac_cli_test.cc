@@ -26,10 +26,9 @@ TEST(SacCliTest, LaunchTrainsSacOnlineFromScratchAndItsPolicyFileEvaluatesAsItsC
       DFC_BINARY, std::string("launch --env ant-xy-v0 --agent sac --set hidden_dims=32,32") +
                       " --set batch_size=16 --set eval_every=150 --set eval_episodes=1" +
                       " --set online_warmup=" + std::to_string(kWarmup) +
-                      " --actors 1 --online-steps " + std::to_string(kSteps) +
-                      " --prefetch " + std::to_string(kPrefetch) + " --tag sac-cli-" +
-                      std::to_string(getpid()) + " --domain " +
-                      std::to_string(20 + getpid() % 200) + " --out " + run);
+                      " --actors 1 --online-steps " + std::to_string(kSteps) + " --prefetch " +
+                      std::to_string(kPrefetch) + " --tag sac-cli-" + std::to_string(getpid()) +
+                      " --domain " + std::to_string(20 + getpid() % 200) + " --out " + run);
   ASSERT_EQ(launch.exit_code, 0) << launch.output;
   EXPECT_NE(launch.output.find("online from scratch"), std::string::npos) << launch.output;
   EXPECT_NE(launch.output.find("Gaussian noise std 0"), std::string::npos) << launch.output;

@@ -382,10 +382,10 @@ TEST(ConfigOverride, TopLevelFieldWinsOverNestedOnes) {
 TEST(ConfigValidate, DefaultsAndPresetsOfFieldsPass) {
   EXPECT_TRUE(Validate(DefaultRunConfig()).ok());
   EXPECT_TRUE(Validate(RunConfig()).ok());
-  for (const char* ok : {"agent=fql", "agent=fc", "agent=dc", "main_critic=quantile_head",
-                         "discount=1", "target_tau=1", "alpha=0", "exploration_noise=0",
-                         "threads=4", "eval_every=0", "return_ode_matmul=classic", "agent=sac",
-                         "online_warmup=0"}) {
+  for (const char* ok :
+       {"agent=fql", "agent=fc", "agent=dc", "main_critic=quantile_head", "discount=1",
+        "target_tau=1", "alpha=0", "exploration_noise=0", "threads=4", "eval_every=0",
+        "return_ode_matmul=classic", "agent=sac", "online_warmup=0"}) {
     const Status s = Validate(Overridden(ok));
     EXPECT_TRUE(s.ok()) << ok << ": " << s.message();
   }

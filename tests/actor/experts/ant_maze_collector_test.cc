@@ -76,8 +76,8 @@ TEST(AntMazeCollectorTest, RoundTripsThroughTheLoaderAndStaysInFreeCells) {
   const MazeGrid grid(*spec.map);
   for (std::int64_t i = 0; i < raw->rows(); ++i) {
     const float* q = &raw->qpos[i * 15];
-    ASSERT_TRUE(grid.Free(grid.CellAt(q[0], q[1]))) << "row " << i << " at (" << q[0] << ", "
-                                                    << q[1] << ")";
+    ASSERT_TRUE(grid.Free(grid.CellAt(q[0], q[1])))
+        << "row " << i << " at (" << q[0] << ", " << q[1] << ")";
   }
 }
 
@@ -125,8 +125,8 @@ TEST(AntMazeCollectorTest, RefusesWhatItCannotCollect) {
   auto bad = CollectAntMazeData(*FindAntMazeSpec(kEnv), not_walker, Small(1, 10, 1));
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("29 inputs and 8 actions"), std::string::npos);
-  auto d4rl = CollectAntMazeData(*FindAntMazeSpec("antmaze-medium-play-v2"), Walker(),
-                                 Small(1, 10, 1));
+  auto d4rl =
+      CollectAntMazeData(*FindAntMazeSpec("antmaze-medium-play-v2"), Walker(), Small(1, 10, 1));
   ASSERT_FALSE(d4rl.ok());
   EXPECT_NE(d4rl.status().message().find("not built yet"), std::string::npos);
   EXPECT_EQ(DefaultAntCollectOptions(*FindAntMazeSpec("antmaze-giant-navigate-v0")).episode_steps,

@@ -69,8 +69,7 @@ TEST(WalkerTest, APolicyFileThatIsNotAWalkerIsRefusedWithWhatItIs) {
   ASSERT_TRUE(WritePolicyFile(dir.File("p.dfcpol"), f).ok());
   auto w = LoadWalker(dir.File("p.dfcpol"));
   ASSERT_FALSE(w.ok());
-  EXPECT_NE(w.status().message().find("one-step policy of 2 -> 2, not a walker"),
-            std::string::npos)
+  EXPECT_NE(w.status().message().find("one-step policy of 2 -> 2, not a walker"), std::string::npos)
       << w.status().message();
   auto missing = LoadWalker(dir.File("none.dfcpol"));
   ASSERT_FALSE(missing.ok());

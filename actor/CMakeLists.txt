@@ -14,6 +14,7 @@ dfc_add_library(dfc_actor
     envs/point_maze_env.cc
     envs/registry.cc
     experts/ant_maze_collector.cc
+    experts/d4rl_ant_collector.cc
     experts/maze_collector.cc
     experts/walker.cc
     experts/maze_oracle.cc

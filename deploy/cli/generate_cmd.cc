@@ -9,6 +9,7 @@
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/ant_maze_collector.h"
+#include "actor/experts/d4rl_ant_collector.h"
 #include "actor/experts/maze_collector.h"
 #include "actor/experts/walker.h"
 #include "common/cpu_cores.h"
@@ -79,8 +80,41 @@ int RunAnt(const Options& o, const actor::AntMazeSpec& spec) {
   return Finish(o, raw, c.episodes, sw.Seconds());
 }
 
+// D4RL's antmaze v2 names: the play / diverse procedure, written as D4RL's HDF5.
+int RunD4rlAnt(const Options& o, const actor::AntMazeSpec& spec) {
+  auto walker = actor::LoadWalker(o.walker);
+  if (!walker.ok()) return Fail(kCommand, walker.status().message(), 2);
+  if (!o.kind.empty()) return Fail(kCommand, "--kind does not apply to D4RL's antmaze names", 2);
+  actor::D4rlAntCollectOptions c = actor::DefaultD4rlAntCollectOptions(spec);
+  if (o.episodes > 0) c.episodes = o.episodes;
+  if (o.episode_steps > 0) c.episode_steps = o.episode_steps;
+  if (o.noise >= 0) c.noise = o.noise;
+  c.seed = o.seed;
+  c.threads = o.threads > 0 ? o.threads : UsableCores();
+  std::fprintf(stderr,
+               "generating %s: D4RL %s data with the walker, %d episodes x %d steps, noise %.2f, "
+               "seed %llu, %d threads\n",
+               o.env.c_str(), c.diverse ? "diverse" : "play", c.episodes, c.episode_steps, c.noise,
+               static_cast<unsigned long long>(c.seed), c.threads);
+  logging::Progress progress("episodes", c.episodes);
+  c.progress = [&](int done, int) { progress.Update(done); };
+  perf::Stopwatch sw;
+  std::vector<float> goals;
+  auto raw = actor::CollectD4rlAntMazeData(spec, *walker, c, &goals);
+  if (!raw.ok()) return Fail(kCommand, raw.status().message());
+  progress.Finish();
+  if (Status s = actor::SaveD4rlAntMaze(o.out, *raw, goals); !s.ok()) {
+    return Fail(kCommand, s.message());
+  }
+  std::fprintf(stderr, "wrote %s: %zu steps (D4RL HDF5) in %.1f s\n", o.out.c_str(),
+               raw->timeouts.size(), sw.Seconds());
+  return 0;
+}
+
 int Run(const Options& o) {
-  if (auto ant = actor::FindAntMazeSpec(o.env); ant.ok()) return RunAnt(o, *ant);
+  if (auto ant = actor::FindAntMazeSpec(o.env); ant.ok()) {
+    return ant->family == actor::AntFamily::kD4rl ? RunD4rlAnt(o, *ant) : RunAnt(o, *ant);
+  }
   auto spec = actor::FindMazeSpec(o.env);
   if (!spec.ok()) {
     std::cerr << "dfc dataset generate: " << spec.status().message() << std::endl;

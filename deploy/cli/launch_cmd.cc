@@ -21,6 +21,7 @@
 #include "actor/envs/ant_xy_env.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/ant_maze_collector.h"
+#include "actor/experts/d4rl_ant_collector.h"
 #include "actor/experts/maze_collector.h"
 #include "actor/experts/walker.h"
 #include "common/atomic_file.h"
@@ -46,6 +47,24 @@ constexpr char kCommand[] = "launch";
 // An OGBench ant maze's dataset (navigate or stitch, as the name says; a singletask name gets its
 // maze's dataset, relabelled when loaded), collected with the shipped walker.
 StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std::string& dir) {
+  if (ant.family == actor::AntFamily::kD4rl) {
+    // D4RL's play / diverse procedure, in D4RL's HDF5 layout.
+    const std::string path = dir + "/" + ant.env_name + ".hdf5";
+    if (std::filesystem::exists(path)) return path;
+    DFC_ASSIGN_OR_RETURN(actor::PolicyFile walker, actor::LoadWalker());
+    actor::D4rlAntCollectOptions c = actor::DefaultD4rlAntCollectOptions(ant);
+    c.threads = UsableCores();
+    std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
+                 path.c_str(), c.episodes, c.episode_steps);
+    logging::Progress progress("episodes", c.episodes);
+    c.progress = [&](int done, int) { progress.Update(done); };
+    std::vector<float> goals;
+    DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(ant, walker, c, &goals));
+    progress.Finish();
+    std::filesystem::create_directories(dir);
+    DFC_RETURN_IF_ERROR(actor::SaveD4rlAntMaze(path, raw, goals));
+    return path;
+  }
   static const std::regex singletask("-singletask(-task[1-5])?");
   actor::AntMazeSpec base = ant;
   base.env_name = std::regex_replace(ant.env_name, singletask, "");
@@ -69,16 +88,11 @@ StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std:
 StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
   const std::string path = dir + "/" + env + ".npz";
   if (std::filesystem::exists(path)) return path;
-  if (auto ant = actor::FindAntMazeSpec(env);
-      ant.ok() && ant->family == actor::AntFamily::kOgbench) {
-    return EnsureAntDataset(*ant, dir);
-  }
-  if (env.rfind("antmaze-", 0) == 0 || env == actor::kAntXyName) {
-    // D4RL's play / diverse collection is not built; ant-xy has no offline data at all.
-    return Status::Error("no --dataset: dfc simulates " + env +
-                         " but cannot generate its data; give --dataset FILE (the task's "
-                         "D4RL HDF5 or OGBench .npz; `dfc dataset info FILE --env " +
-                         env + "` checks it), or --offline-steps 0 to train online from scratch");
+  if (auto ant = actor::FindAntMazeSpec(env); ant.ok()) return EnsureAntDataset(*ant, dir);
+  if (env == actor::kAntXyName) {
+    return Status::Error("no --dataset: " + env +
+                         " has no offline data (it is the walker's online task); give --agent sac, "
+                         "or --offline-steps 0 to train online from scratch");
   }
   auto spec = actor::FindMazeSpec(env);
   if (!spec.ok()) {

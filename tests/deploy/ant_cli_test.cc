@@ -1,7 +1,7 @@
 // The ant through the commands a user runs with an antmaze dataset: `dfc dataset info --env`
 // accepts it, `dfc train` trains on it, `dfc eval` evaluates the checkpoint in the simulated ant
 // maze (OGBench and D4RL semantics), and `dfc launch` fine-tunes it online with an actor process
-// stepping the ant (D4RL names without a dataset: launch says it cannot generate their data).
+// stepping the ant (ant-xy-v0, the walker's task, has no offline data: launch says so).
 // The first datasets are OGBench's layout from episodes of our ant under random actions; the
 // offline-to-online smoke runs on data `dfc dataset generate` collects with the shipped walker.
 #include <gtest/gtest.h>
@@ -105,12 +105,11 @@ TEST(AntCliTest, LaunchFineTunesOnlineWithAnActorSteppingTheAnt) {
   EXPECT_EQ(c.at("rejected"), 0);
   EXPECT_GE(c.at("limiter_inserts"), 100 - 16 - 64);  // the ant's 29-float transitions arrived
 
-  // D4RL's play / diverse collection is not built: launch says so and how to go on.
+  // ant-xy-v0 has no offline data: an offline-to-online launch there says what to do instead.
   const auto none = RunCommand(
-      DFC_BINARY, "launch --env antmaze-medium-play-v2 --actors 1 --out " + dir.File("no-data"));
+      DFC_BINARY, "launch --env ant-xy-v0 --agent fql --actors 1 --out " + dir.File("no-data"));
   EXPECT_EQ(none.exit_code, 2);
-  EXPECT_NE(none.output.find("cannot generate its data; give --dataset FILE"), std::string::npos)
-      << none.output;
+  EXPECT_NE(none.output.find("has no offline data"), std::string::npos) << none.output;
 }
 
 // The offline-to-online smoke: FQL at cpu-small on antmaze-medium navigate data that

@@ -1,0 +1,223 @@
+#include "actor/experts/d4rl_ant_collector.h"
+
+#include <fcntl.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "actor/envs/ant_mjcf.h"
+#include "actor/envs/registry.h"
+#include "actor/experts/maze_oracle.h"
+#include "common/rng.h"
+
+namespace dfc::actor {
+namespace {
+
+constexpr int kObs = kAntQpos + kAntQvel;
+
+// The G cells of D4RL's data-collection maps (the free cells are the evaluation maps').
+std::vector<Cell> DataGoals(const std::string& map) {
+  if (map == "umaze") return {{3, 1}};
+  if (map == "medium") return {{2, 6}, {5, 1}, {6, 5}};
+  return {{1, 6}, {3, 5}, {3, 10}, {5, 2}, {7, 4}, {7, 6}, {7, 9}};  // large
+}
+
+// D4RL's goal jitter, U(0, 1) + U(0, 0.5) per coordinate.
+std::array<double, 2> Jittered(Cell c, Rng& rng) {
+  const auto xy = tasks::CellCenter(c);
+  return {xy[0] + rng.Uniform(0, 1) + rng.Uniform(0, 0.5),
+          xy[1] + rng.Uniform(0, 1) + rng.Uniform(0, 0.5)};
+}
+
+std::uint64_t EpisodeSeed(std::uint64_t seed, int episode) {
+  Rng mixer(seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(episode + 1)));
+  return mixer.Next();
+}
+
+struct EpisodeBuffer {
+  std::vector<float> obs, actions, qpos, qvel, goals, timeouts;
+};
+
+void CollectEpisode(AntMazeEnv& env, LearnedPolicy& walker, const D4rlAntCollectOptions& o,
+                    const std::vector<Cell>& goals, int episode, EpisodeBuffer& out) {
+  const MazeGrid& grid = env.grid();
+  Rng rng(EpisodeSeed(o.seed, episode));
+  const std::uint64_t env_seed = rng.Next();
+  const Cell goal_cell = goals[rng.Next() % goals.size()];
+  float obs[kObs], input[kObs], action[kAntActions], qpos[kAntQpos], qvel[kAntQvel];
+  if (o.diverse) {
+    const std::vector<Cell> free_cells = grid.FreeCells();
+    env.ResetAt(env_seed, free_cells[rng.Next() % free_cells.size()], obs);
+    mjData* d = env.data();
+    d->qpos[0] += rng.Uniform(0, 0.5);
+    d->qpos[1] += rng.Uniform(0, 0.5);
+    mj_forward(env.model(), d);
+    std::copy(d->qpos, d->qpos + kAntQpos, obs);  // obs = qpos ++ qvel, xy moved
+  } else {
+    env.Reset(env_seed, obs);  // the S cell, D4RL's reset noise
+  }
+  const auto goal = Jittered(goal_cell, rng);
+  env.set_goal_xy(goal[0], goal[1]);
+  MazeOracle oracle(grid);
+  oracle.SetGoal(goal_cell);
+  std::array<double, 2> waypoint_cell_xy{1e9, 1e9}, waypoint{};
+  const std::size_t steps = static_cast<std::size_t>(o.episode_steps);
+  out.obs.reserve(steps * kObs);
+  out.actions.reserve(steps * kAntActions);
+  out.qpos.reserve(steps * kAntQpos);
+  out.qvel.reserve(steps * kAntQvel);
+  out.goals.reserve(steps * 2);
+  out.timeouts.reserve(steps);
+  for (int t = 0; t < o.episode_steps; ++t) {
+    const auto xy = env.xy();
+    const Cell here = grid.CellAt(xy[0], xy[1]);
+    if (here.i == goal_cell.i && here.j == goal_cell.j) {
+      waypoint = goal;  // the final waypoint is the goal itself
+    } else {
+      const auto next = oracle.Subgoal(xy);
+      if (next != waypoint_cell_xy) {  // a new cell on the path: a new U(0, 1) offset
+        waypoint_cell_xy = next;
+        waypoint = {next[0] + rng.Uniform(0, 1), next[1] + rng.Uniform(0, 1)};
+      }
+    }
+    const double dx = waypoint[0] - xy[0], dy = waypoint[1] - xy[1];
+    const double norm = std::max(std::hypot(dx, dy), 1e-6);
+    std::copy(obs + 2, obs + kObs, input);
+    input[kObs - 2] = static_cast<float>(dx / norm);
+    input[kObs - 1] = static_cast<float>(dy / norm);
+    walker.Act(input, action, rng);
+    for (float& a : action) {
+      a = static_cast<float>(std::clamp(a + o.noise * rng.Normal(), -1.0, 1.0));
+    }
+    env.GetQpos(qpos);
+    env.GetQvel(qvel);
+    out.obs.insert(out.obs.end(), obs, obs + kObs);
+    out.actions.insert(out.actions.end(), action, action + kAntActions);
+    out.qpos.insert(out.qpos.end(), qpos, qpos + kAntQpos);
+    out.qvel.insert(out.qvel.end(), qvel, qvel + kAntQvel);
+    out.goals.insert(out.goals.end(), {static_cast<float>(goal[0]), static_cast<float>(goal[1])});
+    out.timeouts.push_back(t + 1 == o.episode_steps ? 1.0f : 0.0f);
+    const StepResult r = env.Step(action, obs);
+    if (r.truncated && t + 1 < o.episode_steps) {  // MuJoCo refused the state: end here, marked
+      out.timeouts.back() = 1.0f;
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+D4rlAntCollectOptions DefaultD4rlAntCollectOptions(const AntMazeSpec& maze) {
+  D4rlAntCollectOptions o;
+  o.diverse = maze.env_name.find("-diverse") != std::string::npos;
+  return o;
+}
+
+StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
+                                                    const PolicyFile& walker,
+                                                    D4rlAntCollectOptions o,
+                                                    std::vector<float>* goals_out) {
+  if (maze.family != AntFamily::kD4rl) {
+    return Status::Error(maze.env_name + " is an OGBench task; its data is navigate / stitch");
+  }
+  if (walker.kind != PolicyKind::kGaussian || walker.obs_dim != kObs ||
+      walker.action_dim != kAntActions) {
+    return Status::Error("the walker must be a gaussian policy of 29 inputs and 8 actions");
+  }
+  if (o.episodes <= 0 || o.episode_steps < 2) {
+    return Status::Error("need at least 1 episode of at least 2 steps");
+  }
+  DFC_ASSIGN_OR_RETURN(SharedModel model, AntMazeModel(*maze.map));
+  const std::vector<Cell> goals = DataGoals(maze.map->name);
+  const AntEnvOptions env_options{.terminate_at_goal = false,
+                                  .max_episode_steps = o.episode_steps};
+  std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
+  std::atomic<int> done{0};
+  Status error = Status::Ok();
+  const int threads = std::max(1, std::min(o.threads, o.episodes));
+#pragma omp parallel num_threads(threads)
+  {
+    AntMazeEnv env(maze, model, env_options);
+    std::unique_ptr<LearnedPolicy> policy;
+    if (auto p = MakePolicy(walker); p.ok()) {
+      policy = std::move(p).value();
+      policy->set_deterministic(true);
+    } else {
+#pragma omp critical(dfc_d4rl_collect_error)
+      error = p.status();
+    }
+#pragma omp for schedule(dynamic, 1)
+    for (int e = 0; e < o.episodes; ++e) {
+      if (!policy) continue;
+      CollectEpisode(env, *policy, o, goals, e, episodes[e]);
+      const int finished = done.fetch_add(1) + 1;
+      if (o.progress) {
+#pragma omp critical(dfc_d4rl_collect_progress)
+        o.progress(finished, o.episodes);
+      }
+    }
+  }
+  DFC_RETURN_IF_ERROR(error);
+
+  replay::D4rlArrays a;
+  a.obs_dim = kObs;
+  a.action_dim = kAntActions;
+  a.qpos_dim = kAntQpos;
+  a.qvel_dim = kAntQvel;
+  std::vector<float> goal_column;
+  for (EpisodeBuffer& e : episodes) {
+    a.observations.insert(a.observations.end(), e.obs.begin(), e.obs.end());
+    a.actions.insert(a.actions.end(), e.actions.begin(), e.actions.end());
+    a.qpos.insert(a.qpos.end(), e.qpos.begin(), e.qpos.end());
+    a.qvel.insert(a.qvel.end(), e.qvel.begin(), e.qvel.end());
+    a.timeouts.insert(a.timeouts.end(), e.timeouts.begin(), e.timeouts.end());
+    goal_column.insert(goal_column.end(), e.goals.begin(), e.goals.end());
+    e = EpisodeBuffer{};
+  }
+  // D4RL's relabelling against the evaluation task's goal, jittered once for the dataset.
+  Rng label_rng(o.seed ^ 0x5EEDC0DEull);
+  const auto target = Jittered(maze.goal, label_rng);
+  const std::size_t n = a.timeouts.size();
+  a.rewards.assign(n, 0.0f);
+  for (std::size_t t = 0; t + 1 < n; ++t) {
+    const float* next = &a.observations[(t + 1) * kObs];
+    a.rewards[t] = std::hypot(next[0] - target[0], next[1] - target[1]) <= maze.success_threshold
+                       ? 1.0f
+                       : 0.0f;
+  }
+  a.terminals = a.rewards;
+  if (goals_out != nullptr) *goals_out = std::move(goal_column);
+  return a;
+}
+
+Status SaveD4rlAntMaze(const std::string& path, const replay::D4rlArrays& arrays,
+                       const std::vector<float>& goals) {
+  replay::D4rlWriteOptions w;
+  w.extra_infos["goal"] = goals;
+  w.metadata_strings["algorithm"] = "dfc walker + BFS waypoints (D4RL antmaze procedure)";
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  if (Status s = replay::SaveD4rlHdf5(arrays, tmp, w); !s.ok()) {
+    std::remove(tmp.c_str());
+    return s;
+  }
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool synced = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!synced || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    return Status::Error("cannot write " + path + ": " + why);
+  }
+  return Status::Ok();
+}
+
+}  // namespace dfc::actor

@@ -84,19 +84,25 @@ TEST(AntMazeCollectorTest, RoundTripsThroughTheLoaderAndStaysInFreeCells) {
 TEST(AntMazeCollectorTest, TheWalkerReachesItsGoalsAndStitchStaysLocal) {
   const AntMazeSpec spec = *FindAntMazeSpec(kEnv);
   const MazeGrid grid(*spec.map);
-  // Navigate: over 4 episodes of 1001 steps the ant crosses many cells (it reaches goals and
-  // heads for new ones), where a policy that does not walk stays in its start cell.
-  auto nav = CollectAntMazeData(spec, Walker(), Small(4, 1001, 2));
+  // Navigate: in an episode of 1001 steps the ant crosses many cells (it reaches goals and heads
+  // for new ones), where a policy that does not walk stays in its start cell, and one that
+  // ignores the oracle runs into a wall. Some episodes end early in effect: the ant flips against
+  // a wall and, as in OGBench, nothing resets it (docs/results.md, "The ant's walker"). So: most
+  // episodes, not all.
+  constexpr int kEpisodes = 8;
+  auto nav = CollectAntMazeData(spec, Walker(), Small(kEpisodes, 1001, 2));
   ASSERT_TRUE(nav.ok());
-  for (int e = 0; e < 4; ++e) {
+  int crossing = 0;
+  for (int e = 0; e < kEpisodes; ++e) {
     std::set<std::pair<int, int>> cells;
     for (int t = 0; t < 1001; ++t) {
       const float* q = &nav->qpos[(e * 1001 + t) * 15];
       const Cell c = grid.CellAt(q[0], q[1]);
       cells.insert({c.i, c.j});
     }
-    EXPECT_GE(cells.size(), 6u) << "episode " << e;
+    crossing += cells.size() >= 8;
   }
+  EXPECT_GE(crossing, 6) << "of " << kEpisodes << " episodes";
   // Stitch: one goal 4 BFS cells away, kept: every episode ends 3 to 5 cells from its start.
   const AntMazeSpec stitch = *FindAntMazeSpec("antmaze-medium-stitch-v0");
   AntCollectOptions o = DefaultAntCollectOptions(stitch);

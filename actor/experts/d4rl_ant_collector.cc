@@ -138,8 +138,7 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
   }
   DFC_ASSIGN_OR_RETURN(SharedModel model, AntMazeModel(*maze.map));
   const std::vector<Cell> goals = DataGoals(maze.map->name);
-  const AntEnvOptions env_options{.terminate_at_goal = false,
-                                  .max_episode_steps = o.episode_steps};
+  const AntEnvOptions env_options{.terminate_at_goal = false, .max_episode_steps = o.episode_steps};
   std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
   std::atomic<int> done{0};
   Status error = Status::Ok();

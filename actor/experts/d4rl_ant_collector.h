@@ -33,8 +33,8 @@
 namespace dfc::actor {
 
 struct D4rlAntCollectOptions {
-  bool diverse = false;    // multistart (umaze-diverse, medium-diverse, large-diverse)
-  int episodes = 1000;     // x 1000 steps: D4RL's 1M samples
+  bool diverse = false;  // multistart (umaze-diverse, medium-diverse, large-diverse)
+  int episodes = 1000;   // x 1000 steps: D4RL's 1M samples
   int episode_steps = 1000;
   double noise = 0.2;
   std::uint64_t seed = 0;

@@ -90,6 +90,7 @@ int Run(const Options& o) {
   }
   replay::OgbenchEpisodes trajectories;
   logging::Progress progress("episodes", o.episodes);
+  progress.set_unit("episodes");
   perf::Stopwatch sw;
   const actor::EvalSummary s = actor::Evaluate(**env, policy, o.episodes, o.seed,
                                                o.trajectories.empty() ? nullptr : &trajectories,

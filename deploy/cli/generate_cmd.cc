@@ -73,6 +73,7 @@ int RunAnt(const Options& o, const actor::AntMazeSpec& spec) {
                o.walker.empty() ? actor::DefaultWalkerPath().c_str() : o.walker.c_str(), c.episodes,
                c.episode_steps, c.noise, static_cast<unsigned long long>(c.seed), c.threads);
   logging::Progress progress("episodes", c.episodes);
+  progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   perf::Stopwatch sw;
   auto raw = actor::CollectAntMazeData(spec, *walker, c);
@@ -97,6 +98,7 @@ int RunD4rlAnt(const Options& o, const actor::AntMazeSpec& spec) {
                o.env.c_str(), c.diverse ? "diverse" : "play", c.episodes, c.episode_steps, c.noise,
                static_cast<unsigned long long>(c.seed), c.threads);
   logging::Progress progress("episodes", c.episodes);
+  progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   perf::Stopwatch sw;
   std::vector<float> goals;
@@ -137,6 +139,7 @@ int Run(const Options& o) {
                o.env.c_str(), kind_name, c.episodes, c.episode_steps, c.noise,
                static_cast<unsigned long long>(c.seed));
   logging::Progress progress("episodes", c.episodes);
+  progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   perf::Stopwatch sw;
   auto raw = actor::CollectMazeData(*spec, c);

@@ -57,6 +57,7 @@ StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std:
     std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
                  path.c_str(), c.episodes, c.episode_steps);
     logging::Progress progress("episodes", c.episodes);
+    progress.set_unit("episodes");
     c.progress = [&](int done, int) { progress.Update(done); };
     std::vector<float> goals;
     DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(ant, walker, c, &goals));
@@ -76,6 +77,7 @@ StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std:
   std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
                path.c_str(), c.episodes, c.episode_steps);
   logging::Progress progress("episodes", c.episodes);
+  progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectAntMazeData(base, walker, c));
   progress.Finish();
@@ -104,6 +106,7 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
   std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
                path.c_str(), c.episodes, c.episode_steps);
   logging::Progress progress("episodes", c.episodes);
+  progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectMazeData(*spec, c));
   progress.Finish();

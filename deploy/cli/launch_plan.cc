@@ -28,7 +28,9 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     if (!in.dataset.empty()) args.insert(args.end(), {"--dataset", in.dataset});
     args.insert(args.end(),
                 {"--env", env, "--batch-size", std::to_string(cfg.agent().batch_size()),
-                 "--min-size", std::to_string(in.online_warmup), "--snapshot",
+                 "--min-size", std::to_string(in.online_warmup), "--online-rows",
+                 // The limiter lets the actors run ahead of the learner by a little.
+                 std::to_string(plan.online_steps + in.online_warmup + 16 * 1024), "--snapshot",
                  in.out + "/replay.dfcsnap", "--snapshot-every", std::to_string(f.snapshot_every_s),
                  "--seed", std::to_string(cfg.seed())});
     specs.push_back({.name = "replay", .args = with_dds(args), .max_restarts = 10});

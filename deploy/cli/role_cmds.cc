@@ -22,6 +22,7 @@
 #include "learner/o2o.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
+#include "replay/snapshot.h"
 
 namespace dfc::deploy {
 namespace {
@@ -39,6 +40,7 @@ struct ReplayFlags {
   std::string dataset;
   std::string env;
   std::int64_t capacity = 1'000'000;
+  std::int64_t online_rows = 0;
   int batch_size = 256;
   double error_steps = 16;
   std::int64_t min_size = 1;
@@ -74,7 +76,17 @@ int RunReplay(const ReplayFlags& f) {
   o.id = f.id;
   o.obs_dim = obs_dim;
   o.action_dim = action_dim;
-  o.capacity = std::max<std::int64_t>(f.capacity, data ? data->size() : 0);
+  // Room for the offline data and every online transition the run will collect, so that online
+  // rows never evict offline ones (FQL's buffer: max(2M, N + 1) rows for N + 1M online); a
+  // restarted replay keeps the capacity its snapshot was written with.
+  std::int64_t needed = (data ? data->size() : 0) + f.online_rows;
+  if (restore) {
+    auto header = replay::ReadSnapshotHeader(f.snapshot);
+    if (!header.ok()) return Fail("replay", header.status().message());
+    needed =
+        std::max<std::int64_t>(needed, std::max<std::int64_t>(header->capacity(), header->rows()));
+  }
+  o.capacity = std::max<std::int64_t>(f.capacity, needed);
   o.samples_per_insert = f.batch_size;
   o.error_buffer = f.batch_size * f.error_steps;
   o.min_size = f.min_size;
@@ -96,6 +108,8 @@ int RunReplay(const ReplayFlags& f) {
                  static_cast<long long>(data->size()), f.dataset.c_str());
   }
   data.reset();
+  std::fprintf(stderr, "replay: capacity %lld rows (offline + online)\n",
+               static_cast<long long>(o.capacity));
   if (Status s = (*server)->Run(stop); !s.ok()) return Fail("replay", s.message());
   return 0;
 }
@@ -186,8 +200,14 @@ void AddRoleCommands(CLI::App& app) {
   AddDdsFlags(*replay_cmd, r->dds);
   replay_cmd->add_option("--dataset", r->dataset, "Offline dataset (any format dfc reads)");
   replay_cmd->add_option("--env", r->env, "Env: checks / relabels the dataset, gives the dims");
-  replay_cmd->add_option("--capacity", r->capacity, "Rows, offline + online")
+  replay_cmd->add_option("--capacity", r->capacity, "Rows, offline + online (at least)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd
+      ->add_option("--online-rows", r->online_rows,
+                   "Online transitions to make room for beside the offline data (dfc launch: the "
+                   "run's online steps)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   replay_cmd
       ->add_option("--batch-size", r->batch_size,

@@ -146,6 +146,16 @@ TEST(AntCliTest, FqlFineTunesOnGeneratedAntmazeMediumDataWithTwoActors) {
   ASSERT_FALSE(c.empty()) << testing::Slurp(run + "/logs/replay.log");
   EXPECT_EQ(c.at("rejected"), 0);
   EXPECT_GE(c.at("limiter_inserts"), 100 - 16 - 64);
+  // The replay makes room for every online transition beside the offline rows (launch passes
+  // the run's online steps), so none of the dataset is overwritten within a run (FQL's buffer:
+  // max(2M, N + 1) rows for N + 1M online). The rule, on a capacity below the data's 1200 rows:
+  const auto replay =
+      RunCommand(DFC_BINARY,
+                 "replay --dataset " + data + " --env antmaze-medium-navigate-singletask-task1-v0" +
+                     " --capacity 10 --online-rows 500 --tag ant-cap-" + std::to_string(getpid()) +
+                     " --domain " + std::to_string(20 + (getpid() + 11) % 200),
+                 "timeout -s INT 3");
+  EXPECT_NE(replay.output.find("replay: capacity 1700 rows"), std::string::npos) << replay.output;
 }
 
 }  // namespace

@@ -55,6 +55,8 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   EXPECT_EQ(After(replay.args, "--batch-size"), "64");
   EXPECT_EQ(After(replay.args, "--snapshot"), "/r/replay.dfcsnap");
   EXPECT_EQ(After(replay.args, "--min-size"), "1");
+  // Room for every online transition beside the data (with the limiter's slack).
+  EXPECT_GE(std::stoll(After(replay.args, "--online-rows")), 600);
   EXPECT_EQ(replay.max_restarts, 10);
   EXPECT_FALSE(replay.essential);
   EXPECT_TRUE(replay.restart_args.empty());

@@ -39,7 +39,8 @@ TEST(D4rlAntCollectorTest, PlayStartsAtSDiverseAnywhereAndGoalsAreJitteredDataGo
   const AntMazeSpec diverse = *FindAntMazeSpec("antmaze-medium-diverse-v2");
   EXPECT_FALSE(DefaultD4rlAntCollectOptions(play).diverse);
   EXPECT_TRUE(DefaultD4rlAntCollectOptions(diverse).diverse);
-  EXPECT_EQ(DefaultD4rlAntCollectOptions(play).episodes * DefaultD4rlAntCollectOptions(play).episode_steps,
+  EXPECT_EQ(DefaultD4rlAntCollectOptions(play).episodes *
+                DefaultD4rlAntCollectOptions(play).episode_steps,
             1000000);
   const MazeGrid grid(*play.map);
   const std::set<std::pair<int, int>> data_goals = {{2, 6}, {5, 1}, {6, 5}};
@@ -93,7 +94,7 @@ TEST(D4rlAntCollectorTest, TheWalkerReachesItsGoalsAndTheFileLoadsAsD4rls) {
     for (int t = 0; t < 400; ++t) {
       const float* obs = &raw->observations[(e * 400 + t) * 29];
       closest = std::min<double>(closest, std::hypot(obs[0] - goals[2 * (e * 400 + t)],
-                                             obs[1] - goals[2 * (e * 400 + t) + 1]));
+                                                     obs[1] - goals[2 * (e * 400 + t) + 1]));
     }
     reached += closest <= 0.5;
   }

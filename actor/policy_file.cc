@@ -95,7 +95,7 @@ StatusOr<PolicyFile> ReadPolicyFile(const std::string& path) {
   for (std::string line; std::getline(lines, line);) {
     const std::size_t colon = line.find(": ");
     if (colon == std::string::npos) {
-      if (line.back() == ':') h[line.substr(0, line.size() - 1)] = "";
+      if (!line.empty() && line.back() == ':') h[line.substr(0, line.size() - 1)] = "";
       continue;
     }
     h[line.substr(0, colon)] = line.substr(colon + 2);

@@ -12,6 +12,7 @@
 
 #include "actor/gaussian_policy.h"
 #include "actor/one_step_policy.h"
+#include "common/crc32.h"
 #include "common/rng.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
@@ -87,6 +88,14 @@ TEST(PolicyFileTest, DamagedTruncatedOrForeignFilesAreErrorsThatNameTheFile) {
   EXPECT_NE(error(good.substr(0, good.size() - 4)).find("truncated"), std::string::npos);
   EXPECT_NE(error("DFCCKPT1 a checkpoint, not a policy").find("not a dfc policy file"),
             std::string::npos);
+  // A well-formed frame around a header that is not one (an empty first line, no fields).
+  const std::string payload = "\nkind\n\n";
+  std::string crafted(kPolicyFileMagic, 8);
+  const std::uint64_t length = payload.size();
+  const std::uint32_t crc = Crc32(payload.data(), payload.size());
+  crafted.append(reinterpret_cast<const char*>(&length), 8);
+  crafted.append(reinterpret_cast<const char*>(&crc), 4);
+  EXPECT_NE(error(crafted + payload).find("unknown kind"), std::string::npos);
   const std::string missing = ReadPolicyFile(dir.File("none.dfcpol")).status().message();
   EXPECT_NE(missing.find("none.dfcpol"), std::string::npos) << missing;
   EXPECT_NE(error(flipped).find(path), std::string::npos);

@@ -1,16 +1,15 @@
 #include "actor/experts/ant_maze_collector.h"
 
-#include <omp.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <memory>
 #include <vector>
 
 #include "actor/envs/ant_mjcf.h"
 #include "actor/envs/registry.h"
+#include "actor/experts/episode_collection.h"
 #include "actor/experts/maze_oracle.h"
+#include "actor/experts/walker.h"
 #include "common/rng.h"
 
 namespace dfc::actor {
@@ -19,38 +18,18 @@ namespace {
 constexpr int kObs = kAntQpos + kAntQvel;  // 29
 constexpr double kGoalNoise = 1.0;         // OGBench's add_noise: U(-1, 1) x maze_unit / 4
 
-std::uint64_t EpisodeSeed(std::uint64_t seed, int episode) {
-  Rng mixer(seed ^ (0xA24BAED4963EE407ull * static_cast<std::uint64_t>(episode + 1)));
-  return mixer.Next();
-}
+constexpr std::uint64_t kSeedSalt = 0xA24BAED4963EE407ull;
 
-Cell Pick(const std::vector<Cell>& v, Rng& rng) { return v[rng.Next() % v.size()]; }
-
-// A cell exactly `hops` BFS steps from `from`; `from` itself when there is none (OGBench).
-Cell CellAtHops(const MazeGrid& grid, Cell from, int hops, Rng& rng) {
-  const std::vector<int> dist = grid.Distances(from);
-  std::vector<Cell> exact;
-  for (const Cell c : grid.FreeCells()) {
-    if (dist[grid.Index(c)] == hops) exact.push_back(c);
-  }
-  return exact.empty() ? from : Pick(exact, rng);
-}
-
-struct EpisodeBuffer {
-  std::vector<float> obs, actions, qpos, qvel;
-  std::vector<std::uint8_t> terminals;
-};
-
-// One thread's env, oracle and walker.
+// One thread's env and walker.
 struct Worker {
   std::unique_ptr<AntMazeEnv> env;
   std::unique_ptr<LearnedPolicy> walker;
 };
 
-void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeBuffer& out) {
+void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeRows& out) {
   AntMazeEnv& env = *w.env;
   const MazeGrid& grid = env.grid();
-  Rng rng(EpisodeSeed(o.seed, episode));
+  Rng rng(EpisodeSeed(o.seed, episode, kSeedSalt));
   const std::uint64_t env_seed = rng.Next();
   const std::vector<Cell> free_cells = grid.FreeCells();
   const std::vector<Cell> vertices = grid.VertexCells();
@@ -62,8 +41,12 @@ void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeB
     oracle.SetGoal(goal);
   };
   const Cell start = Pick(free_cells, rng);
-  const Cell goal =
-      o.kind == DataKind::kStitch ? CellAtHops(grid, start, 4, rng) : Pick(vertices, rng);
+  // Stitch: a cell 4 BFS steps away, or the start itself when there is none (OGBench).
+  const std::vector<Cell> ring =
+      o.kind == DataKind::kStitch ? CellsAtHops(grid, start, 4) : std::vector<Cell>{};
+  const Cell goal = o.kind != DataKind::kStitch ? Pick(vertices, rng)
+                    : ring.empty()              ? start
+                                                : Pick(ring, rng);
   float obs[kObs], input[kObs], action[kAntActions], qpos[kAntQpos], qvel[kAntQvel];
   const std::size_t steps = static_cast<std::size_t>(o.episode_steps);
   out.obs.reserve(steps * kObs);
@@ -75,10 +58,8 @@ void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeB
   set_goal(goal);
   for (int t = 0; t < o.episode_steps; ++t) {
     const auto dir = oracle.Direction(env.xy());
-    std::copy(obs + 2, obs + kObs, input);
-    input[kObs - 2] = static_cast<float>(dir[0]);
-    input[kObs - 1] = static_cast<float>(dir[1]);
-    w.walker->Act(input, action, rng);  // deterministic: the mode, as OGBench's temperature 0
+    WalkerInput(obs, dir[0], dir[1], input);
+    w.walker->Act(input, action, rng);  // at its mode (MakeWalker)
     for (float& a : action) {
       a = static_cast<float>(std::clamp(a + o.noise * rng.Normal(), -1.0, 1.0));
     }
@@ -118,18 +99,10 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
                                                      AntCollectOptions o) {
   if (maze.family != AntFamily::kOgbench) {
     return Status::Error(maze.env_name +
-                         ": D4RL's play / diverse collection is not built yet; generate an "
-                         "OGBench ant maze (antmaze-medium-navigate-v0, ...) or bring the D4RL "
-                         "file");
+                         " is a D4RL task: its play / diverse data comes from "
+                         "CollectD4rlAntMazeData (d4rl_ant_collector.h)");
   }
-  if (walker.kind != PolicyKind::kGaussian || walker.obs_dim != kObs ||
-      walker.action_dim != kAntActions) {
-    return Status::Error(std::string("the walker must be a gaussian policy of 29 inputs and 8 "
-                                     "actions (SAC on ant-xy-v0); this one is ") +
-                         PolicyKindName(walker.kind) + " " + std::to_string(walker.obs_dim) +
-                         " -> " + std::to_string(walker.action_dim) + " (trained on " +
-                         (walker.env.empty() ? "?" : walker.env) + ")");
-  }
+  DFC_RETURN_IF_ERROR(CheckWalker(walker));
   if (o.kind == DataKind::kTask) {
     return Status::Error("ant mazes collect navigate or stitch data, not task data");
   }
@@ -144,34 +117,14 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
   }
   DFC_ASSIGN_OR_RETURN(SharedModel model, AntMazeModel(*maze.map));
   const AntEnvOptions env_options{.terminate_at_goal = false, .max_episode_steps = o.episode_steps};
-  std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
-  std::atomic<int> done{0};
-  const int threads = std::max(1, std::min(o.threads, o.episodes));
-  Status error = Status::Ok();
-#pragma omp parallel num_threads(threads)
-  {
-    Worker w;
-    w.env = std::make_unique<AntMazeEnv>(maze, model, env_options);
-    auto policy = MakePolicy(walker);
-    if (policy.ok()) {
-      w.walker = std::move(policy).value();
-      w.walker->set_deterministic(true);
-    } else {
-#pragma omp critical(dfc_ant_collect_error)
-      error = policy.status();
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (int e = 0; e < o.episodes; ++e) {
-      if (!w.walker) continue;
-      CollectEpisode(w, o, e, episodes[e]);
-      const int finished = done.fetch_add(1) + 1;
-      if (o.progress) {
-#pragma omp critical(dfc_ant_collect_progress)
-        o.progress(finished, o.episodes);
-      }
-    }
-  }
-  DFC_RETURN_IF_ERROR(error);
+  std::vector<EpisodeRows> episodes(static_cast<std::size_t>(o.episodes));
+  DFC_RETURN_IF_ERROR(ParallelEpisodes(
+      o.episodes, o.threads, o.progress,
+      [&]() -> StatusOr<Worker> {
+        DFC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedPolicy> policy, MakeWalker(walker));
+        return Worker{std::make_unique<AntMazeEnv>(maze, model, env_options), std::move(policy)};
+      },
+      [&](Worker& w, int e) { CollectEpisode(w, o, e, episodes[e]); }));
 
   replay::OgbenchEpisodes raw;
   raw.obs_dim = kObs;
@@ -179,17 +132,7 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
   raw.qpos_dim = kAntQpos;
   raw.qvel_dim = kAntQvel;
   raw.env = maze.env_name;
-  for (EpisodeBuffer& e : episodes) {
-    auto append = [](std::vector<float>& to, const std::vector<float>& from) {
-      to.insert(to.end(), from.begin(), from.end());
-    };
-    append(raw.observations, e.obs);
-    append(raw.actions, e.actions);
-    append(raw.qpos, e.qpos);
-    append(raw.qvel, e.qvel);
-    raw.terminals.insert(raw.terminals.end(), e.terminals.begin(), e.terminals.end());
-    e = EpisodeBuffer{};
-  }
+  AppendEpisodes(episodes, raw);
   return raw;
 }
 

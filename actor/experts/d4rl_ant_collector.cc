@@ -1,11 +1,9 @@
 #include "actor/experts/d4rl_ant_collector.h"
 
 #include <fcntl.h>
-#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,7 +14,9 @@
 
 #include "actor/envs/ant_mjcf.h"
 #include "actor/envs/registry.h"
+#include "actor/experts/episode_collection.h"
 #include "actor/experts/maze_oracle.h"
+#include "actor/experts/walker.h"
 #include "common/rng.h"
 
 namespace dfc::actor {
@@ -38,11 +38,9 @@ std::array<double, 2> Jittered(Cell c, Rng& rng) {
           xy[1] + rng.Uniform(0, 1) + rng.Uniform(0, 0.5)};
 }
 
-std::uint64_t EpisodeSeed(std::uint64_t seed, int episode) {
-  Rng mixer(seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(episode + 1)));
-  return mixer.Next();
-}
+constexpr std::uint64_t kSeedSalt = 0xD1B54A32D192ED03ull;
 
+// D4RL's columns beside OGBench's: the goal of each row and the time-limit flag.
 struct EpisodeBuffer {
   std::vector<float> obs, actions, qpos, qvel, goals, timeouts;
 };
@@ -50,7 +48,7 @@ struct EpisodeBuffer {
 void CollectEpisode(AntMazeEnv& env, LearnedPolicy& walker, const D4rlAntCollectOptions& o,
                     const std::vector<Cell>& goals, int episode, EpisodeBuffer& out) {
   const MazeGrid& grid = env.grid();
-  Rng rng(EpisodeSeed(o.seed, episode));
+  Rng rng(EpisodeSeed(o.seed, episode, kSeedSalt));
   const std::uint64_t env_seed = rng.Next();
   const Cell goal_cell = goals[rng.Next() % goals.size()];
   float obs[kObs], input[kObs], action[kAntActions], qpos[kAntQpos], qvel[kAntQvel];
@@ -91,9 +89,7 @@ void CollectEpisode(AntMazeEnv& env, LearnedPolicy& walker, const D4rlAntCollect
     }
     const double dx = waypoint[0] - xy[0], dy = waypoint[1] - xy[1];
     const double norm = std::max(std::hypot(dx, dy), 1e-6);
-    std::copy(obs + 2, obs + kObs, input);
-    input[kObs - 2] = static_cast<float>(dx / norm);
-    input[kObs - 1] = static_cast<float>(dy / norm);
+    WalkerInput(obs, dx / norm, dy / norm, input);
     walker.Act(input, action, rng);
     for (float& a : action) {
       a = static_cast<float>(std::clamp(a + o.noise * rng.Normal(), -1.0, 1.0));
@@ -129,10 +125,7 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
   if (maze.family != AntFamily::kD4rl) {
     return Status::Error(maze.env_name + " is an OGBench task; its data is navigate / stitch");
   }
-  if (walker.kind != PolicyKind::kGaussian || walker.obs_dim != kObs ||
-      walker.action_dim != kAntActions) {
-    return Status::Error("the walker must be a gaussian policy of 29 inputs and 8 actions");
-  }
+  DFC_RETURN_IF_ERROR(CheckWalker(walker));
   if (o.episodes <= 0 || o.episode_steps < 2) {
     return Status::Error("need at least 1 episode of at least 2 steps");
   }
@@ -140,32 +133,17 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
   const std::vector<Cell> goals = DataGoals(maze.map->name);
   const AntEnvOptions env_options{.terminate_at_goal = false, .max_episode_steps = o.episode_steps};
   std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
-  std::atomic<int> done{0};
-  Status error = Status::Ok();
-  const int threads = std::max(1, std::min(o.threads, o.episodes));
-#pragma omp parallel num_threads(threads)
-  {
-    AntMazeEnv env(maze, model, env_options);
-    std::unique_ptr<LearnedPolicy> policy;
-    if (auto p = MakePolicy(walker); p.ok()) {
-      policy = std::move(p).value();
-      policy->set_deterministic(true);
-    } else {
-#pragma omp critical(dfc_d4rl_collect_error)
-      error = p.status();
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (int e = 0; e < o.episodes; ++e) {
-      if (!policy) continue;
-      CollectEpisode(env, *policy, o, goals, e, episodes[e]);
-      const int finished = done.fetch_add(1) + 1;
-      if (o.progress) {
-#pragma omp critical(dfc_d4rl_collect_progress)
-        o.progress(finished, o.episodes);
-      }
-    }
-  }
-  DFC_RETURN_IF_ERROR(error);
+  struct Worker {
+    std::unique_ptr<AntMazeEnv> env;
+    std::unique_ptr<LearnedPolicy> walker;
+  };
+  DFC_RETURN_IF_ERROR(ParallelEpisodes(
+      o.episodes, o.threads, o.progress,
+      [&]() -> StatusOr<Worker> {
+        DFC_ASSIGN_OR_RETURN(std::unique_ptr<LearnedPolicy> policy, MakeWalker(walker));
+        return Worker{std::make_unique<AntMazeEnv>(maze, model, env_options), std::move(policy)};
+      },
+      [&](Worker& w, int e) { CollectEpisode(*w.env, *w.walker, o, goals, e, episodes[e]); }));
 
   replay::D4rlArrays a;
   a.obs_dim = kObs;

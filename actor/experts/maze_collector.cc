@@ -1,13 +1,11 @@
 #include "actor/experts/maze_collector.h"
 
-#include <omp.h>
-
 #include <algorithm>
-#include <atomic>
 #include <memory>
 #include <vector>
 
 #include "actor/envs/registry.h"
+#include "actor/experts/episode_collection.h"
 #include "actor/experts/maze_oracle.h"
 #include "common/rng.h"
 #include "common/tasks/task_registry.h"
@@ -15,44 +13,30 @@
 namespace dfc::actor {
 namespace {
 
-std::uint64_t EpisodeSeed(std::uint64_t seed, int episode) {
-  Rng mixer(seed ^ (0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(episode + 1)));
-  return mixer.Next();
-}
-
-template <typename T>
-const T& Pick(const std::vector<T>& v, Rng& rng) {
-  return v[rng.Next() % v.size()];
-}
+constexpr std::uint64_t kSeedSalt = 0x9E3779B97F4A7C15ull;
 
 // A cell exactly `hops` BFS steps from `from` (stitch goals); the farthest reachable if none.
 Cell CellAtHops(const MazeGrid& grid, Cell from, int hops, Rng& rng) {
+  const std::vector<Cell> exact = CellsAtHops(grid, from, hops);
+  if (!exact.empty()) return Pick(exact, rng);
   const std::vector<int> dist = grid.Distances(from);
-  std::vector<Cell> exact, all;
   int farthest = 0;
   for (const Cell c : grid.FreeCells()) {
     const int d = dist[grid.Index(c)];
-    if (d == MazeGrid::kUnreachable || d == 0) continue;
-    if (d == hops) exact.push_back(c);
-    farthest = std::max(farthest, std::min(d, hops));
+    if (d != MazeGrid::kUnreachable && d != 0) farthest = std::max(farthest, std::min(d, hops));
   }
-  if (!exact.empty()) return Pick(exact, rng);
+  std::vector<Cell> all;
   for (const Cell c : grid.FreeCells()) {
     if (dist[grid.Index(c)] == farthest) all.push_back(c);
   }
   return all.empty() ? from : Pick(all, rng);
 }
 
-struct EpisodeBuffer {
-  std::vector<float> obs, actions, qpos, qvel, rewards, masks;
-  std::vector<std::uint8_t> terminals;
-};
-
 void CollectEpisode(PointMazeEnv& env, const CollectOptions& o, bool labelled, int episode,
-                    EpisodeBuffer& out) {
+                    EpisodeRows& out) {
   const MazeSpec& spec = env.maze();
   const MazeGrid& grid = env.grid();
-  Rng rng(EpisodeSeed(o.seed, episode));
+  Rng rng(EpisodeSeed(o.seed, episode, kSeedSalt));
   const std::uint64_t env_seed = rng.Next();
   const int route = spec.routes.empty() ? -1 : static_cast<int>(rng.Next() % spec.routes.size());
   MazeOracle oracle(grid);
@@ -125,7 +109,7 @@ CollectOptions DefaultCollectOptions(const MazeSpec& spec) { return KindDefaults
 
 int TaskEpisodeRoute(const MazeSpec& spec, std::uint64_t seed, int episode) {
   if (spec.routes.empty()) return -1;
-  Rng rng(EpisodeSeed(seed, episode));
+  Rng rng(EpisodeSeed(seed, episode, kSeedSalt));
   rng.Next();
   return static_cast<int>(rng.Next() % spec.routes.size());
 }
@@ -144,30 +128,16 @@ StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectO
   MazeEnvOptions env_options;
   env_options.terminate_at_goal = false;
   env_options.max_episode_steps = o.episode_steps;
-  std::vector<EpisodeBuffer> episodes(static_cast<std::size_t>(o.episodes));
-  std::atomic<int> done{0};
-  std::atomic<bool> failed{false};
-  Status error = Status::Ok();
-  const int threads = std::max(1, std::min(o.threads, o.episodes));
-#pragma omp parallel num_threads(threads)
-  {
-    StatusOr<SharedModel> model = MazeModel(*spec.map);
-    std::unique_ptr<PointMazeEnv> env;
-    if (model.ok()) env = std::make_unique<PointMazeEnv>(spec, *model, env_options);
-#pragma omp critical(dfc_collect_error)
-    if (!model.ok() && !failed.exchange(true)) error = model.status();
-#pragma omp for schedule(dynamic, 1)
-    for (int e = 0; e < o.episodes; ++e) {
-      if (!env) continue;
-      CollectEpisode(*env, o, labelled, e, episodes[e]);
-      const int finished = done.fetch_add(1) + 1;
-      if (o.progress) {
-#pragma omp critical(dfc_collect_progress)
-        o.progress(finished, o.episodes);
-      }
-    }
-  }
-  if (failed) return error;
+  std::vector<EpisodeRows> episodes(static_cast<std::size_t>(o.episodes));
+  DFC_RETURN_IF_ERROR(ParallelEpisodes(
+      o.episodes, o.threads, o.progress,
+      [&]() -> StatusOr<std::unique_ptr<PointMazeEnv>> {
+        DFC_ASSIGN_OR_RETURN(SharedModel model, MazeModel(*spec.map));
+        return std::make_unique<PointMazeEnv>(spec, model, env_options);
+      },
+      [&](std::unique_ptr<PointMazeEnv>& env, int e) {
+        CollectEpisode(*env, o, labelled, e, episodes[e]);
+      }));
 
   replay::OgbenchEpisodes raw;
   raw.obs_dim = raw.action_dim = raw.qpos_dim = raw.qvel_dim = 2;
@@ -178,19 +148,7 @@ StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectO
   raw.qpos.reserve(rows * 2);
   raw.qvel.reserve(rows * 2);
   raw.terminals.reserve(rows);
-  for (EpisodeBuffer& e : episodes) {
-    auto append = [](std::vector<float>& to, const std::vector<float>& from) {
-      to.insert(to.end(), from.begin(), from.end());
-    };
-    append(raw.observations, e.obs);
-    append(raw.actions, e.actions);
-    append(raw.qpos, e.qpos);
-    append(raw.qvel, e.qvel);
-    append(raw.rewards, e.rewards);
-    append(raw.masks, e.masks);
-    raw.terminals.insert(raw.terminals.end(), e.terminals.begin(), e.terminals.end());
-    e = EpisodeBuffer{};
-  }
+  AppendEpisodes(episodes, raw);
   return raw;
 }
 

@@ -134,7 +134,7 @@ TEST(AntMazeCollectorTest, RefusesWhatItCannotCollect) {
   auto d4rl =
       CollectAntMazeData(*FindAntMazeSpec("antmaze-medium-play-v2"), Walker(), Small(1, 10, 1));
   ASSERT_FALSE(d4rl.ok());
-  EXPECT_NE(d4rl.status().message().find("not built yet"), std::string::npos);
+  EXPECT_NE(d4rl.status().message().find("is a D4RL task"), std::string::npos);
   EXPECT_EQ(DefaultAntCollectOptions(*FindAntMazeSpec("antmaze-giant-navigate-v0")).episode_steps,
             2001);
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "actor/envs/ant_maze_env.h"
@@ -49,73 +50,25 @@ int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int e
   return 0;
 }
 
-// The ant mazes: the walker driven by the BFS oracle (actor/experts/ant_maze_collector.h).
-int RunAnt(const Options& o, const actor::AntMazeSpec& spec) {
-  auto walker = actor::LoadWalker(o.walker);
-  if (!walker.ok()) return Fail(kCommand, walker.status().message(), 2);
-  actor::AntCollectOptions c = actor::DefaultAntCollectOptions(spec);
-  if (o.kind == "task") return Fail(kCommand, "ant mazes collect navigate or stitch data", 2);
-  if (o.kind == "navigate") c.kind = actor::DataKind::kNavigate;
-  if (o.kind == "stitch") {
-    c.kind = actor::DataKind::kStitch;
-    c.episodes = 5000;
-    c.episode_steps = 201;
-  }
-  if (o.episodes > 0) c.episodes = o.episodes;
-  if (o.episode_steps > 0) c.episode_steps = o.episode_steps;
-  if (o.noise >= 0) c.noise = o.noise;
-  c.seed = o.seed;
-  c.threads = o.threads > 0 ? o.threads : UsableCores();
-  std::fprintf(stderr,
-               "generating %s: %s data with the walker %s, %d episodes x %d steps, noise %.2f, "
-               "seed %llu, %d threads\n",
-               o.env.c_str(), c.kind == actor::DataKind::kStitch ? "stitch" : "navigate",
-               o.walker.empty() ? actor::DefaultWalkerPath().c_str() : o.walker.c_str(), c.episodes,
-               c.episode_steps, c.noise, static_cast<unsigned long long>(c.seed), c.threads);
-  logging::Progress progress("episodes", c.episodes);
-  progress.set_unit("episodes");
-  c.progress = [&](int done, int) { progress.Update(done); };
-  perf::Stopwatch sw;
-  auto raw = actor::CollectAntMazeData(spec, *walker, c);
-  if (raw.ok()) progress.Finish();
-  return Finish(o, raw, c.episodes, sw.Seconds());
-}
-
-// D4RL's antmaze v2 names: the play / diverse procedure, written as D4RL's HDF5.
-int RunD4rlAnt(const Options& o, const actor::AntMazeSpec& spec) {
-  auto walker = actor::LoadWalker(o.walker);
-  if (!walker.ok()) return Fail(kCommand, walker.status().message(), 2);
-  if (!o.kind.empty()) return Fail(kCommand, "--kind does not apply to D4RL's antmaze names", 2);
-  actor::D4rlAntCollectOptions c = actor::DefaultD4rlAntCollectOptions(spec);
-  if (o.episodes > 0) c.episodes = o.episodes;
-  if (o.episode_steps > 0) c.episode_steps = o.episode_steps;
-  if (o.noise >= 0) c.noise = o.noise;
-  c.seed = o.seed;
-  c.threads = o.threads > 0 ? o.threads : UsableCores();
-  std::fprintf(stderr,
-               "generating %s: D4RL %s data with the walker, %d episodes x %d steps, noise %.2f, "
-               "seed %llu, %d threads\n",
-               o.env.c_str(), c.diverse ? "diverse" : "play", c.episodes, c.episode_steps, c.noise,
-               static_cast<unsigned long long>(c.seed), c.threads);
-  logging::Progress progress("episodes", c.episodes);
-  progress.set_unit("episodes");
-  c.progress = [&](int done, int) { progress.Update(done); };
-  perf::Stopwatch sw;
-  std::vector<float> goals;
-  auto raw = actor::CollectD4rlAntMazeData(spec, *walker, c, &goals);
-  if (!raw.ok()) return Fail(kCommand, raw.status().message());
-  progress.Finish();
-  if (Status s = actor::SaveD4rlAntMaze(o.out, *raw, goals); !s.ok()) {
-    return Fail(kCommand, s.message());
-  }
-  std::fprintf(stderr, "wrote %s: %zu steps (D4RL HDF5) in %.1f s\n", o.out.c_str(),
-               raw->timeouts.size(), sw.Seconds());
-  return 0;
-}
-
 int Run(const Options& o) {
   if (auto ant = actor::FindAntMazeSpec(o.env); ant.ok()) {
-    return ant->family == actor::AntFamily::kD4rl ? RunD4rlAnt(o, *ant) : RunAnt(o, *ant);
+    if (!o.kind.empty() && (o.kind == "task" || ant->family == actor::AntFamily::kD4rl)) {
+      return Fail(kCommand,
+                  "--kind " + o.kind + " does not apply to " + o.env +
+                      " (OGBench ant mazes: navigate or stitch; D4RL names: none)",
+                  2);
+    }
+    auto walker = actor::LoadWalker(o.walker);
+    if (!walker.ok()) return Fail(kCommand, walker.status().message(), 2);
+    const Status s = GenerateAntData(*ant, *walker,
+                                     {.kind = o.kind,
+                                      .episodes = o.episodes,
+                                      .episode_steps = o.episode_steps,
+                                      .noise = o.noise,
+                                      .seed = o.seed,
+                                      .threads = o.threads},
+                                     o.out, "generating");
+    return s.ok() ? 0 : Fail(kCommand, s.message());
   }
   auto spec = actor::FindMazeSpec(o.env);
   if (!spec.ok()) {
@@ -148,6 +101,63 @@ int Run(const Options& o) {
 }
 
 }  // namespace
+
+Status GenerateAntData(const actor::AntMazeSpec& spec, const actor::PolicyFile& walker,
+                       const AntGenerateOptions& g, const std::string& out,
+                       const std::string& verb) {
+  const int threads = g.threads > 0 ? g.threads : UsableCores();
+  perf::Stopwatch sw;
+  std::optional<logging::Progress> progress;
+  // The header line and the progress bar, once the sizes are known.
+  auto start = [&](const std::string& what, int episodes, int steps, double noise) {
+    std::fprintf(stderr,
+                 "%s %s: %s data with the walker, %d episodes x %d steps, noise %.2f, seed %llu, "
+                 "%d threads -> %s\n",
+                 verb.c_str(), spec.env_name.c_str(), what.c_str(), episodes, steps, noise,
+                 static_cast<unsigned long long>(g.seed), threads, out.c_str());
+    progress.emplace("episodes", episodes);
+    progress->set_unit("episodes");
+    return [&](int done, int) { progress->Update(done); };
+  };
+  if (spec.family == actor::AntFamily::kD4rl) {
+    actor::D4rlAntCollectOptions c = actor::DefaultD4rlAntCollectOptions(spec);
+    if (g.episodes > 0) c.episodes = g.episodes;
+    if (g.episode_steps > 0) c.episode_steps = g.episode_steps;
+    if (g.noise >= 0) c.noise = g.noise;
+    c.seed = g.seed;
+    c.threads = threads;
+    c.progress =
+        start(c.diverse ? "D4RL diverse" : "D4RL play", c.episodes, c.episode_steps, c.noise);
+    std::vector<float> goals;
+    DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(spec, walker, c, &goals));
+    progress->Finish();
+    DFC_RETURN_IF_ERROR(actor::SaveD4rlAntMaze(out, raw, goals));
+    std::fprintf(stderr, "wrote %s: %zu steps (D4RL HDF5) in %.1f s\n", out.c_str(),
+                 raw.timeouts.size(), sw.Seconds());
+    return Status::Ok();
+  }
+  actor::AntCollectOptions c = actor::DefaultAntCollectOptions(spec);
+  if (g.kind == "navigate") c.kind = actor::DataKind::kNavigate;
+  if (g.kind == "stitch") {
+    c.kind = actor::DataKind::kStitch;
+    c.episodes = 5000;
+    c.episode_steps = 201;
+  }
+  if (g.episodes > 0) c.episodes = g.episodes;
+  if (g.episode_steps > 0) c.episode_steps = g.episode_steps;
+  if (g.noise >= 0) c.noise = g.noise;
+  c.seed = g.seed;
+  c.threads = threads;
+  c.progress = start(c.kind == actor::DataKind::kStitch ? "stitch" : "navigate", c.episodes,
+                     c.episode_steps, c.noise);
+  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectAntMazeData(spec, walker, c));
+  progress->Finish();
+  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(out, raw));
+  std::fprintf(stderr, "wrote %s: %lld stored steps in %.1f s (%.0f env steps/s)\n", out.c_str(),
+               static_cast<long long>(raw.rows()), sw.Seconds(),
+               static_cast<double>(raw.rows()) / std::max(sw.Seconds(), 1e-9));
+  return Status::Ok();
+}
 
 void AddDatasetGenerateCommand(CLI::App& dataset) {
   auto o = std::make_shared<Options>();

@@ -20,8 +20,6 @@
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/ant_xy_env.h"
 #include "actor/envs/maze_specs.h"
-#include "actor/experts/ant_maze_collector.h"
-#include "actor/experts/d4rl_ant_collector.h"
 #include "actor/experts/maze_collector.h"
 #include "actor/experts/walker.h"
 #include "common/atomic_file.h"
@@ -32,6 +30,7 @@
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
 #include "deploy/cli/dds_flags.h"
+#include "deploy/cli/generate_cmd.h"
 #include "deploy/cli/launch_plan.h"
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
@@ -44,45 +43,19 @@ namespace {
 
 constexpr char kCommand[] = "launch";
 
-// An OGBench ant maze's dataset (navigate or stitch, as the name says; a singletask name gets its
-// maze's dataset, relabelled when loaded), collected with the shipped walker.
+// An ant maze's dataset, collected with the shipped walker: OGBench's navigate or stitch (a
+// singletask name gets its maze's dataset, relabelled when loaded), D4RL's play or diverse.
 StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std::string& dir) {
-  if (ant.family == actor::AntFamily::kD4rl) {
-    // D4RL's play / diverse procedure, in D4RL's HDF5 layout.
-    const std::string path = dir + "/" + ant.env_name + ".hdf5";
-    if (std::filesystem::exists(path)) return path;
-    DFC_ASSIGN_OR_RETURN(actor::PolicyFile walker, actor::LoadWalker());
-    actor::D4rlAntCollectOptions c = actor::DefaultD4rlAntCollectOptions(ant);
-    c.threads = UsableCores();
-    std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
-                 path.c_str(), c.episodes, c.episode_steps);
-    logging::Progress progress("episodes", c.episodes);
-    progress.set_unit("episodes");
-    c.progress = [&](int done, int) { progress.Update(done); };
-    std::vector<float> goals;
-    DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(ant, walker, c, &goals));
-    progress.Finish();
-    std::filesystem::create_directories(dir);
-    DFC_RETURN_IF_ERROR(actor::SaveD4rlAntMaze(path, raw, goals));
-    return path;
-  }
   static const std::regex singletask("-singletask(-task[1-5])?");
   actor::AntMazeSpec base = ant;
   base.env_name = std::regex_replace(ant.env_name, singletask, "");
-  const std::string path = dir + "/" + base.env_name + ".npz";
+  const std::string path =
+      dir + "/" + base.env_name + (ant.family == actor::AntFamily::kD4rl ? ".hdf5" : ".npz");
   if (std::filesystem::exists(path)) return path;
   DFC_ASSIGN_OR_RETURN(actor::PolicyFile walker, actor::LoadWalker());
-  actor::AntCollectOptions c = actor::DefaultAntCollectOptions(base);
-  c.threads = UsableCores();
-  std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
-               path.c_str(), c.episodes, c.episode_steps);
-  logging::Progress progress("episodes", c.episodes);
-  progress.set_unit("episodes");
-  c.progress = [&](int done, int) { progress.Update(done); };
-  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectAntMazeData(base, walker, c));
-  progress.Finish();
   std::filesystem::create_directories(dir);
-  DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, raw));
+  DFC_RETURN_IF_ERROR(
+      GenerateAntData(base, walker, {}, path, "launch: generating the default dataset of"));
   return path;
 }
 

@@ -14,6 +14,7 @@
 #include "actor/envs/maze_grid.h"
 #include "actor/experts/walker.h"
 #include "replay/datasets/load.h"
+#include "tests/support/shipped_walker.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::actor {
@@ -21,14 +22,7 @@ namespace {
 
 constexpr char kEnv[] = "antmaze-medium-navigate-v0";
 
-const PolicyFile& Walker() {
-  static const PolicyFile walker = [] {
-    auto w = LoadWalker();
-    EXPECT_TRUE(w.ok()) << w.status().message();
-    return w.ok() ? *w : PolicyFile{};
-  }();
-  return walker;
-}
+const PolicyFile& Walker() { return testing::ShippedWalker(); }
 
 AntCollectOptions Small(int episodes, int steps, int threads) {
   AntCollectOptions o;

@@ -12,19 +12,13 @@
 #include "actor/envs/maze_grid.h"
 #include "actor/experts/walker.h"
 #include "replay/datasets/load.h"
+#include "tests/support/shipped_walker.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::actor {
 namespace {
 
-const PolicyFile& Walker() {
-  static const PolicyFile walker = [] {
-    auto w = LoadWalker();
-    EXPECT_TRUE(w.ok()) << w.status().message();
-    return w.ok() ? *w : PolicyFile{};
-  }();
-  return walker;
-}
+const PolicyFile& Walker() { return testing::ShippedWalker(); }
 
 D4rlAntCollectOptions Small(const AntMazeSpec& spec, int episodes) {
   D4rlAntCollectOptions o = DefaultD4rlAntCollectOptions(spec);

@@ -21,6 +21,8 @@
 #                                      savez_compressed as OGBench, h5py as D4RL / Minari) and read back
 #   python3-torch                      tests only: the independent PyTorch reference of one gradient
 #                                      step of every agent (tests/reference/)
+#   python3-protobuf                   tests only: that reference reads each case's RunConfig text
+#                                      with protobuf's parser (tests/reference/)
 #   clang                              tests only: clang's -Wthread-safety analysis of the lock
 #                                      annotations (tests/common/thread_safety_check.sh); g++ builds
 #   iproute2                           tests only: `ip netns` / veth for the multi-host test (slim
@@ -42,6 +44,7 @@ PACKAGES=(
   nlohmann-json3-dev
   python3-numpy python3-h5py
   python3-torch
+  python3-protobuf
   clang
   iproute2
 )

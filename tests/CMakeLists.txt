@@ -177,27 +177,53 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
 endif()
 
 # --- the independent PyTorch reference (tests/reference/README.md): one traced step of each agent
-# recomputed with autograd. Small networks, so the fast tier keeps them; distinct learning rates
-# for the three kinds of network, so that a rate reaching the wrong network shows. ---
-set(DFC_REFERENCE_SMALL --obs-dim 5 --action-dim 2 --set hidden_dims=32,32 --set batch_size=16
-    --set num_return_samples=8 --set flow_steps=3 --set alpha=3 --set actor_lr=3e-4
-    --set critic_lr=2e-4 --set flow_critic_lr=1e-4)
-foreach(case
-    "fql;--agent;fql"
-    "fql_min_normalized;--agent;fql;--set;q_agg=min;--set;normalize_q_loss=true"
-    "fql_double;--agent;fql;--double"
-    "dfc_noise;--agent;dfc"
-    "dfc_quantile_head;--agent;dfc;--set;main_critic=quantile_head"
-    "dfc_normalized_one_tau;--agent;dfc;--set;normalize_q_loss=true;--set;tau_per_sample=false"
-    "dfc_double;--agent;dfc;--double"
-    "fc;--agent;fc"
-    "fc_double;--agent;fc;--double"
-    "dc_noise;--agent;dc"
-    "dc_quantile_head;--agent;dc;--set;main_critic=quantile_head"
-    "dc_double;--agent;dc;--double")
-  list(GET case 0 name)
-  list(SUBLIST case 1 -1 args)
+# recomputed with autograd. Each case writes its RunConfig text, `dfc trace --config` traces it,
+# and the reference reads the step's hyperparameters from that same text (protobuf's parser and
+# the RunConfig module protoc makes below), never from what dfc says it used: a setting lost on
+# its way from the config to a network fails here. Every case sets discount, target_tau,
+# huber_kappa, alpha, flow_steps (K), num_return_samples (M) and the three learning rates to
+# non-default values that differ from each other within the case and from every other case's, so
+# that neither a constant left at its default nor a value reaching the wrong network passes.
+# Small networks, so the fast tier keeps them. ---
+set(DFC_REFERENCE_PROTO_DIR ${CMAKE_CURRENT_BINARY_DIR}/reference/proto)
+add_custom_command(
+  OUTPUT ${DFC_REFERENCE_PROTO_DIR}/learner/config_pb2.py
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${DFC_REFERENCE_PROTO_DIR}
+  COMMAND protobuf::protoc --python_out=${DFC_REFERENCE_PROTO_DIR} -I ${PROJECT_SOURCE_DIR}
+          ${PROJECT_SOURCE_DIR}/learner/config.proto
+  DEPENDS ${PROJECT_SOURCE_DIR}/learner/config.proto
+  COMMENT "RunConfig's Python module for the step reference")
+add_custom_target(step_reference_config_py ALL
+                  DEPENDS ${DFC_REFERENCE_PROTO_DIR}/learner/config_pb2.py)
+
+# dfc_step_reference(NAME TRACE_FLAGS FIELDS discount tau kappa alpha K M actor_lr critic_lr
+#                    flow_critic_lr): FIELDS are the case's other AgentConfig fields (text format).
+function(dfc_step_reference name trace_flags fields discount tau kappa alpha k m actor_lr critic_lr
+         flow_critic_lr)
+  set(config "agent { ${fields} hidden_dims: 32 hidden_dims: 32 batch_size: 16 discount: ${discount}\
+ target_tau: ${tau} huber_kappa: ${kappa} alpha: ${alpha} flow_steps: ${k}\
+ num_return_samples: ${m} actor_lr: ${actor_lr} critic_lr: ${critic_lr}\
+ flow_critic_lr: ${flow_critic_lr} }")
   add_test(NAME StepReference.${name}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/reference/run_step_reference.sh $<TARGET_FILE:dfc>
-                   ${CMAKE_CURRENT_BINARY_DIR}/reference/${name}.npz ${args} ${DFC_REFERENCE_SMALL})
-endforeach()
+                   ${DFC_REFERENCE_PROTO_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reference ${name}
+                   ${config} --obs-dim 5 --action-dim 2 ${trace_flags})
+endfunction()
+#                  name                   flags    other fields                          gamma tau  kappa alpha K M  actor   critic  flow
+dfc_step_reference(fql                    ""       "agent: 'fql'"                        0.950 0.011 0.35 1.5  2 17 4.0e-4 1.5e-4 6.0e-5)
+dfc_step_reference(fql_min_normalized     ""       "agent: 'fql' q_agg: 'min' normalize_q_loss: true"
+                                                                                         0.953 0.014 0.45 1.9  3 16 4.1e-4 1.6e-4 6.3e-5)
+dfc_step_reference(fql_double             --double "agent: 'fql'"                        0.956 0.017 0.55 2.3  4 15 4.2e-4 1.7e-4 6.6e-5)
+dfc_step_reference(dfc_noise              ""       "agent: 'dfc'"                        0.959 0.020 0.65 2.7  5 14 4.3e-4 1.8e-4 6.9e-5)
+dfc_step_reference(dfc_quantile_head      ""       "agent: 'dfc' main_critic: 'quantile_head'"
+                                                                                         0.962 0.023 0.75 3.1  6 13 4.4e-4 1.9e-4 7.2e-5)
+dfc_step_reference(dfc_normalized_one_tau ""       "agent: 'dfc' normalize_q_loss: true tau_per_sample: false"
+                                                                                         0.965 0.026 0.85 3.5  7 12 4.5e-4 2.0e-4 7.5e-5)
+dfc_step_reference(dfc_double             --double "agent: 'dfc'"                        0.968 0.029 0.95 3.9  8 11 4.6e-4 2.1e-4 7.8e-5)
+dfc_step_reference(fc                     ""       "agent: 'fc'"                         0.971 0.032 1.05 4.3  9 10 4.7e-4 2.2e-4 8.1e-5)
+dfc_step_reference(fc_normalized          ""       "agent: 'fc' normalize_q_loss: true"  0.974 0.035 1.15 4.7 11  9 4.8e-4 2.3e-4 8.4e-5)
+dfc_step_reference(fc_double              --double "agent: 'fc'"                         0.977 0.038 1.25 5.1 12  8 4.9e-4 2.4e-4 8.7e-5)
+dfc_step_reference(dc_noise               ""       "agent: 'dc'"                         0.980 0.041 1.35 5.5 13  7 5.0e-4 2.5e-4 9.0e-5)
+dfc_step_reference(dc_quantile_head       ""       "agent: 'dc' main_critic: 'quantile_head'"
+                                                                                         0.983 0.044 1.45 5.9 14  6 5.1e-4 2.6e-4 9.3e-5)
+dfc_step_reference(dc_double              --double "agent: 'dc'"                         0.986 0.047 1.55 6.3 15  5 5.2e-4 2.7e-4 9.6e-5)

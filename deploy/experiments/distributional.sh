@@ -15,10 +15,15 @@
 #
 #   deploy/experiments/distributional.sh [OUT]          (default runs/distributional)
 #
+# The offline-only control: the same runs trained offline for STEPS + ONLINE steps, so that the
+# offline-to-online table compares equal numbers of gradient steps (section "control").
+# Every final policy is evaluated with `dfc eval --trajectories`, and the tables count the
+# episodes that enter the risky maze's shortcut from those files.
+#
 # Knobs: SEEDS ("0 1 2"), STEPS (offline steps, 3000), ONLINE (online steps, 2000), JOBS
-# (parallel runs, 2), AGENTS ("fql dfc fc dc"), SMALL_KAPPA (0.01), ROLLOUTS (1000), SECTIONS
-# ("offline o2o fork forklong bandit stitch tables": any subset, in that order), FORK_LONG_STEPS
-# (12000).
+# (parallel runs, 2), AGENTS ("fql dfc fc dc"), TASKS (the three above), SMALL_KAPPA (0.01),
+# ROLLOUTS (1000), SECTIONS ("offline o2o control fork forklong bandit stitch tables": any
+# subset, in that order), FORK_LONG_STEPS (12000).
 set -euo pipefail
 
 DFC=${DFC:-build/deploy/dfc}
@@ -30,7 +35,7 @@ AGENTS=${AGENTS:-"fql dfc fc dc"}
 JOBS=${JOBS:-2}
 SMALL_KAPPA=${SMALL_KAPPA:-0.01}
 ROLLOUTS=${ROLLOUTS:-1000}
-SECTIONS=${SECTIONS:-"offline o2o fork forklong bandit stitch tables"}
+SECTIONS=${SECTIONS:-"offline o2o control fork forklong bandit stitch tables"}
 FORK_LONG_STEPS=${FORK_LONG_STEPS:-12000}
 has() { [[ " $SECTIONS " == *" $1 "* ]]; }
 export OMP_WAIT_POLICY=passive
@@ -49,19 +54,29 @@ gen "$D/risky.npz" --env "$RISKY"
 gen "$D/teleport-task.npz" --env "$TELEPORT" --kind task
 gen "$D/tworoute-stitch.npz" --env "$STITCH" --kind stitch --episodes 1000
 
+TASKS=${TASKS:-"$RISKY $TELEPORT $STITCH"}
+declare -A DATA=(["$RISKY"]="$D/risky.npz" ["$TELEPORT"]="$D/teleport-task.npz"
+                 ["$STITCH"]="$D/tworoute-stitch.npz")
+
 # task|dataset|label|agent|extra --set (may be empty)
 runs=()
 for seed in $SEEDS; do
   for agent in $AGENTS; do
-    runs+=("$RISKY|$D/risky.npz|$agent|$agent||$seed")
-    runs+=("$TELEPORT|$D/teleport-task.npz|$agent|$agent||$seed")
-    runs+=("$STITCH|$D/tworoute-stitch.npz|$agent|$agent||$seed")
+    for task in $TASKS; do runs+=("$task|${DATA[$task]}|$agent|$agent||$seed"); done
   done
 done
 
+# The final policy's evaluation: 50 episodes, seed 1000, with the episodes' trajectories.
+final_eval() {  # RUN
+  OMP_NUM_THREADS=1 "$DFC" eval --checkpoint "$1" --episodes 50 --seed 1000 --json \
+    --trajectories "$1/final-trajectories.npz" > "$1/final.json.tmp" 2> /dev/null &&
+    mv "$1/final.json.tmp" "$1/final.json"
+}
+
+# An offline run under $OUT/$RUNDIR (default offline) of $STEPS steps.
 offline_run() {  # "task|dataset|label|agent|extra|seed"
   IFS='|' read -r env data label agent extra seed <<< "$1"
-  local run="$OUT/offline/$env/$label-s$seed"
+  local run="$OUT/${RUNDIR:-offline}/$env/$label-s$seed"
   [[ -f "$run/final.json" ]] && return
   rm -rf "$run"
   mkdir -p "$(dirname "$run")"
@@ -71,9 +86,8 @@ offline_run() {  # "task|dataset|label|agent|extra|seed"
     --preset ogbench/pointmaze-medium-navigate --preset cpu-small --steps "$STEPS" "${sets[@]}" \
     --out "$run" > /dev/null 2> "$run.log" || { echo "failed: $run (see $run.log)"; return; }
   if [[ -z "$env" ]]; then touch "$run/final.json"; return; fi
-  OMP_NUM_THREADS=1 "$DFC" eval --checkpoint "$run" --episodes 50 --seed 1000 --json \
-    > "$run/final.json.tmp" 2> /dev/null && mv "$run/final.json.tmp" "$run/final.json"
-  echo "offline: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
+  final_eval "$run"
+  echo "${RUNDIR:-offline}: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
 }
 
 # Offline-to-online: dfc launch (replay, learner, 2 actors over DDS) continues each offline run's
@@ -90,11 +104,10 @@ o2o_run() {  # "task|dataset|label|agent|extra|seed|domain"
     --set eval_every=1000 --set eval_episodes=20 --init-from "$from" --offline-steps "$STEPS" \
     --online-steps "$ONLINE" --actors 2 --learner-threads 1 --domain "$domain" \
     --tag "o2o-$domain" --out "$run" > "$run.log" 2>&1 || { echo "failed: $run (see $run.log)"; return; }
-  OMP_NUM_THREADS=1 "$DFC" eval --checkpoint "$run" --episodes 50 --seed 1000 --json \
-    > "$run/final.json.tmp" 2> /dev/null && mv "$run/final.json.tmp" "$run/final.json"
+  final_eval "$run"
   echo "o2o: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
 }
-export -f offline_run o2o_run
+export -f final_eval offline_run o2o_run
 export DFC OUT STEPS ONLINE
 
 if has offline; then
@@ -104,6 +117,11 @@ if has o2o; then
   domain=100
   for r in "${runs[@]}"; do echo "$r|$((domain++))"; done |
     xargs -P "$JOBS" -I{} bash -c 'o2o_run "$@"' _ {}
+fi
+# The control: offline only, as many gradient steps as offline + online above.
+if has control; then
+  printf '%s\n' "${runs[@]}" |
+    RUNDIR=control STEPS=$((STEPS + ONLINE)) xargs -P "$JOBS" -I{} bash -c 'offline_run "$@"' _ {}
 fi
 
 # The risky fork. With the paper's gamma 0.99 and tau 0.005 the critics hold ~15 Bellman
@@ -185,5 +203,5 @@ fi
 
 if has tables; then
   /usr/bin/python3 "$(dirname "$0")/distributional_tables.py" "$OUT" "$SEEDS" "$AGENTS" \
-    "$RISKY $TELEPORT $STITCH" "$SMALL_KAPPA"
+    "$TASKS" "$SMALL_KAPPA" "$STEPS" "$ONLINE"
 fi

@@ -1,9 +1,14 @@
 #!/usr/bin/python3
 """An independent PyTorch reference for one gradient step of dfc's agents.
 
-    /usr/bin/python3 tests/reference/step_reference.py TRACE.npz [--verbose]
+    /usr/bin/python3 tests/reference/step_reference.py TRACE.npz --config RUN_CONFIG.txt \
+        --proto-dir BUILD/tests/reference/proto [--verbose]
 
-TRACE.npz is written by `dfc trace` (format: tests/reference/README.md). This script rebuilds every
+TRACE.npz is written by `dfc trace --config RUN_CONFIG.txt` (format: tests/reference/README.md).
+The step's hyperparameters come from RUN_CONFIG.txt, the RunConfig text the trace was made from,
+read here with protobuf's own text parser; Adam's and LayerNorm's constants are optax's and
+Flax's defaults. The trace's meta_json (what dfc's agent says it used) is only checked against
+them, so a setting lost between the config and the agent fails here. This script rebuilds every
 network from `before/`, recomputes the step with autograd from the batch and the recorded draws
 (it draws no random numbers of its own), applies Adam and the EMA of the targets itself, and
 compares every `loss/`, `grad/` and `after/` member of the trace with its own result.
@@ -92,6 +97,11 @@ TOLERANCES = {
 }
 
 REF = torch.float64  # the reference's precision, whatever the trace's
+
+# What FQL's optimiser and networks use, asserted here, never read from the trace: optax.adam's
+# defaults (FQL passes only the learning rate) and flax.linen.LayerNorm's epsilon.
+OPTAX_ADAM = {"adam_b1": 0.9, "adam_b2": 0.999, "adam_eps": 1e-8}
+FLAX_LAYER_NORM_EPS = 1e-6
 
 
 class TraceError(Exception):
@@ -221,9 +231,9 @@ class Mlp:
         return self.with_params({k: v.detach() for k, v in self.params.items()})
 
 
-def load_mlp(tr, prefix, name, in_dim, out_dim, use_ln, grad):
-    hidden = list(tr.m("hidden"))
-    net = Mlp(name, {}, len(hidden), use_ln, float(tr.m("layer_norm_eps")))
+def load_mlp(tr, cfg, prefix, name, in_dim, out_dim, use_ln, grad):
+    hidden = list(cfg["hidden"])
+    net = Mlp(name, {}, len(hidden), use_ln, FLAX_LAYER_NORM_EPS)
     dims = [in_dim] + hidden
     shapes = {}
     for i, w in enumerate(hidden):
@@ -655,11 +665,17 @@ class Checker:
         self.n = 0
         self.failures = []
         self.worst = {}  # kind -> (fraction of tolerance, name, error, tolerance)
+        self.worst_rel = {}  # kind -> (max |trace - ref| / max |ref|, name)
 
-    def _record(self, kind, name, max_err, err, tol, where, per_element=False):
+    def _record(self, kind, name, max_err, err, tol, where, per_element=False, ref_max=None):
         """max_err: the largest error; err, tol: at the element nearest its tolerance (the
-        same element and one tolerance unless per_element)."""
+        same element and one tolerance unless per_element); ref_max: the largest |reference|,
+        for the relative error reported per kind."""
         self.n += 1
+        if ref_max is not None and ref_max > 0:
+            rel = max_err / ref_max
+            if kind not in self.worst_rel or rel > self.worst_rel[kind][0]:
+                self.worst_rel[kind] = (rel, name)
         frac = err / tol if tol > 0 else (0.0 if err == 0 else float("inf"))
         ok = frac <= 1.0
         if kind not in self.worst or frac > self.worst[kind][0]:
@@ -678,7 +694,8 @@ class Checker:
         got, ref = float(got), float(ref)
         err = abs(got - ref)
         tol = self.tol["loss_atol"] + self.tol["loss_rtol"] * (abs(ref) if scale is None else float(scale))
-        self._record("loss", name, err, err, tol, f"trace {got:.9g}, reference {ref:.9g}")
+        self._record("loss", name, err, err, tol, f"trace {got:.9g}, reference {ref:.9g}",
+                     ref_max=abs(ref))
 
     def tensor(self, kind, name, got, ref, tol_elem=None, slack=None, floor=0.0):
         """tol_elem None: |got - ref| <= GRAD_ATOL + GRAD_RTOL * max(max|ref|, floor) (plus
@@ -706,15 +723,43 @@ class Checker:
                      float(tol_elem.flatten()[i]),
                      f"index {idx}: trace {float(got.flatten()[i]):.9g}, "
                      f"reference {float(ref.flatten()[i]):.9g}",
-                     per_element=not isinstance(ret, float))
+                     per_element=not isinstance(ret, float), ref_max=float(ref.abs().max()))
         return ret if ret is not None else tol_elem
 
 
 # ------------------------------------------------------------------------------------------------
 # Main
 # ------------------------------------------------------------------------------------------------
-def read_config(tr):
-    agent = tr.m("agent")
+class ConfigError(Exception):
+    """The run config cannot be read (exit 2)."""
+
+
+def load_run_config(path, proto_dir):
+    """The RunConfig text the run was given, parsed with the RunConfig module that
+    `protoc --python_out` made from learner/config.proto at build time (under proto_dir)."""
+    sys.path.insert(0, proto_dir)
+    try:
+        from google.protobuf import text_format
+        from learner import config_pb2
+    except ImportError as e:
+        raise ConfigError(f"cannot import the RunConfig module from {proto_dir} ({e}); build the "
+                          "tests (it is generated there) and install Debian's python3-protobuf "
+                          "(deploy/install-deps.sh does)")
+    rc = config_pb2.RunConfig()
+    try:
+        with open(path, encoding="utf-8") as f:
+            text_format.Parse(f.read(), rc)
+    except (OSError, text_format.ParseError) as e:
+        raise ConfigError(f"{path}: {e}")
+    return rc
+
+
+def read_config(tr, rc):
+    """The step's hyperparameters from the run config `rc` (proto2: an unset field reads as its
+    schema default), the sizes and precision from the trace. What dfc says its agent used
+    (meta_json) is only compared with these: every disagreement is a failure."""
+    a = rc.agent
+    agent = a.agent
     if agent not in EXPECTED_LOSSES:
         raise TraceError(f"{tr.path}: unknown agent '{agent}' (expected fql, dfc, fc, dc)")
     dtype = tr.m("dtype")
@@ -722,29 +767,58 @@ def read_config(tr):
         raise TraceError(f"{tr.path}: dtype '{dtype}' (expected float32 or float64)")
     cfg = {
         "agent": agent, "dtype": dtype,
-        "S": int(tr.m("obs_dim")), "A": int(tr.m("action_dim")), "B": int(tr.m("batch_size")),
-        "K": int(tr.m("flow_steps")), "gamma": float(tr.m("discount")),
-        "alpha": float(tr.m("alpha")), "tau_target": float(tr.m("target_tau")),
-        "normalize_q_loss": bool(tr.m("normalize_q_loss")),
-        "b1": float(tr.m("adam_b1")), "b2": float(tr.m("adam_b2")), "adam_eps": float(tr.m("adam_eps")),
-        "actor_ln": bool(tr.m("actor_layer_norm")), "critic_ln": bool(tr.m("critic_layer_norm")),
-        "lr": {"actor": float(tr.m("actor_lr")), "critic": float(tr.m("critic_lr"))},
+        "S": int(tr.m("obs_dim")), "A": int(tr.m("action_dim")), "B": a.batch_size,
+        # learner/config.proto: an empty hidden_dims is the paper's [512] x 4
+        "hidden": list(a.hidden_dims) or [512, 512, 512, 512],
+        "K": a.flow_steps, "gamma": a.discount, "alpha": a.alpha, "tau_target": a.target_tau,
+        "normalize_q_loss": a.normalize_q_loss, "tau_per_sample": a.tau_per_sample,
+        "b1": OPTAX_ADAM["adam_b1"], "b2": OPTAX_ADAM["adam_b2"],
+        "adam_eps": OPTAX_ADAM["adam_eps"],
+        "actor_ln": a.actor_layer_norm, "critic_ln": a.critic_layer_norm,
+        "lr": {"actor": a.actor_lr, "critic": a.critic_lr},
     }
     if agent == "fql":
-        cfg["num_critics"] = int(tr.m("num_critics"))
-        cfg["q_agg"] = tr.m("q_agg")
+        cfg["num_critics"] = a.num_critics
+        cfg["q_agg"] = a.q_agg
         if cfg["q_agg"] not in ("mean", "min"):
             raise TraceError(f"{tr.path}: q_agg '{cfg['q_agg']}' (expected mean or min)")
         cfg["main_critic"] = "-"
     else:
-        cfg["M"] = int(tr.m("num_return_samples"))
-        cfg["kappa"] = float(tr.m("huber_kappa"))
-        cfg["main_critic"] = tr.m("main_critic") if agent in ("dfc", "dc") else "-"
+        cfg["M"] = a.num_return_samples
+        cfg["kappa"] = a.huber_kappa
+        cfg["main_critic"] = a.main_critic if agent in ("dfc", "dc") else "-"
         if cfg["main_critic"] not in ("noise", "quantile_head", "-"):
             raise TraceError(f"{tr.path}: main_critic '{cfg['main_critic']}'")
         if agent in ("dfc", "fc"):
-            cfg["lr"]["flow"] = float(tr.m("flow_critic_lr"))
+            cfg["lr"]["flow"] = a.flow_critic_lr
     return cfg
+
+
+def meta_disagreements(tr, rc):
+    """(key, trace value, expected) for every setting where dfc's meta_json differs from the run
+    config, or from optax's Adam and Flax's LayerNorm constants."""
+    a = rc.agent
+    expected = {"agent": a.agent, "hidden": list(a.hidden_dims) or [512, 512, 512, 512],
+                "batch_size": a.batch_size}
+    for key in ("actor_layer_norm", "critic_layer_norm", "discount", "target_tau", "alpha",
+                "flow_steps", "q_agg", "num_critics", "normalize_q_loss", "actor_lr", "critic_lr",
+                "flow_critic_lr", "num_return_samples", "main_critic", "huber_kappa",
+                "tau_per_sample"):
+        expected[key] = getattr(a, key)
+    expected.update(OPTAX_ADAM)
+    expected["layer_norm_eps"] = FLAX_LAYER_NORM_EPS
+    out = []
+    for key, want in expected.items():
+        got = tr.m(key)
+        if isinstance(want, float):
+            same = float(got) == want
+        elif isinstance(want, list):
+            same = list(got) == want
+        else:
+            same = got == want
+        if not same:
+            out.append((key, got, want))
+    return out
 
 
 def net_specs(cfg):
@@ -768,24 +842,25 @@ def net_specs(cfg):
     return specs, targets
 
 
-def run(path, verbose):
+def run(path, config_path, proto_dir, verbose):
     tr = Trace(path)
-    cfg = read_config(tr)
+    rc = load_run_config(config_path, proto_dir)
+    cfg = read_config(tr, rc)
     tr.float_dtype = np.dtype(cfg["dtype"])
     tol = TOLERANCES[cfg["dtype"]]
     B, S, A, K = cfg["B"], cfg["S"], cfg["A"], cfg["K"]
     print(f"step_reference: {path}: agent {cfg['agent']}, main_critic {cfg['main_critic']}, "
           f"dtype {cfg['dtype']}, B {B}, S {S}, A {A}, K {K}"
-          + (f", M {cfg['M']}" if "M" in cfg else "") + f", hidden {tr.m('hidden')}")
+          + (f", M {cfg['M']}" if "M" in cfg else "") + f", hidden {cfg['hidden']}")
 
     # Networks
     specs, targets = net_specs(cfg)
     nets, lr_of = {}, {}
     for name, din, dout, ln, lr in specs:
-        nets[name] = load_mlp(tr, "before", name, din, dout, ln, grad=True)
+        nets[name] = load_mlp(tr, cfg, "before", name, din, dout, ln, grad=True)
         lr_of[name] = cfg["lr"][lr]
         if name in targets:
-            nets[name + "_target"] = load_mlp(tr, "before", name + "_target", din, dout, ln, grad=False)
+            nets[name + "_target"] = load_mlp(tr, cfg, "before", name + "_target", din, dout, ln, grad=False)
     known = set(nets)
     for k in tr.keys:
         if k.startswith("before/") and k.split("/")[1] not in known:
@@ -814,7 +889,7 @@ def run(path, verbose):
         elif tuple(ft.shape) != (B, cfg["M"]):
             raise TraceError(f"{path}: 'draw/fm_tau' has shape {tuple(ft.shape)}, expected "
                              f"{(B, cfg['M'])} (or {(B,)} with one tau per transition)")
-        if not bool(tr.m("tau_per_sample")):
+        if not cfg["tau_per_sample"]:
             # [A9] tau_per_sample off: one tau per transition (Algorithm 1 read literally)
             spread = float((draws["fm_tau"] - draws["fm_tau"][:, :1]).abs().max())
             if spread != 0.0:
@@ -850,6 +925,12 @@ def run(path, verbose):
     losses, grads, alternatives = step(nets, batch, draws, cfg, ctx)
 
     chk = Checker(tol)
+    print(f"settings: from {config_path}; Adam and LayerNorm constants from optax and Flax")
+    for key, got, want in meta_disagreements(tr, rc):
+        print(f"  FAIL meta/{key}: dfc's agent says {got!r}, the run config (or optax / Flax) "
+              f"says {want!r}")
+        chk.failures.append((f"meta/{key}", float("nan"), float("nan"),
+                             f"trace {got!r}, expected {want!r}"))
     for f in draw_failures:
         print(f"  FAIL {f[0]}: {f[3]} (max spread {f[1]:.3e})")
         chk.failures.append(f)
@@ -916,6 +997,8 @@ def run(path, verbose):
 
     print("worst per kind: " + ", ".join(
         f"{k} {w[1]} {w[2]:.2e} ({w[0]:.3g} of tol)" for k, w in chk.worst.items()))
+    print("worst relative error per kind (max |trace - ref| / max |ref| of a tensor): " + ", ".join(
+        f"{k} {w[1]} {w[0]:.2e}" for k, w in chk.worst_rel.items()))
     head = f"step_reference: {cfg['agent']} {cfg['main_critic']} {cfg['dtype']}"  # '-': none
     if chk.failures:
         print(f"{head}: {len(chk.failures)} of {chk.n} tensors outside tolerance:")
@@ -929,6 +1012,12 @@ def run(path, verbose):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("trace", help="a step trace written by `dfc trace` (.npz)")
+    ap.add_argument("--config", required=True,
+                    help="the RunConfig text file the trace was made from (`dfc trace --config`): "
+                         "the step's hyperparameters are read from it, not from the trace")
+    ap.add_argument("--proto-dir", required=True,
+                    help="the folder holding learner/config_pb2.py (`protoc --python_out`; the "
+                         "build makes it under BUILD/tests/reference/proto)")
     ap.add_argument("--verbose", action="store_true",
                     help="also evaluate alternative readings of the algorithm (diagnostic)")
     args = ap.parse_args()
@@ -936,9 +1025,12 @@ def main():
     torch.set_num_threads(max(1, len(os.sched_getaffinity(0))))
     check_fused_kernels()
     try:
-        rc = run(args.trace, args.verbose)
+        rc = run(args.trace, args.config, args.proto_dir, args.verbose)
     except TraceError as e:
         print(f"step_reference: malformed trace: {e}", file=sys.stderr)
+        return 2
+    except ConfigError as e:
+        print(f"step_reference: cannot read the run config: {e}", file=sys.stderr)
         return 2
     return rc
 

@@ -22,6 +22,7 @@ dfc_add_library(dfc_common
     nn/gelu_tail.cc
     nn/gelu_tail_portable.cc
     nn/isa.cc
+    nn/kernel_check.cc
     nn/mlp.cc
     nn/mlp_euler.cc
     nn/mlp_euler_strassen.cc

@@ -40,6 +40,7 @@ add_executable(dfc
   cli/report_model.cc
   cli/role_cmds.cc
   cli/security_cmd.cc
+  cli/selftest_cmd.cc
   cli/trace_cmd.cc
   cli/train_cmd.cc
 )

@@ -25,6 +25,8 @@
 #                                      annotations (tests/common/thread_safety_check.sh); g++ builds
 #   iproute2                           tests only: `ip netns` / veth for the multi-host test (slim
 #                                      Debian images lack it; the test skips without it)
+#   qemu-user                          tests only: qemu-x86_64 runs dfc on emulated Haswell (AVX2
+#                                      only) and qemu64 (no AVX) CPUs (tests/deploy/qemu_kernels_test.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -44,6 +46,7 @@ PACKAGES=(
   python3-torch
   clang
   iproute2
+  qemu-user
 )
 
 missing=()

@@ -22,6 +22,7 @@ dfc_test(common/nn/layers_test.cc)
 dfc_test(common/nn/mlp_test.cc)
 dfc_test(common/nn/strassen_test.cc)
 dfc_test(common/nn/optim_test.cc)
+dfc_test(common/nn/kernel_check_test.cc)
 
 dfc_test(common/cpu_cores_test.cc)
 # The main DFC_CHECKs abort, naming the broken precondition.
@@ -174,6 +175,16 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
            COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/isa_check.sh $<TARGET_FILE:isa_check_probe>)
   set_tests_properties(IsaCheck.RefusesAnAvx2FunctionWithABaselineName PROPERTIES
                        PASS_REGULAR_EXPRESSION "AVX code in ScaleRow")
+  # The same binary run under qemu-user's emulated CPUs, whatever this host has: Haswell (AVX2 only)
+  # picks avx2, qemu64 (neither AVX2 nor FMA) picks portable, and both pass `dfc selftest kernels`
+  # and refuse a set they lack. The probe (AVX2 + FMA code) is the control: SIGILL under qemu64.
+  # qemu-x86_64 comes from deploy/install-deps.sh (Debian's qemu-user); without it the test fails.
+  add_executable(avx2_fma_probe deploy/avx2_fma_probe.cc)
+  target_compile_options(avx2_fma_probe PRIVATE -mavx2 -mfma)
+  add_test(NAME IsaQemu.DfcPicksAvx2OnHaswellAndPortableOnQemu64
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/qemu_kernels_test.sh $<TARGET_FILE:dfc>
+                   $<TARGET_FILE:avx2_fma_probe>)
+  set_tests_properties(IsaQemu.DfcPicksAvx2OnHaswellAndPortableOnQemu64 PROPERTIES TIMEOUT 120)
 endif()
 
 # --- the independent PyTorch reference (tests/reference/README.md): one traced step of each agent

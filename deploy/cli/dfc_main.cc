@@ -23,6 +23,7 @@
 #include "deploy/cli/report_cmd.h"
 #include "deploy/cli/role_cmds.h"
 #include "deploy/cli/security_cmd.h"
+#include "deploy/cli/selftest_cmd.h"
 #include "deploy/cli/trace_cmd.h"
 #include "deploy/cli/train_cmd.h"
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddDdsEnvCommand(app);
   dfc::deploy::AddSecurityCommands(app);
   dfc::deploy::AddPlotCommands(app);
+  dfc::deploy::AddSelftestCommands(app);
 
   try {
     app.parse(argc, argv);

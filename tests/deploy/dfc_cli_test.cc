@@ -47,7 +47,8 @@ CommandResult RunDfc(const std::string& args, const std::string& env = "") {
 TEST(DfcCliTest, HelpOnEveryCommand) {
   for (const char* args :
        {"--help", "bench --help", "bench nn --help", "bench replay --help", "bench step --help",
-        "dataset --help", "dataset info --help", "dataset convert --help"}) {
+        "dataset --help", "dataset info --help", "dataset convert --help", "selftest --help",
+        "selftest kernels --help"}) {
     const CommandResult run = RunDfc(args);
     EXPECT_EQ(run.exit_code, 0) << args << "\n" << run.output;
     EXPECT_NE(run.output.find("Usage: dfc"), std::string::npos) << args;
@@ -72,6 +73,20 @@ TEST(DfcCliTest, AnUnknownKernelSetExitsWithTwoAndNamesTheChoices) {
       << run.output;
   EXPECT_NE(run.output.find("auto, avx512, avx2 or portable"), std::string::npos) << run.output;
   EXPECT_EQ(RunDfc("bench nn --help", "DFC_KERNELS=portable").exit_code, 0);
+}
+
+// `dfc selftest kernels` names the set it runs and how it was chosen, and passes on it (the
+// emulated CPUs' runs are tests/deploy/qemu_kernels_test.sh).
+TEST(DfcCliTest, SelftestKernelsNamesTheForcedSetAndPasses) {
+  const CommandResult run = RunDfc("selftest kernels", "DFC_KERNELS=portable");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("kernel set portable (DFC_KERNELS=portable; this CPU's widest is "),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("GEMM kernel portable 5x8"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("all 12 checks passed on kernel set portable"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(run.output.find("FAILED"), std::string::npos) << run.output;
 }
 
 TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {

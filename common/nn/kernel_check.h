@@ -1,0 +1,30 @@
+// The active kernel set (isa.h) checked against the double-precision reference at small shapes:
+// Sgemm against GemmReference<double> for every transpose combination, and a float Mlp's forward,
+// one-row inference and backward (layered and fused) against the same Mlp<double>. What `dfc
+// selftest kernels` runs: cheap enough (a few million multiply-adds) to run under an emulated CPU
+// in seconds, which is how the ctest IsaQemu.* proves that one binary runs on an AVX2-only host
+// and on one with neither AVX2 nor FMA (docs/performance.md, section 2).
+//
+// Each check's error is the worst over its entries of |float - double| / tolerance, the tolerances
+// those of the nn tests (tests/common/nn/gemm_test.cc, mlp_test.cc): a check passes when its error
+// is at most 1. Fixed seeds: the same numbers on every run of one set.
+//
+// Thread-safety: RunKernelChecks uses the nn core's OpenMP threads; one call at a time.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dfc::nn {
+
+struct KernelCheck {
+  std::string name;  // e.g. "gemm NT 29x17x300, alpha -1.5, beta 0.25, bias"
+  double error = 0;  // worst |float - double| over the tolerance (NaN when the float is NaN)
+  int entries = 0;   // values compared
+  bool ok() const { return error <= 1.0; }  // false for NaN
+};
+
+// Runs every check on the active kernel set, in a fixed order.
+std::vector<KernelCheck> RunKernelChecks();
+
+}  // namespace dfc::nn

@@ -1,0 +1,42 @@
+// RunKernelChecks (common/nn/kernel_check.h), what `dfc selftest kernels` reports: every check
+// passes on each kernel set this CPU has, covers the GEMM's four transpose combinations and both
+// MLP backward paths, and a NaN fails a check (so a kernel that writes garbage cannot pass).
+#include "common/nn/kernel_check.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "tests/support/isa_test.h"
+
+namespace dfc::nn {
+namespace {
+
+class KernelCheckTest : public testing::IsaTest {};
+DFC_ISA_TEST_SUITE(KernelCheckTest);
+
+TEST_P(KernelCheckTest, EveryCheckPassesOnThisSet) {
+  const auto checks = RunKernelChecks();
+  ASSERT_EQ(checks.size(), 12u);  // 4 GEMM transposes, 2 MLPs x 4
+  int gemm = 0, layered = 0, fused = 0;
+  for (const KernelCheck& c : checks) {
+    EXPECT_TRUE(c.ok()) << c.name << ": " << c.error << " of tolerance";
+    EXPECT_GT(c.entries, 0) << c.name;
+    if (c.name.rfind("gemm ", 0) == 0) ++gemm;
+    if (c.name.find("layered backward") != std::string::npos) ++layered;
+    if (c.name.find("fused backward") != std::string::npos) ++fused;
+  }
+  EXPECT_EQ(gemm, 4);
+  EXPECT_EQ(layered, 2);
+  EXPECT_EQ(fused, 2);
+}
+
+TEST(KernelCheck, ANanErrorFails) {
+  EXPECT_TRUE((KernelCheck{"x", 1.0, 1}).ok());
+  EXPECT_FALSE((KernelCheck{"x", 1.01, 1}).ok());
+  EXPECT_FALSE((KernelCheck{"x", std::nan(""), 1}).ok());
+}
+
+}  // namespace
+}  // namespace dfc::nn

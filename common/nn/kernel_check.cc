@@ -22,21 +22,6 @@ std::vector<float> Normal(std::uint64_t seed, std::size_t n, double scale = 1.0)
   return v;
 }
 
-// The worst |got - want| / tolerance seen; a NaN anywhere sticks (a NaN must fail the check).
-class Worst {
- public:
-  void Add(double got, double want, double tolerance) {
-    const double e = std::abs(got - want) / tolerance;
-    if (!std::isnan(error_) && !(e <= error_)) error_ = e;  // e > error_, or e is NaN
-    ++entries_;
-  }
-  KernelCheck Result(std::string name) const { return {std::move(name), error_, entries_}; }
-
- private:
-  double error_ = 0;
-  int entries_ = 0;
-};
-
 // Sgemm with op(A), op(B) = (ta, tb) over shapes with partial micro-tiles, the few-row kernel
 // (m <= 4) and more than one k block (k = 300 > KC), with padded leading dimensions; once with
 // beta 0 on a C of NaNs (beta 0 must not read C), once with beta, alpha and a bias.
@@ -50,7 +35,7 @@ KernelCheck CheckGemm(Trans ta, Trans tb) {
     bool bias;
   };
   constexpr Scaling kScalings[] = {{1.0f, 0.0f, false}, {-1.5f, 0.25f, true}};
-  Worst worst;
+  WorstError worst;
   std::uint64_t seed = 100;
   for (const Shape& s : kShapes) {
     for (const Scaling& sc : kScalings) {
@@ -100,7 +85,7 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
   const float* yf = mf.Forward(xf.data(), rows, wsf);
   const double* yd = md.Forward(xd.data(), rows, wsd);
   const int outputs = rows * spec.output_dim;
-  Worst forward;
+  WorstError forward;
   for (int i = 0; i < outputs; ++i) forward.Add(yf[i], yd[i], 1e-4 * (1 + std::abs(yd[i])));
   out->push_back(forward.Result(prefix + "forward"));
 
@@ -108,7 +93,7 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
   auto iws = mf.MakeInferenceWorkspace(1);
   std::vector<float> y1(spec.output_dim);
   mf.Infer(xf.data() + static_cast<std::size_t>(row) * spec.input_dim, 1, y1.data(), iws);
-  Worst one_row;
+  WorstError one_row;
   for (int j = 0; j < spec.output_dim; ++j) {
     const double want = yd[row * spec.output_dim + j];
     one_row.Add(y1[j], want, 1e-4 * (1 + std::abs(want)));
@@ -127,7 +112,7 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
   const std::string backward = rows >= kFusedBackwardRows ? "fused backward" : "layered backward";
   double dx_scale = 0;
   for (double v : dxd) dx_scale = std::max(dx_scale, std::abs(v));
-  Worst dx;
+  WorstError dx;
   for (std::size_t i = 0; i < dxd.size(); ++i) dx.Add(dxf[i], dxd[i], 1e-4 * dx_scale);
   out->push_back(dx.Result(prefix + backward + ", input gradient"));
 
@@ -148,7 +133,7 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
   add(mf.output_linear(), md.output_linear());
   double grad_scale = 0;
   for (double g : md.grads()) grad_scale = std::max(grad_scale, std::abs(g));
-  Worst grads;
+  WorstError grads;
   for (const auto& [of, od, n] : blocks) {
     for (std::size_t i = 0; i < n; ++i) {
       const double gd = md.grads()[od + i];
@@ -159,6 +144,12 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
 }
 
 }  // namespace
+
+void WorstError::Add(double got, double want, double tolerance) {
+  const double e = std::abs(got - want) / tolerance;
+  if (!std::isnan(error_) && !(e <= error_)) error_ = e;  // e > error_, or e is NaN
+  ++entries_;
+}
 
 std::vector<KernelCheck> RunKernelChecks() {
   std::vector<KernelCheck> checks;

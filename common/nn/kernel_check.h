@@ -13,6 +13,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dfc::nn {
@@ -22,6 +23,18 @@ struct KernelCheck {
   double error = 0;  // worst |float - double| over the tolerance (NaN when the float is NaN)
   int entries = 0;   // values compared
   bool ok() const { return error <= 1.0; }  // false for NaN
+};
+
+// The worst |got - want| / tolerance over the values added; a NaN sticks (a check that met one
+// fails, whatever came after).
+class WorstError {
+ public:
+  void Add(double got, double want, double tolerance);
+  KernelCheck Result(std::string name) const { return {std::move(name), error_, entries_}; }
+
+ private:
+  double error_ = 0;
+  int entries_ = 0;
 };
 
 // Runs every check on the active kernel set, in a fixed order.

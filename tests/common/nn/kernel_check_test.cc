@@ -38,5 +38,23 @@ TEST(KernelCheck, ANanErrorFails) {
   EXPECT_FALSE((KernelCheck{"x", std::nan(""), 1}).ok());
 }
 
+// The worst ratio wins, and a NaN (a kernel that read C under beta 0, say) sticks whatever follows.
+TEST(KernelCheck, WorstErrorKeepsTheMaximumAndANan) {
+  WorstError worst;
+  worst.Add(1.0, 1.5, 1.0);
+  worst.Add(1.0, 1.1, 0.5);
+  const KernelCheck before = worst.Result("a");
+  EXPECT_DOUBLE_EQ(before.error, 0.5);
+  EXPECT_EQ(before.entries, 2);
+  EXPECT_TRUE(before.ok());
+  worst.Add(std::nan(""), 1.0, 1.0);
+  worst.Add(3.0, 1.0, 1.0);
+  worst.Add(1.0, 1.0, 1.0);
+  const KernelCheck after = worst.Result("b");
+  EXPECT_TRUE(std::isnan(after.error));
+  EXPECT_FALSE(after.ok());
+  EXPECT_EQ(after.entries, 5);
+}
+
 }  // namespace
 }  // namespace dfc::nn

@@ -19,7 +19,7 @@
 namespace dfc::nn {
 
 struct KernelCheck {
-  std::string name;  // e.g. "gemm NT 29x17x300, alpha -1.5, beta 0.25, bias"
+  std::string name;  // e.g. "mlp 20 -> [48, 40] -> 16, 1030 rows: fused backward, input gradient"
   double error = 0;  // worst |float - double| over the tolerance (NaN when the float is NaN)
   int entries = 0;   // values compared
   bool ok() const { return error <= 1.0; }  // false for NaN

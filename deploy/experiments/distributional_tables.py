@@ -1,15 +1,28 @@
 """The tables of docs/results.md's "Where a distributional critic should matter", from the files
 deploy/experiments/distributional.sh writes. Prints Markdown.
 
-usage: distributional_tables.py OUT "SEEDS" "AGENTS" "TASKS" SMALL_KAPPA
+usage: distributional_tables.py OUT "SEEDS" "AGENTS" "TASKS" SMALL_KAPPA [STEPS ONLINE]
+
+Every cell is the mean ± the sample standard deviation (n - 1 in the denominator) over seeds,
+followed by the per-seed values in the order of SEEDS ("–" where a seed's run is missing).
 """
 import json
 import os
 import statistics
 import sys
 
+import numpy as np
+
 out, seeds, agents, tasks, small_kappa = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), \
     sys.argv[4].split(), sys.argv[5]
+steps = int(sys.argv[6]) if len(sys.argv) > 6 else 3000
+online = int(sys.argv[7]) if len(sys.argv) > 7 else 2000
+
+RISKY = "pointmaze-risky-v0"
+# The risky maze's shortcut cells (1, 3)-(1, 5) (common/tasks/maze_maps.cc; cell (i, j) is centred
+# at (4 j - 4, 4 i - 4), 4 units wide): an episode took the shortcut when any of its positions
+# lies in them.
+SHORTCUT_X, SHORTCUT_Y = (6.0, 18.0), (-2.0, 2.0)
 
 
 def load(path):
@@ -21,15 +34,37 @@ def load(path):
 
 
 def cell(values, digits=1):
-    if not values:
+    """values: one per seed in SEEDS order, None for a missing run."""
+    have = [v for v in values if v is not None]
+    if not have:
         return "–"
-    sd = statistics.pstdev(values) if len(values) > 1 else 0.0
-    return f"{statistics.mean(values):.{digits}f} ± {sd:.{digits}f} (n={len(values)})"
+    sd = statistics.stdev(have) if len(have) > 1 else 0.0  # sample std, n - 1
+    per_seed = ", ".join("–" if v is None else f"{v:.{digits}f}" for v in values)
+    return f"{statistics.mean(have):.{digits}f} ± {sd:.{digits}f} [{per_seed}]"
 
 
 def finals(kind, env, agent):
+    """One final evaluation per seed in SEEDS order (None where missing)."""
     rows = [load(os.path.join(out, kind, env, f"{agent}-s{s}", "final.json")) for s in seeds]
-    return [r for r in rows if r and "success" in r]
+    return [r if r and "success" in r else None for r in rows]
+
+
+def col(rows, key):
+    return [None if r is None else r[key] for r in rows]
+
+
+def shortcut_share(npz_path):
+    """% of the episodes in an OGBench-layout file (observations, terminals) that enter the
+    risky maze's shortcut cells, or None when the file is missing."""
+    if not os.path.exists(npz_path):
+        return None
+    d = np.load(npz_path)
+    xy, ends = d["observations"][:, :2], np.flatnonzero(d["terminals"] > 0)
+    inside = ((xy[:, 0] >= SHORTCUT_X[0]) & (xy[:, 0] <= SHORTCUT_X[1]) &
+              (xy[:, 1] >= SHORTCUT_Y[0]) & (xy[:, 1] <= SHORTCUT_Y[1]))
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    took = [bool(inside[a:b + 1].any()) for a, b in zip(starts, ends)]
+    return 100.0 * sum(took) / len(took) if took else None
 
 
 for key, title in (("success", "final success (%, 50 episodes)"),
@@ -38,7 +73,7 @@ for key, title in (("success", "final success (%, 50 episodes)"),
     print("| task | " + " | ".join(a.upper() for a in agents) + " |")
     print("|---|" + "---:|" * len(agents))
     for env in tasks:
-        print(f"| {env} | " + " | ".join(cell([r[key] for r in finals("offline", env, a)])
+        print(f"| {env} | " + " | ".join(cell(col(finals("offline", env, a), key))
                                           for a in agents) + " |")
     print()
 
@@ -49,22 +84,36 @@ print("| agent | success | return |")
 print("|---|---:|---:|")
 for a in agents:
     rs = finals("offline", stitch, f"tau0.05-{a}")
-    print(f"| {a.upper()} | {cell([r['success'] for r in rs])} | "
-          f"{cell([r['return_mean'] for r in rs])} |")
+    print(f"| {a.upper()} | {cell(col(rs, 'success'))} | {cell(col(rs, 'return_mean'))} |")
 print()
 
-print("**Offline to online**, final success (%) and mean return, 50 episodes, mean ± std over "
-      "seeds; *before* is the offline run's final checkpoint, which the online run starts from:\n")
-print("| task | agent | success before | success after | return before | return after |")
-print("|---|---|---:|---:|---:|---:|")
-for env in tasks:
+print(f"**Offline to online**, final success (%) and mean return, 50 episodes, mean ± std over "
+      f"seeds [per seed]; *before* is the offline run's final checkpoint ({steps:,} steps), which "
+      f"the online run starts from; *after* is {steps:,} offline + {online:,} online steps; the "
+      f"*control* trains offline only for the same {steps + online:,} steps:\n")
+for key, what in (("success", "success"), ("return_mean", "return")):
+    print(f"| task | agent | {what} before | {what} after | {what} control |")
+    print("|---|---|---:|---:|---:|")
+    for env in tasks:
+        for a in agents:
+            print(f"| {env} | {a.upper()} | {cell(col(finals('offline', env, a), key))} | "
+                  f"{cell(col(finals('o2o', env, a), key))} | "
+                  f"{cell(col(finals('control', env, a), key))} |")
+    print()
+
+if RISKY in tasks:
+    data = shortcut_share(os.path.join(out, "data", "risky.npz"))
+    print(f"**Risky maze: % of the 50 evaluation episodes that enter the shortcut** (from "
+          f"`dfc eval --trajectories`), mean ± std over seeds [per seed]; the data: "
+          f"{'–' if data is None else f'{data:.1f}'} % of its episodes:\n")
+    print("| agent | offline | after online | control |")
+    print("|---|---:|---:|---:|")
     for a in agents:
-        before, after = finals("offline", env, a), finals("o2o", env, a)
-        print(f"| {env} | {a.upper()} | {cell([r['success'] for r in before])} | "
-              f"{cell([r['success'] for r in after])} | "
-              f"{cell([r['return_mean'] for r in before])} | "
-              f"{cell([r['return_mean'] for r in after])} |")
-print()
+        cells = [cell([shortcut_share(os.path.join(out, kind, RISKY, f"{a}-s{s}",
+                                                   "final-trajectories.npz")) for s in seeds])
+                 for kind in ("offline", "o2o", "control")]
+        print(f"| {a.upper()} | " + " | ".join(cells) + " |")
+    print()
 
 print("**DFC at the risky fork** (γ 0.95, τ 0.05; start cell, first action given, then DFC's "
       "policy), mean ± std over seeds of each seed's numbers; returns discounted:\n")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "actor/envs/registry.h"
@@ -123,6 +124,30 @@ void ActorProcess::ReadWeights() {
     policy_version_ = w.version;
     weights_time_ = std::chrono::steady_clock::now();
     ++counters_.weights_adopted;
+    AdoptNoise(w.exploration_noise, w.version);
+  }
+}
+
+void ActorProcess::AdoptNoise(double carried, std::int64_t version) {
+  if (carried == carried_noise_) return;  // said already
+  carried_noise_ = carried;
+  const bool fixed = options_.exploration_noise >= 0;
+  noise_ = fixed ? options_.exploration_noise : carried;
+  char line[200];
+  if (fixed) {
+    std::snprintf(line, sizeof(line),
+                  "actor %u: explores with noise std %g (--noise; the learner's weights v%lld "
+                  "carry %g)",
+                  options_.id, noise_, static_cast<long long>(version), carried);
+  } else {
+    std::snprintf(line, sizeof(line),
+                  "actor %u: explores with noise std %g (from the learner's weights v%lld)",
+                  options_.id, noise_, static_cast<long long>(version));
+  }
+  if (options_.log) {
+    options_.log(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line);
   }
 }
 
@@ -231,10 +256,9 @@ Status ActorProcess::CollectStep() {
     episode_return_ = 0;
   }
   policy_->Act(obs_.data(), action_.data(), rng_);
-  if (options_.exploration_noise > 0) {
+  if (noise_ > 0) {
     for (float& a : action_) {
-      a = std::clamp(static_cast<float>(a + options_.exploration_noise * rng_.Normal()), -1.0f,
-                     1.0f);
+      a = std::clamp(static_cast<float>(a + noise_ * rng_.Normal()), -1.0f, 1.0f);
     }
   }
   const StepResult r = env_->Step(action_.data(), next_obs_.data());
@@ -322,6 +346,7 @@ void ActorProcess::PublishStatus() {
                {"weights_adopted", static_cast<double>(counters_.weights_adopted)},
                {"weights_rejected", static_cast<double>(counters_.weights_rejected)},
                {"weights_age_s", policy_ ? Since(weights_time_) : -1.0},
+               {"exploration_noise", noise_},
                {"evaluations", static_cast<double>(counters_.evaluations)},
                {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
   s.last_error = counters_.last_error;

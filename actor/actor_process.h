@@ -17,7 +17,11 @@
 //   status           <- state, env steps, episodes, rates, policy version and its age
 //
 // Exploration: clip(pi(s) + N(0, noise^2)) while collecting (docs/readings.md A5); SAC's policy
-// samples its own squashed Gaussian, and its runs' noise is 0 (learner::ExplorationNoise).
+// samples its own squashed Gaussian, and its runs' noise is 0 (learner::ExplorationNoise). The
+// noise is the one the adopted weights carry (the learner's, from its agent and config), unless
+// options.exploration_noise >= 0 (dfc actor --noise) says otherwise; the actor logs which value it
+// acts with and why when it first has weights and whenever the carried value changes. Without
+// weights it does not act at all ("waiting").
 //
 // Call order: Make, then Tick in a loop (or Run until stop). Thread-safety: none; one thread.
 #pragma once
@@ -26,6 +30,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -43,7 +48,11 @@ struct ActorOptions {
   std::uint32_t incarnation = 0;
   std::string env;
   int batch_rows = 64;
-  double exploration_noise = 0.0;
+  // >= 0: the noise std this actor explores with, whatever the weights carry; < 0: the weights'
+  // (the learner's) value.
+  double exploration_noise = -1.0;
+  // Where the log lines go (the noise it acts with and why); empty: stderr.
+  std::function<void(const std::string&)> log;
   std::uint64_t seed = 0;
   double stale_after_s = 30.0;
   double status_every_s = 0.5;
@@ -76,11 +85,16 @@ class ActorProcess {
 
   const std::string& state() const { return state_; }
   std::int64_t policy_version() const { return policy_version_; }
+  // The noise std it collects with (-1 before the first weights) and why ("the learner's
+  // weights" or "--noise").
+  double exploration_noise() const { return noise_; }
   const ActorCounters& counters() const { return counters_; }
 
  private:
   ActorProcess(ActorOptions options, std::unique_ptr<Env> env, std::unique_ptr<Env> eval_env);
   void ReadWeights();
+  // Takes the noise from adopted weights (unless the options fix it) and logs a change.
+  void AdoptNoise(double carried, std::int64_t version);
   void ReadStatus();
   bool ReadControl();  // false: stop
   Status MaybeEvaluate();
@@ -95,6 +109,8 @@ class ActorProcess {
   std::unique_ptr<LearnedPolicy> policy_;
   std::uint32_t policy_layout_ = 0;
   std::int64_t policy_version_ = -1;
+  double noise_ = -1;          // what CollectStep adds
+  double carried_noise_ = -1;  // what the adopted weights last carried
   Rng rng_;
   std::uint64_t episode_seed_;
 

@@ -38,4 +38,9 @@ double ExplorationNoise(const AgentConfig& agent) {
   return agent.agent() == "fql" || agent.agent() == "sac" ? 0.0 : kDfcExplorationNoise;
 }
 
+std::string ExplorationNoiseSource(const AgentConfig& agent) {
+  return agent.exploration_noise() >= 0 ? "config exploration_noise"
+                                        : "the default for " + agent.agent();
+}
+
 }  // namespace dfc::learner

@@ -14,6 +14,7 @@
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
+#include "learner/o2o.h"
 #include "learner/policy_export.h"
 
 namespace dfc::learner {
@@ -48,6 +49,10 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   std::unique_ptr<LearnerProcess> l(new LearnerProcess(std::move(options)));
   LearnerProcessOptions& o = l->options_;
   l->total_steps_ = o.offline_steps + o.online_steps;
+  // The defaults resolved: config.txt and the checkpoints record the values this run uses, and
+  // the weights carry its exploration noise to every actor.
+  o.config = ResolvedRunConfig(
+      o.config, O2oPlan{.offline_steps = o.offline_steps, .online_steps = o.online_steps});
   const AgentOptions agent_options = AgentOptionsFromConfig(o.config, o.obs_dim, o.action_dim);
   DFC_ASSIGN_OR_RETURN(auto agent, MakeAgent(agent_options));
   l->agent_ = std::move(agent);
@@ -156,6 +161,9 @@ Status LearnerProcess::Publish() {
   w.action_dim = a.action_dim;
   w.hidden = a.hidden;
   w.layer_norm = a.actor_layer_norm;
+  // The run's noise travels with the policy, so that an actor started anywhere, at any time,
+  // explores as this run's agent does (transient-local: late joiners get it too).
+  w.exploration_noise = ExplorationNoise(options_.config.agent());
   w.weights.assign(weights.begin(), weights.end());
   transport::Seal(w);
   DFC_RETURN_IF_ERROR(weights_->Write(w));

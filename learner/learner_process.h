@@ -6,7 +6,9 @@
 //                      credits are kept outstanding, so in steady state a batch is waiting
 //   weights         -> every publish_every steps (and at start and end), version-stamped:
 //                      versions strictly increase, also across restarts (the last published
-//                      version is kept in RUN_DIR/published_version, written atomically)
+//                      version is kept in RUN_DIR/published_version, written atomically); they
+//                      carry the run's exploration noise (learner::ExplorationNoise), which
+//                      actors act with unless told otherwise
 //   eval requests   -> every eval_every steps, at the offline -> online switch and at the end;
 //                      results from every live actor are combined into one RUN_DIR/eval.csv row
 //                      (EvalAggregator)
@@ -15,6 +17,8 @@
 //   checkpoints     -> RUN_DIR/checkpoints every checkpoint_every steps and at the end; Make
 //                      with resume = true continues the run from the latest one
 //   RUN_DIR/phases.json {"offline_steps": N, "online_steps": M}, for reports and plots
+//   RUN_DIR/config.txt  the effective config (learner::ResolvedRunConfig: exploration_noise and
+//                       online_warmup as this run uses them, never -1), written unless resuming
 //
 // The offline phase (offline_steps) samples the offline data without limit; the online phase
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step

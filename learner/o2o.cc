@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "learner/agent_options.h"
+
 namespace dfc::learner {
 namespace {
 
@@ -51,6 +53,17 @@ RunConfig O2oRunConfig(const RunConfig& cfg) {
   RunConfig out = cfg;
   if (cfg.o2o_alpha() > 0) out.mutable_agent()->set_alpha(cfg.o2o_alpha());
   return out;
+}
+
+RunConfig ResolvedRunConfig(const RunConfig& cfg, const O2oPlan& plan) {
+  RunConfig out = cfg;
+  out.mutable_agent()->set_exploration_noise(ExplorationNoise(cfg.agent()));
+  out.set_online_warmup(OnlineWarmup(cfg, plan));
+  return out;
+}
+
+RunConfig LearnerRunConfig(const RunConfig& cfg, const O2oPlan& plan) {
+  return ResolvedRunConfig(plan.online_steps > 0 ? O2oRunConfig(cfg) : cfg, plan);
 }
 
 std::string O2oPlan::Describe() const {

@@ -46,4 +46,16 @@ std::int64_t OnlineWarmup(const RunConfig& cfg, const O2oPlan& plan);
 // Idempotent (a resumed run's saved config gives itself back).
 RunConfig O2oRunConfig(const RunConfig& cfg);
 
+// `cfg` with its "-1 = the default" fields resolved to what a run with this plan uses:
+// agent.exploration_noise (ExplorationNoise: 0 for fql and sac, 0.3 for dfc, fc and dc) and
+// online_warmup (OnlineWarmup). What an O2O run's config.txt records, so that the file says
+// the values the run used; idempotent, so a resumed run that reads its config.txt back resolves
+// to the same values.
+RunConfig ResolvedRunConfig(const RunConfig& cfg, const O2oPlan& plan);
+
+// The config `dfc learner` trains a run of this plan with: O2oRunConfig's alpha when the plan has
+// online steps, then ResolvedRunConfig. The one place `dfc launch`'s learner child derives its
+// alpha and noise from the config flags launch passes it (tests/deploy/launch_plan_test.cc).
+RunConfig LearnerRunConfig(const RunConfig& cfg, const O2oPlan& plan);
+
 }  // namespace dfc::learner

@@ -77,7 +77,8 @@ dfc_test(deploy/launcher/monitor_view_test.cc DEPS dfc_launcher nlohmann_json::n
 # What `dfc launch` starts (deploy/cli/launch_plan.cc, part of the binary), without starting it.
 dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
 target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
-                                        ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc)
+                                        ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc
+                                        ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
 
 dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/sac_test.cc DEPS dfc_agents)

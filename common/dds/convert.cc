@@ -91,6 +91,7 @@ dfc_msg_PolicyWeights ToIdl(const transport::PolicyWeights& m) {
   s.action_dim = m.action_dim;
   s.hidden = Borrow<dds_sequence_int32>(m.hidden);
   s.layer_norm = m.layer_norm;
+  s.exploration_noise = m.exploration_noise;
   s.checksum = m.checksum;
   s.weights = Borrow<dds_sequence_float>(m.weights);
   return s;
@@ -105,6 +106,7 @@ void FromIdl(const dfc_msg_PolicyWeights& s, transport::PolicyWeights& m) {
   m.action_dim = s.action_dim;
   CopyOut(s.hidden, m.hidden);
   m.layer_norm = s.layer_norm;
+  m.exploration_noise = s.exploration_noise;
   m.checksum = s.checksum;
   CopyOut(s.weights, m.weights);
 }

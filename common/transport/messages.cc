@@ -75,9 +75,24 @@ std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
   return Mix(h, layer_norm ? 1u : 0u);
 }
 
+namespace {
+
+// The weights' bytes, then the noise's: a corrupted noise would change every action an actor
+// takes as surely as a corrupted weight, so the checksum guards both.
+std::uint32_t PolicyChecksum(const PolicyWeights& w) {
+  uLong crc = crc32_z(0L, Z_NULL, 0);
+  crc = crc32_z(crc, reinterpret_cast<const Bytef*>(w.weights.data()),
+                w.weights.size() * sizeof(float));
+  crc = crc32_z(crc, reinterpret_cast<const Bytef*>(&w.exploration_noise),
+                sizeof(w.exploration_noise));
+  return static_cast<std::uint32_t>(crc);
+}
+
+}  // namespace
+
 void Seal(PolicyWeights& w) {
   w.layout_id = PolicyLayoutId(w.kind, w.obs_dim, w.action_dim, w.hidden, w.layer_norm);
-  w.checksum = Crc32(w.weights.data(), w.weights.size() * sizeof(float));
+  w.checksum = PolicyChecksum(w);
 }
 
 Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
@@ -95,8 +110,13 @@ Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
                          std::to_string(w.weights.size()) + " values, the network has " +
                          std::to_string(expected_weights));
   }
-  if (Crc32(w.weights.data(), w.weights.size() * sizeof(float)) != w.checksum) {
+  if (PolicyChecksum(w) != w.checksum) {
     return Status::Error("policy weights v" + std::to_string(w.version) + ": checksum mismatch");
+  }
+  if (!std::isfinite(w.exploration_noise) || w.exploration_noise < 0) {
+    return Status::Error("policy weights v" + std::to_string(w.version) + ": exploration noise " +
+                         std::to_string(w.exploration_noise) +
+                         " is not a std (>= 0); the learner's agent.exploration_noise is wrong");
   }
   return CheckColumn("policy weights", "weights", w.weights, expected_weights);
 }

@@ -28,7 +28,11 @@ struct PolicyWeights {
   int action_dim = 0;
   std::vector<int> hidden;
   bool layer_norm = false;
-  std::uint32_t checksum = 0;  // Crc32 of the weights' bytes
+  // The std of the Gaussian noise actors add while collecting: the run's resolved
+  // agent.exploration_noise (learner::ExplorationNoise). An actor given no noise of its own acts
+  // with this one (actor/actor_process.h). Not part of the layout; part of the checksum.
+  double exploration_noise = 0;
+  std::uint32_t checksum = 0;  // Crc32 of the weights' bytes, then of exploration_noise's
   std::vector<float> weights;
 };
 
@@ -38,7 +42,8 @@ std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
                              const std::vector<int>& hidden, bool layer_norm);
 // Fills layout_id and checksum from the other fields.
 void Seal(PolicyWeights& w);
-// OK, or what is wrong: layout id, checksum, non-finite values, sizes.
+// OK, or what is wrong: layout id, checksum, non-finite values, sizes, an exploration noise
+// that is not a std (negative or not finite).
 Status Validate(const PolicyWeights& w, std::size_t expected_weights);
 
 // Transitions from one actor, row-major columns.

@@ -34,7 +34,6 @@
 #include "deploy/cli/launch_plan.h"
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
-#include "learner/agent_options.h"
 #include "learner/o2o.h"
 #include "replay/datasets/npz_dataset.h"
 
@@ -143,7 +142,9 @@ int Run(LaunchFlags f) {
   if (!cfg.ok()) return Fail(kCommand, cfg.status().message(), 2);
   if (cfg->env().empty()) return Fail(kCommand, "give --env NAME", 2);
   const std::string env = cfg->env();
-  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
+  // Everything each child is told that launch works out (steps, alpha, warmup, noise).
+  const LaunchDerivation derived = DeriveLaunch(f, *cfg);
+  const learner::O2oPlan& plan = derived.plan;
   // A secured run starts only when every identity it needs is good: a process that cannot be
   // secured never joins unsecured, and the first bad file is named here rather than in a log.
   if (!f.dds.security.empty()) {
@@ -162,31 +163,22 @@ int Run(LaunchFlags f) {
   if (ec) return Fail(kCommand, "cannot create " + out + "/logs: " + ec.message());
 
   std::string dataset = cfg->dataset();
-  const bool from_scratch = learner::FromScratch(*cfg, plan);
-  const std::int64_t warmup = learner::OnlineWarmup(*cfg, plan);
-  if (from_scratch) {
+  if (derived.from_scratch) {
     std::fprintf(stderr,
                  "launch: online from scratch (no dataset, no offline steps): the learner's first "
                  "step waits for %lld transitions (online_warmup)\n",
-                 static_cast<long long>(warmup));
+                 static_cast<long long>(derived.online_warmup));
   } else if (HasRole(f.roles, "replay") && dataset.empty()) {
     auto made = EnsureDataset(env, out + "/data");
     if (!made.ok()) return Fail(kCommand, made.status().message(), 2);
     dataset = *made;
   }
   Supervisor sup(SelfExe(), out + "/logs");
-  double noise = 0;
-  if (HasRole(f.roles, "actors")) {
-    noise = f.noise >= 0 ? f.noise : learner::ExplorationNoise(cfg->agent());
-    std::fprintf(stderr, "launch: actors explore with Gaussian noise std %g (%s)\n", noise,
-                 f.noise >= 0 ? "--noise"
-                              : (cfg->agent().exploration_noise() >= 0
-                                     ? "config exploration_noise"
-                                     : ("the default for " + cfg->agent().agent()).c_str()));
+  if (!derived.noise_note.empty()) {
+    std::fprintf(stderr, "launch: %s\n", derived.noise_note.c_str());
   }
-  for (const ChildSpec& spec : LaunchChildSpecs(
-           f, *cfg, plan,
-           {.out = out, .dataset = dataset, .online_warmup = warmup, .actor_noise = noise})) {
+  for (const ChildSpec& spec :
+       LaunchChildSpecs(f, *cfg, derived, {.out = out, .dataset = dataset})) {
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
   }
   // Without the learner this launcher is one host's share of a multi-host run: it knows neither
@@ -376,8 +368,11 @@ void AddLaunchCommand(CLI::App& app) {
                   "First actor id (multi-host: give each host its own range)")
       ->capture_default_str();
   cmd->add_option("--noise", f->noise,
-                  "Exploration noise std while collecting, never in evaluations (default: the "
-                  "config's agent.exploration_noise; -1 there = 0 for fql, 0.3 for dfc, fc, dc)");
+                  "Exploration noise std while collecting, never in evaluations. With the "
+                  "learner here it sets the run's agent.exploration_noise, which the learner "
+                  "publishes to every actor with its weights; on an actors-only host it overrides "
+                  "the published value there. Default: the config's (-1 there = 0 for fql and "
+                  "sac, 0.3 for dfc, fc, dc)");
   cmd->add_option("--snapshot-every", f->snapshot_every_s, "Seconds between replay snapshots")
       ->capture_default_str();
   cmd->add_option("--prefetch", f->prefetch, "Sample batches in flight to the learner (1..8)")

@@ -1,8 +1,25 @@
 #include "deploy/cli/launch_plan.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
+#include "learner/agent_options.h"
+
 namespace dfc::deploy {
+namespace {
+
+// A double as the shortest text that reads back to it (std::to_string rounds to 6 decimals).
+std::string Num(double v) {
+  char b[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(b, sizeof(b), "%.*g", precision, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  return b;
+}
+
+}  // namespace
 
 bool HasRole(const std::string& roles, const std::string& role) {
   std::stringstream ss(roles);
@@ -13,8 +30,41 @@ bool HasRole(const std::string& roles, const std::string& role) {
   return false;
 }
 
+LaunchDerivation DeriveLaunch(const LaunchFlags& f, const learner::RunConfig& cfg) {
+  LaunchDerivation d;
+  d.plan = learner::PlanO2o(cfg, f.offline_steps, f.online_steps);
+  d.from_scratch = learner::FromScratch(cfg, d.plan);
+  d.online_warmup = learner::OnlineWarmup(cfg, d.plan);
+  const bool learner_here = HasRole(f.roles, "learner");
+  const bool actors_here = HasRole(f.roles, "actors");
+  char note[200] = "";
+  if (learner_here) {
+    if (f.noise >= 0) d.learner_noise = f.noise;
+    // What the learner will publish: its config, with --noise set as above.
+    learner::AgentConfig agent = cfg.agent();
+    if (f.noise >= 0) agent.set_exploration_noise(f.noise);
+    std::snprintf(note, sizeof(note), "actors explore with Gaussian noise std %g (%s)",
+                  learner::ExplorationNoise(agent),
+                  f.noise >= 0 ? "--noise; the learner publishes it with its weights"
+                               : learner::ExplorationNoiseSource(agent).c_str());
+  } else if (actors_here) {
+    d.actor_noise = f.noise;
+    if (f.noise >= 0) {
+      std::snprintf(note, sizeof(note),
+                    "actors explore with Gaussian noise std %g (--noise, over the learner's)",
+                    f.noise);
+    } else {
+      std::snprintf(note, sizeof(note),
+                    "actors explore with the noise the learner's weights carry (no --noise)");
+    }
+  }
+  d.noise_note = note;
+  return d;
+}
+
 std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::RunConfig& cfg,
-                                        const learner::O2oPlan& plan, const LaunchInputs& in) {
+                                        const LaunchDerivation& d, const LaunchInputs& in) {
+  const learner::O2oPlan& plan = d.plan;
   const std::vector<std::string> dds = DdsArgs(f.dds);
   auto with_dds = [&](std::vector<std::string> args) {
     args.insert(args.end(), dds.begin(), dds.end());
@@ -28,9 +78,9 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     if (!in.dataset.empty()) args.insert(args.end(), {"--dataset", in.dataset});
     args.insert(args.end(),
                 {"--env", env, "--batch-size", std::to_string(cfg.agent().batch_size()),
-                 "--min-size", std::to_string(in.online_warmup), "--online-rows",
+                 "--min-size", std::to_string(d.online_warmup), "--online-rows",
                  // The limiter lets the actors run ahead of the learner by a little.
-                 std::to_string(plan.online_steps + in.online_warmup + 16 * 1024), "--snapshot",
+                 std::to_string(plan.online_steps + d.online_warmup + 16 * 1024), "--snapshot",
                  in.out + "/replay.dfcsnap", "--snapshot-every", std::to_string(f.snapshot_every_s),
                  "--seed", std::to_string(cfg.seed())});
     specs.push_back({.name = "replay", .args = with_dds(args), .max_restarts = 10});
@@ -54,9 +104,12 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     if (!f.config.agent.empty()) args.insert(args.end(), {"--agent", f.config.agent});
     args.insert(args.end(), {"--env", env});
     for (const auto& s : f.config.sets) args.insert(args.end(), {"--set", s});
-    // Last, so it wins over a --set threads=N before it.
+    // Last, so they win over the user's --set threads=N / agent.exploration_noise=X.
     if (f.learner_threads > 0) {
       args.insert(args.end(), {"--set", "threads=" + std::to_string(f.learner_threads)});
+    }
+    if (d.learner_noise >= 0) {
+      args.insert(args.end(), {"--set", "agent.exploration_noise=" + Num(d.learner_noise)});
     }
     // Who shares this host's cores, for the learner's thread rule (common/cpu_cores.h).
     args.insert(args.end(),
@@ -71,10 +124,11 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
   if (HasRole(f.roles, "actors")) {
     for (int i = 0; i < f.actors; ++i) {
       const int id = f.actor_id_base + i;
+      std::vector<std::string> args = {"actor", "--env", env, "--id", std::to_string(id)};
+      if (d.actor_noise >= 0) args.insert(args.end(), {"--noise", Num(d.actor_noise)});
+      args.insert(args.end(), {"--seed", std::to_string(cfg.seed() * 1000 + id)});
       specs.push_back({.name = "actor-" + std::to_string(id),
-                       .args = with_dds({"actor", "--env", env, "--id", std::to_string(id),
-                                         "--noise", std::to_string(in.actor_noise), "--seed",
-                                         std::to_string(cfg.seed() * 1000 + id)}),
+                       .args = with_dds(args),
                        .pass_incarnation = true,
                        .max_restarts = 20});
     }

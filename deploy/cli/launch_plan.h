@@ -29,7 +29,7 @@ struct LaunchFlags {
   std::string init_from;  // the learner starts from this checkpoint (dfc learner --init-from)
   std::string roles = "replay,learner,actors";
   int actor_id_base = 0;
-  double noise = -1;  // < 0: the config's (learner::ExplorationNoise)
+  double noise = -1;  // < 0: not given (the learner's agent.exploration_noise: DeriveLaunch)
   double snapshot_every_s = 30;
   int prefetch = 4;
   std::int64_t publish_every = 100;
@@ -39,17 +39,34 @@ struct LaunchFlags {
 // Whether the comma-separated `roles` name `role`.
 bool HasRole(const std::string& roles, const std::string& role);
 
-// What the plan is made from besides the flags: the absolute run directory, the dataset the
-// replay loads (empty: an online run from scratch), the replay's online warmup
-// (learner::OnlineWarmup) and the actors' exploration noise.
+// What `dfc launch` derives from its flags and the run's config (BuildRunConfig of the same
+// flags) before it starts anything: the O2O plan (step counts, the alpha the learner will train
+// with), the replay's online warmup, and who says the exploration noise.
+//
+// The noise is the learner's to say: it publishes its agent's (learner::ExplorationNoise) with
+// the weights, and every actor, on any host, acts with it. So --noise goes to the learner when it
+// runs here (as --set agent.exploration_noise=X: its config.txt records it and remote actors get
+// it too), and to this host's actors only when the learner runs elsewhere (an override there).
+// Without --noise no actor is told a noise: an actors-only host never guesses the agent.
+struct LaunchDerivation {
+  learner::O2oPlan plan;
+  bool from_scratch = false;       // learner::FromScratch: no offline steps, no dataset
+  std::int64_t online_warmup = 1;  // learner::OnlineWarmup: the replay's --min-size
+  double learner_noise = -1;       // >= 0: the learner's --set agent.exploration_noise
+  double actor_noise = -1;         // >= 0: this host's actors' --noise; < 0: the weights' value
+  std::string noise_note;          // what launch says about the noise ("" without actor or learner)
+};
+
+LaunchDerivation DeriveLaunch(const LaunchFlags& flags, const learner::RunConfig& cfg);
+
+// What the plan is made from besides the flags and the derivation: the absolute run directory and
+// the dataset the replay loads (empty: an online run from scratch).
 struct LaunchInputs {
   std::string out;
   std::string dataset;
-  std::int64_t online_warmup = 1;
-  double actor_noise = 0;
 };
 
 std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& flags, const learner::RunConfig& cfg,
-                                        const learner::O2oPlan& plan, const LaunchInputs& in);
+                                        const LaunchDerivation& derived, const LaunchInputs& in);
 
 }  // namespace dfc::deploy

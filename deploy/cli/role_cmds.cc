@@ -168,7 +168,7 @@ int RunLearner(const LearnerFlags& f) {
   // An offline-to-online run: FQL's one alpha for both phases (learner/o2o.h).
   const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
   learner::LearnerProcessOptions o;
-  o.config = plan.online_steps > 0 ? learner::O2oRunConfig(*cfg) : *cfg;
+  o.config = learner::LearnerRunConfig(*cfg, plan);
   o.obs_dim = task->obs_dim;
   o.action_dim = task->action_dim;
   o.offline_steps = plan.offline_steps;
@@ -186,6 +186,9 @@ int RunLearner(const LearnerFlags& f) {
       stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(), cfg->env().c_str(),
       plan.Describe().c_str(),
       o.resume ? ", resumed" : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
+  std::fprintf(stderr, "learner: publishes exploration noise std %g (%s) with its weights\n",
+               learner::ExplorationNoise(o.config.agent()),
+               learner::ExplorationNoiseSource(cfg->agent()).c_str());
   if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
   return 0;
 }
@@ -235,7 +238,6 @@ void AddRoleCommands(CLI::App& app) {
   OnRun(replay_cmd, [r] { return RunReplay(*r); });
 
   auto a = std::make_shared<ActorFlags>();
-  a->options.exploration_noise = learner::kDfcExplorationNoise;
   CLI::App* actor_cmd = app.add_subcommand(
       "actor", "One actor of a distributed run: env rollouts with the learner's newest policy");
   AddDdsFlags(*actor_cmd, a->dds);
@@ -245,11 +247,11 @@ void AddRoleCommands(CLI::App& app) {
   actor_cmd
       ->add_option("--incarnation", a->options.incarnation, "Restart count (the launcher bumps it)")
       ->capture_default_str();
-  actor_cmd
-      ->add_option("--noise", a->options.exploration_noise,
-                   "Exploration noise std added to actions while collecting, never in "
-                   "evaluations (DFC: 0.3; FQL: 0; dfc launch sets it from the agent's config)")
-      ->capture_default_str();
+  actor_cmd->add_option("--noise", a->options.exploration_noise,
+                        "Exploration noise std added to actions while collecting, never in "
+                        "evaluations. Default: the value the learner's weights carry (its "
+                        "agent's: 0 for fql and sac, 0.3 for dfc, fc and dc, or the config's "
+                        "agent.exploration_noise); given, it wins. The log says which is used");
   actor_cmd->add_option("--batch-rows", a->options.batch_rows, "Transitions per message")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();

@@ -5,11 +5,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "actor/gaussian_policy.h"
+#include "actor/learned_policy.h"
 #include "actor/one_step_policy.h"
+#include "common/check.h"
+#include "common/nn/mlp.h"
+#include "common/rng.h"
 #include "common/transport/in_process.h"
 
 namespace dfc::actor {
@@ -232,6 +239,188 @@ TEST_F(ActorProcessTest, BuildsTheNetworkTheWeightsKindNames) {
     }
   }
   EXPECT_GT(hi - lo, 1.6) << "lo " << lo << " hi " << hi;
+}
+
+// --- Exploration noise: the learner's, carried by its weights, unless the actor is given one ---
+
+// Weights of a one-step policy [s | eps] -> 16 (LayerNorm) -> 2 whose action depends on the state
+// but not on eps (eps's rows of the first kernel are zero), so the policy's own action at a state
+// can be recomputed exactly; the output kernel is scaled down so actions stay within about +-0.2,
+// where noise of std 0.3 reaches the clip at +-1 only beyond 2.7 sigma (checked below).
+transport::PolicyWeights StateOnlyWeights(std::int64_t version, double noise) {
+  nn::Mlp<float> net(LearnedPolicySpec(PolicyKind::kOneStep, 2, 2, {16}, true), /*seed=*/11);
+  const nn::Linear<float>& first = net.hidden_linear(0);
+  for (int row = 2; row < 4; ++row) {  // the eps inputs
+    for (int j = 0; j < first.out; ++j) net.params()[first.w + row * first.out + j] = 0.0f;
+  }
+  const nn::Linear<float>& out = net.output_linear();
+  for (int i = 0; i < out.in * out.out; ++i) net.params()[out.w + i] *= 0.05f;
+  transport::PolicyWeights w;
+  w.version = version;
+  w.obs_dim = 2;
+  w.action_dim = 2;
+  w.hidden = {16};
+  w.layer_norm = true;
+  w.exploration_noise = noise;
+  w.weights.assign(net.params().begin(), net.params().end());
+  transport::Seal(w);
+  return w;
+}
+
+// The differences between the collected actions and the policy's own at the same states.
+struct ActionDiffs {
+  std::vector<double> diffs;
+  double max_policy_action = 0;
+  std::size_t rows = 0;
+};
+
+ActionDiffs Diffs(const std::vector<transport::TransitionBatch>& sent,
+                  const transport::PolicyWeights& w) {
+  auto policy = MakeLearnedPolicy(w.kind, 2, 2, w.hidden, w.layer_norm);
+  DFC_CHECK(policy->SetWeights(w.weights.data(), w.weights.size()).ok());
+  Rng rng(123);  // the policy ignores eps: any draws give the same action
+  ActionDiffs d;
+  float a[2];
+  for (const auto& b : sent) {
+    for (int r = 0; r < b.rows; ++r) {
+      policy->Act(&b.observations[2 * r], a, rng);
+      for (int k = 0; k < 2; ++k) {
+        d.diffs.push_back(static_cast<double>(b.actions[2 * r + k]) - a[k]);
+        d.max_policy_action = std::max<double>(d.max_policy_action, std::abs(a[k]));
+      }
+      ++d.rows;
+    }
+  }
+  return d;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double Std(const std::vector<double>& v) {
+  const double m = Mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+class ActorNoiseTest : public ActorProcessTest {
+ protected:
+  // A fresh actor with this noise option (< 0: the weights'), its log lines kept.
+  void Remake(double noise) {
+    actor_.reset();
+    ActorOptions o;
+    o.id = 4;
+    o.env = kEnv;
+    o.batch_rows = 8;
+    o.seed = 9;
+    o.status_every_s = 0;
+    o.exploration_noise = noise;
+    o.log = [this](const std::string& line) { log_.push_back(line); };
+    auto a = ActorProcess::Make(o, bus_);
+    ASSERT_TRUE(a.ok()) << a.status().message();
+    actor_ = std::move(a).value();
+  }
+  // Collects `steps` env steps with `w` and returns what was sent.
+  std::vector<transport::TransitionBatch> Collect(const transport::PolicyWeights& w, int steps) {
+    EXPECT_TRUE(weights_->Write(w).ok());
+    EXPECT_TRUE(learner_->Write(Learner(true)).ok());
+    std::vector<transport::TransitionBatch> sent;
+    for (int i = 0; i < steps; i += 100) {
+      Tick(std::min(100, steps - i));
+      transitions_->Take(sent, 1000);
+    }
+    EXPECT_EQ(actor_->counters().env_steps, steps);
+    return sent;
+  }
+  std::vector<std::string> log_;
+};
+
+TEST_F(ActorNoiseTest, WithFqlWeightsCollectsExactlyThePolicysActions) {
+  Remake(-1);
+  EXPECT_EQ(actor_->exploration_noise(), -1);
+  const transport::PolicyWeights w = StateOnlyWeights(1, 0.0);  // fql: noise 0
+  const ActionDiffs d = Diffs(Collect(w, 500), w);
+  ASSERT_GE(d.rows, 490u);  // all but the last partial batch
+  EXPECT_EQ(actor_->exploration_noise(), 0.0);
+  for (std::size_t i = 0; i < d.diffs.size(); ++i) {
+    ASSERT_EQ(d.diffs[i], 0.0) << "row " << i / 2 << " dim " << i % 2;
+  }
+  ASSERT_EQ(log_.size(), 1u);
+  EXPECT_NE(log_[0].find("noise std 0 (from the learner's weights v1)"), std::string::npos)
+      << log_[0];
+}
+
+// DFC's weights carry 0.3: the collected actions differ from the policy's by N(0, 0.3^2).
+// 2000 steps x 2 dims: the std's standard error is 0.3 / sqrt(2 x 4000) = 0.0034 and the mean's
+// 0.3 / sqrt(4000) = 0.0047; the tolerances are 0.015 and 0.02 (over 4 standard errors). The
+// policy's actions stay within 0.25, so a clip at +-1 needs a 2.5-sigma draw: at most 0.6 % of
+// the draws, which shrinks the std by well under 0.005.
+TEST_F(ActorNoiseTest, WithDfcWeightsActionsDifferFromThePolicysWithStd03) {
+  Remake(-1);
+  const transport::PolicyWeights w = StateOnlyWeights(1, 0.3);
+  const ActionDiffs d = Diffs(Collect(w, 2000), w);
+  ASSERT_GE(d.rows, 1990u);
+  ASSERT_LT(d.max_policy_action, 0.25);
+  EXPECT_EQ(actor_->exploration_noise(), 0.3);
+  EXPECT_NEAR(Std(d.diffs), 0.3, 0.015);
+  EXPECT_NEAR(Mean(d.diffs), 0.0, 0.02);
+  ASSERT_EQ(log_.size(), 1u);
+  EXPECT_NE(log_[0].find("noise std 0.3 (from the learner's weights v1)"), std::string::npos)
+      << log_[0];
+}
+
+// An explicit noise (dfc actor --noise) wins over the weights' value, and the log says so: 0.1
+// against DFC weights' 0.3 (standard error of the std 0.1 / sqrt(2 x 2000) = 0.0016; tolerance
+// 0.008), and 0 against them: exactly the policy's actions.
+TEST_F(ActorNoiseTest, AnExplicitNoiseWinsOverTheWeightsAndTheLogSaysSo) {
+  Remake(0.1);
+  const transport::PolicyWeights w = StateOnlyWeights(1, 0.3);
+  const ActionDiffs d = Diffs(Collect(w, 1000), w);
+  ASSERT_GE(d.rows, 990u);
+  EXPECT_EQ(actor_->exploration_noise(), 0.1);
+  EXPECT_NEAR(Std(d.diffs), 0.1, 0.008);
+  ASSERT_EQ(log_.size(), 1u);
+  EXPECT_NE(log_[0].find("noise std 0.1 (--noise; the learner's weights v1 carry 0.3)"),
+            std::string::npos)
+      << log_[0];
+
+  Remake(0.0);
+  const ActionDiffs none = Diffs(Collect(StateOnlyWeights(2, 0.3), 300), w);
+  ASSERT_GE(none.rows, 290u);
+  for (double x : none.diffs) ASSERT_EQ(x, 0.0);
+}
+
+// No weights, no action, whatever the learner says; the log speaks once per carried value.
+TEST_F(ActorNoiseTest, WaitsWithoutWeightsAndLogsEachNewCarriedNoise) {
+  Remake(-1);
+  ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  Tick(20);
+  EXPECT_EQ(actor_->state(), "waiting");
+  EXPECT_EQ(actor_->counters().env_steps, 0);
+  EXPECT_TRUE(log_.empty());
+  ASSERT_TRUE(weights_->Write(StateOnlyWeights(1, 0.3)).ok());
+  Tick(2);
+  ASSERT_TRUE(weights_->Write(StateOnlyWeights(2, 0.3)).ok());  // the same noise: said already
+  Tick(2);
+  EXPECT_EQ(log_.size(), 1u);
+  ASSERT_TRUE(weights_->Write(StateOnlyWeights(3, 0.0)).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), 3);
+  EXPECT_EQ(actor_->exploration_noise(), 0.0);
+  ASSERT_EQ(log_.size(), 2u);
+  EXPECT_NE(log_[1].find("noise std 0 (from the learner's weights v3)"), std::string::npos)
+      << log_[1];
+  // A noise that is not a std is refused with the weights (and the old ones kept).
+  transport::PolicyWeights bad = StateOnlyWeights(4, -0.5);
+  ASSERT_TRUE(weights_->Write(bad).ok());
+  Tick(2);
+  EXPECT_EQ(actor_->policy_version(), 3);
+  EXPECT_NE(actor_->counters().last_error.find("exploration noise"), std::string::npos)
+      << actor_->counters().last_error;
 }
 
 TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {

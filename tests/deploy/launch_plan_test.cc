@@ -8,7 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "common/check.h"
+#include "deploy/cli/config_flags.h"
+#include "learner/agent_options.h"
 #include "learner/config.h"
+#include "learner/o2o.h"
 
 namespace dfc::deploy {
 namespace {
@@ -35,10 +39,11 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   LaunchFlags f;
   f.actors = 2;
   f.dds = {.domain = 17, .tag = "run-a", .config = ""};
+  f.offline_steps = 300;
+  f.online_steps = 600;
   const learner::RunConfig cfg = Config();
-  const learner::O2oPlan plan = learner::PlanO2o(cfg, 300, 600);
   const auto specs =
-      LaunchChildSpecs(f, cfg, plan, {.out = "/r", .dataset = "/d.npz", .actor_noise = 0.3});
+      LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r", .dataset = "/d.npz"});
   ASSERT_EQ(specs.size(), 4u);
   EXPECT_EQ(specs[0].name, "replay");
   EXPECT_EQ(specs[1].name, "learner");
@@ -71,11 +76,12 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   EXPECT_TRUE(learner.essential);
   EXPECT_EQ(learner.max_restarts, 5);
   EXPECT_EQ(learner.restart_args, std::vector<std::string>{"--resume"});
-  // Actors: their ids, the noise, distinct seeds; each told its incarnation.
+  // Actors: their ids, distinct seeds; each told its incarnation. No noise: they act with the
+  // one the learner publishes (LaunchDerivationTest).
   for (int i = 0; i < 2; ++i) {
     const ChildSpec& a = specs[2 + i];
     EXPECT_EQ(After(a.args, "--id"), std::to_string(i));
-    EXPECT_EQ(std::stod(After(a.args, "--noise")), 0.3);
+    EXPECT_FALSE(HasArg(a.args, "--noise"));
     EXPECT_EQ(After(a.args, "--seed"), std::to_string(7000 + i));
     EXPECT_TRUE(a.pass_incarnation);
     EXPECT_EQ(a.max_restarts, 20);
@@ -96,9 +102,11 @@ TEST(LaunchPlanTest, SacWithoutADatasetStartsOnlineFromAnEmptyReplayAfterItsWarm
   EXPECT_EQ(learner::PlanO2o(cfg, 300, 5000).offline_steps, 300);
   LaunchFlags f;
   f.actors = 1;
-  const auto specs = LaunchChildSpecs(
-      f, cfg, plan,
-      {.out = "/r", .dataset = "", .online_warmup = learner::OnlineWarmup(cfg, plan)});
+  f.online_steps = 5000;
+  const LaunchDerivation derived = DeriveLaunch(f, cfg);
+  EXPECT_TRUE(derived.from_scratch);
+  EXPECT_EQ(derived.online_warmup, learner::kFromScratchWarmup);
+  const auto specs = LaunchChildSpecs(f, cfg, derived, {.out = "/r", .dataset = ""});
   ASSERT_EQ(specs.size(), 3u);
   const ChildSpec& replay = specs[0];
   EXPECT_FALSE(HasArg(replay.args, "--dataset"));  // the env gives the dims
@@ -121,7 +129,7 @@ TEST(LaunchPlanTest, AnActorsOnlyHostStartsItsActorIdsAndNothingElse) {
   f.actors = 3;
   f.actor_id_base = 10;
   const learner::RunConfig cfg = Config();
-  const auto specs = LaunchChildSpecs(f, cfg, learner::PlanO2o(cfg, 1, 1), {.out = "/r"});
+  const auto specs = LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r"});
   ASSERT_EQ(specs.size(), 3u);
   EXPECT_EQ(specs[0].name, "actor-10");
   EXPECT_EQ(specs[2].name, "actor-12");
@@ -137,7 +145,7 @@ TEST(LaunchPlanTest, TheLearnerGetsTheUsersConfigFlagsWithThreadsLast) {
   f.config.presets = {"cpu-small"};
   f.config.sets = {"threads=1", "log_every=5"};
   const learner::RunConfig cfg = Config();
-  const auto specs = LaunchChildSpecs(f, cfg, learner::PlanO2o(cfg, 1, 1), {.out = "/r"});
+  const auto specs = LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r"});
   ASSERT_EQ(specs.size(), 1u);
   const std::vector<std::string>& args = specs[0].args;
   EXPECT_EQ(After(args, "--init-from"), "/prev");
@@ -150,6 +158,129 @@ TEST(LaunchPlanTest, TheLearnerGetsTheUsersConfigFlagsWithThreadsLast) {
   auto last_set = std::find(args.rbegin(), args.rend(), "--set");
   ASSERT_NE(last_set, args.rend());
   EXPECT_EQ(*(last_set - 1), "threads=3");
+}
+
+// The config `dfc learner` trains with, derived from the arguments launch gives its learner child
+// the way RunLearner derives it: the config flags (BuildRunConfig), the step flags (PlanO2o),
+// then LearnerRunConfig.
+learner::RunConfig LearnerChildConfig(const ChildSpec& learner) {
+  EXPECT_EQ(learner.args.at(0), "learner");
+  CLI::App app;
+  ConfigFlags flags;
+  AddConfigFlags(app, flags);
+  app.allow_extras();  // the learner's other flags (--out, --domain, ...)
+  std::vector<std::string> reversed(learner.args.rbegin(), learner.args.rend() - 1);
+  app.parse(reversed);  // CLI11 takes the arguments last first
+  auto cfg = BuildRunConfig(flags);
+  DFC_CHECK(cfg.ok()) << cfg.status().message();
+  const learner::O2oPlan plan =
+      learner::PlanO2o(*cfg, std::stoll(After(learner.args, "--offline-steps")),
+                       std::stoll(After(learner.args, "--online-steps")));
+  return learner::LearnerRunConfig(*cfg, plan);
+}
+
+// How launch derives each child's noise and alpha from the agent, the presets and --noise
+// (DeriveLaunch + LaunchChildSpecs, as launch_cmd.cc calls them): the learner child ends up with
+// the agent's noise (0 for fql and sac, 0.3 for dfc, fc and dc) or --noise, and with the preset's
+// O2O alpha (humanoidmaze-medium: 100, against 30 offline); the actors are told no noise, so
+// they act with the one the learner publishes.
+TEST(LaunchPlanTest, DerivesTheLearnersNoiseAndAlphaFromTheAgentPresetsAndNoiseFlag) {
+  for (const std::string agent : {"fql", "dfc", "fc", "dc", "sac"}) {
+    for (const bool preset : {false, true}) {
+      for (const double noise : {-1.0, 0.1}) {
+        SCOPED_TRACE(agent + (preset ? " with the humanoidmaze-medium preset" : "") + " --noise " +
+                     std::to_string(noise));
+        LaunchFlags f;
+        f.actors = 2;
+        f.offline_steps = 5;
+        f.online_steps = 10;
+        f.noise = noise;
+        f.config.agent = agent;
+        f.config.env = "pointmaze-tworoute-v0";
+        if (preset) f.config.presets = {"ogbench/humanoidmaze-medium-navigate"};
+        auto cfg = BuildRunConfig(f.config);
+        ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+        const LaunchDerivation d = DeriveLaunch(f, *cfg);
+        const auto specs = LaunchChildSpecs(f, *cfg, d, {.out = "/r", .dataset = "/d.npz"});
+        ASSERT_EQ(specs.size(), 4u);
+        ASSERT_EQ(specs[1].name, "learner");
+        const learner::RunConfig child = LearnerChildConfig(specs[1]);
+
+        const bool own_noise = agent == "fql" || agent == "sac";
+        const double want_noise = noise >= 0 ? noise : (own_noise ? 0.0 : 0.3);
+        EXPECT_DOUBLE_EQ(child.agent().exploration_noise(), want_noise);
+        EXPECT_DOUBLE_EQ(learner::ExplorationNoise(child.agent()), want_noise);
+        const std::string source = noise >= 0 ? "--noise" : "the default for " + agent;
+        EXPECT_NE(d.noise_note.find("std " +
+                                    std::string(noise >= 0  ? "0.1"
+                                                : own_noise ? "0"
+                                                            : "0.3") +
+                                    " (" + source),
+                  std::string::npos)
+            << d.noise_note;
+        // One alpha for both phases, the one launch announces; the preset's O2O value.
+        EXPECT_DOUBLE_EQ(child.agent().alpha(), d.plan.alpha);
+        if (preset && agent != "sac") {
+          EXPECT_DOUBLE_EQ(child.agent().alpha(), 100);
+          EXPECT_DOUBLE_EQ(cfg->agent().alpha(), 30);  // the offline value, not the O2O one
+        } else if (!preset) {
+          EXPECT_DOUBLE_EQ(child.agent().alpha(), cfg->agent().alpha());
+        }
+        // The replay's warmup is the one the learner records.
+        EXPECT_EQ(child.online_warmup(), d.online_warmup);
+        EXPECT_EQ(After(specs[0].args, "--min-size"), std::to_string(d.online_warmup));
+        for (const ChildSpec* a : {&specs[2], &specs[3]}) {
+          EXPECT_FALSE(HasArg(a->args, "--noise")) << a->name;
+        }
+      }
+    }
+  }
+}
+
+// --noise with the learner here wins over the user's own --set, because it is the last --set.
+TEST(LaunchPlanTest, NoiseFlagWinsOverTheConfigsForTheLearner) {
+  LaunchFlags f;
+  f.actors = 1;
+  f.noise = 0.05;
+  f.config.agent = "dfc";
+  f.config.env = "pointmaze-tworoute-v0";
+  f.config.sets = {"agent.exploration_noise=0.7"};
+  auto cfg = BuildRunConfig(f.config);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  const auto specs = LaunchChildSpecs(f, *cfg, DeriveLaunch(f, *cfg), {.out = "/r"});
+  EXPECT_DOUBLE_EQ(LearnerChildConfig(specs[1]).agent().exploration_noise(), 0.05);
+  f.noise = -1;  // without it, the user's --set stands
+  EXPECT_DOUBLE_EQ(
+      LearnerChildConfig(LaunchChildSpecs(f, *cfg, DeriveLaunch(f, *cfg), {.out = "/r"})[1])
+          .agent()
+          .exploration_noise(),
+      0.7);
+}
+
+// An actors-only host does not know the remote learner's agent (no --agent here means the
+// default, dfc, whose 0.3 an FQL run must not get): without --noise its actors are told none and
+// act with the noise the learner's weights carry; with --noise, that value, exactly.
+TEST(LaunchPlanTest, AnActorsOnlyHostTakesTheLearnersNoiseUnlessGivenOne) {
+  LaunchFlags f;
+  f.roles = "actors";
+  f.actors = 2;
+  f.config.env = "pointmaze-tworoute-v0";
+  auto cfg = BuildRunConfig(f.config);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  LaunchDerivation d = DeriveLaunch(f, *cfg);
+  EXPECT_LT(d.actor_noise, 0);
+  EXPECT_LT(d.learner_noise, 0);
+  EXPECT_NE(d.noise_note.find("the noise the learner's weights carry"), std::string::npos)
+      << d.noise_note;
+  for (const ChildSpec& a : LaunchChildSpecs(f, *cfg, d, {.out = "/r"})) {
+    EXPECT_FALSE(HasArg(a.args, "--noise")) << a.name;
+  }
+  f.noise = 0.05;
+  d = DeriveLaunch(f, *cfg);
+  EXPECT_NE(d.noise_note.find("std 0.05 (--noise"), std::string::npos) << d.noise_note;
+  const auto specs = LaunchChildSpecs(f, *cfg, d, {.out = "/r"});
+  ASSERT_EQ(specs.size(), 2u);
+  for (const ChildSpec& a : specs) EXPECT_EQ(After(a.args, "--noise"), "0.05") << a.name;
 }
 
 TEST(LaunchPlanTest, HasRoleMatchesWholeNames) {

@@ -95,6 +95,8 @@ TEST(DdsRolesTest, ActorRefusesBadWeightsAndALateActorGetsTheNewest) {
     (void)(*actor)->Tick(std::chrono::milliseconds(5));
     return (*actor)->policy_version() == 7;
   }));
+  // It acts with the noise those weights carry (it was given none of its own).
+  EXPECT_EQ((*actor)->exploration_noise(), 0.25);
 
   transport::PolicyWeights corrupt = transport::testing::MakeWeights(8, count);
   corrupt.weights[0] += 1.0f;

@@ -18,6 +18,7 @@
 #include "actor/experts/maze_collector.h"
 #include "common/transport/in_process.h"
 #include "learner/config.h"
+#include "learner/o2o.h"
 #include "learner/policy_export.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
@@ -92,8 +93,7 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   actor::ActorOptions ao;
   ao.id = 1;
   ao.env = kEnv;
-  ao.batch_rows = 8;
-  ao.exploration_noise = 0.3;
+  ao.batch_rows = 8;  // no exploration_noise: the one the learner's weights carry
   ao.status_every_s = 0.05;
   auto actor = actor::ActorProcess::Make(ao, bus);
   ASSERT_TRUE(actor.ok()) << actor.status().message();
@@ -122,6 +122,8 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   // Weights reached the actor: it acted with a version the learner published.
   EXPECT_GE((*actor)->counters().weights_adopted, 2);
   EXPECT_GE((*actor)->policy_version(), 100);
+  // ... and with them dfc's exploration noise, which the actor was not given.
+  EXPECT_EQ((*actor)->exploration_noise(), 0.3);
   // Transitions reached the replay, counted once each, and the online phase held the ratio: the
   // limiter's cursor (inserts x 16 - samples) ended inside its error buffer [-112, 144], give or
   // take one actor batch (8 rows = 128) in flight. Measured: inserts 190-198 for 196-200 steps.
@@ -250,6 +252,61 @@ TEST(DistributedRunInProcessTest, ASilentActorDoesNotHoldTheLastEvaluation) {
   EXPECT_EQ((*learner)->step(), 40);
   // Released after about a second of silence, not after eval_timeout_s.
   EXPECT_LT(took, 60) << "the learner waited for the silent actor's evaluation";
+}
+
+}  // namespace
+}  // namespace dfc
+
+namespace dfc {
+namespace {
+
+// config.txt records the values the run uses, not "-1 = the default": the agent's exploration
+// noise (fql 0, dfc 0.3, an explicit value as given) and the online warmup (1 after offline steps,
+// 10000 online from scratch); and a resumed run, which reads config.txt back, resolves it to
+// itself.
+TEST(LearnerProcessTest, ConfigTxtRecordsTheEffectiveNoiseAndWarmup) {
+  testing::ScopedTempDir dir;
+  transport::InProcessBus bus;
+  struct Case {
+    const char* agent;
+    const char* extra;  // one more override, or ""
+    std::int64_t offline_steps;
+    double noise;
+    std::int64_t warmup;
+  };
+  for (const Case& c : {Case{"fql", "", 10, 0.0, 1}, Case{"dfc", "", 10, 0.3, 1},
+                        Case{"dfc", "exploration_noise=0.05", 10, 0.05, 1},
+                        Case{"sac", "", 0, 0.0, learner::kFromScratchWarmup}}) {
+    SCOPED_TRACE(std::string(c.agent) + " " + c.extra);
+    learner::LearnerProcessOptions lo;
+    lo.config = learner::DefaultRunConfig();
+    ASSERT_TRUE(learner::ApplyOverride(&lo.config, std::string("agent.agent=") + c.agent).ok());
+    ASSERT_TRUE(learner::ApplyOverride(&lo.config, "hidden_dims=8,8").ok());
+    if (*c.extra != '\0') ASSERT_TRUE(learner::ApplyOverride(&lo.config, c.extra).ok());
+    ASSERT_EQ(lo.config.online_warmup(), -1);
+    lo.config.set_env(kEnv);
+    lo.obs_dim = 2;
+    lo.action_dim = 2;
+    lo.offline_steps = c.offline_steps;
+    lo.online_steps = 10;
+    lo.out = dir.path() + "/" + c.agent + (*c.extra != '\0' ? "-noise" : "");
+    lo.progress = false;
+    auto l = learner::LearnerProcess::Make(lo, bus);
+    ASSERT_TRUE(l.ok()) << l.status().message();
+    const std::string text = testing::ReadWholeFile(lo.out + "/config.txt");
+    std::ostringstream noise, warmup;
+    noise << "  exploration_noise: " << c.noise << "\n";
+    warmup << "\nonline_warmup: " << c.warmup << "\n";
+    EXPECT_NE(text.find(noise.str()), std::string::npos) << text;
+    EXPECT_NE(text.find(warmup.str()), std::string::npos) << text;
+    EXPECT_EQ(text.find(": -1\n"), std::string::npos) << text;
+    auto loaded = learner::LoadRunConfigFile(lo.out + "/config.txt");
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    EXPECT_DOUBLE_EQ(loaded->agent().exploration_noise(), c.noise);
+    EXPECT_EQ(loaded->online_warmup(), c.warmup);
+    const learner::O2oPlan plan{.offline_steps = c.offline_steps, .online_steps = 10};
+    EXPECT_EQ(learner::ToText(learner::LearnerRunConfig(*loaded, plan)), learner::ToText(*loaded));
+  }
 }
 
 }  // namespace

@@ -58,6 +58,18 @@ TEST(MessagesTest, ValidateNamesWhatIsWrong) {
   PolicyWeights flipped = w;
   flipped.weights[7] += 1.0f;
   EXPECT_NE(Validate(flipped, 50).message().find("checksum"), std::string::npos);
+  // The noise is covered by the checksum, not by the layout, and must be a std.
+  PolicyWeights noise = w;
+  noise.exploration_noise = 0.3;
+  EXPECT_NE(Validate(noise, 50).message().find("checksum"), std::string::npos);
+  Seal(noise);
+  EXPECT_EQ(noise.layout_id, w.layout_id);
+  EXPECT_TRUE(Validate(noise, 50).ok());
+  for (double bad : {-0.1, std::nan("")}) {
+    noise.exploration_noise = bad;
+    Seal(noise);
+    EXPECT_NE(Validate(noise, 50).message().find("exploration noise"), std::string::npos) << bad;
+  }
   EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),
             PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, true));
   EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),

@@ -15,6 +15,7 @@ dfc_add_library(dfc_actor
     envs/registry.cc
     experts/ant_maze_collector.cc
     experts/d4rl_ant_collector.cc
+    experts/d4rl_waypoints.cc
     experts/maze_collector.cc
     experts/walker.cc
     experts/maze_oracle.cc

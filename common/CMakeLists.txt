@@ -36,6 +36,7 @@ dfc_add_library(dfc_common
     plot/svg.cc
     plot/tile.cc
     plot/ticks.cc
+    tasks/goal_conditioned.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
     transport/in_process.cc

@@ -103,6 +103,15 @@ void AntMazeEnv::ResetAt(std::uint64_t seed, Cell start_cell, float* obs) {
   WriteObs(obs);
 }
 
+void AntMazeEnv::ResetAtXy(std::uint64_t seed, std::array<double, 2> xy, float* obs) {
+  ResetAt(seed, spec_.start, obs);  // the noise, the goal, the counters
+  mjData* d = data_.get();
+  d->qpos[0] = xy[0];
+  d->qpos[1] = xy[1];
+  mj_forward(model_.get(), d);
+  WriteObs(obs);
+}
+
 bool AntMazeEnv::AtGoal() const {
   return std::hypot(data_->qpos[0] - goal_xy_[0], data_->qpos[1] - goal_xy_[1]) <=
          spec_.success_threshold;

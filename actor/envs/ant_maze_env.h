@@ -67,6 +67,9 @@ class AntMazeEnv final : public Env {
   void Reset(std::uint64_t seed, float* obs) override;
   // Reset with the episode starting in `start` instead of the task's start cell (collectors).
   void ResetAt(std::uint64_t seed, Cell start, float* obs);
+  // Reset with the torso's xy set to `xy`, replacing the reset noise's xy rather than adding to
+  // it (D4RL's multistart reset, non_zero_reset; collectors).
+  void ResetAtXy(std::uint64_t seed, std::array<double, 2> xy, float* obs);
   StepResult Step(const float* action, float* obs) override;
   void GetQpos(float* qpos) const override;
   void GetQvel(float* qvel) const override;

@@ -84,14 +84,21 @@ void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeR
 
 }  // namespace
 
-AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze) {
+AntCollectOptions AntKindDefaults(const AntMazeSpec& maze, DataKind kind) {
   AntCollectOptions o;
-  const bool stitch = maze.env_name.find("-stitch") != std::string::npos;
-  o.kind = stitch ? DataKind::kStitch : DataKind::kNavigate;
-  o.episodes = stitch ? 5000 : 1000;
-  const bool giant = maze.env_name.find("giant") != std::string::npos;
+  o.kind = kind;
+  const bool stitch = kind == DataKind::kStitch;
+  // OGBench's commands.sh: giant navigate is 500 x 2001 steps (1M), the others 1000 x 1001;
+  // stitch is 5000 x 201 in every maze.
+  const bool giant = maze.map != nullptr && maze.map->name == "giant";
+  o.episodes = stitch ? 5000 : (giant ? 500 : 1000);
   o.episode_steps = stitch ? 201 : (giant ? 2001 : 1001);
   return o;
+}
+
+AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze) {
+  const bool stitch = maze.env_name.find("-stitch") != std::string::npos;
+  return AntKindDefaults(maze, stitch ? DataKind::kStitch : DataKind::kNavigate);
 }
 
 StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
@@ -106,11 +113,9 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
   if (o.kind == DataKind::kTask) {
     return Status::Error("ant mazes collect navigate or stitch data, not task data");
   }
-  const AntCollectOptions defaults = DefaultAntCollectOptions(maze);
+  const AntCollectOptions defaults = AntKindDefaults(maze, o.kind);
   if (o.episodes <= 0) o.episodes = defaults.episodes;
-  if (o.episode_steps <= 0) {
-    o.episode_steps = o.kind == DataKind::kStitch ? 201 : defaults.episode_steps;
-  }
+  if (o.episode_steps <= 0) o.episode_steps = defaults.episode_steps;
   if (o.episode_steps < 2) {
     return Status::Error("episode_steps must be at least 2 (got " +
                          std::to_string(o.episode_steps) + ")");

@@ -6,7 +6,8 @@
 //                  path; the goal cell's centre inside it)
 //   navigate: start in a uniformly random free cell; the goal a random vertex cell (xy noise
 //             U(-1, 1) per coordinate, as every OGBench goal), re-drawn whenever the ant reaches
-//             it; 1000 episodes of 1001 steps (giant: 2001)
+//             it; 1000 episodes of 1001 steps (giant: 500 episodes of 2001, OGBench's
+//             commands.sh)
 //   stitch:   one goal exactly 4 BFS cells from the start, kept for the whole episode; 5000
 //             episodes of 201 steps
 // Episodes run to their time limit (no termination at the goal, none when the ant flips). Stored
@@ -31,7 +32,7 @@ namespace dfc::actor {
 
 struct AntCollectOptions {
   DataKind kind = DataKind::kNavigate;  // navigate or stitch
-  int episodes = 0;                     // 0: navigate 1000, stitch 5000
+  int episodes = 0;                     // 0: navigate 1000 (giant 500), stitch 5000
   int episode_steps = 0;                // 0: navigate 1001 (giant 2001), stitch 201
   double noise = 0.2;                   // OGBench's ant sigma
   std::uint64_t seed = 0;
@@ -39,8 +40,10 @@ struct AntCollectOptions {
   std::function<void(int, int)> progress;  // (episodes done, total), after each episode
 };
 
-// The defaults for `maze` (its name's navigate / stitch, the giant maze's longer episodes).
+// The defaults for `maze` (its name's navigate / stitch, the giant maze's fewer, longer episodes).
 AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze);
+// The defaults for `kind` (navigate or stitch) in `maze`'s maze, whatever its name says.
+AntCollectOptions AntKindDefaults(const AntMazeSpec& maze, DataKind kind);
 
 // `walker` must be a Gaussian policy of 29 inputs and 8 actions (dfc's shipped walker, or one of
 // `dfc export-policy`); anything else is an error that says so.

@@ -11,6 +11,7 @@
 #include "actor/rollout.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "common/tasks/goal_conditioned.h"
 #include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
@@ -69,6 +70,9 @@ int Run(const Options& o) {
                 "the policy's run names no env; give one with --env (e.g. "
                 "pointmaze-medium-navigate-singletask-task1-v0)",
                 2);
+  }
+  if (Status gc = tasks::RefuseGoalConditioned(env_name, kCommand); !gc.ok()) {
+    return Fail(kCommand, gc.message(), 2);
   }
   auto env = actor::MakeEnv(env_name);
   if (!env.ok()) return Fail(kCommand, env.status().message(), 2);
@@ -136,7 +140,9 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--policy", o->policy,
                   "Or a policy file (.dfcpol, `dfc export-policy`), e.g. the ant's walker "
                   "actor/experts/weights/ant-xy-walker.dfcpol");
-  cmd->add_option("--env", o->env, "Task to evaluate in (default: the run's env)");
+  cmd->add_option("--env", o->env,
+                  "Task to evaluate in (default: the run's env); OGBench mazes by their singletask "
+                  "names, never the goal-conditioned ...-navigate-v0 / ...-stitch-v0");
   cmd->add_option("--episodes", o->episodes, "Evaluation episodes (FQL / OGBench: 50)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

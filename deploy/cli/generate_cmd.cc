@@ -126,8 +126,8 @@ Status GenerateAntData(const actor::AntMazeSpec& spec, const actor::PolicyFile& 
     if (g.noise >= 0) c.noise = g.noise;
     c.seed = g.seed;
     c.threads = threads;
-    c.progress =
-        start(c.diverse ? "D4RL diverse" : "D4RL play", c.episodes, c.episode_steps, c.noise);
+    c.progress = start(c.multistart ? "D4RL multistart" : "D4RL single-start (S cell)", c.episodes,
+                       c.episode_steps, c.noise);
     std::vector<float> goals;
     DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(spec, walker, c, &goals));
     progress->Finish();
@@ -137,12 +137,8 @@ Status GenerateAntData(const actor::AntMazeSpec& spec, const actor::PolicyFile& 
     return Status::Ok();
   }
   actor::AntCollectOptions c = actor::DefaultAntCollectOptions(spec);
-  if (g.kind == "navigate") c.kind = actor::DataKind::kNavigate;
-  if (g.kind == "stitch") {
-    c.kind = actor::DataKind::kStitch;
-    c.episodes = 5000;
-    c.episode_steps = 201;
-  }
+  if (g.kind == "navigate") c = actor::AntKindDefaults(spec, actor::DataKind::kNavigate);
+  if (g.kind == "stitch") c = actor::AntKindDefaults(spec, actor::DataKind::kStitch);
   if (g.episodes > 0) c.episodes = g.episodes;
   if (g.episode_steps > 0) c.episode_steps = g.episode_steps;
   if (g.noise >= 0) c.noise = g.noise;
@@ -164,10 +160,13 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
   CLI::App* cmd = dataset.add_subcommand(
       "generate",
       "Collect a dataset of a simulated task with its expert (OGBench's BFS waypoint oracle, "
-      "driving the ant's walker in ant mazes, with Gaussian noise), in OGBench's npz layout");
+      "driving the ant's walker in ant mazes, with Gaussian noise), in OGBench's npz layout; "
+      "D4RL antmaze names (antmaze-medium-play-v2, ...) follow D4RL's procedure and HDF5");
   cmd->add_option("--env", o->env,
                   "Task, e.g. pointmaze-medium-navigate-v0, pointmaze-teleport-stitch-v0, "
-                  "pointmaze-tworoute-v0, pointmaze-risky-v0, antmaze-medium-navigate-v0")
+                  "pointmaze-tworoute-v0, pointmaze-risky-v0, antmaze-medium-navigate-v0, "
+                  "antmaze-large-play-v2 (OGBench's goal-conditioned dataset names are accepted "
+                  "here: they name the data)")
       ->required();
   cmd->add_option("--kind", o->kind,
                   "navigate (random vertex goals), stitch (goals 4 cells away) or task (start -> "
@@ -175,10 +174,12 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
                   "tworoute and risky")
       ->check(CLI::IsMember({"navigate", "stitch", "task"}));
   cmd->add_option("--episodes", o->episodes,
-                  "Episodes (default: navigate 1000, stitch 5000, task 200)")
+                  "Episodes (default: navigate 1000 (giant 500), stitch 5000, task 200; D4RL "
+                  "antmaze 1000)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--episode-steps", o->episode_steps,
-                  "Stored steps per episode (default: navigate 1001, stitch 201, task 401)")
+                  "Stored steps per episode (default: navigate 1001 (giant 2001), stitch 201, "
+                  "task 401; D4RL antmaze 1001)")
       ->check(CLI::Range(2, 100000));
   cmd->add_option("--noise", o->noise,
                   "Std of the Gaussian action noise (default OGBench's: pointmaze 0.5, ant 0.2)")

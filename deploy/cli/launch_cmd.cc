@@ -27,6 +27,7 @@
 #include "common/dds/security.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
+#include "common/tasks/goal_conditioned.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
 #include "deploy/cli/dds_flags.h"
@@ -143,6 +144,9 @@ int Run(LaunchFlags f) {
   if (!cfg.ok()) return Fail(kCommand, cfg.status().message(), 2);
   if (cfg->env().empty()) return Fail(kCommand, "give --env NAME", 2);
   const std::string env = cfg->env();
+  if (Status gc = tasks::RefuseGoalConditioned(env, kCommand); !gc.ok()) {
+    return Fail(kCommand, gc.message(), 2);
+  }
   const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
   // A secured run starts only when every identity it needs is good: a process that cannot be
   // secured never joins unsecured, and the first bad file is named here rather than in a log.

@@ -18,6 +18,7 @@
 #include "common/log/metrics_log.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "common/tasks/goal_conditioned.h"
 #include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
@@ -115,6 +116,10 @@ int Run(const Options& o) {
   learner::RunConfig cfg = std::move(built).value();
   if (o.steps >= 0) cfg.set_steps(o.steps);
   if (cfg.dataset().empty()) return Fail(kCommand, "no dataset: pass --dataset FILE", 2);
+  // The run's env is what it evaluates in, now and in `dfc eval` later.
+  if (Status gc = tasks::RefuseGoalConditioned(cfg.env(), kCommand); !gc.ok()) {
+    return Fail(kCommand, gc.message(), 2);
+  }
   // One process, no actors beside it: every usable core unless the config or OMP_NUM_THREADS
   // says otherwise (common/cpu_cores.h).
   const ThreadChoice threads =

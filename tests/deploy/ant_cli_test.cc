@@ -1,11 +1,13 @@
 // The ant through the commands a user runs with an antmaze dataset: `dfc dataset info --env`
 // accepts it, `dfc train` trains on it, `dfc eval` evaluates the checkpoint in the simulated ant
 // maze (OGBench and D4RL semantics), and `dfc launch` fine-tunes it online with an actor process
-// stepping the ant (ant-xy-v0, the walker's task, has no offline data: launch says so).
+// stepping the ant (ant-xy-v0, the walker's task, has no offline data: launch says so); OGBench's
+// goal-conditioned names are refused by train, eval and launch, and taken by dataset generate.
 // The first datasets are OGBench's layout from episodes of our ant under random actions; the
 // offline-to-online smoke runs on data `dfc dataset generate` collects with the shipped walker.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -22,7 +24,8 @@ namespace {
 
 using testing::RunCommand;
 
-constexpr const char* kEnv = "antmaze-medium-navigate-v0";
+// A singletask name: train, eval and launch refuse OGBench's goal-conditioned dataset names.
+constexpr const char* kEnv = "antmaze-medium-navigate-singletask-task1-v0";
 
 // `episodes` episodes of `steps` rows of the ant under uniform random actions.
 std::string AntDataset(const std::string& path, int episodes, int steps) {
@@ -82,6 +85,59 @@ TEST(AntCliTest, ADatasetIsCheckedTrainedOnAndItsCheckpointEvaluatedInTheAntMaze
       DFC_BINARY, "eval --checkpoint " + run + " --env antmaze-medium-play-v2 --episodes 1 --json");
   ASSERT_EQ(d4rl.exit_code, 0) << d4rl.output;
   EXPECT_EQ(nlohmann::json::parse(d4rl.stdout_text).at("return_mean"), 0.0);  // D4RL: 0 or 1
+}
+
+// OGBench's goal-conditioned names (no `singletask`) name data, not a task dfc's agents can be
+// measured on: eval, train and launch refuse them with a usage error naming the five singletask
+// variants, and `dataset generate` / `dataset info` still take them.
+TEST(AntCliTest, GoalConditionedNamesAreRefusedForTrainingAndEvaluationNotForData) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string data = AntDataset(dir.File("ant.npz"), 2, 31);
+  auto names_the_variants = [](const std::string& output, const std::string& base) {
+    for (int task = 1; task <= 5; ++task) {
+      const std::string v = base + "-singletask-task" + std::to_string(task) + "-v0";
+      EXPECT_NE(output.find(v), std::string::npos) << v << " in: " << output;
+    }
+  };
+  const std::string run = dir.File("run");
+  const auto train_gc = RunCommand(
+      DFC_BINARY, "train --env antmaze-medium-navigate-v0 --dataset " + data +
+                      " --agent fql --set hidden_dims=32,32 --set batch_size=16 --set eval_every=0"
+                      " --steps 5 --out " +
+                      dir.File("refused"));
+  EXPECT_EQ(train_gc.exit_code, 2) << train_gc.output;
+  names_the_variants(train_gc.output, "antmaze-medium-navigate");
+  EXPECT_FALSE(std::filesystem::exists(dir.File("refused") + "/config.txt"));
+
+  const auto train = RunCommand(
+      DFC_BINARY, std::string("train --env ") + kEnv + " --dataset " + data +
+                      " --agent fql --set hidden_dims=32,32 --set batch_size=16 --set eval_every=0"
+                      " --steps 5 --out " +
+                      run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const auto eval_gc = RunCommand(
+      DFC_BINARY, "eval --checkpoint " + run + " --env antmaze-large-stitch-v0 --episodes 1");
+  EXPECT_EQ(eval_gc.exit_code, 2) << eval_gc.output;
+  names_the_variants(eval_gc.output, "antmaze-large-stitch");
+
+  const auto launch_gc = RunCommand(
+      DFC_BINARY, "launch --env pointmaze-medium-navigate-v0 --agent fql --actors 1 --out " +
+                      dir.File("launch"));
+  EXPECT_EQ(launch_gc.exit_code, 2) << launch_gc.output;
+  names_the_variants(launch_gc.output, "pointmaze-medium-navigate");
+  EXPECT_FALSE(std::filesystem::exists(dir.File("launch") + "/data"));  // refused before data
+
+  const std::string gen = dir.File("antmaze-medium-stitch-v0.npz");
+  const auto generate =
+      RunCommand(DFC_BINARY,
+                 "dataset generate --env antmaze-medium-stitch-v0 --episodes 2 --episode-steps 11"
+                 " --threads 1 --out " +
+                     gen);
+  ASSERT_EQ(generate.exit_code, 0) << generate.output;
+  const auto info =
+      RunCommand(DFC_BINARY, "dataset info " + gen + " --env antmaze-medium-stitch-v0 --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("transitions"), 2 * 10);
 }
 
 TEST(AntCliTest, LaunchFineTunesOnlineWithAnActorSteppingTheAnt) {

@@ -129,8 +129,42 @@ TEST(AntMazeCollectorTest, RefusesWhatItCannotCollect) {
       CollectAntMazeData(*FindAntMazeSpec("antmaze-medium-play-v2"), Walker(), Small(1, 10, 1));
   ASSERT_FALSE(d4rl.ok());
   EXPECT_NE(d4rl.status().message().find("is a D4RL task"), std::string::npos);
-  EXPECT_EQ(DefaultAntCollectOptions(*FindAntMazeSpec("antmaze-giant-navigate-v0")).episode_steps,
-            2001);
+}
+
+// OGBench's commands.sh: navigate 1000 x 1001 steps, giant navigate 500 x 2001 (1M steps either
+// way), stitch 5000 x 201 in every maze; a kind asked for gets its own sizes, not the name's.
+TEST(AntMazeCollectorTest, DefaultSizesAreOgbenchsAndGiantNavigateIs500x2001) {
+  struct Want {
+    const char* name;
+    DataKind kind;
+    int episodes, steps;
+  };
+  for (const Want& w :
+       {Want{"antmaze-medium-navigate-v0", DataKind::kNavigate, 1000, 1001},
+        Want{"antmaze-large-navigate-v0", DataKind::kNavigate, 1000, 1001},
+        Want{"antmaze-giant-navigate-v0", DataKind::kNavigate, 500, 2001},
+        Want{"antmaze-giant-navigate-singletask-task2-v0", DataKind::kNavigate, 500, 2001},
+        Want{"antmaze-giant-stitch-v0", DataKind::kStitch, 5000, 201},
+        Want{"antmaze-medium-stitch-v0", DataKind::kStitch, 5000, 201}}) {
+    const AntCollectOptions o = DefaultAntCollectOptions(*FindAntMazeSpec(w.name));
+    EXPECT_EQ(o.kind, w.kind) << w.name;
+    EXPECT_EQ(o.episodes, w.episodes) << w.name;
+    EXPECT_EQ(o.episode_steps, w.steps) << w.name;
+  }
+  const AntMazeSpec giant_stitch = *FindAntMazeSpec("antmaze-giant-stitch-v0");
+  const AntCollectOptions nav = AntKindDefaults(giant_stitch, DataKind::kNavigate);
+  EXPECT_EQ(nav.episodes, 500);
+  EXPECT_EQ(nav.episode_steps, 2001);
+  const AntMazeSpec medium = *FindAntMazeSpec(kEnv);
+  const AntCollectOptions st = AntKindDefaults(medium, DataKind::kStitch);
+  EXPECT_EQ(st.episodes, 5000);
+  EXPECT_EQ(st.episode_steps, 201);
+  // Left at 0, the steps follow the kind asked for: stitch in a navigate-named maze is 201.
+  AntCollectOptions o = Small(2, 0, 1);
+  o.kind = DataKind::kStitch;
+  auto raw = CollectAntMazeData(medium, Walker(), o);
+  ASSERT_TRUE(raw.ok()) << raw.status().message();
+  EXPECT_EQ(raw->rows(), 2 * 201);
 }
 
 }  // namespace

@@ -164,13 +164,14 @@ TEST(D4rlAntCollectorTest, EpisodesAre1001StepsAndInfosQposIsTheStateAfterTheSte
 
 // The walker is steered by D4RL's waypoints (d4rl_waypoints.h): every row's waypoint is the one
 // D4RL's controller gives for that row's xy and goal, the U(0, 1) offset is drawn anew at every
-// step (no two consecutive rows share one; its variance within an episode of at least 200
-// offsets, 100 rows, is 1/12 +- 0.02, sd at most 0.0053: 3.8 sd), and near the goal it is the
-// goal's xy.
+// step (no two consecutive rows share one; its variance within an episode of at least 100
+// offsets, 50 rows, is 1/12 +- 0.03, sd at most 0.0075: 4 sd; over all rows, more than 1000
+// offsets, mean 0.5 +- 0.03 and variance 1/12 +- 0.01: at least 3.3 and 4 sd), and near the goal
+// it is the goal's xy.
 TEST(D4rlAntCollectorTest, TheWaypointIsD4rlsAndItsNoiseIsRedrawnEveryStep) {
   const AntMazeSpec spec = *FindAntMazeSpec("antmaze-medium-play-v2");
   const MazeGrid grid(*spec.map);
-  constexpr int kEpisodes = 4, kSteps = 200;
+  constexpr int kEpisodes = 8, kSteps = 200;
   D4rlAntCollectOptions o = Small(spec, kEpisodes);
   o.episode_steps = kSteps;
   std::vector<float> goals, waypoints;
@@ -178,7 +179,8 @@ TEST(D4rlAntCollectorTest, TheWaypointIsD4rlsAndItsNoiseIsRedrawnEveryStep) {
   ASSERT_TRUE(raw.ok()) << raw.status().message();
   ASSERT_EQ(waypoints.size(), 2u * kEpisodes * kSteps);
   D4rlWaypoints d4rl(grid);
-  int measured = 0;
+  int measured = 0, all = 0;
+  double all_sum = 0, all_sq = 0;
   for (int e = 0; e < kEpisodes; ++e) {
     SCOPED_TRACE("episode " + std::to_string(e));
     d4rl.SetGoal({goals[2 * e * kSteps], goals[2 * e * kSteps + 1]});
@@ -206,12 +208,19 @@ TEST(D4rlAntCollectorTest, TheWaypointIsD4rlsAndItsNoiseIsRedrawnEveryStep) {
       noisy += 2;
     }
     EXPECT_EQ(repeats, 0);
-    if (noisy < 200) continue;  // started beside the goal: it heads for the goal itself
+    all += noisy;
+    all_sum += sum;
+    all_sq += sq;
+    if (noisy < 100) continue;  // at the goal soon: from beside it the waypoint is the goal
     ++measured;
     const double mean = sum / noisy;
-    EXPECT_NEAR(sq / noisy - mean * mean, 1.0 / 12, 0.02) << noisy << " offsets";
+    EXPECT_NEAR(sq / noisy - mean * mean, 1.0 / 12, 0.03) << noisy << " offsets";
   }
-  EXPECT_GE(measured, 2);
+  EXPECT_GE(measured, 4);
+  ASSERT_GT(all, 1000);
+  const double mean = all_sum / all;
+  EXPECT_NEAR(mean, 0.5, 0.03) << all << " offsets";
+  EXPECT_NEAR(all_sq / all - mean * mean, 1.0 / 12, 0.01);
 }
 
 TEST(D4rlAntCollectorTest, TheWalkerReachesItsGoalsAndTheFileLoadsAsD4rls) {

@@ -120,9 +120,12 @@ TEST(AntCliTest, GoalConditionedNamesAreRefusedForTrainingAndEvaluationNotForDat
   EXPECT_EQ(eval_gc.exit_code, 2) << eval_gc.output;
   names_the_variants(eval_gc.output, "antmaze-large-stitch");
 
-  const auto launch_gc = RunCommand(
-      DFC_BINARY, "launch --env pointmaze-medium-navigate-v0 --agent fql --actors 1 --out " +
-                      dir.File("launch"));
+  // Bounded: were the name taken, this would be a whole default run (1M + 1M steps).
+  const auto launch_gc =
+      RunCommand(DFC_BINARY,
+                 "launch --env pointmaze-medium-navigate-v0 --agent fql --actors 1 --out " +
+                     dir.File("launch"),
+                 "timeout -s INT 20");
   EXPECT_EQ(launch_gc.exit_code, 2) << launch_gc.output;
   names_the_variants(launch_gc.output, "pointmaze-medium-navigate");
   EXPECT_FALSE(std::filesystem::exists(dir.File("launch") + "/data"));  // refused before data

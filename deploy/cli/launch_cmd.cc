@@ -27,6 +27,7 @@
 #include "common/dds/security.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
+#include "common/tasks/goal_conditioned.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
 #include "deploy/cli/dds_flags.h"
@@ -142,6 +143,9 @@ int Run(LaunchFlags f) {
   if (!cfg.ok()) return Fail(kCommand, cfg.status().message(), 2);
   if (cfg->env().empty()) return Fail(kCommand, "give --env NAME", 2);
   const std::string env = cfg->env();
+  if (Status gc = tasks::RefuseGoalConditioned(env, kCommand); !gc.ok()) {
+    return Fail(kCommand, gc.message(), 2);
+  }
   // Everything each child is told that launch works out (steps, alpha, warmup, noise).
   const LaunchDerivation derived = DeriveLaunch(f, *cfg);
   const learner::O2oPlan& plan = derived.plan;

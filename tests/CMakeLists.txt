@@ -85,6 +85,7 @@ dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/agents_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/learning_test.cc DEPS dfc_learner LABELS slow)
 dfc_test(learner/agents/ablations_test.cc DEPS dfc_agents)
+dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)
 
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)

@@ -27,6 +27,11 @@ void AdamUpdate(long begin, long end, float* p, const float* g, float* m, float*
   Active().adam_update(begin, end, p, g, m, v, s);
 }
 
+bool AdamUpdateSaving(long begin, long end, float* p, const float* g, float* m, float* v,
+                      const AdamScalars& s, const AdamSaved& saved) {
+  return Active().adam_update_saving(begin, end, p, g, m, v, s, saved);
+}
+
 float QuantileHuberRow(const float* t, int m, float zi, float tau, float kappa, float* dz) {
   return Active().quantile_huber_row(t, m, zi, tau, kappa, dz);
 }

@@ -16,6 +16,18 @@ struct AdamScalars {
 void AdamUpdate(long begin, long end, float* p, const float* g, float* m, float* v,
                 const AdamScalars& s);
 
+// Where an undoable Adam step (Adam::TryStep) saves the values it overwrites.
+struct AdamSaved {
+  float* p;
+  float* m;
+  float* v;
+};
+
+// AdamUpdate, the same arithmetic, that first copies p, m and v of [begin, end) to `saved`.
+// Returns false when an updated v is NaN or infinite (a non-finite gradient, or g^2 overflowing).
+bool AdamUpdateSaving(long begin, long end, float* p, const float* g, float* m, float* v,
+                      const AdamScalars& s, const AdamSaved& saved);
+
 // One predicted quantile z_i (fraction tau) against the m targets t[0..m): returns the sum over j
 // of |tau - 1{u < 0}| H_kappa(u), u = t_j - z_i, and sets *dz to its derivative in z_i. The sums
 // run in a fixed lane order, the same for any caller.
@@ -24,6 +36,8 @@ float QuantileHuberRow(const float* t, int m, float zi, float tau, float kappa, 
 namespace elementwise_internal {
 struct ElementwiseKernels {
   void (*adam_update)(long, long, float*, const float*, float*, float*, const AdamScalars&);
+  bool (*adam_update_saving)(long, long, float*, const float*, float*, float*, const AdamScalars&,
+                             const AdamSaved&);
   float (*quantile_huber_row)(const float*, int, float, float, float, float*);
 };
 const ElementwiseKernels& Avx512Elementwise();

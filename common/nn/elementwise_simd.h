@@ -8,17 +8,40 @@
 
 namespace dfc::nn::elementwise_internal::simd_elementwise {
 
-template <class V>
-void AdamUpdate(long begin, long end, float* p, const float* g, float* m, float* v,
-                const AdamScalars& s) {
+// One loop for both updates, so that they share their arithmetic bit for bit; kSave adds the
+// copy before and the finiteness sum after: v * 0 is 0 for a finite v and NaN for NaN or inf
+// (the build does not assume finite math, so the compiler may not fold it).
+template <class V, bool kSave>
+bool AdamLoop(long begin, long end, float* p, const float* g, float* m, float* v,
+              const AdamScalars& s, const AdamSaved& saved) {
   const float b1 = s.b1, b2 = s.b2, c1 = s.one_minus_b1, c2 = s.one_minus_b2;
   const float step = s.step_size, inv = s.inv_sqrt_c2, eps = s.eps;
-#pragma omp simd
+  float check = 0.0f;
+#pragma omp simd reduction(+ : check)
   for (long i = begin; i < end; ++i) {
+    if constexpr (kSave) {
+      saved.p[i] = p[i];
+      saved.m[i] = m[i];
+      saved.v[i] = v[i];
+    }
     m[i] = b1 * m[i] + c1 * g[i];
     v[i] = b2 * v[i] + c2 * g[i] * g[i];
     p[i] -= step * m[i] / (__builtin_sqrtf(v[i]) * inv + eps);
+    if constexpr (kSave) check += v[i] * 0.0f;
   }
+  return check == 0.0f;
+}
+
+template <class V>
+void AdamUpdate(long begin, long end, float* p, const float* g, float* m, float* v,
+                const AdamScalars& s) {
+  AdamLoop<V, false>(begin, end, p, g, m, v, s, AdamSaved{});
+}
+
+template <class V>
+bool AdamUpdateSaving(long begin, long end, float* p, const float* g, float* m, float* v,
+                      const AdamScalars& s, const AdamSaved& saved) {
+  return AdamLoop<V, true>(begin, end, p, g, m, v, s, saved);
 }
 
 // Over the M targets in vector lanes (the sums in lane order): this loop is B M^2 pairs per
@@ -42,7 +65,8 @@ float QuantileHuberRow(const float* t, int m, float zi, float tau, float kappa, 
 
 template <class V>
 const ElementwiseKernels& Kernels() {
-  static constexpr ElementwiseKernels kKernels{&AdamUpdate<V>, &QuantileHuberRow<V>};
+  static constexpr ElementwiseKernels kKernels{&AdamUpdate<V>, &AdamUpdateSaving<V>,
+                                               &QuantileHuberRow<V>};
   return kKernels;
 }
 

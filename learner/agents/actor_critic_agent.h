@@ -14,9 +14,22 @@
 //     MainCritic<T> main_;
 //   };
 //
-// A critic part has AppendState, AppendCounters, AppendTrace and MacsPerStep. State, counters
-// and trace list the critics first, then the actor, in Critics() order (checkpoint names do not
-// depend on it). Thread-safety: none, as the agents.
+// A critic part has AppendState, AppendCounters, AppendTrace and MacsPerStep, and the undoable
+// update of failed_step.h (TryAdamStep, UndoStep, CommitStep). State, counters and trace list the
+// critics first, then the actor, in Critics() order (checkpoint names do not depend on it).
+//
+// A step is all or nothing (docs/architecture.md, "A failed step changes nothing"). The parts
+// update one after another, and a later part reads an earlier one's updated parameters (DFC's and
+// DC's actor the updated main critic, FC's the updated flow critic), so each part's update is
+// applied to its live parameters at once, with its Adam's undo copy written in the same pass
+// (nn::Adam::TryStep). An agent's TrainStep is then
+//
+//   BeginStep; per part: its gradients, Update (record and check the loss, the undoable step,
+//   which checks the gradients); CommitStep; the EMA targets
+//
+// and Update's error, at the first non-finite loss or gradient, has undone every part stepped
+// so far and restored the agent's random stream: the parameters, targets, Adam moments and
+// counters are bitwise those from before the step. Thread-safety: none, as the agents.
 #pragma once
 
 #include <cmath>
@@ -29,6 +42,7 @@
 #include "common/aligned_buffer.h"
 #include "common/rng.h"
 #include "learner/agents/agent.h"
+#include "learner/agents/failed_step.h"
 #include "learner/agents/flow_actor.h"
 #include "learner/agents/trace_parts.h"
 
@@ -40,6 +54,7 @@ class ActorCriticAgent {
   explicit ActorCriticAgent(const AgentOptions& o)
       : o_(o),
         rng_(o.seed),
+        rng_at_step_(o.seed),
         actor_(o, o.seed),
         next_action_(static_cast<std::size_t>(o.batch_size) * o.action_dim) {}
 
@@ -66,6 +81,9 @@ class ActorCriticAgent {
     std::apply([&](auto&... c) { (c.AppendTrace(out), ...); }, self().Critics());
     actor_.AppendTrace(out);
   }
+  // The test seam (failed_step.h): the next steps meet `fault`; StepFault{} clears it.
+  void set_fault_for_testing(const StepFault& fault) { fault_ = fault; }
+
   // Multiply-adds of one step: the next actions (B one-step rows), the critics' phases, the
   // actor's networks.
   double MacsPerStep() const {
@@ -76,23 +94,39 @@ class ActorCriticAgent {
   }
 
  protected:
-  // The start of every TrainStep: the batch is the agent's size; metrics start empty.
-  void BeginStep(const BatchView<T>& batch, StepMetrics& metrics) const {
+  // The start of every TrainStep: the batch is the agent's size; metrics start empty; the random
+  // stream is saved for an undo.
+  void BeginStep(const BatchView<T>& batch, StepMetrics& metrics) {
     DFC_CHECK(batch.rows == o_.batch_size)
         << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
     metrics.clear();
+    rng_at_step_ = rng_;
   }
-  // Records a part's loss under `name` and takes the part's Adam step, or abandons the step at a
-  // non-finite loss (the part is then not updated). The actor is a part too.
+  // Records a part's loss under `name` and takes the part's undoable Adam step; at a non-finite
+  // loss (the part is then not stepped) or gradient, undoes the step (UndoStep) and returns the
+  // error naming it. The actor is a part too.
   template <typename Part>
   Status Update(Part& part, const char* name, double loss, StepMetrics& metrics) {
     metrics.emplace_back(name, loss);
-    if (!std::isfinite(loss)) {
-      return Status::Error(std::string("non-finite ") + name +
-                           "; the step was abandoned before that network's update");
+    DFC_RETURN_IF_ERROR(CheckMetric(metrics.back()));
+    return Step(part, name);
+  }
+  // Update's two halves, for an agent that computes every loss before any update (FQL).
+  Status CheckMetric(std::pair<const char*, double>& metric) {
+    if (CheckedFinite(fault_, metric)) return Status::Ok();
+    return UndoStep(NonFiniteLossError(metric));
+  }
+  template <typename Part>
+  Status Step(Part& part, const char* loss) {
+    if (const char* network = TryPartStep<T>(fault_, loss, part)) {
+      return UndoStep(NonFiniteGradientError(loss, network));
     }
-    part.AdamStep();
     return Status::Ok();
+  }
+  // Keeps every part's update; then the EMA targets may move.
+  void CommitStep() {
+    std::apply([&](auto&... c) { (c.CommitStep(), ...); }, self().Critics());
+    actor_.CommitStep();
   }
 
   // a' = clip(mu(s', eps')) for the batch's next observations: one per transition, shared by
@@ -104,10 +138,21 @@ class ActorCriticAgent {
 
   AgentOptions o_;
   Rng rng_;
+  Rng rng_at_step_;  // rng_ at BeginStep
   FlowActor<T> actor_;
 
  private:
   Derived& self() { return static_cast<Derived&>(*this); }
+  // Puts back every part stepped this step (the others have nothing pending) and the random
+  // stream; returns `error`.
+  Status UndoStep(std::string error) {
+    std::apply([&](auto&... c) { (c.UndoStep(), ...); }, self().Critics());
+    actor_.UndoStep();
+    rng_ = rng_at_step_;
+    return Status::Error(std::move(error));
+  }
+
+  StepFault fault_;
   AlignedBuffer<T> next_action_;
 };
 

@@ -93,8 +93,11 @@ class Agent {
   virtual const char* name() const = 0;
 
   // One gradient step. metrics is overwritten (its capacity is reused: no allocation after the
-  // first call). A non-finite loss returns an error naming the loss; the parameters are then not
-  // updated.
+  // first call). All or nothing: a non-finite loss or gradient of any part returns an error naming
+  // it (the loss, or the gradient and its network), and the step changes nothing — every
+  // State() tensor and Counters() value, and rng(), are bitwise as before the call, so the next
+  // call is the step this one would have been (docs/architecture.md, "A failed step changes
+  // nothing"). The EMA targets move only once every part has stepped.
   virtual Status TrainStep(const Batch& batch, StepMetrics& metrics) = 0;
 
   // a = clip(mu(s, eps), -1, 1) for `rows` observations (rows <= the batch size), fresh eps.

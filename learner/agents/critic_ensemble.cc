@@ -19,6 +19,7 @@ CriticEnsemble<T>::CriticEnsemble(const AgentOptions& o) : o_(o) {
     adams_.emplace_back(critics_.back().params().size(),
                         nn::AdamOptions{.learning_rate = o.critic_lr});
     ws_.push_back(critics_.back().MakeWorkspace(o.batch_size));
+    names_.push_back("critic" + std::to_string(k));
   }
   infer_ws_ = critics_[0].MakeInferenceWorkspace(o.batch_size);
   const std::size_t b = o.batch_size, s = o.obs_dim, a = o.action_dim;
@@ -121,11 +122,34 @@ double CriticEnsemble<T>::Gradients(const BatchView<T>& batch, const T* next_act
 }
 
 template <typename T>
-void CriticEnsemble<T>::Update() {
+const char* CriticEnsemble<T>::TryAdamStep() {
   for (int k = 0; k < o_.num_critics; ++k) {
-    adams_[k].Step(critics_[k].params(), critics_[k].grads());
+    if (!adams_[k].TryStep(critics_[k].params(), critics_[k].grads())) return names_[k].c_str();
+  }
+  return nullptr;
+}
+
+template <typename T>
+void CriticEnsemble<T>::UndoStep() {
+  for (int k = 0; k < o_.num_critics; ++k) adams_[k].Undo(critics_[k].params());
+}
+
+template <typename T>
+void CriticEnsemble<T>::CommitStep() {
+  for (auto& adam : adams_) adam.Commit();
+}
+
+template <typename T>
+void CriticEnsemble<T>::UpdateTargets() {
+  for (int k = 0; k < o_.num_critics; ++k) {
     nn::PolyakUpdate<T>(critics_[k].params(), targets_[k].params(), static_cast<T>(o_.target_tau));
   }
+}
+
+template <typename T>
+void CriticEnsemble<T>::PoisonGradientForTesting(T value) {
+  auto grads = critics_.back().grads();
+  grads[grads.size() / 2] = value;
 }
 
 template <typename T>
@@ -142,21 +166,21 @@ void CriticEnsemble<T>::QValues(const T* obs, const T* actions, int rows, T* q) 
 template <typename T>
 void CriticEnsemble<T>::AppendState(std::vector<StateTensorT<T>>& out) {
   for (int k = 0; k < o_.num_critics; ++k) {
-    AppendNetworkState(out, "critic" + std::to_string(k), critics_[k], adams_[k], &targets_[k]);
+    AppendNetworkState(out, names_[k], critics_[k], adams_[k], &targets_[k]);
   }
 }
 
 template <typename T>
 void CriticEnsemble<T>::AppendCounters(std::vector<std::pair<std::string, std::int64_t*>>& out) {
   for (int k = 0; k < o_.num_critics; ++k) {
-    out.emplace_back("critic" + std::to_string(k) + "/adam_step", adams_[k].mutable_step());
+    out.emplace_back(names_[k] + "/adam_step", adams_[k].mutable_step());
   }
 }
 
 template <typename T>
 void CriticEnsemble<T>::AppendTrace(TraceParts<T>& out) {
   for (int k = 0; k < o_.num_critics; ++k) {
-    out.nets.push_back({"critic" + std::to_string(k), &critics_[k], &adams_[k], &targets_[k]});
+    out.nets.push_back({names_[k], &critics_[k], &adams_[k], &targets_[k]});
   }
 }
 

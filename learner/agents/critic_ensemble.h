@@ -11,7 +11,9 @@
 //   Gradients(batch, a'[, c]) y = r + gamma * mask * (agg_k Qtarget_k(s', a') + c) (agg: min or
 //                            mean; c per row, SAC's -alpha log pi(a'|s'), else 0), the mean of
 //                            the members' MSEs; gradients left in the critics
-//   Update()                 each member's Adam step, then its EMA (target_tau)
+//   TryAdamStep()            each member's Adam step, undoable (UndoStep) until the agent's
+//                            step commits (CommitStep)
+//   UpdateTargets()          each member's EMA (target_tau), only after the commit
 //
 // Owns every buffer for the batch size: no phase allocates. Thread-safety: none (FQL runs the
 // two phases on one thread, beside the actor's work on another).
@@ -42,7 +44,14 @@ class CriticEnsemble {
   // (rows; may be null) is added to the aggregated target value of each row.
   double Gradients(const BatchView<T>& batch, const T* next_action, double* q_mean,
                    const T* next_bonus = nullptr);
-  void Update();
+  // nullptr, or the checkpoint name of the first member with a non-finite gradient (the members
+  // after it are not stepped).
+  const char* TryAdamStep();
+  void UndoStep();
+  void CommitStep();
+  void UpdateTargets();
+  // Tests: sets one gradient element of the member stepped last to value.
+  void PoisonGradientForTesting(T value);
 
   // The ensemble mean Q(s, a) for `rows` pairs (rows <= the batch size).
   void QValues(const T* obs, const T* actions, int rows, T* q);
@@ -60,6 +69,7 @@ class CriticEnsemble {
   std::vector<nn::Mlp<T>> critics_;
   std::vector<nn::Mlp<T>> targets_;
   std::vector<nn::Adam<T>> adams_;
+  std::vector<std::string> names_;  // critic<k>, for errors
   std::vector<nn::MlpWorkspace<T>> ws_;
   nn::InferenceWorkspace<T> infer_ws_;
   AlignedBuffer<T> sa_, next_sa_, q_target_, y_, q_grad_, pi_sa_, dq_dinput_, dq_da_, q_pi_, ones_;

@@ -36,7 +36,8 @@ Status DcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
   metrics.emplace_back("main_critic_mean", main_mean);
   DFC_RETURN_IF_ERROR(
       this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));  // 5-6
-  main_.UpdateTarget();                                                              // 7
+  this->CommitStep();    // every part's update is kept; then the EMA moves
+  main_.UpdateTarget();  // 7
   return Status::Ok();
 }
 

@@ -18,6 +18,8 @@
 //   6. actor: bc + alpha * distill - mean_b (1/M) sum_i Z(s, clip(mu(s, eps)), xi_i), through the
 //      updated main critic (the xi_i of step 4); Adam on the actor
 //   7. EMA of the main critic (target_tau)
+//   A non-finite loss or gradient at any Adam step undoes every update so far (the step
+//   changes nothing, actor_critic_agent.h); the EMA moves only after all have stepped.
 // Not thread-safe; TrainStep allocates nothing.
 #pragma once
 

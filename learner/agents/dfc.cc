@@ -44,7 +44,8 @@ Status DfcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
   metrics.emplace_back("main_critic_mean", main_mean);
   DFC_RETURN_IF_ERROR(
       this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));  // 6-7
-  flow_.UpdateTarget();                                                              // 8
+  this->CommitStep();    // every part's update is kept; then the EMA moves
+  flow_.UpdateTarget();  // 8
   return Status::Ok();
 }
 

@@ -17,6 +17,8 @@
 //   7. actor: bc + alpha * distill - mean_b (1/M) sum_i Z(s, clip(mu(s, eps)), xi_i), through the
 //      updated main critic; Adam on the actor
 //   8. EMA of the flow critic (tau 0.005)
+//   A non-finite loss or gradient at any Adam step undoes every update so far (the step
+//   changes nothing, actor_critic_agent.h); the EMA moves only after all have stepped.
 // Not thread-safe; TrainStep allocates nothing.
 #pragma once
 

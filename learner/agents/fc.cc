@@ -35,6 +35,7 @@ Status FcAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
       this->Update(flow_, "flow_critic_loss", FlowCriticGradients(batch), metrics));  // 4
   // 5-6, through the updated critic
   DFC_RETURN_IF_ERROR(this->Update(actor_, "actor_loss", ActorGradients(batch, metrics), metrics));
+  this->CommitStep();    // every part's update is kept; then the EMA moves
   flow_.UpdateTarget();  // 7
   return Status::Ok();
 }

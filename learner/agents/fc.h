@@ -19,6 +19,8 @@
 //      adjoint g_k = g_{k+1} + dt (dv/dx)^T g_{k+1} and dL/da += dt (dv/da)^T g_{k+1} per step.
 //      Adam on the actor.
 //   7. EMA of the flow critic (target_tau)
+//   A non-finite loss or gradient at any Adam step undoes every update so far (the step
+//   changes nothing, actor_critic_agent.h); the EMA moves only after all have stepped.
 // Memory: step 6 keeps the caches of all K forwards (K workspaces of B * M rows, each the size of
 // the flow-matching workspace), allocated once at construction.
 // Not thread-safe; TrainStep allocates nothing.

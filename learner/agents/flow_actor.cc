@@ -139,6 +139,30 @@ void FlowActor<T>::AdamStep() {
 }
 
 template <typename T>
+const char* FlowActor<T>::TryAdamStep() {
+  if (!bc_adam_.TryStep(bc_flow_.params(), bc_flow_.grads())) return "actor/bc_flow";
+  if (!one_step_adam_.TryStep(one_step_.params(), one_step_.grads())) return "actor/one_step";
+  return nullptr;
+}
+
+template <typename T>
+void FlowActor<T>::UndoStep() {
+  bc_adam_.Undo(bc_flow_.params());
+  one_step_adam_.Undo(one_step_.params());
+}
+
+template <typename T>
+void FlowActor<T>::CommitStep() {
+  bc_adam_.Commit();
+  one_step_adam_.Commit();
+}
+
+template <typename T>
+void FlowActor<T>::PoisonGradientForTesting(T value) {
+  one_step_.grads()[one_step_.grads().size() / 2] = value;
+}
+
+template <typename T>
 void FlowActor<T>::Act(const T* obs, int rows, T* actions, Rng& rng) {
   const int s = o_.obs_dim, a = o_.action_dim;
   for (int r = 0; r < rows; ++r) {

@@ -12,6 +12,8 @@
 //   (the agent evaluates its critic at (s, a_pi) and computes dQ/da_pi)
 //   BackwardOneStep(dq_da)           -> distillation loss; gradients into mu_omega
 //   AdamStep()                       -> one Adam step for each of the two networks
+//   (or, in an agent's step, TryAdamStep, then CommitStep or UndoStep: the undoable update,
+//   docs/architecture.md "A failed step changes nothing")
 // Owns both networks, their Adams and every buffer for its batch size. Not thread-safe, except
 // that Act may run beside ComputeBcFlowGrad and IntegrateDistillTarget (disjoint networks and
 // buffers; FQL's step does so).
@@ -50,6 +52,14 @@ class FlowActor {
   // FQL/DFC: -mean_b Q, so -1/B dQ/da). Returns the distillation loss (without alpha).
   double BackwardOneStep(const T* dq_da);
   void AdamStep();
+  // The same update, undoable (nn::Adam::TryStep): nullptr, or the checkpoint name of the network
+  // with a non-finite gradient. UndoStep restores both networks and Adams bitwise (those not
+  // stepped stay), CommitStep keeps the update.
+  const char* TryAdamStep();
+  void UndoStep();
+  void CommitStep();
+  // Tests: sets one gradient element of the network stepped last (the one-step policy) to value.
+  void PoisonGradientForTesting(T value);
 
   // clip(mu(s, eps)) with fresh eps for rows <= batch size.
   void Act(const T* obs, int rows, T* actions, Rng& rng);

@@ -7,7 +7,8 @@
 //   Gradients(batch)           step 4: flow matching with the same xi~_j as base: z_tau =
 //                              (1 - tau) xi~ + tau z~, target z~ - xi~, tau ~ U(0, 1) per
 //                              (transition, sample) or per transition; gradients left in net()
-//   AdamStep, UpdateTarget     the update and the EMA (target_tau)
+//   TryAdamStep, UndoStep,     the update, undoable until the agent's step commits, and the EMA
+//   CommitStep, UpdateTarget   (target_tau), only after the commit
 //   QGradient(s, a_pi)         FC only (built with actor_gradient): the actor's value, the mean
 //                              of M ODE samples of the online field at (s, a_pi), and its
 //                              gradient in a_pi through the K Euler steps (adjoint method)
@@ -40,7 +41,15 @@ class FlowCritic {
   double BellmanSamples(const BatchView<T>& batch, const T* next_action, Rng& rng);
   // Returns the flow-matching loss (uses the last BellmanSamples).
   double Gradients(const BatchView<T>& batch, Rng& rng);
-  void AdamStep() { adam_.Step(net_.params(), net_.grads()); }
+  // The undoable Adam step (nn::Adam::TryStep): nullptr, or "flow_critic" when a gradient is not
+  // finite. UndoStep restores the network and its Adam bitwise (if stepped), CommitStep keeps it.
+  const char* TryAdamStep() {
+    return adam_.TryStep(net_.params(), net_.grads()) ? nullptr : "flow_critic";
+  }
+  void UndoStep() { adam_.Undo(net_.params()); }
+  void CommitStep() { adam_.Commit(); }
+  // Tests: sets one gradient element to value.
+  void PoisonGradientForTesting(T value) { net_.grads()[net_.grads().size() / 2] = value; }
   void UpdateTarget();
 
   // Returns Q(s, a_pi) = mean_b (1/M) sum_j z_K,j; dq_da() then holds dLoss/da_pi of the loss

@@ -16,9 +16,15 @@ FqlAgent<T>::FqlAgent(const AgentOptions& o) : Base(o), critics_(o) {}
 
 template <typename T>
 Status FqlAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
-  DFC_RETURN_IF_ERROR(ComputeGradients(batch, metrics));
-  critics_.Update();
-  actor_.AdamStep();
+  this->BeginStep(batch, metrics);
+  Losses(batch, metrics);
+  for (auto& metric : metrics) DFC_RETURN_IF_ERROR(this->CheckMetric(metric));
+  // Every gradient is from the pre-update parameters, so the order of the steps does not matter;
+  // a non-finite gradient of the actor undoes the critics' step.
+  DFC_RETURN_IF_ERROR(this->Step(critics_, "critic_loss"));
+  DFC_RETURN_IF_ERROR(this->Step(actor_, "actor_loss"));
+  this->CommitStep();
+  critics_.UpdateTargets();
   return Status::Ok();
 }
 
@@ -26,6 +32,18 @@ template <typename T>
 Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& metrics) {
   DFC_CHECK(batch.rows == o_.batch_size)
       << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
+  Losses(batch, metrics);
+  for (const auto& [name, value] : metrics) {
+    if (!std::isfinite(value)) {
+      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
+                           "); nothing was updated");
+    }
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+void FqlAgent<T>::Losses(const BatchView<T>& batch, StepMetrics& metrics) {
   // Two streams drawn from the agent's: the critic half and the actor half below may run at once,
   // and each must see the same numbers whichever runs first.
   Rng critic_rng = rng_.Split();
@@ -63,13 +81,6 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   metrics.emplace_back("distill_loss", distill);
   metrics.emplace_back("q_mean", q_mean);
   metrics.emplace_back("q_pi_mean", q_pi_mean);
-  for (const auto& [name, value] : metrics) {
-    if (!std::isfinite(value)) {
-      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
-                           "); the step was abandoned before any update");
-    }
-  }
-  return Status::Ok();
 }
 
 template <typename T>

@@ -1,7 +1,7 @@
 // FqlAgent: Flow Q-Learning as published (seohongpark/fql agents/fql.py; docs/readings.md F2-F4):
 // a critic ensemble Q_k(s, a) (num_critics members, LayerNorm) with an EMA target, and FlowActor.
-// One step computes every loss and gradient from the same pre-update parameters, then takes the
-// Adam steps and the Polyak update:
+// One step computes every loss and gradient from the same pre-update parameters, checks every
+// metric, then takes the (undoable) Adam steps, commits them and takes the Polyak update:
 //   a' = clip(mu(s', eps')), y = r + gamma * mask * agg_k Qtarget_k(s', a')  (agg: mean or min)
 //   critic loss = mean_{k, b} (Q_k(s, a) - y)^2
 //   actor loss  = bc_flow + alpha * distill - mean_b mean_k Q_k(s, clip(mu(s, eps)))
@@ -31,7 +31,8 @@ class FqlAgent : public ActorCriticAgent<T, FqlAgent<T>> {
   Status TrainStep(const BatchView<T>& batch, StepMetrics& metrics);
 
   // Every loss and gradient of a step from the current parameters, without updating them
-  // (TrainStep = this + the Adam steps + Polyak). Public for the finite-difference tests.
+  // (TrainStep = this + the Adam steps + Polyak); an error names a non-finite metric. Public for
+  // the finite-difference tests.
   Status ComputeGradients(const BatchView<T>& batch, StepMetrics& metrics);
   nn::Mlp<T>& critic(int k) { return critics_.critic(k); }
 
@@ -42,6 +43,8 @@ class FqlAgent : public ActorCriticAgent<T, FqlAgent<T>> {
 
  private:
   DFC_AGENT_PARTS(FqlAgent, critics_)
+  // ComputeGradients without the check: the metrics, in their order.
+  void Losses(const BatchView<T>& batch, StepMetrics& metrics);
 
   CriticEnsemble<T> critics_;
 };

@@ -10,7 +10,8 @@
 //   Gradients(batch, z~)        the quantile Huber loss of the M outputs (noise: sorted
 //                               ascending) against z~ (huber_kappa); draws xi; gradients left in
 //                               net()
-//   AdamStep, UpdateTarget      the update and the EMA (target_tau)
+//   TryAdamStep, UndoStep,      the update, undoable until the agent's step commits, and the EMA
+//   CommitStep, UpdateTarget    (target_tau), only after the commit
 //   QGradient(s, a_pi)          the actor's value (1/M) sum_i Z(s, a_pi, xi_i) with the xi_i of
 //                               Gradients, through the frozen critic, and dLoss/da_pi
 //
@@ -40,7 +41,15 @@ class MainCritic {
   double BellmanSamples(const BatchView<T>& batch, const T* next_action, Rng& rng);
   // Returns the quantile Huber loss against `targets` (B x M); *mean: the outputs' mean.
   double Gradients(const BatchView<T>& batch, const T* targets, Rng& rng, double* mean);
-  void AdamStep() { adam_.Step(net_.params(), net_.grads()); }
+  // The undoable Adam step (nn::Adam::TryStep): nullptr, or "main_critic" when a gradient is not
+  // finite. UndoStep restores the network and its Adam bitwise (if stepped), CommitStep keeps it.
+  const char* TryAdamStep() {
+    return adam_.TryStep(net_.params(), net_.grads()) ? nullptr : "main_critic";
+  }
+  void UndoStep() { adam_.Undo(net_.params()); }
+  void CommitStep() { adam_.Commit(); }
+  // Tests: sets one gradient element to value.
+  void PoisonGradientForTesting(T value) { net_.grads()[net_.grads().size() / 2] = value; }
   void UpdateTarget();
 
   // Returns Q(s, a_pi); dq_da() then holds dLoss/da_pi of the loss term -lam Q (B x A), lam in

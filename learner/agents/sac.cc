@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "learner/agents/failed_step.h"
 #include "learner/agents/flow_actor.h"
 #include "learner/agents/state.h"
 
@@ -29,6 +30,7 @@ template <typename T>
 SacAgent<T>::SacAgent(const AgentOptions& o)
     : o_(o),
       rng_(o.seed),
+      rng_at_step_(o.seed),
       actor_(ActorSpec(o), o.seed + 1),
       actor_adam_(actor_.params().size(), nn::AdamOptions{.learning_rate = o.actor_lr}),
       actor_ws_(actor_.MakeWorkspace(o.batch_size)),
@@ -86,6 +88,19 @@ double SacAgent<T>::ActorLoss(const BatchView<T>& batch, const T* eps) {
 template <typename T>
 Status SacAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& metrics,
                                      const T* next_eps, const T* eps) {
+  Losses(batch, metrics, next_eps, eps);
+  for (const auto& [name, value] : metrics) {
+    if (!std::isfinite(value)) {
+      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
+                           "); nothing was updated");
+    }
+  }
+  return Status::Ok();
+}
+
+template <typename T>
+void SacAgent<T>::Losses(const BatchView<T>& batch, StepMetrics& metrics, const T* next_eps,
+                         const T* eps) {
   DFC_CHECK(batch.rows == o_.batch_size)
       << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
   metrics.clear();
@@ -131,23 +146,47 @@ Status SacAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   metrics.emplace_back("alpha", this->alpha());
   metrics.emplace_back("entropy", -mean_logp);
   metrics.emplace_back("q_pi", q_pi);
-  for (const auto& [name, value] : metrics) {
-    if (!std::isfinite(value)) {
-      return Status::Error(std::string("non-finite ") + name +
-                           "; the step was abandoned before any update");
-    }
-  }
-  return Status::Ok();
 }
 
 template <typename T>
 Status SacAgent<T>::TrainStep(const BatchView<T>& batch, StepMetrics& metrics) {
-  DFC_RETURN_IF_ERROR(ComputeGradients(batch, metrics));
-  critics_.Update();
-  actor_adam_.Step(actor_.params(), actor_.grads());
-  alpha_adam_.Step(std::span<T>(log_alpha_.data(), 1),
-                   std::span<const T>(log_alpha_grad_.data(), 1));
+  rng_at_step_ = rng_;
+  Losses(batch, metrics, nullptr, nullptr);
+  for (auto& metric : metrics) {
+    if (!CheckedFinite(fault_, metric)) return UndoStep(NonFiniteLossError(metric));
+  }
+  // Every gradient is from the pre-update parameters; each part's step is undoable until the
+  // commit below (failed_step.h).
+  if (const char* network = TryPartStep<T>(fault_, "critic_loss", critics_)) {
+    return UndoStep(NonFiniteGradientError("critic_loss", network));
+  }
+  if (fault_.Hits("actor_loss", /*on_gradient=*/true)) {
+    actor_.grads()[actor_.grads().size() / 2] = static_cast<T>(fault_.value);
+  }
+  if (!actor_adam_.TryStep(actor_.params(), actor_.grads())) {
+    return UndoStep(NonFiniteGradientError("actor_loss", "actor/gaussian"));
+  }
+  if (fault_.Hits("alpha_loss", /*on_gradient=*/true)) {
+    log_alpha_grad_[0] = static_cast<T>(fault_.value);
+  }
+  if (!alpha_adam_.TryStep(std::span<T>(log_alpha_.data(), 1),
+                           std::span<const T>(log_alpha_grad_.data(), 1))) {
+    return UndoStep(NonFiniteGradientError("alpha_loss", "temperature/log_alpha"));
+  }
+  critics_.CommitStep();
+  actor_adam_.Commit();
+  alpha_adam_.Commit();
+  critics_.UpdateTargets();  // the EMA only after the commit
   return Status::Ok();
+}
+
+template <typename T>
+Status SacAgent<T>::UndoStep(std::string error) {
+  critics_.UndoStep();
+  actor_adam_.Undo(actor_.params());
+  alpha_adam_.Undo(std::span<T>(log_alpha_.data(), 1));
+  rng_ = rng_at_step_;
+  return Status::Error(std::move(error));
 }
 
 template <typename T>

@@ -1,8 +1,10 @@
 // SacAgent: soft actor-critic as FQL's and OGBench's SAC (docs/readings.md, "SAC"): a squashed
 // Gaussian actor (an MLP of s to [mu | log_std], nn::TanhGaussian), twin critics with LayerNorm
 // and EMA targets (CriticEnsemble, num_critics members), and a learned temperature. One step
-// computes every loss and gradient from the same pre-update parameters, then takes the Adam steps
-// and the Polyak update:
+// computes every loss and gradient from the same pre-update parameters, checks every metric, then
+// takes the Adam steps (undoable: a non-finite gradient undoes them all and restores the random
+// stream, docs/architecture.md "A failed step changes nothing"), commits them and takes the
+// Polyak update:
 //   a' ~ pi(s'), y = r + gamma * mask * (min_k Qtarget_k(s', a') - alpha log pi(a'|s'))
 //   critic loss      = mean_{k, b} (Q_k(s, a) - y)^2
 //   actor loss       = mean_b (alpha log pi(a_b|s_b) - min_k Q_k(s_b, a_b)),  a_b ~ pi(s_b),
@@ -29,6 +31,7 @@
 #include "common/rng.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/critic_ensemble.h"
+#include "learner/agents/failed_step.h"
 
 namespace dfc::learner {
 
@@ -47,6 +50,10 @@ class SacAgent {
   double ActorLoss(const BatchView<T>& batch, const T* eps);
   // The critic loss for the given next-action noise (forward only; for tests).
   double CriticLoss(const BatchView<T>& batch, const T* next_eps);
+
+  // The test seam (failed_step.h): the next steps meet `fault` (critic_loss, actor_loss or
+  // alpha_loss); StepFault{} clears it.
+  void set_fault_for_testing(const StepFault& fault) { fault_ = fault; }
 
   // a ~ pi(s) for rows <= the batch size.
   void Act(const T* obs, int rows, T* actions);
@@ -67,9 +74,15 @@ class SacAgent {
 
  private:
   void FillNormal(T* out, std::size_t n);
+  // ComputeGradients without the check: the metrics, in their order.
+  void Losses(const BatchView<T>& batch, StepMetrics& metrics, const T* next_eps, const T* eps);
+  // Undoes every part stepped this step and restores the random stream; returns `error`.
+  Status UndoStep(std::string error);
 
   AgentOptions o_;
   Rng rng_;
+  Rng rng_at_step_;  // rng_ at the start of TrainStep
+  StepFault fault_;
   nn::Mlp<T> actor_;
   nn::Adam<T> actor_adam_;
   nn::MlpWorkspace<T> actor_ws_;

@@ -5,9 +5,11 @@
 //   - checkpoints (agent + sampler Rng + config text, atomically) every checkpoint_every steps;
 //   - calls the role's after_step hook (evaluation, weight publishing, status).
 // When the loop ends — end_step reached, a stop, or the source ending — it writes a final
-// checkpoint unless the last one is already at this step. A non-finite loss (TrainStep's error)
-// stops the run with an error that names the loss, the step and the last good checkpoint; the
-// parameters of the failed step are not applied, so the checkpoints stay good.
+// checkpoint unless the last one is already at this step. A non-finite loss or gradient
+// (TrainStep's error) stops the run with an error that names it, the step and the last good
+// checkpoint. The failed step changed nothing in the agent (Agent::TrainStep undoes every part it
+// had stepped, bitwise), so the agent is still that of the last good step: a Checkpoint() after
+// the error writes it, and step() still counts only the good steps.
 //
 // Owns: the batch buffer and the metrics row (allocated once at construction: a step allocates
 // nothing here). Borrows: the agent, the sampler Rng, the source and the metrics log, which must

@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "common/nn/adam.h"
@@ -72,6 +76,67 @@ TEST(AdamTest, FloatTracksDoubleAndZeroGradientLeavesParameterAlone) {
   EXPECT_NEAR(pf[0], pd[0], 1e-6);
   EXPECT_NEAR(pf[1], pd[1], 1e-6);
   EXPECT_EQ(pf[2], 2.0f);  // zero gradient: m = v = 0, update exactly 0 (padding stays put)
+}
+
+// Adam::TryStep (what an agent's step takes) against Step: the same update bit for bit on every
+// kernel set, float and double, over 200,003 parameters (the OpenMP chunks and a ragged end);
+// a NaN, an infinite or an overflowing (g^2 > FLT_MAX) gradient anywhere is reported, and Undo
+// then puts params, m, v and t back bitwise; after Commit, and with nothing pending, Undo does
+// nothing.
+template <typename T>
+void CheckTryStep(const std::string& what) {
+  const std::size_t n = 200003;
+  Rng rng(9);
+  std::vector<T> p0(n), g(n);
+  for (auto& x : p0) x = static_cast<T>(rng.Normal());
+  Adam<T> plain(n, {.learning_rate = 1e-2}), undoable(n, {.learning_rate = 1e-2});
+  std::vector<T> pp = p0, pu = p0;
+  auto same = [](std::span<const T> a, std::span<const T> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+  };
+  for (int t = 0; t < 3; ++t) {
+    for (auto& x : g) x = static_cast<T>(0.1 * rng.Normal());
+    plain.Step(pp, g);
+    ASSERT_TRUE(undoable.TryStep(pu, g)) << what;
+    EXPECT_TRUE(undoable.pending()) << what;
+    undoable.Commit();
+    ASSERT_TRUE(same(pp, pu)) << what << ": TryStep's update differs from Step's at step " << t;
+    ASSERT_TRUE(same(plain.first_moment(), undoable.first_moment())) << what;
+    ASSERT_TRUE(same(plain.second_moment(), undoable.second_moment())) << what;
+  }
+  undoable.Undo(pu);  // committed: nothing to undo
+  ASSERT_TRUE(same(pp, pu)) << what;
+  ASSERT_EQ(undoable.step(), 3) << what;
+  const std::vector<T> m0(undoable.first_moment().begin(), undoable.first_moment().end());
+  const std::vector<T> v0(undoable.second_moment().begin(), undoable.second_moment().end());
+  const std::vector<T> before = pu;
+  for (const T bad : {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
+                      -std::numeric_limits<T>::infinity(), std::numeric_limits<T>::max()}) {
+    for (const std::size_t at : {std::size_t{0}, n / 2, n - 1}) {
+      std::vector<T> bad_g = g;
+      bad_g[at] = bad;
+      EXPECT_FALSE(undoable.TryStep(pu, bad_g)) << what << ": " << bad << " at " << at;
+      undoable.Undo(pu);
+      EXPECT_FALSE(undoable.pending()) << what;
+      ASSERT_TRUE(same(before, pu)) << what << ": params after Undo, " << bad << " at " << at;
+      ASSERT_TRUE(same(m0, undoable.first_moment())) << what << ": m after Undo";
+      ASSERT_TRUE(same(v0, undoable.second_moment())) << what << ": v after Undo";
+      ASSERT_EQ(undoable.step(), 3) << what << ": t after Undo";
+    }
+  }
+  // A good TryStep undone is undone too (an earlier part of a step that fails later).
+  ASSERT_TRUE(undoable.TryStep(pu, g)) << what;
+  undoable.Undo(pu);
+  ASSERT_TRUE(same(before, pu)) << what;
+  ASSERT_EQ(undoable.step(), 3) << what;
+}
+
+TEST(AdamTest, TryStepIsStepAndUndoRestoresBitwise) {
+  CheckTryStep<double>("double");
+  for (const KernelIsa isa : CpuIsas()) {
+    testing::ScopedIsa scoped(isa);
+    CheckTryStep<float>(std::string("float ") + KernelIsaName(isa));
+  }
 }
 
 TEST(PolyakTest, UpdatesExactly) {

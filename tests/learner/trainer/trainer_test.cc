@@ -1,8 +1,9 @@
 // Tests learner/trainer/trainer.{h,cc}: the training loop shared by `dfc train` and the learner
 // role, driven by a fake BatchSource and a small real agent. What it pins: one source batch per
 // step, the logging and checkpoint schedule, the final checkpoint on every way the loop ends,
-// the stop hook, the NaN stop (error names the step and the last good checkpoint, and nothing
-// is written after it), and a resumed run that does not rewrite its own checkpoint.
+// the stop hook, the NaN stop (error names the step and the last good checkpoint, nothing is
+// written after it, and the agent is still the last good step's), and a resumed run that does not
+// rewrite its own checkpoint.
 #include "learner/trainer/trainer.h"
 
 #include <gtest/gtest.h>
@@ -161,6 +162,28 @@ TEST(TrainerTest, NonFiniteLossStopsNamingTheStepAndTheLastGoodCheckpoint) {
   EXPECT_EQ(after, 12);
   // No checkpoint of the failed step: the last one stays the good step 10.
   EXPECT_EQ(CheckpointSteps(f.dir.path()), (std::vector<std::int64_t>{5, 10}));
+}
+
+// The failed step changed nothing (Agent::TrainStep's contract): a checkpoint written after the
+// NaN stop is byte for byte the one a run that simply ended at the last good step writes (agent
+// state, counters, both random streams).
+TEST(TrainerTest, ACheckpointAfterTheNanStopIsTheLastGoodStep) {
+  Fixture failed, ended;
+  FakeSource nan_source(-1, /*nan_at=*/8), plain_source;
+  Trainer t(*failed.agent, failed.sampler, nan_source, *failed.log, failed.Options(100, 0, 0));
+  const Status s = t.Run();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("the step was undone"), std::string::npos) << s.message();
+  ASSERT_EQ(t.step(), 7);
+  ASSERT_TRUE(t.Checkpoint().ok());
+  Trainer u(*ended.agent, ended.sampler, plain_source, *ended.log, ended.Options(7, 0, 0));
+  ASSERT_TRUE(u.Run().ok());
+  const std::string a =
+      dfc::testing::ReadWholeFile(checkpoint::CheckpointPath(failed.dir.path(), 7));
+  const std::string b =
+      dfc::testing::ReadWholeFile(checkpoint::CheckpointPath(ended.dir.path(), 7));
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "the checkpoint after the failed step differs from the last good step's";
 }
 
 TEST(TrainerTest, AfterStepErrorEndsTheRunWithoutAFinalCheckpoint) {

@@ -16,13 +16,16 @@ bool AdamLoop(long begin, long end, float* p, const float* g, float* m, float* v
               const AdamScalars& s, const AdamSaved& saved) {
   const float b1 = s.b1, b2 = s.b2, c1 = s.one_minus_b1, c2 = s.one_minus_b2;
   const float step = s.step_size, inv = s.inv_sqrt_c2, eps = s.eps;
+  float* const saved_p = saved.p;  // locals: a store through p cannot change them
+  float* const saved_m = saved.m;
+  float* const saved_v = saved.v;
   float check = 0.0f;
 #pragma omp simd reduction(+ : check)
   for (long i = begin; i < end; ++i) {
     if constexpr (kSave) {
-      saved.p[i] = p[i];
-      saved.m[i] = m[i];
-      saved.v[i] = v[i];
+      saved_p[i] = p[i];
+      saved_m[i] = m[i];
+      saved_v[i] = v[i];
     }
     m[i] = b1 * m[i] + c1 * g[i];
     v[i] = b2 * v[i] + c2 * g[i] * g[i];

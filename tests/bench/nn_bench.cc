@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "common/nn/adam.h"
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/nn_cases.h"
@@ -72,6 +73,31 @@ void BM_ActorFwd1Row(benchmark::State& state) {
   }
   SetFlops(state, perf::ForwardFlops(mlp, 1));
 }
+
+// Adam's plain Step against TryStep (the agents' undoable step: the undo copy and the gradient
+// check in the same pass). Args: {parameters, threads, undoable}; 300K is FQL's cpu-small total,
+// 800K one paper-size network.
+void BM_Adam(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  const bool undoable = state.range(2) != 0;
+  nn::Adam<float> adam(n, {});
+  std::vector<float> p = RandomInput(n, 3), g = RandomInput(n, 4);
+  for (auto& x : g) x *= 1e-3f;
+  for (auto _ : state) {
+    if (undoable) {
+      benchmark::DoNotOptimize(adam.TryStep(p, g));
+      adam.Commit();
+    } else {
+      adam.Step(p, g);
+    }
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Adam)
+    ->ArgsProduct({{300000, 800000}, {1, 2}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_FmaPeak(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));

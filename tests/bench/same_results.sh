@@ -18,7 +18,7 @@ DATA=$W/data.npz
 SMALL=(--set hidden_dims=32,32 --set batch_size=32 --set num_return_samples=8 --set flow_steps=3
        --set eval_every=0 --set log_every=5 --set checkpoint_every=10 --steps 30)
 rc=0
-for spec in "fql" "dfc" "fc" "dc" "dfc --set main_critic=quantile_head" \
+for spec in "fql" "dfc" "fc" "dc" "sac" "dfc --set main_critic=quantile_head" \
             "dc --set main_critic=quantile_head" "fql --set q_agg=min --set normalize_q_loss=true"; do
   name=$(echo "$spec" | tr ' =' '__')
   for side in old new; do

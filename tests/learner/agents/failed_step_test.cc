@@ -118,40 +118,45 @@ struct Fault {
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// One fault in one part; its own function, so that a failed assertion ends only this case.
+template <typename Agent, typename T>
+void CheckFailedStep(const AgentOptions& o, const Part& part, const Fault& fault,
+                     const std::string& what) {
+  SCOPED_TRACE(what);
+  const Columns<T> first = RandomColumns<T>(o, 7), second = RandomColumns<T>(o, 8);
+  Agent agent(o), twin(o);
+  StepMetrics m, twin_m;
+  // A first good step: the Adam moments and counters are no longer zero.
+  ASSERT_TRUE(agent.TrainStep(first.view(o.batch_size), m).ok());
+  ASSERT_TRUE(twin.TrainStep(first.view(o.batch_size), twin_m).ok());
+  const Snapshot before = Take(agent);
+
+  agent.set_fault_for_testing(
+      StepFault{.loss = part.loss, .gradient = fault.gradient, .value = fault.value});
+  const Status failed = agent.TrainStep(second.view(o.batch_size), m);
+  ASSERT_FALSE(failed.ok());
+  const std::string expected =
+      fault.gradient ? std::string("non-finite gradient of ") + part.loss + " in " + part.network
+                     : std::string("non-finite ") + part.loss + " (nan)";
+  EXPECT_NE(failed.message().find(expected), std::string::npos) << failed.message();
+  EXPECT_NE(failed.message().find("the step was undone"), std::string::npos) << failed.message();
+  ExpectSame(before, Take(agent), what + ", after the failed step");
+
+  agent.set_fault_for_testing(StepFault{});
+  ASSERT_TRUE(agent.TrainStep(second.view(o.batch_size), m).ok());
+  ASSERT_TRUE(twin.TrainStep(second.view(o.batch_size), twin_m).ok());
+  ExpectSame(Take(agent), Take(twin), what + ", the next step against the twin's");
+  ExpectSameMetrics(m, twin_m, what + ", the next step's metrics");
+}
+
 template <typename Agent, typename T>
 void CheckFailedSteps(const AgentOptions& o, const std::vector<Part>& parts,
                       const std::string& agent_name) {
-  const Columns<T> first = RandomColumns<T>(o, 7), second = RandomColumns<T>(o, 8);
   for (const Part& part : parts) {
     for (const Fault& fault : {Fault{false, kNan, "NaN loss"}, Fault{true, kNan, "NaN gradient"},
                                Fault{true, kInf, "infinite gradient"}}) {
-      const std::string what = agent_name + ", " + fault.name + " of " + part.loss;
-      SCOPED_TRACE(what);
-      Agent agent(o), twin(o);
-      StepMetrics m, twin_m;
-      // A first good step: the Adam moments and counters are no longer zero.
-      ASSERT_TRUE(agent.TrainStep(first.view(o.batch_size), m).ok());
-      ASSERT_TRUE(twin.TrainStep(first.view(o.batch_size), twin_m).ok());
-      const Snapshot before = Take(agent);
-
-      agent.set_fault_for_testing(
-          StepFault{.loss = part.loss, .gradient = fault.gradient, .value = fault.value});
-      const Status failed = agent.TrainStep(second.view(o.batch_size), m);
-      ASSERT_FALSE(failed.ok());
-      const std::string expected =
-          fault.gradient
-              ? std::string("non-finite gradient of ") + part.loss + " in " + part.network
-              : std::string("non-finite ") + part.loss + " (nan)";
-      EXPECT_NE(failed.message().find(expected), std::string::npos) << failed.message();
-      EXPECT_NE(failed.message().find("the step was undone"), std::string::npos)
-          << failed.message();
-      ExpectSame(before, Take(agent), what + ", after the failed step");
-
-      agent.set_fault_for_testing(StepFault{});
-      ASSERT_TRUE(agent.TrainStep(second.view(o.batch_size), m).ok());
-      ASSERT_TRUE(twin.TrainStep(second.view(o.batch_size), twin_m).ok());
-      ExpectSame(Take(agent), Take(twin), what + ", the next step against the twin's");
-      ExpectSameMetrics(m, twin_m, what + ", the next step's metrics");
+      CheckFailedStep<Agent, T>(o, part, fault,
+                                agent_name + ", " + fault.name + " of " + part.loss);
     }
   }
 }
@@ -168,22 +173,26 @@ const std::vector<Part> kSacParts = {{"critic_loss", "critic1"},
                                      {"actor_loss", "actor/gaussian"},
                                      {"alpha_loss", "temperature/log_alpha"}};
 
-template <typename T>
-void CheckEveryAgent(const char* type) {
+// Float and double, on one thread (the steps are thread-count independent anyway).
+template <template <typename> class Agent>
+void CheckBothTypes(const AgentOptions& o, const std::vector<Part>& parts,
+                    const std::string& name) {
   omp_set_num_threads(1);
-  const std::string t = type;
-  CheckFailedSteps<FqlAgent<T>, T>(Small("fql"), kFqlParts, "fql " + t);
-  CheckFailedSteps<DfcAgent<T>, T>(Small("dfc"), kDfcParts, "dfc " + t);
-  CheckFailedSteps<DfcAgent<T>, T>(Small("dfc", /*head=*/true), kDfcParts, "dfc head " + t);
-  CheckFailedSteps<FcAgent<T>, T>(Small("fc"), kFcParts, "fc " + t);
-  CheckFailedSteps<DcAgent<T>, T>(Small("dc"), kDcParts, "dc " + t);
-  CheckFailedSteps<DcAgent<T>, T>(Small("dc", /*head=*/true), kDcParts, "dc head " + t);
-  CheckFailedSteps<SacAgent<T>, T>(Small("sac"), kSacParts, "sac " + t);
+  CheckFailedSteps<Agent<float>, float>(o, parts, name + " float");
+  CheckFailedSteps<Agent<double>, double>(o, parts, name + " double");
 }
 
-TEST(FailedStepTest, EveryFloatAgentUndoesEveryPart) { CheckEveryAgent<float>("float"); }
-
-TEST(FailedStepTest, EveryDoubleAgentUndoesEveryPart) { CheckEveryAgent<double>("double"); }
+TEST(FailedStepTest, Fql) { CheckBothTypes<FqlAgent>(Small("fql"), kFqlParts, "fql"); }
+TEST(FailedStepTest, Dfc) { CheckBothTypes<DfcAgent>(Small("dfc"), kDfcParts, "dfc"); }
+TEST(FailedStepTest, DfcQuantileHead) {
+  CheckBothTypes<DfcAgent>(Small("dfc", /*head=*/true), kDfcParts, "dfc head");
+}
+TEST(FailedStepTest, Fc) { CheckBothTypes<FcAgent>(Small("fc"), kFcParts, "fc"); }
+TEST(FailedStepTest, Dc) { CheckBothTypes<DcAgent>(Small("dc"), kDcParts, "dc"); }
+TEST(FailedStepTest, DcQuantileHead) {
+  CheckBothTypes<DcAgent>(Small("dc", /*head=*/true), kDcParts, "dc head");
+}
+TEST(FailedStepTest, Sac) { CheckBothTypes<SacAgent>(Small("sac"), kSacParts, "sac"); }
 
 // The seam's own control: unset, it changes nothing (an agent with StepFault{} set steps exactly
 // as one never touched), and a fault on a loss the agent does not have is never met.

@@ -20,8 +20,8 @@
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step
 // per inserted transition (docs/architecture.md sections 6 and 8).
 //
-// A NaN / Inf loss stops the run with an error naming the loss and the step, keeping the last
-// good checkpoint. No replay batch within sample_timeout_s: the learner says "waiting" in its
+// A NaN / Inf loss or gradient stops the run with an error naming it and the step, keeping the
+// last good checkpoint (the failed step changed nothing: Agent::TrainStep). No replay batch within sample_timeout_s: the learner says "waiting" in its
 // status and keeps waiting (a restarted replay resumes the run).
 //
 // Call order: Make, then Run (one thread). Thread-safety: none.

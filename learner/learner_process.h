@@ -21,8 +21,9 @@
 // per inserted transition (docs/architecture.md sections 6 and 8).
 //
 // A NaN / Inf loss or gradient stops the run with an error naming it and the step, keeping the
-// last good checkpoint (the failed step changed nothing: Agent::TrainStep). No replay batch within sample_timeout_s: the learner says "waiting" in its
-// status and keeps waiting (a restarted replay resumes the run).
+// last good checkpoint (the failed step changed nothing: Agent::TrainStep). No replay batch
+// within sample_timeout_s: the learner says "waiting" in its status and keeps waiting (a
+// restarted replay resumes the run).
 //
 // Call order: Make, then Run (one thread). Thread-safety: none.
 #pragma once

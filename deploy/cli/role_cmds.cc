@@ -12,6 +12,7 @@
 
 #include "actor/actor_process.h"
 #include "common/cpu_cores.h"
+#include "common/tasks/goal_conditioned.h"
 #include "common/tasks/task_registry.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
@@ -123,6 +124,10 @@ struct ActorFlags {
 
 int RunActor(ActorFlags f) {
   omp_set_num_threads(1);  // one core per actor; inference is one row at a time
+  // Its episodes and evaluations run under this name (common/tasks/goal_conditioned.h).
+  if (Status gc = tasks::RefuseGoalConditioned(f.options.env, "actor"); !gc.ok()) {
+    return Fail("actor", gc.message(), 2);
+  }
   const std::atomic<bool>& stop = InstallStopSignals();
   auto bus = MakeBus(f.dds, "actor", f.options.id, f.options.incarnation);
   if (!bus.ok()) return Fail("actor", bus.status().message());
@@ -157,6 +162,10 @@ int RunLearner(const LearnerFlags& f) {
   auto cfg = BuildRunConfig(f.config, f.resume ? (fs::path(f.out) / "config.txt").string() : "");
   if (!cfg.ok()) return Fail("learner", cfg.status().message(), 2);
   if (cfg->env().empty()) return Fail("learner", "give --env NAME (the task's dims)", 2);
+  // The run's evaluations are reported under its env (common/tasks/goal_conditioned.h).
+  if (Status gc = tasks::RefuseGoalConditioned(cfg->env(), "learner"); !gc.ok()) {
+    return Fail("learner", gc.message(), 2);
+  }
   auto task = tasks::FindTask(cfg->env());
   if (!task.ok()) return Fail("learner", task.status().message(), 2);
   const ThreadChoice threads =

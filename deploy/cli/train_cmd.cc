@@ -25,6 +25,7 @@
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
+#include "learner/o2o.h"
 #include "learner/presets.h"
 #include "learner/trainer/table_batch_source.h"
 #include "learner/trainer/trainer.h"
@@ -116,6 +117,9 @@ int Run(const Options& o) {
   learner::RunConfig cfg = std::move(built).value();
   if (o.steps >= 0) cfg.set_steps(o.steps);
   if (cfg.dataset().empty()) return Fail(kCommand, "no dataset: pass --dataset FILE", 2);
+  // config.txt and the checkpoints record the values, not "-1 = the agent's default": an
+  // offline run's plan is its steps, no online phase (idempotent, so --resume reads it back as is).
+  cfg = learner::ResolvedRunConfig(cfg, learner::O2oPlan{.offline_steps = cfg.steps()});
   // The run's env is what it evaluates in, now and in `dfc eval` later.
   if (Status gc = tasks::RefuseGoalConditioned(cfg.env(), kCommand); !gc.ok()) {
     return Fail(kCommand, gc.message(), 2);

@@ -129,6 +129,16 @@ TEST(AntCliTest, GoalConditionedNamesAreRefusedForTrainingAndEvaluationNotForDat
   EXPECT_EQ(launch_gc.exit_code, 2) << launch_gc.output;
   names_the_variants(launch_gc.output, "pointmaze-medium-navigate");
   EXPECT_FALSE(std::filesystem::exists(dir.File("launch") + "/data"));  // refused before data
+  // The roles a user starts by hand on other hosts refuse the name too, before joining a bus.
+  const std::vector<std::string> roles = {
+      "actor --domain 231 --env antmaze-large-navigate-v0",
+      "learner --domain 231 --env antmaze-large-navigate-v0 --agent fql --out " +
+          dir.File("learner")};
+  for (const std::string& role : roles) {
+    const auto role_gc = RunCommand(DFC_BINARY, role, "timeout -s INT 20");
+    EXPECT_EQ(role_gc.exit_code, 2) << role << ": " << role_gc.output;
+    names_the_variants(role_gc.output, "antmaze-large-navigate");
+  }
 
   const std::string gen = dir.File("antmaze-medium-stitch-v0.npz");
   const auto generate =

@@ -302,8 +302,14 @@ TEST(DfcCliTest, TrainWritesMetricsAndCheckpointsAndResumesExactly) {
       return out;
     };
     EXPECT_EQ(after_wall(csv), after_wall(ReadFile(resumed + "/metrics.csv"))) << agent;
-    EXPECT_NE(ReadFile(straight + "/config.txt").find("agent: \"" + std::string(agent)),
-              std::string::npos);
+    const std::string config = ReadFile(straight + "/config.txt");
+    EXPECT_NE(config.find("agent: \"" + std::string(agent)), std::string::npos);
+    // The effective values, not -1: FQL's collection noise 0, DFC's 0.3; offline data, warmup 1.
+    EXPECT_NE(config.find(std::string("exploration_noise: ") +
+                          (std::string(agent) == "fql" ? "0\n" : "0.3\n")),
+              std::string::npos)
+        << config;
+    EXPECT_NE(config.find("online_warmup: 1\n"), std::string::npos) << config;
   }
 }
 

@@ -87,12 +87,9 @@ void CollectEpisode(Worker& w, const AntCollectOptions& o, int episode, EpisodeR
 AntCollectOptions AntKindDefaults(const AntMazeSpec& maze, DataKind kind) {
   AntCollectOptions o;
   o.kind = kind;
-  const bool stitch = kind == DataKind::kStitch;
-  // OGBench's commands.sh: giant navigate is 500 x 2001 steps (1M), the others 1000 x 1001;
-  // stitch is 5000 x 201 in every maze.
-  const bool giant = maze.map != nullptr && maze.map->name == "giant";
-  o.episodes = stitch ? 5000 : (giant ? 500 : 1000);
-  o.episode_steps = stitch ? 201 : (giant ? 2001 : 1001);
+  const DataShape shape = OgbenchDataShape(maze.map, kind);
+  o.episodes = shape.episodes;
+  o.episode_steps = shape.episode_steps;
   return o;
 }
 

@@ -1,5 +1,6 @@
 // What every maze data collector shares (maze_collector.h, ant_maze_collector.h,
-// d4rl_ant_collector.h): an episode's seed as a pure function of (run seed, episode), picks and
+// d4rl_ant_collector.h): OGBench's dataset sizes, an episode's seed as a pure function of (run
+// seed, episode), picks and
 // BFS rings of cells, the per-episode rows, and the OpenMP loop that runs the episodes on one
 // worker (env, expert) per thread, so a dataset is the same for any thread count.
 // Thread-safety: ParallelEpisodes calls `run` concurrently on distinct workers and episodes, and
@@ -15,11 +16,34 @@
 #include <vector>
 
 #include "actor/envs/maze_grid.h"
+#include "actor/envs/maze_specs.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "replay/datasets/npz_dataset.h"
 
 namespace dfc::actor {
+
+// Episodes and stored steps per episode of a dataset.
+struct DataShape {
+  int episodes = 0;
+  int episode_steps = 0;
+};
+
+// OGBench's sizes (data_gen_scripts/commands.sh; docs/tasks.md), the same for the point and the
+// ant: navigate 1000 x 1001 steps, 500 x 2001 in the giant maze (1M either way); stitch
+// 5000 x 201 in every maze. kTask is ours (point mazes only): 200 x 401.
+inline DataShape OgbenchDataShape(const tasks::MazeMap* map, DataKind kind) {
+  const bool giant = map != nullptr && map->name == "giant";
+  switch (kind) {
+    case DataKind::kNavigate:
+      return giant ? DataShape{500, 2001} : DataShape{1000, 1001};
+    case DataKind::kStitch:
+      return {5000, 201};
+    case DataKind::kTask:
+      break;
+  }
+  return {200, 401};
+}
 
 // The seed of episode `episode` of a run seeded `seed`; `salt` keeps collectors' streams apart.
 inline std::uint64_t EpisodeSeed(std::uint64_t seed, int episode, std::uint64_t salt) {

@@ -83,29 +83,20 @@ void CollectEpisode(PointMazeEnv& env, const CollectOptions& o, bool labelled, i
   }
 }
 
-CollectOptions KindDefaults(DataKind kind) {
+CollectOptions KindDefaults(const MazeSpec& spec, DataKind kind) {
   CollectOptions o;
   o.kind = kind;
-  switch (o.kind) {
-    case DataKind::kNavigate:
-      o.episodes = 1000;
-      o.episode_steps = 1001;
-      break;
-    case DataKind::kStitch:
-      o.episodes = 5000;
-      o.episode_steps = 201;
-      break;
-    case DataKind::kTask:
-      o.episodes = 200;
-      o.episode_steps = 401;
-      break;
-  }
+  const DataShape shape = OgbenchDataShape(spec.map, kind);
+  o.episodes = shape.episodes;
+  o.episode_steps = shape.episode_steps;
   return o;
 }
 
 }  // namespace
 
-CollectOptions DefaultCollectOptions(const MazeSpec& spec) { return KindDefaults(spec.data_kind); }
+CollectOptions DefaultCollectOptions(const MazeSpec& spec) {
+  return KindDefaults(spec, spec.data_kind);
+}
 
 int TaskEpisodeRoute(const MazeSpec& spec, std::uint64_t seed, int episode) {
   if (spec.routes.empty()) return -1;
@@ -115,7 +106,7 @@ int TaskEpisodeRoute(const MazeSpec& spec, std::uint64_t seed, int episode) {
 }
 
 StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions o) {
-  const CollectOptions defaults = KindDefaults(o.kind);
+  const CollectOptions defaults = KindDefaults(spec, o.kind);
   if (o.episodes <= 0) o.episodes = defaults.episodes;
   if (o.episode_steps <= 0) o.episode_steps = defaults.episode_steps;
   if (o.episode_steps < 2) {

@@ -30,9 +30,10 @@ namespace dfc::actor {
 
 struct CollectOptions {
   DataKind kind = DataKind::kNavigate;
-  int episodes = 0;       // 0: the kind's default (navigate 1000, stitch 5000, task 200)
-  int episode_steps = 0;  // stored steps per episode; 0: navigate 1001, stitch 201, task 401
-  double noise = 0.5;     // OGBench's pointmaze sigma
+  int episodes = 0;  // 0: the kind's default (navigate 1000, giant 500; stitch 5000; task 200)
+  int episode_steps =
+      0;  // stored steps per episode; 0: navigate 1001 (giant 2001), stitch 201, task 401
+  double noise = 0.5;  // OGBench's pointmaze sigma
   std::uint64_t seed = 0;
   int threads = 1;
   // Called after each finished episode with (episodes done, total).

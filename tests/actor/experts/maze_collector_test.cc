@@ -281,5 +281,29 @@ TEST(MazeCollectorTest, RiskyShortcutReturnIsMultimodalAndTheDataStoresRewards) 
   EXPECT_GT(penalties, 50);
 }
 
+// OGBench's commands.sh: 1M transitions of navigate data per maze, as 500 episodes of 2001 steps
+// in the giant maze and 1000 of 1001 elsewhere; stitch is 5000 x 201 everywhere; ours 200 x 401.
+TEST(MazeCollectorTest, DefaultSizesAreOgbenchsAndGiantNavigateIs500x2001) {
+  struct Want {
+    const char* name;
+    DataKind kind;
+    int episodes, steps;
+  };
+  for (const Want& w :
+       {Want{"pointmaze-medium-navigate-v0", DataKind::kNavigate, 1000, 1001},
+        Want{"pointmaze-giant-navigate-v0", DataKind::kNavigate, 500, 2001},
+        Want{"pointmaze-giant-navigate-singletask-task4-v0", DataKind::kNavigate, 500, 2001},
+        Want{"pointmaze-giant-stitch-v0", DataKind::kStitch, 5000, 201},
+        Want{"pointmaze-teleport-navigate-v0", DataKind::kNavigate, 1000, 1001},
+        Want{"pointmaze-risky-v0", DataKind::kTask, 200, 401}}) {
+    auto spec = FindMazeSpec(w.name);
+    ASSERT_TRUE(spec.ok()) << spec.status().message();
+    const CollectOptions o = DefaultCollectOptions(*spec);
+    EXPECT_EQ(o.kind, w.kind) << w.name;
+    EXPECT_EQ(o.episodes, w.episodes) << w.name;
+    EXPECT_EQ(o.episode_steps, w.steps) << w.name;
+  }
+}
+
 }  // namespace
 }  // namespace dfc::actor

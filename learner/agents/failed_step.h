@@ -14,6 +14,9 @@
 #include <string>
 #include <utility>
 
+#include "common/status.h"
+#include "learner/agents/agent.h"
+
 namespace dfc::learner {
 
 // A test seam: the agent's next steps meet a non-finite loss or gradient. Unset (loss nullptr) in
@@ -47,6 +50,18 @@ inline std::string NonFiniteLossError(const std::pair<const char*, double>& metr
 
 inline std::string NonFiniteGradientError(const char* loss, const char* network) {
   return std::string("non-finite gradient of ") + loss + " in " + network + kStepUndone;
+}
+
+// For a step that computes every loss before it updates anything (FQL, SAC): OK, or an error
+// naming the first non-finite metric, when nothing has been updated yet.
+inline Status AllMetricsFinite(const StepMetrics& metrics) {
+  for (const auto& [name, value] : metrics) {
+    if (!std::isfinite(value)) {
+      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
+                           "); nothing was updated");
+    }
+  }
+  return Status::Ok();
 }
 
 // The part's undoable Adam step, after the gradient fault if it hits `loss`: nullptr, or the name

@@ -33,13 +33,7 @@ Status FqlAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& met
   DFC_CHECK(batch.rows == o_.batch_size)
       << "batch of " << batch.rows << " rows, agent built for " << o_.batch_size;
   Losses(batch, metrics);
-  for (const auto& [name, value] : metrics) {
-    if (!std::isfinite(value)) {
-      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
-                           "); nothing was updated");
-    }
-  }
-  return Status::Ok();
+  return AllMetricsFinite(metrics);
 }
 
 template <typename T>

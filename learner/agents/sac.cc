@@ -89,13 +89,7 @@ template <typename T>
 Status SacAgent<T>::ComputeGradients(const BatchView<T>& batch, StepMetrics& metrics,
                                      const T* next_eps, const T* eps) {
   Losses(batch, metrics, next_eps, eps);
-  for (const auto& [name, value] : metrics) {
-    if (!std::isfinite(value)) {
-      return Status::Error(std::string("non-finite ") + name + " (" + std::to_string(value) +
-                           "); nothing was updated");
-    }
-  }
-  return Status::Ok();
+  return AllMetricsFinite(metrics);
 }
 
 template <typename T>

@@ -15,8 +15,11 @@ rm -rf "$W"
 mkdir -p "$W"
 DATA=$W/data.npz
 "$NEW" dataset generate --env pointmaze-tworoute-v0 --seed 0 --out "$DATA" > /dev/null 2>&1
+# exploration_noise and online_warmup explicit: a checkpoint holds the run's config, and binaries
+# since 2026-12-23 record those two resolved instead of -1 (the training is the same).
 SMALL=(--set hidden_dims=32,32 --set batch_size=32 --set num_return_samples=8 --set flow_steps=3
-       --set eval_every=0 --set log_every=5 --set checkpoint_every=10 --steps 30)
+       --set eval_every=0 --set log_every=5 --set checkpoint_every=10 --steps 30
+       --set exploration_noise=0 --set online_warmup=1)
 rc=0
 for spec in "fql" "dfc" "fc" "dc" "sac" "dfc --set main_critic=quantile_head" \
             "dc --set main_critic=quantile_head" "fql --set q_agg=min --set normalize_q_loss=true"; do

@@ -69,7 +69,7 @@ def shortcut_share(npz_path):
 
 for key, title in (("success", "final success (%, 50 episodes)"),
                    ("return_mean", "final mean return (undiscounted)")):
-    print(f"**Offline, {title}**, mean ± std over seeds:\n")
+    print(f"**Offline, {title}**, mean ± sample std (n − 1) over seeds [per seed]:\n")
     print("| task | " + " | ".join(a.upper() for a in agents) + " |")
     print("|---|" + "---:|" * len(agents))
     for env in tasks:
@@ -79,7 +79,7 @@ for key, title in (("success", "final success (%, 50 episodes)"),
 
 stitch = "pointmaze-tworoute-v0"
 print(f"**Stitching with faster targets** ({stitch}, stitch data, τ 0.05 instead of 0.005), "
-      "final success (%) and mean return, mean ± std over seeds:\n")
+      "final success (%) and mean return, mean ± sample std (n − 1) over seeds [per seed]:\n")
 print("| agent | success | return |")
 print("|---|---:|---:|")
 for a in agents:
@@ -87,8 +87,8 @@ for a in agents:
     print(f"| {a.upper()} | {cell(col(rs, 'success'))} | {cell(col(rs, 'return_mean'))} |")
 print()
 
-print(f"**Offline to online**, final success (%) and mean return, 50 episodes, mean ± std over "
-      f"seeds [per seed]; *before* is the offline run's final checkpoint ({steps:,} steps), which "
+print(f"**Offline to online**, final success (%) and mean return, 50 episodes, mean ± sample std "
+      f"(n − 1) over seeds [per seed]; *before* is the offline run's final checkpoint ({steps:,} steps), which "
       f"the online run starts from; *after* is {steps:,} offline + {online:,} online steps; the "
       f"*control* trains offline only for the same {steps + online:,} steps:\n")
 for key, what in (("success", "success"), ("return_mean", "return")):
@@ -104,7 +104,7 @@ for key, what in (("success", "success"), ("return_mean", "return")):
 if RISKY in tasks:
     data = shortcut_share(os.path.join(out, "data", "risky.npz"))
     print(f"**Risky maze: % of the 50 evaluation episodes that enter the shortcut** (from "
-          f"`dfc eval --trajectories`), mean ± std over seeds [per seed]; the data: "
+          f"`dfc eval --trajectories`), mean ± sample std (n − 1) over seeds [per seed]; the data: "
           f"{'–' if data is None else f'{data:.1f}'} % of its episodes:\n")
     print("| agent | offline | after online | control |")
     print("|---|---:|---:|---:|")
@@ -116,7 +116,8 @@ if RISKY in tasks:
     print()
 
 print("**DFC at the risky fork** (γ 0.95, τ 0.05; start cell, first action given, then DFC's "
-      "policy), mean ± std over seeds of each seed's numbers; returns discounted:\n")
+      "policy), mean ± sample std (n − 1) over seeds [per seed] of each seed's numbers; "
+      "returns discounted:\n")
 print("| run | first action | truth mean | truth std | main mean | main std | flow mean | "
       "flow std | W1 main→truth | W1 flow→truth | W1 main→Huber quantiles | "
       "W1 Huber quantiles→truth |")

@@ -53,7 +53,7 @@ out, seeds, agents, offline = sys.argv[1], sys.argv[2].split(), sys.argv[3].spli
 def cell(vals, digits=1):
     if not vals:
         return "–"
-    sd = statistics.pstdev(vals) if len(vals) > 1 else 0.0
+    sd = statistics.stdev(vals) if len(vals) > 1 else 0.0  # sample std, n - 1
     return f"{statistics.mean(vals):.{digits}f} ± {sd:.{digits}f} (n={len(vals)})"
 print("| agent | offline success % | offline return | online success % | online return |")
 print("|---|---:|---:|---:|---:|")

@@ -87,7 +87,7 @@ for key, title, digits in (("success", "final success (%, 50 episodes)", 1),
                 if os.path.exists(p):
                     vals.append(json.load(open(p))[key])
             if vals:
-                sd = statistics.pstdev(vals) if len(vals) > 1 else 0.0
+                sd = statistics.stdev(vals) if len(vals) > 1 else 0.0  # sample std, n - 1
                 cells.append(f"{statistics.mean(vals):.{digits}f} ± {sd:.{digits}f} (n={len(vals)})")
             else:
                 cells.append("–")

@@ -130,8 +130,17 @@ TEST(ReplayTableTest, AppendsFromOneThreadWhileAnotherSamplesNeverTearRows) {
   ReplayTable table({.obs_dim = 2, .action_dim = 1, .capacity = 1000});
   ASSERT_TRUE(table.LoadOffline(Numbered(10)).ok());
   std::atomic<bool> done{false};
+  std::atomic<long> sampled{0};  // batches the reader has taken
   std::thread writer([&] {
-    for (int i = 10; i < 200000; ++i) AppendNumbered(table, i);
+    for (int i = 10; i < 200000; ++i) {
+      AppendNumbered(table, i);
+      // Every 1000 rows, wait for the reader's next batch: the two really overlap however the
+      // threads are scheduled (one core, a loaded machine), about 200 batches during the writes.
+      if (i % 1000 == 0) {
+        const long seen = sampled.load();
+        while (sampled.load() == seen) std::this_thread::yield();
+      }
+    }
     done = true;
   });
   Batch batch = table.MakeBatch(256);
@@ -139,6 +148,7 @@ TEST(ReplayTableTest, AppendsFromOneThreadWhileAnotherSamplesNeverTearRows) {
   long checked = 0;
   while (!done.load()) {
     table.Sample(rng, batch);
+    sampled.fetch_add(1);
     for (int i = 0; i < 256; ++i) {
       const float r = batch.rewards[i];
       ASSERT_EQ(batch.observations[2 * i], r);
@@ -148,7 +158,7 @@ TEST(ReplayTableTest, AppendsFromOneThreadWhileAnotherSamplesNeverTearRows) {
     }
   }
   writer.join();
-  EXPECT_GT(checked, 0);
+  EXPECT_GE(checked, 199L * 256);
   EXPECT_EQ(table.size(), 1000);
   EXPECT_EQ(table.total_appended(), 200000 - 10);
 }

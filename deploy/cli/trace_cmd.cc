@@ -39,8 +39,9 @@ void AddTraceCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "trace",
       "Write one gradient step whole (parameters before and after, batch, random draws, losses, "
-      "gradients) for the PyTorch reference: /usr/bin/python3 tests/reference/step_reference.py "
-      "TRACE.npz");
+      "gradients) for the PyTorch reference, which reads the step's hyperparameters from the same "
+      "--config file: /usr/bin/python3 tests/reference/step_reference.py TRACE.npz --config FILE "
+      "--proto-dir build/tests/reference/proto (tests/reference/README.md)");
   AddConfigFlags(*cmd, f->config);
   cmd->add_option("--obs-dim", f->trace.obs_dim, "Observation dims of the random batches")
       ->check(CLI::PositiveNumber)

@@ -117,20 +117,7 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
   out->push_back(dx.Result(prefix + backward + ", input gradient"));
 
   // Parameter by parameter (the two layouts pad blocks to different alignments).
-  std::vector<std::array<std::size_t, 3>> blocks;  // float offset, double offset, size
-  auto add = [&](const Linear<float>& lf, const Linear<double>& ld) {
-    blocks.push_back({lf.w, ld.w, static_cast<std::size_t>(lf.in) * lf.out});
-    blocks.push_back({lf.b, ld.b, static_cast<std::size_t>(lf.out)});
-  };
-  for (int l = 0; l < static_cast<int>(spec.hidden.size()); ++l) {
-    add(mf.hidden_linear(l), md.hidden_linear(l));
-    if (spec.layer_norm) {
-      const std::size_t width = spec.hidden[l];
-      blocks.push_back({mf.ln_scale_offset(l), md.ln_scale_offset(l), width});
-      blocks.push_back({mf.ln_bias_offset(l), md.ln_bias_offset(l), width});
-    }
-  }
-  add(mf.output_linear(), md.output_linear());
+  const auto blocks = MatchingParamBlocks(spec, mf, md);
   double grad_scale = 0;
   for (double g : md.grads()) grad_scale = std::max(grad_scale, std::abs(g));
   WorstError grads;
@@ -144,6 +131,26 @@ void CheckMlp(const MlpSpec& spec, int rows, std::uint64_t seed, std::vector<Ker
 }
 
 }  // namespace
+
+std::vector<std::array<std::size_t, 3>> MatchingParamBlocks(const MlpSpec& spec,
+                                                            const Mlp<float>& mf,
+                                                            const Mlp<double>& md) {
+  std::vector<std::array<std::size_t, 3>> blocks;
+  auto add = [&](const Linear<float>& lf, const Linear<double>& ld) {
+    blocks.push_back({lf.w, ld.w, static_cast<std::size_t>(lf.in) * lf.out});
+    blocks.push_back({lf.b, ld.b, static_cast<std::size_t>(lf.out)});
+  };
+  for (int l = 0; l < static_cast<int>(spec.hidden.size()); ++l) {
+    add(mf.hidden_linear(l), md.hidden_linear(l));
+    if (spec.layer_norm) {
+      const std::size_t width = spec.hidden[l];
+      blocks.push_back({mf.ln_scale_offset(l), md.ln_scale_offset(l), width});
+      blocks.push_back({mf.ln_bias_offset(l), md.ln_bias_offset(l), width});
+    }
+  }
+  add(mf.output_linear(), md.output_linear());
+  return blocks;
+}
 
 void WorstError::Add(double got, double want, double tolerance) {
   const double e = std::abs(got - want) / tolerance;

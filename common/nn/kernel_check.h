@@ -12,9 +12,13 @@
 // Thread-safety: RunKernelChecks uses the nn core's OpenMP threads; one call at a time.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "common/nn/mlp.h"
 
 namespace dfc::nn {
 
@@ -36,6 +40,14 @@ class WorstError {
   double error_ = 0;
   int entries_ = 0;
 };
+
+// The parameter blocks of a float and a double Mlp of one spec as {float offset, double offset,
+// size}, layer by layer (kernel, bias, LayerNorm scale and bias; then the output layer): the two
+// layouts pad blocks to different alignments, so their parameters and gradients are compared
+// block by block. The nn tests use it too.
+std::vector<std::array<std::size_t, 3>> MatchingParamBlocks(const MlpSpec& spec,
+                                                            const Mlp<float>& mf,
+                                                            const Mlp<double>& md);
 
 // Runs every check on the active kernel set, in a fixed order.
 std::vector<KernelCheck> RunKernelChecks();

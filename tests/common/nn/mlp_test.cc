@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/nn/adam.h"
+#include "common/nn/kernel_check.h"
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
 #include "tests/support/grad_check.h"
@@ -147,20 +148,7 @@ void ExpectFloatMatchesDouble(const MlpSpec& spec, int rows, std::uint64_t seed)
   for (double v : dxd) dx_scale = std::max(dx_scale, std::abs(v));
   for (std::size_t i = 0; i < dxd.size(); ++i) ASSERT_NEAR(dxf[i], dxd[i], 1e-4 * dx_scale);
   // Parameter by parameter (the two layouts pad blocks to different alignments).
-  std::vector<std::array<std::size_t, 3>> blocks;  // float offset, double offset, size
-  auto add = [&](const Linear<float>& lf, const Linear<double>& ld) {
-    blocks.push_back({lf.w, ld.w, static_cast<std::size_t>(lf.in) * lf.out});
-    blocks.push_back({lf.b, ld.b, static_cast<std::size_t>(lf.out)});
-  };
-  for (int l = 0; l < static_cast<int>(spec.hidden.size()); ++l) {
-    add(mf.hidden_linear(l), md.hidden_linear(l));
-    if (spec.layer_norm) {
-      const std::size_t width = spec.hidden[l];
-      blocks.push_back({mf.ln_scale_offset(l), md.ln_scale_offset(l), width});
-      blocks.push_back({mf.ln_bias_offset(l), md.ln_bias_offset(l), width});
-    }
-  }
-  add(mf.output_linear(), md.output_linear());
+  const auto blocks = MatchingParamBlocks(spec, mf, md);
   double max_rel = 0, grad_scale = 0;
   for (double g : md.grads()) grad_scale = std::max(grad_scale, std::abs(g));
   for (const auto& [of, od, n] : blocks) {

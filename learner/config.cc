@@ -394,13 +394,7 @@ Status SetScalar(pb::Message* msg, const pb::FieldDescriptor* f, const std::stri
 // ---------------------------------------------------------------------------------------------
 // Validation helpers: each returns an error naming the field, the value and the allowed range.
 
-// The shortest text that reads back as `v` ("-0.1", not "-0.10000000000000001").
-std::string Show(double v) {
-  char buf[64];
-  // general: %g-style layout (0.0001, 1e-05) with the shortest round-trip digits.
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general);
-  return std::string(buf, result.ptr);
-}
+std::string Show(double v) { return DoubleText(v); }
 std::string Show(std::int64_t v) { return std::to_string(v); }
 std::string Show(std::int32_t v) { return std::to_string(v); }
 
@@ -434,6 +428,13 @@ Status Finite(const std::string& field, double v) {
 }
 
 }  // namespace
+
+std::string DoubleText(double v) {
+  char buf[64];
+  // general: %g-style layout (0.0001, 1e-05) with the shortest round-trip digits.
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general);
+  return std::string(buf, result.ptr);
+}
 
 std::vector<int> HiddenDims(const AgentConfig& cfg) {
   if (cfg.hidden_dims_size() == 0) {

@@ -27,6 +27,10 @@ inline constexpr int kDefaultHiddenDims[] = {512, 512, 512, 512};
 // The hidden widths in effect: cfg.hidden_dims, or kDefaultHiddenDims when it is empty.
 std::vector<int> HiddenDims(const AgentConfig& cfg);
 
+// The shortest text that reads back as `v` ("-0.1", not "-0.10000000000000001"; 1e-05): how
+// configs, flags and messages print a double.
+std::string DoubleText(double v);
+
 // The schema's defaults with every field explicitly set (hidden_dims filled in), so the message
 // says everything a run uses even when serialised or compared field by field.
 RunConfig DefaultRunConfig();

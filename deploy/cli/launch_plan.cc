@@ -1,25 +1,12 @@
 #include "deploy/cli/launch_plan.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 #include "learner/agent_options.h"
+#include "learner/config.h"
 
 namespace dfc::deploy {
-namespace {
-
-// A double as the shortest text that reads back to it (std::to_string rounds to 6 decimals).
-std::string Num(double v) {
-  char b[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(b, sizeof(b), "%.*g", precision, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
-
-}  // namespace
 
 bool HasRole(const std::string& roles, const std::string& role) {
   std::stringstream ss(roles);
@@ -109,7 +96,8 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
       args.insert(args.end(), {"--set", "threads=" + std::to_string(f.learner_threads)});
     }
     if (d.learner_noise >= 0) {
-      args.insert(args.end(), {"--set", "agent.exploration_noise=" + Num(d.learner_noise)});
+      args.insert(args.end(),
+                  {"--set", "agent.exploration_noise=" + learner::DoubleText(d.learner_noise)});
     }
     // Who shares this host's cores, for the learner's thread rule (common/cpu_cores.h).
     args.insert(args.end(),
@@ -125,7 +113,8 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     for (int i = 0; i < f.actors; ++i) {
       const int id = f.actor_id_base + i;
       std::vector<std::string> args = {"actor", "--env", env, "--id", std::to_string(id)};
-      if (d.actor_noise >= 0) args.insert(args.end(), {"--noise", Num(d.actor_noise)});
+      if (d.actor_noise >= 0)
+        args.insert(args.end(), {"--noise", learner::DoubleText(d.actor_noise)});
       args.insert(args.end(), {"--seed", std::to_string(cfg.seed() * 1000 + id)});
       specs.push_back({.name = "actor-" + std::to_string(id),
                        .args = with_dds(args),

@@ -82,6 +82,22 @@ class [[nodiscard]] StatusOr {
   auto tmp = (__VA_ARGS__);                       \
   if (!tmp.ok()) return tmp.status();             \
   lhs = std::move(tmp).value()
+
+// The same two, with context in front of the error (Status::WithContext): the context is any
+// expression that makes a std::string, evaluated only when there is an error.
+//   DFC_RETURN_IF_ERROR_CTX(WriteFileAtomically(path, bytes), "writing " + path);
+//   DFC_ASSIGN_OR_RETURN_CTX(auto table, ReadCsvTable(path), "reading " + path);
+#define DFC_RETURN_IF_ERROR_CTX(expr, context)                      \
+  do {                                                              \
+    ::dfc::Status dfc_status_ = (expr);                             \
+    if (!dfc_status_.ok()) return dfc_status_.WithContext(context); \
+  } while (false)
+#define DFC_ASSIGN_OR_RETURN_CTX(lhs, expr, context) \
+  DFC_ASSIGN_OR_RETURN_CTX_IMPL_(DFC_STATUS_CONCAT_(dfc_statusor_, __LINE__), lhs, expr, context)
+#define DFC_ASSIGN_OR_RETURN_CTX_IMPL_(tmp, lhs, expr, context) \
+  auto tmp = (expr);                                            \
+  if (!tmp.ok()) return tmp.status().WithContext(context);      \
+  lhs = std::move(tmp).value()
 #define DFC_STATUS_CONCAT_(a, b) DFC_STATUS_CONCAT_INNER_(a, b)
 #define DFC_STATUS_CONCAT_INNER_(a, b) a##b
 

@@ -25,6 +25,7 @@ dfc_test(common/nn/optim_test.cc)
 dfc_test(common/nn/kernel_check_test.cc)
 
 dfc_test(common/cpu_cores_test.cc)
+dfc_test(common/status_test.cc)
 # The main DFC_CHECKs abort, naming the broken precondition.
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)

@@ -3,9 +3,11 @@
 # One library target per top-level folder; the link graph is the architecture
 # (docs/architecture.md section 10):
 #   dfc_common   (common/)        core utilities and common/nn, the neural-network core; no DDS, no MuJoCo
+#   dfc_plot     (common/plot/)   figures (PNG, SVG, PDF) drawn with cairo; links dfc_common
 #   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common
 #   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
 #   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common + dfc_replay
+#                                 (+ dfc_plot: the maze figure)
 #   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
 #   dfc_dds      (common/dds/)    the Cyclone DDS transport::Bus; the only user of dfc_idl
 #   dfc          (deploy/)        the user-facing binary
@@ -41,6 +43,13 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 # libzip through pkg-config: Debian's libzip CMake config also demands its command-line tools.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# cairo draws the figures (common/plot/render.h): anti-aliased PNG, SVG and PDF from one code path.
+pkg_check_modules(CAIRO IMPORTED_TARGET cairo>=1.16)
+if(NOT CAIRO_FOUND)
+  message(FATAL_ERROR "cairo >= 1.16 not found through pkg-config: dfc draws its figures with it. "
+                      "Install it with deploy/install-deps.sh (Debian: libcairo2-dev, and "
+                      "fonts-dejavu-core for the figures' font), then configure again.")
+endif()
 find_package(ZLIB REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(mujoco 2.2 REQUIRED)
@@ -64,6 +73,7 @@ endif()
 
 dfc_check_no_dds(dfc_learner)
 dfc_check_no_dds(dfc_common)
+dfc_check_no_dds(dfc_plot)
 dfc_check_no_dds(dfc_replay)
 dfc_check_no_dds(dfc_actor)
 dfc_check_no_dds(dfc_replay_role)

@@ -29,6 +29,7 @@ dfc_add_library(dfc_actor
     rollout.cc
   DEPS
     dfc_common
+    dfc_plot
     dfc_replay
     mujoco::mujoco
     OpenMP::OpenMP_CXX

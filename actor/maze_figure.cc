@@ -8,7 +8,7 @@
 
 #include "common/check.h"
 #include "common/plot/canvas.h"
-#include "common/plot/font.h"
+#include "common/plot/text.h"
 
 namespace dfc::actor {
 namespace {
@@ -48,7 +48,7 @@ std::vector<std::string> LegendLabels(const MazeSpec& spec) {
 int LegendStripPx(const std::vector<std::string>& labels, double font_size) {
   double widest = 0;
   for (const std::string& label : labels) {
-    widest = std::max(widest, plot::EstimateTextWidth(label, font_size));
+    widest = std::max(widest, plot::TextWidth(label, font_size));
   }
   return static_cast<int>(std::ceil(8 + 24 + 6 + widest + 8 + 2 * 8));
 }

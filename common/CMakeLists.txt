@@ -28,15 +28,6 @@ dfc_add_library(dfc_common
     nn/mlp_euler_strassen.cc
     nn/strassen.cc
     perf/fma_peak.cc
-    plot/canvas.cc
-    plot/color.cc
-    plot/figure.cc
-    plot/font.cc
-    plot/png.cc
-    plot/raster.cc
-    plot/svg.cc
-    plot/tile.cc
-    plot/ticks.cc
     tasks/goal_conditioned.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
@@ -61,3 +52,21 @@ target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
 dfc_isa_sources(dfc_common avx512 nn/elementwise_avx512.cc nn/gemm_avx512.cc
                 nn/gelu_tail_avx512.cc)
 dfc_isa_sources(dfc_common avx2 nn/elementwise_avx2.cc nn/gemm_avx2.cc nn/gelu_tail_avx2.cc)
+
+# dfc_plot: the figures (common/plot), drawn with cairo. A library of its own, with cairo linked
+# privately, so cairo's include flags reach only these files: nothing else recompiles for them.
+dfc_add_library(dfc_plot
+  SOURCES
+    plot/canvas.cc
+    plot/cdf.cc
+    plot/color.cc
+    plot/figure.cc
+    plot/image.cc
+    plot/render.cc
+    plot/text.cc
+    plot/tile.cc
+    plot/ticks.cc
+  DEPS
+    dfc_common
+)
+target_link_libraries(dfc_plot PRIVATE PkgConfig::CAIRO)

@@ -38,12 +38,13 @@ add_executable(dfc
   cli/plot_cmd.cc
   cli/report_cmd.cc
   cli/report_model.cc
+  cli/return_figure.cc
   cli/role_cmds.cc
   cli/security_cmd.cc
   cli/selftest_cmd.cc
   cli/trace_cmd.cc
   cli/train_cmd.cc
 )
-target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_launcher dfc_replay_role dfc_learner_role
+target_link_libraries(dfc PRIVATE dfc_common dfc_plot dfc_dds dfc_launcher dfc_replay_role dfc_learner_role
                                   dfc_actor_role CLI11::CLI11 nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

@@ -15,6 +15,9 @@
 #   zlib1g-dev libzip-dev              OGBench .npz (zip + deflate)
 #   libssl-dev openssl                 DDS Security: libcrypto checks a run's certificates and signed
 #                                      documents; the openssl CLI makes them (`dfc security init`)
+#   libcairo2-dev                      cairo: the figures (PNG, SVG, PDF) of `dfc plot` / `dfc report`
+#   fonts-dejavu-core                  DejaVu Sans, the figures' font (fixed, so figures look the same
+#                                      on every machine)
 #   libcli11-dev                       CLI11: header-only subcommand parser for the dfc front end
 #   nlohmann-json3-dev                 JSON output (--json) and Minari metadata.json
 #   python3-numpy python3-h5py         tests only: files written by the reference writers (numpy's
@@ -42,6 +45,7 @@ PACKAGES=(
   libhdf5-dev
   zlib1g-dev libzip-dev
   libssl-dev openssl
+  libcairo2-dev fonts-dejavu-core
   libcli11-dev
   nlohmann-json3-dev
   python3-numpy python3-h5py

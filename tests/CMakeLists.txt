@@ -40,8 +40,10 @@ dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
 target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The one column list (common/columns.h) through MakeBatch, Seal / Validate and the IDL structs.
 dfc_test(common/dds/columns_round_trip_test.cc DEPS dfc_dds dfc_idl)
-dfc_test(common/plot/plot_test.cc)
-dfc_test(common/plot/tile_test.cc)
+dfc_test(common/plot/plot_test.cc DEPS dfc_plot)
+dfc_test(common/plot/render_test.cc DEPS dfc_plot)
+dfc_test(common/plot/cdf_test.cc DEPS dfc_plot)
+dfc_test(common/plot/tile_test.cc DEPS dfc_plot)
 
 dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 # --- replay/datasets: npy / npz / OGBench ---
@@ -73,6 +75,10 @@ target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/config
 # What `dfc report` concludes from a run's files (deploy/cli/report_model.cc, part of the binary).
 dfc_test(deploy/report_model_test.cc DEPS dfc_learner nlohmann_json::nlohmann_json)
 target_sources(report_model_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/report_model.cc)
+# The figures `dfc report`, `dfc inspect --plot` and `dfc plot curves` draw (part of the binary).
+dfc_test(deploy/figures_test.cc DEPS dfc_plot)
+target_sources(figures_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/return_figure.cc
+                                    ${PROJECT_SOURCE_DIR}/deploy/cli/curve_figures.cc)
 # --- deploy/launcher: the supervisor and the status board ---
 dfc_test(deploy/launcher/supervisor_test.cc DEPS dfc_launcher)
 dfc_test(deploy/launcher/status_board_test.cc DEPS dfc_launcher)

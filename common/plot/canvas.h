@@ -1,7 +1,7 @@
 // Canvas: a width x height image described as a list of vector primitives in pixel coordinates
 // (origin top-left, x right, y down, one unit = one output pixel). It owns the primitives and
-// nothing else; RenderSvg (svg.h) and RasterizeCanvas (raster.h) turn the same list into an SVG
-// document or an RGB image, so both outputs show the same picture. Figure (figure.h) draws axes
+// nothing else; render.h paints the same list with cairo into a PNG, an SVG or a PDF (or an RGB
+// Image), so every output shows the same picture. Figure (figure.h) draws axes
 // and data onto a Canvas.
 //
 // Call order: construct, add primitives (later ones paint over earlier ones), then render any
@@ -67,7 +67,7 @@ struct CircleShape {
 struct TextShape {
   Point position;  // on the baseline, at the point the anchor names
   std::string text;
-  double size_px = 12.0;  // font size (em), as in SVG's font-size
+  double size_px = 12.0;  // font size (em) in px, set in DejaVu Sans (text.h)
   Anchor anchor = Anchor::kStart;
   Rgb color;
   bool vertical = false;  // rotated 90 degrees anticlockwise: reads bottom to top (y labels)

@@ -7,9 +7,8 @@
 
 #include "common/atomic_file.h"
 #include "common/check.h"
-#include "common/plot/font.h"
-#include "common/plot/png.h"
-#include "common/plot/svg.h"
+#include "common/plot/render.h"
+#include "common/plot/text.h"
 #include "common/plot/ticks.h"
 
 namespace dfc::plot {
@@ -349,7 +348,7 @@ void Figure::DrawAxes(Canvas& canvas, const DataTransform& t) const {
     const std::string text = FormatTick(v, y_step);
     canvas.Segment({left - kTickLength, y}, {left, y}, kDarkGray, 1.0);
     canvas.Text({left - kTickLength - kTickGap, y + HalfCap(fs)}, text, fs, Anchor::kEnd);
-    widest = std::max(widest, EstimateTextWidth(text, fs));
+    widest = std::max(widest, TextWidth(text, fs));
   }
 
   const double ls = options_.label_size;
@@ -423,7 +422,7 @@ void Figure::DrawLegend(Canvas& canvas, const DataTransform& t) const {
     const bool listed = s.kind == Kind::kLine || s.kind == Kind::kScatter || s.kind == Kind::kBars;
     if (!listed || s.label.empty()) continue;
     entries.push_back(&s);
-    text_width = std::max(text_width, EstimateTextWidth(s.label, options_.font_size));
+    text_width = std::max(text_width, TextWidth(s.label, options_.font_size));
   }
   if (entries.empty() || options_.legend == LegendPosition::kNone) return;
 
@@ -512,11 +511,18 @@ Status SaveFigure(const Canvas& canvas, const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".svg") return WriteFileAtomically(path, RenderSvg(canvas));
-  if (ext == ".png") return WritePng(path, RasterizeCanvas(canvas));
-  const std::string found = ext.empty() ? "no extension" : "the extension \"" + ext + "\"";
-  return Status::Error("cannot save a figure to " + path + ": " + found +
-                       " is not supported; use .svg or .png");
+  using Renderer = StatusOr<std::string> (*)(const Canvas&);
+  const Renderer render = ext == ".png"   ? &RenderPng
+                          : ext == ".svg" ? &RenderSvg
+                          : ext == ".pdf" ? &RenderPdf
+                                          : nullptr;
+  if (render == nullptr) {
+    const std::string found = ext.empty() ? "no extension" : "the extension \"" + ext + "\"";
+    return Status::Error("cannot save a figure to " + path + ": " + found +
+                         " is not supported; use .png, .svg or .pdf");
+  }
+  DFC_ASSIGN_OR_RETURN_CTX(const std::string bytes, render(canvas), "saving " + path);
+  return WriteFileAtomically(path, bytes);
 }
 
 }  // namespace dfc::plot

@@ -1,4 +1,4 @@
-// Figure: axes on a Canvas, for learning curves, return-distribution histograms and maze
+// Figure: axes on a Canvas, for learning curves, return distributions (CDFs, cdf.h) and maze
 // trajectories. It owns the series added to it (lines, scatters, histograms, data-space
 // rectangles, vertical markers, custom drawing callbacks) and the axis settings, and renders them
 // into a fresh Canvas: grid, data clipped to the plot area, frame, ticks with nice numbers (1, 2, 5
@@ -155,8 +155,9 @@ class Figure {
   std::vector<Series> series_;               // in painting order
 };
 
-// Writes `canvas` to `path` as SVG (.svg) or PNG (.png), by the extension (any case), atomically.
-// Any other extension is an error naming the path and the accepted extensions.
+// Writes `canvas` to `path` as PNG (.png), SVG (.svg) or PDF (.pdf), by the extension (any case),
+// atomically (render.h draws them, all with cairo). Any other extension is an error naming the
+// path and the accepted extensions.
 Status SaveFigure(const Canvas& canvas, const std::string& path);
 
 }  // namespace dfc::plot

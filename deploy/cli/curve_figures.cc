@@ -60,6 +60,14 @@ struct Extent {
   }
 };
 
+// A flag (`online`, 0 or 1 per row) says nothing as a curve: its panel would be a step between
+// two values. A column counts as one when it has finite values and every one is 0 or 1.
+bool IsFlag(const std::vector<double>& values) {
+  return std::any_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); }) &&
+         std::all_of(values.begin(), values.end(),
+                     [](double v) { return !std::isfinite(v) || v == 0.0 || v == 1.0; });
+}
+
 }  // namespace
 
 StatusOr<plot::Figure> EvalCurveFigure(const logging::CsvTable& log, const std::string& column,
@@ -112,10 +120,12 @@ StatusOr<MetricsPage> MakeMetricsPage(const logging::CsvTable& log,
   DFC_ASSIGN_OR_RETURN(auto steps, log.Require("step"));
   std::vector<std::string> metrics;
   for (const std::string& c : log.columns) {
-    if (c != "step" && c != "wall_s") metrics.push_back(c);
+    if (c != "step" && c != "wall_s" && !IsFlag(*log.Find(c))) metrics.push_back(c);
   }
   if (metrics.empty()) {
-    return Status::Error(log.path + " has no metric columns besides step and wall_s");
+    return Status::Error(log.path +
+                         " has no metric columns besides step, wall_s and flags (columns of only "
+                         "0 and 1, such as online)");
   }
 
   plot::FigureOptions small;

@@ -3,7 +3,8 @@
 //   EvalCurveFigure    one eval.csv column (success, return_mean) against step: line and dots,
 //                      with a light band of +- the matching std column when the log has it
 //   MetricsPage        every column of metrics.csv (the training losses and rates) against step,
-//                      one small figure each, tiled into one page
+//                      one small figure each, tiled into one page; flags (columns of only 0 and
+//                      1, such as `online`) get no panel
 //
 // Both draw a dashed "online" marker at the offline -> online switch when one is given. Steps
 // are the "step" column; rows whose value is missing (an empty cell) break the line there.
@@ -44,8 +45,8 @@ struct MetricsPage {
   int left_out = 0;  // metric columns beyond what one page holds
 };
 
-// One small figure per column other than step and wall_s, in file order, three per row. Errors:
-// no "step" column, or no metric column besides step and wall_s.
+// One small figure per column other than step, wall_s and the flags (every finite value 0 or 1),
+// in file order, three per row. Errors: no "step" column, or no metric column besides those.
 StatusOr<MetricsPage> MakeMetricsPage(const logging::CsvTable& log,
                                       std::optional<std::int64_t> online_start);
 

@@ -13,10 +13,9 @@
 
 #include "actor/envs/registry.h"
 #include "actor/return_truth.h"
-#include "common/plot/color.h"
-#include "common/plot/figure.h"
 #include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
+#include "deploy/cli/return_figure.h"
 #include "learner/agent_checkpoint.h"
 
 namespace dfc::deploy {
@@ -32,7 +31,7 @@ struct Options {
   std::uint64_t seed = 0;
   double kappa = -1;       // < 0: the checkpoint's huber_kappa
   std::string truth_file;  // return samples to compare with, instead of rollouts
-  std::string plot;        // quantile-function figure (.png / .svg)
+  std::string plot;        // CDF figure (.png / .svg / .pdf)
 };
 
 nlohmann::json Summary(const std::vector<float>& sorted) {
@@ -44,37 +43,26 @@ nlohmann::json Summary(const std::vector<float>& sorted) {
 
 std::vector<double> ToDouble(const std::vector<float>& v) { return {v.begin(), v.end()}; }
 
-// The figure: every distribution as its quantile function, return against tau.
-Status SaveQuantileFigure(const Options& o, const learner::ReturnDistribution& d,
-                          const std::vector<double>& truth, const std::vector<double>& huber,
-                          const std::vector<double>& taus, double kappa) {
-  auto at_midpoints = [](std::size_t n) {
-    std::vector<double> u(n);
-    for (std::size_t i = 0; i < n; ++i) u[i] = (i + 0.5) / static_cast<double>(n);
-    return u;
-  };
-  plot::Figure f;
+// The figure: every distribution as its CDF (return_figure.h), the truth's beside the critics'.
+Status SaveReturnFigure(const Options& o, const learner::ReturnDistribution& d,
+                        const std::vector<double>& truth, const std::vector<double>& huber,
+                        double kappa) {
   char title[200];
   std::snprintf(title, sizeof(title), "return distribution at s = (%.2f, %.2f), a = (%.2f, %.2f)",
                 o.obs[0], o.obs.size() > 1 ? o.obs[1] : 0.0f, o.action[0],
                 o.action.size() > 1 ? o.action[1] : 0.0f);
-  f.SetTitle(title);
-  f.SetXLabel("tau (quantile level)");
-  f.SetYLabel("discounted return");
-  f.Line(at_midpoints(truth.size()), truth, plot::kBlack,
-         "truth (" + std::to_string(truth.size()) + " samples)", 2.0);
-  char label[80];
-  std::snprintf(label, sizeof(label), "Huber quantiles of the truth (kappa %g)", kappa);
-  f.Line(taus, huber, plot::kDarkGray, label, 1.0);
-  if (!d.flow.empty()) {
-    f.Scatter(at_midpoints(d.flow.size()), ToDouble(d.flow), plot::PaletteColor(1),
-              "flow critic (sorted ODE samples)", 3.0, 0.8f);
-  }
-  if (!d.main.empty()) {
-    f.Scatter(at_midpoints(d.main.size()), ToDouble(d.main), plot::PaletteColor(0), "main critic",
-              4.0);
-  }
-  return f.Save(o.plot);
+  char huber_label[80];
+  std::snprintf(huber_label, sizeof(huber_label), "Huber quantiles of the truth (kappa %g)", kappa);
+  const std::string source = o.truth_file.empty() ? " rollouts" : " samples";
+  return ReturnCdfFigure({.title = title,
+                          .x_label = "discounted return",
+                          .main = ToDouble(d.main),
+                          .flow = ToDouble(d.flow),
+                          .truth = truth,
+                          .truth_label = "truth (" + std::to_string(truth.size()) + source + ")",
+                          .huber = huber,
+                          .huber_label = huber_label})
+      .Save(o.plot);
 }
 
 // The truth the critics are read against: Monte Carlo rollouts of the checkpoint's one-step
@@ -156,7 +144,7 @@ Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
   out["w1"] = w1;
   out["mean_error"] = d.main_mean - mc.mean;
   if (!o.plot.empty()) {
-    DFC_RETURN_IF_ERROR(SaveQuantileFigure(o, d, mc.returns, huber, taus, kappa));
+    DFC_RETURN_IF_ERROR(SaveReturnFigure(o, d, mc.returns, huber, kappa));
   }
   return Status::Ok();
 }
@@ -278,8 +266,8 @@ void AddInspectCommand(CLI::App& app) {
                   "Huber threshold for the truth's Huber quantiles, the main critic's fixed "
                   "point (default: the checkpoint's huber_kappa)");
   cmd->add_option("--plot", o->plot,
-                  "With --rollouts or --truth: draw every distribution as a quantile function "
-                  "(.png or .svg): the truth, its Huber quantiles, the flow and main critics");
+                  "With --rollouts or --truth: draw every distribution as a CDF (.png, .svg or "
+                  ".pdf): the truth, its Huber quantiles, the flow and main critics");
   OnRun(cmd, [o] { return Run(*o); });
 }
 

@@ -40,15 +40,15 @@ int Fail(const char* sub, const std::string& message, int code = 1) {
   return deploy::Fail(std::string("plot ") + sub, message, code);
 }
 
-// Empty when `path` ends in .png or .svg (any case), else what is wrong with it. Checked before
-// any work, so a typo costs nothing.
+// Empty when `path` ends in .png, .svg or .pdf (any case), else what is wrong with it. Checked
+// before any work, so a typo costs nothing.
 std::string BadFigureExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".png" || ext == ".svg") return "";
+  if (ext == ".png" || ext == ".svg" || ext == ".pdf") return "";
   const std::string found = ext.empty() ? "has no extension" : "has the extension \"" + ext + "\"";
-  return "--out " + path + " " + found + "; figures are written as .png or .svg";
+  return "--out " + path + " " + found + "; figures are written as .png, .svg or .pdf";
 }
 
 // "DIR/curves.png" -> "DIR/curves-return.png".
@@ -180,7 +180,7 @@ int RunCurves(const CurvesOptions& o) {
 
 void AddPlotCommands(CLI::App& app) {
   CLI::App* plot = app.add_subcommand(
-      "plot", "Figures as PNG or SVG: trajectories over a maze, a run's learning curves");
+      "plot", "Figures as PNG, SVG or PDF: trajectories over a maze, a run's learning curves");
   plot->require_subcommand(1);
 
   auto t = std::make_shared<TrajectoriesOptions>();
@@ -194,7 +194,7 @@ void AddPlotCommands(CLI::App& app) {
   traj->add_option("--episodes", t->episodes, "Draw the first N episodes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  traj->add_option("--out", t->out, "Output .png or .svg (default: FILE with .png)");
+  traj->add_option("--out", t->out, "Output .png, .svg or .pdf (default: FILE with .png)");
   OnRun(traj, [t] { return RunTrajectories(*t); });
 
   auto c = std::make_shared<CurvesOptions>();
@@ -203,9 +203,10 @@ void AddPlotCommands(CLI::App& app) {
       "Draw a run's learning curves: success rate and return (eval.csv, with +- std bands) and "
       "every training metric (metrics.csv)");
   curves->add_option("RUN_DIR", c->run_dir, "Run directory (`dfc train --out`)")->required();
-  curves->add_option("--out", c->out,
-                     "Success figure .png or .svg (default: RUN_DIR/curves.png); the return goes "
-                     "to OUT-return.EXT, the training metrics to OUT-metrics.EXT");
+  curves->add_option(
+      "--out", c->out,
+      "Success figure .png, .svg or .pdf (default: RUN_DIR/curves.png); the return goes "
+      "to OUT-return.EXT, the training metrics to OUT-metrics.EXT");
   curves
       ->add_option("--online-start", c->online_start,
                    "Step of the offline -> online switch: a dashed \"online\" marker")

@@ -14,12 +14,12 @@
 #include "actor/maze_figure.h"
 #include "actor/rollout.h"
 #include "common/log/csv_table.h"
-#include "common/plot/color.h"
 #include "common/plot/figure.h"
 #include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/curve_figures.h"
 #include "deploy/cli/report_model.h"
+#include "deploy/cli/return_figure.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/config.h"
 #include "replay/datasets/load.h"
@@ -60,19 +60,13 @@ std::optional<logging::CsvTable> ReadIfPresent(const fs::path& p) {
   return std::move(t).value();
 }
 
-// Figure: histograms of the critics' return samples at one (s, a).
+// Figure: the critics' return distributions at one (s, a), as CDFs (return_figure.h).
 StatusOr<std::string> ReturnFigure(learner::Agent& agent, const float* obs, const float* action,
                                    const std::string& title, const std::string& path) {
   const learner::ReturnDistribution d = agent.Inspect(obs, action);
-  plot::Figure f;
-  f.SetTitle(title);
-  f.SetXLabel("return");
-  f.SetYLabel("samples");
   std::vector<double> main(d.main.begin(), d.main.end()), flow(d.flow.begin(), d.flow.end());
-  const int bins = 20;
-  if (!flow.empty()) f.Histogram(flow, bins, plot::PaletteColor(1), "flow critic (ODE samples)");
-  if (!main.empty()) f.Histogram(main, bins, plot::PaletteColor(0), "main critic (quantiles)");
-  f.VerticalMarker(d.main_mean, "mean " + Fmt("%.1f", d.main_mean));
+  const plot::Figure f =
+      ReturnCdfFigure({.title = title, .main = main, .flow = flow, .mean = d.main_mean});
   DFC_RETURN_IF_ERROR(f.Save(path));
   std::ostringstream line;
   line << "mean " << Fmt("%.2f", d.main_mean);

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "common/plot/raster.h"
+#include "common/plot/render.h"
 
 namespace dfc::actor {
 namespace {

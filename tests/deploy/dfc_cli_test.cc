@@ -482,7 +482,9 @@ TEST(DfcCliTest, PlotTrajectoriesDrawsAGeneratedDatasetAsPngOrSvg) {
             0);
   const std::string doc = ReadFile(svg);
   EXPECT_NE(doc.find("<svg"), std::string::npos);
-  EXPECT_NE(doc.find("<polyline"), std::string::npos);  // the episodes' paths
+  // The first episode's path, stroked in palette colour 0 (31, 119, 180) as cairo writes it.
+  EXPECT_NE(doc.find("stroke:rgb(12.156863%,46.666667%,70.588235%)"), std::string::npos);
+  EXPECT_TRUE(doc.ends_with("</svg>\n"));
 
   // Without --out: FILE with .png.
   const std::string beside = TempPath("plot_tworoute.png");
@@ -545,12 +547,15 @@ TEST(DfcCliTest, PlotCurvesWritesSuccessReturnAndMetricsFigures) {
   const std::string svg = TempPath("plot_curves.svg");
   const CommandResult as_svg = RunDfc("plot curves " + dir + " --online-start 150 --out " + svg);
   ASSERT_EQ(as_svg.exit_code, 0) << as_svg.output;
+  // cairo's SVGs set text as glyph outlines: the labels themselves are checked on the figures'
+  // canvases (tests/deploy/figures_test.cc); here the documents' shape.
   const std::string success = ReadFile(svg);
-  EXPECT_NE(success.find(">online<"), std::string::npos);  // the marker's label
+  EXPECT_NE(success.find("width=\"800px\" height=\"500px\""), std::string::npos);
+  EXPECT_NE(success.find("stroke-dasharray"), std::string::npos);  // the "online" marker
+  EXPECT_NE(success.find("<symbol overflow=\"visible\" id=\"glyph"), std::string::npos);
   const std::string metrics = ReadFile(TempPath("plot_curves-metrics.svg"));
-  for (const char* column : {">critic_loss<", ">actor_loss<", ">steps_per_s<"}) {
-    EXPECT_NE(metrics.find(column), std::string::npos) << column;  // one titled panel each
-  }
+  // critic_loss, actor_loss, steps_per_s: one 420 x 280 panel each, in one row.
+  EXPECT_NE(metrics.find("width=\"1260px\" height=\"280px\""), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(TempPath("plot_curves-return.svg")));
 }
 

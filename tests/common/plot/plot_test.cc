@@ -1,12 +1,9 @@
-// common/plot: the PNG encoder checked by decoding its files independently (every chunk's CRC with
-// zlib's crc32, IDAT inflated with zlib's uncompress), the rasteriser by the colours of chosen
-// pixels (rectangle interiors, thick-line rows, round joins, clipping, alpha, glyphs), the SVG
-// writer by its elements and escaping, and the figure layer by its tick numbers, its data->pixel
-// map, the pixels of a rendered line, and SaveFigure's files and errors.
+// common/plot: the palette, tick numbers, the figure layer (its data->pixel map, auto ranges,
+// legend placement, the pixels of a rendered line, the text it lays out) and SaveFigure's files
+// and errors. The cairo painter itself is tests/common/plot/render_test.cc.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,7 +13,6 @@
 #include <limits>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
@@ -24,16 +20,17 @@
 #include "common/plot/canvas.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
-#include "common/plot/font.h"
-#include "common/plot/png.h"
-#include "common/plot/raster.h"
-#include "common/plot/svg.h"
+#include "common/plot/image.h"
+#include "common/plot/render.h"
+#include "common/plot/text.h"
 #include "common/plot/ticks.h"
+#include "common/xml_escape.h"
 
 namespace dfc::plot {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::Contains;
 using ::testing::DoubleNear;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
@@ -43,80 +40,18 @@ using ::testing::Pointwise;
 constexpr Rgb kRed{220, 20, 30};
 constexpr Rgb kBlue{20, 40, 200};
 
-// A PNG decoded by the test's own reader, which accepts only what the encoder promises.
-struct DecodedPng {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> rgb;
-  std::vector<std::string> chunk_types;  // in file order
-
-  Rgb At(int x, int y) const {
-    const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
-    return {rgb[i], rgb[i + 1], rgb[i + 2]};
-  }
-};
-
-std::uint32_t ReadU32(const std::string& s, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v = (v << 8) | static_cast<std::uint8_t>(s[at + i]);
-  return v;
-}
-
-// Signature, chunks with their CRCs (zlib's crc32 over type + data), IHDR = 8-bit RGB, IDAT
-// inflated by zlib's uncompress to exactly height rows of filter byte 0 + width * 3 bytes.
-::testing::AssertionResult DecodePng(const std::string& png, DecodedPng* out) {
-  if (png.size() < 8 || png.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) != 0) {
-    return ::testing::AssertionFailure() << "no PNG signature";
-  }
-  std::string idat, ihdr;
-  std::size_t at = 8;
-  while (at < png.size()) {
-    if (png.size() - at < 12) return ::testing::AssertionFailure() << "truncated chunk at " << at;
-    const std::uint32_t length = ReadU32(png, at);
-    if (png.size() - at - 12 < length) return ::testing::AssertionFailure() << "chunk overruns";
-    const std::string type = png.substr(at + 4, 4);
-    const std::string data = png.substr(at + 8, length);
-    const std::string typed = png.substr(at + 4, 4 + length);
-    const uLong crc =
-        crc32(0L, reinterpret_cast<const Bytef*>(typed.data()), static_cast<uInt>(typed.size()));
-    if (crc != ReadU32(png, at + 8 + length)) {
-      return ::testing::AssertionFailure() << "bad CRC in chunk " << type;
-    }
-    out->chunk_types.push_back(type);
-    if (type == "IHDR") ihdr = data;
-    if (type == "IDAT") idat += data;
-    at += 12 + length;
-  }
-  if (out->chunk_types.empty() || out->chunk_types.front() != "IHDR" ||
-      out->chunk_types.back() != "IEND") {
-    return ::testing::AssertionFailure() << "chunks must run IHDR ... IEND";
-  }
-  if (ihdr.size() != 13) return ::testing::AssertionFailure() << "IHDR has " << ihdr.size();
-  out->width = static_cast<int>(ReadU32(ihdr, 0));
-  out->height = static_cast<int>(ReadU32(ihdr, 4));
-  if (ihdr.substr(8) != std::string("\x08\x02\x00\x00\x00", 5)) {
-    return ::testing::AssertionFailure() << "IHDR is not 8-bit RGB, deflate, no interlace";
-  }
-  const std::size_t row = static_cast<std::size_t>(out->width) * 3 + 1;
-  std::string raw(row * out->height + 1, '\0');  // one spare byte: more data would be an error
-  uLongf raw_size = raw.size();
-  if (uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_size,
-                 reinterpret_cast<const Bytef*>(idat.data()), idat.size()) != Z_OK) {
-    return ::testing::AssertionFailure() << "IDAT does not inflate";
-  }
-  if (raw_size != row * out->height) {
-    return ::testing::AssertionFailure() << "IDAT inflates to " << raw_size << " bytes";
-  }
-  for (int y = 0; y < out->height; ++y) {
-    if (raw[y * row] != 0) return ::testing::AssertionFailure() << "row " << y << " filter";
-    out->rgb.insert(out->rgb.end(), raw.begin() + y * row + 1, raw.begin() + (y + 1) * row);
-  }
-  return ::testing::AssertionSuccess();
-}
-
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Every text a canvas draws, in painting order.
+std::vector<std::string> Texts(const Canvas& canvas) {
+  std::vector<std::string> texts;
+  for (const DrawItem& item : canvas.items()) {
+    if (const auto* t = std::get_if<TextShape>(&item.shape)) texts.push_back(t->text);
+  }
+  return texts;
 }
 
 // A fresh directory per test, removed afterwards.
@@ -131,18 +66,6 @@ class PlotFileTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // The canvas as our PNG writer writes it to disk, read back by the test's decoder.
-  DecodedPng RoundTrip(const Canvas& canvas) {
-    const fs::path path = dir_ / "canvas.png";
-    const Status s = WritePng(path.string(), RasterizeCanvas(canvas));
-    EXPECT_TRUE(s.ok()) << s.message();
-    DecodedPng png;
-    EXPECT_TRUE(DecodePng(ReadFile(path), &png));
-    EXPECT_EQ(png.width, canvas.width());
-    EXPECT_EQ(png.height, canvas.height());
-    return png;
-  }
-
   std::set<std::string> Listing() const {
     std::set<std::string> names;
     for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
@@ -152,205 +75,7 @@ class PlotFileTest : public ::testing::Test {
   fs::path dir_;
 };
 
-// --- PNG encoder ---
-
-TEST(PngTest, EncodesEveryPixelExactly) {
-  Image image(7, 3, kWhite);
-  image.Set(0, 0, kRed);
-  image.Set(6, 2, kBlue);
-  image.Set(3, 1, Rgb{1, 2, 3});
-  const StatusOr<std::string> png = EncodePng(image);
-  ASSERT_TRUE(png.ok()) << png.status().message();
-
-  DecodedPng decoded;
-  ASSERT_TRUE(DecodePng(*png, &decoded));
-  EXPECT_THAT(decoded.chunk_types, ElementsAre("IHDR", "IDAT", "IEND"));
-  EXPECT_EQ(decoded.width, 7);
-  EXPECT_EQ(decoded.height, 3);
-  EXPECT_EQ(decoded.rgb, image.rgb);
-}
-
-TEST_F(PlotFileTest, WritePngReplacesAnOldFileAndLeavesNoTempFile) {
-  const fs::path path = dir_ / "out.png";
-  std::ofstream(path) << "old contents";
-  ASSERT_TRUE(WritePng(path.string(), Image(4, 4, kRed)).ok());
-
-  DecodedPng png;
-  ASSERT_TRUE(DecodePng(ReadFile(path), &png));
-  EXPECT_EQ(png.At(3, 3), kRed);
-  EXPECT_EQ(Listing(), std::set<std::string>{"out.png"});
-}
-
-TEST_F(PlotFileTest, WritePngIntoAMissingDirectoryIsAnError) {
-  const std::string path = (dir_ / "no" / "such" / "dir" / "out.png").string();
-  const Status s = WritePng(path, Image(2, 2));
-  ASSERT_FALSE(s.ok());
-  EXPECT_THAT(s.message(), HasSubstr(path));
-  EXPECT_THAT(s.message(), HasSubstr("No such file or directory"));
-}
-
-// --- rasteriser ---
-
-TEST_F(PlotFileTest, FilledRectangleHasItsColourInsideAndBackgroundIsWhite) {
-  Canvas canvas(100, 80);
-  canvas.FillRect({10, 20, 30, 15}, kRed);  // pixels x 10..39, y 20..34
-  const DecodedPng png = RoundTrip(canvas);
-
-  EXPECT_EQ(png.At(25, 27), kRed);
-  EXPECT_EQ(png.At(10, 20), kRed);  // corners on whole pixels are fully covered
-  EXPECT_EQ(png.At(39, 34), kRed);
-  EXPECT_EQ(png.At(9, 20), kWhite);
-  EXPECT_EQ(png.At(40, 27), kWhite);
-  EXPECT_EQ(png.At(25, 35), kWhite);
-  EXPECT_EQ(png.At(0, 0), kWhite);
-  EXPECT_EQ(png.At(99, 79), kWhite);
-}
-
-TEST_F(PlotFileTest, ThickHorizontalLineCoversItsRowsAndNoOthers) {
-  Canvas canvas(100, 100);
-  // Width 6 around y = 50: pixel rows 47..52 have their centres within 3 px of the line.
-  canvas.Segment({20, 50}, {80, 50}, kBlue, /*width=*/6);
-  const DecodedPng png = RoundTrip(canvas);
-
-  for (int y = 47; y <= 52; ++y) EXPECT_EQ(png.At(50, y), kBlue) << "row " << y;
-  EXPECT_EQ(png.At(50, 46), kWhite);
-  EXPECT_EQ(png.At(50, 53), kWhite);
-  EXPECT_EQ(png.At(50, 40), kWhite);
-  EXPECT_EQ(png.At(50, 60), kWhite);
-  // Round caps: 1.5 px beyond the end is inside the cap, 4.5 px is not.
-  EXPECT_EQ(png.At(18, 50), kBlue);
-  EXPECT_EQ(png.At(15, 50), kWhite);
-}
-
-TEST_F(PlotFileTest, PolylineCornersAreRoundJoins) {
-  Canvas canvas(100, 100);
-  canvas.Polyline({{20, 20}, {60, 20}, {60, 60}}, kBlue, /*width=*/8);
-  const DecodedPng png = RoundTrip(canvas);
-
-  // (62.5, 18.5) is outside both butt-ended segments but 2.9 px from the corner: the join.
-  EXPECT_EQ(png.At(62, 18), kBlue);
-  EXPECT_EQ(png.At(40, 20), kBlue);
-  EXPECT_EQ(png.At(60, 40), kBlue);
-  EXPECT_EQ(png.At(40, 40), kWhite);  // inside the L, away from both legs
-}
-
-TEST_F(PlotFileTest, TranslucentPolylineIsNotDarkerWhereItOverlapsItself) {
-  Canvas there_and_back(100, 100), once(100, 100);
-  there_and_back.Polyline({{10, 50}, {90, 50}, {10, 50}}, kBlue, 4, /*alpha=*/0.5f);
-  once.Segment({10, 50}, {90, 50}, kBlue, 4, /*alpha=*/0.5f);
-  const DecodedPng a = RoundTrip(there_and_back);
-  const DecodedPng b = RoundTrip(once);
-
-  EXPECT_EQ(a.At(50, 50), b.At(50, 50));
-  EXPECT_NE(a.At(50, 50), kBlue);  // half-blended, not solid
-  EXPECT_NE(a.At(50, 50), kWhite);
-}
-
-TEST_F(PlotFileTest, AlphaBlendsOverTheBackground) {
-  Canvas canvas(10, 10);
-  canvas.FillRect({0, 0, 10, 10}, kBlack, /*alpha=*/0.5f);
-  const DecodedPng png = RoundTrip(canvas);
-  const Rgb c = png.At(5, 5);
-  EXPECT_NEAR(c.r, 127.5, 1.0);
-  EXPECT_EQ(c.r, c.g);
-  EXPECT_EQ(c.g, c.b);
-}
-
-TEST_F(PlotFileTest, ClipKeepsLaterShapesInsideAndEndsWithClearClip) {
-  Canvas canvas(100, 100);
-  canvas.SetClip({0, 0, 50, 100});
-  canvas.FillRect({0, 0, 100, 50}, kRed);
-  canvas.ClearClip();
-  canvas.FillRect({0, 50, 100, 50}, kBlue);
-  const DecodedPng png = RoundTrip(canvas);
-
-  EXPECT_EQ(png.At(25, 25), kRed);
-  EXPECT_EQ(png.At(75, 25), kWhite);
-  EXPECT_EQ(png.At(75, 75), kBlue);
-}
-
-TEST_F(PlotFileTest, FilledAndStrokedCircles) {
-  Canvas canvas(100, 100);
-  canvas.FillCircle({25, 25}, 10, kRed);
-  canvas.StrokeCircle({75, 75}, 10, kBlue, /*width=*/3);
-  const DecodedPng png = RoundTrip(canvas);
-
-  EXPECT_EQ(png.At(25, 25), kRed);
-  EXPECT_EQ(png.At(25, 37), kWhite);
-  EXPECT_EQ(png.At(85, 75), kBlue);   // on the ring
-  EXPECT_EQ(png.At(75, 75), kWhite);  // the hollow centre
-}
-
-TEST_F(PlotFileTest, TextDrawsTheBitmapGlyphs) {
-  Canvas canvas(60, 60);
-  // '1' at scale 1 (size 10): the top row is the single column 2, the bottom row columns 1..3;
-  // the glyph's 7 rows end on the baseline y = 30, so they are pixel rows 23..29.
-  canvas.Text({10, 30}, "1", /*size_px=*/10, Anchor::kStart, kBlack);
-  // The same glyph turned anticlockwise around (40, 30): rows run along +x, columns along -y.
-  canvas.Text({40, 30}, "1", /*size_px=*/10, Anchor::kStart, kBlack, /*vertical=*/true);
-  const DecodedPng png = RoundTrip(canvas);
-
-  EXPECT_EQ(png.At(12, 23), kBlack);
-  EXPECT_EQ(png.At(11, 23), kWhite);
-  for (int x = 11; x <= 13; ++x) EXPECT_EQ(png.At(x, 29), kBlack) << "x " << x;
-  EXPECT_EQ(png.At(10, 29), kWhite);
-  EXPECT_EQ(png.At(12, 30), kWhite);  // nothing below the baseline
-
-  EXPECT_EQ(png.At(33, 27), kBlack);  // top row, column 2
-  for (int y = 26; y <= 28; ++y) EXPECT_EQ(png.At(39, y), kBlack) << "y " << y;
-}
-
-TEST(FontTest, ScaleAndWidthFollowTheFontSize) {
-  EXPECT_EQ(FontScale(10), 1);
-  EXPECT_EQ(FontScale(20), 2);
-  EXPECT_EQ(FontScale(1), 1);
-  EXPECT_EQ(BitmapTextWidth("11", 20), 2 * (2 * kGlyphAdvance - 1));
-  EXPECT_EQ(GlyphCount("\xc3\xa9t\xc3\xa9"), 3);  // "été": one glyph per UTF-8 character
-  EXPECT_EQ(Glyph('a'), Glyph('A'));
-  EXPECT_EQ(Glyph('~'), Glyph('?'));
-}
-
-// --- SVG ---
-
-TEST(SvgTest, HasTheDocumentAndOneElementPerPrimitive) {
-  Canvas canvas(120, 80);
-  canvas.FillRect({1, 2, 3, 4}, kRed, 0.5f);
-  canvas.Polyline({{0, 0}, {10, 5}, {20, 0}}, kBlue, 2, 1.0f, /*dash=*/4);
-  canvas.FillCircle({5, 5}, 2, kRed);
-  canvas.Text({10, 10}, "a<b & c", 12, Anchor::kMiddle, kBlack, /*vertical=*/true);
-  const std::string svg = RenderSvg(canvas);
-
-  EXPECT_TRUE(svg.starts_with("<?xml version=\"1.0\""));
-  EXPECT_THAT(svg, HasSubstr("<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" "
-                             "width=\"120\" height=\"80\" viewBox=\"0 0 120 80\">"));
-  EXPECT_THAT(svg, HasSubstr("<rect x=\"1\" y=\"2\" width=\"3\" height=\"4\" fill=\"#dc141e\" "
-                             "fill-opacity=\"0.5\"/>"));
-  EXPECT_THAT(svg, HasSubstr("<polyline points=\"0,0 10,5 20,0\""));
-  EXPECT_THAT(svg, HasSubstr("stroke-linejoin=\"round\""));
-  EXPECT_THAT(svg, HasSubstr("stroke-dasharray=\"4\""));
-  EXPECT_THAT(svg, HasSubstr("<circle cx=\"5\" cy=\"5\" r=\"2\" fill=\"#dc141e\"/>"));
-  EXPECT_THAT(svg, HasSubstr("text-anchor=\"middle\""));
-  EXPECT_THAT(svg, HasSubstr("transform=\"rotate(-90 10 10)\""));
-  EXPECT_THAT(svg, HasSubstr(">a&lt;b &amp; c</text>"));
-  EXPECT_THAT(svg, Not(HasSubstr("a<b")));
-  EXPECT_TRUE(svg.ends_with("</svg>\n"));
-}
-
-TEST(SvgTest, ClipRectanglesBecomeSharedClipPaths) {
-  Canvas canvas(50, 50);
-  canvas.SetClip({5, 5, 40, 40});
-  canvas.FillRect({0, 0, 50, 50}, kRed);
-  canvas.FillCircle({25, 25}, 5, kBlue);
-  const std::string svg = RenderSvg(canvas);
-
-  EXPECT_THAT(svg, HasSubstr("<clipPath id=\"clip0\"><rect x=\"5\" y=\"5\" width=\"40\" "
-                             "height=\"40\"/></clipPath>"));
-  EXPECT_THAT(svg, Not(HasSubstr("clip1")));
-  EXPECT_THAT(svg, HasSubstr("fill=\"#dc141e\" clip-path=\"url(#clip0)\"/>"));
-  EXPECT_THAT(svg, HasSubstr("fill=\"#1428c8\" clip-path=\"url(#clip0)\"/>"));
-}
-
-TEST(SvgTest, XmlEscapeCoversTheFiveEntities) {
+TEST(XmlEscapeTest, CoversTheFiveEntities) {
   EXPECT_EQ(XmlEscape("<a href=\"x\">&'</a>"), "&lt;a href=&quot;x&quot;&gt;&amp;&apos;&lt;/a&gt;");
 }
 
@@ -480,7 +205,7 @@ TEST(FigureTest, RenderedLineShowsInTheRasterAndBreaksAtNaN) {
   EXPECT_EQ(pixel(3.5, 1.5), kWhite);  // off the line (and off the grid)
 }
 
-TEST(FigureTest, SvgHasTicksLabelsLegendAndMarker) {
+TEST(FigureTest, DrawsTicksLabelsLegendAndMarker) {
   Figure figure;
   figure.SetTitle("returns <online>");
   figure.SetXLabel("steps");
@@ -490,19 +215,45 @@ TEST(FigureTest, SvgHasTicksLabelsLegendAndMarker) {
   figure.Line({0, 1}, {0, 100}, PaletteColor(0), "DFC & FQL");
   figure.Scatter({0.5}, {50}, PaletteColor(1), "samples");
   figure.VerticalMarker(0.5, "online");
-  const std::string svg = RenderSvg(figure.Render());
+  const Canvas canvas = figure.Render();
+  const std::vector<std::string> texts = Texts(canvas);
 
-  EXPECT_THAT(svg, HasSubstr(">returns &lt;online&gt;</text>"));
-  EXPECT_THAT(svg, HasSubstr(">steps</text>"));
-  EXPECT_THAT(svg, HasSubstr(">return</text>"));
-  EXPECT_THAT(svg, HasSubstr(">DFC &amp; FQL</text>"));  // the legend
-  EXPECT_THAT(svg, HasSubstr(">samples</text>"));
-  EXPECT_THAT(svg, HasSubstr(">online</text>"));
-  EXPECT_THAT(svg, HasSubstr("stroke-dasharray"));
-  for (const char* tick :
-       {">0.0</text>", ">0.2</text>", ">1.0</text>", ">0</text>", ">20</text>", ">100</text>"}) {
-    EXPECT_THAT(svg, HasSubstr(tick));
+  for (const char* text : {"returns <online>", "steps", "return", "DFC & FQL", "samples", "online",
+                           "0.0", "0.2", "1.0", "0", "20", "100"}) {
+    EXPECT_THAT(texts, Contains(text));
   }
+  // The marker is the one dashed line.
+  int dashed = 0;
+  for (const DrawItem& item : canvas.items()) {
+    const auto* p = std::get_if<PolylineShape>(&item.shape);
+    if (p != nullptr && p->dash > 0) ++dashed;
+  }
+  EXPECT_EQ(dashed, 1);
+  // The SVG is cairo's drawing of the same canvas: text as glyph outlines, the marker dashed.
+  const StatusOr<std::string> svg = RenderSvg(canvas);
+  ASSERT_TRUE(svg.ok()) << svg.status().message();
+  EXPECT_THAT(*svg, HasSubstr("<symbol overflow=\"visible\" id=\"glyph"));
+  EXPECT_THAT(*svg, HasSubstr("stroke-dasharray"));
+}
+
+// The y label is turned to read bottom to top and lies left of the tick labels, inside the figure.
+TEST(FigureTest, YLabelIsVerticalAndClearOfTheTickLabels) {
+  Figure figure;
+  figure.SetYLabel("discounted return");
+  figure.SetYRange(-1000, 1000);
+  const Canvas canvas = figure.Render();
+  std::optional<TextShape> label;
+  double tick_left = 1e9;
+  for (const DrawItem& item : canvas.items()) {
+    const auto* t = std::get_if<TextShape>(&item.shape);
+    if (t == nullptr) continue;
+    if (t->text == "discounted return") label = *t;
+    if (t->text == "-1000") tick_left = t->position.x - TextWidth(t->text, t->size_px);
+  }
+  ASSERT_TRUE(label.has_value());
+  EXPECT_TRUE(label->vertical);
+  EXPECT_LT(label->position.x, tick_left);  // the baseline; the glyphs stand left of it
+  EXPECT_GT(label->position.x - label->size_px, 0.0);
 }
 
 TEST(FigureTest, AdjacentBarsShareTheirEdgePixelWithoutASeam) {
@@ -572,13 +323,28 @@ TEST_F(PlotFileTest, SaveFigurePicksTheFormatByExtension) {
   figure.Histogram({1, 2, 2, 3, 3, 3}, 3, PaletteColor(2), "returns");
   ASSERT_TRUE(figure.Save((dir_ / "h.png").string()).ok());
   ASSERT_TRUE(SaveFigure(figure.Render(), (dir_ / "h.SVG").string()).ok());
+  ASSERT_TRUE(figure.Save((dir_ / "h.pdf").string()).ok());
 
-  DecodedPng png;
-  ASSERT_TRUE(DecodePng(ReadFile(dir_ / "h.png"), &png));
-  EXPECT_EQ(png.width, 800);
-  EXPECT_EQ(png.height, 500);
+  const StatusOr<Image> png = DecodePng(ReadFile(dir_ / "h.png"));
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  EXPECT_EQ(png->width, 800);
+  EXPECT_EQ(png->height, 500);
   EXPECT_TRUE(ReadFile(dir_ / "h.SVG").starts_with("<?xml"));
-  EXPECT_EQ(Listing(), (std::set<std::string>{"h.SVG", "h.png"}));
+  EXPECT_TRUE(ReadFile(dir_ / "h.pdf").starts_with("%PDF-"));
+  EXPECT_EQ(Listing(), (std::set<std::string>{"h.SVG", "h.pdf", "h.png"}));
+}
+
+TEST_F(PlotFileTest, SaveFigureReplacesAnOldFileAndLeavesNoTempFile) {
+  const fs::path path = dir_ / "out.png";
+  std::ofstream(path) << "old contents";
+  Canvas canvas(4, 4);
+  canvas.FillRect({0, 0, 4, 4}, kRed);
+  ASSERT_TRUE(SaveFigure(canvas, path.string()).ok());
+
+  const StatusOr<Image> png = DecodePng(ReadFile(path));
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  EXPECT_EQ(png->At(3, 3), kRed);
+  EXPECT_EQ(Listing(), std::set<std::string>{"out.png"});
 }
 
 TEST_F(PlotFileTest, SaveFigureRefusesAnUnknownExtension) {
@@ -590,15 +356,19 @@ TEST_F(PlotFileTest, SaveFigureRefusesAnUnknownExtension) {
   EXPECT_THAT(s.message(), HasSubstr("\".jpg\""));
   EXPECT_THAT(s.message(), HasSubstr(".svg"));
   EXPECT_THAT(s.message(), HasSubstr(".png"));
+  EXPECT_THAT(s.message(), HasSubstr(".pdf"));
   EXPECT_THAT(SaveFigure(canvas, (dir_ / "plot").string()).message(), HasSubstr("no extension"));
   EXPECT_TRUE(Listing().empty());
 }
 
 TEST_F(PlotFileTest, SaveFigureIntoAMissingDirectoryIsAnError) {
-  const std::string path = (dir_ / "missing" / "plot.svg").string();
-  const Status s = SaveFigure(Canvas(10, 10), path);
-  ASSERT_FALSE(s.ok());
-  EXPECT_THAT(s.message(), HasSubstr(path));
+  for (const char* name : {"plot.svg", "plot.png", "plot.pdf"}) {
+    const std::string path = (dir_ / "missing" / name).string();
+    const Status s = SaveFigure(Canvas(10, 10), path);
+    ASSERT_FALSE(s.ok());
+    EXPECT_THAT(s.message(), HasSubstr(path));
+    EXPECT_THAT(s.message(), HasSubstr("No such file or directory"));
+  }
 }
 
 }  // namespace

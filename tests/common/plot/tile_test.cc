@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "common/plot/raster.h"
+#include "common/plot/render.h"
 
 namespace dfc::plot {
 namespace {

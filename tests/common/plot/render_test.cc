@@ -92,7 +92,7 @@ TEST(RenderTest, DecodePngRefusesBytesThatAreNoPng) {
 TEST(RenderTest, SvgIsOnePxSizedDocumentWithTheShapesAndClips) {
   Canvas canvas(120, 80);
   canvas.SetClip({5, 5, 40, 40});
-  canvas.FillRect({1, 2, 3, 4}, kRed, 0.5f);
+  canvas.FillRect({10, 10, 60, 4}, kRed, 0.5f);  // sticks out of the clip on the right
   canvas.ClearClip();
   canvas.Polyline({{0, 0}, {10, 5}, {20, 0}}, kBlue, 2, 1.0f, /*dash=*/4);
   canvas.Text({10, 10}, "a<b & c", 12, Anchor::kMiddle, kBlack, /*vertical=*/true);
@@ -106,8 +106,16 @@ TEST(RenderTest, SvgIsOnePxSizedDocumentWithTheShapesAndClips) {
   EXPECT_THAT(*svg, HasSubstr("fill-opacity:0.5"));
   EXPECT_THAT(*svg, HasSubstr("stroke-dasharray:4"));
   EXPECT_THAT(*svg, HasSubstr("stroke-linejoin:round"));
-  // Text is glyph outlines: "a<b & c" has six glyphs besides the spaces.
+  // Text is glyph outlines: "a<b & c" uses six distinct glyphs (the space one of them), placed
+  // seven times.
   EXPECT_THAT(*svg, HasSubstr("<symbol overflow=\"visible\" id=\"glyph0-6\">"));
+  EXPECT_THAT(*svg, Not(HasSubstr("id=\"glyph0-7\"")));
+  std::size_t uses = 0;
+  for (std::size_t at = svg->find("<use xlink:href=\"#glyph"); at != std::string::npos;
+       at = svg->find("<use xlink:href=\"#glyph", at + 1)) {
+    ++uses;
+  }
+  EXPECT_EQ(uses, 7u);
   EXPECT_THAT(*svg, Not(HasSubstr("a<b")));
   EXPECT_TRUE(svg->ends_with("</svg>\n"));
 }

@@ -51,6 +51,13 @@ void Canvas::Segment(Point a, Point b, Rgb color, double width, float alpha, dou
   Polyline({a, b}, color, width, alpha, dash);
 }
 
+void Canvas::FillPolygon(std::vector<Point> points, Rgb fill, float alpha) {
+  for (const Point& p : points) DFC_CHECK(Finite(p)) << "non-finite polygon point";
+  DFC_CHECK(ValidAlpha(alpha)) << "bad polygon alpha";
+  if (points.size() < 3) return;
+  Add(PolygonShape{std::move(points), fill, alpha});
+}
+
 void Canvas::FillCircle(Point center, double radius, Rgb fill, float alpha) {
   DFC_CHECK(Finite(center) && Finite(radius) && radius >= 0 && ValidAlpha(alpha)) << "bad circle";
   Add(CircleShape{center, radius, fill, /*filled=*/true, /*stroke_width=*/0.0, alpha});

@@ -55,6 +55,14 @@ struct PolylineShape {
   double dash = 0.0;
 };
 
+// Filled by the non-zero rule; the outline closes from the last point back to the first. One fill
+// of the whole shape, so a translucent band is even where its outline folds over itself.
+struct PolygonShape {
+  std::vector<Point> points;
+  Rgb fill;
+  float alpha = 1.0f;
+};
+
 struct CircleShape {
   Point center;
   double radius = 1.0;
@@ -73,7 +81,7 @@ struct TextShape {
   bool vertical = false;  // rotated 90 degrees anticlockwise: reads bottom to top (y labels)
 };
 
-using Shape = std::variant<RectShape, PolylineShape, CircleShape, TextShape>;
+using Shape = std::variant<RectShape, PolylineShape, PolygonShape, CircleShape, TextShape>;
 
 // A recorded primitive and the clip rectangle in force when it was added.
 struct DrawItem {
@@ -102,6 +110,8 @@ class Canvas {
   void Polyline(std::vector<Point> points, Rgb color, double width, float alpha = 1.0f,
                 double dash = 0.0);
   void Segment(Point a, Point b, Rgb color, double width, float alpha = 1.0f, double dash = 0.0);
+  // Fewer than three points draws nothing.
+  void FillPolygon(std::vector<Point> points, Rgb fill, float alpha = 1.0f);
   void FillCircle(Point center, double radius, Rgb fill, float alpha = 1.0f);
   void StrokeCircle(Point center, double radius, Rgb color, double width, float alpha = 1.0f);
   void Text(Point position, std::string text, double size_px, Anchor anchor = Anchor::kStart,

@@ -58,6 +58,14 @@ void PaintItem(cairo_t* cr, const DrawItem& item) {
           // One stroke of the whole path: a translucent line is not darker where it crosses itself.
           SetSource(cr, s.color, s.alpha);
           cairo_stroke(cr);
+        } else if constexpr (std::is_same_v<T, PolygonShape>) {
+          cairo_move_to(cr, s.points[0].x, s.points[0].y);
+          for (std::size_t i = 1; i < s.points.size(); ++i) {
+            cairo_line_to(cr, s.points[i].x, s.points[i].y);
+          }
+          cairo_close_path(cr);
+          SetSource(cr, s.fill, s.alpha);
+          cairo_fill(cr);
         } else if constexpr (std::is_same_v<T, CircleShape>) {
           cairo_new_sub_path(cr);
           cairo_arc(cr, s.center.x, s.center.y, s.radius, 0.0, 2 * std::numbers::pi);

@@ -35,6 +35,11 @@ void CopyItem(const DrawItem& item, double dx, double dy, Canvas& page) {
           points.reserve(s.points.size());
           for (const Point& p : s.points) points.push_back(Moved(p, dx, dy));
           page.Polyline(std::move(points), s.color, s.width, s.alpha, s.dash);
+        } else if constexpr (std::is_same_v<T, PolygonShape>) {
+          std::vector<Point> points;
+          points.reserve(s.points.size());
+          for (const Point& p : s.points) points.push_back(Moved(p, dx, dy));
+          page.FillPolygon(std::move(points), s.fill, s.alpha);
         } else if constexpr (std::is_same_v<T, CircleShape>) {
           if (s.filled) {
             page.FillCircle(Moved(s.center, dx, dy), s.radius, s.color, s.alpha);

@@ -20,33 +20,30 @@ bool Finite(double a, double b, double c) {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
 }
 
-// A filled band between lo and hi, linear between the points: one 1-px-wide rectangle per pixel
-// column (the canvas has no polygons), each column drawn once so a translucent band stays even.
-// A lone point (no finite neighbour) gets a short bar instead.
+// A filled band between lo and hi, linear between the points: one polygon per run of finite
+// points with rising steps (hi forwards, then lo backwards), filled once so a translucent band
+// stays even. A lone point (no finite neighbour) gets a short bar instead.
 void DrawBand(Canvas& canvas, const DataTransform& t, const std::vector<double>& xs,
               const std::vector<double>& lo, const std::vector<double>& hi, plot::Rgb color) {
-  auto column = [&](double px, double y_lo, double y_hi, double width) {
-    const double top = t.PixelY(y_hi), bottom = t.PixelY(y_lo);
-    canvas.FillRect({px, top, width, bottom - top}, color, kBandAlpha);
-  };
   const std::size_t n = xs.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!Finite(xs[i], lo[i], hi[i])) continue;
-    const bool next = i + 1 < n && Finite(xs[i + 1], lo[i + 1], hi[i + 1]) && xs[i + 1] > xs[i];
-    const bool prev = i > 0 && Finite(xs[i - 1], lo[i - 1], hi[i - 1]) && xs[i - 1] < xs[i];
-    if (!next) {
-      if (!prev) column(t.PixelX(xs[i]) - 3, lo[i], hi[i], 6);
+  std::size_t i = 0;
+  while (i < n) {
+    if (!Finite(xs[i], lo[i], hi[i])) {
+      ++i;
       continue;
     }
-    // Columns whose centre lies in [px0, px1): the next segment owns px1's column, and the last
-    // segment of a run also takes its end column.
-    const double px0 = t.PixelX(xs[i]), px1 = t.PixelX(xs[i + 1]);
-    const bool run_ends =
-        !(i + 2 < n && Finite(xs[i + 2], lo[i + 2], hi[i + 2]) && xs[i + 2] > xs[i + 1]);
-    for (double c = std::ceil(px0 - 0.5); c + 0.5 < px1 || (run_ends && c + 0.5 <= px1); ++c) {
-      const double f = std::clamp((c + 0.5 - px0) / (px1 - px0), 0.0, 1.0);
-      column(c, lo[i] + f * (lo[i + 1] - lo[i]), hi[i] + f * (hi[i + 1] - hi[i]), 1);
+    std::size_t end = i + 1;  // the run is [i, end)
+    while (end < n && Finite(xs[end], lo[end], hi[end]) && xs[end] > xs[end - 1]) ++end;
+    if (end - i == 1) {
+      const double top = t.PixelY(hi[i]), bottom = t.PixelY(lo[i]);
+      canvas.FillRect({t.PixelX(xs[i]) - 3, top, 6, bottom - top}, color, kBandAlpha);
+    } else {
+      std::vector<plot::Point> outline;
+      for (std::size_t k = i; k < end; ++k) outline.push_back(t.ToPixel(xs[k], hi[k]));
+      for (std::size_t k = end; k-- > i;) outline.push_back(t.ToPixel(xs[k], lo[k]));
+      canvas.FillPolygon(std::move(outline), color, kBandAlpha);
     }
+    i = end;
   }
 }
 

@@ -87,6 +87,28 @@ TEST(EvalCurveFigureTest, LabelsTheOnlineMarkerAndTheBand) {
   }
 }
 
+TEST(EvalCurveFigureTest, TheStdBandIsFilledBetweenItsEdgesAndNowhereElse) {
+  // success 50 +- 20 at steps 0 and 100: the band spans 30..70 throughout.
+  logging::CsvTable log{.path = "eval.csv",
+                        .columns = {"step", "success", "success_std"},
+                        .values = {{0, 100}, {50, 50}, {20, 20}}};
+  const StatusOr<plot::Figure> f = EvalCurveFigure(log, "success", "success_std", {"s", "%"});
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  const plot::DataTransform t = f->Transform();
+  const plot::Image img = plot::RasterizeCanvas(f->Render());
+  auto at = [&](double x, double y) {
+    const plot::Point p = t.ToPixel(x, y);
+    return img.At(static_cast<int>(p.x), static_cast<int>(p.y));
+  };
+  const plot::Rgb in = at(25, 63), in_low = at(75, 37);  // off the grid lines
+  EXPECT_EQ(in, in_low);                                 // one even fill
+  EXPECT_NE(in, plot::kWhite);
+  EXPECT_NE(in, plot::PaletteColor(0));  // translucent, lighter than the line
+  EXPECT_GT(in.b, in.r);                 // a tint of the line's blue
+  EXPECT_EQ(at(25, 71), plot::kWhite);   // above the band
+  EXPECT_EQ(at(75, 29), plot::kWhite);   // below it
+}
+
 TEST(MetricsPageTest, FlagColumnsGetNoPanel) {
   logging::CsvTable log{
       .path = "metrics.csv",

@@ -221,6 +221,23 @@ TEST(RenderTest, FilledAndStrokedCircles) {
   EXPECT_EQ(png.At(75, 75), kWhite);  // the hollow centre
 }
 
+TEST(RenderTest, PolygonFillsItsInsideOnceEvenWhereItFolds) {
+  Canvas canvas(100, 100);
+  canvas.FillPolygon({{10, 10}, {90, 10}, {10, 90}}, kRed);  // the triangle below the diagonal
+  const Image tri = RoundTrip(canvas);
+  EXPECT_EQ(tri.At(20, 20), kRed);
+  EXPECT_EQ(tri.At(70, 70), kWhite);  // beyond the hypotenuse
+  EXPECT_EQ(tri.At(5, 50), kWhite);
+
+  // The same square outlined twice (one polygon) and once: the same translucent colour.
+  Canvas twice(40, 40), once(40, 40);
+  twice.FillPolygon({{0, 0}, {40, 0}, {40, 40}, {0, 40}, {0, 0}, {40, 0}, {40, 40}, {0, 40}}, kBlue,
+                    0.5f);
+  once.FillPolygon({{0, 0}, {40, 0}, {40, 40}, {0, 40}}, kBlue, 0.5f);
+  EXPECT_EQ(RoundTrip(twice).At(20, 20), RoundTrip(once).At(20, 20));
+  EXPECT_NE(RoundTrip(once).At(20, 20), kBlue);
+}
+
 // --- text ---
 
 struct Ink {

@@ -46,6 +46,15 @@ TEST(TileTest, ClipRectanglesMoveWithTheirTile) {
   EXPECT_EQ(img.At(20, 20), kBlue);  // the first tile is untouched by the second's clip
 }
 
+TEST(TileTest, PolygonsMoveWithTheirTile) {
+  Canvas triangle(100, 60);
+  triangle.FillPolygon({{0, 0}, {40, 0}, {0, 40}}, kRed);
+  const Image img = RasterizeCanvas(TileCanvases({Square(100, 60, kBlue), triangle}, 2));
+  EXPECT_EQ(img.At(105, 5), kRed);
+  EXPECT_EQ(img.At(5, 45), kWhite);  // the first tile has no triangle
+  EXPECT_EQ(img.At(135, 35), kWhite);
+}
+
 TEST(TileTest, FewerTilesThanColumnsMakeOneRowOfThatManyCells) {
   const Canvas page = TileCanvases({Square(100, 60, kRed)}, /*columns=*/3);
   EXPECT_EQ(page.width(), 100);

@@ -103,7 +103,7 @@ StatusOr<plot::Figure> EvalCurveFigure(const logging::CsvTable& log, const std::
       figure.SetYRange(y.lo - pad, y.hi + pad);
     }
   }
-  const std::string label = stds != nullptr ? column + " +- " + std_column : "";
+  const std::string label = stds != nullptr ? column + " \u00b1 " + std_column : "";
   figure.Line(xs, ys, color, label);
   figure.Scatter(xs, ys, color, "", /*radius=*/3);
   if (options.online_start) {

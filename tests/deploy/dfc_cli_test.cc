@@ -486,6 +486,12 @@ TEST(DfcCliTest, PlotTrajectoriesDrawsAGeneratedDatasetAsPngOrSvg) {
   EXPECT_NE(doc.find("stroke:rgb(12.156863%,46.666667%,70.588235%)"), std::string::npos);
   EXPECT_TRUE(doc.ends_with("</svg>\n"));
 
+  const std::string pdf = TempPath("plot_t.pdf");
+  ASSERT_EQ(
+      RunDfc("plot trajectories " + data + " --env pointmaze-tworoute-v0 --out " + pdf).exit_code,
+      0);
+  EXPECT_TRUE(ReadFile(pdf).starts_with("%PDF-"));
+
   // Without --out: FILE with .png.
   const std::string beside = TempPath("plot_tworoute.png");
   std::filesystem::remove(beside);

@@ -82,7 +82,7 @@ TEST(EvalCurveFigureTest, LabelsTheOnlineMarkerAndTheBand) {
   ASSERT_TRUE(f.ok()) << f.status().message();
   const std::vector<std::string> texts = Texts(f->Render());
   for (const char* text :
-       {"success", "success rate (%)", "step", "online", "success +- success_std"}) {
+       {"success", "success rate (%)", "step", "online", "success \u00b1 success_std"}) {
     EXPECT_THAT(texts, Contains(text));
   }
 }

@@ -114,7 +114,7 @@ dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner LABELS slow)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor_role)
 dfc_test(learner/learner_process_test.cc DEPS dfc_actor_role dfc_learner_role dfc_replay_role)
 
-dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay nlohmann_json::nlohmann_json)
+dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay dfc_plot nlohmann_json::nlohmann_json)
 target_compile_definitions(dfc_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(dfc_cli_test dfc)
 dfc_test(deploy/actor_cli_test.cc DEPS nlohmann_json::nlohmann_json)

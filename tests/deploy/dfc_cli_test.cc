@@ -18,6 +18,8 @@
 #include <sstream>
 #include <string>
 
+#include "common/plot/color.h"
+#include "common/plot/image.h"
 #include "common/rng.h"
 #include "replay/datasets/load.h"
 #include "replay/datasets/npz_dataset.h"
@@ -563,6 +565,48 @@ TEST(DfcCliTest, PlotCurvesWritesSuccessReturnAndMetricsFigures) {
   // critic_loss, actor_loss, steps_per_s: one 420 x 280 panel each, in one row.
   EXPECT_NE(metrics.find("width=\"1260px\" height=\"280px\""), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(TempPath("plot_curves-return.svg")));
+}
+
+// Whether `img` has a pixel of exactly `c` (a line drawn in that colour).
+bool HasColour(const dfc::plot::Image& img, dfc::plot::Rgb c) {
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (img.At(x, y) == c) return true;
+    }
+  }
+  return false;
+}
+
+TEST(DfcCliTest, ReportLinksFiguresThatDecodeWithTheirCriticsDrawn) {
+  const std::string data = TempPath("report_tworoute.npz"), run = TempPath("report_run");
+  std::filesystem::remove_all(run);
+  ASSERT_EQ(
+      RunDfc("dataset generate --env pointmaze-tworoute-v0 --episodes 2 --out " + data).exit_code,
+      0);
+  const CommandResult train =
+      RunDfc("train --agent dfc --dataset " + data +
+             " --env pointmaze-tworoute-v0 --set hidden_dims=16 --set num_return_samples=6"
+             " --set flow_steps=2 --set batch_size=16 --steps 5 --out " +
+             run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const CommandResult report = RunDfc("report " + run + " --episodes 1");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  const std::string md = ReadFile(run + "/report/report.md");
+  for (const char* name : {"metrics.png", "trajectories.png", "returns-0.png", "returns-1.png"}) {
+    EXPECT_NE(md.find(std::string("](") + name + ")"), std::string::npos) << name << "\n" << md;
+    const auto png = dfc::plot::DecodePng(ReadFile(run + "/report/" + name));
+    ASSERT_TRUE(png.ok()) << name << ": " << png.status().message();
+    EXPECT_GT(png->width, 400) << name;
+    EXPECT_GT(png->height, 200) << name;
+  }
+  // The return distributions: 800 x 500 CDFs of both critics, main in palette blue, flow in
+  // orange.
+  const auto returns = dfc::plot::DecodePng(ReadFile(run + "/report/returns-0.png"));
+  ASSERT_TRUE(returns.ok());
+  EXPECT_EQ(returns->width, 800);
+  EXPECT_EQ(returns->height, 500);
+  EXPECT_TRUE(HasColour(*returns, dfc::plot::PaletteColor(0)));
+  EXPECT_TRUE(HasColour(*returns, dfc::plot::PaletteColor(1)));
 }
 
 TEST(DfcCliTest, PlotCurvesFailsNamingTheMissingFileOrColumn) {

@@ -202,8 +202,8 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("run", o->run, "Run directory (of dfc launch or dfc train)")->required();
   cmd->add_option("--out", o->out, "Output directory (default RUN/report)");
   cmd->add_option("--state", o->states,
-                  "x,y of a state whose return distribution to draw (repeatable; default: the "
-                  "task's start and a point halfway to the goal)");
+                  "x,y of a state whose return distributions to draw, both critics' as CDFs "
+                  "(repeatable; default: the task's start and a point halfway to the goal)");
   cmd->add_option("--episodes", o->episodes, "Evaluation episodes for the trajectories")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -1,7 +1,7 @@
 // Canvas: a width x height image described as a list of vector primitives in pixel coordinates
 // (origin top-left, x right, y down, one unit = one output pixel). It owns the primitives and
-// nothing else; RenderSvg (svg.h) and RasterizeCanvas (raster.h) turn the same list into an SVG
-// document or an RGB image, so both outputs show the same picture. Figure (figure.h) draws axes
+// nothing else; render.h paints the same list with cairo into a PNG, an SVG or a PDF (or an RGB
+// Image), so every output shows the same picture. Figure (figure.h) draws axes
 // and data onto a Canvas.
 //
 // Call order: construct, add primitives (later ones paint over earlier ones), then render any
@@ -55,6 +55,14 @@ struct PolylineShape {
   double dash = 0.0;
 };
 
+// Filled by the non-zero rule; the outline closes from the last point back to the first. One fill
+// of the whole shape, so a translucent band is even where its outline folds over itself.
+struct PolygonShape {
+  std::vector<Point> points;
+  Rgb fill;
+  float alpha = 1.0f;
+};
+
 struct CircleShape {
   Point center;
   double radius = 1.0;
@@ -67,13 +75,13 @@ struct CircleShape {
 struct TextShape {
   Point position;  // on the baseline, at the point the anchor names
   std::string text;
-  double size_px = 12.0;  // font size (em), as in SVG's font-size
+  double size_px = 12.0;  // font size (em) in px, set in DejaVu Sans (text.h)
   Anchor anchor = Anchor::kStart;
   Rgb color;
   bool vertical = false;  // rotated 90 degrees anticlockwise: reads bottom to top (y labels)
 };
 
-using Shape = std::variant<RectShape, PolylineShape, CircleShape, TextShape>;
+using Shape = std::variant<RectShape, PolylineShape, PolygonShape, CircleShape, TextShape>;
 
 // A recorded primitive and the clip rectangle in force when it was added.
 struct DrawItem {
@@ -102,6 +110,8 @@ class Canvas {
   void Polyline(std::vector<Point> points, Rgb color, double width, float alpha = 1.0f,
                 double dash = 0.0);
   void Segment(Point a, Point b, Rgb color, double width, float alpha = 1.0f, double dash = 0.0);
+  // Fewer than three points draws nothing.
+  void FillPolygon(std::vector<Point> points, Rgb fill, float alpha = 1.0f);
   void FillCircle(Point center, double radius, Rgb fill, float alpha = 1.0f);
   void StrokeCircle(Point center, double radius, Rgb color, double width, float alpha = 1.0f);
   void Text(Point position, std::string text, double size_px, Anchor anchor = Anchor::kStart,

@@ -18,6 +18,8 @@
 #include <sstream>
 #include <string>
 
+#include "common/plot/color.h"
+#include "common/plot/image.h"
 #include "common/rng.h"
 #include "replay/datasets/load.h"
 #include "replay/datasets/npz_dataset.h"
@@ -482,7 +484,15 @@ TEST(DfcCliTest, PlotTrajectoriesDrawsAGeneratedDatasetAsPngOrSvg) {
             0);
   const std::string doc = ReadFile(svg);
   EXPECT_NE(doc.find("<svg"), std::string::npos);
-  EXPECT_NE(doc.find("<polyline"), std::string::npos);  // the episodes' paths
+  // The first episode's path, stroked in palette colour 0 (31, 119, 180) as cairo writes it.
+  EXPECT_NE(doc.find("stroke:rgb(12.156863%,46.666667%,70.588235%)"), std::string::npos);
+  EXPECT_TRUE(doc.ends_with("</svg>\n"));
+
+  const std::string pdf = TempPath("plot_t.pdf");
+  ASSERT_EQ(
+      RunDfc("plot trajectories " + data + " --env pointmaze-tworoute-v0 --out " + pdf).exit_code,
+      0);
+  EXPECT_TRUE(ReadFile(pdf).starts_with("%PDF-"));
 
   // Without --out: FILE with .png.
   const std::string beside = TempPath("plot_tworoute.png");
@@ -545,13 +555,58 @@ TEST(DfcCliTest, PlotCurvesWritesSuccessReturnAndMetricsFigures) {
   const std::string svg = TempPath("plot_curves.svg");
   const CommandResult as_svg = RunDfc("plot curves " + dir + " --online-start 150 --out " + svg);
   ASSERT_EQ(as_svg.exit_code, 0) << as_svg.output;
+  // cairo's SVGs set text as glyph outlines: the labels themselves are checked on the figures'
+  // canvases (tests/deploy/figures_test.cc); here the documents' shape.
   const std::string success = ReadFile(svg);
-  EXPECT_NE(success.find(">online<"), std::string::npos);  // the marker's label
+  EXPECT_NE(success.find("width=\"800px\" height=\"500px\""), std::string::npos);
+  EXPECT_NE(success.find("stroke-dasharray"), std::string::npos);  // the "online" marker
+  EXPECT_NE(success.find("<symbol overflow=\"visible\" id=\"glyph"), std::string::npos);
   const std::string metrics = ReadFile(TempPath("plot_curves-metrics.svg"));
-  for (const char* column : {">critic_loss<", ">actor_loss<", ">steps_per_s<"}) {
-    EXPECT_NE(metrics.find(column), std::string::npos) << column;  // one titled panel each
-  }
+  // critic_loss, actor_loss, steps_per_s: one 420 x 280 panel each, in one row.
+  EXPECT_NE(metrics.find("width=\"1260px\" height=\"280px\""), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(TempPath("plot_curves-return.svg")));
+}
+
+// Whether `img` has a pixel of exactly `c` (a line drawn in that colour).
+bool HasColour(const dfc::plot::Image& img, dfc::plot::Rgb c) {
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (img.At(x, y) == c) return true;
+    }
+  }
+  return false;
+}
+
+TEST(DfcCliTest, ReportLinksFiguresThatDecodeWithTheirCriticsDrawn) {
+  const std::string data = TempPath("report_tworoute.npz"), run = TempPath("report_run");
+  std::filesystem::remove_all(run);
+  ASSERT_EQ(
+      RunDfc("dataset generate --env pointmaze-tworoute-v0 --episodes 2 --out " + data).exit_code,
+      0);
+  const CommandResult train =
+      RunDfc("train --agent dfc --dataset " + data +
+             " --env pointmaze-tworoute-v0 --set hidden_dims=16 --set num_return_samples=6"
+             " --set flow_steps=2 --set batch_size=16 --steps 5 --out " +
+             run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const CommandResult report = RunDfc("report " + run + " --episodes 1");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  const std::string md = ReadFile(run + "/report/report.md");
+  for (const char* name : {"metrics.png", "trajectories.png", "returns-0.png", "returns-1.png"}) {
+    EXPECT_NE(md.find(std::string("](") + name + ")"), std::string::npos) << name << "\n" << md;
+    const auto png = dfc::plot::DecodePng(ReadFile(run + "/report/" + name));
+    ASSERT_TRUE(png.ok()) << name << ": " << png.status().message();
+    EXPECT_GT(png->width, 400) << name;
+    EXPECT_GT(png->height, 200) << name;
+  }
+  // The return distributions: 800 x 500 CDFs of both critics, main in palette blue, flow in
+  // orange.
+  const auto returns = dfc::plot::DecodePng(ReadFile(run + "/report/returns-0.png"));
+  ASSERT_TRUE(returns.ok());
+  EXPECT_EQ(returns->width, 800);
+  EXPECT_EQ(returns->height, 500);
+  EXPECT_TRUE(HasColour(*returns, dfc::plot::PaletteColor(0)));
+  EXPECT_TRUE(HasColour(*returns, dfc::plot::PaletteColor(1)));
 }
 
 TEST(DfcCliTest, PlotCurvesFailsNamingTheMissingFileOrColumn) {

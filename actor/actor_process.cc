@@ -31,20 +31,13 @@ StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorOptions options,
   if (options.batch_rows <= 0) return Status::Error("actor: batch_rows must be positive");
   std::unique_ptr<ActorProcess> a(
       new ActorProcess(std::move(options), std::move(env), std::move(eval_env)));
-#define DFC_ACTOR_ENDPOINT(member, factory) \
-  {                                         \
-    auto e = bus.factory();                 \
-    if (!e.ok()) return e.status();         \
-    a->member = std::move(e).value();       \
-  }
-  DFC_ACTOR_ENDPOINT(weights_, PolicySubscriber)
-  DFC_ACTOR_ENDPOINT(status_in_, StatusSubscriber)
-  DFC_ACTOR_ENDPOINT(control_, ControlSubscriber)
-  DFC_ACTOR_ENDPOINT(eval_requests_, EvalRequestSubscriber)
-  DFC_ACTOR_ENDPOINT(transitions_, TransitionPublisher)
-  DFC_ACTOR_ENDPOINT(status_out_, StatusPublisher)
-  DFC_ACTOR_ENDPOINT(eval_results_, EvalResultPublisher)
-#undef DFC_ACTOR_ENDPOINT
+  DFC_ASSIGN_OR_RETURN(a->weights_, bus.MakeSubscriber<transport::PolicyWeights>());
+  DFC_ASSIGN_OR_RETURN(a->status_in_, bus.MakeSubscriber<transport::ProcessStatus>());
+  DFC_ASSIGN_OR_RETURN(a->control_, bus.MakeSubscriber<transport::Control>());
+  DFC_ASSIGN_OR_RETURN(a->eval_requests_, bus.MakeSubscriber<transport::EvalRequest>());
+  DFC_ASSIGN_OR_RETURN(a->transitions_, bus.MakePublisher<transport::TransitionBatch>());
+  DFC_ASSIGN_OR_RETURN(a->status_out_, bus.MakePublisher<transport::ProcessStatus>());
+  DFC_ASSIGN_OR_RETURN(a->eval_results_, bus.MakePublisher<transport::EvalResult>());
   a->PublishStatus();
   return a;
 }

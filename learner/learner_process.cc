@@ -57,19 +57,12 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   DFC_ASSIGN_OR_RETURN(auto agent, MakeAgent(agent_options));
   l->agent_ = std::move(agent);
 
-#define DFC_LEARNER_ENDPOINT(member, factory) \
-  {                                           \
-    auto e = bus.factory();                   \
-    if (!e.ok()) return e.status();           \
-    l->member = std::move(e).value();         \
-  }
-  DFC_LEARNER_ENDPOINT(weights_, PolicyPublisher)
-  DFC_LEARNER_ENDPOINT(status_out_, StatusPublisher)
-  DFC_LEARNER_ENDPOINT(status_in_, StatusSubscriber)
-  DFC_LEARNER_ENDPOINT(control_, ControlSubscriber)
-  DFC_LEARNER_ENDPOINT(eval_requests_, EvalRequestPublisher)
-  DFC_LEARNER_ENDPOINT(eval_results_, EvalResultSubscriber)
-#undef DFC_LEARNER_ENDPOINT
+  DFC_ASSIGN_OR_RETURN(l->weights_, bus.MakePublisher<transport::PolicyWeights>());
+  DFC_ASSIGN_OR_RETURN(l->status_out_, bus.MakePublisher<transport::ProcessStatus>());
+  DFC_ASSIGN_OR_RETURN(l->status_in_, bus.MakeSubscriber<transport::ProcessStatus>());
+  DFC_ASSIGN_OR_RETURN(l->control_, bus.MakeSubscriber<transport::Control>());
+  DFC_ASSIGN_OR_RETURN(l->eval_requests_, bus.MakePublisher<transport::EvalRequest>());
+  DFC_ASSIGN_OR_RETURN(l->eval_results_, bus.MakeSubscriber<transport::EvalResult>());
   LearnerProcess* self = l.get();
   auto source = CreditedBatchSource::Make(
       {.learner_id = o.id,

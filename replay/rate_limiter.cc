@@ -75,7 +75,60 @@ bool RateLimiter::CanInsert(std::int64_t n) const {
          cursor() + static_cast<double>(n) * options_.samples_per_insert <= options_.max_diff;
 }
 
+double RateLimiterCallStats::BlockedPerCallS() const {
+  const std::int64_t calls = completed + (pending ? 1 : 0);
+  return calls > 0 ? (completed_wait_s + pending_wait_s) / static_cast<double>(calls) : 0.0;
+}
+
+void RateLimiter::Calls::Block(Clock::time_point now) {
+  if (pending) return;
+  pending = true;
+  pending_since = now;
+}
+
+void RateLimiter::Calls::Complete(Clock::time_point now, bool ends_wait) {
+  ++completed;
+  if (!pending || !ends_wait) return;
+  ++limited;
+  completed_wait += std::max(Clock::duration::zero(), now - pending_since);
+  pending = false;
+}
+
+RateLimiterCallStats RateLimiter::Calls::Stats(Clock::time_point now) const {
+  using Seconds = std::chrono::duration<double>;
+  RateLimiterCallStats s;
+  s.completed = completed;
+  s.limited = limited;
+  s.completed_wait_s = Seconds(completed_wait).count();
+  s.pending = pending;
+  if (pending) s.pending_wait_s = std::max(0.0, Seconds(now - pending_since).count());
+  return s;
+}
+
+void RateLimiter::Sample(std::int64_t n, Clock::time_point now) {
+  state_.samples += n;
+  samples_.Complete(now, /*ends_wait=*/true);
+}
+
+void RateLimiter::Insert(std::int64_t n, Clock::time_point now) {
+  const bool within_limit = CanInsert(n);
+  state_.inserts += n;
+  inserts_.Complete(now, /*ends_wait=*/within_limit);
+}
+
+void RateLimiter::SampleBlocked(Clock::time_point now) { samples_.Block(now); }
+void RateLimiter::InsertBlocked(Clock::time_point now) { inserts_.Block(now); }
+
+RateLimiterInfo RateLimiter::Info(Clock::time_point now) const {
+  return RateLimiterInfo{.options = options_,
+                         .cursor = cursor(),
+                         .insert_stats = inserts_.Stats(now),
+                         .sample_stats = samples_.Stats(now)};
+}
+
 void RateLimiter::Restore(const State& saved, std::int64_t table_size, RestoreMode mode) {
+  inserts_ = Calls{};
+  samples_ = Calls{};
   if (mode == RestoreMode::kExact) {
     state_ = saved;
     return;

@@ -35,14 +35,10 @@ StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Make(ReplayServerOptions o
                        RateLimiterOptions::SampleToInsertRatio(
                            options.samples_per_insert, options.min_size, options.error_buffer));
   std::unique_ptr<ReplayServer> s(new ReplayServer(std::move(options), limiter, bus));
-  DFC_ASSIGN_OR_RETURN(auto t, bus.TransitionSubscriber());
-  s->transitions_ = std::move(t);
-  DFC_ASSIGN_OR_RETURN(auto r, bus.SampleRequestSubscriber());
-  s->requests_ = std::move(r);
-  DFC_ASSIGN_OR_RETURN(auto b, bus.SampleBatchPublisher());
-  s->batches_ = std::move(b);
-  DFC_ASSIGN_OR_RETURN(auto st, bus.StatusPublisher());
-  s->status_ = std::move(st);
+  DFC_ASSIGN_OR_RETURN(s->transitions_, bus.MakeSubscriber<transport::TransitionBatch>());
+  DFC_ASSIGN_OR_RETURN(s->requests_, bus.MakeSubscriber<transport::SampleRequest>());
+  DFC_ASSIGN_OR_RETURN(s->batches_, bus.MakePublisher<transport::SampleBatch>());
+  DFC_ASSIGN_OR_RETURN(s->status_, bus.MakePublisher<transport::ProcessStatus>());
   s->PublishStatus("starting");
   return s;
 }
@@ -128,7 +124,7 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   }
   if (online_) {
     if (!limiter_.CanInsert(b.rows)) counters_.over_limit += b.rows;
-    limiter_.Insert(b.rows);
+    limiter_.Insert(b.rows, stream.last_seen);
   }
   counters_.transitions_inserted += b.rows;
 }
@@ -137,7 +133,10 @@ void ReplayServer::Serve() {
   if (table_->size() == 0) return;
   for (auto& [learner_id, c] : learners_) {
     while (c.credits > 0) {
-      if (online_ && !limiter_.CanSample(c.batch_size)) return;
+      if (online_ && !limiter_.CanSample(c.batch_size)) {
+        limiter_.SampleBlocked(std::chrono::steady_clock::now());  // the credit waits
+        return;
+      }
       if (batch_rows_ != c.batch_size) {
         batch_ = table_->MakeBatch(c.batch_size);
         batch_rows_ = c.batch_size;
@@ -159,7 +158,7 @@ void ReplayServer::Serve() {
         counters_.last_error = "sample batch: " + s.message();
         return;  // keep the credit; try again next round
       }
-      if (online_) limiter_.Sample(c.batch_size);
+      if (online_) limiter_.Sample(c.batch_size, std::chrono::steady_clock::now());
       --c.credits;
       ++counters_.batches_served;
     }
@@ -205,6 +204,7 @@ StatusOr<bool> ReplayServer::Poll(std::chrono::milliseconds wait) {
   // Admission goes out soon after it changes (actors spend the insert budget of the last status
   // they saw), the rest periodically.
   const bool can_insert = !online_ || limiter_.CanInsert(1);
+  if (!can_insert) limiter_.InsertBlocked(now);  // the actors pause until it admits again
   const double since = SecondsBetween(last_status_, now);
   if (can_insert != announced_can_insert_ || since >= options_.status_every_s ||
       (online_ && did && since >= kBudgetStatusEveryS)) {
@@ -255,6 +255,16 @@ transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) cons
                {"limiter_samples", static_cast<double>(limiter_.state().samples)},
                {"can_insert", can_insert ? 1.0 : 0.0},
                {"insert_budget", budget}};
+  // The limiter's call statistics (Reverb's RateLimiterInfo), for `dfc monitor`.
+  const RateLimiterInfo info = limiter_.Info(now);
+  for (const auto& [kind, stats] :
+       {std::pair{"insert", info.insert_stats}, std::pair{"sample", info.sample_stats}}) {
+    const std::string prefix = std::string("limiter_") + kind;
+    s.metrics.emplace_back(prefix + "_calls", static_cast<double>(stats.completed));
+    s.metrics.emplace_back(prefix + "_limited", static_cast<double>(stats.limited));
+    s.metrics.emplace_back(prefix + "_blocked_s", stats.completed_wait_s + stats.pending_wait_s);
+    s.metrics.emplace_back(prefix + "_pending", stats.pending ? 1.0 : 0.0);
+  }
   int listed = 0;
   for (const auto& [id, a] : actors_) {
     if (listed++ == kMaxActorRowsInStatus) break;

@@ -40,6 +40,8 @@ dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
 target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The one column list (common/columns.h) through MakeBatch, Seal / Validate and the IDL structs.
 dfc_test(common/dds/columns_round_trip_test.cc DEPS dfc_dds dfc_idl)
+# Each topic's QoS from its traits, against a table of what went on the wire before.
+dfc_test(common/dds/topic_qos_test.cc DEPS dfc_dds dfc_idl)
 dfc_test(common/plot/plot_test.cc)
 dfc_test(common/plot/tile_test.cc)
 

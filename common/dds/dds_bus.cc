@@ -31,7 +31,7 @@ DdsBus::DdsBus(DdsOptions options, std::shared_ptr<const Participant> participan
 
 DdsBus::~DdsBus() = default;
 
-#define DFC_DDS_TOPIC(Type, Name)                                                     \
+#define DFC_DDS_TOPIC(Type, Name, Idl)                                                     \
   StatusOr<std::unique_ptr<Publisher<transport::Type>>> DdsBus::Name##Publisher() {   \
     return DdsPublisher<transport::Type>::Create(participant_);                       \
   }                                                                                   \

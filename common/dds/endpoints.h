@@ -34,6 +34,7 @@
 #include "common/dds/entity.h"
 #include "common/dds/idl_traits.h"
 #include "common/dds/participant.h"
+#include "common/dds/qos.h"
 #include "common/transport/bus.h"
 #include "common/transport/topic_traits.h"
 
@@ -53,7 +54,7 @@ class DdsPublisher final : public transport::Publisher<T> {
  public:
   static StatusOr<std::unique_ptr<transport::Publisher<T>>> Create(
       std::shared_ptr<const Participant> participant) {
-    const Qos qos = IdlTraits<T>::MakeQos();
+    const Qos qos = TopicQos<T>();
     DFC_ASSIGN_OR_RETURN(auto topic, CreateTopic<T>(*participant, qos.get()));
     StatusOr<Entity> writer =
         Created(std::string("creating a DDS writer for ") + transport::TopicTraits<T>::kTopic,
@@ -109,7 +110,7 @@ class DdsSubscriber final : public transport::Subscriber<T> {
   static StatusOr<std::unique_ptr<transport::Subscriber<T>>> Create(
       std::shared_ptr<const Participant> participant) {
     const std::string topic_name = transport::TopicTraits<T>::kTopic;
-    const Qos qos = IdlTraits<T>::MakeQos();
+    const Qos qos = TopicQos<T>();
     DFC_ASSIGN_OR_RETURN(auto topic, CreateTopic<T>(*participant, qos.get()));
     StatusOr<Entity> reader =
         Created("creating a DDS reader for " + topic_name,

@@ -1,6 +1,6 @@
 // Bus: the typed publish / subscribe channels dfc's processes talk over, one per message type
-// (messages.h), each with the delivery semantics of its DDS topic (docs/architecture.md
-// section 2):
+// (messages.h), each with the delivery semantics of its DDS topic (docs/architecture.md, "Topics
+// and delivery semantics"; stated once, in TopicTraits<T>::kQos, topic_traits.h):
 //
 //   type              topic               kept for a late subscriber   history per key
 //   PolicyWeights     dfc_policy          the newest (transient-local) 1
@@ -56,12 +56,13 @@ class Subscriber {
   virtual int matched() const = 0;
 };
 
-// One factory pair per topic of DFC_TOPICS (topic_traits.h): Name##Publisher(), Name##Subscriber().
-// Generic code names the message type instead: bus.MakePublisher<SampleBatch>().
+// One factory pair per topic of DFC_TOPICS (topic_traits.h): Name##Publisher(), Name##Subscriber(),
+// the virtual functions an implementation overrides. Callers name the message type instead, as the
+// roles do: bus.MakePublisher<SampleBatch>(), bus.MakeSubscriber<ProcessStatus>().
 class Bus {
  public:
   virtual ~Bus() = default;
-#define DFC_BUS_TOPIC(Type, Name)                                           \
+#define DFC_BUS_TOPIC(Type, Name, Idl)                                      \
   virtual StatusOr<std::unique_ptr<Publisher<Type>>> Name##Publisher() = 0; \
   virtual StatusOr<std::unique_ptr<Subscriber<Type>>> Name##Subscriber() = 0;
   DFC_TOPICS(DFC_BUS_TOPIC)
@@ -73,7 +74,7 @@ class Bus {
   StatusOr<std::unique_ptr<Subscriber<T>>> MakeSubscriber();
 };
 
-#define DFC_BUS_GENERIC(Type, Name)                                                \
+#define DFC_BUS_GENERIC(Type, Name, Idl)                                           \
   template <>                                                                      \
   inline StatusOr<std::unique_ptr<Publisher<Type>>> Bus::MakePublisher<Type>() {   \
     return Name##Publisher();                                                      \

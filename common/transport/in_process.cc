@@ -146,7 +146,7 @@ class InProcessSubscriber final : public Subscriber<T> {
 }  // namespace
 
 struct InProcessBus::Channels {
-#define DFC_CHANNEL(Type, Name) \
+#define DFC_CHANNEL(Type, Name, Idl) \
   std::shared_ptr<Channel<Type>> Name##_ = std::make_shared<Channel<Type>>();
   DFC_TOPICS(DFC_CHANNEL)
 #undef DFC_CHANNEL
@@ -155,7 +155,7 @@ struct InProcessBus::Channels {
 InProcessBus::InProcessBus() : channels_(std::make_shared<Channels>()) {}
 InProcessBus::~InProcessBus() = default;
 
-#define DFC_IN_PROCESS_TOPIC(Type, Name)                                         \
+#define DFC_IN_PROCESS_TOPIC(Type, Name, Idl)                                         \
   StatusOr<std::unique_ptr<Publisher<Type>>> InProcessBus::Name##Publisher() {   \
     return std::unique_ptr<Publisher<Type>>(                                     \
         std::make_unique<InProcessPublisher<Type>>(channels_->Name##_));         \

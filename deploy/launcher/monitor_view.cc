@@ -44,12 +44,28 @@ void AddFigure(std::string& out, const ProcessStatus& s, const char* label, cons
   out += std::string(label) + "=" + Format(format, *value);
 }
 
+// "label=<ms>ms/call": the time the replay's limiter held calls of `kind` back (insert or
+// sample, its open wait included) per call, from the status's limiter_<kind>_* metrics.
+void AddBlockedPerCall(std::string& out, const ProcessStatus& s, const char* label,
+                       const std::string& kind) {
+  const std::optional<double> blocked = Metric(s, ("limiter_" + kind + "_blocked_s").c_str());
+  const std::optional<double> calls = Metric(s, ("limiter_" + kind + "_calls").c_str());
+  if (!blocked || !calls) return;
+  const double pending = Metric(s, ("limiter_" + kind + "_pending").c_str()).value_or(0.0);
+  const double n = *calls + (pending > 0 ? 1.0 : 0.0);
+  if (!out.empty()) out += ' ';
+  out += std::string(label) + "=" + Format("%.3gms/call", n > 0 ? 1e3 * *blocked / n : 0.0);
+  if (pending > 0) out += "(held)";
+}
+
 std::string Details(const ProcessStatus& s) {
   std::string out;
   if (s.role == "replay") {
     AddFigure(out, s, "size", "size", "%.0f");
     AddFigure(out, s, "can_insert", "can_insert", "%.0f");
     AddFigure(out, s, "cursor", "limiter_cursor", "%.4g");
+    AddBlockedPerCall(out, s, "insert_blocked", "insert");
+    AddBlockedPerCall(out, s, "sample_blocked", "sample");
   } else if (s.role == "learner") {
     // DFC names its critics main_ / flow_; the other agents have one critic_loss
     AddFigure(out, s, "critic", Metric(s, "main_critic_loss") ? "main_critic_loss" : "critic_loss",

@@ -4,7 +4,9 @@
 //
 // Table columns: role, id, host, pid, state, steps, a rate (learner steps_per_s, actor
 // env_steps_per_s, replay inserts_per_s), policy version, age of the status in seconds, and a
-// role's own figures: replay size, can_insert and limiter cursor; the learner's critic, flow critic
+// role's own figures: replay size, can_insert, limiter cursor and the time its limiter held
+// inserts and samples back per call (insert_blocked / sample_blocked, "(held)" while one waits:
+// Reverb's RateLimiterInfo, replay/rate_limiter.h); the learner's critic, flow critic
 // and actor losses; an actor's success rate and weights age. Below it, each non-empty last_error,
 // then the DDS participants that publish no dfc status (ddsperf, a DDS tool, a dfc process that
 // has not published yet).

@@ -94,7 +94,7 @@ void RoundTrip(InProcessBus& bus, std::set<std::string>& names) {
 TEST(InProcessBusTest, EveryTopicOfTheListRoundTripsThroughTheGenericFactories) {
   InProcessBus bus;
   std::set<std::string> names;
-#define DFC_ROUND_TRIP(Type, Name) RoundTrip<Type>(bus, names);
+#define DFC_ROUND_TRIP(Type, Name, Idl) RoundTrip<Type>(bus, names);
   DFC_TOPICS(DFC_ROUND_TRIP)
 #undef DFC_ROUND_TRIP
   EXPECT_EQ(names.size(), 8u);

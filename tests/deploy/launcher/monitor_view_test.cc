@@ -1,6 +1,7 @@
 // Tests deploy/launcher/monitor_view.{h,cc}'s liveness: a status is alive while a participant
 // named for its role and id (or, unnamed, with its pid on its host) is on the domain; a gone
-// process is shown "gone" and dropped kGoneDropS after its last status.
+// process is shown "gone" and dropped kGoneDropS after its last status; the replay's row shows
+// its limiter's time blocked per call.
 #include "deploy/launcher/monitor_view.h"
 
 #include <gtest/gtest.h>
@@ -51,6 +52,25 @@ TEST(MonitorViewTest, GoneProcessesShowGoneThenAreDropped) {
   const auto j = ToJson(view);
   EXPECT_EQ(j["processes"][0]["alive"], true);
   EXPECT_EQ(j["processes"][1]["alive"], false);
+}
+
+TEST(MonitorViewTest, TheReplayRowShowsTheLimitersTimeBlockedPerCall) {
+  SeenStatus replay = Seen("replay", 0, 1, 0);
+  // 3 insert calls, 0.3 s blocked in all; 9 sample calls and one held now, 0.05 s blocked.
+  replay.status.metrics = {{"limiter_cursor", 20},        {"limiter_insert_calls", 3},
+                           {"limiter_insert_limited", 1}, {"limiter_insert_blocked_s", 0.3},
+                           {"limiter_insert_pending", 0}, {"limiter_sample_calls", 9},
+                           {"limiter_sample_limited", 4}, {"limiter_sample_blocked_s", 0.05},
+                           {"limiter_sample_pending", 1}};
+  const std::string table = FormatTable(MakeView({replay}, {Named("dfc/t/replay/0/0")}), "title");
+  EXPECT_NE(table.find("cursor=20 insert_blocked=100ms/call sample_blocked=5ms/call(held)"),
+            std::string::npos)
+      << table;
+  // A replay from before the counters (no such metrics) shows none.
+  SeenStatus old = Seen("replay", 0, 1, 0);
+  old.status.metrics = {{"limiter_cursor", 20}};
+  const std::string plain = FormatTable(MakeView({old}, {Named("dfc/t/replay/0/0")}), "title");
+  EXPECT_EQ(plain.find("blocked"), std::string::npos) << plain;
 }
 
 }  // namespace

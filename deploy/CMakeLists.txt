@@ -18,6 +18,12 @@ dfc_add_library(dfc_launcher
 add_executable(dfc
   cli/dfc_main.cc
   bench/bench_dds.cc
+  bench/dds_actors.cc
+  bench/dds_batches.cc
+  bench/dds_latency.cc
+  bench/dds_learner.cc
+  bench/dds_print.cc
+  bench/dds_scaffold.cc
   bench/bench_env.cc
   bench/bench_nn.cc
   bench/bench_replay.cc

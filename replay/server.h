@@ -27,6 +27,10 @@
 // batch per actor however late statuses arrive (and a restarted replay, which knows no streams
 // yet, costs no budget).
 //
+// It carries the limiter's call statistics too (limiter_{insert,sample}_{calls,limited,blocked_s,
+// pending}, replay/rate_limiter.h): a credit the limiter refuses is a sample call held back until
+// it is served, a can_insert = false an insert call held back until the next admitted insert.
+//
 // Snapshots: Snapshot() writes the table and limiter counters atomically (replay/snapshot.h);
 // Restore() reads them back with the limiter's explicit restore rule.
 //

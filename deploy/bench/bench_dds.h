@@ -15,15 +15,17 @@
 // logs in a /tmp directory removed at the end), each against a baseline measured in the same run:
 //   learner   gradient steps/s of the same agent and config (default FQL, cpu-small: [256, 256],
 //             batch 256, on random obs 29 / act 8 data), (a) sampling a replay::ReplayTable in
-//             process (`dfc train`'s loop) and (b) learner::LearnerProcess, the `dfc learner`
-//             code, fed by a `dfc replay` process through the credit protocol with prefetch;
+//             process (`dfc train`'s learner::Trainer) and (b) learner::LearnerProcess, the
+//             `dfc learner` code, fed by a `dfc replay` process through the credit protocol with
+//             prefetch;
 //             the ratio b / a (target >= 0.95), per OpenMP thread count, from interleaved rounds
 //             (a, b, b, a, ...) so drifting load weighs on both;
 //   actors    env steps/s of N `dfc actor` processes (OMP_WAIT_POLICY=passive, as `dfc launch`
 //             starts them) collecting into this process, which plays the learner (weights,
 //             collect = 1) and the replay (drains the transitions); aggregate and per actor,
 //             against one thread stepping env + policy with no DDS (the bare loop).
-// --cases picks among latency, batches, learner, actors.
+// --cases picks among latency, batches, learner, actors. This file is the command (its flags);
+// each case is a file of its own (dds_cases.h), over one shared scaffold (dds_scaffold.h).
 #pragma once
 
 #include <CLI/CLI.hpp>

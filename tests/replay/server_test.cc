@@ -188,6 +188,52 @@ TEST_F(ReplayServerTest, OnlineTheLimiterHoldsSamplesToInsertsAndSaysSoInItsStat
   EXPECT_EQ(Metric("can_insert"), 1.0);
 }
 
+// The limiter's call statistics in the status: a credit the limiter refuses is a sample call held
+// back until it is served; can_insert = 0 holds inserts back until the next admitted insert.
+TEST_F(ReplayServerTest, TheStatusCountsTheCallsTheLimiterHeldBackAndForHowLong) {
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());  // offline-phase data
+  Poll();
+  Request(8, /*online=*/true);
+  Poll();
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  Poll();
+  EXPECT_EQ(Received(), 0);  // online samples wait for the first online transition
+  EXPECT_EQ(Metric("limiter_sample_pending"), 1.0);
+  EXPECT_GE(Metric("limiter_sample_blocked_s"), 0.020);  // the open wait counts
+  EXPECT_EQ(Metric("limiter_sample_limited"), 0.0);
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 1, 1)).ok());
+  Poll();
+  const int served = Received();
+  ASSERT_GE(served, 1);
+  // The held credit went through (limited once); the others may wait again for inserts.
+  EXPECT_GE(Metric("limiter_sample_limited"), 1.0);
+  EXPECT_EQ(Metric("limiter_sample_calls"), served);
+  EXPECT_GE(Metric("limiter_sample_blocked_s"), 0.020);
+  EXPECT_EQ(Metric("limiter_insert_pending"), 0.0);
+  // An actor running ahead: the status says can_insert = 0, and inserts are held from then on,
+  // the over-limit one in flight included.
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 2, 60)).ok());
+  Poll();
+  EXPECT_EQ(Metric("can_insert"), 0.0);
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 3, 1)).ok());  // over the limit too: still held
+  Poll();
+  EXPECT_EQ(Metric("limiter_insert_pending"), 1.0);
+  EXPECT_EQ(Metric("limiter_insert_limited"), 0.0);
+  EXPECT_EQ(Metric("limiter_insert_calls"), 3.0);
+  for (int i = 0; i < 20; ++i) {  // the learner catches up
+    Request(8, true);
+    Poll();
+    Received();
+  }
+  ASSERT_EQ(Metric("can_insert"), 1.0);
+  ASSERT_TRUE(actor_->Write(Batch(1, 0, 4, 1)).ok());  // admitted: the wait ends
+  Poll();
+  EXPECT_EQ(Metric("limiter_insert_pending"), 0.0);
+  EXPECT_EQ(Metric("limiter_insert_limited"), 1.0);
+  EXPECT_EQ(Metric("limiter_insert_calls"), 4.0);
+  EXPECT_GT(Metric("limiter_insert_blocked_s"), 0.0);
+}
+
 TEST_F(ReplayServerTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
   testing::ScopedTempDir dir;
   options_.snapshot_path = dir.path() + "/replay.dfcsnap";

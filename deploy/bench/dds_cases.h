@@ -1,0 +1,29 @@
+// The cases of `dfc bench dds` (bench_dds.h describes what each measures), one file each:
+//   dds_latency.cc   PolicyLatency: one JSON line per config
+//   dds_batches.cc   TransitionRate, SampleBatchRate: one JSON line per config
+//   dds_learner.cc   LearnerCase: one JSON line per OpenMP thread count
+//   dds_actors.cc    ActorsCase: one JSON line per actor count
+// and dds_print.cc, which runs the cases --cases names and prints their tables (or the lines, with
+// --json). Their shared scaffold (options, bus pairs, child processes) is dds_scaffold.h.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "common/status.h"
+#include "deploy/bench/dds_scaffold.h"
+
+namespace dfc::deploy::bench_dds {
+
+StatusOr<nlohmann::json> PolicyLatency(const Options& o, const Config& c);
+StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c);
+StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c);
+StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o);
+StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o);
+
+// The cases `--cases` names, in turn, printed (dds_print.cc); an error stops the run.
+Status RunTransportCases(const Options& o);  // latency and batches: one table
+Status RunLearnerCase(const Options& o);
+Status RunActorsCase(const Options& o);
+
+}  // namespace dfc::deploy::bench_dds

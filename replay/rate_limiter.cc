@@ -22,8 +22,7 @@ StatusOr<RateLimiterOptions> RateLimiterOptions::SampleToInsertRatio(double samp
   const double offset = static_cast<double>(min_size) * samples_per_insert;
   o.min_diff = offset - error_buffer;
   o.max_diff = offset + error_buffer;
-  Status s = o.Validate();
-  if (!s.ok()) return s;
+  DFC_RETURN_IF_ERROR(o.Validate());
   return o;
 }
 

@@ -11,19 +11,18 @@ using transport::Publisher;
 using transport::Subscriber;
 
 StatusOr<std::unique_ptr<DdsBus>> DdsBus::Create(const DdsOptions& options) {
-  StatusOr<std::string> config =
-      DomainConfig(options.config_xml_or_uri, options.tag, options.domain_id);
-  if (!config.ok()) return config.status();
+  DFC_ASSIGN_OR_RETURN(std::string config,
+                       DomainConfig(options.config_xml_or_uri, options.tag, options.domain_id));
   if (!options.security_dir.empty()) {
     DFC_ASSIGN_OR_RETURN(auto files,
                          RoleSecurityFiles(options.security_dir, options.security_role));
     DFC_ASSIGN_OR_RETURN(auto security, SecurityConfigXml(files));
-    *config += "," + security;
+    config += "," + security;
   }
-  StatusOr<std::shared_ptr<Participant>> participant =
-      Participant::Create(options.domain_id, *config, options.name, !options.security_dir.empty());
-  if (!participant.ok()) return participant.status();
-  return std::unique_ptr<DdsBus>(new DdsBus(options, std::move(*participant)));
+  DFC_ASSIGN_OR_RETURN(
+      std::shared_ptr<Participant> participant,
+      Participant::Create(options.domain_id, config, options.name, !options.security_dir.empty()));
+  return std::unique_ptr<DdsBus>(new DdsBus(options, std::move(participant)));
 }
 
 DdsBus::DdsBus(DdsOptions options, std::shared_ptr<const Participant> participant)
@@ -31,7 +30,7 @@ DdsBus::DdsBus(DdsOptions options, std::shared_ptr<const Participant> participan
 
 DdsBus::~DdsBus() = default;
 
-#define DFC_DDS_TOPIC(Type, Name, Idl)                                                     \
+#define DFC_DDS_TOPIC(Type, Name, Idl)                                                \
   StatusOr<std::unique_ptr<Publisher<transport::Type>>> DdsBus::Name##Publisher() {   \
     return DdsPublisher<transport::Type>::Create(participant_);                       \
   }                                                                                   \

@@ -56,12 +56,12 @@ class DdsPublisher final : public transport::Publisher<T> {
       std::shared_ptr<const Participant> participant) {
     const Qos qos = TopicQos<T>();
     DFC_ASSIGN_OR_RETURN(auto topic, CreateTopic<T>(*participant, qos.get()));
-    StatusOr<Entity> writer =
+    DFC_ASSIGN_OR_RETURN(
+        auto writer,
         Created(std::string("creating a DDS writer for ") + transport::TopicTraits<T>::kTopic,
-                dds_create_writer(participant->handle(), topic.get(), qos.get(), nullptr));
-    if (!writer.ok()) return writer.status();
+                dds_create_writer(participant->handle(), topic.get(), qos.get(), nullptr)));
     return std::unique_ptr<transport::Publisher<T>>(
-        new DdsPublisher(std::move(participant), std::move(topic), std::move(*writer)));
+        new DdsPublisher(std::move(participant), std::move(topic), std::move(writer)));
   }
 
   Status Write(const T& message) override {
@@ -112,19 +112,18 @@ class DdsSubscriber final : public transport::Subscriber<T> {
     const std::string topic_name = transport::TopicTraits<T>::kTopic;
     const Qos qos = TopicQos<T>();
     DFC_ASSIGN_OR_RETURN(auto topic, CreateTopic<T>(*participant, qos.get()));
-    StatusOr<Entity> reader =
-        Created("creating a DDS reader for " + topic_name,
-                dds_create_reader(participant->handle(), topic.get(), qos.get(), nullptr));
-    if (!reader.ok()) return reader.status();
+    DFC_ASSIGN_OR_RETURN(auto reader, Created("creating a DDS reader for " + topic_name,
+                                              dds_create_reader(participant->handle(), topic.get(),
+                                                                qos.get(), nullptr)));
     DFC_ASSIGN_OR_RETURN(auto condition,
                          Created("creating a read condition for " + topic_name,
-                                 dds_create_readcondition(reader->get(), DDS_ANY_STATE)));
+                                 dds_create_readcondition(reader.get(), DDS_ANY_STATE)));
     DFC_ASSIGN_OR_RETURN(auto waitset, Created("creating a DDS waitset for " + topic_name,
                                                dds_create_waitset(participant->handle())));
     const dds_return_t rc = dds_waitset_attach(waitset.get(), condition.get(), 0);
     if (rc < 0) return ReturnCodeError("attaching the read condition of " + topic_name, rc);
     return std::unique_ptr<transport::Subscriber<T>>(
-        new DdsSubscriber(std::move(participant), std::move(topic), std::move(*reader),
+        new DdsSubscriber(std::move(participant), std::move(topic), std::move(reader),
                           std::move(condition), std::move(waitset)));
   }
 

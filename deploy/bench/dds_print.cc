@@ -57,11 +57,10 @@ Status RunTransportCases(const Options& o) {
   for (const auto& c : cases) {
     std::string cells[3];
     for (int k = 0; k < configs; ++k) {
-      StatusOr<nlohmann::json> r = c.run(o, kConfigs[k]);
-      if (!r.ok()) return r.status();
-      (*r)["transport"] = "in-process, two domain instances, loopback UDP";
-      if (o.json) std::cout << r->dump() << std::endl;
-      cells[k] = Cell(*r);
+      DFC_ASSIGN_OR_RETURN(nlohmann::json r, c.run(o, kConfigs[k]));
+      r["transport"] = "in-process, two domain instances, loopback UDP";
+      if (o.json) std::cout << r.dump() << std::endl;
+      cells[k] = Cell(r);
     }
     if (!o.json) {
       std::printf("%-30s %-40s %-40s%s\n", c.label, cells[0].c_str(), cells[1].c_str(),
@@ -72,10 +71,9 @@ Status RunTransportCases(const Options& o) {
 }
 
 Status RunLearnerCase(const Options& o) {
-  auto lines = LearnerCase(o);
-  if (!lines.ok()) return lines.status();
-  if (!o.json && !lines->empty()) {
-    const nlohmann::json& f = lines->front();
+  DFC_ASSIGN_OR_RETURN(const std::vector<nlohmann::json> lines, LearnerCase(o));
+  if (!o.json && !lines.empty()) {
+    const nlohmann::json& f = lines.front();
     std::printf(
         "\nLearner steps/s: %s (%s) hidden [%s], batch %d, obs %d / act %d, %lld rows, "
         "prefetch %d,\n%d x %lld steps after %lld warm-up each; OMP_WAIT_POLICY %s.\n"
@@ -90,7 +88,7 @@ Status RunLearnerCase(const Options& o) {
     if (o.security) std::printf(" %14s %15s", "secured", "secured ratio");
     std::printf("\n");
   }
-  for (const nlohmann::json& r : *lines) {
+  for (const nlohmann::json& r : lines) {
     if (o.json) {
       std::cout << r.dump() << std::endl;
     } else {
@@ -108,10 +106,9 @@ Status RunLearnerCase(const Options& o) {
 }
 
 Status RunActorsCase(const Options& o) {
-  auto lines = ActorsCase(o);
-  if (!lines.ok()) return lines.status();
-  if (!o.json && !lines->empty()) {
-    const nlohmann::json& f = lines->front();
+  DFC_ASSIGN_OR_RETURN(const std::vector<nlohmann::json> lines, ActorsCase(o));
+  if (!o.json && !lines.empty()) {
+    const nlohmann::json& f = lines.front();
     std::printf(
         "\nActors: env steps/s of N `dfc actor` processes collecting into this one for %.1f s\n"
         "(%s, policy [%s], noise %.1f, %d-row batches; %u cores).\n"
@@ -122,7 +119,7 @@ Status RunActorsCase(const Options& o) {
     std::printf("%-7s %16s %16s %16s %12s\n", "actors", "aggregate", "per actor", "slowest",
                 "vs bare");
   }
-  for (const nlohmann::json& r : *lines) {
+  for (const nlohmann::json& r : lines) {
     if (o.json) {
       std::cout << r.dump() << std::endl;
     } else {

@@ -5,7 +5,8 @@
 //
 // TopicTraits<T>: each message type's topic name, key and delivery semantics (bus.h's table):
 // the one place they are stated, read by both Bus implementations. InProcessBus honours kDepth and
-// kDurability; the DDS QoS (common/dds/qos.h) is made from all of kQos, at both ends of a topic.
+// kTransientLocal; the DDS QoS (common/dds/qos.h) is made from all of kQos, at both ends of a
+// topic.
 #pragma once
 
 #include <chrono>
@@ -60,56 +61,64 @@ struct TopicTraits;
 template <>
 struct TopicTraits<PolicyWeights> {
   static constexpr const char* kTopic = "dfc_policy";
-  static constexpr TopicQos kQos{Durability::kTransientLocal, 1, kPolicyBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kTransientLocal, .depth = 1, .max_blocking = kPolicyBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const PolicyWeights& m) { return std::to_string(m.policy_id); }
 };
 template <>
 struct TopicTraits<TransitionBatch> {
   static constexpr const char* kTopic = "dfc_transitions";
-  static constexpr TopicQos kQos{Durability::kVolatile, 256, kStreamBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kVolatile, .depth = 256, .max_blocking = kStreamBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const TransitionBatch& m) { return std::to_string(m.actor_id); }
 };
 template <>
 struct TopicTraits<SampleRequest> {
   static constexpr const char* kTopic = "dfc_sample_request";
-  static constexpr TopicQos kQos{Durability::kVolatile, 16, kStreamBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kVolatile, .depth = 16, .max_blocking = kStreamBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const SampleRequest& m) { return std::to_string(m.learner_id); }
 };
 template <>
 struct TopicTraits<SampleBatch> {
   static constexpr const char* kTopic = "dfc_sample_batch";
-  static constexpr TopicQos kQos{Durability::kVolatile, 8, kStreamBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kVolatile, .depth = 8, .max_blocking = kStreamBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const SampleBatch& m) { return std::to_string(m.learner_id); }
 };
 template <>
 struct TopicTraits<ProcessStatus> {
   static constexpr const char* kTopic = "dfc_status";
-  static constexpr TopicQos kQos{Durability::kTransientLocal, 1, kStateBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kTransientLocal, .depth = 1, .max_blocking = kStateBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const ProcessStatus& m) { return m.role + "/" + std::to_string(m.id); }
 };
 template <>
 struct TopicTraits<Control> {
   static constexpr const char* kTopic = "dfc_control";
-  static constexpr TopicQos kQos{Durability::kTransientLocal, 1, kStateBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kTransientLocal, .depth = 1, .max_blocking = kStateBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const Control& m) { return std::to_string(m.channel); }
 };
 template <>
 struct TopicTraits<EvalRequest> {
   static constexpr const char* kTopic = "dfc_eval_request";
-  static constexpr TopicQos kQos{Durability::kTransientLocal, 1, kStateBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kTransientLocal, .depth = 1, .max_blocking = kStateBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const EvalRequest& m) { return std::to_string(m.channel); }
 };
 template <>
 struct TopicTraits<EvalResult> {
   static constexpr const char* kTopic = "dfc_eval_result";
-  static constexpr TopicQos kQos{Durability::kVolatile, 16, kStreamBlocking};
+  static constexpr TopicQos kQos{
+      .durability = Durability::kVolatile, .depth = 16, .max_blocking = kStreamBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const EvalResult& m) { return std::to_string(m.actor_id); }
 };

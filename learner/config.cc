@@ -21,6 +21,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "common/atomic_file.h"
+
 namespace dfc::learner {
 namespace {
 
@@ -598,45 +600,7 @@ Status WriteRunConfigFile(const RunConfig& cfg, const std::string& path) {
   const std::string text =
       "# dfc effective run configuration (dfc.learner.RunConfig, learner/config.proto)\n" +
       ToText(cfg);
-  // The temp file sits next to `path` so the rename stays within one file system.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    return Status::Error("cannot create " + tmp + " (writing config " + path +
-                         "): " + std::strerror(errno));
-  }
-  auto fail = [&](const std::string& what) {
-    const std::string reason = std::strerror(errno);
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    return Status::Error(what + " " + tmp + " (writing config " + path + "): " + reason);
-  };
-  std::size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return fail("cannot write");
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) return fail("cannot fsync");
-  if (::close(fd) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return Status::Error("cannot close " + tmp + " (writing config " + path + "): " + reason);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return Status::Error("cannot rename " + tmp + " to " + path + ": " + reason);
-  }
-  // Make the rename itself durable; best effort, as the data is already safe in the file.
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  const std::string dir = parent.empty() ? std::string(".") : parent.string();
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  DFC_RETURN_IF_ERROR_CTX(WriteFileAtomically(path, text), "writing config " + path);
   return Status::Ok();
 }
 

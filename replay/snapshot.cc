@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/crc32.h"
 #include "replay/direct_io.h"
 
@@ -25,10 +26,6 @@ struct ColumnSource {
   const float* data;
   std::int64_t width;
 };
-
-std::string Errno(const std::string& what, const std::string& path) {
-  return what + " " + path + ": " + std::strerror(errno);
-}
 
 std::uint64_t AlignUp(std::uint64_t x) { return (x + kAlign - 1) / kAlign * kAlign; }
 
@@ -63,31 +60,16 @@ Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
   std::memcpy(prefix.data() + 8, &length, 8);
   std::memcpy(prefix.data() + 16, header_bytes.data(), length);
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  DFC_ASSIGN_OR_RETURN(auto file, BlockFile::Create(tmp));
-  auto fail = [&](const Status& s) {
-    ::unlink(tmp.c_str());
-    return s;
-  };
-  Status s = file.WriteAt(prefix.data(), prefix.size(), 0);
-  for (int i = 0; s.ok() && i < header.columns_size(); ++i) {
-    s = file.WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset());
+  // BlockFile writes the temp file in pieces; Commit fsyncs, renames and fsyncs the directory.
+  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
+  DFC_ASSIGN_OR_RETURN(auto file, BlockFile::Create(out.path_for_writing()));
+  DFC_RETURN_IF_ERROR(file.WriteAt(prefix.data(), prefix.size(), 0));
+  for (int i = 0; i < header.columns_size(); ++i) {
+    DFC_RETURN_IF_ERROR(
+        file.WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset()));
   }
-  if (!s.ok()) return fail(s);
-  s = file.SyncAndClose();
-  if (!s.ok()) return fail(s);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    return fail(Status::Error(Errno("cannot rename " + tmp + " to", path)));
-  }
-  // Make the rename itself durable.
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  const std::string dir = parent.empty() ? std::string(".") : parent.string();
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-  return Status::Ok();
+  DFC_RETURN_IF_ERROR(file.SyncAndClose());
+  return out.Commit();  // on any error above, ~AtomicFile removes the temp file
 }
 
 // An open snapshot: the header, validated against the file's size.

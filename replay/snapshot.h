@@ -10,9 +10,9 @@
 // bulk moves with a few large write/read calls straight from and into the table's own buffers (no
 // per-row encoding), so throughput is bounded by the page cache and the CRC.
 //
-// Writes go to PATH.tmp.<pid>, are fsynced, renamed over PATH, and the directory is fsynced: a
-// crash leaves the old snapshot or the new one, never a torn file. Reads check the magic, the
-// header, that every column lies inside the file, and each column's CRC32.
+// Writes are atomic (common/atomic_file.h: a temp file beside PATH, fsynced, renamed over PATH, the
+// directory fsynced): a crash leaves the old snapshot or the new one, never a torn file. Reads
+// check the magic, the header, that every column lies inside the file, and each column's CRC32.
 //
 // Thread-safety: WriteTableSnapshot needs the table quiescent (no concurrent Append); the rest are
 // free functions on their arguments.

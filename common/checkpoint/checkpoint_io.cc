@@ -16,6 +16,7 @@
 #include <system_error>
 #include <utility>
 
+#include "common/atomic_file.h"
 #include "common/check.h"
 #include "common/crc32.h"
 
@@ -73,48 +74,6 @@ StatusOr<std::vector<Entry>> ScanDir(const fs::path& dir) {
   std::sort(entries.begin(), entries.end(),
             [](const Entry& a, const Entry& b) { return a.step < b.step; });
   return entries;
-}
-
-Status WriteAll(int fd, const char* data, std::size_t bytes, const std::string& path) {
-  while (bytes > 0) {
-    const ssize_t n = ::write(fd, data, std::min<std::size_t>(bytes, std::size_t{1} << 30));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return Status::Error(Errno("cannot write", path));
-    data += n;
-    bytes -= static_cast<std::size_t>(n);
-  }
-  return Status::Ok();
-}
-
-// Writes `bytes` to `path` via a temp file in the same directory: write, fsync, rename, fsync dir.
-Status WriteFileAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path dir = path.parent_path();
-  // Dot-prefixed so that a leftover from a crash never matches ckpt-<digits>.pb. (Built with +=:
-  // "." + std::string trips GCC 12's false -Wrestrict positive.)
-  std::string tmp_name = ".";
-  tmp_name += path.filename().string();
-  tmp_name += ".tmp." + std::to_string(::getpid());
-  const std::string tmp = (dir / tmp_name).string();
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::Error(Errno("cannot create", tmp));
-  auto fail = [&](const Status& s) {
-    ::unlink(tmp.c_str());
-    return s;
-  };
-  Status s = WriteAll(fd, bytes.data(), bytes.size(), tmp);
-  if (s.ok() && ::fsync(fd) != 0) s = Status::Error(Errno("cannot fsync", tmp));
-  if (::close(fd) != 0 && s.ok()) s = Status::Error(Errno("cannot close", tmp));
-  if (!s.ok()) return fail(s);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    return fail(Status::Error(Errno("cannot rename " + tmp + " to", path.string())));
-  }
-  // The rename is durable only once the directory entry is.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return Status::Error(Errno("cannot open directory", dir.string()));
-  const bool synced = ::fsync(dfd) == 0;
-  ::close(dfd);
-  if (!synced) return Status::Error(Errno("cannot fsync directory", dir.string()));
-  return Status::Ok();
 }
 
 // Temp files of writers that crashed before their rename. With one writer per run directory, any
@@ -263,7 +222,7 @@ Status WriteCheckpoint(const Checkpoint& ckpt, const std::string& run_dir, int k
   std::memcpy(bytes.data(), kCheckpointMagic, 8);
   std::memcpy(bytes.data() + 8, &length, 8);
   std::memcpy(bytes.data() + 16, &crc, 4);
-  DFC_RETURN_IF_ERROR(WriteFileAtomically(path, bytes));
+  DFC_RETURN_IF_ERROR(WriteFileAtomically(path.string(), bytes));
   RemoveStaleTempFiles(dir);
 
   if (keep_last <= 0) return Status::Ok();

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "common/atomic_file.h"
+
 namespace dfc::logging {
 namespace {
 
@@ -55,29 +57,15 @@ bool ParseInt(const std::string& s, std::int64_t* out) {
   return ec == std::errc() && end == s.data() + s.size();
 }
 
-// Replaces `path` with `lines` via a temp file + fsync + rename, so a crash while resuming leaves
+// Replaces `path` with `lines` atomically (common/atomic_file.h), so a crash while resuming leaves
 // the old log or the truncated one.
 Status RewriteLines(const std::string& path, const std::vector<std::string>& lines) {
-  const fs::path p(path);
-  // Built with += because "." + std::string trips GCC 12's false -Wrestrict positive.
-  std::string tmp_name = ".";
-  tmp_name += p.filename().string();
-  tmp_name += ".tmp." + std::to_string(::getpid());
-  const std::string tmp = (p.parent_path() / tmp_name).string();
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) return Status::Error("cannot create " + tmp + ": " + std::strerror(errno));
+  std::string text;
   for (const std::string& line : lines) {
-    std::fwrite(line.data(), 1, line.size(), f);
-    std::fputc('\n', f);
+    text += line;
+    text += '\n';
   }
-  const bool ok = std::fflush(f) == 0 && !std::ferror(f) && ::fsync(::fileno(f)) == 0;
-  const int saved_errno = errno;
-  std::fclose(f);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(ok ? errno : saved_errno);
-    std::remove(tmp.c_str());
-    return Status::Error("cannot rewrite " + path + " to resume: " + why);
-  }
+  DFC_RETURN_IF_ERROR_CTX(WriteFileAtomically(path, text), "cannot rewrite the log to resume");
   return Status::Ok();
 }
 

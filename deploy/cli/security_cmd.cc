@@ -8,13 +8,13 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/dds/security.h"
 #include "common/dds/security_documents.h"
 #include "common/status.h"
@@ -58,12 +58,17 @@ Status Openssl(const std::vector<std::string>& args) {
   return Status::Error("`" + command + "` failed: " + output);
 }
 
-Status WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) return Status::Error("cannot write " + path.string());
-  return Status::Ok();
+// Every file and directory under `root`, and `root` itself, fsynced: openssl does not fsync what
+// it writes, and the rename that publishes the directory must not outrun its contents.
+Status SyncTree(const fs::path& root) {
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    const bool directory = it->is_directory(ec);
+    const std::string path = it->path().string();
+    DFC_RETURN_IF_ERROR(directory ? FsyncDirectory(path) : FsyncFile(path));
+  }
+  if (ec) return Status::Error("cannot list " + root.string() + " to fsync it: " + ec.message());
+  return FsyncDirectory(root.string());
 }
 
 // Now plus `days`, as the permissions documents write time: "YYYY-MM-DDThh:mm:ss" (UTC).
@@ -99,7 +104,7 @@ Status MakeDirectory(const fs::path& dir, int days) {
                                "basicConstraints=critical,CA:TRUE", "-addext",
                                "keyUsage=critical,digitalSignature,keyCertSign,cRLSign", "-out",
                                (dir / "ca.pem").string()}));
-  DFC_RETURN_IF_ERROR(WriteFile(dir / "governance.xml", dds::GovernanceXml()));
+  DFC_RETURN_IF_ERROR(WriteFileAtomically((dir / "governance.xml").string(), dds::GovernanceXml()));
   DFC_RETURN_IF_ERROR(Sign(dir, dir / "governance.xml", dir / "governance.p7s"));
   std::mt19937_64 rng(std::random_device{}());
   for (const std::string& role : dds::SecurityRoles()) {
@@ -114,8 +119,8 @@ Status MakeDirectory(const fs::path& dir, int days) {
                  "-CAkey", (dir / "ca.key").string(), "-set_serial", std::to_string(rng() >> 2),
                  "-days", d, "-sha256", "-out", (r / "cert.pem").string()}));
     fs::remove(r / "cert.csr");
-    DFC_RETURN_IF_ERROR(
-        WriteFile(r / "permissions.xml", dds::PermissionsXml(role, IsoUtc(0), IsoUtc(days))));
+    DFC_RETURN_IF_ERROR(WriteFileAtomically((r / "permissions.xml").string(),
+                                            dds::PermissionsXml(role, IsoUtc(0), IsoUtc(days))));
     DFC_RETURN_IF_ERROR(Sign(dir, r / "permissions.xml", r / "permissions.p7s"));
   }
   return Status::Ok();
@@ -136,14 +141,17 @@ Status MakeSecurityDirectory(const std::string& out, int days) {
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp, ec);
   if (ec) return Status::Error("cannot create " + tmp.string() + ": " + ec.message());
-  if (Status s = MakeDirectory(tmp, days); !s.ok()) {
+  Status made = MakeDirectory(tmp, days);
+  if (made.ok()) made = SyncTree(tmp);
+  if (!made.ok()) {
     fs::remove_all(tmp, ec);
-    return s;
+    return made;
   }
   fs::remove(dir, ec);  // an empty directory, if any
   fs::rename(tmp, dir, ec);
   if (ec) return Status::Error("cannot rename " + tmp.string() + ": " + ec.message());
-  return Status::Ok();
+  // The rename is durable only once the parent directory's entry is.
+  return FsyncDirectory(DirectoryOf(dir.string()));
 }
 
 namespace {

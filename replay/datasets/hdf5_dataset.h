@@ -55,8 +55,8 @@ StatusOr<Dataset> LoadHdf5Dataset(const std::string& path, const tasks::TaskInfo
 StatusOr<Dataset> LoadMinari(const std::string& path, MinariLoadInfo* info = nullptr);
 
 // Writes `d` in the generic layout so that LoadHdf5Dataset(path, nullptr) returns it unchanged
-// (format "hdf5", source = path). Atomic: written to `path.tmp.<pid>`, closed, fsynced and renamed
-// over `path`; the temporary is removed on failure.
+// (format "hdf5", source = path). Atomic (common/atomic_file.h): written to a temp file beside
+// `path`, closed, fsynced and renamed over it; the temporary is removed on failure.
 Status SaveHdf5Dataset(const Dataset& d, const std::string& path);
 
 // The raw per-step arrays of a D4RL file (N rows each, row-major).

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <utility>
 
+#include "common/atomic_file.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/hdf5_internal.h"
 
@@ -127,7 +128,6 @@ Status WriteGenericFile(const Dataset& d, const std::string& path) {
 }  // namespace hdf5_detail
 
 using namespace hdf5_detail;  // NOLINT: this file's own layout helpers
-namespace fs = std::filesystem;
 
 Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
   const std::int64_t n = d.size();
@@ -139,19 +139,10 @@ Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
   if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qpos", d.qpos, n, d.qpos_dim));
   if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qvel", d.qvel, n, d.qvel_dim));
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  Status s = WriteGenericFile(d, tmp);
-  if (s.ok()) s = FsyncPath(tmp, /*directory=*/false);
-  if (s.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) {
-    s = Status::Error(path + ": renaming " + tmp + " into place failed: " + std::strerror(errno));
-  }
-  if (!s.ok()) {
-    std::remove(tmp.c_str());
-    return s;
-  }
-  // The rename itself is durable once the directory entry is synced.
-  std::string dir = fs::path(path).parent_path().string();
-  return FsyncPath(dir.empty() ? "." : dir, /*directory=*/true);
+  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
+  // HDF5 creates and closes the temp file itself; on error ~AtomicFile removes it.
+  DFC_RETURN_IF_ERROR(WriteGenericFile(d, out.path_for_writing()));
+  return out.Commit();
 }
 
 }  // namespace dfc::replay

@@ -156,15 +156,5 @@ Status CheckSize(const std::string& path, const std::string& key, const std::vec
   return Status::Ok();
 }
 
-Status FsyncPath(const std::string& path, bool directory) {
-  const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
-  if (fd < 0) return Status::Error(path + ": cannot open for fsync: " + std::strerror(errno));
-  const bool ok = ::fsync(fd) == 0;
-  const int err = errno;
-  ::close(fd);
-  if (!ok) return Status::Error(path + ": fsync failed: " + std::strerror(err));
-  return Status::Ok();
-}
-
 }  // namespace hdf5_detail
 }  // namespace dfc::replay

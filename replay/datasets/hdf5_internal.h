@@ -41,11 +41,9 @@ void AppendRow(std::vector<float>& out, const std::vector<float>& in, std::int64
 // Last checks every loader ends with: column sizes, finiteness, action clipping.
 StatusOr<Dataset> Finish(Dataset d);
 
-// Writing: a column of rows x width values, or an error naming the key; fsync of a file or a
-// directory.
+// Writing: a column of rows x width values, or an error naming the key.
 Status CheckSize(const std::string& path, const std::string& key, const std::vector<float>& v,
                  std::int64_t rows, int width);
-Status FsyncPath(const std::string& path, bool directory);
 
 // The layouts (hdf5_generic.cc, d4rl_hdf5.cc, minari_hdf5.cc).
 StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>& entries,

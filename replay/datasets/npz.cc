@@ -11,6 +11,8 @@
 #include <cstring>
 #include <set>
 
+#include "common/atomic_file.h"
+
 namespace dfc::replay {
 namespace {
 
@@ -24,24 +26,7 @@ std::string ZipErrorString(int code) {
 
 std::string Errno() { return std::strerror(errno); }
 
-// fsync of a path opened read-only: enough on Linux to flush a file's or a directory's data.
-Status SyncPath(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) return Status::Error("opening " + path + " to sync it: " + Errno());
-  const int rc = ::fsync(fd);
-  const std::string error = rc != 0 ? Errno() : "";
-  ::close(fd);
-  if (rc != 0) return Status::Error("fsync of " + path + ": " + error);
-  return Status::Ok();
-}
-
-std::string DirectoryOf(const std::string& path) {
-  const std::size_t slash = path.rfind('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
-
-// Writes the archive to `tmp`; the caller renames it.
+// Writes the archive to `tmp`; the caller commits it.
 Status WriteArchive(const std::string& path, const std::string& tmp,
                     const std::vector<std::pair<std::string, NpyArray>>& arrays, bool compress) {
   int code = 0;
@@ -204,18 +189,10 @@ Status WriteNpz(const std::string& path,
     DFC_CHECK(!entry.first.empty()) << "WriteNpz: empty key";
     DFC_CHECK(seen.insert(entry.first).second) << "WriteNpz: duplicate key '" << entry.first << "'";
   }
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  Status status = WriteArchive(path, tmp, arrays, compress);
-  if (status.ok()) status = SyncPath(tmp);
-  if (status.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) {
-    status = Status::Error("writing " + path + ": renaming " + tmp + " over it: " + Errno());
-  }
-  if (!status.ok()) {
-    std::remove(tmp.c_str());
-    return status;
-  }
-  // The rename is durable only once the directory entry is on disk.
-  return SyncPath(DirectoryOf(path));
+  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
+  // libzip creates and closes the temp file itself; on error ~AtomicFile removes it.
+  DFC_RETURN_IF_ERROR(WriteArchive(path, out.path_for_writing(), arrays, compress));
+  return out.Commit();
 }
 
 }  // namespace dfc::replay

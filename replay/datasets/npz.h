@@ -55,8 +55,8 @@ class NpzReader {
 };
 
 // Writes `arrays` (key, array) as an .npz at `path`: members `<key>.npy`, deflated when
-// `compress` (np.savez_compressed) or stored (np.savez). Atomic: writes `path + ".tmp.<pid>"`,
-// fsyncs it, renames it over `path` and fsyncs the directory; on any failure the temporary is
+// `compress` (np.savez_compressed) or stored (np.savez). Atomic (common/atomic_file.h: a temp file
+// beside `path`, fsynced, renamed over it, the directory fsynced); on any failure the temporary is
 // removed and `path` is untouched. Keys must be non-empty and distinct (checked).
 Status WriteNpz(const std::string& path,
                 const std::vector<std::pair<std::string, NpyArray>>& arrays, bool compress);

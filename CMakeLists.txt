@@ -5,7 +5,7 @@
 #   dfc_common   (common/)        core utilities and common/nn, the neural-network core; no DDS, no MuJoCo
 #   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common
 #   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
-#   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common + dfc_replay
+#   dfc_actor    (actor/)         MuJoCo environments, collectors and rollouts; links dfc_common only
 #   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
 #   dfc_dds      (common/dds/)    the Cyclone DDS transport::Bus; the only user of dfc_idl
 #   dfc          (deploy/)        the user-facing binary
@@ -70,3 +70,5 @@ dfc_check_no_dds(dfc_replay_role)
 dfc_check_no_dds(dfc_learner_role)
 dfc_check_no_dds(dfc_actor_role)
 dfc_check_links_only(dfc_agents dfc_common)
+# Environments know no storage: the collectors return episodes, deploy/ writes the files.
+dfc_check_links_only(dfc_actor dfc_common)

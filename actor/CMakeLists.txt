@@ -1,6 +1,8 @@
 # dfc_actor: MuJoCo environments (envs/), scripted data collectors (experts/), the acting policy
-# and the episode loop. Links dfc_common, dfc_replay (datasets are written in its formats) and
-# MuJoCo; never DDS (the actor process adds that in common/dds).
+# and the episode loop. Links dfc_common and MuJoCo only: collectors and rollouts return episodes
+# in memory (common/episodes.h) and deploy/ writes them with replay's writers, so no storage format
+# reaches the environments (checked by dfc_check_links_only in the top CMakeLists.txt); never DDS
+# (the actor process adds that in common/dds).
 dfc_add_library(dfc_actor
   SOURCES
     envs/ant_maze_env.cc
@@ -29,7 +31,6 @@ dfc_add_library(dfc_actor
     rollout.cc
   DEPS
     dfc_common
-    dfc_replay
     mujoco::mujoco
     OpenMP::OpenMP_CXX
 )

@@ -11,7 +11,7 @@ namespace {
 
 constexpr int kMaxDim = 64;  // actors' obs / action dims fit on the stack
 
-void AppendRow(replay::OgbenchEpisodes& t, const Env& env, const float* obs, const float* action,
+void AppendRow(OgbenchEpisodes& t, const Env& env, const float* obs, const float* action,
                float reward, float mask, bool last) {
   float qpos[kMaxDim], qvel[kMaxDim];
   env.GetQpos(qpos);
@@ -24,7 +24,7 @@ void AppendRow(replay::OgbenchEpisodes& t, const Env& env, const float* obs, con
 }  // namespace
 
 EpisodeResult RunEpisode(Env& env, Policy& policy, std::uint64_t seed, Rng& rng, double noise,
-                         const StepObserver& observer, replay::OgbenchEpisodes* trajectory) {
+                         const StepObserver& observer, OgbenchEpisodes* trajectory) {
   const EnvSpec& spec = env.spec();
   DFC_CHECK(spec.obs_dim <= kMaxDim && spec.action_dim <= kMaxDim && spec.qpos_dim <= kMaxDim &&
             spec.qvel_dim <= kMaxDim)
@@ -95,7 +95,7 @@ void Summarise(EvalSummary& s) {
 }
 
 EvalSummary Evaluate(Env& env, Policy& policy, int episodes, std::uint64_t seed,
-                     replay::OgbenchEpisodes* trajectories,
+                     OgbenchEpisodes* trajectories,
                      const std::function<void(int, int)>& progress) {
   EvalSummary summary;
   summary.results.reserve(static_cast<std::size_t>(episodes));

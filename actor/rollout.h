@@ -14,8 +14,8 @@
 
 #include "actor/envs/env.h"
 #include "actor/policy.h"
+#include "common/episodes.h"
 #include "common/rng.h"
-#include "replay/datasets/npz_dataset.h"
 
 namespace dfc::actor {
 
@@ -38,7 +38,7 @@ using StepObserver = std::function<void(const float* obs, const float* action,
 // terminal (so a loader reads exactly the episode's transitions back).
 EpisodeResult RunEpisode(Env& env, Policy& policy, std::uint64_t seed, Rng& rng, double noise,
                          const StepObserver& observer = {},
-                         replay::OgbenchEpisodes* trajectory = nullptr);
+                         OgbenchEpisodes* trajectory = nullptr);
 
 struct EvalSummary {
   int episodes = 0;
@@ -52,7 +52,7 @@ struct EvalSummary {
 
 // `episodes` evaluation episodes (no exploration noise), episode e from seed + e.
 EvalSummary Evaluate(Env& env, Policy& policy, int episodes, std::uint64_t seed,
-                     replay::OgbenchEpisodes* trajectories = nullptr,
+                     OgbenchEpisodes* trajectories = nullptr,
                      const std::function<void(int, int)>& progress = {});
 
 // Mean and std of a summary's results (for combining summaries from several threads).

@@ -10,6 +10,7 @@ dfc_add_library(dfc_common
   SOURCES
     atomic_file.cc
     checkpoint/checkpoint_io.cc
+    episodes.cc
     log/csv_table.cc
     log/metrics_log.cc
     log/progress.cc

@@ -98,7 +98,7 @@ AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze) {
   return AntKindDefaults(maze, stitch ? DataKind::kStitch : DataKind::kNavigate);
 }
 
-StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
+StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
                                                      const PolicyFile& walker,
                                                      AntCollectOptions o) {
   if (maze.family != AntFamily::kOgbench) {
@@ -128,7 +128,7 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
       },
       [&](Worker& w, int e) { CollectEpisode(w, o, e, episodes[e]); }));
 
-  replay::OgbenchEpisodes raw;
+  OgbenchEpisodes raw;
   raw.obs_dim = kObs;
   raw.action_dim = kAntActions;
   raw.qpos_dim = kAntQpos;

@@ -12,7 +12,8 @@
 //             episodes of 201 steps
 // Episodes run to their time limit (no termination at the goal, none when the ant flips). Stored
 // per step: the observation before the action, the noisy action, terminals = 1 on the episode's
-// last step, qpos / qvel before the action; OGBench's npz layout (replay/datasets/npz_dataset.h).
+// last step, qpos / qvel before the action; OGBench's layout (common/episodes.h),
+// which `dfc dataset generate` writes as OGBench's npz.
 //
 // Episode e is a pure function of (seed, e): a dataset is the same for any thread count.
 // Thread-safety: CollectAntMazeData is reentrant; the progress callback is called from one thread
@@ -25,8 +26,8 @@
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/policy_file.h"
+#include "common/episodes.h"
 #include "common/status.h"
-#include "replay/datasets/npz_dataset.h"
 
 namespace dfc::actor {
 
@@ -47,7 +48,7 @@ AntCollectOptions AntKindDefaults(const AntMazeSpec& maze, DataKind kind);
 
 // `walker` must be a Gaussian policy of 29 inputs and 8 actions (dfc's shipped walker, or one of
 // `dfc export-policy`); anything else is an error that says so.
-StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
+StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
                                                      const PolicyFile& walker,
                                                      AntCollectOptions options);
 

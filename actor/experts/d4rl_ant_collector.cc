@@ -1,13 +1,7 @@
 #include "actor/experts/d4rl_ant_collector.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -123,7 +117,7 @@ D4rlAntCollectOptions DefaultD4rlAntCollectOptions(const AntMazeSpec& maze) {
   return o;
 }
 
-StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
+StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
                                                     const PolicyFile& walker,
                                                     D4rlAntCollectOptions o,
                                                     std::vector<float>* goals_out,
@@ -154,7 +148,7 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
         CollectEpisode(*w.env, *w.walker, o, goals, starts, e, episodes[e]);
       }));
 
-  replay::D4rlArrays a;
+  D4rlArrays a;
   a.obs_dim = kObs;
   a.action_dim = kAntActions;
   a.qpos_dim = kAntQpos;
@@ -187,27 +181,6 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
   if (goals_out != nullptr) *goals_out = std::move(goal_column);
   if (waypoints_out != nullptr) *waypoints_out = std::move(waypoint_column);
   return a;
-}
-
-Status SaveD4rlAntMaze(const std::string& path, const replay::D4rlArrays& arrays,
-                       const std::vector<float>& goals) {
-  replay::D4rlWriteOptions w;
-  w.extra_infos["goal"] = goals;
-  w.metadata_strings["algorithm"] = "dfc walker + BFS waypoints (D4RL antmaze procedure)";
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  if (Status s = replay::SaveD4rlHdf5(arrays, tmp, w); !s.ok()) {
-    std::remove(tmp.c_str());
-    return s;
-  }
-  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
-  const bool synced = fd >= 0 && ::fsync(fd) == 0;
-  if (fd >= 0) ::close(fd);
-  if (!synced || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    return Status::Error("cannot write " + path + ": " + why);
-  }
-  return Status::Ok();
 }
 
 }  // namespace dfc::actor

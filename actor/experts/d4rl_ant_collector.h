@@ -24,8 +24,10 @@
 //   labels   D4RL's relabelling: rewards = terminals = 1 where the next observation's xy lies
 //            within 0.5 of the evaluation task's goal (its G cell's centre plus a jitter drawn
 //            once per dataset, as the relabelling script's env), 0 on the last row
-// Written as D4RL's HDF5 (observations, actions, rewards, terminals, timeouts, infos/qpos,
-// infos/qvel, infos/goal), so LoadDataset reads ours as it reads theirs.
+// Returned in memory in D4RL's layout (common/episodes.h), the goal column apart; the collector
+// writes no file. `dfc dataset generate` (deploy/) writes them as D4RL's HDF5 (observations,
+// actions, rewards, terminals, timeouts, infos/qpos, infos/qvel, infos/goal), so LoadDataset reads
+// ours as it reads theirs.
 //
 // Episode e is a pure function of (seed, e). Thread-safety: reentrant; progress from one thread.
 #pragma once
@@ -37,8 +39,8 @@
 
 #include "actor/envs/ant_maze_env.h"
 #include "actor/policy_file.h"
+#include "common/episodes.h"
 #include "common/status.h"
-#include "replay/datasets/hdf5_dataset.h"
 
 namespace dfc::actor {
 
@@ -58,7 +60,7 @@ D4rlAntCollectOptions DefaultD4rlAntCollectOptions(const AntMazeSpec& maze);
 // `maze` must be a D4RL antmaze v2 task; `walker` a walker (actor/experts/walker.h). `goals`,
 // when not null, receives each row's collection goal (infos/goal, N x 2); `waypoints`, when not
 // null, the waypoint the walker was steered to at each row (N x 2; tests).
-StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
+StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
                                                     const PolicyFile& walker,
                                                     D4rlAntCollectOptions options,
                                                     std::vector<float>* goals = nullptr,
@@ -66,10 +68,5 @@ StatusOr<replay::D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
 
 // The G cells of D4RL's data-collection map of `map` ("umaze", "medium", "large").
 std::vector<Cell> D4rlDataGoalCells(const std::string& map);
-
-// Writes the arrays and their goal column as D4RL's HDF5, atomically (a temporary file beside
-// `path`, fsynced, renamed over it).
-Status SaveD4rlAntMaze(const std::string& path, const replay::D4rlArrays& arrays,
-                       const std::vector<float>& goals);
 
 }  // namespace dfc::actor

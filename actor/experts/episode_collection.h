@@ -17,9 +17,9 @@
 
 #include "actor/envs/maze_grid.h"
 #include "actor/envs/maze_specs.h"
+#include "common/episodes.h"
 #include "common/rng.h"
 #include "common/status.h"
-#include "replay/datasets/npz_dataset.h"
 
 namespace dfc::actor {
 
@@ -74,7 +74,7 @@ struct EpisodeRows {
 };
 
 // Appends the episodes to `raw` in order, freeing each as it goes.
-inline void AppendEpisodes(std::vector<EpisodeRows>& episodes, replay::OgbenchEpisodes& raw) {
+inline void AppendEpisodes(std::vector<EpisodeRows>& episodes, OgbenchEpisodes& raw) {
   auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
   for (EpisodeRows& e : episodes) {
     append(raw.observations, e.obs);

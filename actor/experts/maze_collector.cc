@@ -105,7 +105,7 @@ int TaskEpisodeRoute(const MazeSpec& spec, std::uint64_t seed, int episode) {
   return static_cast<int>(rng.Next() % spec.routes.size());
 }
 
-StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions o) {
+StatusOr<OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions o) {
   const CollectOptions defaults = KindDefaults(spec, o.kind);
   if (o.episodes <= 0) o.episodes = defaults.episodes;
   if (o.episode_steps <= 0) o.episode_steps = defaults.episode_steps;
@@ -130,7 +130,7 @@ StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectO
         CollectEpisode(*env, o, labelled, e, episodes[e]);
       }));
 
-  replay::OgbenchEpisodes raw;
+  OgbenchEpisodes raw;
   raw.obs_dim = raw.action_dim = raw.qpos_dim = raw.qvel_dim = 2;
   raw.env = spec.env_name;  // so that `dfc dataset info FILE` needs no --env
   const std::size_t rows = static_cast<std::size_t>(o.episodes) * o.episode_steps;

@@ -23,8 +23,8 @@
 #include <string>
 
 #include "actor/envs/maze_specs.h"
+#include "common/episodes.h"
 #include "common/status.h"
-#include "replay/datasets/npz_dataset.h"
 
 namespace dfc::actor {
 
@@ -43,7 +43,7 @@ struct CollectOptions {
 // The defaults filled in for `spec`'s data kind.
 CollectOptions DefaultCollectOptions(const MazeSpec& spec);
 
-StatusOr<replay::OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions options);
+StatusOr<OgbenchEpisodes> CollectMazeData(const MazeSpec& spec, CollectOptions options);
 
 // The route index an episode used (its expert's choice), for tests: the same
 // derivation CollectMazeData uses.

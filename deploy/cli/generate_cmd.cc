@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/maze_specs.h"
@@ -17,6 +18,7 @@
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
 #include "deploy/cli/command.h"
+#include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/npz_dataset.h"
 
 namespace dfc::deploy {
@@ -35,6 +37,17 @@ struct Options {
 };
 
 constexpr char kCommand[] = "dataset generate";
+
+// The D4RL ant collector's arrays as D4RL's HDF5, with each row's collection goal under
+// infos/goal; replay's writer is atomic. The collector itself writes nothing (actor/ links no
+// storage, docs/architecture.md "Layers and library targets").
+Status SaveD4rlAntMaze(const std::string& path, const replay::D4rlArrays& arrays,
+                       const std::vector<float>& goals) {
+  replay::D4rlWriteOptions w;
+  w.extra_infos["goal"] = goals;
+  w.metadata_strings["algorithm"] = "dfc walker + BFS waypoints (D4RL antmaze procedure)";
+  return replay::SaveD4rlHdf5(arrays, path, w);
+}
 
 // What both families print and write once their episodes are in.
 int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int episodes,
@@ -131,7 +144,7 @@ Status GenerateAntData(const actor::AntMazeSpec& spec, const actor::PolicyFile& 
     std::vector<float> goals;
     DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectD4rlAntMazeData(spec, walker, c, &goals));
     progress->Finish();
-    DFC_RETURN_IF_ERROR(actor::SaveD4rlAntMaze(out, raw, goals));
+    DFC_RETURN_IF_ERROR(SaveD4rlAntMaze(out, raw, goals));
     std::fprintf(stderr, "wrote %s: %zu steps (D4RL HDF5) in %.1f s\n", out.c_str(),
                  raw.timeouts.size(), sw.Seconds());
     return Status::Ok();

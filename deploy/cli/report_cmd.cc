@@ -13,6 +13,7 @@
 #include "actor/envs/registry.h"
 #include "actor/maze_figure.h"
 #include "actor/rollout.h"
+#include "common/atomic_file.h"
 #include "common/log/csv_table.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
@@ -23,6 +24,7 @@
 #include "learner/agent_checkpoint.h"
 #include "learner/config.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 
 namespace dfc::deploy {
 namespace {
@@ -189,10 +191,7 @@ int Run(const Options& o) {
   }
 
   const std::string md_path = (out / "report.md").string();
-  std::ofstream f(md_path);
-  f << md.str();
-  f.close();
-  if (!f) return Fail(kCommand, "cannot write " + md_path);
+  if (Status s = WriteFileAtomically(md_path, md.str()); !s.ok()) return Fail(kCommand, s.message());
   std::cout << md_path << std::endl;
   return 0;
 }

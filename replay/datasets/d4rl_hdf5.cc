@@ -14,6 +14,7 @@
 #include <sstream>
 #include <utility>
 
+#include "common/atomic_file.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/hdf5_internal.h"
 
@@ -155,7 +156,9 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   if (data.qvel_dim > 0) {
     DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qvel", data.qvel, n, data.qvel_dim));
   }
-  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
+  // HDF5 writes the temp file; on an error before Commit, ~AtomicFile removes it.
+  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(out.path_for_writing()));
   auto shape1 = [n](bool column) {
     return column ? std::vector<std::int64_t>{n, 1} : std::vector<std::int64_t>{n};
   };
@@ -186,7 +189,8 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   for (const auto& [key, text] : options.metadata_strings) {
     DFC_RETURN_IF_ERROR(file.WriteString("metadata/" + key, text));
   }
-  return file.Close();
+  DFC_RETURN_IF_ERROR(file.Close());
+  return out.Commit();
 }
 
 }  // namespace dfc::replay

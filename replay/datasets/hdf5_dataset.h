@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "common/episodes.h"
 #include "common/status.h"
 #include "common/tasks/task_registry.h"
 #include "replay/dataset.h"
@@ -59,20 +60,9 @@ StatusOr<Dataset> LoadMinari(const std::string& path, MinariLoadInfo* info = nul
 // `path`, closed, fsynced and renamed over it; the temporary is removed on failure.
 Status SaveHdf5Dataset(const Dataset& d, const std::string& path);
 
-// The raw per-step arrays of a D4RL file (N rows each, row-major).
-struct D4rlArrays {
-  int obs_dim = 0;
-  int action_dim = 0;
-  int qpos_dim = 0;                 // 0 = no infos/qpos
-  int qvel_dim = 0;                 // 0 = no infos/qvel
-  std::vector<float> observations;  // N x obs_dim
-  std::vector<float> actions;       // N x action_dim
-  std::vector<float> rewards;       // N
-  std::vector<float> terminals;     // N, 0 / 1
-  std::vector<float> timeouts;      // N, 0 / 1; empty = no `timeouts` key
-  std::vector<float> qpos;          // N x qpos_dim
-  std::vector<float> qvel;          // N x qvel_dim
-};
+// The raw per-step arrays of a D4RL file (common/episodes.h, where the D4RL ant collector makes
+// them without any storage).
+using D4rlArrays = ::dfc::D4rlArrays;
 
 // The storage quirks real D4RL files have, so fixtures can reproduce each one.
 struct D4rlWriteOptions {
@@ -87,7 +77,7 @@ struct D4rlWriteOptions {
   std::map<std::string, std::vector<float>> extra_infos;
 };
 
-// Writes the raw D4RL layout (not atomic: fixtures and exports).
+// Writes the raw D4RL layout, atomically (common/atomic_file.h).
 Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
                     const D4rlWriteOptions& options = {});
 

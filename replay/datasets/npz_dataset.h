@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "common/episodes.h"
 #include "common/status.h"
 #include "common/tasks/task_registry.h"
 #include "replay/dataset.h"
@@ -47,33 +48,9 @@ StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo*
 // the same columns with format "npz". Validates `d` first. Atomic (WriteNpz).
 Status SaveNpzDataset(const Dataset& d, const std::string& path, bool compress = true);
 
-// The raw OGBench layout, row per stored environment step: episodes one after another, each
-// ending with a row whose terminal is set (that row's observation has no successor in the file).
-// Data collectors Append steps; SaveOgbenchNpz writes them as OGBench's generators do.
-struct OgbenchEpisodes {
-  int obs_dim = 0;
-  int action_dim = 0;
-  int qpos_dim = 0;
-  int qvel_dim = 0;
-  std::vector<float> observations;      // rows x obs_dim
-  std::vector<float> actions;           // rows x action_dim
-  std::vector<std::uint8_t> terminals;  // rows; 1 on the last stored step of each episode
-  std::vector<float> qpos;              // rows x qpos_dim (state before the action)
-  std::vector<float> qvel;              // rows x qvel_dim
-  // Optional (empty = not written): per-row reward and mask of the step taken from that row, for
-  // tasks whose rewards cannot be relabelled from qpos (random penalties). OGBench has neither.
-  std::vector<float> rewards;
-  std::vector<float> masks;
-  // Optional (empty = not written): the env the episodes come from, stored as the extra member
-  // `dfc_env` (its name's bytes, uint8), which OGBench's loader never reads. LoadNpzDataset falls
-  // back on it when neither the caller nor the file name names the env.
-  std::string env;
-
-  std::int64_t rows() const { return static_cast<std::int64_t>(terminals.size()); }
-  // Appends one stored step; the pointers hold obs_dim / action_dim / qpos_dim / qvel_dim floats.
-  void Append(const float* observation, const float* action, const float* step_qpos,
-              const float* step_qvel, bool last_of_episode);
-};
+// The raw OGBench layout (common/episodes.h, where collectors and rollouts make it without any
+// storage); SaveOgbenchNpz writes it as OGBench's generators do.
+using OgbenchEpisodes = ::dfc::OgbenchEpisodes;
 
 // Writes `raw` as OGBench does (observations, actions, qpos, qvel as float32; terminals as bool),
 // compressed like np.savez_compressed; rewards / masks too when present. Fails if the columns do

@@ -61,6 +61,34 @@ TEST(ActorCliTest, GenerateIsDeterministicAndReadable) {
   EXPECT_NE(bad.output.find("pointmaze-tworoute-v0"), std::string::npos) << bad.output;
 }
 
+// `dfc dataset generate` killed between writing its file and renaming it into place (the
+// DFC_TEST_KILL_BEFORE_RENAME hook of common/atomic_file.h) leaves the previous dataset whole
+// under --out; run to the end, it replaces it.
+TEST(ActorCliTest, GenerateKilledBeforeRenameLeavesThePreviousFile) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/data.npz";
+  const std::string base =
+      "dataset generate --env pointmaze-medium-navigate-v0 --episodes 2 --episode-steps 20 "
+      "--threads 1 --out " +
+      out;
+  ASSERT_EQ(RunDfc(base + " --seed 1").exit_code, 0);
+  const std::string old_bytes = Slurp(out);
+  const CommandResult killed = dfc::testing::RunCommand(DFC_BINARY, base + " --seed 2",
+                                                        "env DFC_TEST_KILL_BEFORE_RENAME=data.npz");
+  // SIGKILL: -1 when the shell exec'd dfc, 128 + 9 when the shell reports it.
+  EXPECT_TRUE(killed.exit_code == -1 || killed.exit_code == 137) << killed.exit_code << "\n"
+                                                                 << killed.output;
+  EXPECT_EQ(killed.output.find("wrote"), std::string::npos) << killed.output;
+  EXPECT_TRUE(Slurp(out) == old_bytes) << "the killed run changed " << out;
+  const CommandResult info =
+      RunDfc("dataset info " + out + " --env pointmaze-medium-navigate-singletask-task1-v0 --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("episodes"), 2);
+
+  ASSERT_EQ(RunDfc(base + " --seed 2").exit_code, 0);
+  EXPECT_NE(Slurp(out), old_bytes);
+}
+
 TEST(ActorCliTest, TrainEvaluatesInTheEnvAndEvalReadsTheCheckpoint) {
   dfc::testing::ScopedTempDir dir;
   const std::string data = dir.path() + "/pointmaze-tworoute-v0.npz";

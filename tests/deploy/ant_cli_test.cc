@@ -14,6 +14,7 @@
 
 #include "actor/envs/registry.h"
 #include "common/rng.h"
+#include "replay/datasets/hdf5_file.h"
 #include "replay/datasets/npz_dataset.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/run_dfc.h"
@@ -151,6 +152,31 @@ TEST(AntCliTest, GoalConditionedNamesAreRefusedForTrainingAndEvaluationNotForDat
       RunCommand(DFC_BINARY, "dataset info " + gen + " --env antmaze-medium-stitch-v0 --json");
   ASSERT_EQ(info.exit_code, 0) << info.output;
   EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("transitions"), 2 * 10);
+}
+
+// D4RL names: the collector returns the arrays and `dfc dataset generate` writes them as D4RL's
+// HDF5, each row's collection goal under infos/goal, readable by `dfc dataset info`.
+TEST(AntCliTest, GenerateWritesD4rlHdf5WithTheGoalColumn) {
+  testing::ScopedTempDir dir;
+  const std::string out = dir.File("antmaze-umaze-v2.hdf5");
+  const auto generate = RunCommand(
+      DFC_BINARY,
+      "dataset generate --env antmaze-umaze-v2 --episodes 2 --episode-steps 11 --threads 1 --out " +
+          out);
+  ASSERT_EQ(generate.exit_code, 0) << generate.output;
+  auto file = replay::Hdf5File::OpenReadOnly(out);
+  ASSERT_TRUE(file.ok()) << file.status().message();
+  auto goal = file->ReadFloat("infos/goal");
+  ASSERT_TRUE(goal.ok()) << goal.status().message();
+  EXPECT_EQ(goal->shape, (std::vector<std::int64_t>{22, 2}));
+  EXPECT_TRUE(file->HasDataset("metadata/algorithm"));
+  auto timeouts = file->ReadFloat("timeouts");
+  ASSERT_TRUE(timeouts.ok()) << timeouts.status().message();
+  EXPECT_EQ(timeouts->values[10], 1.0f);  // each episode's last row
+  const auto info =
+      RunCommand(DFC_BINARY, "dataset info " + out + " --env antmaze-umaze-v2 --json");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("format"), "d4rl_hdf5");
 }
 
 TEST(AntCliTest, LaunchFineTunesOnlineWithAnActorSteppingTheAnt) {

@@ -15,6 +15,7 @@
 #include "actor/envs/maze_grid.h"
 #include "actor/experts/d4rl_waypoints.h"
 #include "actor/experts/walker.h"
+#include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/load.h"
 #include "tests/support/shipped_walker.h"
 #include "tests/support/temp_dir.h"
@@ -265,7 +266,9 @@ TEST(D4rlAntCollectorTest, TheWalkerReachesItsGoalsAndTheFileLoadsAsD4rls) {
 
   testing::ScopedTempDir dir;
   const std::string path = dir.File("antmaze-umaze-v2.hdf5");
-  ASSERT_TRUE(SaveD4rlAntMaze(path, *raw, goals).ok());
+  replay::D4rlWriteOptions with_goals;
+  with_goals.extra_infos["goal"] = goals;
+  ASSERT_TRUE(replay::SaveD4rlHdf5(*raw, path, with_goals).ok());
   auto data = replay::LoadDataset(path, "antmaze-umaze-v2");
   ASSERT_TRUE(data.ok()) << data.status().message();
   EXPECT_EQ(data->format, "d4rl_hdf5");

@@ -205,7 +205,10 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
   cmd->add_option("--threads", o->threads,
                   "Collector threads (default: the usable cores, sched_getaffinity); the data "
                   "does not depend on it");
-  cmd->add_option("--out", o->out, "Output .npz file (written atomically)")->required();
+  cmd->add_option("--out", o->out,
+                  "Output file, written atomically: OGBench's .npz, or D4RL's HDF5 for D4RL "
+                  "antmaze names")
+      ->required();
   OnRun(cmd, [o] { return Run(*o); });
 }
 

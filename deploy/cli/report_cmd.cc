@@ -191,7 +191,8 @@ int Run(const Options& o) {
   }
 
   const std::string md_path = (out / "report.md").string();
-  if (Status s = WriteFileAtomically(md_path, md.str()); !s.ok()) return Fail(kCommand, s.message());
+  if (Status s = WriteFileAtomically(md_path, md.str()); !s.ok())
+    return Fail(kCommand, s.message());
   std::cout << md_path << std::endl;
   return 0;
 }

@@ -62,13 +62,14 @@ Status WriteSnapshotFile(const std::string& path, SnapshotHeader header,
 
   // BlockFile writes the temp file in pieces; Commit fsyncs, renames and fsyncs the directory.
   DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
-  DFC_ASSIGN_OR_RETURN(auto file, BlockFile::Create(out.path_for_writing()));
-  DFC_RETURN_IF_ERROR(file.WriteAt(prefix.data(), prefix.size(), 0));
-  for (int i = 0; i < header.columns_size(); ++i) {
-    DFC_RETURN_IF_ERROR(
-        file.WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset()));
+  DFC_ASSIGN_OR_RETURN_CTX(auto file, BlockFile::Create(out.path_for_writing()),
+                           "writing snapshot " + path);
+  Status s = file.WriteAt(prefix.data(), prefix.size(), 0);
+  for (int i = 0; s.ok() && i < header.columns_size(); ++i) {
+    s = file.WriteAt(columns[i].data, header.columns(i).bytes(), header.columns(i).offset());
   }
-  DFC_RETURN_IF_ERROR(file.SyncAndClose());
+  if (s.ok()) s = file.SyncAndClose();
+  DFC_RETURN_IF_ERROR_CTX(s, "writing snapshot " + path);
   return out.Commit();  // on any error above, ~AtomicFile removes the temp file
 }
 

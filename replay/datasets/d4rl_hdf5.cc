@@ -139,8 +139,11 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
 using namespace hdf5_detail;  // NOLINT: this file's own layout helpers
 namespace fs = std::filesystem;
 
-Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
-                    const D4rlWriteOptions& options) {
+namespace {
+
+// The layout itself, written in place at `path`; SaveD4rlHdf5 points it at a temp file.
+Status WriteD4rlLayout(const D4rlArrays& data, const std::string& path,
+                       const D4rlWriteOptions& options) {
   const std::int64_t n =
       data.obs_dim > 0 ? static_cast<std::int64_t>(data.observations.size()) / data.obs_dim : 0;
   DFC_RETURN_IF_ERROR(CheckSize(path, "observations", data.observations, n, data.obs_dim));
@@ -156,9 +159,7 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   if (data.qvel_dim > 0) {
     DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qvel", data.qvel, n, data.qvel_dim));
   }
-  // HDF5 writes the temp file; on an error before Commit, ~AtomicFile removes it.
-  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
-  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(out.path_for_writing()));
+  DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
   auto shape1 = [n](bool column) {
     return column ? std::vector<std::int64_t>{n, 1} : std::vector<std::int64_t>{n};
   };
@@ -189,7 +190,17 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   for (const auto& [key, text] : options.metadata_strings) {
     DFC_RETURN_IF_ERROR(file.WriteString("metadata/" + key, text));
   }
-  DFC_RETURN_IF_ERROR(file.Close());
+  return file.Close();
+}
+
+}  // namespace
+
+Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
+                    const D4rlWriteOptions& options) {
+  DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
+  // HDF5 creates and closes the temp file itself; on an error ~AtomicFile removes it.
+  DFC_RETURN_IF_ERROR_CTX(WriteD4rlLayout(data, out.path_for_writing(), options),
+                          "writing " + path);
   return out.Commit();
 }
 

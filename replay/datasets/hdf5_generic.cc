@@ -141,7 +141,7 @@ Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
 
   DFC_ASSIGN_OR_RETURN(AtomicFile out, AtomicFile::Begin(path));
   // HDF5 creates and closes the temp file itself; on error ~AtomicFile removes it.
-  DFC_RETURN_IF_ERROR(WriteGenericFile(d, out.path_for_writing()));
+  DFC_RETURN_IF_ERROR_CTX(WriteGenericFile(d, out.path_for_writing()), "writing " + path);
   return out.Commit();
 }
 

@@ -19,6 +19,7 @@
 #include "learner/policy_export.h"
 #include "learner/presets.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 #include "replay/table.h"
 #include "tests/support/temp_dir.h"
 

@@ -14,6 +14,7 @@
 #include "learner/agents/agent.h"
 #include "learner/policy_export.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 #include "tests/support/alloc_counter.h"
 #include "tests/support/constant_policy.h"
 #include "tests/support/temp_dir.h"

@@ -21,6 +21,7 @@
 #include "learner/o2o.h"
 #include "learner/policy_export.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 #include "replay/server.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"

@@ -14,6 +14,7 @@
 #include "actor/envs/maze_grid.h"
 #include "actor/experts/walker.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 #include "tests/support/shipped_walker.h"
 #include "tests/support/temp_dir.h"
 

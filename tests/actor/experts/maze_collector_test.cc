@@ -14,6 +14,7 @@
 #include "actor/envs/registry.h"
 #include "actor/experts/maze_oracle.h"
 #include "replay/datasets/load.h"
+#include "replay/datasets/npz_dataset.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::actor {

@@ -95,8 +95,7 @@ void Summarise(EvalSummary& s) {
 }
 
 EvalSummary Evaluate(Env& env, Policy& policy, int episodes, std::uint64_t seed,
-                     OgbenchEpisodes* trajectories,
-                     const std::function<void(int, int)>& progress) {
+                     OgbenchEpisodes* trajectories, const std::function<void(int, int)>& progress) {
   EvalSummary summary;
   summary.results.reserve(static_cast<std::size_t>(episodes));
   Rng rng(seed ^ 0x5DEECE66Dull);

@@ -37,8 +37,7 @@ using StepObserver = std::function<void(const float* obs, const float* action,
 // action, action, qpos, qvel, reward, mask), then a row with the final observation marked
 // terminal (so a loader reads exactly the episode's transitions back).
 EpisodeResult RunEpisode(Env& env, Policy& policy, std::uint64_t seed, Rng& rng, double noise,
-                         const StepObserver& observer = {},
-                         OgbenchEpisodes* trajectory = nullptr);
+                         const StepObserver& observer = {}, OgbenchEpisodes* trajectory = nullptr);
 
 struct EvalSummary {
   int episodes = 0;

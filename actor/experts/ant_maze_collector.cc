@@ -98,9 +98,8 @@ AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze) {
   return AntKindDefaults(maze, stitch ? DataKind::kStitch : DataKind::kNavigate);
 }
 
-StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
-                                                     const PolicyFile& walker,
-                                                     AntCollectOptions o) {
+StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze, const PolicyFile& walker,
+                                             AntCollectOptions o) {
   if (maze.family != AntFamily::kOgbench) {
     return Status::Error(maze.env_name +
                          " is a D4RL task: its play / diverse data comes from "

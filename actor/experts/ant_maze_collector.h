@@ -48,8 +48,7 @@ AntCollectOptions AntKindDefaults(const AntMazeSpec& maze, DataKind kind);
 
 // `walker` must be a Gaussian policy of 29 inputs and 8 actions (dfc's shipped walker, or one of
 // `dfc export-policy`); anything else is an error that says so.
-StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
-                                                     const PolicyFile& walker,
-                                                     AntCollectOptions options);
+StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze, const PolicyFile& walker,
+                                             AntCollectOptions options);
 
 }  // namespace dfc::actor

@@ -117,11 +117,9 @@ D4rlAntCollectOptions DefaultD4rlAntCollectOptions(const AntMazeSpec& maze) {
   return o;
 }
 
-StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
-                                                    const PolicyFile& walker,
-                                                    D4rlAntCollectOptions o,
-                                                    std::vector<float>* goals_out,
-                                                    std::vector<float>* waypoints_out) {
+StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze, const PolicyFile& walker,
+                                            D4rlAntCollectOptions o, std::vector<float>* goals_out,
+                                            std::vector<float>* waypoints_out) {
   if (maze.family != AntFamily::kD4rl) {
     return Status::Error(maze.env_name + " is an OGBench task; its data is navigate / stitch");
   }

@@ -60,11 +60,10 @@ D4rlAntCollectOptions DefaultD4rlAntCollectOptions(const AntMazeSpec& maze);
 // `maze` must be a D4RL antmaze v2 task; `walker` a walker (actor/experts/walker.h). `goals`,
 // when not null, receives each row's collection goal (infos/goal, N x 2); `waypoints`, when not
 // null, the waypoint the walker was steered to at each row (N x 2; tests).
-StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze,
-                                                    const PolicyFile& walker,
-                                                    D4rlAntCollectOptions options,
-                                                    std::vector<float>* goals = nullptr,
-                                                    std::vector<float>* waypoints = nullptr);
+StatusOr<D4rlArrays> CollectD4rlAntMazeData(const AntMazeSpec& maze, const PolicyFile& walker,
+                                            D4rlAntCollectOptions options,
+                                            std::vector<float>* goals = nullptr,
+                                            std::vector<float>* waypoints = nullptr);
 
 // The G cells of D4RL's data-collection map of `map` ("umaze", "medium", "large").
 std::vector<Cell> D4rlDataGoalCells(const std::string& map);

@@ -6,8 +6,8 @@
 #   dfc_plot     (common/plot/)   figures (PNG, SVG, PDF) drawn with cairo; links dfc_common
 #   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common
 #   dfc_learner  (learner/)       agents and trainers; links dfc_common + dfc_replay, never DDS
-#   dfc_actor    (actor/)         MuJoCo environments and rollouts; links dfc_common + dfc_replay
-#                                 (+ dfc_plot: the maze figure)
+#   dfc_actor    (actor/)         MuJoCo environments, collectors and rollouts; links dfc_common
+#                                 and dfc_plot (the maze figure) only: no storage formats
 #   dfc_idl      (idl/)           IDL-generated topic types; only common/dds may link it
 #   dfc_dds      (common/dds/)    the Cyclone DDS transport::Bus; the only user of dfc_idl
 #   dfc          (deploy/)        the user-facing binary
@@ -80,3 +80,5 @@ dfc_check_no_dds(dfc_replay_role)
 dfc_check_no_dds(dfc_learner_role)
 dfc_check_no_dds(dfc_actor_role)
 dfc_check_links_only(dfc_agents dfc_common)
+# Environments know no storage: the collectors return episodes, deploy/ writes the files.
+dfc_check_links_only(dfc_actor dfc_common dfc_plot)

@@ -98,9 +98,8 @@ AntCollectOptions DefaultAntCollectOptions(const AntMazeSpec& maze) {
   return AntKindDefaults(maze, stitch ? DataKind::kStitch : DataKind::kNavigate);
 }
 
-StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
-                                                     const PolicyFile& walker,
-                                                     AntCollectOptions o) {
+StatusOr<OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze, const PolicyFile& walker,
+                                             AntCollectOptions o) {
   if (maze.family != AntFamily::kOgbench) {
     return Status::Error(maze.env_name +
                          " is a D4RL task: its play / diverse data comes from "
@@ -128,7 +127,7 @@ StatusOr<replay::OgbenchEpisodes> CollectAntMazeData(const AntMazeSpec& maze,
       },
       [&](Worker& w, int e) { CollectEpisode(w, o, e, episodes[e]); }));
 
-  replay::OgbenchEpisodes raw;
+  OgbenchEpisodes raw;
   raw.obs_dim = kObs;
   raw.action_dim = kAntActions;
   raw.qpos_dim = kAntQpos;

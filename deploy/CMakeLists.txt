@@ -7,6 +7,7 @@
 dfc_add_library(dfc_launcher
   SOURCES
     launcher/monitor_view.cc
+    launcher/run_index.cc
     launcher/status_board.cc
     launcher/stop_signal.cc
     launcher/supervisor.cc
@@ -41,6 +42,7 @@ add_executable(dfc
   cli/role_cmds.cc
   cli/security_cmd.cc
   cli/selftest_cmd.cc
+  cli/tasks_cmd.cc
   cli/trace_cmd.cc
   cli/train_cmd.cc
 )

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <regex>
 
 #include "actor/envs/ant_mjcf.h"
 #include "actor/envs/ant_physics.h"
 #include "common/check.h"
 #include "common/tasks/task_registry.h"
+#include "common/tasks/task_table.h"
 
 namespace dfc::actor {
 namespace {
@@ -17,43 +17,30 @@ constexpr double kOgbenchStartNoise = 1.0;
 }  // namespace
 
 StatusOr<AntMazeSpec> FindAntMazeSpec(const std::string& env_name) {
-  static const std::regex d4rl(R"(antmaze-(umaze(-diverse)?|(medium|large)-(play|diverse))-v2)");
-  static const std::regex ogbench(
-      R"(antmaze-(medium|large|giant)-(navigate|stitch)(-singletask(-task([1-5]))?)?-v0)");
-  std::smatch m;
+  DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
+                       tasks::FindTaskFor(env_name, tasks::Capability::kSimulate));
+  if (info.body != tasks::Body::kAnt || info.maze.empty()) {
+    return Status::Error(env_name + " is not an ant maze; the tasks dfc simulates:" +
+                         tasks::TaskList(tasks::Capability::kSimulate));
+  }
   AntMazeSpec spec;
   spec.env_name = env_name;
-  if (std::regex_match(env_name, m, d4rl)) {
+  spec.map = tasks::FindMazeMap(info.maze);
+  spec.max_episode_steps = info.max_episode_steps;
+  if (info.family == tasks::Family::kD4rlAntmaze) {
     // D4RL's evaluation maps (docs/tasks.md section 7): start S (1,1); goal G umaze (3,1),
     // medium (6,6), large (7,9); play and diverse differ only in their data.
-    const std::string maze = m[3].matched ? m[3].str() : "umaze";
     spec.family = AntFamily::kD4rl;
-    spec.map = tasks::FindMazeMap(maze);
     spec.start = {1, 1};
-    spec.goal = maze == "umaze" ? Cell{3, 1} : maze == "medium" ? Cell{6, 6} : Cell{7, 9};
-  } else if (std::regex_match(env_name, m, ogbench)) {
-    spec.family = AntFamily::kOgbench;
-    spec.map = tasks::FindMazeMap(m[1]);
-    const int task = m[5].matched ? std::stoi(m[5]) : 1;
-    spec.start = spec.map->tasks[task - 1].init;
-    spec.goal = spec.map->tasks[task - 1].goal;
+    spec.goal = info.maze == "umaze"    ? Cell{3, 1}
+                : info.maze == "medium" ? Cell{6, 6}
+                                        : Cell{7, 9};
   } else {
-    std::string known;
-    for (const std::string& name : AntMazeEnvNames()) known += "\n  " + name;
-    return Status::Error("unknown ant env '" + env_name +
-                         "'; the ant tasks dfc simulates are:" + known);
+    spec.family = AntFamily::kOgbench;
+    spec.start = spec.map->tasks[info.task - 1].init;
+    spec.goal = spec.map->tasks[info.task - 1].goal;
   }
-  DFC_ASSIGN_OR_RETURN(auto info, tasks::FindTask(env_name));
-  spec.max_episode_steps = info.max_episode_steps;
   return spec;
-}
-
-std::vector<std::string> AntMazeEnvNames() {
-  return {
-      "antmaze-large-navigate-singletask-task1-v0 (OGBench: medium, large, giant; task1..5; "
-      "navigate or stitch)",
-      "antmaze-large-play-v2 (D4RL: umaze, umaze-diverse, medium-play, medium-diverse, "
-      "large-play, large-diverse)"};
 }
 
 AntMazeEnv::AntMazeEnv(AntMazeSpec spec, SharedModel model, AntEnvOptions options)

@@ -50,9 +50,9 @@ struct AntMazeSpec {
   double success_threshold = 0.5;
 };
 
-// The ant task called `env_name` (antmaze-*), or an error listing the known names.
+// The ant maze called `env_name` (the registry's antmaze-* names that dfc simulates), or the
+// registry's error listing the tasks dfc simulates.
 StatusOr<AntMazeSpec> FindAntMazeSpec(const std::string& env_name);
-std::vector<std::string> AntMazeEnvNames();
 
 struct AntEnvOptions {
   bool terminate_at_goal = true;  // data collectors turn it off and move the goal themselves

@@ -2,7 +2,8 @@
 // success radius, episode length, and the optional mechanics of our showcase tasks (teleporters,
 // a risky zone), plus the expert routes the data collectors choose between.
 //
-// Known names (also in common/tasks/task_registry.h):
+// The names are the task registry's (common/tasks/task_registry.cc parses them and says which
+// dfc simulates); FindMazeSpec adds the mechanics below to its point mazes:
 //   pointmaze-{medium,large,giant,teleport}-{navigate,stitch}[-singletask[-task1..5]]-v0
 //       OGBench's point mazes (docs/tasks.md section 2); a dataset name without a task is task1.
 //       teleport: two inbound teleporters send the point to one of three exits at random; its
@@ -70,10 +71,7 @@ struct MazeSpec {
   DataKind data_kind = DataKind::kNavigate;
 };
 
-// The task called `env_name`, or an error listing the known names.
+// The point maze called `env_name`, or the registry's error listing the tasks dfc simulates.
 StatusOr<MazeSpec> FindMazeSpec(const std::string& env_name);
-
-// Example names for help texts: one per maze.
-std::vector<std::string> MazeEnvNames();
 
 }  // namespace dfc::actor

@@ -1,6 +1,5 @@
 #include "actor/envs/mujoco_model.h"
 
-#include <atomic>
 #include <cstring>
 #include <mutex>
 #include <vector>
@@ -8,9 +7,8 @@
 namespace dfc::actor {
 namespace {
 
-std::atomic<std::int64_t> g_warnings{0};
-
-void CountWarning(const char* /*message*/) { g_warnings.fetch_add(1, std::memory_order_relaxed); }
+// Each env counts the warnings of its own mjData (BadStateWarnings); the text is dropped.
+void DropWarning(const char* /*message*/) {}
 
 // mjVFS holds 2000 file names of 1000 bytes: ~2 MB, so it lives on the heap.
 struct Vfs {
@@ -23,10 +21,8 @@ struct Vfs {
 
 void InstallMujocoHandlers() {
   static std::once_flag once;
-  std::call_once(once, [] { mju_user_warning = CountWarning; });
+  std::call_once(once, [] { mju_user_warning = DropWarning; });
 }
-
-std::int64_t MujocoWarningsSeen() { return g_warnings.load(std::memory_order_relaxed); }
 
 StatusOr<SharedModel> CompileMjcf(const std::string& xml, const std::string& name) {
   InstallMujocoHandlers();

@@ -22,11 +22,9 @@ using SharedModel = std::shared_ptr<const mjModel>;
 // carries MuJoCo's compiler message.
 StatusOr<SharedModel> CompileMjcf(const std::string& xml, const std::string& name);
 
-// Replaces MuJoCo's warning printer by a counter, once per process: a bad state is reported
-// through the env's result (truncated) and counters, not as text on every step. Idempotent.
+// Silences MuJoCo's warning printer, once per process: a bad state is reported through the env's
+// result (truncated) and counters (BadStateWarnings), not as text on every step. Idempotent.
 void InstallMujocoHandlers();
-// Warnings MuJoCo raised in this process since InstallMujocoHandlers.
-std::int64_t MujocoWarningsSeen();
 
 // The bad qpos / qvel / qacc warnings MuJoCo has raised on `d` (it resets the data after each):
 // an env compares the count before and after a step to see that the simulator refused it.

@@ -5,6 +5,7 @@
 
 #include "actor/envs/ant_mjcf.h"
 #include "actor/envs/maze_mjcf.h"
+#include "common/tasks/task_registry.h"
 
 namespace dfc::actor {
 
@@ -54,11 +55,13 @@ StatusOr<SharedModel> OpenFloorAntModel() {
 }
 
 StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {
-  if (name == kAntXyName) {
+  DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
+                       tasks::FindTaskFor(name, tasks::Capability::kSimulate));
+  if (info.body == tasks::Body::kAnt && info.maze.empty()) {
     DFC_ASSIGN_OR_RETURN(auto model, OpenFloorAntModel());
     return std::unique_ptr<Env>(std::make_unique<AntXyEnv>(model));
   }
-  if (name.rfind("antmaze-", 0) == 0) {
+  if (info.body == tasks::Body::kAnt) {
     DFC_ASSIGN_OR_RETURN(auto env, MakeAntMazeEnv(name));
     return std::unique_ptr<Env>(std::move(env));
   }
@@ -67,8 +70,10 @@ StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {
 }
 
 StatusOr<SharedModel> EnvModel(const std::string& name) {
-  if (name == kAntXyName) return OpenFloorAntModel();
-  if (name.rfind("antmaze-", 0) == 0) {
+  DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
+                       tasks::FindTaskFor(name, tasks::Capability::kSimulate));
+  if (info.body == tasks::Body::kAnt && info.maze.empty()) return OpenFloorAntModel();
+  if (info.body == tasks::Body::kAnt) {
     DFC_ASSIGN_OR_RETURN(auto spec, FindAntMazeSpec(name));
     return AntMazeModel(*spec.map);
   }
@@ -77,15 +82,8 @@ StatusOr<SharedModel> EnvModel(const std::string& name) {
 }
 
 int EnvSubsteps(const std::string& name) {
-  return name.rfind("antmaze-", 0) == 0 || name == kAntXyName ? kAntFrameSkip : kPointSubsteps;
-}
-
-std::vector<std::string> EnvNames() {
-  std::vector<std::string> names = MazeEnvNames();
-  for (auto& n : AntMazeEnvNames()) names.push_back(std::move(n));
-  names.push_back(std::string(kAntXyName) +
-                  " (OGBench's online-ant-xy: walk along a commanded direction)");
-  return names;
+  const StatusOr<tasks::TaskInfo> info = tasks::FindTask(name);
+  return info.ok() && info->body == tasks::Body::kAnt ? kAntFrameSkip : kPointSubsteps;
 }
 
 }  // namespace dfc::actor

@@ -1,13 +1,13 @@
-// The env registry: an Env by task name (maze_specs.h and ant_maze_env.h list the names; antmaze-*
-// is the ant, the rest the point). Models are compiled once per maze layout and agent and shared by
-// every env made from them.
+// The envs of the task registry (common/tasks/task_registry.h): an Env by task name, for every
+// name the registry says dfc simulates (its Body picks the point or the ant, its maze the
+// layout; none: ant-xy-v0's open floor). Models are compiled once per maze layout and agent and
+// shared by every env made from them.
 //
 // Thread-safety: MakeEnv / MakeMazeEnv may be called from any thread.
 #pragma once
 
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/ant_xy_env.h"
@@ -33,8 +33,5 @@ StatusOr<SharedModel> OpenFloorAntModel();  // ant-xy-v0's
 // for benchmarks that time the parts of a step.
 StatusOr<SharedModel> EnvModel(const std::string& name);
 int EnvSubsteps(const std::string& name);
-
-// Names for help texts.
-std::vector<std::string> EnvNames();
 
 }  // namespace dfc::actor

@@ -1,11 +1,196 @@
 #include "common/tasks/task_registry.h"
 
 #include <cmath>
+#include <optional>
 #include <regex>
 
 #include "common/tasks/maze_maps.h"
+#include "common/tasks/task_table.h"
 
 namespace dfc::tasks {
+namespace {
+
+// A row's name matcher and what a match says about the task. The regexes are the only parser of
+// task names in dfc.
+struct Parser {
+  std::regex re;
+  void (*fill)(const std::smatch& m, TaskInfo& info);
+};
+
+constexpr int kAntObs = 29, kAntActions = 8, kAntQpos = 15, kAntQvel = 14;
+
+void Point(TaskInfo& info, int max_episode_steps) {
+  info.body = Body::kPoint;
+  info.obs_dim = info.action_dim = info.qpos_dim = info.qvel_dim = 2;
+  info.max_episode_steps = max_episode_steps;
+}
+
+void Ant(TaskInfo& info, int max_episode_steps) {
+  info.body = Body::kAnt;
+  info.obs_dim = kAntObs;
+  info.action_dim = kAntActions;
+  info.qpos_dim = kAntQpos;
+  info.qvel_dim = kAntQvel;
+  info.max_episode_steps = max_episode_steps;
+}
+
+// OGBench's singletask rule: the goal cell's centre of the task, within `threshold`.
+void XySuccess(TaskInfo& info, double threshold) {
+  MazeSuccessRule rule;
+  rule.goal = CellCenter(FindMazeMap(info.maze)->tasks[info.task - 1].goal);
+  rule.threshold = threshold;
+  info.success = rule;
+}
+
+// OGBench locomaze names: m[1] maze, m[2] navigate|stitch, m[5] the task digit.
+void OgbenchMaze(const std::smatch& m, TaskInfo& info) {
+  info.family = Family::kOgbenchMaze;
+  info.maze = m[1];
+  info.task = m[5].matched ? std::stoi(m[5]) : 1;  // no task suffix = task1, as OGBench
+  info.data_kind = m[2] == "stitch" ? DataKind::kStitch : DataKind::kNavigate;
+}
+
+void OgbenchPointMaze(const std::smatch& m, TaskInfo& info) {
+  OgbenchMaze(m, info);
+  Point(info, 1000);
+  XySuccess(info, 1.0);
+}
+
+void OgbenchAntMaze(const std::smatch& m, TaskInfo& info) {
+  OgbenchMaze(m, info);
+  Ant(info, 1000);
+  XySuccess(info, 0.5);
+}
+
+// Our showcase mazes (actor/envs/maze_specs.cc): OGBench's point-maze conventions, 500 steps.
+void OursMaze(const std::smatch& m, TaskInfo& info) {
+  info.family = Family::kOgbenchMaze;
+  info.maze = m[1];
+  info.data_kind = DataKind::kTask;
+  Point(info, 500);
+  // risky's penalties are random, so its files store rewards and masks: no rule.
+  if (m[1] == "tworoute") XySuccess(info, 1.0);
+}
+
+// D4RL antmaze names: m[1] umaze | umaze-diverse | medium-play | ..., m[2] the version digit.
+void D4rlAntMaze(const std::smatch& m, TaskInfo& info) {
+  const std::string layout = m[1];
+  info.family = Family::kD4rlAntmaze;
+  info.maze = layout.substr(0, layout.find('-'));  // umaze, medium, large
+  info.data_kind = DataKind::kD4rl;
+  Ant(info, info.maze == "umaze" ? 700 : 1000);
+}
+
+// OGBench's online-ant-xy (the walker's task): no dataset of its own; what its runs collect keeps
+// its stored rewards.
+void AntXy(const std::smatch&, TaskInfo& info) {
+  info.family = Family::kD4rl;
+  info.data_kind = DataKind::kNone;
+  Ant(info, 1000);
+}
+
+constexpr char kD4rlLayouts[] =
+    "(umaze|umaze-diverse|medium-play|medium-diverse|large-play|large-diverse)";
+
+struct Registry {
+  std::vector<TaskKind> kinds;
+  std::vector<Parser> parsers;  // parsers[i] reads the names of kinds[i]
+};
+
+const Registry& TheRegistry() {
+  static const Registry registry = [] {
+    Registry r;
+    auto add = [&r](TaskKind kind, const std::string& re,
+                    void (*fill)(const std::smatch&, TaskInfo&)) {
+      r.kinds.push_back(std::move(kind));
+      r.parsers.push_back({std::regex(re), fill});
+    };
+    const std::string singletask = R"((-singletask(-task([1-5]))?)?)";
+    add({.pattern = "pointmaze-{medium,large,giant,teleport}-{navigate,stitch}"
+                    "[-singletask[-task{1..5}]]-v0",
+         .example = "pointmaze-medium-navigate-singletask-task1-v0",
+         .what = "OGBench's point mazes; teleport with its teleporters",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kMazeXySuccess},
+        "pointmaze-(medium|large|giant|teleport)-(navigate|stitch)" + singletask + "-v0",
+        OgbenchPointMaze);
+    add({.pattern = "pointmaze-tworoute-v0",
+         .example = "pointmaze-tworoute-v0",
+         .what = "ours: two equally short routes around a block (multimodal actions)",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kMazeXySuccess},
+        "pointmaze-(tworoute)-v0", OursMaze);
+    add({.pattern = "pointmaze-risky-v0",
+         .example = "pointmaze-risky-v0",
+         .what = "ours: a risky shortcut beside a safe detour (multimodal returns); files store "
+                 "the random penalties",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kNone},
+        "pointmaze-(risky)-v0", OursMaze);
+    add({.pattern = "antmaze-{medium,large,giant}-{navigate,stitch}[-singletask[-task{1..5}]]-v0",
+         .example = "antmaze-large-navigate-singletask-task1-v0",
+         .what = "OGBench's ant mazes; data from the shipped walker steered by the BFS oracle",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kMazeXySuccess},
+        "antmaze-(medium|large|giant)-(navigate|stitch)" + singletask + "-v0", OgbenchAntMaze);
+    add({.pattern = "antmaze-teleport-{navigate,stitch}[-singletask[-task{1..5}]]-v0",
+         .example = "antmaze-teleport-navigate-v0",
+         .what = "OGBench's ant teleport maze: its published datasets",
+         .load = true,
+         .simulate = false,
+         .generate = false,
+         .relabel = Relabel::kMazeXySuccess,
+         .not_simulated = "dfc's ant mazes have no teleporters (the point maze has them: "
+                          "pointmaze-teleport-navigate-singletask-task1-v0)",
+         .not_generated = "generating its data needs the ant teleport maze, which dfc does not "
+                          "simulate; load OGBench's published file with --dataset"},
+        "antmaze-(teleport)-(navigate|stitch)" + singletask + "-v0", OgbenchAntMaze);
+    add({.pattern = "antmaze-{umaze,umaze-diverse,medium-play,medium-diverse,large-play,"
+                    "large-diverse}-v2",
+         .example = "antmaze-large-play-v2",
+         .what = "D4RL's ant mazes; data by D4RL's procedure with the shipped walker (HDF5)",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kNone},
+        std::string("antmaze-") + kD4rlLayouts + "-v2", D4rlAntMaze);
+    add({.pattern = "antmaze-{umaze,umaze-diverse,medium-play,medium-diverse,large-play,"
+                    "large-diverse}-v{0,1}",
+         .example = "antmaze-umaze-v0",
+         .what = "D4RL's older antmaze files",
+         .load = true,
+         .simulate = false,
+         .generate = false,
+         .relabel = Relabel::kNone,
+         .not_simulated = "D4RL's v0 / v1 envs drew the goal once per process; dfc simulates "
+                          "the v2 resets: use the same name with -v2 (same maze, same goal)",
+         .not_generated = "dfc generates D4RL's v2 files: use the same name with -v2"},
+        std::string("antmaze-") + kD4rlLayouts + "-v[01]", D4rlAntMaze);
+    add({.pattern = "ant-xy-v0",
+         .example = "ant-xy-v0",
+         .what = "OGBench's online-ant-xy: the ant walks along a commanded direction (the "
+                 "walker's task)",
+         .load = true,
+         .simulate = true,
+         .generate = false,
+         .relabel = Relabel::kNone,
+         .not_generated = "it has no offline data (it is the walker's online task): give --agent "
+                          "sac, or --offline-steps 0 to train online from scratch"},
+        "ant-xy-v0", AntXy);
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace
 
 bool MazeSuccessRule::Success(const float* qpos) const {
   const double dx = qpos[xy_offset] - goal[0];
@@ -13,79 +198,44 @@ bool MazeSuccessRule::Success(const float* qpos) const {
   return std::sqrt(dx * dx + dy * dy) <= threshold;
 }
 
-StatusOr<TaskInfo> FindTask(const std::string& name) {
-  static const std::regex ogbench(
-      R"((pointmaze|antmaze)-(medium|large|giant|teleport)-(navigate|stitch)(-singletask(-task([1-5]))?)?-v0)");
-  static const std::regex ours(R"(pointmaze-(tworoute|risky)-v0)");
-  static const std::regex d4rl_antmaze(
-      R"(antmaze-(umaze|umaze-diverse|medium-play|medium-diverse|large-play|large-diverse)-v[0-2])");
-  std::smatch m;
-  TaskInfo info;
-  info.name = name;
-  if (std::regex_match(name, m, ogbench)) {
-    const bool point = m[1] == "pointmaze";
-    const MazeMap* map = FindMazeMap(m[2]);
-    const int task = m[6].matched ? std::stoi(m[6]) : 1;
-    info.family = Family::kOgbenchMaze;
-    info.obs_dim = point ? 2 : 29;
-    info.action_dim = point ? 2 : 8;
-    info.qpos_dim = point ? 2 : 15;
-    info.qvel_dim = point ? 2 : 14;
-    info.max_episode_steps = 1000;
-    MazeSuccessRule rule;
-    rule.goal = CellCenter(map->tasks[task - 1].goal);
-    rule.threshold = point ? 1.0 : 0.5;
-    info.success = rule;
-    return info;
+bool TaskKind::Can(Capability c) const {
+  switch (c) {
+    case Capability::kLoad:
+      return load;
+    case Capability::kSimulate:
+      return simulate;
+    case Capability::kGenerate:
+      return generate;
   }
-  if (std::regex_match(name, m, ours)) {
-    // Our showcase mazes (actor/envs/maze_specs.cc): OGBench's point-maze conventions. tworoute
-    // relabels from qpos like OGBench; risky's penalties are random, so its files store rewards
-    // and masks and carry no relabelling rule.
-    const MazeMap* map = FindMazeMap(m[1]);
-    info.family = Family::kOgbenchMaze;
-    info.obs_dim = info.action_dim = info.qpos_dim = info.qvel_dim = 2;
-    info.max_episode_steps = 500;
-    if (m[1] == "tworoute") {
-      MazeSuccessRule rule;
-      rule.goal = CellCenter(map->tasks[0].goal);
-      rule.threshold = 1.0;
-      info.success = rule;
-    }
-    return info;
-  }
-  if (std::regex_match(name, m, d4rl_antmaze)) {
-    info.family = Family::kD4rlAntmaze;
-    info.obs_dim = 29;
-    info.action_dim = 8;
-    info.qpos_dim = 15;
-    info.qvel_dim = 14;
-    info.max_episode_steps = m[1].str().rfind("umaze", 0) == 0 ? 700 : 1000;
-    return info;
-  }
-  if (name == "ant-xy-v0") {
-    // OGBench's online-ant-xy (actor/envs/ant_xy_env.h): no dataset of its own; rewards as
-    // stored in what the walker's runs collect.
-    info.obs_dim = 29;
-    info.action_dim = 8;
-    info.qpos_dim = 15;
-    info.qvel_dim = 14;
-    info.max_episode_steps = 1000;
-    return info;
-  }
-  std::string known;
-  for (const auto& example : ExampleTaskNames()) known += "\n  " + example;
-  return Status::Error("unknown env '" + name + "'; known tasks look like:" + known);
+  return false;
 }
 
-std::vector<std::string> ExampleTaskNames() {
-  return {"pointmaze-medium-navigate-singletask-task1-v0 (also large, giant, teleport; task1..5)",
-          "antmaze-large-navigate-singletask-task3-v0",
-          "pointmaze-giant-navigate-v0 (dataset name: task1's rule; also -stitch-v0)",
-          "pointmaze-tworoute-v0, pointmaze-risky-v0 (dfc's own showcase mazes)",
-          "antmaze-large-play-v2 (D4RL; also umaze, umaze-diverse, medium-play, medium-diverse, "
-          "large-diverse)",
-          "ant-xy-v0 (OGBench's online-ant-xy: the walker's task)"};
+const std::vector<TaskKind>& TaskKinds() { return TheRegistry().kinds; }
+
+StatusOr<TaskInfo> FindTask(const std::string& name) {
+  const Registry& r = TheRegistry();
+  std::smatch m;
+  for (std::size_t i = 0; i < r.kinds.size(); ++i) {
+    if (!std::regex_match(name, m, r.parsers[i].re)) continue;
+    TaskInfo info;
+    info.name = name;
+    info.kind = &r.kinds[i];
+    r.parsers[i].fill(m, info);
+    return info;
+  }
+  return Status::Error("unknown env '" + name + "'; the tasks dfc knows (`dfc tasks` prints " +
+                       "what it can do with each):" + TaskList(std::nullopt));
+}
+
+StatusOr<TaskInfo> FindTaskFor(const std::string& name, Capability c) {
+  StatusOr<TaskInfo> info = FindTask(name);
+  const std::string list = "; the tasks dfc " + Verb(c) + ":" + TaskList(c);
+  if (!info.ok()) return Status::Error("unknown env '" + name + "'" + list);
+  if (info->kind->Can(c)) return info;
+  const std::string& why =
+      c == Capability::kSimulate ? info->kind->not_simulated : info->kind->not_generated;
+  return Status::Error(name + " is a task dfc knows but does not " + Verb(c, /*base=*/true) +
+                       (why.empty() ? std::string() : ": " + why) + list);
 }
 
 }  // namespace dfc::tasks

@@ -1,15 +1,13 @@
-// What dfc knows about a task by name: dimensions, episode length, the dataset conventions of its
-// family and, for OGBench singletask tasks, the success rule the dataset's rewards and masks are
-// relabelled from (docs/datasets.md, "Format conventions"; docs/tasks.md sections 1-3). Loaders
-// use it to check a file against the env a user names (`--env`) and to relabel; the environments
-// use the same entries.
+// The one task registry: every task name dfc knows, and for each what dfc can do with it (load
+// its data, simulate it, generate its data), its dimensions and episode length, the dataset
+// conventions of its family and the relabel (success) rule its data gets (docs/datasets.md,
+// "Format conventions"; docs/tasks.md, "The tasks", whose table `dfc tasks --markdown` prints from
+// TaskKinds()). Loaders use it to check a file against the env a user names (`--env`) and to
+// relabel; the environments (actor/envs) and the data generators take their maze, task and kind
+// from FindTask rather than parsing names themselves; every "unknown env" / "does not simulate"
+// message and --env help text is made from the same rows (task_table.h).
 //
-// Known names:
-//   OGBench: {pointmaze,antmaze}-{medium,large,giant,teleport}-{navigate,stitch}
-//            [-singletask[-task1..5]]-v0 (no task suffix = task1, as OGBench's default)
-//   ours:    pointmaze-tworoute-v0, pointmaze-risky-v0 (risky: rewards stored, no relabel rule)
-//   D4RL:    antmaze-{umaze,umaze-diverse,medium-play,medium-diverse,large-play,large-diverse}-v2
-//   online:  ant-xy-v0 (OGBench's online-ant-xy; no published dataset)
+// Thread-safety: immutable data built on first use (a function-local static); pure functions.
 #pragma once
 
 #include <array>
@@ -27,6 +25,32 @@ enum class Family {
   kD4rl,         // other D4RL, and online tasks: rewards as stored, mask = 1 - terminal
 };
 
+// The relabel (success) rule a task's data gets when loaded. Today the mazes' xy success is the
+// only success rule; a task without one keeps its stored rewards (after its family's shift).
+enum class Relabel {
+  kNone,           // rewards as stored (D4RL's antmaze: r - 1), masks from the terminals
+  kMazeXySuccess,  // OGBench's: success = the xy within the threshold of the goal (MazeSuccessRule)
+};
+
+// What dfc can do with a task's name.
+enum class Capability {
+  kLoad,      // load and check a dataset file of it (`--dataset` with `--env`)
+  kSimulate,  // step it in MuJoCo (eval, actors, online training)
+  kGenerate,  // collect a dataset of it (`dfc dataset generate`, launch's default dataset)
+};
+
+// Who the simulator moves.
+enum class Body { kPoint, kAnt };
+
+// The dataset a simulated task's collector produces by default.
+enum class DataKind {
+  kNavigate,  // OGBench navigate
+  kStitch,    // OGBench stitch
+  kTask,      // ours: start -> goal of the one task
+  kD4rl,      // D4RL antmaze's procedure (play or diverse as the name says; umaze: its own)
+  kNone,      // no dataset (online only)
+};
+
 // Maze success: the xy at qpos[xy_offset], qpos[xy_offset + 1] within `threshold` of `goal`.
 struct MazeSuccessRule {
   std::array<double, 2> goal = {0, 0};
@@ -35,21 +59,46 @@ struct MazeSuccessRule {
   bool Success(const float* qpos) const;
 };
 
+// One row of the registry: a family of names that share their facts.
+struct TaskKind {
+  std::string pattern;  // the names, in brace notation: pointmaze-{medium,large}-...-v0
+  std::string example;  // one concrete name (tests walk it; messages quote it)
+  std::string what;     // one line for tables and messages
+  bool load = false;
+  bool simulate = false;
+  bool generate = false;
+  Relabel relabel = Relabel::kNone;
+  // Why dfc does not simulate / generate it, and what to use instead (empty where it does).
+  std::string not_simulated;
+  std::string not_generated;
+
+  bool Can(Capability c) const;
+};
+
 struct TaskInfo {
   std::string name;
+  const TaskKind* kind = nullptr;  // its registry row (static storage)
   Family family = Family::kD4rl;
+  Body body = Body::kAnt;
+  std::string maze;  // a layout of maze_maps.h; empty for the open floor (ant-xy-v0)
+  int task = 1;      // OGBench's evaluation task 1..5 (1 where a name has none)
+  DataKind data_kind = DataKind::kNone;
   int obs_dim = 0;
   int action_dim = 0;
   int qpos_dim = 0;
   int qvel_dim = 0;
   int max_episode_steps = 0;
-  std::optional<MazeSuccessRule> success;  // OGBench singletask relabelling
+  std::optional<MazeSuccessRule> success;  // set exactly when kind->relabel == kMazeXySuccess
 };
 
-// The task called `name`, or an error listing the known patterns.
+// Every row, in the order docs/tasks.md lists them.
+const std::vector<TaskKind>& TaskKinds();
+
+// The task called `name`, or an error naming it and listing every known row.
 StatusOr<TaskInfo> FindTask(const std::string& name);
 
-// One example name per known pattern, for help texts and tests.
-std::vector<std::string> ExampleTaskNames();
+// The task called `name` when dfc can do `c` with it; otherwise an error that names it, says why
+// dfc cannot (and what to use instead) and lists the rows that can.
+StatusOr<TaskInfo> FindTaskFor(const std::string& name, Capability c);
 
 }  // namespace dfc::tasks

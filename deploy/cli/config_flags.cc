@@ -1,5 +1,6 @@
 #include "deploy/cli/config_flags.h"
 
+#include "common/tasks/task_table.h"
 #include "learner/config.h"
 #include "learner/presets.h"
 
@@ -11,7 +12,8 @@ void AddConfigFlags(CLI::App& cmd, ConfigFlags& f) {
   cmd.add_option("--env", f.env,
                  "Env name: checks dims, relabels OGBench rewards, evaluates; OGBench mazes by "
                  "their singletask names (e.g. antmaze-large-navigate-singletask-task1-v0), not "
-                 "the goal-conditioned dataset names (train and launch refuse those)");
+                 "the goal-conditioned dataset names (train and launch refuse those). Simulated: " +
+                     tasks::TaskNamesHelp(tasks::Capability::kSimulate));
   cmd.add_option("--config", f.config_file, "A RunConfig text file to start from");
   cmd.add_option("--preset", f.presets,
                  "Presets applied in order, e.g. ogbench/antmaze-large-navigate, cpu-small");

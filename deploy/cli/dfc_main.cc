@@ -24,6 +24,7 @@
 #include "deploy/cli/role_cmds.h"
 #include "deploy/cli/security_cmd.h"
 #include "deploy/cli/selftest_cmd.h"
+#include "deploy/cli/tasks_cmd.h"
 #include "deploy/cli/trace_cmd.h"
 #include "deploy/cli/train_cmd.h"
 
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   dfc::deploy::AddSecurityCommands(app);
   dfc::deploy::AddPlotCommands(app);
   dfc::deploy::AddSelftestCommands(app);
+  dfc::deploy::AddTasksCommand(app);
 
   try {
     app.parse(argc, argv);

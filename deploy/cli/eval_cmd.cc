@@ -12,6 +12,7 @@
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
 #include "common/tasks/goal_conditioned.h"
+#include "common/tasks/task_table.h"
 #include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
@@ -141,8 +142,10 @@ void AddEvalCommand(CLI::App& app) {
                   "Or a policy file (.dfcpol, `dfc export-policy`), e.g. the ant's walker "
                   "actor/experts/weights/ant-xy-walker.dfcpol");
   cmd->add_option("--env", o->env,
-                  "Task to evaluate in (default: the run's env); OGBench mazes by their singletask "
-                  "names, never the goal-conditioned ...-navigate-v0 / ...-stitch-v0");
+                  "Task to evaluate in (default: the run's env), one dfc simulates: " +
+                      tasks::TaskNamesHelp(tasks::Capability::kSimulate) +
+                      "; OGBench mazes by their singletask names, never the goal-conditioned "
+                      "...-navigate-v0 / ...-stitch-v0");
   cmd->add_option("--episodes", o->episodes, "Evaluation episodes (FQL / OGBench: 50)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

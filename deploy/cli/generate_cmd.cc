@@ -16,6 +16,8 @@
 #include "common/cpu_cores.h"
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
+#include "common/tasks/task_registry.h"
+#include "common/tasks/task_table.h"
 #include "deploy/cli/command.h"
 #include "replay/datasets/npz_dataset.h"
 
@@ -51,7 +53,11 @@ int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int e
 }
 
 int Run(const Options& o) {
-  if (auto ant = actor::FindAntMazeSpec(o.env); ant.ok()) {
+  const StatusOr<tasks::TaskInfo> task = tasks::FindTaskFor(o.env, tasks::Capability::kGenerate);
+  if (!task.ok()) return Fail(kCommand, task.status().message(), 2);
+  if (task->body == tasks::Body::kAnt) {
+    auto ant = actor::FindAntMazeSpec(o.env);
+    if (!ant.ok()) return Fail(kCommand, ant.status().message(), 2);
     if (!o.kind.empty() && (o.kind == "task" || ant->family == actor::AntFamily::kD4rl)) {
       return Fail(kCommand,
                   "--kind " + o.kind + " does not apply to " + o.env +
@@ -71,10 +77,7 @@ int Run(const Options& o) {
     return s.ok() ? 0 : Fail(kCommand, s.message());
   }
   auto spec = actor::FindMazeSpec(o.env);
-  if (!spec.ok()) {
-    std::cerr << "dfc dataset generate: " << spec.status().message() << std::endl;
-    return 2;
-  }
+  if (!spec.ok()) return Fail(kCommand, spec.status().message(), 2);
   actor::MazeSpec collect_as = *spec;  // the kind asked for picks its default sizes
   if (o.kind == "navigate") collect_as.data_kind = actor::DataKind::kNavigate;
   if (o.kind == "stitch") collect_as.data_kind = actor::DataKind::kStitch;
@@ -163,10 +166,10 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
       "driving the ant's walker in ant mazes, with Gaussian noise), in OGBench's npz layout; "
       "D4RL antmaze names (antmaze-medium-play-v2, ...) follow D4RL's procedure and HDF5");
   cmd->add_option("--env", o->env,
-                  "Task, e.g. pointmaze-medium-navigate-v0, pointmaze-teleport-stitch-v0, "
-                  "pointmaze-tworoute-v0, pointmaze-risky-v0, antmaze-medium-navigate-v0, "
-                  "antmaze-large-play-v2 (OGBench's goal-conditioned dataset names are accepted "
-                  "here: they name the data)")
+                  "Task, one dfc generates data for: " +
+                      tasks::TaskNamesHelp(tasks::Capability::kGenerate) +
+                      "; OGBench's goal-conditioned dataset names (pointmaze-medium-navigate-v0, "
+                      "...) are accepted here: they name the data")
       ->required();
   cmd->add_option("--kind", o->kind,
                   "navigate (random vertex goals), stitch (goals 4 cells away) or task (start -> "

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -18,7 +19,6 @@
 #include <vector>
 
 #include "actor/envs/ant_maze_env.h"
-#include "actor/envs/ant_xy_env.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
 #include "actor/experts/walker.h"
@@ -28,11 +28,13 @@
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
 #include "common/tasks/goal_conditioned.h"
+#include "common/tasks/task_registry.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
 #include "deploy/cli/dds_flags.h"
 #include "deploy/cli/generate_cmd.h"
 #include "deploy/cli/launch_plan.h"
+#include "deploy/launcher/run_index.h"
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
 #include "learner/o2o.h"
@@ -59,29 +61,26 @@ StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std:
   return path;
 }
 
-// The default dataset of a simulated task, generated once into the run's data folder.
+// The default dataset of a task dfc generates data for, generated once into the run's data folder.
 StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& dir) {
   const std::string path = dir + "/" + env + ".npz";
   if (std::filesystem::exists(path)) return path;
-  if (auto ant = actor::FindAntMazeSpec(env); ant.ok()) return EnsureAntDataset(*ant, dir);
-  if (env == actor::kAntXyName) {
-    return Status::Error("no --dataset: " + env +
-                         " has no offline data (it is the walker's online task); give --agent sac, "
-                         "or --offline-steps 0 to train online from scratch");
+  DFC_ASSIGN_OR_RETURN_CTX(const tasks::TaskInfo task,
+                           tasks::FindTaskFor(env, tasks::Capability::kGenerate),
+                           "no --dataset, and launch generates the default one");
+  if (task.body == tasks::Body::kAnt) {
+    DFC_ASSIGN_OR_RETURN(const actor::AntMazeSpec ant, actor::FindAntMazeSpec(env));
+    return EnsureAntDataset(ant, dir);
   }
-  auto spec = actor::FindMazeSpec(env);
-  if (!spec.ok()) {
-    return Status::Error("no --dataset, and " + env +
-                         " is not a task dfc can generate data for: " + spec.status().message());
-  }
-  actor::CollectOptions c = actor::DefaultCollectOptions(*spec);
+  DFC_ASSIGN_OR_RETURN(const actor::MazeSpec spec, actor::FindMazeSpec(env));
+  actor::CollectOptions c = actor::DefaultCollectOptions(spec);
   c.threads = UsableCores();
   std::fprintf(stderr, "launch: generating the default dataset %s (%d episodes x %d steps)\n",
                path.c_str(), c.episodes, c.episode_steps);
   logging::Progress progress("episodes", c.episodes);
   progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
-  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectMazeData(*spec, c));
+  DFC_ASSIGN_OR_RETURN(auto raw, actor::CollectMazeData(spec, c));
   progress.Finish();
   std::filesystem::create_directories(dir);
   DFC_RETURN_IF_ERROR(replay::SaveOgbenchNpz(path, raw));
@@ -146,6 +145,12 @@ int Run(LaunchFlags f) {
   if (Status gc = tasks::RefuseGoalConditioned(env, kCommand); !gc.ok()) {
     return Fail(kCommand, gc.message(), 2);
   }
+  // Actors step the env: a task dfc does not simulate is refused before anything starts.
+  if (HasRole(f.roles, "actors")) {
+    if (auto task = tasks::FindTaskFor(env, tasks::Capability::kSimulate); !task.ok()) {
+      return Fail(kCommand, task.status().message(), 2);
+    }
+  }
   // Everything each child is told that launch works out (steps, alpha, warmup, noise).
   const LaunchDerivation derived = DeriveLaunch(f, *cfg);
   const learner::O2oPlan& plan = derived.plan;
@@ -184,6 +189,24 @@ int Run(LaunchFlags f) {
   for (const ChildSpec& spec :
        LaunchChildSpecs(f, *cfg, derived, {.out = out, .dataset = dataset})) {
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
+  }
+  // The per-user run index, so `dfc monitor` can name this run's domain and tag (best effort: a
+  // run without its line is only harder to find).
+  {
+    char host[256] = {};
+    gethostname(host, sizeof(host) - 1);
+    const std::string index = RunIndexPath();
+    const Status recorded = AppendRunRecord(index, {.dir = out,
+                                                    .domain = f.dds.domain,
+                                                    .tag = f.dds.tag,
+                                                    .env = env,
+                                                    .host = host,
+                                                    .pid = getpid(),
+                                                    .started_unix_s = std::time(nullptr)});
+    if (!recorded.ok()) {
+      std::fprintf(stderr, "launch: not in the run index (dfc monitor will not list it): %s\n",
+                   recorded.message().c_str());
+    }
   }
   // Without the learner this launcher is one host's share of a multi-host run: it knows neither
   // the step counts nor when the run ends, so it says what it started and runs until stopped.

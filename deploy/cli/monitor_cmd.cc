@@ -14,6 +14,7 @@
 #include "deploy/cli/command.h"
 #include "deploy/cli/dds_flags.h"
 #include "deploy/launcher/monitor_view.h"
+#include "deploy/launcher/run_index.h"
 #include "deploy/launcher/status_board.h"
 
 namespace dfc::deploy {
@@ -30,6 +31,13 @@ struct Options {
 };
 
 constexpr char kCommand[] = "monitor";
+constexpr std::size_t kRunsListed = 10;
+
+std::string Hostname() {
+  char host[256] = {};
+  gethostname(host, sizeof(host) - 1);
+  return host;
+}
 
 std::string Title(const Options& o) {
   char clock[16];
@@ -83,7 +91,17 @@ StatusOr<Watch> Open(const Options& o) {
 // One print of everything known now: a JSON line, or the table (after clearing a terminal).
 Status Print(const Options& o, Watch& w, bool terminal) {
   DFC_ASSIGN_OR_RETURN(auto participants, w.participants->List());
-  const MonitorView view = MakeView(w.board.Snapshot(Clock::now()), std::move(participants));
+  MonitorView view = MakeView(w.board.Snapshot(Clock::now()), std::move(participants));
+  view.listened.domain = o.dds.domain;
+  view.listened.tag = o.dds.tag;
+  if (view.processes.empty()) {
+    // Nothing heard: point to the runs this host launched (a run's default tag is not the
+    // monitor's default, no tag).
+    view.listened.run_index = RunIndexPath();
+    if (auto runs = ReadRunIndex(view.listened.run_index); runs.ok()) {
+      view.listened.runs = RecentRunsOn(*runs, Hostname(), kRunsListed);
+    }
+  }
   if (o.json) {
     // replace, not throw, on invalid UTF-8: a status's strings are cut at byte bounds on the wire
     std::cout << ToJson(view).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
@@ -126,7 +144,8 @@ void AddMonitorCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "monitor",
       "Live view of a run: every dfc process's status (dfc_status) and every other DDS "
-      "participant on the domain");
+      "participant on the domain and tag; hearing none, it lists the runs `dfc launch` recorded "
+      "on this host ($XDG_STATE_HOME/dfc/runs.jsonl) with the --domain / --tag of each");
   AddDdsFlags(*cmd, o->dds);
   cmd->add_option("--interval", o->interval_s, "Seconds between redraws")
       ->check(CLI::Range(0.05, 3600.0))

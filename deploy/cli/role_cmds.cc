@@ -250,7 +250,8 @@ void AddRoleCommands(CLI::App& app) {
   CLI::App* actor_cmd = app.add_subcommand(
       "actor", "One actor of a distributed run: env rollouts with the learner's newest policy");
   AddDdsFlags(*actor_cmd, a->dds);
-  actor_cmd->add_option("--env", a->options.env, "Task to act in")->required();
+  actor_cmd->add_option("--env", a->options.env, "Task to act in: one dfc simulates (`dfc tasks`)")
+      ->required();
   actor_cmd->add_option("--id", a->options.id, "Actor id (unique in the run)")
       ->capture_default_str();
   actor_cmd

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <optional>
 
 namespace dfc::deploy {
@@ -83,9 +84,44 @@ void AppendColumns(std::string& out, const std::vector<std::vector<std::string>>
   }
 }
 
+// The participant name of `seen`, `none` when it has none (or it is unnamed).
+std::string NameOf(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& participants,
+                   const std::string& none) {
+  const dds::ParticipantInfo* p = ParticipantOf(seen, participants);
+  return p == nullptr || p->name.empty() ? none : p->name;
+}
+
+// What the monitor says when it heard no dfc status: where it listened, and the runs of this host
+// with the flags that reach them.
+std::string NothingHeard(const ListenedOn& l) {
+  std::string out = "no dfc status seen (yet) on domain " + std::to_string(l.domain) + ", " +
+                    (l.tag.empty() ? std::string("no tag (only untagged processes; `dfc launch` "
+                                                 "tags each run dfc-<its directory's name>)")
+                                   : "tag " + l.tag) +
+                    "\n";
+  if (l.run_index.empty()) return out;
+  if (l.runs.empty()) return out + "no runs recorded on this host in " + l.run_index + "\n";
+  out += "\nruns dfc launch recorded on this host (" + l.run_index + "), newest first:\n";
+  std::vector<std::vector<std::string>> rows = {{"DIR", "ENV", "STARTED", "WATCH WITH"}};
+  for (const RunRecord& r : l.runs) {
+    char started[32] = "?";
+    const std::time_t t = static_cast<std::time_t>(r.started_unix_s);
+    std::tm local{};
+    if (r.started_unix_s > 0 && localtime_r(&t, &local) != nullptr) {
+      std::strftime(started, sizeof(started), "%Y-%m-%d %H:%M", &local);
+    }
+    rows.push_back({r.dir, r.env.empty() ? "-" : r.env, started,
+                    "dfc monitor --domain " + std::to_string(r.domain) +
+                        (r.tag.empty() ? std::string() : " --tag " + r.tag)});
+  }
+  AppendColumns(out, rows, {false, false, false, false});
+  return out;
+}
+
 }  // namespace
 
-bool Alive(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& participants) {
+const dds::ParticipantInfo* ParticipantOf(const SeenStatus& seen,
+                                          const std::vector<dds::ParticipantInfo>& participants) {
   const ProcessStatus& s = seen.status;
   const std::string suffix = "/" + s.role + "/" + std::to_string(s.id) + "/";
   for (const dds::ParticipantInfo& p : participants) {
@@ -93,12 +129,16 @@ bool Alive(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& part
       // dfc/<tag>/<role>/<id>/<incarnation>: the tag may hold '/', so match from the end.
       const std::size_t last = p.name.rfind('/');
       if (last == std::string::npos || last < suffix.size()) continue;
-      if (p.name.compare(last - suffix.size() + 1, suffix.size(), suffix) == 0) return true;
+      if (p.name.compare(last - suffix.size() + 1, suffix.size(), suffix) == 0) return &p;
     } else if (p.pid != 0 && p.pid == s.pid && (s.host.empty() || s.host == p.host)) {
-      return true;
+      return &p;
     }
   }
-  return false;
+  return nullptr;
+}
+
+bool Alive(const SeenStatus& seen, const std::vector<dds::ParticipantInfo>& participants) {
+  return ParticipantOf(seen, participants) != nullptr;
 }
 
 MonitorView MakeView(std::vector<SeenStatus> processes,
@@ -135,6 +175,7 @@ nlohmann::ordered_json ToJson(const MonitorView& view) {
                          {"pid", s.pid},
                          {"state", s.state},
                          {"alive", Alive(seen, view.participants)},
+                         {"name", NameOf(seen, view.participants, "")},
                          {"steps", s.steps},
                          {"policy_version", s.policy_version},
                          {"age_s", seen.age_s},
@@ -155,18 +196,21 @@ nlohmann::ordered_json ToJson(const MonitorView& view) {
 std::string FormatTable(const MonitorView& view, const std::string& title) {
   std::string out = title + "\n\n";
   if (view.processes.empty()) {
-    out += "no dfc status seen (yet) on this domain and tag\n";
+    out += NothingHeard(view.listened);
   } else {
     std::vector<std::vector<std::string>> rows = {
-        {"ROLE", "ID", "HOST", "PID", "STATE", "STEPS", "RATE/S", "VERSION", "AGE_S", "DETAILS"}};
+        {"ROLE", "ID", "HOST", "PID", "STATE", "STEPS", "RATE/S", "VERSION", "AGE_S", "NAME",
+         "DETAILS"}};
     for (const SeenStatus& seen : view.processes) {
       const ProcessStatus& s = seen.status;
       const std::string state = Alive(seen, view.participants) ? s.state : "gone";
       rows.push_back({s.role, std::to_string(s.id), s.host, std::to_string(s.pid), state,
                       std::to_string(s.steps), Rate(s), std::to_string(s.policy_version),
-                      Format("%.1f", seen.age_s), Details(s)});
+                      Format("%.1f", seen.age_s), NameOf(seen, view.participants, "-"),
+                      Details(s)});
     }
-    AppendColumns(out, rows, {false, true, false, true, false, true, true, true, true, false});
+    AppendColumns(out, rows,
+                  {false, true, false, true, false, true, true, true, true, false, false});
     for (const SeenStatus& seen : view.processes) {
       if (seen.status.last_error.empty()) continue;
       out += seen.status.role + " " + std::to_string(seen.status.id) +

@@ -6,10 +6,8 @@ namespace dfc::deploy {
 namespace {
 
 std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
 
-extern "C" void OnStopSignal(int sig) {
-  g_signal.store(sig);
+extern "C" void OnStopSignal(int /*sig*/) {
   g_stop.store(true);
 }
 
@@ -23,7 +21,5 @@ const std::atomic<bool>& InstallStopSignals() {
   sigaction(SIGTERM, &sa, nullptr);
   return g_stop;
 }
-
-int StopSignal() { return g_signal.load(); }
 
 }  // namespace dfc::deploy

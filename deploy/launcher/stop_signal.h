@@ -8,7 +8,5 @@ namespace dfc::deploy {
 
 // Installs the handlers (idempotent) and returns the flag they set.
 const std::atomic<bool>& InstallStopSignals();
-// The signal that set the flag (0 if none).
-int StopSignal();
 
 }  // namespace dfc::deploy

@@ -30,6 +30,9 @@ dfc_test(common/status_test.cc)
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/tasks/goal_conditioned_test.cc)
+# docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
+dfc_test(common/tasks/task_table_test.cc)
+target_compile_definitions(task_table_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dfc_test(common/log/metrics_log_test.cc)
 dfc_test(common/log/progress_test.cc)
 dfc_test(common/log/csv_table_test.cc)
@@ -77,6 +80,7 @@ target_sources(report_model_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/report
 dfc_test(deploy/launcher/supervisor_test.cc DEPS dfc_launcher)
 dfc_test(deploy/launcher/status_board_test.cc DEPS dfc_launcher)
 dfc_test(deploy/launcher/monitor_view_test.cc DEPS dfc_launcher nlohmann_json::nlohmann_json)
+dfc_test(deploy/launcher/run_index_test.cc DEPS dfc_launcher nlohmann_json::nlohmann_json)
 # What `dfc launch` starts (deploy/cli/launch_plan.cc, part of the binary), without starting it.
 dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
 target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
@@ -125,6 +129,10 @@ target_compile_definitions(security_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
 add_dependencies(security_test dfc)
 # The ant through dataset info, train, eval (OGBench and D4RL semantics) and launch.
 dfc_test(deploy/ant_cli_test.cc DEPS dfc_actor dfc_replay nlohmann_json::nlohmann_json)
+# Every task registry row's claims (load a fixture, step the env, generate a tiny dataset).
+dfc_test(deploy/task_registry_walk_test.cc DEPS dfc_actor dfc_replay)
+target_compile_definitions(task_registry_walk_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(task_registry_walk_test dfc)
 target_compile_definitions(ant_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(ant_cli_test dfc)
 # SAC online from scratch through `dfc launch`, `dfc export-policy` and `dfc eval --policy`.

@@ -52,6 +52,65 @@ TEST(TaskRegistryTest, UnknownNameSaysWhatIsKnown) {
             std::string::npos);
 }
 
+TEST(TaskRegistryTest, EachRowReadsItsOwnExampleAndTheRuleMatchesItsClaim) {
+  for (const TaskKind& kind : TaskKinds()) {
+    auto t = FindTask(kind.example);
+    ASSERT_TRUE(t.ok()) << kind.example << ": " << t.status().message();
+    EXPECT_EQ(t->kind, &kind) << kind.example;
+    EXPECT_EQ(t->success.has_value(), kind.relabel == Relabel::kMazeXySuccess) << kind.example;
+    EXPECT_EQ(kind.simulate, kind.not_simulated.empty()) << kind.example << ": say why not";
+    EXPECT_EQ(kind.generate, kind.not_generated.empty()) << kind.example << ": say why not";
+  }
+}
+
+TEST(TaskRegistryTest, NamesDfcOnlyLoadsAreKnownWithTheirFacts) {
+  auto teleport = FindTask("antmaze-teleport-stitch-singletask-task2-v0");
+  ASSERT_TRUE(teleport.ok()) << teleport.status().message();
+  EXPECT_FALSE(teleport->kind->simulate);
+  EXPECT_EQ(teleport->maze, "teleport");
+  EXPECT_EQ(teleport->task, 2);
+  EXPECT_EQ(teleport->data_kind, DataKind::kStitch);
+  EXPECT_EQ(teleport->success->goal[0], 36.0);  // teleport task2 goal cell (7, 10)
+  EXPECT_EQ(teleport->success->goal[1], 24.0);
+  EXPECT_EQ(teleport->success->threshold, 0.5);
+  auto v0 = FindTask("antmaze-umaze-diverse-v0");
+  ASSERT_TRUE(v0.ok());
+  EXPECT_FALSE(v0->kind->simulate);
+  EXPECT_EQ(v0->family, Family::kD4rlAntmaze);
+  EXPECT_EQ(v0->maze, "umaze");
+  EXPECT_EQ(v0->max_episode_steps, 700);
+  EXPECT_EQ(FindTask("antmaze-large-play-v2")->maze, "large");
+  EXPECT_FALSE(FindTask("antmaze-large-play-v3").ok());
+}
+
+TEST(TaskRegistryTest, FindTaskForRefusesWithTheReasonAndTheCapableRows) {
+  EXPECT_TRUE(FindTaskFor("ant-xy-v0", Capability::kSimulate).ok());
+  auto teleport = FindTaskFor("antmaze-teleport-navigate-v0", Capability::kSimulate);
+  ASSERT_FALSE(teleport.ok());
+  const std::string& m = teleport.status().message();
+  EXPECT_NE(m.find("antmaze-teleport-navigate-v0 is a task dfc knows but does not simulate"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("no teleporters"), std::string::npos) << m;
+  // The ant mazes and ant-xy-v0 are among the tasks dfc simulates.
+  for (const char* simulated : {"antmaze-large-navigate-singletask-task1-v0",
+                                "antmaze-large-play-v2", "ant-xy-v0", "pointmaze-risky-v0"}) {
+    EXPECT_NE(m.find(simulated), std::string::npos) << simulated << " in " << m;
+  }
+  auto cube = FindTaskFor("cube-double-play-singletask-task1-v0", Capability::kSimulate);
+  ASSERT_FALSE(cube.ok());
+  EXPECT_NE(cube.status().message().find("unknown env 'cube-double-play-singletask-task1-v0'; "
+                                         "the tasks dfc simulates:"),
+            std::string::npos)
+      << cube.status().message();
+  EXPECT_NE(cube.status().message().find("ant-xy-v0"), std::string::npos);
+  auto xy = FindTaskFor("ant-xy-v0", Capability::kGenerate);
+  ASSERT_FALSE(xy.ok());
+  EXPECT_NE(xy.status().message().find("has no offline data"), std::string::npos);
+  EXPECT_EQ(xy.status().message().find("ant-xy-v0:"), std::string::npos)
+      << "only the rows dfc generates data for are listed: " << xy.status().message();
+}
+
 TEST(MazeMapsTest, TaskCellsAreFreeAndMapsRectangular) {
   for (const char* name : {"medium", "large", "giant", "teleport"}) {
     const MazeMap* map = FindMazeMap(name);

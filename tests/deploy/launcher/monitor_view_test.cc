@@ -1,6 +1,8 @@
 // Tests deploy/launcher/monitor_view.{h,cc}'s liveness: a status is alive while a participant
 // named for its role and id (or, unnamed, with its pid on its host) is on the domain; a gone
-// process is shown "gone" and dropped kGoneDropS after its last status.
+// process is shown "gone" and dropped kGoneDropS after its last status. The process table names
+// each process's participant; with no status, the table says where it listened and which runs
+// of this host it could watch instead.
 #include "deploy/launcher/monitor_view.h"
 
 #include <gtest/gtest.h>
@@ -51,6 +53,59 @@ TEST(MonitorViewTest, GoneProcessesShowGoneThenAreDropped) {
   const auto j = ToJson(view);
   EXPECT_EQ(j["processes"][0]["alive"], true);
   EXPECT_EQ(j["processes"][1]["alive"], false);
+}
+
+// The row of `table` that starts with `prefix`, or "".
+std::string Line(const std::string& table, const std::string& prefix) {
+  std::size_t at = 0;
+  while (at < table.size()) {
+    const std::size_t end = table.find('\n', at);
+    const std::string line = table.substr(at, end - at);
+    if (line.rfind(prefix, 0) == 0) return line;
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  return "";
+}
+
+TEST(MonitorViewTest, TheProcessTableNamesEachProcesssParticipant) {
+  const MonitorView view =
+      MakeView({Seen("learner", 0, 1, 1), Seen("actor", 4, 1, 2)}, {Named("dfc/run/learner/0/3")});
+  const std::string table = FormatTable(view, "title");
+  const std::string header = Line(table, "ROLE");
+  ASSERT_NE(header.find("NAME"), std::string::npos) << table;
+  EXPECT_LT(header.find("AGE_S"), header.find("NAME")) << header;
+  EXPECT_NE(Line(table, "learner").find("dfc/run/learner/0/3"), std::string::npos) << table;
+  EXPECT_NE(Line(table, "actor").find(" - "), std::string::npos) << table;  // none on the domain
+  const auto j = ToJson(view);
+  EXPECT_EQ(j["processes"][0]["name"], "dfc/run/learner/0/3");
+  EXPECT_EQ(j["processes"][1]["name"], "");
+}
+
+TEST(MonitorViewTest, HearingNothingItSaysWhereItListenedAndListsTheRunsOfThisHost) {
+  MonitorView view = MakeView({}, {});
+  view.listened.domain = 3;
+  view.listened.run_index = "/state/dfc/runs.jsonl";
+  view.listened.runs = {{.dir = "/runs/b", .domain = 5, .tag = "dfc-b", .env = "ant-xy-v0"},
+                        {.dir = "/runs/a", .domain = 0, .tag = "", .env = ""}};
+  const std::string untagged = FormatTable(view, "title");
+  EXPECT_NE(untagged.find("no dfc status seen (yet) on domain 3, no tag"), std::string::npos)
+      << untagged;
+  EXPECT_NE(untagged.find("/state/dfc/runs.jsonl"), std::string::npos) << untagged;
+  EXPECT_NE(Line(untagged, "/runs/b").find("ant-xy-v0"), std::string::npos) << untagged;
+  EXPECT_NE(Line(untagged, "/runs/b").find("dfc monitor --domain 5 --tag dfc-b"), std::string::npos)
+      << untagged;
+  EXPECT_NE(Line(untagged, "/runs/a").find("dfc monitor --domain 0"), std::string::npos);
+  EXPECT_EQ(Line(untagged, "/runs/a").find("--tag"), std::string::npos) << untagged;
+  EXPECT_LT(untagged.find("/runs/b"), untagged.find("/runs/a")) << "the order given: newest first";
+
+  view.listened.tag = "dfc-x";
+  view.listened.runs.clear();
+  const std::string tagged = FormatTable(view, "title");
+  EXPECT_NE(tagged.find("on domain 3, tag dfc-x"), std::string::npos) << tagged;
+  EXPECT_NE(tagged.find("no runs recorded on this host in /state/dfc/runs.jsonl"),
+            std::string::npos)
+      << tagged;
 }
 
 }  // namespace

@@ -32,9 +32,7 @@ StatusOr<AntMazeSpec> FindAntMazeSpec(const std::string& env_name) {
     // medium (6,6), large (7,9); play and diverse differ only in their data.
     spec.family = AntFamily::kD4rl;
     spec.start = {1, 1};
-    spec.goal = info.maze == "umaze"    ? Cell{3, 1}
-                : info.maze == "medium" ? Cell{6, 6}
-                                        : Cell{7, 9};
+    spec.goal = info.maze == "umaze" ? Cell{3, 1} : info.maze == "medium" ? Cell{6, 6} : Cell{7, 9};
   } else {
     spec.family = AntFamily::kOgbench;
     spec.start = spec.map->tasks[info.task - 1].init;

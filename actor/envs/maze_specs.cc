@@ -22,8 +22,8 @@ StatusOr<MazeSpec> FindMazeSpec(const std::string& env_name) {
   if (info.data_kind == tasks::DataKind::kTask) {
     spec.data_kind = DataKind::kTask;
   } else {
-    spec.data_kind = info.data_kind == tasks::DataKind::kStitch ? DataKind::kStitch
-                                                                : DataKind::kNavigate;
+    spec.data_kind =
+        info.data_kind == tasks::DataKind::kStitch ? DataKind::kStitch : DataKind::kNavigate;
   }
   if (info.maze == "teleport") {
     // OGBench's teleport maze: two inbound teleporters, three random exits.

@@ -116,8 +116,10 @@ std::string TaskTableMarkdown() {
     out += "| `" + kind.pattern + "` | " + kind.what + " | " + yes(kind.load) + " | " +
            yes(kind.simulate) + " | " + yes(kind.generate) + " | " + Dims(info) + " | " +
            Steps(info) + " | " + RelabelText(info) + " |\n";
-    if (!kind.simulate) reasons += "- `" + kind.pattern + "`, not simulated: " + kind.not_simulated + ".\n";
-    if (!kind.generate) reasons += "- `" + kind.pattern + "`, not generated: " + kind.not_generated + ".\n";
+    if (!kind.simulate)
+      reasons += "- `" + kind.pattern + "`, not simulated: " + kind.not_simulated + ".\n";
+    if (!kind.generate)
+      reasons += "- `" + kind.pattern + "`, not generated: " + kind.not_generated + ".\n";
   }
   return out + "\n" + reasons + "\n" + kTableEnd + "\n";
 }

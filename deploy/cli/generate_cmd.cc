@@ -165,11 +165,11 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
       "Collect a dataset of a simulated task with its expert (OGBench's BFS waypoint oracle, "
       "driving the ant's walker in ant mazes, with Gaussian noise), in OGBench's npz layout; "
       "D4RL antmaze names (antmaze-medium-play-v2, ...) follow D4RL's procedure and HDF5");
-  cmd->add_option("--env", o->env,
-                  "Task, one dfc generates data for: " +
-                      tasks::TaskNamesHelp(tasks::Capability::kGenerate) +
-                      "; OGBench's goal-conditioned dataset names (pointmaze-medium-navigate-v0, "
-                      "...) are accepted here: they name the data")
+  cmd->add_option(
+         "--env", o->env,
+         "Task, one dfc generates data for: " + tasks::TaskNamesHelp(tasks::Capability::kGenerate) +
+             "; OGBench's goal-conditioned dataset names (pointmaze-medium-navigate-v0, "
+             "...) are accepted here: they name the data")
       ->required();
   cmd->add_option("--kind", o->kind,
                   "navigate (random vertex goals), stitch (goals 4 cells away) or task (start -> "

@@ -198,9 +198,9 @@ std::string FormatTable(const MonitorView& view, const std::string& title) {
   if (view.processes.empty()) {
     out += NothingHeard(view.listened);
   } else {
-    std::vector<std::vector<std::string>> rows = {
-        {"ROLE", "ID", "HOST", "PID", "STATE", "STEPS", "RATE/S", "VERSION", "AGE_S", "NAME",
-         "DETAILS"}};
+    std::vector<std::vector<std::string>> rows = {{"ROLE", "ID", "HOST", "PID", "STATE", "STEPS",
+                                                   "RATE/S", "VERSION", "AGE_S", "NAME",
+                                                   "DETAILS"}};
     for (const SeenStatus& seen : view.processes) {
       const ProcessStatus& s = seen.status;
       const std::string state = Alive(seen, view.participants) ? s.state : "gone";

@@ -25,8 +25,9 @@ std::string RunIndexPath() {
 Status AppendRunRecord(const std::string& path, const RunRecord& r) {
   namespace fs = std::filesystem;
   if (path.empty()) {
-    return Status::Error("no run index: set XDG_STATE_HOME or HOME (the index lives in "
-                         "$XDG_STATE_HOME/dfc/runs.jsonl)");
+    return Status::Error(
+        "no run index: set XDG_STATE_HOME or HOME (the index lives in "
+        "$XDG_STATE_HOME/dfc/runs.jsonl)");
   }
   const fs::path dir = fs::path(path).parent_path();
   std::error_code ec;
@@ -34,11 +35,14 @@ Status AppendRunRecord(const std::string& path, const RunRecord& r) {
     return Status::Error("cannot create " + dir.string() + ": " + ec.message());
   }
   fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace, ec);  // best effort
-  const nlohmann::json j = {{"dir", r.dir},   {"domain", r.domain}, {"tag", r.tag},
-                            {"env", r.env},   {"host", r.host},     {"pid", r.pid},
+  const nlohmann::json j = {{"dir", r.dir},
+                            {"domain", r.domain},
+                            {"tag", r.tag},
+                            {"env", r.env},
+                            {"host", r.host},
+                            {"pid", r.pid},
                             {"started_unix_s", r.started_unix_s}};
-  const std::string line =
-      j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string line = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0600);
   if (fd < 0) return Status::Error("cannot open " + path + ": " + std::strerror(errno));
   // One write of the whole line: O_APPEND puts it at the end as one piece.

@@ -7,9 +7,7 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void OnStopSignal(int /*sig*/) {
-  g_stop.store(true);
-}
+extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
 
 }  // namespace
 

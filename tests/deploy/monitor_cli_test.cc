@@ -27,6 +27,7 @@
 #include "common/dds/dds_bus.h"
 #include "common/dds/participants.h"
 #include "tests/support/run_dfc.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
@@ -205,6 +206,46 @@ TEST(MonitorCliTest, AnotherTagSeesNothing) {
   const auto j = nlohmann::json::parse(monitor.stdout_text);
   EXPECT_TRUE(j.at("processes").empty()) << j;
   EXPECT_TRUE(j.at("participants").empty()) << j;
+}
+
+// `dfc launch` records each run in the per-user index ($XDG_STATE_HOME/dfc/runs.jsonl); a
+// monitor without --tag hears nothing of the run (its default tag is dfc-<dir>), says it listened
+// untagged, and lists the run with the flags that reach it. An actors-only launch of 0 actors
+// records its run and ends at once.
+TEST(MonitorCliTest, WithoutATagItSaysSoAndListsTheRunsLaunchedOnThisHost) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string state = dir.File("state");
+  const std::string env = "env -u CYCLONEDDS_URI XDG_STATE_HOME=" + state;
+  const std::string domain = std::to_string(TestDomainId());
+  const std::string run = dir.File("indexed-run");
+  const CommandResult launch = dfc::testing::RunCommand(
+      DFC_BINARY,
+      "launch --env pointmaze-tworoute-v0 --roles actors --actors 0 --domain " + domain +
+          " --out " + run,
+      env);
+  ASSERT_EQ(launch.exit_code, 0) << launch.output;
+  std::ifstream index(state + "/dfc/runs.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(index, line)) << "launch wrote no index line";
+  const auto record = nlohmann::json::parse(line);
+  EXPECT_EQ(record.at("dir"), run);
+  EXPECT_EQ(record.at("domain"), TestDomainId());
+  EXPECT_EQ(record.at("tag"), "dfc-indexed-run");
+  EXPECT_EQ(record.at("env"), "pointmaze-tworoute-v0");
+  EXPECT_EQ(record.at("host"), Hostname());
+
+  const CommandResult monitor =
+      dfc::testing::RunCommand(DFC_BINARY, "monitor --once --wait 0.5 --domain " + domain, env);
+  ASSERT_EQ(monitor.exit_code, 0) << monitor.output;
+  const std::string& table = monitor.stdout_text;
+  EXPECT_NE(table.find("no dfc status seen (yet) on domain " + domain + ", no tag"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find(state + "/dfc/runs.jsonl"), std::string::npos) << table;
+  EXPECT_NE(table.find(run), std::string::npos) << table;
+  EXPECT_NE(table.find("dfc monitor --domain " + domain + " --tag dfc-indexed-run"),
+            std::string::npos)
+      << table;
 }
 
 }  // namespace

@@ -3,12 +3,12 @@
 // give 200 parseable lines), unreadable lines skipped, and the newest-per-directory listing.
 #include "deploy/launcher/run_index.h"
 
+#include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
-#include <gtest/gtest.h>
 #include <set>
 #include <string>
 
@@ -63,8 +63,13 @@ TEST(RunIndexTest, LivesUnderXdgStateHomeElseHomesLocalState) {
 TEST(RunIndexTest, AppendsReadBackAndBadLinesAreSkipped) {
   dfc::testing::ScopedTempDir dir;
   const std::string path = dir.File("state/dfc/runs.jsonl");
-  ASSERT_TRUE(AppendRunRecord(path, {.dir = "/r/1", .domain = 4, .tag = "dfc-1", .env = "e1",
-                                     .host = "h", .pid = 11, .started_unix_s = 100})
+  ASSERT_TRUE(AppendRunRecord(path, {.dir = "/r/1",
+                                     .domain = 4,
+                                     .tag = "dfc-1",
+                                     .env = "e1",
+                                     .host = "h",
+                                     .pid = 11,
+                                     .started_unix_s = 100})
                   .ok());
   std::ofstream(path, std::ios::app) << "{\"dir\": \"/r/torn\", \"dom\n";  // a torn line
   ASSERT_TRUE(AppendRunRecord(path, {.dir = "/r/2", .domain = 0, .tag = "", .host = "h"}).ok());
@@ -95,10 +100,9 @@ TEST(RunIndexTest, ConcurrentAppendsFromSeveralProcessesKeepEveryLineWhole) {
     ASSERT_GE(pid, 0);
     if (pid == 0) {
       for (int i = 0; i < kEach; ++i) {
-        const Status s =
-            AppendRunRecord(path, {.dir = "/" + long_dir + std::to_string(w * kEach + i),
-                                   .domain = w,
-                                   .host = "h"});
+        const Status s = AppendRunRecord(
+            path,
+            {.dir = "/" + long_dir + std::to_string(w * kEach + i), .domain = w, .host = "h"});
         if (!s.ok()) _exit(1);
       }
       _exit(0);

@@ -1,29 +1,20 @@
 #include "common/tasks/goal_conditioned.h"
 
-#include <regex>
+#include "common/tasks/task_registry.h"
 
 namespace dfc::tasks {
-namespace {
-
-// The maze names OGBench publishes goal-conditioned data for (task_registry.h's known names).
-const std::regex& GoalConditioned() {
-  static const std::regex re(
-      R"(((pointmaze|antmaze)-(medium|large|giant|teleport)-(navigate|stitch))-v0)");
-  return re;
-}
-
-}  // namespace
 
 bool IsGoalConditionedName(const std::string& name) {
-  return std::regex_match(name, GoalConditioned());
+  const StatusOr<TaskInfo> info = FindTask(name);
+  return info.ok() && info->goal_conditioned;
 }
 
 std::vector<std::string> SingletaskVariants(const std::string& name) {
-  std::smatch m;
-  if (!std::regex_match(name, m, GoalConditioned())) return {};
+  if (!IsGoalConditionedName(name)) return {};
+  const std::string stem = name.substr(0, name.size() - std::string("-v0").size());
   std::vector<std::string> variants;
   for (int task = 1; task <= 5; ++task) {
-    variants.push_back(m[1].str() + "-singletask-task" + std::to_string(task) + "-v0");
+    variants.push_back(stem + "-singletask-task" + std::to_string(task) + "-v0");
   }
   return variants;
 }

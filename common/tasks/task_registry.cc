@@ -48,6 +48,9 @@ void OgbenchMaze(const std::smatch& m, TaskInfo& info) {
   info.maze = m[1];
   info.task = m[5].matched ? std::stoi(m[5]) : 1;  // no task suffix = task1, as OGBench
   info.data_kind = m[2] == "stitch" ? DataKind::kStitch : DataKind::kNavigate;
+  info.goal_conditioned = !m[3].matched;
+  const std::string body = info.name.substr(0, info.name.find('-'));  // pointmaze | antmaze
+  info.dataset_name = body + "-" + info.maze + "-" + m[2].str() + "-v0";
 }
 
 void OgbenchPointMaze(const std::smatch& m, TaskInfo& info) {
@@ -219,6 +222,7 @@ StatusOr<TaskInfo> FindTask(const std::string& name) {
     if (!std::regex_match(name, m, r.parsers[i].re)) continue;
     TaskInfo info;
     info.name = name;
+    info.dataset_name = name;
     info.kind = &r.kinds[i];
     r.parsers[i].fill(m, info);
     return info;

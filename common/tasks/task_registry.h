@@ -83,6 +83,12 @@ struct TaskInfo {
   std::string maze;  // a layout of maze_maps.h; empty for the open floor (ant-xy-v0)
   int task = 1;      // OGBench's evaluation task 1..5 (1 where a name has none)
   DataKind data_kind = DataKind::kNone;
+  // OGBench's maze dataset names without -singletask, which OGBench evaluates goal-conditioned
+  // (goal_conditioned.h).
+  bool goal_conditioned = false;
+  // The name of the dataset the task's data comes from: a singletask name's maze dataset
+  // (antmaze-large-navigate-singletask-task3-v0: antmaze-large-navigate-v0), else the name.
+  std::string dataset_name;
   int obs_dim = 0;
   int action_dim = 0;
   int qpos_dim = 0;

@@ -12,7 +12,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -48,9 +47,9 @@ constexpr char kCommand[] = "launch";
 // An ant maze's dataset, collected with the shipped walker: OGBench's navigate or stitch (a
 // singletask name gets its maze's dataset, relabelled when loaded), D4RL's play or diverse.
 StatusOr<std::string> EnsureAntDataset(const actor::AntMazeSpec& ant, const std::string& dir) {
-  static const std::regex singletask("-singletask(-task[1-5])?");
+  DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo task, tasks::FindTask(ant.env_name));
   actor::AntMazeSpec base = ant;
-  base.env_name = std::regex_replace(ant.env_name, singletask, "");
+  base.env_name = task.dataset_name;
   const std::string path =
       dir + "/" + base.env_name + (ant.family == actor::AntFamily::kD4rl ? ".hdf5" : ".npz");
   if (std::filesystem::exists(path)) return path;

@@ -80,6 +80,15 @@ TEST(TaskRegistryTest, NamesDfcOnlyLoadsAreKnownWithTheirFacts) {
   EXPECT_EQ(v0->maze, "umaze");
   EXPECT_EQ(v0->max_episode_steps, 700);
   EXPECT_EQ(FindTask("antmaze-large-play-v2")->maze, "large");
+  // A singletask name's data is its maze's dataset; the dataset names are goal-conditioned.
+  EXPECT_EQ(FindTask("antmaze-large-navigate-singletask-task3-v0")->dataset_name,
+            "antmaze-large-navigate-v0");
+  EXPECT_EQ(FindTask("pointmaze-giant-stitch-singletask-v0")->dataset_name,
+            "pointmaze-giant-stitch-v0");
+  EXPECT_EQ(FindTask("antmaze-large-play-v2")->dataset_name, "antmaze-large-play-v2");
+  EXPECT_TRUE(FindTask("antmaze-teleport-stitch-v0")->goal_conditioned);
+  EXPECT_FALSE(FindTask("antmaze-teleport-stitch-singletask-v0")->goal_conditioned);
+  EXPECT_FALSE(FindTask("pointmaze-tworoute-v0")->goal_conditioned);
   EXPECT_FALSE(FindTask("antmaze-large-play-v3").ok());
 }
 

@@ -123,6 +123,9 @@ TEST(TaskRegistryWalkTest, EveryRowDfcSimulatesStepsAndTheOthersAreRefusedWithTh
       EXPECT_NE(m.find("does not simulate"), std::string::npos) << m;
       EXPECT_NE(m.find(kind.not_simulated), std::string::npos) << m;
       EXPECT_NE(m.find("ant-xy-v0"), std::string::npos) << m;  // the simulated rows are listed
+      // The specs the generators and plots take refuse it too, not only MakeEnv.
+      EXPECT_FALSE(actor::FindAntMazeSpec(kind.example).ok());
+      EXPECT_FALSE(actor::FindMazeSpec(kind.example).ok());
       continue;
     }
     const actor::EnvSpec& spec = (*env)->spec();

@@ -60,7 +60,10 @@ function(dfc_test source)
   if(ARG_LABELS)
     set(labels LABELS "${ARG_LABELS}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${labels})
+  # Every test, and each dfc it starts, keeps its run index (deploy/launcher/run_index.h) in the
+  # build tree, never in the user's ~/.local/state.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${labels}
+                       ENVIRONMENT "XDG_STATE_HOME=${CMAKE_BINARY_DIR}/test-xdg-state")
 endfunction()
 
 # Every target `target` reaches through its link graph (itself included), into `out`.

@@ -76,15 +76,10 @@ struct Watch {
 
 StatusOr<Watch> Open(const Options& o) {
   Watch w;
-  StatusOr<std::unique_ptr<dds::DdsBus>> bus = MakeBus(o.dds, "monitor");
-  if (!bus.ok()) return bus.status();
-  w.bus = std::move(*bus);
-  auto statuses = w.bus->StatusSubscriber();
-  if (!statuses.ok()) return statuses.status();
-  w.statuses = std::move(*statuses);
-  auto participants = dds::ParticipantWatcher::Create(*w.bus);
-  if (!participants.ok()) return participants.status();
-  w.participants = std::move(*participants);
+  DFC_ASSIGN_OR_RETURN_CTX(w.bus, MakeBus(o.dds, "monitor"), "the monitor's DDS participant");
+  DFC_ASSIGN_OR_RETURN_CTX(w.statuses, w.bus->StatusSubscriber(), "reading dfc_status");
+  DFC_ASSIGN_OR_RETURN_CTX(w.participants, dds::ParticipantWatcher::Create(*w.bus),
+                           "watching DDS's built-in participant topic");
   return w;
 }
 

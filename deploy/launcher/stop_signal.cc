@@ -6,12 +6,8 @@ namespace dfc::deploy {
 namespace {
 
 std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
 
-extern "C" void OnStopSignal(int sig) {
-  g_signal.store(sig);
-  g_stop.store(true);
-}
+extern "C" void OnStopSignal(int /*sig*/) { g_stop.store(true); }
 
 }  // namespace
 
@@ -23,7 +19,5 @@ const std::atomic<bool>& InstallStopSignals() {
   sigaction(SIGTERM, &sa, nullptr);
   return g_stop;
 }
-
-int StopSignal() { return g_signal.load(); }
 
 }  // namespace dfc::deploy

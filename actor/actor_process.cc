@@ -69,13 +69,13 @@ ActorProcess::ActorProcess(ActorOptions options, std::unique_ptr<Env> env,
   batch_.action_dim = spec.action_dim;
   batch_.actor_id = options_.id;
   batch_.incarnation = options_.incarnation;
-  for (auto* c : {&batch_.observations, &batch_.next_observations}) {
-    c->reserve(static_cast<std::size_t>(options_.batch_rows) * spec.obs_dim);
-  }
-  batch_.actions.reserve(static_cast<std::size_t>(options_.batch_rows) * spec.action_dim);
-  for (auto* c : {&batch_.rewards, &batch_.masks, &batch_.terminals}) {
-    c->reserve(options_.batch_rows);
-  }
+  // Every column's capacity for a full batch, so that appends between flushes do not allocate.
+  const ColumnDims dims{.obs = static_cast<std::size_t>(spec.obs_dim),
+                        .action = static_cast<std::size_t>(spec.action_dim)};
+  const auto rows = static_cast<std::size_t>(options_.batch_rows);
+#define DFC_RESERVE_COLUMN(name, width) batch_.name.reserve(rows* dims.width);
+  DFC_TRANSITION_COLUMNS(DFC_RESERVE_COLUMN)
+#undef DFC_RESERVE_COLUMN
 }
 
 void ActorProcess::ReadWeights() {
@@ -263,8 +263,12 @@ Status ActorProcess::CollectStep() {
   }
   const StepResult r = env_->Step(action_.data(), next_obs_.data());
   const bool end = r.terminated || r.truncated;
-  batch_.Append(obs_.data(), action_.data(), r.reward, next_obs_.data(), r.terminated ? 0.0f : 1.0f,
-                end ? 1.0f : 0.0f);
+  batch_.Append({.observations = obs_.data(),
+                 .actions = action_.data(),
+                 .rewards = r.reward,
+                 .next_observations = next_obs_.data(),
+                 .masks = r.terminated ? 0.0f : 1.0f,
+                 .terminals = end ? 1.0f : 0.0f});
   ++counters_.env_steps;
   ++sent_since_budget_;
   episode_return_ += r.reward;

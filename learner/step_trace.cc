@@ -4,10 +4,13 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "common/column_row.h"
+#include "common/columns.h"
 #include "common/rng.h"
 #include "learner/agent_options.h"
 #include "learner/agents/dc.h"
@@ -121,31 +124,61 @@ std::string MetaJson(const AgentConfig& a, const AgentOptions& o, const StepTrac
   return j.str();
 }
 
-// A random batch in the agents' layout (see WriteStepTrace).
+// A random batch in the agents' layout (see WriteStepTrace): one vector per sample column
+// (common/columns.h), drawn column after column in the list's order from Draw's distribution.
 template <typename T>
 struct RandomBatch {
   static constexpr double kObsStd = 4.0;
 
-  std::vector<T> obs, actions, rewards, next_obs, masks;
+  int rows = 0;
+#define DFC_RANDOM_COLUMN(name, width) std::vector<T> name;
+  DFC_SAMPLE_COLUMNS(DFC_RANDOM_COLUMN)
+#undef DFC_RANDOM_COLUMN
 
-  RandomBatch(int rows, int s, int a, Rng& rng)
-      : obs(rows * s), actions(rows * a), rewards(rows), next_obs(rows * s), masks(rows) {
-    // Observations N(0, 4^2): wide enough that part of the one-step policy's actions fall
-    // outside [-1, 1] at initialisation, so that the clips (the target action's, the actor's Q
-    // term's gradient gate) are exercised; N(0, 1) leaves every |mu| below 0.8.
-    for (T& v : obs) v = static_cast<T>(kObsStd * rng.Normal());
-    for (T& v : actions) v = static_cast<T>(rng.Uniform(-0.95, 0.95));
-    for (T& v : rewards) v = static_cast<T>(rng.Normal());
-    for (T& v : next_obs) v = static_cast<T>(kObsStd * rng.Normal());
-    for (T& v : masks) v = rng.UniformDouble() < 0.25 ? T(0) : T(1);
+  RandomBatch(int n, int s, int a, Rng& rng) : rows(n) {
+    const ColumnDims dims{.obs = static_cast<std::size_t>(s),
+                          .action = static_cast<std::size_t>(a)};
+#define DFC_DRAW_COLUMN(name, width)                        \
+  name.resize(static_cast<std::size_t>(rows) * dims.width); \
+  for (T & v : name) v = Draw(#name, rng);
+    DFC_SAMPLE_COLUMNS(DFC_DRAW_COLUMN)
+#undef DFC_DRAW_COLUMN
   }
+
+  // Observations N(0, 4^2): wide enough that part of the one-step policy's actions fall outside
+  // [-1, 1] at initialisation, so that the clips (the target action's, the actor's Q term's
+  // gradient gate) are exercised; N(0, 1) leaves every |mu| below 0.8. Actions uniform inside
+  // the bounds, masks 0 with probability 1/4; any other column N(0, 1).
+  static T Draw(std::string_view column, Rng& rng) {
+    if (column == "observations" || column == "next_observations") {
+      return static_cast<T>(kObsStd * rng.Normal());
+    }
+    if (column == "actions") return static_cast<T>(rng.Uniform(-0.95, 0.95));
+    if (column == "masks") return rng.UniformDouble() < 0.25 ? T(0) : T(1);
+    return static_cast<T>(rng.Normal());
+  }
+
+  // The columns as the trace's batch/<name> arrays: width-one columns of shape (B), the others
+  // (B, width), as the reference reads them.
+  void PutColumns(Arrays& out, std::int64_t b, std::int64_t s, std::int64_t a) const {
+    const ColumnDims dims{.obs = static_cast<std::size_t>(s),
+                          .action = static_cast<std::size_t>(a)};
+#define DFC_TRACE_COLUMN(name, width)          \
+  out.emplace_back("batch/" #name,             \
+                   DFC_ROW_IS_VALUE(width)     \
+                       ? Npy(name.data(), {b}) \
+                       : Npy(name.data(), {b, static_cast<std::int64_t>(dims.width)}));
+    DFC_SAMPLE_COLUMNS(DFC_TRACE_COLUMN)
+#undef DFC_TRACE_COLUMN
+  }
+
   BatchView<T> View() const {
-    return {static_cast<int>(rewards.size()),
-            obs.data(),
-            actions.data(),
-            rewards.data(),
-            next_obs.data(),
-            masks.data()};
+    BatchView<T> v;
+    v.rows = rows;
+#define DFC_VIEW_COLUMN(name, width) v.name = name.data();
+    DFC_SAMPLE_COLUMNS(DFC_VIEW_COLUMN)
+#undef DFC_VIEW_COLUMN
+    return v;
   }
 };
 
@@ -182,11 +215,7 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
                                                     {static_cast<std::int64_t>(meta.size())},
                                                     std::vector<char>(meta.begin(), meta.end())});
   const std::int64_t B = o.batch_size, S = o.obs_dim, A = o.action_dim;
-  arrays.emplace_back("batch/observations", Npy(batch.obs.data(), {B, S}));
-  arrays.emplace_back("batch/actions", Npy(batch.actions.data(), {B, A}));
-  arrays.emplace_back("batch/rewards", Npy(batch.rewards.data(), {B}));
-  arrays.emplace_back("batch/next_observations", Npy(batch.next_obs.data(), {B, S}));
-  arrays.emplace_back("batch/masks", Npy(batch.masks.data(), {B}));
+  batch.PutColumns(arrays, B, S, A);
   PutNetsBefore(arrays, before.nets);
 
   if (Status s = agent->TrainStep(batch.View(), metrics); !s.ok()) {

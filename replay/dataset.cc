@@ -37,19 +37,25 @@ std::int64_t Dataset::episodes() const {
   return count;
 }
 
+ColumnDims Dataset::Dims() const {
+  auto width = [](int w) { return static_cast<std::size_t>(std::max(0, w)); };
+  return {.obs = width(obs_dim),
+          .action = width(action_dim),
+          .qpos = width(qpos_dim),
+          .qvel = width(qvel_dim)};
+}
+
 Status Dataset::Validate() const {
   if (obs_dim <= 0 || action_dim <= 0) {
     return Status::Error(source + ": observation and action dims must be positive (got obs " +
                          std::to_string(obs_dim) + ", action " + std::to_string(action_dim) + ")");
   }
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "observations", observations, obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "actions", actions, action_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "rewards", rewards, 1));
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "next_observations", next_observations, obs_dim));
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "masks", masks, 1));
-  DFC_RETURN_IF_ERROR(CheckColumn(*this, "terminals", terminals, 1));
-  if (qpos_dim > 0) DFC_RETURN_IF_ERROR(CheckColumn(*this, "qpos", qpos, qpos_dim));
-  if (qvel_dim > 0) DFC_RETURN_IF_ERROR(CheckColumn(*this, "qvel", qvel, qvel_dim));
+  const ColumnDims dims = Dims();
+#define DFC_CHECK_COLUMN(name, width) \
+  if (dims.width > 0)                 \
+    DFC_RETURN_IF_ERROR(CheckColumn(*this, #name, name, static_cast<int>(dims.width)));
+  DFC_STORED_COLUMNS(DFC_CHECK_COLUMN)
+#undef DFC_CHECK_COLUMN
   return Status::Ok();
 }
 

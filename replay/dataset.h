@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/columns.h"
 #include "common/status.h"
 
 namespace dfc::replay {
@@ -32,14 +33,15 @@ struct Dataset {
   int qpos_dim = 0;  // 0 when the file has no qpos
   int qvel_dim = 0;  // 0 when the file has no qvel
 
-  std::vector<float> observations;       // size x obs_dim
-  std::vector<float> actions;            // size x action_dim
-  std::vector<float> rewards;            // size
-  std::vector<float> next_observations;  // size x obs_dim
-  std::vector<float> masks;              // size
-  std::vector<float> terminals;          // size
-  std::vector<float> qpos;               // size x qpos_dim (state before the action)
-  std::vector<float> qvel;               // size x qvel_dim
+  // One vector per stored column (common/columns.h), rows x its width of Dims(): observations
+  // and next_observations x obs_dim, actions x action_dim, rewards, masks and terminals one per
+  // row, qpos x qpos_dim and qvel x qvel_dim (the state before the action; empty when 0).
+#define DFC_DATASET_COLUMN(name, width) std::vector<float> name;
+  DFC_STORED_COLUMNS(DFC_DATASET_COLUMN)
+#undef DFC_DATASET_COLUMN
+
+  // The widths of the columns (qpos / qvel 0 when the file has none).
+  ColumnDims Dims() const;
 
   std::int64_t size() const { return static_cast<std::int64_t>(rewards.size()); }
 
@@ -47,8 +49,9 @@ struct Dataset {
   // marked (a file cut mid-episode).
   std::int64_t episodes() const;
 
-  // Checks that every column has size() rows of its width and that every value is finite. The
-  // error names the source, the column and the first bad row.
+  // Checks that every column has size() rows of its width and that every value is finite
+  // (columns of width 0 are absent and not checked). The error names the source, the column and
+  // the first bad row.
   Status Validate() const;
 
   // Clips every action to [-kActionClip, kActionClip].

@@ -117,14 +117,21 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   stream.next_seq = b.seq + 1;
   stream.policy_version = b.policy_version;
   stream.last_seen = std::chrono::steady_clock::now();
-  const int o = b.obs_dim, a = b.action_dim;
+  // Row r of each transition column: its value (width one) or the address of its row.
+  const ColumnDims dims{.obs = static_cast<std::size_t>(b.obs_dim),
+                        .action = static_cast<std::size_t>(b.action_dim)};
   for (int r = 0; r < b.rows; ++r) {
-    table_->Append({.observation = &b.observations[r * o],
-                    .action = &b.actions[r * a],
-                    .reward = b.rewards[r],
-                    .next_observation = &b.next_observations[r * o],
-                    .mask = b.masks[r],
-                    .terminal = b.terminals[r]});
+    const auto at = static_cast<std::size_t>(r);
+    replay::TransitionView row;
+#define DFC_ROW_COLUMN(name, width)             \
+  if constexpr (DFC_ROW_IS_VALUE(width)) {      \
+    row.name = b.name[at];                      \
+  } else {                                      \
+    row.name = b.name.data() + at * dims.width; \
+  }
+    DFC_TRANSITION_COLUMNS(DFC_ROW_COLUMN)
+#undef DFC_ROW_COLUMN
+    table_->Append(row);
   }
   if (online_) {
     if (!limiter_.CanInsert(b.rows)) counters_.over_limit += b.rows;

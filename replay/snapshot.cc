@@ -198,7 +198,7 @@ Status WriteTableSnapshot(const ReplayTable& table, const std::string& path,
   std::vector<ColumnSource> cols;
   for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
     if (table.ColumnWidth(c) == 0) continue;
-    cols.push_back({ReplayTable::ColumnName(c), table.column_data(c), table.ColumnWidth(c)});
+    cols.push_back({ReplayTable::ColumnName(c), table.UnsafeColumnData(c), table.ColumnWidth(c)});
   }
   return WriteSnapshotFile(path, h, cols);
 }
@@ -228,7 +228,7 @@ Status ReadTableSnapshot(const std::string& path, ReplayTable& table,
   for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
     if (table.ColumnWidth(c) == 0) continue;
     DFC_RETURN_IF_ERROR(ReadColumn(path, snap, ReplayTable::ColumnName(c), table.ColumnWidth(c),
-                                   table.column_data(c)));
+                                   table.UnsafeColumnData(c)));
   }
   std::int64_t cursor = h.capacity() > 0 ? h.write_cursor() : h.rows();
   if (cursor >= table.capacity()) cursor %= table.capacity();
@@ -250,14 +250,13 @@ Status WriteDatasetSnapshot(const Dataset& d, const std::string& path) {
   h.set_action_dim(d.action_dim);
   h.set_qpos_dim(d.qpos_dim);
   h.set_qvel_dim(d.qvel_dim);
-  std::vector<ColumnSource> cols = {{"observations", d.observations.data(), d.obs_dim},
-                                    {"actions", d.actions.data(), d.action_dim},
-                                    {"rewards", d.rewards.data(), 1},
-                                    {"next_observations", d.next_observations.data(), d.obs_dim},
-                                    {"masks", d.masks.data(), 1},
-                                    {"terminals", d.terminals.data(), 1}};
-  if (d.qpos_dim > 0) cols.push_back({"qpos", d.qpos.data(), d.qpos_dim});
-  if (d.qvel_dim > 0) cols.push_back({"qvel", d.qvel.data(), d.qvel_dim});
+  // The stored columns in the list's order (the file's order), leaving out those of width 0.
+  const ColumnDims dims = d.Dims();
+  std::vector<ColumnSource> cols;
+#define DFC_SOURCE_COLUMN(name, width) \
+  if (dims.width > 0) cols.push_back({#name, d.name.data(), static_cast<std::int64_t>(dims.width)});
+  DFC_STORED_COLUMNS(DFC_SOURCE_COLUMN)
+#undef DFC_SOURCE_COLUMN
   return WriteSnapshotFile(path, h, cols);
 }
 
@@ -278,14 +277,12 @@ StatusOr<Dataset> ReadSnapshotAsDataset(const std::string& path) {
     std::vector<float>* column;
     int width;
   };
-  std::vector<Target> targets = {{"observations", &d.observations, d.obs_dim},
-                                 {"actions", &d.actions, d.action_dim},
-                                 {"rewards", &d.rewards, 1},
-                                 {"next_observations", &d.next_observations, d.obs_dim},
-                                 {"masks", &d.masks, 1},
-                                 {"terminals", &d.terminals, 1}};
-  if (d.qpos_dim > 0) targets.push_back({"qpos", &d.qpos, d.qpos_dim});
-  if (d.qvel_dim > 0) targets.push_back({"qvel", &d.qvel, d.qvel_dim});
+  const ColumnDims dims = d.Dims();
+  std::vector<Target> targets;
+#define DFC_TARGET_COLUMN(name, width) \
+  if (dims.width > 0) targets.push_back({#name, &d.name, static_cast<int>(dims.width)});
+  DFC_STORED_COLUMNS(DFC_TARGET_COLUMN)
+#undef DFC_TARGET_COLUMN
   // A full ring that has wrapped stores its oldest row at the write cursor: rotate to time order.
   const bool wrapped = h.capacity() > 0 && h.rows() == h.capacity() && h.write_cursor() > 0 &&
                        h.total_inserted() > 0;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
-#include <string_view>
 
 namespace dfc::replay {
 namespace {
@@ -21,30 +20,24 @@ ReplayTable::ReplayTable(TableSpec spec) : spec_(spec) {
   DFC_CHECK(spec_.capacity > 0 && spec_.obs_dim > 0 && spec_.action_dim > 0)
       << "replay table needs a positive capacity and dims";
   const ColumnDims dims{.obs = static_cast<std::size_t>(spec_.obs_dim),
-                        .action = static_cast<std::size_t>(spec_.action_dim)};
-  int c = 0;
-#define DFC_COLUMN_WIDTH(name, width) widths_[c++] = static_cast<int>(dims.width);
-  DFC_TRANSITION_COLUMNS(DFC_COLUMN_WIDTH)
+                        .action = static_cast<std::size_t>(spec_.action_dim),
+                        .qpos = static_cast<std::size_t>(spec_.qpos_dim),
+                        .qvel = static_cast<std::size_t>(spec_.qvel_dim)};
+#define DFC_COLUMN_WIDTH(name, width) widths_[Index(ColumnId::name)] = static_cast<int>(dims.width);
+  DFC_STORED_COLUMNS(DFC_COLUMN_WIDTH)
 #undef DFC_COLUMN_WIDTH
-  widths_[kQpos] = spec_.qpos_dim;
-  widths_[kQvel] = spec_.qvel_dim;
   for (int c = 0; c < kNumColumns; ++c) {
     columns_[c] = AlignedBuffer<float>(static_cast<std::size_t>(spec_.capacity) * ColumnWidth(c));
   }
 }
 
-const char* ReplayTable::ColumnName(int column) {
-#define DFC_COLUMN_NAME(name, width) #name,
-  static const char* kNames[kNumColumns] = {DFC_TRANSITION_COLUMNS(DFC_COLUMN_NAME) "qpos", "qvel"};
-#undef DFC_COLUMN_NAME
-  return kNames[column];
-}
-
-int ReplayTable::ColumnWidth(int column) const { return widths_[column]; }
-
 std::int64_t ReplayTable::size() const {
   MutexLock lock(mu_);
   return size_;
+}
+std::int64_t ReplayTable::offline_rows() const {
+  MutexLock lock(mu_);
+  return offline_rows_;
 }
 std::int64_t ReplayTable::total_appended() const {
   MutexLock lock(mu_);
@@ -74,14 +67,14 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
                          std::to_string(spec_.qpos_dim) + "/" + std::to_string(spec_.qvel_dim) +
                          ")");
   }
-#define DFC_COLUMN_SOURCE(name, width) &d.name,
-  const std::vector<float>* sources[kNumColumns] = {
-      DFC_TRANSITION_COLUMNS(DFC_COLUMN_SOURCE) & d.qpos, &d.qvel};
-#undef DFC_COLUMN_SOURCE
-  for (int c = 0; c < kNumColumns; ++c) {
-    if (ColumnWidth(c) == 0) continue;
-    std::memcpy(columns_[c].data(), sources[c]->data(), sources[c]->size() * sizeof(float));
+  // Under the lock only for the bookkeeping; the copy needs the exclusive use LoadOffline asks.
+#define DFC_LOAD_COLUMN(name, width)                                   \
+  if (ColumnWidth(Index(ColumnId::name)) > 0) {                        \
+    std::memcpy(columns_[Index(ColumnId::name)].data(), d.name.data(), \
+                d.name.size() * sizeof(float));                        \
   }
+  DFC_STORED_COLUMNS(DFC_LOAD_COLUMN)
+#undef DFC_LOAD_COLUMN
   MutexLock lock(mu_);
   offline_rows_ = d.size();
   size_ = d.size();
@@ -93,20 +86,16 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
 void ReplayTable::Append(const TransitionView& t) {
   MutexLock lock(mu_);
   const std::int64_t row = cursor_;
-  auto put = [&](int c, const float* src) {
-    const int w = ColumnWidth(c);
-    if (w > 0 && src != nullptr) {
-      std::memcpy(columns_[c].data() + row * w, src, sizeof(float) * w);
-    }
-  };
-  put(kObservations, t.observation);
-  put(kActions, t.action);
-  put(kNextObservations, t.next_observation);
-  put(kQpos, t.qpos);
-  put(kQvel, t.qvel);
-  columns_[kRewards][row] = t.reward;
-  columns_[kMasks][row] = t.mask;
-  columns_[kTerminals][row] = t.terminal;
+  // A width-one column takes the value; a wider one its row, unless the pointer is null (qpos
+  // and qvel of a producer that has no state) or the column is absent (width 0).
+#define DFC_PUT_COLUMN(name, width)                                                           \
+  if constexpr (DFC_ROW_IS_VALUE(width)) {                                                    \
+    columns_[Index(ColumnId::name)][row] = t.name;                                            \
+  } else if (const int w = ColumnWidth(Index(ColumnId::name)); w > 0 && t.name != nullptr) {  \
+    std::memcpy(columns_[Index(ColumnId::name)].data() + row * w, t.name, sizeof(float) * w); \
+  }
+  DFC_STORED_COLUMNS(DFC_PUT_COLUMN)
+#undef DFC_PUT_COLUMN
   cursor_ = (cursor_ + 1) % spec_.capacity;
   if (size_ < spec_.capacity) ++size_;
   ++total_appended_;
@@ -117,17 +106,16 @@ Batch ReplayTable::MakeBatch(int rows) const {
 }
 
 void ReplayTable::CopyRow(std::int64_t src, int out, Batch& b) const {
-  // Column c of the table is the c-th of the list (ColumnName), so the batch's columns follow it.
-  int c = 0;
+  // The batch holds the transition columns, which are the table's under the same ids.
 #define DFC_COPY_ROW(name, width)                                                           \
-  if constexpr (std::string_view(#width) == "one") {                                        \
-    b.name[out] = columns_[c][src];                                                         \
+  if constexpr (DFC_ROW_IS_VALUE(width)) {                                                  \
+    b.name[out] = columns_[Index(ColumnId::name)][src];                                     \
   } else {                                                                                  \
-    const std::size_t w = static_cast<std::size_t>(widths_[c]);                             \
+    const std::size_t w = static_cast<std::size_t>(widths_[Index(ColumnId::name)]);         \
     std::memcpy(b.name.data() + static_cast<std::size_t>(out) * w,                          \
-                columns_[c].data() + static_cast<std::size_t>(src) * w, sizeof(float) * w); \
-  }                                                                                         \
-  ++c;
+                columns_[Index(ColumnId::name)].data() + static_cast<std::size_t>(src) * w, \
+                sizeof(float) * w);                                                         \
+  }
   DFC_TRANSITION_COLUMNS(DFC_COPY_ROW)
 #undef DFC_COPY_ROW
 }
@@ -146,9 +134,9 @@ void ReplayTable::Sample(Rng& rng, Batch& batch) const {
     for (int i = 0; i < n; ++i) {
       if (i + kAhead < n) {
         const std::int64_t r = idx[i + kAhead];
-        __builtin_prefetch(columns_[kObservations].data() + r * o);
-        __builtin_prefetch(columns_[kNextObservations].data() + r * o);
-        __builtin_prefetch(columns_[kActions].data() + r * spec_.action_dim);
+        __builtin_prefetch(columns_[Index(ColumnId::observations)].data() + r * o);
+        __builtin_prefetch(columns_[Index(ColumnId::next_observations)].data() + r * o);
+        __builtin_prefetch(columns_[Index(ColumnId::actions)].data() + r * spec_.action_dim);
       }
       CopyRow(idx[i], begin + i, batch);
     }

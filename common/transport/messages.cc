@@ -128,14 +128,16 @@ void TransitionBatch::Clear() {
 #undef DFC_CLEAR
 }
 
-void TransitionBatch::Append(const float* obs, const float* action, float reward,
-                             const float* next_obs, float mask, float terminal) {
-  observations.insert(observations.end(), obs, obs + obs_dim);
-  actions.insert(actions.end(), action, action + action_dim);
-  rewards.push_back(reward);
-  next_observations.insert(next_observations.end(), next_obs, next_obs + obs_dim);
-  masks.push_back(mask);
-  terminals.push_back(terminal);
+void TransitionBatch::Append(const TransitionRow& row) {
+  const ColumnDims dims = Dims(obs_dim, action_dim);
+#define DFC_APPEND(name, width)                               \
+  if constexpr (DFC_ROW_IS_VALUE(width)) {                    \
+    name.push_back(row.name);                                 \
+  } else {                                                    \
+    name.insert(name.end(), row.name, row.name + dims.width); \
+  }
+  DFC_TRANSITION_COLUMNS(DFC_APPEND)
+#undef DFC_APPEND
   ++rows;
 }
 

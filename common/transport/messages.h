@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/column_row.h"
 #include "common/columns.h"
 #include "common/policy_kind.h"
 #include "common/status.h"
@@ -62,8 +63,15 @@ struct TransitionBatch {
   std::uint32_t checksum = 0;
 
   void Clear();  // rows = 0, columns emptied (capacity kept)
-  void Append(const float* obs, const float* action, float reward, const float* next_obs,
-              float mask, float terminal);
+  // Appends one row: each column's value, or its obs_dim / action_dim floats
+  // (common/column_row.h). Allocates only past the capacity reserved.
+  void Append(const TransitionRow& row);
+  // The same with the row's members given in the list's order, (obs, action, reward, next_obs,
+  // mask, terminal) today: TransitionRow's parenthesised aggregate initialisation.
+  template <typename... Members>
+  void Append(const Members&... members) {
+    Append(TransitionRow(members...));
+  }
 };
 void Seal(TransitionBatch& b);
 // OK, or what is wrong: dims against the receiver's, column sizes, checksum, NaN / Inf, masks and

@@ -7,13 +7,17 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "common/batch.h"
+#include "common/columns.h"
 #include "common/nn/gemm.h"
 #include "common/nn/isa.h"
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/stats.h"
+#include "common/rng.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
@@ -32,6 +36,21 @@ struct Options {
   int action_dim = 8;
   bool json = false;
 };
+
+// A column of the benchmark's batch (common/columns.h), by its name: observations N(0, 1),
+// actions uniform in [-1, 1], rewards -1, masks 1 (every row bootstraps, the full step's work),
+// any other column 0.
+void FillColumn(std::string_view name, AlignedBuffer<float>& column, Rng& rng) {
+  for (float& v : column.span()) {
+    if (name == "observations" || name == "next_observations") {
+      v = static_cast<float>(rng.Normal());
+    } else if (name == "actions") {
+      v = static_cast<float>(rng.Uniform(-1, 1));
+    } else {
+      v = name == "rewards" ? -1.0f : name == "masks" ? 1.0f : 0.0f;
+    }
+  }
+}
 
 int Run(const Options& o) {
   learner::RunConfig config = learner::DefaultRunConfig();
@@ -58,17 +77,9 @@ int Run(const Options& o) {
     learner::Agent& agent = **made;
     Batch batch = MakeBatch(options.batch_size, o.obs_dim, o.action_dim);
     Rng rng(1);
-    for (std::size_t i = 0; i < batch.observations.size(); ++i) {
-      batch.observations[i] = static_cast<float>(rng.Normal());
-      batch.next_observations[i] = static_cast<float>(rng.Normal());
-    }
-    for (std::size_t i = 0; i < batch.actions.size(); ++i) {
-      batch.actions[i] = static_cast<float>(rng.Uniform(-1, 1));
-    }
-    for (int i = 0; i < batch.rows; ++i) {
-      batch.rewards[i] = -1.0f;
-      batch.masks[i] = 1.0f;
-    }
+#define DFC_FILL_COLUMN(name, width) FillColumn(#name, batch.name, rng);
+    DFC_TRANSITION_COLUMNS(DFC_FILL_COLUMN)
+#undef DFC_FILL_COLUMN
     const perf::FmaPeak peak = perf::MeasureFmaPeak(threads);
     learner::StepMetrics metrics;
     metrics.reserve(16);

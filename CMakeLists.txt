@@ -22,6 +22,14 @@ endif()
 # this one on the paper-size steps (within 1-3 %, this VM's noise), and its binary dies with
 # SIGILL on an older CPU of a mixed cluster.
 option(DFC_BUILD_TESTS "Build the GoogleTest suite and the Google Benchmark binaries" ON)
+# A test-only transition column (common/columns.h, idl/dfc.idl): the proof that a new column is
+# one line of the list plus its IDL member. Only for the separate build that
+# tests/common/extra_column_check.sh makes (the transport and replay libraries and their
+# round-trip tests); never for a build that runs or trains.
+option(DFC_TEST_EXTRA_COLUMN "Add the test-only column test_extra to every column list" OFF)
+if(DFC_TEST_EXTRA_COLUMN)
+  add_compile_definitions(DFC_TEST_EXTRA_COLUMN)
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

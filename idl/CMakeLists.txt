@@ -5,7 +5,24 @@
 # links it; two such targets in one binary would define the topic descriptors twice. The STATIC
 # library below compiles them once (docs/architecture.md section 10). Sources include "idl/dfc.h".
 # Only common/dds (dfc_dds) may link dfc_idl: dfc_check_no_dds keeps the learner and common away.
-idlc_generate(TARGET dfc_idl_generated FILES dfc.idl WARNINGS no-implicit-extensibility)
+if(NOT DFC_TEST_EXTRA_COLUMN)
+  idlc_generate(TARGET dfc_idl_generated FILES dfc.idl WARNINGS no-implicit-extensibility)
+else()
+  # The test-only column (common/columns.h) needs `-D DFC_TEST_EXTRA_COLUMN`, which idlc_generate
+  # cannot pass: the same generation (idlc's C backend, same warnings, same outputs) by hand.
+  find_program(DFC_IDLC idlc REQUIRED)
+  set(dfc_idl_outputs ${CMAKE_CURRENT_BINARY_DIR}/dfc.c ${CMAKE_CURRENT_BINARY_DIR}/dfc.h)
+  add_custom_command(
+    OUTPUT ${dfc_idl_outputs}
+    COMMAND ${DFC_IDLC} -Wno-implicit-extensibility -D DFC_TEST_EXTRA_COLUMN
+            -o${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/dfc.idl
+    DEPENDS dfc.idl)
+  add_custom_target(dfc_idl_generated_generate DEPENDS ${dfc_idl_outputs})
+  add_library(dfc_idl_generated INTERFACE)
+  target_sources(dfc_idl_generated INTERFACE ${dfc_idl_outputs})
+  target_include_directories(dfc_idl_generated INTERFACE ${CMAKE_CURRENT_BINARY_DIR})
+  add_dependencies(dfc_idl_generated dfc_idl_generated_generate)
+endif()
 
 add_library(dfc_idl STATIC)
 target_link_libraries(dfc_idl PRIVATE dfc_idl_generated PUBLIC CycloneDDS::ddsc)

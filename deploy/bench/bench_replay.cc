@@ -75,7 +75,7 @@ int Run(const Options& o) {
   std::size_t table_bytes = 0;
   for (int c = 0; c < replay::ReplayTable::kNumColumns; ++c) {
     const std::size_t n = static_cast<std::size_t>(o.rows) * table.ColumnWidth(c);
-    float* data = table.column_data(c);
+    float* data = table.UnsafeColumnData(c);
     for (std::size_t i = 0; i < n; ++i) data[i] = static_cast<float>(rng.UniformDouble());
     table_bytes += n * sizeof(float);
   }
@@ -146,7 +146,7 @@ int Run(const Options& o) {
   perf::Stopwatch mc;
   for (int c = 0; c < replay::ReplayTable::kNumColumns; ++c) {
     const std::size_t n = static_cast<std::size_t>(o.rows) * table.ColumnWidth(c);
-    std::memcpy(restored.column_data(c), table.column_data(c), n * sizeof(float));
+    std::memcpy(restored.UnsafeColumnData(c), table.UnsafeColumnData(c), n * sizeof(float));
   }
   const double memcpy_mb_s = table_bytes / mc.Seconds() / 1e6;
   const double mb = table_bytes / 1e6;

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+
+#include "common/columns.h"
 
 namespace dfc::replay {
 namespace {
@@ -43,6 +46,43 @@ TEST(DatasetTest, ValidateNamesTheColumnAndRow) {
   s = d.Validate();
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("'actions' has 2 values, expected 3 rows x 1"), std::string::npos);
+}
+
+// Validate checks every stored column of the list (common/columns.h), qpos and qvel when their
+// dims say the file has them: a short column and a NaN in any one are refused, naming it.
+TEST(DatasetTest, ValidateChecksEveryColumnOfTheList) {
+  Dataset full;
+  full.source = "every.npz";
+  full.obs_dim = 2;
+  full.action_dim = 3;
+  full.qpos_dim = 4;
+  full.qvel_dim = 1;
+  constexpr std::size_t kRows = 5;
+  const ColumnDims dims = full.Dims();
+#define DFC_FILL(name, width) full.name.assign(kRows* dims.width, 0.5f);
+  DFC_STORED_COLUMNS(DFC_FILL)
+#undef DFC_FILL
+  ASSERT_TRUE(full.Validate().ok()) << full.Validate().message();
+#define DFC_BREAK(name, width)                                                                    \
+  {                                                                                               \
+    Dataset d = full;                                                                             \
+    d.name.pop_back();                                                                            \
+    const Status shorter = d.Validate();                                                          \
+    EXPECT_NE(shorter.message().find("column '" #name "' has"), std::string::npos) << #name;      \
+    d = full;                                                                                     \
+    d.name.back() = std::nanf("");                                                                \
+    const Status nan = d.Validate();                                                              \
+    EXPECT_NE(nan.message().find("column '" #name "' has a non-finite value"), std::string::npos) \
+        << #name << ": " << nan.message();                                                        \
+  }
+  DFC_STORED_COLUMNS(DFC_BREAK)
+#undef DFC_BREAK
+  // Without qpos / qvel dims those columns are absent: not checked.
+  Dataset no_state = full;
+  no_state.qpos_dim = no_state.qvel_dim = 0;
+  no_state.qpos.clear();
+  no_state.qvel.clear();
+  EXPECT_TRUE(no_state.Validate().ok());
 }
 
 TEST(DatasetTest, ClipActionsToFqlBound) {

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <vector>
 
 #include "tests/support/dataset_testing.h"
@@ -43,6 +44,17 @@ Dataset Sample(int rows, bool with_q) {
       d.qvel.push_back(float(i) * 0.5f);
     }
   }
+  // Columns this test does not know by name (a column added to the list) get their own values,
+  // so that every round trip below covers them too.
+  const ColumnDims dims = d.Dims();
+#define DFC_FILL_UNNAMED(name, width)                                               \
+  if (d.name.empty()) {                                                             \
+    for (std::size_t i = 0; i < static_cast<std::size_t>(rows) * dims.width; ++i) { \
+      d.name.push_back(0.25f * float(i));                                           \
+    }                                                                               \
+  }
+  DFC_STORED_COLUMNS(DFC_FILL_UNNAMED)
+#undef DFC_FILL_UNNAMED
   return d;
 }
 
@@ -53,7 +65,15 @@ TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
   ReplayTable table(spec);
   ASSERT_TRUE(table.LoadOffline(Sample(40, true)).ok());
   const float obs[3] = {9, 9, 9}, act[2] = {0.5f, -0.5f}, q[2] = {1, 2}, v[1] = {3};
-  for (int i = 0; i < 23; ++i) table.Append({obs, act, 1000.0f + i, obs, 1, 0, q, v});  // wraps
+  for (int i = 0; i < 23; ++i) {  // wraps
+    table.Append({.observations = obs,
+                  .actions = act,
+                  .rewards = 1000.0f + i,
+                  .next_observations = obs,
+                  .masks = 1,
+                  .qpos = q,
+                  .qvel = v});
+  }
   RateLimiter limiter(*RateLimiterOptions::SampleToInsertRatio(4.0, 10, 20.0));
   limiter.Insert(63);
   limiter.Sample(200);
@@ -73,7 +93,8 @@ TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
   EXPECT_EQ(state.samples, 200);
   for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
     const std::size_t n = 50 * table.ColumnWidth(c);
-    EXPECT_TRUE(std::equal(table.column_data(c), table.column_data(c) + n, restored.column_data(c)))
+    EXPECT_TRUE(std::equal(table.UnsafeColumnData(c), table.UnsafeColumnData(c) + n,
+                           restored.UnsafeColumnData(c)))
         << ReplayTable::ColumnName(c);
   }
   // The same file as a dataset: the wrapped ring comes back in time order (oldest first).
@@ -83,6 +104,34 @@ TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
   // 10 appends filled slots 40-49, 13 more overwrote offline rows 0-12: the oldest is row 13.
   EXPECT_EQ(as_dataset->rewards.front(), 13.0f);
   EXPECT_EQ(as_dataset->rewards.back(), 1022.0f);
+}
+
+// The columns' order in a file is part of the format (files written before stay readable, and
+// tools may read them in order): common/columns.h's order, which must stay this one.
+TEST(SnapshotTest, FilesListTheColumnsInTheFormatsOrder) {
+  const testing::ScopedTempDir tmp;
+  const std::string path = (tmp.path() / "order.dfcsnap").string();
+  ASSERT_TRUE(WriteDatasetSnapshot(Sample(8, true), path).ok());
+  auto header = ReadSnapshotHeader(path);
+  ASSERT_TRUE(header.ok()) << header.status().message();
+  std::vector<std::string> names;
+  for (const auto& c : header->columns()) names.push_back(c.name());
+  const std::vector<std::string> expected = {"observations",      "actions", "rewards",
+                                             "next_observations", "masks",
+#ifdef DFC_TEST_EXTRA_COLUMN
+                                             "test_extra",
+#endif
+                                             "terminals",         "qpos",    "qvel"};
+  EXPECT_EQ(names, expected);
+  // A table snapshot lists them in the same order.
+  ReplayTable table({.obs_dim = 3, .action_dim = 2, .qpos_dim = 2, .qvel_dim = 1, .capacity = 8});
+  ASSERT_TRUE(table.LoadOffline(Sample(8, true)).ok());
+  ASSERT_TRUE(WriteTableSnapshot(table, path, nullptr, "order").ok());
+  header = ReadSnapshotHeader(path);
+  ASSERT_TRUE(header.ok());
+  names.clear();
+  for (const auto& c : header->columns()) names.push_back(c.name());
+  EXPECT_EQ(names, expected);
 }
 
 TEST(SnapshotTest, DatasetRoundTripIsExactAndReplacesAtomically) {

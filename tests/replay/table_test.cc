@@ -49,7 +49,7 @@ TEST(ReplayTableTest, OfflineDataThenFifoRingOverTheWholeCapacity) {
   EXPECT_EQ(table.write_cursor(), 0);
   AppendNumbered(table, 102);  // full: overwrites the oldest row, offline row 0
   EXPECT_EQ(table.size(), 5);
-  const float* rewards = table.column_data(ReplayTable::kRewards);
+  const float* rewards = table.UnsafeColumnData(Index(ColumnId::rewards));
   EXPECT_EQ(rewards[0], 102.0f);
   EXPECT_EQ(rewards[1], 1.0f);  // offline rows 1, 2 still there
   EXPECT_EQ(rewards[2], 2.0f);
@@ -61,14 +61,14 @@ TEST(ReplayTableTest, OfflineDataThenFifoRingOverTheWholeCapacity) {
 // The table's columns are common/columns.h's, in its order, then qpos and qvel: the enumerators
 // that code names must be the columns the list puts at those indices.
 TEST(ReplayTableTest, ColumnsFollowTheColumnList) {
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kObservations), "observations");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kActions), "actions");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kRewards), "rewards");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kNextObservations), "next_observations");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kMasks), "masks");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kTerminals), "terminals");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kQpos), "qpos");
-  EXPECT_STREQ(ReplayTable::ColumnName(ReplayTable::kQvel), "qvel");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::observations)), "observations");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::actions)), "actions");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::rewards)), "rewards");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::next_observations)), "next_observations");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::masks)), "masks");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::terminals)), "terminals");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::qpos)), "qpos");
+  EXPECT_STREQ(ReplayTable::ColumnName(Index(ColumnId::qvel)), "qvel");
   ReplayTable table({.obs_dim = 3, .action_dim = 2, .qpos_dim = 4, .capacity = 5});
   int c = 0;
   const ColumnDims dims{.obs = 3, .action = 2};
@@ -76,8 +76,56 @@ TEST(ReplayTableTest, ColumnsFollowTheColumnList) {
   EXPECT_EQ(table.ColumnWidth(c++), static_cast<int>(dims.width)) << #name;
   DFC_TRANSITION_COLUMNS(DFC_WIDTH)
 #undef DFC_WIDTH
-  EXPECT_EQ(table.ColumnWidth(ReplayTable::kQpos), 4);
-  EXPECT_EQ(table.ColumnWidth(ReplayTable::kQvel), 0);
+  EXPECT_EQ(table.ColumnWidth(Index(ColumnId::qpos)), 4);
+  EXPECT_EQ(table.ColumnWidth(Index(ColumnId::qvel)), 0);
+}
+
+// Every transition column of the list goes through Append and comes back from Sample: row i
+// holds 1000 c + 10 i + k in value k of column c (c its index in the list), so a column copied
+// from another, a row from another, or a value from another, all show.
+TEST(ReplayTableTest, EveryColumnOfTheListRoundTripsThroughAppendAndSample) {
+  constexpr int kObs = 3, kAct = 2, kRows = 4;
+  const ColumnDims dims{.obs = kObs, .action = kAct};
+  ReplayTable table({.obs_dim = kObs, .action_dim = kAct, .capacity = kRows});
+  auto value = [](int column, int row, std::size_t k) {
+    return 1000.0f * column + 10.0f * row + static_cast<float>(k);
+  };
+  for (int i = 0; i < kRows; ++i) {
+    std::vector<std::vector<float>> values;  // keeps each column's row alive for the view
+    TransitionView row;
+#define DFC_ROW(name, width)                                          \
+  {                                                                   \
+    const int c = Index(ColumnId::name);                              \
+    std::vector<float>& v = values.emplace_back(dims.width);          \
+    for (std::size_t k = 0; k < v.size(); ++k) v[k] = value(c, i, k); \
+    if constexpr (DFC_ROW_IS_VALUE(width)) {                          \
+      row.name = v[0];                                                \
+    } else {                                                          \
+      row.name = v.data();                                            \
+    }                                                                 \
+  }
+    values.reserve(kNumTransitionColumns);
+    DFC_TRANSITION_COLUMNS(DFC_ROW)
+#undef DFC_ROW
+    table.Append(row);
+  }
+  Batch batch = table.MakeBatch(64);
+  Rng rng(3);
+  table.Sample(rng, batch);
+  for (int r = 0; r < batch.rows; ++r) {
+    // The sampled row's index, read from the rewards (1000 c + 10 i).
+    const int i = static_cast<int>(
+        std::lround((batch.rewards[r] - 1000.0f * Index(ColumnId::rewards)) / 10.0f));
+    ASSERT_TRUE(i >= 0 && i < kRows) << batch.rewards[r];
+#define DFC_CHECK_ROW(name, width)                                      \
+  for (std::size_t k = 0; k < dims.width; ++k) {                        \
+    EXPECT_EQ(batch.name[static_cast<std::size_t>(r) * dims.width + k], \
+              value(Index(ColumnId::name), i, k))                       \
+        << #name << " row " << i << " value " << k;                     \
+  }
+    DFC_TRANSITION_COLUMNS(DFC_CHECK_ROW)
+#undef DFC_CHECK_ROW
+  }
 }
 
 TEST(ReplayTableTest, RefusesDatasetsThatDoNotFit) {

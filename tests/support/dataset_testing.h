@@ -1,9 +1,10 @@
-// ExpectSameColumns: two Datasets hold exactly the same transitions (dims and every column), the
-// check every loader / writer round trip ends with.
+// ExpectSameColumns: two Datasets hold exactly the same transitions (dims and every column of
+// common/columns.h's DFC_STORED_COLUMNS), the check every loader / writer round trip ends with.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include "common/columns.h"
 #include "replay/dataset.h"
 
 namespace dfc::testing {
@@ -13,14 +14,9 @@ inline void ExpectSameColumns(const replay::Dataset& a, const replay::Dataset& b
   EXPECT_EQ(a.action_dim, b.action_dim);
   EXPECT_EQ(a.qpos_dim, b.qpos_dim);
   EXPECT_EQ(a.qvel_dim, b.qvel_dim);
-  EXPECT_EQ(a.observations, b.observations);
-  EXPECT_EQ(a.actions, b.actions);
-  EXPECT_EQ(a.rewards, b.rewards);
-  EXPECT_EQ(a.next_observations, b.next_observations);
-  EXPECT_EQ(a.masks, b.masks);
-  EXPECT_EQ(a.terminals, b.terminals);
-  EXPECT_EQ(a.qpos, b.qpos);
-  EXPECT_EQ(a.qvel, b.qvel);
+#define DFC_EXPECT_SAME_COLUMN(name, width) EXPECT_EQ(a.name, b.name) << #name;
+  DFC_STORED_COLUMNS(DFC_EXPECT_SAME_COLUMN)
+#undef DFC_EXPECT_SAME_COLUMN
 }
 
 }  // namespace dfc::testing

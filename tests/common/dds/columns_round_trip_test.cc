@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/batch.h"
+#include "common/column_row.h"
 #include "common/columns.h"
 #include "common/dds/convert.h"
 #include "common/transport/messages.h"
@@ -103,6 +104,65 @@ TEST(ColumnListTest, SampleBatchRoundTripsThroughIdlAndValidates) {
   DFC_SAMPLE_COLUMNS(DFC_SHORT)
 #undef DFC_SHORT
 }
+
+// TransitionBatch::Append takes every column of a row (common/column_row.h): value k of column c
+// in row i is 100 c + 10 i + k, so a column, row or value taken from another shows.
+TEST(ColumnListTest, AppendTakesEveryColumnOfARow) {
+  transport::TransitionBatch b;
+  b.obs_dim = kObs;
+  b.action_dim = kAct;
+  auto value = [](int c, int i, std::size_t k) { return 100.0f * c + 10.0f * i + float(k); };
+  std::vector<std::vector<float>> values;  // keeps the rows alive while Append reads them
+  values.reserve(static_cast<std::size_t>(kRows) * kNumTransitionColumns);
+  for (int i = 0; i < kRows; ++i) {
+    TransitionRow row;
+#define DFC_ROW(name, width)                                  \
+  {                                                           \
+    std::vector<float>& v = values.emplace_back(kDims.width); \
+    for (std::size_t k = 0; k < v.size(); ++k) {              \
+      v[k] = value(Index(ColumnId::name), i, k);              \
+    }                                                         \
+    if constexpr (DFC_ROW_IS_VALUE(width)) {                  \
+      row.name = v[0];                                        \
+    } else {                                                  \
+      row.name = v.data();                                    \
+    }                                                         \
+  }
+    DFC_TRANSITION_COLUMNS(DFC_ROW)
+#undef DFC_ROW
+    b.Append(row);
+  }
+  EXPECT_EQ(b.rows, kRows);
+#define DFC_CHECK(name, width)                                                      \
+  ASSERT_EQ(b.name.size(), static_cast<std::size_t>(kRows) * kDims.width) << #name; \
+  for (int i = 0; i < kRows; ++i) {                                                 \
+    for (std::size_t k = 0; k < kDims.width; ++k) {                                 \
+      EXPECT_EQ(b.name[static_cast<std::size_t>(i) * kDims.width + k],              \
+                value(Index(ColumnId::name), i, k))                                 \
+          << #name << " row " << i;                                                 \
+    }                                                                               \
+  }
+  DFC_TRANSITION_COLUMNS(DFC_CHECK)
+#undef DFC_CHECK
+}
+
+#ifdef DFC_TEST_EXTRA_COLUMN
+// Built only by tests/common/extra_column_check.sh: the test-only column, added by its one line
+// in common/columns.h and its IDL members, is in every list and every type that expands them.
+TEST(ColumnListTest, TestOnlyColumnIsInEveryList) {
+  EXPECT_EQ(kNumSampleColumns, 6);
+  EXPECT_EQ(kNumTransitionColumns, 7);
+  EXPECT_STREQ(kColumnNames[Index(ColumnId::test_extra)], "test_extra");
+  const Batch b = MakeBatch(kRows, kObs, kAct);
+  EXPECT_EQ(b.test_extra.size(), static_cast<std::size_t>(kRows));
+  transport::TransitionBatch t = RoundTrip<transport::TransitionBatch>();
+  EXPECT_EQ(t.test_extra.size(), static_cast<std::size_t>(kRows));
+  transport::SampleBatch s = RoundTrip<transport::SampleBatch>();
+  EXPECT_EQ(s.test_extra.size(), static_cast<std::size_t>(kRows));
+  dfc_msg_TransitionBatch idl = dds::ToIdl(t);
+  EXPECT_EQ(idl.test_extra._length, static_cast<std::uint32_t>(kRows));
+}
+#endif
 
 }  // namespace
 }  // namespace dfc

@@ -50,12 +50,12 @@ std::unique_ptr<replay::ReplayTable> MakeTable(int obs_dim, int action_dim, int 
                std::vector<float>(obs_dim)};
   for (int i = 0; i < n; ++i) {
     gen(rng, t);
-    table->Append({.observation = t.obs.data(),
-                   .action = t.action.data(),
-                   .reward = t.reward,
-                   .next_observation = t.next_obs.data(),
-                   .mask = t.mask,
-                   .terminal = 1 - t.mask});
+    table->Append({.observations = t.obs.data(),
+                   .actions = t.action.data(),
+                   .rewards = t.reward,
+                   .next_observations = t.next_obs.data(),
+                   .masks = t.mask,
+                   .terminals = 1 - t.mask});
   }
   return table;
 }
@@ -561,7 +561,7 @@ AgentOptions PointOptions(const char* agent) {
 }
 
 double DatasetMeanReward(const replay::ReplayTable& table) {
-  const float* r = table.column_data(replay::ReplayTable::kRewards);
+  const float* r = table.UnsafeColumnData(Index(ColumnId::rewards));
   return std::accumulate(r, r + table.size(), 0.0) / static_cast<double>(table.size());
 }
 

@@ -7,6 +7,10 @@
 // added to the list is zero for callers that do not know it yet. Plain values; not thread-safe.
 #pragma once
 
+#include <cstddef>
+#include <cstring>
+#include <vector>
+
 #include "common/columns.h"
 
 // The member type for each width the lists use.
@@ -32,5 +36,30 @@ inline constexpr bool kIsValue_one = true;
 struct TransitionRow {
   DFC_TRANSITION_COLUMNS(DFC_ROW_MEMBER)
 };
+
+// Moving one row between a row member and a row-major column of width w; overloaded on the
+// member's type, so one expansion of a list serves the value and the pointer columns alike.
+// Row r of the column as the member: its value, or its address.
+inline void TakeRow(float& member, const float* column, std::size_t r, std::size_t /*w*/) {
+  member = column[r];
+}
+inline void TakeRow(const float*& member, const float* column, std::size_t r, std::size_t w) {
+  member = column + r * w;
+}
+// The member into row r of the column; a null pointer (a producer without that column) or an
+// absent column (w == 0) leaves the row as it was.
+inline void PutRow(float member, float* column, std::size_t r, std::size_t /*w*/) {
+  column[r] = member;
+}
+inline void PutRow(const float* member, float* column, std::size_t r, std::size_t w) {
+  if (member != nullptr && w > 0) std::memcpy(column + r * w, member, w * sizeof(float));
+}
+// The member appended to a growing column.
+inline void AppendRow(float member, std::vector<float>& column, std::size_t /*w*/) {
+  column.push_back(member);
+}
+inline void AppendRow(const float* member, std::vector<float>& column, std::size_t w) {
+  column.insert(column.end(), member, member + w);
+}
 
 }  // namespace dfc

@@ -123,12 +123,7 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   for (int r = 0; r < b.rows; ++r) {
     const auto at = static_cast<std::size_t>(r);
     replay::TransitionView row;
-#define DFC_ROW_COLUMN(name, width)             \
-  if constexpr (DFC_ROW_IS_VALUE(width)) {      \
-    row.name = b.name[at];                      \
-  } else {                                      \
-    row.name = b.name.data() + at * dims.width; \
-  }
+#define DFC_ROW_COLUMN(name, width) TakeRow(row.name, b.name.data(), at, dims.width);
     DFC_TRANSITION_COLUMNS(DFC_ROW_COLUMN)
 #undef DFC_ROW_COLUMN
     table_->Append(row);

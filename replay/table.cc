@@ -86,14 +86,11 @@ Status ReplayTable::LoadOffline(const Dataset& d) {
 void ReplayTable::Append(const TransitionView& t) {
   MutexLock lock(mu_);
   const std::int64_t row = cursor_;
-  // A width-one column takes the value; a wider one its row, unless the pointer is null (qpos
-  // and qvel of a producer that has no state) or the column is absent (width 0).
-#define DFC_PUT_COLUMN(name, width)                                                           \
-  if constexpr (DFC_ROW_IS_VALUE(width)) {                                                    \
-    columns_[Index(ColumnId::name)][row] = t.name;                                            \
-  } else if (const int w = ColumnWidth(Index(ColumnId::name)); w > 0 && t.name != nullptr) {  \
-    std::memcpy(columns_[Index(ColumnId::name)].data() + row * w, t.name, sizeof(float) * w); \
-  }
+  // A width-one column takes the value, a wider one its row (PutRow: none for a null pointer,
+  // such as the qpos of a producer without state, or an absent column).
+#define DFC_PUT_COLUMN(name, width)                                                     \
+  PutRow(t.name, columns_[Index(ColumnId::name)].data(), static_cast<std::size_t>(row), \
+         static_cast<std::size_t>(ColumnWidth(Index(ColumnId::name))));
   DFC_STORED_COLUMNS(DFC_PUT_COLUMN)
 #undef DFC_PUT_COLUMN
   cursor_ = (cursor_ + 1) % spec_.capacity;

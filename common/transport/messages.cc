@@ -130,12 +130,7 @@ void TransitionBatch::Clear() {
 
 void TransitionBatch::Append(const TransitionRow& row) {
   const ColumnDims dims = Dims(obs_dim, action_dim);
-#define DFC_APPEND(name, width)                               \
-  if constexpr (DFC_ROW_IS_VALUE(width)) {                    \
-    name.push_back(row.name);                                 \
-  } else {                                                    \
-    name.insert(name.end(), row.name, row.name + dims.width); \
-  }
+#define DFC_APPEND(name, width) AppendRow(row.name, name, dims.width);
   DFC_TRANSITION_COLUMNS(DFC_APPEND)
 #undef DFC_APPEND
   ++rows;

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <utility>
 
+#include "replay/datasets/column_keys.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/hdf5_internal.h"
 
@@ -55,12 +56,13 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
     timeouts = std::move(t);
   }
   std::optional<Hdf5Array> qpos, qvel;
-  for (const char* key : {"infos/qpos", "infos/qvel"}) {
+  for (const ColumnId column : {ColumnId::qpos, ColumnId::qvel}) {
+    const char* key = ColumnKey(DatasetFormat::kD4rl, column);  // infos/qpos, infos/qvel
     if (!Has(entries, key)) continue;
     DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
     DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
     DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
-    (std::string(key) == "infos/qpos" ? qpos : qvel) = std::move(a);
+    (column == ColumnId::qpos ? qpos : qvel) = std::move(a);
   }
   // Other infos/* and metadata/* (policy weights, strings) are not transitions: left unread.
 
@@ -149,11 +151,13 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
   if (!data.timeouts.empty()) {
     DFC_RETURN_IF_ERROR(CheckSize(path, "timeouts", data.timeouts, n, 1));
   }
+  const char* qpos_key = ColumnKey(DatasetFormat::kD4rl, ColumnId::qpos);
+  const char* qvel_key = ColumnKey(DatasetFormat::kD4rl, ColumnId::qvel);
   if (data.qpos_dim > 0) {
-    DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qpos", data.qpos, n, data.qpos_dim));
+    DFC_RETURN_IF_ERROR(CheckSize(path, qpos_key, data.qpos, n, data.qpos_dim));
   }
   if (data.qvel_dim > 0) {
-    DFC_RETURN_IF_ERROR(CheckSize(path, "infos/qvel", data.qvel, n, data.qvel_dim));
+    DFC_RETURN_IF_ERROR(CheckSize(path, qvel_key, data.qvel, n, data.qvel_dim));
   }
   DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
   auto shape1 = [n](bool column) {
@@ -169,10 +173,10 @@ Status SaveD4rlHdf5(const D4rlArrays& data, const std::string& path,
     DFC_RETURN_IF_ERROR(file.Write("timeouts", {n}, data.timeouts, options.timeouts_type));
   }
   if (data.qpos_dim > 0) {
-    DFC_RETURN_IF_ERROR(file.Write("infos/qpos", {n, data.qpos_dim}, data.qpos));
+    DFC_RETURN_IF_ERROR(file.Write(qpos_key, {n, data.qpos_dim}, data.qpos));
   }
   if (data.qvel_dim > 0) {
-    DFC_RETURN_IF_ERROR(file.Write("infos/qvel", {n, data.qvel_dim}, data.qvel));
+    DFC_RETURN_IF_ERROR(file.Write(qvel_key, {n, data.qvel_dim}, data.qvel));
   }
   for (const auto& [key, values] : options.extra_infos) {
     if (n == 0 || values.size() % n != 0) {

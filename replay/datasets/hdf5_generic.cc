@@ -14,6 +14,9 @@
 #include <sstream>
 #include <utility>
 
+#include "common/column_row.h"
+#include "common/columns.h"
+#include "replay/datasets/column_keys.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/hdf5_internal.h"
 
@@ -91,12 +94,13 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
                                                d.obs_dim) > kSameObservation * kSameObservation;
     }
   }
-  for (const char* key : {"qpos", "qvel"}) {
+  for (const ColumnId column : {ColumnId::qpos, ColumnId::qvel}) {
+    const char* key = ColumnKey(DatasetFormat::kGeneric, column);
     if (!Has(entries, key)) continue;
     DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
     DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
     DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
-    if (std::string(key) == "qpos") {
+    if (column == ColumnId::qpos) {
       d.qpos_dim = static_cast<int>(a.width());
       d.qpos = std::move(a.values);
     } else {
@@ -113,14 +117,19 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
 Status WriteGenericFile(const Dataset& d, const std::string& path) {
   const std::int64_t n = d.size();
   DFC_ASSIGN_OR_RETURN(auto file, Hdf5File::Create(path));
-  DFC_RETURN_IF_ERROR(file.Write("observations", {n, d.obs_dim}, d.observations));
-  DFC_RETURN_IF_ERROR(file.Write("actions", {n, d.action_dim}, d.actions));
-  DFC_RETURN_IF_ERROR(file.Write("rewards", {n}, d.rewards));
-  DFC_RETURN_IF_ERROR(file.Write("next_observations", {n, d.obs_dim}, d.next_observations));
-  DFC_RETURN_IF_ERROR(file.Write("masks", {n}, d.masks));
-  DFC_RETURN_IF_ERROR(file.Write("terminals", {n}, d.terminals));
-  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qpos", {n, d.qpos_dim}, d.qpos));
-  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(file.Write("qvel", {n, d.qvel_dim}, d.qvel));
+  // Every stored column under its generic key (column_keys.h), in the list's order; width-one
+  // columns as vectors (N), the others (N, width); columns of width 0 are absent.
+  const ColumnDims dims = d.Dims();
+#define DFC_WRITE_COLUMN(name, width)                                                             \
+  if (dims.width > 0) {                                                                           \
+    const auto w = static_cast<std::int64_t>(dims.width);                                         \
+    DFC_RETURN_IF_ERROR(file.Write(                                                               \
+        ColumnKey(DatasetFormat::kGeneric, ColumnId::name),                                       \
+        DFC_ROW_IS_VALUE(width) ? std::vector<std::int64_t>{n} : std::vector<std::int64_t>{n, w}, \
+        d.name));                                                                                 \
+  }
+  DFC_STORED_COLUMNS(DFC_WRITE_COLUMN)
+#undef DFC_WRITE_COLUMN
   return file.Close();
 }
 
@@ -131,14 +140,13 @@ namespace fs = std::filesystem;
 
 Status SaveHdf5Dataset(const Dataset& d, const std::string& path) {
   const std::int64_t n = d.size();
-  DFC_RETURN_IF_ERROR(CheckSize(path, "observations", d.observations, n, d.obs_dim));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "actions", d.actions, n, d.action_dim));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "next_observations", d.next_observations, n, d.obs_dim));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "masks", d.masks, n, 1));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "terminals", d.terminals, n, 1));
-  if (d.qpos_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qpos", d.qpos, n, d.qpos_dim));
-  if (d.qvel_dim > 0) DFC_RETURN_IF_ERROR(CheckSize(path, "qvel", d.qvel, n, d.qvel_dim));
-
+  const ColumnDims dims = d.Dims();
+#define DFC_CHECK_COLUMN_SIZE(name, width)                                                         \
+  if (dims.width > 0) {                                                                            \
+    DFC_RETURN_IF_ERROR(CheckSize(path, #name, d.name, n, static_cast<std::int64_t>(dims.width))); \
+  }
+  DFC_STORED_COLUMNS(DFC_CHECK_COLUMN_SIZE)
+#undef DFC_CHECK_COLUMN_SIZE
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   Status s = WriteGenericFile(d, tmp);
   if (s.ok()) s = FsyncPath(tmp, /*directory=*/false);

@@ -5,6 +5,9 @@
 #include <sstream>
 #include <utility>
 
+#include "common/column_row.h"
+#include "common/columns.h"
+#include "replay/datasets/column_keys.h"
 #include "replay/datasets/npz.h"
 #include "replay/datasets/shape_string.h"
 
@@ -229,8 +232,10 @@ StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
     DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
     (std::string(key) == "terminals" ? terminals : masks) = std::move(c);
   }
-  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
-  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
+  DFC_RETURN_IF_ERROR(
+      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kGeneric, ColumnId::qpos), n, qpos));
+  DFC_RETURN_IF_ERROR(
+      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kGeneric, ColumnId::qvel), n, qvel));
 
   Dataset d;
   d.format = "npz";
@@ -312,8 +317,10 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   DFC_RETURN_IF_ERROR(CheckBinary(path, "terminals", stored_terminals));
   DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, actions));
   std::optional<Column> qpos, qvel, rewards, masks;
-  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qpos", n, qpos));
-  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, "qvel", n, qvel));
+  DFC_RETURN_IF_ERROR(
+      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kOgbench, ColumnId::qpos), n, qpos));
+  DFC_RETURN_IF_ERROR(
+      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kOgbench, ColumnId::qvel), n, qvel));
   if (relabel) {
     const tasks::MazeSuccessRule& rule = *task.info->success;
     DFC_RETURN_IF_ERROR(CheckDim(path, "qpos", task, qpos->width, task.info->qpos_dim, "qpos_dim"));
@@ -391,16 +398,20 @@ StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo*
 Status SaveNpzDataset(const Dataset& d, const std::string& path, bool compress) {
   DFC_RETURN_IF_ERROR(d.Validate().WithContext("saving " + path));
   const std::int64_t n = d.size();
-  std::vector<std::pair<std::string, NpyArray>> arrays = {
-      {"observations", MakeNpyF32(d.observations, {n, d.obs_dim})},
-      {"actions", MakeNpyF32(d.actions, {n, d.action_dim})},
-      {"rewards", MakeNpyF32(d.rewards, {n})},
-      {"next_observations", MakeNpyF32(d.next_observations, {n, d.obs_dim})},
-      {"masks", MakeNpyF32(d.masks, {n})},
-      {"terminals", MakeNpyF32(d.terminals, {n})},
-  };
-  if (d.qpos_dim > 0) arrays.emplace_back("qpos", MakeNpyF32(d.qpos, {n, d.qpos_dim}));
-  if (d.qvel_dim > 0) arrays.emplace_back("qvel", MakeNpyF32(d.qvel, {n, d.qvel_dim}));
+  // Every stored column under its generic key (column_keys.h), in the list's order; width-one
+  // columns as vectors (N), the others (N, width); columns of width 0 are absent.
+  const ColumnDims dims = d.Dims();
+  std::vector<std::pair<std::string, NpyArray>> arrays;
+#define DFC_NPZ_COLUMN(name, width)                                                     \
+  if (dims.width > 0) {                                                                 \
+    const auto w = static_cast<std::int64_t>(dims.width);                               \
+    arrays.emplace_back(                                                                \
+        ColumnKey(DatasetFormat::kGeneric, ColumnId::name),                             \
+        MakeNpyF32(d.name, DFC_ROW_IS_VALUE(width) ? std::vector<std::int64_t>{n}       \
+                                                   : std::vector<std::int64_t>{n, w})); \
+  }
+  DFC_STORED_COLUMNS(DFC_NPZ_COLUMN)
+#undef DFC_NPZ_COLUMN
   return WriteNpz(path, arrays, compress);
 }
 

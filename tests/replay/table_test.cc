@@ -98,11 +98,7 @@ TEST(ReplayTableTest, EveryColumnOfTheListRoundTripsThroughAppendAndSample) {
     const int c = Index(ColumnId::name);                              \
     std::vector<float>& v = values.emplace_back(dims.width);          \
     for (std::size_t k = 0; k < v.size(); ++k) v[k] = value(c, i, k); \
-    if constexpr (DFC_ROW_IS_VALUE(width)) {                          \
-      row.name = v[0];                                                \
-    } else {                                                          \
-      row.name = v.data();                                            \
-    }                                                                 \
+    TakeRow(row.name, v.data(), 0, v.size());                         \
   }
     values.reserve(kNumTransitionColumns);
     DFC_TRANSITION_COLUMNS(DFC_ROW)

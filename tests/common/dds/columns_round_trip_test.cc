@@ -122,11 +122,7 @@ TEST(ColumnListTest, AppendTakesEveryColumnOfARow) {
     for (std::size_t k = 0; k < v.size(); ++k) {              \
       v[k] = value(Index(ColumnId::name), i, k);              \
     }                                                         \
-    if constexpr (DFC_ROW_IS_VALUE(width)) {                  \
-      row.name = v[0];                                        \
-    } else {                                                  \
-      row.name = v.data();                                    \
-    }                                                         \
+    TakeRow(row.name, v.data(), 0, v.size());                 \
   }
     DFC_TRANSITION_COLUMNS(DFC_ROW)
 #undef DFC_ROW

@@ -110,7 +110,7 @@ TEST(SnapshotTest, TableRoundTripKeepsRingBookkeepingAndLimiterCounters) {
 // tools may read them in order): common/columns.h's order, which must stay this one.
 TEST(SnapshotTest, FilesListTheColumnsInTheFormatsOrder) {
   const testing::ScopedTempDir tmp;
-  const std::string path = (tmp.path() / "order.dfcsnap").string();
+  const std::string path = (fs::path(tmp.path()) / "order.dfcsnap").string();
   ASSERT_TRUE(WriteDatasetSnapshot(Sample(8, true), path).ok());
   auto header = ReadSnapshotHeader(path);
   ASSERT_TRUE(header.ok()) << header.status().message();

@@ -129,7 +129,7 @@ TEST(ColumnListTest, AppendTakesEveryColumnOfARow) {
     b.Append(row);
   }
   EXPECT_EQ(b.rows, kRows);
-#define DFC_CHECK(name, width)                                                      \
+#define DFC_EXPECT_ROW(name, width)                                                 \
   ASSERT_EQ(b.name.size(), static_cast<std::size_t>(kRows) * kDims.width) << #name; \
   for (int i = 0; i < kRows; ++i) {                                                 \
     for (std::size_t k = 0; k < kDims.width; ++k) {                                 \
@@ -138,8 +138,8 @@ TEST(ColumnListTest, AppendTakesEveryColumnOfARow) {
           << #name << " row " << i;                                                 \
     }                                                                               \
   }
-  DFC_TRANSITION_COLUMNS(DFC_CHECK)
-#undef DFC_CHECK
+  DFC_TRANSITION_COLUMNS(DFC_EXPECT_ROW)
+#undef DFC_EXPECT_ROW
 }
 
 #ifdef DFC_TEST_EXTRA_COLUMN

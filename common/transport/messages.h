@@ -66,8 +66,9 @@ struct TransitionBatch {
   // Appends one row: each column's value, or its obs_dim / action_dim floats
   // (common/column_row.h). Allocates only past the capacity reserved.
   void Append(const TransitionRow& row);
-  // The same with the row's members given in the list's order, (obs, action, reward, next_obs,
-  // mask, terminal) today: TransitionRow's parenthesised aggregate initialisation.
+  // The same with the row's members given in the list's order (TransitionRow's parenthesised
+  // aggregate initialisation): kept for deploy/bench/bench_dds.cc until it names its members.
+  // Prefer the row with designated members: positions shift when a column joins the list.
   template <typename... Members>
   void Append(const Members&... members) {
     Append(TransitionRow(members...));

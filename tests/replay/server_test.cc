@@ -28,7 +28,11 @@ TransitionBatch Batch(std::uint32_t actor, std::uint32_t incarnation, std::uint6
   b.action_dim = 1;
   for (int r = 0; r < rows; ++r) {
     const float obs[2] = {float(actor), float(seq)}, act[1] = {0.5f}, next[2] = {1, 1};
-    b.Append(obs, act, -1.0f, next, 1.0f, 0.0f);
+    b.Append({.observations = obs,
+              .actions = act,
+              .rewards = -1.0f,
+              .next_observations = next,
+              .masks = 1.0f});
   }
   transport::Seal(b);
   return b;

@@ -120,7 +120,13 @@ TEST(DdsBusTest, ASubscriberThatNeverTakesDoesNotBlockThePublisher) {
   batch.obs_dim = 29;
   batch.action_dim = 8;
   const std::vector<float> obs(29, 0.25f), action(8, -0.5f);
-  for (int r = 0; r < 237; ++r) batch.Append(obs.data(), action.data(), -1.0f, obs.data(), 1, 0);
+  for (int r = 0; r < 237; ++r) {
+    batch.Append({.observations = obs.data(),
+                  .actions = action.data(),
+                  .rewards = -1.0f,
+                  .next_observations = obs.data(),
+                  .masks = 1});
+  }
   transport::Seal(batch);
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < 100; ++i) {

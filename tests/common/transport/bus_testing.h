@@ -61,7 +61,12 @@ inline TransitionBatch MakeTransitions(std::uint32_t actor, std::uint64_t seq, i
   b.action_dim = 2;
   for (int r = 0; r < rows; ++r) {
     const float obs[2] = {float(r), float(seq)}, act[2] = {0.5f, -0.5f}, next[2] = {1, 2};
-    b.Append(obs, act, -1.0f, next, 1.0f, r + 1 == rows ? 1.0f : 0.0f);
+    b.Append({.observations = obs,
+              .actions = act,
+              .rewards = -1.0f,
+              .next_observations = next,
+              .masks = 1.0f,
+              .terminals = r + 1 == rows ? 1.0f : 0.0f});
   }
   Seal(b);
   return b;

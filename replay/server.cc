@@ -282,8 +282,7 @@ void ReplayServer::PublishStatus(const std::string& state) {
 
 Status ReplayServer::Run(const std::atomic<bool>& stop, bool summary) {
   while (!stop.load()) {
-    auto r = Poll(std::chrono::milliseconds(5));
-    if (!r.ok()) return r.status();
+    DFC_RETURN_IF_ERROR(Poll(std::chrono::milliseconds(5)).status());
   }
   PublishStatus("stopping");
   DFC_RETURN_IF_ERROR(Snapshot());

@@ -162,8 +162,7 @@ Status ReadColumn(const std::string& path, OpenSnapshot& snap, const std::string
     return Status::Error(path + ": column '" + name + "' has width " + std::to_string(c->width()) +
                          ", expected " + std::to_string(width));
   }
-  const Status read = snap.file->ReadAt(dst, c->bytes(), c->offset());
-  if (!read.ok()) return read.WithContext("column '" + name + "'");
+  DFC_RETURN_IF_ERROR_CTX(snap.file->ReadAt(dst, c->bytes(), c->offset()), "column '" + name + "'");
   if (Crc32(dst, c->bytes()) != c->crc32()) {
     return Status::Error(path + ": column '" + name +
                          "' fails its CRC32 check (the file is corrupt; restore another snapshot)");

@@ -21,6 +21,12 @@ Dataset Tiny() {
   d.rewards = {0, 0, 1};
   d.masks = {1, 1, 0};
   d.terminals = {0, 1, 0};
+  // A column this test does not name (one added to the list) gets finite values of its width.
+  const ColumnDims dims = d.Dims();
+#define DFC_FILL_UNNAMED(name, width) \
+  if (d.name.empty()) d.name.assign(3 * dims.width, 0.5f);
+  DFC_STORED_COLUMNS(DFC_FILL_UNNAMED)
+#undef DFC_FILL_UNNAMED
   return d;
 }
 

@@ -51,9 +51,10 @@ Status Dataset::Validate() const {
                          std::to_string(obs_dim) + ", action " + std::to_string(action_dim) + ")");
   }
   const ColumnDims dims = Dims();
-#define DFC_CHECK_COLUMN(name, width) \
-  if (dims.width > 0)                 \
-    DFC_RETURN_IF_ERROR(CheckColumn(*this, #name, name, static_cast<int>(dims.width)));
+#define DFC_CHECK_COLUMN(name, width)                                                   \
+  if (dims.width > 0) {                                                                 \
+    DFC_RETURN_IF_ERROR(CheckColumn(*this, #name, name, static_cast<int>(dims.width))); \
+  }
   DFC_STORED_COLUMNS(DFC_CHECK_COLUMN)
 #undef DFC_CHECK_COLUMN
   return Status::Ok();

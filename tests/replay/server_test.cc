@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "common/columns.h"
 #include "common/transport/in_process.h"
 #include "tests/support/temp_dir.h"
 
@@ -95,6 +96,47 @@ class ReplayServerTest : public ::testing::Test {
   transport::ProcessStatus last_status_;
   std::uint64_t request_seq_ = 0;
 };
+
+// Every column of every row of an actor's batch lands in its table row, whatever the column
+// (the loop is over common/columns.h's list): value k of column c in row r is 100 c + 10 r + k,
+// masks and terminals r % 2.
+TEST_F(ReplayServerTest, EveryColumnOfEveryRowReachesTheTable) {
+  constexpr int kRows = 5;
+  const ColumnDims dims{.obs = 2, .action = 1};
+  TransitionBatch b;
+  b.actor_id = 3;
+  b.obs_dim = 2;
+  b.action_dim = 1;
+  b.rows = kRows;
+  auto value = [](const char* name, int c, int r, std::size_t k) {
+    const std::string n = name;
+    if (n == "masks" || n == "terminals") return static_cast<float>(r % 2);
+    return 100.0f * c + 10.0f * r + static_cast<float>(k);
+  };
+#define DFC_FILL(name, width)                                      \
+  for (int r = 0; r < kRows; ++r) {                                \
+    for (std::size_t k = 0; k < dims.width; ++k) {                 \
+      b.name.push_back(value(#name, Index(ColumnId::name), r, k)); \
+    }                                                              \
+  }
+  DFC_TRANSITION_COLUMNS(DFC_FILL)
+#undef DFC_FILL
+  transport::Seal(b);
+  ASSERT_TRUE(actor_->Write(b).ok());
+  Poll();
+  const ReplayTable& table = server_->table();
+  ASSERT_EQ(table.size(), kRows);
+#define DFC_EXPECT_COLUMN(name, width)                                             \
+  for (int r = 0; r < kRows; ++r) {                                                \
+    for (std::size_t k = 0; k < dims.width; ++k) {                                 \
+      EXPECT_EQ(table.UnsafeColumnData(Index(ColumnId::name))[r * dims.width + k], \
+                value(#name, Index(ColumnId::name), r, k))                         \
+          << #name << " row " << r;                                                \
+    }                                                                              \
+  }
+  DFC_TRANSITION_COLUMNS(DFC_EXPECT_COLUMN)
+#undef DFC_EXPECT_COLUMN
+}
 
 TEST_F(ReplayServerTest, CountsDuplicatesGapsRestartsAndRejects) {
   for (std::uint64_t seq : {0, 1, 1, 2, 5}) ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 3)).ok());

@@ -7,13 +7,10 @@
 
 #include "actor/envs/registry.h"
 #include "actor/rollout.h"
+#include "common/clock.h"
 
 namespace dfc::actor {
 namespace {
-
-double Since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 double MetricOr(const transport::ProcessStatus& s, const char* name, double fallback) {
   for (const auto& [k, v] : s.metrics) {
@@ -282,7 +279,7 @@ Status ActorProcess::CollectStep() {
 std::string ActorProcess::DecideState() const {
   if (!policy_) return "waiting";  // no weights yet
   if (paused_by_control_) return "paused";
-  if (learner_seen_ && Since(learner_last_seen_) > options_.stale_after_s) return "stale";
+  if (learner_seen_ && SecondsSince(learner_last_seen_) > options_.stale_after_s) return "stale";
   if (!learner_collect_) return "idle";  // the learner is not collecting (offline phase)
   if (!replay_can_insert_ || sent_since_budget_ >= insert_budget_) return "throttled";
   return "running";
@@ -305,7 +302,7 @@ StatusOr<bool> ActorProcess::Tick(std::chrono::milliseconds idle_wait) {
     DFC_RETURN_IF_ERROR(Flush());  // do not sit on collected data while paused
     status_in_->Wait(idle_wait);
   }
-  if (Since(last_status_) >= options_.status_every_s) PublishStatus();
+  if (SecondsSince(last_status_) >= options_.status_every_s) PublishStatus();
   return true;
 }
 
@@ -321,7 +318,7 @@ Status ActorProcess::Run(const std::atomic<bool>& stop) {
 }
 
 void ActorProcess::PublishStatus() {
-  const double dt = Since(last_status_);
+  const double dt = SecondsSince(last_status_);
   if (dt > 0) steps_per_s_ = static_cast<double>(counters_.env_steps - steps_at_last_status_) / dt;
   steps_at_last_status_ = counters_.env_steps;
   last_status_ = std::chrono::steady_clock::now();
@@ -334,7 +331,7 @@ void ActorProcess::PublishStatus() {
   s.state = state_;
   s.steps = counters_.env_steps;
   s.policy_version = policy_version_;
-  s.time_s = Since(start_);
+  s.time_s = SecondsSince(start_);
   const double success_rate =
       counters_.episodes > 0 ? 100.0 * counters_.successes / counters_.episodes : 0.0;
   s.metrics = {{"env_steps_per_s", steps_per_s_},
@@ -345,7 +342,7 @@ void ActorProcess::PublishStatus() {
                {"send_failures", static_cast<double>(counters_.send_failures)},
                {"weights_adopted", static_cast<double>(counters_.weights_adopted)},
                {"weights_rejected", static_cast<double>(counters_.weights_rejected)},
-               {"weights_age_s", policy_ ? Since(weights_time_) : -1.0},
+               {"weights_age_s", policy_ ? SecondsSince(weights_time_) : -1.0},
                {"exploration_noise", noise_},
                {"evaluations", static_cast<double>(counters_.evaluations)},
                {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};

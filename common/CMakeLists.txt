@@ -40,6 +40,7 @@ dfc_add_library(dfc_common
     tasks/goal_conditioned.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc
+    text.cc
     transport/in_process.cc
     transport/messages.cc
     ${DFC_COMMON_PROTO_SRCS}

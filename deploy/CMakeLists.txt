@@ -22,7 +22,6 @@ add_executable(dfc
   bench/bench_nn.cc
   bench/bench_replay.cc
   bench/bench_step.cc
-  cli/acting_policy.cc
   cli/config_flags.cc
   cli/curve_figures.cc
   cli/dataset_cmd.cc
@@ -45,5 +44,6 @@ add_executable(dfc
   cli/train_cmd.cc
 )
 target_link_libraries(dfc PRIVATE dfc_common dfc_dds dfc_launcher dfc_replay_role dfc_learner_role
-                                  dfc_actor_role CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                  dfc_train_eval dfc_actor_role CLI11::CLI11
+                                  nlohmann_json::nlohmann_json)
 dfc_target_defaults(dfc)

@@ -10,6 +10,7 @@ dfc_add_library(dfc_learner
   SOURCES
     # --- configuration: schema, text files, --set overrides, presets ---
     config.cc
+    field_override.cc
     presets.cc
     ${DFC_LEARNER_PROTO_SRCS}
     # --- agents: options from the config, checkpoints ---
@@ -21,6 +22,7 @@ dfc_add_library(dfc_learner
     # --- the training loop: Trainer, its batch sources, evaluation bookkeeping ---
     trainer/eval_aggregator.cc
     trainer/trainer.cc
+    trainer/training_run.cc
   DEPS
     dfc_agents
     dfc_common
@@ -29,6 +31,12 @@ dfc_add_library(dfc_learner
 )
 # The generated config.pb.h lands in the build tree ("learner/config.pb.h").
 target_include_directories(dfc_learner PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
+
+# dfc_train_eval: where the learner meets the simulator — an agent's acting policy
+# (trainer/acting_policy: the network the actors build from its weights) and `dfc train`'s
+# in-process evaluation (trainer/train_eval). Its own target, so dfc_learner links no MuJoCo.
+dfc_add_library(dfc_train_eval SOURCES trainer/acting_policy.cc trainer/train_eval.cc
+                DEPS dfc_learner dfc_actor)
 
 # dfc_learner_role: the dfc-learner role (LearnerProcess: the Trainer fed over a Bus by the
 # credit protocol).

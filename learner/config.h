@@ -14,10 +14,7 @@
 
 #include "common/status.h"
 #include "learner/config.pb.h"
-
-namespace google::protobuf {
-class Message;
-}
+#include "learner/field_override.h"  // ApplyFieldAssignment: ApplyOverride on any message
 
 namespace dfc::learner {
 
@@ -48,7 +45,8 @@ StatusOr<RunConfig> ParseRunConfigText(const std::string& text, const std::strin
 // Reads `path` and parses it as above (errors name the path).
 StatusOr<RunConfig> LoadRunConfigFile(const std::string& path);
 
-// Applies one `--set` assignment "path=value":
+// Applies one `--set` assignment "path=value" (learner/field_override.h's ApplyFieldAssignment on
+// the RunConfig):
 //   - path is dotted through message fields from RunConfig ("agent.alpha"), or a bare field name
 //     ("alpha", "steps") found in RunConfig first, then in its sub-messages, when exactly one
 //     match exists; "agent=fql" therefore sets agent.agent, since RunConfig.agent is a message.
@@ -59,10 +57,6 @@ StatusOr<RunConfig> LoadRunConfigFile(const std::string& path);
 // Errors (cfg unchanged): no '=', unknown field (with the nearest names and the message's field
 // list), a message field as the target, a value that does not parse as the field's type.
 Status ApplyOverride(RunConfig* cfg, const std::string& assignment);
-
-// ApplyOverride on any message, for other schemas; `msg`'s singular message fields are the
-// dotted path's steps and the short-form search space.
-Status ApplyFieldAssignment(google::protobuf::Message* msg, const std::string& assignment);
 
 // Checks every value against its allowed range; the error names the field, the value found and
 // what is allowed, e.g. "agent.discount = 1.5: must be in (0, 1]".

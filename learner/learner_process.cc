@@ -10,19 +10,15 @@
 #include <utility>
 
 #include "common/atomic_file.h"
-#include "common/checkpoint/checkpoint_io.h"
-#include "learner/agent_checkpoint.h"
+#include "common/clock.h"
 #include "learner/agent_options.h"
-#include "learner/config.h"
 #include "learner/o2o.h"
 #include "learner/policy_export.h"
+#include "learner/trainer/eval_columns.h"
+#include "learner/trainer/run_seeds.h"
 
 namespace dfc::learner {
 namespace {
-
-double Since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 std::int64_t ReadVersionFile(const std::string& path) {
   std::ifstream in(path);
@@ -35,6 +31,7 @@ std::int64_t ReadVersionFile(const std::string& path) {
 
 LearnerProcess::LearnerProcess(LearnerProcessOptions options)
     : options_(std::move(options)),
+      total_steps_(options_.offline_steps + options_.online_steps),
       evals_(options_.eval_timeout_s),
       start_(std::chrono::steady_clock::now()),
       last_status_(start_),
@@ -46,16 +43,19 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   if (options.obs_dim <= 0 || options.action_dim <= 0) {
     return Status::Error("learner: obs_dim and action_dim must be positive");
   }
-  std::unique_ptr<LearnerProcess> l(new LearnerProcess(std::move(options)));
-  LearnerProcessOptions& o = l->options_;
-  l->total_steps_ = o.offline_steps + o.online_steps;
   // The defaults resolved: config.txt and the checkpoints record the values this run uses, and
   // the weights carry its exploration noise to every actor.
-  o.config = ResolvedRunConfig(
-      o.config, O2oPlan{.offline_steps = o.offline_steps, .online_steps = o.online_steps});
-  const AgentOptions agent_options = AgentOptionsFromConfig(o.config, o.obs_dim, o.action_dim);
-  DFC_ASSIGN_OR_RETURN(auto agent, MakeAgent(agent_options));
-  l->agent_ = std::move(agent);
+  options.config = ResolvedRunConfig(options.config, O2oPlan{.offline_steps = options.offline_steps,
+                                                             .online_steps = options.online_steps});
+  std::unique_ptr<LearnerProcess> l(new LearnerProcess(std::move(options)));
+  const LearnerProcessOptions& o = l->options_;
+  DFC_ASSIGN_OR_RETURN(l->run_, TrainingRun::Make({.config = o.config,
+                                                   .obs_dim = o.obs_dim,
+                                                   .action_dim = o.action_dim,
+                                                   .out = o.out,
+                                                   .resume = o.resume,
+                                                   .init_from = o.init_from,
+                                                   .sampler_seed = kRemoteSamplerSeed}));
 
 #define DFC_LEARNER_ENDPOINT(member, factory) \
   {                                           \
@@ -71,10 +71,12 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
   DFC_LEARNER_ENDPOINT(eval_results_, EvalResultSubscriber)
 #undef DFC_LEARNER_ENDPOINT
   LearnerProcess* self = l.get();
-  auto source = CreditedBatchSource::Make(
+  DFC_ASSIGN_OR_RETURN(
+      l->source_,
+      CreditedBatchSource::Make(
       {.learner_id = o.id,
        .prefetch = o.prefetch,
-       .batch_size = agent_options.batch_size,
+       .batch_size = l->run_->agent().options().batch_size,
        .obs_dim = o.obs_dim,
        .action_dim = o.action_dim,
        .online = [self] { return self->online(); },
@@ -82,50 +84,20 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
        .while_waiting = [self]() -> Status {
          self->ReadStatusAndControl();
          DFC_RETURN_IF_ERROR(self->CollectEvalResults(false));
-         if (Since(self->last_status_) >= self->options_.status_every_s) {
+         if (SecondsSince(self->last_status_) >= self->options_.status_every_s) {
            self->PublishStatus(self->source_->state());
          }
          return Status::Ok();
        }},
-      bus);
-  if (!source.ok()) return source.status();
-  l->source_ = std::move(source).value();
+      bus));
 
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) return Status::Error("cannot create " + o.out + ": " + ec.message());
-  if (o.resume) {
-    DFC_ASSIGN_OR_RETURN(auto ckpt, checkpoint::ReadCheckpoint(o.out));
-    DFC_RETURN_IF_ERROR(RestoreCheckpoint(ckpt, *l->agent_, l->sampler_rng_));
-    l->start_step_ = ckpt.step();
-    l->start_checkpoint_ = checkpoint::CheckpointPath(o.out, ckpt.step());
-  } else {
-    if (!o.init_from.empty()) {
-      auto ckpt = checkpoint::ReadCheckpoint(o.init_from);
-      if (!ckpt.ok()) return ckpt.status().WithContext("--init-from");
-      const Status s = RestoreCheckpoint(*ckpt, *l->agent_, l->sampler_rng_);
-      if (!s.ok()) {
-        return s.WithContext("--init-from " + o.init_from +
-                             ": the checkpoint does not fit this run's agent (give the same "
-                             "--agent, presets and network sizes as the run that wrote it)");
-      }
-      l->start_step_ = ckpt->step();
-    }
-    DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, (fs::path(o.out) / "config.txt").string()));
-  }
   l->published_version_ = ReadVersionFile((fs::path(o.out) / "published_version").string());
   // The run's phases, for reports and plots (the offline -> online switch).
   DFC_RETURN_IF_ERROR(
       WriteFileAtomically((fs::path(o.out) / "phases.json").string(),
                           "{\"offline_steps\": " + std::to_string(o.offline_steps) +
                               ", \"online_steps\": " + std::to_string(o.online_steps) + "}\n"));
-  const std::optional<std::int64_t> resume_at =
-      o.resume ? std::optional<std::int64_t>(l->start_step_ + 1) : std::nullopt;
-  DFC_ASSIGN_OR_RETURN(auto metrics,
-                       logging::MetricsLog::Open(o.out, "metrics", o.resume, resume_at));
-  l->metrics_log_ = std::make_unique<logging::MetricsLog>(std::move(metrics));
-  DFC_ASSIGN_OR_RETURN(auto eval, logging::MetricsLog::Open(o.out, "eval", o.resume, resume_at));
-  l->eval_log_ = std::make_unique<logging::MetricsLog>(std::move(eval));
+  DFC_ASSIGN_OR_RETURN(l->eval_log_, l->run_->OpenEvalLog());
 
   TrainerHooks hooks;
   hooks.stop = [self] {
@@ -136,23 +108,15 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
     row.emplace_back("online", self->online() ? 1.0 : 0.0);
   };
   hooks.after_step = [self](std::int64_t step, const MetricsRow&) { return self->AfterStep(step); };
-  l->trainer_ =
-      std::make_unique<Trainer>(*l->agent_, l->sampler_rng_, *l->source_, *l->metrics_log_,
-                                TrainerOptions{.end_step = l->total_steps_,
-                                               .log_every = o.config.log_every(),
-                                               .checkpoint_every = o.config.checkpoint_every(),
-                                               .out = o.out,
-                                               .config_text = ToText(o.config)},
-                                std::move(hooks));
-  l->trainer_->StartAt(l->start_step_, l->start_checkpoint_);
+  l->trainer_ = l->run_->MakeTrainer(*l->source_, l->total_steps_, std::move(hooks));
   l->PublishStatus("starting");
   return l;
 }
 
 Status LearnerProcess::Publish() {
-  DFC_ASSIGN_OR_RETURN(ExportedPolicy exported, ExportPolicy(*agent_));
+  DFC_ASSIGN_OR_RETURN(ExportedPolicy exported, ExportPolicy(agent()));
   const std::span<const float> weights = exported.weights;
-  const AgentOptions& a = agent_->options();
+  const AgentOptions& a = agent().options();
   transport::PolicyWeights& w = outgoing_;
   w.kind = exported.kind;
   // Strictly increasing, also after a restart from a checkpoint older than what was published.
@@ -195,7 +159,7 @@ void LearnerProcess::ReadStatusAndControl() {
 void LearnerProcess::ForgetSilentActors() {
   for (auto& [id, seen] : actors_) {
     if (seen.state == "stopped" || seen.state == "failed" || seen.state == "silent") continue;
-    if (Since(seen.heard) < options_.actor_silence_s) continue;
+    if (SecondsSince(seen.heard) < options_.actor_silence_s) continue;
     seen.state = "silent";
     evals_.ActorStatus(id, seen.incarnation, /*gone=*/true);
   }
@@ -216,7 +180,7 @@ Status LearnerProcess::RequestEvaluation() {
   r.min_policy_version = published_version_;
   const int n = static_cast<int>(live.size());
   r.episodes = (total + n - 1) / n;
-  r.seed = static_cast<std::uint64_t>(options_.config.seed()) * 7919ull + r.request_id;
+  r.seed = EvalRequestSeed(options_.config.seed(), r.request_id);
   DFC_RETURN_IF_ERROR(eval_requests_->Write(r));
   evals_.Ask(r.request_id, step(), published_version_, std::move(live),
              std::chrono::steady_clock::now());
@@ -235,16 +199,16 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
     for (const auto& r : results_in_) evals_.Add(r);
     for (const EvalSummaryRow& e : evals_.TakeDone(std::chrono::steady_clock::now())) {
       const bool online_eval = e.step > options_.offline_steps;
-      DFC_RETURN_IF_ERROR(
-          eval_log_->Log(e.step, {{"success", e.success},
-                                  {"success_std", e.success_std},
-                                  {"return_mean", e.return_mean},
-                                  {"return_std", e.return_std},
-                                  {"length_mean", e.length_mean},
-                                  {"episodes", static_cast<double>(e.episodes)},
-                                  {"actors", static_cast<double>(e.actors)},
-                                  {"policy_version", static_cast<double>(e.policy_version)},
-                                  {"online", online_eval ? 1.0 : 0.0}}));
+      MetricsRow row = EvalRow({.success = e.success,
+                                .success_std = e.success_std,
+                                .return_mean = e.return_mean,
+                                .return_std = e.return_std,
+                                .length_mean = e.length_mean,
+                                .episodes = e.episodes});
+      row.emplace_back("actors", static_cast<double>(e.actors));
+      row.emplace_back("policy_version", static_cast<double>(e.policy_version));
+      row.emplace_back("online", online_eval ? 1.0 : 0.0);
+      DFC_RETURN_IF_ERROR(eval_log_->Log(e.step, row));
       if (options_.progress) {
         std::fprintf(stderr, "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes\n",
                      static_cast<long long>(e.step), online_eval ? "online" : "offline", e.success,
@@ -261,7 +225,7 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
 
 void LearnerProcess::PublishStatus(const std::string& state) {
   const std::int64_t at = step();
-  const double dt = Since(window_start_);
+  const double dt = SecondsSince(window_start_);
   if (dt > 0.2) {
     steps_per_s_ = static_cast<double>(at - window_steps_) / dt;
     window_steps_ = at;
@@ -279,7 +243,7 @@ void LearnerProcess::PublishStatus(const std::string& state) {
   s.state = state;
   s.steps = at;
   s.policy_version = published_version_;
-  s.time_s = Since(start_);
+  s.time_s = SecondsSince(start_);
   const bool collect = online() && at < total_steps_ && state != "stopped";
   s.metrics = {{"collect", collect ? 1.0 : 0.0},
                {"online", online() ? 1.0 : 0.0},
@@ -305,7 +269,7 @@ Status LearnerProcess::AfterStep(std::int64_t step) {
   if (step % options_.publish_every == 0 || eval_now) DFC_RETURN_IF_ERROR(Publish());
   if (eval_now) DFC_RETURN_IF_ERROR(RequestEvaluation());
   DFC_RETURN_IF_ERROR(CollectEvalResults(false));
-  if (Since(last_status_) >= options_.status_every_s) PublishStatus(source_->state());
+  if (SecondsSince(last_status_) >= options_.status_every_s) PublishStatus(source_->state());
   return Status::Ok();
 }
 

@@ -20,6 +20,10 @@
 //   RUN_DIR/config.txt  the effective config (learner::ResolvedRunConfig: exploration_noise and
 //                       online_warmup as this run uses them, never -1), written unless resuming
 //
+// The run's setup (agent, run directory, resume / init_from, config.txt, the logs at the resume
+// offset, the Trainer's options) is TrainingRun's (learner/trainer/training_run.h), the same as
+// `dfc train`'s.
+//
 // The offline phase (offline_steps) samples the offline data without limit; the online phase
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step
 // per inserted transition (docs/architecture.md sections 6 and 8).
@@ -48,6 +52,7 @@
 #include "learner/trainer/credited_batch_source.h"
 #include "learner/trainer/eval_aggregator.h"
 #include "learner/trainer/trainer.h"
+#include "learner/trainer/training_run.h"
 
 namespace dfc::learner {
 
@@ -86,9 +91,9 @@ class LearnerProcess {
   // ended the run early, if any.
   Status Run(const std::atomic<bool>& stop);
 
-  std::int64_t step() const { return trainer_ ? trainer_->step() : start_step_; }
+  std::int64_t step() const { return trainer_ ? trainer_->step() : run_->start_step(); }
   std::int64_t published_version() const { return published_version_; }
-  Agent& agent() { return *agent_; }
+  Agent& agent() { return run_->agent(); }
 
  private:
   explicit LearnerProcess(LearnerProcessOptions options);
@@ -105,13 +110,10 @@ class LearnerProcess {
   }
   bool online() const { return step() >= options_.offline_steps; }
 
-  LearnerProcessOptions options_;
-  std::unique_ptr<Agent> agent_;
-  Rng sampler_rng_{0};  // unused by the remote source; kept so checkpoints match `dfc train`
-  std::int64_t total_steps_ = 0;
+  const LearnerProcessOptions options_;  // config resolved (ResolvedRunConfig) before it is stored
+  const std::int64_t total_steps_;       // offline_steps + online_steps
+  std::unique_ptr<TrainingRun> run_;     // the agent, its sampler (kRemoteSamplerSeed), the logs
   std::int64_t published_version_ = 0;
-  std::int64_t start_step_ = 0;
-  std::string start_checkpoint_;  // the checkpoint a resumed run started from
 
   std::unique_ptr<transport::Publisher<transport::PolicyWeights>> weights_;
   std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_out_;
@@ -139,8 +141,7 @@ class LearnerProcess {
   bool stop_requested_ = false;
   std::int64_t rejected_seen_ = 0;
 
-  std::unique_ptr<logging::MetricsLog> metrics_log_;
-  std::unique_ptr<logging::MetricsLog> eval_log_;
+  logging::MetricsLog* eval_log_ = nullptr;  // run_'s
   std::chrono::steady_clock::time_point start_, last_status_, window_start_;
   std::int64_t window_steps_ = 0;
   double steps_per_s_ = 0;

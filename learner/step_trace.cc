@@ -10,10 +10,8 @@
 
 #include "common/rng.h"
 #include "learner/agent_options.h"
-#include "learner/agents/dc.h"
-#include "learner/agents/dfc.h"
-#include "learner/agents/fc.h"
-#include "learner/agents/fql.h"
+#include "learner/agents/agent_registry.h"
+#include "learner/agents/agent_types.h"
 #include "learner/agents/trace_parts.h"
 #include "learner/config.h"
 #include "replay/datasets/npz.h"
@@ -214,12 +212,17 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
 template <typename T>
 Status TraceTyped(const RunConfig& config, const StepTraceOptions& t, const std::string& path,
                   std::string* summary) {
-  const std::string& agent = config.agent().agent();
-  if (agent == "fql") return TraceWith<T, FqlAgent<T>>(config, t, path, summary);
-  if (agent == "dfc") return TraceWith<T, DfcAgent<T>>(config, t, path, summary);
-  if (agent == "fc") return TraceWith<T, FcAgent<T>>(config, t, path, summary);
-  if (agent == "dc") return TraceWith<T, DcAgent<T>>(config, t, path, summary);
-  return Status::Error("unknown agent '" + agent + "'; available: fql, dfc, fc, dc");
+  return VisitAgentType<T>(
+      config.agent().agent(),
+      [&]<typename Impl>() -> Status {
+        // Only the agents the reference covers have a trace (WriteStepTrace refused the others).
+        if constexpr (requires(Impl& a, TraceParts<T>& p) { a.AppendTrace(p); }) {
+          return TraceWith<T, Impl>(config, t, path, summary);
+        } else {
+          return Status::Error("trace: agent " + config.agent().agent() + " writes no trace");
+        }
+      },
+      Status::Error("unknown agent '" + config.agent().agent() + "'"));
 }
 
 }  // namespace
@@ -227,6 +230,13 @@ Status TraceTyped(const RunConfig& config, const StepTraceOptions& t, const std:
 Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,
                       const std::string& path, std::string* summary) {
   DFC_RETURN_IF_ERROR(Validate(config));
+  // Validate knows the name; a trace is only worth writing for an agent the reference checks.
+  if (const AgentKind* kind = FindAgentKind(config.agent().agent());
+      kind != nullptr && !kind->no_reference.empty()) {
+    return Status::Error("trace: agent " + config.agent().agent() + " has no reference: " +
+                         std::string(kind->no_reference) + "; trace one of " +
+                         ReferencedAgentNames());
+  }
   if (options.obs_dim <= 0 || options.action_dim <= 0) {
     return Status::Error("trace: --obs-dim and --action-dim must be positive");
   }

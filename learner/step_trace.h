@@ -33,7 +33,8 @@ struct StepTraceOptions {
   std::uint64_t batch_seed = 1;  // the random batches' stream (the agent's is config.seed)
 };
 
-// Builds the agent `config` describes, runs warm_steps + 1 steps on random batches (observations
+// Builds the agent `config` describes (one the reference covers: kAgentKinds' no_reference says
+// why the others, SAC, are refused), runs warm_steps + 1 steps on random batches (observations
 // N(0, 4^2), actions U(-0.95, 0.95), rewards N(0, 1), a quarter of the masks 0), and writes the
 // last step's trace to `path` atomically (.npz). `summary`, when not null, gets a one-line
 // description. Errors: an invalid config or dims, a non-finite step, an unwritable path.

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <set>
 
+#include "common/text.h"
+
 namespace dfc::logging {
 namespace {
 
@@ -20,12 +22,6 @@ std::vector<std::string> SplitCells(const std::string& line) {
     if (comma == std::string::npos) return cells;
     start = comma + 1;
   }
-}
-
-std::string Trim(const std::string& s) {
-  const std::size_t first = s.find_first_not_of(" \t");
-  if (first == std::string::npos) return "";
-  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
 }
 
 // A cell's value: NaN when empty; false when it is not one whole number.

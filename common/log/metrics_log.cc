@@ -12,6 +12,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "common/text.h"
+
 namespace dfc::logging {
 namespace {
 
@@ -19,17 +21,6 @@ namespace fs = std::filesystem;
 
 double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t end = line.find(sep, start);
-    out.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) return out;
-    start = end + 1;
-  }
 }
 
 // The complete ('\n'-terminated) lines of a file; a crash can leave a partial last line, which is

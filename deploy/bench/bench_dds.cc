@@ -36,9 +36,11 @@
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
 #include "learner/agent_options.h"
+#include "learner/agents/agent_registry.h"
 #include "learner/config.h"
 #include "learner/learner_process.h"
 #include "learner/presets.h"
+#include "learner/trainer/run_seeds.h"
 #include "replay/snapshot.h"
 #include "replay/table.h"
 
@@ -423,7 +425,7 @@ StatusOr<double> LocalSeconds(const Options& o, const learner::RunConfig& config
   const learner::AgentOptions options =
       learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
   DFC_ASSIGN_OR_RETURN(auto agent, learner::MakeAgent(options));
-  Rng sampler(static_cast<std::uint64_t>(config.seed()) + 7919);
+  Rng sampler(learner::TableSamplerSeed(config.seed()));
   Batch batch = table.MakeBatch(options.batch_size);
   learner::StepMetrics metrics;
   metrics.reserve(16);
@@ -951,7 +953,7 @@ void AddBenchDdsCommand(CLI::App& bench) {
   cmd->add_option("--domain", o->domain, "DDS domain id (runs are kept apart by a unique tag)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  cmd->add_option("--agent", o->agent, "learner: agent (fql, dfc, fc, dc)")->capture_default_str();
+  cmd->add_option("--agent", o->agent, "learner: agent (" + learner::AgentNames() + ")")->capture_default_str();
   cmd->add_option("--preset", o->presets,
                   "learner / actors: presets applied in order (e.g. paper; see learner/presets.h)")
       ->capture_default_str();

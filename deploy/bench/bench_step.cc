@@ -16,6 +16,7 @@
 #include "common/perf/stats.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_options.h"
+#include "learner/agents/agent_registry.h"
 #include "learner/config.h"
 #include "learner/presets.h"
 
@@ -132,7 +133,7 @@ void AddBenchStepCommand(CLI::App& bench) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = bench.add_subcommand(
       "step", "Time one gradient step of an agent at the paper's size against the FMA peak");
-  cmd->add_option("--agent", o->agent, "fql, dfc, fc, dc or sac")->capture_default_str();
+  cmd->add_option("--agent", o->agent, learner::AgentNames())->capture_default_str();
   cmd->add_option("--preset", o->presets, "Presets applied in order (see learner/presets.h)")
       ->capture_default_str();
   cmd->add_option("--set", o->sets,

@@ -1,12 +1,14 @@
 #include "deploy/cli/config_flags.h"
 
+#include "learner/agents/agent_registry.h"
 #include "learner/config.h"
 #include "learner/presets.h"
 
 namespace dfc::deploy {
 
 void AddConfigFlags(CLI::App& cmd, ConfigFlags& f) {
-  cmd.add_option("--agent", f.agent, "fql, dfc, fc, dc or sac (default: the config's, dfc)");
+  cmd.add_option("--agent", f.agent,
+                 learner::AgentNames() + " (default: the config's, dfc)");
   cmd.add_option("--dataset", f.dataset, "Dataset file (any format `dfc dataset info` reads)");
   cmd.add_option("--env", f.env,
                  "Env name: checks dims, relabels OGBench rewards, evaluates; OGBench mazes by "

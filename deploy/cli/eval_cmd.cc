@@ -12,9 +12,9 @@
 #include "common/log/progress.h"
 #include "common/perf/stats.h"
 #include "common/tasks/goal_conditioned.h"
-#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
+#include "learner/trainer/acting_policy.h"
 #include "replay/datasets/npz_dataset.h"
 
 namespace dfc::deploy {
@@ -51,7 +51,7 @@ StatusOr<Source> LoadSource(const Options& o) {
     return src;
   }
   DFC_ASSIGN_OR_RETURN(auto loaded, learner::LoadAgent(o.checkpoint));
-  DFC_ASSIGN_OR_RETURN(src.policy, MakeActingPolicy(*loaded.agent));
+  DFC_ASSIGN_OR_RETURN(src.policy, learner::MakeActingPolicy(*loaded.agent));
   src.env = loaded.config.env();
   src.path = loaded.path;
   src.step = loaded.step;

@@ -2,8 +2,8 @@
 // its std over episodes (OGBench's metric) and the mean return, optionally the trajectories to an
 // npz file (OGBench's layout, loadable and plottable). The loop is actor::Evaluate, the one the
 // actors run for evaluation requests, on the acting policy of a checkpoint (any agent:
-// deploy/cli/acting_policy.h) or of a policy file (actor/policy_file.h), deterministic where the
-// policy has a mode (SAC).
+// learner/trainer/acting_policy.h) or of a policy file (actor/policy_file.h), deterministic where
+// the policy has a mode (SAC).
 #pragma once
 
 #include <CLI/CLI.hpp>

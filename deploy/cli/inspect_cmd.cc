@@ -15,9 +15,9 @@
 #include "actor/return_truth.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
-#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "learner/agent_checkpoint.h"
+#include "learner/trainer/acting_policy.h"
 
 namespace dfc::deploy {
 namespace {
@@ -120,7 +120,7 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
   // The exploring policy: the critics estimate the returns of the policy that is sampled.
-  DFC_ASSIGN_OR_RETURN(auto policy, MakeActingPolicy(agent));
+  DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
   return actor::RolloutReturns(**env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }

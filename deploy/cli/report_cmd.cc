@@ -16,12 +16,12 @@
 #include "common/log/csv_table.h"
 #include "common/plot/color.h"
 #include "common/plot/figure.h"
-#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/curve_figures.h"
 #include "deploy/cli/report_model.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/config.h"
+#include "learner/trainer/acting_policy.h"
 #include "replay/datasets/load.h"
 
 namespace dfc::deploy {
@@ -126,7 +126,7 @@ int Run(const Options& o) {
   auto env = actor::MakeMazeEnv(cfg->env());
   if (loaded.ok() && env.ok()) {
     learner::Agent& agent = *loaded->agent;
-    auto policy = MakeActingPolicy(agent);
+    auto policy = learner::MakeActingPolicy(agent);
     if (policy.ok()) {
       (*policy)->set_deterministic(true);
       replay::OgbenchEpisodes traj;

@@ -115,8 +115,8 @@ class Agent {
   virtual ReturnDistribution Inspect(const float* obs, const float* action) = 0;
 };
 
-// The agent named by options.agent ("fql", "dfc", the ablations "fc", "dc", or "sac"), or an error
-// naming the known ones.
+// The agent named by options.agent (one of kAgentKinds, learner/agents/agent_registry.h), or an
+// error naming the known ones.
 StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options);
 
 }  // namespace dfc::learner

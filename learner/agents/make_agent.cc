@@ -1,12 +1,11 @@
 // MakeAgent: the float agents behind the trainer's Agent interface.
 #include <memory>
 
+#include <string>
+
 #include "learner/agents/agent.h"
-#include "learner/agents/dc.h"
-#include "learner/agents/dfc.h"
-#include "learner/agents/fc.h"
-#include "learner/agents/fql.h"
-#include "learner/agents/sac.h"
+#include "learner/agents/agent_registry.h"
+#include "learner/agents/agent_types.h"
 
 namespace dfc::learner {
 namespace {
@@ -30,7 +29,6 @@ class AgentFor : public Agent {
   ReturnDistribution Inspect(const float* obs, const float* action) override {
     return impl_.Inspect(obs, action);
   }
-  Impl& impl() { return impl_; }
 
  private:
   Impl impl_;
@@ -42,12 +40,13 @@ StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options) {
   if (options.obs_dim <= 0 || options.action_dim <= 0) {
     return Status::Error("agent needs positive observation and action dims");
   }
-  if (options.agent == "fql") return std::unique_ptr<Agent>(new AgentFor<FqlAgent<float>>(options));
-  if (options.agent == "dfc") return std::unique_ptr<Agent>(new AgentFor<DfcAgent<float>>(options));
-  if (options.agent == "fc") return std::unique_ptr<Agent>(new AgentFor<FcAgent<float>>(options));
-  if (options.agent == "dc") return std::unique_ptr<Agent>(new AgentFor<DcAgent<float>>(options));
-  if (options.agent == "sac") return std::unique_ptr<Agent>(new AgentFor<SacAgent<float>>(options));
-  return Status::Error("unknown agent '" + options.agent + "'; available: fql, dfc, fc, dc, sac");
+  return VisitAgentType<float>(
+      options.agent,
+      [&]<typename Impl>() -> StatusOr<std::unique_ptr<Agent>> {
+        return std::unique_ptr<Agent>(new AgentFor<Impl>(options));
+      },
+      StatusOr<std::unique_ptr<Agent>>(Status::Error(
+          "unknown agent '" + options.agent + "': set agent to one of " + AgentNames())));
 }
 
 }  // namespace dfc::learner

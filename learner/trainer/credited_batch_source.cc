@@ -5,14 +5,12 @@
 #include <cstring>
 #include <utility>
 
+#include "common/clock.h"
+
 namespace dfc::learner {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 constexpr double kCreditRefreshS = 2.0;  // re-ask for credits a restarted replay forgot
 constexpr double kWaitingAfterS = 0.5;   // then the state says "waiting"
@@ -75,14 +73,14 @@ StatusOr<bool> CreditedBatchSource::Next(Batch& batch) {
   std::memcpy(batch.name.data(), b.name.data(), sizeof(float) * b.name.size());
       DFC_SAMPLE_COLUMNS(DFC_COPY_COLUMN)
 #undef DFC_COPY_COLUMN
-      wait_s_ += Since(waiting_since);
+      wait_s_ += SecondsSince(waiting_since);
       state_ = "running";
       return true;
     }
     if (options_.stopped && options_.stopped()) return false;
     batches_->Wait(std::chrono::milliseconds(20));
-    if (Since(waiting_since) > kWaitingAfterS) state_ = "waiting";  // on the replay or its limiter
-    if (Since(last_refresh) > kCreditRefreshS) {
+    if (SecondsSince(waiting_since) > kWaitingAfterS) state_ = "waiting";  // on the replay or its limiter
+    if (SecondsSince(last_refresh) > kCreditRefreshS) {
       // A replay that restarted has forgotten our credits: ask again (it caps them).
       outstanding_ = 0;
       DFC_RETURN_IF_ERROR(RequestCredits());

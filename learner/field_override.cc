@@ -116,8 +116,10 @@ StatusOr<FieldPath> ResolvePath(const pb::Descriptor* root, const std::string& p
       resolved.steps.push_back(f);
       const bool last = i + 1 == parts.size();
       if (!last && !IsSingularMessage(f)) {
-        return Status::Error("\"" + resolved.Name() + "\" is not a message, so \"" + path +
-                             "\" names nothing");
+        // (appended, not "\"" + ...: GCC 12 warns -Wrestrict falsely on that form here)
+        std::string message = "\"";
+        message.append(resolved.Name()).append("\" is not a message, so \"");
+        return Status::Error(message.append(path).append("\" names nothing"));
       }
       if (last && IsSingularMessage(f)) {
         return Status::Error(

@@ -72,24 +72,23 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
 #undef DFC_LEARNER_ENDPOINT
   LearnerProcess* self = l.get();
   DFC_ASSIGN_OR_RETURN(
-      l->source_,
-      CreditedBatchSource::Make(
-      {.learner_id = o.id,
-       .prefetch = o.prefetch,
-       .batch_size = l->run_->agent().options().batch_size,
-       .obs_dim = o.obs_dim,
-       .action_dim = o.action_dim,
-       .online = [self] { return self->online(); },
-       .stopped = [self] { return self->stop_ && self->stopping(*self->stop_); },
-       .while_waiting = [self]() -> Status {
-         self->ReadStatusAndControl();
-         DFC_RETURN_IF_ERROR(self->CollectEvalResults(false));
-         if (SecondsSince(self->last_status_) >= self->options_.status_every_s) {
-           self->PublishStatus(self->source_->state());
-         }
-         return Status::Ok();
-       }},
-      bus));
+      l->source_, CreditedBatchSource::Make(
+                      {.learner_id = o.id,
+                       .prefetch = o.prefetch,
+                       .batch_size = l->run_->agent().options().batch_size,
+                       .obs_dim = o.obs_dim,
+                       .action_dim = o.action_dim,
+                       .online = [self] { return self->online(); },
+                       .stopped = [self] { return self->stop_ && self->stopping(*self->stop_); },
+                       .while_waiting = [self]() -> Status {
+                         self->ReadStatusAndControl();
+                         DFC_RETURN_IF_ERROR(self->CollectEvalResults(false));
+                         if (SecondsSince(self->last_status_) >= self->options_.status_every_s) {
+                           self->PublishStatus(self->source_->state());
+                         }
+                         return Status::Ok();
+                       }},
+                      bus));
 
   l->published_version_ = ReadVersionFile((fs::path(o.out) / "published_version").string());
   // The run's phases, for reports and plots (the offline -> online switch).

@@ -216,7 +216,7 @@ Status TraceTyped(const RunConfig& config, const StepTraceOptions& t, const std:
       config.agent().agent(),
       [&]<typename Impl>() -> Status {
         // Only the agents the reference covers have a trace (WriteStepTrace refused the others).
-        if constexpr (requires(Impl& a, TraceParts<T>& p) { a.AppendTrace(p); }) {
+        if constexpr (requires(Impl & a, TraceParts<T> & p) { a.AppendTrace(p); }) {
           return TraceWith<T, Impl>(config, t, path, summary);
         } else {
           return Status::Error("trace: agent " + config.agent().agent() + " writes no trace");
@@ -233,9 +233,9 @@ Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,
   // Validate knows the name; a trace is only worth writing for an agent the reference checks.
   if (const AgentKind* kind = FindAgentKind(config.agent().agent());
       kind != nullptr && !kind->no_reference.empty()) {
-    return Status::Error("trace: agent " + config.agent().agent() + " has no reference: " +
-                         std::string(kind->no_reference) + "; trace one of " +
-                         ReferencedAgentNames());
+    return Status::Error("trace: agent " + config.agent().agent() +
+                         " has no reference: " + std::string(kind->no_reference) +
+                         "; trace one of " + ReferencedAgentNames());
   }
   if (options.obs_dim <= 0 || options.action_dim <= 0) {
     return Status::Error("trace: --obs-dim and --action-dim must be positive");

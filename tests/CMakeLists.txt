@@ -26,6 +26,7 @@ dfc_test(common/nn/kernel_check_test.cc)
 
 dfc_test(common/cpu_cores_test.cc)
 dfc_test(common/status_test.cc)
+dfc_test(common/text_test.cc)
 # The main DFC_CHECKs abort, naming the broken precondition.
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
@@ -67,6 +68,8 @@ dfc_test(learner/o2o_test.cc DEPS dfc_learner)
 dfc_test(learner/trainer/trainer_test.cc DEPS dfc_learner)
 dfc_test(learner/trainer/eval_aggregator_test.cc DEPS dfc_learner)
 dfc_test(learner/trainer/credited_batch_source_test.cc DEPS dfc_learner_role)
+# The run setup both roles share, and `dfc train`'s in-process evaluation in real MuJoCo.
+dfc_test(learner/trainer/training_run_test.cc DEPS dfc_train_eval)
 # deploy/cli/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
 target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
@@ -87,6 +90,8 @@ dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/sac_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/agents_grad_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/agents_test.cc DEPS dfc_agents)
+# The one agent list: MakeAgent, Validate and dfc trace (WriteStepTrace) made from it.
+dfc_test(learner/agents/agent_registry_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/learning_test.cc DEPS dfc_learner LABELS slow)
 dfc_test(learner/agents/ablations_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)

@@ -953,7 +953,8 @@ void AddBenchDdsCommand(CLI::App& bench) {
   cmd->add_option("--domain", o->domain, "DDS domain id (runs are kept apart by a unique tag)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  cmd->add_option("--agent", o->agent, "learner: agent (" + learner::AgentNames() + ")")->capture_default_str();
+  cmd->add_option("--agent", o->agent, "learner: agent (" + learner::AgentNames() + ")")
+      ->capture_default_str();
   cmd->add_option("--preset", o->presets,
                   "learner / actors: presets applied in order (e.g. paper; see learner/presets.h)")
       ->capture_default_str();

@@ -7,8 +7,7 @@
 namespace dfc::deploy {
 
 void AddConfigFlags(CLI::App& cmd, ConfigFlags& f) {
-  cmd.add_option("--agent", f.agent,
-                 learner::AgentNames() + " (default: the config's, dfc)");
+  cmd.add_option("--agent", f.agent, learner::AgentNames() + " (default: the config's, dfc)");
   cmd.add_option("--dataset", f.dataset, "Dataset file (any format `dfc dataset info` reads)");
   cmd.add_option("--env", f.env,
                  "Env name: checks dims, relabels OGBench rewards, evaluates; OGBench mazes by "

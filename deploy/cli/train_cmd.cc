@@ -105,9 +105,9 @@ int Run(const Options& o) {
 
 void AddTrainCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand(
-      "train",
-      "Offline training of an agent (" + learner::AgentNames() + ") on a dataset, single process");
+  CLI::App* cmd =
+      app.add_subcommand("train", "Offline training of an agent (" + learner::AgentNames() +
+                                      ") on a dataset, single process");
   AddConfigFlags(*cmd, o->config);
   cmd->add_option("--steps", o->steps, "Gradient steps (default: the config's)");
   cmd->add_option("--out", o->out, "Run directory: config.txt, metrics.csv/.jsonl, checkpoints/")

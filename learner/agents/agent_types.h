@@ -31,7 +31,7 @@ static_assert(std::tuple_size_v<AgentTypes<float>> == kAgentKinds.size(),
 // returns; returns `unknown` when no agent has that name.
 template <typename T, typename F, typename R>
 R VisitAgentType(std::string_view name, F&& f, R unknown) {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) -> R {
+  return [&]<std::size_t... I>(std::index_sequence<I...>)->R {
     R out = std::move(unknown);
     // The fold stops at the first match (|| short-circuits).
     static_cast<void>(
@@ -39,7 +39,8 @@ R VisitAgentType(std::string_view name, F&& f, R unknown) {
           (out = f.template operator()<std::tuple_element_t<I, AgentTypes<T>>>(), true)) ||
          ...));
     return out;
-  }(std::make_index_sequence<kAgentKinds.size()>{});
+  }
+  (std::make_index_sequence<kAgentKinds.size()>{});
 }
 
 }  // namespace dfc::learner

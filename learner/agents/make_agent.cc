@@ -1,6 +1,5 @@
 // MakeAgent: the float agents behind the trainer's Agent interface.
 #include <memory>
-
 #include <string>
 
 #include "learner/agents/agent.h"
@@ -45,8 +44,8 @@ StatusOr<std::unique_ptr<Agent>> MakeAgent(const AgentOptions& options) {
       [&]<typename Impl>() -> StatusOr<std::unique_ptr<Agent>> {
         return std::unique_ptr<Agent>(new AgentFor<Impl>(options));
       },
-      StatusOr<std::unique_ptr<Agent>>(Status::Error(
-          "unknown agent '" + options.agent + "': set agent to one of " + AgentNames())));
+      StatusOr<std::unique_ptr<Agent>>(Status::Error("unknown agent '" + options.agent +
+                                                     "': set agent to one of " + AgentNames())));
 }
 
 }  // namespace dfc::learner

@@ -79,7 +79,8 @@ StatusOr<bool> CreditedBatchSource::Next(Batch& batch) {
     }
     if (options_.stopped && options_.stopped()) return false;
     batches_->Wait(std::chrono::milliseconds(20));
-    if (SecondsSince(waiting_since) > kWaitingAfterS) state_ = "waiting";  // on the replay or its limiter
+    if (SecondsSince(waiting_since) > kWaitingAfterS)
+      state_ = "waiting";  // on the replay or its limiter
     if (SecondsSince(last_refresh) > kCreditRefreshS) {
       // A replay that restarted has forgotten our credits: ask again (it caps them).
       outstanding_ = 0;

@@ -48,8 +48,7 @@ StatusOr<std::string> TrainEval::Run(std::int64_t step) {
   DFC_RETURN_IF_ERROR(log_->Log(step, row));
   char line[160];
   std::snprintf(line, sizeof(line), "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps)",
-                static_cast<long long>(step), s.success, s.success_std, s.mean_return,
-                s.episodes);
+                static_cast<long long>(step), s.success, s.success_std, s.mean_return, s.episodes);
   return std::string(line);
 }
 

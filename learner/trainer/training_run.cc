@@ -60,8 +60,8 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
 
 StatusOr<logging::MetricsLog*> TrainingRun::OpenEvalLog() {
   if (!eval_log_) {
-    DFC_ASSIGN_OR_RETURN(auto log, logging::MetricsLog::Open(options_.out, "eval", options_.resume,
-                                                             ResumeStep()));
+    DFC_ASSIGN_OR_RETURN(
+        auto log, logging::MetricsLog::Open(options_.out, "eval", options_.resume, ResumeStep()));
     eval_log_ = std::make_unique<logging::MetricsLog>(std::move(log));
   }
   return eval_log_.get();
@@ -69,14 +69,14 @@ StatusOr<logging::MetricsLog*> TrainingRun::OpenEvalLog() {
 
 std::unique_ptr<Trainer> TrainingRun::MakeTrainer(BatchSource& source, std::int64_t end_step,
                                                   TrainerHooks hooks) {
-  auto trainer = std::make_unique<Trainer>(*agent_, sampler_, source, *metrics_log_,
-                                           TrainerOptions{.end_step = end_step,
-                                                          .log_every = config().log_every(),
-                                                          .checkpoint_every =
-                                                              config().checkpoint_every(),
-                                                          .out = options_.out,
-                                                          .config_text = ToText(config())},
-                                           std::move(hooks));
+  auto trainer =
+      std::make_unique<Trainer>(*agent_, sampler_, source, *metrics_log_,
+                                TrainerOptions{.end_step = end_step,
+                                               .log_every = config().log_every(),
+                                               .checkpoint_every = config().checkpoint_every(),
+                                               .out = options_.out,
+                                               .config_text = ToText(config())},
+                                std::move(hooks));
   trainer->StartAt(start_step_, start_checkpoint_);
   return trainer;
 }

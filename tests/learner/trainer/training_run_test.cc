@@ -22,6 +22,7 @@
 #include "common/checkpoint/checkpoint_io.h"
 #include "common/log/csv_table.h"
 #include "learner/config.h"
+#include "learner/o2o.h"
 #include "learner/trainer/run_seeds.h"
 #include "learner/trainer/table_batch_source.h"
 #include "learner/trainer/train_eval.h"
@@ -189,7 +190,8 @@ TEST_F(TrainingRunTest, InitFromCountsTheCheckpointsStepWithFreshFiles) {
   EXPECT_EQ(run->start_step(), 10);
   EXPECT_EQ(run->start_checkpoint(), "");  // its own run directory has none yet
   EXPECT_TRUE(fs::exists(TrainingRun::ConfigPath(dir_.path())));
-  EXPECT_EQ(CsvRows((fs::path(dir_.path()) / "metrics.csv").string()), 0);
+  // Fresh files (rows come with the first log), not the first run's.
+  EXPECT_EQ(ReadWholeFile((fs::path(dir_.path()) / "metrics.csv").string()), "");
 
   o.init_from = (fs::path(first.path()) / "nothing-here").string();
   const auto missing = TrainingRun::Make(o);

@@ -284,18 +284,18 @@ Status ApplyFieldAssignment(pb::Message* msg, const std::string& assignment) {
   }
   const std::string path = Trim(assignment.substr(0, eq));
   const std::string value = assignment.substr(eq + 1);
-  StatusOr<FieldPath> resolved = ResolvePath(msg->GetDescriptor(), path);
-  if (!resolved.ok()) return resolved.status().WithContext("override \"" + assignment + "\"");
+  DFC_ASSIGN_OR_RETURN_CTX(const FieldPath resolved, ResolvePath(msg->GetDescriptor(), path),
+                           "override \"" + assignment + "\"");
 
   // Work on a copy of the innermost message so a bad list element leaves `msg` unchanged.
   pb::Message* target = msg;
-  for (std::size_t i = 0; i + 1 < resolved->steps.size(); ++i) {
-    target = target->GetReflection()->MutableMessage(target, resolved->steps[i]);
+  for (std::size_t i = 0; i + 1 < resolved.steps.size(); ++i) {
+    target = target->GetReflection()->MutableMessage(target, resolved.steps[i]);
   }
   std::unique_ptr<pb::Message> scratch(target->New());
   scratch->CopyFrom(*target);
-  const pb::FieldDescriptor* leaf = resolved->steps.back();
-  const std::string name = resolved->Name();
+  const pb::FieldDescriptor* leaf = resolved.steps.back();
+  const std::string name = resolved.Name();
   if (leaf->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
     // Only repeated message fields get here (singular ones are path steps): no text builds one.
     return Status::Error("override \"" + assignment + "\": " + name +

@@ -57,7 +57,7 @@ class CreditedBatchSource final : public BatchSource {
   explicit CreditedBatchSource(CreditedBatchSourceOptions options);
   Status RequestCredits();
 
-  CreditedBatchSourceOptions options_;
+  const CreditedBatchSourceOptions options_;
   std::unique_ptr<transport::Publisher<transport::SampleRequest>> requests_;
   std::unique_ptr<transport::Subscriber<transport::SampleBatch>> batches_;
   std::vector<transport::SampleBatch> inbox_;

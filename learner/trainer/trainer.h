@@ -80,8 +80,8 @@ class Trainer {
   Rng& sampler_;
   BatchSource& source_;
   logging::MetricsLog& log_;
-  TrainerOptions options_;
-  TrainerHooks hooks_;
+  const TrainerOptions options_;
+  const TrainerHooks hooks_;
   Batch batch_;
   StepMetrics metrics_;
   MetricsRow row_;

@@ -124,6 +124,11 @@ TEST_F(TrainingRunTest, FreshRunWritesConfigAndMetricsButNoEvalLog) {
   // The sampler is the stream of the seed given.
   Rng expected(TableSamplerSeed(c.seed()));
   EXPECT_EQ(run->sampler().Next(), expected.Next());
+  // The eval log opens once; later calls give the same log (a reopen would truncate it).
+  logging::MetricsLog* eval = std::move(run->OpenEvalLog()).value();
+  ASSERT_TRUE(eval->Log(5, {{"success", 1.0}}).ok());
+  EXPECT_EQ(std::move(run->OpenEvalLog()).value(), eval);
+  EXPECT_EQ(CsvRows((fs::path(dir_.path()) / "eval.csv").string()), 1);
 }
 
 TEST_F(TrainingRunTest, TrainerFollowsTheConfigsSchedule) {

@@ -16,10 +16,14 @@
 #include "actor/actor_process.h"
 #include "actor/envs/maze_specs.h"
 #include "actor/experts/maze_collector.h"
+#include "common/checkpoint/checkpoint_io.h"
+#include "common/rng.h"
 #include "common/transport/in_process.h"
+#include "learner/agent_checkpoint.h"
 #include "learner/config.h"
 #include "learner/o2o.h"
 #include "learner/policy_export.h"
+#include "learner/trainer/run_seeds.h"
 #include "replay/datasets/load.h"
 #include "replay/server.h"
 #include "tests/support/files.h"
@@ -147,6 +151,15 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   // Checkpoints and the version file: a resumed learner continues with a newer version.
   const std::int64_t published = (*learner)->published_version();
   EXPECT_GE(published, 300);
+  // Its checkpoint holds the sampler stream it never draws from, seeded kRemoteSamplerSeed as every
+  // learner checkpoint so far (learner/trainer/run_seeds.h).
+  {
+    auto ckpt = checkpoint::ReadCheckpoint(lo.out);
+    ASSERT_TRUE(ckpt.ok()) << ckpt.status().message();
+    Rng sampler(12345);
+    ASSERT_TRUE(learner::RestoreCheckpoint(*ckpt, (*learner)->agent(), sampler).ok());
+    EXPECT_EQ(sampler.Next(), Rng(learner::kRemoteSamplerSeed).Next());
+  }
   learner->reset();
   lo.resume = true;
   lo.online_steps = 220;  // 20 more steps

@@ -233,7 +233,7 @@ Status WriteStepTrace(const RunConfig& config, const StepTraceOptions& options,
   // Validate knows the name; a trace is only worth writing for an agent the reference checks.
   if (const AgentKind* kind = FindAgentKind(config.agent().agent());
       kind != nullptr && !kind->no_reference.empty()) {
-    return Status::Error("trace: agent " + config.agent().agent() +
+    return Status::Error("agent " + config.agent().agent() +
                          " has no reference: " + std::string(kind->no_reference) +
                          "; trace one of " + ReferencedAgentNames());
   }

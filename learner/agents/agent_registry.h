@@ -1,8 +1,8 @@
-// The one list of dfc's agents: each one's name (AgentConfig.agent, --agent), what it is, and
-// whether the PyTorch step reference (tests/reference/step_reference.py) covers it. MakeAgent,
-// `dfc trace`'s dispatcher (learner/agents/agent_types.h maps a name to its class), the config's
-// validation and the commands' help texts are all made from this table, so an agent added here is
-// known everywhere at once.
+// The one list of dfc's agents: each one's name (AgentConfig.agent, --agent) and whether the
+// PyTorch step reference (tests/reference/step_reference.py) covers it. MakeAgent, `dfc trace`'s
+// dispatcher (learner/agents/agent_types.h maps a name to its class), the config's validation and
+// the commands' help texts are all made from this table, so an agent added here is known everywhere
+// at once.
 //
 // Constant data and pure functions; safe from any thread.
 #pragma once
@@ -15,18 +15,17 @@ namespace dfc::learner {
 
 struct AgentKind {
   std::string_view name;
-  std::string_view what;  // one phrase, for help texts
   // Why `dfc trace` refuses the agent: the reference has no model of it. Empty: covered.
   std::string_view no_reference;
 };
 
 // In the order of AgentTypes (learner/agents/agent_types.h), which pairs each with its class.
 inline constexpr std::array<AgentKind, 5> kAgentKinds = {{
-    {"fql", "Flow Q-Learning", ""},
-    {"dfc", "the Distributional Flow Critic", ""},
-    {"fc", "DFC's flow critic alone (ablation)", ""},
-    {"dc", "DFC's main critic alone (ablation)", ""},
-    {"sac", "soft actor-critic (online from scratch)",
+    {"fql", ""},  // Flow Q-Learning
+    {"dfc", ""},  // the Distributional Flow Critic
+    {"fc", ""},   // ablation: DFC's flow critic alone
+    {"dc", ""},   // ablation: DFC's main critic alone
+    {"sac",       // soft actor-critic (online from scratch)
      "the PyTorch step reference (tests/reference/step_reference.py) models FQL's flow actor and "
      "the flow critics only, not SAC's Gaussian actor and learned temperature"},
 }};

@@ -86,6 +86,7 @@ dfc_check_no_dds(dfc_replay)
 dfc_check_no_dds(dfc_actor)
 dfc_check_no_dds(dfc_replay_role)
 dfc_check_no_dds(dfc_learner_role)
+dfc_check_no_dds(dfc_train_eval)
 dfc_check_no_dds(dfc_actor_role)
 dfc_check_links_only(dfc_agents dfc_common)
 # Environments know no storage: the collectors return episodes, deploy/ writes the files.

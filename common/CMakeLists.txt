@@ -33,6 +33,7 @@ dfc_add_library(dfc_common
     tasks/maze_maps.cc
     tasks/task_registry.cc
     tasks/task_table.cc
+    text.cc
     transport/in_process.cc
     transport/messages.cc
     ${DFC_COMMON_PROTO_SRCS}

@@ -6,6 +6,7 @@
 #include "deploy/bench/dds_cases.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/security_cmd.h"
+#include "learner/agents/agent_registry.h"
 
 namespace dfc::deploy {
 namespace {
@@ -13,8 +14,6 @@ namespace {
 using bench_dds::Options;
 using bench_dds::Wants;
 
-// The agents --agent takes.
-constexpr const char* kAgentHelp = "learner: agent (fql, dfc, fc, dc, sac)";
 
 int Fail(const Status& s) { return deploy::Fail("bench dds", s.message()); }
 
@@ -61,7 +60,8 @@ void AddBenchDdsCommand(CLI::App& bench) {
   cmd->add_option("--domain", o->domain, "DDS domain id (runs are kept apart by a unique tag)")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
-  cmd->add_option("--agent", o->agent, kAgentHelp)->capture_default_str();
+  cmd->add_option("--agent", o->agent, "learner: agent (" + learner::AgentNames() + ")")
+      ->capture_default_str();
   cmd->add_option("--preset", o->presets,
                   "learner / actors: presets applied in order (e.g. paper; see learner/presets.h)")
       ->capture_default_str();

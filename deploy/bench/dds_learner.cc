@@ -23,6 +23,7 @@
 #include "deploy/launcher/stop_signal.h"
 #include "learner/agent_options.h"
 #include "learner/learner_process.h"
+#include "learner/trainer/run_seeds.h"
 #include "learner/trainer/table_batch_source.h"
 #include "learner/trainer/trainer.h"
 #include "replay/snapshot.h"
@@ -64,7 +65,7 @@ StatusOr<double> LocalSeconds(const Options& o, const learner::RunConfig& config
   const learner::AgentOptions options =
       learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
   DFC_ASSIGN_OR_RETURN(auto agent, learner::MakeAgent(options));
-  Rng sampler(static_cast<std::uint64_t>(config.seed()) + 7919);
+  Rng sampler(learner::TableSamplerSeed(config.seed()));
   learner::TableBatchSource source(table, sampler);
   DFC_ASSIGN_OR_RETURN(auto log, logging::MetricsLog::Open(out, "metrics", false, std::nullopt));
   const std::int64_t end = o.warmup_steps + steps;

@@ -13,10 +13,10 @@
 
 #include "actor/envs/registry.h"
 #include "actor/return_truth.h"
-#include "deploy/cli/acting_policy.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/return_figure.h"
 #include "learner/agent_checkpoint.h"
+#include "learner/trainer/acting_policy.h"
 
 namespace dfc::deploy {
 namespace {
@@ -108,7 +108,7 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
   // The exploring policy: the critics estimate the returns of the policy that is sampled.
-  DFC_ASSIGN_OR_RETURN(auto policy, MakeActingPolicy(agent));
+  DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
   return actor::RolloutReturns(**env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }

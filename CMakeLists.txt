@@ -28,9 +28,23 @@ option(DFC_BUILD_TESTS "Build the GoogleTest suite and the Google Benchmark bina
 # one line of the list plus its IDL member. Only for the separate build that
 # tests/common/extra_column_check.sh makes (the transport and replay libraries and their
 # round-trip tests); never for a build that runs or trains.
+# The option reaches the code through a generated header (common/column_options.h, included by
+# common/columns.h), not a compile flag: only the files that see the column list compile
+# differently, so ccache serves the rest of that build from the main one.
 option(DFC_TEST_EXTRA_COLUMN "Add the test-only column test_extra to every column list" OFF)
-if(DFC_TEST_EXTRA_COLUMN)
-  add_compile_definitions(DFC_TEST_EXTRA_COLUMN)
+configure_file(common/column_options.h.in ${PROJECT_BINARY_DIR}/common/column_options.h @ONLY)
+
+# ccache when installed (deploy/install-deps.sh installs it), with paths made relative to the
+# source tree: two build directories side by side (build/ and the extra-column check's
+# build-extra-column/) then share every object whose sources are the same.
+if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(DFC_CCACHE ccache)
+  if(DFC_CCACHE)
+    set(dfc_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+                     ${DFC_CCACHE})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${dfc_launcher})
+    set(CMAKE_C_COMPILER_LAUNCHER ${dfc_launcher})
+  endif()
 endif()
 
 set(CMAKE_CXX_STANDARD 20)

@@ -24,6 +24,8 @@
 
 #include <cstddef>
 
+#include "common/column_options.h"  // generated: defines DFC_TEST_EXTRA_COLUMN when it is ON
+
 #ifdef DFC_TEST_EXTRA_COLUMN
 #define DFC_TEST_EXTRA_COLUMN_ENTRY(X) X(test_extra, one)
 #else

@@ -30,6 +30,8 @@
 #                                      annotations (tests/common/thread_safety_check.sh); g++ builds
 #   iproute2                           tests only: `ip netns` / veth for the multi-host test (slim
 #                                      Debian images lack it; the test skips without it)
+#   ccache                             build only: the extra-column check's second build directory
+#                                      reuses the main build's objects (tests/common/extra_column_check.sh)
 #   qemu-user                          tests only: qemu-x86_64 runs dfc on emulated Haswell (AVX2
 #                                      only) and qemu64 (no AVX) CPUs (tests/deploy/qemu_kernels_test.sh)
 set -euo pipefail
@@ -54,6 +56,7 @@ PACKAGES=(
   clang
   iproute2
   qemu-user
+  ccache
 )
 
 missing=()

@@ -193,14 +193,15 @@ add_test(NAME ThreadSafety.AnnotatedClassesPassClangsAnalysis
          COMMAND ${PROJECT_SOURCE_DIR}/tests/common/thread_safety_check.sh ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR})
 
-# The test-only column (DFC_TEST_EXTRA_COLUMN, common/columns.h): a build of its own, inside this
-# one, of the transport and replay libraries and their round-trip tests with the column added by
-# its one line and IDL member, then those tests. Minutes from scratch (it compiles dfc_common),
-# seconds when nothing changed: labelled slow, so `ctest -LE slow` leaves it out and CI runs it.
+# The test-only column (DFC_TEST_EXTRA_COLUMN, common/columns.h): a build of its own, beside this
+# one (BUILD-extra-column, at the same depth so that ccache, CMakeLists.txt, serves every object
+# that does not see the column list), of the transport and replay libraries and their round-trip
+# tests with the column added by its one line and IDL member, then those tests. Labelled slow, so
+# `ctest -LE slow` leaves it out and CI runs it.
 if(NOT DFC_TEST_EXTRA_COLUMN)
   add_test(NAME ExtraColumn.TransportAndReplayRoundTripATestOnlyColumn
            COMMAND ${PROJECT_SOURCE_DIR}/tests/common/extra_column_check.sh ${PROJECT_SOURCE_DIR}
-                   ${PROJECT_BINARY_DIR}/extra-column)
+                   ${PROJECT_BINARY_DIR}-extra-column)
   set_tests_properties(ExtraColumn.TransportAndReplayRoundTripATestOnlyColumn
                        PROPERTIES LABELS slow TIMEOUT 3600)
 endif()

@@ -6,19 +6,16 @@
 # IDL types and in the tests' list), and runs those tests.
 #   tests/common/extra_column_check.sh SOURCE_DIR BUILD_DIR
 # BUILD_DIR is kept between runs, so a second run only rebuilds what changed. JOBS (default 2)
-# sets the build's parallelism; ccache is used when installed.
+# sets the build's parallelism. With ccache installed (CMakeLists.txt picks it up) and BUILD_DIR
+# at the main build's depth, only the files that see the column list compile again.
 set -euo pipefail
 SRC=$1
 BUILD=$2
 JOBS=${JOBS:-2}
 TESTS=(columns_round_trip_test dataset_test table_test snapshot_test)
-launcher=()
-if command -v ccache > /dev/null; then
-  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-fi
 start=$(date +%s)
 mkdir -p "$BUILD"
-if ! cmake -S "$SRC" -B "$BUILD" -DDFC_TEST_EXTRA_COLUMN=ON "${launcher[@]}" > "$BUILD/configure.log" 2>&1; then
+if ! cmake -S "$SRC" -B "$BUILD" -DDFC_TEST_EXTRA_COLUMN=ON > "$BUILD/configure.log" 2>&1; then
   cat "$BUILD/configure.log" >&2
   echo "extra_column_check: configuring $BUILD with DFC_TEST_EXTRA_COLUMN=ON failed (log above)" >&2
   exit 1

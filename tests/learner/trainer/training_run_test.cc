@@ -67,10 +67,11 @@ struct Data {
       for (float& v : o) v = float(rng.Normal());
       for (float& v : a) v = float(rng.Uniform(-1, 1));
       for (float& v : n) v = float(rng.Normal());
-      table.Append({.observation = o.data(),
-                    .action = a.data(),
-                    .reward = float(rng.Normal()),
-                    .next_observation = n.data()});
+      table.Append({.observations = o.data(),
+                    .actions = a.data(),
+                    .rewards = float(rng.Normal()),
+                    .next_observations = n.data(),
+                    .masks = 1.0f});
     }
   }
   replay::ReplayTable table;

@@ -1,7 +1,7 @@
 # dfc: Distributional Flow Critic, offline and offline-to-online RL as a DDS actor-learner system.
 #
 # One library target per top-level folder; the link graph is the architecture
-# (docs/architecture.md section 10):
+# (docs/architecture.md, "Layers and library targets"):
 #   dfc_common   (common/)        core utilities and common/nn, the neural-network core; no DDS, no MuJoCo
 #   dfc_plot     (common/plot/)   figures (PNG, SVG, PDF) drawn with cairo; links dfc_common
 #   dfc_replay   (replay/)        replay table and dataset loaders; links dfc_common

@@ -21,7 +21,7 @@ double MetricOr(const transport::ProcessStatus& s, const char* name, double fall
 
 }  // namespace
 
-StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorOptions options,
+StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorProcessOptions options,
                                                            transport::Bus& bus) {
   DFC_ASSIGN_OR_RETURN(auto env, MakeEnv(options.env));
   DFC_ASSIGN_OR_RETURN(auto eval_env, MakeEnv(options.env));
@@ -39,7 +39,7 @@ StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorOptions options,
   return a;
 }
 
-ActorProcess::ActorProcess(ActorOptions options, std::unique_ptr<Env> env,
+ActorProcess::ActorProcess(ActorProcessOptions options, std::unique_ptr<Env> env,
                            std::unique_ptr<Env> eval_env)
     : options_(std::move(options)),
       env_(std::move(env)),
@@ -282,7 +282,7 @@ std::string ActorProcess::DecideState() const {
   return "running";
 }
 
-StatusOr<bool> ActorProcess::Tick(std::chrono::milliseconds idle_wait) {
+StatusOr<bool> ActorProcess::Poll(std::chrono::milliseconds idle_wait) {
   ReadWeights();
   ReadStatus();
   if (!ReadControl()) {
@@ -305,7 +305,7 @@ StatusOr<bool> ActorProcess::Tick(std::chrono::milliseconds idle_wait) {
 
 Status ActorProcess::Run(const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed)) {
-    DFC_ASSIGN_OR_RETURN(auto more, Tick());
+    DFC_ASSIGN_OR_RETURN(auto more, Poll());
     if (!more) return Status::Ok();
   }
   DFC_RETURN_IF_ERROR(Flush());

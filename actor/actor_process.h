@@ -23,7 +23,7 @@
 // acts with and why when it first has weights and whenever the carried value changes. Without
 // weights it does not act at all ("waiting").
 //
-// Call order: Make, then Tick in a loop (or Run until stop). Thread-safety: none; one thread.
+// Call order: Make, then Poll in a loop (or Run until stop). Thread-safety: none; one thread.
 #pragma once
 
 #include <atomic>
@@ -43,7 +43,7 @@
 
 namespace dfc::actor {
 
-struct ActorOptions {
+struct ActorProcessOptions {
   std::uint32_t id = 0;
   std::uint32_t incarnation = 0;
   std::string env;
@@ -75,12 +75,13 @@ struct ActorCounters {
 
 class ActorProcess {
  public:
-  static StatusOr<std::unique_ptr<ActorProcess>> Make(ActorOptions options, transport::Bus& bus);
+  static StatusOr<std::unique_ptr<ActorProcess>> Make(ActorProcessOptions options,
+                                                      transport::Bus& bus);
 
   // One round: reads weights / status / control / eval requests, then takes one env step if
   // collecting, or waits up to `idle_wait` if not. Returns false once a stop was received.
-  StatusOr<bool> Tick(std::chrono::milliseconds idle_wait = std::chrono::milliseconds(10));
-  // Ticks until `stop` is set or a stop command arrives; publishes a final status.
+  StatusOr<bool> Poll(std::chrono::milliseconds idle_wait = std::chrono::milliseconds(10));
+  // Polls until `stop` is set or a stop command arrives; publishes a final status.
   Status Run(const std::atomic<bool>& stop);
 
   const std::string& state() const { return state_; }
@@ -91,7 +92,8 @@ class ActorProcess {
   const ActorCounters& counters() const { return counters_; }
 
  private:
-  ActorProcess(ActorOptions options, std::unique_ptr<Env> env, std::unique_ptr<Env> eval_env);
+  ActorProcess(ActorProcessOptions options, std::unique_ptr<Env> env,
+               std::unique_ptr<Env> eval_env);
   void ReadWeights();
   // Takes the noise from adopted weights (unless the options fix it) and logs a change.
   void AdoptNoise(double carried, std::int64_t version);
@@ -103,7 +105,7 @@ class ActorProcess {
   void PublishStatus();
   std::string DecideState() const;
 
-  ActorOptions options_;
+  ActorProcessOptions options_;
   std::unique_ptr<Env> env_;
   std::unique_ptr<Env> eval_env_;
   std::unique_ptr<LearnedPolicy> policy_;

@@ -98,8 +98,8 @@ function(dfc_check_no_dds target)
   foreach(t IN LISTS reached)
     if(t MATCHES "^CycloneDDS::|^dfc_idl$|^dfc_dds$")
       message(FATAL_ERROR "${target} links ${t}: the learner and common/nn must never link DDS "
-                          "(docs/architecture.md section 10). Move the DDS code behind an "
-                          "interface in common/dds.")
+                          "(docs/architecture.md, \"Layers and library targets\"). Move the DDS "
+                          "code behind an interface in common/dds.")
     endif()
   endforeach()
 endfunction()

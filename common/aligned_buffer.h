@@ -5,9 +5,9 @@
 //
 // Why not std::vector: training workspaces are sized once for the largest batch and then reused for
 // every step, and on this project's VMs a first touch of a 4 KiB page costs 10-13 us
-// (docs/performance.md section 9). So the buffer asks for transparent huge pages on large
-// allocations and touches every page at construction; no page is faulted inside a training step.
-// Memory comes from the aligned global operator new, so allocation-counting tests see it.
+// (docs/performance.md, "Memory and page faults"). So the buffer asks for transparent huge pages on
+// large allocations and touches every page at construction; no page is faulted inside a training
+// step. Memory comes from the aligned global operator new, so allocation-counting tests see it.
 //
 // Thread-safety: none of its own; it is a plain array once constructed.
 #pragma once

@@ -1,6 +1,6 @@
 // DFC_CHECK(cond) << "message": aborts with the file, line, condition and message when cond is
 // false. For programmer errors only (a violated precondition); errors the world can cause (a bad
-// file, a dead peer, a bad config) return a Status instead (docs/architecture.md section 12).
+// file, a dead peer, a bad config) return a Status instead (docs/architecture.md, "Conventions").
 #pragma once
 
 #include <cstdlib>

@@ -5,7 +5,7 @@
 // (common/dds/convert.cc), the learner's copy of a sample batch
 // (learner/trainer/credited_batch_source.cc), and on the replay side the Dataset and its Validate
 // (replay/dataset.{h,cc}), the table's columns, rows and append (replay/table.{h,cc}), the
-// snapshots (replay/snapshot.cc) and the server (replay/server.cc).
+// snapshots (replay/snapshot.cc) and the server (replay/replay_process.cc).
 //
 // Each entry is X(name, width): a float32 column of `rows x width` values, row-major, where width
 // is `obs` (obs_dim), `action` (action_dim), `one`, or for the stored state `qpos` / `qvel`;

@@ -11,7 +11,7 @@
   Keep <Domain id="any">: each dfc bus creates its own Cyclone domain under a process-local id, so
   a config for one numbered domain would be skipped (dfc refuses it with a message).
 
-  Why each setting (measured on loopback, docs/architecture.md section 3):
+  Why each setting (measured on loopback, docs/architecture.md, "Cyclone DDS settings"):
   with Cyclone's defaults a 3-4 MB policy sample takes 100+ ms (fragments overrun the socket
   receive buffer and are retransmitted); with the sizes below it takes ~1.5 ms.
 -->

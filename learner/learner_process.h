@@ -26,7 +26,7 @@
 //
 // The offline phase (offline_steps) samples the offline data without limit; the online phase
 // (online_steps) asks with online = true, so the replay's rate limiter holds one gradient step
-// per inserted transition (docs/architecture.md sections 6 and 8).
+// per inserted transition (docs/architecture.md, "The rate limiter" and "Offline to online").
 //
 // A NaN / Inf loss or gradient stops the run with an error naming it and the step, keeping the
 // last good checkpoint (the failed step changed nothing: Agent::TrainStep). No replay batch

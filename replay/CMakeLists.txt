@@ -35,5 +35,5 @@ dfc_add_library(dfc_replay
 # The generated snapshot.pb.h lands in the build tree.
 target_include_directories(dfc_replay PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
 
-# dfc_replay_role: the dfc-replay role (ReplayServer: the table served over a transport::Bus).
-dfc_add_library(dfc_replay_role SOURCES server.cc DEPS dfc_replay)
+# dfc_replay_role: the dfc-replay role (ReplayProcess: the table served over a transport::Bus).
+dfc_add_library(dfc_replay_role SOURCES replay_process.cc DEPS dfc_replay)

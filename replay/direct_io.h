@@ -3,10 +3,10 @@
 // file systems).
 //
 // Why: on this project's VMs every page the guest has not touched before costs 10-13 us to fault in
-// (docs/performance.md section 9), and buffered writes of a large new file fault in the page cache
-// for every 4 KiB: a 276 MB snapshot wrote at ~290 MB/s buffered the first times and ~1.2 GB/s
-// with O_DIRECT (measured here). Direct reads likewise land straight in the table's pre-touched
-// buffers.
+// (docs/performance.md, "Memory and page faults"), and buffered writes of a large new file fault in
+// the page cache for every 4 KiB: a 276 MB snapshot wrote at ~290 MB/s buffered the first times and
+// ~1.2 GB/s with O_DIRECT (measured here). Direct reads likewise land straight in the table's
+// pre-touched buffers.
 //
 // Offsets must be multiples of kBlock. Data whose address is kBlock-aligned moves directly; other
 // data, and the tail of every write or read, go through a bounce buffer owned by the object. A

@@ -28,7 +28,7 @@ StatusOr<AntMazeSpec> FindAntMazeSpec(const std::string& env_name) {
   spec.map = tasks::FindMazeMap(info.maze);
   spec.max_episode_steps = info.max_episode_steps;
   if (info.family == tasks::Family::kD4rlAntmaze) {
-    // D4RL's evaluation maps (docs/tasks.md section 7): start S (1,1); goal G umaze (3,1),
+    // D4RL's evaluation maps (docs/tasks.md, "The ant"): start S (1,1); goal G umaze (3,1),
     // medium (6,6), large (7,9); play and diverse differ only in their data.
     spec.family = AntFamily::kD4rl;
     spec.start = {1, 1};

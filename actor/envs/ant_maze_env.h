@@ -1,5 +1,5 @@
 // AntMazeEnv: the ant (ant_mjcf.h) in a maze, with the semantics of the dataset family the task
-// name comes from (docs/tasks.md section 7), so a policy trained on D4RL's or OGBench's files is
+// name comes from (docs/tasks.md, "The ant"), so a policy trained on D4RL's or OGBench's files is
 // evaluated the way their authors evaluated it.
 //
 // Both families: obs = qpos[0:15] ++ qvel[0:14] (29 floats: torso xyz, quaternion w x y z, the 8

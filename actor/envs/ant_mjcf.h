@@ -1,5 +1,5 @@
 // The MJCF of the ant of D4RL's antmaze and OGBench's antmaze, written from their published
-// numbers (docs/tasks.md section 7): a sphere torso on a free joint and four legs along the
+// numbers (docs/tasks.md, "The ant"): a sphere torso on a free joint and four legs along the
 // diagonals, each an aux capsule fixed to the torso, a thigh on a hip hinge (z axis, -30..30
 // degrees) and a shin on an ankle hinge; joints armature 1, damping 1; geoms density 5, condim 3,
 // friction (1, 0.5, 0.5), margin 0.01, solref (0.02, 1), solimp (0.8, 0.8, 0.01); the ant's

@@ -1,6 +1,6 @@
 // AntXyEnv: `ant-xy-v0`, OGBench's online-ant-xy, the task its antmaze expert walker was trained
-// on (docs/tasks.md section 8): the ant (ant_mjcf.h) on an open floor, rewarded for moving along
-// a commanded direction.
+// on (docs/tasks.md, "ant-xy-v0: the walker's task"): the ant (ant_mjcf.h) on an open floor,
+// rewarded for moving along a commanded direction.
 //
 // Semantics (OGBench's online-ant-v0 under its GymXYWrapper, resample interval 100):
 //   obs = qpos[2:15] ++ qvel[0:14] ++ z: the ant without its xy (13 + 14) and the unit direction z

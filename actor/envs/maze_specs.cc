@@ -28,9 +28,9 @@ StatusOr<MazeSpec> FindMazeSpec(const std::string& env_name) {
   if (info.maze == "teleport") {
     // OGBench's teleport maze: two inbound teleporters, three random exits.
     spec.teleporters = Teleporters{{{4, 6}, {5, 1}}, {{1, 7}, {6, 1}, {6, 10}}, 1.5};
-    // Our collector's choice (docs/tasks.md section 5): half the episodes walk around the
-    // teleporters, half follow the plain BFS through them, so the data holds both the
-    // deterministic walk and the three-way gamble.
+    // Our collector's choice (docs/tasks.md, "Why the showcase tasks look the way they do"): half
+    // the episodes walk around the teleporters, half follow the plain BFS through them, so the data
+    // holds both the deterministic walk and the three-way gamble.
     spec.routes = {{"walk", spec.teleporters->inbound}, {"teleport", {}}};
   } else if (info.maze == "tworoute") {
     spec.routes = {{"left", {{1, 4}, {5, 4}}}, {"right", {{1, 2}, {5, 2}}}};

@@ -5,9 +5,10 @@
 // The names are the task registry's (common/tasks/task_registry.cc parses them and says which
 // dfc simulates); FindMazeSpec adds the mechanics below to its point mazes:
 //   pointmaze-{medium,large,giant,teleport}-{navigate,stitch}[-singletask[-task1..5]]-v0
-//       OGBench's point mazes (docs/tasks.md section 2); a dataset name without a task is task1.
-//       teleport: two inbound teleporters send the point to one of three exits at random; its
-//       expert walks around them in half the episodes and goes through them in the other half.
+//       OGBench's point mazes (docs/tasks.md, "OGBench's point maze semantics"); a dataset name
+//       without a task is task1. teleport: two inbound teleporters send the point to one of three
+//       exits at random; its expert walks around them in half the episodes and goes through them in
+//       the other half.
 //   pointmaze-tworoute-v0   (ours) multimodal actions: from (1,3) to (5,3) around a 3x3 block,
 //       two routes of equal length (8 cells); the expert picks one per episode at random, so at
 //       the start a Gaussian policy averages "left" and "right" into the wall while a flow

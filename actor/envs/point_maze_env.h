@@ -1,5 +1,5 @@
-// PointMazeEnv: OGBench's point maze (docs/tasks.md section 2) on our generated MJCF, plus the
-// mechanics of our showcase mazes (maze_specs.h).
+// PointMazeEnv: OGBench's point maze (docs/tasks.md, "OGBench's point maze semantics") on our
+// generated MJCF, plus the mechanics of our showcase mazes (maze_specs.h).
 //
 // Semantics (OGBench singletask, success_timing 'pre'):
 //   obs = the point's xy. Reset puts it at the start cell's centre + U(-1, 1) per coordinate.

@@ -1,6 +1,7 @@
-// Ant-maze data as OGBench's generate_locomaze.py collects it (docs/tasks.md section 9): the
-// walker (a Gaussian SAC policy trained on ant-xy-v0, taken at its mode) is driven by MazeOracle's
-// BFS subgoals, and Gaussian noise N(0, noise^2) is added to its actions, clipped to [-1, 1]:
+// Ant-maze data as OGBench's generate_locomaze.py collects it (docs/tasks.md, "Ant-maze data: the
+// walker steered by the BFS oracle"): the walker (a Gaussian SAC policy trained on ant-xy-v0, taken
+// at its mode) is driven by MazeOracle's BFS subgoals, and Gaussian noise N(0, noise^2) is added to
+// its actions, clipped to [-1, 1]:
 //   walker input = the ant's observation without xy (qpos[2:15] ++ qvel) ++ the unit vector from
 //                  the torso toward the oracle's subgoal (the centre of the next cell on the BFS
 //                  path; the goal cell's centre inside it)

@@ -1,5 +1,6 @@
-// D4RL's antmaze v2 data procedure (generate_ant_maze_datasets.py and its maze env; docs/tasks.md
-// section 10) with dfc's walker in place of D4RL's goal-reaching SAC policy:
+// D4RL's antmaze v2 data procedure (generate_ant_maze_datasets.py and its maze env;
+// docs/tasks.md, "D4RL's antmaze data: play and diverse") with dfc's walker in place of D4RL's
+// goal-reaching SAC policy:
 //   goals    the data map's G cells (umaze (3,1); medium (2,6), (5,1), (6,5); large (1,6),
 //            (3,5), (3,10), (5,2), (7,4), (7,6), (7,9)), each jittered U(0, 1) + U(0, 0.5) per
 //            coordinate as the evaluation goal; a new one at every reset

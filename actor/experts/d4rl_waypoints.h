@@ -1,5 +1,6 @@
 // D4rlWaypoints: the waypoint controller of D4RL's antmaze data (its maze env's navigation
-// policy; docs/tasks.md section 10), exactly as D4RL computes it, quirks included. Per step:
+// policy; docs/tasks.md, "D4RL's antmaze data: play and diverse"), exactly as D4RL computes it,
+// quirks included. Per step:
 //
 //   1. The ant's cell is D4RL's (i, j) = (int(1 + y'/4), int(1 + x'/4)) with x' = max(x, 1e-4),
 //      y' = max(y, 1e-4). D4RL and dfc place cell (i, j)'s centre at the same xy,

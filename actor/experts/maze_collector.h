@@ -1,5 +1,5 @@
-// Maze data collection as OGBench's generate_locomaze.py does it (docs/tasks.md section 4), for
-// every point maze, and the per-task collection of our showcase mazes:
+// Maze data collection as OGBench's generate_locomaze.py does it (docs/tasks.md, "The expert and
+// data collection"), for every point maze, and the per-task collection of our showcase mazes:
 //   navigate: start in a uniformly random free cell; the goal is a random vertex cell, re-drawn
 //             whenever the point reaches it; the episode runs to its time limit (1001 steps).
 //   stitch:   one goal exactly 4 BFS cells away for the whole 201-step episode (no new goal on

@@ -1,10 +1,11 @@
-// MazeOracle: OGBench's waypoint expert for mazes (docs/tasks.md section 4). The subgoal is the
-// centre of the neighbouring cell with the smallest BFS distance to the goal (ties broken by the
-// neighbour order (i-1, j), (i, j-1), (i+1, j), (i, j+1): the first strict minimum wins), or the
-// goal itself once in the goal's cell; the action is the unit vector toward the subgoal.
-// A route (maze_specs.h) makes the BFS ignore some cells, so an expert can commit to one of two
-// equally short paths for a whole episode. Where the route's cells cut the point off from the
-// goal (noise pushed it into a blocked cell, or the goal needs them), the plain BFS decides.
+// MazeOracle: OGBench's waypoint expert for mazes (docs/tasks.md, "The expert and data
+// collection"). The subgoal is the centre of the neighbouring cell with the smallest BFS distance
+// to the goal (ties broken by the neighbour order (i-1, j), (i, j-1), (i+1, j), (i, j+1): the first
+// strict minimum wins), or the goal itself once in the goal's cell; the action is the unit vector
+// toward the subgoal. A route (maze_specs.h) makes the BFS ignore some cells, so an expert can
+// commit to one of two equally short paths for a whole episode. Where the route's cells cut the
+// point off from the goal (noise pushed it into a blocked cell, or the goal needs them), the plain
+// BFS decides.
 //
 // Owns the distance field of its current goal. Thread-safety: none; one per env.
 #pragma once

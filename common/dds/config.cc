@@ -69,7 +69,7 @@ std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning 
       "<Peers><Peer address=\"127.0.0.1\"/></Peers>"
       "<LeaseDuration>2s</LeaseDuration>"
       // Topics announced on the wire too, so DDS tools (listtopics, the cyclonedds CLI's ls)
-      // list dfc's topics; see docs/architecture.md section 3.
+      // list dfc's topics; see docs/architecture.md, "Cyclone DDS settings".
       "<EnableTopicDiscoveryEndpoints>true</EnableTopicDiscoveryEndpoints>";
   if (!tag.empty()) xml += "<Tag>" + XmlEscape(tag) + "</Tag>";
   xml += "</Discovery>";

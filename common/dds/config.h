@@ -2,10 +2,10 @@
 // single-host runs use, and the rules that turn a user's config into the one a DdsBus's domain is
 // created with. Plain strings; no DDS headers, so the front end can print or write them.
 //
-// Why the tuning (docs/architecture.md section 3): with Cyclone's defaults a multi-MB sample
-// (the policy weights) crawls at ~12 samples/s and 100+ ms because fragments overrun the socket
-// receive buffer and are retransmitted; 64 KB messages and fragments, a 4 MiB receive buffer and
-// a writer history high-water mark above the sample size bring it to ~1.5 ms.
+// Why the tuning (docs/architecture.md, "Cyclone DDS settings"): with Cyclone's defaults a multi-MB
+// sample (the policy weights) crawls at ~12 samples/s and 100+ ms because fragments overrun the
+// socket receive buffer and are retransmitted; 64 KB messages and fragments, a 4 MiB receive buffer
+// and a writer history high-water mark above the sample size bring it to ~1.5 ms.
 #pragma once
 
 #include <string>

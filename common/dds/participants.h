@@ -1,7 +1,8 @@
 // ParticipantWatcher: the other DDS participants a DdsBus's participant has discovered, read from
 // Cyclone's built-in DCPSParticipant topic, with the process properties Cyclone 0.10 puts in every
-// participant's QoS (__ProcessName, __Pid, __Hostname; docs/architecture.md section 3). This is how
-// `dfc monitor` shows every process on a domain, dfc's or not (ddsperf, another DDS application).
+// participant's QoS (__ProcessName, __Pid, __Hostname; docs/architecture.md, "Cyclone DDS
+// settings"). This is how `dfc monitor` shows every process on a domain, dfc's or not (ddsperf,
+// another DDS application).
 //
 // Owns a reader of the built-in topic under the bus's participant (and holds that participant, so
 // it may outlive the bus). Cyclone fills the reader with every participant discovered so far the

@@ -30,7 +30,8 @@ const std::vector<std::string>& SecurityRoles() {
 
 RoleTopics TopicsOfRole(const std::string& role) {
   // Exactly the endpoints each role's process creates (learner_process.cc, actor_process.cc,
-  // replay/server.cc, launch_cmd.cc, monitor_cmd.cc), plus the learner's right to write control.
+  // replay/replay_process.cc, launch_cmd.cc, monitor_cmd.cc), plus the learner's right to write
+  // control.
   if (role == "learner") {
     return {{kPolicy, kSampleRequest, kStatus, kControl, kEvalRequest},
             {kSampleBatch, kStatus, kControl, kEvalResult}};

@@ -3,7 +3,7 @@
 // one-row inference and backward (layered and fused) against the same Mlp<double>. What `dfc
 // selftest kernels` runs: cheap enough (a few million multiply-adds) to run under an emulated CPU
 // in seconds, which is how the ctest IsaQemu.* proves that one binary runs on an AVX2-only host
-// and on one with neither AVX2 nor FMA (docs/performance.md, section 2).
+// and on one with neither AVX2 nor FMA (docs/performance.md, "Kernel sets").
 //
 // Each check's error is the worst over its entries of |float - double| / tolerance, the tolerances
 // those of the nn tests (tests/common/nn/gemm_test.cc, mlp_test.cc): a check passes when its error

@@ -1,7 +1,7 @@
 // Measures this machine's float32 FMA peak on one kernel set's ISA (common/nn/isa.h): the ceiling
-// every GEMM figure of that set is reported against, in the same run (docs/performance.md
-// section 1: 231 GFLOP/s per Zen 5 core with AVX-512, half that with AVX2; about 90 per Zen 3 core
-// with AVX2).
+// every GEMM figure of that set is reported against, in the same run (docs/performance.md, "The
+// machine, and how to read the figures": 231 GFLOP/s per Zen 5 core with AVX-512, half that with
+// AVX2; about 90 per Zen 3 core with AVX2).
 //
 // Each thread runs independent chains of packed FMAs for a fixed count: 16 on avx512 (32 zmm
 // registers), 12 on avx2 and portable (16 registers: 16 chains and two constants would spill, and

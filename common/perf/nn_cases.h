@@ -5,7 +5,8 @@
 //   [512]x4 with LayerNorm, output 1. At 13,056 rows (batch 256 x M 51 return samples) this is the
 //   shape of DFC's target ODE and flow-matching passes; at 256 rows, of every per-batch network.
 // - The one-step policy as an actor runs it: input obs 29 + noise 8 = 37, [512]x4 without
-//   LayerNorm, output 8, one row (perf.md section 5 measured Eigen at 37.1 us for it).
+//   LayerNorm, output 8, one row (Eigen took 37.1 us for it on a Zen 5 core; `dfc bench nn`
+//   measures it against Eigen in every run).
 #pragma once
 
 #include "common/nn/mlp.h"

@@ -1,10 +1,11 @@
 // The maze layouts and evaluation tasks of OGBench's locomaze (pointmaze / antmaze), as published
-// (docs/tasks.md section 3), and D4RL's antmaze umaze: '#' wall, '.' free. Cell (i, j) has its
-// centre at x = 4 j - 4, y = 4 i - 4 (maze unit 4, offset 4); medium and large are D4RL's layouts
-// too. Two layouts of our own sit beside them (actor/envs/maze_specs.cc documents their tasks):
-// "tworoute" (two equally short routes around a central block: multimodal expert actions) and
-// "risky" (a short corridor with random penalties beside a long safe detour: multimodal returns).
-// Pure data, shared by the dataset relabelling (replay/) and the environments (actor/).
+// (docs/tasks.md, "Maze maps and evaluation tasks"), and D4RL's antmaze umaze: '#' wall, '.' free.
+// Cell (i, j) has its centre at x = 4 j - 4, y = 4 i - 4 (maze unit 4, offset 4); medium and large
+// are D4RL's layouts too. Two layouts of our own sit beside them (actor/envs/maze_specs.cc
+// documents their tasks): "tworoute" (two equally short routes around a central block: multimodal
+// expert actions) and "risky" (a short corridor with random penalties beside a long safe detour:
+// multimodal returns). Pure data, shared by the dataset relabelling (replay/) and the environments
+// (actor/).
 #pragma once
 
 #include <array>

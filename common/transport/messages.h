@@ -65,14 +65,8 @@ struct TransitionBatch {
   void Clear();  // rows = 0, columns emptied (capacity kept)
   // Appends one row: each column's value, or its obs_dim / action_dim floats
   // (common/column_row.h). Allocates only past the capacity reserved.
+  // Name the members (designated initialisers): positions shift when a column joins the list.
   void Append(const TransitionRow& row);
-  // The same with the row's members given in the list's order (TransitionRow's parenthesised
-  // aggregate initialisation): kept for deploy/bench/bench_dds.cc until it names its members.
-  // Prefer the row with designated members: positions shift when a column joins the list.
-  template <typename... Members>
-  void Append(const Members&... members) {
-    Append(TransitionRow(members...));
-  }
 };
 void Seal(TransitionBatch& b);
 // OK, or what is wrong: dims against the receiver's, column sizes, checksum, NaN / Inf, masks and

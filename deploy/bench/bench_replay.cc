@@ -89,7 +89,10 @@ int Run(const Options& o) {
   std::thread appender([&] {
     std::vector<float> obs(o.obs_dim, 0.5f), act(o.action_dim, 0.1f);
     while (!stop.load(std::memory_order_relaxed)) {
-      table.Append({obs.data(), act.data(), 0.0f, obs.data(), 1.0f, 0.0f});
+      table.Append({.observations = obs.data(),
+                    .actions = act.data(),
+                    .next_observations = obs.data(),
+                    .masks = 1.0f});
       appended.fetch_add(1, std::memory_order_relaxed);
     }
   });

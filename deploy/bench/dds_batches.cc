@@ -26,7 +26,13 @@ transport::TransitionBatch MakeTransitions() {
   b.obs_dim = kObs;
   b.action_dim = kAct;
   const std::vector<float> obs(kObs, 0.5f), action(kAct, -0.25f);
-  for (int r = 0; r < kRows; ++r) b.Append(obs.data(), action.data(), -1.0f, obs.data(), 1, 0);
+  for (int r = 0; r < kRows; ++r) {
+    b.Append({.observations = obs.data(),
+              .actions = action.data(),
+              .rewards = -1.0f,
+              .next_observations = obs.data(),
+              .masks = 1.0f});
+  }
   transport::Seal(b);
   return b;
 }

@@ -22,7 +22,7 @@
 #include "learner/learner_process.h"
 #include "learner/o2o.h"
 #include "replay/datasets/load.h"
-#include "replay/server.h"
+#include "replay/replay_process.h"
 #include "replay/snapshot.h"
 
 namespace dfc::deploy {
@@ -73,7 +73,7 @@ int RunReplay(const ReplayFlags& f) {
   }
   auto bus = MakeBus(f.dds, "replay", f.id);
   if (!bus.ok()) return Fail("replay", bus.status().message());
-  replay::ReplayServerOptions o;
+  replay::ReplayProcessOptions o;
   o.id = f.id;
   o.obs_dim = obs_dim;
   o.action_dim = action_dim;
@@ -96,7 +96,7 @@ int RunReplay(const ReplayFlags& f) {
   o.seed = f.seed;
   o.host = HostName();
   o.pid = getpid();
-  auto server = replay::ReplayServer::Make(o, **bus);
+  auto server = replay::ReplayProcess::Make(o, **bus);
   if (!server.ok()) return Fail("replay", server.status().message(), 2);
   if (restore) {
     auto r = (*server)->Restore();
@@ -119,7 +119,7 @@ int RunReplay(const ReplayFlags& f) {
 
 struct ActorFlags {
   DdsFlags dds;
-  actor::ActorOptions options;
+  actor::ActorProcessOptions options;
 };
 
 int RunActor(ActorFlags f) {

@@ -60,7 +60,7 @@ std::size_t Count(std::vector<int> hidden) {
 class ActorProcessTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ActorOptions o;
+    ActorProcessOptions o;
     o.id = 3;
     o.incarnation = 2;
     o.env = kEnv;
@@ -80,8 +80,8 @@ class ActorProcessTest : public ::testing::Test {
     results_ = std::move(bus_.EvalResultSubscriber()).value();
     count_ = Count({16, 16});
   }
-  void Tick(int n) {
-    for (int i = 0; i < n; ++i) ASSERT_TRUE(actor_->Tick(std::chrono::milliseconds(1)).ok());
+  void Poll(int n) {
+    for (int i = 0; i < n; ++i) ASSERT_TRUE(actor_->Poll(std::chrono::milliseconds(1)).ok());
   }
   std::vector<transport::TransitionBatch> Sent() {
     std::vector<transport::TransitionBatch> got;
@@ -101,16 +101,16 @@ class ActorProcessTest : public ::testing::Test {
 };
 
 TEST_F(ActorProcessTest, CollectsOnlyWithWeightsWhileTheLearnerAsksAndTheReplayAdmits) {
-  Tick(3);
+  Poll(3);
   EXPECT_EQ(actor_->state(), "waiting");
   ASSERT_TRUE(weights_->Write(Weights(100, count_)).ok());
-  Tick(3);
+  Poll(3);
   EXPECT_EQ(actor_->policy_version(), 100);
   EXPECT_EQ(actor_->state(), "idle");  // the learner is offline: nothing collected
   EXPECT_TRUE(Sent().empty());
 
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
-  Tick(40);
+  Poll(40);
   EXPECT_EQ(actor_->state(), "running");
   std::vector<transport::TransitionBatch> sent = Sent();
   ASSERT_GE(sent.size(), 4u);
@@ -124,14 +124,14 @@ TEST_F(ActorProcessTest, CollectsOnlyWithWeightsWhileTheLearnerAsksAndTheReplayA
   EXPECT_EQ(actor_->counters().env_steps, 40);  // one env step per tick once collecting
 
   ASSERT_TRUE(replay_->Write(Replay(false)).ok());
-  Tick(20);
+  Poll(20);
   EXPECT_EQ(actor_->state(), "throttled");
   Sent();  // the partial batch flushed when pausing
   const std::int64_t steps = actor_->counters().env_steps;
-  Tick(20);
+  Poll(20);
   EXPECT_EQ(actor_->counters().env_steps, steps);
   ASSERT_TRUE(replay_->Write(Replay(true)).ok());
-  Tick(5);
+  Poll(5);
   EXPECT_EQ(actor_->state(), "running");
 }
 
@@ -146,7 +146,7 @@ TEST_F(ActorProcessTest, WaitsForTheOnlineReplaysBudgetAtTheSwitch) {
   offline.metrics.push_back({"insert_budget", 1e9});
   ASSERT_TRUE(replay_->Write(offline).ok());
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
-  Tick(30);
+  Poll(30);
   EXPECT_EQ(actor_->state(), "throttled");
   EXPECT_EQ(actor_->counters().env_steps, 0);
   EXPECT_TRUE(Sent().empty());
@@ -156,43 +156,43 @@ TEST_F(ActorProcessTest, WaitsForTheOnlineReplaysBudgetAtTheSwitch) {
   online.metrics.push_back({"insert_budget", 12.0});
   online.metrics.push_back({"actors", 1.0});
   ASSERT_TRUE(replay_->Write(online).ok());
-  Tick(60);
+  Poll(60);
   EXPECT_EQ(actor_->state(), "throttled");  // the 12 admitted rows are spent
   EXPECT_EQ(actor_->counters().env_steps, 12);
 }
 
 TEST_F(ActorProcessTest, RefusesBadWeightsAndKeepsActingWithTheOld) {
   ASSERT_TRUE(weights_->Write(Weights(10, count_)).ok());
-  Tick(2);
+  Poll(2);
   ASSERT_EQ(actor_->policy_version(), 10);
   transport::PolicyWeights corrupt = Weights(11, count_);
   corrupt.weights[3] = 5.0f;  // after sealing
   ASSERT_TRUE(weights_->Write(corrupt).ok());
-  Tick(2);
+  Poll(2);
   transport::PolicyWeights dims = Weights(12, count_);
   dims.obs_dim = 29;
   transport::Seal(dims);
   ASSERT_TRUE(weights_->Write(dims).ok());
-  Tick(2);
+  Poll(2);
   transport::PolicyWeights nan = Weights(13, count_);
   nan.weights[0] = std::nanf("");
   transport::Seal(nan);
   ASSERT_TRUE(weights_->Write(nan).ok());
-  Tick(2);
+  Poll(2);
   transport::PolicyWeights short_w = Weights(14, count_ - 1);
   ASSERT_TRUE(weights_->Write(short_w).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), 10);
   EXPECT_EQ(actor_->counters().weights_rejected, 4);
   ASSERT_TRUE(weights_->Write(Weights(9, count_)).ok());  // older than ours: ignored
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), 10);
   // A different layout is a new network, built on the fly.
   transport::PolicyWeights wider = Weights(20, Count({32}));
   wider.hidden = {32};
   transport::Seal(wider);
   ASSERT_TRUE(weights_->Write(wider).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), 20);
 }
 
@@ -206,13 +206,13 @@ TEST_F(ActorProcessTest, BuildsTheNetworkTheWeightsKindNames) {
   unknown.kind = static_cast<PolicyKind>(7);
   transport::Seal(unknown);
   ASSERT_TRUE(weights_->Write(unknown).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), none);
   transport::PolicyWeights wrong_count = Weights(6, gaussian + 16);
   wrong_count.kind = PolicyKind::kGaussian;
   transport::Seal(wrong_count);
   ASSERT_TRUE(weights_->Write(wrong_count).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), none);
   EXPECT_EQ(actor_->counters().weights_rejected, 2);
   EXPECT_NE(actor_->counters().last_error.find("gaussian network"), std::string::npos)
@@ -224,7 +224,7 @@ TEST_F(ActorProcessTest, BuildsTheNetworkTheWeightsKindNames) {
   ASSERT_TRUE(weights_->Write(w).ok());
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
   ASSERT_TRUE(replay_->Write(Replay(true)).ok());
-  Tick(20);
+  Poll(20);
   EXPECT_EQ(actor_->policy_version(), 7);
   const auto sent = Sent();
   ASSERT_FALSE(sent.empty());
@@ -312,7 +312,7 @@ class ActorNoiseTest : public ActorProcessTest {
   // A fresh actor with this noise option (< 0: the weights'), its log lines kept.
   void Remake(double noise) {
     actor_.reset();
-    ActorOptions o;
+    ActorProcessOptions o;
     o.id = 4;
     o.env = kEnv;
     o.batch_rows = 8;
@@ -330,7 +330,7 @@ class ActorNoiseTest : public ActorProcessTest {
     EXPECT_TRUE(learner_->Write(Learner(true)).ok());
     std::vector<transport::TransitionBatch> sent;
     for (int i = 0; i < steps; i += 100) {
-      Tick(std::min(100, steps - i));
+      Poll(std::min(100, steps - i));
       transitions_->Take(sent, 1000);
     }
     EXPECT_EQ(actor_->counters().env_steps, steps);
@@ -398,17 +398,17 @@ TEST_F(ActorNoiseTest, AnExplicitNoiseWinsOverTheWeightsAndTheLogSaysSo) {
 TEST_F(ActorNoiseTest, WaitsWithoutWeightsAndLogsEachNewCarriedNoise) {
   Remake(-1);
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
-  Tick(20);
+  Poll(20);
   EXPECT_EQ(actor_->state(), "waiting");
   EXPECT_EQ(actor_->counters().env_steps, 0);
   EXPECT_TRUE(log_.empty());
   ASSERT_TRUE(weights_->Write(StateOnlyWeights(1, 0.3)).ok());
-  Tick(2);
+  Poll(2);
   ASSERT_TRUE(weights_->Write(StateOnlyWeights(2, 0.3)).ok());  // the same noise: said already
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(log_.size(), 1u);
   ASSERT_TRUE(weights_->Write(StateOnlyWeights(3, 0.0)).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), 3);
   EXPECT_EQ(actor_->exploration_noise(), 0.0);
   ASSERT_EQ(log_.size(), 2u);
@@ -417,7 +417,7 @@ TEST_F(ActorNoiseTest, WaitsWithoutWeightsAndLogsEachNewCarriedNoise) {
   // A noise that is not a std is refused with the weights (and the old ones kept).
   transport::PolicyWeights bad = StateOnlyWeights(4, -0.5);
   ASSERT_TRUE(weights_->Write(bad).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->policy_version(), 3);
   EXPECT_NE(actor_->counters().last_error.find("exploration noise"), std::string::npos)
       << actor_->counters().last_error;
@@ -427,11 +427,11 @@ TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {
   ASSERT_TRUE(weights_->Write(Weights(50, count_)).ok());
   ASSERT_TRUE(
       eval_->Write({.channel = 0, .request_id = 1, .min_policy_version = 60, .episodes = 2}).ok());
-  Tick(3);
+  Poll(3);
   std::vector<transport::EvalResult> got;
   EXPECT_EQ(results_->Take(got, 10), 0);  // our weights are older than asked: wait
   ASSERT_TRUE(weights_->Write(Weights(60, count_)).ok());
-  Tick(3);
+  Poll(3);
   ASSERT_EQ(results_->Take(got, 10), 1);
   EXPECT_EQ(got[0].actor_id, 3u);
   EXPECT_EQ(got[0].request_id, 1u);
@@ -439,7 +439,7 @@ TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {
   EXPECT_EQ(got[0].episodes, 2);
   EXPECT_EQ(got[0].length_sum, 2000.0);  // a near-zero policy never reaches the goal
   EXPECT_DOUBLE_EQ(got[0].return_sum, -2000.0);
-  Tick(3);
+  Poll(3);
   EXPECT_EQ(results_->Take(got, 10), 0);  // once per request
   EXPECT_TRUE(Sent().empty());            // evaluation writes no data
 }
@@ -447,21 +447,21 @@ TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {
 TEST_F(ActorProcessTest, PausesWhenTheLearnerFallsSilentAndStopsOnCommand) {
   ASSERT_TRUE(weights_->Write(Weights(5, count_)).ok());
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
-  Tick(5);
+  Poll(5);
   EXPECT_EQ(actor_->state(), "running");
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // > stale_after_s, no status
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->state(), "stale");
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->state(), "running");
   ASSERT_TRUE(
       control_->Write({.channel = 0, .generation = 1, .command = transport::Command::kPause}).ok());
-  Tick(2);
+  Poll(2);
   EXPECT_EQ(actor_->state(), "paused");
   ASSERT_TRUE(
       control_->Write({.channel = 0, .generation = 2, .command = transport::Command::kStop}).ok());
-  auto more = actor_->Tick(std::chrono::milliseconds(1));
+  auto more = actor_->Poll(std::chrono::milliseconds(1));
   ASSERT_TRUE(more.ok());
   EXPECT_FALSE(*more);
   EXPECT_EQ(actor_->state(), "stopped");

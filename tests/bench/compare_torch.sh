@@ -14,11 +14,11 @@ REF_DIR="${DFC_SHARED:-../shared}/bench"
 dpkg-query -W -f='${Status}' python3-torch 2>/dev/null | grep -q 'install ok installed' ||
   { echo "compare_torch: needs Debian's python3-torch (apt-get install python3-torch)" >&2; exit 1; }
 bash "$REF_DIR/setup_openblas.sh" >/dev/null
-# The reference's strongest setup here (docs/performance.md section 5): OpenBLAS's kernels for
-# this CPU (SkylakeX on AVX-512, Haswell on AVX2: OpenBLAS's own core types for them) and tuned
-# malloc, set for the reference only. DFC_KERNELS passes through to dfc (e.g. DFC_KERNELS=avx2 on
-# an AVX-512 host gives dfc's AVX2 set, and then the reference gets Haswell too, the same ISA for
-# both).
+# The reference's strongest setup here (docs/performance.md, "A gradient step: `dfc bench step` and
+# the PyTorch reference"): OpenBLAS's kernels for this CPU (SkylakeX on AVX-512, Haswell on AVX2:
+# OpenBLAS's own core types for them) and tuned malloc, set for the reference only. DFC_KERNELS
+# passes through to dfc (e.g. DFC_KERNELS=avx2 on an AVX-512 host gives dfc's AVX2 set, and then the
+# reference gets Haswell too, the same ISA for both).
 if [ "${DFC_KERNELS:-auto}" = avx2 ] || ! grep -qw avx512f /proc/cpuinfo; then
   CORETYPE=Haswell
 else

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The one-binary claim (docs/performance.md, section 2) on CPUs this host need not be: the default
-# `dfc` under qemu-user's emulated Haswell (AVX2 + FMA3, no AVX-512) and qemu64 (x86-64's baseline:
-# neither AVX nor FMA), whatever CPU runs the test. On each, `dfc selftest kernels` must pick the
-# CPU's widest set (avx2 with its 6x16 GEMM kernel; portable with its 5x8 one), pass its checks
-# against the double-precision reference, and DFC_KERNELS naming a set the CPU lacks must be
+# The one-binary claim (docs/performance.md, "Kernel sets") on CPUs this host need not be: the
+# default `dfc` under qemu-user's emulated Haswell (AVX2 + FMA3, no AVX-512) and qemu64 (x86-64's
+# baseline: neither AVX nor FMA), whatever CPU runs the test. On each, `dfc selftest kernels` must
+# pick the CPU's widest set (avx2 with its 6x16 GEMM kernel; portable with its 5x8 one), pass its
+# checks against the double-precision reference, and DFC_KERNELS naming a set the CPU lacks must be
 # refused with exit code 2 and the message that names it. qemu64 raises SIGILL on the first AVX
 # instruction, so the qemu64 run is also the proof that nothing the process executes (dfc, the
 # dynamic linker, the Debian libraries it loads) uses AVX there; the probe, built with -mavx2 -mfma,

@@ -13,7 +13,7 @@
 #include "actor/one_step_policy.h"
 #include "common/dds/config.h"
 #include "common/dds/dds_bus.h"
-#include "replay/server.h"
+#include "replay/replay_process.h"
 #include "tests/common/transport/bus_testing.h"
 
 namespace dfc {
@@ -39,11 +39,11 @@ TEST(DdsRolesTest, ReplayRejectsMalformedTransitionsAndKeepsTheValidOnes) {
   const std::string tag = UniqueTag();
   auto server_bus = MakeBus(tag);
   auto peer_bus = MakeBus(tag);
-  replay::ReplayServerOptions o;
+  replay::ReplayProcessOptions o;
   o.obs_dim = 2;
   o.action_dim = 2;
   o.capacity = 1000;
-  auto server = replay::ReplayServer::Make(o, *server_bus);
+  auto server = replay::ReplayProcess::Make(o, *server_bus);
   ASSERT_TRUE(server.ok()) << server.status().message();
   auto pub = peer_bus->TransitionPublisher();
   ASSERT_TRUE(pub.ok());
@@ -86,13 +86,13 @@ TEST(DdsRolesTest, ActorRefusesBadWeightsAndALateActorGetsTheNewest) {
 
   // A late joiner: created after v7 was written, it still receives it (transient-local).
   auto actor_bus = MakeBus(tag);
-  actor::ActorOptions ao;
+  actor::ActorProcessOptions ao;
   ao.env = "pointmaze-medium-navigate-singletask-task1-v0";
   ao.status_every_s = 0.05;
   auto actor = actor::ActorProcess::Make(ao, *actor_bus);
   ASSERT_TRUE(actor.ok()) << actor.status().message();
   ASSERT_TRUE(WaitUntil([&] {
-    (void)(*actor)->Tick(std::chrono::milliseconds(5));
+    (void)(*actor)->Poll(std::chrono::milliseconds(5));
     return (*actor)->policy_version() == 7;
   }));
   // It acts with the noise those weights carry (it was given none of its own).
@@ -102,7 +102,7 @@ TEST(DdsRolesTest, ActorRefusesBadWeightsAndALateActorGetsTheNewest) {
   corrupt.weights[0] += 1.0f;
   ASSERT_TRUE((*weights)->Write(corrupt).ok());
   ASSERT_TRUE(WaitUntil([&] {
-    (void)(*actor)->Tick(std::chrono::milliseconds(5));
+    (void)(*actor)->Poll(std::chrono::milliseconds(5));
     return (*actor)->counters().weights_rejected >= 1;
   }));
   transport::PolicyWeights nan = transport::testing::MakeWeights(9, count);
@@ -110,7 +110,7 @@ TEST(DdsRolesTest, ActorRefusesBadWeightsAndALateActorGetsTheNewest) {
   transport::Seal(nan);
   ASSERT_TRUE((*weights)->Write(nan).ok());
   ASSERT_TRUE(WaitUntil([&] {
-    (void)(*actor)->Tick(std::chrono::milliseconds(5));
+    (void)(*actor)->Poll(std::chrono::milliseconds(5));
     return (*actor)->counters().weights_rejected >= 2;
   }));
   transport::PolicyWeights dims = transport::testing::MakeWeights(10, count);
@@ -118,13 +118,13 @@ TEST(DdsRolesTest, ActorRefusesBadWeightsAndALateActorGetsTheNewest) {
   transport::Seal(dims);
   ASSERT_TRUE((*weights)->Write(dims).ok());
   ASSERT_TRUE(WaitUntil([&] {
-    (void)(*actor)->Tick(std::chrono::milliseconds(5));
+    (void)(*actor)->Poll(std::chrono::milliseconds(5));
     return (*actor)->counters().weights_rejected >= 3;
   }));
   EXPECT_EQ((*actor)->policy_version(), 7);  // still acting with the last good weights
   ASSERT_TRUE((*weights)->Write(transport::testing::MakeWeights(11, count)).ok());
   ASSERT_TRUE(WaitUntil([&] {
-    (void)(*actor)->Tick(std::chrono::milliseconds(5));
+    (void)(*actor)->Poll(std::chrono::milliseconds(5));
     return (*actor)->policy_version() == 11;
   }));
 }

@@ -26,7 +26,7 @@
 #include "learner/trainer/run_seeds.h"
 #include "replay/datasets/load.h"
 #include "replay/datasets/npz_dataset.h"
-#include "replay/server.h"
+#include "replay/replay_process.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
@@ -60,14 +60,14 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
 
   transport::InProcessBus bus;
   const int batch = 16;
-  replay::ReplayServerOptions ro;
+  replay::ReplayProcessOptions ro;
   ro.obs_dim = 2;
   ro.action_dim = 2;
   ro.capacity = 10000;
   ro.samples_per_insert = batch;  // one learner step per inserted transition
   ro.error_buffer = batch * 8.0;
   ro.status_every_s = 0.05;
-  auto server = replay::ReplayServer::Make(ro, bus);
+  auto server = replay::ReplayProcess::Make(ro, bus);
   ASSERT_TRUE(server.ok()) << server.status().message();
   ASSERT_TRUE((*server)->LoadOffline(data).ok());
 
@@ -95,7 +95,7 @@ TEST(DistributedRunInProcessTest, OfflineThenOnlineWithOneActor) {
   auto learner = learner::LearnerProcess::Make(lo, bus);
   ASSERT_TRUE(learner.ok()) << learner.status().message();
 
-  actor::ActorOptions ao;
+  actor::ActorProcessOptions ao;
   ao.id = 1;
   ao.env = kEnv;
   ao.batch_rows = 8;  // no exploration_noise: the one the learner's weights carry
@@ -215,13 +215,13 @@ TEST(DistributedRunInProcessTest, ASilentActorDoesNotHoldTheLastEvaluation) {
   const replay::Dataset data = ExpertData(dir, 2);
 
   transport::InProcessBus bus;
-  replay::ReplayServerOptions ro;
+  replay::ReplayProcessOptions ro;
   ro.obs_dim = 2;
   ro.action_dim = 2;
   ro.capacity = 10000;
   ro.samples_per_insert = 16;
   ro.status_every_s = 0.05;
-  auto server = replay::ReplayServer::Make(ro, bus);
+  auto server = replay::ReplayProcess::Make(ro, bus);
   ASSERT_TRUE(server.ok()) << server.status().message();
   ASSERT_TRUE((*server)->LoadOffline(data).ok());
 

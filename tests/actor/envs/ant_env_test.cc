@@ -1,5 +1,5 @@
 // The ant and its maze tasks (actor/envs/ant_mjcf.h, ant_maze_env.h) against the published
-// numbers (docs/tasks.md section 7): MuJoCo's own masses and inertias of our model, free fall,
+// numbers (docs/tasks.md, "The ant"): MuJoCo's own masses and inertias of our model, free fall,
 // which joint each motor drives; D4RL's and OGBench's reset noise, goal jitter, success radius
 // and reward timing, episode limits and no fall termination; a scripted gait that walks; and
 // Reset / Step without allocation.

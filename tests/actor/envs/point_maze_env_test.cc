@@ -1,6 +1,6 @@
-// PointMazeEnv against OGBench's published semantics (docs/tasks.md section 2) on our generated
-// MJCF: geometry, motion, success / reward / termination, truncation, determinism, teleporters,
-// the risky zone, and MuJoCo's refusal of a bad state.
+// PointMazeEnv against OGBench's published semantics (docs/tasks.md, "OGBench's point maze
+// semantics") on our generated MJCF: geometry, motion, success / reward / termination, truncation,
+// determinism, teleporters, the risky zone, and MuJoCo's refusal of a bad state.
 #include "actor/envs/point_maze_env.h"
 
 #include <gtest/gtest.h>

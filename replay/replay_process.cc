@@ -1,4 +1,4 @@
-#include "replay/server.h"
+#include "replay/replay_process.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,15 +26,15 @@ double SecondsBetween(std::chrono::steady_clock::time_point a,
 
 }  // namespace
 
-StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Make(ReplayServerOptions options,
-                                                           transport::Bus& bus) {
+StatusOr<std::unique_ptr<ReplayProcess>> ReplayProcess::Make(ReplayProcessOptions options,
+                                                             transport::Bus& bus) {
   if (options.obs_dim <= 0 || options.action_dim <= 0 || options.capacity <= 0) {
     return Status::Error("replay server: obs_dim, action_dim and capacity must be positive");
   }
   DFC_ASSIGN_OR_RETURN(auto limiter,
                        RateLimiterOptions::SampleToInsertRatio(
                            options.samples_per_insert, options.min_size, options.error_buffer));
-  std::unique_ptr<ReplayServer> s(new ReplayServer(std::move(options), limiter, bus));
+  std::unique_ptr<ReplayProcess> s(new ReplayProcess(std::move(options), limiter, bus));
   DFC_ASSIGN_OR_RETURN(s->transitions_, bus.MakeSubscriber<transport::TransitionBatch>());
   DFC_ASSIGN_OR_RETURN(s->requests_, bus.MakeSubscriber<transport::SampleRequest>());
   DFC_ASSIGN_OR_RETURN(s->batches_, bus.MakePublisher<transport::SampleBatch>());
@@ -43,8 +43,8 @@ StatusOr<std::unique_ptr<ReplayServer>> ReplayServer::Make(ReplayServerOptions o
   return s;
 }
 
-ReplayServer::ReplayServer(ReplayServerOptions options, RateLimiterOptions limiter,
-                           transport::Bus& /*bus*/)
+ReplayProcess::ReplayProcess(ReplayProcessOptions options, RateLimiterOptions limiter,
+                             transport::Bus& /*bus*/)
     : options_(std::move(options)),
       table_(std::make_unique<ReplayTable>(TableSpec{.obs_dim = options_.obs_dim,
                                                      .action_dim = options_.action_dim,
@@ -57,9 +57,9 @@ ReplayServer::ReplayServer(ReplayServerOptions options, RateLimiterOptions limit
   inbox_.reserve(kMaxTakePerPoll);
 }
 
-Status ReplayServer::LoadOffline(const Dataset& dataset) { return table_->LoadOffline(dataset); }
+Status ReplayProcess::LoadOffline(const Dataset& dataset) { return table_->LoadOffline(dataset); }
 
-StatusOr<bool> ReplayServer::Restore() {
+StatusOr<bool> ReplayProcess::Restore() {
   if (options_.snapshot_path.empty() || !std::filesystem::exists(options_.snapshot_path)) {
     return false;
   }
@@ -72,7 +72,7 @@ StatusOr<bool> ReplayServer::Restore() {
   return true;
 }
 
-Status ReplayServer::Snapshot() {
+Status ReplayProcess::Snapshot() {
   if (options_.snapshot_path.empty()) return Status::Ok();
   DFC_RETURN_IF_ERROR(WriteTableSnapshot(*table_, options_.snapshot_path, &limiter_, "online"));
   ++counters_.snapshots;
@@ -80,7 +80,7 @@ Status ReplayServer::Snapshot() {
   return Status::Ok();
 }
 
-void ReplayServer::Ingest(const transport::TransitionBatch& b) {
+void ReplayProcess::Ingest(const transport::TransitionBatch& b) {
   ++counters_.batches_received;
   if (Status s = transport::Validate(b, options_.obs_dim, options_.action_dim); !s.ok()) {
     ++counters_.rejected;
@@ -131,7 +131,7 @@ void ReplayServer::Ingest(const transport::TransitionBatch& b) {
   counters_.transitions_inserted += b.rows;
 }
 
-void ReplayServer::Serve() {
+void ReplayProcess::Serve() {
   if (table_->size() == 0) return;
   for (auto& [learner_id, c] : learners_) {
     while (c.credits > 0) {
@@ -167,7 +167,7 @@ void ReplayServer::Serve() {
   }
 }
 
-StatusOr<bool> ReplayServer::Poll(std::chrono::milliseconds wait) {
+StatusOr<bool> ReplayProcess::Poll(std::chrono::milliseconds wait) {
   bool serving = false;
   for (const auto& [id, c] : learners_) serving = serving || c.credits > 0;
   const bool can_serve = serving && table_->size() > 0 &&
@@ -219,7 +219,7 @@ StatusOr<bool> ReplayServer::Poll(std::chrono::milliseconds wait) {
   return did;
 }
 
-transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) const {
+transport::ProcessStatus ReplayProcess::MakeStatus(const std::string& state) const {
   transport::ProcessStatus s;
   s.role = "replay";
   s.id = options_.id;
@@ -276,7 +276,7 @@ transport::ProcessStatus ReplayServer::MakeStatus(const std::string& state) cons
   return s;
 }
 
-void ReplayServer::PublishStatus(const std::string& state) {
+void ReplayProcess::PublishStatus(const std::string& state) {
   const auto now = std::chrono::steady_clock::now();
   const double dt = SecondsBetween(last_status_, now);
   if (dt > 0) {
@@ -290,18 +290,18 @@ void ReplayServer::PublishStatus(const std::string& state) {
   static_cast<void>(status_->Write(MakeStatus(state)));
 }
 
-Status ReplayServer::Run(const std::atomic<bool>& stop, bool summary) {
+Status ReplayProcess::Run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     DFC_RETURN_IF_ERROR(Poll(std::chrono::milliseconds(5)).status());
   }
   PublishStatus("stopping");
   DFC_RETURN_IF_ERROR(Snapshot());
   PublishStatus("stopped");
-  if (summary) std::fprintf(stderr, "replay: stopped; %s\n", Summary().c_str());
+  if (options_.print_summary) std::fprintf(stderr, "replay: stopped; %s\n", Summary().c_str());
   return Status::Ok();
 }
 
-std::string ReplayServer::Summary() const {
+std::string ReplayProcess::Summary() const {
   const ReplayCounters& c = counters_;
   char line[400];
   std::snprintf(line, sizeof(line),

@@ -1,7 +1,7 @@
-// ReplayServer over an InProcessBus: ingest (validation, per-actor sequence numbers, restarts),
+// ReplayProcess over an InProcessBus: ingest (validation, per-actor sequence numbers, restarts),
 // the credit protocol, the online rate limiter holding samples to inserts (and never blocking
 // inserts), status, and snapshot / restore with sampling resuming at once.
-#include "replay/server.h"
+#include "replay/replay_process.h"
 
 #include <gtest/gtest.h>
 
@@ -39,7 +39,7 @@ TransitionBatch Batch(std::uint32_t actor, std::uint32_t incarnation, std::uint6
   return b;
 }
 
-class ReplayServerTest : public ::testing::Test {
+class ReplayProcessTest : public ::testing::Test {
  protected:
   void SetUp() override {
     options_.obs_dim = 2;
@@ -49,7 +49,7 @@ class ReplayServerTest : public ::testing::Test {
     options_.min_size = 1;
     options_.error_buffer = 8;  // +-2 steps
     options_.status_every_s = 0;
-    auto s = ReplayServer::Make(options_, bus_);
+    auto s = ReplayProcess::Make(options_, bus_);
     ASSERT_TRUE(s.ok()) << s.status().message();
     server_ = std::move(s).value();
     actor_ = std::move(bus_.TransitionPublisher()).value();
@@ -87,8 +87,8 @@ class ReplayServerTest : public ::testing::Test {
   }
 
   transport::InProcessBus bus_;
-  ReplayServerOptions options_;
-  std::unique_ptr<ReplayServer> server_;
+  ReplayProcessOptions options_;
+  std::unique_ptr<ReplayProcess> server_;
   std::unique_ptr<transport::Publisher<TransitionBatch>> actor_;
   std::unique_ptr<transport::Publisher<transport::SampleRequest>> requests_;
   std::unique_ptr<transport::Subscriber<transport::SampleBatch>> batches_;
@@ -100,7 +100,7 @@ class ReplayServerTest : public ::testing::Test {
 // Every column of every row of an actor's batch lands in its table row, whatever the column
 // (the loop is over common/columns.h's list): value k of column c in row r is 100 c + 10 r + k,
 // masks and terminals r % 2.
-TEST_F(ReplayServerTest, EveryColumnOfEveryRowReachesTheTable) {
+TEST_F(ReplayProcessTest, EveryColumnOfEveryRowReachesTheTable) {
   constexpr int kRows = 5;
   const ColumnDims dims{.obs = 2, .action = 1};
   TransitionBatch b;
@@ -138,7 +138,7 @@ TEST_F(ReplayServerTest, EveryColumnOfEveryRowReachesTheTable) {
 #undef DFC_EXPECT_COLUMN
 }
 
-TEST_F(ReplayServerTest, CountsDuplicatesGapsRestartsAndRejects) {
+TEST_F(ReplayProcessTest, CountsDuplicatesGapsRestartsAndRejects) {
   for (std::uint64_t seq : {0, 1, 1, 2, 5}) ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 3)).ok());
   Poll();
   EXPECT_EQ(server_->counters().duplicates, 1);
@@ -170,7 +170,7 @@ TEST_F(ReplayServerTest, CountsDuplicatesGapsRestartsAndRejects) {
   EXPECT_EQ(last_status_.steps, 5 * 3);
 }
 
-TEST_F(ReplayServerTest, ServesExactlyTheCreditsOfflineWithoutALimit) {
+TEST_F(ReplayProcessTest, ServesExactlyTheCreditsOfflineWithoutALimit) {
   ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());
   Poll();
   Request(3, /*online=*/false);
@@ -187,7 +187,7 @@ TEST_F(ReplayServerTest, ServesExactlyTheCreditsOfflineWithoutALimit) {
   EXPECT_EQ(server_->limiter().state().samples, 0);
 }
 
-TEST_F(ReplayServerTest, OnlineTheLimiterHoldsSamplesToInsertsAndSaysSoInItsStatus) {
+TEST_F(ReplayProcessTest, OnlineTheLimiterHoldsSamplesToInsertsAndSaysSoInItsStatus) {
   ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());  // offline-phase data
   Poll();
   // The learner keeps 8 credits outstanding, as its prefetch does.
@@ -236,7 +236,7 @@ TEST_F(ReplayServerTest, OnlineTheLimiterHoldsSamplesToInsertsAndSaysSoInItsStat
 
 // The limiter's call statistics in the status: a credit the limiter refuses is a sample call held
 // back until it is served; can_insert = 0 holds inserts back until the next admitted insert.
-TEST_F(ReplayServerTest, TheStatusCountsTheCallsTheLimiterHeldBackAndForHowLong) {
+TEST_F(ReplayProcessTest, TheStatusCountsTheCallsTheLimiterHeldBackAndForHowLong) {
   ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 10)).ok());  // offline-phase data
   Poll();
   Request(8, /*online=*/true);
@@ -280,12 +280,12 @@ TEST_F(ReplayServerTest, TheStatusCountsTheCallsTheLimiterHeldBackAndForHowLong)
   EXPECT_GT(Metric("limiter_insert_blocked_s"), 0.0);
 }
 
-TEST_F(ReplayServerTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
+TEST_F(ReplayProcessTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
   testing::ScopedTempDir dir;
   options_.snapshot_path = dir.path() + "/replay.dfcsnap";
-  auto s = ReplayServer::Make(options_, bus_);
+  auto s = ReplayProcess::Make(options_, bus_);
   ASSERT_TRUE(s.ok());
-  std::unique_ptr<ReplayServer> first = std::move(s).value();
+  std::unique_ptr<ReplayProcess> first = std::move(s).value();
   server_.reset();  // one server on this bus
   ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 7)).ok());
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(first->Poll(std::chrono::milliseconds(1)).ok());
@@ -298,7 +298,7 @@ TEST_F(ReplayServerTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
   const std::int64_t rows = first->table().size();
   first.reset();  // the replay dies
 
-  auto restarted = ReplayServer::Make(options_, bus_);
+  auto restarted = ReplayProcess::Make(options_, bus_);
   ASSERT_TRUE(restarted.ok());
   auto restored = (*restarted)->Restore();
   ASSERT_TRUE(restored.ok()) << restored.status().message();
@@ -319,16 +319,17 @@ namespace {
 
 // Run: the role's loop, and what it leaves when stopped — its rows in a final snapshot, a
 // "stopped" status, the counters in Summary().
-TEST_F(ReplayServerTest, RunServesUntilStoppedThenSnapshotsAndSaysStopped) {
+TEST_F(ReplayProcessTest, RunServesUntilStoppedThenSnapshotsAndSaysStopped) {
   testing::ScopedTempDir dir;
   options_.snapshot_path = dir.path() + "/replay.dfcsnap";
+  options_.print_summary = false;
   server_.reset();
-  auto s = ReplayServer::Make(options_, bus_);
+  auto s = ReplayProcess::Make(options_, bus_);
   ASSERT_TRUE(s.ok());
-  std::unique_ptr<ReplayServer> server = std::move(s).value();
+  std::unique_ptr<ReplayProcess> server = std::move(s).value();
   ASSERT_TRUE(actor_->Write(Batch(1, 0, 0, 6)).ok());
   std::atomic<bool> stop{false};
-  std::thread runner([&] { EXPECT_TRUE(server->Run(stop, /*summary=*/false).ok()); });
+  std::thread runner([&] { EXPECT_TRUE(server->Run(stop).ok()); });
   for (int i = 0; i < 500 && server->counters().transitions_inserted < 6; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -343,7 +344,7 @@ TEST_F(ReplayServerTest, RunServesUntilStoppedThenSnapshotsAndSaysStopped) {
   ASSERT_FALSE(got.empty());
   EXPECT_EQ(got.back().state, "stopped");
   server.reset();  // one server on this bus
-  auto restarted = ReplayServer::Make(options_, bus_);
+  auto restarted = ReplayProcess::Make(options_, bus_);
   ASSERT_TRUE(restarted.ok());
   auto restored = (*restarted)->Restore();
   ASSERT_TRUE(restored.ok() && *restored);

@@ -1,4 +1,4 @@
-// ReplayServer: the dfc-replay role. Owns the replay table (offline dataset + online FIFO ring)
+// ReplayProcess: the dfc-replay role. Owns the replay table (offline dataset + online FIFO ring)
 // and the rate limiter, and talks to the rest of the run only through a transport::Bus:
 //
 //   transitions  (any number of actors) -> validated, de-duplicated per actor, appended
@@ -19,7 +19,7 @@
 // first online request waits for the first online transition, then SPI holds.
 // The limiter never blocks the network: an insert the limiter would refuse is still stored and
 // counted as over-limit, and the status says can_insert = false so actors pause
-// (docs/architecture.md section 6).
+// (docs/architecture.md, "The rate limiter").
 // The status also carries insert_budget, the transitions the limiter admits from now on, the
 // number of actors sending (active in the last 5 s) and, for up to 32 actors, "seq/<id>": the
 // next sequence number expected from each. An actor takes its share of the budget and subtracts
@@ -55,7 +55,7 @@
 
 namespace dfc::replay {
 
-struct ReplayServerOptions {
+struct ReplayProcessOptions {
   std::uint32_t id = 0;
   int obs_dim = 0;
   int action_dim = 0;
@@ -71,6 +71,7 @@ struct ReplayServerOptions {
   std::uint64_t seed = 0;
   std::string host;
   int pid = 0;
+  bool print_summary = true;  // Run ends with the counters on one stderr line
 };
 
 struct ReplayCounters {
@@ -87,10 +88,10 @@ struct ReplayCounters {
   std::string last_error;
 };
 
-class ReplayServer {
+class ReplayProcess {
  public:
-  static StatusOr<std::unique_ptr<ReplayServer>> Make(ReplayServerOptions options,
-                                                      transport::Bus& bus);
+  static StatusOr<std::unique_ptr<ReplayProcess>> Make(ReplayProcessOptions options,
+                                                       transport::Bus& bus);
 
   Status LoadOffline(const Dataset& dataset);
   // Reads options.snapshot_path (if it exists: returns true) into the table and limiter.
@@ -104,8 +105,9 @@ class ReplayServer {
   void PublishStatus(const std::string& state);
 
   // The role's life after loading: Poll until `stop`, then a final snapshot (when a snapshot
-  // path is set), the "stopped" status and, with `summary`, the counters on one stderr line.
-  Status Run(const std::atomic<bool>& stop, bool summary = true);
+  // path is set), the "stopped" status and, with options.print_summary, the counters on one stderr
+  // line.
+  Status Run(const std::atomic<bool>& stop);
   // "transitions_inserted N batches_served N rejected N ..." (the counters and the limiter's).
   std::string Summary() const;
 
@@ -115,7 +117,7 @@ class ReplayServer {
   bool online() const { return online_; }
 
  private:
-  ReplayServer(ReplayServerOptions options, RateLimiterOptions limiter, transport::Bus& bus);
+  ReplayProcess(ReplayProcessOptions options, RateLimiterOptions limiter, transport::Bus& bus);
   void Ingest(const transport::TransitionBatch& b);
   void Serve();
   transport::ProcessStatus MakeStatus(const std::string& state) const;
@@ -132,7 +134,7 @@ class ReplayServer {
     std::uint64_t next_seq = 0;
   };
 
-  ReplayServerOptions options_;
+  ReplayProcessOptions options_;
   std::unique_ptr<ReplayTable> table_;
   RateLimiter limiter_;
   bool online_ = false;

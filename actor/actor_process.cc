@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "actor/actor_seeds.h"
 #include "actor/envs/registry.h"
 #include "actor/rollout.h"
 #include "common/clock.h"
@@ -44,9 +45,8 @@ ActorProcess::ActorProcess(ActorProcessOptions options, std::unique_ptr<Env> env
     : options_(std::move(options)),
       env_(std::move(env)),
       eval_env_(std::move(eval_env)),
-      rng_(options_.seed * 0x9E3779B97F4A7C15ull + options_.id * 7919ull + options_.incarnation),
-      episode_seed_(options_.seed * 1000003ull + options_.id * 10007ull +
-                    options_.incarnation * 101ull),
+      rng_(ActorNoiseSeed(options_.seed, options_.id, options_.incarnation)),
+      episode_seed_(ActorEpisodeSeed(options_.seed, options_.id, options_.incarnation)),
       start_(std::chrono::steady_clock::now()),
       learner_last_seen_(start_),
       weights_time_(start_),
@@ -202,7 +202,7 @@ Status ActorProcess::MaybeEvaluate() {
   state_ = "evaluating";
   const DeterministicScope deterministic(*policy_);
   const EvalSummary s = Evaluate(*eval_env_, *policy_, std::max(1, pending.episodes),
-                                 pending.seed + 1000003ull * options_.id);
+                                 ActorEvalSeed(pending.seed, options_.id));
   transport::EvalResult r;
   r.actor_id = options_.id;
   r.request_id = pending.request_id;

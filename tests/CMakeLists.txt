@@ -126,6 +126,7 @@ dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)
 dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner LABELS slow)
+dfc_test(actor/actor_seeds_test.cc)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor_role)
 dfc_test(learner/learner_process_test.cc DEPS dfc_actor_role dfc_learner_role dfc_replay_role)
 

@@ -30,8 +30,8 @@
 //
 // A NaN / Inf loss or gradient stops the run with an error naming it and the step, keeping the
 // last good checkpoint (the failed step changed nothing: Agent::TrainStep). No replay batch
-// within sample_timeout_s: the learner says "waiting" in its status and keeps waiting (a
-// restarted replay resumes the run).
+// for 0.5 s: the learner says "waiting" in its status, asks again for its credits every 2 s, and
+// keeps waiting (a restarted replay resumes the run; trainer/credited_batch_source.cc).
 //
 // Call order: Make, then Run (one thread). Thread-safety: none.
 #pragma once

@@ -125,14 +125,14 @@ RateLimiterInfo RateLimiter::Info(Clock::time_point now) const {
                          .sample_stats = samples_.Stats(now)};
 }
 
-void RateLimiter::Restore(const State& saved, std::int64_t table_size, RestoreMode mode) {
+void RateLimiter::Restore(const State& saved, std::int64_t received, RestoreMode mode) {
   inserts_ = Calls{};
   samples_ = Calls{};
   if (mode == RestoreMode::kExact) {
     state_ = saved;
     return;
   }
-  state_.inserts = table_size;
+  state_.inserts = received;
   state_.deletes = 0;
   double target = 0.0;
   if (std::isfinite(options_.min_diff) && std::isfinite(options_.max_diff)) {
@@ -146,7 +146,7 @@ void RateLimiter::Restore(const State& saved, std::int64_t table_size, RestoreMo
   // a table smaller than that (still warming up) restarts with no samples counted.
   state_.samples = std::max<std::int64_t>(
       0, static_cast<std::int64_t>(
-             std::floor(static_cast<double>(table_size) * options_.samples_per_insert - target)));
+             std::floor(static_cast<double>(received) * options_.samples_per_insert - target)));
 }
 
 }  // namespace dfc::replay

@@ -20,10 +20,10 @@
 //
 // Restore rule (the counters after a snapshot is loaded), explicit because Reverb's raw-counter
 // restore leaves the cursor at min_diff and blocks sampling until new inserts arrive:
-//   RestoreMode::kRecentre (default): items = the restored table's size, deletes = 0, and the
-//   cursor
-//     is placed at the middle of [min_diff, max_diff] (for MinSize, with infinite bounds: at 0), so
-//     a restored replay serves samples at once, up to half the error buffer, then holds the ratio.
+//   RestoreMode::kRecentre (default): items = the online transitions the restored table has
+//     received (offline rows are never items), deletes = 0, and the cursor is placed at the
+//     middle of [min_diff, max_diff] (for MinSize, with infinite bounds: at 0), so a restored
+//     replay serves samples at once, up to half the error buffer, then holds the ratio.
 //   RestoreMode::kExact: the saved counters as they were (an exact resume of a paused run).
 // Call statistics are not saved: a restored limiter starts them at zero.
 //
@@ -127,9 +127,10 @@ class RateLimiter {
   // The settings, counters and call statistics, pending waits measured up to `now`.
   RateLimiterInfo Info(Clock::time_point now) const;
 
-  // See the restore rule above. table_size is the number of items the restored table holds.
+  // See the restore rule above. received: the online transitions the restored table has received
+  // (ReplayTable::total_appended).
   // Resets the call statistics.
-  void Restore(const State& saved, std::int64_t table_size, RestoreMode mode);
+  void Restore(const State& saved, std::int64_t received, RestoreMode mode);
 
  private:
   // One kind of call's statistics; a wait is open while `pending` (since `pending_since`).

@@ -29,9 +29,9 @@ StatusOr<std::unique_ptr<CreditedBatchSource>> CreditedBatchSource::Make(
     return Status::Error("learner: batch size and dims must be positive");
   }
   std::unique_ptr<CreditedBatchSource> s(new CreditedBatchSource(std::move(options)));
-  DFC_ASSIGN_OR_RETURN(auto requests, bus.SampleRequestPublisher());
+  DFC_ASSIGN_OR_RETURN(auto requests, bus.MakePublisher<transport::SampleRequest>());
   s->requests_ = std::move(requests);
-  DFC_ASSIGN_OR_RETURN(auto batches, bus.SampleBatchSubscriber());
+  DFC_ASSIGN_OR_RETURN(auto batches, bus.MakeSubscriber<transport::SampleBatch>());
   s->batches_ = std::move(batches);
   return s;
 }

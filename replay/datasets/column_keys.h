@@ -14,7 +14,10 @@
 #pragma once
 
 #include <iterator>
+#include <string>
+#include <vector>
 
+#include "common/column_row.h"
 #include "common/columns.h"
 
 namespace dfc::replay {
@@ -75,5 +78,38 @@ constexpr const char* ColumnKey(DatasetFormat format, ColumnId c) {
   }
   return nullptr;
 }
+
+// The columns a format's reader refuses a file without (docs/datasets.md, "Format conventions").
+// The others are optional (qpos, qvel) or derived by a rule in the loader (masks from terminals,
+// terminals from the shift, next observations from the following row); a generic file needs
+// terminals and / or masks, a rule its loaders check themselves.
+inline constexpr ColumnId kGenericRequired[] = {ColumnId::observations, ColumnId::actions,
+                                                ColumnId::rewards, ColumnId::next_observations};
+inline constexpr ColumnId kD4rlRequired[] = {ColumnId::observations, ColumnId::actions,
+                                             ColumnId::rewards};
+inline constexpr ColumnId kOgbenchRequired[] = {ColumnId::observations, ColumnId::actions};
+inline constexpr ColumnId kMinariRequired[] = {ColumnId::observations, ColumnId::actions,
+                                               ColumnId::rewards};
+
+// The keys of `columns` in `format`, in the given order (each must have a key there).
+template <std::size_t N>
+std::vector<std::string> KeysOf(DatasetFormat format, const ColumnId (&columns)[N]) {
+  std::vector<std::string> keys;
+  keys.reserve(N);
+  for (const ColumnId c : columns) keys.emplace_back(ColumnKey(format, c));
+  return keys;
+}
+
+// Arrays the formats store that are no column of the list: the raw episode flags the loaders'
+// rules turn into masks and terminals (docs/datasets.md, "Format conventions").
+inline constexpr char kD4rlTerminalsKey[] = "terminals";     // terminated (goal hit in antmaze)
+inline constexpr char kD4rlTimeoutsKey[] = "timeouts";       // time-limit ends
+inline constexpr char kOgbenchTerminalsKey[] = "terminals";  // last stored step of an episode
+inline constexpr char kMinariTerminationsKey[] = "terminations";
+inline constexpr char kMinariTruncationsKey[] = "truncations";
+
+// The shape a reader expects for a column of `width` (a DFC_STORED_COLUMNS width name), for its
+// error messages: "(N,) or (N, 1)" for width one, "(N, obs_dim)" and the like otherwise.
+#define DFC_COLUMN_SHAPE(width) (DFC_ROW_IS_VALUE(width) ? "(N,) or (N, 1)" : "(N, " #width "_dim)")
 
 }  // namespace dfc::replay

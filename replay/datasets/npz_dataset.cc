@@ -45,12 +45,10 @@ StatusOr<Column> ReadColumn(NpzReader& reader, const std::string& key, bool matr
     return Status::Error(context + ": shape " + ShapeString(shape) + ", expected " +
                          expected_shape);
   }
-  StatusOr<std::vector<float>> values = ToFloat32(array, context);
-  if (!values.ok()) return values.status();
   Column c;
+  DFC_ASSIGN_OR_RETURN(c.values, ToFloat32(array, context));
   c.rows = shape[0];
   c.width = matrix ? static_cast<int>(shape[1]) : 1;
-  c.values = std::move(values).value();
   for (std::size_t i = 0; i < c.values.size(); ++i) {
     if (!std::isfinite(c.values[i])) {
       std::ostringstream msg;
@@ -128,12 +126,9 @@ StatusOr<std::optional<tasks::TaskInfo>> TaskStoredInFile(NpzReader& reader) {
                          a.dtype);
   }
   const std::string name(a.data.begin(), a.data.end());
-  StatusOr<tasks::TaskInfo> task = tasks::FindTask(name);
-  if (!task.ok()) {
-    return task.status().WithContext(KeyContext(reader.path(), kEnvKey) + ": names env '" + name +
-                                     "'");
-  }
-  return std::optional<tasks::TaskInfo>(std::move(task).value());
+  DFC_ASSIGN_OR_RETURN_CTX(auto task, tasks::FindTask(name),
+                           KeyContext(reader.path(), kEnvKey) + ": names env '" + name + "'");
+  return std::optional<tasks::TaskInfo>(std::move(task));
 }
 
 // The task to check against: the one given, else the one the file name names, else the one the
@@ -195,10 +190,28 @@ void AppendRow(const Column& c, std::int64_t row, std::vector<float>& out) {
   out.insert(out.end(), begin, begin + c.width);
 }
 
+// Reads column `c` of a generic file under its key (column_keys.h), when the file has it, into
+// `out`: a matrix for the columns of a width other than one, else one value per row; every column
+// after observations must have its rows, and the episode flags must be 0 / 1.
+Status ReadGenericColumn(NpzReader& reader, ColumnId c, bool matrix, const char* expected_shape,
+                         std::optional<Column> (&out)[kNumStoredColumns]) {
+  const char* key = ColumnKey(DatasetFormat::kGeneric, c);
+  if (!reader.Has(key)) return Status::Ok();
+  DFC_ASSIGN_OR_RETURN(auto column, ReadColumn(reader, key, matrix, expected_shape));
+  if (c != ColumnId::observations) {
+    DFC_RETURN_IF_ERROR(
+        CheckRows(reader.path(), key, column, out[Index(ColumnId::observations)]->rows));
+  }
+  if (c == ColumnId::terminals || c == ColumnId::masks) {
+    DFC_RETURN_IF_ERROR(CheckBinary(reader.path(), key, column));
+  }
+  out[Index(c)] = std::move(column);
+  return Status::Ok();
+}
+
 StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
   const std::string& path = reader.path();
-  DFC_RETURN_IF_ERROR(RequireKeys(reader,
-                                  {"observations", "actions", "rewards", "next_observations"},
+  DFC_RETURN_IF_ERROR(RequireKeys(reader, KeysOf(DatasetFormat::kGeneric, kGenericRequired),
                                   "the generic npz layout needs observations, actions, rewards, "
                                   "next_observations and terminals and/or masks"));
   if (!reader.Has("terminals") && !reader.Has("masks")) {
@@ -207,47 +220,38 @@ StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
                          "one of them (the file has: " +
                          KeyList(reader) + ")");
   }
-  DFC_ASSIGN_OR_RETURN(auto obs, ReadColumn(reader, "observations", true, "(N, obs_dim)"));
+  // Every stored column the file has, in the list's order (observations first, so the others'
+  // rows check against it).
+  std::optional<Column> columns[kNumStoredColumns];
+#define DFC_READ_NPZ_COLUMN(name, width)                                                  \
+  DFC_RETURN_IF_ERROR(ReadGenericColumn(reader, ColumnId::name, !DFC_ROW_IS_VALUE(width), \
+                                        DFC_COLUMN_SHAPE(width), columns));
+  DFC_STORED_COLUMNS(DFC_READ_NPZ_COLUMN)
+#undef DFC_READ_NPZ_COLUMN
+  const Column& obs = *columns[Index(ColumnId::observations)];
+  const Column& actions = *columns[Index(ColumnId::actions)];
+  const Column& next = *columns[Index(ColumnId::next_observations)];
   const std::int64_t n = obs.rows;
-  StatusOr<Column> actions = ReadColumn(reader, "actions", true, "(N, action_dim)");
-  if (!actions.ok()) return actions.status();
-  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", *actions, n));
-  StatusOr<Column> rewards = ReadColumn(reader, "rewards", false, "(N,) or (N, 1)");
-  if (!rewards.ok()) return rewards.status();
-  DFC_RETURN_IF_ERROR(CheckRows(path, "rewards", *rewards, n));
-  DFC_ASSIGN_OR_RETURN(auto next, ReadColumn(reader, "next_observations", true, "(N, obs_dim)"));
-  DFC_RETURN_IF_ERROR(CheckRows(path, "next_observations", next, n));
   if (next.width != obs.width) {
     return Status::Error(KeyContext(path, "next_observations") + ": has width " +
                          std::to_string(next.width) + " but 'observations' has " +
                          std::to_string(obs.width));
   }
-  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, *actions));
-
-  std::optional<Column> terminals, masks, qpos, qvel;
-  for (const char* key : {"terminals", "masks"}) {
-    if (!reader.Has(key)) continue;
-    DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, false, "(N,) or (N, 1)"));
-    DFC_RETURN_IF_ERROR(CheckRows(path, key, c, n));
-    DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
-    (std::string(key) == "terminals" ? terminals : masks) = std::move(c);
-  }
-  DFC_RETURN_IF_ERROR(
-      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kGeneric, ColumnId::qpos), n, qpos));
-  DFC_RETURN_IF_ERROR(
-      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kGeneric, ColumnId::qvel), n, qvel));
+  DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, actions));
 
   Dataset d;
   d.format = "npz";
   d.obs_dim = obs.width;
-  d.action_dim = actions->width;
-  d.observations = std::move(obs.values);
-  d.actions = std::move(actions->values);
-  d.rewards = std::move(rewards->values);
-  d.next_observations = std::move(next.values);
-  if (terminals) {
-    d.terminals = std::move(terminals->values);
-  } else {
+  d.action_dim = actions.width;
+  if (const auto& qpos = columns[Index(ColumnId::qpos)]) d.qpos_dim = qpos->width;
+  if (const auto& qvel = columns[Index(ColumnId::qvel)]) d.qvel_dim = qvel->width;
+#define DFC_TAKE_NPZ_COLUMN(name, width) \
+  if (auto& c = columns[Index(ColumnId::name)]) d.name = std::move(c->values);
+  DFC_STORED_COLUMNS(DFC_TAKE_NPZ_COLUMN)
+#undef DFC_TAKE_NPZ_COLUMN
+
+  // Derived columns: rules, not stored data.
+  if (!columns[Index(ColumnId::terminals)]) {
     // FQL's boundary rule: a transition ends an episode when the next row does not continue it.
     d.terminals.assign(n, 0.0f);
     for (std::int64_t i = 0; i + 1 < n; ++i) {
@@ -260,87 +264,86 @@ StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
     }
     if (n > 0) d.terminals[n - 1] = 1.0f;
   }
-  if (masks) {
-    d.masks = std::move(masks->values);
-  } else {
+  if (!columns[Index(ColumnId::masks)]) {
     d.masks.resize(n);
     for (std::int64_t i = 0; i < n; ++i) d.masks[i] = 1.0f - d.terminals[i];
-  }
-  if (qpos) {
-    d.qpos_dim = qpos->width;
-    d.qpos = std::move(qpos->values);
-  }
-  if (qvel) {
-    d.qvel_dim = qvel->width;
-    d.qvel = std::move(qvel->values);
   }
   return d;
 }
 
 StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   const std::string& path = reader.path();
+  std::vector<std::string> required = KeysOf(DatasetFormat::kOgbench, kOgbenchRequired);
+  required.emplace_back(kOgbenchTerminalsKey);
   DFC_RETURN_IF_ERROR(RequireKeys(
-      reader, {"observations", "actions", "terminals"},
+      reader, required,
       "an OGBench npz needs observations, actions, terminals and qpos (a generic npz needs "
       "observations, actions, rewards, next_observations and terminals and/or masks)"));
   const bool relabel = task.info && task.info->success.has_value();
-  const bool stored_rewards = reader.Has("rewards");
+  const char* rewards_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::rewards);
+  const char* masks_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::masks);
+  const char* qpos_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::qpos);
+  const bool stored_rewards = reader.Has(rewards_key);
   if (!relabel && !stored_rewards) {
     if (!task.info) {
-      return Status::Error(KeyContext(path, "rewards") +
+      return Status::Error(KeyContext(path, rewards_key) +
                            ": missing, and the file name does not name a known env; give the env "
                            "(--env NAME, e.g. pointmaze-medium-navigate-singletask-task1-v0) to "
                            "relabel rewards and masks from qpos");
     }
-    return Status::Error(KeyContext(path, "rewards") + ": missing, and " + task.Describe() +
+    return Status::Error(KeyContext(path, rewards_key) + ": missing, and " + task.Describe() +
                          " has no OGBench success rule to relabel them from");
   }
-  if (relabel && !reader.Has("qpos")) {
-    return Status::Error(KeyContext(path, "qpos") +
+  if (relabel && !reader.Has(qpos_key)) {
+    return Status::Error(KeyContext(path, qpos_key) +
                          ": missing; it is needed to relabel rewards "
                          "and masks for " +
                          task.Describe() + " (the file has: " + KeyList(reader) + ")");
   }
   if (!relabel) {
-    DFC_RETURN_IF_ERROR(RequireKeys(reader, {"masks"},
+    DFC_RETURN_IF_ERROR(RequireKeys(reader, {masks_key},
                                     "stored rewards need stored masks (or give --env to relabel "
                                     "both from qpos)"));
   }
 
-  DFC_ASSIGN_OR_RETURN(auto obs, ReadColumn(reader, "observations", true, "(N, obs_dim)"));
+  const char* obs_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::observations);
+  const char* actions_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::actions);
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadColumn(reader, obs_key, true, DFC_COLUMN_SHAPE(obs)));
   const std::int64_t n = obs.rows;
-  DFC_ASSIGN_OR_RETURN(auto actions, ReadColumn(reader, "actions", true, "(N, action_dim)"));
-  DFC_RETURN_IF_ERROR(CheckRows(path, "actions", actions, n));
+  DFC_ASSIGN_OR_RETURN(auto actions,
+                       ReadColumn(reader, actions_key, true, DFC_COLUMN_SHAPE(action)));
+  DFC_RETURN_IF_ERROR(CheckRows(path, actions_key, actions, n));
   DFC_ASSIGN_OR_RETURN(auto stored_terminals,
-                       ReadColumn(reader, "terminals", false, "(N,) or (N, 1)"));
-  DFC_RETURN_IF_ERROR(CheckRows(path, "terminals", stored_terminals, n));
-  DFC_RETURN_IF_ERROR(CheckBinary(path, "terminals", stored_terminals));
+                       ReadColumn(reader, kOgbenchTerminalsKey, false, DFC_COLUMN_SHAPE(one)));
+  DFC_RETURN_IF_ERROR(CheckRows(path, kOgbenchTerminalsKey, stored_terminals, n));
+  DFC_RETURN_IF_ERROR(CheckBinary(path, kOgbenchTerminalsKey, stored_terminals));
   DFC_RETURN_IF_ERROR(CheckTaskDims(path, task, obs, actions));
   std::optional<Column> qpos, qvel, rewards, masks;
-  DFC_RETURN_IF_ERROR(
-      ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kOgbench, ColumnId::qpos), n, qpos));
+  DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, qpos_key, n, qpos));
   DFC_RETURN_IF_ERROR(
       ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kOgbench, ColumnId::qvel), n, qvel));
   if (relabel) {
     const tasks::MazeSuccessRule& rule = *task.info->success;
-    DFC_RETURN_IF_ERROR(CheckDim(path, "qpos", task, qpos->width, task.info->qpos_dim, "qpos_dim"));
+    DFC_RETURN_IF_ERROR(
+        CheckDim(path, qpos_key, task, qpos->width, task.info->qpos_dim, "qpos_dim"));
     if (qpos->width < rule.xy_offset + 2) {
-      return Status::Error(KeyContext(path, "qpos") + ": has width " + std::to_string(qpos->width) +
-                           ", the success rule of " + task.Describe() + " reads qpos[" +
-                           std::to_string(rule.xy_offset) + ".." +
-                           std::to_string(rule.xy_offset + 1) + "]");
+      return Status::Error(KeyContext(path, qpos_key) + ": has width " +
+                           std::to_string(qpos->width) + ", the success rule of " +
+                           task.Describe() + " reads qpos[" + std::to_string(rule.xy_offset) +
+                           ".." + std::to_string(rule.xy_offset + 1) + "]");
     }
   } else {
-    for (const char* key : {"rewards", "masks"}) {
-      DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, false, "(N,) or (N, 1)"));
+    for (const ColumnId column : {ColumnId::rewards, ColumnId::masks}) {
+      const char* key = ColumnKey(DatasetFormat::kOgbench, column);
+      DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, key, false, DFC_COLUMN_SHAPE(one)));
       DFC_RETURN_IF_ERROR(CheckRows(path, key, c, n));
-      if (std::string(key) == "masks") DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
-      (std::string(key) == "rewards" ? rewards : masks) = std::move(c);
+      if (column == ColumnId::masks) DFC_RETURN_IF_ERROR(CheckBinary(path, key, c));
+      (column == ColumnId::rewards ? rewards : masks) = std::move(c);
     }
   }
   const std::vector<float>& stored = stored_terminals.values;
   if (n > 0 && stored[n - 1] == 0.0f) {
-    return Status::Error(KeyContext(path, "terminals") + ": the last row (" +
+    return Status::Error(KeyContext(path, kOgbenchTerminalsKey) + ": the last row (" +
                          std::to_string(n - 1) +
                          ") is 0; OGBench files end every episode with a row marked 1, so the file "
                          "looks cut mid-episode");
@@ -381,11 +384,10 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
 StatusOr<Dataset> LoadNpzDataset(const std::string& path, const tasks::TaskInfo* task) {
   DFC_ASSIGN_OR_RETURN(auto reader, NpzReader::Open(path));
   DFC_ASSIGN_OR_RETURN(auto resolved, ResolveTask(reader, task));
-  const bool generic = reader.Has("rewards") && reader.Has("next_observations");
-  StatusOr<Dataset> loaded =
-      generic ? LoadGeneric(reader, resolved) : LoadOgbench(reader, resolved);
-  if (!loaded.ok()) return loaded.status();
-  Dataset d = std::move(loaded).value();
+  const bool generic = reader.Has(ColumnKey(DatasetFormat::kGeneric, ColumnId::rewards)) &&
+                       reader.Has(ColumnKey(DatasetFormat::kGeneric, ColumnId::next_observations));
+  DFC_ASSIGN_OR_RETURN(Dataset d,
+                       generic ? LoadGeneric(reader, resolved) : LoadOgbench(reader, resolved));
   d.source = path;
   if (d.size() == 0) {
     return Status::Error(path + ": key 'observations': the file holds no transitions");
@@ -426,26 +428,33 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   if (raw.obs_dim <= 0 || raw.action_dim <= 0) {
     return Status::Error("saving " + path + ": obs_dim and action_dim must be positive");
   }
-  DFC_RETURN_IF_ERROR(check("observations", raw.observations, raw.obs_dim));
-  DFC_RETURN_IF_ERROR(check("actions", raw.actions, raw.action_dim));
-  DFC_RETURN_IF_ERROR(check("qpos", raw.qpos, raw.qpos_dim));
-  DFC_RETURN_IF_ERROR(check("qvel", raw.qvel, raw.qvel_dim));
+  // Keys from column_keys.h. The order is OGBench's (the raw flags after the actions, the labels
+  // last), which the file's bytes follow, so it is spelled here rather than taken from the list.
+  auto key = [](ColumnId c) { return ColumnKey(DatasetFormat::kOgbench, c); };
+  DFC_RETURN_IF_ERROR(check(key(ColumnId::observations), raw.observations, raw.obs_dim));
+  DFC_RETURN_IF_ERROR(check(key(ColumnId::actions), raw.actions, raw.action_dim));
+  DFC_RETURN_IF_ERROR(check(key(ColumnId::qpos), raw.qpos, raw.qpos_dim));
+  DFC_RETURN_IF_ERROR(check(key(ColumnId::qvel), raw.qvel, raw.qvel_dim));
   const bool labelled = !raw.rewards.empty() || !raw.masks.empty();
   if (labelled) {
-    DFC_RETURN_IF_ERROR(check("rewards", raw.rewards, 1));
-    DFC_RETURN_IF_ERROR(check("masks", raw.masks, 1));
+    DFC_RETURN_IF_ERROR(check(key(ColumnId::rewards), raw.rewards, 1));
+    DFC_RETURN_IF_ERROR(check(key(ColumnId::masks), raw.masks, 1));
   }
   std::vector<bool> terminals(raw.terminals.begin(), raw.terminals.end());
   std::vector<std::pair<std::string, NpyArray>> arrays = {
-      {"observations", MakeNpyF32(raw.observations, {n, raw.obs_dim})},
-      {"actions", MakeNpyF32(raw.actions, {n, raw.action_dim})},
-      {"terminals", MakeNpyBool(terminals, {n})},
+      {key(ColumnId::observations), MakeNpyF32(raw.observations, {n, raw.obs_dim})},
+      {key(ColumnId::actions), MakeNpyF32(raw.actions, {n, raw.action_dim})},
+      {kOgbenchTerminalsKey, MakeNpyBool(terminals, {n})},
   };
-  if (raw.qpos_dim > 0) arrays.emplace_back("qpos", MakeNpyF32(raw.qpos, {n, raw.qpos_dim}));
-  if (raw.qvel_dim > 0) arrays.emplace_back("qvel", MakeNpyF32(raw.qvel, {n, raw.qvel_dim}));
+  if (raw.qpos_dim > 0) {
+    arrays.emplace_back(key(ColumnId::qpos), MakeNpyF32(raw.qpos, {n, raw.qpos_dim}));
+  }
+  if (raw.qvel_dim > 0) {
+    arrays.emplace_back(key(ColumnId::qvel), MakeNpyF32(raw.qvel, {n, raw.qvel_dim}));
+  }
   if (labelled) {
-    arrays.emplace_back("rewards", MakeNpyF32(raw.rewards, {n}));
-    arrays.emplace_back("masks", MakeNpyF32(raw.masks, {n}));
+    arrays.emplace_back(key(ColumnId::rewards), MakeNpyF32(raw.rewards, {n}));
+    arrays.emplace_back(key(ColumnId::masks), MakeNpyF32(raw.masks, {n}));
   }
   if (!raw.env.empty()) {
     NpyArray env;

@@ -88,8 +88,6 @@ inline constexpr ColumnId kGenericRequired[] = {ColumnId::observations, ColumnId
 inline constexpr ColumnId kD4rlRequired[] = {ColumnId::observations, ColumnId::actions,
                                              ColumnId::rewards};
 inline constexpr ColumnId kOgbenchRequired[] = {ColumnId::observations, ColumnId::actions};
-inline constexpr ColumnId kMinariRequired[] = {ColumnId::observations, ColumnId::actions,
-                                               ColumnId::rewards};
 
 // The keys of `columns` in `format`, in the given order (each must have a key there).
 template <std::size_t N>

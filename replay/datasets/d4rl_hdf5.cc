@@ -29,40 +29,42 @@ namespace fs = std::filesystem;
 
 StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& entries,
                            const tasks::TaskInfo* task) {
-  DFC_RETURN_IF_ERROR(RequireKeys(
-      file, entries, {"observations", "actions", "rewards", "terminals"}, "D4RL (d4rl_hdf5)"));
-  StatusOr<Hdf5Array> obs = ReadFinite(file, "observations");
-  if (!obs.ok()) return obs.status();
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", *obs, "(N, obs_dim)"));
-  const std::int64_t n = obs->rows();
-  const int obs_dim = static_cast<int>(obs->width());
-  DFC_ASSIGN_OR_RETURN(auto actions, ReadFinite(file, "actions"));
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", actions, "(N, action_dim)"));
-  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", actions, n, "observations"));
+  auto key = [](ColumnId c) { return ColumnKey(DatasetFormat::kD4rl, c); };
+  std::vector<std::string> required = KeysOf(DatasetFormat::kD4rl, kD4rlRequired);
+  required.emplace_back(kD4rlTerminalsKey);
+  DFC_RETURN_IF_ERROR(RequireKeys(file, entries, required, "D4RL (d4rl_hdf5)"));
+  const char* obs_key = key(ColumnId::observations);
+  DFC_ASSIGN_OR_RETURN(auto obs, ReadFinite(file, obs_key));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, obs_key, obs, DFC_COLUMN_SHAPE(obs)));
+  const std::int64_t n = obs.rows();
+  const int obs_dim = static_cast<int>(obs.width());
+  const char* actions_key = key(ColumnId::actions);
+  DFC_ASSIGN_OR_RETURN(auto actions, ReadFinite(file, actions_key));
+  DFC_RETURN_IF_ERROR(ExpectMatrix(file, actions_key, actions, DFC_COLUMN_SHAPE(action)));
+  DFC_RETURN_IF_ERROR(ExpectRows(file, actions_key, actions, n, obs_key));
   const int action_dim = static_cast<int>(actions.width());
-  DFC_RETURN_IF_ERROR(
-      CheckTaskDims(file.path(), "observations", "actions", obs_dim, action_dim, task));
+  DFC_RETURN_IF_ERROR(CheckTaskDims(file.path(), obs_key, actions_key, obs_dim, action_dim, task));
 
-  auto read_vector = [&](const std::string& key) -> StatusOr<Hdf5Array> {
-    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
-    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+  auto read_vector = [&](const std::string& vector_key) -> StatusOr<Hdf5Array> {
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, vector_key));
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, vector_key, a));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, vector_key, a, n, obs_key));
     return a;
   };
-  DFC_ASSIGN_OR_RETURN(auto rewards, read_vector("rewards"));
-  DFC_ASSIGN_OR_RETURN(auto terminals, read_vector("terminals"));
+  DFC_ASSIGN_OR_RETURN(auto rewards, read_vector(key(ColumnId::rewards)));
+  DFC_ASSIGN_OR_RETURN(auto terminals, read_vector(kD4rlTerminalsKey));
   std::optional<Hdf5Array> timeouts;
-  if (Has(entries, "timeouts")) {
-    DFC_ASSIGN_OR_RETURN(auto t, read_vector("timeouts"));
+  if (Has(entries, kD4rlTimeoutsKey)) {
+    DFC_ASSIGN_OR_RETURN(auto t, read_vector(kD4rlTimeoutsKey));
     timeouts = std::move(t);
   }
   std::optional<Hdf5Array> qpos, qvel;
   for (const ColumnId column : {ColumnId::qpos, ColumnId::qvel}) {
-    const char* key = ColumnKey(DatasetFormat::kD4rl, column);  // infos/qpos, infos/qvel
-    if (!Has(entries, key)) continue;
-    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
-    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
+    const char* state_key = key(column);  // infos/qpos, infos/qvel
+    if (!Has(entries, state_key)) continue;
+    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, state_key));
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, state_key, a, "(N, dim)"));
+    DFC_RETURN_IF_ERROR(ExpectRows(file, state_key, a, n, obs_key));
     (column == ColumnId::qpos ? qpos : qvel) = std::move(a);
   }
   // Other infos/* and metadata/* (policy weights, strings) are not transitions: left unread.
@@ -111,8 +113,8 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
   d.terminals.reserve(m);
   for (std::size_t p = 0; p < m; ++p) {
     const std::int64_t i = kept[p];
-    AppendRow(d.observations, obs->values, i, obs_dim);
-    AppendRow(d.next_observations, obs->values, i + 1, obs_dim);
+    AppendRow(d.observations, obs.values, i, obs_dim);
+    AppendRow(d.next_observations, obs.values, i + 1, obs_dim);
     AppendRow(d.actions, actions.values, i, action_dim);
     if (qpos) AppendRow(d.qpos, qpos->values, i, d.qpos_dim);
     if (qvel) AppendRow(d.qvel, qvel->values, i, d.qvel_dim);
@@ -126,8 +128,8 @@ StatusOr<Dataset> LoadD4rl(const Hdf5File& file, const std::vector<Hdf5Entry>& e
     // there only the mismatch counts; elsewhere a terminal also ends the episode.
     bool boundary = p + 1 == m;
     if (!boundary) {
-      boundary = SquaredDistance(obs->values.data() + kept[p + 1] * obs_dim,
-                                 obs->values.data() + (i + 1) * obs_dim,
+      boundary = SquaredDistance(obs.values.data() + kept[p + 1] * obs_dim,
+                                 obs.values.data() + (i + 1) * obs_dim,
                                  obs_dim) > kSameObservation * kSameObservation;
     }
     if (!antmaze && terminal) boundary = true;
@@ -148,15 +150,21 @@ Status WriteD4rlLayout(const D4rlArrays& data, const std::string& path,
                        const D4rlWriteOptions& options) {
   const std::int64_t n =
       data.obs_dim > 0 ? static_cast<std::int64_t>(data.observations.size()) / data.obs_dim : 0;
-  DFC_RETURN_IF_ERROR(CheckSize(path, "observations", data.observations, n, data.obs_dim));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "actions", data.actions, n, data.action_dim));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "rewards", data.rewards, n, 1));
-  DFC_RETURN_IF_ERROR(CheckSize(path, "terminals", data.terminals, n, 1));
+  // Keys from column_keys.h, in the order D4RL's files have them (spelled here: the raw flags sit
+  // between the columns, and the file's layout follows this order).
+  auto key = [](ColumnId c) { return ColumnKey(DatasetFormat::kD4rl, c); };
+  const char* obs_key = key(ColumnId::observations);
+  const char* actions_key = key(ColumnId::actions);
+  const char* rewards_key = key(ColumnId::rewards);
+  const char* qpos_key = key(ColumnId::qpos);
+  const char* qvel_key = key(ColumnId::qvel);
+  DFC_RETURN_IF_ERROR(CheckSize(path, obs_key, data.observations, n, data.obs_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, actions_key, data.actions, n, data.action_dim));
+  DFC_RETURN_IF_ERROR(CheckSize(path, rewards_key, data.rewards, n, 1));
+  DFC_RETURN_IF_ERROR(CheckSize(path, kD4rlTerminalsKey, data.terminals, n, 1));
   if (!data.timeouts.empty()) {
-    DFC_RETURN_IF_ERROR(CheckSize(path, "timeouts", data.timeouts, n, 1));
+    DFC_RETURN_IF_ERROR(CheckSize(path, kD4rlTimeoutsKey, data.timeouts, n, 1));
   }
-  const char* qpos_key = ColumnKey(DatasetFormat::kD4rl, ColumnId::qpos);
-  const char* qvel_key = ColumnKey(DatasetFormat::kD4rl, ColumnId::qvel);
   if (data.qpos_dim > 0) {
     DFC_RETURN_IF_ERROR(CheckSize(path, qpos_key, data.qpos, n, data.qpos_dim));
   }
@@ -167,14 +175,14 @@ Status WriteD4rlLayout(const D4rlArrays& data, const std::string& path,
   auto shape1 = [n](bool column) {
     return column ? std::vector<std::int64_t>{n, 1} : std::vector<std::int64_t>{n};
   };
-  DFC_RETURN_IF_ERROR(file.Write("observations", {n, data.obs_dim}, data.observations));
-  DFC_RETURN_IF_ERROR(file.Write("actions", {n, data.action_dim}, data.actions));
+  DFC_RETURN_IF_ERROR(file.Write(obs_key, {n, data.obs_dim}, data.observations));
+  DFC_RETURN_IF_ERROR(file.Write(actions_key, {n, data.action_dim}, data.actions));
   DFC_RETURN_IF_ERROR(
-      file.Write("rewards", shape1(options.column_rewards), data.rewards, options.rewards_type));
-  DFC_RETURN_IF_ERROR(file.Write("terminals", shape1(options.column_terminals), data.terminals,
-                                 options.terminals_type));
+      file.Write(rewards_key, shape1(options.column_rewards), data.rewards, options.rewards_type));
+  DFC_RETURN_IF_ERROR(file.Write(kD4rlTerminalsKey, shape1(options.column_terminals),
+                                 data.terminals, options.terminals_type));
   if (!data.timeouts.empty()) {
-    DFC_RETURN_IF_ERROR(file.Write("timeouts", {n}, data.timeouts, options.timeouts_type));
+    DFC_RETURN_IF_ERROR(file.Write(kD4rlTimeoutsKey, {n}, data.timeouts, options.timeouts_type));
   }
   if (data.qpos_dim > 0) {
     DFC_RETURN_IF_ERROR(file.Write(qpos_key, {n, data.qpos_dim}, data.qpos));

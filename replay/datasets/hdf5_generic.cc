@@ -29,28 +29,50 @@ namespace fs = std::filesystem;
 // ---------------------------------------------------------------------------------------------
 // Generic layout.
 
+// Reads column `c` of a generic file under its key (column_keys.h), when the file has it, into
+// `out`: (N, width) for the columns of a width other than one, else squeezed to (N,); every
+// column after observations must have its rows.
+Status ReadGenericColumn(const Hdf5File& file, const std::vector<Hdf5Entry>& entries, ColumnId c,
+                         bool matrix, const char* expected_shape,
+                         std::optional<Hdf5Array> (&out)[kNumStoredColumns]) {
+  const char* key = ColumnKey(DatasetFormat::kGeneric, c);
+  if (!Has(entries, key)) return Status::Ok();
+  DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
+  if (matrix) {
+    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, expected_shape));
+  } else {
+    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
+  }
+  if (c != ColumnId::observations) {
+    DFC_RETURN_IF_ERROR(
+        ExpectRows(file, key, a, out[Index(ColumnId::observations)]->rows(), "observations"));
+  }
+  out[Index(c)] = std::move(a);
+  return Status::Ok();
+}
+
 StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>& entries,
                               const tasks::TaskInfo* task) {
-  DFC_RETURN_IF_ERROR(RequireKeys(file, entries,
-                                  {"observations", "actions", "rewards", "next_observations"},
+  DFC_RETURN_IF_ERROR(RequireKeys(file, entries, KeysOf(DatasetFormat::kGeneric, kGenericRequired),
                                   "generic HDF5 (hdf5)"));
-  const bool has_masks = Has(entries, "masks");
-  const bool has_terminals = Has(entries, "terminals");
+  const bool has_masks = Has(entries, ColumnKey(DatasetFormat::kGeneric, ColumnId::masks));
+  const bool has_terminals = Has(entries, ColumnKey(DatasetFormat::kGeneric, ColumnId::terminals));
   if (!has_masks && !has_terminals) {
     return KeyError(file.path(), "masks",
                     "is missing and so is 'terminals'; a generic HDF5 file needs at least one "
                     "of them");
   }
-  DFC_ASSIGN_OR_RETURN(auto obs, ReadFinite(file, "observations"));
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "observations", obs, "(N, obs_dim)"));
+  // Every stored column the file has, in the list's order (observations first, so the others'
+  // rows check against it).
+  std::optional<Hdf5Array> columns[kNumStoredColumns];
+#define DFC_READ_HDF5_COLUMN(name, width)                                                        \
+  DFC_RETURN_IF_ERROR(ReadGenericColumn(file, entries, ColumnId::name, !DFC_ROW_IS_VALUE(width), \
+                                        DFC_COLUMN_SHAPE(width), columns));
+  DFC_STORED_COLUMNS(DFC_READ_HDF5_COLUMN)
+#undef DFC_READ_HDF5_COLUMN
+  const Hdf5Array& obs = *columns[Index(ColumnId::observations)];
+  const Hdf5Array& next = *columns[Index(ColumnId::next_observations)];
   const std::int64_t n = obs.rows();
-  StatusOr<Hdf5Array> actions = ReadFinite(file, "actions");
-  if (!actions.ok()) return actions.status();
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "actions", *actions, "(N, action_dim)"));
-  DFC_RETURN_IF_ERROR(ExpectRows(file, "actions", *actions, n, "observations"));
-  DFC_ASSIGN_OR_RETURN(auto next, ReadFinite(file, "next_observations"));
-  DFC_RETURN_IF_ERROR(ExpectMatrix(file, "next_observations", next, "(N, obs_dim)"));
-  DFC_RETURN_IF_ERROR(ExpectRows(file, "next_observations", next, n, "observations"));
   if (next.width() != obs.width()) {
     return KeyError(file.path(), "next_observations",
                     "has width " + std::to_string(next.width()) + " but 'observations' has " +
@@ -61,27 +83,20 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
   d.source = file.path();
   d.format = "hdf5";
   d.obs_dim = static_cast<int>(obs.width());
-  d.action_dim = static_cast<int>(actions->width());
+  d.action_dim = static_cast<int>(columns[Index(ColumnId::actions)]->width());
+  if (const auto& qpos = columns[Index(ColumnId::qpos)])
+    d.qpos_dim = static_cast<int>(qpos->width());
+  if (const auto& qvel = columns[Index(ColumnId::qvel)])
+    d.qvel_dim = static_cast<int>(qvel->width());
   DFC_RETURN_IF_ERROR(
       CheckTaskDims(file.path(), "observations", "actions", d.obs_dim, d.action_dim, task));
+#define DFC_TAKE_HDF5_COLUMN(name, width) \
+  if (auto& c = columns[Index(ColumnId::name)]) d.name = std::move(c->values);
+  DFC_STORED_COLUMNS(DFC_TAKE_HDF5_COLUMN)
+#undef DFC_TAKE_HDF5_COLUMN
 
-  auto read_vector = [&](const std::string& key) -> StatusOr<std::vector<float>> {
-    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
-    DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
-    return std::move(a.values);
-  };
-  StatusOr<std::vector<float>> rewards = read_vector("rewards");
-  if (!rewards.ok()) return rewards.status();
-  d.rewards = std::move(rewards).value();
-  if (has_terminals) {
-    DFC_ASSIGN_OR_RETURN(auto t, read_vector("terminals"));
-    d.terminals = std::move(t);
-  }
-  if (has_masks) {
-    DFC_ASSIGN_OR_RETURN(auto m, read_vector("masks"));
-    d.masks = std::move(m);
-  } else {
+  // Derived columns: rules, not stored data.
+  if (!has_masks) {
     d.masks.resize(n);
     for (std::int64_t i = 0; i < n; ++i) d.masks[i] = 1.0f - d.terminals[i];
   }
@@ -90,28 +105,11 @@ StatusOr<Dataset> LoadGeneric(const Hdf5File& file, const std::vector<Hdf5Entry>
     d.terminals.resize(n);
     for (std::int64_t i = 0; i < n; ++i) {
       const bool last = i + 1 == n;
-      d.terminals[i] = last || SquaredDistance(obs.values.data() + (i + 1) * d.obs_dim,
-                                               next.values.data() + i * d.obs_dim,
+      d.terminals[i] = last || SquaredDistance(d.observations.data() + (i + 1) * d.obs_dim,
+                                               d.next_observations.data() + i * d.obs_dim,
                                                d.obs_dim) > kSameObservation * kSameObservation;
     }
   }
-  for (const ColumnId column : {ColumnId::qpos, ColumnId::qvel}) {
-    const char* key = ColumnKey(DatasetFormat::kGeneric, column);
-    if (!Has(entries, key)) continue;
-    DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
-    DFC_RETURN_IF_ERROR(ExpectMatrix(file, key, a, "(N, dim)"));
-    DFC_RETURN_IF_ERROR(ExpectRows(file, key, a, n, "observations"));
-    if (column == ColumnId::qpos) {
-      d.qpos_dim = static_cast<int>(a.width());
-      d.qpos = std::move(a.values);
-    } else {
-      d.qvel_dim = static_cast<int>(a.width());
-      d.qvel = std::move(a.values);
-    }
-  }
-  d.observations = std::move(obs.values);
-  d.actions = std::move(actions->values);
-  d.next_observations = std::move(next.values);
   return Finish(std::move(d));
 }
 

@@ -64,7 +64,7 @@ StatusOr<Dataset> LoadDataset(const std::string& path, const std::string& env_na
                            (got == 0 ? std::string("nothing (empty file)") : Hex(magic, got)));
     }
   }
-  if (!loaded.ok()) return loaded.status();
+  DFC_RETURN_IF_ERROR(loaded.status());
   if (task_ptr != nullptr &&
       (loaded->obs_dim != task_ptr->obs_dim || loaded->action_dim != task_ptr->action_dim)) {
     return Status::Error(path + ": observations have " + std::to_string(loaded->obs_dim) +

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <utility>
 
+#include "replay/datasets/column_keys.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/hdf5_internal.h"
 
@@ -200,8 +201,9 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
   d.format = "minari";
   for (const auto& [index, ep] : episodes) {
     (void)index;
-    const std::string obs_key = ep + "/observations";
-    const std::string act_key = ep + "/actions";
+    const std::string obs_key =
+        ep + "/" + ColumnKey(DatasetFormat::kMinari, ColumnId::observations);
+    const std::string act_key = ep + "/" + ColumnKey(DatasetFormat::kMinari, ColumnId::actions);
     for (const std::string& key : {obs_key, act_key}) {
       if (file.HasGroup(key)) {
         return KeyError(file.path(), key,
@@ -236,8 +238,10 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
                           std::to_string(*stated));
     }
 
+    // Per step: the rewards column and the raw flags the rules below read.
     std::vector<std::vector<float>> per_step;
-    for (const char* name : {"rewards", "terminations", "truncations"}) {
+    for (const char* name : {ColumnKey(DatasetFormat::kMinari, ColumnId::rewards),
+                             kMinariTerminationsKey, kMinariTruncationsKey}) {
       const std::string key = ep + "/" + name;
       DFC_ASSIGN_OR_RETURN(auto a, ReadFinite(file, key));
       DFC_RETURN_IF_ERROR(SqueezeVector(file, key, a));
@@ -258,6 +262,8 @@ StatusOr<Dataset> LoadMinariFile(const Hdf5File& file, MinariLoadInfo* info) {
                           std::to_string(steps) + "; expected T+1 = " + std::to_string(steps + 1) +
                           " observations (or T)");
     }
+    // Derived: next observations are observations[1:], masks come from terminations, and each
+    // episode's last kept transition is a boundary (docs/datasets.md, "Format conventions").
     for (std::int64_t t = 0; t < count; ++t) {
       AppendRow(d.observations, obs.values, t, obs_dim);
       AppendRow(d.next_observations, obs.values, t + 1, obs_dim);
@@ -322,27 +328,30 @@ Status SaveMinari(const MinariArrays& data, const std::string& directory) {
     for (std::size_t k = 0; k < data.episodes.size(); ++k) {
       const MinariEpisode& e = data.episodes[k];
       const std::string ep = "episode_" + std::to_string(k);
+      auto key = [&ep](const char* name) { return ep + "/" + name; };
+      const std::string obs_key = key(ColumnKey(DatasetFormat::kMinari, ColumnId::observations));
+      const std::string actions_key = key(ColumnKey(DatasetFormat::kMinari, ColumnId::actions));
+      const std::string rewards_key = key(ColumnKey(DatasetFormat::kMinari, ColumnId::rewards));
+      const std::string terminations_key = key(kMinariTerminationsKey);
+      const std::string truncations_key = key(kMinariTruncationsKey);
       const std::int64_t steps = static_cast<std::int64_t>(e.rewards.size());
       const std::int64_t obs_rows =
           data.obs_dim > 0 ? static_cast<std::int64_t>(e.observations.size()) / data.obs_dim : 0;
-      DFC_RETURN_IF_ERROR(
-          CheckSize(h5_path, ep + "/observations", e.observations, obs_rows, data.obs_dim));
-      DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/actions", e.actions, steps, data.action_dim));
-      DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/terminations", e.terminations, steps, 1));
-      DFC_RETURN_IF_ERROR(CheckSize(h5_path, ep + "/truncations", e.truncations, steps, 1));
+      DFC_RETURN_IF_ERROR(CheckSize(h5_path, obs_key, e.observations, obs_rows, data.obs_dim));
+      DFC_RETURN_IF_ERROR(CheckSize(h5_path, actions_key, e.actions, steps, data.action_dim));
+      DFC_RETURN_IF_ERROR(CheckSize(h5_path, terminations_key, e.terminations, steps, 1));
+      DFC_RETURN_IF_ERROR(CheckSize(h5_path, truncations_key, e.truncations, steps, 1));
       DFC_RETURN_IF_ERROR(file.CreateGroup(ep));
       DFC_RETURN_IF_ERROR(file.WriteIntAttribute(ep, "id", static_cast<std::int64_t>(k)));
       DFC_RETURN_IF_ERROR(file.WriteIntAttribute(ep, "total_steps", steps));
-      DFC_RETURN_IF_ERROR(
-          file.Write(ep + "/observations", {obs_rows, data.obs_dim}, e.observations));
-      DFC_RETURN_IF_ERROR(file.Write(ep + "/actions", {steps, data.action_dim}, e.actions));
+      DFC_RETURN_IF_ERROR(file.Write(obs_key, {obs_rows, data.obs_dim}, e.observations));
+      DFC_RETURN_IF_ERROR(file.Write(actions_key, {steps, data.action_dim}, e.actions));
       // Gymnasium rewards are Python floats, so Minari stores them as float64.
+      DFC_RETURN_IF_ERROR(file.Write(rewards_key, {steps}, e.rewards, Hdf5StoredType::kFloat64));
       DFC_RETURN_IF_ERROR(
-          file.Write(ep + "/rewards", {steps}, e.rewards, Hdf5StoredType::kFloat64));
+          file.Write(terminations_key, {steps}, e.terminations, Hdf5StoredType::kBool));
       DFC_RETURN_IF_ERROR(
-          file.Write(ep + "/terminations", {steps}, e.terminations, Hdf5StoredType::kBool));
-      DFC_RETURN_IF_ERROR(
-          file.Write(ep + "/truncations", {steps}, e.truncations, Hdf5StoredType::kBool));
+          file.Write(truncations_key, {steps}, e.truncations, Hdf5StoredType::kBool));
       total_steps += steps;
     }
     DFC_RETURN_IF_ERROR(file.Close());

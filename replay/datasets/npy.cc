@@ -285,26 +285,25 @@ StatusOr<NpyArray> ParseNpy(const char* bytes, std::size_t size, const std::stri
     return fail("truncated .npy header: it claims " + std::to_string(header_length) +
                 " bytes but only " + std::to_string(size - prefix) + " follow");
   }
-  StatusOr<Header> header = ParseHeader(std::string_view(bytes + prefix, header_length));
-  if (!header.ok()) return header.status().WithContext(context);
-  StatusOr<Dtype> dtype = DecodeDtype(header->descr);
-  if (!dtype.ok()) return dtype.status().WithContext(context);
+  DFC_ASSIGN_OR_RETURN_CTX(Header header,
+                           ParseHeader(std::string_view(bytes + prefix, header_length)), context);
+  DFC_ASSIGN_OR_RETURN_CTX(Dtype dtype, DecodeDtype(header.descr), context);
   NpyArray array;
-  array.dtype = dtype->Canonical();
-  array.shape = header->shape;
+  array.dtype = dtype.Canonical();
+  array.shape = header.shape;
   // Element count with an overflow check: a corrupt shape must not wrap into a small size.
   std::int64_t elements = 1;
   for (std::int64_t d : array.shape) {
-    if (d != 0 && elements > std::numeric_limits<std::int64_t>::max() / dtype->size / d) {
+    if (d != 0 && elements > std::numeric_limits<std::int64_t>::max() / dtype.size / d) {
       return fail("shape " + ShapeString(array.shape) + " is too large");
     }
     elements *= d;
   }
-  if (header->fortran_order) {
+  if (header.fortran_order) {
     return fail(
         "Fortran-order (column-major) arrays are not read; re-save with np.ascontiguousarray(x)");
   }
-  const std::size_t expected = static_cast<std::size_t>(elements) * dtype->size;
+  const std::size_t expected = static_cast<std::size_t>(elements) * dtype.size;
   const std::size_t available = size - prefix - header_length;
   if (available != expected) {
     std::ostringstream msg;
@@ -353,42 +352,41 @@ std::vector<char> SerializeNpy(const NpyArray& array) {
 }
 
 StatusOr<std::vector<float>> ToFloat32(const NpyArray& array, const std::string& context) {
-  StatusOr<Dtype> dtype = DecodeDtype(array.dtype);
-  if (!dtype.ok()) return dtype.status().WithContext(context);
+  DFC_ASSIGN_OR_RETURN_CTX(Dtype dtype, DecodeDtype(array.dtype), context);
   const std::int64_t n = array.NumElements();
-  if (static_cast<std::int64_t>(array.data.size()) != n * dtype->size) {
+  if (static_cast<std::int64_t>(array.data.size()) != n * dtype.size) {
     return Status::Error(context + ": array data has " + std::to_string(array.data.size()) +
-                         " bytes, its shape needs " + std::to_string(n * dtype->size));
+                         " bytes, its shape needs " + std::to_string(n * dtype.size));
   }
   std::vector<float> out(static_cast<std::size_t>(n));
-  switch (dtype->kind) {
+  switch (dtype.kind) {
     case 'b':
       for (std::int64_t i = 0; i < n; ++i) out[i] = array.data[i] != 0 ? 1.0f : 0.0f;
       break;
     case 'f':
-      if (dtype->size == 2) {
+      if (dtype.size == 2) {
         for (std::int64_t i = 0; i < n; ++i) {
           std::uint16_t h;
           std::memcpy(&h, array.data.data() + 2 * i, 2);
           out[i] = HalfToFloat(h);
         }
-      } else if (dtype->size == 4) {
+      } else if (dtype.size == 4) {
         if (n > 0) std::memcpy(out.data(), array.data.data(), 4 * n);
       } else {
         Convert<double>(array, out);
       }
       break;
     case 'i':
-      if (dtype->size == 1) Convert<std::int8_t>(array, out);
-      if (dtype->size == 2) Convert<std::int16_t>(array, out);
-      if (dtype->size == 4) Convert<std::int32_t>(array, out);
-      if (dtype->size == 8) Convert<std::int64_t>(array, out);
+      if (dtype.size == 1) Convert<std::int8_t>(array, out);
+      if (dtype.size == 2) Convert<std::int16_t>(array, out);
+      if (dtype.size == 4) Convert<std::int32_t>(array, out);
+      if (dtype.size == 8) Convert<std::int64_t>(array, out);
       break;
     case 'u':
-      if (dtype->size == 1) Convert<std::uint8_t>(array, out);
-      if (dtype->size == 2) Convert<std::uint16_t>(array, out);
-      if (dtype->size == 4) Convert<std::uint32_t>(array, out);
-      if (dtype->size == 8) Convert<std::uint64_t>(array, out);
+      if (dtype.size == 1) Convert<std::uint8_t>(array, out);
+      if (dtype.size == 2) Convert<std::uint16_t>(array, out);
+      if (dtype.size == 4) Convert<std::uint32_t>(array, out);
+      if (dtype.size == 8) Convert<std::uint64_t>(array, out);
       break;
   }
   return out;

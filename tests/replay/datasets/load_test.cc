@@ -7,8 +7,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
+#include "common/columns.h"
 #include "common/rng.h"
+#include "replay/datasets/column_keys.h"
+#include "replay/datasets/hdf5_file.h"
+#include "replay/datasets/npz.h"
 #include "tests/support/dataset_testing.h"
 #include "tests/support/temp_dir.h"
 
@@ -68,6 +73,62 @@ TEST(LoadDatasetTest, ConvertRoundTripsThroughEveryFormat) {
   EXPECT_EQ(LoadDataset((dir / "a.hdf5").string())->format, "hdf5");
   EXPECT_EQ(LoadDataset((dir / "b.dfcsnap").string())->format, "snapshot");
   EXPECT_EQ(LoadDataset((dir / "d.npz").string())->format, "npz");
+}
+
+// Every column of DFC_STORED_COLUMNS, filled through the list itself so that a new column is in
+// here too: values that differ per column and row (so a writer or reader that drops, swaps or
+// leaves out a column fails), actions inside the clip range, the episode flags 0 / 1.
+Dataset EveryStoredColumn() {
+  Dataset d;
+  d.source = "every-column";
+  d.obs_dim = 3;
+  d.action_dim = 2;
+  d.qpos_dim = 4;
+  d.qvel_dim = 1;
+  const ColumnDims dims = d.Dims();
+  const std::size_t n = 7;
+#define DFC_FILL_COLUMN(name, width)                                                        \
+  for (std::size_t i = 0; i < n * dims.width; ++i) {                                        \
+    const ColumnId c = ColumnId::name;                                                      \
+    d.name.push_back(c == ColumnId::masks       ? float(i % 2)                              \
+                     : c == ColumnId::terminals ? float(i % 3 == 2 || i + 1 == n)           \
+                                                : float((Index(c) + 1) * 100 + i) * 1e-4f); \
+  }
+  DFC_STORED_COLUMNS(DFC_FILL_COLUMN)
+#undef DFC_FILL_COLUMN
+  return d;
+}
+
+// The generic npz and HDF5 layouts store every column of the list under its generic key
+// (column_keys.h), nothing else, and read every one back unchanged.
+TEST(LoadDatasetTest, GenericFormatsCarryEveryStoredColumn) {
+  const testing::ScopedTempDir tmp;
+  const Dataset original = EveryStoredColumn();
+  ASSERT_TRUE(original.Validate().ok()) << original.Validate().message();
+  std::set<std::string> expected_keys;
+  for (int c = 0; c < kNumStoredColumns; ++c) {
+    expected_keys.insert(ColumnKey(DatasetFormat::kGeneric, static_cast<ColumnId>(c)));
+  }
+  for (const char* name : {"every.npz", "every.hdf5"}) {
+    const std::string path = (fs::path(tmp.path()) / name).string();
+    ASSERT_TRUE(SaveDataset(original, path).ok()) << path;
+    std::set<std::string> keys;
+    if (fs::path(path).extension() == ".npz") {
+      auto reader = NpzReader::Open(path);
+      ASSERT_TRUE(reader.ok()) << reader.status().message();
+      keys.insert(reader->keys().begin(), reader->keys().end());
+    } else {
+      auto file = Hdf5File::OpenReadOnly(path);
+      ASSERT_TRUE(file.ok()) << file.status().message();
+      auto entries = file->ListDatasets();
+      ASSERT_TRUE(entries.ok()) << entries.status().message();
+      for (const Hdf5Entry& e : *entries) keys.insert(e.path);
+    }
+    EXPECT_EQ(keys, expected_keys) << path;
+    auto back = LoadDataset(path);
+    ASSERT_TRUE(back.ok()) << path << ": " << back.status().message();
+    testing::ExpectSameColumns(*back, original);
+  }
 }
 
 TEST(LoadDatasetTest, RefusesFilesThatAreNoDatasetWithTheFileInTheMessage) {

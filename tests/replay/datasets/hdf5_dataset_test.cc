@@ -533,6 +533,28 @@ TEST(CorruptHdf5Test, MissingActions) {
   ExpectError(LoadHdf5Dataset(path, nullptr).status(), path, {"'actions'", "missing"});
 }
 
+// D4RL's required arrays (column_keys.h's kD4rlRequired and the raw terminals): a file without
+// one is refused by the layout check, which names the layout and everything it needs.
+TEST(CorruptHdf5Test, D4rlMissingRewardsOrTerminalsNamesTheLayout) {
+  for (const std::string missing : {"rewards", "terminals"}) {
+    const std::string path = TempPath("no_" + missing + ".hdf5");
+    {
+      StatusOr<Hdf5File> f = Hdf5File::Create(path);
+      ASSERT_TRUE(f.ok());
+      ASSERT_TRUE(f->Write("observations", {3, 2}, std::vector<float>(6)).ok());
+      ASSERT_TRUE(f->Write("actions", {3, 1}, std::vector<float>(3)).ok());
+      if (missing != "rewards") ASSERT_TRUE(f->Write("rewards", {3}, std::vector<float>(3)).ok());
+      if (missing != "terminals") {
+        ASSERT_TRUE(f->Write("terminals", {3}, std::vector<float>(3), Hdf5StoredType::kBool).ok());
+      }
+      ASSERT_TRUE(f->Close().ok());
+    }
+    ExpectError(LoadHdf5Dataset(path, nullptr).status(), path,
+                {"'" + missing + "'", "is missing; a D4RL (d4rl_hdf5) file needs",
+                 "observations, actions, rewards, terminals"});
+  }
+}
+
 TEST(CorruptHdf5Test, RaggedLengths) {
   const std::string path = TempPath("ragged.hdf5");
   D4rlArrays a = Ramp(5, 2, 1);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -132,6 +133,22 @@ TEST(D4rlHdf5Test, BoolEnumTerminalsAndTimeoutsReadAsFlags) {
   ASSERT_EQ(d->size(), 5);
   EXPECT_EQ(d->masks, (std::vector<float>{1, 1, 1, 0, 1}));
   EXPECT_EQ(d->terminals, (std::vector<float>{0, 1, 0, 1, 1}));
+}
+
+// The writer stores D4RL's own names (the keys of column_keys.h's D4RL column and its raw
+// flags), so files it writes read like real D4RL files elsewhere; spelled out here on purpose.
+TEST(D4rlHdf5Test, WriterStoresD4rlsKeys) {
+  const std::string path = TempPath("keys.hdf5");
+  ASSERT_TRUE(SaveD4rlHdf5(HandBuilt(), path).ok());
+  StatusOr<Hdf5File> f = Hdf5File::OpenReadOnly(path);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  StatusOr<std::vector<Hdf5Entry>> entries = f->ListDatasets();
+  ASSERT_TRUE(entries.ok()) << entries.status().message();
+  std::vector<std::string> keys;
+  for (const Hdf5Entry& e : *entries) keys.push_back(e.path);
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"actions", "infos/qpos", "infos/qvel", "observations",
+                                            "rewards", "terminals", "timeouts"}));
 }
 
 TEST(D4rlHdf5Test, AntmazeConventionFromTheFileName) {

@@ -413,6 +413,24 @@ TEST(MinariTest, LoadsEpisodesInNumericOrderFromEveryPathForm) {
   CheckElevenEpisodes(*d, info);
 }
 
+// The writer stores Minari's own names in each episode group (the keys of column_keys.h's Minari
+// column and its raw flags); spelled out here on purpose.
+TEST(MinariTest, WriterStoresMinarisKeys) {
+  const std::string dir = TempPath("minari_keys");
+  fs::remove_all(dir);
+  ASSERT_TRUE(SaveMinari(ElevenEpisodes(), dir).ok());
+  StatusOr<Hdf5File> f = Hdf5File::OpenReadOnly(dir + "/data/main_data.hdf5");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  StatusOr<std::vector<Hdf5Entry>> entries = f->ListDatasets("episode_3");
+  ASSERT_TRUE(entries.ok()) << entries.status().message();
+  std::vector<std::string> keys;
+  for (const Hdf5Entry& e : *entries) keys.push_back(e.path);
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"episode_3/actions", "episode_3/observations",
+                                            "episode_3/rewards", "episode_3/terminations",
+                                            "episode_3/truncations"}));
+}
+
 TEST(MinariTest, LoadsWithoutMetadataJson) {
   const std::string dir = TempPath("minari_no_meta");
   fs::remove_all(dir);

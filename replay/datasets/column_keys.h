@@ -10,7 +10,9 @@
 //                file has none (the keys below are those of a labelled file)
 //   Minari:      per episode group; next_observations is observations[1:], masks come from
 //                `terminations`, terminals from terminations and truncations; no state columns
-// Order is the list's (static_asserts below check count and names). Constants; thread-safe.
+// Order is the list's (static_asserts below check count and names). Below the table: each
+// format's required columns, and the raw arrays (episode flags) that are no column of the list.
+// Constants; thread-safe.
 #pragma once
 
 #include <iterator>

@@ -152,12 +152,12 @@ Status WriteD4rlLayout(const D4rlArrays& data, const std::string& path,
       data.obs_dim > 0 ? static_cast<std::int64_t>(data.observations.size()) / data.obs_dim : 0;
   // Keys from column_keys.h, in the order D4RL's files have them (spelled here: the raw flags sit
   // between the columns, and the file's layout follows this order).
-  auto key = [](ColumnId c) { return ColumnKey(DatasetFormat::kD4rl, c); };
-  const char* obs_key = key(ColumnId::observations);
-  const char* actions_key = key(ColumnId::actions);
-  const char* rewards_key = key(ColumnId::rewards);
-  const char* qpos_key = key(ColumnId::qpos);
-  const char* qvel_key = key(ColumnId::qvel);
+  auto d4rl_key = [](ColumnId c) { return ColumnKey(DatasetFormat::kD4rl, c); };
+  const char* obs_key = d4rl_key(ColumnId::observations);
+  const char* actions_key = d4rl_key(ColumnId::actions);
+  const char* rewards_key = d4rl_key(ColumnId::rewards);
+  const char* qpos_key = d4rl_key(ColumnId::qpos);
+  const char* qvel_key = d4rl_key(ColumnId::qvel);
   DFC_RETURN_IF_ERROR(CheckSize(path, obs_key, data.observations, n, data.obs_dim));
   DFC_RETURN_IF_ERROR(CheckSize(path, actions_key, data.actions, n, data.action_dim));
   DFC_RETURN_IF_ERROR(CheckSize(path, rewards_key, data.rewards, n, 1));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -132,6 +133,22 @@ TEST(D4rlHdf5Test, BoolEnumTerminalsAndTimeoutsReadAsFlags) {
   ASSERT_EQ(d->size(), 5);
   EXPECT_EQ(d->masks, (std::vector<float>{1, 1, 1, 0, 1}));
   EXPECT_EQ(d->terminals, (std::vector<float>{0, 1, 0, 1, 1}));
+}
+
+// The writer stores D4RL's own names (the keys of column_keys.h's D4RL column and its raw
+// flags), so files it writes read like real D4RL files elsewhere; spelled out here on purpose.
+TEST(D4rlHdf5Test, WriterStoresD4rlsKeys) {
+  const std::string path = TempPath("keys.hdf5");
+  ASSERT_TRUE(SaveD4rlHdf5(HandBuilt(), path).ok());
+  StatusOr<Hdf5File> f = Hdf5File::OpenReadOnly(path);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  StatusOr<std::vector<Hdf5Entry>> entries = f->ListDatasets();
+  ASSERT_TRUE(entries.ok()) << entries.status().message();
+  std::vector<std::string> keys;
+  for (const Hdf5Entry& e : *entries) keys.push_back(e.path);
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"actions", "infos/qpos", "infos/qvel", "observations",
+                                            "rewards", "terminals", "timeouts"}));
 }
 
 TEST(D4rlHdf5Test, AntmazeConventionFromTheFileName) {
@@ -396,6 +413,24 @@ TEST(MinariTest, LoadsEpisodesInNumericOrderFromEveryPathForm) {
   CheckElevenEpisodes(*d, info);
 }
 
+// The writer stores Minari's own names in each episode group (the keys of column_keys.h's Minari
+// column and its raw flags); spelled out here on purpose.
+TEST(MinariTest, WriterStoresMinarisKeys) {
+  const std::string dir = TempPath("minari_keys");
+  fs::remove_all(dir);
+  ASSERT_TRUE(SaveMinari(ElevenEpisodes(), dir).ok());
+  StatusOr<Hdf5File> f = Hdf5File::OpenReadOnly(dir + "/data/main_data.hdf5");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  StatusOr<std::vector<Hdf5Entry>> entries = f->ListDatasets("episode_3");
+  ASSERT_TRUE(entries.ok()) << entries.status().message();
+  std::vector<std::string> keys;
+  for (const Hdf5Entry& e : *entries) keys.push_back(e.path);
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"episode_3/actions", "episode_3/observations",
+                                            "episode_3/rewards", "episode_3/terminations",
+                                            "episode_3/truncations"}));
+}
+
 TEST(MinariTest, LoadsWithoutMetadataJson) {
   const std::string dir = TempPath("minari_no_meta");
   fs::remove_all(dir);
@@ -531,6 +566,28 @@ TEST(CorruptHdf5Test, MissingActions) {
     ASSERT_TRUE(f->Close().ok());
   }
   ExpectError(LoadHdf5Dataset(path, nullptr).status(), path, {"'actions'", "missing"});
+}
+
+// D4RL's required arrays (column_keys.h's kD4rlRequired and the raw terminals): a file without
+// one is refused by the layout check, which names the layout and everything it needs.
+TEST(CorruptHdf5Test, D4rlMissingRewardsOrTerminalsNamesTheLayout) {
+  for (const std::string missing : {"rewards", "terminals"}) {
+    const std::string path = TempPath("no_" + missing + ".hdf5");
+    {
+      StatusOr<Hdf5File> f = Hdf5File::Create(path);
+      ASSERT_TRUE(f.ok());
+      ASSERT_TRUE(f->Write("observations", {3, 2}, std::vector<float>(6)).ok());
+      ASSERT_TRUE(f->Write("actions", {3, 1}, std::vector<float>(3)).ok());
+      if (missing != "rewards") ASSERT_TRUE(f->Write("rewards", {3}, std::vector<float>(3)).ok());
+      if (missing != "terminals") {
+        ASSERT_TRUE(f->Write("terminals", {3}, std::vector<float>(3), Hdf5StoredType::kBool).ok());
+      }
+      ASSERT_TRUE(f->Close().ok());
+    }
+    ExpectError(LoadHdf5Dataset(path, nullptr).status(), path,
+                {"'" + missing + "'", "is missing; a D4RL (d4rl_hdf5) file needs",
+                 "observations, actions, rewards, terminals"});
+  }
 }
 
 TEST(CorruptHdf5Test, RaggedLengths) {

@@ -63,13 +63,18 @@ int Run(const Options& o) {
                              .action_dim = data->action_dim,
                              .capacity = std::max<std::int64_t>(1, data->size())});
   if (Status s = table.LoadOffline(*data); !s.ok()) return Fail(kCommand, s.message());
+  learner::SetupFault fault = learner::SetupFault::kNone;
   auto made = learner::TrainingRun::Make({.config = cfg,
                                           .obs_dim = data->obs_dim,
                                           .action_dim = data->action_dim,
                                           .out = o.out,
                                           .resume = o.resume,
-                                          .sampler_seed = learner::TableSamplerSeed(cfg.seed())});
-  if (!made.ok()) return Fail(kCommand, made.status().message());
+                                          .sampler_seed = learner::TableSamplerSeed(cfg.seed())},
+                                         &fault);
+  // An agent the config cannot make is a usage error; a run directory or checkpoint, the world's.
+  if (!made.ok()) {
+    return Fail(kCommand, made.status().message(), fault == learner::SetupFault::kConfig ? 2 : 1);
+  }
   learner::TrainingRun& run = **made;
   learner::Agent& agent = run.agent();
   if (o.resume) {

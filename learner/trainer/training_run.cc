@@ -23,12 +23,17 @@ std::optional<std::int64_t> TrainingRun::ResumeStep() const {
   return options_.resume ? std::optional<std::int64_t>(start_step_ + 1) : std::nullopt;
 }
 
-StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions options) {
+StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions options,
+                                                         SetupFault* fault) {
+  SetupFault ignored = SetupFault::kNone;
+  SetupFault& blame = fault != nullptr ? *fault : ignored;
+  blame = SetupFault::kConfig;
   std::unique_ptr<TrainingRun> run(new TrainingRun(std::move(options)));
   const TrainingRunOptions& o = run->options_;
   DFC_ASSIGN_OR_RETURN(run->agent_,
                        MakeAgent(AgentOptionsFromConfig(o.config, o.obs_dim, o.action_dim)));
 
+  blame = SetupFault::kWorld;
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) {
@@ -43,11 +48,13 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
   } else {
     if (!o.init_from.empty()) {
       DFC_ASSIGN_OR_RETURN_CTX(auto ckpt, checkpoint::ReadCheckpoint(o.init_from), "--init-from");
+      blame = SetupFault::kConfig;
       DFC_RETURN_IF_ERROR_CTX(
           RestoreCheckpoint(ckpt, *run->agent_, run->sampler_),
           "--init-from " + o.init_from +
               ": the checkpoint does not fit this run's agent (give the same --agent, presets and "
               "network sizes as the run that wrote it)");
+      blame = SetupFault::kWorld;
       run->start_step_ = ckpt.step();
     }
     DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, ConfigPath(o.out)));
@@ -55,6 +62,7 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
   DFC_ASSIGN_OR_RETURN(auto metrics,
                        logging::MetricsLog::Open(o.out, "metrics", o.resume, run->ResumeStep()));
   run->metrics_log_ = std::make_unique<logging::MetricsLog>(std::move(metrics));
+  blame = SetupFault::kNone;
   return run;
 }
 

@@ -47,9 +47,19 @@ struct TrainingRunOptions {
   std::uint64_t sampler_seed = 0;
 };
 
+// What a failed TrainingRun::Make was the fault of, so a command can pick its exit code
+// (docs/architecture.md "Conventions": 2 a usage error, 1 a runtime failure).
+enum class SetupFault {
+  kNone,
+  kConfig,  // the options: the agent cannot be made from them, --init-from does not fit it
+  kWorld,   // the files: the run directory, its checkpoint, config.txt, the logs
+};
+
 class TrainingRun {
  public:
-  static StatusOr<std::unique_ptr<TrainingRun>> Make(TrainingRunOptions options);
+  // `fault`, when given, says whose an error is (kNone on success).
+  static StatusOr<std::unique_ptr<TrainingRun>> Make(TrainingRunOptions options,
+                                                     SetupFault* fault = nullptr);
 
   // RUN_DIR/config.txt: the effective config a run writes and `--resume` reads back.
   static std::string ConfigPath(const std::string& out);

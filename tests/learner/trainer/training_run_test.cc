@@ -211,6 +211,40 @@ TEST_F(TrainingRunTest, ResumeWithoutACheckpointIsAnError) {
   ASSERT_FALSE(run.ok());
 }
 
+// The fault picks dfc train's exit code: 2 for what the config or flags got wrong, 1 for files.
+TEST_F(TrainingRunTest, SetupFaultSaysWhetherTheConfigOrTheFilesFailed) {
+  SetupFault fault = SetupFault::kWorld;
+  {
+    auto run = TrainingRun::Make(Options(SmallConfig(), dir_.path()), &fault);
+    ASSERT_TRUE(run.ok()) << run.status().message();
+    EXPECT_EQ(fault, SetupFault::kNone);
+    ASSERT_TRUE(Train(**run, data_, 10).ok());
+  }
+  TrainingRunOptions no_dims = Options(SmallConfig(), dir_.path());
+  no_dims.obs_dim = 0;  // no agent can be made
+  ASSERT_FALSE(TrainingRun::Make(no_dims, &fault).ok());
+  EXPECT_EQ(fault, SetupFault::kConfig);
+
+  dfc::testing::ScopedTempDir empty;
+  ASSERT_FALSE(TrainingRun::Make(Options(SmallConfig(), empty.path(), true), &fault).ok());
+  EXPECT_EQ(fault, SetupFault::kWorld);  // --resume with no checkpoint in the directory
+
+  dfc::testing::ScopedTempDir other;
+  TrainingRunOptions wider = Options(SmallConfig(), other.path());
+  wider.config.mutable_agent()->clear_hidden_dims();
+  wider.config.mutable_agent()->add_hidden_dims(24);  // not the checkpoint's network
+  wider.init_from = dir_.path();
+  const auto unfit = TrainingRun::Make(wider, &fault);
+  ASSERT_FALSE(unfit.ok());
+  EXPECT_NE(unfit.status().message().find("does not fit this run's agent"), std::string::npos)
+      << unfit.status().message();
+  EXPECT_EQ(fault, SetupFault::kConfig);
+
+  wider.init_from = (std::filesystem::path(empty.path()) / "nothing-here").string();
+  ASSERT_FALSE(TrainingRun::Make(wider, &fault).ok());
+  EXPECT_EQ(fault, SetupFault::kWorld);  // no checkpoint to read
+}
+
 TEST_F(TrainingRunTest, ItsTrainerAllocatesNothingPerStep) {
   RunConfig c = SmallConfig();
   c.set_log_every(0);

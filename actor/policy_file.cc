@@ -145,9 +145,8 @@ StatusOr<PolicyFile> ReadPolicyFile(const std::string& path) {
 StatusOr<std::unique_ptr<LearnedPolicy>> MakePolicy(const PolicyFile& f) {
   std::unique_ptr<LearnedPolicy> policy =
       MakeLearnedPolicy(f.kind, f.obs_dim, f.action_dim, f.hidden, f.layer_norm);
-  if (Status s = policy->SetWeights(f.weights.data(), f.weights.size()); !s.ok()) {
-    return Status::Error("policy file for " + f.env + ": " + s.message());
-  }
+  DFC_RETURN_IF_ERROR_CTX(policy->SetWeights(f.weights.data(), f.weights.size()),
+                          "policy file for " + f.env);
   return policy;
 }
 

@@ -119,7 +119,7 @@ Status WriteFileAtomically(const std::string& path, std::string_view bytes) {
   if (fd < 0) return Status::Error(Errno("cannot create temp file", tmp)).WithContext(path);
   Status s = WriteAll(fd, bytes, tmp);
   if (::close(fd) != 0 && s.ok()) s = Status::Error(Errno("cannot close", tmp));
-  if (!s.ok()) return s.WithContext(path);  // ~AtomicFile removes the temp file
+  DFC_RETURN_IF_ERROR_CTX(s, path);  // ~AtomicFile removes the temp file
   return file.Commit();
 }
 

@@ -53,19 +53,15 @@ StatusOr<LoadedAgent> LoadAgent(const std::string& checkpoint_or_run_dir) {
   }
   const int obs_dim = static_cast<int>(*obs), action_dim = static_cast<int>(*act);
   LoadedAgent out;
-  auto config = ParseRunConfigText(ckpt.config_text(), checkpoint_or_run_dir + " (config)");
-  if (!config.ok()) return config.status();
-  out.config = *config;
-  auto agent = MakeAgent(AgentOptionsFromConfig(out.config, obs_dim, action_dim));
-  if (!agent.ok()) return agent.status();
-  out.agent = std::move(*agent);
+  DFC_ASSIGN_OR_RETURN(out.config,
+                       ParseRunConfigText(ckpt.config_text(), checkpoint_or_run_dir + " (config)"));
+  DFC_ASSIGN_OR_RETURN(out.agent,
+                       MakeAgent(AgentOptionsFromConfig(out.config, obs_dim, action_dim)));
   Rng sampler(0);
-  const Status s = RestoreCheckpoint(ckpt, *out.agent, sampler);
-  if (!s.ok()) {
-    return s.WithContext(checkpoint_or_run_dir +
-                         ": the checkpoint does not fit an agent with obs " +
-                         std::to_string(obs_dim) + " / action " + std::to_string(action_dim));
-  }
+  DFC_RETURN_IF_ERROR_CTX(RestoreCheckpoint(ckpt, *out.agent, sampler),
+                          checkpoint_or_run_dir +
+                              ": the checkpoint does not fit an agent with obs " +
+                              std::to_string(obs_dim) + " / action " + std::to_string(action_dim));
   out.step = ckpt.step();
   auto latest = checkpoint::LatestCheckpointPath(checkpoint_or_run_dir);
   out.path = latest.ok() ? *latest : checkpoint_or_run_dir;

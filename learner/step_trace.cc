@@ -189,9 +189,8 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
   StepMetrics metrics;
   for (int i = 0; i < t.warm_steps; ++i) {
     const RandomBatch<T> warm(o.batch_size, o.obs_dim, o.action_dim, batch_rng);
-    if (Status s = agent->TrainStep(warm.View(), metrics); !s.ok()) {
-      return Status::Error("warm-up step " + std::to_string(i + 1) + ": " + s.message());
-    }
+    DFC_RETURN_IF_ERROR_CTX(agent->TrainStep(warm.View(), metrics),
+                            "warm-up step " + std::to_string(i + 1));
   }
   const RandomBatch<T> batch(o.batch_size, o.obs_dim, o.action_dim, batch_rng);
   TraceParts<T> before;
@@ -216,9 +215,7 @@ Status TraceWith(const RunConfig& config, const StepTraceOptions& t, const std::
   batch.PutColumns(arrays, B, S, A);
   PutNetsBefore(arrays, before.nets);
 
-  if (Status s = agent->TrainStep(batch.View(), metrics); !s.ok()) {
-    return Status::Error("traced step: " + s.message());
-  }
+  DFC_RETURN_IF_ERROR_CTX(agent->TrainStep(batch.View(), metrics), "traced step");
   TraceParts<T> after;
   agent->AppendTrace(after);
   PutNetsAfter(arrays, after.nets);

@@ -18,14 +18,11 @@ Status CheckWalker(const PolicyFile& f) {
 
 StatusOr<PolicyFile> LoadWalker(const std::string& path) {
   const std::string file = path.empty() ? DefaultWalkerPath() : path;
-  auto walker = ReadPolicyFile(file);
-  if (!walker.ok()) {
-    return walker.status().WithContext(
-        "the ant's walker (train one with `dfc launch --config "
-        "deploy/configs/ant-xy-walker.txtpb`, export it with `dfc export-policy`, give it with "
-        "--walker FILE)");
-  }
-  if (Status s = CheckWalker(*walker); !s.ok()) return Status::Error(file + " is " + s.message());
+  DFC_ASSIGN_OR_RETURN_CTX(PolicyFile walker, ReadPolicyFile(file),
+                           "the ant's walker (train one with `dfc launch --config "
+                           "deploy/configs/ant-xy-walker.txtpb`, export it with `dfc "
+                           "export-policy`, give it with --walker FILE)");
+  if (Status s = CheckWalker(walker); !s.ok()) return Status::Error(file + " is " + s.message());
   return walker;
 }
 

@@ -226,11 +226,11 @@ Status WriteCheckpoint(const Checkpoint& ckpt, const std::string& run_dir, int k
   RemoveStaleTempFiles(dir);
 
   if (keep_last <= 0) return Status::Ok();
-  StatusOr<std::vector<Entry>> entries = ScanDir(dir);
-  if (!entries.ok()) return entries.status().WithContext("checkpoint written to " + path.string());
+  DFC_ASSIGN_OR_RETURN_CTX(const std::vector<Entry> entries, ScanDir(dir),
+                           "checkpoint written to " + path.string());
   // Newest first; the one just written always survives, and counts toward keep_last.
   std::vector<Entry> others;
-  for (const Entry& e : *entries) {
+  for (const Entry& e : entries) {
     if (e.path.filename() != path.filename()) others.push_back(e);
   }
   const std::size_t keep_others = static_cast<std::size_t>(keep_last - 1);

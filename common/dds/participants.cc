@@ -79,11 +79,10 @@ StatusOr<std::unique_ptr<ParticipantWatcher>> ParticipantWatcher::Create(const D
   if (const dds_return_t rc = dds_get_guid(participant, &state->own); rc < 0) {
     return ReturnCodeError("reading the GUID of this process's DDS participant", rc);
   }
-  StatusOr<Entity> reader =
+  DFC_ASSIGN_OR_RETURN(
+      state->reader,
       Created("creating a reader of the built-in topic DCPSParticipant",
-              dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr));
-  if (!reader.ok()) return reader.status();
-  state->reader = std::move(*reader);
+              dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr)));
   return std::unique_ptr<ParticipantWatcher>(new ParticipantWatcher(std::move(state)));
 }
 

@@ -11,6 +11,8 @@
 #include <string_view>
 #include <utility>
 
+#include "common/status.h"
+
 namespace dfc::deploy {
 
 // Prints "dfc <command>: <message>" on stderr; returns `code`.
@@ -18,6 +20,17 @@ inline int Fail(std::string_view command, const std::string& message, int code =
   std::cerr << "dfc " << command << ": " << message << std::endl;
   return code;
 }
+
+// Declares or assigns `lhs` from `expr` (a StatusOr<T>), or returns Fail(command, its message,
+// code) from the enclosing command's Run (common/status.h's DFC_ASSIGN_OR_RETURN, for functions
+// that return an exit code):
+//   DFC_ASSIGN_OR_FAIL(auto env, actor::MakeEnv(name), kCommand, 2);
+#define DFC_ASSIGN_OR_FAIL(lhs, expr, command, code) \
+  DFC_ASSIGN_OR_FAIL_IMPL_(DFC_STATUS_CONCAT_(dfc_failor_, __LINE__), lhs, expr, command, code)
+#define DFC_ASSIGN_OR_FAIL_IMPL_(tmp, lhs, expr, command, code)                       \
+  auto tmp = (expr);                                                                  \
+  if (!tmp.ok()) return ::dfc::deploy::Fail(command, tmp.status().message(), (code)); \
+  lhs = std::move(tmp).value()
 
 // The running binary (/proc/self/exe), or "dfc" (found on PATH) when it cannot be read. A binary
 // rebuilt while it runs reads as "PATH (deleted)": the suffix is dropped, so children run the new

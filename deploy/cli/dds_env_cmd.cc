@@ -30,9 +30,8 @@ void AddDdsEnvCommand(CLI::App& app) {
       std::cerr << "dds-env: note: building on this shell's CYCLONEDDS_URI (a recipe sourced "
                    "before?); run `unset CYCLONEDDS_URI` first for dfc's built-in config\n";
     }
-    auto recipe = ToolRecipe(*f, *role);
-    if (!recipe.ok()) return Fail("dds-env", recipe.status().message(), 2);
-    std::cout << *recipe;
+    DFC_ASSIGN_OR_FAIL(const std::string recipe, ToolRecipe(*f, *role), "dds-env", 2);
+    std::cout << recipe;
     return 0;
   });
 }

@@ -20,24 +20,22 @@ struct Options {
 constexpr char kCommand[] = "export-policy";
 
 int Run(const Options& o) {
-  auto loaded = learner::LoadAgent(o.checkpoint);
-  if (!loaded.ok()) return Fail(kCommand, loaded.status().message());
-  auto exported = learner::ExportPolicy(*loaded->agent);
-  if (!exported.ok()) return Fail(kCommand, exported.status().message());
-  const learner::AgentOptions& a = loaded->agent->options();
+  DFC_ASSIGN_OR_FAIL(auto loaded, learner::LoadAgent(o.checkpoint), kCommand, 1);
+  DFC_ASSIGN_OR_FAIL(auto exported, learner::ExportPolicy(*loaded.agent), kCommand, 1);
+  const learner::AgentOptions& a = loaded.agent->options();
   actor::PolicyFile f;
-  f.kind = exported->kind;
+  f.kind = exported.kind;
   f.obs_dim = a.obs_dim;
   f.action_dim = a.action_dim;
-  f.hidden = exported->spec.hidden;
-  f.layer_norm = exported->spec.layer_norm;
-  f.env = loaded->config.env();
-  f.source = loaded->path;
-  f.step = loaded->step;
-  f.weights.assign(exported->weights.begin(), exported->weights.end());
+  f.hidden = exported.spec.hidden;
+  f.layer_norm = exported.spec.layer_norm;
+  f.env = loaded.config.env();
+  f.source = loaded.path;
+  f.step = loaded.step;
+  f.weights.assign(exported.weights.begin(), exported.weights.end());
   if (Status s = actor::WritePolicyFile(o.out, f); !s.ok()) return Fail(kCommand, s.message());
   std::printf("%s: %s policy of %s (step %lld), %zu weights, for %s\n", o.out.c_str(),
-              PolicyKindName(f.kind), loaded->agent->name(), static_cast<long long>(f.step),
+              PolicyKindName(f.kind), loaded.agent->name(), static_cast<long long>(f.step),
               f.weights.size(), f.env.empty() ? "(no env named)" : f.env.c_str());
   return 0;
 }

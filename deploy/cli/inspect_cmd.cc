@@ -99,17 +99,14 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
         "--rollouts: the checkpoint's config names no env to roll out in; give "
         "--truth FILE with return samples instead");
   }
-  auto env = actor::MakeMazeEnv(env_name);
-  if (!env.ok()) {
-    return env.status().WithContext(
-        "--rollouts needs a simulated point maze (its observation is "
-        "the position); give --truth FILE for other tasks");
-  }
+  DFC_ASSIGN_OR_RETURN_CTX(auto env, actor::MakeMazeEnv(env_name),
+                           "--rollouts needs a simulated point maze (its observation is "
+                           "the position); give --truth FILE for other tasks");
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
   // The exploring policy: the critics estimate the returns of the policy that is sampled.
   DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
-  return actor::RolloutReturns(**env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
+  return actor::RolloutReturns(*env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }
 

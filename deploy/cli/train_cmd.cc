@@ -37,9 +37,9 @@ constexpr char kCommand[] = "train";
 
 int Run(const Options& o) {
   const std::string effective_path = learner::TrainingRun::ConfigPath(o.out);
-  auto built = BuildRunConfig(o.config, o.resume ? effective_path : "");
-  if (!built.ok()) return Fail(kCommand, built.status().message(), o.resume ? 1 : 2);
-  learner::RunConfig cfg = std::move(built).value();
+  DFC_ASSIGN_OR_FAIL(learner::RunConfig cfg,
+                     BuildRunConfig(o.config, o.resume ? effective_path : ""), kCommand,
+                     o.resume ? 1 : 2);
   if (o.steps >= 0) cfg.set_steps(o.steps);
   if (cfg.dataset().empty()) return Fail(kCommand, "no dataset: pass --dataset FILE", 2);
   // config.txt and the checkpoints record the values, not "-1 = the agent's default": an
@@ -57,16 +57,15 @@ int Run(const Options& o) {
   std::fprintf(stderr, "train: %s\n", threads.reason.c_str());
 
   std::fprintf(stderr, "loading %s ...\n", cfg.dataset().c_str());
-  auto data = replay::LoadDataset(cfg.dataset(), cfg.env());
-  if (!data.ok()) return Fail(kCommand, data.status().message());
-  replay::ReplayTable table({.obs_dim = data->obs_dim,
-                             .action_dim = data->action_dim,
-                             .capacity = std::max<std::int64_t>(1, data->size())});
-  if (Status s = table.LoadOffline(*data); !s.ok()) return Fail(kCommand, s.message());
+  DFC_ASSIGN_OR_FAIL(const auto data, replay::LoadDataset(cfg.dataset(), cfg.env()), kCommand, 1);
+  replay::ReplayTable table({.obs_dim = data.obs_dim,
+                             .action_dim = data.action_dim,
+                             .capacity = std::max<std::int64_t>(1, data.size())});
+  if (Status s = table.LoadOffline(data); !s.ok()) return Fail(kCommand, s.message());
   learner::SetupFault fault = learner::SetupFault::kNone;
   auto made = learner::TrainingRun::Make({.config = cfg,
-                                          .obs_dim = data->obs_dim,
-                                          .action_dim = data->action_dim,
+                                          .obs_dim = data.obs_dim,
+                                          .action_dim = data.action_dim,
                                           .out = o.out,
                                           .resume = o.resume,
                                           .sampler_seed = learner::TableSamplerSeed(cfg.seed())},
@@ -81,16 +80,15 @@ int Run(const Options& o) {
     std::fprintf(stderr, "resuming %s at step %lld\n", o.out.c_str(),
                  static_cast<long long>(run.start_step()));
   }
-  auto eval = learner::TrainEval::Make(run);
-  if (!eval.ok()) return Fail(kCommand, eval.status().message(), 2);
+  DFC_ASSIGN_OR_FAIL(const auto eval, learner::TrainEval::Make(run), kCommand, 2);
 
   logging::Progress progress(std::string("train ") + agent.name(), cfg.steps());
   progress.set_start(run.start_step());
   learner::TableBatchSource source(table, run.sampler());
   learner::TrainerHooks hooks;
   hooks.after_step = [&](std::int64_t at, const learner::MetricsRow& row) -> Status {
-    if ((*eval)->Due(at, cfg.steps())) {
-      DFC_ASSIGN_OR_RETURN(auto line, (*eval)->Run(at));
+    if (eval->Due(at, cfg.steps())) {
+      DFC_ASSIGN_OR_RETURN(auto line, eval->Run(at));
       progress.Note(line);
     }
     progress.Update(at, row);

@@ -84,6 +84,8 @@ dfc_test(learner/trainer/training_run_test.cc DEPS dfc_train_eval)
 # deploy/cli/config_flags.cc is part of the dfc binary, not a library: compiled into its test.
 dfc_test(deploy/config_flags_test.cc DEPS dfc_learner CLI11::CLI11)
 target_sources(config_flags_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
+# deploy/cli/command.h's DFC_ASSIGN_OR_FAIL (header only).
+dfc_test(deploy/command_test.cc DEPS dfc_common CLI11::CLI11)
 # What `dfc report` concludes from a run's files (deploy/cli/report_model.cc, part of the binary).
 dfc_test(deploy/report_model_test.cc DEPS dfc_learner nlohmann_json::nlohmann_json)
 target_sources(report_model_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/report_model.cc)

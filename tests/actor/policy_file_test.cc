@@ -111,6 +111,9 @@ TEST(PolicyFileTest, AHeaderThatDoesNotFitItsWeightsIsRefused) {
   auto policy = MakePolicy(*back);
   ASSERT_FALSE(policy.ok());
   EXPECT_NE(policy.status().message().find("ant-xy-v0"), std::string::npos);
+  // The context in front, then the network's own reason.
+  EXPECT_EQ(policy.status().message().rfind("policy file for ant-xy-v0: ", 0), 0u)
+      << policy.status().message();
   f = Walker();
   f.weights[2] = std::nanf("");
   ASSERT_TRUE(WritePolicyFile(dir.File("nan.dfcpol"), f).ok());

@@ -74,6 +74,11 @@ TEST(WalkerTest, APolicyFileThatIsNotAWalkerIsRefusedWithWhatItIs) {
   auto missing = LoadWalker(dir.File("none.dfcpol"));
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("--walker FILE"), std::string::npos);
+  // What the walker is for and how to get one, then the read error, which names the file.
+  const std::string& why = missing.status().message();
+  EXPECT_EQ(why.rfind("the ant's walker (train one with `dfc launch --config ", 0), 0u) << why;
+  EXPECT_NE(why.find("--walker FILE): "), std::string::npos) << why;
+  EXPECT_NE(why.find("none.dfcpol"), std::string::npos) << why;
 }
 
 }  // namespace

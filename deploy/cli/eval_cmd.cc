@@ -63,9 +63,8 @@ int Run(const Options& o) {
   if (o.checkpoint.empty() == o.policy.empty()) {
     return Fail(kCommand, "give --checkpoint RUN or --policy FILE (exactly one)", 2);
   }
-  auto loaded = LoadSource(o);
-  if (!loaded.ok()) return Fail(kCommand, loaded.status().message());
-  const std::string env_name = o.env.empty() ? loaded->env : o.env;
+  DFC_ASSIGN_OR_FAIL(auto loaded, LoadSource(o), kCommand, 1);
+  const std::string env_name = o.env.empty() ? loaded.env : o.env;
   if (env_name.empty()) {
     return Fail(kCommand,
                 "the policy's run names no env; give one with --env (e.g. "
@@ -75,10 +74,9 @@ int Run(const Options& o) {
   if (Status gc = tasks::RefuseGoalConditioned(env_name, kCommand); !gc.ok()) {
     return Fail(kCommand, gc.message(), 2);
   }
-  auto env = actor::MakeEnv(env_name);
-  if (!env.ok()) return Fail(kCommand, env.status().message(), 2);
-  actor::LearnedPolicy& policy = *loaded->policy;
-  const actor::EnvSpec& spec = (*env)->spec();
+  DFC_ASSIGN_OR_FAIL(const auto env, actor::MakeEnv(env_name), kCommand, 2);
+  actor::LearnedPolicy& policy = *loaded.policy;
+  const actor::EnvSpec& spec = env->spec();
   if (spec.obs_dim != policy.obs_dim() || spec.action_dim != policy.action_dim()) {
     return Fail(kCommand,
                 "the policy takes observations of " + std::to_string(policy.obs_dim()) +
@@ -90,14 +88,14 @@ int Run(const Options& o) {
   policy.set_deterministic(true);  // SAC's mode, as OGBench's evaluation (temperature 0)
 
   if (!o.json) {
-    std::fprintf(stderr, "evaluating %s (step %lld) on %s: %d episodes\n", loaded->path.c_str(),
-                 static_cast<long long>(loaded->step), env_name.c_str(), o.episodes);
+    std::fprintf(stderr, "evaluating %s (step %lld) on %s: %d episodes\n", loaded.path.c_str(),
+                 static_cast<long long>(loaded.step), env_name.c_str(), o.episodes);
   }
   replay::OgbenchEpisodes trajectories;
   logging::Progress progress("episodes", o.episodes);
   progress.set_unit("episodes");
   perf::Stopwatch sw;
-  const actor::EvalSummary s = actor::Evaluate(**env, policy, o.episodes, o.seed,
+  const actor::EvalSummary s = actor::Evaluate(*env, policy, o.episodes, o.seed,
                                                o.trajectories.empty() ? nullptr : &trajectories,
                                                [&](int done, int) { progress.Update(done); });
   progress.Finish();
@@ -107,8 +105,8 @@ int Run(const Options& o) {
   }
   if (o.json) {
     nlohmann::json j = {{"env", env_name},
-                        {"checkpoint", loaded->path},
-                        {"step", loaded->step},
+                        {"checkpoint", loaded.path},
+                        {"step", loaded.step},
                         {"episodes", s.episodes},
                         {"success", s.success},
                         {"success_std", s.success_std},
@@ -121,8 +119,8 @@ int Run(const Options& o) {
     return 0;
   }
   std::printf("env         %s\n", env_name.c_str());
-  std::printf("checkpoint  %s (step %lld)\n", loaded->path.c_str(),
-              static_cast<long long>(loaded->step));
+  std::printf("checkpoint  %s (step %lld)\n", loaded.path.c_str(),
+              static_cast<long long>(loaded.step));
   std::printf("success     %.1f +- %.1f  (x 100, std over %d episodes)\n", s.success, s.success_std,
               s.episodes);
   std::printf("return      %.2f +- %.2f  (undiscounted)\n", s.mean_return, s.return_std);

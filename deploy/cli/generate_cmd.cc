@@ -66,20 +66,18 @@ int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int e
 }
 
 int Run(const Options& o) {
-  const StatusOr<tasks::TaskInfo> task = tasks::FindTaskFor(o.env, tasks::Capability::kGenerate);
-  if (!task.ok()) return Fail(kCommand, task.status().message(), 2);
-  if (task->body == tasks::Body::kAnt) {
-    auto ant = actor::FindAntMazeSpec(o.env);
-    if (!ant.ok()) return Fail(kCommand, ant.status().message(), 2);
-    if (!o.kind.empty() && (o.kind == "task" || ant->family == actor::AntFamily::kD4rl)) {
+  DFC_ASSIGN_OR_FAIL(const tasks::TaskInfo task,
+                     tasks::FindTaskFor(o.env, tasks::Capability::kGenerate), kCommand, 2);
+  if (task.body == tasks::Body::kAnt) {
+    DFC_ASSIGN_OR_FAIL(const auto ant, actor::FindAntMazeSpec(o.env), kCommand, 2);
+    if (!o.kind.empty() && (o.kind == "task" || ant.family == actor::AntFamily::kD4rl)) {
       return Fail(kCommand,
                   "--kind " + o.kind + " does not apply to " + o.env +
                       " (OGBench ant mazes: navigate or stitch; D4RL names: none)",
                   2);
     }
-    auto walker = actor::LoadWalker(o.walker);
-    if (!walker.ok()) return Fail(kCommand, walker.status().message(), 2);
-    const Status s = GenerateAntData(*ant, *walker,
+    DFC_ASSIGN_OR_FAIL(const actor::PolicyFile walker, actor::LoadWalker(o.walker), kCommand, 2);
+    const Status s = GenerateAntData(ant, walker,
                                      {.kind = o.kind,
                                       .episodes = o.episodes,
                                       .episode_steps = o.episode_steps,
@@ -89,9 +87,8 @@ int Run(const Options& o) {
                                      o.out, "generating");
     return s.ok() ? 0 : Fail(kCommand, s.message());
   }
-  auto spec = actor::FindMazeSpec(o.env);
-  if (!spec.ok()) return Fail(kCommand, spec.status().message(), 2);
-  actor::MazeSpec collect_as = *spec;  // the kind asked for picks its default sizes
+  DFC_ASSIGN_OR_FAIL(const actor::MazeSpec spec, actor::FindMazeSpec(o.env), kCommand, 2);
+  actor::MazeSpec collect_as = spec;  // the kind asked for picks its default sizes
   if (o.kind == "navigate") collect_as.data_kind = actor::DataKind::kNavigate;
   if (o.kind == "stitch") collect_as.data_kind = actor::DataKind::kStitch;
   if (o.kind == "task") collect_as.data_kind = actor::DataKind::kTask;
@@ -111,7 +108,7 @@ int Run(const Options& o) {
   progress.set_unit("episodes");
   c.progress = [&](int done, int) { progress.Update(done); };
   perf::Stopwatch sw;
-  auto raw = actor::CollectMazeData(*spec, c);
+  auto raw = actor::CollectMazeData(spec, c);
   if (raw.ok()) progress.Finish();
   return Finish(o, raw, c.episodes, sw.Seconds());
 }

@@ -58,21 +58,17 @@ int RunReplay(const ReplayFlags& f) {
   std::optional<replay::Dataset> data;
   const bool restore = !f.snapshot.empty() && std::filesystem::exists(f.snapshot);
   if (!f.dataset.empty() && !restore) {
-    auto loaded = replay::LoadDataset(f.dataset, f.env);
-    if (!loaded.ok()) return Fail("replay", loaded.status().message());
-    data = std::move(loaded).value();
+    DFC_ASSIGN_OR_FAIL(data, replay::LoadDataset(f.dataset, f.env), "replay", 1);
     obs_dim = data->obs_dim;
     action_dim = data->action_dim;
   } else if (!f.env.empty()) {
-    auto task = tasks::FindTask(f.env);
-    if (!task.ok()) return Fail("replay", task.status().message(), 2);
-    obs_dim = task->obs_dim;
-    action_dim = task->action_dim;
+    DFC_ASSIGN_OR_FAIL(const tasks::TaskInfo task, tasks::FindTask(f.env), "replay", 2);
+    obs_dim = task.obs_dim;
+    action_dim = task.action_dim;
   } else {
     return Fail("replay", "give --dataset FILE (the offline data) or --env NAME (its dims)", 2);
   }
-  auto bus = MakeBus(f.dds, "replay", f.id);
-  if (!bus.ok()) return Fail("replay", bus.status().message());
+  DFC_ASSIGN_OR_FAIL(const auto bus, MakeBus(f.dds, "replay", f.id), "replay", 1);
   replay::ReplayProcessOptions o;
   o.id = f.id;
   o.obs_dim = obs_dim;
@@ -82,10 +78,9 @@ int RunReplay(const ReplayFlags& f) {
   // restarted replay keeps the capacity its snapshot was written with.
   std::int64_t needed = (data ? data->size() : 0) + f.online_rows;
   if (restore) {
-    auto header = replay::ReadSnapshotHeader(f.snapshot);
-    if (!header.ok()) return Fail("replay", header.status().message());
+    DFC_ASSIGN_OR_FAIL(const auto header, replay::ReadSnapshotHeader(f.snapshot), "replay", 1);
     needed =
-        std::max<std::int64_t>(needed, std::max<std::int64_t>(header->capacity(), header->rows()));
+        std::max<std::int64_t>(needed, std::max<std::int64_t>(header.capacity(), header.rows()));
   }
   o.capacity = std::max<std::int64_t>(f.capacity, needed);
   o.samples_per_insert = f.batch_size;
@@ -96,22 +91,21 @@ int RunReplay(const ReplayFlags& f) {
   o.seed = f.seed;
   o.host = HostName();
   o.pid = getpid();
-  auto server = replay::ReplayProcess::Make(o, **bus);
-  if (!server.ok()) return Fail("replay", server.status().message(), 2);
+  DFC_ASSIGN_OR_FAIL(const auto server, replay::ReplayProcess::Make(o, *bus), "replay", 2);
   if (restore) {
-    auto r = (*server)->Restore();
+    auto r = server->Restore();
     if (!r.ok()) return Fail("replay", r.status().message());
     std::fprintf(stderr, "replay: restored %lld rows from %s\n",
-                 static_cast<long long>((*server)->table().size()), f.snapshot.c_str());
+                 static_cast<long long>(server->table().size()), f.snapshot.c_str());
   } else if (data) {
-    if (Status s = (*server)->LoadOffline(*data); !s.ok()) return Fail("replay", s.message());
+    if (Status s = server->LoadOffline(*data); !s.ok()) return Fail("replay", s.message());
     std::fprintf(stderr, "replay: %lld offline transitions from %s\n",
                  static_cast<long long>(data->size()), f.dataset.c_str());
   }
   data.reset();
   std::fprintf(stderr, "replay: capacity %lld rows (offline + online)\n",
                static_cast<long long>(o.capacity));
-  if (Status s = (*server)->Run(stop); !s.ok()) return Fail("replay", s.message());
+  if (Status s = server->Run(stop); !s.ok()) return Fail("replay", s.message());
   return 0;
 }
 
@@ -129,13 +123,12 @@ int RunActor(ActorFlags f) {
     return Fail("actor", gc.message(), 2);
   }
   const std::atomic<bool>& stop = InstallStopSignals();
-  auto bus = MakeBus(f.dds, "actor", f.options.id, f.options.incarnation);
-  if (!bus.ok()) return Fail("actor", bus.status().message());
+  DFC_ASSIGN_OR_FAIL(const auto bus, MakeBus(f.dds, "actor", f.options.id, f.options.incarnation),
+                     "actor", 1);
   f.options.host = HostName();
   f.options.pid = getpid();
-  auto a = actor::ActorProcess::Make(f.options, **bus);
-  if (!a.ok()) return Fail("actor", a.status().message(), 2);
-  if (Status s = (*a)->Run(stop); !s.ok()) return Fail("actor", s.message());
+  DFC_ASSIGN_OR_FAIL(const auto a, actor::ActorProcess::Make(f.options, *bus), "actor", 2);
+  if (Status s = a->Run(stop); !s.ok()) return Fail("actor", s.message());
   return 0;
 }
 
@@ -159,27 +152,27 @@ struct LearnerFlags {
 int RunLearner(const LearnerFlags& f) {
   const std::atomic<bool>& stop = InstallStopSignals();
   namespace fs = std::filesystem;
-  auto cfg = BuildRunConfig(f.config, f.resume ? (fs::path(f.out) / "config.txt").string() : "");
-  if (!cfg.ok()) return Fail("learner", cfg.status().message(), 2);
-  if (cfg->env().empty()) return Fail("learner", "give --env NAME (the task's dims)", 2);
+  DFC_ASSIGN_OR_FAIL(
+      const learner::RunConfig cfg,
+      BuildRunConfig(f.config, f.resume ? (fs::path(f.out) / "config.txt").string() : ""),
+      "learner", 2);
+  if (cfg.env().empty()) return Fail("learner", "give --env NAME (the task's dims)", 2);
   // The run's evaluations are reported under its env (common/tasks/goal_conditioned.h).
-  if (Status gc = tasks::RefuseGoalConditioned(cfg->env(), "learner"); !gc.ok()) {
+  if (Status gc = tasks::RefuseGoalConditioned(cfg.env(), "learner"); !gc.ok()) {
     return Fail("learner", gc.message(), 2);
   }
-  auto task = tasks::FindTask(cfg->env());
-  if (!task.ok()) return Fail("learner", task.status().message(), 2);
+  DFC_ASSIGN_OR_FAIL(const tasks::TaskInfo task, tasks::FindTask(cfg.env()), "learner", 2);
   const ThreadChoice threads =
-      ChooseLearnerThreads(cfg->threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), f.host);
+      ChooseLearnerThreads(cfg.threads(), std::getenv("OMP_NUM_THREADS"), UsableCores(), f.host);
   omp_set_num_threads(threads.threads);
   std::fprintf(stderr, "learner: %s\n", threads.reason.c_str());
-  auto bus = MakeBus(f.dds, "learner");
-  if (!bus.ok()) return Fail("learner", bus.status().message());
+  DFC_ASSIGN_OR_FAIL(const auto bus, MakeBus(f.dds, "learner"), "learner", 1);
   // An offline-to-online run: FQL's one alpha for both phases (learner/o2o.h).
-  const learner::O2oPlan plan = learner::PlanO2o(*cfg, f.offline_steps, f.online_steps);
+  const learner::O2oPlan plan = learner::PlanO2o(cfg, f.offline_steps, f.online_steps);
   learner::LearnerProcessOptions o;
-  o.config = learner::LearnerRunConfig(*cfg, plan);
-  o.obs_dim = task->obs_dim;
-  o.action_dim = task->action_dim;
+  o.config = learner::LearnerRunConfig(cfg, plan);
+  o.obs_dim = task.obs_dim;
+  o.action_dim = task.action_dim;
   o.offline_steps = plan.offline_steps;
   o.online_steps = plan.online_steps;
   o.prefetch = f.prefetch;
@@ -189,16 +182,15 @@ int RunLearner(const LearnerFlags& f) {
   o.init_from = f.init_from;
   o.host = HostName();
   o.pid = getpid();
-  auto l = learner::LearnerProcess::Make(o, **bus);
-  if (!l.ok()) return Fail("learner", l.status().message(), 2);
+  DFC_ASSIGN_OR_FAIL(const auto l, learner::LearnerProcess::Make(o, *bus), "learner", 2);
   std::fprintf(
-      stderr, "learner: %s on %s, %s%s\n", cfg->agent().agent().c_str(), cfg->env().c_str(),
+      stderr, "learner: %s on %s, %s%s\n", cfg.agent().agent().c_str(), cfg.env().c_str(),
       plan.Describe().c_str(),
       o.resume ? ", resumed" : (o.init_from.empty() ? "" : (", from " + o.init_from).c_str()));
   std::fprintf(stderr, "learner: publishes exploration noise std %g (%s) with its weights\n",
                learner::ExplorationNoise(o.config.agent()),
-               learner::ExplorationNoiseSource(cfg->agent()).c_str());
-  if (Status s = (*l)->Run(stop); !s.ok()) return Fail("learner", s.message());
+               learner::ExplorationNoiseSource(cfg.agent()).c_str());
+  if (Status s = l->Run(stop); !s.ok()) return Fail("learner", s.message());
   return 0;
 }
 

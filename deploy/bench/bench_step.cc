@@ -72,10 +72,8 @@ int Run(const Options& o) {
 
   for (int threads : o.threads) {
     omp_set_num_threads(threads);
-    auto made = learner::MakeAgent(options);
-    if (!made.ok())
-      return std::cerr << "dfc bench step: " << made.status().message() << std::endl, 2;
-    learner::Agent& agent = **made;
+    DFC_ASSIGN_OR_FAIL(const auto made, learner::MakeAgent(options), "bench step", 2);
+    learner::Agent& agent = *made;
     Batch batch = MakeBatch(options.batch_size, o.obs_dim, o.action_dim);
     Rng rng(1);
 #define DFC_FILL_COLUMN(name, width) FillColumn(#name, batch.name, rng);

@@ -153,12 +153,8 @@ int Run(const Options& o) {
               << std::endl;
     return 2;
   }
-  auto loaded = learner::LoadAgent(o.checkpoint);
-  if (!loaded.ok()) {
-    std::cerr << "dfc inspect: " << loaded.status().message() << std::endl;
-    return 1;
-  }
-  learner::Agent& agent = *loaded->agent;
+  DFC_ASSIGN_OR_FAIL(auto loaded, learner::LoadAgent(o.checkpoint), "inspect", 1);
+  learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& opt = agent.options();
   if (static_cast<int>(o.obs.size()) != opt.obs_dim ||
       static_cast<int>(o.action.size()) != opt.action_dim) {
@@ -185,7 +181,7 @@ int Run(const Options& o) {
   }
   if (!d.flow.empty()) out["flow"] = Summary(d.flow);
   if (o.rollouts > 0 || !o.truth_file.empty()) {
-    if (Status s = AddTruth(o, *loaded, d, out); !s.ok()) {
+    if (Status s = AddTruth(o, loaded, d, out); !s.ok()) {
       std::cerr << "dfc inspect: " << s.message() << std::endl;
       return 2;
     }
@@ -194,8 +190,8 @@ int Run(const Options& o) {
     std::cout << out.dump() << std::endl;
     return 0;
   }
-  std::printf("%s agent, step %lld (%s)\n", agent.name(), static_cast<long long>(loaded->step),
-              loaded->path.c_str());
+  std::printf("%s agent, step %lld (%s)\n", agent.name(), static_cast<long long>(loaded.step),
+              loaded.path.c_str());
   for (const char* critic : {"main", "flow"}) {
     if (!out.contains(critic)) continue;
     const auto& c = out[critic];

@@ -18,13 +18,9 @@ struct TraceFlags {
 };
 
 int Run(const TraceFlags& f) {
-  auto cfg = BuildRunConfig(f.config);
-  if (!cfg.ok()) {
-    std::fprintf(stderr, "dfc trace: %s\n", cfg.status().message().c_str());
-    return 2;
-  }
+  DFC_ASSIGN_OR_FAIL(const learner::RunConfig cfg, BuildRunConfig(f.config), "trace", 2);
   std::string summary;
-  if (Status s = learner::WriteStepTrace(*cfg, f.trace, f.out, &summary); !s.ok()) {
+  if (Status s = learner::WriteStepTrace(cfg, f.trace, f.out, &summary); !s.ok()) {
     std::fprintf(stderr, "dfc trace: %s\n", s.message().c_str());
     return 1;
   }

@@ -137,10 +137,9 @@ int Run(LaunchFlags f) {
   if (f.out.empty()) return Fail(kCommand, "give --out DIR", 2);
   const std::string out = fs::absolute(f.out).string();
   if (f.dds.tag.empty()) f.dds.tag = "dfc-" + fs::path(out).filename().string();
-  auto cfg = BuildRunConfig(f.config);
-  if (!cfg.ok()) return Fail(kCommand, cfg.status().message(), 2);
-  if (cfg->env().empty()) return Fail(kCommand, "give --env NAME", 2);
-  const std::string env = cfg->env();
+  DFC_ASSIGN_OR_FAIL(const learner::RunConfig cfg, BuildRunConfig(f.config), kCommand, 2);
+  if (cfg.env().empty()) return Fail(kCommand, "give --env NAME", 2);
+  const std::string env = cfg.env();
   if (Status gc = tasks::RefuseGoalConditioned(env, kCommand); !gc.ok()) {
     return Fail(kCommand, gc.message(), 2);
   }
@@ -151,7 +150,7 @@ int Run(LaunchFlags f) {
     }
   }
   // Everything each child is told that launch works out (steps, alpha, warmup, noise).
-  const LaunchDerivation derived = DeriveLaunch(f, *cfg);
+  const LaunchDerivation derived = DeriveLaunch(f, cfg);
   const learner::O2oPlan& plan = derived.plan;
   // A secured run starts only when every identity it needs is good: a process that cannot be
   // secured never joins unsecured, and the first bad file is named here rather than in a log.
@@ -170,23 +169,21 @@ int Run(LaunchFlags f) {
   fs::create_directories(out + "/logs", ec);
   if (ec) return Fail(kCommand, "cannot create " + out + "/logs: " + ec.message());
 
-  std::string dataset = cfg->dataset();
+  std::string dataset = cfg.dataset();
   if (derived.from_scratch) {
     std::fprintf(stderr,
                  "launch: online from scratch (no dataset, no offline steps): the learner's first "
                  "step waits for %lld transitions (online_warmup)\n",
                  static_cast<long long>(derived.online_warmup));
   } else if (HasRole(f.roles, "replay") && dataset.empty()) {
-    auto made = EnsureDataset(env, out + "/data");
-    if (!made.ok()) return Fail(kCommand, made.status().message(), 2);
-    dataset = *made;
+    DFC_ASSIGN_OR_FAIL(dataset, EnsureDataset(env, out + "/data"), kCommand, 2);
   }
   Supervisor sup(SelfExe(), out + "/logs");
   if (!derived.noise_note.empty()) {
     std::fprintf(stderr, "launch: %s\n", derived.noise_note.c_str());
   }
   for (const ChildSpec& spec :
-       LaunchChildSpecs(f, *cfg, derived, {.out = out, .dataset = dataset})) {
+       LaunchChildSpecs(f, cfg, derived, {.out = out, .dataset = dataset})) {
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
   }
   // The per-user run index, so `dfc monitor` can name this run's domain and tag (best effort: a
@@ -219,7 +216,7 @@ int Run(LaunchFlags f) {
                  "launch: %s on %s, %d actor(s); run in %s\n"
                  "launch: %s%s\n"
                  "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
-                 cfg->agent().agent().c_str(), env.c_str(),
+                 cfg.agent().agent().c_str(), env.c_str(),
                  HasRole(f.roles, "actors") ? f.actors : 0, out.c_str(), plan.Describe().c_str(),
                  f.init_from.empty() ? "" : ("; the learner starts from " + f.init_from).c_str(),
                  out.c_str(), f.dds.domain, tag_flags.c_str());

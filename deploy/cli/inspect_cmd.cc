@@ -99,17 +99,14 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
         "--rollouts: the checkpoint's config names no env to roll out in; give "
         "--truth FILE with return samples instead");
   }
-  auto env = actor::MakeMazeEnv(env_name);
-  if (!env.ok()) {
-    return env.status().WithContext(
-        "--rollouts needs a simulated point maze (its observation is "
-        "the position); give --truth FILE for other tasks");
-  }
+  DFC_ASSIGN_OR_RETURN_CTX(auto env, actor::MakeMazeEnv(env_name),
+                           "--rollouts needs a simulated point maze (its observation is "
+                           "the position); give --truth FILE for other tasks");
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& a = agent.options();
   // The exploring policy: the critics estimate the returns of the policy that is sampled.
   DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
-  return actor::RolloutReturns(**env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
+  return actor::RolloutReturns(*env, *policy, {o.obs[0], o.obs[1]}, o.action, a.discount,
                                o.rollouts, o.seed);
 }
 
@@ -156,12 +153,8 @@ int Run(const Options& o) {
               << std::endl;
     return 2;
   }
-  auto loaded = learner::LoadAgent(o.checkpoint);
-  if (!loaded.ok()) {
-    std::cerr << "dfc inspect: " << loaded.status().message() << std::endl;
-    return 1;
-  }
-  learner::Agent& agent = *loaded->agent;
+  DFC_ASSIGN_OR_FAIL(auto loaded, learner::LoadAgent(o.checkpoint), "inspect", 1);
+  learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& opt = agent.options();
   if (static_cast<int>(o.obs.size()) != opt.obs_dim ||
       static_cast<int>(o.action.size()) != opt.action_dim) {
@@ -188,7 +181,7 @@ int Run(const Options& o) {
   }
   if (!d.flow.empty()) out["flow"] = Summary(d.flow);
   if (o.rollouts > 0 || !o.truth_file.empty()) {
-    if (Status s = AddTruth(o, *loaded, d, out); !s.ok()) {
+    if (Status s = AddTruth(o, loaded, d, out); !s.ok()) {
       std::cerr << "dfc inspect: " << s.message() << std::endl;
       return 2;
     }
@@ -197,8 +190,8 @@ int Run(const Options& o) {
     std::cout << out.dump() << std::endl;
     return 0;
   }
-  std::printf("%s agent, step %lld (%s)\n", agent.name(), static_cast<long long>(loaded->step),
-              loaded->path.c_str());
+  std::printf("%s agent, step %lld (%s)\n", agent.name(), static_cast<long long>(loaded.step),
+              loaded.path.c_str());
   for (const char* critic : {"main", "flow"}) {
     if (!out.contains(critic)) continue;
     const auto& c = out[critic];

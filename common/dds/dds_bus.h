@@ -44,7 +44,7 @@ class DdsBus final : public transport::Bus {
   static StatusOr<std::unique_ptr<DdsBus>> Create(const DdsOptions& options);
   ~DdsBus() override;
 
-#define DFC_DDS_TOPIC(Type, Name, Idl)                                                              \
+#define DFC_DDS_TOPIC(Type, Name, Idl)                                                         \
   StatusOr<std::unique_ptr<transport::Publisher<transport::Type>>> Name##Publisher() override; \
   StatusOr<std::unique_ptr<transport::Subscriber<transport::Type>>> Name##Subscriber() override;
   DFC_TOPICS(DFC_DDS_TOPIC)

@@ -14,6 +14,12 @@
 namespace dfc::plot {
 namespace {
 
+// The open path through `points` (at least one), for a stroke or, closed, a fill.
+void TracePath(cairo_t* cr, const std::vector<Point>& points) {
+  cairo_move_to(cr, points[0].x, points[0].y);
+  for (std::size_t i = 1; i < points.size(); ++i) cairo_line_to(cr, points[i].x, points[i].y);
+}
+
 void SetSource(cairo_t* cr, Rgb c, float alpha) {
   cairo_set_source_rgba(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha);
 }
@@ -47,10 +53,7 @@ void PaintItem(cairo_t* cr, const DrawItem& item) {
           SetSource(cr, s.fill, s.alpha);
           cairo_fill(cr);
         } else if constexpr (std::is_same_v<T, PolylineShape>) {
-          cairo_move_to(cr, s.points[0].x, s.points[0].y);
-          for (std::size_t i = 1; i < s.points.size(); ++i) {
-            cairo_line_to(cr, s.points[i].x, s.points[i].y);
-          }
+          TracePath(cr, s.points);
           cairo_set_line_width(cr, s.width);
           cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
           cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
@@ -59,10 +62,7 @@ void PaintItem(cairo_t* cr, const DrawItem& item) {
           SetSource(cr, s.color, s.alpha);
           cairo_stroke(cr);
         } else if constexpr (std::is_same_v<T, PolygonShape>) {
-          cairo_move_to(cr, s.points[0].x, s.points[0].y);
-          for (std::size_t i = 1; i < s.points.size(); ++i) {
-            cairo_line_to(cr, s.points[i].x, s.points[i].y);
-          }
+          TracePath(cr, s.points);
           cairo_close_path(cr);
           SetSource(cr, s.fill, s.alpha);
           cairo_fill(cr);

@@ -155,7 +155,7 @@ struct InProcessBus::Channels {
 InProcessBus::InProcessBus() : channels_(std::make_shared<Channels>()) {}
 InProcessBus::~InProcessBus() = default;
 
-#define DFC_IN_PROCESS_TOPIC(Type, Name, Idl)                                         \
+#define DFC_IN_PROCESS_TOPIC(Type, Name, Idl)                                    \
   StatusOr<std::unique_ptr<Publisher<Type>>> InProcessBus::Name##Publisher() {   \
     return std::unique_ptr<Publisher<Type>>(                                     \
         std::make_unique<InProcessPublisher<Type>>(channels_->Name##_));         \

@@ -19,7 +19,7 @@ class InProcessBus final : public Bus {
   InProcessBus();
   ~InProcessBus() override;
 
-#define DFC_IN_PROCESS_TOPIC(Type, Name, Idl)                                 \
+#define DFC_IN_PROCESS_TOPIC(Type, Name, Idl)                            \
   StatusOr<std::unique_ptr<Publisher<Type>>> Name##Publisher() override; \
   StatusOr<std::unique_ptr<Subscriber<Type>>> Name##Subscriber() override;
   DFC_TOPICS(DFC_IN_PROCESS_TOPIC)

@@ -14,7 +14,6 @@ namespace {
 using bench_dds::Options;
 using bench_dds::Wants;
 
-
 int Fail(const Status& s) { return deploy::Fail("bench dds", s.message()); }
 
 int Run(Options o) {

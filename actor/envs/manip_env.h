@@ -127,6 +127,10 @@ class ManipEnv : public Env {
   virtual void FillObjectInfo(ManipInfo* info) const = 0;
   // Draws the next data-collection target into info's target fields (and the mocap targets).
   virtual void SampleNewTarget(double p_stack, ManipInfo* info) = 0;
+  // Task mode: the random-action steps OGBench takes from the goal state before photographing
+  // it (cube, scene: 2; puzzle: 5 with the gripper command a[4] = +1).
+  virtual int GoalSteps() const { return 2; }
+  virtual bool GoalStepsCloseGripper() const { return false; }
 
   // --- what the hooks may use ---
   Rng& rng() { return rng_; }
@@ -147,7 +151,7 @@ class ManipEnv : public Env {
   void FinishReset(float* obs);
   void SavePreStep();
   // One env step of the physics (controller, substeps, post step); false when MuJoCo refused.
-  bool Advance(const float* action);
+  bool Advance(const double* action);
   bool AllSatisfied() const;
   int Satisfied() const;
   void FillInfo();
@@ -171,7 +175,7 @@ class ManipEnv : public Env {
   std::array<double, kMaxManipQpos> saved_qpos_{};  // the reset's goal-photograph restore
   std::array<double, kMaxManipQpos> saved_qvel_{};
   int right_pad_body_ = -1;
-  int right_driver_qpos_ = 6;
+  int pinch_site_ = -1;
   bool collection_ = false;
   bool success_ = false;
   int steps_ = 0;

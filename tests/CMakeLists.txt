@@ -33,6 +33,8 @@ dfc_test(common/text_test.cc)
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/tasks/goal_conditioned_test.cc)
+# OGBench's manipulation layouts, task tables and singletask success rule.
+dfc_test(common/tasks/manip_tasks_test.cc)
 # docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
 dfc_test(common/tasks/task_table_test.cc)
 target_compile_definitions(task_table_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -119,6 +119,8 @@ dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)
 dfc_test(actor/envs/ant_env_test.cc DEPS dfc_actor)
+dfc_test(actor/envs/manip_robot_test.cc DEPS dfc_actor)
+dfc_test(actor/envs/cube_env_test.cc DEPS dfc_actor)
 dfc_test(actor/gaussian_policy_test.cc DEPS dfc_actor)
 dfc_test(actor/policy_file_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/maze_collector_test.cc DEPS dfc_actor dfc_replay)

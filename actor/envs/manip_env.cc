@@ -65,9 +65,7 @@ Vec3 ManipEnv::PinchPos() const {
   return {p[0], p[1], p[2]};
 }
 
-double ManipEnv::PinchYaw() const {
-  return YawOfMat(data_->site_xmat + 9 * pinch_site_);
-}
+double ManipEnv::PinchYaw() const { return YawOfMat(data_->site_xmat + 9 * pinch_site_); }
 
 void ManipEnv::ResetCommon(std::uint64_t seed) {
   rng_ = Rng(seed);

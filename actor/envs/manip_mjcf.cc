@@ -35,8 +35,8 @@ std::string ManipMjcf(const tasks::ManipLayout& layout, const std::string& objec
   x << robot.body;
   // Cubes: where they spawn is overwritten by every reset.
   for (int i = 0; i < layout.cubes; ++i) {
-    x << "    <body name=\"object_" << i << "\" pos=\"0.425 " << -0.05 * (layout.cubes - 1) + 0.1 * i
-      << " 0.02\">\n"
+    x << "    <body name=\"object_" << i << "\" pos=\"0.425 "
+      << -0.05 * (layout.cubes - 1) + 0.1 * i << " 0.02\">\n"
       << "      <freejoint name=\"object_joint_" << i << "\"/>\n"
       << "      <geom name=\"object_geom_" << i << "\" type=\"box\" size=\"" << kCubeHalf << " "
       << kCubeHalf << " " << kCubeHalf << "\" density=\"" << kCubeDensity

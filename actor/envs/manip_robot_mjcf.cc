@@ -29,26 +29,30 @@ void ArmChain(std::ostringstream& x) {
     << "      <inertial mass=\"4.0\" pos=\"0 0 0\" diaginertia=\"0.00443333156 0.00443333156 "
        "0.0072\"/>\n"
     << "      <body name=\"shoulder_link\" pos=\"0 0 0.163\">\n"
-    << "        <inertial mass=\"3.7\" pos=\"0 0 0\" diaginertia=\"0.0102675 0.0102675 0.00666\"/>\n"
+    << "        <inertial mass=\"3.7\" pos=\"0 0 0\" diaginertia=\"0.0102675 0.0102675 "
+       "0.00666\"/>\n"
     << "        <joint name=\"shoulder_pan_joint\" axis=\"0 0 1\"/>\n"
     << "        <geom class=\"ur5e_col\" size=\"0.06 0.06\" pos=\"0 0 -0.04\"/>\n"
     << "        <body name=\"upper_arm_link\" pos=\"0 0.138 0\" quat=\"1 0 1 0\">\n"
     << "          <inertial mass=\"8.393\" pos=\"0 0 0.2125\" diaginertia=\"0.133886 0.133886 "
        "0.0151074\"/>\n"
     << "          <joint name=\"shoulder_lift_joint\"/>\n"
-    << "          <geom class=\"ur5e_col\" size=\"0.06 0.06\" pos=\"0 -0.04 0\" quat=\"1 1 0 0\"/>\n"
+    << "          <geom class=\"ur5e_col\" size=\"0.06 0.06\" pos=\"0 -0.04 0\" quat=\"1 1 0 "
+       "0\"/>\n"
     << "          <geom class=\"ur5e_col\" size=\"0.05 0.2\" pos=\"0 0 0.2\"/>\n"
     << "          <body name=\"forearm_link\" pos=\"0 -0.131 0.425\">\n"
     << "            <inertial mass=\"2.275\" pos=\"0 0 0.196\" diaginertia=\"0.0311796 0.0311796 "
        "0.004095\"/>\n"
     << "            <joint name=\"elbow_joint\" range=\"-3.1415 3.1415\"/>\n"
-    << "            <geom class=\"ur5e_col\" size=\"0.055 0.06\" pos=\"0 0.08 0\" quat=\"1 1 0 0\"/>\n"
+    << "            <geom class=\"ur5e_col\" size=\"0.055 0.06\" pos=\"0 0.08 0\" quat=\"1 1 0 "
+       "0\"/>\n"
     << "            <geom class=\"ur5e_col\" size=\"0.038 0.19\" pos=\"0 0 0.2\"/>\n"
     << "            <body name=\"wrist_1_link\" pos=\"0 0 0.392\" quat=\"1 0 1 0\">\n"
     << "              <inertial mass=\"1.219\" pos=\"0 0.127 0\" diaginertia=\"0.0025599 0.0025599 "
        "0.0021942\"/>\n"
     << "              <joint name=\"wrist_1_joint\"/>\n"
-    << "              <geom class=\"ur5e_col\" size=\"0.04 0.07\" pos=\"0 0.05 0\" quat=\"1 1 0 0\"/>\n"
+    << "              <geom class=\"ur5e_col\" size=\"0.04 0.07\" pos=\"0 0.05 0\" quat=\"1 1 0 "
+       "0\"/>\n"
     << "              <body name=\"wrist_2_link\" pos=\"0 0.127 0\">\n"
     << "                <inertial mass=\"1.219\" pos=\"0 0 0.1\" diaginertia=\"0.0025599 0.0025599 "
        "0.0021942\"/>\n"
@@ -124,16 +128,21 @@ void Finger(std::ostringstream& x, const char* side, bool left) {
     << "            <body name=\"" << s << "_follower\" pos=\"0 0.055 0.0375\">\n"
     << "              <inertial mass=\"0.0125222\" pos=\"0 -0.011046 0.0124786\" "
        "quat=\"1 0.1664 0 0\" diaginertia=\"2.67415e-06 2.4559e-06 6.02031e-07\"/>\n"
-    << "              <joint name=\"" << s << "_follower_joint\" class=\"g_follower\"/>\n"
-    << "              <geom class=\"g_col\" type=\"box\" size=\"0.02718 0.01284 0.00752\" "
-       "pos=\"0.00001 -0.01491 0.01652\" quat=\"-0.14757 0.69175 -0.14885 0.69105\"/>\n"
+    << "              <joint name=\"" << s
+    << "_follower_joint\" class=\"g_follower\"/>\n"
+    // The follower's box is its mesh's axis-aligned extent instead: an oriented box's corners
+    // would stand proud of the pads, and the fingers must meet pad to pad.
+    << "              <geom class=\"g_col\" type=\"box\" size=\"0.0075 0.01495 0.025255\" "
+       "pos=\"0 -0.00895 0.019255\"/>\n"
     << "              <body name=\"" << s << "_pad\" pos=\"0 -0.0189 0.01352\">\n"
     << "                <inertial mass=\"0.0035\" pos=\"0 -0.0025 0.0185\" "
     << (left ? "quat=\"1 0 0 1\"" : "quat=\"0.707107 0 0 0.707107\"")
     << " diaginertia=\"4.73958e-07 3.64583e-07 1.23958e-07\"/>\n"
-    << "                <geom name=\"" << s << "_pad1\" class=\"g_pad\" pos=\"0 -0.0026 0.028125\" "
+    << "                <geom name=\"" << s
+    << "_pad1\" class=\"g_pad\" pos=\"0 -0.0026 0.028125\" "
        "friction=\"0.7\"/>\n"
-    << "                <geom name=\"" << s << "_pad2\" class=\"g_pad\" pos=\"0 -0.0026 0.009375\" "
+    << "                <geom name=\"" << s
+    << "_pad2\" class=\"g_pad\" pos=\"0 -0.0026 0.009375\" "
        "friction=\"0.6\"/>\n"
     // The silicone pad is a visual mesh; its mass (from the mesh, as the published model
     // computes it) is kept as an inertial.
@@ -239,7 +248,13 @@ RobotMjcf ManipRobotMjcf() {
       "    <exclude body1=\"gripper_base\" body2=\"left_spring_link\"/>\n"
       "    <exclude body1=\"gripper_base\" body2=\"right_spring_link\"/>\n"
       "    <exclude body1=\"right_coupler\" body2=\"right_follower\"/>\n"
-      "    <exclude body1=\"left_coupler\" body2=\"left_follower\"/>\n";
+      "    <exclude body1=\"left_coupler\" body2=\"left_follower\"/>\n"
+      // Ours: these links never touch in the published model over the driver's whole range
+      // (its convex meshes are slimmer than our boxes), so their boxes must not either.
+      "    <exclude body1=\"right_driver\" body2=\"right_spring_link\"/>\n"
+      "    <exclude body1=\"left_driver\" body2=\"left_spring_link\"/>\n"
+      "    <exclude body1=\"gripper_base\" body2=\"right_coupler\"/>\n"
+      "    <exclude body1=\"gripper_base\" body2=\"left_coupler\"/>\n";
   {
     std::ostringstream x;
     ArmActuators(x);

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 
 namespace dfc::actor {
@@ -25,11 +26,11 @@ constexpr int kGripperQpos = 8;  // r_driver, r_coupler, r_spring, r_follower, t
 constexpr int kRightDriverQpos = 6;
 // Arm qpos 0-5, gripper 6-13: the objects start here in qpos and qvel alike.
 constexpr int kRobotQpos = kArmJoints + kGripperQpos;
-constexpr int kArmActuators = 6;   // actuators 0-5: the arm joints' PD position servos
+constexpr int kArmActuators = 6;     // actuators 0-5: the arm joints' PD position servos
 constexpr int kGripperActuator = 6;  // the tendon actuator, ctrl 0 (open) .. 255 (closed)
 // OGBench's home pose (shoulder pan, lift, elbow, wrist 1, 2, 3).
 constexpr std::array<double, kArmJoints> kArmHome = {-M_PI / 2, -M_PI / 2, M_PI / 2,
-                                                      -M_PI / 2, -M_PI / 2, 0};
+                                                     -M_PI / 2, -M_PI / 2, 0};
 constexpr std::array<double, kArmJoints> kArmKp = {4500, 4500, 4500, 2000, 2000, 500};
 constexpr std::array<double, kArmJoints> kArmKd = {400, 400, 400, 100, 100, 100};
 

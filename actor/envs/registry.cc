@@ -4,6 +4,9 @@
 #include <mutex>
 
 #include "actor/envs/ant_mjcf.h"
+#include "actor/envs/cube_env.h"
+#include "actor/envs/manip_mjcf.h"
+#include "actor/envs/manip_robot_mjcf.h"
 #include "actor/envs/maze_mjcf.h"
 #include "common/tasks/task_registry.h"
 
@@ -52,6 +55,53 @@ StatusOr<SharedModel> OpenFloorAntModel() {
   if (cached) return cached;
   DFC_ASSIGN_OR_RETURN(cached, CompileMjcf(AntMjcf(nullptr), "ant"));
   return cached;
+}
+
+StatusOr<SharedModel> ManipModel(const tasks::ManipLayout& layout) {
+  static std::mutex mutex;
+  static std::map<std::string, SharedModel> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(layout.scene);
+  if (it != cache.end()) return it->second;
+  if (layout.family != tasks::ManipFamily::kCube) {
+    return Status::Error("manipulation scene " + layout.scene +
+                         ": its objects (buttons, drawer, window) are not built into this dfc "
+                         "yet; the cube-* tasks are");
+  }
+  DFC_ASSIGN_OR_RETURN(auto model, CompileMjcf(ManipMjcf(layout, ""), "manip-" + layout.scene));
+  cache.emplace(layout.scene, model);
+  return model;
+}
+
+StatusOr<SharedModel> ManipArmModel() {
+  static std::mutex mutex;
+  static SharedModel cached;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cached) return cached;
+  DFC_ASSIGN_OR_RETURN(cached, CompileMjcf(Ur5eArmMjcf(), "ur5e-arm"));
+  return cached;
+}
+
+StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnvFor(const std::string& name,
+                                                    const tasks::ManipLayout& layout, int task,
+                                                    ManipEnvOptions options) {
+  if (task < 1 || task > 5) {
+    return Status::Error(name + ": manipulation tasks are numbered 1..5, not " +
+                         std::to_string(task));
+  }
+  ManipEnvConfig config;
+  config.name = name;
+  config.layout = &layout;
+  config.task = task;
+  config.options = options;
+  DFC_ASSIGN_OR_RETURN_CTX(config.model, ManipModel(layout), "env " + name);
+  DFC_ASSIGN_OR_RETURN_CTX(config.arm_model, ManipArmModel(), "env " + name);
+  if (layout.family == tasks::ManipFamily::kCube) {
+    return std::unique_ptr<ManipEnv>(std::make_unique<CubeEnv>(std::move(config)));
+  }
+  return Status::Error(name +
+                       ": the scene and puzzle envs are not built into this dfc yet; the "
+                       "cube-* tasks are");
 }
 
 StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {

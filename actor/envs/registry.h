@@ -12,6 +12,7 @@
 #include "actor/envs/ant_maze_env.h"
 #include "actor/envs/ant_xy_env.h"
 #include "actor/envs/env.h"
+#include "actor/envs/manip_env.h"
 #include "actor/envs/point_maze_env.h"
 #include "common/status.h"
 
@@ -28,6 +29,15 @@ StatusOr<std::unique_ptr<AntMazeEnv>> MakeAntMazeEnv(const std::string& name,
 StatusOr<SharedModel> MazeModel(const tasks::MazeMap& map);
 StatusOr<SharedModel> AntMazeModel(const tasks::MazeMap& map);
 StatusOr<SharedModel> OpenFloorAntModel();  // ant-xy-v0's
+
+// Manipulation (docs/tasks.md, "The manipulation tasks"): the compiled model of a layout (the
+// robot, its cubes, the scene's or puzzle's objects) and the arm-only model of the IK, each
+// compiled once and cached; an env of a layout and task (1..5) under a name.
+StatusOr<SharedModel> ManipModel(const tasks::ManipLayout& layout);
+StatusOr<SharedModel> ManipArmModel();
+StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnvFor(const std::string& name,
+                                                    const tasks::ManipLayout& layout, int task,
+                                                    ManipEnvOptions options = {});
 
 // The compiled model and the physics steps per env step (5 for every task today) of task `name`,
 // for benchmarks that time the parts of a step.

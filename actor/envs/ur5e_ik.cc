@@ -13,7 +13,8 @@ double Norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2
 
 }  // namespace
 
-Ur5eIk::Ur5eIk(SharedModel arm_model) : model_(std::move(arm_model)), data_(MakeData(model_.get())) {
+Ur5eIk::Ur5eIk(SharedModel arm_model)
+    : model_(std::move(arm_model)), data_(MakeData(model_.get())) {
   DFC_CHECK(model_->nq == kArmJoints && model_->nv == kArmJoints)
       << "Ur5eIk needs the arm-only model (Ur5eArmMjcf)";
   site_ = mj_name2id(model_.get(), mjOBJ_SITE, kAttachmentSite);

@@ -69,6 +69,7 @@ Ur5eIk::Result Ur5eIk::Solve(const double pos[3], const double quat[4], const do
     if (max_step > kMaxStep) {
       for (double& v : dq) v *= kMaxStep / max_step;
     }
+    for (double v : dq) result.max_update = std::max(result.max_update, std::abs(v));
     mj_integratePos(m, d->qpos, dq, 1.0);
     result.iterations = iter + 1;
   }

@@ -30,6 +30,7 @@ class Ur5eIk {
     bool converged = false;
     double pos_error = 0;  // of the returned q
     double rot_error = 0;
+    double max_update = 0;  // the largest |dq_i| any iteration applied (<= kMaxStep)
   };
   // Writes to q the joint angles that put attachment_site at (pos, quat wxyz), starting from q0.
   Result Solve(const double pos[3], const double quat[4], const double q0[6], double q[6]);

@@ -308,6 +308,20 @@ TEST(CubeEnvTest, ControllerClipsTheTargetToTheWorkspace) {
   for (int s = 0; s < 12; ++s) env->Step(out, obs.data());
   EXPECT_DOUBLE_EQ(env->controller().target_pos()[0], 0.6);
   EXPECT_DOUBLE_EQ(env->controller().target_pos()[1], 0.35);
+  // Turning on: the target yaw stays wrapped into (-pi, pi] and follows psi + 0.3 a[3].
+  const float turn[5] = {0, 0, 0, 1, 0};
+  // (The wrist follows at about 0.066 rad a step: its PD lags the 0.3 rad the action asks.)
+  int crossed = 0;
+  for (int s = 0; s < 60; ++s) {
+    const double psi = env->info().yaw;
+    crossed += psi + 0.3 > M_PI;
+    env->Step(turn, obs.data());
+    const double t = env->controller().target_yaw();
+    EXPECT_GT(t, -M_PI);
+    EXPECT_LE(t, M_PI);
+    EXPECT_NEAR(std::remainder(t - psi - 0.3, 2 * M_PI), 0, 1e-9);
+  }
+  EXPECT_GT(crossed, 0) << "the turn should pass pi";
 }
 
 // The PD arm has no gravity compensation: it settles a little below and beside its target.

@@ -66,13 +66,16 @@ TEST(ManipRobotModelTest, OptionsAndLayoutAreOgbenchs) {
     ASSERT_GE(j, 0) << joints[i];
     EXPECT_EQ(m->jnt_qposadr[j], i) << joints[i];
   }
-  // The arm's effective PD gains: gain kp, bias (0, -kp, -kd).
+  // The arm's effective PD gains (OGBench's after its post-compile changes): gain kp, bias
+  // (0, -kp, -kd).
+  const double kp[6] = {4500, 4500, 4500, 2000, 2000, 500};
+  const double kd[6] = {400, 400, 400, 100, 100, 100};
   for (int a = 0; a < 6; ++a) {
     EXPECT_EQ(m->actuator_gaintype[a], mjGAIN_FIXED);
     EXPECT_EQ(m->actuator_biastype[a], mjBIAS_AFFINE);
-    EXPECT_DOUBLE_EQ(m->actuator_gainprm[mjNGAIN * a], kArmKp[a]) << a;
-    EXPECT_DOUBLE_EQ(m->actuator_biasprm[mjNBIAS * a + 1], -kArmKp[a]) << a;
-    EXPECT_DOUBLE_EQ(m->actuator_biasprm[mjNBIAS * a + 2], -kArmKd[a]) << a;
+    EXPECT_DOUBLE_EQ(m->actuator_gainprm[mjNGAIN * a], kp[a]) << a;
+    EXPECT_DOUBLE_EQ(m->actuator_biasprm[mjNBIAS * a + 1], -kp[a]) << a;
+    EXPECT_DOUBLE_EQ(m->actuator_biasprm[mjNBIAS * a + 2], -kd[a]) << a;
     EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a + 1], a < 3 ? 150 : 28) << a;
   }
   EXPECT_EQ(m->actuator_trntype[6], mjTRN_TENDON);
@@ -270,6 +273,19 @@ TEST(Ur5eIkTest, SolvesRandomReachableTargetsOnTheArmOnlyModel) {
   EXPECT_LT(worst_pos, 1e-3);
   EXPECT_LT(worst_rot, 1e-2);
   EXPECT_GE(converged, 195);  // within 20 iterations to 1e-4
+}
+
+TEST(Ur5eIkTest, NoUpdateTurnsAJointByMoreThan45Degrees) {
+  const SharedModel arm = ArmModel();
+  ASSERT_TRUE(arm);
+  Ur5eIk ik(arm);
+  // A target 1.5 rad away on several joints: the first updates want more than 45 degrees.
+  double q_far[6], pos[3], quat[4], q[6];
+  for (int j = 0; j < 6; ++j) q_far[j] = kArmHome[j] + (j < 4 ? 1.5 : -1.5);
+  ik.Fk(q_far, pos, quat);
+  const Ur5eIk::Result r = ik.Solve(pos, quat, kArmHome.data(), q);
+  EXPECT_NEAR(r.max_update, M_PI / 4, 1e-12);
+  EXPECT_GT(r.iterations, 1);
 }
 
 TEST(Ur5eIkTest, SolveAllocatesNothing) {

@@ -35,6 +35,8 @@ dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/tasks/goal_conditioned_test.cc)
 # OGBench's manipulation layouts, task tables and singletask success rule.
 dfc_test(common/tasks/manip_tasks_test.cc)
+# The registry's cube / scene / puzzle rows: dims, steps, default tasks, datasets, refusals.
+dfc_test(common/tasks/manip_registry_test.cc)
 # docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
 dfc_test(common/tasks/task_table_test.cc)
 target_compile_definitions(task_table_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,6 +18,8 @@ struct Parser {
 };
 
 constexpr int kAntObs = 29, kAntActions = 8, kAntQpos = 15, kAntQvel = 14;
+// The arm's action: [dx, dy, dz, dyaw, dgrip] in [-1, 1] (docs/tasks.md, "The manipulation tasks").
+constexpr int kArmActions = 5;
 
 void Point(TaskInfo& info, int max_episode_steps) {
   info.body = Body::kPoint;
@@ -90,6 +92,25 @@ void AntXy(const std::smatch&, TaskInfo& info) {
   info.family = Family::kD4rl;
   info.data_kind = DataKind::kNone;
   Ant(info, 1000);
+}
+
+// OGBench's manipulation names: m[1] the scene (manip_tasks.h), m[2] play | noisy, m[3] the
+// singletask part, m[5] the task digit.
+void OgbenchManip(const std::smatch& m, TaskInfo& info) {
+  const ManipLayout* layout = FindManipLayout(m[1]);
+  info.family = Family::kOgbenchManip;
+  info.body = Body::kArm;
+  info.manip = layout;
+  info.task = m[5].matched ? std::stoi(m[5]) : layout->default_task;
+  info.data_kind = m[2] == "noisy" ? DataKind::kNoisy : DataKind::kPlay;
+  info.goal_conditioned = !m[3].matched;
+  info.dataset_name = m[1].str() + "-" + m[2].str() + "-v0";
+  info.obs_dim = layout->obs_dim;
+  info.action_dim = kArmActions;
+  info.qpos_dim = layout->qpos_dim;
+  info.qvel_dim = layout->qvel_dim;
+  info.max_episode_steps = layout->max_episode_steps;
+  info.manip_success = ManipSuccessRule{layout, &ManipTaskOf(*layout, info.task)};
 }
 
 constexpr char kD4rlLayouts[] =
@@ -188,6 +209,32 @@ const Registry& TheRegistry() {
          .not_generated = "it has no offline data (it is the walker's online task): give --agent "
                           "sac, or --offline-steps 0 to train online from scratch"},
         "ant-xy-v0", AntXy);
+    const std::string manip_kinds = "-(play|noisy)" + singletask + "-v0";
+    add({.pattern =
+             "cube-{single,double,triple,quadruple}-{play,noisy}[-singletask[-task{1..5}]]-v0",
+         .example = "cube-double-play-singletask-task1-v0",
+         .what = "OGBench's cube pick-and-place with 1 to 4 cubes on a UR5e arm",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kManipSubtasks},
+        "(cube-(?:single|double|triple|quadruple))" + manip_kinds, OgbenchManip);
+    add({.pattern = "scene-{play,noisy}[-singletask[-task{1..5}]]-v0",
+         .example = "scene-play-singletask-task2-v0",
+         .what = "OGBench's scene: a cube, a drawer, a window and two lock buttons",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kManipSubtasks},
+        "(scene)" + manip_kinds, OgbenchManip);
+    add({.pattern = "puzzle-{3x3,4x4}-{play,noisy}[-singletask[-task{1..5}]]-v0",
+         .example = "puzzle-3x3-play-singletask-task1-v0",
+         .what = "OGBench's lights-out puzzle: a press toggles a button and its grid neighbours",
+         .load = true,
+         .simulate = true,
+         .generate = true,
+         .relabel = Relabel::kManipSubtasks},
+        "(puzzle-(?:3x3|4x4))" + manip_kinds, OgbenchManip);
     return r;
   }();
   return registry;

@@ -16,20 +16,23 @@
 #include <vector>
 
 #include "common/status.h"
+#include "common/tasks/manip_tasks.h"
 
 namespace dfc::tasks {
 
 enum class Family {
-  kOgbenchMaze,  // rewards/masks relabelled from qpos: r = success - 1, mask = 1 - success
-  kD4rlAntmaze,  // D4RL antmaze: r - 1, mask = 1 - terminal
-  kD4rl,         // other D4RL, and online tasks: rewards as stored, mask = 1 - terminal
+  kOgbenchMaze,   // rewards/masks relabelled from qpos: r = success - 1, mask = 1 - success
+  kD4rlAntmaze,   // D4RL antmaze: r - 1, mask = 1 - terminal
+  kD4rl,          // other D4RL, and online tasks: rewards as stored, mask = 1 - terminal
+  kOgbenchManip,  // OGBench cube / scene / puzzle: r = satisfied - subtasks, mask = 1 - all
 };
 
-// The relabel (success) rule a task's data gets when loaded. Today the mazes' xy success is the
-// only success rule; a task without one keeps its stored rewards (after its family's shift).
+// The relabel (success) rule a task's data gets when loaded; a task without one keeps its stored
+// rewards (after its family's shift).
 enum class Relabel {
   kNone,           // rewards as stored (D4RL's antmaze: r - 1), masks from the terminals
   kMazeXySuccess,  // OGBench's: success = the xy within the threshold of the goal (MazeSuccessRule)
+  kManipSubtasks,  // OGBench's manipulation: r = satisfied subtasks - subtasks (ManipSuccessRule)
 };
 
 // What dfc can do with a task's name.
@@ -40,7 +43,7 @@ enum class Capability {
 };
 
 // Who the simulator moves.
-enum class Body { kPoint, kAnt };
+enum class Body { kPoint, kAnt, kArm /* the UR5e with the Robotiq 2F-85 (manipulation) */ };
 
 // The dataset a simulated task's collector produces by default.
 enum class DataKind {
@@ -48,6 +51,8 @@ enum class DataKind {
   kStitch,    // OGBench stitch
   kTask,      // ours: start -> goal of the one task
   kD4rl,      // D4RL antmaze's procedure (play or diverse as the name says; umaze: its own)
+  kPlay,      // OGBench manipulation play: the plan oracle
+  kNoisy,     // OGBench manipulation noisy: the Markov oracle
   kNone,      // no dataset (online only)
 };
 
@@ -80,14 +85,19 @@ struct TaskInfo {
   const TaskKind* kind = nullptr;  // its registry row (static storage)
   Family family = Family::kD4rl;
   Body body = Body::kAnt;
-  std::string maze;  // a layout of maze_maps.h; empty for the open floor (ant-xy-v0)
-  int task = 1;      // OGBench's evaluation task 1..5 (1 where a name has none)
+  std::string maze;  // a layout of maze_maps.h; empty for the open floor (ant-xy-v0) and the arm
+  // The manipulation scene (manip_tasks.h, static storage); null for every other family.
+  const ManipLayout* manip = nullptr;
+  // OGBench's evaluation task 1..5. A name without one: 1 for the mazes, the family's default for
+  // manipulation (cube 2, scene 2, puzzle 4), as OGBench.
+  int task = 1;
   DataKind data_kind = DataKind::kNone;
-  // OGBench's maze dataset names without -singletask, which OGBench evaluates goal-conditioned
-  // (goal_conditioned.h).
+  // OGBench's maze and manipulation dataset names without -singletask, which OGBench evaluates
+  // goal-conditioned (goal_conditioned.h).
   bool goal_conditioned = false;
-  // The name of the dataset the task's data comes from: a singletask name's maze dataset
-  // (antmaze-large-navigate-singletask-task3-v0: antmaze-large-navigate-v0), else the name.
+  // The name of the dataset the task's data comes from: a singletask name's dataset
+  // (antmaze-large-navigate-singletask-task3-v0: antmaze-large-navigate-v0;
+  // cube-double-play-singletask-task1-v0: cube-double-play-v0), else the name.
   std::string dataset_name;
   int obs_dim = 0;
   int action_dim = 0;
@@ -95,6 +105,10 @@ struct TaskInfo {
   int qvel_dim = 0;
   int max_episode_steps = 0;
   std::optional<MazeSuccessRule> success;  // set exactly when kind->relabel == kMazeXySuccess
+  // Set exactly when kind->relabel == kManipSubtasks: the rule of `task` in `manip`. Like the
+  // mazes', a goal-conditioned name carries its default task's rule too (for loading its data;
+  // training and evaluating under it are refused, goal_conditioned.h).
+  std::optional<ManipSuccessRule> manip_success;
 };
 
 // Every row, in the order docs/tasks.md lists them.

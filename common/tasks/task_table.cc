@@ -1,6 +1,7 @@
 #include "common/tasks/task_table.h"
 
 #include <cstdio>
+#include <vector>
 
 namespace dfc::tasks {
 namespace {
@@ -19,16 +20,61 @@ std::string Abilities(const TaskKind& kind) {
 }
 
 // The facts of a row, from its example (every name of a row shares them but the episode length
-// of D4RL's umaze, which the table states).
+// of D4RL's umaze and the manipulation rows' per-scene dims and lengths, which the table states).
 TaskInfo Example(const TaskKind& kind) { return *FindTask(kind.example); }
 
+// The manipulation scenes of the example's row: a row holds one family (cube, scene, puzzle).
+std::vector<const ManipLayout*> RowScenes(const TaskInfo& info) {
+  std::vector<const ManipLayout*> scenes;
+  for (const ManipLayout& l : ManipLayouts()) {
+    if (l.family == info.manip->family) scenes.push_back(&l);
+  }
+  return scenes;
+}
+
+// "28, 37, 46, 55": one value per scene of a manipulation row, in the pattern's order; one value
+// when they all agree.
+std::string PerScene(const TaskInfo& info, int ManipLayout::*field) {
+  std::string out;
+  bool same = true;
+  const std::vector<const ManipLayout*> scenes = RowScenes(info);
+  for (const ManipLayout* l : scenes) {
+    same = same && l->*field == scenes.front()->*field;
+    out += (out.empty() ? "" : ", ") + std::to_string(l->*field);
+  }
+  return same ? std::to_string(scenes.front()->*field) : out;
+}
+
 std::string Dims(const TaskInfo& info) {
-  return std::to_string(info.obs_dim) + " / " + std::to_string(info.action_dim);
+  const std::string obs =
+      info.manip ? PerScene(info, &ManipLayout::obs_dim) : std::to_string(info.obs_dim);
+  return obs + " / " + std::to_string(info.action_dim);
 }
 
 std::string Steps(const TaskInfo& info) {
+  if (info.manip) return PerScene(info, &ManipLayout::max_episode_steps);
   return info.family == Family::kD4rlAntmaze ? "700 (umaze), 1000"
                                              : std::to_string(info.max_episode_steps);
+}
+
+// What one subtask of a manipulation family asks.
+std::string ManipRuleText(const ManipLayout& layout) {
+  char b[200];
+  switch (layout.family) {
+    case ManipFamily::kCube:
+      std::snprintf(b, sizeof(b), "each cube within %.2f (3-D) of its goal", kCubeSuccessThreshold);
+      break;
+    case ManipFamily::kScene:
+      std::snprintf(b, sizeof(b),
+                    "the cube within %.2f (3-D) of its goal, each button's state equal to its "
+                    "goal, the drawer and the window within %.2f of theirs",
+                    kCubeSuccessThreshold, kSlideSuccessThreshold);
+      break;
+    case ManipFamily::kPuzzle:
+      std::snprintf(b, sizeof(b), "each button's state equal to the task's goal");
+      break;
+  }
+  return std::string(b) + ": r = satisfied subtasks - subtasks, mask = 1 - all satisfied";
 }
 
 }  // namespace
@@ -46,6 +92,7 @@ std::string Verb(Capability c, bool base) {
 }
 
 std::string RelabelText(const TaskInfo& info) {
+  if (info.manip_success) return ManipRuleText(*info.manip);
   if (info.success) {
     char b[160];
     std::snprintf(b, sizeof(b),
@@ -60,6 +107,8 @@ std::string RelabelText(const TaskInfo& info) {
       return "none: D4RL's r - 1, mask = 1 - terminal";
     case Family::kD4rl:
       return "none: rewards as stored, mask = 1 - terminal";
+    case Family::kOgbenchManip:  // every manipulation name has its rule (manip_success)
+      return "none: rewards and masks as stored";
   }
   return "";
 }

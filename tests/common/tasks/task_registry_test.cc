@@ -58,6 +58,8 @@ TEST(TaskRegistryTest, EachRowReadsItsOwnExampleAndTheRuleMatchesItsClaim) {
     ASSERT_TRUE(t.ok()) << kind.example << ": " << t.status().message();
     EXPECT_EQ(t->kind, &kind) << kind.example;
     EXPECT_EQ(t->success.has_value(), kind.relabel == Relabel::kMazeXySuccess) << kind.example;
+    EXPECT_EQ(t->manip_success.has_value(), kind.relabel == Relabel::kManipSubtasks)
+        << kind.example;
     EXPECT_EQ(kind.simulate, kind.not_simulated.empty()) << kind.example << ": say why not";
     EXPECT_EQ(kind.generate, kind.not_generated.empty()) << kind.example << ": say why not";
   }
@@ -106,9 +108,10 @@ TEST(TaskRegistryTest, FindTaskForRefusesWithTheReasonAndTheCapableRows) {
                                 "antmaze-large-play-v2", "ant-xy-v0", "pointmaze-risky-v0"}) {
     EXPECT_NE(m.find(simulated), std::string::npos) << simulated << " in " << m;
   }
-  auto cube = FindTaskFor("cube-double-play-singletask-task1-v0", Capability::kSimulate);
+  // OGBench's cube-octuple is a name dfc does not know (dfc has cube-single .. quadruple).
+  auto cube = FindTaskFor("cube-octuple-play-singletask-task1-v0", Capability::kSimulate);
   ASSERT_FALSE(cube.ok());
-  EXPECT_NE(cube.status().message().find("unknown env 'cube-double-play-singletask-task1-v0'; "
+  EXPECT_NE(cube.status().message().find("unknown env 'cube-octuple-play-singletask-task1-v0'; "
                                          "the tasks dfc simulates:"),
             std::string::npos)
       << cube.status().message();

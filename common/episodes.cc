@@ -16,4 +16,13 @@ void OgbenchEpisodes::Append(const float* observation, const float* action, cons
   terminals.push_back(last_of_episode ? 1 : 0);
 }
 
+void OgbenchEpisodes::AppendButtonStates(const int* states) {
+  DFC_CHECK(buttons > 0 && states != nullptr) << "AppendButtonStates: set buttons, pass states";
+  for (int i = 0; i < buttons; ++i) {
+    DFC_CHECK(states[i] == 0 || states[i] == 1)
+        << "AppendButtonStates: button " << i << " is " << states[i] << ", not 0 or 1";
+    button_states.push_back(states[i]);
+  }
+}
+
 }  // namespace dfc

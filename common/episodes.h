@@ -21,11 +21,16 @@ struct OgbenchEpisodes {
   int action_dim = 0;
   int qpos_dim = 0;
   int qvel_dim = 0;
+  int buttons = 0;                      // OGBench's scene (2) and puzzle (rows x cols); 0 elsewhere
   std::vector<float> observations;      // rows x obs_dim
   std::vector<float> actions;           // rows x action_dim
   std::vector<std::uint8_t> terminals;  // rows; 1 on the last stored step of each episode
   std::vector<float> qpos;              // rows x qpos_dim (state before the action)
   std::vector<float> qvel;              // rows x qvel_dim
+  // rows x buttons, empty = not written: each button's on / off state (0 / 1) before the action,
+  // OGBench's `button_states` (stored as int64, like its generator), which the manipulation
+  // relabel reads beside qpos. Filled by AppendButtonStates after each Append.
+  std::vector<std::int64_t> button_states;
   // Optional (empty = not written): per-row reward and mask of the step taken from that row, for
   // tasks whose rewards cannot be relabelled from qpos (random penalties). OGBench has neither.
   std::vector<float> rewards;
@@ -39,6 +44,8 @@ struct OgbenchEpisodes {
   // Appends one stored step; the pointers hold obs_dim / action_dim / qpos_dim / qvel_dim floats.
   void Append(const float* observation, const float* action, const float* step_qpos,
               const float* step_qvel, bool last_of_episode);
+  // Appends the button states of the row just appended: `buttons` values, each 0 or 1.
+  void AppendButtonStates(const int* states);
 };
 
 // The raw per-step arrays of a D4RL file (N rows each, row-major), as the D4RL ant collector makes

@@ -32,6 +32,9 @@ struct Dataset {
   int action_dim = 0;
   int qpos_dim = 0;  // 0 when the file has no qpos
   int qvel_dim = 0;  // 0 when the file has no qvel
+  // OGBench's scene / puzzle files: the width of their `button_states`, which the relabel read
+  // (the states are not kept as a column); 0 elsewhere.
+  int buttons = 0;
 
   // One vector per stored column (common/columns.h), rows x its width of Dims(): observations
   // and next_observations x obs_dim, actions x action_dim, rewards, masks and terminals one per

@@ -62,6 +62,8 @@ dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npy_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_dataset_test.cc DEPS dfc_replay)
+# OGBench's manipulation relabel (qpos and button_states) and button_states storage.
+dfc_test(replay/datasets/manip_relabel_test.cc DEPS dfc_replay)
 # --- replay/datasets: HDF5 / D4RL / Minari ---
 dfc_test(replay/datasets/hdf5_file_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)

@@ -111,6 +111,7 @@ int RunInfo(const InfoOptions& o) {
                         {"action_dim", d.action_dim},
                         {"qpos_dim", d.qpos_dim},
                         {"qvel_dim", d.qvel_dim},
+                        {"buttons", d.buttons},
                         {"reward", MomentsJson(s.reward)},
                         {"return", MomentsJson(s.episode_return)},
                         {"episode_length", MomentsJson(s.episode_length)},
@@ -128,8 +129,11 @@ int RunInfo(const InfoOptions& o) {
   std::printf("episodes      %lld (length mean %.1f, min %.0f, max %.0f)\n",
               static_cast<long long>(s.episodes), s.episode_length.mean, s.episode_length.min,
               s.episode_length.max);
-  std::printf("dims          obs %d, action %d, qpos %d, qvel %d\n", d.obs_dim, d.action_dim,
+  std::printf("dims          obs %d, action %d, qpos %d, qvel %d", d.obs_dim, d.action_dim,
               d.qpos_dim, d.qvel_dim);
+  // A scene / puzzle file's relabel read its button states too.
+  if (d.buttons > 0) std::printf(", button_states %d", d.buttons);
+  std::printf("\n");
   std::printf("reward        mean %.4g  std %.4g  min %.4g  max %.4g\n", s.reward.mean,
               s.reward.std, s.reward.min, s.reward.max);
   std::printf("return        mean %.4g  std %.4g  min %.4g  max %.4g (per episode, undiscounted)\n",

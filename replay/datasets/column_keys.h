@@ -105,6 +105,9 @@ std::vector<std::string> KeysOf(DatasetFormat format, const ColumnId (&columns)[
 inline constexpr char kD4rlTerminalsKey[] = "terminals";     // terminated (goal hit in antmaze)
 inline constexpr char kD4rlTimeoutsKey[] = "timeouts";       // time-limit ends
 inline constexpr char kOgbenchTerminalsKey[] = "terminals";  // last stored step of an episode
+// OGBench's scene and puzzle files: (N, buttons) int64 on / off states before the action, which
+// the manipulation relabel reads beside qpos.
+inline constexpr char kOgbenchButtonStatesKey[] = "button_states";
 inline constexpr char kMinariTerminationsKey[] = "terminations";
 inline constexpr char kMinariTruncationsKey[] = "truncations";
 

@@ -60,12 +60,13 @@ StatusOr<Column> ReadColumn(NpzReader& reader, const std::string& key, bool matr
   return c;
 }
 
-// Episode flags must be 0 / 1 (any dtype); anything else means the column is not what we think.
+// Episode flags (and button states) must be 0 / 1 (any dtype); anything else means the column is
+// not what we think.
 Status CheckBinary(const std::string& path, const std::string& key, const Column& c) {
   for (std::size_t i = 0; i < c.values.size(); ++i) {
     if (c.values[i] != 0.0f && c.values[i] != 1.0f) {
       std::ostringstream msg;
-      msg << KeyContext(path, key) << ": value " << c.values[i] << " at row " << i
+      msg << KeyContext(path, key) << ": value " << c.values[i] << " at row " << i / c.width
           << ", expected 0 or 1";
       return Status::Error(msg.str());
     }
@@ -271,6 +272,34 @@ StatusOr<Dataset> LoadGeneric(NpzReader& reader, const ResolvedTask& task) {
   return d;
 }
 
+// The `button_states` the manipulation relabel of a scene with buttons reads: (N, buttons) of 0 / 1
+// in any integer, bool or float dtype (OGBench's generator writes int64); none for the cubes.
+StatusOr<std::optional<Column>> ReadButtonStates(NpzReader& reader, const ResolvedTask& task,
+                                                 std::int64_t rows) {
+  const tasks::ManipLayout& layout = *task.info->manip;
+  const std::string& path = reader.path();
+  if (layout.buttons == 0) return std::optional<Column>();
+  const std::string expected = "(N, " + std::to_string(layout.buttons) + ")";
+  if (!reader.Has(kOgbenchButtonStatesKey)) {
+    return Status::Error(
+        KeyContext(path, kOgbenchButtonStatesKey) + ": missing; " + task.Describe() +
+        " is relabelled from each row's button states " + expected +
+        " beside qpos, which OGBench's scene and puzzle files store: load such a file, or "
+        "regenerate this one with `dfc dataset generate --env " +
+        task.info->dataset_name + "` (the file has: " + KeyList(reader) + ")");
+  }
+  DFC_ASSIGN_OR_RETURN(auto c, ReadColumn(reader, kOgbenchButtonStatesKey, true, expected));
+  DFC_RETURN_IF_ERROR(CheckRows(path, kOgbenchButtonStatesKey, c, rows));
+  if (c.width != layout.buttons) {
+    return Status::Error(KeyContext(path, kOgbenchButtonStatesKey) + ": has width " +
+                         std::to_string(c.width) + " but " + task.Describe() + " has " +
+                         std::to_string(layout.buttons) + " buttons, shape " + expected +
+                         "; the file is for a different env: give the --env it was made for");
+  }
+  DFC_RETURN_IF_ERROR(CheckBinary(path, kOgbenchButtonStatesKey, c));
+  return std::optional<Column>(std::move(c));
+}
+
 StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   const std::string& path = reader.path();
   std::vector<std::string> required = KeysOf(DatasetFormat::kOgbench, kOgbenchRequired);
@@ -279,7 +308,12 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
       reader, required,
       "an OGBench npz needs observations, actions, terminals and qpos (a generic npz needs "
       "observations, actions, rewards, next_observations and terminals and/or masks)"));
-  const bool relabel = task.info && task.info->success.has_value();
+  // The relabel rule: the mazes' xy success, or the manipulation subtasks (from qpos and, for
+  // scenes with buttons, button_states).
+  const bool maze_relabel = task.info && task.info->success.has_value();
+  const tasks::ManipSuccessRule* manip =
+      task.info && task.info->manip_success ? &*task.info->manip_success : nullptr;
+  const bool relabel = maze_relabel || manip != nullptr;
   const char* rewards_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::rewards);
   const char* masks_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::masks);
   const char* qpos_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::qpos);
@@ -298,7 +332,9 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
     return Status::Error(KeyContext(path, qpos_key) +
                          ": missing; it is needed to relabel rewards "
                          "and masks for " +
-                         task.Describe() + " (the file has: " + KeyList(reader) + ")");
+                         task.Describe() + " (the file has: " + KeyList(reader) +
+                         "); OGBench's files and `dfc dataset generate --env " +
+                         task.info->dataset_name + "` store it");
   }
   if (!relabel) {
     DFC_RETURN_IF_ERROR(RequireKeys(reader, {masks_key},
@@ -322,7 +358,12 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   DFC_RETURN_IF_ERROR(ReadOptionalMatrix(reader, qpos_key, n, qpos));
   DFC_RETURN_IF_ERROR(
       ReadOptionalMatrix(reader, ColumnKey(DatasetFormat::kOgbench, ColumnId::qvel), n, qvel));
-  if (relabel) {
+  std::optional<Column> buttons;
+  if (manip != nullptr) {
+    DFC_RETURN_IF_ERROR(
+        CheckDim(path, qpos_key, task, qpos->width, task.info->qpos_dim, "qpos_dim"));
+    DFC_ASSIGN_OR_RETURN(buttons, ReadButtonStates(reader, task, n));
+  } else if (relabel) {
     const tasks::MazeSuccessRule& rule = *task.info->success;
     DFC_RETURN_IF_ERROR(
         CheckDim(path, qpos_key, task, qpos->width, task.info->qpos_dim, "qpos_dim"));
@@ -358,6 +399,8 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   d.action_dim = actions.width;
   d.qpos_dim = qpos ? qpos->width : 0;
   d.qvel_dim = qvel ? qvel->width : 0;
+  d.buttons = buttons ? buttons->width : 0;
+  std::vector<std::int64_t> row_buttons(d.buttons);  // one row's states, as the rule takes them
   for (std::int64_t i = 0; i < n; ++i) {
     if (stored[i] != 0.0f) continue;
     AppendRow(obs, i, d.observations);
@@ -366,7 +409,17 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
     d.terminals.push_back(stored[i + 1]);
     if (qpos) AppendRow(*qpos, i, d.qpos);
     if (qvel) AppendRow(*qvel, i, d.qvel);
-    if (relabel) {
+    if (manip != nullptr) {
+      // As OGBench's relabel_dataset: the subtasks the row's own state (before the action)
+      // satisfies, r = satisfied - subtasks, mask 0 once all are.
+      for (int b = 0; b < d.buttons; ++b) {
+        row_buttons[b] = static_cast<std::int64_t>(buttons->values[i * d.buttons + b]);
+      }
+      const int satisfied = manip->Satisfied(&qpos->values[i * qpos->width],
+                                             d.buttons > 0 ? row_buttons.data() : nullptr);
+      d.rewards.push_back(static_cast<float>(satisfied - manip->subtasks()));
+      d.masks.push_back(satisfied == manip->subtasks() ? 0.0f : 1.0f);
+    } else if (relabel) {
       // r(s), not r(s'): OGBench labels a transition by the state before the action.
       const bool success = task.info->success->Success(&qpos->values[i * qpos->width]);
       d.rewards.push_back(success ? 0.0f : -1.0f);
@@ -435,6 +488,17 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   DFC_RETURN_IF_ERROR(check(key(ColumnId::actions), raw.actions, raw.action_dim));
   DFC_RETURN_IF_ERROR(check(key(ColumnId::qpos), raw.qpos, raw.qpos_dim));
   DFC_RETURN_IF_ERROR(check(key(ColumnId::qvel), raw.qvel, raw.qvel_dim));
+  if (raw.buttons > 0 && static_cast<std::int64_t>(raw.button_states.size()) != n * raw.buttons) {
+    return Status::Error("saving " + path + ": key '" + kOgbenchButtonStatesKey + "' has " +
+                         std::to_string(raw.button_states.size()) + " values, expected " +
+                         std::to_string(n) + " rows x " + std::to_string(raw.buttons) +
+                         " buttons (call AppendButtonStates after each Append)");
+  }
+  if (raw.buttons == 0 && !raw.button_states.empty()) {
+    return Status::Error("saving " + path + ": key '" + kOgbenchButtonStatesKey + "' has " +
+                         std::to_string(raw.button_states.size()) +
+                         " values but buttons is 0; set OgbenchEpisodes::buttons");
+  }
   const bool labelled = !raw.rewards.empty() || !raw.masks.empty();
   if (labelled) {
     DFC_RETURN_IF_ERROR(check(key(ColumnId::rewards), raw.rewards, 1));
@@ -451,6 +515,9 @@ Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw) {
   }
   if (raw.qvel_dim > 0) {
     arrays.emplace_back(key(ColumnId::qvel), MakeNpyF32(raw.qvel, {n, raw.qvel_dim}));
+  }
+  if (raw.buttons > 0) {
+    arrays.emplace_back(kOgbenchButtonStatesKey, MakeNpyI64(raw.button_states, {n, raw.buttons}));
   }
   if (labelled) {
     arrays.emplace_back(key(ColumnId::rewards), MakeNpyF32(raw.rewards, {n}));

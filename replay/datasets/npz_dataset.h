@@ -52,9 +52,10 @@ Status SaveNpzDataset(const Dataset& d, const std::string& path, bool compress =
 // storage); SaveOgbenchNpz writes it as OGBench's generators do.
 using OgbenchEpisodes = ::dfc::OgbenchEpisodes;
 
-// Writes `raw` as OGBench does (observations, actions, qpos, qvel as float32; terminals as bool),
-// compressed like np.savez_compressed; rewards / masks too when present. Fails if the columns do
-// not match rows() and the dims.
+// Writes `raw` as OGBench does (observations, actions, qpos, qvel as float32; terminals as bool;
+// button_states, when raw.buttons > 0, as (N, buttons) int64), compressed like
+// np.savez_compressed; rewards / masks too when present. Fails if the columns do not match rows()
+// and the dims.
 Status SaveOgbenchNpz(const std::string& path, const OgbenchEpisodes& raw);
 
 }  // namespace dfc::replay

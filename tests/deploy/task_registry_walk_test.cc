@@ -2,7 +2,8 @@
 // code that acts on them, by the row's example name:
 //   load:     a tiny fixture in the family's file format (OGBench npz, D4RL HDF5) loads with
 //             `--env` = the name, with the dims the registry gives and the relabel rule it names
-//             (the goal row of an xy-success task gets reward 0 and mask 0, the others -1 / 1);
+//             (the goal row of an xy-success task gets reward 0 and mask 0, the others -1 / 1; a
+//             manipulation task's: 0 / 0, then -subtasks / 1);
 //   simulate: actor::MakeEnv builds it with the registry's dims and episode length, and it
 //             resets and steps; a row that claims no simulation is refused with its reason;
 //   generate: `dfc dataset generate` writes 2 episodes x 5 steps that load back as the task's;
@@ -44,8 +45,45 @@ std::array<float, 2> FixtureXy(const TaskInfo& info, int row) {
 
 constexpr int kFixtureRows = 4;
 
+// One manipulation episode of kFixtureRows rows of the task's dims: row 0 with every object at
+// the task's goal, the others with every object off it (cubes 0.1 away, buttons flipped, the
+// drawer and window 0.1 off).
+std::string WriteManipFixture(const TaskInfo& info, const dfc::testing::ScopedTempDir& dir) {
+  const ManipLayout& l = *info.manip;
+  const ManipTask& goal = *info.manip_success->task;
+  replay::OgbenchEpisodes raw;
+  raw.obs_dim = info.obs_dim;
+  raw.action_dim = info.action_dim;
+  raw.qpos_dim = info.qpos_dim;
+  raw.qvel_dim = info.qvel_dim;
+  raw.buttons = l.buttons;
+  for (int r = 0; r < kFixtureRows; ++r) {
+    const float off = r == 0 ? 0.f : 0.1f;
+    std::vector<float> obs(info.obs_dim, 0.f), qpos(info.qpos_dim, 0.f);
+    const std::vector<float> action(info.action_dim, 0.1f), qvel(info.qvel_dim, 0.f);
+    for (int i = 0; i < l.cubes; ++i) {
+      for (int k = 0; k < 3; ++k) qpos[l.CubeQpos(i) + k] = float(goal.cube_goal[i][k]);
+      qpos[l.CubeQpos(i) + 1] += off;
+    }
+    if (l.drawer_and_window) {
+      qpos[l.DrawerQpos()] = float(goal.drawer_goal) + off;
+      qpos[l.WindowQpos()] = float(goal.window_goal) - off;
+    }
+    std::vector<int> buttons(goal.button_goal);
+    if (r > 0) {
+      for (int& b : buttons) b = 1 - b;
+    }
+    raw.Append(obs.data(), action.data(), qpos.data(), qvel.data(), r + 1 == kFixtureRows);
+    if (l.buttons > 0) raw.AppendButtonStates(buttons.data());
+  }
+  const std::string path = dir.File("fixture.npz");
+  EXPECT_TRUE(replay::SaveOgbenchNpz(path, raw).ok());
+  return path;
+}
+
 // One episode of kFixtureRows rows of the task's dims, xy at FixtureXy in qpos[0:2] (and obs).
 std::string WriteFixture(const TaskInfo& info, const dfc::testing::ScopedTempDir& dir) {
+  if (info.family == Family::kOgbenchManip) return WriteManipFixture(info, dir);
   if (info.family == Family::kOgbenchMaze) {
     replay::OgbenchEpisodes raw;
     raw.obs_dim = info.obs_dim;
@@ -100,6 +138,12 @@ TEST(TaskRegistryWalkTest, EveryRowLoadsAFixtureWithItsDimsAndRelabelRule) {
       EXPECT_EQ(d->masks[0], 0.f);
       EXPECT_EQ(d->rewards[1], -1.f);
       EXPECT_EQ(d->masks[1], 1.f);
+    } else if (kind.relabel == Relabel::kManipSubtasks) {
+      // Every subtask met on the goal row, none on the others: r = 0 / mask 0, then -subtasks.
+      EXPECT_EQ(d->rewards[0], 0.f);
+      EXPECT_EQ(d->masks[0], 0.f);
+      EXPECT_EQ(d->rewards[1], -static_cast<float>(info.manip->subtasks()));
+      EXPECT_EQ(d->masks[1], 1.f);
     } else if (info.family == Family::kOgbenchMaze) {
       EXPECT_EQ(d->rewards[1], -51.f);  // stored, not relabelled
     } else if (info.family == Family::kD4rlAntmaze) {
@@ -151,8 +195,10 @@ TEST(TaskRegistryWalkTest, EveryRowDfcGeneratesWritesATinyDatasetAndTheOthersAre
     SCOPED_TRACE(kind.example);
     const TaskInfo info = Info(kind);
     dfc::testing::ScopedTempDir dir;
-    const std::string out =
-        dir.File(kind.example + (info.family == Family::kOgbenchMaze ? ".npz" : ".hdf5"));
+    const std::string out = dir.File(
+        kind.example + (info.family == Family::kOgbenchMaze || info.family == Family::kOgbenchManip
+                            ? ".npz"
+                            : ".hdf5"));
     const CommandResult gen =
         RunCommand(DFC_BINARY, "dataset generate --env " + kind.example +
                                    " --episodes 2 --episode-steps 5 --threads 1 --out " + out);

@@ -9,12 +9,15 @@ dfc_add_library(dfc_actor
     envs/ant_mjcf.cc
     envs/ant_physics.cc
     envs/ant_xy_env.cc
+    envs/button_mechanics.cc
+    envs/manip_objects_mjcf.cc
     envs/maze_grid.cc
     envs/maze_mjcf.cc
     envs/maze_specs.cc
     envs/mujoco_model.cc
     envs/point_maze_env.cc
     envs/registry.cc
+    envs/scene_locks.cc
     experts/ant_maze_collector.cc
     experts/d4rl_ant_collector.cc
     experts/d4rl_waypoints.cc

@@ -30,6 +30,7 @@ dfc_add_library(dfc_common
     nn/strassen.cc
     perf/fma_peak.cc
     tasks/goal_conditioned.cc
+    tasks/lights_out.cc
     tasks/manip_tasks.cc
     tasks/maze_maps.cc
     tasks/task_registry.cc

@@ -33,6 +33,7 @@ dfc_test(common/text_test.cc)
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/tasks/goal_conditioned_test.cc)
+dfc_test(common/tasks/lights_out_test.cc)
 # OGBench's manipulation layouts, task tables and singletask success rule.
 dfc_test(common/tasks/manip_tasks_test.cc)
 # docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
@@ -119,6 +120,8 @@ dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)
 dfc_test(actor/envs/ant_env_test.cc DEPS dfc_actor)
+# Buttons, drawer, window and their mechanics in a world without the robot.
+dfc_test(actor/envs/manip_objects_test.cc DEPS dfc_actor)
 dfc_test(actor/gaussian_policy_test.cc DEPS dfc_actor)
 dfc_test(actor/policy_file_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/maze_collector_test.cc DEPS dfc_actor dfc_replay)

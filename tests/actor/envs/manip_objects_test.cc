@@ -293,9 +293,9 @@ TEST(ButtonMechanicsTest, ProbePushesOnThePuzzleToggleTheRightButtons) {
   EXPECT_EQ(w.Hover(x(1), y(1), 20), 0);
   for (int i = 0; i < 9; ++i) EXPECT_GT(w.q(i), -1e-3) << i;
 
-  // A shallow push (probe 1 cm into the cap's travel) stays above -0.02: no press.
-  EXPECT_EQ(w.Push(x(1), y(1), 0.01, 10), 0);
-  EXPECT_LT(w.deepest(), -0.005);
+  // A shallow push (probe 1.6 cm into the cap's 2.4 cm travel) stays above -0.02: no press.
+  EXPECT_EQ(w.Push(x(1), y(1), 0.016, 10), 0);
+  EXPECT_LT(w.deepest(), -0.013) << "the push should go most of the way to -0.02";
   EXPECT_GT(w.deepest(), -0.02);
   EXPECT_EQ(lit(), 0);
 

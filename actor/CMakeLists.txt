@@ -9,6 +9,7 @@ dfc_add_library(dfc_actor
     envs/ant_mjcf.cc
     envs/ant_physics.cc
     envs/ant_xy_env.cc
+    envs/button_block.cc
     envs/button_mechanics.cc
     envs/manip_objects_mjcf.cc
     envs/maze_grid.cc
@@ -16,7 +17,9 @@ dfc_add_library(dfc_actor
     envs/maze_specs.cc
     envs/mujoco_model.cc
     envs/point_maze_env.cc
+    envs/puzzle_env.cc
     envs/registry.cc
+    envs/scene_env.cc
     envs/scene_locks.cc
     experts/ant_maze_collector.cc
     experts/d4rl_ant_collector.cc

@@ -201,4 +201,16 @@ std::string PuzzleButtonsMjcf(int rows, int cols) {
   return x.str();
 }
 
+std::string ManipObjectsMjcf(const tasks::ManipLayout& layout) {
+  switch (layout.family) {
+    case tasks::ManipFamily::kScene:
+      return SceneObjectsMjcf();
+    case tasks::ManipFamily::kPuzzle:
+      return PuzzleButtonsMjcf(layout.puzzle_rows, layout.puzzle_cols);
+    case tasks::ManipFamily::kCube:
+      break;
+  }
+  return "";
+}
+
 }  // namespace dfc::actor

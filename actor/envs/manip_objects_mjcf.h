@@ -16,6 +16,8 @@
 
 #include <string>
 
+#include "common/tasks/manip_tasks.h"
+
 namespace dfc::actor {
 
 // Names in the fragments (index i appended to the button names).
@@ -45,5 +47,7 @@ double PuzzleButtonY(int cols, int c);
 std::string SceneObjectsMjcf();
 // puzzle: a rows x cols grid of buttons, index r * cols + c (rows, cols in 1..4).
 std::string PuzzleButtonsMjcf(int rows, int cols);
+// The objects of `layout` for ManipMjcf: the scene's, the puzzle's grid, or nothing (cubes).
+std::string ManipObjectsMjcf(const tasks::ManipLayout& layout);
 
 }  // namespace dfc::actor

@@ -6,8 +6,11 @@
 #include "actor/envs/ant_mjcf.h"
 #include "actor/envs/cube_env.h"
 #include "actor/envs/manip_mjcf.h"
+#include "actor/envs/manip_objects_mjcf.h"
 #include "actor/envs/manip_robot_mjcf.h"
 #include "actor/envs/maze_mjcf.h"
+#include "actor/envs/puzzle_env.h"
+#include "actor/envs/scene_env.h"
 #include "common/tasks/task_registry.h"
 
 namespace dfc::actor {
@@ -63,12 +66,8 @@ StatusOr<SharedModel> ManipModel(const tasks::ManipLayout& layout) {
   std::lock_guard<std::mutex> lock(mutex);
   auto it = cache.find(layout.scene);
   if (it != cache.end()) return it->second;
-  if (layout.family != tasks::ManipFamily::kCube) {
-    return Status::Error("manipulation scene " + layout.scene +
-                         ": its objects (buttons, drawer, window) are not built into this dfc "
-                         "yet; the cube-* tasks are");
-  }
-  DFC_ASSIGN_OR_RETURN(auto model, CompileMjcf(ManipMjcf(layout, ""), "manip-" + layout.scene));
+  DFC_ASSIGN_OR_RETURN(auto model, CompileMjcf(ManipMjcf(layout, ManipObjectsMjcf(layout)),
+                                               "manip-" + layout.scene));
   cache.emplace(layout.scene, model);
   return model;
 }
@@ -96,12 +95,15 @@ StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnvFor(const std::string& name,
   config.options = options;
   DFC_ASSIGN_OR_RETURN_CTX(config.model, ManipModel(layout), "env " + name);
   DFC_ASSIGN_OR_RETURN_CTX(config.arm_model, ManipArmModel(), "env " + name);
-  if (layout.family == tasks::ManipFamily::kCube) {
-    return std::unique_ptr<ManipEnv>(std::make_unique<CubeEnv>(std::move(config)));
+  switch (layout.family) {
+    case tasks::ManipFamily::kCube:
+      return std::unique_ptr<ManipEnv>(std::make_unique<CubeEnv>(std::move(config)));
+    case tasks::ManipFamily::kScene:
+      return std::unique_ptr<ManipEnv>(std::make_unique<SceneEnv>(std::move(config)));
+    case tasks::ManipFamily::kPuzzle:
+      return std::unique_ptr<ManipEnv>(std::make_unique<PuzzleEnv>(std::move(config)));
   }
-  return Status::Error(name +
-                       ": the scene and puzzle envs are not built into this dfc yet; the "
-                       "cube-* tasks are");
+  return Status::Error(name + ": unknown manipulation family");
 }
 
 StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {

@@ -52,7 +52,8 @@ ManipEnvConfig Config(const std::string& scene, int task) {
   c.layout = &Layout(scene);
   c.task = task;
   static std::vector<std::pair<std::string, SharedModel>> cache;
-  auto it = std::find_if(cache.begin(), cache.end(), [&](const auto& e) { return e.first == scene; });
+  auto it =
+      std::find_if(cache.begin(), cache.end(), [&](const auto& e) { return e.first == scene; });
   if (it == cache.end()) {
     cache.emplace_back(scene, Model(scene));
     it = cache.end() - 1;
@@ -71,8 +72,8 @@ std::unique_ptr<PuzzleEnv> Puzzle(const std::string& scene, int task) {
 
 // A P-controller on the pinch (OGBench's action scale 0.05 m per step): toward `target` with the
 // gripper command `grip`, `steps` env steps. Returns the last result.
-StepResult Drive(ManipEnv* env, const Vec3& target, double grip, int steps,
-                 std::vector<float>* obs, std::vector<StepResult>* log = nullptr) {
+StepResult Drive(ManipEnv* env, const Vec3& target, double grip, int steps, std::vector<float>* obs,
+                 std::vector<StepResult>* log = nullptr) {
   StepResult r;
   for (int s = 0; s < steps; ++s) {
     const Vec3 p = env->info().pinch_pos;
@@ -295,15 +296,41 @@ TEST(SceneEnvTest, CollectionTargetsFollowOgbenchsWeightsAndRules) {
     EXPECT_NEAR(static_cast<double>(count[k]) / n, expect[k], 0.03) << "kind " << k;
   }
 
-  // A cube in the drawer is no target: the cube's weight drops to 0.
+  // A cube in the drawer is no target: the cube's weight drops to 0. The drawer's box spans
+  // y_handle - 0.27 .. y_handle - 0.07.
   env->data()->qpos[14] = kDrawerCenter[0];
-  env->data()->qpos[15] = -0.24 - env->data()->qpos[23];
+  env->data()->qpos[15] = env->info().drawer_handle[1] - 0.17;
   env->data()->qpos[16] = 0.066;
   mj_forward(env->model(), env->data());
   ASSERT_TRUE(env->InDrawer({env->data()->qpos[14], env->data()->qpos[15], 0.066}));
   for (int k = 0; k < 200; ++k) {
     env->SetNewTarget(0.5);
     EXPECT_NE(env->info().target, ManipTarget::kCube);
+  }
+}
+
+// Scene and puzzle end every step with mj_forward (OGBench's post_step does), so the pinch pose
+// in info and obs is that of the state after the step, exactly; the cube envs' is a substep old.
+TEST(SceneEnvTest, KinematicsAreFreshAfterAStep) {
+  auto scene = Scene(1);
+  auto puzzle = Puzzle("puzzle-3x3", 2);
+  for (ManipEnv* env :
+       {static_cast<ManipEnv*>(scene.get()), static_cast<ManipEnv*>(puzzle.get())}) {
+    std::vector<float> obs(env->spec().obs_dim);
+    env->Reset(5, obs.data());
+    const float a[5] = {1, -1, 0.5f, 1, 0};  // fast, so a stale pose would differ
+    env->Step(a, obs.data());
+    DataPtr fresh = MakeData(env->model());
+    mjData* d = fresh.get();
+    for (int i = 0; i < env->model()->nq; ++i) d->qpos[i] = env->data()->qpos[i];
+    for (int i = 0; i < env->model()->nmocap * 3; ++i) d->mocap_pos[i] = env->data()->mocap_pos[i];
+    for (int i = 0; i < env->model()->nmocap * 4; ++i)
+      d->mocap_quat[i] = env->data()->mocap_quat[i];
+    mj_kinematics(env->model(), d);
+    const int pinch = mj_name2id(env->model(), mjOBJ_SITE, kPinchSite);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_DOUBLE_EQ(env->info().pinch_pos[k], d->site_xpos[3 * pinch + k]) << env->spec().name;
+    }
   }
 }
 

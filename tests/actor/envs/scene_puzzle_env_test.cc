@@ -17,6 +17,7 @@
 #include "actor/envs/manip_objects_mjcf.h"
 #include "actor/envs/manip_robot_mjcf.h"
 #include "actor/envs/puzzle_env.h"
+#include "actor/envs/registry.h"
 #include "actor/envs/scene_env.h"
 #include "common/tasks/lights_out.h"
 #include "common/tasks/manip_tasks.h"
@@ -347,6 +348,18 @@ TEST(SceneEnvTest, ResetAndStepAllocateNothing) {
   env->SetNewTarget(0.5);
   env->Step(a, obs.data());
   EXPECT_EQ(counter.count(), 0);
+}
+
+TEST(SceneEnvTest, TheRegistryMakesSceneAndPuzzleEnvs) {
+  for (const auto& [scene, dim] : std::vector<std::pair<std::string, int>>{
+           {"scene", 40}, {"puzzle-3x3", 55}, {"puzzle-4x4", 83}}) {
+    auto env = MakeManipEnvFor(scene + "-play-singletask-task3-v0", Layout(scene), 3);
+    ASSERT_TRUE(env.ok()) << env.status().message();
+    EXPECT_EQ((*env)->spec().obs_dim, dim);
+    std::vector<float> obs(dim);
+    (*env)->Reset(1, obs.data());
+    for (float v : obs) EXPECT_TRUE(std::isfinite(v));
+  }
 }
 
 // --- puzzle ---

@@ -12,6 +12,7 @@
 #include "actor/envs/puzzle_env.h"
 #include "actor/envs/scene_env.h"
 #include "common/tasks/task_registry.h"
+#include "common/tasks/task_table.h"
 
 namespace dfc::actor {
 
@@ -106,9 +107,23 @@ StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnvFor(const std::string& name,
   return Status::Error(name + ": unknown manipulation family");
 }
 
+StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnv(const std::string& name, ManipEnvOptions options) {
+  DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
+                       tasks::FindTaskFor(name, tasks::Capability::kSimulate));
+  if (info.body != tasks::Body::kArm || info.manip == nullptr) {
+    return Status::Error(name + " is not a manipulation task; the tasks dfc simulates:" +
+                         tasks::TaskList(tasks::Capability::kSimulate));
+  }
+  return MakeManipEnvFor(name, *info.manip, info.task, options);
+}
+
 StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {
   DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
                        tasks::FindTaskFor(name, tasks::Capability::kSimulate));
+  if (info.body == tasks::Body::kArm) {
+    DFC_ASSIGN_OR_RETURN(auto env, MakeManipEnvFor(name, *info.manip, info.task));
+    return std::unique_ptr<Env>(std::move(env));
+  }
   if (info.body == tasks::Body::kAnt && info.maze.empty()) {
     DFC_ASSIGN_OR_RETURN(auto model, OpenFloorAntModel());
     return std::unique_ptr<Env>(std::make_unique<AntXyEnv>(model));
@@ -124,6 +139,7 @@ StatusOr<std::unique_ptr<Env>> MakeEnv(const std::string& name) {
 StatusOr<SharedModel> EnvModel(const std::string& name) {
   DFC_ASSIGN_OR_RETURN(const tasks::TaskInfo info,
                        tasks::FindTaskFor(name, tasks::Capability::kSimulate));
+  if (info.body == tasks::Body::kArm) return ManipModel(*info.manip);
   if (info.body == tasks::Body::kAnt && info.maze.empty()) return OpenFloorAntModel();
   if (info.body == tasks::Body::kAnt) {
     DFC_ASSIGN_OR_RETURN(auto spec, FindAntMazeSpec(name));
@@ -135,6 +151,7 @@ StatusOr<SharedModel> EnvModel(const std::string& name) {
 
 int EnvSubsteps(const std::string& name) {
   const StatusOr<tasks::TaskInfo> info = tasks::FindTask(name);
+  if (info.ok() && info->body == tasks::Body::kArm) return kManipSubsteps;
   return info.ok() && info->body == tasks::Body::kAnt ? kAntFrameSkip : kPointSubsteps;
 }
 

@@ -1,7 +1,8 @@
 // The envs of the task registry (common/tasks/task_registry.h): an Env by task name, for every
-// name the registry says dfc simulates (its Body picks the point or the ant, its maze the
-// layout; none: ant-xy-v0's open floor). Models are compiled once per maze layout and agent and
-// shared by every env made from them.
+// name the registry says dfc simulates (its Body picks the point, the ant or the arm, its maze the
+// layout; none: ant-xy-v0's open floor; the arm: its manipulation layout). Models are compiled
+// once per maze layout and agent, or per manipulation layout, and shared by every env made from
+// them.
 //
 // Thread-safety: MakeEnv / MakeMazeEnv may be called from any thread.
 #pragma once
@@ -38,8 +39,13 @@ StatusOr<SharedModel> ManipArmModel();
 StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnvFor(const std::string& name,
                                                     const tasks::ManipLayout& layout, int task,
                                                     ManipEnvOptions options = {});
+// The manipulation env called `name` (cube-*, scene-*, puzzle-*: its layout and task from the
+// task registry).
+StatusOr<std::unique_ptr<ManipEnv>> MakeManipEnv(const std::string& name,
+                                                 ManipEnvOptions options = {});
 
-// The compiled model and the physics steps per env step (5 for every task today) of task `name`,
+// The compiled model and the physics steps per env step (5 for the mazes and the ant, 25 for
+// manipulation) of task `name`,
 // for benchmarks that time the parts of a step.
 StatusOr<SharedModel> EnvModel(const std::string& name);
 int EnvSubsteps(const std::string& name);

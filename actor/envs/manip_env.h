@@ -1,5 +1,5 @@
 // ManipEnv: the base of every manipulation env (cube, scene, puzzle; docs/tasks.md, "The
-// manipulation tasks"): the UR5e + Robotiq 2F-85 of manip_robot_mjcf.h driven by the 5-D action
+// manipulation robot"): the UR5e + Robotiq 2F-85 of manip_robot_mjcf.h driven by the 5-D action
 // of arm_controller.h, with OGBench's step, observation prefix, reward timing and resets. What
 // the objects do (where they start, what a press toggles, their observation block, the next
 // data-collection target) goes through the virtual hooks below, which the cube, scene and puzzle
@@ -18,7 +18,8 @@
 //      step's controller) is one substep (2 ms) stale, as OGBench's is.
 //   5. the success flag for the next step: every subtask satisfied (tasks::ManipSuccessRule).
 // A non-finite action or a state MuJoCo refuses ends the episode as truncated with the state put
-// back as before the step, and is counted.
+// back as before the step, and is counted. Data-collection episodes (ResetForCollection) report
+// reward 0 and success false and never terminate: the collectors judge their own targets.
 //
 // Observation: the 19-D proprio prefix (arm q 0-5, arm q' 6-11, (pinch - (0.425, 0, 0))·10,
 // cos / sin yaw, 3·opening, contact) then the object block of WriteObjectObs.

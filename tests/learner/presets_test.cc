@@ -84,6 +84,28 @@ TEST(Presets, OgbenchRows) {
   }
 }
 
+// The manipulation rows against the DFC paper's table (alpha), its common table (discount 0.99:
+// manipulation is not among the 0.995 tasks, 1M steps) and FQL's README (q_agg mean: min only for
+// antmaze-large / giant and adroit; no O2O alpha of its own, so the offline one).
+TEST(Presets, ManipulationRowsAsThePaperAndFqlGiveThem) {
+  const std::pair<const char*, double> rows[] = {{"ogbench/cube-single-play", 300},
+                                                 {"ogbench/cube-double-play", 300},
+                                                 {"ogbench/scene-play", 300},
+                                                 {"ogbench/puzzle-3x3-play", 1000},
+                                                 {"ogbench/puzzle-4x4-play", 1000}};
+  for (const auto& [name, alpha] : rows) {
+    const RunConfig c = WithPresets({name});
+    EXPECT_DOUBLE_EQ(c.agent().alpha(), alpha) << name;
+    EXPECT_DOUBLE_EQ(c.agent().discount(), 0.99) << name;
+    EXPECT_EQ(c.agent().q_agg(), "mean") << name;
+    EXPECT_EQ(c.steps(), 1000000) << name;
+    EXPECT_DOUBLE_EQ(c.o2o_alpha(), 0) << name;  // the offline alpha online too
+    EXPECT_DOUBLE_EQ(O2oRunConfig(c).agent().alpha(), alpha) << name;
+    EXPECT_EQ(c.o2o_offline_steps(), 1000000) << name;
+    EXPECT_EQ(c.online_steps(), 1000000) << name;
+  }
+}
+
 TEST(Presets, PointmazeUsesAntmazeNavigateValuesAndSaysSo) {
   for (const char* size : {"medium", "large", "giant", "teleport"}) {
     const std::string name = std::string("ogbench/pointmaze-") + size + "-navigate";

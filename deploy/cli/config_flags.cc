@@ -10,11 +10,14 @@ namespace dfc::deploy {
 void AddConfigFlags(CLI::App& cmd, ConfigFlags& f) {
   cmd.add_option("--agent", f.agent, learner::AgentNames() + " (default: the config's, dfc)");
   cmd.add_option("--dataset", f.dataset, "Dataset file (any format `dfc dataset info` reads)");
-  cmd.add_option("--env", f.env,
-                 "Env name: checks dims, relabels OGBench rewards, evaluates; OGBench mazes by "
-                 "their singletask names (e.g. antmaze-large-navigate-singletask-task1-v0), not "
-                 "the goal-conditioned dataset names (train and launch refuse those). Simulated: " +
-                     tasks::TaskNamesHelp(tasks::Capability::kSimulate));
+  cmd.add_option(
+      "--env", f.env,
+      "Env name: checks dims, relabels OGBench rewards, evaluates; OGBench mazes and "
+      "manipulation tasks by their singletask names (e.g. "
+      "antmaze-large-navigate-singletask-task1-v0, cube-double-play-singletask-task1-v0), "
+      "not the goal-conditioned dataset names (train and launch refuse those). "
+      "Simulated: " +
+          tasks::TaskNamesHelp(tasks::Capability::kSimulate));
   cmd.add_option("--config", f.config_file, "A RunConfig text file to start from");
   cmd.add_option("--preset", f.presets,
                  "Presets applied in order, e.g. ogbench/antmaze-large-navigate, cpu-small");

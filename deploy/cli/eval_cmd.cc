@@ -142,8 +142,9 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--env", o->env,
                   "Task to evaluate in (default: the run's env), one dfc simulates: " +
                       tasks::TaskNamesHelp(tasks::Capability::kSimulate) +
-                      "; OGBench mazes by their singletask names, never the goal-conditioned "
-                      "...-navigate-v0 / ...-stitch-v0");
+                      "; OGBench mazes and manipulation tasks by their singletask names, never "
+                      "the goal-conditioned ...-navigate-v0 / ...-stitch-v0 / ...-play-v0 / "
+                      "...-noisy-v0");
   cmd->add_option("--episodes", o->episodes, "Evaluation episodes (FQL / OGBench: 50)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

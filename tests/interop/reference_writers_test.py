@@ -91,6 +91,69 @@ check("ogbench terminals", close(got["terminals"], ref_terminals))
 check("ogbench actions clipped", close(got["actions"], np.clip(actions[keep], -1 + 1e-5, 1 - 1e-5)))
 check("dfc npz is float32", got["observations"].dtype == np.float32, str(got["observations"].dtype))
 
+# --- OGBench manipulation: button_states int64 beside qpos, relabel_dataset's subtask rule -----------
+# Goals of the tasks used (OGBench's cube_env / scene_env / puzzle_env tables): cube-double task1,
+# scene task2 (its default, from the file name), puzzle-3x3 task4 (its default).
+manip = [
+    ("cube-double-play-singletask-task1-v0", "cube-double-play-v0", 37, 28, 26, 0,
+     np.array([[0.425, 0.0, 0.02], [0.425, 0.1, 0.02]]), None, None),
+    (None, "scene-play-v0", 40, 25, 24, 2, np.array([[0.35, -0.05, 0.02]]), np.array([0, 0]),
+     (0.0, 0.0)),
+    ("puzzle-3x3-noisy-singletask-v0", "puzzle-3x3-noisy-v0", 55, 23, 23, 9,
+     np.zeros((0, 3)), np.ones(9, dtype=np.int64), None),
+]
+for env, file_env, obs_dim, nq, nv, nb, cube_goal, button_goal, slides_goal in manip:
+    tag = env or file_env
+    n_ep, n_st = 3, 9
+    rows = n_ep * n_st
+    m_obs = rng.normal(size=(rows, obs_dim)).astype(np.float32)
+    m_act = rng.uniform(-1.1, 1.1, size=(rows, 5)).astype(np.float32)
+    m_term = np.zeros(rows, dtype=bool)
+    m_term[n_st - 1 :: n_st] = True
+    qpos = rng.normal(scale=0.1, size=(rows, nq)).astype(np.float32)
+    for i, g in enumerate(cube_goal):  # each cube at its goal with probability 1/2, else 0.03..0.1 off
+        near = rng.uniform(size=rows) < 0.5
+        off = rng.uniform(0.03, 0.1, size=(rows, 3)) * rng.choice([-1, 1], size=(rows, 3))
+        qpos[:, 14 + 7 * i : 17 + 7 * i] = (g + np.where(near[:, None], off * 0.2, off)).astype(np.float32)
+    arrays = dict(observations=m_obs, actions=m_act, terminals=m_term, qpos=qpos,
+                  qvel=np.zeros((rows, nv), dtype=np.float32))
+    if nb:
+        p_on = 0.9 if button_goal.sum() == nb else 0.1
+        arrays["button_states"] = (rng.uniform(size=(rows, nb)) < p_on).astype(np.int64)
+    if slides_goal is not None:
+        d_idx = 14 + 7 * len(cube_goal) + nb
+        qpos[:, d_idx] = rng.uniform(-0.05, 0.0, size=rows)
+        qpos[:, d_idx + 1] = rng.uniform(0.0, 0.05, size=rows)
+    path = os.path.join(TMP, file_env + ".npz")
+    np.savez_compressed(path, **arrays)
+    # ogbench.utils.load_dataset (regular mode) + relabel_utils.relabel_dataset, in numpy.
+    succ = []
+    if len(cube_goal):
+        cubes = np.stack([qpos[:, 14 + 7 * i : 17 + 7 * i] for i in range(len(cube_goal))], axis=1)
+        succ.append(np.linalg.norm(cube_goal - cubes, axis=-1) <= 0.04)
+    if nb:
+        succ.append(arrays["button_states"] == button_goal)
+    if slides_goal is not None:
+        succ.append(np.abs(qpos[:, d_idx] - slides_goal[0])[:, None] <= 0.04)
+        succ.append(np.abs(qpos[:, d_idx + 1] - slides_goal[1])[:, None] <= 0.04)
+    succ = np.concatenate(succ, axis=-1)
+    keep = np.nonzero(m_term == 0)[0]
+    ref_rewards = (succ.sum(axis=-1) - succ.shape[-1]).astype(np.float32)[keep]
+    ref_masks = (1.0 - np.all(succ, axis=-1)).astype(np.float32)[keep]
+    check(f"{tag} has both labels", ref_masks.min() == 0 and ref_masks.max() == 1, str(ref_masks))
+    j = info(path, env)
+    check(f"{tag} dims", (j["obs_dim"], j["action_dim"], j["qpos_dim"], j["qvel_dim"], j["buttons"])
+          == (obs_dim, 5, nq, nv, nb), str(j))
+    got = convert_to_npz(path, env)
+    check(f"{tag} rewards", close(got["rewards"], ref_rewards), f"{got['rewards']} vs {ref_rewards}")
+    check(f"{tag} masks", close(got["masks"], ref_masks), f"{got['masks']} vs {ref_masks}")
+    check(f"{tag} next_observations", close(got["next_observations"], m_obs[keep + 1]))
+    if nb:  # without button_states the file is refused, naming the key
+        del arrays["button_states"]
+        np.savez_compressed(path, **arrays)
+        code, _, err = dfc("dataset", "info", path)
+        check(f"{tag} needs button_states", code == 1 and "button_states" in err, f"{code}: {err}")
+
 # --- D4RL antmaze: h5py, float64 rewards, bool terminals and timeouts, infos/, metadata strings ---
 n = 40
 d_obs = rng.normal(size=(n, 29)).astype(np.float32)

@@ -226,9 +226,20 @@ TEST(SceneEnvTest, TheArmPressingButton1TogglesTheWindowLock) {
   EXPECT_EQ(env->window_damping(), 2.0);
   EXPECT_EQ(env->drawer_damping(), 1e6);
   EXPECT_EQ(obs[32 + 1], 1.0f);  // button 1's one-hot
-  // And again: locked.
-  PressWithArm(env.get(), top, &obs);
-  env->GetButtonStates(s);
+  // And again, step by step: the datasets' button_states are the pre-step ones, so in the step
+  // whose press toggles the button, the previous states still hold the old value.
+  Drive(env.get(), {top[0], top[1], top[2] + 0.06}, 1, 12, &obs);
+  int toggles = 0;
+  for (int k = 0; k < 10; ++k) {
+    std::int64_t before[2], prev[2];
+    env->GetButtonStates(before);
+    Drive(env.get(), {top[0], top[1], top[2] - 0.025}, 1, 1, &obs);
+    env->GetPrevButtonStates(prev);
+    env->GetButtonStates(s);
+    EXPECT_EQ(prev[1], before[1]);
+    if (s[1] != before[1]) ++toggles;
+  }
+  EXPECT_EQ(toggles, 1);
   EXPECT_EQ(s[1], 0);
   EXPECT_EQ(env->window_damping(), 1e6);
 }

@@ -36,6 +36,8 @@ dfc_test(common/tasks/goal_conditioned_test.cc)
 dfc_test(common/tasks/lights_out_test.cc)
 # OGBench's manipulation layouts, task tables and singletask success rule.
 dfc_test(common/tasks/manip_tasks_test.cc)
+# The registry's cube / scene / puzzle rows: dims, steps, default tasks, datasets, refusals.
+dfc_test(common/tasks/manip_registry_test.cc)
 # docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
 dfc_test(common/tasks/task_table_test.cc)
 target_compile_definitions(task_table_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -61,6 +63,8 @@ dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npy_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_dataset_test.cc DEPS dfc_replay)
+# OGBench's manipulation relabel (qpos and button_states) and button_states storage.
+dfc_test(replay/datasets/manip_relabel_test.cc DEPS dfc_replay)
 # --- replay/datasets: HDF5 / D4RL / Minari ---
 dfc_test(replay/datasets/hdf5_file_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)

@@ -21,6 +21,10 @@ dfc_add_library(dfc_actor
     experts/maze_collector.cc
     experts/walker.cc
     experts/maze_oracle.cc
+    experts/manip_keyframes.cc
+    experts/manip_markov_oracle.cc
+    experts/manip_plan.cc
+    experts/manip_plan_oracle.cc
     maze_figure.cc
     gaussian_policy.cc
     learned_policy.cc

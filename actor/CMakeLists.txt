@@ -9,18 +9,25 @@ dfc_add_library(dfc_actor
     envs/ant_mjcf.cc
     envs/ant_physics.cc
     envs/ant_xy_env.cc
+    envs/arm_controller.cc
+    envs/cube_env.cc
+    envs/manip_env.cc
+    envs/manip_mjcf.cc
+    envs/manip_robot_mjcf.cc
     envs/maze_grid.cc
     envs/maze_mjcf.cc
     envs/maze_specs.cc
     envs/mujoco_model.cc
     envs/point_maze_env.cc
     envs/registry.cc
+    envs/ur5e_ik.cc
     experts/ant_maze_collector.cc
     experts/d4rl_ant_collector.cc
     experts/d4rl_waypoints.cc
     experts/maze_collector.cc
     experts/walker.cc
     experts/maze_oracle.cc
+    experts/manip_collector.cc
     experts/manip_keyframes.cc
     experts/manip_markov_oracle.cc
     experts/manip_plan.cc

@@ -40,6 +40,7 @@ add_executable(dfc
   cli/inspect_cmd.cc
   cli/launch_cmd.cc
   cli/launch_plan.cc
+  cli/manip_generate.cc
   cli/monitor_cmd.cc
   cli/plot_cmd.cc
   cli/report_cmd.cc

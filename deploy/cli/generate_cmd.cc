@@ -20,6 +20,7 @@
 #include "common/tasks/task_registry.h"
 #include "common/tasks/task_table.h"
 #include "deploy/cli/command.h"
+#include "deploy/cli/manip_generate.h"
 #include "replay/datasets/hdf5_dataset.h"
 #include "replay/datasets/npz_dataset.h"
 
@@ -28,7 +29,7 @@ namespace {
 
 struct Options {
   std::string env;
-  std::string kind;  // navigate | stitch | task; empty: the env's default
+  std::string kind;  // navigate | stitch | task | play | noisy; empty: the env's default
   int episodes = 0;
   int episode_steps = 0;
   double noise = -1;  // < 0: the family's (OGBench: point 0.5, ant 0.2)
@@ -68,6 +69,37 @@ int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int e
 int Run(const Options& o) {
   DFC_ASSIGN_OR_FAIL(const tasks::TaskInfo task,
                      tasks::FindTaskFor(o.env, tasks::Capability::kGenerate), kCommand, 2);
+  const bool manip_kind = o.kind == "play" || o.kind == "noisy";
+  if (task.body == tasks::Body::kArm) {
+    if (!o.kind.empty() && !manip_kind) {
+      return Fail(kCommand,
+                  "--kind " + o.kind + " does not apply to " + o.env +
+                      " (manipulation data: play or noisy)",
+                  2);
+    }
+    if (o.noise >= 0 || !o.walker.empty()) {
+      return Fail(kCommand,
+                  std::string(o.noise >= 0 ? "--noise" : "--walker") + " does not apply to " +
+                      o.env + " (the manipulation oracles use OGBench's noise levels)",
+                  2);
+    }
+    const Status s = GenerateManipData(task,
+                                       {.kind = o.kind,
+                                        .episodes = o.episodes,
+                                        .episode_steps = o.episode_steps,
+                                        .seed = o.seed,
+                                        .threads = o.threads},
+                                       o.out, "generating");
+    return s.ok() ? 0 : Fail(kCommand, s.message());
+  }
+  if (manip_kind) {
+    return Fail(kCommand,
+                "--kind " + o.kind +
+                    " is for the manipulation tasks (cube, scene, "
+                    "puzzle); " +
+                    o.env + " takes navigate, stitch or task",
+                2);
+  }
   if (task.body == tasks::Body::kAnt) {
     DFC_ASSIGN_OR_FAIL(const auto ant, actor::FindAntMazeSpec(o.env), kCommand, 2);
     if (!o.kind.empty() && (o.kind == "task" || ant.family == actor::AntFamily::kD4rl)) {
@@ -173,8 +205,10 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
   CLI::App* cmd = dataset.add_subcommand(
       "generate",
       "Collect a dataset of a simulated task with its expert (OGBench's BFS waypoint oracle, "
-      "driving the ant's walker in ant mazes, with Gaussian noise), in OGBench's npz layout; "
-      "D4RL antmaze names (antmaze-medium-play-v2, ...) follow D4RL's procedure and HDF5");
+      "driving the ant's walker in ant mazes, with Gaussian noise; OGBench's plan (play) or "
+      "Markov (noisy) oracles on the UR5e for cube / scene / puzzle, which also write the -val "
+      "file), in OGBench's npz layout; D4RL antmaze names (antmaze-medium-play-v2, ...) follow "
+      "D4RL's procedure and HDF5");
   cmd->add_option(
          "--env", o->env,
          "Task, one dfc generates data for: " + tasks::TaskNamesHelp(tasks::Capability::kGenerate) +
@@ -184,15 +218,17 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
   cmd->add_option("--kind", o->kind,
                   "navigate (random vertex goals), stitch (goals 4 cells away) or task (start -> "
                   "goal of the task); default: navigate / stitch as the name says, task for "
-                  "tworoute and risky")
-      ->check(CLI::IsMember({"navigate", "stitch", "task"}));
+                  "tworoute and risky. Manipulation: play (the plan oracle) or noisy (the Markov "
+                  "oracle with action noise); default: as the name says (-singletask names: play)")
+      ->check(CLI::IsMember({"navigate", "stitch", "task", "play", "noisy"}));
   cmd->add_option("--episodes", o->episodes,
                   "Episodes (default: navigate 1000 (giant 500), stitch 5000, task 200; D4RL "
-                  "antmaze 1000)")
+                  "antmaze 1000; manipulation 1000, cube-triple 3000, cube-quadruple 5000, plus "
+                  "a tenth as many in the -val file)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--episode-steps", o->episode_steps,
                   "Stored steps per episode (default: navigate 1001 (giant 2001), stitch 201, "
-                  "task 401; D4RL antmaze 1001)")
+                  "task 401; D4RL antmaze 1001; manipulation 1001)")
       ->check(CLI::Range(2, 100000));
   cmd->add_option("--noise", o->noise,
                   "Std of the Gaussian action noise (default OGBench's: pointmaze 0.5, ant 0.2)")
@@ -207,7 +243,7 @@ void AddDatasetGenerateCommand(CLI::App& dataset) {
                   "does not depend on it");
   cmd->add_option("--out", o->out,
                   "Output file, written atomically: OGBench's .npz, or D4RL's HDF5 for D4RL "
-                  "antmaze names")
+                  "antmaze names; manipulation also writes X-val.npz beside X.npz")
       ->required();
   OnRun(cmd, [o] { return Run(*o); });
 }

@@ -33,6 +33,7 @@
 #include "deploy/cli/dds_flags.h"
 #include "deploy/cli/generate_cmd.h"
 #include "deploy/cli/launch_plan.h"
+#include "deploy/cli/manip_generate.h"
 #include "deploy/launcher/run_index.h"
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
@@ -70,6 +71,15 @@ StatusOr<std::string> EnsureDataset(const std::string& env, const std::string& d
   if (task.body == tasks::Body::kAnt) {
     DFC_ASSIGN_OR_RETURN(const actor::AntMazeSpec ant, actor::FindAntMazeSpec(env));
     return EnsureAntDataset(ant, dir);
+  }
+  if (task.body == tasks::Body::kArm) {
+    // A singletask name trains on its scene's play file, relabelled when loaded.
+    const std::string manip_path = dir + "/" + task.dataset_name + ".npz";
+    if (std::filesystem::exists(manip_path)) return manip_path;
+    std::filesystem::create_directories(dir);
+    DFC_RETURN_IF_ERROR(
+        GenerateManipData(task, {}, manip_path, "launch: generating the default dataset of"));
+    return manip_path;
   }
   DFC_ASSIGN_OR_RETURN(const actor::MazeSpec spec, actor::FindMazeSpec(env));
   actor::CollectOptions c = actor::DefaultCollectOptions(spec);

@@ -131,6 +131,9 @@ dfc_test(actor/experts/d4rl_waypoints_test.cc DEPS dfc_actor)
 # The manipulation oracles on synthetic privileged states (no MuJoCo).
 dfc_test(actor/experts/manip_plan_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/manip_markov_oracle_test.cc DEPS dfc_actor)
+# The collector on the real arm: walls, moved / lifted cubes, clip, noise, the stale-info quirk,
+# threads.
+dfc_test(actor/experts/manip_collector_test.cc DEPS dfc_actor)
 dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)

@@ -100,12 +100,13 @@ void CollectEpisode(Worker& w, const tasks::ManipLayout& layout, const ManipColl
     ++out.subtasks;
     bool healthy = true;
     for (std::size_t t = 0; t < steps; ++t) {
-      double a[5];
+      double a[5], chosen[5] = {0, 0, 0, 0, 0};
       const bool random = p_random > 0 && rng.UniformDouble() < p_random;
       if (random) {
         for (double& v : a) v = rng.Uniform(-1, 1);
       } else {
         oracle.SelectAction(info, a);
+        std::memcpy(chosen, a, sizeof(a));
         if (o.kind == ManipDataKind::kNoisy) {
           for (int k = 0; k < 5; ++k) a[k] += rng.Normal() * xi * kNoiseStd[k];
         }
@@ -126,6 +127,7 @@ void CollectEpisode(Worker& w, const tasks::ManipLayout& layout, const ManipColl
         s.step = static_cast<int>(t);
         s.info = &info;
         s.random_action = random;
+        s.oracle_action = random ? nullptr : chosen;
         s.switched = switched;
         s.next_target = switched ? &env.info() : nullptr;
         o.trace(s);

@@ -53,6 +53,7 @@ struct ManipTraceStep {
   int step = 0;
   const ManipInfo* info = nullptr;  // what the oracle chose the action from
   bool random_action = false;
+  const double* oracle_action = nullptr;  // the oracle's 5 values before noise (null if random)
   bool switched = false;  // the oracle was done after this step: a new target was drawn
   const ManipInfo* next_target = nullptr;  // when switched: the env's info after SetNewTarget
 };

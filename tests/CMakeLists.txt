@@ -134,6 +134,8 @@ dfc_test(actor/experts/manip_markov_oracle_test.cc DEPS dfc_actor)
 # The collector on the real arm: walls, moved / lifted cubes, clip, noise, the stale-info quirk,
 # threads.
 dfc_test(actor/experts/manip_collector_test.cc DEPS dfc_actor)
+# Every task1..5 goal reached by a scripted solver of oracle pieces, in task mode (minutes).
+dfc_test(actor/experts/manip_solver_test.cc DEPS dfc_actor LABELS slow)
 dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)

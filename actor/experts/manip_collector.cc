@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
-#include <variant>
 
 #include "actor/envs/cube_env.h"
 #include "actor/envs/manip_mjcf.h"

@@ -1,0 +1,155 @@
+// Every singletask task1..5 goal is reachable (slow label): a scripted solver built from the play
+// oracle's pieces (actor/experts/manip_plan_oracle.h, noise off) in TASK mode, within the
+// episode length, in >= 90 % of 10 seeded episodes per task; the rates are printed.
+//   cube: pick-and-place each cube to its goal; a cube is picked only when nothing lies on it,
+//         and placed only where its goal is free (a swap parks one cube aside first); goals are
+//         filled bottom-up so stacks build.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "actor/envs/manip_env.h"
+#include "actor/experts/manip_collector.h"
+#include "actor/experts/manip_plan_oracle.h"
+#include "common/tasks/manip_tasks.h"
+#include "tests/actor/experts/manip_test_envs.h"
+
+namespace dfc::actor {
+namespace {
+
+double DistXy(const Vec3& a, const std::array<double, 3>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1]);
+}
+
+// Runs one plan (the oracle reset on `target`) to its end; false if the episode ended first.
+// `solved` turns true when a step reports success (judged before the step, as the env does).
+bool RunPlan(ManipEnv& env, ManipPlanOracle& oracle, const ManipInfo& target, Rng& rng,
+             bool* solved) {
+  oracle.Reset(target, rng);
+  float obs[128];
+  while (!oracle.done()) {
+    double a[5];
+    oracle.SelectAction(env.info(), a);
+    const float action[5] = {float(a[0]), float(a[1]), float(a[2]), float(a[3]), float(a[4])};
+    const StepResult r = env.Step(action, obs);
+    if (r.success) *solved = true;
+    if (r.terminated || r.truncated) return false;
+  }
+  return true;
+}
+
+// The cube solver: true if the task's success was reported within the episode.
+bool SolveCubes(ManipEnv& env, std::uint64_t seed) {
+  const tasks::ManipLayout& layout = env.layout();
+  const tasks::ManipTask& task = tasks::ManipTaskOf(layout, env.task());
+  float obs[128];
+  env.Reset(seed, obs);
+  ManipPlanOptions po = DefaultPlanOptions(layout.family);
+  po.noise = 0;
+  ManipPlanOracle oracle(po);
+  Rng rng(seed ^ 0x5eed);
+  bool solved = false;
+  const int n = layout.cubes;
+  for (int round = 0; round < 3 * n && !solved; ++round) {
+    const ManipInfo& info = env.info();
+    auto at_goal = [&](int i) {
+      const Vec3& p = info.cube_pos[i];
+      const auto& g = task.cube_goal[i];
+      return std::sqrt((p[0] - g[0]) * (p[0] - g[0]) + (p[1] - g[1]) * (p[1] - g[1]) +
+                       (p[2] - g[2]) * (p[2] - g[2])) <= tasks::kCubeSuccessThreshold;
+    };
+    auto covered = [&](int i) {  // another cube lies on i
+      for (int j = 0; j < n; ++j) {
+        if (j != i && info.cube_pos[j][2] > info.cube_pos[i][2] + 0.02 &&
+            DistXy(info.cube_pos[j], {info.cube_pos[i][0], info.cube_pos[i][1], 0}) < 0.03) {
+          return true;
+        }
+      }
+      return false;
+    };
+    auto goal_free = [&](int i) {  // no other cube where i goes (a stack's base is wanted there)
+      for (int j = 0; j < n; ++j) {
+        if (j == i || DistXy(info.cube_pos[j], task.cube_goal[i]) > 0.05) continue;
+        const bool base = info.cube_pos[j][2] < task.cube_goal[i][2] - 0.02 && at_goal(j);
+        if (!base) return false;
+      }
+      // A stacked goal needs its base in place first.
+      return task.cube_goal[i][2] < 0.04 || [&] {
+        for (int j = 0; j < n; ++j) {
+          if (j != i && DistXy(info.cube_pos[j], task.cube_goal[i]) < 0.03 && at_goal(j)) {
+            return true;
+          }
+        }
+        return false;
+      }();
+    };
+    int pick = -1;
+    bool park = false;
+    for (int i = 0; i < n && pick < 0; ++i) {
+      if (!at_goal(i) && !covered(i) && goal_free(i)) pick = i;
+    }
+    if (pick < 0) {  // a cycle (a swap): park a movable cube at a free spot
+      for (int i = 0; i < n && pick < 0; ++i) {
+        if (!at_goal(i) && !covered(i)) pick = i;
+      }
+      park = true;
+    }
+    if (pick < 0) break;
+    ManipInfo target = info;
+    target.target = ManipTarget::kCube;
+    target.target_cube = pick;
+    target.target_cube_yaw = 0;
+    if (park) {
+      // The free spot of the cube bounds farthest from every cube and goal.
+      double best = -1;
+      for (double x = 0.3; x <= 0.55; x += 0.05) {
+        for (double y = -0.3; y <= 0.3; y += 0.05) {
+          double nearest = 1e9;
+          for (int j = 0; j < n; ++j) {
+            nearest = std::min(nearest, DistXy(info.cube_pos[j], {x, y, 0}));
+            nearest =
+                std::min(nearest, std::hypot(task.cube_goal[j][0] - x, task.cube_goal[j][1] - y));
+          }
+          if (nearest > best) {
+            best = nearest;
+            target.target_cube_pos = {x, y, 0.02};
+          }
+        }
+      }
+    } else {
+      target.target_cube_pos = {task.cube_goal[pick][0], task.cube_goal[pick][1],
+                                task.cube_goal[pick][2]};
+    }
+    if (!RunPlan(env, oracle, target, rng, &solved)) break;
+  }
+  // Hold still until the success flag (judged before each step) is reported.
+  for (int t = 0; t < 3 && !solved && env.episode_step() < env.spec().max_episode_steps; ++t) {
+    const float still[5] = {0, 0, 0, 0, -1};
+    const StepResult r = env.Step(still, obs);
+    if (r.success) solved = true;
+    if (r.terminated || r.truncated) break;
+  }
+  return solved;
+}
+
+TEST(ManipSolver, EveryCubeTaskGoalIsReachable) {
+  for (const char* scene : {"cube-single", "cube-double", "cube-triple", "cube-quadruple"}) {
+    const tasks::ManipLayout* layout = tasks::FindManipLayout(scene);
+    ASSERT_NE(layout, nullptr);
+    for (int task = 1; task <= 5; ++task) {
+      auto env = testing::MakeTaskEnv(*layout, task);
+      ASSERT_TRUE(env.ok()) << env.status().message();
+      int solved = 0;
+      for (std::uint64_t seed = 0; seed < 10; ++seed) solved += SolveCubes(**env, seed);
+      std::printf("%s task%d: solved %d / 10 within %d steps\n", scene, task, solved,
+                  layout->max_episode_steps);
+      EXPECT_GE(solved, 9) << scene << " task" << task;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dfc::actor

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "actor/envs/cube_env.h"
-#include "actor/envs/manip_mjcf.h"
-#include "actor/envs/manip_robot_mjcf.h"
+#include "actor/envs/registry.h"
 #include "actor/experts/episode_collection.h"
 #include "actor/experts/manip_markov_oracle.h"
 #include "actor/experts/manip_plan_oracle.h"
@@ -190,26 +188,16 @@ bool SceneCubeHealthy(const float* qpos) {
 
 StatusOr<ManipEnvFactory> ManipCollectionEnvFactory(const tasks::ManipLayout& layout,
                                                     int episode_steps) {
-  if (layout.family != tasks::ManipFamily::kCube) {
-    return Status::Error("no data collection env for " + layout.scene +
-                         " yet: the scene and puzzle envs are not built in this tree");
-  }
-  DFC_ASSIGN_OR_RETURN_CTX(SharedModel model, CompileMjcf(ManipMjcf(layout, ""), layout.scene),
-                           "the " + layout.scene + " model");
-  DFC_ASSIGN_OR_RETURN_CTX(SharedModel arm, CompileMjcf(Ur5eArmMjcf(), "ur5e arm"),
-                           "the arm-only IK model");
+  ManipEnvOptions options;
+  options.terminate_at_goal = false;  // OGBench's terminate_at_goal=False: episodes only truncate
+  options.max_episode_steps = episode_steps;
+  const std::string name = layout.scene + "-play-v0";
+  // One env first, so that a scene dfc cannot build fails here, with the registry's message.
+  DFC_RETURN_IF_ERROR_CTX(MakeManipEnvFor(name, layout, layout.default_task, options).status(),
+                          "collecting " + layout.scene + " data");
   const tasks::ManipLayout* l = &layout;
-  return ManipEnvFactory([l, model, arm, episode_steps]() -> StatusOr<std::unique_ptr<ManipEnv>> {
-    ManipEnvConfig c;
-    c.name = l->scene + "-play-v0";
-    c.layout = l;
-    c.task = l->default_task;
-    c.model = model;
-    c.arm_model = arm;
-    c.options.terminate_at_goal = false;
-    c.options.max_episode_steps = episode_steps;
-    return std::unique_ptr<ManipEnv>(std::make_unique<CubeEnv>(std::move(c)));
-  });
+  return ManipEnvFactory(
+      [l, name, options]() { return MakeManipEnvFor(name, *l, l->default_task, options); });
 }
 
 StatusOr<ManipData> CollectManipData(const tasks::ManipLayout& layout,

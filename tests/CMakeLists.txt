@@ -152,6 +152,10 @@ add_dependencies(dfc_cli_test dfc)
 dfc_test(deploy/actor_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(actor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(actor_cli_test dfc)
+# `dfc dataset generate` for cube / scene / puzzle: train + -val, threads, `dataset info`.
+dfc_test(deploy/manip_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(manip_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_cli_test dfc)
 # `dfc monitor` against statuses this test publishes over loopback DDS.
 dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")

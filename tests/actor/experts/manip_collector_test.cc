@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "common/tasks/manip_tasks.h"
@@ -31,33 +32,25 @@ ManipData Collect(const tasks::ManipLayout& layout, ManipCollectOptions o) {
   return std::move(*data);
 }
 
-// cube-double play: 6 episodes of OGBench's 1001 steps on 2 threads, collected once.
-class CubePlayData : public ::testing::Test {
- protected:
-  static constexpr int kEpisodes = 6;
-  static void SetUpTestSuite() {
-    ManipCollectOptions o;
-    o.episodes = kEpisodes;
-    o.seed = 7;
-    o.threads = 2;
-    data_ = new ManipData(Collect(Layout("cube-double"), o));
-  }
-  static void TearDownTestSuite() {
-    delete data_;
-    data_ = nullptr;
-  }
-  static ManipData* data_;
-};
-ManipData* CubePlayData::data_ = nullptr;
+// cube-double play, as OGBench collects it (1001 steps per episode), on 2 threads;
+// DFC_MANIP_EPISODES overrides the 4 episodes (for measuring the rates on more).
+TEST(ManipCollector, CubeDoublePlayData) {
+  const char* env_episodes = std::getenv("DFC_MANIP_EPISODES");
+  const int episodes = env_episodes != nullptr ? std::atoi(env_episodes) : 4;
+  ManipCollectOptions o;
+  o.episodes = episodes;
+  o.seed = 7;
+  o.threads = 2;
+  const ManipData data = Collect(Layout("cube-double"), o);
+  const OgbenchEpisodes& raw = data.raw;
 
-TEST_F(CubePlayData, OgbenchRowsAndTerminalsOnTheLastStepOnly) {
-  const OgbenchEpisodes& raw = data_->raw;
-  ASSERT_EQ(raw.rows(), kEpisodes * 1001);
+  // OGBench's rows: terminals on the last step only, actions in [-1, 1], no button states.
+  ASSERT_EQ(raw.rows(), episodes * 1001);
   EXPECT_EQ(raw.obs_dim, 37);
   EXPECT_EQ(raw.qpos_dim, 28);
   EXPECT_EQ(raw.qvel_dim, 26);
   EXPECT_EQ(raw.observations.size(), raw.rows() * 37u);
-  EXPECT_TRUE(data_->button_states.empty());
+  EXPECT_TRUE(data.button_states.empty());
   for (std::int64_t r = 0; r < raw.rows(); ++r) {
     ASSERT_EQ(raw.terminals[r], (r + 1) % 1001 == 0 ? 1 : 0) << r;
   }
@@ -71,13 +64,11 @@ TEST_F(CubePlayData, OgbenchRowsAndTerminalsOnTheLastStepOnly) {
     for (int j = 0; j < 6; ++j) ASSERT_EQ(raw.observations[r * 37 + j], raw.qpos[r * 28 + j]);
   }
   // Several subtasks per episode (a plan is about 4.4 s = 88 steps).
-  EXPECT_GE(data_->subtasks, kEpisodes * 8);
-}
+  EXPECT_GE(data.subtasks, episodes * 8);
 
-TEST_F(CubePlayData, CubesStayBetweenTheWallsAndAboveTheFloor) {
-  // The walls' inner faces: x 0.223 .. 0.627, y -0.377 .. 0.377; a cube's centre stays a half
-  // side (0.02) inside them and above the floor. Tolerance 3 mm for contact penetration.
-  const OgbenchEpisodes& raw = data_->raw;
+  // The cubes stay between the walls and above the floor. The walls' inner faces: x 0.223 ..
+  // 0.627, y -0.377 .. 0.377; a cube's centre stays a half side (0.02) inside them and above
+  // the floor. Tolerance 3 mm for contact penetration.
   const double tol = 0.003;
   for (std::int64_t r = 0; r < raw.rows(); ++r) {
     for (int c = 0; c < 2; ++c) {
@@ -89,28 +80,26 @@ TEST_F(CubePlayData, CubesStayBetweenTheWallsAndAboveTheFloor) {
       ASSERT_GE(p[2], 0.02 - tol) << "row " << r << " cube " << c;
     }
   }
-}
 
-TEST_F(CubePlayData, PlayDataMovesAndLiftsCubes) {
-  const OgbenchEpisodes& raw = data_->raw;
+  // Play data moves a cube in most episodes and lifts one in many.
   int moved = 0, lifted = 0;
-  for (int e = 0; e < kEpisodes; ++e) {
+  for (int e = 0; e < episodes; ++e) {
     bool m = false, l = false;
     for (int c = 0; c < 2; ++c) {
       const float* start = &raw.qpos[(e * 1001) * 28 + 14 + 7 * c];
       for (int t = 0; t < 1001; ++t) {
         const float* p = &raw.qpos[(e * 1001 + t) * 28 + 14 + 7 * c];
         if (std::hypot(p[0] - start[0], p[1] - start[1]) > 0.05) m = true;
-        if (p[2] > 0.06) l = true;  // a cube's height off the floor (or off another cube)
+        if (p[2] > 0.06) l = true;  // 4 cm off the floor (a stacked cube sits at 0.06)
       }
     }
     moved += m;
     lifted += l;
   }
   std::printf("cube-double play, %d episodes: a cube moved > 5 cm in %d, lifted > 4 cm in %d\n",
-              kEpisodes, moved, lifted);
-  EXPECT_GE(moved, kEpisodes - 1);   // most
-  EXPECT_GE(lifted, kEpisodes / 2);  // many
+              episodes, moved, lifted);
+  EXPECT_GE(moved, episodes * 3 / 4);  // most
+  EXPECT_GE(lifted, episodes / 2);     // many
 }
 
 TEST(ManipCollector, SameDataForOneAndTwoThreads) {

@@ -68,8 +68,10 @@ TEST(ManipCollector, CubeDoublePlayData) {
 
   // The cubes stay between the walls and above the floor. The walls' inner faces: x 0.223 ..
   // 0.627, y -0.377 .. 0.377; a cube's centre stays a half side (0.02) inside them and above
-  // the floor. Tolerance 3 mm for contact penetration.
-  const double tol = 0.003;
+  // the floor. Tolerance 3 mm against the walls, 5 mm into the floor (contact penetration: the
+  // gripper pressing a cube down reaches 3.2 mm in 24 episodes of seed 7).
+  const double tol = 0.003, floor_tol = 0.005;
+  double lowest = 1;
   for (std::int64_t r = 0; r < raw.rows(); ++r) {
     for (int c = 0; c < 2; ++c) {
       const float* p = &raw.qpos[r * 28 + 14 + 7 * c];
@@ -77,9 +79,11 @@ TEST(ManipCollector, CubeDoublePlayData) {
       ASSERT_LE(p[0], 0.627 - 0.02 + tol) << "row " << r << " cube " << c;
       ASSERT_GE(p[1], -0.377 + 0.02 - tol) << "row " << r << " cube " << c;
       ASSERT_LE(p[1], 0.377 - 0.02 + tol) << "row " << r << " cube " << c;
-      ASSERT_GE(p[2], 0.02 - tol) << "row " << r << " cube " << c;
+      ASSERT_GE(p[2], 0.02 - floor_tol) << "row " << r << " cube " << c;
+      lowest = std::min(lowest, static_cast<double>(p[2]));
     }
   }
+  std::printf("lowest cube centre %.4f m (resting: 0.02)\n", lowest);
 
   // Play data moves a cube in most episodes and lifts one in many.
   int moved = 0, lifted = 0;

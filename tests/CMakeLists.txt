@@ -188,6 +188,10 @@ add_dependencies(bench_dds_cli_test dfc)
 dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
+# FQL at cpu-small on generated cube-single data, offline then online with 2 arm actors.
+dfc_test(integration/manip_launch_test.cc LABELS slow)
+target_compile_definitions(manip_launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_launch_test dfc)
 # A secured run (dfc launch --security) trains; dfc monitor sees it with the certificates and not
 # without; an intruder's transitions change nothing (and are rejected by the unsecured control).
 dfc_test(integration/secure_launch_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json LABELS slow)

@@ -1,5 +1,5 @@
-// Manipulation data collection as OGBench's generate_manipspace.py does it (docs/tasks.md, "The
-// manipulation data"), for cube, scene and puzzle:
+// Manipulation data collection as OGBench's generate_manipspace.py does it (docs/tasks.md, "Data:
+// play and noisy"), for cube, scene and puzzle:
 //   - the env in data-collection mode (ManipEnv::ResetForCollection), 1001 steps per episode,
 //     never terminated early; episodes: 1000 (cube-triple 3000, cube-quadruple 5000), and the
 //     `-val` file another tenth, collected as episodes N .. N + N / 10 - 1 of the same seed;

@@ -1,5 +1,5 @@
 // The keyframes of the play oracle's four subtasks (OGBench's cube / button / drawer / window
-// plans; docs/tasks.md "The manipulation data"), from the privileged state of the subtask's
+// plans; docs/tasks.md "Data: play and noisy"), from the privileged state of the subtask's
 // start. Each ends at a random final pose (pinch ~ U(the family's arm bounds), yaw ~ U(-pi, pi)),
 // and every keyframe time but the first gets a uniform jitter. `dt` is the nominal segment
 // length (0.4 s).

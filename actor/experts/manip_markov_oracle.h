@@ -1,7 +1,7 @@
-// ManipMarkovOracle: the noisy datasets' oracle (OGBench's MarkovOracle; docs/tasks.md "The
-// manipulation data"): closed-loop, one phase per step chosen from thresholds on the privileged
-// state, for the current data-collection target. Every position command goes through shape_diff
-// (a difference shorter than min_norm (0.4 m) is stretched to it, so with gain 5 and the clip to
+// ManipMarkovOracle: the noisy datasets' oracle (OGBench's MarkovOracle; docs/tasks.md, "Data: play
+// and noisy"): closed-loop, one phase per step chosen from thresholds on the privileged state, for
+// the current data-collection target. Every position command goes through shape_diff (a difference
+// shorter than min_norm (0.4 m) is stretched to it, so with gain 5 and the clip to
 // [-1, 1] the arm moves bang-bang); yaw commands have gain 3.
 //   cube (at most 200 steps; OGBench's reset forces 200 even where scene asks for 100):
 //     above the cube (0.18 over it, gripper open) until xy within 0.04 -> down to it until

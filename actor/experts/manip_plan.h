@@ -1,4 +1,4 @@
-// The play oracle's plan (OGBench's PlanOracle, docs/tasks.md "The manipulation data"): keyframe
+// The play oracle's plan (OGBench's PlanOracle, docs/tasks.md "Data: play and noisy"): keyframe
 // poses of the pinch site (a position and a yaw: every keyframe's rotation is Rz(yaw) only) with
 // a grasp value in [0, 1], sampled every control step (0.05 s): position and grasp linearly, the
 // yaw along the rotation geodesic. Temporally correlated noise N(0, 1) * (.05, .05, .05, .3, 1) *

@@ -1,5 +1,5 @@
-// ManipPlanOracle: the play datasets' oracle (OGBench's PlanOracle; docs/tasks.md "The
-// manipulation data"). Reset builds the plan of the current data-collection target (info.target:
+// ManipPlanOracle: the play datasets' oracle (OGBench's PlanOracle; docs/tasks.md, "Data: play and
+// noisy"). Reset builds the plan of the current data-collection target (info.target:
 // cube, button, drawer or window; manip_keyframes.h) with its smoothed noise (manip_plan.h);
 // SelectAction then follows it open-loop by time: row idx = floor((time - t_reset + 1e-7) /
 // 0.05), and the action is (row - [pinch xyz, yaw, opening]) / (.05, .05, .05, .3, 1) clipped to

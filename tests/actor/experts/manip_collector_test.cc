@@ -107,6 +107,55 @@ TEST(ManipCollector, CubeDoublePlayData) {
   EXPECT_GE(lifted, episodes / 2);     // many
 }
 
+TEST(ManipCollector, SceneHealthCheck) {
+  float q[25] = {};
+  auto cube = [&](float x, float y, float z) {
+    q[14] = x;
+    q[15] = y;
+    q[16] = z;
+    return SceneCubeHealthy(q);
+  };
+  EXPECT_TRUE(cube(0.4f, 0.0f, 0.02f));
+  EXPECT_TRUE(cube(0.4f, 0.289f, 0.02f));
+  EXPECT_FALSE(cube(0.4f, 0.29f, 0.02f));     // too far right
+  EXPECT_FALSE(cube(0.33f, -0.31f, 0.02f));   // too far left, on the floor
+  EXPECT_TRUE(cube(0.33f, -0.31f, 0.066f));   // in the drawer
+  EXPECT_FALSE(cube(0.33f, -0.31f, 0.085f));  // above the drawer
+  EXPECT_TRUE(cube(0.33f, -0.299f, 0.02f));
+}
+
+TEST(ManipCollector, StackProbabilityAndRandomActionsPerFamily) {
+  Rng rng(1);
+  EXPECT_EQ(SampleStackProbability(Layout("cube-single"), rng), 0.0);
+  EXPECT_EQ(SampleStackProbability(Layout("scene"), rng), 0.5);
+  EXPECT_EQ(SampleStackProbability(Layout("puzzle-3x3"), rng), 0.5);
+  struct Range {
+    const char* scene;
+    double lo, hi;
+  };
+  for (const Range r : {Range{"cube-double", 0, 0.25}, Range{"cube-triple", 0.05, 0.35},
+                        Range{"cube-quadruple", 0.1, 0.5}}) {
+    double lo = 1, hi = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const double p = SampleStackProbability(Layout(r.scene), rng);
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    }
+    EXPECT_GE(lo, r.lo) << r.scene;
+    EXPECT_LT(lo, r.lo + 0.01) << r.scene;
+    EXPECT_LE(hi, r.hi) << r.scene;
+    EXPECT_GT(hi, r.hi - 0.01) << r.scene;
+  }
+  EXPECT_EQ(DefaultRandomActionProbability(ManipDataKind::kPlay, tasks::ManipFamily::kCube), 0);
+  EXPECT_EQ(DefaultRandomActionProbability(ManipDataKind::kNoisy, tasks::ManipFamily::kScene), 0.1);
+  EXPECT_EQ(DefaultRandomActionProbability(ManipDataKind::kNoisy, tasks::ManipFamily::kPuzzle),
+            0.2);
+  EXPECT_EQ(OgbenchManipEpisodes(Layout("cube-double")), 1000);
+  EXPECT_EQ(OgbenchManipEpisodes(Layout("cube-triple")), 3000);
+  EXPECT_EQ(OgbenchManipEpisodes(Layout("cube-quadruple")), 5000);
+  EXPECT_EQ(OgbenchManipEpisodes(Layout("puzzle-4x4")), 1000);
+}
+
 TEST(ManipCollector, SameDataForOneAndTwoThreads) {
   ManipCollectOptions o;
   o.episodes = 3;

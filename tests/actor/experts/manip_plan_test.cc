@@ -321,11 +321,11 @@ TEST(ManipPlanOracle, ActsOnTheRowOfTheElapsedTimeAndIsDoneAtTheLast) {
   oracle.SelectAction(info, a);
   EXPECT_EQ(a[0], 1.0);
   EXPECT_EQ(a[2], -1.0);
-  // The yaw difference is not wrapped (OGBench's): a gripper at +3.1 toward a row near 0 asks
-  // for a large negative turn, clipped at -1.
-  info.yaw = 3.1;
+  // The yaw difference is not wrapped (OGBench's): a gripper at -3.1 toward a row near 0.13
+  // asks for +3.23 rad, clipped at +1 (wrapped, it would be -3.05: a turn the other way).
+  info.yaw = -3.1;
   oracle.SelectAction(info, a);
-  EXPECT_EQ(a[3], -1.0);
+  EXPECT_EQ(a[3], 1.0);
   EXPECT_FALSE(oracle.done());
   info.time = 3.0 + (n - 2) * 0.05;
   oracle.SelectAction(info, a);

@@ -137,6 +137,14 @@ dfc_test(actor/experts/ant_maze_collector_test.cc DEPS dfc_actor dfc_replay)
 dfc_test(actor/experts/walker_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/d4rl_ant_collector_test.cc DEPS dfc_actor dfc_replay)
 dfc_test(actor/experts/d4rl_waypoints_test.cc DEPS dfc_actor)
+# The manipulation oracles on synthetic privileged states (no MuJoCo).
+dfc_test(actor/experts/manip_plan_test.cc DEPS dfc_actor)
+dfc_test(actor/experts/manip_markov_oracle_test.cc DEPS dfc_actor)
+# The collector on the real arm: walls, moved / lifted cubes, clip, noise, the stale-info quirk,
+# threads.
+dfc_test(actor/experts/manip_collector_test.cc DEPS dfc_actor)
+# Every task1..5 goal reached by a scripted solver of oracle pieces, in task mode (minutes).
+dfc_test(actor/experts/manip_solver_test.cc DEPS dfc_actor LABELS slow)
 dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)
@@ -151,6 +159,10 @@ add_dependencies(dfc_cli_test dfc)
 dfc_test(deploy/actor_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(actor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(actor_cli_test dfc)
+# `dfc dataset generate` for cube / scene / puzzle: train + -val, threads, `dataset info`.
+dfc_test(deploy/manip_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(manip_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_cli_test dfc)
 # `dfc monitor` against statuses this test publishes over loopback DDS.
 dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
@@ -181,6 +193,10 @@ add_dependencies(bench_dds_cli_test dfc)
 dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
+# FQL at cpu-small on generated cube-single data, offline then online with 2 arm actors.
+dfc_test(integration/manip_launch_test.cc LABELS slow)
+target_compile_definitions(manip_launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_launch_test dfc)
 # A secured run (dfc launch --security) trains; dfc monitor sees it with the certificates and not
 # without; an intruder's transitions change nothing (and are rejected by the unsecured control).
 dfc_test(integration/secure_launch_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json LABELS slow)

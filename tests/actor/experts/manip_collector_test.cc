@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "common/tasks/lights_out.h"
 #include "common/tasks/manip_tasks.h"
 
 namespace dfc::actor {
@@ -105,6 +106,77 @@ TEST(ManipCollector, CubeDoublePlayData) {
               episodes, moved, lifted);
   EXPECT_GE(moved, episodes * 3 / 4);  // most
   EXPECT_GE(lifted, episodes / 2);     // many
+}
+
+// Row t's stored button states are those before its action: they match row t's observation
+// (one-hot(state) per button at obs 0, 1 of the button's 4-float block).
+void ExpectButtonStatesMatchObs(const ManipData& data, int button_obs_offset) {
+  const OgbenchEpisodes& raw = data.raw;
+  for (std::int64_t r = 0; r < raw.rows(); ++r) {
+    for (int b = 0; b < data.buttons; ++b) {
+      const std::int64_t s = data.button_states[r * data.buttons + b];
+      ASSERT_TRUE(s == 0 || s == 1);
+      const float* onehot = &raw.observations[r * raw.obs_dim + button_obs_offset + 4 * b];
+      ASSERT_EQ(onehot[s], 1.0f) << "row " << r << " button " << b;
+      ASSERT_EQ(onehot[1 - s], 0.0f) << "row " << r << " button " << b;
+    }
+  }
+}
+
+TEST(ManipCollector, PuzzleButtonStatesChangeOnlyByTheLightsOutRule) {
+  ManipCollectOptions o;
+  o.episodes = 2;
+  o.episode_steps = 400;
+  o.seed = 9;
+  o.threads = 2;
+  const tasks::ManipLayout& layout = Layout("puzzle-3x3");
+  const ManipData data = Collect(layout, o);
+  ASSERT_EQ(data.buttons, 9);
+  ASSERT_EQ(data.button_states.size(), 800u * 9);
+  ExpectButtonStatesMatchObs(data, 19);
+  // Between consecutive rows of an episode the states differ by nothing or by one press: the
+  // button and its grid neighbours.
+  int presses = 0;
+  for (int e = 0; e < o.episodes; ++e) {
+    for (int t = 0; t + 1 < o.episode_steps; ++t) {
+      const std::int64_t* a = &data.button_states[(e * o.episode_steps + t) * 9];
+      const std::int64_t* b = a + 9;
+      bool same = true;
+      for (int i = 0; i < 9; ++i) same = same && a[i] == b[i];
+      if (same) continue;
+      bool one_press = false;
+      for (int p = 0; p < 9 && !one_press; ++p) {
+        std::int64_t pressed[9];
+        std::copy(a, a + 9, pressed);
+        tasks::ToggleLightsOut(3, 3, p, pressed);
+        one_press = std::equal(pressed, pressed + 9, b);
+      }
+      EXPECT_TRUE(one_press) << "episode " << e << " step " << t;
+      ++presses;
+    }
+  }
+  std::printf("puzzle-3x3 play, 2 x 400 steps: %d presses\n", presses);
+  EXPECT_GE(presses, 6);  // the plan oracle presses about one button per 1.5 s (30 steps)
+}
+
+TEST(ManipCollector, SceneDataKeepsTheCubeInViewAndTogglesOneButtonAtATime) {
+  ManipCollectOptions o;
+  o.episodes = 2;
+  o.episode_steps = 400;
+  o.seed = 2;
+  o.threads = 2;
+  const ManipData data = Collect(Layout("scene"), o);
+  ASSERT_EQ(data.buttons, 2);
+  ExpectButtonStatesMatchObs(data, 19 + 9);
+  const OgbenchEpisodes& raw = data.raw;
+  for (std::int64_t r = 0; r < raw.rows(); ++r) {
+    ASSERT_TRUE(SceneCubeHealthy(&raw.qpos[r * 25])) << "row " << r;  // the retried episodes
+    if (raw.terminals[r]) continue;
+    const std::int64_t* a = &data.button_states[r * 2];
+    ASSERT_LE(std::abs(a[2] - a[0]) + std::abs(a[3] - a[1]), 1) << "row " << r;
+  }
+  std::printf("scene play, 2 x 400 steps: %lld subtasks, %d episodes retried\n",
+              static_cast<long long>(data.subtasks), data.retried_episodes);
 }
 
 TEST(ManipCollector, SceneHealthCheck) {

@@ -57,6 +57,29 @@ void PutCube(ManipEnv& env, int i, const Vec3& pos) {
   mj_forward(env.model(), env.data());
 }
 
+TEST(CubeEnvTest, TheRegistryMakesEveryCubeNameWithItsTask) {
+  auto env = MakeEnv("cube-double-play-singletask-task1-v0");
+  ASSERT_TRUE(env.ok()) << env.status().message();
+  EXPECT_EQ((*env)->spec().obs_dim, 37);
+  EXPECT_EQ((*env)->spec().name, "cube-double-play-singletask-task1-v0");
+  auto plain = MakeManipEnv("cube-triple-noisy-singletask-v0");  // OGBench's default: task 2
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  EXPECT_EQ((*plain)->task(), 2);
+  EXPECT_EQ((*plain)->layout().cubes, 3);
+  auto task5 = MakeManipEnv("cube-single-play-singletask-task5-v0");
+  ASSERT_TRUE(task5.ok());
+  EXPECT_EQ((*task5)->task(), 5);
+  EXPECT_EQ(EnvSubsteps("cube-single-play-singletask-task5-v0"), 25);
+  auto model = EnvModel("cube-quadruple-play-v0");
+  ASSERT_TRUE(model.ok());
+  EXPECT_EQ((*model)->nq, 42);
+  // One model per layout, shared.
+  auto again = EnvModel("cube-quadruple-noisy-singletask-task3-v0");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(model->get(), again->get());
+  EXPECT_FALSE(MakeManipEnv("pointmaze-medium-navigate-singletask-task1-v0").ok());
+}
+
 TEST(CubeEnvTest, ObservationAndStateSizesAreOgbenchs) {
   const int dims[] = {28, 37, 46, 55};
   const int nq[] = {21, 28, 35, 42};

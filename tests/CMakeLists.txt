@@ -33,6 +33,11 @@ dfc_test(common/text_test.cc)
 dfc_test(common/check_death_test.cc DEPS dfc_agents dfc_replay)
 dfc_test(common/tasks/task_registry_test.cc)
 dfc_test(common/tasks/goal_conditioned_test.cc)
+dfc_test(common/tasks/lights_out_test.cc)
+# OGBench's manipulation layouts, task tables and singletask success rule.
+dfc_test(common/tasks/manip_tasks_test.cc)
+# The registry's cube / scene / puzzle rows: dims, steps, default tasks, datasets, refusals.
+dfc_test(common/tasks/manip_registry_test.cc)
 # docs/tasks.md's table is `dfc tasks --markdown`, byte for byte.
 dfc_test(common/tasks/task_table_test.cc)
 target_compile_definitions(task_table_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -58,6 +63,8 @@ dfc_test(replay/dataset_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npy_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/npz_dataset_test.cc DEPS dfc_replay)
+# OGBench's manipulation relabel (qpos and button_states) and button_states storage.
+dfc_test(replay/datasets/manip_relabel_test.cc DEPS dfc_replay)
 # --- replay/datasets: HDF5 / D4RL / Minari ---
 dfc_test(replay/datasets/hdf5_file_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/hdf5_dataset_test.cc DEPS dfc_replay)
@@ -117,6 +124,12 @@ dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)
 dfc_test(actor/envs/ant_env_test.cc DEPS dfc_actor)
+dfc_test(actor/envs/manip_robot_test.cc DEPS dfc_actor)
+dfc_test(actor/envs/cube_env_test.cc DEPS dfc_actor)
+# Buttons, drawer, window and their mechanics in a world without the robot.
+dfc_test(actor/envs/manip_objects_test.cc DEPS dfc_actor)
+# The scene and puzzle envs with the robot.
+dfc_test(actor/envs/scene_puzzle_env_test.cc DEPS dfc_actor)
 dfc_test(actor/gaussian_policy_test.cc DEPS dfc_actor)
 dfc_test(actor/policy_file_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/maze_collector_test.cc DEPS dfc_actor dfc_replay)
@@ -124,6 +137,14 @@ dfc_test(actor/experts/ant_maze_collector_test.cc DEPS dfc_actor dfc_replay)
 dfc_test(actor/experts/walker_test.cc DEPS dfc_actor)
 dfc_test(actor/experts/d4rl_ant_collector_test.cc DEPS dfc_actor dfc_replay)
 dfc_test(actor/experts/d4rl_waypoints_test.cc DEPS dfc_actor)
+# The manipulation oracles on synthetic privileged states (no MuJoCo).
+dfc_test(actor/experts/manip_plan_test.cc DEPS dfc_actor)
+dfc_test(actor/experts/manip_markov_oracle_test.cc DEPS dfc_actor)
+# The collector on the real arm: walls, moved / lifted cubes, clip, noise, the stale-info quirk,
+# threads.
+dfc_test(actor/experts/manip_collector_test.cc DEPS dfc_actor)
+# Every task1..5 goal reached by a scripted solver of oracle pieces, in task mode (minutes).
+dfc_test(actor/experts/manip_solver_test.cc DEPS dfc_actor LABELS slow)
 dfc_test(actor/maze_figure_test.cc DEPS dfc_actor)
 dfc_test(actor/rollout_test.cc DEPS dfc_actor dfc_learner)
 dfc_test(actor/return_truth_test.cc DEPS dfc_actor)
@@ -138,6 +159,10 @@ add_dependencies(dfc_cli_test dfc)
 dfc_test(deploy/actor_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(actor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(actor_cli_test dfc)
+# `dfc dataset generate` for cube / scene / puzzle: train + -val, threads, `dataset info`.
+dfc_test(deploy/manip_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(manip_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_cli_test dfc)
 # `dfc monitor` against statuses this test publishes over loopback DDS.
 dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
@@ -168,6 +193,10 @@ add_dependencies(bench_dds_cli_test dfc)
 dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
+# FQL at cpu-small on generated cube-single data, offline then online with 2 arm actors.
+dfc_test(integration/manip_launch_test.cc LABELS slow)
+target_compile_definitions(manip_launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(manip_launch_test dfc)
 # A secured run (dfc launch --security) trains; dfc monitor sees it with the certificates and not
 # without; an intruder's transitions change nothing (and are rejected by the unsecured control).
 dfc_test(integration/secure_launch_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json LABELS slow)

@@ -159,6 +159,8 @@ bool SceneEnv::InDrawer(const Vec3& pos) const {
          pos[2] >= 0 && pos[2] <= 0.15;
 }
 
+// The target lives in the members (and the mocap marker, the target sites); FillObjectInfo, which
+// the base calls next, copies it into info.
 void SceneEnv::SampleNewTarget(double /*p_stack: one cube never stacks*/, ManipInfo* /*info*/) {
   const double* cube = data()->qpos + layout().CubeQpos(0);
   const bool cube_free = !InDrawer({cube[0], cube[1], cube[2]});

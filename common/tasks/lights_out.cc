@@ -1,6 +1,8 @@
 #include "common/tasks/lights_out.h"
 
+#include <bit>
 #include <cstdint>
+#include <utility>
 
 #include "common/check.h"
 
@@ -82,7 +84,7 @@ std::optional<std::vector<int>> SolveLightsOut(int rows, int cols,
       for (int f : free_cols) v ^= ((row >> f) & 1) & ((x >> f) & 1);
       x |= v << col;
     }
-    const int count = __builtin_popcount(x);
+    const int count = std::popcount(x);
     if (count < best_count) best_count = count, best = x;
   }
   std::vector<int> presses;

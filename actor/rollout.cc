@@ -9,7 +9,9 @@
 namespace dfc::actor {
 namespace {
 
-constexpr int kMaxDim = 64;  // actors' obs / action dims fit on the stack
+// Every env's obs / action / qpos / qvel dims fit on the stack; the largest is puzzle-4x4's 83-D
+// observation (docs/tasks.md, "The manipulation tasks").
+constexpr int kMaxDim = 128;
 
 void AppendRow(OgbenchEpisodes& t, const Env& env, const float* obs, const float* action,
                float reward, float mask, bool last) {

@@ -313,11 +313,18 @@ StatusOr<Dataset> LoadOgbench(NpzReader& reader, const ResolvedTask& task) {
   const bool maze_relabel = task.info && task.info->success.has_value();
   const tasks::ManipSuccessRule* manip =
       task.info && task.info->manip_success ? &*task.info->manip_success : nullptr;
-  const bool relabel = maze_relabel || manip != nullptr;
   const char* rewards_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::rewards);
   const char* masks_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::masks);
   const char* qpos_key = ColumnKey(DatasetFormat::kOgbench, ColumnId::qpos);
   const bool stored_rewards = reader.Has(rewards_key);
+  // A labelled scene / puzzle file without button_states (an evaluation's trajectories, whose
+  // rewards and masks are the env's, by the same rule) keeps its labels: the rule cannot be
+  // applied without the states.
+  if (manip != nullptr && manip->layout->buttons > 0 && !reader.Has(kOgbenchButtonStatesKey) &&
+      stored_rewards && reader.Has(masks_key)) {
+    manip = nullptr;
+  }
+  const bool relabel = maze_relabel || manip != nullptr;
   if (!relabel && !stored_rewards) {
     if (!task.info) {
       return Status::Error(KeyContext(path, rewards_key) +

@@ -8,12 +8,16 @@
 //     last row) when terminals is missing. Optional qpos / qvel are kept. The file's rewards are
 //     used even when a task is given (the task only checks the dims): the file is already labelled.
 //   * "ogbench_npz": observations, actions, terminals (1 on the last *stored* step of each
-//     episode), qpos, qvel, maybe button_states (ignored). Loaded with ogbench.utils.load_dataset's
-//     regular-mode semantics (docs/datasets.md, "Format conventions"): rows with terminals = 1
+//     episode), qpos, qvel, and for OGBench's scene / puzzle button_states (N, buttons). Loaded
+//     with ogbench.utils.load_dataset's regular-mode semantics (docs/datasets.md, "Format
+//     conventions"): rows with terminals = 1
 //     are dropped, the next observation is the following row, terminals = 1 on each trajectory's
 //     last transition, qpos / qvel of the kept rows (the state before the action). Singletask
 //     relabelling from the task's success rule on the current row's qpos: rewards = success - 1,
-//     masks = 1 - success.
+//     masks = 1 - success; OGBench's manipulation tasks (cube, scene, puzzle): rewards =
+//     satisfied subtasks - subtasks, masks = 1 - all satisfied, from qpos and, for scene and
+//     puzzle, `button_states` (which a labelled file, such as an evaluation's trajectories, may
+//     lack: then its stored rewards and masks are used).
 //     The task is the one given, else the one the file name names (OGBench's
 //     `<env>.npz` / `<env>-val.npz`); without either, stored rewards and masks are used if the file
 //     has them, else it is an error asking for --env.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "actor/envs/registry.h"
 #include "actor/experts/maze_oracle.h"
@@ -117,6 +118,46 @@ TEST(RolloutTest, EpisodeEndsOnSuccessWithTheEnvsReturn) {
   EXPECT_TRUE(r.terminated);
   EXPECT_FALSE(r.truncated);
   EXPECT_DOUBLE_EQ(r.episode_return, -(r.length - 1.0));  // -1 per step, 0 on the last
+}
+
+// A policy of any dims that always takes one action.
+class FixedActionPolicy final : public Policy {
+ public:
+  FixedActionPolicy(int obs_dim, int action_dim, float a) : obs_dim_(obs_dim), a_(action_dim, a) {}
+  int obs_dim() const override { return obs_dim_; }
+  int action_dim() const override { return static_cast<int>(a_.size()); }
+  void Act(const float*, float* action, Rng&) override {
+    for (std::size_t i = 0; i < a_.size(); ++i) action[i] = a_[i];
+  }
+
+ private:
+  int obs_dim_;
+  std::vector<float> a_;
+};
+
+// The widest env, puzzle-4x4 (obs 83), evaluates, and its trajectories (no button states; the
+// env's own rewards) read back.
+TEST(RolloutTest, PuzzleFourByFourEvaluatesAndItsTrajectoriesLoad) {
+  const std::string name = "puzzle-4x4-play-singletask-task4-v0";
+  auto env = MakeEnv(name);
+  ASSERT_TRUE(env.ok()) << env.status().message();
+  ASSERT_EQ((*env)->spec().obs_dim, 83);
+  FixedActionPolicy up(83, 5, 0.0f);
+  replay::OgbenchEpisodes traj;
+  const EvalSummary s = Evaluate(**env, up, 1, 3, &traj);
+  EXPECT_EQ(s.episodes, 1);
+  EXPECT_EQ(s.mean_length, 500.0);
+  ASSERT_EQ(traj.rows(), 501);
+  testing::ScopedTempDir dir;
+  const std::string path = dir.path() + "/traj.npz";
+  ASSERT_TRUE(replay::SaveOgbenchNpz(path, traj).ok());
+  auto d = replay::LoadDataset(path, name);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->size(), 500);
+  EXPECT_EQ(d->obs_dim, 83);
+  double ret = 0;
+  for (float r : d->rewards) ret += r;
+  EXPECT_DOUBLE_EQ(ret, s.mean_return);
 }
 
 TEST(RolloutTest, EvaluateSummarisesSuccessAndWritesLoadableTrajectories) {

@@ -220,6 +220,34 @@ TEST(ManipRelabelTest, MissingOrWrongButtonStatesAreErrorsNamingTheKeyAndTheFix)
   EXPECT_TRUE(LoadNpzDataset(path, &cube).ok());
 }
 
+// An evaluation's trajectories (actor/rollout.h) store the env's own rewards and masks but no
+// button states: those labels are kept. Without stored labels the file is refused (above).
+TEST(ManipRelabelTest, ALabelledFileWithoutButtonStatesKeepsItsLabels) {
+  const tasks::TaskInfo task = Task("puzzle-3x3-play-singletask-task2-v0");
+  OgbenchEpisodes raw = Episodes(
+      task,
+      {{{{}, std::vector<int>(9, 1)}, {{}, std::vector<int>(9, 1)}, {{}, std::vector<int>(9, 1)}}});
+  raw.buttons = 0;
+  raw.button_states.clear();
+  raw.rewards = {-2, 0, -1};
+  raw.masks = {1, 0, 1};
+  const ScopedTempDir tmp;
+  StatusOr<Dataset> d = SaveAndLoad(tmp, raw, task);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectLabels(*d, {-2, 0}, {1, 0});
+  EXPECT_EQ(d->buttons, 0);
+  // With the states the rule wins over stored labels, as for the mazes: all 1 vs task2's goal
+  // 011/111/111 is 8 of 9.
+  raw = Episodes(
+      task,
+      {{{{}, std::vector<int>(9, 1)}, {{}, std::vector<int>(9, 1)}, {{}, std::vector<int>(9, 1)}}});
+  raw.rewards = {-2, 0, -1};
+  raw.masks = {1, 0, 1};
+  d = SaveAndLoad(tmp, raw, task);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  ExpectLabels(*d, {-1, -1}, {1, 1});
+}
+
 TEST(ManipRelabelTest, MissingOrWrongWidthQposIsAnErrorNamingTheKey) {
   const tasks::TaskInfo task = Task("scene-play-singletask-task1-v0");
   const std::vector<Row> ep = {{{true}, {1, 1}}, {{true}, {1, 1}}};

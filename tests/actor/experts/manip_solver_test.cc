@@ -4,6 +4,9 @@
 //   cube: pick-and-place each cube to its goal; a cube is picked only when nothing lies on it,
 //         and placed only where its goal is free (a swap parks one cube aside first); goals are
 //         filled bottom-up so stacks build.
+//   puzzle: the lights-out solution over GF(2) (common/tasks/lights_out.h) from the current
+//         states, pressed one at a time with the button plan (gripper closed), re-solved after
+//         each press (so a missed press is made up).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +17,7 @@
 #include "actor/envs/manip_env.h"
 #include "actor/experts/manip_collector.h"
 #include "actor/experts/manip_plan_oracle.h"
+#include "common/tasks/lights_out.h"
 #include "common/tasks/manip_tasks.h"
 #include "tests/actor/experts/manip_test_envs.h"
 
@@ -133,6 +137,66 @@ bool SolveCubes(ManipEnv& env, std::uint64_t seed) {
     if (r.terminated || r.truncated) break;
   }
   return solved;
+}
+
+// Steps with a still, open-handed action until the (pre-step) success flag shows; true if it did.
+bool HoldForSuccess(ManipEnv& env, bool solved, float grip) {
+  float obs[128];
+  for (int t = 0; t < 3 && !solved && env.episode_step() < env.spec().max_episode_steps; ++t) {
+    const float still[5] = {0, 0, 0, 0, grip};
+    const StepResult r = env.Step(still, obs);
+    if (r.success) solved = true;
+    if (r.terminated || r.truncated) break;
+  }
+  return solved;
+}
+
+// Presses `button` with the button plan; false when the episode ended.
+bool Press(ManipEnv& env, ManipPlanOracle& oracle, int button, Rng& rng, bool* solved) {
+  ManipInfo target = env.info();
+  target.target = ManipTarget::kButton;
+  target.target_button = button;
+  target.target_button_top = env.info().button_top[button];
+  return RunPlan(env, oracle, target, rng, solved);
+}
+
+bool SolvePuzzle(ManipEnv& env, std::uint64_t seed) {
+  const tasks::ManipLayout& layout = env.layout();
+  const tasks::ManipTask& task = tasks::ManipTaskOf(layout, env.task());
+  float obs[128];
+  env.Reset(seed, obs);
+  ManipPlanOptions po = DefaultPlanOptions(layout.family);
+  po.noise = 0;
+  ManipPlanOracle oracle(po);
+  Rng rng(seed ^ 0x9e3779b9);
+  bool solved = false;
+  const int n = layout.buttons;
+  const std::vector<std::int64_t> goal(task.button_goal.begin(), task.button_goal.end());
+  while (!solved) {
+    const ManipInfo& info = env.info();
+    const std::vector<std::int64_t> now(info.button_state.begin(), info.button_state.begin() + n);
+    const auto presses = tasks::SolveLightsOut(layout.puzzle_rows, layout.puzzle_cols, now, goal);
+    EXPECT_TRUE(presses.has_value()) << layout.scene << " task" << env.task();
+    if (!presses || presses->empty()) break;
+    if (!Press(env, oracle, presses->front(), rng, &solved)) break;
+  }
+  return HoldForSuccess(env, solved, 1);
+}
+
+TEST(ManipSolver, EveryPuzzleTaskGoalIsReachable) {
+  for (const char* scene : {"puzzle-3x3", "puzzle-4x4"}) {
+    const tasks::ManipLayout* layout = tasks::FindManipLayout(scene);
+    ASSERT_NE(layout, nullptr);
+    for (int task = 1; task <= 5; ++task) {
+      auto env = testing::MakeTaskEnv(*layout, task);
+      ASSERT_TRUE(env.ok()) << env.status().message();
+      int solved = 0;
+      for (std::uint64_t seed = 0; seed < 10; ++seed) solved += SolvePuzzle(**env, seed);
+      std::printf("%s task%d: solved %d / 10 within %d steps\n", scene, task, solved,
+                  layout->max_episode_steps);
+      EXPECT_GE(solved, 9) << scene << " task" << task;
+    }
+  }
 }
 
 TEST(ManipSolver, EveryCubeTaskGoalIsReachable) {

@@ -7,6 +7,10 @@
 //   puzzle: the lights-out solution over GF(2) (common/tasks/lights_out.h) from the current
 //         states, pressed one at a time with the button plan (gripper closed), re-solved after
 //         each press (so a missed press is made up).
+//   scene: a fixed order: unlock what must move (button 0 the drawer, button 1 the window);
+//         the cube to its goal (one bound for the drawer into the opened drawer at (0.33,
+//         -0.24, 0.066), OGBench's in-drawer target), then the drawer and the window to their
+//         goals, and the buttons to their goal states (lock).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -196,6 +200,104 @@ TEST(ManipSolver, EveryPuzzleTaskGoalIsReachable) {
                   layout->max_episode_steps);
       EXPECT_GE(solved, 9) << scene << " task" << task;
     }
+  }
+}
+
+bool SlideOnce(ManipEnv& env, ManipPlanOracle& oracle, bool window, double goal, Rng& rng,
+               bool* solved) {
+  ManipInfo target = env.info();
+  if (window) {
+    target.target = ManipTarget::kWindow;
+    target.target_window_handle = target.window_handle;
+    target.target_window_handle[0] += goal - target.window_q;  // handle x = 0.286 + q
+  } else {
+    target.target = ManipTarget::kDrawer;
+    target.target_drawer_handle = target.drawer_handle;
+    target.target_drawer_handle[1] -= goal - target.drawer_q;  // handle y = -0.24 - q
+  }
+  return RunPlan(env, oracle, target, rng, solved);
+}
+
+// Slides the drawer (or window) toward q = goal with the handle plan, aiming 3 cm past it (the
+// goals sit at the slides' limits, and the open-loop plan falls short as the grasp slips), and
+// tries again up to twice while it is more than 2 cm off; false when the episode ended.
+bool Slide(ManipEnv& env, ManipPlanOracle& oracle, bool window, double goal, Rng& rng,
+           bool* solved) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const double q = window ? env.info().window_q : env.info().drawer_q;
+    if (std::abs(q - goal) <= 0.02) return true;
+    const double aim = goal + (goal > q ? 0.03 : -0.03);
+    if (!SlideOnce(env, oracle, window, aim, rng, solved)) return false;
+  }
+  return true;
+}
+
+bool PlaceCube(ManipEnv& env, ManipPlanOracle& oracle, const Vec3& where, Rng& rng, bool* solved) {
+  ManipInfo target = env.info();
+  target.target = ManipTarget::kCube;
+  target.target_cube = 0;
+  target.target_cube_pos = where;
+  target.target_cube_yaw = 0;
+  return RunPlan(env, oracle, target, rng, solved);
+}
+
+bool SolveScene(ManipEnv& env, std::uint64_t seed) {
+  const tasks::ManipTask& task = tasks::ManipTaskOf(env.layout(), env.task());
+  float obs[128];
+  env.Reset(seed, obs);
+  ManipPlanOptions po = DefaultPlanOptions(tasks::ManipFamily::kScene);
+  po.noise = 0;
+  ManipPlanOracle oracle(po);
+  Rng rng(seed ^ 0x51ce);
+  bool solved = false;
+  const Vec3 cube_goal = {task.cube_goal[0][0], task.cube_goal[0][1], task.cube_goal[0][2]};
+  const bool into_drawer = cube_goal[1] < -0.3;
+  auto run = [&]() -> bool {
+    const ManipInfo& i = env.info();
+    const bool move_drawer = into_drawer || std::abs(i.drawer_q - task.drawer_goal) > 0.02;
+    const bool move_window = std::abs(i.window_q - task.window_goal) > 0.02;
+    if (move_drawer && i.button_state[0] == 0 && !Press(env, oracle, 0, rng, &solved)) {
+      return false;
+    }
+    if (move_window && env.info().button_state[1] == 0 && !Press(env, oracle, 1, rng, &solved)) {
+      return false;
+    }
+    // The cube first: an open drawer reaches into the cube's space, and the arm would bump it.
+    if (into_drawer) {
+      if (!Slide(env, oracle, false, -0.16, rng, &solved)) return false;
+      if (!PlaceCube(env, oracle, {0.33, -0.24, 0.066}, rng, &solved)) return false;
+    } else {
+      const Vec3& cube = env.info().cube_pos[0];
+      const double off = std::sqrt((cube[0] - cube_goal[0]) * (cube[0] - cube_goal[0]) +
+                                   (cube[1] - cube_goal[1]) * (cube[1] - cube_goal[1]) +
+                                   (cube[2] - cube_goal[2]) * (cube[2] - cube_goal[2]));
+      if (off > 0.02 && !PlaceCube(env, oracle, cube_goal, rng, &solved)) return false;
+    }
+    if (!Slide(env, oracle, false, task.drawer_goal, rng, &solved)) return false;
+    if (!Slide(env, oracle, true, task.window_goal, rng, &solved)) return false;
+    for (int b = 0; b < 2; ++b) {
+      if (env.info().button_state[b] != task.button_goal[b] &&
+          !Press(env, oracle, b, rng, &solved)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  if (run()) solved = HoldForSuccess(env, solved, -1);
+  return solved;
+}
+
+TEST(ManipSolver, EverySceneTaskGoalIsReachable) {
+  const tasks::ManipLayout* layout = tasks::FindManipLayout("scene");
+  ASSERT_NE(layout, nullptr);
+  for (int task = 1; task <= 5; ++task) {
+    auto env = testing::MakeTaskEnv(*layout, task);
+    ASSERT_TRUE(env.ok()) << env.status().message();
+    int solved = 0;
+    for (std::uint64_t seed = 0; seed < 10; ++seed) solved += SolveScene(**env, seed);
+    std::printf("scene task%d: solved %d / 10 within %d steps\n", task, solved,
+                layout->max_episode_steps);
+    EXPECT_GE(solved, 9) << "scene task" << task;
   }
 }
 

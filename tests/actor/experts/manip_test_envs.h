@@ -11,8 +11,7 @@
 
 namespace dfc::actor::testing {
 
-inline StatusOr<std::unique_ptr<ManipEnv>> MakeTaskEnv(const tasks::ManipLayout& layout,
-                                                       int task) {
+inline StatusOr<std::unique_ptr<ManipEnv>> MakeTaskEnv(const tasks::ManipLayout& layout, int task) {
   return MakeManipEnvFor(layout.scene + "-play-singletask-task" + std::to_string(task) + "-v0",
                          layout, task);
 }

@@ -24,10 +24,11 @@
 // Observation: the 19-D proprio prefix (arm q 0-5, arm q' 6-11, (pinch - (0.425, 0, 0))·10,
 // cos / sin yaw, 3·opening, contact) then the object block of WriteObjectObs.
 //
-// Owns one mjData of the shared full model, the controller (with its IK's arm-only mjData) and
-// the Rng (re-seeded by every reset). Reset, ResetForCollection, SetNewTarget and Step allocate
-// nothing.
-// Thread-safety: none; one instance per thread (the models are shared read-only).
+// Owns one mjData of the full model (shared read-only by every env of the layout; the scene env
+// passes its private copy, whose lock damping it writes: scene_locks.h), the controller (with its
+// IK's arm-only mjData) and the Rng (re-seeded by every reset). Reset, ResetForCollection,
+// SetNewTarget and Step allocate nothing. Thread-safety: none; one instance per thread (the models
+// are shared read-only).
 #pragma once
 
 #include <array>

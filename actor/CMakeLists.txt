@@ -44,6 +44,7 @@ dfc_add_library(dfc_actor
     one_step_policy.cc
     policy_file.cc
     policy_weights.cc
+    reset_rollouts.cc
     return_truth.cc
     rollout.cc
   DEPS

@@ -8,6 +8,26 @@
 
 namespace dfc::actor {
 
+OneReturn RolloutOnce(Env& env, Policy& policy, const std::vector<float>& first_action,
+                      double gamma, Rng& rng, std::vector<float>& obs, std::vector<float>& next,
+                      std::vector<float>& action) {
+  action = first_action;
+  OneReturn out;
+  double discount = 1;
+  for (;;) {
+    const StepResult r = env.Step(action.data(), next.data());
+    out.g += discount * r.reward;
+    discount *= gamma;
+    // A success ends the return (mask 0 there), whether or not the env ends the episode.
+    if (r.success || r.terminated || r.truncated) {
+      out.truncated = r.truncated && !r.success;
+      return out;
+    }
+    obs.swap(next);
+    policy.Act(obs.data(), action.data(), rng);
+  }
+}
+
 MonteCarloReturns RolloutReturns(PointMazeEnv& env, Policy& policy, std::array<double, 2> xy,
                                  const std::vector<float>& first_action, double gamma, int rollouts,
                                  std::uint64_t seed) {
@@ -23,21 +43,9 @@ MonteCarloReturns RolloutReturns(PointMazeEnv& env, Policy& policy, std::array<d
     env.SetXy(xy[0], xy[1]);
     env.GetQpos(obs.data());  // point-maze observations are the position
     Rng rng(seed + k);
-    action = first_action;
-    double g = 0, discount = 1;
-    for (;;) {
-      const StepResult r = env.Step(action.data(), next.data());
-      g += discount * r.reward;
-      discount *= gamma;
-      // A success ends the return (mask 0 there), whether or not the env ends the episode.
-      if (r.success || r.terminated || r.truncated) {
-        if (r.truncated && !r.success) ++out.truncated;
-        break;
-      }
-      obs.swap(next);
-      policy.Act(obs.data(), action.data(), rng);
-    }
-    out.returns.push_back(g);
+    const OneReturn one = RolloutOnce(env, policy, first_action, gamma, rng, obs, next, action);
+    out.truncated += one.truncated;
+    out.returns.push_back(one.g);
   }
   std::sort(out.returns.begin(), out.returns.end());
   double sum = 0, sq = 0;

@@ -14,8 +14,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "actor/envs/env.h"
 #include "actor/envs/point_maze_env.h"
 #include "actor/policy.h"
+#include "common/rng.h"
 
 namespace dfc::actor {
 
@@ -25,6 +27,18 @@ struct MonteCarloReturns {
   double mean = 0;
   double std = 0;
 };
+
+// One return from the env's current state (just reset, `obs` its observation): `first_action`,
+// then the policy with its noise from `rng`, to a success or the episode's end, discounted by
+// `gamma`. obs, next and action are the caller's buffers (obs_dim, obs_dim, action_dim values),
+// so a rollout allocates nothing.
+struct OneReturn {
+  double g = 0;
+  bool truncated = false;  // cut by the time limit (or a refused step) before success
+};
+OneReturn RolloutOnce(Env& env, Policy& policy, const std::vector<float>& first_action,
+                      double gamma, Rng& rng, std::vector<float>& obs, std::vector<float>& next,
+                      std::vector<float>& action);
 
 // `rollouts` episodes, rollout k from env.Reset(seed + k) moved to `xy` (no start noise), first
 // action `first_action`, then the policy (its noise from an Rng seeded with seed + k), no

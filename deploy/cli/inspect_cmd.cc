@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "actor/envs/registry.h"
+#include "actor/reset_rollouts.h"
 #include "actor/return_truth.h"
+#include "common/cpu_cores.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/return_figure.h"
 #include "learner/agent_checkpoint.h"
@@ -24,7 +26,13 @@ namespace {
 struct Options {
   std::string checkpoint;
   std::vector<float> obs;
-  std::vector<float> action;
+  std::vector<std::string> action_text;  // numbers, or the one word "policy"
+  std::vector<float> action;             // resolved from action_text in Run
+  bool policy_action = false;            // --action policy
+  std::uint64_t action_seed = 0;         // the noise of the policy's first action
+  CLI::Option* start_seed_option = nullptr;
+  std::uint64_t start_seed = 0;  // with start_seed_option->count(): the state is Reset(start_seed)
+  int threads = 0;               // rollout threads; 0: the usable cores
   bool json = false;
   int calls = 1;     // critic calls pooled (each M fresh samples)
   int rollouts = 0;  // > 0: Monte Carlo truth from the env
@@ -33,6 +41,90 @@ struct Options {
   std::string truth_file;  // return samples to compare with, instead of rollouts
   std::string plot;        // CDF figure (.png / .svg / .pdf)
 };
+
+bool HasStartSeed(const Options& o) {
+  return o.start_seed_option != nullptr && o.start_seed_option->count() > 0;
+}
+
+// --action: numbers, or the one word "policy" (the checkpoint's one-step policy picks it).
+Status ParseAction(Options& o) {
+  if (o.action_text.size() == 1 && o.action_text[0] == "policy") {
+    o.policy_action = true;
+    return Status::Ok();
+  }
+  o.action.clear();
+  for (const std::string& token : o.action_text) {
+    char* end = nullptr;
+    const float v = std::strtof(token.c_str(), &end);
+    if (token.empty() || *end != '\0' || !std::isfinite(v)) {
+      return Status::Error("--action: '" + token +
+                           "' is not a finite number; give the action's values comma separated "
+                           "(e.g. --action 0.1,0.2), or --action policy for the checkpoint's own");
+    }
+    o.action.push_back(v);
+  }
+  return Status::Ok();
+}
+
+// With --start-seed S the decision state is the env's Reset(S) (a pure function of the seed):
+// its observation replaces --obs, which, if given too, must agree with it.
+Status ResetObservation(Options& o, const learner::LoadedAgent& loaded) {
+  const std::string& env_name = loaded.config.env();
+  if (env_name.empty()) {
+    return Status::Error(
+        "--start-seed: the checkpoint's config names no env to reset; give the state with --obs "
+        "(and --truth FILE for the truth) instead");
+  }
+  DFC_ASSIGN_OR_RETURN_CTX(auto env, actor::MakeEnv(env_name),
+                           "--start-seed needs a checkpoint whose env dfc simulates (`dfc tasks` "
+                           "lists them); give the state with --obs and --truth FILE instead");
+  const int obs_dim = env->spec().obs_dim;
+  if (obs_dim != loaded.agent->options().obs_dim) {
+    return Status::Error("--start-seed: " + env_name + " has observations of " +
+                         std::to_string(obs_dim) + " values, the checkpoint's agent takes " +
+                         std::to_string(loaded.agent->options().obs_dim));
+  }
+  std::vector<float> reset(obs_dim);
+  env->Reset(o.start_seed, reset.data());
+  if (!o.obs.empty()) {
+    if (static_cast<int>(o.obs.size()) != obs_dim) {
+      return Status::Error("--obs has " + std::to_string(o.obs.size()) + " values, but " +
+                           env_name + "'s reset observation has " + std::to_string(obs_dim) +
+                           "; drop --obs (--start-seed gives the state)");
+    }
+    for (int i = 0; i < obs_dim; ++i) {
+      // Float tolerance: the values a user copies from a printout of the reset.
+      if (std::abs(o.obs[i] - reset[i]) > 1e-4f * (1.0f + std::abs(reset[i]))) {
+        return Status::Error(
+            "--obs[" + std::to_string(i) + "] = " + std::to_string(o.obs[i]) + " but " + env_name +
+            "'s reset with seed " + std::to_string(o.start_seed) + " observes " +
+            std::to_string(reset[i]) + "; drop --obs (--start-seed gives the state) or fix it");
+      }
+    }
+  }
+  o.obs = std::move(reset);
+  return Status::Ok();
+}
+
+// --action policy: the checkpoint's exploring one-step policy at the state, its noise from
+// Rng(--action-seed), so the same command picks the same action.
+Status PolicyAction(Options& o, learner::Agent& agent) {
+  DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
+  o.action.assign(agent.options().action_dim, 0.0f);
+  Rng rng(o.action_seed);
+  policy->Act(o.obs.data(), o.action.data(), rng);
+  return Status::Ok();
+}
+
+std::string Values(const std::vector<float>& v) {
+  std::string s = "(";
+  char buffer[32];
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    std::snprintf(buffer, sizeof(buffer), "%s%.4g", i == 0 ? "" : ", ", v[i]);
+    s += buffer;
+  }
+  return s + ")";
+}
 
 nlohmann::json Summary(const std::vector<float>& sorted) {
   double mean = 0, sq = 0;
@@ -99,10 +191,28 @@ StatusOr<actor::MonteCarloReturns> TruthSamples(const Options& o, learner::Loade
         "--rollouts: the checkpoint's config names no env to roll out in; give "
         "--truth FILE with return samples instead");
   }
-  DFC_ASSIGN_OR_RETURN_CTX(auto env, actor::MakeMazeEnv(env_name),
-                           "--rollouts needs a simulated point maze (its observation is "
-                           "the position); give --truth FILE for other tasks");
   learner::Agent& agent = *loaded.agent;
+  if (HasStartSeed(o)) {
+    // Any simulated env: rollout k is Reset(S), the first action, then the exploring one-step
+    // policy with noise seed + k (actor/reset_rollouts.h), one env and policy per thread.
+    actor::ResetRolloutOptions r{.start_seed = o.start_seed,
+                                 .first_action = o.action,
+                                 .gamma = agent.options().discount,
+                                 .rollouts = o.rollouts,
+                                 .seed = o.seed,
+                                 .threads = o.threads > 0 ? o.threads : UsableCores()};
+    return actor::RolloutReturnsFromReset(
+        [&]() { return actor::MakeEnv(env_name); },
+        [&]() -> StatusOr<std::unique_ptr<actor::Policy>> {
+          DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
+          return std::unique_ptr<actor::Policy>(std::move(policy));
+        },
+        r);
+  }
+  DFC_ASSIGN_OR_RETURN_CTX(auto env, actor::MakeMazeEnv(env_name),
+                           "--rollouts from --obs needs a simulated point maze (its observation "
+                           "is the position); give --start-seed S to start from an env reset "
+                           "instead, or --truth FILE");
   const learner::AgentOptions& a = agent.options();
   // The exploring policy: the critics estimate the returns of the policy that is sampled.
   DFC_ASSIGN_OR_RETURN(auto policy, learner::MakeActingPolicy(agent));
@@ -124,7 +234,10 @@ Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
     huber.push_back(actor::HuberQuantile(mc.returns, tau, kappa));
   }
   out["truth"] = {
-      {"source", o.truth_file.empty() ? "rollouts in " + loaded.config.env() : o.truth_file},
+      {"source", !o.truth_file.empty() ? o.truth_file
+                 : HasStartSeed(o)     ? "rollouts in " + loaded.config.env() +
+                                         " from its reset with seed " + std::to_string(o.start_seed)
+                                   : "rollouts in " + loaded.config.env()},
       {"quantiles", at_taus},
       {"mean", mc.mean},
       {"std", mc.std},
@@ -146,16 +259,39 @@ Status AddTruth(const Options& o, learner::LoadedAgent& loaded,
   return Status::Ok();
 }
 
-int Run(const Options& o) {
+int Run(const Options& given) {
+  Options o = given;  // the state and action resolved below
   if (!o.plot.empty() && o.rollouts == 0 && o.truth_file.empty()) {
     std::cerr << "dfc inspect: --plot draws the critics against the true distribution; give "
                  "--rollouts N (e.g. 1000) or --truth FILE too"
               << std::endl;
     return 2;
   }
+  if (Status s = ParseAction(o); !s.ok()) {
+    std::cerr << "dfc inspect: " << s.message() << std::endl;
+    return 2;
+  }
+  if (o.obs.empty() && !HasStartSeed(o)) {
+    std::cerr << "dfc inspect: give the state: --obs with its values, or --start-seed S for the "
+                 "reset of the checkpoint's env with seed S"
+              << std::endl;
+    return 2;
+  }
   DFC_ASSIGN_OR_FAIL(auto loaded, learner::LoadAgent(o.checkpoint), "inspect", 1);
   learner::Agent& agent = *loaded.agent;
   const learner::AgentOptions& opt = agent.options();
+  if (HasStartSeed(o)) {
+    if (Status s = ResetObservation(o, loaded); !s.ok()) {
+      std::cerr << "dfc inspect: " << s.message() << std::endl;
+      return 2;
+    }
+  }
+  if (o.policy_action && static_cast<int>(o.obs.size()) == opt.obs_dim) {
+    if (Status s = PolicyAction(o, agent); !s.ok()) {
+      std::cerr << "dfc inspect: --action policy: " << s.message() << std::endl;
+      return 2;
+    }
+  }
   if (static_cast<int>(o.obs.size()) != opt.obs_dim ||
       static_cast<int>(o.action.size()) != opt.action_dim) {
     std::cerr << "dfc inspect: the checkpoint's agent takes observations of " << opt.obs_dim
@@ -180,6 +316,15 @@ int Run(const Options& o) {
     out["main"] = Summary(d.main);
   }
   if (!d.flow.empty()) out["flow"] = Summary(d.flow);
+  // A state or action dfc chose is part of the answer: say which.
+  const bool derived = HasStartSeed(o) || o.policy_action;
+  if (derived) {
+    out["obs"] = o.obs;
+    out["action"] = o.action;
+    if (HasStartSeed(o)) out["start_seed"] = o.start_seed;
+    out["action_source"] =
+        o.policy_action ? "policy (noise seed " + std::to_string(o.action_seed) + ")" : "given";
+  }
   if (o.rollouts > 0 || !o.truth_file.empty()) {
     if (Status s = AddTruth(o, loaded, d, out); !s.ok()) {
       std::cerr << "dfc inspect: " << s.message() << std::endl;
@@ -202,6 +347,14 @@ int Run(const Options& o) {
                   c["std"].get<double>(), q.front(), q[q.size() / 2], q.back(), q.size());
     }
     std::printf("\n");
+  }
+  if (derived) {
+    if (HasStartSeed(o)) {
+      std::printf("state: %s reset with seed %llu, obs %s\n", loaded.config.env().c_str(),
+                  static_cast<unsigned long long>(o.start_seed), Values(o.obs).c_str());
+    }
+    std::printf("action: %s, %s\n", out["action_source"].get<std::string>().c_str(),
+                Values(o.action).c_str());
   }
   if (out.contains("truth")) {
     const auto& mc = out["truth"];
@@ -227,12 +380,23 @@ void AddInspectCommand(CLI::App& app) {
   cmd->add_option("--checkpoint", o->checkpoint,
                   "A checkpoint file, or a run directory (its latest checkpoint)")
       ->required();
-  cmd->add_option("--obs", o->obs, "Observation values, comma separated")
+  cmd->add_option("--obs", o->obs,
+                  "Observation values, comma separated (not needed with --start-seed; if given "
+                  "there, it must equal the reset's observation)")
+      ->delimiter(',');
+  o->start_seed_option =
+      cmd->add_option("--start-seed", o->start_seed,
+                      "The state is the checkpoint's env's reset with this seed (any simulated "
+                      "env: manipulation, mazes, ant; a reset is a pure function of its seed); "
+                      "its observation is printed (and \"obs\" in --json)");
+  cmd->add_option("--action", o->action_text,
+                  "Action values, comma separated, or 'policy': the checkpoint's one-step "
+                  "policy's action at the state, its noise from --action-seed (printed, and "
+                  "\"action\" in --json)")
       ->delimiter(',')
       ->required();
-  cmd->add_option("--action", o->action, "Action values, comma separated")
-      ->delimiter(',')
-      ->required();
+  cmd->add_option("--action-seed", o->action_seed, "Noise seed of --action policy")
+      ->capture_default_str();
   cmd->add_flag("--json", o->json,
                 R"(One object: {"main": {"quantiles", "mean", "std"}, "flow": {...}}; FQL: )"
                 R"({"main": {"mean"}}; with --rollouts / --truth also "truth", "huber_quantiles", )"
@@ -245,10 +409,18 @@ void AddInspectCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--rollouts", o->rollouts,
                   "Also measure the true distribution: this many Monte Carlo episodes in the "
-                  "run's env from the position --obs, first action --action, then the "
-                  "checkpoint's one-step policy (no exploration noise), discounted by its gamma; "
-                  "prints W1 of each critic to it")
+                  "run's env, first action --action, then the checkpoint's one-step policy with "
+                  "fresh noise each step (rollout k's from seed + k), discounted by its gamma, to "
+                  "a success or the episode's end; prints W1 of each critic to it. Each starts "
+                  "from the position --obs (point mazes), or with --start-seed S from the env's "
+                  "reset S, every rollout the same state: the spread then comes from the "
+                  "stochastic policy alone")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads,
+                  "Threads of the --start-seed rollouts, one env each (0: the usable cores); "
+                  "the returns do not depend on it")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--truth", o->truth_file,
                   "Compare with these return samples (a text file of numbers) instead of "
                   "rollouts, e.g. a known law or returns measured elsewhere")

@@ -164,6 +164,10 @@ add_dependencies(actor_cli_test dfc)
 dfc_test(deploy/manip_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(manip_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(manip_cli_test dfc)
+# `dfc inspect --start-seed --action policy --rollouts` on a tiny cube-single DFC checkpoint.
+dfc_test(deploy/inspect_rollouts_cli_test.cc DEPS dfc_common nlohmann_json::nlohmann_json)
+target_compile_definitions(inspect_rollouts_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(inspect_rollouts_cli_test dfc)
 # `dfc monitor` against statuses this test publishes over loopback DDS.
 dfc_test(deploy/monitor_cli_test.cc DEPS dfc_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(monitor_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")

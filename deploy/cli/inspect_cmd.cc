@@ -292,6 +292,12 @@ int Run(const Options& given) {
       return 2;
     }
   }
+  if (HasStartSeed(o) && static_cast<int>(o.action.size()) != opt.action_dim) {
+    std::cerr << "dfc inspect: --action has " << o.action.size() << " values, the checkpoint's "
+              << "agent takes actions of " << opt.action_dim << " (or give --action policy)"
+              << std::endl;
+    return 2;
+  }
   if (static_cast<int>(o.obs.size()) != opt.obs_dim ||
       static_cast<int>(o.action.size()) != opt.action_dim) {
     std::cerr << "dfc inspect: the checkpoint's agent takes observations of " << opt.obs_dim

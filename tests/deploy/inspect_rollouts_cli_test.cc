@@ -56,12 +56,12 @@ class InspectRolloutsCliTest : public ::testing::Test {
                                      std::string("--episode-steps 200 --out ") + data);
     ASSERT_EQ(gen.exit_code, 0) << gen.output;
     run_ = dir_->path() + "/run";
-    const CommandResult train =
-        RunDfc(std::string("train --agent dfc --preset cpu-small --steps 50 --env ") + kEnv +
-               " --dataset " + data +
-               " --set eval_every=0 --set hidden_dims=32 --set num_return_samples=8"
-               " --set flow_steps=2 --set batch_size=32 --out " +
-               run_);
+    const CommandResult train = RunDfc(
+        std::string("train --agent dfc --preset cpu-small --steps 50 --env ") + kEnv +
+        " --dataset " + data +
+        " --set eval_every=0 --set discount=0.9 --set hidden_dims=32 --set num_return_samples=8"
+        " --set flow_steps=2 --set batch_size=32 --out " +
+        run_);
     ASSERT_EQ(train.exit_code, 0) << train.output;
   }
   static void TearDownTestSuite() {
@@ -88,9 +88,10 @@ TEST_F(InspectRolloutsCliTest, RollsOutFromTheResetWithThePolicysActionOnAnyThre
   EXPECT_EQ(j["truth"]["samples"].get<int>(), 4);
   EXPECT_EQ(j["truth"]["source"].get<std::string>(),
             std::string("rollouts in ") + kEnv + " from its reset with seed 0");
-  // Every step costs -1 until success, at most 200 steps, so a return lies in [-200, 0].
+  // Every step costs -1 until success, discounted by the checkpoint's gamma 0.9: a return lies
+  // in [-(1 - 0.9^200) / 0.1, 0], i.e. above -10 (undiscounted it could reach -200).
   for (double q : j["truth"]["quantiles"].get<std::vector<double>>()) {
-    EXPECT_GE(q, -200.0);
+    EXPECT_GE(q, -10.0);
     EXPECT_LE(q, 0.0);
   }
   for (const char* w : {"main_to_truth", "flow_to_truth"}) {
@@ -106,11 +107,20 @@ TEST_F(InspectRolloutsCliTest, RollsOutFromTheResetWithThePolicysActionOnAnyThre
   for (float a : action) EXPECT_LE(std::abs(a), 1.0f);
   EXPECT_EQ(j["start_seed"].get<int>(), 0);
   EXPECT_EQ(j["action_source"].get<std::string>(), "policy (noise seed 0)");
-  // Another reset seed is another arm pose; the same command again picks the same action.
+  // Another reset seed is another arm pose, where the policy acts otherwise; another noise seed
+  // another action; the same command again picks the same action.
   const CommandResult other =
       RunDfc("inspect --checkpoint " + run_ + " --start-seed 1 --action policy --json");
   ASSERT_EQ(other.exit_code, 0) << other.output;
-  EXPECT_NE(nlohmann::json::parse(other.stdout_text)["obs"].get<std::vector<float>>(), obs);
+  const auto o = nlohmann::json::parse(other.stdout_text);
+  EXPECT_NE(o["obs"].get<std::vector<float>>(), obs);
+  EXPECT_NE(o["action"].get<std::vector<float>>(), action);
+  const CommandResult noise = RunDfc("inspect --checkpoint " + run_ +
+                                     " --start-seed 0 --action policy --action-seed 1 --json");
+  ASSERT_EQ(noise.exit_code, 0) << noise.output;
+  const auto n = nlohmann::json::parse(noise.stdout_text);
+  EXPECT_NE(n["action"].get<std::vector<float>>(), action);
+  EXPECT_EQ(n["action_source"].get<std::string>(), "policy (noise seed 1)");
   EXPECT_EQ(nlohmann::json::parse(two.stdout_text)["action"].get<std::vector<float>>(), action);
 
   // --obs equal to the reset's is accepted (with the action given by hand); the text output

@@ -406,7 +406,8 @@ void AddInspectCommand(CLI::App& app) {
   cmd->add_flag("--json", o->json,
                 R"(One object: {"main": {"quantiles", "mean", "std"}, "flow": {...}}; FQL: )"
                 R"({"main": {"mean"}}; with --rollouts / --truth also "truth", "huber_quantiles", )"
-                R"("w1", "mean_error")");
+                R"("w1", "mean_error"; with --start-seed / --action policy also "obs", "action", )"
+                R"("action_source", "start_seed")");
   cmd->add_option("--calls", o->calls,
                   "Pool this many calls of each critic, each with fresh noise (M samples a "
                   "call), for a smoother estimate of its distribution; 1 gives the M samples "
@@ -431,7 +432,10 @@ void AddInspectCommand(CLI::App& app) {
                   "Compare with these return samples (a text file of numbers) instead of "
                   "rollouts, e.g. a known law or returns measured elsewhere")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--seed", o->seed, "Seed of the rollouts (rollout k uses seed + k)")
+  cmd->add_option(
+         "--seed", o->seed,
+         "Seed of the rollouts (rollout k's policy noise, and in a point maze from --obs its "
+         "reset, use seed + k)")
       ->capture_default_str();
   cmd->add_option("--kappa", o->kappa,
                   "Huber threshold for the truth's Huber quantiles, the main critic's fixed "

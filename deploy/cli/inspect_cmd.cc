@@ -140,9 +140,16 @@ Status SaveReturnFigure(const Options& o, const learner::ReturnDistribution& d,
                         const std::vector<double>& truth, const std::vector<double>& huber,
                         double kappa) {
   char title[200];
-  std::snprintf(title, sizeof(title), "return distribution at s = (%.2f, %.2f), a = (%.2f, %.2f)",
-                o.obs[0], o.obs.size() > 1 ? o.obs[1] : 0.0f, o.action[0],
-                o.action.size() > 1 ? o.action[1] : 0.0f);
+  if (HasStartSeed(o)) {
+    // A manipulation state is dozens of values: name it by its reset seed instead.
+    std::snprintf(title, sizeof(title), "return distribution at the reset of seed %llu, a = %s",
+                  static_cast<unsigned long long>(o.start_seed),
+                  o.policy_action ? "the policy's" : "given");
+  } else {
+    std::snprintf(title, sizeof(title), "return distribution at s = (%.2f, %.2f), a = (%.2f, %.2f)",
+                  o.obs[0], o.obs.size() > 1 ? o.obs[1] : 0.0f, o.action[0],
+                  o.action.size() > 1 ? o.action[1] : 0.0f);
+  }
   char huber_label[80];
   std::snprintf(huber_label, sizeof(huber_label), "Huber quantiles of the truth (kappa %g)", kappa);
   const std::string source = o.truth_file.empty() ? " rollouts" : " samples";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -69,6 +70,17 @@ int Finish(const Options& o, const StatusOr<replay::OgbenchEpisodes>& raw, int e
 int Run(const Options& o) {
   DFC_ASSIGN_OR_FAIL(const tasks::TaskInfo task,
                      tasks::FindTaskFor(o.env, tasks::Capability::kGenerate), kCommand, 2);
+  // The output's folder is made before collecting, so that `--out data/x.npz` works and a folder
+  // that cannot be made fails at once rather than after minutes of collection.
+  const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
+  std::error_code dir_error;
+  if (!parent.empty()) std::filesystem::create_directories(parent, dir_error);
+  if (dir_error) {
+    return Fail(kCommand,
+                "--out " + o.out + ": cannot create its folder " + parent.string() + " (" +
+                    dir_error.message() + "); give a writable path",
+                1);
+  }
   const bool manip_kind = o.kind == "play" || o.kind == "noisy";
   if (task.body == tasks::Body::kArm) {
     if (!o.kind.empty() && !manip_kind) {

@@ -85,3 +85,25 @@ TEST(ManipCliTest, NoisyKindAndRefusals) {
 }
 
 }  // namespace
+
+// --out's folder is made before collecting (a user's `--out data/x.npz` in a fresh checkout), and
+// one that cannot be made fails before any episode is collected.
+TEST(ManipCliTest, GenerateMakesTheOutputFolderOrFailsBeforeCollecting) {
+  dfc::testing::ScopedTempDir dir;
+  const std::string out = dir.path() + "/data/nested/x.npz";
+  const CommandResult run = RunDfc(
+      "dataset generate --env cube-single-play-v0 --episodes 1 --episode-steps 10 --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  // A tenth of one episode rounds to none: no -val file.
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/data/nested/x-val.npz"));
+
+  { std::ofstream(dir.path() + "/file") << "not a folder"; }
+  const CommandResult bad = RunDfc(
+      "dataset generate --env pointmaze-medium-navigate-v0 --episodes 1 --episode-steps 10 "
+      "--out " +
+      dir.path() + "/file/x.npz");
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("cannot create its folder"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.find("episodes 1/1"), std::string::npos) << bad.output;
+}

@@ -201,8 +201,16 @@ Status ActorProcess::MaybeEvaluate() {
   }
   state_ = "evaluating";
   const DeterministicScope deterministic(*policy_);
-  const EvalSummary s = Evaluate(*eval_env_, *policy_, std::max(1, pending.episodes),
-                                 ActorEvalSeed(pending.seed, options_.id));
+  // The status keeps flowing while the episodes run: the learner counts an actor silent for
+  // actor_silence_s (5 s) as gone and drops what it owes, and a manipulation evaluation (5
+  // episodes of 500 arm steps at a few hundred steps/s) runs far longer than that.
+  const StepObserver keep_status_alive = [this](const float*, const float*, const StepResult&,
+                                                const float*) {
+    if (SecondsSince(last_status_) >= options_.status_every_s) PublishStatus();
+  };
+  const EvalSummary s =
+      Evaluate(*eval_env_, *policy_, std::max(1, pending.episodes),
+               ActorEvalSeed(pending.seed, options_.id), nullptr, {}, keep_status_alive);
   transport::EvalResult r;
   r.actor_id = options_.id;
   r.request_id = pending.request_id;

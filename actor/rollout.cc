@@ -97,13 +97,14 @@ void Summarise(EvalSummary& s) {
 }
 
 EvalSummary Evaluate(Env& env, Policy& policy, int episodes, std::uint64_t seed,
-                     OgbenchEpisodes* trajectories, const std::function<void(int, int)>& progress) {
+                     OgbenchEpisodes* trajectories, const std::function<void(int, int)>& progress,
+                     const StepObserver& observer) {
   EvalSummary summary;
   summary.results.reserve(static_cast<std::size_t>(episodes));
   Rng rng(seed ^ 0x5DEECE66Dull);
   for (int e = 0; e < episodes; ++e) {
-    summary.results.push_back(
-        RunEpisode(env, policy, seed + static_cast<std::uint64_t>(e), rng, 0.0, {}, trajectories));
+    summary.results.push_back(RunEpisode(env, policy, seed + static_cast<std::uint64_t>(e), rng,
+                                         0.0, observer, trajectories));
     if (progress) progress(e + 1, episodes);
   }
   Summarise(summary);

@@ -49,10 +49,12 @@ struct EvalSummary {
   std::vector<EpisodeResult> results;
 };
 
-// `episodes` evaluation episodes (no exploration noise), episode e from seed + e.
+// `episodes` evaluation episodes (no exploration noise), episode e from seed + e. `observer`
+// sees every step (an actor keeps its status alive through a long evaluation with it).
 EvalSummary Evaluate(Env& env, Policy& policy, int episodes, std::uint64_t seed,
                      OgbenchEpisodes* trajectories = nullptr,
-                     const std::function<void(int, int)>& progress = {});
+                     const std::function<void(int, int)>& progress = {},
+                     const StepObserver& observer = {});
 
 // Mean and std of a summary's results (for combining summaries from several threads).
 void Summarise(EvalSummary& summary);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <thread>
@@ -442,6 +443,38 @@ TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {
   Poll(3);
   EXPECT_EQ(results_->Take(got, 10), 0);  // once per request
   EXPECT_TRUE(Sent().empty());            // evaluation writes no data
+}
+
+// A long evaluation keeps the actor's status flowing, marked "evaluating": the learner forgets an
+// actor silent for 5 s, with the evaluation it owes (a manipulation evaluation runs far longer).
+// The status topic keeps the last sample per process, so a reader samples it while the actor
+// evaluates 20 episodes (20,000 steps) on another thread.
+TEST_F(ActorProcessTest, PublishesItsStatusWhileEvaluating) {
+  auto statuses = std::move(bus_.StatusSubscriber()).value();
+  ASSERT_TRUE(weights_->Write(Weights(60, count_)).ok());
+  Poll(2);
+  ASSERT_TRUE(
+      eval_->Write({.channel = 0, .request_id = 1, .min_policy_version = 60, .episodes = 20}).ok());
+  std::atomic<bool> done{false};
+  std::thread evaluator([&] {
+    EXPECT_TRUE(actor_->Poll(std::chrono::milliseconds(1)).ok());
+    done = true;
+  });
+  int evaluating = 0, seen = 0;
+  std::vector<transport::ProcessStatus> got;
+  while (!done) {
+    got.clear();
+    statuses->Take(got, 16);
+    for (const auto& s : got) {
+      ++seen;
+      evaluating += s.role == "actor" && s.state == "evaluating";
+    }
+  }
+  evaluator.join();
+  std::vector<transport::EvalResult> results;
+  ASSERT_EQ(results_->Take(results, 10), 1);
+  EXPECT_EQ(results[0].episodes, 20);
+  EXPECT_GT(evaluating, 0) << seen << " statuses read during the evaluation, none evaluating";
 }
 
 TEST_F(ActorProcessTest, PausesWhenTheLearnerFallsSilentAndStopsOnCommand) {

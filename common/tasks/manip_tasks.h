@@ -54,7 +54,7 @@ struct ManipLayout {
 
 // One singletask evaluation task: where it starts and what it asks for.
 struct ManipTask {
-  std::string name;  // OGBench's, e.g. "task1_horizontal"
+  std::string name;                                         // OGBench's, e.g. "task1_horizontal"
   std::vector<std::array<double, 3>> cube_init, cube_goal;  // xyz per cube
   std::vector<int> button_init, button_goal;                // 0 / 1 per button
   double drawer_init = 0, drawer_goal = 0;                  // scene: slide q (-0.16 = open)

@@ -5,23 +5,19 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tests/support/files.h"
 #include "tests/support/run_dfc.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
 using dfc::testing::CommandResult;
+using dfc::testing::ReadWholeFile;
 
 CommandResult RunDfc(const std::string& args) { return dfc::testing::RunCommand(DFC_BINARY, args); }
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 TEST(ManipCliTest, GenerateWritesTrainAndValDeterministicallyAndInfoReadsThem) {
   dfc::testing::ScopedTempDir dir;
@@ -35,10 +31,10 @@ TEST(ManipCliTest, GenerateWritesTrainAndValDeterministicallyAndInfoReadsThem) {
       << run.output;
   ASSERT_EQ(RunDfc(base + "--seed 4 --threads 2 --out " + b).exit_code, 0);
   ASSERT_EQ(RunDfc(base + "--seed 5 --out " + c).exit_code, 0);
-  EXPECT_EQ(Slurp(a), Slurp(b));
-  EXPECT_EQ(Slurp(dir.path() + "/a-val.npz"), Slurp(dir.path() + "/b-val.npz"));
-  EXPECT_NE(Slurp(a), Slurp(c));
-  EXPECT_NE(Slurp(a), Slurp(dir.path() + "/a-val.npz"));
+  EXPECT_EQ(ReadWholeFile(a), ReadWholeFile(b));
+  EXPECT_EQ(ReadWholeFile(dir.path() + "/a-val.npz"), ReadWholeFile(dir.path() + "/b-val.npz"));
+  EXPECT_NE(ReadWholeFile(a), ReadWholeFile(c));
+  EXPECT_NE(ReadWholeFile(a), ReadWholeFile(dir.path() + "/a-val.npz"));
 
   // The singletask name reads the play file with task 2's relabel: one cube, so the reward is
   // 0 or -1 per row.

@@ -265,4 +265,33 @@ void FromIdl(const dfc_msg_EvalResult& s, transport::EvalResult& m) {
        .length_sum = s.length_sum};
 }
 
+dfc_msg_ReplayAck ToIdl(const transport::ReplayAck& m, std::vector<dfc_msg_AckEntry>& entries) {
+  entries.resize(m.entries.size());
+  for (std::size_t i = 0; i < m.entries.size(); ++i) {
+    entries[i] = {.actor_id = m.entries[i].actor_id,
+                  .incarnation = m.entries[i].incarnation,
+                  .durable_seq = m.entries[i].durable_seq};
+  }
+  dfc_msg_ReplayAck s{};
+  s.replay_id = m.replay_id;
+  s.epoch = m.epoch;
+  s.durable = m.durable;
+  s.entries._maximum = s.entries._length = static_cast<std::uint32_t>(entries.size());
+  s.entries._buffer = entries.data();
+  s.entries._release = false;
+  return s;
+}
+
+void FromIdl(const dfc_msg_ReplayAck& s, transport::ReplayAck& m) {
+  m.replay_id = s.replay_id;
+  m.epoch = s.epoch;
+  m.durable = s.durable;
+  m.entries.resize(s.entries._length);
+  for (std::uint32_t i = 0; i < s.entries._length; ++i) {
+    const dfc_msg_AckEntry& e = s.entries._buffer[i];
+    m.entries[i] = {
+        .actor_id = e.actor_id, .incarnation = e.incarnation, .durable_seq = e.durable_seq};
+  }
+}
+
 }  // namespace dfc::dds

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "common/transport/messages.h"
 #include "idl/dfc.h"
@@ -33,6 +34,8 @@ dfc_msg_Status ToIdl(const transport::ProcessStatus& m, MetricScratch& metrics);
 dfc_msg_Control ToIdl(const transport::Control& m);
 dfc_msg_EvalRequest ToIdl(const transport::EvalRequest& m);
 dfc_msg_EvalResult ToIdl(const transport::EvalResult& m);
+// The entries' sequence points into `entries` (sized to m.entries), valid while both live.
+dfc_msg_ReplayAck ToIdl(const transport::ReplayAck& m, std::vector<dfc_msg_AckEntry>& entries);
 
 void FromIdl(const dfc_msg_PolicyWeights& s, transport::PolicyWeights& m);
 void FromIdl(const dfc_msg_TransitionBatch& s, transport::TransitionBatch& m);
@@ -42,6 +45,7 @@ void FromIdl(const dfc_msg_Status& s, transport::ProcessStatus& m);
 void FromIdl(const dfc_msg_Control& s, transport::Control& m);
 void FromIdl(const dfc_msg_EvalRequest& s, transport::EvalRequest& m);
 void FromIdl(const dfc_msg_EvalResult& s, transport::EvalResult& m);
+void FromIdl(const dfc_msg_ReplayAck& s, transport::ReplayAck& m);
 
 // The longest prefix of `text` that fits `capacity - 1` bytes and does not end inside a UTF-8
 // character, copied into `out` with its terminating NUL (capacity >= 1).

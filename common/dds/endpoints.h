@@ -70,6 +70,10 @@ class DdsPublisher final : public transport::Publisher<T> {
       MetricScratch metrics;
       const auto sample = ToIdl(message, metrics);
       rc = dds_write(writer_.get(), &sample);
+    } else if constexpr (std::is_same_v<T, transport::ReplayAck>) {
+      std::vector<dfc_msg_AckEntry> entries;  // a few per actor, at the log's fsync cadence
+      const auto sample = ToIdl(message, entries);
+      rc = dds_write(writer_.get(), &sample);
     } else {
       const auto sample = ToIdl(message);
       rc = dds_write(writer_.get(), &sample);

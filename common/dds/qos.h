@@ -12,6 +12,7 @@
 //   dfc_control         reliable (100 ms)           transient-local   keep-last 1 per channel
 //   dfc_eval_request    reliable (100 ms)           transient-local   keep-last 1 per channel
 //   dfc_eval_result     reliable (50 ms)            volatile          keep-last 16 per actor
+//   dfc_replay_ack      reliable (100 ms)           transient-local   keep-last 1 per replay
 //
 // Never KEEP_ALL: a KEEP_ALL writer waits for its slowest reader, so one dead actor or replay
 // would stall every writer and starve the healthy readers for a whole lease (measured:

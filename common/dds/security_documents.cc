@@ -13,6 +13,7 @@ constexpr const char* kStatus = "dfc_status";
 constexpr const char* kControl = "dfc_control";
 constexpr const char* kEvalRequest = "dfc_eval_request";
 constexpr const char* kEvalResult = "dfc_eval_result";
+constexpr const char* kReplayAck = "dfc_replay_ack";
 
 std::string Topics(const std::vector<std::string>& names) {
   std::string out = "<topics>";
@@ -37,14 +38,17 @@ RoleTopics TopicsOfRole(const std::string& role) {
             {kSampleBatch, kStatus, kControl, kEvalResult}};
   }
   if (role == "actor") {
-    return {{kTransitions, kStatus, kEvalResult}, {kPolicy, kStatus, kControl, kEvalRequest}};
+    return {{kTransitions, kStatus, kEvalResult},
+            {kPolicy, kStatus, kControl, kEvalRequest, kReplayAck}};
   }
-  if (role == "replay") return {{kSampleBatch, kStatus}, {kTransitions, kSampleRequest}};
+  if (role == "replay") {
+    return {{kSampleBatch, kStatus, kReplayAck}, {kTransitions, kSampleRequest}};
+  }
   if (role == "launcher") return {{kStatus}, {kStatus}};
   if (role == "monitor") {
     return {{},
             {kPolicy, kTransitions, kSampleRequest, kSampleBatch, kStatus, kControl, kEvalRequest,
-             kEvalResult}};
+             kEvalResult, kReplayAck}};
   }
   DFC_CHECK(false) << "no DDS Security role '" << role << "'";
   return {};

@@ -11,6 +11,7 @@
 //   Control           dfc_control         the newest                   1 (key: channel)
 //   EvalRequest       dfc_eval_request    the newest                   1 (key: channel)
 //   EvalResult        dfc_eval_result     nothing                      16 (key: actor_id)
+//   ReplayAck         dfc_replay_ack      the newest                   1 (key: replay_id)
 //
 // "History per key" is what a subscriber that does not keep up may lose: the oldest samples of a
 // key are replaced by newer ones (never KEEP_ALL: one dead reader would stall every writer).

@@ -139,4 +139,22 @@ struct EvalResult {
   double length_sum = 0;
 };
 
+// The replay's acknowledgement (docs/architecture.md, "Nothing lost on kill -9"): for each
+// (actor, incarnation) stream it holds, the highest sequence number that is durable — fsynced in
+// its write-ahead log, or in a snapshot — so a replay killed now and restarted still has it
+// (with the log off: the highest ingested, which a kill loses). `epoch` is drawn at random by
+// each replay incarnation: an actor that sees a new epoch re-sends the batches it keeps after the
+// new ack (actor/actor_process.h); a replay's ack never goes back within one epoch.
+struct AckEntry {
+  std::uint32_t actor_id = 0;
+  std::uint32_t incarnation = 0;
+  std::int64_t durable_seq = -1;  // -1: nothing of this stream is durable yet
+};
+struct ReplayAck {
+  std::uint32_t replay_id = 0;
+  std::uint64_t epoch = 0;
+  bool durable = true;  // false: the replay runs without a log (acks say "ingested")
+  std::vector<AckEntry> entries;
+};
+
 }  // namespace dfc::transport

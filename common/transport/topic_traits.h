@@ -23,7 +23,8 @@
   X(ProcessStatus, Status, dfc_msg_Status)                \
   X(Control, Control, dfc_msg_Control)                    \
   X(EvalRequest, EvalRequest, dfc_msg_EvalRequest)        \
-  X(EvalResult, EvalResult, dfc_msg_EvalResult)
+  X(EvalResult, EvalResult, dfc_msg_EvalResult)           \
+  X(ReplayAck, ReplayAck, dfc_msg_ReplayAck)
 
 namespace dfc::transport {
 
@@ -121,6 +122,17 @@ struct TopicTraits<EvalResult> {
       .durability = Durability::kVolatile, .depth = 16, .max_blocking = kStreamBlocking};
   DFC_TOPIC_TRAITS_COMMON
   static std::string Key(const EvalResult& m) { return std::to_string(m.actor_id); }
+};
+
+// One sample per replay with every stream's durable watermark: the newest is all an actor needs,
+// and a late-joining actor (or one restarted) gets it at once.
+template <>
+struct TopicTraits<ReplayAck> {
+  static constexpr const char* kTopic = "dfc_replay_ack";
+  static constexpr TopicQos kQos{
+      .durability = Durability::kTransientLocal, .depth = 1, .max_blocking = kStateBlocking};
+  DFC_TOPIC_TRAITS_COMMON
+  static std::string Key(const ReplayAck& m) { return std::to_string(m.replay_id); }
 };
 
 #undef DFC_TOPIC_TRAITS_COMMON

@@ -141,6 +141,32 @@ TEST(DdsBusTest, ASubscriberThatNeverTakesDoesNotBlockThePublisher) {
   EXPECT_EQ(TakeAtLeast(**idle, 100).size(), 100u);
 }
 
+// The replay's acknowledgement carries a sequence of structs: every entry crosses, in order, and
+// a late subscriber (an actor that joins or restarts) gets the newest ack at once.
+TEST(DdsBusTest, ReplayAckArrivesWholeAndLatched) {
+  BusPair pair = MakePair();
+  auto pub = pair.a->ReplayAckPublisher();
+  ASSERT_TRUE(pub.ok());
+  transport::ReplayAck ack{.replay_id = 0, .epoch = 0x1234567890abcdefull, .durable = true};
+  for (std::uint32_t a = 0; a < 70; ++a) {
+    ack.entries.push_back({.actor_id = a, .incarnation = a % 3, .durable_seq = 1000 + a});
+  }
+  ack.entries.push_back({.actor_id = 99, .incarnation = 1, .durable_seq = -1});
+  ASSERT_TRUE((*pub)->Write(ack).ok());
+  auto sub = pair.b->ReplayAckSubscriber();  // created after the write: transient-local
+  ASSERT_TRUE(sub.ok());
+  std::vector<transport::ReplayAck> got = TakeAtLeast(**sub, 1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].epoch, ack.epoch);
+  EXPECT_TRUE(got[0].durable);
+  ASSERT_EQ(got[0].entries.size(), ack.entries.size());
+  for (std::size_t i = 0; i < ack.entries.size(); ++i) {
+    EXPECT_EQ(got[0].entries[i].actor_id, ack.entries[i].actor_id);
+    EXPECT_EQ(got[0].entries[i].incarnation, ack.entries[i].incarnation);
+    EXPECT_EQ(got[0].entries[i].durable_seq, ack.entries[i].durable_seq);
+  }
+}
+
 TEST(DdsBusTest, LongStatusStringsAreCutAtCharacterBoundaries) {
   BusPair pair = MakePair();
   transport::ProcessStatus s;

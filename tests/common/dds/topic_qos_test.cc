@@ -33,6 +33,7 @@ const std::map<std::string, WireQos>& Expected() {
       {"dfc_control", {true, 1, DDS_MSECS(100)}},
       {"dfc_eval_request", {true, 1, DDS_MSECS(100)}},
       {"dfc_eval_result", {false, 16, DDS_MSECS(50)}},
+      {"dfc_replay_ack", {true, 1, DDS_MSECS(100)}},
   };
   return *table;
 }

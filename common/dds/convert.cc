@@ -270,7 +270,8 @@ dfc_msg_ReplayAck ToIdl(const transport::ReplayAck& m, std::vector<dfc_msg_AckEn
   for (std::size_t i = 0; i < m.entries.size(); ++i) {
     entries[i] = {.actor_id = m.entries[i].actor_id,
                   .incarnation = m.entries[i].incarnation,
-                  .durable_seq = m.entries[i].durable_seq};
+                  .durable_seq = m.entries[i].durable_seq,
+                  .ingested_seq = m.entries[i].ingested_seq};
   }
   dfc_msg_ReplayAck s{};
   s.replay_id = m.replay_id;

@@ -142,13 +142,18 @@ struct EvalResult {
 // The replay's acknowledgement (docs/architecture.md, "Nothing lost on kill -9"): for each
 // (actor, incarnation) stream it holds, the highest sequence number that is durable — fsynced in
 // its write-ahead log, or in a snapshot — so a replay killed now and restarted still has it
-// (with the log off: the highest ingested, which a kill loses). `epoch` is drawn at random by
+// (with the log off: every seq ingested, which a kill loses). `epoch` is drawn at random by
 // each replay incarnation: an actor that sees a new epoch re-sends the batches it keeps after the
 // new ack (actor/actor_process.h); a replay's ack never goes back within one epoch.
 struct AckEntry {
   std::uint32_t actor_id = 0;
   std::uint32_t incarnation = 0;
-  std::int64_t durable_seq = -1;  // -1: nothing of this stream is durable yet
+  // Every seq <= durable_seq is durable (-1: none yet). A gap holds it back: an actor re-sends
+  // what it keeps above it.
+  std::int64_t durable_seq = -1;
+  // The highest seq ingested (durable or not; -1: none): what an actor's insert-budget
+  // accounting counts as arrived (actor/actor_process.h).
+  std::int64_t ingested_seq = -1;
 };
 struct ReplayAck {
   std::uint32_t replay_id = 0;

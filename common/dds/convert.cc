@@ -290,8 +290,10 @@ void FromIdl(const dfc_msg_ReplayAck& s, transport::ReplayAck& m) {
   m.entries.resize(s.entries._length);
   for (std::uint32_t i = 0; i < s.entries._length; ++i) {
     const dfc_msg_AckEntry& e = s.entries._buffer[i];
-    m.entries[i] = {
-        .actor_id = e.actor_id, .incarnation = e.incarnation, .durable_seq = e.durable_seq};
+    m.entries[i] = {.actor_id = e.actor_id,
+                    .incarnation = e.incarnation,
+                    .durable_seq = e.durable_seq,
+                    .ingested_seq = e.ingested_seq};
   }
 }
 

@@ -149,9 +149,10 @@ TEST(DdsBusTest, ReplayAckArrivesWholeAndLatched) {
   ASSERT_TRUE(pub.ok());
   transport::ReplayAck ack{.replay_id = 0, .epoch = 0x1234567890abcdefull, .durable = true};
   for (std::uint32_t a = 0; a < 70; ++a) {
-    ack.entries.push_back({.actor_id = a, .incarnation = a % 3, .durable_seq = 1000 + a});
+    ack.entries.push_back(
+        {.actor_id = a, .incarnation = a % 3, .durable_seq = 1000 + a, .ingested_seq = 2000 + a});
   }
-  ack.entries.push_back({.actor_id = 99, .incarnation = 1, .durable_seq = -1});
+  ack.entries.push_back({.actor_id = 99, .incarnation = 1, .durable_seq = -1, .ingested_seq = 5});
   ASSERT_TRUE((*pub)->Write(ack).ok());
   auto sub = pair.b->ReplayAckSubscriber();  // created after the write: transient-local
   ASSERT_TRUE(sub.ok());
@@ -164,6 +165,7 @@ TEST(DdsBusTest, ReplayAckArrivesWholeAndLatched) {
     EXPECT_EQ(got[0].entries[i].actor_id, ack.entries[i].actor_id);
     EXPECT_EQ(got[0].entries[i].incarnation, ack.entries[i].incarnation);
     EXPECT_EQ(got[0].entries[i].durable_seq, ack.entries[i].durable_seq);
+    EXPECT_EQ(got[0].entries[i].ingested_seq, ack.entries[i].ingested_seq);
   }
 }
 

@@ -97,7 +97,7 @@ TEST(InProcessBusTest, EveryTopicOfTheListRoundTripsThroughTheGenericFactories) 
 #define DFC_ROUND_TRIP(Type, Name, Idl) RoundTrip<Type>(bus, names);
   DFC_TOPICS(DFC_ROUND_TRIP)
 #undef DFC_ROUND_TRIP
-  EXPECT_EQ(names.size(), 8u);
+  EXPECT_EQ(names.size(), 9u);  // dfc_replay_ack is the ninth
 }
 
 }  // namespace

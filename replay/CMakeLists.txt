@@ -1,4 +1,4 @@
-# dfc_replay: the transition table, rate limiter, snapshots and dataset loaders (D4RL HDF5,
+# dfc_replay: the transition table, rate limiter, snapshots, write-ahead log and dataset loaders (D4RL HDF5,
 # OGBench npz, Minari, generic npz / hdf5). Links dfc_common, HDF5, libzip and Protobuf; never DDS.
 protobuf_generate_cpp(DFC_REPLAY_PROTO_SRCS DFC_REPLAY_PROTO_HDRS snapshot.proto)
 
@@ -23,6 +23,11 @@ dfc_add_library(dfc_replay
     rate_limiter.cc
     snapshot.cc
     table.cc
+    # --- the write-ahead log (wal.h) ---
+    wal.cc
+    wal_codec.cc
+    wal_format.cc
+    wal_recovery.cc
     ${DFC_REPLAY_PROTO_SRCS}
   DEPS
     dfc_common

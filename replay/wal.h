@@ -3,8 +3,9 @@
 // groups, so that a replay killed at any moment and restarted (snapshot, then this log) still
 // holds every batch it acknowledged as durable.
 //
-// On disk: a directory (RUN/replay.wal) of segment files "SEGMENT_FIRSTLSN.seg" (20-digit
-// zero-padded first LSN, so names sort in log order). A segment is a run of records:
+// On disk: a directory (RUN/replay.wal) of segment files named by their first LSN, 20 digits
+// zero-padded ("00000000000000000001.seg"), so names sort in log order; other files there are left
+// alone. A segment is a run of records:
 //
 //   offset  size  field
 //   0       4     magic "DFCW"
@@ -17,22 +18,32 @@
 //   36      4     uint32 reserved (0)
 //   40      P     payload (replay/wal_codec.h: a TransitionBatch's dims and columns)
 //
-// Little-endian. A record whose magic, length or CRC does not check is skipped: recovery resyncs
+// Little-endian. P is at most kWalMaxPayloadBytes: a larger length field is damage, never an
+// allocation. A record whose magic, length or CRC does not check is skipped: recovery resyncs
 // at the next magic whose record checks, and reports the bytes it skipped with their offsets. A
 // record cut short at the end of the last segment (a write torn by the kill) is a torn tail:
 // dropped, counted, and truncated away when the writer reopens the log.
 //
-// Group fsync: Append writes into the page cache (one write(2) per record); the log is fdatasynced
-// when sync_every_ms have passed since the oldest unsynced record, or sync_every_records records
-// are unsynced, whichever comes first. durable_lsn() is the highest LSN covered by a completed
-// fsync: what the replay acknowledges (transport::ReplayAck).
+// Group fsync: Append writes into the page cache (one writev(2) of header and payload per record,
+// no copy of the payload); the log is fdatasynced when sync_every_ms have passed since the oldest
+// unsynced record, or sync_every_records records are unsynced, whichever comes first. durable_lsn()
+// is the highest LSN covered by a completed fsync (and, for a new segment, of its directory entry):
+// what the replay acknowledges (transport::ReplayAck).
+//
+// The fdatasync runs on a thread of the writer's own (WalOptions::sync_thread, the default): a
+// due group is handed to it and Append returns at once, so the replay's thread never waits on the
+// disk; groups that come due while a sync runs are covered by the next one. Measured with
+// `dfc bench replay` and `dfc bench dds` (docs/performance.md, "The replay's write-ahead log"):
+// inline, every fdatasync stalls the replay's ingest for its whole duration. Segment changes
+// (a full segment, Rotate) wait for the last sync of the old segment.
 //
 // Segments: a new one starts when the current one passes segment_bytes, and at Rotate() (the
 // replay calls it as it takes a snapshot). DropThrough(lsn) deletes the segments all of whose
 // records are at or below `lsn` (the snapshot covers them).
 //
-// Thread-safety: a WalWriter is used by one thread (the replay's); durable_lsn() may be read from
-// any thread. Recovery (RecoverWal) runs before a writer opens the same directory.
+// Thread-safety: a WalWriter is used by one thread (the replay's); durable_lsn(), syncs() and
+// sync_seconds() may be read from any thread. Recovery (RecoverWal) runs before a writer opens the
+// same directory, and only one writer opens a directory at a time.
 #pragma once
 
 #include <chrono>
@@ -59,9 +70,13 @@ struct WalKey {
 struct WalOptions {
   std::string dir;              // created if missing
   double sync_every_ms = 20;    // group-fsync deadline for the oldest unsynced record
-  int sync_every_records = 64;  // ... or this many unsynced records
+  int sync_every_records = 64;  // ... or this many unsynced records (<= 0: no count rule)
   std::int64_t segment_bytes = 64 << 20;
+  bool sync_thread = true;  // false: fdatasync on the appending thread (for measurements)
 };
+
+// The largest payload a record may hold (and recovery believes a length field of).
+inline constexpr std::size_t kWalMaxPayloadBytes = std::size_t{64} << 20;
 
 // What recovery found (reported by the replay on stderr and in its status).
 struct WalLoss {
@@ -107,7 +122,8 @@ class WalWriter {
   // Bytes in the live segments, and how long the oldest unsynced record has waited (0: none).
   std::int64_t bytes() const;
   double lag_ms(std::chrono::steady_clock::time_point now) const;
-  std::int64_t syncs() const;
+  std::int64_t syncs() const;   // completed fdatasyncs
+  double sync_seconds() const;  // wall time spent in them, all together
 
   // Starts a new segment (the next Append goes there).
   Status Rotate();

@@ -1,7 +1,10 @@
 // A TransitionBatch as a write-ahead-log payload (replay/wal.h), and back: the batch's
-// policy_version, obs_dim, action_dim, rows and checksum, then each column of
-// DFC_TRANSITION_COLUMNS (common/columns.h) as raw float32, in that order. The key (actor,
-// incarnation, seq) is in the record's header, not here. Little-endian, no padding.
+// policy_version (int64), obs_dim, action_dim, rows (int32 each), checksum and the number of
+// transition columns (uint32 each: a log from a build with another column list is named as such,
+// not misread), then each column of DFC_TRANSITION_COLUMNS (common/columns.h) as raw float32, in
+// that order. The key (actor, incarnation, seq) is in the record's header, not here.
+// Little-endian, no padding. Decoding checks sizes only; the batch's checksum is left to
+// transport::Validate, as for a batch off the wire.
 //
 // Thread-safety: pure functions.
 #pragma once

@@ -74,6 +74,10 @@ dfc_test(replay/table_test.cc DEPS dfc_replay)
 dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
 # Each replay file writer killed between its write and its rename leaves the old file.
 dfc_test(replay/interrupted_write_test.cc DEPS dfc_replay)
+# The write-ahead log: round trips, torn tails, mid-file damage and random damage, group fsync,
+# segments; and its TransitionBatch payload.
+dfc_test(replay/wal_test.cc DEPS dfc_replay)
+dfc_test(replay/wal_codec_test.cc DEPS dfc_replay)
 dfc_test(replay/replay_process_test.cc DEPS dfc_replay_role)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)

@@ -375,8 +375,23 @@ TEST(WalTest, RandomDamageNeverCrashesAndKeepsEveryIntactRecord) {
   }
 }
 
+// Waits (up to 5 s: the sync thread's fdatasync) until the durable LSN reaches `lsn`, checking
+// on the way that it only ever stands on a group boundary (a multiple of `group`) at or below the
+// last LSN.
+std::uint64_t AwaitDurable(const WalWriter& w, std::uint64_t lsn, std::uint64_t group) {
+  const auto until = Clock::now() + std::chrono::seconds(5);
+  for (;;) {
+    const std::uint64_t d = w.durable_lsn();
+    EXPECT_EQ(d % group, 0u) << "durable " << d;
+    EXPECT_LE(d, w.last_lsn());
+    if (d >= lsn || Clock::now() > until) return d;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
 // Count rule: with sync_every_records = 4 (and a far deadline) the durable LSN moves in steps of
-// 4 and never passes the last LSN; on the sync thread and inline alike.
+// 4 and never passes the last LSN, also while appends race the sync thread; on the sync thread
+// and inline alike.
 TEST(WalTest, GroupFsyncByCountAdvancesInStepsOfFour) {
   for (const bool thread : {true, false}) {
     SCOPED_TRACE(thread ? "sync thread" : "inline");
@@ -391,13 +406,7 @@ TEST(WalTest, GroupFsyncByCountAdvancesInStepsOfFour) {
     for (std::uint64_t lsn = 1; lsn <= 14; ++lsn) {
       ASSERT_TRUE((*w)->Append(KeyOf(lsn), p.data(), p.size()).ok());
       const std::uint64_t expected = lsn / 4 * 4;
-      const auto until = Clock::now() + std::chrono::seconds(10);
-      while ((*w)->durable_lsn() != expected && Clock::now() < until) {
-        EXPECT_EQ((*w)->durable_lsn() % 4, 0u);
-        EXPECT_LE((*w)->durable_lsn(), (*w)->last_lsn());
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
-      }
-      EXPECT_EQ((*w)->durable_lsn(), expected) << "after lsn " << lsn;
+      ASSERT_EQ(AwaitDurable(**w, expected, 4), expected) << "after lsn " << lsn;
       EXPECT_EQ((*w)->last_lsn(), lsn);
       // Not due: MaybeSync leaves the group alone.
       ASSERT_TRUE((*w)->MaybeSync(Clock::now()).ok());
@@ -408,6 +417,19 @@ TEST(WalTest, GroupFsyncByCountAdvancesInStepsOfFour) {
     ASSERT_TRUE((*w)->Sync().ok());
     EXPECT_EQ((*w)->durable_lsn(), 14u);
     EXPECT_EQ((*w)->lag_ms(Clock::now()), 0.0);
+
+    // A burst: appends run ahead of the syncs, and groups that come due while one runs are
+    // covered together; the durable LSN still stands only where a group ended (groups count
+    // from the last sync, LSN 14).
+    // Paced (20 us apart) so that many syncs complete during it.
+    for (std::uint64_t lsn = 15; lsn <= 414; ++lsn) {
+      ASSERT_TRUE((*w)->Append(KeyOf(lsn), p.data(), p.size()).ok());
+      const std::uint64_t d = (*w)->durable_lsn();
+      ASSERT_EQ((d - 14) % 4, 0u) << "durable " << d << " after lsn " << lsn;
+      ASSERT_LE(d, lsn);
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+    EXPECT_EQ(AwaitDurable(**w, 414, 1), 414u);
   }
 }
 
@@ -433,12 +455,7 @@ TEST(WalTest, GroupFsyncByTimeSyncsEverythingAfterTheDeadline) {
     EXPECT_EQ((*w)->durable_lsn(), 0u);
     EXPECT_GT((*w)->lag_ms(Clock::now()), 0.0);
     ASSERT_TRUE((*w)->MaybeSync(Clock::now() + std::chrono::milliseconds(250)).ok());
-    const auto until = Clock::now() + std::chrono::seconds(10);
-    while ((*w)->durable_lsn() < 5 && Clock::now() < until) {
-      EXPECT_LE((*w)->durable_lsn(), (*w)->last_lsn());
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    EXPECT_EQ((*w)->durable_lsn(), 5u);
+    ASSERT_EQ(AwaitDurable(**w, 5, 5), 5u);
     EXPECT_GT((*w)->sync_seconds(), 0.0);
   }
 }

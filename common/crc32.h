@@ -29,4 +29,10 @@ inline std::uint32_t Crc32(const void* data, std::uint64_t bytes) {
   return Crc32Continue(static_cast<std::uint32_t>(crc32_z(0L, Z_NULL, 0)), data, bytes);
 }
 
+// The Crc32 of a and b laid end to end from Crc32(a) and Crc32(b) = crc_b over bytes_b bytes,
+// without reading either (zlib's crc32_combine: a few hundred nanoseconds at any size).
+inline std::uint32_t Crc32Combine(std::uint32_t crc_a, std::uint32_t crc_b, std::uint64_t bytes_b) {
+  return static_cast<std::uint32_t>(crc32_combine(crc_a, crc_b, static_cast<z_off_t>(bytes_b)));
+}
+
 }  // namespace dfc

@@ -28,6 +28,7 @@ add_executable(dfc
   bench/bench_env.cc
   bench/bench_nn.cc
   bench/bench_replay.cc
+  bench/replay_wal_cases.cc
   bench/bench_step.cc
   cli/config_flags.cc
   cli/curve_figures.cc

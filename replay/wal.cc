@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "common/atomic_file.h"
+#include "common/crc32.h"
 #include "replay/wal_format.h"
 
 namespace dfc::replay {
@@ -29,12 +30,10 @@ std::string Errno(const std::string& what, const std::string& path) {
   return what + " " + path + ": " + std::strerror(errno);
 }
 
-// writev of header + payload, resuming after short writes and EINTR.
-bool WriteRecord(int fd, const std::uint8_t* header, const std::uint8_t* payload,
-                 std::size_t bytes) {
-  iovec iov[2] = {{const_cast<std::uint8_t*>(header), kWalHeaderBytes},
-                  {const_cast<std::uint8_t*>(payload), bytes}};
-  int first = 0, count = bytes > 0 ? 2 : 1;
+// writev of the `count` pieces in `iov` (which it consumes), resuming after short writes and
+// EINTR.
+bool WriteAll(int fd, iovec* iov, int count) {
+  int first = 0;
   while (count > 0) {
     const ssize_t n = ::writev(fd, iov + first, count);
     if (n < 0 && errno == EINTR) continue;
@@ -330,8 +329,20 @@ StatusOr<std::unique_ptr<WalWriter>> WalWriter::Open(WalOptions options, std::ui
 
 StatusOr<std::uint64_t> WalWriter::Append(const WalKey& key, const std::uint8_t* payload,
                                           std::size_t bytes) {
+  const WalPiece piece{payload, bytes};
+  return AppendPieces(key, &piece, 1);
+}
+
+StatusOr<std::uint64_t> WalWriter::AppendPieces(const WalKey& key, const WalPiece* pieces,
+                                                int count, std::optional<std::uint32_t> tail_crc,
+                                                int tail_from) {
   Impl& w = *impl_;
   DFC_RETURN_IF_ERROR(w.Failed());
+  DFC_CHECK(count >= 0 && count <= kWalMaxPieces && tail_from >= 0 && tail_from <= count)
+      << "AppendPieces: " << count << " pieces (at most " << kWalMaxPieces << "), tail from "
+      << tail_from;
+  std::size_t bytes = 0;
+  for (int i = 0; i < count; ++i) bytes += pieces[i].bytes;
   if (bytes > kWalMaxPayloadBytes) {
     return Status::Error("write-ahead log: a payload of " + std::to_string(bytes) +
                          " bytes is larger than a record may hold (" +
@@ -339,8 +350,24 @@ StatusOr<std::uint64_t> WalWriter::Append(const WalKey& key, const std::uint8_t*
   }
   if (w.roll_due) DFC_RETURN_IF_ERROR(w.Roll());
   const std::uint64_t lsn = w.next_lsn;
-  wal_format::EncodeHeader(key, lsn, payload, bytes, w.header);
-  if (!WriteRecord(w.fd, w.header, payload, bytes)) {
+  wal_format::FillHeader(key, lsn, static_cast<std::uint32_t>(bytes), w.header);
+  std::uint32_t crc = wal_format::HeaderCrc(w.header);
+  const int read_to = tail_crc ? tail_from : count;
+  std::size_t tail_bytes = 0;
+  iovec iov[1 + kWalMaxPieces];
+  iov[0] = {w.header, kWalHeaderBytes};
+  int n = 1;
+  for (int i = 0; i < count; ++i) {
+    if (i < read_to) {
+      crc = Crc32Continue(crc, pieces[i].data, pieces[i].bytes);
+    } else {
+      tail_bytes += pieces[i].bytes;
+    }
+    if (pieces[i].bytes > 0) iov[n++] = {const_cast<void*>(pieces[i].data), pieces[i].bytes};
+  }
+  if (tail_crc) crc = Crc32Combine(crc, *tail_crc, tail_bytes);
+  wal_format::SetCrc(w.header, crc);
+  if (!WriteAll(w.fd, iov, n)) {
     // A partial record may be in the file: recovery drops it as a torn tail.
     return w.failed = Status::Error(Errno("cannot append to the write-ahead log", w.path));
   }

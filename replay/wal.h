@@ -51,6 +51,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,13 @@ struct WalOptions {
 
 // The largest payload a record may hold (and recovery believes a length field of).
 inline constexpr std::size_t kWalMaxPayloadBytes = std::size_t{64} << 20;
+
+// One piece of a payload given in pieces (WalWriter::AppendPieces), at most kWalMaxPieces.
+struct WalPiece {
+  const void* data = nullptr;
+  std::size_t bytes = 0;
+};
+inline constexpr int kWalMaxPieces = 15;
 
 // What recovery found (reported by the replay on stderr and in its status).
 struct WalLoss {
@@ -112,6 +120,15 @@ class WalWriter {
 
   // Appends one record; returns its LSN. Syncs when a group is due (see above).
   StatusOr<std::uint64_t> Append(const WalKey& key, const std::uint8_t* payload, std::size_t bytes);
+  // The same, the payload being `count` pieces laid end to end, written with the header in one
+  // writev(2), never copied. With `tail_crc`, the pieces from `tail_from` on are not read for the
+  // CRC: tail_crc is their Crc32 (common/crc32.h) laid end to end, which the caller already has
+  // and vouches for (a TransitionBatch's checksum after transport::Validate:
+  // AppendTransitionBatch in replay/wal_codec.h). A wrong tail_crc makes a record recovery drops
+  // as damaged.
+  StatusOr<std::uint64_t> AppendPieces(const WalKey& key, const WalPiece* pieces, int count,
+                                       std::optional<std::uint32_t> tail_crc = std::nullopt,
+                                       int tail_from = 0);
   // Syncs now if anything is unsynced and the group deadline has passed (call it from the
   // replay's poll loop even when nothing arrives, so the last records do not wait for company).
   Status MaybeSync(std::chrono::steady_clock::time_point now);

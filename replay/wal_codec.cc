@@ -31,19 +31,24 @@ T Get(const std::uint8_t*& p) {
 
 }  // namespace
 
-void EncodeWalPayload(const transport::TransitionBatch& batch, std::vector<std::uint8_t>& out) {
-  std::size_t floats = 0;
-#define DFC_WAL_COUNT(name, width) floats += batch.name.size();
-  DFC_TRANSITION_COLUMNS(DFC_WAL_COUNT)
-#undef DFC_WAL_COUNT
-  out.resize(kFixedBytes + floats * sizeof(float));  // capacity kept: no allocation once warm
-  std::uint8_t* p = out.data();
+// The fixed part of the payload.
+void PutFixed(const transport::TransitionBatch& batch, std::uint8_t* p) {
   Put<std::int64_t>(p, batch.policy_version);
   Put<std::int32_t>(p, batch.obs_dim);
   Put<std::int32_t>(p, batch.action_dim);
   Put<std::int32_t>(p, batch.rows);
   Put<std::uint32_t>(p, batch.checksum);
   Put<std::uint32_t>(p, kColumns);
+}
+
+void EncodeWalPayload(const transport::TransitionBatch& batch, std::vector<std::uint8_t>& out) {
+  std::size_t floats = 0;
+#define DFC_WAL_COUNT(name, width) floats += batch.name.size();
+  DFC_TRANSITION_COLUMNS(DFC_WAL_COUNT)
+#undef DFC_WAL_COUNT
+  out.resize(kFixedBytes + floats * sizeof(float));  // capacity kept: no allocation once warm
+  PutFixed(batch, out.data());
+  std::uint8_t* p = out.data() + kFixedBytes;
 #define DFC_WAL_PUT(name, width)                                          \
   if (!batch.name.empty()) {                                              \
     std::memcpy(p, batch.name.data(), batch.name.size() * sizeof(float)); \
@@ -51,6 +56,25 @@ void EncodeWalPayload(const transport::TransitionBatch& batch, std::vector<std::
   }
   DFC_TRANSITION_COLUMNS(DFC_WAL_PUT)
 #undef DFC_WAL_PUT
+}
+
+StatusOr<std::uint64_t> AppendTransitionBatch(WalWriter& wal,
+                                              const transport::TransitionBatch& batch) {
+  static_assert(1 + kNumTransitionColumns <= kWalMaxPieces);
+  std::uint8_t fixed[kFixedBytes];
+  PutFixed(batch, fixed);
+  WalPiece pieces[1 + kNumTransitionColumns];
+  int count = 0;
+  pieces[count++] = {fixed, kFixedBytes};
+#define DFC_WAL_PIECE(name, width) \
+  pieces[count++] = {batch.name.data(), batch.name.size() * sizeof(float)};
+  DFC_TRANSITION_COLUMNS(DFC_WAL_PIECE)
+#undef DFC_WAL_PIECE
+  // ColumnsCrc (common/transport/messages.cc) is the CRC of the columns in list order: the
+  // payload's tail.
+  return wal.AppendPieces(
+      {.actor_id = batch.actor_id, .incarnation = batch.incarnation, .seq = batch.seq}, pieces,
+      count, batch.checksum, 1);
 }
 
 Status DecodeWalPayload(const WalKey& key, const std::uint8_t* payload, std::size_t bytes,

@@ -23,6 +23,14 @@ namespace dfc::replay {
 // buffer does not allocate per batch once it has seen its largest batch).
 void EncodeWalPayload(const transport::TransitionBatch& batch, std::vector<std::uint8_t>& out);
 
+// Appends `batch` to `wal` as one record with EncodeWalPayload's layout, keyed by its actor_id,
+// incarnation and seq: the columns go to the file straight from the batch's vectors (no copy),
+// and the record's CRC is derived from batch.checksum (Crc32Combine) instead of a pass over the
+// columns. So the batch must have passed transport::Validate (its checksum is its columns' CRC);
+// the replay's ingest path. No allocation.
+StatusOr<std::uint64_t> AppendTransitionBatch(WalWriter& wal,
+                                              const transport::TransitionBatch& batch);
+
 // The batch back, with the key's actor_id / incarnation / seq; errors when the payload's sizes do
 // not add up (the record's CRC passed, so this means a bug or a foreign file, named in the error).
 Status DecodeWalPayload(const WalKey& key, const std::uint8_t* payload, std::size_t bytes,

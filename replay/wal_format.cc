@@ -126,17 +126,21 @@ StatusOr<std::vector<SegmentFile>> ListSegments(const std::string& dir) {
   return segments;
 }
 
-void EncodeHeader(const WalKey& key, std::uint64_t lsn, const std::uint8_t* payload,
-                  std::size_t bytes, std::uint8_t* header) {
+void FillHeader(const WalKey& key, std::uint64_t lsn, std::uint32_t bytes, std::uint8_t* header) {
   std::memcpy(header, kWalMagic, 4);
-  Store<std::uint32_t>(header + kLengthAt, static_cast<std::uint32_t>(bytes));
+  Store<std::uint32_t>(header + kLengthAt, bytes);
   Store<std::uint32_t>(header + kActorAt, key.actor_id);
   Store<std::uint32_t>(header + kIncarnationAt, key.incarnation);
   Store<std::uint64_t>(header + kSeqAt, key.seq);
   Store<std::uint64_t>(header + kLsnAt, lsn);
   Store<std::uint32_t>(header + kReservedAt, 0);
-  Store<std::uint32_t>(header + kCrcAt, RecordCrc(header, payload, bytes));
 }
+
+std::uint32_t HeaderCrc(const std::uint8_t* header) {
+  return Crc32(header + kKeyAt, kWalHeaderBytes - kKeyAt);
+}
+
+void SetCrc(std::uint8_t* header, std::uint32_t crc) { Store<std::uint32_t>(header + kCrcAt, crc); }
 
 Scan ScanSegment(const std::uint8_t* data, std::uint64_t size, bool last_segment,
                  const std::function<void(const Record&)>& on_record) {

@@ -31,9 +31,11 @@ struct SegmentFile {
 // The segments in `dir`, in LSN order; a missing directory has none. Errors name the directory.
 StatusOr<std::vector<SegmentFile>> ListSegments(const std::string& dir);
 
-// Fills the 40-byte header of a record (the CRC over the header's key and LSN and the payload).
-void EncodeHeader(const WalKey& key, std::uint64_t lsn, const std::uint8_t* payload,
-                  std::size_t bytes, std::uint8_t* header);
+// A record's 40-byte header: FillHeader writes every field but the CRC; the CRC runs over
+// HeaderCrc (the key, LSN and reserved fields), continued over the payload; SetCrc stores it.
+void FillHeader(const WalKey& key, std::uint64_t lsn, std::uint32_t bytes, std::uint8_t* header);
+std::uint32_t HeaderCrc(const std::uint8_t* header);
+void SetCrc(std::uint8_t* header, std::uint32_t crc);
 
 struct Record {
   WalKey key;

@@ -106,12 +106,26 @@ void AddBenchDdsCommand(CLI::App& bench) {
                   "after them)")
       ->check(CLI::Range(0.1, 60.0))
       ->capture_default_str();
+  cmd->add_option("--wal-dir", o->wal_dir,
+                  "batches: directory for the write-ahead log case (default: a scratch dir under "
+                  "/tmp); put it on the disk the replay's run directory will be on");
+  cmd->add_option("--wal-sync-ms", o->wal_sync_ms,
+                  "batches: the log's group-fsync deadline in ms (default: replay::WalOptions')")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--wal-sync-records", o->wal_sync_records,
+                  "batches: ... or fsync after this many batches (0: no count rule)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cmd->add_flag("--wal-inline-fsync", o->wal_inline_fsync,
+                "batches: fdatasync on the reader's thread instead of the log's sync thread");
   cmd->add_flag("--security", o->security,
                 "latency, batches, learner: each also with DDS Security on (a scratch directory "
                 "from `dfc security init`), beside it off, in the same run");
   cmd->add_flag("--json", o->json,
                 "One JSON object per line: per case and config for latency / batches "
-                "(median_ms / p90_ms / max_ms, received_per_s / mb_per_s / lost); per thread "
+                "(median_ms / p90_ms / max_ms, received_per_s / mb_per_s / lost; the log case "
+                "also vs_log_off / fsyncs_per_s / mean_fsync_ms); per thread "
                 "count for learner (local_steps_per_s, remote_steps_per_s, ratio); per actor "
                 "count for actors (aggregate_steps_per_s, per_actor_steps_per_s, "
                 "bare_loop_steps_per_s, aggregate_vs_bare_loop)");

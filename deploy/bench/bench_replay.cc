@@ -14,6 +14,7 @@
 
 #include "common/perf/stats.h"
 #include "common/rng.h"
+#include "deploy/bench/replay_wal_cases.h"
 #include "deploy/cli/command.h"
 #include "replay/snapshot.h"
 #include "replay/table.h"
@@ -165,6 +166,20 @@ int Run(const Options& o) {
            {"mb_per_s", mb / rd.median},
            {"vs_memcpy", (mb / rd.median) / memcpy_mb_s}});
   Emit(o, {{"case", "memcpy_baseline"}, {"mb", mb}, {"mb_per_s", memcpy_mb_s}});
+
+  // The write-ahead log: ingest with the log off and on, in this run, on this disk.
+  if (!o.json) {
+    std::printf(
+        "write-ahead log: batches of 64 rows ingested (Validate + table append), log off\n"
+        "and on in %s, %.2g s per case; vs_log_off = the ratio to the first log_off:\n",
+        dir.string().c_str(), o.seconds);
+  }
+  auto wal = WalAppendCases(o.seconds, dir.string());
+  if (!wal.ok()) {
+    std::cerr << "dfc bench replay: " << wal.status().message() << std::endl;
+    return 1;
+  }
+  for (nlohmann::json& line : *wal) Emit(o, std::move(line));
   return 0;
 }
 
@@ -173,7 +188,9 @@ int Run(const Options& o) {
 void AddBenchReplayCommand(CLI::App& bench) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = bench.add_subcommand(
-      "replay", "Replay table sampling rate (batches of 256) and snapshot write / read MB/s");
+      "replay",
+      "Replay table sampling rate (batches of 256), snapshot write / read MB/s, and ingest of "
+      "64-row batches with the write-ahead log off and on (several group-fsync settings)");
   cmd->add_flag("--json", o->json, "One JSON object per line");
   cmd->add_option("--rows", o->rows, "Rows in the table")
       ->check(CLI::PositiveNumber)
@@ -184,13 +201,14 @@ void AddBenchReplayCommand(CLI::App& bench) {
   cmd->add_option("--obs-dim", o->obs_dim, "Observation width")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--seconds", o->seconds, "Seconds per sampling case")
+  cmd->add_option("--seconds", o->seconds, "Seconds per sampling case and per log case")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--repetitions", o->repetitions, "Snapshot write/read repetitions")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--dir", o->dir, "Directory for the snapshot file (default: the temp dir)")
+  cmd->add_option("--dir", o->dir,
+                  "Directory for the snapshot file and the write-ahead log (default: the temp dir)")
       ->check(CLI::ExistingDirectory);
   OnRun(cmd, [o] { return Run(*o); });
 }

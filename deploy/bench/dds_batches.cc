@@ -1,15 +1,22 @@
 // The batches case: transition batches and sample batches per second, one writer thread with a
-// window of batches in flight, one reader thread taking (bench_dds.h).
+// window of batches in flight, one reader thread taking (bench_dds.h); and the transition stream
+// with the reader logging each batch as the replay does (replay/wal.h), so the log's cost reads
+// against the DDS path's rate.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "common/columns.h"
 #include "common/transport/messages.h"
 #include "deploy/bench/dds_cases.h"
+#include "replay/wal.h"
+#include "replay/wal_codec.h"
 
 namespace dfc::deploy::bench_dds {
 namespace {
@@ -20,6 +27,8 @@ constexpr int kObs = 29, kAct = 8, kRows = 256;
 // reader's socket receive buffer (4 MiB tuned) or datagrams are dropped and retransmitted: in a
 // trial on 2 vCPUs, 128 batches (9 MB) fell from ~26k to ~2.9k batches/s.
 constexpr int kSampleWindow = 8, kTransitionWindow = 32;
+// The log is kept under this size by dropping what is durable, as the replay's snapshots would.
+constexpr std::int64_t kWalKeepBytes = std::int64_t{256} << 20;
 
 transport::TransitionBatch MakeTransitions() {
   transport::TransitionBatch b;
@@ -65,12 +74,16 @@ std::size_t Floats(const transport::SampleBatch& b) {
 // queue), one reader thread taking; then up to 1 s for the reader to drain. Without the window
 // the writer outruns the reader and keep-last replaces what the reader had no time to take: that
 // measures the reader's speed under a CPU-starved flood, not the transport's.
+// With `wal`, the reader appends each transition batch it takes to the log before counting it,
+// and runs the log's deadline rule every loop, as the replay's poll loop does.
 template <typename T>
 nlohmann::json Stream(const Options& o, const Config& c, const char* name, int window,
-                      transport::Publisher<T>& pub, transport::Subscriber<T>& sub, T message) {
+                      transport::Publisher<T>& pub, transport::Subscriber<T>& sub, T message,
+                      replay::WalWriter* wal = nullptr) {
   std::atomic<bool> reading{true};
   std::atomic<long> received{0};
   std::atomic<std::int64_t> last_ns{0};
+  Status wal_error;
   const auto start = std::chrono::steady_clock::now();
   std::thread reader([&] {
     std::vector<T> got;
@@ -78,6 +91,20 @@ nlohmann::json Stream(const Options& o, const Config& c, const char* name, int w
       sub.Wait(std::chrono::milliseconds(10));
       got.clear();
       const int n = sub.Take(got, 1024);
+      if constexpr (std::is_same_v<T, transport::TransitionBatch>) {
+        if (wal != nullptr && wal_error.ok()) {
+          // The replay's path: AppendTransitionBatch after Validate (the batches here are
+          // sealed; Validate's own cost is the replay's with or without the log).
+          for (const T& b : got) {
+            wal_error = replay::AppendTransitionBatch(*wal, b).status();
+            if (!wal_error.ok()) break;
+          }
+          if (wal_error.ok()) wal_error = wal->MaybeSync(std::chrono::steady_clock::now());
+          if (wal_error.ok() && wal->bytes() > kWalKeepBytes) {
+            wal_error = wal->DropThrough(wal->durable_lsn());
+          }
+        }
+      }
       if (n > 0) {
         received += n;
         last_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -109,17 +136,21 @@ nlohmann::json Stream(const Options& o, const Config& c, const char* name, int w
   const double read_s = std::max(1e-9, static_cast<double>(last_ns.load()) * 1e-9);
   const double bytes = static_cast<double>(Floats(message) * sizeof(float));
   const double per_s = static_cast<double>(received.load()) / read_s;
-  return nlohmann::json{{"case", name},
-                        {"config", c.name},
-                        {"rows", kRows},
-                        {"bytes_per_batch", bytes},
-                        {"window", window},
-                        {"seconds", o.seconds},
-                        {"received_per_s", per_s},
-                        {"mb_per_s", per_s * bytes / 1e6},
-                        {"written", written},
-                        {"lost", written - received.load()},
-                        {"write_errors", write_errors}};
+  nlohmann::json line{{"case", name},
+                      {"config", c.name},
+                      {"rows", kRows},
+                      {"bytes_per_batch", bytes},
+                      {"window", window},
+                      {"seconds", o.seconds},
+                      {"received_per_s", per_s},
+                      {"mb_per_s", per_s * bytes / 1e6},
+                      {"written", written},
+                      {"lost", written - received.load()},
+                      {"write_errors", write_errors}};
+  if (wal != nullptr) {
+    line["wal_error"] = wal_error.ok() ? "" : wal_error.message();
+  }
+  return line;
 }
 
 }  // namespace
@@ -130,6 +161,49 @@ StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c) {
   DFC_ASSIGN_OR_RETURN(auto sub, pair.reader->MakeSubscriber<transport::TransitionBatch>());
   if (!WaitMatched(*pub, *sub)) return Status::Error("transitions: the buses never matched");
   return Stream(o, c, "transition_batches", kTransitionWindow, *pub, *sub, MakeTransitions());
+}
+
+StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c) {
+  std::unique_ptr<ScratchDir> scratch;
+  std::string dir = o.wal_dir;
+  if (dir.empty()) {
+    DFC_ASSIGN_OR_RETURN(scratch, ScratchDir::Make());
+    dir = scratch->path();
+  }
+  dir += "/bench-" + std::string(c.name) + ".wal";
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  replay::WalOptions wo;
+  wo.dir = dir;
+  wo.sync_every_ms = o.wal_sync_ms;
+  wo.sync_every_records = o.wal_sync_records;
+  wo.sync_thread = !o.wal_inline_fsync;
+  DFC_ASSIGN_OR_RETURN(std::unique_ptr<replay::WalWriter> wal, replay::WalWriter::Open(wo, 1));
+  DFC_ASSIGN_OR_RETURN(auto pair, MakePair(o, c, "transitions-wal", "actor", "replay"));
+  DFC_ASSIGN_OR_RETURN(auto pub, pair.writer->MakePublisher<transport::TransitionBatch>());
+  DFC_ASSIGN_OR_RETURN(auto sub, pair.reader->MakeSubscriber<transport::TransitionBatch>());
+  if (!WaitMatched(*pub, *sub)) return Status::Error("transitions: the buses never matched");
+  const std::int64_t syncs0 = wal->syncs();
+  const double sync_s0 = wal->sync_seconds();
+  nlohmann::json line = Stream(o, c, "transition_batches_wal", kTransitionWindow, *pub, *sub,
+                               MakeTransitions(), wal.get());
+  if (!line["wal_error"].get<std::string>().empty()) {
+    return Status::Error("the write-ahead log in " + dir + ": " +
+                         line["wal_error"].get<std::string>());
+  }
+  const std::int64_t syncs = wal->syncs() - syncs0;
+  const double sync_s = wal->sync_seconds() - sync_s0;
+  const double seconds = o.seconds;
+  line["sync_every_ms"] = wo.sync_every_ms;
+  line["sync_every_records"] = wo.sync_every_records;
+  line["sync_thread"] = wo.sync_thread;
+  line["fsyncs_per_s"] = static_cast<double>(syncs) / seconds;
+  line["mean_fsync_ms"] = syncs > 0 ? 1e3 * sync_s / static_cast<double>(syncs) : 0.0;
+  line["wal_dir"] = o.wal_dir.empty() ? "scratch under /tmp" : o.wal_dir;
+  DFC_RETURN_IF_ERROR_CTX(wal->Sync(), "the write-ahead log in " + dir);
+  wal.reset();
+  std::filesystem::remove_all(dir, ec);
+  return line;
 }
 
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c) {

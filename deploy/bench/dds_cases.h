@@ -1,6 +1,7 @@
 // The cases of `dfc bench dds` (bench_dds.h describes what each measures), one file each:
 //   dds_latency.cc   PolicyLatency: one JSON line per config
-//   dds_batches.cc   TransitionRate, SampleBatchRate: one JSON line per config
+//   dds_batches.cc   TransitionRate, TransitionRateWithWal, SampleBatchRate: one JSON line per
+//                    config
 //   dds_learner.cc   LearnerCase: one JSON line per OpenMP thread count
 //   dds_actors.cc    ActorsCase: one JSON line per actor count
 // and dds_print.cc, which runs the cases --cases names and prints their tables (or the lines, with
@@ -17,6 +18,9 @@ namespace dfc::deploy::bench_dds {
 
 StatusOr<nlohmann::json> PolicyLatency(const Options& o, const Config& c);
 StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c);
+// The same stream, the reader appending each batch it takes to a write-ahead log (encode, append,
+// the group-fsync rule; DropThrough keeps the log small, as snapshots would).
+StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c);
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c);
 StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o);
 StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o);

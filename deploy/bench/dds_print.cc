@@ -17,6 +17,10 @@ std::string Cell(const nlohmann::json& r) {
                   r["median_ms"].get<double>(), r["p90_ms"].get<double>(),
                   r["max_ms"].get<double>(), r["write_median_ms"].get<double>(),
                   r["timeouts"].get<int>() > 0 ? ", timeouts" : "");
+  } else if (r.contains("vs_log_off")) {
+    std::snprintf(text, sizeof(text), "%.0f/s, %.3gx no log, %.0f fsync/s of %.2f ms",
+                  r["received_per_s"].get<double>(), r["vs_log_off"].get<double>(),
+                  r["fsyncs_per_s"].get<double>(), r["mean_fsync_ms"].get<double>());
   } else {
     std::snprintf(text, sizeof(text), "%.0f/s, %.0f MB/s, %ld lost",
                   r["received_per_s"].get<double>(), r["mb_per_s"].get<double>(),
@@ -37,6 +41,7 @@ Status RunTransportCases(const Options& o) {
   if (Wants(o, "latency")) cases.push_back({"policy 3.25 MB med/p90/max", PolicyLatency});
   if (Wants(o, "batches")) {
     cases.push_back({"transition batches 256 rows", TransitionRate});
+    cases.push_back({"  + write-ahead log", TransitionRateWithWal});
     cases.push_back({"sample batches 256 rows", SampleBatchRate});
   }
   if (cases.empty()) return Status::Ok();
@@ -46,6 +51,13 @@ Status RunTransportCases(const Options& o) {
         "loopback UDP, domain %d. %d policy sends, %.1f s per stream. tuned = LocalConfigXml\n"
         "(deploy/cyclonedds-local.xml); defaults = lo only, Cyclone's own sizes.\n",
         o.domain, o.sends, o.seconds);
+    if (Wants(o, "batches")) {
+      std::printf(
+          "+ write-ahead log = the transition stream again, the reader appending each batch to\n"
+          "the replay's log (%s; fsync every %g ms or %d batches, %s).\n",
+          o.wal_dir.empty() ? "a scratch dir under /tmp" : o.wal_dir.c_str(), o.wal_sync_ms,
+          o.wal_sync_records, o.wal_inline_fsync ? "inline" : "on the log's sync thread");
+    }
     if (o.security) {
       std::printf(
           "secured = tuned + DDS Security from a scratch `dfc security init` directory\n"
@@ -54,11 +66,16 @@ Status RunTransportCases(const Options& o) {
     std::printf("%-30s %-40s %-40s%s\n", "case", "tuned", "defaults", o.security ? "secured" : "");
   }
   const int configs = o.security ? 3 : 2;
+  double log_off[3] = {0, 0, 0};  // per config: the transition stream's rate without the log
   for (const auto& c : cases) {
     std::string cells[3];
     for (int k = 0; k < configs; ++k) {
       DFC_ASSIGN_OR_RETURN(nlohmann::json r, c.run(o, kConfigs[k]));
       r["transport"] = "in-process, two domain instances, loopback UDP";
+      if (r["case"] == "transition_batches") log_off[k] = r["received_per_s"].get<double>();
+      if (r["case"] == "transition_batches_wal" && log_off[k] > 0) {
+        r["vs_log_off"] = r["received_per_s"].get<double>() / log_off[k];
+      }
       if (o.json) std::cout << r.dump() << std::endl;
       cells[k] = Cell(r);
     }

@@ -19,6 +19,7 @@
 #include "deploy/cli/dds_flags.h"
 #include "deploy/launcher/supervisor.h"
 #include "learner/config.h"
+#include "replay/wal.h"
 
 namespace dfc::deploy::bench_dds {
 
@@ -48,6 +49,13 @@ struct Options {
   // that `dfc security init` makes (security_dir, set by Run).
   bool security = false;
   std::string security_dir;
+  // batches: the transition stream again with the reader appending each batch to the replay's
+  // write-ahead log (replay/wal.h) at these group-fsync settings (the log's defaults unless set),
+  // in wal_dir (empty: a scratch directory under /tmp).
+  std::string wal_dir;
+  double wal_sync_ms = replay::WalOptions{}.sync_every_ms;
+  int wal_sync_records = replay::WalOptions{}.sync_every_records;
+  bool wal_inline_fsync = false;
 };
 
 // What `dfc actor` and `dfc launch` use: DFC's exploration noise, the actor's default batch.

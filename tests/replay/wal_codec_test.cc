@@ -6,12 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include "common/columns.h"
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
+#include "tests/support/temp_dir.h"
 
 namespace dfc::replay {
 namespace {
@@ -73,7 +77,7 @@ TEST(WalCodecTest, EncodeAndDecodeReuseTheirBuffersOnceWarm) {
   transport::TransitionBatch out;
   EncodeWalPayload(in, payload);
   ASSERT_TRUE(DecodeWalPayload({}, payload.data(), payload.size(), out).ok());
-  testing::ScopedAllocCounter counter;
+  ::dfc::testing::ScopedAllocCounter counter;
   for (int i = 0; i < 10; ++i) {
     EncodeWalPayload(in, payload);
     ASSERT_TRUE(DecodeWalPayload({}, payload.data(), payload.size(), out).ok());
@@ -132,6 +136,99 @@ TEST(WalCodecTest, SizesThatDoNotAddUpAreErrorsNamingTheProblem) {
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.message().find("dims must be positive"), std::string::npos) << s.message();
   }
+}
+
+std::vector<std::uint8_t> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+// The replay's path (columns straight from the batch, the CRC from its checksum) writes the very
+// bytes that Append of EncodeWalPayload writes, and they decode to the batch.
+TEST(WalCodecTest, AppendTransitionBatchWritesTheEncodedRecordByteForByte) {
+  ::dfc::testing::ScopedTempDir tmp;
+  const WalOptions gather{.dir = tmp.File("gather")}, copy{.dir = tmp.File("copy")};
+  std::vector<transport::TransitionBatch> batches;
+  for (int i = 0; i < 5; ++i) {
+    batches.push_back(RandomBatch(i == 2 ? 0 : 64, 29, 8, 40 + i));
+    batches.back().actor_id = 7;
+    batches.back().incarnation = 2;
+    batches.back().seq = 100 + i;
+  }
+  {
+    auto a = WalWriter::Open(gather, 1);
+    auto b = WalWriter::Open(copy, 1);
+    ASSERT_TRUE(a.ok() && b.ok());
+    std::vector<std::uint8_t> payload;
+    for (const auto& batch : batches) {
+      ASSERT_TRUE(AppendTransitionBatch(**a, batch).ok());
+      EncodeWalPayload(batch, payload);
+      ASSERT_TRUE((*b)->Append({.actor_id = 7, .incarnation = 2, .seq = batch.seq}, payload.data(),
+                               payload.size())
+                      .ok());
+    }
+  }
+  const std::string seg = "/00000000000000000001.seg";
+  EXPECT_EQ(ReadFile(gather.dir + seg), ReadFile(copy.dir + seg));
+  std::vector<transport::TransitionBatch> got;
+  auto report = RecoverWal(
+      gather.dir, 0, [&](const WalKey& k, std::uint64_t, const std::uint8_t* p, std::size_t n) {
+        got.emplace_back();
+        EXPECT_TRUE(DecodeWalPayload(k, p, n, got.back()).ok());
+      });
+  ASSERT_TRUE(report.ok());
+  EXPECT_TRUE(report->corrupt.empty()) << report->Describe();
+  ASSERT_EQ(got.size(), batches.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].seq, batches[i].seq);
+    EXPECT_EQ(got[i].checksum, batches[i].checksum);
+#define DFC_SAME(name, width) EXPECT_EQ(got[i].name, batches[i].name) << #name;
+    DFC_TRANSITION_COLUMNS(DFC_SAME)
+#undef DFC_SAME
+  }
+}
+
+// A batch whose checksum is not its columns' CRC (one that skipped Validate) makes a record that
+// recovery drops as damaged: it never comes back as good data.
+TEST(WalCodecTest, ABatchWithAWrongChecksumIsARecordRecoveryDrops) {
+  ::dfc::testing::ScopedTempDir tmp;
+  const WalOptions o{.dir = tmp.File("w")};
+  transport::TransitionBatch good = RandomBatch(64, 4, 2, 1), bad = RandomBatch(64, 4, 2, 2);
+  bad.checksum ^= 0x10;
+  {
+    auto w = WalWriter::Open(o, 1);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(AppendTransitionBatch(**w, good).ok());
+    ASSERT_TRUE(AppendTransitionBatch(**w, bad).ok());
+    ASSERT_TRUE(AppendTransitionBatch(**w, good).ok());
+  }
+  std::vector<std::uint64_t> lsns;
+  auto report =
+      RecoverWal(o.dir, 0, [&](const WalKey&, std::uint64_t lsn, const std::uint8_t*, std::size_t) {
+        lsns.push_back(lsn);
+      });
+  ASSERT_TRUE(report.ok());
+  EXPECT_EQ(lsns, (std::vector<std::uint64_t>{1, 3}));
+  EXPECT_EQ(report->corrupt.size(), 1u) << report->Describe();
+}
+
+TEST(WalCodecTest, AppendTransitionBatchAllocatesNothingOnceWarm) {
+  ::dfc::testing::ScopedTempDir tmp;
+  auto w = WalWriter::Open({.dir = tmp.File("w"), .sync_every_ms = 1, .sync_every_records = 4}, 1);
+  ASSERT_TRUE(w.ok());
+  transport::TransitionBatch b = RandomBatch(64, 29, 8, 3);
+  ASSERT_TRUE(AppendTransitionBatch(**w, b).ok());
+  std::int64_t allocations = 0;
+  {
+    ::dfc::testing::ScopedAllocCounter counter;
+    for (int i = 0; i < 100; ++i) {
+      b.seq = static_cast<std::uint64_t>(i);
+      if (!AppendTransitionBatch(**w, b).ok()) break;
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ((*w)->last_lsn(), 101u);
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

@@ -101,6 +101,32 @@ TEST(BenchDdsCliTest, SecurityMeasuresEachCaseSecuredBesideUnsecured) {
   EXPECT_EQ(learner_lines, 1);
 }
 
+// The batches case measures the transition stream again with the reader appending each batch to
+// the write-ahead log, at the group-fsync settings given, beside the log-off stream of its config.
+TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) {
+  const CommandResult run = RunDfc(
+      "bench dds --json --cases batches --seconds 0.3 --wal-sync-ms 5 --wal-sync-records 16");
+  ASSERT_EQ(run.exit_code, 0) << run.output << run.stdout_text;
+  std::vector<std::string> seen;
+  for (const nlohmann::json& j : JsonLines(run.stdout_text)) {
+    const std::string c = j.at("case").get<std::string>();
+    seen.push_back(c + "/" + j.at("config").get<std::string>());
+    ExpectPositive(j, "received_per_s");
+    if (c == "transition_batches_wal") {
+      ExpectPositive(j, "vs_log_off");
+      ExpectPositive(j, "fsyncs_per_s");
+      ExpectPositive(j, "mean_fsync_ms");
+      EXPECT_EQ(j.at("sync_every_ms"), 5.0);
+      EXPECT_EQ(j.at("sync_every_records"), 16);
+      EXPECT_EQ(j.at("sync_thread"), true);
+    }
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{
+                      "transition_batches/tuned", "transition_batches/defaults",
+                      "transition_batches_wal/tuned", "transition_batches_wal/defaults",
+                      "sample_batches/tuned", "sample_batches/defaults"}));
+}
+
 TEST(BenchDdsCliTest, UnknownCaseIsAUsageError) {
   const CommandResult run = RunDfc("bench dds --cases latency,nope");
   EXPECT_EQ(run.exit_code, 2) << run.output;

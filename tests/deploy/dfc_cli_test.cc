@@ -222,9 +222,21 @@ TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
     if (j.contains("batches_per_s")) {
       EXPECT_GT(j.at("batches_per_s").get<double>(), 0.0) << line;
     }
+    // The write-ahead log's cases: each beside the log-off case of its dims.
+    if (j.at("case").get<std::string>().rfind("ingest_", 0) == 0) {
+      EXPECT_GT(j.at("vs_log_off").get<double>(), 0.0) << line;
+      if (j.contains("sync_every_ms")) {
+        EXPECT_GE(j.at("fsyncs_per_s").get<double>(), 0.0) << line;
+        EXPECT_GT(j.at("log_mb_per_s").get<double>(), 0.0) << line;
+      }
+    }
   }
   EXPECT_EQ(cases, (std::set<std::string>{"sample", "sample_while_appending", "snapshot_write",
-                                          "snapshot_read", "memcpy_baseline"}));
+                                          "snapshot_read", "memcpy_baseline", "ingest_log_off",
+                                          "ingest_log_default", "ingest_log_default_inline_fsync",
+                                          "ingest_log_default_encoded", "ingest_log_every_record",
+                                          "ingest_log_every_5ms", "ingest_log_every_20ms",
+                                          "ingest_log_every_100ms", "ingest_log_off_again"}));
 }
 
 TEST(DfcCliTest, BenchStepJsonReportsTimeAndFlopsPerStep) {

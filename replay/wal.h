@@ -1,6 +1,6 @@
-// The replay's write-ahead log (docs/architecture.md, "Nothing lost on kill -9"): every online
-// batch the replay accepts is appended here before its rows become sampleable, and fsynced in
-// groups, so that a replay killed at any moment and restarted (snapshot, then this log) still
+// The replay's write-ahead log (docs/architecture.md, "The replay's write-ahead log"): every
+// online batch the replay accepts is appended here before its rows become sampleable, and fsynced
+// in groups, so that a replay killed at any moment and restarted (snapshot, then this log) still
 // holds every batch it acknowledged as durable.
 //
 // On disk: a directory (RUN/replay.wal) of segment files named by their first LSN, 20 digits
@@ -25,9 +25,10 @@
 // dropped, counted, and truncated away when the writer reopens the log.
 //
 // Group fsync: Append writes into the page cache (one writev(2) of header and payload per record,
-// no copy of the payload); the log is fdatasynced when sync_every_ms have passed since the oldest
-// unsynced record, or sync_every_records records are unsynced, whichever comes first. durable_lsn()
-// is the highest LSN covered by a completed fsync (and, for a new segment, of its directory entry):
+// no copy of the payload; AppendTransitionBatch in replay/wal_codec.h is the replay's path); the
+// log is fdatasynced when sync_every_ms have passed since the oldest unsynced record, or
+// sync_every_records records are unsynced, whichever comes first. durable_lsn() is the highest LSN
+// covered by a completed fsync (and, for a new segment, of its directory entry):
 // what the replay acknowledges (transport::ReplayAck).
 //
 // The fdatasync runs on a thread of the writer's own (WalOptions::sync_thread, the default): a

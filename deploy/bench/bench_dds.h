@@ -7,7 +7,11 @@
 //   streams   transition batches (256 rows of obs 29 / act 8, 70.7 KB) and sample batches (256
 //             rows, 69.6 KB) per second: one writer thread as fast as a window of batches in
 //             flight allows (32 transition batches; 8 sample batches, the learner's credit), one
-//             reader thread taking; `lost` counts batches keep-last replaced (0 expected).
+//             reader thread taking; `lost` counts batches keep-last replaced (0 expected); and,
+//             tuned only, the transition stream with the reader appending each batch to the
+//             replay's write-ahead log (replay/wal.h; --wal-dir, --wal-sync-ms,
+//             --wal-sync-records, --wal-inline-fsync), interleaved off, on, on, off with the log
+//             off on the same pair: vs_log_off is the log's cost against the DDS path's rate;
 // Both ends are buses in this process, each its own Cyclone domain instance talking over loopback
 // UDP (common/dds/participant.h): the network path of two processes on one host, without a
 // second process.

@@ -183,17 +183,38 @@ StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c
   DFC_ASSIGN_OR_RETURN(auto pub, pair.writer->MakePublisher<transport::TransitionBatch>());
   DFC_ASSIGN_OR_RETURN(auto sub, pair.reader->MakeSubscriber<transport::TransitionBatch>());
   if (!WaitMatched(*pub, *sub)) return Status::Error("transitions: the buses never matched");
+  // Off, on, on, off on this one pair, each half of --seconds: the load of shared cores drifts,
+  // and both sides see the same drift.
+  Options half = o;
+  half.seconds = o.seconds / 2;
   const std::int64_t syncs0 = wal->syncs();
   const double sync_s0 = wal->sync_seconds();
-  nlohmann::json line = Stream(o, c, "transition_batches_wal", kTransitionWindow, *pub, *sub,
-                               MakeTransitions(), wal.get());
-  if (!line["wal_error"].get<std::string>().empty()) {
-    return Status::Error("the write-ahead log in " + dir + ": " +
-                         line["wal_error"].get<std::string>());
+  double off = 0, on = 0;
+  nlohmann::json line;
+  for (const bool logged : {false, true, true, false}) {
+    nlohmann::json r = Stream(half, c, "transition_batches_wal", kTransitionWindow, *pub, *sub,
+                              MakeTransitions(), logged ? wal.get() : nullptr);
+    (logged ? on : off) += 0.5 * r["received_per_s"].get<double>();
+    if (!logged) continue;
+    if (!r["wal_error"].get<std::string>().empty()) {
+      return Status::Error("the write-ahead log in " + dir + ": " +
+                           r["wal_error"].get<std::string>());
+    }
+    if (line.is_null()) {
+      line = r;
+    } else {
+      line["written"] = line["written"].get<long>() + r["written"].get<long>();
+      line["lost"] = line["lost"].get<long>() + r["lost"].get<long>();
+    }
   }
   const std::int64_t syncs = wal->syncs() - syncs0;
   const double sync_s = wal->sync_seconds() - sync_s0;
-  const double seconds = o.seconds;
+  const double seconds = o.seconds;  // logged: two halves
+  line["seconds"] = o.seconds;
+  line["received_per_s"] = on;
+  line["mb_per_s"] = on * line["bytes_per_batch"].get<double>() / 1e6;
+  line["log_off_per_s"] = off;
+  line["vs_log_off"] = on / off;
   line["sync_every_ms"] = wo.sync_every_ms;
   line["sync_every_records"] = wo.sync_every_records;
   line["sync_thread"] = wo.sync_thread;

@@ -18,8 +18,11 @@ namespace dfc::deploy::bench_dds {
 
 StatusOr<nlohmann::json> PolicyLatency(const Options& o, const Config& c);
 StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c);
-// The same stream, the reader appending each batch it takes to a write-ahead log (encode, append,
-// the group-fsync rule; DropThrough keeps the log small, as snapshots would).
+// The same stream, the reader appending each batch it takes to a write-ahead log
+// (AppendTransitionBatch, the group-fsync rule; DropThrough keeps the log small, as snapshots
+// would), interleaved with the log off on the same pair (off, on, on, off, half of --seconds
+// each): received_per_s with the log, log_off_per_s without, vs_log_off their ratio. Run for the
+// tuned config only.
 StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c);
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c);
 StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o);

@@ -18,7 +18,7 @@ std::string Cell(const nlohmann::json& r) {
                   r["max_ms"].get<double>(), r["write_median_ms"].get<double>(),
                   r["timeouts"].get<int>() > 0 ? ", timeouts" : "");
   } else if (r.contains("vs_log_off")) {
-    std::snprintf(text, sizeof(text), "%.0f/s, %.3gx no log, %.0f fsync/s of %.2f ms",
+    std::snprintf(text, sizeof(text), "%.0f/s = %.2fx, %.0f fsyncs/s %.1f ms",
                   r["received_per_s"].get<double>(), r["vs_log_off"].get<double>(),
                   r["fsyncs_per_s"].get<double>(), r["mean_fsync_ms"].get<double>());
   } else {
@@ -36,12 +36,13 @@ Status RunTransportCases(const Options& o) {
   struct Row {
     const char* label;
     Case run;
+    bool tuned_only = false;  // the log's cost reads against the tuned path, the one runs use
   };
   std::vector<Row> cases;
   if (Wants(o, "latency")) cases.push_back({"policy 3.25 MB med/p90/max", PolicyLatency});
   if (Wants(o, "batches")) {
     cases.push_back({"transition batches 256 rows", TransitionRate});
-    cases.push_back({"  + write-ahead log", TransitionRateWithWal});
+    cases.push_back({"  + write-ahead log", TransitionRateWithWal, true});
     cases.push_back({"sample batches 256 rows", SampleBatchRate});
   }
   if (cases.empty()) return Status::Ok();
@@ -66,16 +67,15 @@ Status RunTransportCases(const Options& o) {
     std::printf("%-30s %-40s %-40s%s\n", "case", "tuned", "defaults", o.security ? "secured" : "");
   }
   const int configs = o.security ? 3 : 2;
-  double log_off[3] = {0, 0, 0};  // per config: the transition stream's rate without the log
   for (const auto& c : cases) {
     std::string cells[3];
     for (int k = 0; k < configs; ++k) {
+      if (c.tuned_only && k > 0) {
+        cells[k] = "-";
+        continue;
+      }
       DFC_ASSIGN_OR_RETURN(nlohmann::json r, c.run(o, kConfigs[k]));
       r["transport"] = "in-process, two domain instances, loopback UDP";
-      if (r["case"] == "transition_batches") log_off[k] = r["received_per_s"].get<double>();
-      if (r["case"] == "transition_batches_wal" && log_off[k] > 0) {
-        r["vs_log_off"] = r["received_per_s"].get<double>() / log_off[k];
-      }
       if (o.json) std::cout << r.dump() << std::endl;
       cells[k] = Cell(r);
     }

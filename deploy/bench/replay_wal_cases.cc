@@ -49,15 +49,13 @@ std::vector<Setting> Settings() {
     o.sync_thread = thread;
     return o;
   };
-  return {{"log_off", std::nullopt},
-          {"log_default", d},
+  return {{"log_default", d},
           {"log_default_inline_fsync", with(d.sync_every_ms, d.sync_every_records, false)},
           {"log_default_encoded", d, true},
           {"log_every_record", with(1e9, 1)},
           {"log_every_5ms", with(5, 0)},
           {"log_every_20ms", with(20, 0)},
-          {"log_every_100ms", with(100, 0)},
-          {"log_off_again", std::nullopt}};
+          {"log_every_100ms", with(100, 0)}};
 }
 
 transport::TransitionBatch MakeBatch(const Dims& dims) {
@@ -176,14 +174,32 @@ StatusOr<std::vector<nlohmann::json>> WalAppendCases(double seconds, const std::
     while (table.total_appended() < kCapacity) {
       DFC_RETURN_IF_ERROR(RunCase(dims, {"warmup", std::nullopt}, 0.05, log_dir, table).status());
     }
-    double off = 0;
+    // The log-off case runs before and after each setting, and each setting reads against the
+    // mean of the two beside it: on shared cores the load drifts within a run.
+    const Setting off_setting{"log_off", std::nullopt};
+    DFC_ASSIGN_OR_RETURN(nlohmann::json off_line,
+                         RunCase(dims, off_setting, seconds, log_dir, table));
+    std::vector<double> offs = {off_line["batches_per_s"].get<double>()};
+    const std::size_t off_at = lines.size();
+    lines.push_back(off_line);
     for (const Setting& s : Settings()) {
       DFC_ASSIGN_OR_RETURN(nlohmann::json line, RunCase(dims, s, seconds, log_dir, table));
-      const double rate = line["batches_per_s"].get<double>();
-      if (off == 0) off = rate;
-      line["vs_log_off"] = rate / off;
+      DFC_ASSIGN_OR_RETURN(nlohmann::json after,
+                           RunCase(dims, off_setting, seconds, log_dir, table));
+      offs.push_back(after["batches_per_s"].get<double>());
+      const double beside = 0.5 * (offs[offs.size() - 2] + offs.back());
+      line["log_off_beside_per_s"] = beside;
+      line["vs_log_off"] = line["batches_per_s"].get<double>() / beside;
       lines.push_back(std::move(line));
     }
+    const perf::SampleStats off = perf::Summarize(offs);
+    nlohmann::json& o = lines[off_at];
+    o["batches_per_s"] = off.median;
+    o["transitions_per_s"] = off.median * kRows;
+    o["runs"] = offs.size();
+    o["min_batches_per_s"] = off.min;
+    o["max_batches_per_s"] = off.max;
+    o["vs_log_off"] = 1.0;
   }
   return lines;
 }

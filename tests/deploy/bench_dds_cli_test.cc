@@ -101,8 +101,8 @@ TEST(BenchDdsCliTest, SecurityMeasuresEachCaseSecuredBesideUnsecured) {
   EXPECT_EQ(learner_lines, 1);
 }
 
-// The batches case measures the transition stream again with the reader appending each batch to
-// the write-ahead log, at the group-fsync settings given, beside the log-off stream of its config.
+// The batches case measures the tuned transition stream again with the reader appending each
+// batch to the write-ahead log, at the group-fsync settings given, beside the log-off stream.
 TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) {
   const CommandResult run = RunDfc(
       "bench dds --json --cases batches --seconds 0.3 --wal-sync-ms 5 --wal-sync-records 16");
@@ -121,10 +121,10 @@ TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) 
       EXPECT_EQ(j.at("sync_thread"), true);
     }
   }
-  EXPECT_EQ(seen, (std::vector<std::string>{
-                      "transition_batches/tuned", "transition_batches/defaults",
-                      "transition_batches_wal/tuned", "transition_batches_wal/defaults",
-                      "sample_batches/tuned", "sample_batches/defaults"}));
+  EXPECT_EQ(seen,
+            (std::vector<std::string>{"transition_batches/tuned", "transition_batches/defaults",
+                                      "transition_batches_wal/tuned", "sample_batches/tuned",
+                                      "sample_batches/defaults"}));
 }
 
 TEST(BenchDdsCliTest, UnknownCaseIsAUsageError) {

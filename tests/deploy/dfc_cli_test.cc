@@ -236,7 +236,7 @@ TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
                                           "ingest_log_default", "ingest_log_default_inline_fsync",
                                           "ingest_log_default_encoded", "ingest_log_every_record",
                                           "ingest_log_every_5ms", "ingest_log_every_20ms",
-                                          "ingest_log_every_100ms", "ingest_log_off_again"}));
+                                          "ingest_log_every_100ms"}));
 }
 
 TEST(DfcCliTest, BenchStepJsonReportsTimeAndFlopsPerStep) {

@@ -30,12 +30,13 @@ constexpr int kSampleWindow = 8, kTransitionWindow = 32;
 // The log is kept under this size by dropping what is durable, as the replay's snapshots would.
 constexpr std::int64_t kWalKeepBytes = std::int64_t{256} << 20;
 
-transport::TransitionBatch MakeTransitions() {
+transport::TransitionBatch MakeTransitions(int rows = kRows, int obs_dim = kObs,
+                                           int action_dim = kAct) {
   transport::TransitionBatch b;
-  b.obs_dim = kObs;
-  b.action_dim = kAct;
-  const std::vector<float> obs(kObs, 0.5f), action(kAct, -0.25f);
-  for (int r = 0; r < kRows; ++r) {
+  b.obs_dim = obs_dim;
+  b.action_dim = action_dim;
+  const std::vector<float> obs(obs_dim, 0.5f), action(action_dim, -0.25f);
+  for (int r = 0; r < rows; ++r) {
     b.Append({.observations = obs.data(),
               .actions = action.data(),
               .rewards = -1.0f,
@@ -138,7 +139,7 @@ nlohmann::json Stream(const Options& o, const Config& c, const char* name, int w
   const double per_s = static_cast<double>(received.load()) / read_s;
   nlohmann::json line{{"case", name},
                       {"config", c.name},
-                      {"rows", kRows},
+                      {"rows", message.rows},
                       {"bytes_per_batch", bytes},
                       {"window", window},
                       {"seconds", o.seconds},
@@ -163,7 +164,8 @@ StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c) {
   return Stream(o, c, "transition_batches", kTransitionWindow, *pub, *sub, MakeTransitions());
 }
 
-StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c) {
+StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c, int rows,
+                                               int obs_dim, int action_dim) {
   std::unique_ptr<ScratchDir> scratch;
   std::string dir = o.wal_dir;
   if (dir.empty()) {
@@ -192,8 +194,9 @@ StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c
   double off = 0, on = 0;
   nlohmann::json line;
   for (const bool logged : {false, true, true, false}) {
-    nlohmann::json r = Stream(half, c, "transition_batches_wal", kTransitionWindow, *pub, *sub,
-                              MakeTransitions(), logged ? wal.get() : nullptr);
+    nlohmann::json r =
+        Stream(half, c, "transition_batches_wal", kTransitionWindow, *pub, *sub,
+               MakeTransitions(rows, obs_dim, action_dim), logged ? wal.get() : nullptr);
     (logged ? on : off) += 0.5 * r["received_per_s"].get<double>();
     if (!logged) continue;
     if (!r["wal_error"].get<std::string>().empty()) {
@@ -211,6 +214,8 @@ StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c
   const double sync_s = wal->sync_seconds() - sync_s0;
   const double seconds = o.seconds;  // logged: two halves
   line["seconds"] = o.seconds;
+  line["obs_dim"] = obs_dim;
+  line["action_dim"] = action_dim;
   line["received_per_s"] = on;
   line["mb_per_s"] = on * line["bytes_per_batch"].get<double>() / 1e6;
   line["log_off_per_s"] = off;

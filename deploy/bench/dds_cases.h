@@ -23,7 +23,10 @@ StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c);
 // would), interleaved with the log off on the same pair (off, on, on, off, half of --seconds
 // each): received_per_s with the log, log_off_per_s without, vs_log_off their ratio. Run for the
 // tuned config only.
-StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c);
+// Batches of `rows` rows of obs_dim / action_dim: the 256-row case above, and an actor's 64-row
+// batches of antmaze (29 / 8) and a point maze (2 / 2).
+StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c, int rows,
+                                               int obs_dim, int action_dim);
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c);
 StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o);
 StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o);

@@ -29,6 +29,11 @@ std::string Cell(const nlohmann::json& r) {
   return text;
 }
 
+template <int kRows, int kObs, int kAct>
+StatusOr<nlohmann::json> WalCase(const Options& o, const Config& c) {
+  return TransitionRateWithWal(o, c, kRows, kObs, kAct);
+}
+
 }  // namespace
 
 Status RunTransportCases(const Options& o) {
@@ -42,7 +47,9 @@ Status RunTransportCases(const Options& o) {
   if (Wants(o, "latency")) cases.push_back({"policy 3.25 MB med/p90/max", PolicyLatency});
   if (Wants(o, "batches")) {
     cases.push_back({"transition batches 256 rows", TransitionRate});
-    cases.push_back({"  + write-ahead log", TransitionRateWithWal, true});
+    cases.push_back({"  + write-ahead log", WalCase<256, 29, 8>, true});
+    cases.push_back({"  64 rows 29/8 + log", WalCase<64, 29, 8>, true});
+    cases.push_back({"  64 rows 2/2 + log", WalCase<64, 2, 2>, true});
     cases.push_back({"sample batches 256 rows", SampleBatchRate});
   }
   if (cases.empty()) return Status::Ok();

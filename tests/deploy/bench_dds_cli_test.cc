@@ -121,10 +121,11 @@ TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) 
       EXPECT_EQ(j.at("sync_thread"), true);
     }
   }
-  EXPECT_EQ(seen,
-            (std::vector<std::string>{"transition_batches/tuned", "transition_batches/defaults",
-                                      "transition_batches_wal/tuned", "sample_batches/tuned",
-                                      "sample_batches/defaults"}));
+  EXPECT_EQ(seen, (std::vector<std::string>{
+                      "transition_batches/tuned", "transition_batches/defaults",
+                      "transition_batches_wal/tuned", "transition_batches_wal/tuned",
+                      "transition_batches_wal/tuned", "sample_batches/tuned",
+                      "sample_batches/defaults"}));
 }
 
 TEST(BenchDdsCliTest, UnknownCaseIsAUsageError) {

@@ -108,6 +108,7 @@ TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) 
       "bench dds --json --cases batches --seconds 0.3 --wal-sync-ms 5 --wal-sync-records 16");
   ASSERT_EQ(run.exit_code, 0) << run.output << run.stdout_text;
   std::vector<std::string> seen;
+  std::vector<std::vector<int>> logged;  // rows, obs, action of each log case
   for (const nlohmann::json& j : JsonLines(run.stdout_text)) {
     const std::string c = j.at("case").get<std::string>();
     seen.push_back(c + "/" + j.at("config").get<std::string>());
@@ -119,6 +120,8 @@ TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) 
       EXPECT_EQ(j.at("sync_every_ms"), 5.0);
       EXPECT_EQ(j.at("sync_every_records"), 16);
       EXPECT_EQ(j.at("sync_thread"), true);
+      logged.push_back(
+          {j.at("rows").get<int>(), j.at("obs_dim").get<int>(), j.at("action_dim").get<int>()});
     }
   }
   EXPECT_EQ(seen, (std::vector<std::string>{
@@ -126,6 +129,7 @@ TEST(BenchDdsCliTest, BatchesMeasureTheTransitionStreamWithTheWriteAheadLogToo) 
                       "transition_batches_wal/tuned", "transition_batches_wal/tuned",
                       "transition_batches_wal/tuned", "sample_batches/tuned",
                       "sample_batches/defaults"}));
+  EXPECT_EQ(logged, (std::vector<std::vector<int>>{{256, 29, 8}, {64, 29, 8}, {64, 2, 2}}));
 }
 
 TEST(BenchDdsCliTest, UnknownCaseIsAUsageError) {

@@ -73,6 +73,11 @@ struct WalWriter::Impl {
   std::vector<Closed> closed;  // older segments still on disk, in LSN order
   std::int64_t closed_bytes = 0;
 
+  // Records of at most a quarter of options.buffer_bytes, gathered for one write(2): a syscall and
+  // a trip through the file system per group instead of per record.
+  std::unique_ptr<std::uint8_t[]> staged;
+  std::size_t staged_bytes = 0;
+
   std::uint64_t next_lsn = 1;
   std::uint64_t last_lsn = 0;
   std::uint8_t header[kWalHeaderBytes] = {};
@@ -161,9 +166,22 @@ struct WalWriter::Impl {
     return failed;
   }
 
+  // The gathered records into the file.
+  Status Flush() {
+    if (staged_bytes == 0) return Status::Ok();
+    iovec iov{staged.get(), staged_bytes};
+    staged_bytes = 0;
+    if (!WriteAll(fd, &iov, 1)) {
+      // A partial record may be in the file: recovery drops it as a torn tail.
+      return failed = Status::Error(Errno("cannot append to the write-ahead log", path));
+    }
+    return Status::Ok();
+  }
+
   // Hands the unsynced records to a sync: the thread's, or this one's.
   Status StartSync() {
     if (group_records == 0) return Status::Ok();
+    DFC_RETURN_IF_ERROR(Flush());
     group_records = 0;
     if (!options.sync_thread) {
       const Status s = SyncFiles(fd, std::exchange(dir_dirty, false));
@@ -316,6 +334,7 @@ StatusOr<std::unique_ptr<WalWriter>> WalWriter::Open(WalOptions options, std::ui
     impl->closed_bytes += bytes;
   }
 
+  if (options.buffer_bytes > 0) impl->staged.reset(new std::uint8_t[options.buffer_bytes]);
   impl->next_lsn = next_lsn;
   impl->last_lsn = next_lsn - 1;
   impl->durable.store(next_lsn - 1);  // what is on disk already was synced by its writer or Open
@@ -367,9 +386,19 @@ StatusOr<std::uint64_t> WalWriter::AppendPieces(const WalKey& key, const WalPiec
   }
   if (tail_crc) crc = Crc32Combine(crc, *tail_crc, tail_bytes);
   wal_format::SetCrc(w.header, crc);
-  if (!WriteAll(w.fd, iov, n)) {
-    // A partial record may be in the file: recovery drops it as a torn tail.
-    return w.failed = Status::Error(Errno("cannot append to the write-ahead log", w.path));
+  const std::size_t record = kWalHeaderBytes + bytes;
+  if (record <= w.options.buffer_bytes / 4) {
+    if (w.staged_bytes + record > w.options.buffer_bytes) DFC_RETURN_IF_ERROR(w.Flush());
+    for (int i = 0; i < n; ++i) {
+      std::memcpy(w.staged.get() + w.staged_bytes, iov[i].iov_base, iov[i].iov_len);
+      w.staged_bytes += iov[i].iov_len;
+    }
+  } else {
+    DFC_RETURN_IF_ERROR(w.Flush());  // the order in the file is the LSN order
+    if (!WriteAll(w.fd, iov, n)) {
+      // A partial record may be in the file: recovery drops it as a torn tail.
+      return w.failed = Status::Error(Errno("cannot append to the write-ahead log", w.path));
+    }
   }
   ++w.next_lsn;
   w.last_lsn = lsn;

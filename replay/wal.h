@@ -24,12 +24,14 @@
 // record cut short at the end of the last segment (a write torn by the kill) is a torn tail:
 // dropped, counted, and truncated away when the writer reopens the log.
 //
-// Group fsync: Append writes into the page cache (one writev(2) of header and payload per record,
-// no copy of the payload; AppendTransitionBatch in replay/wal_codec.h is the replay's path); the
-// log is fdatasynced when sync_every_ms have passed since the oldest unsynced record, or
-// sync_every_records records are unsynced, whichever comes first. durable_lsn() is the highest LSN
-// covered by a completed fsync (and, for a new segment, of its directory entry):
-// what the replay acknowledges (transport::ReplayAck).
+// Group fsync: Append writes into the page cache: a large record with one writev(2) of header and
+// payload, no copy of the payload (AppendTransitionBatch in replay/wal_codec.h is the replay's
+// path); small ones (WalOptions::buffer_bytes) gathered in the writer's buffer and written with
+// one write(2) per group, which a kill -9 may lose, as it may lose any unsynced record: only what
+// durable_lsn() covers is ever acknowledged. The log is fdatasynced when sync_every_ms have passed
+// since the oldest unsynced record, or sync_every_records records are unsynced, whichever comes
+// first. durable_lsn() is the highest LSN covered by a completed fsync (and, for a new segment, of
+// its directory entry): what the replay acknowledges (transport::ReplayAck).
 //
 // The fdatasync runs on a thread of the writer's own (WalOptions::sync_thread, the default): a
 // due group is handed to it and Append returns at once, so the replay's thread never waits on the
@@ -75,6 +77,10 @@ struct WalOptions {
   int sync_every_records = 64;  // ... or this many unsynced records (<= 0: no count rule)
   std::int64_t segment_bytes = 64 << 20;
   bool sync_thread = true;  // false: fdatasync on the appending thread (for measurements)
+  // Records of at most a quarter of this are gathered and written with one write(2) per group
+  // (as the buffer fills, and as a sync is handed out); larger ones with a writev(2) each.
+  // 0: a writev(2) per record.
+  std::size_t buffer_bytes = 256 << 10;
 };
 
 // The largest payload a record may hold (and recovery believes a length field of).

@@ -147,10 +147,18 @@ std::vector<Placed> Layout(const std::string& dir) {
   return out;
 }
 
-TEST(WalTest, RecordsComeBackInOrderAcrossSegmentsAndAReopen) {
+// Records gathered in the writer's buffer (the default) and written one writev(2) each.
+class WalBufferTest : public ::testing::TestWithParam<std::size_t> {};
+INSTANTIATE_TEST_SUITE_P(Buffers, WalBufferTest, ::testing::Values(std::size_t{256} << 10, 0),
+                         [](const auto& info) {
+                           return info.param > 0 ? std::string("Gathered") : std::string("Writev");
+                         });
+
+TEST_P(WalBufferTest, RecordsComeBackInOrderAcrossSegmentsAndAReopen) {
   testing::ScopedTempDir tmp;
   const std::string dir = tmp.File("replay.wal");
-  const WalOptions o = Options(dir, 2048);
+  WalOptions o = Options(dir, 2048);
+  o.buffer_bytes = GetParam();
   Write(o, 1, 40);
   EXPECT_GE(SegmentNames(dir).size(), 4u);  // ~350 bytes a record: several segments
   Recovered r = Recover(dir);
@@ -392,14 +400,15 @@ std::uint64_t AwaitDurable(const WalWriter& w, std::uint64_t lsn, std::uint64_t 
 // Count rule: with sync_every_records = 4 (and a far deadline) the durable LSN moves in steps of
 // 4 and never passes the last LSN, also while appends race the sync thread; on the sync thread
 // and inline alike.
-TEST(WalTest, GroupFsyncByCountAdvancesInStepsOfFour) {
+TEST_P(WalBufferTest, GroupFsyncByCountAdvancesInStepsOfFour) {
   for (const bool thread : {true, false}) {
     SCOPED_TRACE(thread ? "sync thread" : "inline");
     testing::ScopedTempDir tmp;
     auto w = WalWriter::Open({.dir = tmp.File("w"),
                               .sync_every_ms = 1e7,
                               .sync_every_records = 4,
-                              .sync_thread = thread},
+                              .sync_thread = thread,
+                              .buffer_bytes = GetParam()},
                              1);
     ASSERT_TRUE(w.ok()) << w.status().message();
     const Bytes p = PayloadOf(3);
@@ -435,14 +444,15 @@ TEST(WalTest, GroupFsyncByCountAdvancesInStepsOfFour) {
 
 // Time rule: MaybeSync past the deadline of the oldest unsynced record makes everything durable;
 // before it, nothing.
-TEST(WalTest, GroupFsyncByTimeSyncsEverythingAfterTheDeadline) {
+TEST_P(WalBufferTest, GroupFsyncByTimeSyncsEverythingAfterTheDeadline) {
   for (const bool thread : {true, false}) {
     SCOPED_TRACE(thread ? "sync thread" : "inline");
     testing::ScopedTempDir tmp;
     auto w = WalWriter::Open({.dir = tmp.File("w"),
                               .sync_every_ms = 200,
                               .sync_every_records = 0,  // no count rule
-                              .sync_thread = thread},
+                              .sync_thread = thread,
+                              .buffer_bytes = GetParam()},
                              1);
     ASSERT_TRUE(w.ok()) << w.status().message();
     const Bytes p = PayloadOf(9);
@@ -456,6 +466,9 @@ TEST(WalTest, GroupFsyncByTimeSyncsEverythingAfterTheDeadline) {
     EXPECT_GT((*w)->lag_ms(Clock::now()), 0.0);
     ASSERT_TRUE((*w)->MaybeSync(Clock::now() + std::chrono::milliseconds(250)).ok());
     ASSERT_EQ(AwaitDurable(**w, 5, 5), 5u);
+    // What is durable is in the file: recovery (of a copy, the writer still open) finds it.
+    fs::copy(tmp.File("w"), tmp.File("copy"));
+    EXPECT_EQ(Lsns(Recover(tmp.File("copy")).records), Range(1, 5));
     EXPECT_GT((*w)->sync_seconds(), 0.0);
   }
 }
@@ -518,9 +531,13 @@ TEST(WalTest, DropThroughRemovesExactlyTheCoveredSegmentsNeverTheLiveOne) {
   EXPECT_NE(SegmentNames(tmp2.path()).front(), first);
 }
 
-TEST(WalTest, AppendAllocatesNothingOnceWarm) {
+TEST_P(WalBufferTest, AppendAllocatesNothingOnceWarm) {
   testing::ScopedTempDir tmp;
-  auto w = WalWriter::Open({.dir = tmp.File("w"), .sync_every_ms = 1, .sync_every_records = 4}, 1);
+  auto w = WalWriter::Open({.dir = tmp.File("w"),
+                            .sync_every_ms = 1,
+                            .sync_every_records = 4,
+                            .buffer_bytes = GetParam()},
+                           1);
   ASSERT_TRUE(w.ok());
   const Bytes p = PayloadOf(5);
   for (std::uint64_t lsn = 1; lsn <= 8; ++lsn)

@@ -117,6 +117,10 @@ void AddBenchDdsCommand(CLI::App& bench) {
                   "batches: ... or fsync after this many batches (0: no count rule)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  cmd->add_option("--wal-buffer-bytes", o->wal_buffer_bytes,
+                  "batches: the log's gather buffer (records up to a quarter of it are written "
+                  "one write per group; 0: a writev per record)")
+      ->capture_default_str();
   cmd->add_flag("--wal-inline-fsync", o->wal_inline_fsync,
                 "batches: fdatasync on the reader's thread instead of the log's sync thread");
   cmd->add_flag("--security", o->security,

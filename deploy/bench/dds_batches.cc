@@ -180,6 +180,7 @@ StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c
   wo.sync_every_ms = o.wal_sync_ms;
   wo.sync_every_records = o.wal_sync_records;
   wo.sync_thread = !o.wal_inline_fsync;
+  wo.buffer_bytes = o.wal_buffer_bytes;
   DFC_ASSIGN_OR_RETURN(std::unique_ptr<replay::WalWriter> wal, replay::WalWriter::Open(wo, 1));
   DFC_ASSIGN_OR_RETURN(auto pair, MakePair(o, c, "transitions-wal", "actor", "replay"));
   DFC_ASSIGN_OR_RETURN(auto pub, pair.writer->MakePublisher<transport::TransitionBatch>());
@@ -223,6 +224,7 @@ StatusOr<nlohmann::json> TransitionRateWithWal(const Options& o, const Config& c
   line["sync_every_ms"] = wo.sync_every_ms;
   line["sync_every_records"] = wo.sync_every_records;
   line["sync_thread"] = wo.sync_thread;
+  line["buffer_bytes"] = wo.buffer_bytes;
   line["fsyncs_per_s"] = static_cast<double>(syncs) / seconds;
   line["mean_fsync_ms"] = syncs > 0 ? 1e3 * sync_s / static_cast<double>(syncs) : 0.0;
   line["wal_dir"] = o.wal_dir.empty() ? "scratch under /tmp" : o.wal_dir;

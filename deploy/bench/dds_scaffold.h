@@ -56,6 +56,7 @@ struct Options {
   double wal_sync_ms = replay::WalOptions{}.sync_every_ms;
   int wal_sync_records = replay::WalOptions{}.sync_every_records;
   bool wal_inline_fsync = false;
+  std::size_t wal_buffer_bytes = replay::WalOptions{}.buffer_bytes;
 };
 
 // What `dfc actor` and `dfc launch` use: DFC's exploration noise, the actor's default batch.

@@ -42,16 +42,19 @@ struct Setting {
 
 std::vector<Setting> Settings() {
   const replay::WalOptions d;
-  auto with = [&](double ms, int records, bool thread = true) {
+  auto with = [&](double ms, int records, bool thread = true,
+                  std::size_t buffer = replay::WalOptions{}.buffer_bytes) {
     replay::WalOptions o = d;
     o.sync_every_ms = ms;
     o.sync_every_records = records;
     o.sync_thread = thread;
+    o.buffer_bytes = buffer;
     return o;
   };
   return {{"log_default", d},
           {"log_default_inline_fsync", with(d.sync_every_ms, d.sync_every_records, false)},
           {"log_default_encoded", d, true},
+          {"log_default_writev_per_record", with(d.sync_every_ms, d.sync_every_records, true, 0)},
           {"log_every_record", with(1e9, 1)},
           {"log_every_5ms", with(5, 0)},
           {"log_every_20ms", with(20, 0)},
@@ -149,6 +152,7 @@ StatusOr<nlohmann::json> RunCase(const Dims& dims, const Setting& setting, doubl
     line["sync_every_ms"] = setting.wal->sync_every_ms;
     line["sync_every_records"] = setting.wal->sync_every_records;
     line["sync_thread"] = setting.wal->sync_thread;
+    line["buffer_bytes"] = setting.wal->buffer_bytes;
     line["append"] = setting.encoded ? "EncodeWalPayload + Append" : "AppendTransitionBatch";
     line["fsyncs_per_s"] = syncs / elapsed;
     line["mean_fsync_ms"] = syncs > 0 ? 1e3 * sync_s / static_cast<double>(syncs) : 0.0;

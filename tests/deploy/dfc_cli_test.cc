@@ -231,12 +231,12 @@ TEST(DfcCliTest, BenchReplayJsonReportsSamplingAndSnapshotRates) {
       }
     }
   }
-  EXPECT_EQ(cases, (std::set<std::string>{"sample", "sample_while_appending", "snapshot_write",
-                                          "snapshot_read", "memcpy_baseline", "ingest_log_off",
-                                          "ingest_log_default", "ingest_log_default_inline_fsync",
-                                          "ingest_log_default_encoded", "ingest_log_every_record",
-                                          "ingest_log_every_5ms", "ingest_log_every_20ms",
-                                          "ingest_log_every_100ms"}));
+  EXPECT_EQ(cases, (std::set<std::string>{
+                       "sample", "sample_while_appending", "snapshot_write", "snapshot_read",
+                       "memcpy_baseline", "ingest_log_off", "ingest_log_default",
+                       "ingest_log_default_inline_fsync", "ingest_log_default_encoded",
+                       "ingest_log_default_writev_per_record", "ingest_log_every_record",
+                       "ingest_log_every_5ms", "ingest_log_every_20ms", "ingest_log_every_100ms"}));
 }
 
 TEST(DfcCliTest, BenchStepJsonReportsTimeAndFlopsPerStep) {

@@ -72,9 +72,13 @@ struct WalKey {
 };
 
 struct WalOptions {
-  std::string dir;              // created if missing
-  double sync_every_ms = 20;    // group-fsync deadline for the oldest unsynced record
-  int sync_every_records = 64;  // ... or this many unsynced records (<= 0: no count rule)
+  std::string dir;  // created if missing
+  // The group-fsync defaults, chosen with `dfc bench dds` (docs/performance.md, "The replay's
+  // write-ahead log"): a count rule that fires often (64) cost small batches 30-40 % of the DDS
+  // path's rate in fsyncs alone; 10 ms keeps acknowledgements within ~10 ms plus one fsync and
+  // the dirty data per sync small. The count only caps a group under a flood.
+  double sync_every_ms = 10;      // group-fsync deadline for the oldest unsynced record
+  int sync_every_records = 1024;  // ... or this many unsynced records (<= 0: no count rule)
   std::int64_t segment_bytes = 64 << 20;
   bool sync_thread = true;  // false: fdatasync on the appending thread (for measurements)
   // Records of at most a quarter of this are gathered and written with one write(2) per group

@@ -74,7 +74,7 @@ struct WalKey {
 struct WalOptions {
   std::string dir;  // created if missing
   // The group-fsync defaults, chosen with `dfc bench dds` (docs/performance.md, "The replay's
-  // write-ahead log"): a count rule that fires often (64) cost small batches 30-40 % of the DDS
+  // write-ahead log"): a count rule that fires often (64) cost small batches 35-45 % of the DDS
   // path's rate in fsyncs alone; 10 ms keeps acknowledgements within ~10 ms plus one fsync and
   // the dirty data per sync small. The count only caps a group under a flood.
   double sync_every_ms = 10;      // group-fsync deadline for the oldest unsynced record

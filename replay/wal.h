@@ -1,10 +1,11 @@
-// The replay's write-ahead log (docs/architecture.md, "Nothing lost on kill -9"): every online
-// batch the replay accepts is appended here before its rows become sampleable, and fsynced in
-// groups, so that a replay killed at any moment and restarted (snapshot, then this log) still
+// The replay's write-ahead log (docs/architecture.md, "The replay's write-ahead log"): every
+// online batch the replay accepts is appended here before its rows become sampleable, and fsynced
+// in groups, so that a replay killed at any moment and restarted (snapshot, then this log) still
 // holds every batch it acknowledged as durable.
 //
-// On disk: a directory (RUN/replay.wal) of segment files "SEGMENT_FIRSTLSN.seg" (20-digit
-// zero-padded first LSN, so names sort in log order). A segment is a run of records:
+// On disk: a directory (RUN/replay.wal) of segment files named by their first LSN, 20 digits
+// zero-padded ("00000000000000000001.seg"), so names sort in log order; other files there are left
+// alone. A segment is a run of records:
 //
 //   offset  size  field
 //   0       4     magic "DFCW"
@@ -17,22 +18,35 @@
 //   36      4     uint32 reserved (0)
 //   40      P     payload (replay/wal_codec.h: a TransitionBatch's dims and columns)
 //
-// Little-endian. A record whose magic, length or CRC does not check is skipped: recovery resyncs
+// Little-endian. P is at most kWalMaxPayloadBytes: a larger length field is damage, never an
+// allocation. A record whose magic, length or CRC does not check is skipped: recovery resyncs
 // at the next magic whose record checks, and reports the bytes it skipped with their offsets. A
 // record cut short at the end of the last segment (a write torn by the kill) is a torn tail:
 // dropped, counted, and truncated away when the writer reopens the log.
 //
-// Group fsync: Append writes into the page cache (one write(2) per record); the log is fdatasynced
-// when sync_every_ms have passed since the oldest unsynced record, or sync_every_records records
-// are unsynced, whichever comes first. durable_lsn() is the highest LSN covered by a completed
-// fsync: what the replay acknowledges (transport::ReplayAck).
+// Group fsync: Append writes into the page cache: a large record with one writev(2) of header and
+// payload, no copy of the payload (AppendTransitionBatch in replay/wal_codec.h is the replay's
+// path); small ones (WalOptions::buffer_bytes) gathered in the writer's buffer and written with
+// one write(2) per group, which a kill -9 may lose, as it may lose any unsynced record: only what
+// durable_lsn() covers is ever acknowledged. The log is fdatasynced when sync_every_ms have passed
+// since the oldest unsynced record, or sync_every_records records are unsynced, whichever comes
+// first. durable_lsn() is the highest LSN covered by a completed fsync (and, for a new segment, of
+// its directory entry): what the replay acknowledges (transport::ReplayAck).
+//
+// The fdatasync runs on a thread of the writer's own (WalOptions::sync_thread, the default): a
+// due group is handed to it and Append returns at once, so the replay's thread never waits on the
+// disk; groups that come due while a sync runs are covered by the next one. Measured with
+// `dfc bench replay` and `dfc bench dds` (docs/performance.md, "The replay's write-ahead log"):
+// inline, every fdatasync stalls the replay's ingest for its whole duration. Segment changes
+// (a full segment, Rotate) wait for the last sync of the old segment.
 //
 // Segments: a new one starts when the current one passes segment_bytes, and at Rotate() (the
 // replay calls it as it takes a snapshot). DropThrough(lsn) deletes the segments all of whose
 // records are at or below `lsn` (the snapshot covers them).
 //
-// Thread-safety: a WalWriter is used by one thread (the replay's); durable_lsn() may be read from
-// any thread. Recovery (RecoverWal) runs before a writer opens the same directory.
+// Thread-safety: a WalWriter is used by one thread (the replay's); durable_lsn(), syncs() and
+// sync_seconds() may be read from any thread. Recovery (RecoverWal) runs before a writer opens the
+// same directory, and only one writer opens a directory at a time.
 #pragma once
 
 #include <chrono>
@@ -40,6 +54,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,11 +72,30 @@ struct WalKey {
 };
 
 struct WalOptions {
-  std::string dir;              // created if missing
-  double sync_every_ms = 20;    // group-fsync deadline for the oldest unsynced record
-  int sync_every_records = 64;  // ... or this many unsynced records
+  std::string dir;  // created if missing
+  // The group-fsync defaults, chosen with `dfc bench dds` (docs/performance.md, "The replay's
+  // write-ahead log"): a count rule that fires often (64) cost small batches 35-45 % of the DDS
+  // path's rate in fsyncs alone; 10 ms keeps acknowledgements within ~10 ms plus one fsync and
+  // the dirty data per sync small. The count only caps a group under a flood.
+  double sync_every_ms = 10;      // group-fsync deadline for the oldest unsynced record
+  int sync_every_records = 1024;  // ... or this many unsynced records (<= 0: no count rule)
   std::int64_t segment_bytes = 64 << 20;
+  bool sync_thread = true;  // false: fdatasync on the appending thread (for measurements)
+  // Records of at most a quarter of this are gathered and written with one write(2) per group
+  // (as the buffer fills, and as a sync is handed out); larger ones with a writev(2) each.
+  // 0: a writev(2) per record.
+  std::size_t buffer_bytes = 256 << 10;
 };
+
+// The largest payload a record may hold (and recovery believes a length field of).
+inline constexpr std::size_t kWalMaxPayloadBytes = std::size_t{64} << 20;
+
+// One piece of a payload given in pieces (WalWriter::AppendPieces), at most kWalMaxPieces.
+struct WalPiece {
+  const void* data = nullptr;
+  std::size_t bytes = 0;
+};
+inline constexpr int kWalMaxPieces = 15;
 
 // What recovery found (reported by the replay on stderr and in its status).
 struct WalLoss {
@@ -97,6 +131,15 @@ class WalWriter {
 
   // Appends one record; returns its LSN. Syncs when a group is due (see above).
   StatusOr<std::uint64_t> Append(const WalKey& key, const std::uint8_t* payload, std::size_t bytes);
+  // The same, the payload being `count` pieces laid end to end, written with the header in one
+  // writev(2), never copied. With `tail_crc`, the pieces from `tail_from` on are not read for the
+  // CRC: tail_crc is their Crc32 (common/crc32.h) laid end to end, which the caller already has
+  // and vouches for (a TransitionBatch's checksum after transport::Validate:
+  // AppendTransitionBatch in replay/wal_codec.h). A wrong tail_crc makes a record recovery drops
+  // as damaged.
+  StatusOr<std::uint64_t> AppendPieces(const WalKey& key, const WalPiece* pieces, int count,
+                                       std::optional<std::uint32_t> tail_crc = std::nullopt,
+                                       int tail_from = 0);
   // Syncs now if anything is unsynced and the group deadline has passed (call it from the
   // replay's poll loop even when nothing arrives, so the last records do not wait for company).
   Status MaybeSync(std::chrono::steady_clock::time_point now);
@@ -107,7 +150,8 @@ class WalWriter {
   // Bytes in the live segments, and how long the oldest unsynced record has waited (0: none).
   std::int64_t bytes() const;
   double lag_ms(std::chrono::steady_clock::time_point now) const;
-  std::int64_t syncs() const;
+  std::int64_t syncs() const;   // completed fdatasyncs
+  double sync_seconds() const;  // wall time spent in them, all together
 
   // Starts a new segment (the next Append goes there).
   Status Rotate();

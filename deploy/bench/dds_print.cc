@@ -17,12 +17,21 @@ std::string Cell(const nlohmann::json& r) {
                   r["median_ms"].get<double>(), r["p90_ms"].get<double>(),
                   r["max_ms"].get<double>(), r["write_median_ms"].get<double>(),
                   r["timeouts"].get<int>() > 0 ? ", timeouts" : "");
+  } else if (r.contains("vs_log_off")) {
+    std::snprintf(text, sizeof(text), "%.0f/s = %.2fx, %.0f fsyncs/s %.1f ms",
+                  r["received_per_s"].get<double>(), r["vs_log_off"].get<double>(),
+                  r["fsyncs_per_s"].get<double>(), r["mean_fsync_ms"].get<double>());
   } else {
     std::snprintf(text, sizeof(text), "%.0f/s, %.0f MB/s, %ld lost",
                   r["received_per_s"].get<double>(), r["mb_per_s"].get<double>(),
                   r["lost"].get<long>());
   }
   return text;
+}
+
+template <int kRows, int kObs, int kAct>
+StatusOr<nlohmann::json> WalCase(const Options& o, const Config& c) {
+  return TransitionRateWithWal(o, c, kRows, kObs, kAct);
 }
 
 }  // namespace
@@ -32,11 +41,15 @@ Status RunTransportCases(const Options& o) {
   struct Row {
     const char* label;
     Case run;
+    bool tuned_only = false;  // the log's cost reads against the tuned path, the one runs use
   };
   std::vector<Row> cases;
   if (Wants(o, "latency")) cases.push_back({"policy 3.25 MB med/p90/max", PolicyLatency});
   if (Wants(o, "batches")) {
     cases.push_back({"transition batches 256 rows", TransitionRate});
+    cases.push_back({"  + write-ahead log", WalCase<256, 29, 8>, true});
+    cases.push_back({"  64 rows 29/8 + log", WalCase<64, 29, 8>, true});
+    cases.push_back({"  64 rows 2/2 + log", WalCase<64, 2, 2>, true});
     cases.push_back({"sample batches 256 rows", SampleBatchRate});
   }
   if (cases.empty()) return Status::Ok();
@@ -46,6 +59,13 @@ Status RunTransportCases(const Options& o) {
         "loopback UDP, domain %d. %d policy sends, %.1f s per stream. tuned = LocalConfigXml\n"
         "(deploy/cyclonedds-local.xml); defaults = lo only, Cyclone's own sizes.\n",
         o.domain, o.sends, o.seconds);
+    if (Wants(o, "batches")) {
+      std::printf(
+          "+ write-ahead log = the transition stream again, the reader appending each batch to\n"
+          "the replay's log (%s; fsync every %g ms or %d batches, %s).\n",
+          o.wal_dir.empty() ? "a scratch dir under /tmp" : o.wal_dir.c_str(), o.wal_sync_ms,
+          o.wal_sync_records, o.wal_inline_fsync ? "inline" : "on the log's sync thread");
+    }
     if (o.security) {
       std::printf(
           "secured = tuned + DDS Security from a scratch `dfc security init` directory\n"
@@ -57,6 +77,10 @@ Status RunTransportCases(const Options& o) {
   for (const auto& c : cases) {
     std::string cells[3];
     for (int k = 0; k < configs; ++k) {
+      if (c.tuned_only && k > 0) {
+        cells[k] = "-";
+        continue;
+      }
       DFC_ASSIGN_OR_RETURN(nlohmann::json r, c.run(o, kConfigs[k]));
       r["transport"] = "in-process, two domain instances, loopback UDP";
       if (o.json) std::cout << r.dump() << std::endl;

@@ -21,6 +21,7 @@ dfc_add_library(dfc_replay
     datasets/load.cc
     direct_io.cc
     rate_limiter.cc
+    sequence_streams.cc
     snapshot.cc
     table.cc
     ${DFC_REPLAY_PROTO_SRCS}

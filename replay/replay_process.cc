@@ -4,15 +4,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include "common/transport/topic_traits.h"
 #include "replay/snapshot.h"
+#include "replay/wal_codec.h"
 
 namespace dfc::replay {
 namespace {
 
 constexpr int kMaxTakePerPoll = 64;
-constexpr int kMaxActorRowsInStatus = 32;
 // While online, a status with a fresh insert budget at most this often after traffic.
 constexpr double kBudgetStatusEveryS = 0.005;
 // Outstanding credits never exceed the sample-batch topic's history: more batches in flight than
@@ -22,6 +23,17 @@ constexpr int kMaxCredits = transport::TopicTraits<transport::SampleBatch>::kDep
 double SecondsBetween(std::chrono::steady_clock::time_point a,
                       std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// A replay incarnation's ack epoch: random (the OS's entropy, so two incarnations started in the
+// same second differ), never 0 (an actor's "no replay seen yet").
+std::uint64_t DrawEpoch() {
+  std::random_device entropy;
+  std::uint64_t epoch = 0;
+  while (epoch == 0) {
+    epoch = (static_cast<std::uint64_t>(entropy()) << 32) ^ static_cast<std::uint64_t>(entropy());
+  }
+  return epoch;
 }
 
 }  // namespace
@@ -39,6 +51,7 @@ StatusOr<std::unique_ptr<ReplayProcess>> ReplayProcess::Make(ReplayProcessOption
   DFC_ASSIGN_OR_RETURN(s->requests_, bus.MakeSubscriber<transport::SampleRequest>());
   DFC_ASSIGN_OR_RETURN(s->batches_, bus.MakePublisher<transport::SampleBatch>());
   DFC_ASSIGN_OR_RETURN(s->status_, bus.MakePublisher<transport::ProcessStatus>());
+  DFC_ASSIGN_OR_RETURN(s->ack_out_, bus.MakePublisher<transport::ReplayAck>());
   s->PublishStatus("starting");
   return s;
 }
@@ -55,64 +68,156 @@ ReplayProcess::ReplayProcess(ReplayProcessOptions options, RateLimiterOptions li
       last_status_(start_),
       last_snapshot_(start_) {
   inbox_.reserve(kMaxTakePerPoll);
+  epoch_ = DrawEpoch();
+  ack_.replay_id = options_.id;
+  ack_.epoch = epoch_;
+  ack_.durable = !options_.wal.dir.empty();
 }
 
 Status ReplayProcess::LoadOffline(const Dataset& dataset) { return table_->LoadOffline(dataset); }
 
 StatusOr<bool> ReplayProcess::Restore() {
-  if (options_.snapshot_path.empty() || !std::filesystem::exists(options_.snapshot_path)) {
-    return false;
-  }
+  bool restored = false;
   RateLimiter::State state;
-  DFC_RETURN_IF_ERROR(ReadTableSnapshot(options_.snapshot_path, *table_, &state));
+  if (!options_.snapshot_path.empty() && std::filesystem::exists(options_.snapshot_path)) {
+    SequenceState sequence;
+    DFC_RETURN_IF_ERROR(ReadTableSnapshot(options_.snapshot_path, *table_, &state, &sequence));
+    DFC_RETURN_IF_ERROR_CTX(streams_.FromProto(sequence), options_.snapshot_path);
+    covered_lsn_ = sequence.wal_lsn();
+    acked_durable_lsn_ = covered_lsn_;
+    restored = true;
+  }
+  if (!options_.wal.dir.empty() && wal_ == nullptr) {
+    DFC_RETURN_IF_ERROR(OpenLog());
+    restored = restored || counters_.wal_recovered > 0;
+  }
+  if (!restored) return false;
   // The limiter counts online transitions; recentre its cursor so a restored replay serves at
-  // once (replay/rate_limiter.h's restore rule) instead of waiting for new inserts forever.
+  // once (replay/rate_limiter.h's restore rule) instead of waiting for new inserts forever. The
+  // rows replayed from the log count as received (kRecentre's items are the table's appends).
   limiter_.Restore(state, table_->total_appended(), RestoreMode::kRecentre);
   online_ = state.inserts > 0;
   return true;
 }
 
-Status ReplayProcess::Snapshot() {
-  if (options_.snapshot_path.empty()) return Status::Ok();
-  DFC_RETURN_IF_ERROR(WriteTableSnapshot(*table_, options_.snapshot_path, &limiter_, "online"));
-  ++counters_.snapshots;
-  last_snapshot_ = std::chrono::steady_clock::now();
+Status ReplayProcess::OpenLog() {
+  std::uint64_t last_lsn = covered_lsn_;
+  Status decode_error = Status::Ok();
+  DFC_ASSIGN_OR_RETURN_CTX(
+      const WalRecoveryReport report,
+      RecoverWal(options_.wal.dir, covered_lsn_,
+                 [&](const WalKey& key, std::uint64_t lsn, const std::uint8_t* payload,
+                     std::size_t bytes) {
+                   last_lsn = std::max(last_lsn, lsn);
+                   if (Status s = DecodeWalPayload(key, payload, bytes, recovered_); !s.ok()) {
+                     decode_error = s;  // the CRC passed: a foreign file or a bug; keep going
+                     return;
+                   }
+                   Ingest(recovered_, lsn);
+                   ++counters_.wal_recovered;
+                 }),
+      "replaying the write-ahead log " + options_.wal.dir);
+  last_lsn = std::max(last_lsn, report.last_lsn);
+  counters_.wal_torn += report.torn_tail;
+  for (const WalLoss& loss : report.corrupt) {
+    counters_.wal_corrupt_bytes += static_cast<std::int64_t>(loss.bytes);
+  }
+  // The recovery report: what came back, and what the damage cost (with offsets to look at).
+  std::string line = "recovered " + std::to_string(counters_.wal_recovered) +
+                     " batches from the log " + options_.wal.dir + " after LSN " +
+                     std::to_string(covered_lsn_) + "; " + report.Describe();
+  if (report.torn_tail > 0) {
+    line += "; torn tail dropped at " + std::to_string(report.torn_tail_offset);
+  }
+  for (const WalLoss& loss : report.corrupt) {
+    line += "; skipped " + std::to_string(loss.bytes) + " bytes at " + loss.segment + ":" +
+            std::to_string(loss.offset);
+  }
+  if (!decode_error.ok()) line += "; a record did not decode: " + decode_error.message();
+  std::fprintf(stderr, "replay: %s\n", line.c_str());
+  if (report.torn_tail > 0 || !report.corrupt.empty() || !decode_error.ok()) {
+    counters_.last_error = "write-ahead log: " + line;
+  }
+  WalOptions wal = options_.wal;
+  DFC_ASSIGN_OR_RETURN_CTX(wal_, WalWriter::Open(std::move(wal), last_lsn + 1),
+                           "opening the write-ahead log " + options_.wal.dir);
+  // What the log held survived the kill on disk; the writer's durable LSN says how far.
+  streams_.MarkDurable(wal_->durable_lsn());
+  acked_durable_lsn_ = wal_->durable_lsn();
   return Status::Ok();
 }
 
-void ReplayProcess::Ingest(const transport::TransitionBatch& b) {
+Status ReplayProcess::Snapshot() {
+  if (options_.snapshot_path.empty()) return Status::Ok();
+  if (!options_.wal.dir.empty() && wal_ == nullptr) DFC_RETURN_IF_ERROR(OpenLog());
+  // The snapshot covers every record logged so far; the next ones go to a new segment, so the
+  // segments before it can be dropped once the snapshot is on disk.
+  std::uint64_t covered = 0;
+  if (wal_ != nullptr) {
+    DFC_RETURN_IF_ERROR_CTX(wal_->Rotate(), "rotating the write-ahead log for a snapshot");
+    covered = wal_->last_lsn();
+  }
+  SequenceState sequence;
+  streams_.ToProto(sequence);
+  sequence.set_wal_lsn(covered);
+  DFC_RETURN_IF_ERROR(
+      WriteTableSnapshot(*table_, options_.snapshot_path, &limiter_, "online", &sequence));
+  covered_lsn_ = covered;
+  streams_.MarkAllDurable();
+  if (wal_ != nullptr) {
+    DFC_RETURN_IF_ERROR_CTX(wal_->DropThrough(covered),
+                            "dropping the log segments the snapshot covers");
+  }
+  ++counters_.snapshots;
+  last_snapshot_ = std::chrono::steady_clock::now();
+  PublishAck();  // everything held is durable now
+  return Status::Ok();
+}
+
+void ReplayProcess::Ingest(const transport::TransitionBatch& b, std::uint64_t recovered_lsn) {
   ++counters_.batches_received;
   if (Status s = transport::Validate(b, options_.obs_dim, options_.action_dim); !s.ok()) {
     ++counters_.rejected;
     counters_.last_error = s.message();
     return;
   }
-  auto found = actors_.find(b.actor_id);
-  if (found == actors_.end()) {
-    // First batch this server sees from the actor (a new actor, or this server restarted from a
-    // snapshot, which keeps no streams): it sets the baseline, nothing before it is a gap.
-    found = actors_.emplace(b.actor_id, ActorStream{b.incarnation, b.seq, 0, {}}).first;
+  const SeqVerdict verdict = streams_.Check(b.actor_id, b.incarnation, b.seq);
+  if (verdict.kind == SeqVerdict::kStale) {  // a stale process from before a restart
+    ++counters_.rejected;
+    counters_.last_error = "transitions from actor " + std::to_string(b.actor_id) +
+                           " incarnation " + std::to_string(b.incarnation) + " after incarnation " +
+                           std::to_string(verdict.newest_incarnation);
+    return;
   }
-  ActorStream& stream = found->second;
-  if (b.incarnation != stream.incarnation) {
-    if (b.incarnation < stream.incarnation) {  // a stale process from before a restart
-      ++counters_.rejected;
-      counters_.last_error = "transitions from actor " + std::to_string(b.actor_id) +
-                             " incarnation " + std::to_string(b.incarnation) +
-                             " after incarnation " + std::to_string(stream.incarnation);
-      return;
-    }
-    if (stream.next_seq > 0 || stream.incarnation > 0) ++counters_.restarts;
-    stream = ActorStream{b.incarnation, 0, 0, {}};
-  }
-  if (b.seq < stream.next_seq) {
+  if (verdict.kind == SeqVerdict::kDuplicate) {
     ++counters_.duplicates;
     return;
   }
-  counters_.gaps += static_cast<std::int64_t>(b.seq - stream.next_seq);
-  stream.next_seq = b.seq + 1;
-  stream.policy_version = b.policy_version;
-  stream.last_seen = std::chrono::steady_clock::now();
+  // The log first: a batch becomes sampleable only once a restarted replay would have it too.
+  std::uint64_t lsn = recovered_lsn;
+  if (recovered_lsn == 0 && wal_ != nullptr) {
+    EncodeWalPayload(b, wal_payload_);
+    auto appended =
+        wal_->Append({b.actor_id, b.incarnation, b.seq}, wal_payload_.data(), wal_payload_.size());
+    if (!appended.ok()) {
+      ++counters_.wal_failed;
+      counters_.last_error = "write-ahead log " + options_.wal.dir + ": " +
+                             appended.status().message() +
+                             " (the batch was not ingested; its actor re-sends it; check the "
+                             "disk holding the log)";
+      return;
+    }
+    lsn = *appended;
+  }
+  if (verdict.new_incarnation) ++counters_.restarts;
+  counters_.gaps += static_cast<std::int64_t>(verdict.skipped);
+  if (verdict.kind == SeqVerdict::kFill) {
+    --counters_.gaps;
+    ++counters_.gaps_filled;
+  }
+  streams_.Accept(verdict, b.actor_id, b.incarnation, b.seq, b.rows, lsn);
+  const auto now = std::chrono::steady_clock::now();
+  last_seen_[b.actor_id] = now;
   // Row r of each transition column: its value (width one) or the address of its row.
   const ColumnDims dims{.obs = static_cast<std::size_t>(b.obs_dim),
                         .action = static_cast<std::size_t>(b.action_dim)};
@@ -126,9 +231,28 @@ void ReplayProcess::Ingest(const transport::TransitionBatch& b) {
   }
   if (online_) {
     if (!limiter_.CanInsert(b.rows)) counters_.over_limit += b.rows;
-    limiter_.Insert(b.rows, stream.last_seen);
+    limiter_.Insert(b.rows, now);
   }
   counters_.transitions_inserted += b.rows;
+}
+
+Status ReplayProcess::SyncLog(std::chrono::steady_clock::time_point now) {
+  if (wal_ == nullptr) return Status::Ok();
+  DFC_RETURN_IF_ERROR_CTX(wal_->MaybeSync(now), "syncing the write-ahead log " + options_.wal.dir);
+  const std::uint64_t durable = wal_->durable_lsn();
+  if (durable != acked_durable_lsn_) {
+    streams_.MarkDurable(durable);
+    acked_durable_lsn_ = durable;
+    PublishAck();
+  }
+  return Status::Ok();
+}
+
+void ReplayProcess::PublishAck() {
+  streams_.FillAck(!options_.wal.dir.empty(), ack_.entries);
+  ++counters_.acks;
+  // Best effort, like the status: the next ack carries the same (or newer) watermarks.
+  static_cast<void>(ack_out_->Write(ack_));
 }
 
 void ReplayProcess::Serve() {
@@ -168,6 +292,7 @@ void ReplayProcess::Serve() {
 }
 
 StatusOr<bool> ReplayProcess::Poll(std::chrono::milliseconds wait) {
+  if (!options_.wal.dir.empty() && wal_ == nullptr) DFC_RETURN_IF_ERROR(OpenLog());
   bool serving = false;
   for (const auto& [id, c] : learners_) serving = serving || c.credits > 0;
   const bool can_serve = serving && table_->size() > 0 &&
@@ -203,6 +328,7 @@ StatusOr<bool> ReplayProcess::Poll(std::chrono::milliseconds wait) {
   did = did || counters_.batches_served != served_before;
 
   const auto now = std::chrono::steady_clock::now();
+  DFC_RETURN_IF_ERROR(SyncLog(now));
   // Admission goes out soon after it changes (actors spend the insert budget of the last status
   // they saw), the rest periodically.
   const bool can_insert = !online_ || limiter_.CanInsert(1);
@@ -237,7 +363,7 @@ transport::ProcessStatus ReplayProcess::MakeStatus(const std::string& state) con
   }
   int active = 0;
   const auto now = std::chrono::steady_clock::now();
-  for (const auto& [id, a] : actors_) active += SecondsBetween(a.last_seen, now) < 5.0;
+  for (const auto& [id, seen] : last_seen_) active += SecondsBetween(seen, now) < 5.0;
   s.metrics = {{"size", static_cast<double>(table_->size())},
                {"offline_rows", static_cast<double>(table_->offline_rows())},
                {"online_rows", static_cast<double>(table_->total_appended())},
@@ -247,6 +373,7 @@ transport::ProcessStatus ReplayProcess::MakeStatus(const std::string& state) con
                {"rejected", static_cast<double>(counters_.rejected)},
                {"duplicates", static_cast<double>(counters_.duplicates)},
                {"gaps", static_cast<double>(counters_.gaps)},
+               {"gaps_filled", static_cast<double>(counters_.gaps_filled)},
                {"restarts", static_cast<double>(counters_.restarts)},
                {"over_limit", static_cast<double>(counters_.over_limit)},
                {"snapshots", static_cast<double>(counters_.snapshots)},
@@ -267,11 +394,16 @@ transport::ProcessStatus ReplayProcess::MakeStatus(const std::string& state) con
     s.metrics.emplace_back(prefix + "_blocked_s", stats.completed_wait_s + stats.pending_wait_s);
     s.metrics.emplace_back(prefix + "_pending", stats.pending ? 1.0 : 0.0);
   }
-  int listed = 0;
-  for (const auto& [id, a] : actors_) {
-    if (listed++ == kMaxActorRowsInStatus) break;
-    s.metrics.emplace_back("seq/" + std::to_string(id), static_cast<double>(a.next_seq));
-  }
+  // The log (docs/running.md: what the replay's log costs and holds). Per-actor sequence state
+  // is in the ack (dfc_replay_ack), which has room for any number of actors.
+  s.metrics.emplace_back("wal", wal_ != nullptr ? 1.0 : 0.0);
+  s.metrics.emplace_back("wal_bytes", wal_ ? static_cast<double>(wal_->bytes()) : 0.0);
+  s.metrics.emplace_back("wal_lag_ms", wal_ ? wal_->lag_ms(now) : 0.0);
+  s.metrics.emplace_back("wal_syncs", wal_ ? static_cast<double>(wal_->syncs()) : 0.0);
+  s.metrics.emplace_back("wal_failed", static_cast<double>(counters_.wal_failed));
+  s.metrics.emplace_back("wal_recovered", static_cast<double>(counters_.wal_recovered));
+  s.metrics.emplace_back("wal_torn", static_cast<double>(counters_.wal_torn));
+  s.metrics.emplace_back("wal_corrupt_bytes", static_cast<double>(counters_.wal_corrupt_bytes));
   s.last_error = counters_.last_error;
   return s;
 }
@@ -288,6 +420,7 @@ void ReplayProcess::PublishStatus(const std::string& state) {
   announced_can_insert_ = !online_ || limiter_.CanInsert(1);
   // Best effort: a status that fails to go out is replaced by the next one.
   static_cast<void>(status_->Write(MakeStatus(state)));
+  PublishAck();  // the actors' insert-budget accounting reads the ack's ingested_seq
 }
 
 Status ReplayProcess::Run(const std::atomic<bool>& stop) {
@@ -295,6 +428,7 @@ Status ReplayProcess::Run(const std::atomic<bool>& stop) {
     DFC_RETURN_IF_ERROR(Poll(std::chrono::milliseconds(5)).status());
   }
   PublishStatus("stopping");
+  if (wal_ != nullptr) DFC_RETURN_IF_ERROR_CTX(wal_->Sync(), "syncing the write-ahead log");
   DFC_RETURN_IF_ERROR(Snapshot());
   PublishStatus("stopped");
   if (options_.print_summary) std::fprintf(stderr, "replay: stopped; %s\n", Summary().c_str());
@@ -306,13 +440,16 @@ std::string ReplayProcess::Summary() const {
   char line[400];
   std::snprintf(line, sizeof(line),
                 "transitions_inserted %lld batches_served %lld rejected %lld duplicates %lld "
-                "gaps %lld restarts %lld over_limit %lld limiter_inserts %lld limiter_samples %lld",
+                "gaps %lld gaps_filled %lld restarts %lld over_limit %lld limiter_inserts %lld "
+                "limiter_samples %lld wal_recovered %lld wal_failed %lld",
                 static_cast<long long>(c.transitions_inserted),
                 static_cast<long long>(c.batches_served), static_cast<long long>(c.rejected),
                 static_cast<long long>(c.duplicates), static_cast<long long>(c.gaps),
-                static_cast<long long>(c.restarts), static_cast<long long>(c.over_limit),
+                static_cast<long long>(c.gaps_filled), static_cast<long long>(c.restarts),
+                static_cast<long long>(c.over_limit),
                 static_cast<long long>(limiter_.state().inserts),
-                static_cast<long long>(limiter_.state().samples));
+                static_cast<long long>(limiter_.state().samples),
+                static_cast<long long>(c.wal_recovered), static_cast<long long>(c.wal_failed));
   return line;
 }
 

@@ -9,9 +9,12 @@
 //   status (every status_every_s, and at  -> sizes, counters, limiter cursor, can_insert
 //   once when can_insert changes)
 //
-// Per-actor sequence numbers: each (actor_id, incarnation) stream starts at 0; a seq below the
-// next expected one is a duplicate (dropped, counted), above it a gap (accepted, the missing
-// count added). A new incarnation of an actor (the launcher restarted it) starts a new stream.
+// Per-actor sequence numbers (replay/sequence_streams.h): each (actor_id, incarnation) stream
+// keeps the highest seq seen and the seqs missing below it. A missing seq is accepted when it
+// comes (a re-send fills the gap), any other seq seen before is a duplicate (dropped, counted).
+// A new incarnation of an actor (the launcher restarted it) starts a new stream; the older
+// incarnation's late batches are refused. The streams are in the snapshot, so a restarted replay
+// still refuses duplicates.
 // Malformed batches (dims, checksum, NaN, non-binary masks) are rejected and counted; nothing a
 // peer sends can crash the server.
 //
@@ -20,21 +23,35 @@
 // The limiter never blocks the network: an insert the limiter would refuse is still stored and
 // counted as over-limit, and the status says can_insert = false so actors pause
 // (docs/architecture.md, "The rate limiter").
-// The status also carries insert_budget, the transitions the limiter admits from now on, the
-// number of actors sending (active in the last 5 s) and, for up to 32 actors, "seq/<id>": the
-// next sequence number expected from each. An actor takes its share of the budget and subtracts
-// the rows of its batches the replay has not ingested yet, so the overshoot stays bounded by one
-// batch per actor however late statuses arrive (and a restarted replay, which knows no streams
-// yet, costs no budget).
+// The status also carries insert_budget, the transitions the limiter admits from now on, and the
+// number of actors sending (active in the last 5 s). An actor takes its share of the budget and
+// subtracts the rows of its batches the replay has not ingested yet (the ack's ingested_seq), so
+// the overshoot stays bounded by one batch per actor however late statuses arrive.
 //
 // It carries the limiter's call statistics too (limiter_{insert,sample}_{calls,limited,blocked_s,
 // pending}, replay/rate_limiter.h): a credit the limiter refuses is a sample call held back until
 // it is served, a can_insert = false an insert call held back until the next admitted insert.
 //
-// Snapshots: Snapshot() writes the table and limiter counters atomically (replay/snapshot.h);
-// Restore() reads them back with the limiter's explicit restore rule.
+// The write-ahead log (options.wal.dir; empty: off; replay/wal.h, docs/architecture.md,
+// "Nothing lost on kill -9"): an accepted batch is appended to the log before it reaches the
+// table (a batch the log refuses is not ingested: counted, and the actor re-sends it). Poll
+// group-fsyncs it (MaybeSync) every round.
 //
-// Call order: construct, LoadOffline and/or Restore, then Run (or Poll in a loop) on one thread.
+// Acks (transport::ReplayAck, a random non-zero epoch per ReplayProcess): per stream the highest
+// seq below which everything is durable (fsynced in the log or in a snapshot; without the log,
+// durable = false and the contiguous ingested watermark) and the highest seq ingested. Published
+// after each durable advance, with every status, and while online after traffic at the budget
+// cadence (5 ms).
+//
+// Snapshots: Snapshot() rotates the log, writes the table, limiter counters, sequence state and
+// the log LSN it covers atomically (replay/snapshot.h), then drops the log segments it covers.
+// Restore() reads the snapshot back with the limiter's explicit restore rule, then replays the
+// log after that LSN through the same ingest path (without re-logging) and opens the log for
+// appending; it prints the recovery report on stderr.
+//
+// Call order: construct, LoadOffline (the offline rows, when the snapshot does not hold them),
+// then Restore, then Run (or Poll in a loop) on one thread. With the log on, a first Poll without
+// Restore recovers the log first (it never appends to a log it has not read).
 // Thread-safety: none; one thread drives the server.
 #pragma once
 
@@ -51,7 +68,9 @@
 #include "common/transport/bus.h"
 #include "replay/dataset.h"
 #include "replay/rate_limiter.h"
+#include "replay/sequence_streams.h"
 #include "replay/table.h"
+#include "replay/wal.h"
 
 namespace dfc::replay {
 
@@ -72,19 +91,26 @@ struct ReplayProcessOptions {
   std::string host;
   int pid = 0;
   bool print_summary = true;  // Run ends with the counters on one stderr line
+  WalOptions wal;             // the write-ahead log; wal.dir empty: no log
 };
 
 struct ReplayCounters {
   std::int64_t batches_received = 0;
   std::int64_t transitions_inserted = 0;
-  std::int64_t rejected = 0;    // malformed batches
-  std::int64_t duplicates = 0;  // batches seen twice (seq below the expected)
-  std::int64_t gaps = 0;        // batches missing (seq jumped)
-  std::int64_t restarts = 0;    // new incarnations of known actors
-  std::int64_t over_limit = 0;  // transitions inserted while the limiter said no
+  std::int64_t rejected = 0;     // malformed batches
+  std::int64_t duplicates = 0;   // batches held already (seq seen before)
+  std::int64_t gaps = 0;         // batches missing now (seq jumped, not re-sent since)
+  std::int64_t gaps_filled = 0;  // missing batches that came later (re-sends)
+  std::int64_t restarts = 0;     // new incarnations of known actors
+  std::int64_t over_limit = 0;   // transitions inserted while the limiter said no
   std::int64_t batches_served = 0;
   std::int64_t requests = 0;
   std::int64_t snapshots = 0;
+  std::int64_t wal_failed = 0;         // batches not ingested because the log refused them
+  std::int64_t wal_recovered = 0;      // batches replayed from the log at Restore
+  std::int64_t wal_torn = 0;           // torn tail records dropped at Restore
+  std::int64_t wal_corrupt_bytes = 0;  // bytes skipped as corrupt at Restore
+  std::int64_t acks = 0;               // ReplayAck messages published
   std::string last_error;
 };
 
@@ -94,7 +120,8 @@ class ReplayProcess {
                                                        transport::Bus& bus);
 
   Status LoadOffline(const Dataset& dataset);
-  // Reads options.snapshot_path (if it exists: returns true) into the table and limiter.
+  // Reads options.snapshot_path (if it exists) into the table, limiter and streams, then the log
+  // after the snapshot (options.wal.dir). Returns whether either held anything.
   StatusOr<bool> Restore();
   Status Snapshot();
 
@@ -114,20 +141,21 @@ class ReplayProcess {
   const ReplayCounters& counters() const { return counters_; }
   const ReplayTable& table() const { return *table_; }
   const RateLimiter& limiter() const { return limiter_; }
+  const SequenceStreams& streams() const { return streams_; }
+  std::uint64_t epoch() const { return epoch_; }
   bool online() const { return online_; }
 
  private:
   ReplayProcess(ReplayProcessOptions options, RateLimiterOptions limiter, transport::Bus& bus);
-  void Ingest(const transport::TransitionBatch& b);
+  // recovered_lsn > 0: a record replayed from the log (not logged again).
+  void Ingest(const transport::TransitionBatch& b, std::uint64_t recovered_lsn = 0);
   void Serve();
   transport::ProcessStatus MakeStatus(const std::string& state) const;
-
-  struct ActorStream {
-    std::uint32_t incarnation = 0;
-    std::uint64_t next_seq = 0;
-    std::int64_t policy_version = 0;
-    std::chrono::steady_clock::time_point last_seen;
-  };
+  // Replays the log after covered_lsn_ and opens it for appending.
+  Status OpenLog();
+  // Syncs the log when due; publishes an ack when the durable LSN advanced.
+  Status SyncLog(std::chrono::steady_clock::time_point now);
+  void PublishAck();
   struct Credits {
     int credits = 0;
     int batch_size = 0;
@@ -143,7 +171,16 @@ class ReplayProcess {
   std::unique_ptr<transport::Subscriber<transport::SampleRequest>> requests_;
   std::unique_ptr<transport::Publisher<transport::SampleBatch>> batches_;
   std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_;
-  std::map<std::uint32_t, ActorStream> actors_;
+  std::unique_ptr<transport::Publisher<transport::ReplayAck>> ack_out_;
+  SequenceStreams streams_;
+  std::map<std::uint32_t, std::chrono::steady_clock::time_point> last_seen_;  // per actor
+  std::unique_ptr<WalWriter> wal_;
+  std::uint64_t covered_lsn_ = 0;  // the log LSN the last snapshot (written or read) covers
+  std::uint64_t acked_durable_lsn_ = 0;
+  std::vector<std::uint8_t> wal_payload_;
+  transport::TransitionBatch recovered_;
+  std::uint64_t epoch_ = 0;
+  transport::ReplayAck ack_;
   std::map<std::uint32_t, Credits> learners_;
   std::vector<transport::TransitionBatch> inbox_;
   std::vector<transport::SampleRequest> request_inbox_;

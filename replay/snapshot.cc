@@ -156,7 +156,8 @@ Status ReadColumn(const std::string& path, OpenSnapshot& snap, const std::string
 }  // namespace
 
 Status WriteTableSnapshot(const ReplayTable& table, const std::string& path,
-                          const RateLimiter* limiter, const std::string& source) {
+                          const RateLimiter* limiter, const std::string& source,
+                          const SequenceState* sequence) {
   const TableSpec& spec = table.spec();
   SnapshotHeader h;
   h.set_source(source);
@@ -177,6 +178,7 @@ Status WriteTableSnapshot(const ReplayTable& table, const std::string& path,
     h.set_limiter_deletes(s.deletes);
     h.set_has_limiter(true);
   }
+  if (sequence != nullptr) *h.mutable_sequence() = *sequence;
   std::vector<ColumnSource> cols;
   for (int c = 0; c < ReplayTable::kNumColumns; ++c) {
     if (table.ColumnWidth(c) == 0) continue;
@@ -186,7 +188,7 @@ Status WriteTableSnapshot(const ReplayTable& table, const std::string& path,
 }
 
 Status ReadTableSnapshot(const std::string& path, ReplayTable& table,
-                         RateLimiter::State* limiter_state) {
+                         RateLimiter::State* limiter_state, SequenceState* sequence) {
   OpenSnapshot snap;
   DFC_RETURN_IF_ERROR(OpenAndValidate(path, snap));
   const SnapshotHeader& h = snap.header;
@@ -219,6 +221,7 @@ Status ReadTableSnapshot(const std::string& path, ReplayTable& table,
   if (limiter_state != nullptr) {
     *limiter_state = {h.limiter_inserts(), h.limiter_samples(), h.limiter_deletes()};
   }
+  if (sequence != nullptr) *sequence = h.sequence();  // the default instance when absent
   return Status::Ok();
 }
 

@@ -408,6 +408,9 @@ void AddLaunchCommand(CLI::App& app) {
                   "sac, 0.3 for dfc, fc, dc)");
   cmd->add_option("--snapshot-every", f->snapshot_every_s, "Seconds between replay snapshots")
       ->capture_default_str();
+  cmd->add_flag("--no-wal", f->no_wal,
+                "Run the replay without its write-ahead log (RUN/replay.wal): a kill -9 of the "
+                "replay then loses the online transitions since its last snapshot");
   cmd->add_option("--prefetch", f->prefetch, "Sample batches in flight to the learner (1..8)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();

@@ -70,6 +70,9 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
                  std::to_string(plan.online_steps + d.online_warmup + 16 * 1024), "--snapshot",
                  in.out + "/replay.dfcsnap", "--snapshot-every", std::to_string(f.snapshot_every_s),
                  "--seed", std::to_string(cfg.seed())});
+    // The log beside the snapshot: a replay killed between snapshots restarts with every batch
+    // it acknowledged (docs/architecture.md, "Nothing lost on kill -9").
+    if (!f.no_wal) args.insert(args.end(), {"--wal", in.out + "/replay.wal"});
     specs.push_back({.name = "replay", .args = with_dds(args), .max_restarts = 10});
   }
   if (HasRole(f.roles, "learner")) {

@@ -31,6 +31,7 @@ struct LaunchFlags {
   int actor_id_base = 0;
   double noise = -1;  // < 0: not given (the learner's agent.exploration_noise: DeriveLaunch)
   double snapshot_every_s = 30;
+  bool no_wal = false;  // the replay runs without its write-ahead log (RUN/replay.wal)
   int prefetch = 4;
   std::int64_t publish_every = 100;
   int learner_threads = 0;  // > 0: the learner's OpenMP threads (--set threads=N)

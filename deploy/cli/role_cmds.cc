@@ -47,6 +47,10 @@ struct ReplayFlags {
   std::int64_t min_size = 1;
   std::string snapshot;
   double snapshot_every_s = 0;
+  std::string wal;  // empty: no write-ahead log
+  double wal_sync_ms = replay::WalOptions{}.sync_every_ms;
+  int wal_sync_records = replay::WalOptions{}.sync_every_records;
+  double wal_segment_mb = static_cast<double>(replay::WalOptions{}.segment_bytes) / (1 << 20);
   std::uint32_t id = 0;
   std::uint64_t seed = 0;
 };
@@ -88,19 +92,26 @@ int RunReplay(const ReplayFlags& f) {
   o.min_size = f.min_size;
   o.snapshot_path = f.snapshot;
   o.snapshot_every_s = f.snapshot_every_s;
+  o.wal.dir = f.wal;
+  o.wal.sync_every_ms = f.wal_sync_ms;
+  o.wal.sync_every_records = f.wal_sync_records;
+  o.wal.segment_bytes = static_cast<std::int64_t>(f.wal_segment_mb * (1 << 20));
   o.seed = f.seed;
   o.host = HostName();
   o.pid = getpid();
   DFC_ASSIGN_OR_FAIL(const auto server, replay::ReplayProcess::Make(o, *bus), "replay", 2);
-  if (restore) {
-    auto r = server->Restore();
-    if (!r.ok()) return Fail("replay", r.status().message());
-    std::fprintf(stderr, "replay: restored %lld rows from %s\n",
-                 static_cast<long long>(server->table().size()), f.snapshot.c_str());
-  } else if (data) {
+  // The offline rows first (a snapshot holds them already), then the snapshot, then the log
+  // after it: what a replay killed before its first snapshot still has.
+  if (!restore && data) {
     if (Status s = server->LoadOffline(*data); !s.ok()) return Fail("replay", s.message());
     std::fprintf(stderr, "replay: %lld offline transitions from %s\n",
                  static_cast<long long>(data->size()), f.dataset.c_str());
+  }
+  auto restored = server->Restore();
+  if (!restored.ok()) return Fail("replay", restored.status().message());
+  if (restore) {
+    std::fprintf(stderr, "replay: restored %lld rows from %s\n",
+                 static_cast<long long>(server->table().size()), f.snapshot.c_str());
   }
   data.reset();
   std::fprintf(stderr, "replay: capacity %lld rows (offline + online)\n",
@@ -233,6 +244,27 @@ void AddRoleCommands(CLI::App& app) {
                          "Snapshot file: written on stop (and periodically); restored at start "
                          "when it exists");
   replay_cmd->add_option("--snapshot-every", r->snapshot_every_s, "Seconds between snapshots")
+      ->capture_default_str();
+  replay_cmd->add_option("--wal", r->wal,
+                         "Write-ahead log directory: every online batch is logged (and group-"
+                         "fsynced) before it is sampleable, and replayed after the snapshot at "
+                         "start, so a kill -9 loses nothing; none by default (dfc launch passes "
+                         "RUN/replay.wal)");
+  replay_cmd
+      ->add_option("--wal-sync-ms", r->wal_sync_ms,
+                   "Group fsync: the longest a logged batch waits for its fsync (and its ack)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd
+      ->add_option("--wal-sync-records", r->wal_sync_records,
+                   "Group fsync: ... or this many logged batches, whichever comes first")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  replay_cmd
+      ->add_option("--wal-segment-mb", r->wal_segment_mb,
+                   "Log segment size: a new segment starts past it (and at each snapshot, which "
+                   "deletes the segments it covers)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   replay_cmd->add_option("--id", r->id, "Replay id")->capture_default_str();
   replay_cmd->add_option("--seed", r->seed, "Sampling seed")->capture_default_str();

@@ -59,6 +59,7 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   EXPECT_EQ(After(replay.args, "--dataset"), "/d.npz");
   EXPECT_EQ(After(replay.args, "--batch-size"), "64");
   EXPECT_EQ(After(replay.args, "--snapshot"), "/r/replay.dfcsnap");
+  EXPECT_EQ(After(replay.args, "--wal"), "/r/replay.wal");  // its write-ahead log beside it
   EXPECT_EQ(After(replay.args, "--min-size"), "1");
   // Room for every online transition beside the data (with the limiter's slack).
   EXPECT_GE(std::stoll(After(replay.args, "--online-rows")), 600);
@@ -87,6 +88,19 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
     EXPECT_EQ(a.max_restarts, 20);
     EXPECT_FALSE(a.essential);
   }
+}
+
+// --no-wal: the replay keeps its snapshot but runs without the log.
+TEST(LaunchPlanTest, NoWalStartsTheReplayWithoutItsLog) {
+  LaunchFlags f;
+  f.no_wal = true;
+  const learner::RunConfig cfg = Config();
+  const auto specs =
+      LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r", .dataset = "/d.npz"});
+  ASSERT_FALSE(specs.empty());
+  ASSERT_EQ(specs[0].name, "replay");
+  EXPECT_FALSE(HasArg(specs[0].args, "--wal"));
+  EXPECT_EQ(After(specs[0].args, "--snapshot"), "/r/replay.dfcsnap");
 }
 
 TEST(LaunchPlanTest, SacWithoutADatasetStartsOnlineFromAnEmptyReplayAfterItsWarmup) {

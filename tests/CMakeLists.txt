@@ -75,6 +75,8 @@ dfc_test(replay/snapshot_test.cc DEPS dfc_replay)
 # Each replay file writer killed between its write and its rename leaves the old file.
 dfc_test(replay/interrupted_write_test.cc DEPS dfc_replay)
 dfc_test(replay/replay_process_test.cc DEPS dfc_replay_role)
+# Issue 28: the per-(actor, incarnation) sequence sets the snapshot and the acks carry.
+dfc_test(replay/sequence_streams_test.cc DEPS dfc_replay)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 

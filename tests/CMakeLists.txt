@@ -77,6 +77,8 @@ dfc_test(replay/interrupted_write_test.cc DEPS dfc_replay)
 dfc_test(replay/replay_process_test.cc DEPS dfc_replay_role)
 # Issue 28: the per-(actor, incarnation) sequence sets the snapshot and the acks carry.
 dfc_test(replay/sequence_streams_test.cc DEPS dfc_replay)
+# ... and the replay's write-ahead log: kill (no final snapshot) and restore, acks, damage.
+dfc_test(replay/replay_wal_test.cc DEPS dfc_replay_role)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 

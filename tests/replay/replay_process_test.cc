@@ -13,6 +13,7 @@
 
 #include "common/columns.h"
 #include "common/transport/in_process.h"
+#include "replay/snapshot.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::replay {
@@ -309,6 +310,85 @@ TEST_F(ReplayProcessTest, SnapshotRestoreKeepsEveryRowAndSamplingResumes) {
   Request(2, true);
   for (int i = 0; i < 3; ++i) ASSERT_TRUE((*restarted)->Poll(std::chrono::milliseconds(1)).ok());
   EXPECT_GE(Received(), 1);
+}
+
+// The sequence state is in the snapshot: after Snapshot + Restore into a new process, what it
+// held is still a duplicate and what was missing is still accepted.
+TEST_F(ReplayProcessTest, AGapFilledLaterIsAcceptedAndTheSetSurvivesASnapshot) {
+  testing::ScopedTempDir dir;
+  options_.snapshot_path = dir.path() + "/replay.dfcsnap";
+  server_.reset();  // one server on this bus
+  auto s = ReplayProcess::Make(options_, bus_);
+  ASSERT_TRUE(s.ok());
+  std::unique_ptr<ReplayProcess> first = std::move(s).value();
+  // 1, 2 and 5 missing; the re-sent 2 fills its gap (older after newer), and only once.
+  for (std::uint64_t seq : {0, 3, 4, 6, 2, 2}) ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 1)).ok());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(first->Poll(std::chrono::milliseconds(1)).ok());
+  EXPECT_EQ(first->table().size(), 5);
+  EXPECT_EQ(first->counters().duplicates, 1);
+  EXPECT_EQ(first->counters().gaps, 2);  // 1 and 5 still missing
+  EXPECT_EQ(first->counters().gaps_filled, 1);
+  ASSERT_TRUE(first->Snapshot().ok());
+  first.reset();
+
+  auto restarted = ReplayProcess::Make(options_, bus_);
+  ASSERT_TRUE(restarted.ok());
+  ASSERT_TRUE((*restarted)->Restore().ok());
+  ReplayProcess& r = **restarted;
+  for (std::uint64_t seq : {0, 2, 3, 6, 1, 5, 7}) {
+    ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 1)).ok());
+  }
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(r.Poll(std::chrono::milliseconds(1)).ok());
+  EXPECT_EQ(r.counters().duplicates, 4);   // 0, 2, 3, 6
+  EXPECT_EQ(r.counters().gaps_filled, 2);  // 1, 5
+  EXPECT_EQ(r.table().size(), 5 + 3);
+  EXPECT_EQ(r.streams().missing(), 0u);
+}
+
+// A snapshot written before the sequence state was saved still loads: no streams, as before.
+TEST_F(ReplayProcessTest, ASnapshotWithoutSequenceStateStillRestores) {
+  testing::ScopedTempDir dir;
+  options_.snapshot_path = dir.path() + "/replay.dfcsnap";
+  ReplayTable table({.obs_dim = 2, .action_dim = 1, .capacity = 1000});
+  const float obs[2] = {1, 2}, act[1] = {0.5f}, next[2] = {3, 4};
+  for (int i = 0; i < 4; ++i) {
+    table.Append({.observations = obs,
+                  .actions = act,
+                  .rewards = 1.0f,
+                  .next_observations = next,
+                  .masks = 1.0f});
+  }
+  ASSERT_TRUE(WriteTableSnapshot(table, options_.snapshot_path, nullptr, "online").ok());
+  server_.reset();
+  auto restarted = ReplayProcess::Make(options_, bus_);
+  ASSERT_TRUE(restarted.ok());
+  auto restored = (*restarted)->Restore();
+  ASSERT_TRUE(restored.ok()) << restored.status().message();
+  EXPECT_TRUE(*restored);
+  EXPECT_EQ((*restarted)->table().size(), 4);
+  EXPECT_TRUE((*restarted)->streams().streams().empty());
+}
+
+// Without the log, acks say so (durable = false) and carry the contiguous ingested watermark;
+// ingested_seq is the highest seq ingested. The status has no per-actor entries any more.
+TEST_F(ReplayProcessTest, WithoutTheLogTheAckCarriesTheIngestedWatermark) {
+  auto acks = std::move(bus_.ReplayAckSubscriber()).value();
+  for (std::uint64_t seq : {0, 1, 3}) ASSERT_TRUE(actor_->Write(Batch(1, 0, seq, 1)).ok());
+  Poll();
+  std::vector<transport::ReplayAck> got;
+  acks->Take(got, 16);
+  ASSERT_FALSE(got.empty());
+  const transport::ReplayAck& ack = got.back();
+  EXPECT_FALSE(ack.durable);
+  EXPECT_NE(ack.epoch, 0u);
+  EXPECT_EQ(ack.epoch, server_->epoch());
+  ASSERT_EQ(ack.entries.size(), 1u);
+  EXPECT_EQ(ack.entries[0].actor_id, 1u);
+  EXPECT_EQ(ack.entries[0].durable_seq, 1);  // 2 is missing
+  EXPECT_EQ(ack.entries[0].ingested_seq, 3);
+  Metric("size");
+  for (const auto& [k, v] : last_status_.metrics) EXPECT_NE(k.rfind("seq/", 0), 0u) << k;
+  EXPECT_EQ(Metric("wal"), 0.0);
 }
 
 }  // namespace

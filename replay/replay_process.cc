@@ -14,6 +14,8 @@ namespace dfc::replay {
 namespace {
 
 constexpr int kMaxTakePerPoll = 64;
+// A log writer that failed is replaced at most this often (each Open scans its last segment).
+constexpr double kReopenLogEveryS = 0.2;
 // While online, a status with a fresh insert budget at most this often after traffic.
 constexpr double kBudgetStatusEveryS = 0.005;
 // Outstanding credits never exceed the sample-batch topic's history: more batches in flight than
@@ -87,7 +89,7 @@ StatusOr<bool> ReplayProcess::Restore() {
     acked_durable_lsn_ = covered_lsn_;
     restored = true;
   }
-  if (!options_.wal.dir.empty() && wal_ == nullptr) {
+  if (!options_.wal.dir.empty() && !log_read_) {
     DFC_RETURN_IF_ERROR(OpenLog());
     restored = restored || counters_.wal_recovered > 0;
   }
@@ -138,25 +140,43 @@ Status ReplayProcess::OpenLog() {
   if (report.torn_tail > 0 || !report.corrupt.empty() || !decode_error.ok()) {
     counters_.last_error = "write-ahead log: " + line;
   }
+  log_read_ = true;
+  last_logged_lsn_ = last_lsn;
   WalOptions wal = options_.wal;
   DFC_ASSIGN_OR_RETURN_CTX(wal_, WalWriter::Open(std::move(wal), last_lsn + 1),
                            "opening the write-ahead log " + options_.wal.dir);
-  // What the log held survived the kill on disk; the writer's durable LSN says how far.
+  // What the log held survived the kill on disk (Open syncs it): durable.
   streams_.MarkDurable(wal_->durable_lsn());
   acked_durable_lsn_ = wal_->durable_lsn();
   return Status::Ok();
 }
 
+void ReplayProcess::ReopenLog(std::chrono::steady_clock::time_point now) {
+  if (SecondsBetween(log_down_since_, now) < kReopenLogEveryS) return;
+  log_down_since_ = now;
+  // Open cuts the partial record the failed append left and syncs what came before it.
+  auto reopened = WalWriter::Open(options_.wal, last_logged_lsn_ + 1);
+  if (!reopened.ok()) {
+    counters_.last_error =
+        "write-ahead log " + options_.wal.dir +
+        " is down, batches are refused until it reopens: " + reopened.status().message();
+    return;
+  }
+  wal_ = std::move(reopened).value();
+  streams_.MarkDurable(wal_->durable_lsn());
+  acked_durable_lsn_ = wal_->durable_lsn();
+  PublishAck();
+}
+
 Status ReplayProcess::Snapshot() {
   if (options_.snapshot_path.empty()) return Status::Ok();
-  if (!options_.wal.dir.empty() && wal_ == nullptr) DFC_RETURN_IF_ERROR(OpenLog());
+  if (!options_.wal.dir.empty() && !log_read_) DFC_RETURN_IF_ERROR(OpenLog());
   // The snapshot covers every record logged so far; the next ones go to a new segment, so the
   // segments before it can be dropped once the snapshot is on disk.
-  std::uint64_t covered = 0;
   if (wal_ != nullptr) {
     DFC_RETURN_IF_ERROR_CTX(wal_->Rotate(), "rotating the write-ahead log for a snapshot");
-    covered = wal_->last_lsn();
   }
+  const std::uint64_t covered = last_logged_lsn_;
   SequenceState sequence;
   streams_.ToProto(sequence);
   sequence.set_wal_lsn(covered);
@@ -195,19 +215,31 @@ void ReplayProcess::Ingest(const transport::TransitionBatch& b, std::uint64_t re
   }
   // The log first: a batch becomes sampleable only once a restarted replay would have it too.
   std::uint64_t lsn = recovered_lsn;
-  if (recovered_lsn == 0 && wal_ != nullptr) {
-    EncodeWalPayload(b, wal_payload_);
-    auto appended =
-        wal_->Append({b.actor_id, b.incarnation, b.seq}, wal_payload_.data(), wal_payload_.size());
-    if (!appended.ok()) {
+  if (recovered_lsn == 0 && !options_.wal.dir.empty()) {
+    Status refused = Status::Ok();
+    if (wal_ == nullptr) {
+      refused = Status::Error("it is down after an error, reopening");
+    } else {
+      EncodeWalPayload(b, wal_payload_);
+      auto appended = wal_->Append({b.actor_id, b.incarnation, b.seq}, wal_payload_.data(),
+                                   wal_payload_.size());
+      if (appended.ok()) {
+        lsn = *appended;
+        last_logged_lsn_ = lsn;
+      } else {
+        // The writer refuses every call after an I/O error: a new one takes over (ReopenLog).
+        refused = appended.status();
+        wal_.reset();
+        log_down_since_ = std::chrono::steady_clock::time_point{};
+      }
+    }
+    if (!refused.ok()) {
       ++counters_.wal_failed;
-      counters_.last_error = "write-ahead log " + options_.wal.dir + ": " +
-                             appended.status().message() +
+      counters_.last_error = "write-ahead log " + options_.wal.dir + ": " + refused.message() +
                              " (the batch was not ingested; its actor re-sends it; check the "
                              "disk holding the log)";
       return;
     }
-    lsn = *appended;
   }
   if (verdict.new_incarnation) ++counters_.restarts;
   counters_.gaps += static_cast<std::int64_t>(verdict.skipped);
@@ -292,7 +324,8 @@ void ReplayProcess::Serve() {
 }
 
 StatusOr<bool> ReplayProcess::Poll(std::chrono::milliseconds wait) {
-  if (!options_.wal.dir.empty() && wal_ == nullptr) DFC_RETURN_IF_ERROR(OpenLog());
+  if (!options_.wal.dir.empty() && !log_read_) DFC_RETURN_IF_ERROR(OpenLog());
+  if (log_read_ && wal_ == nullptr) ReopenLog(std::chrono::steady_clock::now());
   bool serving = false;
   for (const auto& [id, c] : learners_) serving = serving || c.credits > 0;
   const bool can_serve = serving && table_->size() > 0 &&

@@ -34,8 +34,10 @@
 //
 // The write-ahead log (options.wal.dir; empty: off; replay/wal.h, docs/architecture.md,
 // "Nothing lost on kill -9"): an accepted batch is appended to the log before it reaches the
-// table (a batch the log refuses is not ingested: counted, and the actor re-sends it). Poll
-// group-fsyncs it (MaybeSync) every round.
+// table (a batch the log refuses is not ingested: counted, and the actor re-sends it; the writer,
+// which refuses everything after an I/O error, is replaced by a new one on the same files). Poll
+// group-fsyncs it (MaybeSync) every round; a failed fsync is an error of Poll (the replay exits
+// and restarts from its snapshot and log: what was not durable is still kept by the actors).
 //
 // Acks (transport::ReplayAck, a random non-zero epoch per ReplayProcess): per stream the highest
 // seq below which everything is durable (fsynced in the log or in a snapshot; without the log,
@@ -153,6 +155,8 @@ class ReplayProcess {
   transport::ProcessStatus MakeStatus(const std::string& state) const;
   // Replays the log after covered_lsn_ and opens it for appending.
   Status OpenLog();
+  // After an append failed: a new writer on the same log (at most every kReopenLogEveryS).
+  void ReopenLog(std::chrono::steady_clock::time_point now);
   // Syncs the log when due; publishes an ack when the durable LSN advanced.
   Status SyncLog(std::chrono::steady_clock::time_point now);
   void PublishAck();
@@ -174,7 +178,10 @@ class ReplayProcess {
   std::unique_ptr<transport::Publisher<transport::ReplayAck>> ack_out_;
   SequenceStreams streams_;
   std::map<std::uint32_t, std::chrono::steady_clock::time_point> last_seen_;  // per actor
-  std::unique_ptr<WalWriter> wal_;
+  std::unique_ptr<WalWriter> wal_;  // null: no log, not read yet, or down after an error
+  bool log_read_ = false;           // recovery ran (OpenLog)
+  std::uint64_t last_logged_lsn_ = 0;
+  std::chrono::steady_clock::time_point log_down_since_;
   std::uint64_t covered_lsn_ = 0;  // the log LSN the last snapshot (written or read) covers
   std::uint64_t acked_durable_lsn_ = 0;
   std::vector<std::uint8_t> wal_payload_;

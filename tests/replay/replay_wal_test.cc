@@ -108,7 +108,10 @@ class ReplayWalTest : public ::testing::Test {
   }
   void Send(const TransitionBatch& b) { ASSERT_TRUE(actor_->Write(b).ok()); }
   void Poll(ReplayProcess& r, int rounds = 3) {
-    for (int i = 0; i < rounds; ++i) ASSERT_TRUE(r.Poll(std::chrono::milliseconds(1)).ok());
+    for (int i = 0; i < rounds; ++i) {
+      const auto polled = r.Poll(std::chrono::milliseconds(1));
+      ASSERT_TRUE(polled.ok()) << polled.status().message();
+    }
   }
   // The newest ack's entry for (actor, incarnation); polls `r` until `until` holds (2 s at most).
   transport::AckEntry AckFor(
@@ -172,7 +175,7 @@ TEST_F(ReplayWalTest, KilledWithoutASnapshotTheLogRestoresTheSameRowsAndStreams)
   Send(Batch(2, 0, 2, 2));
   Poll(*second);
   EXPECT_EQ(second->counters().duplicates, 2);
-  EXPECT_EQ(second->counters().gaps_filled, 1);
+  EXPECT_EQ(second->counters().gaps_filled, 2);  // 3 while replaying the log, then 4
   EXPECT_EQ(second->table().size(), 6 * 3 + 3 * 2);
 }
 

@@ -248,7 +248,8 @@ void AddRoleCommands(CLI::App& app) {
   replay_cmd->add_option("--wal", r->wal,
                          "Write-ahead log directory: every online batch is logged (and group-"
                          "fsynced) before it is sampleable, and replayed after the snapshot at "
-                         "start, so a kill -9 loses nothing; none by default (dfc launch passes "
+                         "start, so that with the actors' re-sends a kill -9 loses nothing; none "
+                         "by default (dfc launch passes "
                          "RUN/replay.wal)");
   replay_cmd
       ->add_option("--wal-sync-ms", r->wal_sync_ms,

@@ -222,6 +222,8 @@ target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
+# Issue 28: the replay's ack over DDS, late joiners and a restart on the same log (seconds).
+dfc_test(integration/replay_ack_dds_test.cc DEPS dfc_dds dfc_replay_role)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -258,8 +258,9 @@ void AddRoleCommands(CLI::App& app) {
       ->capture_default_str();
   replay_cmd
       ->add_option("--wal-sync-records", r->wal_sync_records,
-                   "Group fsync: ... or this many logged batches, whichever comes first")
-      ->check(CLI::PositiveNumber)
+                   "Group fsync: ... or this many logged batches, whichever comes first (0: no "
+                   "count rule)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   replay_cmd
       ->add_option("--wal-segment-mb", r->wal_segment_mb,

@@ -83,6 +83,8 @@ dfc_test(replay/replay_process_test.cc DEPS dfc_replay_role)
 dfc_test(replay/sequence_streams_test.cc DEPS dfc_replay)
 # ... and the replay's write-ahead log: kill (no final snapshot) and restore, acks, damage.
 dfc_test(replay/replay_wal_test.cc DEPS dfc_replay_role)
+# ... its ack over real DDS: late joiners, a restart on the same log (integration/, seconds).
+dfc_test(integration/replay_ack_dds_test.cc DEPS dfc_dds dfc_replay_role)
 dfc_test(replay/dataset_stats_test.cc DEPS dfc_replay)
 dfc_test(replay/datasets/load_test.cc DEPS dfc_replay)
 
@@ -222,8 +224,6 @@ target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
-# Issue 28: the replay's ack over DDS, late joiners and a restart on the same log (seconds).
-dfc_test(integration/replay_ack_dds_test.cc DEPS dfc_dds dfc_replay_role)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

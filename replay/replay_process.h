@@ -39,8 +39,8 @@
 // group-fsyncs it (MaybeSync) every round; a failed fsync is an error of Poll (the replay exits
 // and restarts from its snapshot and log: what was not durable is still kept by the actors).
 //
-// Acks (transport::ReplayAck, a random non-zero epoch per ReplayProcess): per stream the highest
-// seq below which everything is durable (fsynced in the log or in a snapshot; without the log,
+// Acks (transport::ReplayAck, a random non-zero epoch per ReplayProcess): per stream the largest
+// s such that every seq <= s is durable (fsynced in the log or in a snapshot; without the log,
 // durable = false and the contiguous ingested watermark) and the highest seq ingested. Published
 // after each durable advance, with every status, and while online after traffic at the budget
 // cadence (5 ms).

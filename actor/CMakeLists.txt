@@ -55,7 +55,7 @@ dfc_add_library(dfc_actor
 )
 
 # dfc_actor_role: the dfc-actor role (ActorProcess: rollouts with the latest policy over a Bus).
-dfc_add_library(dfc_actor_role SOURCES actor_process.cc DEPS dfc_actor)
+dfc_add_library(dfc_actor_role SOURCES actor_process.cc resend_buffer.cc sent_log.cc DEPS dfc_actor)
 # Where the shipped walker lives (actor/experts/walker.h): this source tree.
 set_source_files_properties(experts/walker.cc PROPERTIES
                             COMPILE_DEFINITIONS DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

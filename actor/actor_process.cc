@@ -13,6 +13,16 @@
 namespace dfc::actor {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+// A failed Write is tried again after this long (the topic's blocking time has just passed).
+constexpr auto kRetryAfter = std::chrono::milliseconds(100);
+// Re-sends per Poll: a new epoch's backlog goes out in slices, so that the transitions topic's
+// history (256 per actor) is not overrun and collecting goes on meanwhile.
+constexpr int kResendPerPoll = 32;
+// How often the kept batches are scanned for ones lost in flight.
+constexpr auto kStaleScanEvery = std::chrono::milliseconds(200);
+
 double MetricOr(const transport::ProcessStatus& s, const char* name, double fallback) {
   for (const auto& [k, v] : s.metrics) {
     if (k == name) return v;
@@ -27,15 +37,26 @@ StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorProcessOptions o
   DFC_ASSIGN_OR_RETURN(auto env, MakeEnv(options.env));
   DFC_ASSIGN_OR_RETURN(auto eval_env, MakeEnv(options.env));
   if (options.batch_rows <= 0) return Status::Error("actor: batch_rows must be positive");
+  if (options.resend_buffer <= 0) {
+    return Status::Error(
+        "actor: --resend-buffer must be at least 1 batch (it holds what the "
+        "replay has not acknowledged yet)");
+  }
+  std::unique_ptr<SentLog> sent_log;
+  if (!options.sent_log.empty()) {
+    DFC_ASSIGN_OR_RETURN(sent_log, SentLog::Open(options.sent_log));
+  }
   std::unique_ptr<ActorProcess> a(
       new ActorProcess(std::move(options), std::move(env), std::move(eval_env)));
   DFC_ASSIGN_OR_RETURN(a->weights_, bus.MakeSubscriber<transport::PolicyWeights>());
   DFC_ASSIGN_OR_RETURN(a->status_in_, bus.MakeSubscriber<transport::ProcessStatus>());
   DFC_ASSIGN_OR_RETURN(a->control_, bus.MakeSubscriber<transport::Control>());
   DFC_ASSIGN_OR_RETURN(a->eval_requests_, bus.MakeSubscriber<transport::EvalRequest>());
+  DFC_ASSIGN_OR_RETURN(a->acks_, bus.MakeSubscriber<transport::ReplayAck>());
   DFC_ASSIGN_OR_RETURN(a->transitions_, bus.MakePublisher<transport::TransitionBatch>());
   DFC_ASSIGN_OR_RETURN(a->status_out_, bus.MakePublisher<transport::ProcessStatus>());
   DFC_ASSIGN_OR_RETURN(a->eval_results_, bus.MakePublisher<transport::EvalResult>());
+  a->sent_log_ = std::move(sent_log);
   a->PublishStatus();
   return a;
 }
@@ -47,6 +68,7 @@ ActorProcess::ActorProcess(ActorProcessOptions options, std::unique_ptr<Env> env
       eval_env_(std::move(eval_env)),
       rng_(ActorNoiseSeed(options_.seed, options_.id, options_.incarnation)),
       episode_seed_(ActorEpisodeSeed(options_.seed, options_.id, options_.incarnation)),
+      resend_(options_.resend_buffer),
       start_(std::chrono::steady_clock::now()),
       learner_last_seen_(start_),
       weights_time_(start_),
@@ -154,14 +176,10 @@ void ActorProcess::ReadStatus() {
       // A fresh budget: our share of it, less what we sent that it has not counted yet (rows in
       // flight, and rows still in our batch).
       const double actors = std::max(1.0, MetricOr(s, "actors", 1.0));
-      const double next = MetricOr(s, ("seq/" + std::to_string(options_.id)).c_str(), -1.0);
-      double in_flight = batch_.rows;
-      if (next >= 0) {
-        while (!unacked_.empty() && static_cast<double>(unacked_.front().first) < next) {
-          unacked_.pop_front();
-        }
-        for (const auto& [seq, rows] : unacked_) in_flight += rows;
-      }
+      // In flight: what the replay had not ingested by its last ack (every such batch is kept);
+      // before any ack, only our partial batch (nothing says what arrived).
+      const double in_flight =
+          batch_.rows + (ack_seen_ ? static_cast<double>(resend_.RowsAbove(ingested_seq_)) : 0.0);
       // A replay that says it is still offline announces no limit, and an actor that saw the
       // learner's collect flag before the replay saw the learner's first online request would
       // spend that (measured: 258 transitions over the limit in one run under load). So an
@@ -227,24 +245,107 @@ Status ActorProcess::MaybeEvaluate() {
   return eval_results_->Write(r);
 }
 
-Status ActorProcess::Flush() {
+Status ActorProcess::Flush(bool final) {
   if (batch_.rows == 0) return Status::Ok();
+  const bool keep = !resend_.full();
+  if (!keep && !final) return Status::Ok();  // backlog: the rows wait in batch_ for room
   batch_.seq = next_seq_++;
   batch_.policy_version = policy_version_;
   transport::Seal(batch_);
+  const Clock::time_point now = Clock::now();
   const Status s = transitions_->Write(batch_);
-  // Sent or lost, the replay's budget has not counted it until it reports a later seq.
-  unacked_.emplace_back(batch_.seq, batch_.rows);
-  if (unacked_.size() > 4096) unacked_.pop_front();
+  if (keep) {
+    ResendBuffer::Entry& e = resend_.Keep(batch_, now);
+    if (!s.ok()) {
+      e.due = true;  // kept: tried again after kRetryAfter
+      resend_pending_ = true;
+    }
+  }
   if (s.ok()) {
     ++counters_.batches_sent;
   } else {
-    // Lost: the replay sees the gap in seq and counts it.
     ++counters_.send_failures;
-    counters_.last_error = "transitions: " + s.message();
+    counters_.last_error = "transitions: " + s.message() + " (kept; it is sent again)";
   }
+  if (sent_log_) DFC_RETURN_IF_ERROR(sent_log_->Record(batch_));
   batch_.Clear();
   return Status::Ok();
+}
+
+void ActorProcess::ReadAcks() {
+  ack_inbox_.clear();
+  acks_->Take(ack_inbox_, 16);
+  for (const transport::ReplayAck& ack : ack_inbox_) {
+    std::int64_t durable = -1;
+    std::int64_t ingested = -1;
+    for (const transport::AckEntry& e : ack.entries) {
+      if (e.actor_id == options_.id && e.incarnation == options_.incarnation) {
+        durable = e.durable_seq;
+        ingested = e.ingested_seq;
+        break;
+      }
+    }
+    const bool new_epoch = !ack_seen_ || ack.epoch != ack_epoch_;
+    ack_seen_ = true;
+    ack_epoch_ = ack.epoch;
+    if (new_epoch) {
+      // A replay that restarted holds what its snapshot and log recovered, no more: what it
+      // says now, even below what the old one said.
+      durable_seq_ = durable;
+      ingested_seq_ = ingested;
+    } else {
+      durable_seq_ = std::max(durable_seq_, durable);
+      ingested_seq_ = std::max(ingested_seq_, ingested);
+    }
+    resend_.DropThrough(durable_seq_);
+    if (new_epoch) {
+      // Everything kept is above durable_seq_ now: all of it goes again, oldest first.
+      for (int i = 0; i < resend_.size(); ++i) {
+        resend_.at(i).due = true;
+        resend_.at(i).last_sent = Clock::time_point{};
+      }
+      resend_pending_ = !resend_.empty();
+    }
+  }
+}
+
+void ActorProcess::Resend() {
+  const Clock::time_point now = Clock::now();
+  const bool scan_stale =
+      ack_seen_ && ingested_seq_ > durable_seq_ && now - last_stale_scan_ >= kStaleScanEvery;
+  if (!resend_pending_ && !scan_stale) return;
+  if (scan_stale) last_stale_scan_ = now;
+  const auto stale_after = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.resend_after_s));
+  bool pending = false;
+  int sent = 0;
+  for (int i = 0; i < resend_.size(); ++i) {
+    ResendBuffer::Entry& e = resend_.at(i);
+    // Lost in flight: a later seq was ingested, this one is still not durable after a while.
+    const bool lost =
+        static_cast<std::int64_t>(e.batch.seq) < ingested_seq_ && now - e.last_sent >= stale_after;
+    const bool due = e.due && now - e.last_sent >= kRetryAfter;
+    if (!due && !lost) {
+      pending = pending || e.due;
+      continue;
+    }
+    if (sent == kResendPerPoll) {
+      pending = true;
+      break;
+    }
+    ++sent;
+    e.last_sent = now;
+    if (const Status s = transitions_->Write(e.batch); !s.ok()) {
+      e.due = true;
+      pending = true;
+      ++counters_.send_failures;
+      counters_.last_error = "transitions (re-send): " + s.message() + " (kept; tried again)";
+      break;  // the topic is blocked: try again later, not now for every kept batch
+    }
+    e.due = false;
+    ++counters_.resent;
+  }
+  resend_pending_ = pending;
 }
 
 Status ActorProcess::CollectStep() {
@@ -286,21 +387,34 @@ std::string ActorProcess::DecideState() const {
   if (paused_by_control_) return "paused";
   if (learner_seen_ && SecondsSince(learner_last_seen_) > options_.stale_after_s) return "stale";
   if (!learner_collect_) return "idle";  // the learner is not collecting (offline phase)
+  if (resend_.full()) return "backlog";  // nothing is dropped: wait for the replay's acks
   if (!replay_can_insert_ || sent_since_budget_ >= insert_budget_) return "throttled";
   return "running";
 }
 
 StatusOr<bool> ActorProcess::Poll(std::chrono::milliseconds idle_wait) {
   ReadWeights();
+  ReadAcks();
   ReadStatus();
+  Resend();
   if (!ReadControl()) {
-    DFC_RETURN_IF_ERROR(Flush());
+    DFC_RETURN_IF_ERROR(Flush(/*final=*/true));
     state_ = "stopped";
     PublishStatus();
     return false;
   }
   DFC_RETURN_IF_ERROR(MaybeEvaluate());
+  const std::string before = state_;
   state_ = DecideState();
+  if (state_ == "backlog" && before != "backlog") {
+    counters_.last_error = "the replay has not acknowledged " + std::to_string(resend_.size()) +
+                           " batches (--resend-buffer is full): collecting stops until it does; "
+                           "check that the replay runs and publishes acks (dfc monitor: its "
+                           "state and wal_lag_ms)";
+  } else if (before == "backlog" && state_ != "backlog" &&
+             counters_.last_error.rfind("the replay has not acknowledged", 0) == 0) {
+    counters_.last_error.clear();  // acks freed room: the backlog is over
+  }
   if (state_ == "running") {
     DFC_RETURN_IF_ERROR(CollectStep());
   } else {
@@ -316,7 +430,7 @@ Status ActorProcess::Run(const std::atomic<bool>& stop) {
     DFC_ASSIGN_OR_RETURN(auto more, Poll());
     if (!more) return Status::Ok();
   }
-  DFC_RETURN_IF_ERROR(Flush());
+  DFC_RETURN_IF_ERROR(Flush(/*final=*/true));
   state_ = "stopped";
   PublishStatus();
   return Status::Ok();
@@ -350,6 +464,9 @@ void ActorProcess::PublishStatus() {
                {"weights_age_s", policy_ ? SecondsSince(weights_time_) : -1.0},
                {"exploration_noise", noise_},
                {"evaluations", static_cast<double>(counters_.evaluations)},
+               {"resent", static_cast<double>(counters_.resent)},
+               {"unacked", static_cast<double>(resend_.size())},
+               {"backlog_full", resend_.full() ? 1.0 : 0.0},
                {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
   s.last_error = counters_.last_error;
   static_cast<void>(status_out_->Write(s));  // best effort: the next status replaces it

@@ -14,6 +14,9 @@
 //                       in a separate env (no data written) and publishes an EvalResult
 //   transitions      <- batches of batch_rows, stamped with the policy version, (actor id,
 //                       incarnation, seq) for the replay's gap / duplicate accounting
+//   replay acks      -> drops the kept batches the replay holds durably; re-sends the rest
+//                       (below); its ingested_seq is what the insert-budget accounting counts
+//                       as arrived
 //   status           <- state, env steps, episodes, rates, policy version and its age
 //
 // Exploration: clip(pi(s) + N(0, noise^2)) while collecting (docs/readings.md A5); SAC's policy
@@ -23,13 +26,22 @@
 // acts with and why when it first has weights and whenever the carried value changes. Without
 // weights it does not act at all ("waiting").
 //
+// Nothing lost (docs/running.md, "Nothing lost on kill -9"): every batch sent is kept in a
+// ResendBuffer (resend_buffer.h) until a transport::ReplayAck says its seq is durable. A new ack
+// epoch (the replay restarted; also the first ack seen) re-sends every kept batch above the new
+// durable_seq in seq order (all of them when the ack has no entry for this (id, incarnation)); a
+// kept batch un-acked for resend_after_s while a later seq was ingested (lost in flight) and one
+// whose Write failed are re-sent too. All count as `resent`. A full buffer stops collecting
+// (state "backlog", last_error says why and what to check) until acks free room: nothing is
+// dropped. One replay per run: the acks of every replay_id are read as one stream of epochs.
+// With sent_log set, each batch's first send is recorded there (sent_log.h).
+//
 // Call order: Make, then Poll in a loop (or Run until stop). Thread-safety: none; one thread.
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
@@ -37,6 +49,8 @@
 
 #include "actor/envs/env.h"
 #include "actor/learned_policy.h"
+#include "actor/resend_buffer.h"
+#include "actor/sent_log.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "common/transport/bus.h"
@@ -58,6 +72,12 @@ struct ActorProcessOptions {
   double status_every_s = 0.5;
   std::string host;
   int pid = 0;
+  // Batches kept until the replay acknowledges them as durable; full: the actor stops collecting.
+  int resend_buffer = 512;
+  // A kept batch un-acked this long while a later one was ingested is re-sent.
+  double resend_after_s = 2.0;
+  // Non-empty: the file each batch's first send is recorded in (sent_log.h).
+  std::string sent_log;
 };
 
 struct ActorCounters {
@@ -69,6 +89,7 @@ struct ActorCounters {
   std::int64_t weights_adopted = 0;
   std::int64_t weights_rejected = 0;
   std::int64_t evaluations = 0;
+  std::int64_t resent = 0;  // kept batches written again (new epoch, lost in flight, failed)
   double last_return = 0;
   std::string last_error;
 };
@@ -90,6 +111,8 @@ class ActorProcess {
   // weights" or "--noise").
   double exploration_noise() const { return noise_; }
   const ActorCounters& counters() const { return counters_; }
+  // Batches sent and not yet acknowledged as durable (kept for re-sending).
+  int unacked() const { return resend_.size(); }
 
  private:
   ActorProcess(ActorProcessOptions options, std::unique_ptr<Env> env,
@@ -98,10 +121,16 @@ class ActorProcess {
   // Takes the noise from adopted weights (unless the options fix it) and logs a change.
   void AdoptNoise(double carried, std::int64_t version);
   void ReadStatus();
+  // Takes the replay's acks: drops what is durable, marks what a new epoch must get again.
+  void ReadAcks();
+  // Re-sends the kept batches that are due (a new epoch, a failed Write) or lost in flight.
+  void Resend();
   bool ReadControl();  // false: stop
   Status MaybeEvaluate();
   Status CollectStep();
-  Status Flush();
+  // Sends the partial batch and keeps it; with the buffer full it waits (unless `final`: then
+  // it is sent without being kept, the actor is stopping).
+  Status Flush(bool final = false);
   void PublishStatus();
   std::string DecideState() const;
 
@@ -120,6 +149,7 @@ class ActorProcess {
   std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status_in_;
   std::unique_ptr<transport::Subscriber<transport::Control>> control_;
   std::unique_ptr<transport::Subscriber<transport::EvalRequest>> eval_requests_;
+  std::unique_ptr<transport::Subscriber<transport::ReplayAck>> acks_;
   std::unique_ptr<transport::Publisher<transport::TransitionBatch>> transitions_;
   std::unique_ptr<transport::Publisher<transport::ProcessStatus>> status_out_;
   std::unique_ptr<transport::Publisher<transport::EvalResult>> eval_results_;
@@ -128,6 +158,7 @@ class ActorProcess {
   std::vector<transport::ProcessStatus> status_inbox_;
   std::vector<transport::Control> control_inbox_;
   std::vector<transport::EvalRequest> eval_inbox_;
+  std::vector<transport::ReplayAck> ack_inbox_;
 
   // Collection state.
   std::vector<float> obs_, next_obs_, action_;
@@ -135,6 +166,8 @@ class ActorProcess {
   double episode_return_ = 0;
   transport::TransitionBatch batch_;
   std::uint64_t next_seq_ = 0;
+  ResendBuffer resend_;
+  std::unique_ptr<SentLog> sent_log_;
 
   // What the others said.
   bool learner_collect_ = false;
@@ -142,7 +175,13 @@ class ActorProcess {
   bool replay_can_insert_ = true;
   double insert_budget_ = 1e9;    // our share of the replay's last announced budget
   double sent_since_budget_ = 0;  // transitions collected since that announcement
-  std::deque<std::pair<std::uint64_t, int>> unacked_;  // (seq, rows) not yet seen ingested
+  // The replay's acks for this stream: the epoch last seen, its durable and ingested seqs.
+  bool ack_seen_ = false;
+  std::uint64_t ack_epoch_ = 0;
+  std::int64_t durable_seq_ = -1;
+  std::int64_t ingested_seq_ = -1;
+  bool resend_pending_ = false;  // some kept batch may be due (Entry::due)
+  std::chrono::steady_clock::time_point last_stale_scan_;
   bool paused_by_control_ = false;
   std::uint64_t control_generation_ = 0;
   std::uint64_t eval_request_done_ = 0;

@@ -49,6 +49,10 @@ LaunchDerivation DeriveLaunch(const LaunchFlags& f, const learner::RunConfig& cf
   return d;
 }
 
+std::string ActorSentLogPath(const std::string& out, int actor_id) {
+  return out + "/actors/actor-" + std::to_string(actor_id) + ".sent";
+}
+
 std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::RunConfig& cfg,
                                         const LaunchDerivation& d, const LaunchInputs& in) {
   const learner::O2oPlan& plan = d.plan;
@@ -116,6 +120,8 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
       if (d.actor_noise >= 0)
         args.insert(args.end(), {"--noise", learner::DoubleText(d.actor_noise)});
       args.insert(args.end(), {"--seed", std::to_string(cfg.seed() * 1000 + id)});
+      // What it sent, one file per actor (its incarnations appended): docs/running.md.
+      args.insert(args.end(), {"--sent-log", ActorSentLogPath(in.out, id)});
       specs.push_back({.name = "actor-" + std::to_string(id),
                        .args = with_dds(args),
                        .pass_incarnation = true,

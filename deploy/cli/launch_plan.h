@@ -5,6 +5,7 @@
 //
 // Restart policies: the replay 10 restarts (it resumes from its snapshot); the learner 5, with
 // --resume, and essential (the run ends when it exits 0); each actor 20, told its incarnation.
+// Each actor records what it sent in RUN/actors/actor-ID.sent (ActorSentLogPath).
 #pragma once
 
 #include <cstdint>
@@ -65,6 +66,9 @@ struct LaunchInputs {
   std::string out;
   std::string dataset;
 };
+
+// Where actor `actor_id` of the run in `out` records what it sent (dfc actor --sent-log).
+std::string ActorSentLogPath(const std::string& out, int actor_id);
 
 std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& flags, const learner::RunConfig& cfg,
                                         const LaunchDerivation& derived, const LaunchInputs& in);

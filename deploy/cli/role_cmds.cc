@@ -261,6 +261,23 @@ void AddRoleCommands(CLI::App& app) {
       ->add_option("--stale-after", a->options.stale_after_s,
                    "Seconds without the learner before pausing on stale weights")
       ->capture_default_str();
+  actor_cmd
+      ->add_option("--resend-buffer", a->options.resend_buffer,
+                   "Sent batches kept until the replay acknowledges them as durable, re-sent "
+                   "when it restarts; when full, the actor stops collecting (state backlog) "
+                   "until acks free room, so nothing is dropped")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  actor_cmd
+      ->add_option("--resend-after", a->options.resend_after_s,
+                   "Seconds a kept batch may stay unacknowledged while later ones are acked "
+                   "before it is re-sent (lost in flight)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  actor_cmd->add_option("--sent-log", a->options.sent_log,
+                        "Append one line per batch first sent to this file: \"actor incarnation "
+                        "seq rows episode_done\" (flushed per line; dfc launch gives each actor "
+                        "RUN/actors/actor-ID.sent)");
   actor_cmd->add_option("--seed", a->options.seed, "Seed")->capture_default_str();
   OnRun(actor_cmd, [a] { return RunActor(*a); });
 

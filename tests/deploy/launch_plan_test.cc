@@ -134,6 +134,9 @@ TEST(LaunchPlanTest, AnActorsOnlyHostStartsItsActorIdsAndNothingElse) {
   EXPECT_EQ(specs[0].name, "actor-10");
   EXPECT_EQ(specs[2].name, "actor-12");
   EXPECT_EQ(After(specs[2].args, "--id"), "12");
+  // Each actor records what it sent in its own file of the run (incarnations appended).
+  EXPECT_EQ(After(specs[0].args, "--sent-log"), "/r/actors/actor-10.sent");
+  EXPECT_EQ(After(specs[2].args, "--sent-log"), "/r/actors/actor-12.sent");
 }
 
 TEST(LaunchPlanTest, TheLearnerGetsTheUsersConfigFlagsWithThreadsLast) {

@@ -67,6 +67,14 @@ std::string Details(const ProcessStatus& s) {
     AddFigure(out, s, "cursor", "limiter_cursor", "%.4g");
     AddBlockedPerCall(out, s, "insert_blocked", "insert");
     AddBlockedPerCall(out, s, "sample_blocked", "sample");
+    // The write-ahead log (docs/running.md, "Nothing lost on kill -9"): its size on disk and
+    // how long its oldest unsynced record has waited; absent or 0 when the replay runs without.
+    if (Metric(s, "wal").value_or(0.0) != 0.0) {
+      if (const std::optional<double> bytes = Metric(s, "wal_bytes")) {
+        out += (out.empty() ? "" : " ") + std::string("wal=") + Format("%.1fMB", *bytes / 1e6);
+      }
+      AddFigure(out, s, "wal_lag", "wal_lag_ms", "%.0fms");
+    }
   } else if (s.role == "learner") {
     // DFC names its critics main_ / flow_; the other agents have one critic_loss
     AddFigure(out, s, "critic", Metric(s, "main_critic_loss") ? "main_critic_loss" : "critic_loss",
@@ -76,6 +84,8 @@ std::string Details(const ProcessStatus& s) {
   } else if (s.role == "actor") {
     AddFigure(out, s, "success", "success", "%.1f%%");
     AddFigure(out, s, "weights_age", "weights_age_s", "%.1fs");
+    // Batches sent again after a replay restart or a loss in flight (actor/actor_process.h).
+    AddFigure(out, s, "resent", "resent", "%.0f");
   }
   return out;
 }

@@ -7,12 +7,13 @@
 // process's DDS participant name (as in the participants table; "-" when none is on the domain),
 // and a role's own figures: replay size, can_insert, limiter cursor and the time its limiter held
 // inserts and samples back per call (insert_blocked / sample_blocked, "(held)" while one waits:
-// Reverb's RateLimiterInfo, replay/rate_limiter.h); the learner's critic, flow critic and actor
-// losses; an actor's success rate and weights age. Below it, each non-empty last_error, then the
-// DDS participants that publish no dfc status (ddsperf, a DDS tool, a dfc process that has not
-// published yet). With no dfc status at all, the table says which domain and tag the monitor
-// listened on and lists the runs `dfc launch` recorded on this host (run_index.h) with the flags
-// that reach each.
+// Reverb's RateLimiterInfo, replay/rate_limiter.h) and, with its write-ahead log on, the log's
+// bytes and sync lag (wal, wal_lag); the learner's critic, flow critic and actor losses; an
+// actor's success rate, weights age and the batches it re-sent (resent). Below it, each non-empty
+// last_error, then the DDS participants that publish no dfc status (ddsperf, a DDS tool, a dfc
+// process that has not published yet). With no dfc status at all, the table says which domain and
+// tag the monitor listened on and lists the runs `dfc launch` recorded on this host (run_index.h)
+// with the flags that reach each.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -127,5 +127,24 @@ TEST(MonitorViewTest, HearingNothingItSaysWhereItListenedAndListsTheRunsOfThisHo
       << tagged;
 }
 
+// The replay's write-ahead log (its size and sync lag) and each actor's re-sent batches: what a
+// user watches to see that nothing is being lost (docs/monitoring.md).
+TEST(MonitorViewTest, TheReplayRowShowsItsLogAndTheActorRowItsResentBatches) {
+  SeenStatus replay = Seen("replay", 0, 1, 0);
+  replay.status.metrics = {{"size", 100}, {"wal", 1}, {"wal_bytes", 12.34e6}, {"wal_lag_ms", 7}};
+  SeenStatus actor = Seen("actor", 4, 2, 0);
+  actor.status.metrics = {{"success", 50}, {"weights_age_s", 1.5}, {"resent", 37}};
+  SeenStatus no_log = Seen("replay", 1, 3, 0);
+  no_log.status.metrics = {{"size", 100}, {"wal", 0}, {"wal_bytes", 0}, {"wal_lag_ms", 0}};
+  const std::string table = FormatTable(
+      MakeView({replay, actor, no_log},
+               {Named("dfc/t/replay/0/0"), Named("dfc/t/actor/4/0"), Named("dfc/t/replay/1/0")}),
+      "title");
+  EXPECT_NE(table.find("size=100 wal=12.3MB wal_lag=7ms"), std::string::npos) << table;
+  EXPECT_NE(table.find("success=50.0% weights_age=1.5s resent=37"), std::string::npos) << table;
+  // Without the log, the replay's row says nothing about one.
+  EXPECT_EQ(Line(table, "replay  1").find("wal"), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace dfc::deploy

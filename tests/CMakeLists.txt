@@ -209,6 +209,11 @@ dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
 # FQL at cpu-small on generated cube-single data, offline then online with 2 arm actors.
+# Nothing lost on kill -9: the replay SIGKILLed 5 times online (one just after a group fsync), an
+# actor SIGKILLed mid-episode; the replay's final snapshot against the actors' sent logs.
+dfc_test(integration/nothing_lost_test.cc DEPS dfc_dds dfc_replay LABELS slow)
+target_compile_definitions(nothing_lost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(nothing_lost_test dfc)
 dfc_test(integration/manip_launch_test.cc LABELS slow)
 target_compile_definitions(manip_launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(manip_launch_test dfc)

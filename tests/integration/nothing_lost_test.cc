@@ -311,7 +311,7 @@ TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
   for (const auto& [id, n] : resent) total_resent += n;
   EXPECT_GT(total_resent, 0) << "no actor re-sent anything in 5 replay restarts";
   std::printf(
-      "replay killed 5 times: %zu batches, %ld online rows, all held; %.0f re-sent; the "
+      "replay killed 5 times: the actors logged %zu batches, %ld online rows; %.0f re-sent; the "
       "fsync-timed kill %.2f ms after its ack\n",
       listed.size(), rows, total_resent, fsync_kill_ms[0]);
 }

@@ -162,6 +162,7 @@ dfc_test(actor/actor_seeds_test.cc)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor_role)
 dfc_test(actor/actor_resend_test.cc DEPS dfc_actor_role)
 dfc_test(actor/resend_buffer_test.cc DEPS dfc_actor_role)
+dfc_test(actor/actor_replay_restart_test.cc DEPS dfc_actor_role dfc_replay_role)
 dfc_test(learner/learner_process_test.cc DEPS dfc_actor_role dfc_learner_role dfc_replay_role)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay dfc_plot nlohmann_json::nlohmann_json)

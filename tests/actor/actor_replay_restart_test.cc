@@ -34,6 +34,8 @@ class ActorReplayRestartTest : public ::testing::Test {
     o.exploration_noise = 0.3;
     o.status_every_s = 0;
     o.seed = 9;
+    // Only the new epoch may bring the lost batches back here (not the lost-in-flight rule).
+    o.resend_after_s = 60;
     auto a = ActorProcess::Make(o, bus_);
     ASSERT_TRUE(a.ok()) << a.status().message();
     actor_ = std::move(a).value();

@@ -49,6 +49,8 @@ dfc_test(common/transport/in_process_test.cc)
 # Real Cyclone DDS on loopback: the Bus contract, tags, a 3.2 MB policy, the shipped configs.
 dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
 target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# What a user's Cyclone config lets one host start (ParticipantCap).
+dfc_test(common/dds/dds_config_test.cc DEPS dfc_dds)
 # The one column list (common/columns.h) through MakeBatch, Seal / Validate and the IDL structs.
 dfc_test(common/dds/columns_round_trip_test.cc DEPS dfc_dds dfc_idl)
 # Each topic's QoS from its traits, against a table of what went on the wire before.
@@ -214,6 +216,11 @@ target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
+# Issue 28: the per-host participant limit refused, and actors failing alike given up (fast).
+dfc_test(integration/launch_limits_test.cc)
+target_compile_definitions(launch_limits_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                      DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(launch_limits_test dfc)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -45,13 +45,56 @@ Status CheckConfigFiles(const std::string& config) {
   return Status::Ok();
 }
 
+// `config` with every file:// URI replaced by its file's contents, in place (for reading settings
+// in order); false when a file cannot be read.
+bool InlineConfigFiles(const std::string& config, std::string& text) {
+  static const std::regex kFileUri(R"(file://([^,<\s]+))");
+  text.clear();
+  std::size_t from = 0;
+  for (auto it = std::sregex_iterator(config.begin(), config.end(), kFileUri);
+       it != std::sregex_iterator(); ++it) {
+    text += config.substr(from, static_cast<std::size_t>(it->position()) - from);
+    std::ifstream in((*it)[1].str());
+    if (!in) return false;
+    std::stringstream contents;
+    contents << in.rdbuf();
+    text += contents.str();
+    from = static_cast<std::size_t>(it->position() + it->length());
+  }
+  text += config.substr(from);
+  return true;
+}
+
 }  // namespace
+
+int ParticipantCap(const std::string& config_xml_or_uri) {
+  std::string text;
+  if (!InlineConfigFiles(config_xml_or_uri, text)) return -1;
+  // Comments may hold examples; only the settings count.
+  static const std::regex kComment(R"(<!--[\s\S]*?-->)");
+  text = std::regex_replace(text, kComment, "");
+  static const std::regex kMax(
+      R"(<MaxAutoParticipantIndex>\s*(\d{1,9})\s*</MaxAutoParticipantIndex>)");
+  static const std::regex kIndex(R"(<ParticipantIndex>\s*([^<\s]*)\s*</ParticipantIndex>)");
+  std::string index;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kIndex);
+       it != std::sregex_iterator(); ++it) {
+    index = (*it)[1].str();
+  }
+  if (index != "auto") return -1;
+  int cap = 10;  // Cyclone's default MaxAutoParticipantIndex is 9
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kMax); it != std::sregex_iterator();
+       ++it) {
+    cap = std::stoi((*it)[1].str()) + 1;
+  }
+  return cap;
+}
 
 std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning tuning) {
   // Port numbers are 7400 + 250 * domain + 2 * index + 11 at most: beyond index 119 one domain's
   // ports run into the next one's.
-  DFC_CHECK(max_participants >= 1 && max_participants <= 120)
-      << "max_participants " << max_participants << " outside 1 .. 120";
+  DFC_CHECK(max_participants >= 1 && max_participants <= kMaxParticipantsPerHost)
+      << "max_participants " << max_participants << " outside 1 .. " << kMaxParticipantsPerHost;
   const bool tuned = tuning == Tuning::kLargeSamples;
   std::string xml =
       "<CycloneDDS><Domain id=\"any\">"

@@ -23,6 +23,11 @@ enum class Tuning {
 // Participant indices a LocalConfigXml host offers when nobody says otherwise: each DdsBus takes
 // one (one per process in a deployment; tests and benchmarks make several per process).
 inline constexpr int kDefaultMaxParticipants = 32;
+// The most participant indices one host can offer in one domain: the ports of index i are
+// 7400 + 250 * domain + 10 + 2 * i and + 11, so beyond 120 indices a domain's ports run into the
+// next domain's. `dfc launch` sizes its config up to this and refuses plans above it
+// (deploy/cli/launch_plan.h, HostParticipants).
+inline constexpr int kMaxParticipantsPerHost = 120;
 
 // A complete <CycloneDDS><Domain id="any"> document for one host: loopback only, no multicast,
 // unicast discovery of 127.0.0.1 over participant indices 0 .. max_participants - 1, lease 2 s,
@@ -42,6 +47,13 @@ std::string LocalConfigXml(const std::string& tag, int max_participants,
 // bus's domain has its own process-local id (participant.h), so such a config would be skipped.
 StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const std::string& tag,
                                    int domain_id);
+
+// How many participants a user's config lets one host start in one domain, when that can be read:
+// the last Discovery/MaxAutoParticipantIndex + 1 in `config_xml_or_uri` (inline XML, file://PATH,
+// or a comma-separated list of them; later documents win, as in Cyclone), Cyclone's default 10
+// when ParticipantIndex is auto and no maximum is given, and -1 when it cannot be said (no
+// ParticipantIndex auto, an unreadable file): `dfc launch` then warns about nothing.
+int ParticipantCap(const std::string& config_xml_or_uri);
 
 using ::dfc::XmlEscape;  // common/xml_escape.h
 

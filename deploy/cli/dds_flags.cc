@@ -1,5 +1,6 @@
 #include "deploy/cli/dds_flags.h"
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "common/dds/config.h"
@@ -18,15 +19,32 @@ void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
   cmd.add_option("--dds-config", f.config,
                  "Cyclone DDS config (file://PATH or XML) instead of the built-in loopback one; "
                  "see deploy/cyclonedds-cluster.xml for several hosts");
+  cmd.add_option("--dds-participants", f.participants,
+                 "Participant indices of the built-in loopback config on this host (default " +
+                     std::to_string(dds::kDefaultMaxParticipants) +
+                     "): one per dfc process there; `dfc launch` sizes it for its own processes "
+                     "and prints it for `dfc monitor`. Ignored with --dds-config or "
+                     "CYCLONEDDS_URI")
+      ->check(CLI::Range(1, dds::kMaxParticipantsPerHost));
   cmd.add_option("--security", f.security,
                  "DDS Security directory from `dfc security init`: authenticated, access-"
                  "controlled and encrypted (see docs/security.md)");
 }
 
+bool UsesBuiltInConfig(const DdsFlags& f) {
+  const char* env = std::getenv("CYCLONEDDS_URI");
+  return f.config.empty() && (env == nullptr || *env == '\0');
+}
+
+std::string BaseConfig(const DdsFlags& f) {
+  if (!f.config.empty() || !UsesBuiltInConfig(f)) return f.config;  // DomainConfig reads the env
+  return f.participants > 0 ? dds::LocalConfigXml(f.tag, f.participants) : std::string();
+}
+
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::string& role,
                                                std::uint32_t id, std::uint32_t incarnation) {
   return dds::DdsBus::Create({.domain_id = f.domain,
-                              .config_xml_or_uri = f.config,
+                              .config_xml_or_uri = BaseConfig(f),
                               .tag = f.tag,
                               .name = dds::ParticipantName(f.tag, role, id, incarnation),
                               .security_dir = f.security,
@@ -34,7 +52,7 @@ StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::str
 }
 
 StatusOr<std::string> ToolRecipe(const DdsFlags& f, const std::string& role) {
-  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(f.config, f.tag, f.domain));
+  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(BaseConfig(f), f.tag, f.domain));
   if (!f.security.empty()) {
     DFC_ASSIGN_OR_RETURN(auto files, dds::RoleSecurityFiles(f.security, role));
     DFC_ASSIGN_OR_RETURN(auto security, dds::SecurityConfigXml(files));
@@ -51,6 +69,9 @@ std::vector<std::string> DdsArgs(const DdsFlags& f) {
   std::vector<std::string> args = {"--domain", std::to_string(f.domain)};
   if (!f.tag.empty()) args.insert(args.end(), {"--tag", f.tag});
   if (!f.config.empty()) args.insert(args.end(), {"--dds-config", f.config});
+  if (f.participants > 0) {
+    args.insert(args.end(), {"--dds-participants", std::to_string(f.participants)});
+  }
   if (!f.security.empty()) {
     args.insert(args.end(), {"--security", std::filesystem::absolute(f.security).string()});
   }

@@ -4,6 +4,9 @@
 //                    one machine stay apart even in one domain
 //   --dds-config C   a Cyclone config (file://PATH or inline XML) replacing the built-in tuned
 //                    loopback one; deploy/cyclonedds-cluster.xml is the template for several hosts
+//   --dds-participants N  participant indices the built-in loopback config offers on this host
+//                    (1 .. 120; default 32); `dfc launch` sizes it from its plan and passes it
+//                    to its children; ignored when --dds-config or CYCLONEDDS_URI gives a config
 //   --security DIR   DDS Security with the run's directory from `dfc security init`: the process
 //                    authenticates with its role's certificate, obeys its role's permissions, and
 //                    encrypts everything it sends (docs/security.md); never falls back to plain
@@ -23,6 +26,7 @@ struct DdsFlags {
   std::string tag;
   std::string config;
   std::string security;  // a security directory; empty: none
+  int participants = 0;  // > 0: the built-in config's participant indices (--dds-participants)
 };
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);
@@ -38,6 +42,13 @@ StatusOr<std::string> ToolRecipe(const DdsFlags& flags, const std::string& role 
 // With --security it takes `role`'s identity and permissions from the directory.
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags, const std::string& role,
                                                std::uint32_t id = 0, std::uint32_t incarnation = 0);
+// The config a bus of `flags` starts from (dds::DomainConfig's first argument): --dds-config as
+// given; else CYCLONEDDS_URI when set; else, with --dds-participants, the built-in loopback config
+// sized to it; else "" (the built-in config at its default size).
+std::string BaseConfig(const DdsFlags& flags);
+// Whether `flags` leave the config to dfc's built-in one (no --dds-config, no CYCLONEDDS_URI): only
+// then does --dds-participants size anything.
+bool UsesBuiltInConfig(const DdsFlags& flags);
 // The flags as command-line arguments, for the launcher's children.
 std::vector<std::string> DdsArgs(const DdsFlags& flags);
 

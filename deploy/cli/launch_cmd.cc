@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +24,7 @@
 #include "actor/experts/walker.h"
 #include "common/atomic_file.h"
 #include "common/cpu_cores.h"
+#include "common/dds/config.h"
 #include "common/dds/security.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
@@ -35,6 +37,7 @@
 #include "deploy/cli/launch_plan.h"
 #include "deploy/cli/manip_generate.h"
 #include "deploy/launcher/run_index.h"
+#include "deploy/launcher/status_board.h"
 #include "deploy/launcher/stop_signal.h"
 #include "deploy/launcher/supervisor.h"
 #include "learner/o2o.h"
@@ -141,12 +144,43 @@ double Metric(const transport::ProcessStatus& s, const char* name) {
   return NAN;
 }
 
+// A config the user gave (--dds-config, CYCLONEDDS_URI, --dds-participants) is used as written;
+// when its participant cap can be read and is below what the launch starts here, the processes
+// that come last will exit with "Failed to find a free participant index": say so before.
+void WarnAboutParticipantCap(const LaunchFlags& f) {
+  const HostParticipants need = CountHostParticipants(f);
+  std::string source;
+  int cap = -1;
+  if (!UsesBuiltInConfig(f.dds)) {
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    source = f.dds.config.empty() ? "CYCLONEDDS_URI" : "--dds-config";
+    cap = dds::ParticipantCap(f.dds.config.empty() ? std::string(env) : f.dds.config);
+  } else if (f.dds.participants > 0) {
+    source = "--dds-participants";
+    cap = f.dds.participants;
+  }
+  if (cap < 0 || cap >= need.total()) return;
+  std::fprintf(stderr,
+               "launch: warning: %s lets %d DDS participants start on this host "
+               "(MaxAutoParticipantIndex %d), but this launch needs %d (%s): the processes that "
+               "start last will fail with \"Failed to find a free participant index\". Raise "
+               "MaxAutoParticipantIndex to %d or more (at most %d), or leave the config to dfc, "
+               "which sizes it\n",
+               source.c_str(), cap, cap - 1, need.total(), need.Describe().c_str(),
+               need.total() - 1, dds::kMaxParticipantsPerHost - 1);
+}
+
 int Run(LaunchFlags f) {
   namespace fs = std::filesystem;
   const std::atomic<bool>& stop = InstallStopSignals();
   if (f.out.empty()) return Fail(kCommand, "give --out DIR", 2);
   const std::string out = fs::absolute(f.out).string();
   if (f.dds.tag.empty()) f.dds.tag = "dfc-" + fs::path(out).filename().string();
+  // A plan one host cannot hold is refused before anything starts.
+  if (Status s = CheckHostLimit(f); !s.ok()) return Fail(kCommand, s.message(), 2);
+  WarnAboutParticipantCap(f);
+  // Every process of the launch, this one included, gets the same sized config.
+  f.dds = SizedDds(f);
   DFC_ASSIGN_OR_FAIL(const learner::RunConfig cfg, BuildRunConfig(f.config), kCommand, 2);
   if (cfg.env().empty()) return Fail(kCommand, "give --env NAME", 2);
   const std::string env = cfg.env();
@@ -188,12 +222,70 @@ int Run(LaunchFlags f) {
   } else if (HasRole(f.roles, "replay") && dataset.empty()) {
     DFC_ASSIGN_OR_FAIL(dataset, EnsureDataset(env, out + "/data"), kCommand, 2);
   }
+  // The launcher's own bus first, so its participant index is taken before the children race for
+  // theirs; its status subscription counts who joined.
+  auto bus = MakeBus(f.dds, "launcher");
+  if (!bus.ok() && !f.dds.security.empty()) {
+    return Fail(kCommand,
+                "--security: the launcher's secured DDS participant: " + bus.status().message());
+  }
+  if (!bus.ok()) {
+    std::fprintf(stderr, "launch: no DDS participant of its own (%s): it cannot report progress\n",
+                 bus.status().message().c_str());
+  }
+  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
+  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> own_status;
+  if (bus.ok()) {
+    auto s = (*bus)->StatusSubscriber();
+    if (s.ok()) status = std::move(s).value();
+    auto p = (*bus)->StatusPublisher();
+    if (p.ok()) own_status = std::move(p).value();
+  }
+  StatusBoard board;
+  std::vector<transport::ProcessStatus> inbox;
+  auto take_statuses = [&] {
+    if (!status) return;
+    inbox.clear();
+    status->Take(inbox, 256);
+    board.Update(inbox, StatusBoard::Clock::now());
+  };
+
   Supervisor sup(SelfExe(), out + "/logs");
   if (!derived.noise_note.empty()) {
     std::fprintf(stderr, "launch: %s\n", derived.noise_note.c_str());
   }
-  for (const ChildSpec& spec :
-       LaunchChildSpecs(f, cfg, derived, {.out = out, .dataset = dataset})) {
+  const std::vector<ChildSpec> specs =
+      LaunchChildSpecs(f, cfg, derived, {.out = out, .dataset = dataset});
+  // The replay and the learner first; the actors once both have said they are up (or after
+  // kStartWait): the actors have nothing to do before, and with a participant cap too small
+  // (a user's --dds-config) it is then actors that miss out, not the learner.
+  constexpr double kStartWait = 60.0;
+  bool waiting_for_core = false;
+  for (const ChildSpec& spec : specs) {
+    if (spec.name != "replay" && spec.name != "learner") continue;
+    if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
+    waiting_for_core = true;
+  }
+  if (waiting_for_core && status) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(kStartWait);
+    auto up = [&](const char* role) { return !HasRole(f.roles, role) || board.Seen(role); };
+    while (!stop.load() && !(up("replay") && up("learner")) &&
+           std::chrono::steady_clock::now() < deadline) {
+      for (const std::string& line : sup.Poll()) std::fprintf(stderr, "launch: %s\n", line.c_str());
+      if (sup.essential_failed()) break;
+      take_statuses();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (!(up("replay") && up("learner"))) {
+      std::fprintf(stderr,
+                   "launch: the replay / learner did not report within %.0f s; starting the "
+                   "actors anyway\n",
+                   kStartWait);
+    }
+  }
+  for (const ChildSpec& spec : specs) {
+    if (spec.name == "replay" || spec.name == "learner") continue;
     if (Status s = sup.Start(spec); !s.ok()) return Fail(kCommand, s.message());
   }
   // The per-user run index, so `dfc monitor` can name this run's domain and tag (best effort: a
@@ -217,21 +309,27 @@ int Run(LaunchFlags f) {
   // Without the learner this launcher is one host's share of a multi-host run: it knows neither
   // the step counts nor when the run ends, so it says what it started and runs until stopped.
   const bool learner_here = HasRole(f.roles, "learner");
-  // The monitor needs the run's monitor identity to read a secured run.
+  const int actors_here = HasRole(f.roles, "actors") ? f.actors : 0;
+  // The monitor needs the run's monitor identity to read a secured run, and the run's
+  // participant count when it is above the built-in default (it would find no free index).
   const std::string tag_flags =
-      f.dds.tag + (f.dds.security.empty() ? std::string()
-                                          : " --security " + fs::absolute(f.dds.security).string());
+      f.dds.tag +
+      (f.dds.participants > dds::kDefaultMaxParticipants
+           ? " --dds-participants " + std::to_string(f.dds.participants)
+           : std::string()) +
+      (f.dds.security.empty() ? std::string()
+                              : " --security " + fs::absolute(f.dds.security).string());
   if (learner_here) {
     std::fprintf(stderr,
                  "launch: %s on %s, %d actor(s); run in %s\n"
                  "launch: %s%s\n"
                  "        logs in %s/logs; watch with: dfc monitor --domain %d --tag %s\n",
-                 cfg.agent().agent().c_str(), env.c_str(),
-                 HasRole(f.roles, "actors") ? f.actors : 0, out.c_str(), plan.Describe().c_str(),
+                 cfg.agent().agent().c_str(), env.c_str(), actors_here, out.c_str(),
+                 plan.Describe().c_str(),
                  f.init_from.empty() ? "" : ("; the learner starts from " + f.init_from).c_str(),
                  out.c_str(), f.dds.domain, tag_flags.c_str());
   } else {
-    const std::string ids = HasRole(f.roles, "actors") && f.actors > 0
+    const std::string ids = actors_here > 0
                                 ? " (actor ids " + std::to_string(f.actor_id_base) + ".." +
                                       std::to_string(f.actor_id_base + f.actors - 1) + ")"
                                 : "";
@@ -252,48 +350,53 @@ int Run(LaunchFlags f) {
                  recipe->c_str());
   }
 
-  // Progress from the processes' own status.
-  auto bus = MakeBus(f.dds, "launcher");
-  std::unique_ptr<transport::Subscriber<transport::ProcessStatus>> status;
-  std::unique_ptr<transport::Publisher<transport::ProcessStatus>> own_status;
-  if (!bus.ok() && !f.dds.security.empty()) {
-    sup.Stop(15.0);
-    return Fail(kCommand,
-                "--security: the launcher's secured DDS participant: " + bus.status().message());
-  }
-  if (bus.ok()) {
-    auto s = (*bus)->StatusSubscriber();
-    if (s.ok()) status = std::move(s).value();
-    auto p = (*bus)->StatusPublisher();
-    if (p.ok()) own_status = std::move(p).value();
-  }
   const auto started = std::chrono::steady_clock::now();
   char host[256] = {};
   gethostname(host, sizeof(host) - 1);
+  // This host's actors as seen on the bus, and those the supervisor gave up.
+  auto tally = [&] {
+    ActorTally t = board.Actors(static_cast<std::uint32_t>(f.actor_id_base), actors_here);
+    for (const ChildState& c : sup.children()) t.failed += c.failed && c.spec.pass_incarnation;
+    return t;
+  };
   auto publish_own = [&](const char* state) {
     if (!own_status) return;
     const double t =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     static_cast<void>(
-        own_status->Write(LauncherStatus(sup, state, host, getpid(), t)));  // best effort
+        own_status->Write(LauncherStatus(sup, state, host, getpid(), t, tally())));  // best effort
+  };
+  // The failed actors' lines for the final report: "actor-31: <its last log line>".
+  auto failed_actors = [&] {
+    std::string names;
+    for (const ChildState& c : sup.children()) {
+      if (!c.failed || !c.spec.pass_incarnation) continue;
+      names += "\n  " + c.spec.name + " failed " + std::to_string(c.same_failures) +
+               " times in a row: " + c.last_error;
+    }
+    return names;
   };
   auto last_own = started - std::chrono::seconds(1);
-  std::map<std::string, transport::ProcessStatus> latest;
-  std::vector<transport::ProcessStatus> inbox;
   auto last_print = std::chrono::steady_clock::now();
   bool all_gone = false;
+  // Without --allow-fewer-actors the launch stops as soon as an actor is given up: the run is no
+  // longer the one asked for (its collection rate, its wall-clock), and a long learner would
+  // only say so hours later; the learner's checkpoint lets the same command continue once the
+  // cause is fixed. With it, the rest go on, unless no actor is left to collect.
+  bool actors_failed = false;
   while (!stop.load()) {
     for (const std::string& line : sup.Poll()) std::fprintf(stderr, "launch: %s\n", line.c_str());
     if (learner_here && (sup.essential_done() || sup.essential_failed())) break;
+    const ActorTally t = tally();
+    if (t.failed > 0 && (!f.allow_fewer_actors || t.failed == actors_here)) {
+      actors_failed = true;
+      break;
+    }
     // Nothing left to supervise (each child stopped on a stop command or ran out of restarts).
     all_gone = std::all_of(sup.children().begin(), sup.children().end(),
                            [](const ChildState& c) { return c.finished; });
     if (!learner_here && all_gone) break;
-    if (status) {
-      inbox.clear();
-      status->Take(inbox, 256);
-      for (auto& s : inbox) latest[s.role + "/" + std::to_string(s.id)] = std::move(s);
-    }
+    take_statuses();
     if (std::chrono::steady_clock::now() - last_own >= std::chrono::seconds(1)) {
       last_own = std::chrono::steady_clock::now();
       publish_own("running");
@@ -301,8 +404,9 @@ int Run(LaunchFlags f) {
     if (std::chrono::steady_clock::now() - last_print > std::chrono::seconds(5)) {
       last_print = std::chrono::steady_clock::now();
       std::string line = "launch:";
-      int running = 0, actors = 0;
-      for (const auto& [key, s] : latest) {
+      int remote_actors = 0;
+      for (const SeenStatus& seen : board.Snapshot(StatusBoard::Clock::now())) {
+        const transport::ProcessStatus& s = seen.status;
         if (s.role == "learner") {
           char b[160];
           // The total is known only where the learner was started with this launcher's flags.
@@ -316,22 +420,30 @@ int Run(LaunchFlags f) {
           char b[96];
           std::snprintf(b, sizeof(b), " | replay %.0f rows", Metric(s, "size"));
           line += b;
-        } else if (s.role == "actor") {
-          ++actors;
-          // Throttled actors collect too, paced by the replay's rate limiter (online, most of
-          // the time an actor waits for the learner to sample what it sent).
-          running += s.state == "running" || s.state == "throttled";
+        } else if (s.role == "actor" &&
+                   (s.id < static_cast<std::uint32_t>(f.actor_id_base) ||
+                    s.id >= static_cast<std::uint32_t>(f.actor_id_base + actors_here))) {
+          ++remote_actors;
         }
       }
-      if (actors > 0)
-        line +=
-            " | actors " + std::to_string(running) + "/" + std::to_string(actors) + " collecting";
+      // joined / planned: an actor joins when its first status arrives.
+      if (actors_here > 0) {
+        line += " | actors " + std::to_string(t.joined) + "/" + std::to_string(t.planned);
+        line += t.collecting == t.joined
+                    ? " collecting"
+                    : " joined, " + std::to_string(t.collecting) + " collecting";
+        if (t.failed > 0) line += ", " + std::to_string(t.failed) + " failed";
+      }
+      if (remote_actors > 0) {
+        line += " | " + std::to_string(remote_actors) + " actor(s) of other hosts";
+      }
       std::fprintf(stderr, "%s\n", line.c_str());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   const bool interrupted = stop.load();
   const bool failed = sup.essential_failed();
+  const ActorTally final_tally = tally();
   std::fprintf(stderr, "launch: stopping every process...\n");
   publish_own("stopping");
   sup.Stop(15.0);
@@ -347,6 +459,17 @@ int Run(LaunchFlags f) {
     }
     return 130;
   }
+  if (actors_failed) {
+    const std::string why =
+        final_tally.failed == actors_here && f.allow_fewer_actors
+            ? "every actor on this host failed, so nothing would collect"
+            : std::to_string(final_tally.failed) + " of " + std::to_string(actors_here) +
+                  " actors failed for good, and the run was asked for all of them";
+    return Fail(kCommand, why + ":" + failed_actors() + "\nFix the cause (see " + out +
+                              "/logs/<actor>.log), then run the same command again" +
+                              (learner_here ? " (the learner resumes from its checkpoint)" : "") +
+                              "; or give --allow-fewer-actors to go on with the actors that run");
+  }
   if (!learner_here && all_gone) {
     for (const ChildState& c : sup.children()) {
       if (c.last_exit != 0) {
@@ -358,6 +481,10 @@ int Run(LaunchFlags f) {
     std::fprintf(stderr, "launch: every process on this host stopped\n");
   }
   if (failed) return Fail(kCommand, "the learner failed; see " + out + "/logs/learner.log");
+  if (final_tally.failed > 0) {
+    std::fprintf(stderr, "launch: %d of %d actors ran (--allow-fewer-actors):%s\n",
+                 actors_here - final_tally.failed, actors_here, failed_actors().c_str());
+  }
   if (learner_here) {
     std::printf(
         "run done: %s\n%s  metrics %s/metrics.csv, evaluations %s/eval.csv, logs %s/logs\n"
@@ -378,9 +505,19 @@ void AddLaunchCommand(CLI::App& app) {
       "actors over DDS), or only some roles (--roles) for a multi-host run");
   AddConfigFlags(*cmd, f->config);
   AddDdsFlags(*cmd, f->dds);
-  cmd->add_option("--actors", f->actors, "Actor processes")
-      ->check(CLI::Range(0, 256))
+  cmd->add_option("--actors", f->actors,
+                  "Actor processes on this host: at most " +
+                      std::to_string(dds::kMaxParticipantsPerHost - 3 - kParticipantHeadroom) +
+                      " beside the replay and the learner, " +
+                      std::to_string(dds::kMaxParticipantsPerHost - 1 - kParticipantHeadroom) +
+                      " on an actors-only host (one DDS participant each; docs/running.md, "
+                      "\"Scaling actors\"); more on other hosts with --roles actors")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_flag("--allow-fewer-actors", f->allow_fewer_actors,
+                "Go on when actors fail for good (the same failure 5 times in a row): the run "
+                "ends as usual and says how many ran. Without it the launch stops at once and "
+                "exits 1, naming each failed actor and its last log line");
   cmd->add_option("--offline-steps", f->offline_steps,
                   "Gradient steps on the offline data (default: the config's o2o_offline_steps, "
                   "FQL's 1M, or the task preset's)");
@@ -399,6 +536,7 @@ void AddLaunchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--actor-id-base", f->actor_id_base,
                   "First actor id (multi-host: give each host its own range)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--noise", f->noise,
                   "Exploration noise std while collecting, never in evaluations. With the "

@@ -1,8 +1,10 @@
 #include "deploy/cli/launch_plan.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
+#include "common/dds/config.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
 
@@ -15,6 +17,55 @@ bool HasRole(const std::string& roles, const std::string& role) {
     if (r == role) return true;
   }
   return false;
+}
+
+std::string HostParticipants::Describe() const {
+  std::string out;
+  if (replay > 0) out += "the replay, ";
+  if (learner > 0) out += "the learner, ";
+  out += std::to_string(actors) + (actors == 1 ? " actor, " : " actors, ");
+  return out + "the launcher and " + std::to_string(headroom) + " spare for a dfc monitor and a " +
+         "DDS tool";
+}
+
+HostParticipants CountHostParticipants(const LaunchFlags& f) {
+  HostParticipants p;
+  p.replay = HasRole(f.roles, "replay") ? 1 : 0;
+  p.learner = HasRole(f.roles, "learner") ? 1 : 0;
+  p.actors = HasRole(f.roles, "actors") ? f.actors : 0;
+  return p;
+}
+
+int MaxActorsOnHost(const LaunchFlags& f) {
+  HostParticipants p = CountHostParticipants(f);
+  p.actors = 0;
+  return dds::kMaxParticipantsPerHost - p.total();
+}
+
+Status CheckHostLimit(const LaunchFlags& f) {
+  const HostParticipants p = CountHostParticipants(f);
+  if (p.total() <= dds::kMaxParticipantsPerHost) return Status::Ok();
+  const int most = MaxActorsOnHost(f);
+  return Status::Error(
+      "--actors " + std::to_string(f.actors) + " needs " + std::to_string(p.total()) +
+      " DDS participants on this host (" + p.Describe() + "), but one host offers at most " +
+      std::to_string(dds::kMaxParticipantsPerHost) +
+      " per domain (Cyclone's participant indices: ports 7400 + 250 * domain + 10 + 2 * index), "
+      "so at most " +
+      std::to_string(most) + " actors here. Spread the actors over more hosts: " +
+      "start at most " + std::to_string(most) + " here and, on each other host, `dfc launch " +
+      "--roles actors --actors K --actor-id-base B` with the same --domain and --tag and ids "
+      "that do not overlap (docs/multi-host.md)");
+}
+
+DdsFlags SizedDds(const LaunchFlags& f) {
+  DdsFlags d = f.dds;
+  if (d.config.empty() && d.participants == 0) {
+    d.participants =
+        std::max(dds::kDefaultMaxParticipants,
+                 std::min(CountHostParticipants(f).total(), dds::kMaxParticipantsPerHost));
+  }
+  return d;
 }
 
 LaunchDerivation DeriveLaunch(const LaunchFlags& f, const learner::RunConfig& cfg) {
@@ -52,7 +103,7 @@ LaunchDerivation DeriveLaunch(const LaunchFlags& f, const learner::RunConfig& cf
 std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::RunConfig& cfg,
                                         const LaunchDerivation& d, const LaunchInputs& in) {
   const learner::O2oPlan& plan = d.plan;
-  const std::vector<std::string> dds = DdsArgs(f.dds);
+  const std::vector<std::string> dds = DdsArgs(SizedDds(f));
   auto with_dds = [&](std::vector<std::string> args) {
     args.insert(args.end(), dds.begin(), dds.end());
     return args;

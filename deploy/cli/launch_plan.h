@@ -33,11 +33,39 @@ struct LaunchFlags {
   double snapshot_every_s = 30;
   int prefetch = 4;
   std::int64_t publish_every = 100;
-  int learner_threads = 0;  // > 0: the learner's OpenMP threads (--set threads=N)
+  int learner_threads = 0;          // > 0: the learner's OpenMP threads (--set threads=N)
+  bool allow_fewer_actors = false;  // actors that fail for good do not fail the launch
 };
 
 // Whether the comma-separated `roles` name `role`.
 bool HasRole(const std::string& roles, const std::string& role);
+
+// The DDS participants a launch needs on its host, one per process (each takes one participant
+// index of the host's domain; docs/running.md, "Scaling actors"): the replay and the learner when
+// they run here, this host's actors, the launcher's own bus, and headroom for a `dfc monitor` and
+// one DDS tool (ddsperf, cyclonedds ps) beside them.
+inline constexpr int kParticipantHeadroom = 2;
+struct HostParticipants {
+  int replay = 0, learner = 0, actors = 0;
+  int launcher = 1;
+  int headroom = kParticipantHeadroom;
+  int total() const { return replay + learner + actors + launcher + headroom; }
+  std::string Describe() const;  // "the replay, the learner, 64 actors, the launcher and 2 spare"
+};
+HostParticipants CountHostParticipants(const LaunchFlags& flags);
+// The most actors one host can start beside what else `flags` put there.
+int MaxActorsOnHost(const LaunchFlags& flags);
+// Ok, or the refusal of a plan one host cannot hold (more than dds::kMaxParticipantsPerHost
+// participants), naming the limit and the fix (more hosts, each with --roles actors and its own
+// --actor-id-base). `dfc launch` checks it before it starts anything (exit code 2).
+Status CheckHostLimit(const LaunchFlags& flags);
+// The DDS flags every process of the launch gets, the launcher's own bus included: with dfc's
+// built-in config (no --dds-config) and no --dds-participants, sized to the plan's participants
+// on this host, never below dds::kDefaultMaxParticipants (what a small run had before, which
+// leaves room for several tools). A user's --dds-config or --dds-participants is kept as given
+// (`dfc launch` warns when it is too small); CYCLONEDDS_URI, when set, wins over the size in
+// every process (dds_flags.h, BaseConfig).
+DdsFlags SizedDds(const LaunchFlags& flags);
 
 // What `dfc launch` derives from its flags and the run's config (BuildRunConfig of the same
 // flags) before it starts anything: the O2O plan (step counts, the alpha the learner will train

@@ -37,4 +37,23 @@ std::vector<SeenStatus> StatusBoard::Snapshot(Clock::time_point now) const {
   return out;
 }
 
+ActorTally StatusBoard::Actors(std::uint32_t first_id, int count) const {
+  ActorTally t;
+  t.planned = count;
+  const auto begin = entries_.lower_bound({"actor", first_id});
+  for (auto it = begin; it != entries_.end() && it->first.first == "actor" &&
+                        it->first.second < first_id + static_cast<std::uint32_t>(count);
+       ++it) {
+    ++t.joined;
+    const std::string& state = it->second.status.state;
+    t.collecting += state == "running" || state == "throttled";
+  }
+  return t;
+}
+
+bool StatusBoard::Seen(const std::string& role) const {
+  const auto it = entries_.lower_bound({role, 0});
+  return it != entries_.end() && it->first.first == role;
+}
+
 }  // namespace dfc::deploy

@@ -20,6 +20,15 @@
 
 namespace dfc::deploy {
 
+// The actors of one id range as a board has seen them: `dfc launch` reports "actors 28/40
+// collecting" from it, and its own status row carries the same counts.
+struct ActorTally {
+  int planned = 0;     // the plan's actors on this host (the range's size)
+  int joined = 0;      // of them, those whose status has been seen
+  int collecting = 0;  // of those, the ones whose last state was running or throttled
+  int failed = 0;      // given up by the supervisor (filled in by the launcher)
+};
+
 struct SeenStatus {
   transport::ProcessStatus status;
   double age_s = 0;  // seconds since it arrived
@@ -36,6 +45,13 @@ class StatusBoard {
   // Every process seen, ordered launcher, replay, learner, actor, then other roles by name; by id
   // within a role.
   std::vector<SeenStatus> Snapshot(Clock::time_point now) const;
+
+  // The actors with ids first_id .. first_id + count - 1 (other hosts' actors are not counted):
+  // joined = seen at least once, collecting = last seen running or throttled (throttled actors
+  // collect too, paced by the replay's rate limiter).
+  ActorTally Actors(std::uint32_t first_id, int count) const;
+  // Whether a process of `role` (any id) has been seen.
+  bool Seen(const std::string& role) const;
 
  private:
   struct Entry {

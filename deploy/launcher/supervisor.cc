@@ -7,10 +7,37 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <thread>
 
 namespace dfc::deploy {
+namespace {
+
+// The last non-empty line of `path` (its last 4 KiB are enough for a line), "" when unreadable.
+std::string LastLogLine(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = size > 4096 ? size - 4096 : 0;
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  std::size_t end = tail.find_last_not_of("\r\n \t");
+  if (end == std::string::npos) return "";
+  const std::size_t begin = tail.find_last_of('\n', end);
+  return tail.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin + 1));
+}
+
+}  // namespace
+
+double Supervisor::BackoffSeconds(int quick_failures) {
+  if (quick_failures <= 1) return 0.0;
+  double d = 0.25;
+  for (int i = 2; i < quick_failures && d < 8.0; ++i) d *= 2;
+  return d < 8.0 ? d : 8.0;
+}
 
 Supervisor::Supervisor(std::string program, std::string log_dir)
     : program_(std::move(program)), log_dir_(std::move(log_dir)) {}
@@ -60,12 +87,23 @@ Status Supervisor::Spawn(ChildState& c, bool restart) {
   ::close(fd);
   c.pid = pid;
   c.running = true;
+  c.started = std::chrono::steady_clock::now();
   return Status::Ok();
 }
 
 std::vector<std::string> Supervisor::Poll() {
   std::vector<std::string> report;
+  const auto now = std::chrono::steady_clock::now();
   for (ChildState& c : children_) {
+    if (c.restart_pending && !stopping_ && now >= c.restart_at) {
+      c.restart_pending = false;
+      const Status s = Spawn(c, true);
+      if (!s.ok()) {
+        c.finished = true;
+        report.push_back(c.spec.name + " restart failed: " + s.message());
+      }
+      continue;
+    }
     if (!c.running) continue;
     int status = 0;
     const pid_t r = ::waitpid(c.pid, &status, WNOHANG);
@@ -80,6 +118,24 @@ std::vector<std::string> Supervisor::Poll() {
       if (!stopping_) report.push_back(c.spec.name + " finished");
       continue;
     }
+    // The same failure again (exit code and last log line), without a good run in between?
+    const std::string line = LastLogLine(log_dir_ + "/" + c.spec.name + ".log");
+    const bool ran_well =
+        std::chrono::duration<double>(now - c.started).count() >= c.spec.ran_well_s;
+    const bool same = c.same_failures > 0 && line == c.last_error && c.last_exit == c.failed_exit;
+    if (ran_well) c.quick_failures = 0;
+    c.same_failures = same && !ran_well ? c.same_failures + 1 : 1;
+    ++c.quick_failures;
+    c.last_error = line;
+    c.failed_exit = c.last_exit;
+    if (c.spec.max_same_failures > 0 && c.same_failures >= c.spec.max_same_failures) {
+      c.finished = true;
+      c.failed = true;
+      report.push_back(c.spec.name + " failed " + std::to_string(c.same_failures) +
+                       " times in a row (" + how + "): " + (line.empty() ? "(empty log)" : line) +
+                       "; not restarted (log " + log_dir_ + "/" + c.spec.name + ".log)");
+      continue;
+    }
     if (c.restarts >= c.spec.max_restarts) {
       c.finished = true;
       report.push_back(c.spec.name + " " + how + "; out of restarts (" +
@@ -88,6 +144,20 @@ std::vector<std::string> Supervisor::Poll() {
     }
     ++c.restarts;
     ++c.incarnation;
+    // A crash loop waits between restarts (its log says why it fails; restarting at once
+    // would only repeat it, 252 times in 30 s in issue 28's report).
+    const double delay = BackoffSeconds(c.quick_failures);
+    if (delay > 0) {
+      c.restart_pending = true;
+      c.restart_at = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(delay));
+      char when[32];
+      std::snprintf(when, sizeof(when), "%.2g s", delay);
+      report.push_back(c.spec.name + " " + how + "; restarting in " + when + " (incarnation " +
+                       std::to_string(c.incarnation) + ", log " + log_dir_ + "/" + c.spec.name +
+                       ".log)");
+      continue;
+    }
     const Status s = Spawn(c, true);
     report.push_back(c.spec.name + " " + how + "; " +
                      (s.ok() ? "restarted (incarnation " + std::to_string(c.incarnation) +
@@ -101,6 +171,7 @@ void Supervisor::Stop(double grace_s) {
   stopping_ = true;
   for (ChildState& c : children_) {
     if (c.running) ::kill(c.pid, SIGTERM);
+    if (c.restart_pending) c.restart_pending = false, c.finished = true;  // never restarted now
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
   for (;;) {
@@ -122,7 +193,8 @@ void Supervisor::Stop(double grace_s) {
 }
 
 transport::ProcessStatus LauncherStatus(const Supervisor& sup, const std::string& state,
-                                        const std::string& host, int pid, double time_s) {
+                                        const std::string& host, int pid, double time_s,
+                                        const ActorTally& actors) {
   transport::ProcessStatus s;
   s.role = "launcher";
   s.host = host;
@@ -138,7 +210,11 @@ transport::ProcessStatus LauncherStatus(const Supervisor& sup, const std::string
   s.metrics = {{"children", static_cast<double>(sup.children().size())},
                {"running", static_cast<double>(running)},
                {"restarts", static_cast<double>(restarts)},
-               {"failed", static_cast<double>(gave_up)}};
+               {"failed", static_cast<double>(gave_up)},
+               {"actors_planned", static_cast<double>(actors.planned)},
+               {"actors_joined", static_cast<double>(actors.joined)},
+               {"actors_collecting", static_cast<double>(actors.collecting)},
+               {"actors_failed", static_cast<double>(actors.failed)}};
   return s;
 }
 

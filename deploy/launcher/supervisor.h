@@ -4,6 +4,12 @@
 // replay as it was (it restores its snapshot). Stop() sends SIGTERM to every child, waits, and
 // SIGKILLs what is left after the grace period.
 //
+// A child that fails the same way again and again is given up, not restarted for ever: after
+// `max_same_failures` failures in a row with the same exit code and the same last line in its log
+// (a config that leaves it no participant index, a missing file), without having run well
+// (`ran_well_s`) in between, it is marked failed with that line. Restarts after quick failures
+// back off (0, 0.25, 0.5, 1, 2 ... up to 8 s), so a crash loop costs little while it lasts.
+//
 // Children inherit OMP_WAIT_POLICY=passive: several OpenMP processes on a few cores spin-wait
 // each other to a crawl otherwise (measured 10-100x slowdowns on 2 cores).
 //
@@ -12,12 +18,14 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "common/transport/messages.h"
+#include "deploy/launcher/status_board.h"
 
 namespace dfc::deploy {
 
@@ -30,6 +38,10 @@ struct ChildSpec {
   bool pass_incarnation = false;
   int max_restarts = 10;
   bool essential = false;  // the run ends when it exits 0 (the learner)
+  // Identical failures in a row after which the child is marked failed (0: never).
+  int max_same_failures = 5;
+  // A child that ran this long before it died ran well: its failure streak starts over.
+  double ran_well_s = 30.0;
 };
 
 struct ChildState {
@@ -40,14 +52,25 @@ struct ChildState {
   bool running = false;
   bool finished = false;  // exited 0 (or gave up restarting)
   int last_exit = 0;      // exit code, or 128 + signal
+  // Failed for good: the same failure max_same_failures times in a row (also finished).
+  bool failed = false;
+  std::string last_error;        // the last non-empty line of its log when it last died
+  int failed_exit = 0;           // the exit code it last died with (last_exit of that failure)
+  int same_failures = 0;         // identical failures in a row, without running well in between
+  int quick_failures = 0;        // failures in a row without running well: the restart backoff
+  bool restart_pending = false;  // waiting out the backoff; restarted by a later Poll
+  std::chrono::steady_clock::time_point started{}, restart_at{};
 };
 
 class Supervisor;
 
 // The launcher's own row in dfc_status (role "launcher"): its children, how many run, their
-// restarts so far. Pure: `dfc launch` publishes it every second and `dfc monitor` shows it first.
+// restarts so far, and its actors as it reports them (planned, joined, collecting, failed: the
+// "actors 28/40 collecting" line). Pure: `dfc launch` publishes it every second and `dfc
+// monitor` shows it first.
 transport::ProcessStatus LauncherStatus(const Supervisor& sup, const std::string& state,
-                                        const std::string& host, int pid, double time_s);
+                                        const std::string& host, int pid, double time_s,
+                                        const ActorTally& actors = {});
 
 class Supervisor {
  public:
@@ -55,8 +78,10 @@ class Supervisor {
   ~Supervisor();
 
   Status Start(const ChildSpec& spec);
-  // Reaps exited children, restarts the ones that died (unless stopping). Returns the lines to
-  // report ("actor-1 died (signal 9); restarted as incarnation 2").
+  // Reaps exited children, restarts the ones that died (unless stopping; after the backoff, by a
+  // later Poll), marks failed the ones that keep failing alike. Returns the lines to report
+  // ("actor-1 was killed by signal 9; restarted (incarnation 2, ...)", "actor-31 failed 5 times
+  // in a row: <its last log line>").
   std::vector<std::string> Poll();
   // SIGTERM to all, SIGKILL after `grace_s`.
   void Stop(double grace_s = 10.0);
@@ -64,8 +89,11 @@ class Supervisor {
   const std::vector<ChildState>& children() const { return children_; }
   // The essential child exited 0.
   bool essential_done() const;
-  // The essential child failed for good (out of restarts).
+  // The essential child failed for good (out of restarts, or failed).
   bool essential_failed() const;
+
+  // The restart delay after `quick_failures` failures in a row (0 for the first).
+  static double BackoffSeconds(int quick_failures);
 
  private:
   Status Spawn(ChildState& c, bool restart);

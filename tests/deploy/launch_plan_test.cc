@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/check.h"
+#include "common/dds/config.h"
 #include "deploy/cli/config_flags.h"
 #include "learner/agent_options.h"
 #include "learner/config.h"
@@ -281,6 +282,73 @@ TEST(LaunchPlanTest, AnActorsOnlyHostTakesTheLearnersNoiseUnlessGivenOne) {
   const auto specs = LaunchChildSpecs(f, *cfg, d, {.out = "/r"});
   ASSERT_EQ(specs.size(), 2u);
   for (const ChildSpec& a : specs) EXPECT_EQ(After(a.args, "--noise"), "0.05") << a.name;
+}
+
+// Sizing: every child gets the same participant count, enough for every process of the launch on
+// this host (replay, learner, 64 actors, the launcher, 2 spare = 69), never below the default.
+TEST(LaunchPlanTest, EveryChildGetsAConfigSizedForThePlansParticipantsOnThisHost) {
+  LaunchFlags f;
+  f.actors = 64;
+  const learner::RunConfig cfg = Config();
+  EXPECT_EQ(CountHostParticipants(f).total(), 69);
+  const auto specs = LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r"});
+  ASSERT_EQ(specs.size(), 66u);
+  for (const ChildSpec& c : specs) {
+    EXPECT_EQ(After(c.args, "--dds-participants"), "69") << c.name;
+  }
+  // The launcher's own bus takes the same flags, so the built-in config offers indices 0..68.
+  EXPECT_EQ(SizedDds(f).participants, 69);
+  EXPECT_NE(dds::LocalConfigXml("t", SizedDds(f).participants)
+                .find("<MaxAutoParticipantIndex>68</MaxAutoParticipantIndex>"),
+            std::string::npos);
+
+  // An actors-only host counts its actors, the launcher and the headroom: 16 + 1 + 2, below the
+  // default 32, which stays.
+  f.roles = "actors";
+  f.actors = 16;
+  EXPECT_EQ(CountHostParticipants(f).total(), 19);
+  EXPECT_EQ(SizedDds(f).participants, dds::kDefaultMaxParticipants);
+  f.actors = 117;
+  EXPECT_EQ(SizedDds(f).participants, 120);
+}
+
+TEST(LaunchPlanTest, AUsersOwnConfigOrCountIsPassedAsGivenNotResized) {
+  LaunchFlags f;
+  f.actors = 64;
+  f.dds.config = "file:///etc/cyclonedds.xml";
+  const learner::RunConfig cfg = Config();
+  for (const ChildSpec& c : LaunchChildSpecs(f, cfg, DeriveLaunch(f, cfg), {.out = "/r"})) {
+    EXPECT_FALSE(HasArg(c.args, "--dds-participants")) << c.name;
+    EXPECT_EQ(After(c.args, "--dds-config"), "file:///etc/cyclonedds.xml") << c.name;
+  }
+  f.dds.config.clear();
+  f.dds.participants = 40;
+  EXPECT_EQ(SizedDds(f).participants, 40);
+}
+
+// The per-host limit: 120 participant indices. With the replay and the learner here that is 115
+// actors; an actors-only host takes 117. One more is refused, naming the limit and the fix.
+TEST(LaunchPlanTest, APlanOverThePerHostParticipantLimitIsRefusedNamingTheFix) {
+  LaunchFlags f;
+  f.actors = 115;
+  EXPECT_EQ(MaxActorsOnHost(f), 115);
+  EXPECT_TRUE(CheckHostLimit(f).ok());
+  f.actors = 116;
+  const Status s = CheckHostLimit(f);
+  ASSERT_FALSE(s.ok());
+  for (const char* part : {"121 DDS participants", "at most 120", "at most 115 actors",
+                           "--roles actors", "--actor-id-base", "docs/multi-host.md"}) {
+    EXPECT_NE(s.message().find(part), std::string::npos) << part << " not in: " << s.message();
+  }
+  f.roles = "actors";
+  f.actors = 117;
+  EXPECT_TRUE(CheckHostLimit(f).ok());
+  f.actors = 118;
+  EXPECT_FALSE(CheckHostLimit(f).ok());
+  // Roles not started here take no index here.
+  f.roles = "replay,learner";
+  f.actors = 1000;
+  EXPECT_TRUE(CheckHostLimit(f).ok());
 }
 
 TEST(LaunchPlanTest, HasRoleMatchesWholeNames) {

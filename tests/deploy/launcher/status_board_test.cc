@@ -38,5 +38,28 @@ TEST(StatusBoardTest, KeepsTheNewestPerProcessInRoleOrderWithLocalAges) {
   EXPECT_DOUBLE_EQ(seen[3].age_s, 5.0);  // quiet since t0: still shown, ageing
 }
 
+// What `dfc launch` reports as "actors J/P collecting": its own id range only, joined = seen,
+// collecting = last seen running or throttled.
+TEST(StatusBoardTest, CountsTheActorsOfAnIdRangeThatJoinedAndCollect) {
+  StatusBoard board;
+  std::vector<transport::ProcessStatus> received;
+  for (std::uint32_t id : {9u, 10u, 11u, 12u, 14u, 16u}) received.push_back(Status("actor", id, 0));
+  received[1].state = "running";
+  received[2].state = "throttled";
+  received[3].state = "stale";
+  received[4].state = "running";
+  received.push_back(Status("learner", 10, 0));
+  received.push_back(Status("launcher", 12, 0));
+  board.Update(received, StatusBoard::Clock::now());
+  const ActorTally t = board.Actors(10, 6);  // ids 10..15
+  EXPECT_EQ(t.planned, 6);
+  EXPECT_EQ(t.joined, 4);      // 10, 11, 12, 14: not 9 or 16 (another host's), not the learner
+  EXPECT_EQ(t.collecting, 3);  // 10, 11, 14; 12 is stale
+  EXPECT_EQ(t.failed, 0);
+  EXPECT_EQ(board.Actors(0, 0).joined, 0);
+  EXPECT_TRUE(board.Seen("learner"));
+  EXPECT_FALSE(board.Seen("replay"));
+}
+
 }  // namespace
 }  // namespace dfc::deploy

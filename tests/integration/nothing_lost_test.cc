@@ -2,14 +2,14 @@
 // launch` of FQL with 2 actors as real processes over Cyclone DDS on loopback, each run with its
 // own domain and tag.
 //
-//   - The replay is SIGKILLed 5 times in the online phase, at seeded moments, one of them just
-//     after a group fsync (the test watches the replay's acks, dfc_replay_ack, and kills it as it
-//     receives one whose durable_seq advanced: the replay publishes one after each durable
-//     advance and at most 5 ms apart while online). The launcher restarts it each time. At the
-//     end, the (actor, incarnation, seq) keys of the replay's final snapshot (its sequence
-//     streams: [0, next_seq) less the missing ranges) are exactly the keys the actors' sent logs
-//     list (RUN/actors/actor-ID.sent), each stream's rows are the rows its lines list, and the
-//     online rows held are their sum: no batch lost, none held twice.
+//   - The replay is SIGKILLed 5 times in the online phase (3 in one launch, 2 in another), at
+//     seeded moments, one of them just after a group fsync (the test watches the replay's acks,
+//     dfc_replay_ack, and kills it as it receives one whose durable_seq advanced: the replay
+//     publishes one after each durable advance and at most 5 ms apart while online). The launcher
+//     restarts it each time. At the end, the (actor, incarnation, seq) keys of the replay's final
+//     snapshot (its sequence streams: [0, next_seq) less the missing ranges) are exactly the keys
+//     the actors' sent logs list (RUN/actors/actor-ID.sent), each stream's rows are the rows its
+//     lines list, and the online rows held are their sum: no batch lost, none held twice.
 //   - Actor 0 is SIGKILLed mid-episode (its sent log's last line has episode_done 0). Every batch
 //     any incarnation logged is held; the killed incarnation's stream holds exactly its logged
 //     seqs (none missing), and at most one more: the batch it may have sent between the write and
@@ -200,7 +200,12 @@ double KillJustAfterAGroupFsync(dfc::transport::Subscriber<dfc::transport::Repla
   return -1;
 }
 
-TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
+// One launch whose replay is SIGKILLed `kills` times online, at seeded moments (the trial
+// `fsync_trial` instead just after a group fsync, < 0: none), then checked against the sent logs.
+// Adds the kill-to-ack delay of the fsync-timed kill to `fsync_kill_ms` and the batches the actors
+// re-sent to `total_resent`.
+void KillTheReplayOnline(int kills, int fsync_trial, unsigned seed,
+                         std::vector<double>& fsync_kill_ms, double& total_resent) {
   dfc::testing::ScopedTempDir dir;
   const std::string out = dir.path() + "/run";
   const int domain = UniqueDomain();
@@ -230,11 +235,10 @@ TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
   LaunchGuard launch(Launch(Job(out, domain, 2, 200, 4000), dir.path() + "/launch.log", tag));
   const std::string snapshot = out + "/replay.dfcsnap";
   const std::vector<std::string> replay_cmd = {" replay ", "--snapshot", snapshot};
-  std::mt19937 rng(2812);  // the kills' moments: seeded
+  std::mt19937 rng(seed);  // the kills' moments: seeded
   std::uniform_real_distribution<double> after_s(0.3, 2.0);
   std::size_t sent_before = 0;
-  std::vector<double> fsync_kill_ms;
-  for (int trial = 0; trial < 5; ++trial) {
+  for (int trial = 0; trial < kills; ++trial) {
     // The online phase is on with this replay incarnation: batches sent since the last kill.
     ASSERT_TRUE(WaitFor(
         [&] {
@@ -246,7 +250,7 @@ TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
         << Slurp(dir.path() + "/launch.log");
     const pid_t victim = FindProcess(replay_cmd);
     ASSERT_GT(victim, 0) << "trial " << trial;
-    if (trial == 2) {
+    if (trial == fsync_trial) {
       const double ms = KillJustAfterAGroupFsync(**acks, victim, 30);
       ASSERT_GE(ms, 0) << "no ack with a durable advance in 30 s";
       fsync_kill_ms.push_back(ms);
@@ -274,15 +278,13 @@ TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
       << Slurp(dir.path() + "/launch.log");
   ASSERT_EQ(launch.Wait(60), 0) << Slurp(dir.path() + "/launch.log");
   read_statuses();
-  ASSERT_EQ(fsync_kill_ms.size(), 1u);
-  EXPECT_LT(fsync_kill_ms[0], 100.0);  // the kill came within 100 ms of the fsync's ack
   const std::string log = Slurp(dir.path() + "/launch.log");
   std::size_t restarts = 0;
   for (std::size_t at = 0;
        (at = log.find("replay was killed by signal 9", at)) != std::string::npos; ++at) {
     ++restarts;
   }
-  EXPECT_EQ(restarts, 5u) << log;
+  EXPECT_EQ(restarts, static_cast<std::size_t>(kills)) << log;
 
   const std::map<Key, SentLine> sent = ReadSentLogs(out);
   const Held held = ReadHeld(snapshot);
@@ -305,15 +307,32 @@ TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
   EXPECT_TRUE(extra.empty()) << "held, never sent: " << Describe(extra);
   EXPECT_EQ(held.rows, listed_rows);
   EXPECT_EQ(held.online_rows, rows);
+  double launch_resent = 0;
+  for (const auto& [id, n] : resent) launch_resent += n;
+  total_resent += launch_resent;
+  std::printf(
+      "replay killed %d times: the actors logged %zu batches, %ld online rows; %.0f "
+      "re-sent\n",
+      kills, listed.size(), rows, launch_resent);
+  std::fflush(stdout);  // before the next launch forks
+}
+
+// 5 seeded kills over two launches: the launcher gives up a child after 5 identical failures in a
+// row within 30 s of each other (deploy/launcher/supervisor.h), and a replay SIGKILLed 5 times
+// within seconds is one, so no launch here kills its replay more than 3 times.
+TEST(NothingLostTest, TheReplayKilledFiveTimesOnlineLosesNoTransition) {
+  std::vector<double> fsync_kill_ms;
+  double total_resent = 0;
+  KillTheReplayOnline(/*kills=*/3, /*fsync_trial=*/1, /*seed=*/2812, fsync_kill_ms, total_resent);
+  if (HasFatalFailure()) return;
+  KillTheReplayOnline(/*kills=*/2, /*fsync_trial=*/-1, /*seed=*/2813, fsync_kill_ms, total_resent);
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(fsync_kill_ms.size(), 1u);
+  EXPECT_LT(fsync_kill_ms[0], 100.0);  // the kill came within 100 ms of the fsync's ack
   // The re-sends were exercised: batches sent while the replay was down (or not yet durable when
   // it died) went again to its next incarnation.
-  double total_resent = 0;
-  for (const auto& [id, n] : resent) total_resent += n;
   EXPECT_GT(total_resent, 0) << "no actor re-sent anything in 5 replay restarts";
-  std::printf(
-      "replay killed 5 times: the actors logged %zu batches, %ld online rows; %.0f re-sent; the "
-      "fsync-timed kill %.2f ms after its ack\n",
-      listed.size(), rows, total_resent, fsync_kill_ms[0]);
+  std::printf("the fsync-timed kill came %.2f ms after its ack\n", fsync_kill_ms[0]);
 }
 
 TEST(NothingLostTest, AnActorKilledMidEpisodeLosesOnlyItsUnsentPartialBatch) {

@@ -226,6 +226,50 @@ TEST_F(ActorResendTest, ReSendsABatchLostInFlightWhileLaterOnesAreIngested) {
   EXPECT_EQ(actor_->unacked(), 0);
 }
 
+// The insert budget: an actor's share of the replay's announced budget, less the rows it sent that
+// the replay had not ingested by its last ack (ingested_seq), so the overshoot stays bounded.
+TEST_F(ActorResendTest, TheBudgetCountsTheRowsAboveTheAcksIngestedSeqAsInFlight) {
+  Start(/*buffer=*/64);
+  ASSERT_TRUE(acks_->Write(Ack(7, -1, -1)).ok());
+  auto budget = [&](double rows) {
+    transport::ProcessStatus s = Role("replay", "can_insert", 1.0);
+    s.metrics.push_back({"online", 1.0});
+    s.metrics.push_back({"insert_budget", rows});
+    s.metrics.push_back({"actors", 1.0});
+    ASSERT_TRUE(status_->Write(s).ok());
+  };
+  budget(1e9);
+  Collect(true);
+  while (actor_->counters().batches_sent < 4) Poll(1);
+  Collect(false);
+  Poll(2);  // idle: the partial batch goes out too
+  std::int64_t sent_rows = 0;
+  std::uint64_t last = 0;
+  for (const auto& b : Sent()) {
+    sent_rows += b.rows;
+    last = b.seq;
+  }
+  // Nothing ingested yet: all of it is in flight, so a budget of that plus 5 admits 5 rows.
+  budget(static_cast<double>(sent_rows + 5));
+  Collect(true);
+  std::int64_t steps = actor_->counters().env_steps;
+  Poll(100);
+  EXPECT_EQ(actor_->state(), "throttled");
+  EXPECT_EQ(actor_->counters().env_steps - steps, 5);
+  // The replay ingested everything (durable or not): the same budget admits all of it.
+  Collect(false);
+  Poll(2);
+  last = Sent().back().seq;
+  ASSERT_TRUE(
+      acks_->Write(Ack(7, /*durable=*/-1, /*ingested=*/static_cast<std::int64_t>(last))).ok());
+  Poll(1);
+  budget(static_cast<double>(sent_rows + 5));
+  Collect(true);
+  steps = actor_->counters().env_steps;
+  Poll(400);
+  EXPECT_EQ(actor_->counters().env_steps - steps, sent_rows + 5);
+}
+
 TEST_F(ActorResendTest, TheSentLogListsEachBatchOnceWhenFirstSent) {
   const std::string dir = ::testing::TempDir() + "/actor_resend_sent_log";
   std::filesystem::remove_all(dir);

@@ -85,6 +85,10 @@ std::map<Key, SentLine> ReadSentLogs(const std::string& out) {
   return got;
 }
 
+std::string Tail(const std::string& text, std::size_t bytes) {
+  return text.size() <= bytes ? text : text.substr(text.size() - bytes);
+}
+
 std::size_t Lines(const std::string& path) {
   const std::string text = Slurp(path);
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
@@ -232,6 +236,15 @@ void KillTheReplayOnline(int kills, int fsync_trial, unsigned seed,
     }
   };
 
+  // Whatever failed, the logs that say why.
+  struct DumpOnFailure {
+    std::string launch_log, replay_log;
+    ~DumpOnFailure() {
+      if (!::testing::Test::HasFailure()) return;
+      std::printf("--- %s\n%s\n--- %s (tail)\n%s\n", launch_log.c_str(), Slurp(launch_log).c_str(),
+                  replay_log.c_str(), Tail(Slurp(replay_log), 4000).c_str());
+    }
+  } dump{dir.path() + "/launch.log", out + "/logs/replay.log"};
   LaunchGuard launch(Launch(Job(out, domain, 2, 200, 4000), dir.path() + "/launch.log", tag));
   const std::string snapshot = out + "/replay.dfcsnap";
   const std::vector<std::string> replay_cmd = {" replay ", "--snapshot", snapshot};

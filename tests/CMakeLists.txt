@@ -49,6 +49,8 @@ dfc_test(common/transport/in_process_test.cc)
 # Real Cyclone DDS on loopback: the Bus contract, tags, a 3.2 MB policy, the shipped configs.
 dfc_test(common/dds/dds_bus_test.cc DEPS dfc_dds)
 target_compile_definitions(dds_bus_test PRIVATE DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# What a user's Cyclone config lets one host start (ParticipantCap).
+dfc_test(common/dds/dds_config_test.cc DEPS dfc_dds)
 # The one column list (common/columns.h) through MakeBatch, Seal / Validate and the IDL structs.
 dfc_test(common/dds/columns_round_trip_test.cc DEPS dfc_dds dfc_idl)
 # Each topic's QoS from its traits, against a table of what went on the wire before.
@@ -162,6 +164,9 @@ dfc_test(actor/reset_rollouts_test.cc DEPS dfc_actor)
 dfc_test(actor/offline_pointmaze_test.cc DEPS dfc_actor dfc_learner LABELS slow)
 dfc_test(actor/actor_seeds_test.cc)
 dfc_test(actor/actor_process_test.cc DEPS dfc_actor_role)
+dfc_test(actor/actor_resend_test.cc DEPS dfc_actor_role)
+dfc_test(actor/resend_buffer_test.cc DEPS dfc_actor_role)
+dfc_test(actor/actor_replay_restart_test.cc DEPS dfc_actor_role dfc_replay_role)
 dfc_test(learner/learner_process_test.cc DEPS dfc_actor_role dfc_learner_role dfc_replay_role)
 
 dfc_test(deploy/dfc_cli_test.cc DEPS dfc_replay dfc_plot nlohmann_json::nlohmann_json)
@@ -209,6 +214,11 @@ dfc_test(integration/launch_test.cc LABELS slow)
 target_compile_definitions(launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(launch_test dfc)
 # FQL at cpu-small on generated cube-single data, offline then online with 2 arm actors.
+# Nothing lost on kill -9: the replay SIGKILLed 5 times online (one just after a group fsync), an
+# actor SIGKILLed mid-episode; the replay's final snapshot against the actors' sent logs.
+dfc_test(integration/nothing_lost_test.cc DEPS dfc_dds dfc_replay LABELS slow)
+target_compile_definitions(nothing_lost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(nothing_lost_test dfc)
 dfc_test(integration/manip_launch_test.cc LABELS slow)
 target_compile_definitions(manip_launch_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(manip_launch_test dfc)
@@ -224,6 +234,11 @@ target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
+# Issue 28: the per-host participant limit refused, and actors failing alike given up (fast).
+dfc_test(integration/launch_limits_test.cc)
+target_compile_definitions(launch_limits_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                      DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(launch_limits_test dfc)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -21,10 +21,13 @@ add_executable(dfc
   bench/bench_dds.cc
   bench/dds_actors.cc
   bench/dds_batches.cc
+  bench/dds_fanout.cc
   bench/dds_latency.cc
   bench/dds_learner.cc
   bench/dds_print.cc
   bench/dds_scaffold.cc
+  bench/fanout.cc
+  bench/fanout_cmd.cc
   bench/bench_env.cc
   bench/bench_nn.cc
   bench/bench_replay.cc

@@ -106,4 +106,20 @@ StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const s
   return config + "</Discovery>";
 }
 
+StatusOr<std::string> WithMulticast(const std::string& config_xml_or_uri) {
+  std::string base = config_xml_or_uri;
+  if (base.empty()) {
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    if (env != nullptr) base = env;
+  }
+  if (base.empty()) {
+    return Status::Error(
+        "multicast needs a config for the network it is to use: the built-in one is loopback "
+        "only, which has no multicast. Give --dds-config file:///path/to/cyclonedds-cluster.xml "
+        "(edited as docs/multi-host.md says) or drop --dds-multicast");
+  }
+  // Later settings win in Cyclone's config lists, so this overrides the file's "false".
+  return base + ",<General><AllowMulticast>true</AllowMulticast></General>";
+}
+
 }  // namespace dfc::dds

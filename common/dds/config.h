@@ -43,6 +43,15 @@ std::string LocalConfigXml(const std::string& tag, int max_participants,
 StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const std::string& tag,
                                    int domain_id);
 
+// `config_xml_or_uri` (as DomainConfig takes it; empty: CYCLONEDDS_URI) followed by a fragment
+// that sets General/AllowMulticast to true: discovery and data also go by multicast (Cyclone's
+// default group 239.255.0.1, port 7401 + 250 * domain), so one policy sample crosses a LAN once
+// per update instead of once per actor. Only for a network that forwards multicast between the
+// hosts (a LAN or a bridge; docs/multi-host.md, "Multicast for the weights"). Errors: neither a
+// config nor CYCLONEDDS_URI: the built-in config is loopback only, and Linux loopback has no
+// multicast unless root turns it on, so the option would change nothing.
+StatusOr<std::string> WithMulticast(const std::string& config_xml_or_uri);
+
 using ::dfc::XmlEscape;  // common/xml_escape.h
 
 }  // namespace dfc::dds

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "deploy/bench/dds_cases.h"
+#include "deploy/bench/fanout_cmd.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/security_cmd.h"
 #include "learner/agents/agent_registry.h"
@@ -33,6 +34,9 @@ int Run(Options o) {
   if (Wants(o, "actors")) {
     if (Status s = bench_dds::RunActorsCase(o); !s.ok()) return Fail(s);
   }
+  if (Wants(o, "fanout")) {
+    if (Status s = bench_dds::RunFanoutCase(o); !s.ok()) return Fail(s);
+  }
   return 0;
 }
 
@@ -46,9 +50,10 @@ void AddBenchDdsCommand(CLI::App& bench) {
       "learner steps/s with a remote replay process against the in-process table, env steps/s "
       "of 1, 2, 4 actor processes");
   cmd->add_option("--cases", o->cases,
-                  "Cases to run, comma-separated: latency, batches, learner, actors")
+                  "Cases to run, comma-separated: latency, batches, learner, actors, fanout "
+                  "(fanout only when named)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"latency", "batches", "learner", "actors"}))
+      ->check(CLI::IsMember({"latency", "batches", "learner", "actors", "fanout"}))
       ->capture_default_str();
   cmd->add_option("--sends", o->sends, "latency: policy sends per config (after 5 warm-up sends)")
       ->check(CLI::Range(1, 10000))
@@ -106,6 +111,16 @@ void AddBenchDdsCommand(CLI::App& bench) {
                   "after them)")
       ->check(CLI::Range(0.1, 60.0))
       ->capture_default_str();
+  cmd->add_option("--fanout-counts", o->fanout_counts,
+                  "fanout: reader process counts, in turn (ratios against the first); with --json "
+                  "one line per count and variant (write_median_ms, to_last_median_ms, ...)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 116))
+      ->capture_default_str();
+  cmd->add_option("--fanout-rounds", o->fanout_rounds,
+                  "fanout: policy versions timed per reader count and variant")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->add_flag("--security", o->security,
                 "latency, batches, learner: each also with DDS Security on (a scratch directory "
                 "from `dfc security init`), beside it off, in the same run");
@@ -115,6 +130,7 @@ void AddBenchDdsCommand(CLI::App& bench) {
                 "count for learner (local_steps_per_s, remote_steps_per_s, ratio); per actor "
                 "count for actors (aggregate_steps_per_s, per_actor_steps_per_s, "
                 "bare_loop_steps_per_s, aggregate_vs_bare_loop)");
+  AddFanoutRoleCommands(bench);
   OnRun(cmd, [o] { return Run(*o); });
 }
 

@@ -24,7 +24,11 @@
 //             starts them) collecting into this process, which plays the learner (weights,
 //             collect = 1) and the replay (drains the transitions); aggregate and per actor,
 //             against one thread stepping env + policy with no DDS (the bare loop).
-// --cases picks among latency, batches, learner, actors. This file is the command (its flags);
+//   fanout    the paper-size policy from this process to N `dfc bench dds-reader` processes
+//             (N in --fanout-counts, default 1, 8, 32, 64) over loopback unicast: the Write
+//             call's time and the time to the last reader, healthy and with one reader not
+//             taking or SIGSTOPped (dds_fanout.cc); only when --cases names it.
+// --cases picks among latency, batches, learner, actors, fanout. This file is the command (its flags);
 // each case is a file of its own (dds_cases.h), over one shared scaffold (dds_scaffold.h).
 #pragma once
 

@@ -3,6 +3,7 @@
 //   dds_batches.cc   TransitionRate, SampleBatchRate: one JSON line per config
 //   dds_learner.cc   LearnerCase: one JSON line per OpenMP thread count
 //   dds_actors.cc    ActorsCase: one JSON line per actor count
+//   dds_fanout.cc    FanoutCase: one JSON line per reader count and variant (printed there too)
 // and dds_print.cc, which runs the cases --cases names and prints their tables (or the lines, with
 // --json). Their shared scaffold (options, bus pairs, child processes) is dds_scaffold.h.
 #pragma once
@@ -20,10 +21,12 @@ StatusOr<nlohmann::json> TransitionRate(const Options& o, const Config& c);
 StatusOr<nlohmann::json> SampleBatchRate(const Options& o, const Config& c);
 StatusOr<std::vector<nlohmann::json>> LearnerCase(const Options& o);
 StatusOr<std::vector<nlohmann::json>> ActorsCase(const Options& o);
+StatusOr<std::vector<nlohmann::json>> FanoutCase(const Options& o);
 
 // The cases `--cases` names, in turn, printed (dds_print.cc); an error stops the run.
 Status RunTransportCases(const Options& o);  // latency and batches: one table
 Status RunLearnerCase(const Options& o);
 Status RunActorsCase(const Options& o);
+Status RunFanoutCase(const Options& o);
 
 }  // namespace dfc::deploy::bench_dds

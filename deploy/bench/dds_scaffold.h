@@ -44,6 +44,9 @@ struct Options {
   std::string env = "pointmaze-medium-navigate-singletask-task1-v0";
   std::vector<int> actor_counts = {1, 2, 4};
   double actor_seconds = 3.0;
+  // fanout (not run by default: 64 reader processes take a while)
+  std::vector<int> fanout_counts = {1, 8, 32, 64};
+  int fanout_rounds = 10;
   // --security: each transport and learner case also with DDS Security, in a scratch directory
   // that `dfc security init` makes (security_dir, set by Run).
   bool security = false;

@@ -18,15 +18,30 @@ void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
   cmd.add_option("--dds-config", f.config,
                  "Cyclone DDS config (file://PATH or XML) instead of the built-in loopback one; "
                  "see deploy/cyclonedds-cluster.xml for several hosts");
+  cmd.add_flag("--dds-multicast", f.multicast,
+               "Multicast for discovery and data on the network of --dds-config (a LAN that "
+               "forwards it): the policy crosses it once per update, not once per actor; see "
+               "docs/multi-host.md. Default: unicast only");
   cmd.add_option("--security", f.security,
                  "DDS Security directory from `dfc security init`: authenticated, access-"
                  "controlled and encrypted (see docs/security.md)");
 }
 
+namespace {
+
+// --dds-config, with multicast switched on after it when --dds-multicast asks.
+StatusOr<std::string> BaseConfig(const DdsFlags& f) {
+  if (!f.multicast) return f.config;
+  return dds::WithMulticast(f.config);
+}
+
+}  // namespace
+
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::string& role,
                                                std::uint32_t id, std::uint32_t incarnation) {
+  DFC_ASSIGN_OR_RETURN(std::string config, BaseConfig(f));
   return dds::DdsBus::Create({.domain_id = f.domain,
-                              .config_xml_or_uri = f.config,
+                              .config_xml_or_uri = std::move(config),
                               .tag = f.tag,
                               .name = dds::ParticipantName(f.tag, role, id, incarnation),
                               .security_dir = f.security,
@@ -34,7 +49,8 @@ StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::str
 }
 
 StatusOr<std::string> ToolRecipe(const DdsFlags& f, const std::string& role) {
-  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(f.config, f.tag, f.domain));
+  DFC_ASSIGN_OR_RETURN(const std::string base, BaseConfig(f));
+  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(base, f.tag, f.domain));
   if (!f.security.empty()) {
     DFC_ASSIGN_OR_RETURN(auto files, dds::RoleSecurityFiles(f.security, role));
     DFC_ASSIGN_OR_RETURN(auto security, dds::SecurityConfigXml(files));
@@ -51,6 +67,7 @@ std::vector<std::string> DdsArgs(const DdsFlags& f) {
   std::vector<std::string> args = {"--domain", std::to_string(f.domain)};
   if (!f.tag.empty()) args.insert(args.end(), {"--tag", f.tag});
   if (!f.config.empty()) args.insert(args.end(), {"--dds-config", f.config});
+  if (f.multicast) args.push_back("--dds-multicast");
   if (!f.security.empty()) {
     args.insert(args.end(), {"--security", std::filesystem::absolute(f.security).string()});
   }

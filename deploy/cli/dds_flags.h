@@ -4,6 +4,9 @@
 //                    one machine stay apart even in one domain
 //   --dds-config C   a Cyclone config (file://PATH or inline XML) replacing the built-in tuned
 //                    loopback one; deploy/cyclonedds-cluster.xml is the template for several hosts
+//   --dds-multicast  discovery and data by multicast too, on the network of --dds-config (a LAN):
+//                    one policy sample crosses it once per update, not once per actor
+//                    (docs/multi-host.md, "Multicast for the weights"); off: unicast only
 //   --security DIR   DDS Security with the run's directory from `dfc security init`: the process
 //                    authenticates with its role's certificate, obeys its role's permissions, and
 //                    encrypts everything it sends (docs/security.md); never falls back to plain
@@ -22,7 +25,8 @@ struct DdsFlags {
   int domain = 0;
   std::string tag;
   std::string config;
-  std::string security;  // a security directory; empty: none
+  bool multicast = false;  // dds::WithMulticast over `config`
+  std::string security;    // a security directory; empty: none
 };
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);

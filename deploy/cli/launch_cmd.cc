@@ -23,6 +23,7 @@
 #include "actor/experts/walker.h"
 #include "common/atomic_file.h"
 #include "common/cpu_cores.h"
+#include "common/dds/config.h"
 #include "common/dds/security.h"
 #include "common/log/csv_table.h"
 #include "common/log/progress.h"
@@ -173,6 +174,12 @@ int Run(LaunchFlags f) {
       StatusOr<dds::SecurityFiles> files = dds::RoleSecurityFiles(f.dds.security, role);
       const Status s = files.ok() ? dds::CheckSecurityFiles(*files) : files.status();
       if (!s.ok()) return Fail(kCommand, "--security: the " + role + "'s files: " + s.message(), 2);
+    }
+  }
+  // Every child would fail the same way: refuse once, before starting any.
+  if (f.dds.multicast) {
+    if (StatusOr<std::string> c = dds::WithMulticast(f.dds.config); !c.ok()) {
+      return Fail(kCommand, "--dds-multicast: " + c.status().message(), 2);
     }
   }
   std::error_code ec;

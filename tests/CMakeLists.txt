@@ -193,6 +193,12 @@ add_dependencies(sac_cli_test dfc)
 dfc_test(deploy/bench_dds_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_dds_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(bench_dds_cli_test dfc)
+# The policy writer never waits on a stopped reader: 8 `dfc bench dds-reader` processes, one
+# stopped, over loopback DDS (deploy/bench/fanout.cc is part of the binary: compiled in).
+dfc_test(deploy/fanout_stalled_reader_test.cc DEPS dfc_dds dfc_launcher)
+target_sources(fanout_stalled_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/bench/fanout.cc)
+target_compile_definitions(fanout_stalled_reader_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(fanout_stalled_reader_test dfc)
 
 # Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
 dfc_test(integration/launch_test.cc LABELS slow)

@@ -219,6 +219,13 @@ dfc_test(integration/multihost_test.cc LABELS slow)
 target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
+# The multicast option: a policy writer and 3 readers in 4 namespaces on a bridge; the writer's
+# tx_bytes show one copy per update with --dds-multicast, one per reader without (root + iproute2;
+# skips otherwise).
+dfc_test(integration/fanout_multicast_test.cc DEPS nlohmann_json::nlohmann_json LABELS slow)
+target_compile_definitions(fanout_multicast_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                         DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(fanout_multicast_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh

@@ -110,6 +110,11 @@ dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
 target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
                                         ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc
                                         ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
+# --dds-multicast: the config fragment, the refusal without a config, the flag through launch.
+dfc_test(deploy/multicast_flag_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
+target_sources(multicast_flag_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
+                                           ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc
+                                           ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
 
 dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/sac_test.cc DEPS dfc_agents)

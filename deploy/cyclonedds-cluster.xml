@@ -32,7 +32,9 @@
       </Interfaces>
       <!-- Unicast discovery through the Peers list below works on any network. Where the
            network forwards multicast, "spdp" (multicast discovery, unicast data) needs no
-           Peers list. -->
+           Peers list, and "true" (what `dfc launch --dds-multicast` sets after this file) sends
+           the data by multicast too: one copy of each policy update for all actors instead of
+           one per actor (docs/multi-host.md, "Multicast for the weights"). -->
       <AllowMulticast>false</AllowMulticast>
       <!-- The sizes measured on loopback (~1.5 ms for a 4 MiB sample instead of 100+ ms).
            Over Ethernet these datagrams are split into IP fragments (Cyclone's own 14720 B

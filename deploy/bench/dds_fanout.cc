@@ -32,10 +32,11 @@ constexpr int kWarmUpRounds = 3;
 constexpr auto kRoundTimeout = std::chrono::seconds(10);
 
 nlohmann::json Summary(int n, const char* variant, const std::vector<Round>& rounds) {
-  std::vector<double> write_ms, to_last_ms;
+  std::vector<double> write_ms, write_cpu_ms, to_last_ms;
   int incomplete = 0, write_errors = 0;
   for (const Round& r : rounds) {
     write_ms.push_back(r.write_ms);
+    write_cpu_ms.push_back(r.write_cpu_ms);
     if (r.complete) to_last_ms.push_back(r.to_last_ms);
     incomplete += r.complete ? 0 : 1;
     write_errors += r.write.ok() ? 0 : 1;
@@ -47,6 +48,7 @@ nlohmann::json Summary(int n, const char* variant, const std::vector<Round>& rou
                         {"write_median_ms", Quantile(write_ms, 0.5)},
                         {"write_p90_ms", Quantile(write_ms, 0.9)},
                         {"write_max_ms", Quantile(write_ms, 1.0)},
+                        {"write_cpu_median_ms", Quantile(write_cpu_ms, 0.5)},
                         {"to_last_median_ms", Quantile(to_last_ms, 0.5)},
                         {"to_last_p90_ms", Quantile(to_last_ms, 0.9)},
                         {"incomplete", incomplete},
@@ -159,18 +161,19 @@ Status RunFanoutCase(const Options& o) {
       "\nWeights fan-out: the 3.25 MB policy from this process to N `dfc bench dds-reader`\n"
       "processes, loopback unicast (tuned config), %d rounds per variant after %d warm-up;\n"
       "each round waits for every healthy reader. Ratios against %d reader(s), healthy.\n"
-      "not taking / stopped: reader 0 stops taking (SIGUSR1) / is SIGSTOPped; the others timed.\n",
+      "not taking / stopped: reader 0 stops taking (SIGUSR1) / is SIGSTOPped; the others timed.\n"
+      "CPU ms: the writer thread's CPU time in Write (median); the rest of Write is waiting.\n",
       o.fanout_rounds, kWarmUpRounds, o.fanout_counts.front());
-  std::printf("%-8s %-11s %22s %8s %26s %8s %s\n", "readers", "variant", "Write med/p90/max ms",
-              "x", "to last reader med/p90 ms", "x", "incomplete / write errors");
+  std::printf("%-8s %-11s %22s %8s %8s %26s %8s %s\n", "readers", "variant", "Write med/p90/max ms",
+              "x", "CPU ms", "to last reader med/p90 ms", "x", "incomplete / write errors");
   for (const auto& l : lines) {
-    std::printf("%-8d %-11s %8.2f/%6.2f/%6.1f %7.1fx %17.1f / %6.1f %7.1fx %5d / %d\n",
+    std::printf("%-8d %-11s %8.2f/%6.2f/%6.1f %7.1fx %8.2f %17.1f / %6.1f %7.1fx %5d / %d\n",
                 l["readers"].get<int>(), l["variant"].get<std::string>().c_str(),
                 l["write_median_ms"].get<double>(), l["write_p90_ms"].get<double>(),
                 l["write_max_ms"].get<double>(), l["write_vs_first"].get<double>(),
-                l["to_last_median_ms"].get<double>(), l["to_last_p90_ms"].get<double>(),
-                l["to_last_vs_first"].get<double>(), l["incomplete"].get<int>(),
-                l["write_errors"].get<int>());
+                l["write_cpu_median_ms"].get<double>(), l["to_last_median_ms"].get<double>(),
+                l["to_last_p90_ms"].get<double>(), l["to_last_vs_first"].get<double>(),
+                l["incomplete"].get<int>(), l["write_errors"].get<int>());
   }
   return Status::Ok();
 }

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <sstream>
 #include <thread>
 
@@ -28,6 +29,12 @@ std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) / 1e6;
 }
 
 double Ms(std::chrono::steady_clock::duration d) {
@@ -133,9 +140,11 @@ std::vector<Round> PublishRounds(transport::Publisher<transport::PolicyWeights>&
     round.version = first_version + r;
     w.version = round.version;
     transport::Seal(w);
+    const double cpu0 = ThreadCpuMs();
     const auto t0 = std::chrono::steady_clock::now();
     round.write = pub.Write(w);
     const auto t1 = std::chrono::steady_clock::now();
+    round.write_cpu_ms = ThreadCpuMs() - cpu0;
     round.write_ms = Ms(t1 - t0);
     const std::int64_t t0_ns =
         std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();

@@ -54,7 +54,8 @@ class ReaderLogs {
 
 struct Round {
   std::int64_t version = 0;
-  double write_ms = 0;    // the Write call
+  double write_ms = 0;      // the Write call, wall time
+  double write_cpu_ms = 0;  // the CPU time of the calling thread in it (the rest is waiting)
   double to_last_ms = 0;  // from the Write call to the last waited-on reader's Take (complete only)
   bool complete = false;  // every waited-on reader took the version within the timeout
   Status write = Status::Ok();

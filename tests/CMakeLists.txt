@@ -204,6 +204,10 @@ dfc_test(deploy/fanout_stalled_reader_test.cc DEPS dfc_dds dfc_launcher)
 target_sources(fanout_stalled_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/bench/fanout.cc)
 target_compile_definitions(fanout_stalled_reader_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(fanout_stalled_reader_test dfc)
+# `dfc bench dds --cases fanout` at 1 and 3 readers, and launch refusing --dds-multicast alone.
+dfc_test(deploy/bench_fanout_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_fanout_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(bench_fanout_cli_test dfc)
 
 # Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
 dfc_test(integration/launch_test.cc LABELS slow)

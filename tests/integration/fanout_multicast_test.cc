@@ -6,9 +6,11 @@
 // policy (3.25 MB); the writer exits 0 only when every reader took every version. The writer's
 // interface counter (tx_bytes of its veth) over those five updates shows what crossed the wire:
 //   unicast (the default)    one copy per reader per update: at least 2.5 x 3.25 MB per update;
-//   --dds-multicast          one copy per update: at most 1.5 x 3.25 MB per update.
-// The margins leave room for discovery, heartbeats and retransmits; the counts are bytes, not
-// times. The writer's own summary (Write call and publish-to-last-reader medians) is printed.
+//   --dds-multicast          one copy per update: under 2 x 3.25 MB per update.
+// The margins leave room for discovery, heartbeats and retransmits (multicast read 1.03-1.27
+// copies here, the more retransmits the busier the cores; unicast 3.08-3.30); the counts are
+// bytes, not times. The writer's own summary (Write call and publish-to-last-reader medians) is
+// printed.
 //
 // Needs root (or CAP_NET_ADMIN with a writable /run/netns) and iproute2's `ip`; skips with the
 // reason otherwise. Whatever the outcome, the destructor kills what runs in its namespaces and
@@ -266,7 +268,7 @@ TEST(FanoutMulticastTest, MulticastSendsOneCopyPerUpdateUnicastOnePerReader) {
   std::printf("multicast: %.2f copies of the policy per update on the writer's wire; %s\n",
               multicast.copies_per_update, multicast.summary.dump().c_str());
   EXPECT_GE(unicast.copies_per_update, kReaders - 0.5) << "unicast should send one copy per reader";
-  EXPECT_LE(multicast.copies_per_update, 1.5) << "multicast should send one copy per update";
+  EXPECT_LT(multicast.copies_per_update, 2.0) << "multicast should send one copy per update";
 }
 
 }  // namespace

@@ -97,22 +97,29 @@ int RunFanoutReader(transport::Bus& bus, const std::string& out_path) {
 
 ReaderLogs::ReaderLogs(std::vector<std::string> paths)
     : paths_(std::move(paths)),
+      fds_(paths_.size(), -1),
       offsets_(paths_.size(), 0),
       partial_(paths_.size()),
       taken_(paths_.size()) {}
 
+ReaderLogs::~ReaderLogs() {
+  for (int fd : fds_) {
+    if (fd >= 0) ::close(fd);
+  }
+}
+
 void ReaderLogs::Poll() {
   char buf[4096];
   for (std::size_t i = 0; i < paths_.size(); ++i) {
-    const int fd = ::open(paths_[i].c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) continue;  // not created yet
+    // Kept open: at 64 readers, reopening every file every 2 ms would load the cores it measures.
+    if (fds_[i] < 0) fds_[i] = ::open(paths_[i].c_str(), O_RDONLY | O_CLOEXEC);
+    if (fds_[i] < 0) continue;  // not created yet
     for (;;) {
-      const ssize_t n = ::pread(fd, buf, sizeof(buf), offsets_[i]);
+      const ssize_t n = ::pread(fds_[i], buf, sizeof(buf), offsets_[i]);
       if (n <= 0) break;
       offsets_[i] += n;
       partial_[i].append(buf, static_cast<std::size_t>(n));
     }
-    ::close(fd);
     std::size_t start = 0;
     for (std::size_t nl; (nl = partial_[i].find('\n', start)) != std::string::npos;
          start = nl + 1) {

@@ -39,6 +39,9 @@ int RunFanoutReader(transport::Bus& bus, const std::string& out_path);
 class ReaderLogs {
  public:
   explicit ReaderLogs(std::vector<std::string> paths);
+  ~ReaderLogs();
+  ReaderLogs(const ReaderLogs&) = delete;
+  ReaderLogs& operator=(const ReaderLogs&) = delete;
   // Reads what the readers appended since the last call.
   void Poll();
   // The steady-clock time reader `i` took `version`, in ns since the clock's epoch; -1 if not yet.
@@ -47,8 +50,9 @@ class ReaderLogs {
 
  private:
   std::vector<std::string> paths_;
-  std::vector<std::int64_t> offsets_;                        // bytes consumed per file
-  std::vector<std::string> partial_;                         // an unfinished last line per file
+  std::vector<int> fds_;               // open once a reader has created its file; -1 before
+  std::vector<std::int64_t> offsets_;  // bytes consumed per file
+  std::vector<std::string> partial_;   // an unfinished last line per file
   std::vector<std::map<std::int64_t, std::int64_t>> taken_;  // version -> ns, per reader
 };
 

@@ -2,9 +2,9 @@
 // process to 8 `dfc bench dds-reader` processes over loopback DDS (the tuned config, as a run
 // uses), with one reader that stops taking (SIGUSR1) and then one that is SIGSTOPped, so it
 // acknowledges nothing. In both, every Write returns OK and each of the 7 healthy readers takes
-// every version; the stopped one is still matched afterwards (the rounds ran within its lease, so
-// the writer had an unacknowledging reader throughout) and, once resumed, takes the newest
-// version. No timing is asserted. A writer that waited on the stopped reader (KEEP_ALL, or a
+// every version; the stopped one is still matched afterwards (the rounds ran within its lease,
+// 10 s here, so the writer had an unacknowledging reader throughout) and, once resumed, takes the
+// newest version. No timing is asserted. A writer that waited on the stopped reader (KEEP_ALL, or a
 // high-water mark below one sample) would have Write time out after its 1 s max blocking.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -82,7 +82,10 @@ void ExpectAllDelivered(const std::vector<Round>& rounds, const char* variant) {
 TEST(FanoutStalledReaderTest, HealthyReadersGetEveryVersionWhileOneIsStopped) {
   dfc::testing::ScopedTempDir dir;
   const std::string tag = dfc::testing::UniqueTag();
-  const std::string config = dfc::dds::LocalConfigXml(tag, kReaders + 4);
+  // A 10 s lease instead of the config's 2 s (later settings win): the stopped reader stays
+  // matched, unacknowledging, through every stopped round even on loaded cores.
+  const std::string config = dfc::dds::LocalConfigXml(tag, kReaders + 4) +
+                             ",<Discovery><LeaseDuration>10s</LeaseDuration></Discovery>";
   Readers readers(dir.path(), tag, config);
   auto bus =
       dfc::dds::DdsBus::Create({.domain_id = kDomain, .config_xml_or_uri = config, .tag = tag});
@@ -116,7 +119,7 @@ TEST(FanoutStalledReaderTest, HealthyReadersGetEveryVersionWhileOneIsStopped) {
   ExpectAllDelivered(PublishRounds(**pub, w, logs, healthy, kRounds, first, kRoundTimeout),
                      "stopped");
   EXPECT_EQ((*pub)->matched(), kReaders)
-      << "the stopped reader's lease (2 s) ran out during the rounds: the writer no longer had "
+      << "the stopped reader's lease (10 s) ran out during the rounds: the writer no longer had "
          "it, so the rounds did not test a stalled reader (machine too loaded?)";
   logs.Poll();
   for (std::int64_t v = first; v <= last; ++v) {

@@ -122,6 +122,11 @@ dfc_test(deploy/launch_plan_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
 target_sources(launch_plan_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
                                         ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc
                                         ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
+# --dds-multicast: the config fragment, the refusal without a config, the flag through launch.
+dfc_test(deploy/multicast_flag_test.cc DEPS dfc_learner dfc_dds CLI11::CLI11)
+target_sources(multicast_flag_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/cli/launch_plan.cc
+                                           ${PROJECT_SOURCE_DIR}/deploy/cli/dds_flags.cc
+                                           ${PROJECT_SOURCE_DIR}/deploy/cli/config_flags.cc)
 
 dfc_test(learner/agents/losses_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/sac_test.cc DEPS dfc_agents)
@@ -208,6 +213,16 @@ add_dependencies(sac_cli_test dfc)
 dfc_test(deploy/bench_dds_cli_test.cc DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_dds_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(bench_dds_cli_test dfc)
+# The policy writer never waits on a stopped reader: 8 `dfc bench dds-reader` processes, one
+# stopped, over loopback DDS (deploy/bench/fanout.cc is part of the binary: compiled in).
+dfc_test(deploy/fanout_stalled_reader_test.cc DEPS dfc_dds dfc_launcher)
+target_sources(fanout_stalled_reader_test PRIVATE ${PROJECT_SOURCE_DIR}/deploy/bench/fanout.cc)
+target_compile_definitions(fanout_stalled_reader_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(fanout_stalled_reader_test dfc)
+# `dfc bench dds --cases fanout` at 1 and 3 readers, and launch refusing --dds-multicast alone.
+dfc_test(deploy/bench_fanout_cli_test.cc DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_fanout_cli_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(bench_fanout_cli_test dfc)
 
 # Multi-process runs over Cyclone DDS on loopback (each test its own domain and tag).
 dfc_test(integration/launch_test.cc LABELS slow)
@@ -233,6 +248,13 @@ dfc_test(integration/multihost_test.cc LABELS slow)
 target_compile_definitions(multihost_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                   DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(multihost_test dfc)
+# The multicast option: a policy writer and 3 readers in 4 namespaces on a bridge; the writer's
+# tx_bytes show one copy per update with --dds-multicast, one per reader without (root + iproute2;
+# skips otherwise).
+dfc_test(integration/fanout_multicast_test.cc DEPS nlohmann_json::nlohmann_json LABELS slow)
+target_compile_definitions(fanout_multicast_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                         DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(fanout_multicast_test dfc)
 dfc_test(integration/dds_roles_test.cc DEPS dfc_dds dfc_actor_role dfc_replay_role)
 # Issue 28: the per-host participant limit refused, and actors failing alike given up (fast).
 dfc_test(integration/launch_limits_test.cc)

@@ -26,6 +26,10 @@ void AddDdsFlags(CLI::App& cmd, DdsFlags& f) {
                      "and prints it for `dfc monitor`. Ignored with --dds-config or "
                      "CYCLONEDDS_URI")
       ->check(CLI::Range(1, dds::kMaxParticipantsPerHost));
+  cmd.add_flag("--dds-multicast", f.multicast,
+               "Multicast for discovery and data on the network of --dds-config (a LAN that "
+               "forwards it): the policy crosses it once per update, not once per actor; see "
+               "docs/multi-host.md. Default: unicast only");
   cmd.add_option("--security", f.security,
                  "DDS Security directory from `dfc security init`: authenticated, access-"
                  "controlled and encrypted (see docs/security.md)");
@@ -36,15 +40,20 @@ bool UsesBuiltInConfig(const DdsFlags& f) {
   return f.config.empty() && (env == nullptr || *env == '\0');
 }
 
-std::string BaseConfig(const DdsFlags& f) {
+StatusOr<std::string> BaseConfig(const DdsFlags& f) {
+  // Multicast is switched on after the user's config (the built-in one is loopback only, and
+  // WithMulticast refuses it).
+  if (f.multicast) return dds::WithMulticast(f.config);
   if (!f.config.empty() || !UsesBuiltInConfig(f)) return f.config;  // DomainConfig reads the env
-  return f.participants > 0 ? dds::LocalConfigXml(f.tag, f.participants) : std::string();
+  if (f.participants > 0) return dds::LocalConfigXml(f.tag, f.participants);
+  return std::string();
 }
 
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::string& role,
                                                std::uint32_t id, std::uint32_t incarnation) {
+  DFC_ASSIGN_OR_RETURN(std::string config, BaseConfig(f));
   return dds::DdsBus::Create({.domain_id = f.domain,
-                              .config_xml_or_uri = BaseConfig(f),
+                              .config_xml_or_uri = std::move(config),
                               .tag = f.tag,
                               .name = dds::ParticipantName(f.tag, role, id, incarnation),
                               .security_dir = f.security,
@@ -52,7 +61,8 @@ StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& f, const std::str
 }
 
 StatusOr<std::string> ToolRecipe(const DdsFlags& f, const std::string& role) {
-  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(BaseConfig(f), f.tag, f.domain));
+  DFC_ASSIGN_OR_RETURN(const std::string base, BaseConfig(f));
+  DFC_ASSIGN_OR_RETURN(auto config, dds::DomainConfig(base, f.tag, f.domain));
   if (!f.security.empty()) {
     DFC_ASSIGN_OR_RETURN(auto files, dds::RoleSecurityFiles(f.security, role));
     DFC_ASSIGN_OR_RETURN(auto security, dds::SecurityConfigXml(files));
@@ -72,6 +82,7 @@ std::vector<std::string> DdsArgs(const DdsFlags& f) {
   if (f.participants > 0) {
     args.insert(args.end(), {"--dds-participants", std::to_string(f.participants)});
   }
+  if (f.multicast) args.push_back("--dds-multicast");
   if (!f.security.empty()) {
     args.insert(args.end(), {"--security", std::filesystem::absolute(f.security).string()});
   }

@@ -7,6 +7,9 @@
 //   --dds-participants N  participant indices the built-in loopback config offers on this host
 //                    (1 .. 120; default 32); `dfc launch` sizes it from its plan and passes it
 //                    to its children; ignored when --dds-config or CYCLONEDDS_URI gives a config
+//   --dds-multicast  discovery and data by multicast too, on the network of --dds-config (a LAN):
+//                    one policy sample crosses it once per update, not once per actor
+//                    (docs/multi-host.md, "Multicast for the weights"); off: unicast only
 //   --security DIR   DDS Security with the run's directory from `dfc security init`: the process
 //                    authenticates with its role's certificate, obeys its role's permissions, and
 //                    encrypts everything it sends (docs/security.md); never falls back to plain
@@ -25,8 +28,9 @@ struct DdsFlags {
   int domain = 0;
   std::string tag;
   std::string config;
-  std::string security;  // a security directory; empty: none
-  int participants = 0;  // > 0: the built-in config's participant indices (--dds-participants)
+  bool multicast = false;  // dds::WithMulticast over `config`
+  std::string security;    // a security directory; empty: none
+  int participants = 0;    // > 0: the built-in config's participant indices (--dds-participants)
 };
 
 void AddDdsFlags(CLI::App& cmd, DdsFlags& flags);
@@ -42,10 +46,12 @@ StatusOr<std::string> ToolRecipe(const DdsFlags& flags, const std::string& role 
 // With --security it takes `role`'s identity and permissions from the directory.
 StatusOr<std::unique_ptr<dds::DdsBus>> MakeBus(const DdsFlags& flags, const std::string& role,
                                                std::uint32_t id = 0, std::uint32_t incarnation = 0);
-// The config a bus of `flags` starts from (dds::DomainConfig's first argument): --dds-config as
-// given; else CYCLONEDDS_URI when set; else, with --dds-participants, the built-in loopback config
-// sized to it; else "" (the built-in config at its default size).
-std::string BaseConfig(const DdsFlags& flags);
+// The config a bus of `flags` starts from (dds::DomainConfig's first argument): with
+// --dds-multicast, --dds-config (or CYCLONEDDS_URI) with multicast switched on after it (an error
+// without either: dds::WithMulticast); else --dds-config as given; else CYCLONEDDS_URI when set;
+// else, with --dds-participants, the built-in loopback config sized to it; else "" (the built-in
+// config at its default size).
+StatusOr<std::string> BaseConfig(const DdsFlags& flags);
 // Whether `flags` leave the config to dfc's built-in one (no --dds-config, no CYCLONEDDS_URI): only
 // then does --dds-participants size anything.
 bool UsesBuiltInConfig(const DdsFlags& flags);

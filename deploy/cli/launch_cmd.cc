@@ -209,6 +209,12 @@ int Run(LaunchFlags f) {
       if (!s.ok()) return Fail(kCommand, "--security: the " + role + "'s files: " + s.message(), 2);
     }
   }
+  // Every child would fail the same way: refuse once, before starting any.
+  if (f.dds.multicast) {
+    if (StatusOr<std::string> c = dds::WithMulticast(f.dds.config); !c.ok()) {
+      return Fail(kCommand, "--dds-multicast: " + c.status().message(), 2);
+    }
+  }
   std::error_code ec;
   fs::create_directories(out + "/logs", ec);
   if (ec) return Fail(kCommand, "cannot create " + out + "/logs: " + ec.message());

@@ -220,9 +220,8 @@ void ReplayProcess::Ingest(const transport::TransitionBatch& b, std::uint64_t re
     if (wal_ == nullptr) {
       refused = Status::Error("it is down after an error, reopening");
     } else {
-      EncodeWalPayload(b, wal_payload_);
-      auto appended = wal_->Append({b.actor_id, b.incarnation, b.seq}, wal_payload_.data(),
-                                   wal_payload_.size());
+      // Straight from the validated batch's columns, its CRC derived from the batch's checksum.
+      auto appended = AppendTransitionBatch(*wal_, b);
       if (appended.ok()) {
         lsn = *appended;
         last_logged_lsn_ = lsn;

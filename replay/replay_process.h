@@ -184,7 +184,6 @@ class ReplayProcess {
   std::chrono::steady_clock::time_point log_down_since_;
   std::uint64_t covered_lsn_ = 0;  // the log LSN the last snapshot (written or read) covers
   std::uint64_t acked_durable_lsn_ = 0;
-  std::vector<std::uint8_t> wal_payload_;
   transport::TransitionBatch recovered_;
   std::uint64_t epoch_ = 0;
   transport::ReplayAck ack_;

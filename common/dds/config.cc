@@ -82,10 +82,10 @@ int ParticipantCap(const std::string& config_xml_or_uri) {
     index = (*it)[1].str();
   }
   if (index != "auto") return -1;
-  int cap = 10;  // Cyclone's default MaxAutoParticipantIndex is 9
+  int cap = 9;  // Cyclone's default MaxAutoParticipantIndex; it offers indices 0 .. max - 1
   for (auto it = std::sregex_iterator(text.begin(), text.end(), kMax); it != std::sregex_iterator();
        ++it) {
-    cap = std::stoi((*it)[1].str()) + 1;
+    cap = std::stoi((*it)[1].str());
   }
   return cap;
 }
@@ -106,8 +106,10 @@ std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning 
       "</General>"
       "<Discovery>"
       "<ParticipantIndex>auto</ParticipantIndex>"
+      // Cyclone tries indices 0 .. MaxAutoParticipantIndex - 1 (measured: a maximum of 3 lets 3
+      // participants start, the 4th finds no free index), so the maximum is the count.
       "<MaxAutoParticipantIndex>" +
-      std::to_string(max_participants - 1) +
+      std::to_string(max_participants) +
       "</MaxAutoParticipantIndex>"
       "<Peers><Peer address=\"127.0.0.1\"/></Peers>"
       "<LeaseDuration>2s</LeaseDuration>"

@@ -30,7 +30,8 @@ inline constexpr int kDefaultMaxParticipants = 32;
 inline constexpr int kMaxParticipantsPerHost = 120;
 
 // A complete <CycloneDDS><Domain id="any"> document for one host: loopback only, no multicast,
-// unicast discovery of 127.0.0.1 over participant indices 0 .. max_participants - 1, lease 2 s,
+// unicast discovery of 127.0.0.1 over participant indices 0 .. max_participants - 1 (Cyclone's
+// MaxAutoParticipantIndex = max_participants: it offers indices below the maximum), lease 2 s,
 // Discovery/Tag `tag` (processes with another tag never see each other; may be empty), and the
 // `tuning` above. The socket receive buffer is requested with max= (not min=): on a kernel whose
 // net.core.rmem_max is smaller the participant still starts, with what the kernel allows.
@@ -49,9 +50,9 @@ StatusOr<std::string> DomainConfig(const std::string& config_xml_or_uri, const s
                                    int domain_id);
 
 // How many participants a user's config lets one host start in one domain, when that can be read:
-// the last Discovery/MaxAutoParticipantIndex + 1 in `config_xml_or_uri` (inline XML, file://PATH,
-// or a comma-separated list of them; later documents win, as in Cyclone), Cyclone's default 10
-// when ParticipantIndex is auto and no maximum is given, and -1 when it cannot be said (no
+// the last Discovery/MaxAutoParticipantIndex in `config_xml_or_uri` (inline XML, file://PATH, or
+// a comma-separated list of them; later documents win, as in Cyclone), Cyclone's default 9 when
+// ParticipantIndex is auto and no maximum is given, and -1 when it cannot be said (no
 // ParticipantIndex auto, an unreadable file): `dfc launch` then warns about nothing.
 int ParticipantCap(const std::string& config_xml_or_uri);
 

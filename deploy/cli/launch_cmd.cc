@@ -166,8 +166,8 @@ void WarnAboutParticipantCap(const LaunchFlags& f) {
                "start last will fail with \"Failed to find a free participant index\". Raise "
                "MaxAutoParticipantIndex to %d or more (at most %d), or leave the config to dfc, "
                "which sizes it\n",
-               source.c_str(), cap, cap - 1, need.total(), need.Describe().c_str(),
-               need.total() - 1, dds::kMaxParticipantsPerHost - 1);
+               source.c_str(), cap, cap, need.total(), need.Describe().c_str(), need.total(),
+               dds::kMaxParticipantsPerHost);
 }
 
 int Run(LaunchFlags f) {
@@ -373,6 +373,7 @@ int Run(LaunchFlags f) {
       if (!c.failed || !c.spec.pass_incarnation) continue;
       names += "\n  " + c.spec.name + " failed " + std::to_string(c.same_failures) +
                " times in a row: " + c.last_error;
+      if (!c.last_error_before.empty()) names += "\n    (before it: " + c.last_error_before + ")";
     }
     return names;
   };

@@ -4,32 +4,49 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <regex>
 #include <thread>
 
 namespace dfc::deploy {
 namespace {
 
-// The last non-empty line of `path` (its last 4 KiB are enough for a line), "" when unreadable.
-std::string LastLogLine(const std::string& path) {
+// The last `n` non-empty lines `path` got from offset `from` on (what one incarnation wrote; its
+// last 4 KiB are enough), oldest first; empty when unreadable.
+std::vector<std::string> LastLogLines(const std::string& path, std::streamoff from, int n) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return "";
+  if (!in) return {};
   const std::streamoff size = in.tellg();
-  const std::streamoff from = size > 4096 ? size - 4096 : 0;
+  from = std::max(from, size - 4096);
+  if (from < 0 || from >= size) return {};
   in.seekg(from);
   std::string tail(static_cast<std::size_t>(size - from), '\0');
   in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
-  std::size_t end = tail.find_last_not_of("\r\n \t");
-  if (end == std::string::npos) return "";
-  const std::size_t begin = tail.find_last_of('\n', end);
-  return tail.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin + 1));
+  std::vector<std::string> lines;
+  std::size_t end = tail.size();
+  while (static_cast<int>(lines.size()) < n && end > 0) {
+    const std::size_t last = tail.find_last_not_of("\r\n \t", end - 1);
+    if (last == std::string::npos) break;
+    const std::size_t begin = tail.find_last_of('\n', last);
+    const std::size_t start = begin == std::string::npos ? 0 : begin + 1;
+    lines.insert(lines.begin(), tail.substr(start, last + 1 - start));
+    end = start;
+  }
+  return lines;
 }
 
+// A Cyclone log line without its "<seconds>.<micros> [<thread>]   " prefix, which differs at
+// every start; other lines as they are.
+std::string WithoutCycloneStamp(const std::string& line) {
+  static const std::regex kStamp(R"(^\d+\.\d+ \[\d+\]\s+)");
+  return std::regex_replace(line, kStamp, "");
+}
 }  // namespace
 
 double Supervisor::BackoffSeconds(int quick_failures) {
@@ -65,6 +82,7 @@ Status Supervisor::Spawn(ChildState& c, bool restart) {
   const std::string log = log_dir_ + "/" + c.spec.name + ".log";
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) return Status::Error("cannot open " + log + ": " + std::strerror(errno));
+  c.log_offset = ::lseek(fd, 0, SEEK_END);  // where this incarnation's lines begin
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -78,6 +96,9 @@ Status Supervisor::Spawn(ChildState& c, bool restart) {
     // children in order), the passive OpenMP wait policy, then the role.
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
+    // Nothing else of the launcher's: its DDS sockets (Cyclone opens them without CLOEXEC) would
+    // stay bound in every child, holding the launcher's participant ports for as long as they run.
+    ::close_range(3, ~0U, 0);
     ::setpgid(0, 0);
     ::setenv("OMP_WAIT_POLICY", "passive", 0);
     ::execv(program_.c_str(), argv.data());
@@ -119,7 +140,12 @@ std::vector<std::string> Supervisor::Poll() {
       continue;
     }
     // The same failure again (exit code and last log line), without a good run in between?
-    const std::string line = LastLogLine(log_dir_ + "/" + c.spec.name + ".log");
+    // Its last line is the signature (dfc's own error line); the line before it, when this
+    // incarnation wrote one, often says why (Cyclone prints its reason there).
+    const std::vector<std::string> lines =
+        LastLogLines(log_dir_ + "/" + c.spec.name + ".log", c.log_offset, 2);
+    const std::string line = lines.empty() ? "" : lines.back();
+    c.last_error_before = lines.size() == 2 ? WithoutCycloneStamp(lines.front()) : "";
     const bool ran_well =
         std::chrono::duration<double>(now - c.started).count() >= c.spec.ran_well_s;
     const bool same = c.same_failures > 0 && line == c.last_error && c.last_exit == c.failed_exit;
@@ -131,9 +157,11 @@ std::vector<std::string> Supervisor::Poll() {
     if (c.spec.max_same_failures > 0 && c.same_failures >= c.spec.max_same_failures) {
       c.finished = true;
       c.failed = true;
-      report.push_back(c.spec.name + " failed " + std::to_string(c.same_failures) +
-                       " times in a row (" + how + "): " + (line.empty() ? "(empty log)" : line) +
-                       "; not restarted (log " + log_dir_ + "/" + c.spec.name + ".log)");
+      report.push_back(
+          c.spec.name + " failed " + std::to_string(c.same_failures) + " times in a row (" + how +
+          "): " + (line.empty() ? "(empty log)" : line) +
+          (c.last_error_before.empty() ? "" : " [before it: " + c.last_error_before + "]") +
+          "; not restarted (log " + log_dir_ + "/" + c.spec.name + ".log)");
       continue;
     }
     if (c.restarts >= c.spec.max_restarts) {

@@ -10,7 +10,8 @@
 // (`ran_well_s`) in between, it is marked failed with that line. Restarts after quick failures
 // back off (0, 0.25, 0.5, 1, 2 ... up to 8 s), so a crash loop costs little while it lasts.
 //
-// Children inherit OMP_WAIT_POLICY=passive: several OpenMP processes on a few cores spin-wait
+// Children inherit only stdin and their log (as stdout and stderr), no other file descriptor of
+// the launcher's, and OMP_WAIT_POLICY=passive: several OpenMP processes on a few cores spin-wait
 // each other to a crawl otherwise (measured 10-100x slowdowns on 2 cores).
 //
 // Thread-safety: none; the launcher's main thread drives it.
@@ -54,11 +55,13 @@ struct ChildState {
   int last_exit = 0;      // exit code, or 128 + signal
   // Failed for good: the same failure max_same_failures times in a row (also finished).
   bool failed = false;
-  std::string last_error;        // the last non-empty line of its log when it last died
-  int failed_exit = 0;           // the exit code it last died with (last_exit of that failure)
-  int same_failures = 0;         // identical failures in a row, without running well in between
-  int quick_failures = 0;        // failures in a row without running well: the restart backoff
-  bool restart_pending = false;  // waiting out the backoff; restarted by a later Poll
+  std::string last_error;         // the last non-empty line of its log when it last died
+  int failed_exit = 0;            // the exit code it last died with (last_exit of that failure)
+  std::string last_error_before;  // the line before it from the same incarnation ("" if none)
+  long long log_offset = 0;       // the log's size when the current incarnation started
+  int same_failures = 0;          // identical failures in a row, without running well in between
+  int quick_failures = 0;         // failures in a row without running well: the restart backoff
+  bool restart_pending = false;   // waiting out the backoff; restarted by a later Poll
   std::chrono::steady_clock::time_point started{}, restart_at{};
 };
 

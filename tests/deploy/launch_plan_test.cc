@@ -299,7 +299,7 @@ TEST(LaunchPlanTest, EveryChildGetsAConfigSizedForThePlansParticipantsOnThisHost
   // The launcher's own bus takes the same flags, so the built-in config offers indices 0..68.
   EXPECT_EQ(SizedDds(f).participants, 69);
   EXPECT_NE(dds::LocalConfigXml("t", SizedDds(f).participants)
-                .find("<MaxAutoParticipantIndex>68</MaxAutoParticipantIndex>"),
+                .find("<MaxAutoParticipantIndex>69</MaxAutoParticipantIndex>"),
             std::string::npos);
 
   // An actors-only host counts its actors, the launcher and the headroom: 16 + 1 + 2, below the

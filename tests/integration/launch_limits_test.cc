@@ -25,13 +25,13 @@ using dfc::testing::UniqueDomain;
 using dfc::testing::WaitExit;
 
 // The shipped loopback config (deploy/cyclonedds-local.xml), as a user would copy it, with its
-// participant cap lowered to `cap` indices.
+// participant cap lowered to `cap` indices (Cyclone offers 0 .. MaxAutoParticipantIndex - 1).
 std::string CappedConfig(const std::string& dir, int cap) {
   std::string xml = Slurp(std::string(DFC_SOURCE_DIR) + "/deploy/cyclonedds-local.xml");
   const std::regex max(R"(<MaxAutoParticipantIndex>\d+</MaxAutoParticipantIndex>)");
   EXPECT_TRUE(std::regex_search(xml, max)) << "deploy/cyclonedds-local.xml lost its cap";
   xml = std::regex_replace(
-      xml, max, "<MaxAutoParticipantIndex>" + std::to_string(cap - 1) + "</MaxAutoParticipantIndex>");
+      xml, max, "<MaxAutoParticipantIndex>" + std::to_string(cap) + "</MaxAutoParticipantIndex>");
   const std::string path = dir + "/cyclonedds-capped.xml";
   std::ofstream(path) << xml;
   return "file://" + path;
@@ -60,9 +60,8 @@ TEST(LaunchLimitsTest, AnActorFailingAlikeAtEveryStartStopsTheLaunchNamingItAndI
   // take them, the third finds none, five times in a row.
   const std::string config = CappedConfig(dir.path(), 3);
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = Launch(Job(out, UniqueDomain(), 3, 100, 100,
-                               "--roles actors --dds-config " + config),
-                           log);
+  const pid_t pid =
+      Launch(Job(out, UniqueDomain(), 3, 100, 100, "--roles actors --dds-config " + config), log);
   const int code = WaitExit(pid, 120);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -70,10 +69,9 @@ TEST(LaunchLimitsTest, AnActorFailingAlikeAtEveryStartStopsTheLaunchNamingItAndI
   EXPECT_EQ(code, 1) << text;
   EXPECT_LT(seconds, 60) << text;
   // Warned before starting, then named in the end.
-  EXPECT_NE(text.find("--dds-config lets 3 DDS participants start on this host"),
-            std::string::npos)
+  EXPECT_NE(text.find("--dds-config lets 3 DDS participants start on this host"), std::string::npos)
       << text;
-  const std::regex failed(R"(actor-[0-2] failed 5 times in a row: [^\n]*free participant index)");
+  const std::regex failed(R"(actor-[0-2] failed 5 times in a row[^\n]*free participant index)");
   EXPECT_TRUE(std::regex_search(text, failed)) << text;
   EXPECT_NE(text.find("1 of 3 actors failed for good"), std::string::npos) << text;
   EXPECT_NE(text.find("--allow-fewer-actors"), std::string::npos) << text;
@@ -82,9 +80,8 @@ TEST(LaunchLimitsTest, AnActorFailingAlikeAtEveryStartStopsTheLaunchNamingItAndI
   for (int id = 0; id < 3; ++id) {
     const std::string actor_log = Slurp(out + "/logs/actor-" + std::to_string(id) + ".log");
     int starts = 0;
-    for (std::size_t at = 0; (at = actor_log.find("free participant index", at)) !=
-                             std::string::npos;
-         ++at) {
+    for (std::size_t at = 0;
+         (at = actor_log.find("free participant index", at)) != std::string::npos; ++at) {
       ++starts;
     }
     most_starts = std::max(most_starts, starts);
@@ -100,13 +97,13 @@ TEST(LaunchLimitsTest, WithAllowFewerActorsTheRunFinishesAndSaysHowManyRan) {
   // 5 indices: the launcher, the replay and the learner (started first), two actors; the third
   // actor fails at every start.
   const std::string config = CappedConfig(dir.path(), 5);
-  const pid_t pid = Launch(Job(out, UniqueDomain(), 3, 100, 100,
-                               "--allow-fewer-actors --dds-config " + config),
-                           log);
+  // Long enough (200 + 400 steps) for the third actor's five failures and backoffs (about 3 s).
+  const pid_t pid = Launch(
+      Job(out, UniqueDomain(), 3, 200, 400, "--allow-fewer-actors --dds-config " + config), log);
   const int code = WaitExit(pid, 240);
   const std::string text = Slurp(log);
   ASSERT_EQ(code, 0) << text;
-  const std::regex failed(R"(actor-[0-2] failed 5 times in a row: [^\n]*free participant index)");
+  const std::regex failed(R"(actor-[0-2] failed 5 times in a row[^\n]*free participant index)");
   EXPECT_TRUE(std::regex_search(text, failed)) << text;
   EXPECT_NE(text.find("2 of 3 actors ran (--allow-fewer-actors)"), std::string::npos) << text;
   EXPECT_NE(text.find("run done"), std::string::npos) << text;

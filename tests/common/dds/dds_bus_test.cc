@@ -312,7 +312,9 @@ TEST(DdsConfigTest, TheTagAndDomainIdComeLastAndAreEscaped) {
             ",<Discovery><ExternalDomainId>42</ExternalDomainId><Tag>a&lt;b</Tag></Discovery>");
   EXPECT_EQ(LocalConfigXml("", 4, Tuning::kLibraryDefaults).find("MaxMessageSize"),
             std::string::npos);
-  EXPECT_NE(LocalConfigXml("", 4).find("<MaxAutoParticipantIndex>3<"), std::string::npos);
+  // Cyclone offers indices below the maximum: 4 participants need a maximum of 4
+  // (dds_config_test.cc starts them).
+  EXPECT_NE(LocalConfigXml("", 4).find("<MaxAutoParticipantIndex>4<"), std::string::npos);
 }
 
 }  // namespace

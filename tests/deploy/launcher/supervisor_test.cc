@@ -96,9 +96,10 @@ TEST(SupervisorTest, AChildFailingTheSameWayKTimesInARowIsMarkedFailedWithItsLas
   EXPECT_EQ(c.same_failures, 3);
   EXPECT_EQ(c.last_exit, 4);
   EXPECT_EQ(c.last_error, "no free participant index");
+  EXPECT_EQ(c.last_error_before, "starting");
   ASSERT_FALSE(report.empty());
   EXPECT_EQ(report.back().rfind("actor-31 failed 3 times in a row (exited with code 4): no free "
-                                "participant index; not restarted",
+                                "participant index [before it: starting]; not restarted",
                                 0),
             0u)
       << report.back();

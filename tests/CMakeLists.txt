@@ -221,6 +221,10 @@ dfc_test(integration/launch_limits_test.cc)
 target_compile_definitions(launch_limits_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                       DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(launch_limits_test dfc)
+# 64 actors on one host: all join and insert, the launcher reports 64/64 (minutes on 2 cores).
+dfc_test(integration/many_actors_test.cc DEPS dfc_dds LABELS slow)
+target_compile_definitions(many_actors_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
+add_dependencies(many_actors_test dfc)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

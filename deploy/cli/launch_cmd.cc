@@ -404,7 +404,8 @@ int Run(LaunchFlags f) {
     }
     if (std::chrono::steady_clock::now() - last_print > std::chrono::seconds(5)) {
       last_print = std::chrono::steady_clock::now();
-      std::string line = "launch:";
+      // "launch: learner ... | replay ... | actors J/P collecting", as before the board.
+      std::string learner_part, replay_part;
       int remote_actors = 0;
       for (const SeenStatus& seen : board.Snapshot(StatusBoard::Clock::now())) {
         const transport::ProcessStatus& s = seen.status;
@@ -416,17 +417,18 @@ int Run(LaunchFlags f) {
           std::snprintf(b, sizeof(b), " learner %lld%s (%s, %.0f steps/s)",
                         static_cast<long long>(s.steps), total.c_str(),
                         Metric(s, "online") > 0.5 ? "online" : "offline", Metric(s, "steps_per_s"));
-          line += b;
+          learner_part = b;
         } else if (s.role == "replay") {
           char b[96];
           std::snprintf(b, sizeof(b), " | replay %.0f rows", Metric(s, "size"));
-          line += b;
+          replay_part = b;
         } else if (s.role == "actor" &&
                    (s.id < static_cast<std::uint32_t>(f.actor_id_base) ||
                     s.id >= static_cast<std::uint32_t>(f.actor_id_base + actors_here))) {
           ++remote_actors;
         }
       }
+      std::string line = "launch:" + learner_part + replay_part;
       // joined / planned: an actor joins when its first status arrives.
       if (actors_here > 0) {
         line += " | actors " + std::to_string(t.joined) + "/" + std::to_string(t.planned);

@@ -34,8 +34,8 @@
     </General>
     <Discovery>
       <!-- Unicast discovery needs a participant index per Cyclone domain instance (one per dfc
-           process, or per bus when one process makes several): indices 0..31 are offered and
-           discovery pings the ports of each. Raise it above the number of dfc processes on this
+           process, or per bus when one process makes several): Cyclone offers the indices below
+           this maximum (0..30 here, measured) and discovery pings the ports of each. Raise it above the number of dfc processes on this
            host ("Failed to find a free participant index" means it is too small). -->
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>

@@ -225,6 +225,12 @@ add_dependencies(launch_limits_test dfc)
 dfc_test(integration/many_actors_test.cc DEPS dfc_dds LABELS slow)
 target_compile_definitions(many_actors_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>")
 add_dependencies(many_actors_test dfc)
+# 4 network namespaces x 16 actors and a fifth with replay and learner, over a bridge (needs root
+# and iproute2; skips otherwise).
+dfc_test(integration/namespaces_scale_test.cc LABELS slow)
+target_compile_definitions(namespaces_scale_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
+                                                         DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(namespaces_scale_test dfc)
 
 # Interop with the reference writers (numpy, h5py). Debian's python3 on purpose: install-deps.sh
 # installs python3-numpy / python3-h5py for it, whatever other python3 comes first on PATH.

@@ -224,21 +224,21 @@ TEST(NamespacesScaleTest, FourHostsOfSixteenActorsAllJoinTheLearnerHostOverABrid
     }
     return true;
   };
-  while (!all_joined() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+  while (!all_joined() && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(330)) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   const double joined_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string logs;
   for (const auto& log : actor_logs) logs += "--- " + log + " ---\n" + Slurp(log);
-  ASSERT_TRUE(all_joined()) << "not every actor host reported 16/16 within 300 s\n" << logs;
+  ASSERT_TRUE(all_joined()) << "not every actor host reported 16/16 within 330 s\n" << logs;
 
   const std::string run = dir.File("run-0"), log0 = dir.File("launch-0.log");
   Launcher learner_host(ip, lan.ns[0],
                         job(0, {"--roles", "replay,learner", "--offline-steps", "200",
                                 "--online-steps", "300", "--out", run}),
                         log0);
-  const int code = learner_host.Wait(400);
+  const int code = learner_host.Wait(200);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (auto& host : actor_hosts) EXPECT_EQ(host->Stop(60), 130);

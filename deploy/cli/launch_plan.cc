@@ -128,7 +128,10 @@ std::vector<ChildSpec> LaunchChildSpecs(const LaunchFlags& f, const learner::Run
     // The log beside the snapshot: a replay killed between snapshots restarts with every batch
     // it acknowledged (docs/architecture.md, "Nothing lost on kill -9").
     if (!f.no_wal) args.insert(args.end(), {"--wal", in.out + "/replay.wal"});
-    specs.push_back({.name = "replay", .args = with_dds(args), .max_restarts = 10});
+    // No same-failure stop for the replay: kills of it cost nothing (the log), so a few in a row
+    // must not end the run, and its 10 restarts already bound a crash loop.
+    specs.push_back(
+        {.name = "replay", .args = with_dds(args), .max_restarts = 10, .max_same_failures = 0});
   }
   if (HasRole(f.roles, "learner")) {
     std::vector<std::string> args = {"learner",

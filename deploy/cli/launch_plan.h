@@ -3,8 +3,10 @@
 // with their arguments and restart policies. `dfc launch` (launch_cmd.cc) builds the plan, then
 // starts it under a Supervisor and watches it; tests check the plan without starting anything.
 //
-// Restart policies: the replay 10 restarts (it resumes from its snapshot); the learner 5, with
-// --resume, and essential (the run ends when it exits 0); each actor 20, told its incarnation.
+// Restart policies: the replay 10 restarts (it resumes from its snapshot and log; never given up
+// for failing alike); the learner 5, with --resume, and essential (the run ends when it exits 0);
+// each actor 20, told its incarnation; learner and actors are given up after 5 identical failures
+// in a row (deploy/launcher/supervisor.h).
 // Each actor records what it sent in RUN/actors/actor-ID.sent (ActorSentLogPath).
 #pragma once
 

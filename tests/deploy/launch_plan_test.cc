@@ -65,6 +65,8 @@ TEST(LaunchPlanTest, DefaultRolesStartReplayThenLearnerThenActorsWithTheirPolici
   // Room for every online transition beside the data (with the limiter's slack).
   EXPECT_GE(std::stoll(After(replay.args, "--online-rows")), 600);
   EXPECT_EQ(replay.max_restarts, 10);
+  // Kills of the replay lose nothing: a few in a row must not make the launcher give it up.
+  EXPECT_EQ(replay.max_same_failures, 0);
   EXPECT_FALSE(replay.essential);
   EXPECT_TRUE(replay.restart_args.empty());
   // Learner: the plan's steps; essential; a restart resumes its run.
@@ -316,7 +318,7 @@ TEST(LaunchPlanTest, EveryChildGetsAConfigSizedForThePlansParticipantsOnThisHost
   // The launcher's own bus takes the same flags, so the built-in config offers indices 0..68.
   EXPECT_EQ(SizedDds(f).participants, 69);
   EXPECT_NE(dds::LocalConfigXml("t", SizedDds(f).participants)
-                .find("<MaxAutoParticipantIndex>68</MaxAutoParticipantIndex>"),
+                .find("<MaxAutoParticipantIndex>69</MaxAutoParticipantIndex>"),
             std::string::npos);
 
   // An actors-only host counts its actors, the launcher and the headroom: 16 + 1 + 2, below the

@@ -267,7 +267,7 @@ target_compile_definitions(many_actors_test PRIVATE DFC_BINARY="$<TARGET_FILE:df
 add_dependencies(many_actors_test dfc)
 # 4 network namespaces x 16 actors and a fifth with replay and learner, over a bridge (needs root
 # and iproute2; skips otherwise).
-dfc_test(integration/namespaces_scale_test.cc LABELS slow)
+dfc_test(integration/namespaces_scale_test.cc DEPS dfc_replay LABELS slow)
 target_compile_definitions(namespaces_scale_test PRIVATE DFC_BINARY="$<TARGET_FILE:dfc>"
                                                          DFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(namespaces_scale_test dfc)

@@ -20,11 +20,13 @@
 #include <fstream>
 #include <memory>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "replay/snapshot.h"
 #include "tests/integration/launch_process.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
@@ -170,7 +172,16 @@ std::string ClusterConfig(const std::string& interface, const std::vector<std::s
   std::string peer_xml = "<Peers>";
   for (const auto& p : peers) peer_xml += "<Peer address=\"" + p + "\"/>";
   xml = std::regex_replace(xml, iface, "<NetworkInterface name=\"" + interface + "\"/>");
-  return std::regex_replace(xml, peer_list, peer_xml + "</Peers>");
+  xml = std::regex_replace(xml, peer_list, peer_xml + "</Peers>");
+  // A congested network's edit (docs/multi-host.md, "Many processes per host"): here one 2-core
+  // machine holds five hosts' 70 processes, whose threads starve for seconds. With the 2 s lease
+  // and Cyclone's 30 s SPDP interval only 44-51 of the 64 actors had joined after 330 s (twice):
+  // a participant whose announcements are lost or whose lease lapses under that load is found
+  // again only at the next SPDP round. A 10 s lease and a 1 s SPDP interval: all joined in 52 s.
+  const std::regex lease("<LeaseDuration>[^<]*</LeaseDuration>");
+  if (!std::regex_search(xml, lease)) return "";
+  return std::regex_replace(xml, lease,
+                            "<LeaseDuration>10s</LeaseDuration><SPDPInterval>1s</SPDPInterval>");
 }
 
 TEST(NamespacesScaleTest, FourHostsOfSixteenActorsAllJoinTheLearnerHostOverABridge) {
@@ -236,7 +247,7 @@ TEST(NamespacesScaleTest, FourHostsOfSixteenActorsAllJoinTheLearnerHostOverABrid
   const std::string run = dir.File("run-0"), log0 = dir.File("launch-0.log");
   Launcher learner_host(ip, lan.ns[0],
                         job(0, {"--roles", "replay,learner", "--offline-steps", "200",
-                                "--online-steps", "300", "--out", run}),
+                                "--online-steps", "3000", "--out", run}),
                         log0);
   const int code = learner_host.Wait(200);
   const double seconds =
@@ -255,6 +266,14 @@ TEST(NamespacesScaleTest, FourHostsOfSixteenActorsAllJoinTheLearnerHostOverABrid
   EXPECT_EQ(c.at("rejected"), 0);
   EXPECT_EQ(c.at("duplicates"), 0);
   EXPECT_EQ(c.at("gaps"), 0);
+  // And every one of them inserted: the replay's final snapshot holds a stream with rows from each.
+  const auto header = dfc::replay::ReadSnapshotHeader(run + "/replay.dfcsnap");
+  ASSERT_TRUE(header.ok()) << header.status().message();
+  std::set<std::uint32_t> inserted;
+  for (const auto& stream : header->sequence().streams()) {
+    if (stream.rows() > 0) inserted.insert(stream.actor_id());
+  }
+  EXPECT_EQ(inserted.size(), static_cast<std::size_t>(kHosts * kActorsPerHost));
 }
 
 }  // namespace

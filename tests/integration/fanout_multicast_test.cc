@@ -32,51 +32,22 @@
 #include <vector>
 
 #include "tests/integration/launch_process.h"
+#include "tests/integration/netns_shell.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
+using dfc::testing::ClusterConfig;
+using dfc::testing::CmdResult;
+using dfc::testing::FindIp;
+using dfc::testing::HasNetAdmin;
+using dfc::testing::Sh;
 using dfc::testing::Slurp;
 
 constexpr int kReaders = 3;
 constexpr int kRounds = 5;
 constexpr double kSampleBytes = 3246112;  // the paper-size policy's floats
-
-std::string FindIp() {
-  for (const char* d : {"/usr/sbin", "/sbin", "/usr/bin", "/bin"}) {
-    const std::string p = std::string(d) + "/ip";
-    if (access(p.c_str(), X_OK) == 0) return p;
-  }
-  return "";
-}
-
-struct CmdResult {
-  int rc = -1;
-  std::string output;  // stdout and stderr
-};
-
-// `command` through the shell. Only for names this test makes up (no quoting needed).
-CmdResult Sh(const std::string& command) {
-  CmdResult r;
-  std::FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[512];
-  while (std::fgets(buf, sizeof(buf), p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
-
-bool HasNetAdmin() {
-  std::istringstream in(Slurp("/proc/self/status"));
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("CapEff:", 0) == 0) {
-      return (std::stoull(line.substr(7), nullptr, 16) >> 12) & 1;
-    }
-  }
-  return false;
-}
 
 // Hosts 0..3 (0 the writer), each a namespace with one veth end (iface[i], addr[i] in one /24),
 // the other end on a bridge in namespace `bridge_ns`.
@@ -162,20 +133,6 @@ class BridgedHosts {
   std::string ip_;
   std::vector<std::string> made_ns_, made_veth_;
 };
-
-// The shipped cluster template with docs/multi-host.md's edits: the interface and the peers.
-// Multicast stays off in the file; --dds-multicast turns it on. Empty when the template lost them.
-std::string ClusterConfig(const std::string& interface, const std::vector<std::string>& peers) {
-  std::string xml = Slurp(std::string(DFC_SOURCE_DIR) + "/deploy/cyclonedds-cluster.xml");
-  const std::regex iface(R"(<NetworkInterface name="[^"]*"\s*/>)");
-  const std::regex peer_list(R"(<Peers>[\s\S]*?</Peers>)");
-  if (!std::regex_search(xml, iface) || !std::regex_search(xml, peer_list)) return "";
-  std::string peer_xml = "<Peers>";
-  for (const auto& p : peers) peer_xml += "<Peer address=\"" + p + "\"/>";
-  peer_xml += "</Peers>";
-  xml = std::regex_replace(xml, iface, "<NetworkInterface name=\"" + interface + "\"/>");
-  return std::regex_replace(xml, peer_list, peer_xml);
-}
 
 struct Fanout {
   int writer_rc = -1;

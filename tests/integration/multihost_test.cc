@@ -29,56 +29,22 @@
 #include <vector>
 
 #include "tests/integration/launch_process.h"
+#include "tests/integration/netns_shell.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using dfc::testing::ClusterConfig;
+using dfc::testing::CmdResult;
 using dfc::testing::CsvRows;
+using dfc::testing::FindIp;
+using dfc::testing::HasNetAdmin;
 using dfc::testing::ReadCsv;
 using dfc::testing::ReplayCounters;
+using dfc::testing::Sh;
 using dfc::testing::Slurp;
-
-std::string FindIp() {
-  std::vector<std::string> dirs;
-  std::stringstream path(getenv("PATH") != nullptr ? getenv("PATH") : "");
-  for (std::string d; std::getline(path, d, ':');) dirs.push_back(d);
-  dirs.insert(dirs.end(), {"/usr/sbin", "/sbin", "/usr/bin", "/bin"});
-  for (const auto& d : dirs) {
-    const std::string p = d + "/ip";
-    if (!d.empty() && access(p.c_str(), X_OK) == 0) return p;
-  }
-  return "";
-}
-
-struct CmdResult {
-  int rc = -1;
-  std::string output;  // stdout and stderr
-};
-
-// `command` through the shell. Only for names this test makes up (no quoting needed).
-CmdResult Sh(const std::string& command) {
-  CmdResult r;
-  std::FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[512];
-  while (std::fgets(buf, sizeof(buf), p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
-
-// Whether this process holds CAP_NET_ADMIN (bit 12 of CapEff), for the skip message.
-bool HasNetAdmin() {
-  std::istringstream in(Slurp("/proc/self/status"));
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("CapEff:", 0) == 0) {
-      return (std::stoull(line.substr(7), nullptr, 16) >> 12) & 1;
-    }
-  }
-  return false;
-}
 
 // Two network namespaces A and B joined by a veth pair (if_a in A with addr_a, if_b in B with
 // addr_b, one /30), loopback and both ends up. The destructor SIGKILLs whatever still runs in
@@ -202,25 +168,6 @@ class Launcher {
   pid_t pid_ = -1;
   int exit_code_ = -1;
 };
-
-// One side's Cyclone config: the shipped cluster template with its two per-host edits made, the
-// interface (by name) and the Peers list (both hosts; a host's own entry is harmless, the
-// template says). Everything else, multicast off and the tuning included, stays as shipped, so
-// this tests the template a user copies. Empty when the template no longer has those parts.
-std::string ClusterConfig(const std::string& interface, const std::vector<std::string>& peers) {
-  std::string xml = Slurp(std::string(DFC_SOURCE_DIR) + "/deploy/cyclonedds-cluster.xml");
-  const std::regex iface(R"(<NetworkInterface name="[^"]*"\s*/>)");
-  const std::regex peer_list(R"(<Peers>[\s\S]*?</Peers>)");
-  if (!std::regex_search(xml, iface) || !std::regex_search(xml, peer_list) ||
-      xml.find("<AllowMulticast>false</AllowMulticast>") == std::string::npos) {
-    return "";
-  }
-  std::string peer_xml = "<Peers>";
-  for (const auto& p : peers) peer_xml += "<Peer address=\"" + p + "\"/>";
-  peer_xml += "</Peers>";
-  xml = std::regex_replace(xml, iface, "<NetworkInterface name=\"" + interface + "\"/>");
-  return std::regex_replace(xml, peer_list, peer_xml);
-}
 
 long long Counter(const std::string& text) {
   try {

@@ -28,34 +28,19 @@
 
 #include "replay/snapshot.h"
 #include "tests/integration/launch_process.h"
+#include "tests/integration/netns_shell.h"
 #include "tests/integration/run_files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
+using dfc::testing::FindIp;
 using dfc::testing::ReplayCounters;
+using dfc::testing::Sh;
 using dfc::testing::Slurp;
 
 constexpr int kHosts = 4;
 constexpr int kActorsPerHost = 16;
-
-std::string FindIp() {
-  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
-    if (access(p, X_OK) == 0) return p;
-  }
-  return "";
-}
-
-// `command` through the shell (only names this test makes up): exit code and output.
-std::pair<int, std::string> Sh(const std::string& command) {
-  std::string out;
-  std::FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return {-1, ""};
-  char buf[512];
-  while (std::fgets(buf, sizeof(buf), p) != nullptr) out += buf;
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
 
 // Namespaces host-0 .. host-4 and a switch namespace with a bridge; host k's veth end has
 // 10.214.X.(k+1)/24 and its peer end is a bridge port. The destructor SIGKILLs what still runs
@@ -76,7 +61,7 @@ class Lan {
   Lan& operator=(const Lan&) = delete;
   ~Lan() {
     for (const std::string& n : made_) {
-      std::istringstream pids(Sh(ip_ + " netns pids " + n).second);
+      std::istringstream pids(Sh(ip_ + " netns pids " + n).output);
       for (long p; pids >> p;) kill(static_cast<pid_t>(p), SIGKILL);
       Sh(ip_ + " netns del " + n);
     }
@@ -162,17 +147,9 @@ class Launcher {
   int code_ = -1;
 };
 
-// Host `interface`'s copy of the shipped cluster config, with the two edits docs/multi-host.md
-// names: the interface, and every host in Peers. Empty if the template lost those parts.
+// Host `interface`'s copy of the shipped cluster config (netns_shell.h's edits), and one more.
 std::string ClusterConfig(const std::string& interface, const std::vector<std::string>& peers) {
-  std::string xml = Slurp(std::string(DFC_SOURCE_DIR) + "/deploy/cyclonedds-cluster.xml");
-  const std::regex iface(R"(<NetworkInterface name="[^"]*"\s*/>)");
-  const std::regex peer_list(R"(<Peers>[\s\S]*?</Peers>)");
-  if (!std::regex_search(xml, iface) || !std::regex_search(xml, peer_list)) return "";
-  std::string peer_xml = "<Peers>";
-  for (const auto& p : peers) peer_xml += "<Peer address=\"" + p + "\"/>";
-  xml = std::regex_replace(xml, iface, "<NetworkInterface name=\"" + interface + "\"/>");
-  xml = std::regex_replace(xml, peer_list, peer_xml + "</Peers>");
+  std::string xml = dfc::testing::ClusterConfig(interface, peers);
   // A congested network's edit (docs/multi-host.md, "Many processes per host"): here one 2-core
   // machine holds five hosts' 70 processes, whose threads starve for seconds. With the 2 s lease
   // and Cyclone's 30 s SPDP interval only 44-51 of the 64 actors had joined after 330 s (twice):

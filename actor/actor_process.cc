@@ -172,6 +172,7 @@ void ActorProcess::ReadStatus() {
       learner_last_seen_ = std::chrono::steady_clock::now();
       learner_collect_ = MetricOr(s, "collect", 0.0) != 0.0 && s.state != "stopped";
     } else if (s.role == "replay") {
+      replay_seen_ = true;
       replay_can_insert_ = MetricOr(s, "can_insert", 1.0) != 0.0;
       // A fresh budget: our share of it, less what we sent that it has not counted yet (rows in
       // flight, and rows still in our batch).
@@ -387,6 +388,7 @@ std::string ActorProcess::DecideState() const {
   if (paused_by_control_) return "paused";
   if (learner_seen_ && SecondsSince(learner_last_seen_) > options_.stale_after_s) return "stale";
   if (!learner_collect_) return "idle";  // the learner is not collecting (offline phase)
+  if (!replay_seen_) return "waiting";   // no replay heard yet: its insert budget is unknown
   if (resend_.full()) return "backlog";  // nothing is dropped: wait for the replay's acks
   if (!replay_can_insert_ || sent_since_budget_ >= insert_budget_) return "throttled";
   return "running";

@@ -24,7 +24,8 @@
 // noise is the one the adopted weights carry (the learner's, from its agent and config), unless
 // options.exploration_noise >= 0 (dfc actor --noise) says otherwise; the actor logs which value it
 // acts with and why when it first has weights and whenever the carried value changes. Without
-// weights it does not act at all ("waiting").
+// weights it does not act at all ("waiting"), nor before it has heard from the replay (its insert
+// budget is unknown until then: "waiting" too).
 //
 // Nothing lost (docs/running.md, "Nothing lost on kill -9"): every batch sent is kept in a
 // ResendBuffer (resend_buffer.h) until a transport::ReplayAck says its seq is durable. A new ack
@@ -172,6 +173,10 @@ class ActorProcess {
   // What the others said.
   bool learner_collect_ = false;
   bool learner_seen_ = false;
+  // Whether any replay status arrived: until then the insert budget is unknown, and an actor
+  // that saw the learner before the replay (discovery is slow with 64 processes) would collect
+  // without limit (measured: 50,000 rows over the limit in one 64-actor launch).
+  bool replay_seen_ = false;
   bool replay_can_insert_ = true;
   double insert_budget_ = 1e9;    // our share of the replay's last announced budget
   double sent_since_budget_ = 0;  // transitions collected since that announcement

@@ -112,7 +112,14 @@ std::string LocalConfigXml(const std::string& tag, int max_participants, Tuning 
       std::to_string(max_participants) +
       "</MaxAutoParticipantIndex>"
       "<Peers><Peer address=\"127.0.0.1\"/></Peers>"
-      "<LeaseDuration>2s</LeaseDuration>"
+      // More participants than the default on one host means many processes sharing its cores:
+      // a lease of 10 s and announcements every 1 s (docs/multi-host.md, "Many processes per
+      // host"; measured: with 2 s and Cyclone's 30 s, 9 of 64 actors on one 2-core host had not
+      // found the replay after 250 s).
+      "<LeaseDuration>" +
+      std::string(max_participants > kDefaultMaxParticipants
+                      ? "10s</LeaseDuration><SPDPInterval>1s</SPDPInterval>"
+                      : "2s</LeaseDuration>") +
       // Topics announced on the wire too, so DDS tools (listtopics, the cyclonedds CLI's ls)
       // list dfc's topics; see docs/architecture.md, "Cyclone DDS settings".
       "<EnableTopicDiscoveryEndpoints>true</EnableTopicDiscoveryEndpoints>";

@@ -111,6 +111,12 @@ TEST_F(ActorProcessTest, CollectsOnlyWithWeightsWhileTheLearnerAsksAndTheReplayA
   EXPECT_TRUE(Sent().empty());
 
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  // The learner collects, but no replay has been heard: its insert budget is unknown, so the
+  // actor waits rather than collect without limit.
+  Poll(5);
+  EXPECT_EQ(actor_->state(), "waiting");
+  EXPECT_EQ(actor_->counters().env_steps, 0);
+  ASSERT_TRUE(replay_->Write(Replay(true)).ok());
   Poll(40);
   EXPECT_EQ(actor_->state(), "running");
   std::vector<transport::TransitionBatch> sent = Sent();
@@ -480,6 +486,7 @@ TEST_F(ActorProcessTest, PublishesItsStatusWhileEvaluating) {
 TEST_F(ActorProcessTest, PausesWhenTheLearnerFallsSilentAndStopsOnCommand) {
   ASSERT_TRUE(weights_->Write(Weights(5, count_)).ok());
   ASSERT_TRUE(learner_->Write(Learner(true)).ok());
+  ASSERT_TRUE(replay_->Write(Replay(true)).ok());
   Poll(5);
   EXPECT_EQ(actor_->state(), "running");
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // > stale_after_s, no status

@@ -58,9 +58,13 @@ TEST(ManyActorsTest, SixtyFourActorsOnOneHostAllJoinAndInsertAndTheLauncherSays6
   dfc::testing::StatusWatch watch(tag, domain, 69);
   ASSERT_EQ(watch.error(), "");
   std::ostringstream args;
-  args << "--env pointmaze-tworoute-v0 --agent fql --preset cpu-small --set eval_every=200"
-       << " --set eval_episodes=4 --set checkpoint_every=1000 --actors " << kActors
-       << " --offline-steps 200 --online-steps 300 --domain " << domain << " --out " << out;
+  // cpu-small with a small learner network: 64 processes take most of the 2 cores, so the
+  // learner gets little of them (1 step/s at cpu-small's 256-wide nets in a CI run, 560 s in
+  // all); 64-wide nets make each of its steps cheap enough for a short run.
+  args << "--env pointmaze-tworoute-v0 --agent fql --preset cpu-small --set hidden_dims=64,64"
+       << " --set batch_size=64 --set eval_every=200"
+       << " --set eval_episodes=2 --set checkpoint_every=1000 --actors " << kActors
+       << " --offline-steps 200 --online-steps 3000 --domain " << domain << " --out " << out;
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = dfc::testing::Launch(args.str(), log, tag);
 
@@ -116,8 +120,16 @@ TEST(ManyActorsTest, SixtyFourActorsOnOneHostAllJoinAndInsertAndTheLauncherSays6
   ASSERT_FALSE(c.empty()) << Slurp(out + "/logs/replay.log");
   EXPECT_GE(c.at("transitions_inserted"), kActors);
   EXPECT_EQ(c.at("rejected"), 0);
-  EXPECT_EQ(c.at("duplicates"), 0);
+  // A duplicate is a batch sent again that the replay already held: every one is an actor's
+  // re-send (the first ack an actor sees re-sends what it kept), never a batch sent twice as new.
+  double resent = 0;
+  for (int id = 0; id < kActors; ++id) resent += watch.Max("actor/" + std::to_string(id), "resent");
+  EXPECT_LE(c.at("duplicates"), resent);
   EXPECT_EQ(c.at("gaps"), 0);
+  // The limiter held: 3000 online steps admit 3000 transitions plus its slack (16 learner steps),
+  // and each actor may overshoot by at most one batch (64 rows); twice that bound for margin.
+  // An actor that collected before it heard the replay once put 50,000 rows in here.
+  EXPECT_LE(c.at("transitions_inserted"), 2 * (3000 + 16 + kActors * 64));
   EXPECT_EQ(text.find("failed"), std::string::npos) << text;
 
   std::sort(rss_kib.begin(), rss_kib.end());

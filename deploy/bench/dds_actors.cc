@@ -58,8 +58,9 @@ StatusOr<double> BareLoopStepsPerS(const Options& o, const std::vector<int>& hid
 }
 
 // `n` actor processes collecting: this process plays the learner (weights, then a status with
-// collect = 1 every 0.2 s) and the replay (a subscriber draining the transitions; the actors see
-// no replay status, so no insert budget holds them back). Transitions received per second over
+// collect = 1 every 0.2 s) and the replay (a subscriber draining the transitions, and a replay
+// status that admits and announces no insert budget, so none holds them back; an actor collects
+// only once it has heard a replay). Transitions received per second over
 // o.actor_seconds, once every actor has delivered a batch.
 StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::PolicyWeights& w) {
   DFC_ASSIGN_OR_RETURN(auto scratch, ScratchDir::Make());
@@ -78,6 +79,11 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
   learner_status.pid = getpid();
   learner_status.policy_version = w.version;
   learner_status.metrics = {{"collect", 1.0}, {"online", 1.0}};
+  transport::ProcessStatus replay_status;
+  replay_status.role = "replay";
+  replay_status.state = "running";
+  replay_status.pid = getpid();
+  replay_status.metrics = {{"can_insert", 1.0}};
 
   Supervisor sup(SelfExe(), logs);
   for (int i = 0; i < n; ++i) {
@@ -99,6 +105,7 @@ StatusOr<nlohmann::json> ActorsRun(const Options& o, int n, const transport::Pol
     if (now - last_status > std::chrono::milliseconds(200)) {
       learner_status.time_s = Seconds(now - start);
       static_cast<void>(status->Write(learner_status));  // the next one replaces a lost one
+      static_cast<void>(status->Write(replay_status));
       last_status = now;
       const std::string dead = DeadChild(sup, logs);
       if (!dead.empty()) return Status::Error(dead);

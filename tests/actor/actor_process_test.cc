@@ -335,6 +335,7 @@ class ActorNoiseTest : public ActorProcessTest {
   std::vector<transport::TransitionBatch> Collect(const transport::PolicyWeights& w, int steps) {
     EXPECT_TRUE(weights_->Write(w).ok());
     EXPECT_TRUE(learner_->Write(Learner(true)).ok());
+    EXPECT_TRUE(replay_->Write(Replay(true)).ok());  // heard, and admitting
     std::vector<transport::TransitionBatch> sent;
     for (int i = 0; i < steps; i += 100) {
       Poll(std::min(100, steps - i));

@@ -34,10 +34,11 @@ inline constexpr int kMaxParticipantsPerHost = 120;
 // MaxAutoParticipantIndex = max_participants: it offers indices below the maximum), lease 2 s
 // (above kDefaultMaxParticipants, a host of many processes: lease 10 s and SPDP announcements
 // every 1 s instead of Cyclone's 30 s, so a participant starved past its lease or whose first
-// announcement was lost is found again within a second; docs/multi-host.md), Discovery/Tag `tag` (processes with another tag never see each other; may be empty), and the
-// `tuning` above. The socket receive buffer is requested with max= (not min=): on a kernel whose
-// net.core.rmem_max is smaller the participant still starts, with what the kernel allows.
-// deploy/cyclonedds-local.xml is the same document with comments.
+// announcement was lost is found again within a second; docs/multi-host.md), Discovery/Tag `tag`
+// (processes with another tag never see each other; may be empty), and the `tuning` above. The
+// socket receive buffer is requested with max= (not min=): on a kernel whose net.core.rmem_max is
+// smaller the participant still starts, with what the kernel allows. deploy/cyclonedds-local.xml is
+// the same document with comments.
 std::string LocalConfigXml(const std::string& tag, int max_participants,
                            Tuning tuning = Tuning::kLargeSamples);
 

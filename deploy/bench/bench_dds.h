@@ -32,8 +32,8 @@
 //             (N in --fanout-counts, default 1, 8, 32, 64) over loopback unicast: the Write
 //             call's time and the time to the last reader, healthy and with one reader not
 //             taking or SIGSTOPped (dds_fanout.cc); only when --cases names it.
-// --cases picks among latency, batches, learner, actors, fanout. This file is the command (its flags);
-// each case is a file of its own (dds_cases.h), over one shared scaffold (dds_scaffold.h).
+// --cases picks among latency, batches, learner, actors, fanout. This file is the command (its
+// flags); each case is a file of its own (dds_cases.h), over one shared scaffold (dds_scaffold.h).
 #pragma once
 
 #include <CLI/CLI.hpp>

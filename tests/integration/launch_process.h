@@ -7,8 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -82,6 +86,35 @@ inline std::string Job(const std::string& out, int domain, int actors, long offl
     << " --actors " << actors << " --offline-steps " << offline << " --online-steps " << online
     << " --domain " << domain << " --out " << out << " " << extra;
   return s.str();
+}
+
+// The pid of a live process whose command line contains all of `needles`, or -1 (a role process
+// a test kills).
+inline pid_t FindProcess(const std::vector<std::string>& needles) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path().string() + "/cmdline");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string cmdline = text.str();
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    bool all = !cmdline.empty();
+    for (const auto& n : needles) all = all && cmdline.find(n) != std::string::npos;
+    if (all) return static_cast<pid_t>(std::stoi(name));
+  }
+  return -1;
+}
+
+// Waits until `pred` holds or `seconds` pass, checking every `poll`; returns pred() at the end.
+inline bool WaitFor(const std::function<bool()>& pred, double seconds,
+                    std::chrono::milliseconds poll = std::chrono::milliseconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(poll);
+  }
+  return pred();
 }
 
 }  // namespace dfc::testing

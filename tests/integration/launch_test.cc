@@ -35,6 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using dfc::testing::CsvRows;
+using dfc::testing::FindProcess;
 using dfc::testing::Job;
 using dfc::testing::Launch;
 using dfc::testing::ReadCsv;
@@ -42,30 +43,7 @@ using dfc::testing::ReplayCounters;
 using dfc::testing::Slurp;
 using dfc::testing::UniqueDomain;
 using dfc::testing::WaitExit;
-
-// The pid of the role process whose command line contains all of `needles`, or -1.
-pid_t FindProcess(const std::vector<std::string>& needles) {
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = Slurp(entry.path().string() + "/cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    bool all = !cmdline.empty();
-    for (const auto& n : needles) all = all && cmdline.find(n) != std::string::npos;
-    if (all) return static_cast<pid_t>(std::stoi(name));
-  }
-  return -1;
-}
-
-// Waits until `pred` or `seconds` pass.
-bool WaitFor(const std::function<bool()>& pred, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return pred();
-}
+using dfc::testing::WaitFor;
 
 TEST(LaunchTest, OfflineToOnlineEndToEnd) {
   dfc::testing::ScopedTempDir dir;

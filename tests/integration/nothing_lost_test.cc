@@ -51,12 +51,14 @@
 namespace {
 
 namespace fs = std::filesystem;
+using dfc::testing::FindProcess;
 using dfc::testing::Job;
 using dfc::testing::Launch;
 using dfc::testing::Slurp;
 using dfc::testing::UniqueDomain;
 using dfc::testing::UniqueTag;
 using dfc::testing::WaitExit;
+using dfc::testing::WaitFor;
 
 using Key = std::tuple<std::uint32_t, std::uint32_t, std::uint64_t>;  // actor, incarnation, seq
 
@@ -92,29 +94,6 @@ std::string Tail(const std::string& text, std::size_t bytes) {
 std::size_t Lines(const std::string& path) {
   const std::string text = Slurp(path);
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-}
-
-// The pid of the role process whose command line contains all of `needles`, or -1.
-pid_t FindProcess(const std::vector<std::string>& needles) {
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = Slurp(entry.path().string() + "/cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    bool all = !cmdline.empty();
-    for (const auto& n : needles) all = all && cmdline.find(n) != std::string::npos;
-    if (all) return static_cast<pid_t>(std::stoi(name));
-  }
-  return -1;
-}
-
-bool WaitFor(const std::function<bool()>& pred, double seconds) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return pred();
 }
 
 // Stops the launch (and so every process it started) unless the test saw it exit.

@@ -18,12 +18,15 @@ dfc_add_library(dfc_common
     nn/elementwise.cc
     nn/elementwise_portable.cc
     nn/gemm.cc
+    nn/gemm_bf16.cc
+    nn/gemm_bf16_emulated.cc
     nn/gemm_portable.cc
     nn/gemm_reference.cc
     nn/gelu_tail.cc
     nn/gelu_tail_portable.cc
     nn/isa.cc
     nn/kernel_check.cc
+    nn/matmul_precision.cc
     nn/mlp.cc
     nn/mlp_euler.cc
     nn/mlp_euler_strassen.cc

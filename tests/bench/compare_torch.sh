@@ -5,7 +5,7 @@
 # state. Not part of CI (it needs python3-torch and downloads Debian's OpenBLAS .deb, unpacked
 # under /tmp, not installed). Each case alternates the reference and dfc ROUNDS times (default 2)
 # and prints the ratio of every round.
-#   [ROUNDS=3] bash tests/bench/compare_torch.sh [build-dir]
+#   [ROUNDS=3] [BF16=0] bash tests/bench/compare_torch.sh [build-dir]   (BF16=0: no bf16 cases)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD="${1:-build}"
@@ -53,3 +53,14 @@ compare "fql 1 thread" "--algo fql --threads 1 --warmup 3 --steps 15" "--agent f
 compare "fql 2 threads" "--algo fql --threads 2 --warmup 3 --steps 15" "--agent fql --threads 2 --steps 15"
 compare "dfc quantile head 2 threads" "--algo dfc --threads 2 --warmup 1 --steps 4" \
   "--agent dfc --set main_critic=quantile_head --threads 2 --steps 4"
+# matmul_precision=bf16_inference (docs/performance.md, "bf16 dot products"): dfc's gradient-free
+# products in bf16, the reference in float32 as above (the ratio is labelled so). On a kernel set
+# without bf16 dot products dfc falls back to fp32 and its bench header says so.
+if [ "${BF16:-1}" = 1 ]; then
+  compare "fql 2 threads, dfc bf16_inference / reference fp32" \
+    "--algo fql --threads 2 --warmup 3 --steps 15" \
+    "--agent fql --set matmul_precision=bf16_inference --threads 2 --steps 15"
+  compare "dfc quantile head 2 threads, dfc bf16_inference / reference fp32" \
+    "--algo dfc --threads 2 --warmup 1 --steps 4" \
+    "--agent dfc --set main_critic=quantile_head --set matmul_precision=bf16_inference --threads 2 --steps 4"
+fi

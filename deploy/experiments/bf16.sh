@@ -54,19 +54,20 @@ final_eval() {  # RUN
     > "$1/final.json.tmp" 2> "$1/final.log" && mv "$1/final.json.tmp" "$1/final.json"
 }
 
-risky_run() {  # "precision|seed"
-  IFS='|' read -r p seed <<< "$1"
-  local run="$OUT/risky/dfc-$p-s$seed"
+risky_run() {  # "precision|seed[|dir|extra --set values]"
+  IFS='|' read -r p seed dir extra <<< "$1"
+  local run="$OUT/${dir:-risky}/dfc-$p-s$seed" sets=()
+  for e in $extra; do sets+=(--set "$e"); done
   [[ -f "$run/final.json" ]] && return
   rm -rf "$run"
   mkdir -p "$(dirname "$run")"
   OMP_NUM_THREADS=1 "$DFC" train --agent dfc --dataset "$D/risky.npz" --env "$RISKY" \
     --preset ogbench/pointmaze-medium-navigate --preset cpu-small --steps "$STEPS" \
     --set seed="$seed" --set matmul_precision="$p" --set eval_every=1000 --set eval_episodes=20 \
-    --set log_every=250 --out "$run" > /dev/null 2> "$run.log" ||
+    --set log_every=250 "${sets[@]}" --out "$run" > /dev/null 2> "$run.log" ||
     { echo "failed: $run (see $run.log)"; return; }
   final_eval "$run"
-  echo "risky: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
+  echo "${dir:-risky}: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
 }
 
 o2o_run() {  # "precision|seed|domain"
@@ -110,14 +111,19 @@ if has o2o; then
   for r in "${runs[@]}"; do echo "$r|$((domain++))"; done | xargs -I{} bash -c 'o2o_run "$@"' _ {}
 fi
 if has fork; then
+  # The fork's critics are trained as in docs/results.md's "The return distribution at the risky
+  # fork": discount 0.95 and target tau 0.05, so that 3,000 steps bring them near their fixed
+  # point (at 0.99 the values after 3,000 steps are still a fifth of the truth's).
+  for r in "${runs[@]}"; do echo "$r|forkrun|discount=0.95 target_tau=0.05"; done |
+    xargs -P "$JOBS" -I{} bash -c 'risky_run "$@"' _ {}
   FORK_OBS=0,0  # the centre of the start cell (1, 1): the shortcut goes +x, the detour +y
   mkdir -p "$OUT/fork"
   for r in "${runs[@]}"; do
     IFS='|' read -r p seed <<< "$r"
     for a in shortcut:1,0 detour:0,1; do
       f="$OUT/fork/dfc-$p-s$seed-${a%%:*}"
-      [[ -f "$f.json" || ! -d "$OUT/risky/dfc-$p-s$seed/checkpoints" ]] && continue
-      OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$OUT/risky/dfc-$p-s$seed" --obs "$FORK_OBS" \
+      [[ -f "$f.json" || ! -d "$OUT/forkrun/dfc-$p-s$seed/checkpoints" ]] && continue
+      OMP_NUM_THREADS=1 "$DFC" inspect --checkpoint "$OUT/forkrun/dfc-$p-s$seed" --obs "$FORK_OBS" \
         --action "${a#*:}" --calls 32 --rollouts "$ROLLOUTS" --seed 5000 --json \
         > "$f.json.tmp" 2> /dev/null && mv "$f.json.tmp" "$f.json"
     done

@@ -83,7 +83,7 @@ for action in ("shortcut", "detour"):
                 j = load_json(os.path.join(out, "fork", f"dfc-{p}-s{s}-{action}.json"))
                 if j:
                     w1[(action, key)][p][s] = float(j["w1"][key])
-header("pointmaze-risky-v0, the risky fork: W1 to Monte Carlo truth (discounted returns)")
+header("pointmaze-risky-v0, the risky fork (γ 0.95, τ 0.05, 3,000 steps): W1 to Monte Carlo truth (discounted returns)")
 for (action, key), vals in w1.items():
     row(f"{action}: W1 {key.replace('_to_', '→').replace('main', 'main critic').replace('flow', 'flow critic')}",
         vals, 3)
@@ -108,6 +108,26 @@ row("offline success %", ant["off_s"])
 row("offline mean return", ant["off_r"])
 row("online success %", ant["on_s"])
 row("online mean return", ant["on_r"])
+
+# The learner's own view: its losses and values at the end of each run (the mean of the last 4
+# logged rows of metrics.csv), where success alone cannot tell the precisions apart.
+DIAG = ("flow_critic_loss", "main_critic_loss", "bellman_mean", "q_pi_mean", "distill_loss")
+for kind, title in (("risky", "pointmaze-risky-v0 offline"), ("o2o", "pointmaze-risky-v0 online"),
+                    ("ant", "antmaze-medium task 1, offline + online")):
+    res = {m: {p: {} for p in precisions} for m in DIAG}
+    for p in precisions:
+        for s in seeds:
+            path = os.path.join(out, kind, f"dfc-{p}-s{s}", "metrics.csv")
+            if not os.path.exists(path):
+                continue
+            rows = [r for r in csv.DictReader(open(path)) if r.get("flow_critic_loss")]
+            for m in DIAG:
+                vals = [float(r[m]) for r in rows[-4:] if r.get(m)]
+                if vals:
+                    res[m][p][s] = statistics.mean(vals)
+    header(f"{title}: the learner's metrics at the end (mean of the last 4 logged rows)")
+    for m in DIAG:
+        row(m, res[m], 3)
 
 # Which kernel set and precision each run really used (config.txt's matmul line).
 print()

@@ -18,15 +18,18 @@ function(dfc_target_defaults target)
   target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()
 
-# dfc_isa_sources(target avx512|avx2 file...): adds a kernel set's files to target, compiled with
-# its ISA's flags (common/nn/isa.h), on x86 processors only (elsewhere DFC_X86_KERNELS is 0 and the
-# portable set is the only one).
+# dfc_isa_sources(target avx512_bf16|avx512|avx2 file...): adds a kernel set's files to target,
+# compiled with its ISA's flags (common/nn/isa.h), on x86 processors only (elsewhere
+# DFC_X86_KERNELS is 0 and the portable set is the only one). avx512_bf16 is avx512 plus
+# AVX512_BF16, and no FMA contraction: its epilogues must round like the portable emulation's.
 function(dfc_isa_sources target isa)
   if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
     return()
   endif()
   target_compile_definitions(${target} PRIVATE DFC_X86_KERNELS=1)
-  if(isa STREQUAL "avx512")
+  if(isa STREQUAL "avx512_bf16")
+    set(flags "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx512bf16;-mavx2;-mfma;-ffp-contract=off")
+  elseif(isa STREQUAL "avx512")
     set(flags "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx2;-mfma")
   elseif(isa STREQUAL "avx2")
     set(flags "-mavx2;-mfma")

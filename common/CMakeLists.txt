@@ -31,6 +31,7 @@ dfc_add_library(dfc_common
     nn/mlp_euler.cc
     nn/mlp_euler_strassen.cc
     nn/strassen.cc
+    perf/bf16_peak.cc
     perf/fma_peak.cc
     tasks/goal_conditioned.cc
     tasks/lights_out.cc
@@ -59,6 +60,7 @@ target_include_directories(dfc_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..
 # On other processors (ARM) they are left out and the portable set is the only one.
 dfc_isa_sources(dfc_common avx512 nn/elementwise_avx512.cc nn/gemm_avx512.cc
                 nn/gelu_tail_avx512.cc)
+dfc_isa_sources(dfc_common avx512_bf16 nn/gemm_bf16_avx512.cc)
 dfc_isa_sources(dfc_common avx2 nn/elementwise_avx2.cc nn/gemm_avx2.cc nn/gelu_tail_avx2.cc)
 
 # dfc_plot: the figures (common/plot), drawn with cairo. A library of its own, with cairo linked

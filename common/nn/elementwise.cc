@@ -8,7 +8,8 @@ namespace {
 
 const elementwise_internal::ElementwiseKernels& Active() {
 #if DFC_X86_KERNELS
-  switch (ActiveIsa()) {
+  switch (Fp32Isa(ActiveIsa())) {
+    case KernelIsa::kAvx512Bf16:  // Fp32Isa maps it to avx512
     case KernelIsa::kAvx512:
       return elementwise_internal::Avx512Elementwise();
     case KernelIsa::kAvx2:

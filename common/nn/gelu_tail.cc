@@ -8,7 +8,8 @@ namespace gelu_tail_internal {
 
 const TailKernels& TailKernelsFor(KernelIsa isa) {
 #if DFC_X86_KERNELS
-  switch (isa) {
+  switch (Fp32Isa(isa)) {
+    case KernelIsa::kAvx512Bf16:  // Fp32Isa maps it to avx512
     case KernelIsa::kAvx512:
       return Avx512Tail();
     case KernelIsa::kAvx2:

@@ -34,7 +34,8 @@ EffectiveSets& Effective() {
 
 const KernelSet& KernelsFor(KernelIsa isa) {
 #if DFC_X86_KERNELS
-  switch (isa) {
+  switch (Fp32Isa(isa)) {
+    case KernelIsa::kAvx512Bf16:  // Fp32Isa maps it to avx512
     case KernelIsa::kAvx512:
       return Avx512Kernels();
     case KernelIsa::kAvx2:

@@ -29,11 +29,13 @@ namespace dfc::nn {
 
 using Bf16 = std::uint16_t;  // a bfloat16, stored as its bits
 
-// Round to nearest even; NaN stays NaN (quiet), infinities stay infinite.
+// Round to nearest even; NaN stays NaN (quiet), infinities stay infinite, float denormals become
+// zero of their sign (what vcvtneps2bf16 does: the native FloatsToBf16 is bitwise this).
 inline Bf16 FloatToBf16(float x) {
   std::uint32_t u;
   __builtin_memcpy(&u, &x, 4);
   if ((u & 0x7FFFFFFFu) > 0x7F800000u) return static_cast<Bf16>((u >> 16) | 0x0040u);
+  if ((u & 0x7F800000u) == 0) return static_cast<Bf16>((u >> 16) & 0x8000u);
   u += 0x7FFFu + ((u >> 16) & 1u);
   return static_cast<Bf16>(u >> 16);
 }

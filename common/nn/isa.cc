@@ -9,7 +9,7 @@
 namespace dfc::nn {
 namespace {
 
-constexpr const char* kNames[kKernelIsaCount] = {"portable", "avx2", "avx512"};
+constexpr const char* kNames[kKernelIsaCount] = {"portable", "avx2", "avx512", "avx512_bf16"};
 
 // -1: not chosen yet (the first ActiveIsa call reads DFC_KERNELS).
 std::atomic<int> g_active{-1};
@@ -17,6 +17,12 @@ std::atomic<int> g_active{-1};
 }  // namespace
 
 const char* KernelIsaName(KernelIsa isa) { return kNames[static_cast<int>(isa)]; }
+
+KernelIsa Fp32Isa(KernelIsa isa) {
+  return isa == KernelIsa::kAvx512Bf16 ? KernelIsa::kAvx512 : isa;
+}
+
+bool IsaHasBf16(KernelIsa isa) { return isa == KernelIsa::kAvx512Bf16; }
 
 bool CpuHasIsa(KernelIsa isa) {
   switch (isa) {
@@ -32,6 +38,8 @@ bool CpuHasIsa(KernelIsa isa) {
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
              __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
              __builtin_cpu_supports("fma");
+    case KernelIsa::kAvx512Bf16:
+      return CpuHasIsa(KernelIsa::kAvx512) && __builtin_cpu_supports("avx512bf16");
 #else
     default:
       return false;
@@ -41,6 +49,7 @@ bool CpuHasIsa(KernelIsa isa) {
 }
 
 KernelIsa BestCpuIsa() {
+  if (CpuHasIsa(KernelIsa::kAvx512Bf16)) return KernelIsa::kAvx512Bf16;
   if (CpuHasIsa(KernelIsa::kAvx512)) return KernelIsa::kAvx512;
   if (CpuHasIsa(KernelIsa::kAvx2)) return KernelIsa::kAvx2;
   return KernelIsa::kPortable;
@@ -49,7 +58,17 @@ KernelIsa BestCpuIsa() {
 std::vector<KernelIsa> CpuIsas() {
   std::vector<KernelIsa> isas;
   for (int i = 0; i < kKernelIsaCount; ++i) {
-    if (CpuHasIsa(static_cast<KernelIsa>(i))) isas.push_back(static_cast<KernelIsa>(i));
+    const auto isa = static_cast<KernelIsa>(i);
+    if (Fp32Isa(isa) == isa && CpuHasIsa(isa)) isas.push_back(isa);
+  }
+  return isas;
+}
+
+std::vector<KernelIsa> CpuBf16Isas() {
+  std::vector<KernelIsa> isas;
+  for (int i = 0; i < kKernelIsaCount; ++i) {
+    const auto isa = static_cast<KernelIsa>(i);
+    if (IsaHasBf16(isa) && CpuHasIsa(isa)) isas.push_back(isa);
   }
   return isas;
 }
@@ -72,7 +91,7 @@ bool ResolveKernelIsa(std::string_view value, KernelIsa best, KernelIsa* isa, st
     return true;
   }
   *error = "DFC_KERNELS=" + std::string(value) +
-           " is not a kernel set: use auto, avx512, avx2 or portable";
+           " is not a kernel set: use auto, avx512_bf16, avx512, avx2 or portable";
   return false;
 }
 

@@ -11,8 +11,7 @@ std::atomic<bool> g_emulation{false};
 
 // Whether the active kernel set has bf16 dot products of its own.
 bool NativeBf16() {
-  // TODO(bf16 kernels): ActiveIsa() == KernelIsa::kAvx512Bf16 once that set exists.
-  return false;
+  return IsaHasBf16(ActiveIsa());
 }
 
 }  // namespace

@@ -76,6 +76,7 @@ FmaPeak MeasureFmaPeak(int threads, int repetitions, nn::KernelIsa isa) {
   DFC_CHECK(nn::CpuHasIsa(isa)) << "this CPU lacks " << nn::KernelIsaName(isa);
   FmaPeak peak;
   peak.threads = threads;
+  isa = nn::Fp32Isa(isa);  // avx512_bf16's float FMAs are avx512's
   peak.isa = nn::KernelIsaName(isa);
   int lanes = 4, chains = kPortableChains;
   float (*run)(long, float) = ChainsPortable;

@@ -11,8 +11,11 @@
 #include <vector>
 
 #include "common/nn/gemm.h"
+#include "common/nn/gemm_bf16.h"
 #include "common/nn/isa.h"
+#include "common/nn/matmul_precision.h"
 #include "common/nn/mlp.h"
+#include "common/perf/bf16_peak.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/nn_cases.h"
 #include "common/perf/stats.h"
@@ -87,14 +90,17 @@ void Report(const Options& options, const Result& r, double peak_gflops) {
 int Run(const Options& options) {
   nn::Mlp<float> critic(perf::PaperCriticSpec(), 1);
   const nn::Mlp<float> actor(perf::PaperActorSpec(), 2);
+  // The bf16 rows run only where the active set has bf16 dot products of its own (not emulated).
+  const bool bf16 = nn::Bf16Available() && !nn::Bf16Emulated();
   int max_rows = 1;
   for (int r : options.rows) max_rows = std::max(max_rows, r);
   if (!options.json) {
     std::printf(
-        "dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512|avx2|"
-        "portable), GEMM kernel %s\n",
+        "dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512_bf16|avx512|"
+        "avx2|portable), GEMM kernel %s, bf16 GEMM kernel %s\n",
         critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
-        nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str());
+        nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str(),
+        bf16 ? nn::Bf16KernelName().c_str() : "none (the kernel set has no bf16 dot products)");
     std::printf("allocating workspaces for %d rows...\n", max_rows);
   }
   auto ws = critic.MakeWorkspace(max_rows);
@@ -114,6 +120,8 @@ int Run(const Options& options) {
   for (int threads : options.threads) {
     omp_set_num_threads(threads);
     const perf::FmaPeak peak = perf::MeasureFmaPeak(threads);
+    const perf::Bf16Peak bf16_peak =
+        bf16 ? perf::MeasureBf16Peak(threads) : perf::Bf16Peak{};
     if (options.json) {
       std::cout << nlohmann::json{{"case", "fma_peak"},
                                   {"threads", threads},
@@ -123,9 +131,24 @@ int Run(const Options& options) {
                                   {"gemm_kernel", nn::SgemmKernelName()}}
                        .dump()
                 << std::endl;
+      nlohmann::json line = {{"case", "bf16_peak"},
+                             {"threads", threads},
+                             {"kernels", nn::KernelIsaName(nn::ActiveIsa())},
+                             {"available", bf16}};
+      if (bf16) {
+        line["gflops"] = bf16_peak.gflops;
+        line["gemm_kernel"] = nn::Bf16KernelName();
+      }
+      std::cout << line.dump() << std::endl;
     } else {
-      std::printf("\nthreads %d: float32 FMA peak %.1f GFLOP/s (%s)\n", threads, peak.gflops,
+      std::printf("\nthreads %d: float32 FMA peak %.1f GFLOP/s (%s)", threads, peak.gflops,
                   peak.isa.c_str());
+      if (bf16) {
+        std::printf(", bf16 dot-product peak %.1f GFLOP/s (vdpbf16ps)\n", bf16_peak.gflops);
+      } else {
+        std::printf("; no bf16 rows: kernel set %s has no bf16 dot products\n",
+                    nn::KernelIsaName(nn::ActiveIsa()));
+      }
       std::printf("%-16s %6s %7s %12s %19s %9s %8s\n", "case", "rows", "threads", "median ms",
                   "min-max ms", "GFLOP/s", "of peak");
     }
@@ -145,6 +168,16 @@ int Run(const Options& options) {
       ours.vs_eigen = eigen.seconds.median / ours.seconds.median;
       Report(options, ours, peak.gflops);
       Report(options, eigen, peak.gflops);
+      if (bf16) {
+        // The same product with bf16 inputs (A and B converted and B packed in every call), as a
+        // fraction of the bf16 dot-product peak.
+        Result half{"gemm_512_bf16", rows, threads, {}, gemm_flops};
+        half.seconds = Time(options, [&] {
+          nn::SgemmBf16(nn::Trans::kNo, nn::Trans::kNo, rows, 512, 512, 1.0f, gemm_a.data(), 512,
+                        gemm_b.data(), 512, 0.0f, gemm_c.data(), 512);
+        });
+        Report(options, half, bf16_peak.gflops);
+      }
       Result fwd{"mlp_fwd", rows, threads, {}, perf::ForwardFlops(critic, rows)};
       fwd.seconds = Time(options, [&] { critic.Infer(x.data(), rows, y.data(), iws); });
       Report(options, fwd, peak.gflops);
@@ -170,7 +203,8 @@ void AddBenchNnCommand(CLI::App& bench) {
   CLI::App* cmd = bench.add_subcommand(
       "nn",
       "Time the MLP forward, forward+backward (DFC critic [512]x4 at 256 and 13056 rows) and "
-      "the actor's one-row forward, against the FMA peak measured in the same run");
+      "the actor's one-row forward, against the FMA peak measured in the same run; where the "
+      "kernel set has bf16 dot products, the 512-wide GEMM in bf16 against the bf16 peak");
   cmd->add_flag("--json", options->json, "One JSON object per line instead of a table");
   cmd->add_option("--threads", options->threads, "OpenMP thread counts to run, side by side")
       ->delimiter(',')

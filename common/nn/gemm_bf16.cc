@@ -229,7 +229,8 @@ void SgemmBf16(Trans ta, Trans tb, int m, int n, int k, float alpha, const float
     }
   };
   // Per thread: a block's mr rows of A in bf16, then (alpha != 1) mr x n floats.
-  const std::size_t scratch = static_cast<std::size_t>(mr) * ka + 32 + 2 * static_cast<std::size_t>(mr) * n;
+  const std::size_t scratch =
+      static_cast<std::size_t>(mr) * ka + 32 + 2 * static_cast<std::size_t>(mr) * n;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     Bf16* rows16 = Ensure(t_buffers.a, scratch);

@@ -71,8 +71,7 @@ void Bf16GemmPackedSerial(int m, int n, int k, const Bf16* a, int lda, const Bf1
 // and strides, OpenMP over row blocks of C. For tests and benchmarks (the fused paths call the
 // packed form); allocates only on the first call of a size.
 void SgemmBf16(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
-               const float* b, int ldb, float beta, float* c, int ldc,
-               const float* bias = nullptr);
+               const float* b, int ldb, float beta, float* c, int ldc, const float* bias = nullptr);
 
 // The micro-kernel in use, e.g. "avx512_bf16 14x32 vdpbf16ps" or "emulated 4x32".
 std::string Bf16KernelName();

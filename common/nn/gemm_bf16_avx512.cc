@@ -47,13 +47,12 @@ __attribute__((always_inline)) inline void Tile(int kp, const Bf16* a, long lda,
     }
   }
   const __mmask16 m0 = cols >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << cols) - 1);
-  const __mmask16 m1 = cols >= 32 ? __mmask16(0xFFFF)
+  const __mmask16 m1 = cols >= 32   ? __mmask16(0xFFFF)
                        : cols <= 16 ? __mmask16(0)
                                     : __mmask16((1u << (cols - 16)) - 1);
   const __m512 vbeta = _mm512_set1_ps(beta);
   const __m512 bias0 = bias != nullptr ? _mm512_maskz_loadu_ps(m0, bias) : _mm512_setzero_ps();
-  const __m512 bias1 =
-      bias != nullptr ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
+  const __m512 bias1 = bias != nullptr ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
 #pragma GCC unroll 14
   for (int r = 0; r < R; ++r) {
     float* cr = c + static_cast<long>(r) * ldc;

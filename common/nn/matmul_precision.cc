@@ -10,9 +10,7 @@ namespace {
 std::atomic<bool> g_emulation{false};
 
 // Whether the active kernel set has bf16 dot products of its own.
-bool NativeBf16() {
-  return IsaHasBf16(ActiveIsa());
-}
+bool NativeBf16() { return IsaHasBf16(ActiveIsa()); }
 
 }  // namespace
 

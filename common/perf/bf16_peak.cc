@@ -19,8 +19,7 @@ constexpr long kIterations = 4'000'000;  // x 16 chains x 64 FLOP = 4.1 GFLOP, ~
 constexpr int kChains = 16;
 // The chains accumulate a * b with a, b small so that they stay finite and normal (a denormal
 // would be flushed, not slowed, but keep the values ordinary).
-__attribute__((target("avx512f,avx512bf16"))) float ChainsAvx512Bf16(long iterations,
-                                                                       float seed) {
+__attribute__((target("avx512f,avx512bf16"))) float ChainsAvx512Bf16(long iterations, float seed) {
   __m512 acc[kChains];
   for (int i = 0; i < kChains; ++i) acc[i] = _mm512_set1_ps(seed + 0.01f * i);
   const __m512bh a = (__m512bh)_mm512_set1_epi32(0x3A833A83);  // bf16 ~0.001 twice

@@ -120,8 +120,7 @@ int Run(const Options& options) {
   for (int threads : options.threads) {
     omp_set_num_threads(threads);
     const perf::FmaPeak peak = perf::MeasureFmaPeak(threads);
-    const perf::Bf16Peak bf16_peak =
-        bf16 ? perf::MeasureBf16Peak(threads) : perf::Bf16Peak{};
+    const perf::Bf16Peak bf16_peak = bf16 ? perf::MeasureBf16Peak(threads) : perf::Bf16Peak{};
     if (options.json) {
       std::cout << nlohmann::json{{"case", "fma_peak"},
                                   {"threads", threads},

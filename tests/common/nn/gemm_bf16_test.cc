@@ -170,14 +170,14 @@ TEST_P(Bf16GemmTest, MatchesADoubleReferenceWithinTheRoundingBound) {
                   }
                   const double rest = (beta != 0 ? beta * c0[at] : 0.0) + (with_bias ? bias[j] : 0);
                   const double want = alpha * exact + rest;
-                  const double tol =
-                      std::abs(alpha) * (2 * u + u * u + gamma) * abs_sum +
-                      4 * e32 * (std::abs(alpha) * abs_sum + std::abs(beta * c0[at]) +
-                                 (with_bias ? std::abs(bias[j]) : 0.0));
+                  const double tol = std::abs(alpha) * (2 * u + u * u + gamma) * abs_sum +
+                                     4 * e32 *
+                                         (std::abs(alpha) * abs_sum + std::abs(beta * c0[at]) +
+                                          (with_bias ? std::abs(bias[j]) : 0.0));
                   ASSERT_LE(std::abs(c[at] - want), tol)
                       << "m " << m << " n " << n << " k " << k << " ta " << int(ta) << " tb "
-                      << int(tb) << " alpha " << alpha << " beta " << beta << " bias "
-                      << with_bias << " at " << i << "," << j;
+                      << int(tb) << " alpha " << alpha << " beta " << beta << " bias " << with_bias
+                      << " at " << i << "," << j;
                 }
               }
             }
@@ -415,8 +415,9 @@ TEST(Bf16NativeTest, AgreesWithTheEmulationBitwise) {
       for (int t = 0; t < 2; ++t) {
         ScopedPath path(paths[t]);
         got[t] = c0;
-        SgemmBf16(Trans::kNo, tb, m, n, k, 1.0f, a.data(), k, b.data(), ldb, 0.5f,
-                  got[t].data(), n, bias.data());
+        // beta 0.3, not a power of two: beta * C rounds, so a fused multiply-add would show.
+        SgemmBf16(Trans::kNo, tb, m, n, k, 1.0f, a.data(), k, b.data(), ldb, 0.3f, got[t].data(), n,
+                  bias.data());
       }
       for (int i = 0; i < m * n; ++i) {
         ASSERT_EQ(Bits(got[0][i]), Bits(got[1][i]))

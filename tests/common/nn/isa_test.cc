@@ -19,8 +19,8 @@ namespace dfc::nn {
 namespace {
 
 TEST(IsaTest, AutoAndEmptyPickTheWidestSet) {
-  for (const KernelIsa best : {KernelIsa::kPortable, KernelIsa::kAvx2, KernelIsa::kAvx512,
-                               KernelIsa::kAvx512Bf16}) {
+  for (const KernelIsa best :
+       {KernelIsa::kPortable, KernelIsa::kAvx2, KernelIsa::kAvx512, KernelIsa::kAvx512Bf16}) {
     for (const char* value : {"", "auto"}) {
       KernelIsa isa = KernelIsa::kPortable;
       std::string error;

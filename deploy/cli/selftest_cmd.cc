@@ -53,7 +53,8 @@ void AddSelftestCommands(CLI::App& app) {
   selftest->require_subcommand(1);
   CLI::App* kernels = selftest->add_subcommand(
       "kernels",
-      "Print the kernel set this CPU runs (DFC_KERNELS=auto|avx512|avx2|portable, default auto: "
+      "Print the kernel set this CPU runs (DFC_KERNELS=auto|avx512_bf16|avx512|avx2|portable, "
+      "default auto: "
       "the widest the CPU has) and its GEMM kernel, and check the set against the double-precision "
       "reference at small shapes: Sgemm for every transpose, an MLP's forward, one-row inference "
       "and backward (layered and fused). Under a second; a few under an emulated CPU. Exit 0 when "

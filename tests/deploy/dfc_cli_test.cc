@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/nn/isa.h"
 #include "common/plot/color.h"
 #include "common/plot/image.h"
 #include "common/rng.h"
@@ -73,7 +74,8 @@ TEST(DfcCliTest, AnUnknownKernelSetExitsWithTwoAndNamesTheChoices) {
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("DFC_KERNELS=avx9 is not a kernel set"), std::string::npos)
       << run.output;
-  EXPECT_NE(run.output.find("auto, avx512, avx2 or portable"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("auto, avx512_bf16, avx512, avx2 or portable"), std::string::npos)
+      << run.output;
   EXPECT_EQ(RunDfc("bench nn --help", "DFC_KERNELS=portable").exit_code, 0);
 }
 
@@ -95,6 +97,9 @@ TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {
   const CommandResult run =
       RunDfc("bench nn --json --threads 1 --rows 64,100 --repetitions 1 --min-seconds 0");
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  // The set the child picks (this process reads the same DFC_KERNELS): bf16 rows only on a bf16
+  // set.
+  const bool bf16 = dfc::nn::IsaHasBf16(dfc::nn::ActiveIsa());
   std::istringstream lines(run.output);
   std::string line;
   std::set<std::string> cases;
@@ -103,14 +108,24 @@ TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {
     const auto j = nlohmann::json::parse(line);  // throws (fails the test) on a malformed line
     const std::string name = j.at("case");
     cases.insert(name);
-    EXPECT_GT(j.at("gflops").get<double>(), 0.0) << line;
     EXPECT_EQ(j.at("threads").get<int>(), 1) << line;
+    if (name == "bf16_peak") {
+      // Measured where auto picks a set with bf16 dot products; otherwise says so.
+      EXPECT_EQ(j.at("available").get<bool>(), bf16) << line;
+      if (bf16) {
+        EXPECT_GT(j.at("gflops").get<double>(), 0.0) << line;
+      }
+      continue;
+    }
+    EXPECT_GT(j.at("gflops").get<double>(), 0.0) << line;
     if (name == "fma_peak") continue;
     EXPECT_GT(j.at("seconds").get<double>(), 0.0) << line;
     rows.insert(j.at("rows").get<int>());
   }
-  EXPECT_EQ(cases, (std::set<std::string>{"fma_peak", "gemm_512", "gemm_512_eigen", "mlp_fwd",
-                                          "mlp_fwd_bwd", "actor_fwd_1row"}));
+  std::set<std::string> want = {"fma_peak", "bf16_peak",   "gemm_512",      "gemm_512_eigen",
+                                "mlp_fwd",  "mlp_fwd_bwd", "actor_fwd_1row"};
+  if (bf16) want.insert("gemm_512_bf16");
+  EXPECT_EQ(cases, want);
   EXPECT_EQ(rows, (std::set<int>{1, 64, 100}));
 }
 

@@ -28,7 +28,9 @@ dfc_add_library(dfc_common
     nn/kernel_check.cc
     nn/matmul_precision.cc
     nn/mlp.cc
+    nn/mlp_bf16.cc
     nn/mlp_euler.cc
+    nn/mlp_euler_bf16.cc
     nn/mlp_euler_strassen.cc
     nn/strassen.cc
     perf/fma_peak.cc

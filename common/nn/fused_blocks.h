@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 
 #include "common/aligned_buffer.h"
 #include "common/nn/gemm.h"
@@ -22,11 +23,16 @@ inline int FusedPanels() { return SgemmBlockPanels(); }
 // One thread's block buffers, grow-only, so steady state never allocates. a, b: ping-pong
 // activations; base: IntegrateEuler's conditioning share of the first layer; velocity: its field
 // values; stats: per-row LayerNorm statistics (two layers' mean and rstd) and dot products;
-// strassen: IntegrateEuler's Strassen operands and products (14 half-block quarters).
+// strassen: IntegrateEuler's Strassen operands and products (14 half-block quarters); a16: the
+// bf16 paths' activations (a block's hidden layer rounded to bf16, the next bf16 GEMM's A). One
+// bf16 buffer is enough: each layer's GEMM has read all of it before the element-wise pass
+// overwrites it with the layer's output (the float GEMM output sits in a or b in between).
 struct FusedBlockBuffers {
   AlignedBuffer<float> a, b, base, velocity, stats, strassen;
-  static void Grow(AlignedBuffer<float>& buffer, std::size_t size) {
-    if (buffer.size() < size) buffer = AlignedBuffer<float>(size);
+  AlignedBuffer<std::uint16_t> a16;
+  template <typename E>
+  static void Grow(AlignedBuffer<E>& buffer, std::size_t size) {
+    if (buffer.size() < size) buffer = AlignedBuffer<E>(size);
   }
 };
 FusedBlockBuffers& ThreadFusedBuffers();  // the calling thread's (mlp.cc)
@@ -61,11 +67,12 @@ inline int BlockThreads(double flops) {
 // multiple of the thread count, so every thread gets the same number of rows (to a panel). With
 // thread_independent (IntegrateEuler's Strassen path, where a row's result depends on the other
 // rows of its block): blocks of whole pairs of micro-tiles, so that their halves are whole tiles
-// too, and an even count whatever the thread count (balanced on two cores).
+// too, and an even count whatever the thread count (balanced on two cores). row_unit: the
+// micro-tile height blocks are cut in (0: SgemmRowUnit(); the bf16 paths pass Bf16RowUnit()).
 template <typename Reserve, typename Block>
 void ForEachFusedBlock(int rows, double flops, Reserve&& reserve, Block&& block,
-                       bool thread_independent = false) {
-  const int unit = SgemmRowUnit() * (thread_independent ? 2 : 1);
+                       bool thread_independent = false, int row_unit = 0) {
+  const int unit = (row_unit > 0 ? row_unit : SgemmRowUnit()) * (thread_independent ? 2 : 1);
   const int per_block = thread_independent ? FusedPanels() / 2 : FusedPanels();
   const int panels = (rows + unit - 1) / unit;
   const int threads = BlockThreads(flops);

@@ -21,6 +21,8 @@
 // disjoint rows.
 #pragma once
 
+#include <cstdint>
+
 #include "common/nn/isa.h"
 
 namespace dfc::nn {
@@ -44,8 +46,14 @@ struct GeluTailIn {
   const float* c2 = nullptr;         // width
 };
 
+// g16 (bf16 bits, gemm_bf16.h's Bf16): when not null, g rounded to bf16 is written there (rows
+// of stride ld16, even and >= width; the columns from width on are set to 0) for the next layer's
+// bf16 GEMM, instead of float g (g may be null), and the statistics and the dot product are taken
+// from the rounded values, so that the folded layer is exactly LayerNorm of what the GEMM reads.
 struct GeluTailOut {
   float* g = nullptr;  // n x width
+  std::uint16_t* g16 = nullptr;
+  int ld16 = 0;
   float* mean = nullptr;
   float* rstd = nullptr;
   const float* w_dot = nullptr;  // width
@@ -62,9 +70,14 @@ void GeluTailRows(int n, int width, const GeluTailIn& in, const GeluTailOut& out
 // form, which the double path keeps). Training caches, each when not null: dgelu = gelu'(z) (may be
 // z itself: each vector of z is read before its derivative is stored), xhat (n x width) and rstd
 // (n). h may be z when dgelu is null. GELU in the division form of gelu_tail_simd.h. Stateless
-// and thread-safe on disjoint rows.
+// and thread-safe on disjoint rows. h16 (inference only, bf16 bits): when not null, the layer's
+// output (LayerNorm's, or GELU's without it) rounded to bf16 is also written there, rows of stride
+// ld16 (even, >= width; columns from width on set to 0), for the next layer's bf16 GEMM; with
+// LayerNorm, h then holds GELU's output only.
 struct GeluLayerNormOut {
   float* h = nullptr;
+  std::uint16_t* h16 = nullptr;
+  int ld16 = 0;
   float* dgelu = nullptr;
   const float* gamma = nullptr;  // LayerNorm scale; null: no LayerNorm
   const float* beta = nullptr;

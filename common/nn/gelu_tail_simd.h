@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <initializer_list>
 
 #include "common/nn/gelu_tail.h"
@@ -110,8 +111,8 @@ inline void GeluU(typename V::Reg (&v)[U]) {
 template <class V, int U, PreActivation kForm, bool kStats, bool kDot>
 inline void Columns(int width, int j, int count, const float* a, const float* xi,
                     typename V::Reg m_prev, typename V::Reg r_prev, const GeluTailIn& in,
-                    const GeluTailOut& out, float* g, typename V::Reg& sum, typename V::Reg& sq,
-                    typename V::Reg& dot) {
+                    const GeluTailOut& out, float* g, std::uint16_t* g16, typename V::Reg& sum,
+                    typename V::Reg& sq, typename V::Reg& dot) {
   constexpr int L = V::kLanes;
   typename V::Reg z[U];
 #pragma GCC unroll 4
@@ -135,8 +136,13 @@ inline void Columns(int width, int j, int count, const float* a, const float* xi
   for (int u = 0; u < U; ++u) {
     const int c = j + L * u;
     // Lanes past the row: 0, so they add nothing to the sums.
-    const typename V::Reg h = count >= L ? z[u] : V::Keep(V::First(count), z[u]);
-    StoreLanes<V>(count, g + c, h);
+    typename V::Reg h = count >= L ? z[u] : V::Keep(V::First(count), z[u]);
+    if (g16 != nullptr) {
+      h = V::RoundBf16(h);  // the statistics below then describe what the bf16 GEMM reads
+      V::StoreBf16(g16 + c, count, h);
+    } else {
+      StoreLanes<V>(count, g + c, h);
+    }
     if constexpr (kStats) {
       sum = V::Add(sum, h);
       sq = V::Fmadd(h, h, sq);
@@ -150,7 +156,9 @@ void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
   constexpr int L = V::kLanes;
   for (int i = 0; i < n; ++i) {
     const float* a = in.acc + static_cast<std::size_t>(i) * in.ld;
-    float* g = out.g + static_cast<std::size_t>(i) * width;
+    float* g = out.g16 == nullptr ? out.g + static_cast<std::size_t>(i) * width : nullptr;
+    std::uint16_t* g16 =
+        out.g16 != nullptr ? out.g16 + static_cast<std::size_t>(i) * out.ld16 : nullptr;
     const float* xi =
         kForm == PreActivation::kFirst ? in.x + static_cast<std::size_t>(i) * in.x_dim : nullptr;
     const typename V::Reg m_prev = V::Set1(kForm == PreActivation::kFolded ? in.mean_prev[i] : 0);
@@ -158,16 +166,19 @@ void RowsT(int n, int width, const GeluTailIn& in, const GeluTailOut& out) {
     typename V::Reg sum = V::Zero(), sq = V::Zero(), dot = V::Zero();
     int j = 0;
     for (; j + 4 * L <= width; j += 4 * L) {
-      Columns<V, 4, kForm, kStats, kDot>(width, j, L, a, xi, m_prev, r_prev, in, out, g, sum, sq,
-                                         dot);
+      Columns<V, 4, kForm, kStats, kDot>(width, j, L, a, xi, m_prev, r_prev, in, out, g, g16, sum,
+                                         sq, dot);
     }
     for (; j + L <= width; j += L) {
-      Columns<V, 1, kForm, kStats, kDot>(width, j, L, a, xi, m_prev, r_prev, in, out, g, sum, sq,
-                                         dot);
+      Columns<V, 1, kForm, kStats, kDot>(width, j, L, a, xi, m_prev, r_prev, in, out, g, g16, sum,
+                                         sq, dot);
     }
     if (j < width) {
       Columns<V, 1, kForm, kStats, kDot>(width, j, width - j, a, xi, m_prev, r_prev, in, out, g,
-                                         sum, sq, dot);
+                                         g16, sum, sq, dot);
+    }
+    if (g16 != nullptr) {
+      for (int c = width; c < out.ld16; ++c) g16[c] = 0;  // the pad column the pairs read
     }
     if constexpr (kStats) RowStats<V>(sum, sq, width, out.mean + i, out.rstd + i);
     if constexpr (kDot) out.dot[i] = V::ReduceAdd(dot);
@@ -330,7 +341,7 @@ inline void GeluAndDerivativeU(const typename V::Reg (&x)[U], typename V::Reg (&
 // U vectors of one row of LayerRows from j, `count` lanes in the row in the last.
 template <class V, int U>
 inline void LayerColumns(int j, int count, const float* zi, float* h, float* dg,
-                         typename V::Reg& sum, typename V::Reg& sq) {
+                         std::uint16_t* h16, typename V::Reg& sum, typename V::Reg& sq) {
   constexpr int L = V::kLanes;
   typename V::Reg x[U], hv[U], d[U];
 #pragma GCC unroll 4
@@ -347,6 +358,7 @@ inline void LayerColumns(int j, int count, const float* zi, float* h, float* dg,
     if (dg != nullptr) StoreLanes<V>(count, dg + j + L * u, d[u]);
     if (count < L) hv[u] = V::Keep(V::First(count), hv[u]);
     StoreLanes<V>(count, h + j + L * u, hv[u]);
+    if (h16 != nullptr) V::StoreBf16(h16 + j + L * u, count, V::RoundBf16(hv[u]));
     sum = V::Add(sum, hv[u]);
     sq = V::Fmadd(hv[u], hv[u], sq);
   }
@@ -362,11 +374,18 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
     const float* zi = z + off;
     float* h = out.h + off;
     float* dg = out.dgelu != nullptr ? out.dgelu + off : nullptr;
+    std::uint16_t* h16 =
+        out.h16 != nullptr ? out.h16 + static_cast<std::size_t>(i) * out.ld16 : nullptr;
+    // Without LayerNorm GELU's output is the layer's: rounded to bf16 as it is stored.
+    std::uint16_t* gelu16 = out.gamma == nullptr ? h16 : nullptr;
     Reg sum = V::Zero(), sq = V::Zero();
     int j0 = 0;
-    for (; j0 + 4 * L <= full; j0 += 4 * L) LayerColumns<V, 4>(j0, L, zi, h, dg, sum, sq);
-    for (; j0 < full; j0 += L) LayerColumns<V, 1>(j0, L, zi, h, dg, sum, sq);
-    if (full < width) LayerColumns<V, 1>(full, width - full, zi, h, dg, sum, sq);
+    for (; j0 + 4 * L <= full; j0 += 4 * L) LayerColumns<V, 4>(j0, L, zi, h, dg, gelu16, sum, sq);
+    for (; j0 < full; j0 += L) LayerColumns<V, 1>(j0, L, zi, h, dg, gelu16, sum, sq);
+    if (full < width) LayerColumns<V, 1>(full, width - full, zi, h, dg, gelu16, sum, sq);
+    if (h16 != nullptr) {
+      for (int c = width; c < out.ld16; ++c) h16[c] = 0;  // the pad column the pairs read
+    }
     if (out.gamma == nullptr) continue;
     float mean, rstd;
     RowStats<V>(sum, sq, width, &mean, &rstd);
@@ -380,7 +399,11 @@ void LayerRows(int n, int width, const float* z, const GeluLayerNormOut& out) {
       if (xh != nullptr) StoreLanes<V>(count, xh + j, x);
       const Reg y =
           V::Fmadd(LoadLanes<V>(count, out.gamma + j), x, LoadLanes<V>(count, out.beta + j));
-      StoreLanes<V>(count, h + j, y);
+      if (h16 != nullptr) {
+        V::StoreBf16(h16 + j, count, V::RoundBf16(y));
+      } else {
+        StoreLanes<V>(count, h + j, y);
+      }
     }
   }
 }

@@ -133,8 +133,8 @@ MlpWorkspace<T> Mlp<T>::MakeWorkspace(int max_rows) const {
 }
 
 template <typename T>
-InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows,
-                                                     MatmulAlgorithm algorithm) const {
+InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows, MatmulAlgorithm algorithm,
+                                                     MatmulPrecision precision) const {
   DFC_CHECK(max_rows > 0) << "workspace needs at least one row";
   InferenceWorkspace<T> ws;
   ws.max_rows_ = max_rows;
@@ -154,7 +154,19 @@ InferenceWorkspace<T> Mlp<T>::MakeInferenceWorkspace(int max_rows,
     ws.fold_offset_.push_back(fold);
     fold += static_cast<std::size_t>(output_.in);
     ws.fold_ = AlignedBuffer<float>(fold);
-    if (algorithm == MatmulAlgorithm::kStrassen && StrassenEulerApplies(spec_)) {
+    // (a network without hidden layers has no product that reads an activation: float)
+    ws.precision_ = hidden_.empty() ? MatmulPrecision::kFp32 : EffectivePrecision(precision);
+    if (ws.precision_ == MatmulPrecision::kBf16Inference) {
+      // Layers 1.. and the output layer in the bf16 GEMM's packed form; no Strassen forms (the
+      // bf16 workspace integrates classically).
+      std::size_t total = 0;
+      for (std::size_t l = 1; l <= hidden_.size(); ++l) {
+        const auto& lin = l < hidden_.size() ? hidden_[l].linear : output_;
+        ws.packed16_offset_.push_back(total);
+        total += Bf16PackedBSize(lin.in, lin.out);
+      }
+      ws.packed16_ = AlignedBuffer<Bf16>(total);
+    } else if (algorithm == MatmulAlgorithm::kStrassen && StrassenEulerApplies(spec_)) {
       const int w = hidden_[0].linear.out;
       ws.strassen_ = true;
       ws.strassen_forms_ = AlignedBuffer<float>((hidden_.size() - 1) * StrassenPackedBSize(w, w));
@@ -437,7 +449,11 @@ void Mlp<T>::BackwardFused(const float* dy, MlpWorkspace<T>& ws, float* dx, bool
 
 template <typename T>
 void Mlp<T>::Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const {
-  if (std::is_same_v<T, float> && rows > kFewRows) PackForInference(ws);
+  // The bf16 path packs for any row count (its few-row calls run the packed kernel too).
+  if (std::is_same_v<T, float> &&
+      (rows > kFewRows || ws.precision_ == MatmulPrecision::kBf16Inference)) {
+    PackForInference(ws);
+  }
   InferPacked(x, rows, y, ws);
 }
 
@@ -509,7 +525,13 @@ void Mlp<T>::PackKernels(float* packed, const std::vector<std::size_t>& offsets)
 
 template <typename T>
 void Mlp<T>::PackForInference(InferenceWorkspace<T>& ws) const {
-  if constexpr (std::is_same_v<T, float>) PackKernels(ws.packed_.data(), ws.packed_offset_);
+  if constexpr (std::is_same_v<T, float>) {
+    if (ws.precision_ == MatmulPrecision::kBf16Inference) {
+      PackBf16Kernels(ws);
+    } else {
+      PackKernels(ws.packed_.data(), ws.packed_offset_);
+    }
+  }
 }
 
 template <typename T>
@@ -517,6 +539,10 @@ void Mlp<T>::InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) 
   DFC_CHECK(rows > 0 && rows <= ws.max_rows_)
       << "Infer of " << rows << " rows on a workspace sized for " << ws.max_rows_;
   if constexpr (std::is_same_v<T, float>) {
+    if (ws.precision_ == MatmulPrecision::kBf16Inference) {
+      InferBf16(x, rows, y, ws);
+      return;
+    }
     if (rows > kFewRows) {
       InferFused(x, rows, y, ws);
       return;

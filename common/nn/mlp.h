@@ -29,7 +29,9 @@
 #include <vector>
 
 #include "common/aligned_buffer.h"
+#include "common/nn/gemm_bf16.h"
 #include "common/nn/linear.h"
+#include "common/nn/matmul_precision.h"
 #include "common/nn/param_set.h"
 
 namespace dfc::nn {
@@ -104,10 +106,20 @@ class MlpWorkspace {
 // form (packed by Infer / PackForInference) and ping-pong buffers for the few-row path; the row
 // blocks of the fused path live in per-thread buffers of the nn core. double: two ping-pong
 // activation buffers of max_rows rows.
+//
+// Precision (float only; matmul_precision.h): a workspace made for kBf16Inference where
+// Bf16Available() keeps kBf16Inference and runs Infer's and IntegrateEuler's products whose input
+// is a hidden activation (layers 1.. and the output layer) on the bf16 GEMM, the first layer (it
+// reads the caller's float input) and everything element-wise in float; anywhere else it keeps
+// kFp32 and runs the float path bit for bit. precision() says which, so callers can log a
+// fallback. A bf16 workspace runs IntegrateEuler classically (no Strassen: docs/performance.md,
+// "bf16 inference", has the measurements).
 template <typename T>
 class InferenceWorkspace {
  public:
   int max_rows() const { return max_rows_; }
+  // The precision this workspace runs: the request, or kFp32 where bf16 is not available.
+  MatmulPrecision precision() const { return precision_; }
 
  private:
   friend class Mlp<T>;
@@ -124,6 +136,12 @@ class InferenceWorkspace {
   // 1's (LayerNorm-scaled) kernel, layer after layer, and StrassenPackB's scratch.
   bool strassen_ = false;
   AlignedBuffer<float> strassen_forms_, strassen_scratch_;
+  // kBf16Inference only: layers 1.. and the output layer's kernels in the bf16 GEMM's packed form
+  // (gemm_bf16.h) at packed16_offset_[l - 1] (Infer: W as it is; IntegrateEuler: diag(gamma) W
+  // after a LayerNorm), packed by PackForInference or IntegrateEuler like the float forms.
+  MatmulPrecision precision_ = MatmulPrecision::kFp32;
+  AlignedBuffer<Bf16> packed16_;
+  std::vector<std::size_t> packed16_offset_;
 };
 
 template <typename T>
@@ -143,8 +161,10 @@ class Mlp {
   void ZeroGrad() { params_.ZeroGrad(); }
 
   MlpWorkspace<T> MakeWorkspace(int max_rows) const;
+  // precision: see InferenceWorkspace (double always runs kFp32).
   InferenceWorkspace<T> MakeInferenceWorkspace(
-      int max_rows, MatmulAlgorithm algorithm = MatmulAlgorithm::kClassic) const;
+      int max_rows, MatmulAlgorithm algorithm = MatmulAlgorithm::kClassic,
+      MatmulPrecision precision = MatmulPrecision::kFp32) const;
 
   // Training forward of x (rows x input_dim, rows <= ws.max_rows()). Returns ws.output().
   // float, rows > 4: fused like Infer (row blocks through every layer while in L2, the caches
@@ -234,6 +254,14 @@ class Mlp {
   void FusedTail(int l, float* h, int n) const;
   void FusedFrom(int first, const float* in, int ld, int n, float* y,
                  const InferenceWorkspace<T>& ws) const;
+  // Infer on a kBf16Inference workspace (any row count): the first layer in float, the others on
+  // the bf16 GEMM from the element-wise passes' bf16 outputs (mlp_bf16.cc).
+  void InferBf16(const float* x, int rows, float* y, InferenceWorkspace<T>& ws) const;
+  void PackBf16Kernels(InferenceWorkspace<T>& ws) const;
+  // IntegrateEuler's bf16 path, after IntegrateEuler packed the first layer's conditioning kernel
+  // and the LayerNorm folds' c2 and output dot into ws (mlp_euler.cc).
+  void IntegrateEulerBf16(const float* input, float* x, int rows, int steps,
+                          InferenceWorkspace<T>& ws) const;
 
   MlpSpec spec_;
   ParamSet<T> params_;

@@ -13,7 +13,8 @@
 //     GEMM's output; a scalar output layer becomes a dot product inside the last pass.
 // That leaves one pass over each activation instead of GELU's and LayerNorm's three. The
 // variance is E[g^2] - E[g]^2, as Flax's LayerNorm computes it, so the result agrees with
-// step-by-step Infer to float rounding, not bitwise (tested).
+// step-by-step Infer to float rounding, not bitwise (tested). A kBf16Inference workspace runs
+// the hidden layers' and the output layer's products on the bf16 GEMM (mlp_euler_bf16.cc).
 #include <cstddef>
 #include <utility>
 
@@ -63,7 +64,9 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
       float* packed = ws.packed_.data() + ws.packed_offset_[l];
       // The Strassen path packs forms of its own and takes the scalar output as a dot product:
       // it needs only the folds below.
-      const bool classic_forms = !ws.strassen_;
+      // So does the bf16 path (mlp_euler_bf16.cc), whose forms are bf16.
+      const bool bf16 = ws.precision_ == MatmulPrecision::kBf16Inference;
+      const bool classic_forms = !ws.strassen_ && !bf16;
       if (classic_forms)
         SgemmPackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out, packed);
       if (!ln) continue;
@@ -93,6 +96,10 @@ void Mlp<T>::IntegrateEuler(T* input, T* x, int rows, int steps, T* velocity,
       const float* gamma = params_.value(hidden_[layers - 1].gamma);
       const float* w = params_.value(output_.w);
       for (int p = 0; p < output_.in; ++p) w_dot[p] = gamma[p] * w[p];
+    }
+    if (ws.precision_ == MatmulPrecision::kBf16Inference) {
+      IntegrateEulerBf16(input, x, rows, steps, ws);
+      return;
     }
     if (ws.strassen_) {  // made for a spec StrassenEulerApplies to: LayerNorm, scalar output
       IntegrateEulerStrassen(input, x, rows, steps, ws);

@@ -7,6 +7,8 @@
 
 #include <immintrin.h>
 
+#include <cstdint>
+
 namespace dfc::nn::simd {
 
 struct Avx2 {
@@ -59,6 +61,32 @@ struct Avx2 {
     const __m256i e =
         _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(m), _mm256_set1_epi32(127)), 23);
     return _mm256_mul_ps(v, _mm256_castsi256_ps(e));
+  }
+  // v rounded to bfloat16 (kept as a float, the low 16 bits 0) with FloatToBf16's bits
+  // (gemm_bf16.h): round to nearest even in integer arithmetic, NaN made quiet.
+  static Reg RoundBf16(Reg v) {
+    const __m256i u = _mm256_castps_si256(v);
+    const __m256i high = _mm256_set1_epi32(static_cast<int>(0xFFFF0000u));
+    const __m256i lsb = _mm256_and_si256(_mm256_srli_epi32(u, 16), _mm256_set1_epi32(1));
+    const __m256i r =
+        _mm256_and_si256(_mm256_add_epi32(u, _mm256_add_epi32(lsb, _mm256_set1_epi32(0x7FFF))), high);
+    const __m256i quiet = _mm256_or_si256(_mm256_and_si256(u, high), _mm256_set1_epi32(0x00400000));
+    const __m256i nan = _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_UNORD_Q));
+    return _mm256_castsi256_ps(_mm256_blendv_epi8(r, quiet, nan));
+  }
+  // The first `count` lanes of a RoundBf16 result as bf16 bits at p (their high halves); a
+  // ragged end goes through a copy, so nothing past p + count is touched.
+  static void StoreBf16(std::uint16_t* p, int count, Reg v) {
+    const __m256i h = _mm256_srli_epi32(_mm256_castps_si256(v), 16);
+    const __m128i packed =
+        _mm_packus_epi32(_mm256_castsi256_si128(h), _mm256_extracti128_si256(h, 1));
+    if (count >= kLanes) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p), packed);
+      return;
+    }
+    alignas(16) std::uint16_t lanes[kLanes];
+    _mm_store_si128(reinterpret_cast<__m128i*>(lanes), packed);
+    for (int i = 0; i < count; ++i) p[i] = lanes[i];
   }
 };
 

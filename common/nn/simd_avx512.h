@@ -6,6 +6,8 @@
 
 #include <immintrin.h>
 
+#include <cstdint>
+
 namespace dfc::nn::simd {
 
 struct Avx512 {
@@ -41,6 +43,21 @@ struct Avx512 {
   // exp's argument range: none needed, Scale2 saturates (+inf / 0).
   static Reg ClampExpArg(Reg y) { return y; }
   static Reg Scale2(Reg v, Reg m) { return _mm512_scalef_ps(v, m); }  // v 2^m, m integral
+  // v rounded to bfloat16 (kept as a float, the low 16 bits 0) with FloatToBf16's bits
+  // (gemm_bf16.h): round to nearest even in integer arithmetic, NaN made quiet.
+  static Reg RoundBf16(Reg v) {
+    const __m512i u = _mm512_castps_si512(v);
+    const __m512i high = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
+    const __m512i lsb = _mm512_and_si512(_mm512_srli_epi32(u, 16), _mm512_set1_epi32(1));
+    const __m512i r =
+        _mm512_and_si512(_mm512_add_epi32(u, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7FFF))), high);
+    const __m512i quiet = _mm512_or_si512(_mm512_and_si512(u, high), _mm512_set1_epi32(0x00400000));
+    return _mm512_castsi512_ps(_mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), quiet));
+  }
+  // The first `count` lanes of a RoundBf16 result as bf16 bits at p (their high halves).
+  static void StoreBf16(std::uint16_t* p, int count, Reg v) {
+    _mm512_mask_cvtepi32_storeu_epi16(p, First(count), _mm512_srli_epi32(_mm512_castps_si512(v), 16));
+  }
 };
 
 }  // namespace dfc::nn::simd

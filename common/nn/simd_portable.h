@@ -5,6 +5,7 @@
 // they never touch memory past a row's end. Stateless.
 #pragma once
 
+#include <cstdint>
 #include <cstring>
 
 namespace dfc::nn::simd {
@@ -60,6 +61,28 @@ struct Portable {
     Reg scale;
     std::memcpy(&scale, &e, sizeof(scale));
     return v * scale;
+  }
+  // v rounded to bfloat16 (kept as a float, the low 16 bits 0) with FloatToBf16's bits
+  // (gemm_bf16.h): round to nearest even in integer arithmetic, NaN made quiet.
+  static Reg RoundBf16(Reg v) {
+    typedef std::uint32_t Bits __attribute__((vector_size(16)));
+    Bits u;
+    std::memcpy(&u, &v, sizeof(u));
+    const Bits rounded = (u + 0x7FFFu + ((u >> 16) & 1u)) & 0xFFFF0000u;
+    const Bits quiet = (u & 0xFFFF0000u) | 0x00400000u;
+    const Bits out = (u & 0x7FFFFFFFu) > 0x7F800000u ? quiet : rounded;
+    Reg r;
+    std::memcpy(&r, &out, sizeof(r));
+    return r;
+  }
+  // The first `count` lanes of a RoundBf16 result as bf16 bits at p (their high halves).
+  static void StoreBf16(std::uint16_t* p, int count, Reg v) {
+    for (int i = 0; i < kLanes && i < count; ++i) {
+      std::uint32_t u;
+      const float x = v[i];
+      std::memcpy(&u, &x, 4);
+      p[i] = static_cast<std::uint16_t>(u >> 16);
+    }
   }
 };
 

@@ -340,8 +340,8 @@ inline void GeluAndDerivativeU(const typename V::Reg (&x)[U], typename V::Reg (&
 
 // U vectors of one row of LayerRows from j, `count` lanes in the row in the last.
 template <class V, int U>
-inline void LayerColumns(int j, int count, const float* zi, float* h, float* dg,
-                         std::uint16_t* h16, typename V::Reg& sum, typename V::Reg& sq) {
+inline void LayerColumns(int j, int count, const float* zi, float* h, float* dg, std::uint16_t* h16,
+                         typename V::Reg& sum, typename V::Reg& sq) {
   constexpr int L = V::kLanes;
   typename V::Reg x[U], hv[U], d[U];
 #pragma GCC unroll 4

@@ -68,8 +68,8 @@ void Mlp<T>::InferBf16(const float* x, int rows, float* y, InferenceWorkspace<T>
                                 params_.value(layer.linear.b));
             } else {
               Bf16GemmPackedSerial(n, width, ld_in, h16, ld_in,
-                                   ws.packed16_.data() + ws.packed16_offset_[l - 1], 0.0f, z,
-                                   width, params_.value(layer.linear.b));
+                                   ws.packed16_.data() + ws.packed16_offset_[l - 1], 0.0f, z, width,
+                                   params_.value(layer.linear.b));
             }
             GeluLayerNormOut out;
             out.h = z;
@@ -83,8 +83,8 @@ void Mlp<T>::InferBf16(const float* x, int rows, float* y, InferenceWorkspace<T>
           }
           const int ld_in = Bf16Stride(output_.in);
           Bf16GemmPackedSerial(n, output_.out, ld_in, h16, ld_in,
-                               ws.packed16_.data() + ws.packed16_offset_[hidden_.size() - 1],
-                               0.0f, y + static_cast<std::size_t>(r0) * output_.out, output_.out,
+                               ws.packed16_.data() + ws.packed16_offset_[hidden_.size() - 1], 0.0f,
+                               y + static_cast<std::size_t>(r0) * output_.out, output_.out,
                                params_.value(output_.b));
         },
         /*thread_independent=*/false, unit);

@@ -43,7 +43,8 @@ void Mlp<T>::IntegrateEulerBf16(const float* input, float* x, int rows, int step
       Bf16* packed = ws.packed16_.data() + ws.packed16_offset_[l - 1];
       const float* gamma = ln ? params_.value(hidden_[l - 1].gamma) : nullptr;
       Bf16PackB(Trans::kNo, lin.in, lin.out, params_.value(lin.w), lin.out, gamma, packed);
-      if (ln) Bf16PackedColumnSums(lin.in, lin.out, packed, ws.fold_.data() + ws.fold_offset_[l - 1]);
+      if (ln)
+        Bf16PackedColumnSums(lin.in, lin.out, packed, ws.fold_.data() + ws.fold_offset_[l - 1]);
     }
     const Linear<float>& first = hidden_[0].linear;
     const int width0 = first.out;

@@ -49,14 +49,16 @@ struct Avx512 {
     const __m512i u = _mm512_castps_si512(v);
     const __m512i high = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
     const __m512i lsb = _mm512_and_si512(_mm512_srli_epi32(u, 16), _mm512_set1_epi32(1));
-    const __m512i r =
-        _mm512_and_si512(_mm512_add_epi32(u, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7FFF))), high);
+    const __m512i r = _mm512_and_si512(
+        _mm512_add_epi32(u, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7FFF))), high);
     const __m512i quiet = _mm512_or_si512(_mm512_and_si512(u, high), _mm512_set1_epi32(0x00400000));
-    return _mm512_castsi512_ps(_mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), quiet));
+    return _mm512_castsi512_ps(
+        _mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), quiet));
   }
   // The first `count` lanes of a RoundBf16 result as bf16 bits at p (their high halves).
   static void StoreBf16(std::uint16_t* p, int count, Reg v) {
-    _mm512_mask_cvtepi32_storeu_epi16(p, First(count), _mm512_srli_epi32(_mm512_castps_si512(v), 16));
+    _mm512_mask_cvtepi32_storeu_epi16(p, First(count),
+                                      _mm512_srli_epi32(_mm512_castps_si512(v), 16));
   }
 };
 

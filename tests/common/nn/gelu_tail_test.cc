@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "common/nn/gemm_bf16.h"
 #include "common/nn/isa.h"
 #include "common/rng.h"
 
@@ -99,6 +100,74 @@ TEST(GeluTailTest, EachFormMatchesTheDoubleReference) {
           EXPECT_NEAR(mean[i], m, 1e-5 * (1 + std::abs(m))) << name;
           EXPECT_NEAR(rstd[i], 1.0 / std::sqrt(var + 1e-6), 1e-4 / std::sqrt(var + 1e-6)) << name;
           EXPECT_NEAR(dot[i], d, 1e-5 * (1 + std::abs(d))) << name;
+        }
+      }
+    }
+  }
+}
+
+// The bf16 output (GeluTailOut::g16, for the bf16 inference path): on every set and form, exactly
+// FloatToBf16 of the float pass's g (the same set's arithmetic), the pad column of an odd width 0,
+// and the statistics and dot taken from the rounded values. Tolerance of the statistics: the float
+// sum over the row, ~1e-6 of mean |g| here; the unrounded g's mean differs from the rounded one's
+// by ~2^-9 |g| / sqrt(width) (~2e-5 of mean |g| at 512), which the bound tells apart.
+TEST(GeluTailTest, Bf16OutputIsTheRoundedGAndItsStatistics) {
+  const int n = 6, x_dim = 2;
+  for (const int width : {5, 16, 67, 512}) {
+    const int ld16 = (width + 1) / 2 * 2;
+    Rng rng(140 + width);
+    const auto acc = Random(rng, n * width, 2.0), x = Random(rng, n * x_dim, 1.0);
+    const auto wx = Random(rng, x_dim * width, 0.5), wt = Random(rng, width, 0.5);
+    const auto c1 = Random(rng, width, 0.3), c2 = Random(rng, width, 0.3);
+    const auto w_dot = Random(rng, width, 0.1);
+    std::vector<float> mean_prev(n), rstd_prev(n);
+    for (int i = 0; i < n; ++i) {
+      mean_prev[i] = static_cast<float>(0.3 * rng.Normal());
+      rstd_prev[i] = static_cast<float>(0.5 + rng.UniformDouble());
+    }
+    for (const PreActivation form :
+         {PreActivation::kFirst, PreActivation::kPlain, PreActivation::kFolded}) {
+      const GeluTailIn in{.form = form,
+                          .acc = acc.data(),
+                          .ld = width,
+                          .x = x.data(),
+                          .x_dim = x_dim,
+                          .wx = wx.data(),
+                          .wt = wt.data(),
+                          .t = 0.7f,
+                          .mean_prev = mean_prev.data(),
+                          .rstd_prev = rstd_prev.data(),
+                          .c1 = c1.data(),
+                          .c2 = c2.data()};
+      for (const auto& [name, rows] : Paths()) {
+        std::vector<float> g(n * width);
+        rows(n, width, in, {.g = g.data()});
+        std::vector<Bf16> g16(n * ld16, 0xFFFF);
+        std::vector<float> mean(n), rstd(n), dot(n);
+        rows(n, width, in,
+             {.g16 = g16.data(),
+              .ld16 = ld16,
+              .mean = mean.data(),
+              .rstd = rstd.data(),
+              .w_dot = w_dot.data(),
+              .dot = dot.data()});
+        for (int i = 0; i < n; ++i) {
+          double sum = 0, sq = 0, d = 0, abs_sum = 0, abs_dot = 0;
+          for (int j = 0; j < width; ++j) {
+            ASSERT_EQ(g16[i * ld16 + j], FloatToBf16(g[i * width + j]))
+                << name << " width " << width << " form " << int(form) << " at " << i << "," << j;
+            const double r = Bf16ToFloat(g16[i * ld16 + j]);
+            sum += r;
+            sq += r * r;
+            d += r * w_dot[j];
+            abs_sum += std::abs(r);
+            abs_dot += std::abs(r * w_dot[j]);
+          }
+          if (ld16 > width) EXPECT_EQ(g16[i * ld16 + width], 0) << name << " pad column";
+          const double m = sum / width, var = std::max(0.0, sq / width - m * m);
+          EXPECT_NEAR(mean[i], m, 2e-6 * abs_sum / width) << name << " width " << width;
+          EXPECT_NEAR(rstd[i], 1.0 / std::sqrt(var + 1e-6), 2e-5 / std::sqrt(var + 1e-6)) << name;
+          EXPECT_NEAR(dot[i], d, 2e-6 * abs_dot) << name;
         }
       }
     }
@@ -352,6 +421,41 @@ TEST(GeluLayerNormRowsTest, BackwardMatchesTheDoubleReference) {
         for (int j = 0; j < 3 * width; ++j) {
           EXPECT_NEAR(acc[j], want_acc[j], 1e-5 * (1 + std::abs(want_acc[j])))
               << name << " width " << width << " ln " << ln << " accumulator " << j;
+        }
+      }
+    }
+  }
+}
+
+// GeluLayerNormRows's bf16 output (h16, Infer's bf16 path): on every set, with and without
+// LayerNorm, exactly FloatToBf16 of the float pass's layer output (same set), the pad column 0.
+TEST(GeluLayerNormRowsTest, Bf16OutputIsTheRoundedLayerOutput) {
+  const int n = 5;
+  for (const int width : {5, 16, 67, 512}) {
+    const int ld16 = (width + 1) / 2 * 2;
+    Rng rng(170 + width);
+    const auto z = Random(rng, n * width, 2.5);
+    const auto gamma = Random(rng, width, 1.0), beta = Random(rng, width, 0.5);
+    for (const bool ln : {false, true}) {
+      for (const auto& [name, rows] : LayerPaths()) {
+        std::vector<float> h(n * width), h2(n * width);
+        rows(n, width, z.data(),
+             {.h = h.data(),
+              .gamma = ln ? gamma.data() : nullptr,
+              .beta = ln ? beta.data() : nullptr});
+        std::vector<Bf16> h16(n * ld16, 0xFFFF);
+        rows(n, width, z.data(),
+             {.h = h2.data(),
+              .h16 = h16.data(),
+              .ld16 = ld16,
+              .gamma = ln ? gamma.data() : nullptr,
+              .beta = ln ? beta.data() : nullptr});
+        for (int i = 0; i < n; ++i) {
+          for (int j = 0; j < width; ++j) {
+            ASSERT_EQ(h16[i * ld16 + j], FloatToBf16(h[i * width + j]))
+                << name << " width " << width << " ln " << ln << " at " << i << "," << j;
+          }
+          if (ld16 > width) EXPECT_EQ(h16[i * ld16 + width], 0) << name << " pad column";
         }
       }
     }

@@ -184,13 +184,17 @@ class Mlp {
   // Inference forward: y (rows x output_dim) for x, no caches. Bitwise equal to Forward for the
   // same rows. float, rows > 4: fused row blocks, each taken through every layer while it is in
   // L2 (GEMM, GELU, LayerNorm), the blocks spread over OpenMP threads; the kernels are packed into
-  // ws first.
+  // ws first. On a kBf16Inference workspace: the first layer in float, the later layers and the
+  // output layer on the bf16 GEMM, for any row count (an actor's single row too), the kernels
+  // packed on every call (mlp_bf16.cc); not bitwise equal to Forward then.
   void Infer(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
 
   // Infer split in two, for many calls with unchanged parameters (batches through a frozen net):
   // pack the kernels into ws once, then InferPacked any number of times (IntegrateEuler packs forms
   // of its own into the same workspace: pack again after it). InferPacked after the parameters
-  // changed would use the old ones: pack again after every update.
+  // changed would use the old ones: pack again after every update. (A bf16 workspace packs its
+  // bf16 forms here: callers that infer few rows many times per update, like the actors, should
+  // pack once per update and call InferPacked, since packing costs as much as a one-row product.)
   void PackForInference(InferenceWorkspace<T>& ws) const;
   void InferPacked(const T* x, int rows, T* y, InferenceWorkspace<T>& ws) const;
 

@@ -8,3 +8,7 @@ dfc_target_defaults(gemm_bench)
 add_executable(nn_bench nn_bench.cc)
 target_link_libraries(nn_bench PRIVATE dfc_common benchmark::benchmark)
 dfc_target_defaults(nn_bench)
+
+add_executable(ode_precision_bench ode_precision_bench.cc)
+target_link_libraries(ode_precision_bench PRIVATE dfc_common)
+dfc_target_defaults(ode_precision_bench)

@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <string>
 #include <vector>
 
 #include "common/nn/adam.h"
@@ -108,15 +109,26 @@ void BM_FmaPeak(benchmark::State& state) {
 
 BENCHMARK(BM_FmaPeak)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime();
 // DFC's return ODE: K = 10 Euler steps of the critic field over 13,056 rows (256 x 51), the input
-// rows' last two columns the state and time. Args: {threads, strassen}. Run it per kernel set
-// (DFC_KERNELS) to see where the Strassen path pays.
+// rows' last two columns the state and time. Args: {threads, strassen, bf16}. Run it per kernel
+// set (DFC_KERNELS) to see where the Strassen path pays. bf16 (a kBf16Inference workspace, which
+// integrates classically) only where the active set has the native bf16 kernel.
 void BM_ReturnOde(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
   const auto algorithm =
       state.range(1) != 0 ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic;
+  const bool bf16 = state.range(2) != 0;
+  if (bf16 && (!nn::Bf16Available() || nn::Bf16Emulated())) {
+    state.SkipWithError("no native bf16 kernel on this set");
+    return;
+  }
+  if (bf16 && state.range(1) != 0) {
+    state.SkipWithError("a bf16 workspace integrates classically: see {threads, 0, 1}");
+    return;
+  }
   const int rows = 13056, steps = 10;
   nn::Mlp<float> mlp(perf::PaperCriticSpec(), 1);
-  auto ws = mlp.MakeInferenceWorkspace(rows, algorithm);
+  auto ws = mlp.MakeInferenceWorkspace(
+      rows, algorithm, bf16 ? nn::MatmulPrecision::kBf16Inference : nn::MatmulPrecision::kFp32);
   auto input = RandomInput(static_cast<std::size_t>(rows) * 39, 2);
   std::vector<float> x0 = RandomInput(rows, 3), x(rows), velocity(rows);
   for (auto _ : state) {
@@ -125,12 +137,14 @@ void BM_ReturnOde(benchmark::State& state) {
     benchmark::DoNotOptimize(x.data());
   }
   SetFlops(state, steps * perf::ForwardFlops(mlp, rows));
-  state.SetLabel(nn::StrassenEulerApplies(perf::PaperCriticSpec()) && state.range(1) != 0
-                     ? "strassen"
-                     : "classic");
+  std::string label = bf16 ? "bf16 classic"
+                      : nn::StrassenEulerApplies(perf::PaperCriticSpec()) && state.range(1) != 0
+                          ? "strassen"
+                          : "classic";
+  state.SetLabel(label);
 }
 BENCHMARK(BM_ReturnOde)
-    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgsProduct({{1, 2}, {0, 1}, {0, 1}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

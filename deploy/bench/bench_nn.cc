@@ -105,6 +105,9 @@ int Run(const Options& options) {
   }
   auto ws = critic.MakeWorkspace(max_rows);
   auto iws = critic.MakeInferenceWorkspace(max_rows);
+  // The bf16 forward's workspace (mlp.h): made only where the rows run.
+  auto iws16 = critic.MakeInferenceWorkspace(bf16 ? max_rows : 1, nn::MatmulAlgorithm::kClassic,
+                                             nn::MatmulPrecision::kBf16Inference);
   auto actor_ws = actor.MakeInferenceWorkspace(1);
   const auto x = RandomInput(static_cast<std::size_t>(max_rows) * 39, 3);
   const auto dy = RandomInput(static_cast<std::size_t>(max_rows), 4);
@@ -180,6 +183,13 @@ int Run(const Options& options) {
       Result fwd{"mlp_fwd", rows, threads, {}, perf::ForwardFlops(critic, rows)};
       fwd.seconds = Time(options, [&] { critic.Infer(x.data(), rows, y.data(), iws); });
       Report(options, fwd, peak.gflops);
+      if (bf16) {
+        // Layers 1.. and the output layer on the bf16 GEMM (the first in float): against the bf16
+        // peak, although a few of its FLOPs run in float.
+        Result fwd16{"mlp_fwd_bf16", rows, threads, {}, perf::ForwardFlops(critic, rows)};
+        fwd16.seconds = Time(options, [&] { critic.Infer(x.data(), rows, y.data(), iws16); });
+        Report(options, fwd16, bf16_peak.gflops);
+      }
       Result fb{"mlp_fwd_bwd", rows, threads, {}, perf::ForwardBackwardFlops(critic, rows)};
       fb.seconds = Time(options, [&] {
         critic.ZeroGrad();

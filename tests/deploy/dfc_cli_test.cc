@@ -124,7 +124,7 @@ TEST(DfcCliTest, BenchNnJsonHasOneObjectPerLineWithDocumentedFields) {
   }
   std::set<std::string> want = {"fma_peak", "bf16_peak",   "gemm_512",      "gemm_512_eigen",
                                 "mlp_fwd",  "mlp_fwd_bwd", "actor_fwd_1row"};
-  if (bf16) want.insert("gemm_512_bf16");
+  if (bf16) want.insert({"gemm_512_bf16", "mlp_fwd_bf16"});
   EXPECT_EQ(cases, want);
   EXPECT_EQ(rows, (std::set<int>{1, 64, 100}));
 }

@@ -165,6 +165,9 @@ void Bf16GemmPackedSerial(int m, int n, int k, const Bf16* a, int lda, const Bf1
   const gemm_internal::Bf16KernelSet& ks = ActiveBf16Kernels();
   const int kp = k / 2;
   const int panels = (n + kBf16Nr - 1) / kBf16Nr;
+  // Panels outside, tiles inside: one panel (32 KiB at k = 512) stays in L1 over the block's
+  // tiles while A, read once per panel, comes from L2: meant for row blocks in L2 (the fused
+  // paths' 112 rows); SgemmBf16 calls it per block too.
   for (int q = 0; q < panels; ++q) {
     const int j0 = q * kBf16Nr;
     const int cols = std::min(kBf16Nr, n - j0);

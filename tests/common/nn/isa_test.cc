@@ -12,6 +12,7 @@
 #include "common/nn/gemm_bf16.h"
 #include "common/nn/gemm_kernels.h"
 #include "common/nn/matmul_precision.h"
+#include "common/perf/bf16_peak.h"
 #include "common/perf/fma_peak.h"
 #include "tests/support/isa_test.h"
 
@@ -111,6 +112,21 @@ TEST(IsaTest, TheActiveSetRunsTheGemmAndThePeak) {
           << Bf16KernelName();
     }
   }
+}
+
+// The bf16 peak is measured exactly where the CPU has the instruction, whichever set is active
+// (it is the machine's ceiling); elsewhere it says so and reads 0. (No timing assertion: its
+// value is dfc bench nn's to report.)
+TEST(IsaTest, TheBf16PeakIsMeasuredWhereTheCpuHasBf16) {
+  const perf::Bf16Peak peak = perf::MeasureBf16Peak(1, 2);
+  EXPECT_EQ(peak.available, CpuHasIsa(KernelIsa::kAvx512Bf16));
+  EXPECT_EQ(peak.threads, 1);
+  if (!peak.available) {
+    EXPECT_EQ(peak.gflops, 0.0);
+    return;
+  }
+  EXPECT_GT(peak.gflops, 0.0);
+  EXPECT_GT(peak.seconds, 0.0);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <utility>
 
 #include "common/nn/gemm.h"
+#include "common/nn/gemm_bf16.h"
+#include "common/nn/matmul_precision.h"
 #include "common/nn/mlp.h"
 #include "common/rng.h"
 
@@ -68,6 +70,63 @@ KernelCheck CheckGemm(Trans ta, Trans tb) {
   name += ta == Trans::kNo ? 'N' : 'T';
   name += tb == Trans::kNo ? 'N' : 'T';
   name += ", m x n x k 3x5x7 4x100x20 15x33x65 29x17x300 30x70x40, beta 0 / 0.25 + bias";
+  return worst.Result(std::move(name));
+}
+
+// SgemmBf16 (gemm_bf16.h) on a set with bf16 dot products, over CheckGemm's shapes and scalings,
+// against the double product of the unrounded inputs; tolerance per element the bound of
+// gemm_bf16.h (the inputs' bf16 rounding and float32 accumulation) plus one float32 rounding per
+// epilogue operation (tests/common/nn/gemm_bf16_test.cc's bound).
+KernelCheck CheckBf16Gemm(Trans ta, Trans tb) {
+  struct Shape {
+    int m, n, k;
+  };
+  constexpr Shape kShapes[] = {{3, 5, 7}, {4, 100, 20}, {15, 33, 65}, {29, 17, 300}, {30, 70, 40}};
+  struct Scaling {
+    float alpha, beta;
+    bool bias;
+  };
+  constexpr Scaling kScalings[] = {{1.0f, 0.0f, false}, {-1.5f, 0.25f, true}};
+  const double u = 0x1p-8, e32 = 0x1p-24;
+  WorstError worst;
+  std::uint64_t seed = 200;
+  for (const Shape& s : kShapes) {
+    for (const Scaling& sc : kScalings) {
+      const int lda = (ta == Trans::kNo ? s.k : s.m) + 3;
+      const int ldb = (tb == Trans::kNo ? s.n : s.k) + 5;
+      const int ldc = s.n + 2;
+      const auto a = Normal(seed++, static_cast<std::size_t>(ta == Trans::kNo ? s.m : s.k) * lda);
+      const auto b = Normal(seed++, static_cast<std::size_t>(tb == Trans::kNo ? s.k : s.n) * ldb);
+      const auto bias = Normal(seed++, s.n);
+      const auto c0 = Normal(seed++, static_cast<std::size_t>(s.m) * ldc);
+      std::vector<float> c = c0;
+      if (sc.beta == 0.0f) std::fill(c.begin(), c.end(), std::numeric_limits<float>::quiet_NaN());
+      SgemmBf16(ta, tb, s.m, s.n, s.k, sc.alpha, a.data(), lda, b.data(), ldb, sc.beta, c.data(),
+                ldc, sc.bias ? bias.data() : nullptr);
+      const double gamma = s.k * e32 / (1 - s.k * e32);
+      for (int i = 0; i < s.m; ++i) {
+        for (int j = 0; j < s.n; ++j) {
+          double exact = 0, abs_sum = 0;
+          for (int p = 0; p < s.k; ++p) {
+            const double x = ta == Trans::kNo ? a[i * lda + p] : a[p * lda + i];
+            const double y = tb == Trans::kNo ? b[p * ldb + j] : b[j * ldb + p];
+            exact += x * y;
+            abs_sum += std::abs(x * y);
+          }
+          const double rest =
+              (sc.beta != 0.0f ? sc.beta * c0[i * ldc + j] : 0.0) + (sc.bias ? bias[j] : 0.0);
+          const double scaled = std::abs(sc.alpha) * abs_sum;
+          const double tol =
+              scaled * (2 * u + u * u + gamma) + 4 * e32 * (scaled + std::abs(rest)) + 1e-30;
+          worst.Add(c[i * ldc + j], sc.alpha * exact + rest, tol);
+        }
+      }
+    }
+  }
+  std::string name = "bf16 gemm ";
+  name += ta == Trans::kNo ? 'N' : 'T';
+  name += tb == Trans::kNo ? 'N' : 'T';
+  name += " (" + Bf16KernelName() + "), the shapes above, beta 0 / 0.25 + bias";
   return worst.Result(std::move(name));
 }
 
@@ -162,6 +221,12 @@ std::vector<KernelCheck> RunKernelChecks() {
   std::vector<KernelCheck> checks;
   for (Trans ta : {Trans::kNo, Trans::kYes}) {
     for (Trans tb : {Trans::kNo, Trans::kYes}) checks.push_back(CheckGemm(ta, tb));
+  }
+  // The bf16 GEMM where the set runs it natively (not the tests' emulation).
+  if (Bf16Available() && !Bf16Emulated()) {
+    for (Trans ta : {Trans::kNo, Trans::kYes}) {
+      for (Trans tb : {Trans::kNo, Trans::kYes}) checks.push_back(CheckBf16Gemm(ta, tb));
+    }
   }
   // The critic's shape, narrowed: 39 inputs, LayerNorm, a scalar output (the dot kernel).
   CheckMlp({.input_dim = 39, .hidden = {64, 64}, .output_dim = 1, .layer_norm = true}, 40, 5,

@@ -1,6 +1,8 @@
 // The active kernel set (isa.h) checked against the double-precision reference at small shapes:
 // Sgemm against GemmReference<double> for every transpose combination, and a float Mlp's forward,
-// one-row inference and backward (layered and fused) against the same Mlp<double>. What `dfc
+// one-row inference and backward (layered and fused) against the same Mlp<double>; on a set with
+// bf16 dot products (avx512_bf16) also SgemmBf16 for every transpose against the double product,
+// to gemm_bf16.h's bound. What `dfc
 // selftest kernels` runs: cheap enough (a few million multiply-adds) to run under an emulated CPU
 // in seconds, which is how the ctest IsaQemu.* proves that one binary runs on an AVX2-only host
 // and on one with neither AVX2 nor FMA (docs/performance.md, "Kernel sets").

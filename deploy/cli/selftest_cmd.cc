@@ -56,8 +56,9 @@ void AddSelftestCommands(CLI::App& app) {
       "Print the kernel set this CPU runs (DFC_KERNELS=auto|avx512_bf16|avx512|avx2|portable, "
       "default auto: "
       "the widest the CPU has) and its GEMM kernel, and check the set against the double-precision "
-      "reference at small shapes: Sgemm for every transpose, an MLP's forward, one-row inference "
-      "and backward (layered and fused). Under a second; a few under an emulated CPU. Exit 0 when "
+      "reference at small shapes: Sgemm for every transpose (on avx512_bf16 the bf16 GEMM too, to "
+      "its rounding bound), an MLP's forward, one-row inference and backward (layered and fused). "
+      "Under a second; a few under an emulated CPU. Exit 0 when "
       "every check passes, 1 when one fails, 2 when DFC_KERNELS names a set this CPU lacks");
   OnRun(kernels, [] { return RunKernels(); });
 }

@@ -32,6 +32,24 @@ TEST_P(KernelCheckTest, EveryCheckPassesOnThisSet) {
   EXPECT_EQ(fused, 2);
 }
 
+// On a set with bf16 dot products the four bf16 GEMM checks follow the float GEMM ones, and pass;
+// on its float32 twin (avx512) they are absent.
+TEST(KernelCheck, TheBf16SetAlsoChecksTheBf16Gemm) {
+  if (CpuBf16Isas().empty()) GTEST_SKIP() << "this CPU has no AVX512_BF16";
+  for (const KernelIsa isa : {CpuBf16Isas().front(), Fp32Isa(CpuBf16Isas().front())}) {
+    testing::ScopedIsa scoped(isa);
+    const auto checks = RunKernelChecks();
+    int bf16 = 0;
+    for (const KernelCheck& c : checks) {
+      EXPECT_TRUE(c.ok()) << c.name << ": " << c.error << " of tolerance";
+      EXPECT_GT(c.entries, 0) << c.name;
+      if (c.name.rfind("bf16 gemm ", 0) == 0) ++bf16;
+    }
+    EXPECT_EQ(bf16, IsaHasBf16(isa) ? 4 : 0) << KernelIsaName(isa);
+    EXPECT_EQ(checks.size(), IsaHasBf16(isa) ? 16u : 12u) << KernelIsaName(isa);
+  }
+}
+
 TEST(KernelCheck, ANanErrorFails) {
   EXPECT_TRUE((KernelCheck{"x", 1.0, 1}).ok());
   EXPECT_FALSE((KernelCheck{"x", 1.01, 1}).ok());

@@ -29,11 +29,13 @@ namespace dfc::nn {
 
 using Bf16 = std::uint16_t;  // a bfloat16, stored as its bits
 
-// Round to nearest even; NaN stays NaN (quiet), infinities stay infinite.
+// Round to nearest even; NaN stays NaN (quiet), infinities stay infinite, float denormals become
+// zero of their sign (what vcvtneps2bf16 does: the native FloatsToBf16 is bitwise this).
 inline Bf16 FloatToBf16(float x) {
   std::uint32_t u;
   __builtin_memcpy(&u, &x, 4);
   if ((u & 0x7FFFFFFFu) > 0x7F800000u) return static_cast<Bf16>((u >> 16) | 0x0040u);
+  if ((u & 0x7F800000u) == 0) return static_cast<Bf16>((u >> 16) & 0x8000u);
   u += 0x7FFFu + ((u >> 16) & 1u);
   return static_cast<Bf16>(u >> 16);
 }
@@ -69,8 +71,7 @@ void Bf16GemmPackedSerial(int m, int n, int k, const Bf16* a, int lda, const Bf1
 // and strides, OpenMP over row blocks of C. For tests and benchmarks (the fused paths call the
 // packed form); allocates only on the first call of a size.
 void SgemmBf16(Trans ta, Trans tb, int m, int n, int k, float alpha, const float* a, int lda,
-               const float* b, int ldb, float beta, float* c, int ldc,
-               const float* bias = nullptr);
+               const float* b, int ldb, float beta, float* c, int ldc, const float* bias = nullptr);
 
 // The micro-kernel in use, e.g. "avx512_bf16 14x32 vdpbf16ps" or "emulated 4x32".
 std::string Bf16KernelName();

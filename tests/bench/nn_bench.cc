@@ -62,17 +62,33 @@ void BM_MlpFwdBwd(benchmark::State& state) {
   SetFlops(state, perf::ForwardBackwardFlops(mlp, rows));
 }
 
+// The actor's one-row forward. Args: {threads, mode}: 0 fp32 Infer; 1 bf16 Infer (packs the bf16
+// kernels on every call); 2 bf16 InferPacked (packed once, as an actor can per weights update).
+// The bf16 modes only where the active set has the native bf16 kernel.
 void BM_ActorFwd1Row(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
+  const int mode = static_cast<int>(state.range(1));
+  if (mode != 0 && (!nn::Bf16Available() || nn::Bf16Emulated())) {
+    state.SkipWithError("no native bf16 kernel on this set");
+    return;
+  }
   nn::Mlp<float> mlp(perf::PaperActorSpec(), 1);
-  auto ws = mlp.MakeInferenceWorkspace(1);
+  auto ws = mlp.MakeInferenceWorkspace(
+      1, nn::MatmulAlgorithm::kClassic,
+      mode != 0 ? nn::MatmulPrecision::kBf16Inference : nn::MatmulPrecision::kFp32);
   auto obs = RandomInput(37, 2);
   std::vector<float> action(8);
+  mlp.PackForInference(ws);
   for (auto _ : state) {
-    mlp.Infer(obs.data(), 1, action.data(), ws);
+    if (mode == 2) {
+      mlp.InferPacked(obs.data(), 1, action.data(), ws);
+    } else {
+      mlp.Infer(obs.data(), 1, action.data(), ws);
+    }
     benchmark::DoNotOptimize(action.data());
   }
   SetFlops(state, perf::ForwardFlops(mlp, 1));
+  state.SetLabel(mode == 0 ? "fp32" : mode == 1 ? "bf16 Infer" : "bf16 InferPacked");
 }
 
 // Adam's plain Step against TryStep (the agents' undoable step: the undo copy and the gradient
@@ -156,7 +172,10 @@ BENCHMARK(BM_MlpFwdBwd)
     ->ArgsProduct({{256, 13056}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ActorFwd1Row)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ActorFwd1Row)
+    ->ArgsProduct({{1, 2}, {0, 1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace dfc

@@ -274,8 +274,9 @@ TEST(MlpBf16Test, FoldedEulerIsLayerNormOfTheRoundedActivations) {
 
 // Infer in bf16 against float32, few rows (the packed kernel's edge tiles: an actor's one row) and
 // many (the fused blocks), with and without LayerNorm, an odd hidden width (the zero pad column);
-// InferPacked after PackForInference equals Infer bitwise. Bound: |dy| <= 2e-2 (1 + |y|) for
-// random Glorot weights and N(0, 1) inputs (measured max ~4e-3 here).
+// InferPacked after PackForInference equals Infer bitwise. Bound: |dy| <= 4e-2 (1 + |y|) for
+// random Glorot weights and N(0, 1) inputs: measured max |dy| 2.0e-2 with LayerNorm (its outputs
+// are O(1) per unit, so the products' rounding is larger), 2.9e-3 without; twice the larger.
 TEST(MlpBf16Test, InferMatchesFloat32AndInferPackedEqualsInfer) {
   for (const bool ln : {false, true}) {
     const MlpSpec spec{.input_dim = 17, .hidden = {64, 45, 64}, .output_dim = 6, .layer_norm = ln};
@@ -294,12 +295,14 @@ TEST(MlpBf16Test, InferMatchesFloat32AndInferPackedEqualsInfer) {
         double max_err = 0;
         bool differs = false;
         for (int i = 0; i < rows * 6; ++i) {
-          ASSERT_NEAR(got[i], ref[i], 2e-2 * (1 + std::abs(ref[i])))
+          ASSERT_NEAR(got[i], ref[i], 4e-2 * (1 + std::abs(ref[i])))
               << "ln " << ln << " rows " << rows << " at " << i;
           max_err = std::max(max_err, double(std::abs(got[i] - ref[i])));
           differs |= got[i] != ref[i];
         }
         EXPECT_TRUE(differs) << "rows " << rows << ": the bf16 path gave the float bits";
+        std::printf("Infer bf16 (%s) ln %d rows %d: max |dy| %.3g\n",
+                    emulated ? "emulated" : Bf16KernelName().c_str(), int(ln), rows, max_err);
         mlp.PackForInference(ws);
         mlp.InferPacked(x.data(), rows, packed.data(), ws);
         EXPECT_TRUE(packed == got) << "ln " << ln << " rows " << rows;

@@ -274,13 +274,29 @@ TEST(MlpBf16Test, FoldedEulerIsLayerNormOfTheRoundedActivations) {
 
 // Infer in bf16 against float32, few rows (the packed kernel's edge tiles: an actor's one row) and
 // many (the fused blocks), with and without LayerNorm, an odd hidden width (the zero pad column);
-// InferPacked after PackForInference equals Infer bitwise. Bound: |dy| <= 4e-2 (1 + |y|) for
-// random Glorot weights and N(0, 1) inputs: measured max |dy| 2.0e-2 with LayerNorm (its outputs
-// are O(1) per unit, so the products' rounding is larger), 2.9e-3 without; twice the larger.
+// InferPacked after PackForInference equals Infer bitwise. Bound: |dy| <= b (1 + |y|) for random
+// Glorot weights, random biases and LayerNorm parameters and N(0, 1) inputs, b = 4e-2 with
+// LayerNorm, 8e-3 without: measured max |dy| 1.9e-2 and 3.1e-3, times about 2.5 (LayerNorm's
+// outputs are O(1) per unit, so its products' rounding is larger).
 TEST(MlpBf16Test, InferMatchesFloat32AndInferPackedEqualsInfer) {
   for (const bool ln : {false, true}) {
     const MlpSpec spec{.input_dim = 17, .hidden = {64, 45, 64}, .output_dim = 6, .layer_norm = ln};
     Mlp<float> mlp(spec, 31);
+    // Biases and LayerNorm parameters away from their init (0, 1, 0), so that each one counts.
+    Rng rng(33);
+    auto p = mlp.params();
+    for (int l = 0; l < 3; ++l) {
+      const Linear<float>& lin = mlp.hidden_linear(l);
+      for (int j = 0; j < lin.out; ++j) {
+        p[lin.b + j] = static_cast<float>(0.3 * rng.Normal());
+        if (ln) {
+          p[mlp.ln_scale_offset(l) + j] = static_cast<float>(1.0 + 0.3 * rng.Normal());
+          p[mlp.ln_bias_offset(l) + j] = static_cast<float>(0.3 * rng.Normal());
+        }
+      }
+    }
+    for (int j = 0; j < 6; ++j)
+      p[mlp.output_linear().b + j] = static_cast<float>(0.3 * rng.Normal());
     const int max_rows = 200;
     const auto x = RandomVector(32, max_rows * 17);
     auto ws32 = mlp.MakeInferenceWorkspace(max_rows);
@@ -295,7 +311,7 @@ TEST(MlpBf16Test, InferMatchesFloat32AndInferPackedEqualsInfer) {
         double max_err = 0;
         bool differs = false;
         for (int i = 0; i < rows * 6; ++i) {
-          ASSERT_NEAR(got[i], ref[i], 4e-2 * (1 + std::abs(ref[i])))
+          ASSERT_NEAR(got[i], ref[i], (ln ? 4e-2 : 8e-3) * (1 + std::abs(ref[i])))
               << "ln " << ln << " rows " << rows << " at " << i;
           max_err = std::max(max_err, double(std::abs(got[i] - ref[i])));
           differs |= got[i] != ref[i];

@@ -57,8 +57,8 @@ enum class GradMode { kAccumulate, kInputOnly };
 // How IntegrateEuler (float) multiplies a row block by its hidden layers' kernels: the classical
 // kernel, or one level of Strassen's algorithm (strassen.h: seven half-size products instead of
 // eight, their sums formed inside the element-wise pass; a slightly larger rounding error). Chosen
-// per inference workspace; kStrassen applies where StrassenEulerApplies, else it runs classic.
-// Infer and Forward always use the classical kernel.
+// per inference workspace; kStrassen applies where StrassenEulerApplies on an fp32 workspace,
+// else it runs classic. Infer and Forward always use the classical kernel.
 enum class MatmulAlgorithm { kClassic, kStrassen };
 
 // Whether IntegrateEuler's Strassen path takes a float network of this spec on the active kernel

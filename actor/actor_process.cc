@@ -9,6 +9,8 @@
 #include "actor/envs/registry.h"
 #include "actor/rollout.h"
 #include "common/clock.h"
+#include "common/nn/isa.h"
+#include "common/nn/precision_notice.h"
 
 namespace dfc::actor {
 namespace {
@@ -42,12 +44,20 @@ StatusOr<std::unique_ptr<ActorProcess>> ActorProcess::Make(ActorProcessOptions o
         "actor: --resend-buffer must be at least 1 batch (it holds what the "
         "replay has not acknowledged yet)");
   }
+  nn::MatmulPrecision fixed_precision = nn::MatmulPrecision::kFp32;
+  if (!options.matmul_precision.empty() &&
+      !nn::ParseMatmulPrecision(options.matmul_precision, &fixed_precision)) {
+    return Status::Error("actor: --matmul-precision " + options.matmul_precision +
+                         ": must be fp32 or bf16_inference (or left out: the learner's)");
+  }
   std::unique_ptr<SentLog> sent_log;
   if (!options.sent_log.empty()) {
     DFC_ASSIGN_OR_RETURN(sent_log, SentLog::Open(options.sent_log));
   }
   std::unique_ptr<ActorProcess> a(
       new ActorProcess(std::move(options), std::move(env), std::move(eval_env)));
+  a->precision_fixed_ = !a->options_.matmul_precision.empty();
+  a->fixed_precision_ = fixed_precision;
   DFC_ASSIGN_OR_RETURN(a->weights_, bus.MakeSubscriber<transport::PolicyWeights>());
   DFC_ASSIGN_OR_RETURN(a->status_in_, bus.MakeSubscriber<transport::ProcessStatus>());
   DFC_ASSIGN_OR_RETURN(a->control_, bus.MakeSubscriber<transport::Control>());
@@ -137,6 +147,44 @@ void ActorProcess::ReadWeights() {
     weights_time_ = std::chrono::steady_clock::now();
     ++counters_.weights_adopted;
     AdoptNoise(w.exploration_noise, w.version);
+    AdoptPrecision(w);
+  }
+}
+
+void ActorProcess::Log(const std::string& line) const {
+  if (options_.log) {
+    options_.log(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+}
+
+void ActorProcess::AdoptPrecision(const transport::PolicyWeights& w) {
+  const auto carried = static_cast<nn::MatmulPrecision>(w.matmul_precision);
+  const nn::MatmulPrecision requested = precision_fixed_ ? fixed_precision_ : carried;
+  const std::string id = "actor " + std::to_string(options_.id) + ": ";
+  if (static_cast<int>(requested) != requested_precision_) {
+    requested_precision_ = static_cast<int>(requested);
+    policy_->set_matmul_precision(requested);
+    precision_text_ = nn::DescribePrecision(requested);
+    Log(id + "acts (evaluations too) in " + precision_text_ +
+        (precision_fixed_
+             ? std::string(" (--matmul-precision; the learner's weights v") +
+                   std::to_string(w.version) + " carry " + nn::MatmulPrecisionName(carried) + ")"
+             : std::string(" (from the learner's weights v") + std::to_string(w.version) + ")"));
+    if (auto notice = nn::TakePrecisionFallbackNotice(requested)) Log(id + *notice);
+  } else if (policy_->matmul_precision() != nn::EffectivePrecision(requested)) {
+    policy_->set_matmul_precision(requested);  // a fresh network of a new layout
+  }
+  // The learner's numerics and ours differ when its kernel set or effective precision does.
+  if (!w.learner_precision.empty() && w.learner_precision != precision_text_ &&
+      w.learner_precision != learner_precision_warned_) {
+    learner_precision_warned_ = w.learner_precision;
+    Log(id + "warning: the learner runs " + w.learner_precision + ", this actor runs " +
+        precision_text_ +
+        ": its actions differ from the learner's own for the same weights and noise (run both on "
+        "one kernel set: CPUs alike, DFC_KERNELS alike; without --matmul-precision an actor "
+        "takes the run's)");
   }
 }
 
@@ -455,21 +503,25 @@ void ActorProcess::PublishStatus() {
   s.time_s = SecondsSince(start_);
   const double success_rate =
       counters_.episodes > 0 ? 100.0 * counters_.successes / counters_.episodes : 0.0;
-  s.metrics = {{"env_steps_per_s", steps_per_s_},
-               {"episodes", static_cast<double>(counters_.episodes)},
-               {"success", success_rate},
-               {"last_return", counters_.last_return},
-               {"batches_sent", static_cast<double>(counters_.batches_sent)},
-               {"send_failures", static_cast<double>(counters_.send_failures)},
-               {"weights_adopted", static_cast<double>(counters_.weights_adopted)},
-               {"weights_rejected", static_cast<double>(counters_.weights_rejected)},
-               {"weights_age_s", policy_ ? SecondsSince(weights_time_) : -1.0},
-               {"exploration_noise", noise_},
-               {"evaluations", static_cast<double>(counters_.evaluations)},
-               {"resent", static_cast<double>(counters_.resent)},
-               {"unacked", static_cast<double>(resend_.size())},
-               {"backlog_full", resend_.full() ? 1.0 : 0.0},
-               {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
+  s.metrics = {
+      {"env_steps_per_s", steps_per_s_},
+      {"episodes", static_cast<double>(counters_.episodes)},
+      {"success", success_rate},
+      {"last_return", counters_.last_return},
+      {"batches_sent", static_cast<double>(counters_.batches_sent)},
+      {"send_failures", static_cast<double>(counters_.send_failures)},
+      {"weights_adopted", static_cast<double>(counters_.weights_adopted)},
+      {"weights_rejected", static_cast<double>(counters_.weights_rejected)},
+      {"weights_age_s", policy_ ? SecondsSince(weights_time_) : -1.0},
+      {"exploration_noise", noise_},
+      {"bf16",
+       policy_ && policy_->matmul_precision() == nn::MatmulPrecision::kBf16Inference ? 1.0 : 0.0},
+      {"kernel_set", static_cast<double>(nn::ActiveIsa())},
+      {"evaluations", static_cast<double>(counters_.evaluations)},
+      {"resent", static_cast<double>(counters_.resent)},
+      {"unacked", static_cast<double>(resend_.size())},
+      {"backlog_full", resend_.full() ? 1.0 : 0.0},
+      {"simulator_warnings", static_cast<double>(env_->simulator_warnings())}};
   s.last_error = counters_.last_error;
   static_cast<void>(status_out_->Write(s));  // best effort: the next status replaces it
 }

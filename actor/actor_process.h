@@ -27,6 +27,12 @@
 // weights it does not act at all ("waiting"), nor before it has heard from the replay (its insert
 // budget is unknown until then: "waiting" too).
 //
+// Precision: the policy forward runs in the matmul_precision the adopted weights carry (the
+// learner's agent.matmul_precision), unless options.matmul_precision (dfc actor
+// --matmul-precision) says otherwise; evaluations use the same. The weights also carry what the
+// learner runs (its kernel set and effective precision): an actor that runs another logs a
+// warning naming both, once per learner description.
+//
 // Nothing lost (docs/running.md, "Nothing lost on kill -9"): every batch sent is kept in a
 // ResendBuffer (resend_buffer.h) until a transport::ReplayAck says its seq is durable. A new ack
 // epoch (the replay restarted; also the first ack seen) re-sends every kept batch above the new
@@ -52,6 +58,7 @@
 #include "actor/learned_policy.h"
 #include "actor/resend_buffer.h"
 #include "actor/sent_log.h"
+#include "common/nn/matmul_precision.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "common/transport/bus.h"
@@ -66,7 +73,12 @@ struct ActorProcessOptions {
   // >= 0: the noise std this actor explores with, whatever the weights carry; < 0: the weights'
   // (the learner's) value.
   double exploration_noise = -1.0;
-  // Where the log lines go (the noise it acts with and why); empty: stderr.
+  // "fp32" / "bf16_inference": the precision of this actor's policy forward (evaluations
+  // included), whatever the weights carry; empty: the weights' (the learner's agent.
+  // matmul_precision). Make refuses any other value.
+  std::string matmul_precision;
+  // Where the log lines go (the noise and precision it acts with and why, the bf16 fallback, a
+  // precision or kernel set other than the learner's); empty: stderr.
   std::function<void(const std::string&)> log;
   std::uint64_t seed = 0;
   double stale_after_s = 30.0;
@@ -111,6 +123,9 @@ class ActorProcess {
   // The noise std it collects with (-1 before the first weights) and why ("the learner's
   // weights" or "--noise").
   double exploration_noise() const { return noise_; }
+  // What the policy forward runs: "<kernel set> / <precision>" (nn::DescribePrecision of the
+  // request); empty before the first weights.
+  const std::string& precision() const { return precision_text_; }
   const ActorCounters& counters() const { return counters_; }
   // Batches sent and not yet acknowledged as durable (kept for re-sending).
   int unacked() const { return resend_.size(); }
@@ -121,6 +136,10 @@ class ActorProcess {
   void ReadWeights();
   // Takes the noise from adopted weights (unless the options fix it) and logs a change.
   void AdoptNoise(double carried, std::int64_t version);
+  // Sets the policy's precision from adopted weights (unless the options fix it); logs a change,
+  // the bf16 fallback once, and a learner whose kernel set / precision differs from this actor's.
+  void AdoptPrecision(const transport::PolicyWeights& w);
+  void Log(const std::string& line) const;
   void ReadStatus();
   // Takes the replay's acks: drops what is durable, marks what a new epoch must get again.
   void ReadAcks();
@@ -143,6 +162,13 @@ class ActorProcess {
   std::int64_t policy_version_ = -1;
   double noise_ = -1;          // what CollectStep adds
   double carried_noise_ = -1;  // what the adopted weights last carried
+  // The precision asked for (the options' or the weights'), what it resolved to here, and the
+  // learner's description last warned about (each said once).
+  bool precision_fixed_ = false;
+  nn::MatmulPrecision fixed_precision_ = nn::MatmulPrecision::kFp32;
+  int requested_precision_ = -1;  // -1: none yet
+  std::string precision_text_;
+  std::string learner_precision_warned_;
   Rng rng_;
   std::uint64_t episode_seed_;
 

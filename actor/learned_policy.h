@@ -31,12 +31,20 @@ class LearnedPolicy : public Policy {
   virtual Status SetWeights(const float* weights, std::size_t count) = 0;
   // The deterministic action from now on (evaluation) or the exploring one (collection).
   virtual void set_deterministic(bool /*deterministic*/) {}
+  // The precision of the policy forward's products from now on (the run's matmul_precision: the
+  // one-step policy honours bf16_inference where the kernel set has bf16; SAC's Gaussian stays
+  // fp32, the bf16 passes being FQL / DFC's). Rebuilds the workspace when it changes: call
+  // it between episodes, not per step.
+  virtual void set_matmul_precision(nn::MatmulPrecision /*requested*/) {}
+  // The precision the forward runs in (nn::EffectivePrecision of the request).
+  virtual nn::MatmulPrecision matmul_precision() const { return nn::MatmulPrecision::kFp32; }
 };
 
 // The network of `kind` for these dims and hidden widths (input and output widths follow from
 // the kind: common/policy_kind.h).
-std::unique_ptr<LearnedPolicy> MakeLearnedPolicy(PolicyKind kind, int obs_dim, int action_dim,
-                                                 const std::vector<int>& hidden, bool layer_norm);
+std::unique_ptr<LearnedPolicy> MakeLearnedPolicy(
+    PolicyKind kind, int obs_dim, int action_dim, const std::vector<int>& hidden, bool layer_norm,
+    nn::MatmulPrecision precision = nn::MatmulPrecision::kFp32);
 
 // The network spec MakeLearnedPolicy builds.
 nn::MlpSpec LearnedPolicySpec(PolicyKind kind, int obs_dim, int action_dim,

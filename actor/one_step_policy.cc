@@ -10,11 +10,12 @@
 
 namespace dfc::actor {
 
-OneStepPolicy::OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec)
+OneStepPolicy::OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec,
+                             nn::MatmulPrecision precision)
     : obs_dim_(obs_dim),
       action_dim_(action_dim),
       net_(std::move(spec), /*seed=*/0),
-      ws_(net_.MakeInferenceWorkspace(1)),
+      ws_(net_.MakeInferenceWorkspace(1, nn::MatmulAlgorithm::kClassic, precision)),
       input_(static_cast<std::size_t>(obs_dim + action_dim)) {
   DFC_CHECK(net_.spec().input_dim == obs_dim + action_dim && net_.spec().output_dim == action_dim)
       << "OneStepPolicy: spec " << net_.spec().DebugString() << " does not map [s | eps] ("
@@ -23,6 +24,11 @@ OneStepPolicy::OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec)
 
 Status OneStepPolicy::SetWeights(const float* weights, std::size_t count) {
   return SetPolicyWeights(net_, weights, count);
+}
+
+void OneStepPolicy::set_matmul_precision(nn::MatmulPrecision requested) {
+  if (nn::EffectivePrecision(requested) == ws_.precision()) return;
+  ws_ = net_.MakeInferenceWorkspace(1, nn::MatmulAlgorithm::kClassic, requested);
 }
 
 void OneStepPolicy::Act(const float* obs, float* action, Rng& rng) {

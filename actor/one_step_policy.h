@@ -4,7 +4,9 @@
 // (learner/policy_export.h gives the spec and the flat weights of a trained agent), so the same
 // weights and the same noise stream give the learner's own Act results bit for bit.
 //
-// Owns the network, a one-row input buffer and an inference workspace: Act allocates nothing.
+// Owns the network, a one-row input buffer and an inference workspace (in the run's
+// matmul_precision: bf16_inference gives the learner's bf16 Act, not its fp32 one): Act
+// allocates nothing.
 // Thread-safety: none; SetWeights and Act from one thread.
 #pragma once
 
@@ -21,7 +23,9 @@ namespace dfc::actor {
 class OneStepPolicy final : public LearnedPolicy {
  public:
   // spec.input_dim must be obs_dim + action_dim and spec.output_dim action_dim.
-  OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec);
+  // precision: the run's matmul_precision (the forward's products; see LearnedPolicy).
+  OneStepPolicy(int obs_dim, int action_dim, nn::MlpSpec spec,
+                nn::MatmulPrecision precision = nn::MatmulPrecision::kFp32);
 
   int obs_dim() const override { return obs_dim_; }
   int action_dim() const override { return action_dim_; }
@@ -33,6 +37,8 @@ class OneStepPolicy final : public LearnedPolicy {
   // buffer of the wrong size or with non-finite values, keeping the old weights.
   Status SetWeights(const float* weights, std::size_t count) override;
   void Act(const float* obs, float* action, Rng& rng) override;
+  void set_matmul_precision(nn::MatmulPrecision requested) override;
+  nn::MatmulPrecision matmul_precision() const override { return ws_.precision(); }
 
  private:
   int obs_dim_;

@@ -27,6 +27,7 @@ dfc_add_library(dfc_common
     nn/isa.cc
     nn/kernel_check.cc
     nn/matmul_precision.cc
+    nn/precision_notice.cc
     nn/mlp.cc
     nn/mlp_euler.cc
     nn/mlp_euler_strassen.cc

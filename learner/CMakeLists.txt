@@ -15,6 +15,7 @@ dfc_add_library(dfc_learner
     ${DFC_LEARNER_PROTO_SRCS}
     # --- agents: options from the config, checkpoints ---
     agent_checkpoint.cc
+    checkpoint_numerics.cc
     agent_options.cc
     o2o.cc
     policy_export.cc

@@ -4,17 +4,20 @@
 
 #include "common/checkpoint/checkpoint_io.h"
 #include "learner/agent_options.h"
+#include "learner/checkpoint_numerics.h"
 #include "learner/config.h"
 
 namespace dfc::learner {
 
-// Checkpoint contents: every agent buffer and counter, both RNG streams, the effective config.
+// Checkpoint contents: every agent buffer and counter, both RNG streams, the effective config,
+// the numerics that ran (checkpoint_numerics.h).
 checkpoint::Checkpoint MakeCheckpoint(Agent& agent, const Rng& sampler,
                                       const std::string& config_text, std::int64_t step) {
   checkpoint::Checkpoint ckpt;
   ckpt.set_step(step);
   ckpt.set_config_text(config_text);
   ckpt.set_created_by("dfc");
+  RecordNumerics(agent.options().matmul_precision, &ckpt);
   checkpoint::SetCounter(&ckpt, "env/obs_dim", agent.options().obs_dim);
   checkpoint::SetCounter(&ckpt, "env/action_dim", agent.options().action_dim);
   for (const auto& t : agent.State()) checkpoint::AddTensor(&ckpt, t.name, {t.data, t.size});

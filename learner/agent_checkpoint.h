@@ -1,6 +1,7 @@
 // Agent checkpoints: everything a run needs to continue exactly (every network, target network and
 // Adam moment of the agent, the Adam step counters, the agent's and the sampler's RNG streams, and
-// the effective config as text), in the common/checkpoint format.
+// the effective config as text, the matmul precision and kernel set that ran), in the
+// common/checkpoint format.
 #pragma once
 
 #include <memory>

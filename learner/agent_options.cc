@@ -28,6 +28,8 @@ AgentOptions AgentOptionsFromConfig(const RunConfig& config, int obs_dim, int ac
   o.huber_kappa = a.huber_kappa();
   o.tau_per_sample = a.tau_per_sample();
   o.return_ode_strassen = a.return_ode_matmul() == "strassen";
+  // Validate (config.cc) has refused any other name; fp32 stays the default regardless.
+  nn::ParseMatmulPrecision(a.matmul_precision(), &o.matmul_precision);
   o.batch_size = a.batch_size();
   o.seed = static_cast<std::uint64_t>(config.seed());
   return o;

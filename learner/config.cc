@@ -22,6 +22,7 @@
 #include <string_view>
 
 #include "common/atomic_file.h"
+#include "common/nn/matmul_precision.h"
 #include "common/text.h"
 #include "learner/agents/agent_registry.h"
 
@@ -241,6 +242,8 @@ Status Validate(const RunConfig& cfg) {
   DFC_RETURN_IF_ERROR(OneOf("agent.main_critic", a.main_critic(), {"noise", "quantile_head"}));
   DFC_RETURN_IF_ERROR(
       OneOf("agent.return_ode_matmul", a.return_ode_matmul(), {"strassen", "classic"}));
+  DFC_RETURN_IF_ERROR(
+      OneOf("agent.matmul_precision", a.matmul_precision(), {"fp32", "bf16_inference"}));
   DFC_RETURN_IF_ERROR(Finite("agent.exploration_noise", a.exploration_noise()));
   if (a.exploration_noise() < 0 && a.exploration_noise() != -1) {
     return Status::Error("agent.exploration_noise = " + Show(a.exploration_noise()) +
@@ -277,8 +280,14 @@ std::string ToText(const RunConfig& cfg) {
 }
 
 Status WriteRunConfigFile(const RunConfig& cfg, const std::string& path) {
+  // What the gradient-free products run on this host (kernel set / effective precision): a
+  // comment, since it is a fact of the host and not a setting (checkpoints record it too).
+  nn::MatmulPrecision requested = nn::MatmulPrecision::kFp32;
+  nn::ParseMatmulPrecision(cfg.agent().matmul_precision(), &requested);
   const std::string text =
-      "# dfc effective run configuration (dfc.learner.RunConfig, learner/config.proto)\n" +
+      "# dfc effective run configuration (dfc.learner.RunConfig, learner/config.proto)\n"
+      "# matmul: " +
+      nn::DescribePrecision(requested) + " (agent.matmul_precision on the host that wrote this)\n" +
       ToText(cfg);
   DFC_RETURN_IF_ERROR_CTX(WriteFileAtomically(path, text), "writing config " + path);
   return Status::Ok();

@@ -66,7 +66,8 @@ Status Validate(const RunConfig& cfg);
 // complete effective configuration and parses back (ParseRunConfigText) to MakeExplicit(cfg).
 std::string ToText(const RunConfig& cfg);
 
-// Writes ToText(cfg), with a one-line comment header, to `path` atomically: a temp file in the same
+// Writes ToText(cfg), with a comment header (what it is; the kernel set and matmul precision
+// this host runs for it: nn::DescribePrecision), to `path` atomically: a temp file in the same
 // directory, fsync, rename, fsync of the directory. On error `path` is untouched.
 Status WriteRunConfigFile(const RunConfig& cfg, const std::string& path);
 

@@ -11,6 +11,8 @@
 
 #include "common/atomic_file.h"
 #include "common/clock.h"
+#include "common/nn/isa.h"
+#include "common/nn/matmul_precision.h"
 #include "learner/agent_options.h"
 #include "learner/o2o.h"
 #include "learner/policy_export.h"
@@ -56,6 +58,11 @@ StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Make(LearnerProcessOpt
                                                    .resume = o.resume,
                                                    .init_from = o.init_from,
                                                    .sampler_seed = kRemoteSamplerSeed}));
+  std::fprintf(stderr, "learner: matmul %s\n",
+               nn::DescribePrecision(l->run_->agent().options().matmul_precision).c_str());
+  for (const std::string& notice : l->run_->notices()) {
+    std::fprintf(stderr, "learner: %s\n", notice.c_str());
+  }
 
   DFC_ASSIGN_OR_RETURN(l->weights_, bus.MakePublisher<transport::PolicyWeights>());
   DFC_ASSIGN_OR_RETURN(l->status_out_, bus.MakePublisher<transport::ProcessStatus>());
@@ -120,6 +127,9 @@ Status LearnerProcess::Publish() {
   // The run's noise travels with the policy, so that an actor started anywhere, at any time,
   // explores as this run's agent does (transient-local: late joiners get it too).
   w.exploration_noise = ExplorationNoise(options_.config.agent());
+  // So does the precision of acting, with what this learner runs, for the actors' warning.
+  w.matmul_precision = static_cast<std::uint32_t>(a.matmul_precision);
+  w.learner_precision = nn::DescribePrecision(a.matmul_precision);
   w.weights.assign(weights.begin(), weights.end());
   transport::Seal(w);
   DFC_RETURN_IF_ERROR(weights_->Write(w));
@@ -202,9 +212,13 @@ Status LearnerProcess::CollectEvalResults(bool final_wait) {
       row.emplace_back("online", online_eval ? 1.0 : 0.0);
       DFC_RETURN_IF_ERROR(eval_log_->Log(e.step, row));
       if (options_.progress) {
-        std::fprintf(stderr, "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes\n",
+        // The actors evaluate in the precision the weights carry (the run's): said with it.
+        std::fprintf(stderr,
+                     "\neval step %lld (%s): success %.1f%%, return %.1f, %d episodes (actors "
+                     "acting in agent.matmul_precision %s)\n",
                      static_cast<long long>(e.step), online_eval ? "online" : "offline", e.success,
-                     e.return_mean, e.episodes);
+                     e.return_mean, e.episodes,
+                     nn::MatmulPrecisionName(agent().options().matmul_precision));
       }
     }
     if (!final_wait || evals_.empty()) break;
@@ -244,7 +258,13 @@ void LearnerProcess::PublishStatus(const std::string& state) {
                {"wait_s", source_->wait_seconds()},
                {"batches_rejected", static_cast<double>(source_->rejected())},
                {"batches_skipped", static_cast<double>(source_->skipped())},
-               {"actors", static_cast<double>(actors_.size())}};
+               {"actors", static_cast<double>(actors_.size())},
+               // What the gradient-free products run (dfc monitor shows "set / precision").
+               {"bf16", nn::EffectivePrecision(agent().options().matmul_precision) ==
+                                nn::MatmulPrecision::kBf16Inference
+                            ? 1.0
+                            : 0.0},
+               {"kernel_set", static_cast<double>(nn::ActiveIsa())}};
   for (const auto& [name, value] : trainer_->metrics()) {
     if (s.metrics.size() >= 24) break;
     s.metrics.emplace_back(name, value);

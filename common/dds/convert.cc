@@ -92,6 +92,8 @@ dfc_msg_PolicyWeights ToIdl(const transport::PolicyWeights& m) {
   s.hidden = Borrow<dds_sequence_int32>(m.hidden);
   s.layer_norm = m.layer_norm;
   s.exploration_noise = m.exploration_noise;
+  s.matmul_precision = m.matmul_precision;
+  CopyBounded(m.learner_precision, s.learner_precision, sizeof(s.learner_precision));
   s.checksum = m.checksum;
   s.weights = Borrow<dds_sequence_float>(m.weights);
   return s;
@@ -107,6 +109,8 @@ void FromIdl(const dfc_msg_PolicyWeights& s, transport::PolicyWeights& m) {
   CopyOut(s.hidden, m.hidden);
   m.layer_norm = s.layer_norm;
   m.exploration_noise = s.exploration_noise;
+  m.matmul_precision = s.matmul_precision;
+  m.learner_precision = FromBounded(s.learner_precision);
   m.checksum = s.checksum;
   CopyOut(s.weights, m.weights);
 }

@@ -77,14 +77,16 @@ std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
 
 namespace {
 
-// The weights' bytes, then the noise's: a corrupted noise would change every action an actor
-// takes as surely as a corrupted weight, so the checksum guards both.
+// The weights' bytes, then the noise's and the precision's: a corrupted noise or precision would
+// change every action an actor takes as surely as a corrupted weight, so the checksum guards all.
 std::uint32_t PolicyChecksum(const PolicyWeights& w) {
   uLong crc = crc32_z(0L, Z_NULL, 0);
   crc = crc32_z(crc, reinterpret_cast<const Bytef*>(w.weights.data()),
                 w.weights.size() * sizeof(float));
   crc = crc32_z(crc, reinterpret_cast<const Bytef*>(&w.exploration_noise),
                 sizeof(w.exploration_noise));
+  crc =
+      crc32_z(crc, reinterpret_cast<const Bytef*>(&w.matmul_precision), sizeof(w.matmul_precision));
   return static_cast<std::uint32_t>(crc);
 }
 
@@ -117,6 +119,11 @@ Status Validate(const PolicyWeights& w, std::size_t expected_weights) {
     return Status::Error("policy weights v" + std::to_string(w.version) + ": exploration noise " +
                          std::to_string(w.exploration_noise) +
                          " is not a std (>= 0); the learner's agent.exploration_noise is wrong");
+  }
+  if (w.matmul_precision > 1) {
+    return Status::Error("policy weights v" + std::to_string(w.version) + ": matmul precision " +
+                         std::to_string(w.matmul_precision) +
+                         " unknown (this dfc knows 0 fp32 and 1 bf16_inference: update it)");
   }
   return CheckColumn("policy weights", "weights", w.weights, expected_weights);
 }

@@ -33,7 +33,15 @@ struct PolicyWeights {
   // agent.exploration_noise (learner::ExplorationNoise). An actor given no noise of its own acts
   // with this one (actor/actor_process.h). Not part of the layout; part of the checksum.
   double exploration_noise = 0;
-  std::uint32_t checksum = 0;  // Crc32 of the weights' bytes, then of exploration_noise's
+  // The run's agent.matmul_precision as nn::MatmulPrecision's value (0 fp32, 1 bf16_inference):
+  // what the actors' policy forward runs in, unless `dfc actor --matmul-precision` says otherwise.
+  // Part of the checksum (it changes every action).
+  std::uint32_t matmul_precision = 0;
+  // The learner's kernel set and effective precision (nn::DescribePrecision), for the actors'
+  // mismatch warning. Informational: not in the checksum.
+  std::string learner_precision;
+  // Crc32 of the weights' bytes, then of exploration_noise's, then of matmul_precision's
+  std::uint32_t checksum = 0;
   std::vector<float> weights;
 };
 
@@ -44,7 +52,7 @@ std::uint32_t PolicyLayoutId(PolicyKind kind, int obs_dim, int action_dim,
 // Fills layout_id and checksum from the other fields.
 void Seal(PolicyWeights& w);
 // OK, or what is wrong: layout id, checksum, non-finite values, sizes, an exploration noise
-// that is not a std (negative or not finite).
+// that is not a std (negative or not finite), a matmul precision this dfc does not know.
 Status Validate(const PolicyWeights& w, std::size_t expected_weights);
 
 // Transitions from one actor, row-major columns.

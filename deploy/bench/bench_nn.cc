@@ -12,6 +12,7 @@
 
 #include "common/nn/gemm.h"
 #include "common/nn/isa.h"
+#include "common/nn/matmul_precision.h"
 #include "common/nn/mlp.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/nn_cases.h"
@@ -92,9 +93,10 @@ int Run(const Options& options) {
   if (!options.json) {
     std::printf(
         "dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512|avx2|"
-        "portable), GEMM kernel %s\n",
+        "portable), GEMM kernel %s; matmul_precision bf16_inference here: %s\n",
         critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
-        nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str());
+        nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str(),
+        nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference).c_str());
     std::printf("allocating workspaces for %d rows...\n", max_rows);
   }
   auto ws = critic.MakeWorkspace(max_rows);

@@ -14,7 +14,9 @@
 #include "common/columns.h"
 #include "common/nn/gemm.h"
 #include "common/nn/isa.h"
+#include "common/nn/matmul_precision.h"
 #include "common/nn/mlp.h"
+#include "common/nn/precision_notice.h"
 #include "common/perf/fma_peak.h"
 #include "common/perf/stats.h"
 #include "common/rng.h"
@@ -69,6 +71,11 @@ int Run(const Options& o) {
   const learner::AgentOptions options =
       learner::AgentOptionsFromConfig(config, o.obs_dim, o.action_dim);
   const int steps = o.steps > 0 ? o.steps : (options.agent == "fql" ? 20 : 3);
+  // --set matmul_precision=bf16_inference: the gradient-free passes' products (said per line).
+  const std::string matmul = nn::DescribePrecision(options.matmul_precision);
+  if (auto notice = nn::TakePrecisionFallbackNotice(options.matmul_precision)) {
+    std::fprintf(stderr, "dfc bench step: %s\n", notice->c_str());
+  }
 
   for (int threads : o.threads) {
     omp_set_num_threads(threads);
@@ -119,17 +126,18 @@ int Run(const Options& o) {
                                  {"fma_peak_gflops", peak.gflops},
                                  {"kernels", nn::KernelIsaName(nn::ActiveIsa())},
                                  {"gemm_kernel", nn::SgemmKernelName()},
+                                 {"matmul_precision", matmul},
                                  {"peak_fraction", gflop / t.median / peak.gflops}};
     if (o.json) {
       std::cout << line.dump() << std::endl;
     } else {
       std::printf(
           "%-4s %-14s threads %d: %8.1f ms/step [%.1f-%.1f], %.1f GFLOP/step, %.1f GFLOP/s "
-          "(%.0f%% of the %.0f GFLOP/s %s FMA peak, kernels %s)%s\n",
+          "(%.0f%% of the %.0f GFLOP/s %s FMA peak, kernels %s; matmul %s)%s\n",
           agent.name(), options.agent == "dfc" ? config.agent().main_critic().c_str() : "", threads,
           t.median * 1e3, t.min * 1e3, t.max * 1e3, gflop, gflop / t.median,
           100.0 * gflop / t.median / peak.gflops, peak.gflops, peak.isa.c_str(),
-          nn::SgemmKernelName().c_str(),
+          nn::SgemmKernelName().c_str(), matmul.c_str(),
           strassen ? "; return ODE by Strassen: classical GFLOP count, effective rate" : "");
     }
   }

@@ -10,6 +10,8 @@
 #include "actor/policy_file.h"
 #include "actor/rollout.h"
 #include "common/log/progress.h"
+#include "common/nn/matmul_precision.h"
+#include "common/nn/precision_notice.h"
 #include "common/perf/stats.h"
 #include "common/tasks/goal_conditioned.h"
 #include "common/tasks/task_table.h"
@@ -29,6 +31,7 @@ struct Options {
   std::uint64_t seed = 0;
   std::string trajectories;
   bool json = false;
+  std::string matmul_precision;  // empty: the checkpoint's run's (fp32 for a policy file)
 };
 
 constexpr char kCommand[] = "eval";
@@ -39,7 +42,24 @@ struct Source {
   std::string env;   // the run's / the file's task
   std::string path;  // the file read
   std::int64_t step = 0;
+  // What the policy forward runs in, and why: the actors' precision (the run's
+  // agent.matmul_precision) unless --matmul-precision says otherwise.
+  nn::MatmulPrecision precision = nn::MatmulPrecision::kFp32;
+  std::string precision_source;
 };
+
+// The precision `dfc eval` acts in: --matmul-precision, else the run's (a checkpoint), else fp32
+// (a policy file records none).
+void ChoosePrecision(const Options& o, nn::MatmulPrecision run, const char* run_source,
+                     Source& src) {
+  if (!o.matmul_precision.empty() && nn::ParseMatmulPrecision(o.matmul_precision, &src.precision)) {
+    src.precision_source = "--matmul-precision";
+  } else {
+    src.precision = run;
+    src.precision_source = run_source;
+  }
+  src.policy->set_matmul_precision(src.precision);
+}
 
 StatusOr<Source> LoadSource(const Options& o) {
   Source src;
@@ -49,6 +69,7 @@ StatusOr<Source> LoadSource(const Options& o) {
     src.env = file.env;
     src.path = o.policy;
     src.step = file.step;
+    ChoosePrecision(o, nn::MatmulPrecision::kFp32, "fp32: a policy file records no precision", src);
     return src;
   }
   DFC_ASSIGN_OR_RETURN(auto loaded, learner::LoadAgent(o.checkpoint));
@@ -56,6 +77,8 @@ StatusOr<Source> LoadSource(const Options& o) {
   src.env = loaded.config.env();
   src.path = loaded.path;
   src.step = loaded.step;
+  ChoosePrecision(o, loaded.agent->options().matmul_precision,
+                  "the run's agent.matmul_precision, as its actors", src);
   return src;
 }
 
@@ -86,6 +109,10 @@ int Run(const Options& o) {
                 2);
   }
   policy.set_deterministic(true);  // SAC's mode, as OGBench's evaluation (temperature 0)
+  const std::string precision = nn::DescribePrecision(loaded.precision);
+  if (auto notice = nn::TakePrecisionFallbackNotice(loaded.precision)) {
+    std::fprintf(stderr, "%s: %s\n", kCommand, notice->c_str());
+  }
 
   if (!o.json) {
     std::fprintf(stderr, "evaluating %s (step %lld) on %s: %d episodes\n", loaded.path.c_str(),
@@ -113,6 +140,7 @@ int Run(const Options& o) {
                         {"return_mean", s.mean_return},
                         {"return_std", s.return_std},
                         {"length_mean", s.mean_length},
+                        {"precision", precision},
                         {"seconds", sw.Seconds()}};
     if (!o.trajectories.empty()) j["trajectories"] = o.trajectories;
     std::cout << j.dump() << std::endl;
@@ -125,6 +153,7 @@ int Run(const Options& o) {
               s.episodes);
   std::printf("return      %.2f +- %.2f  (undiscounted)\n", s.mean_return, s.return_std);
   std::printf("length      %.1f steps\n", s.mean_length);
+  std::printf("precision   %s (%s)\n", precision.c_str(), loaded.precision_source.c_str());
   if (!o.trajectories.empty()) std::printf("trajectories %s\n", o.trajectories.c_str());
   return 0;
 }
@@ -153,9 +182,15 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--trajectories", o->trajectories,
                   "Also write the episodes to this .npz (OGBench layout; `dfc plot trajectories` "
                   "draws it)");
+  cmd->add_option("--matmul-precision", o->matmul_precision,
+                  "Precision of the policy forward: fp32 or bf16_inference (bf16 inputs, float32 "
+                  "sums, where the kernel set has bf16 dot products; else fp32 and a line says "
+                  "so). Default: the run's agent.matmul_precision, which its actors use; fp32 "
+                  "for a policy file")
+      ->check(CLI::IsMember({"fp32", "bf16_inference"}));
   cmd->add_flag("--json", o->json,
                 "One JSON object: env, episodes, success, success_std, return_mean, return_std, "
-                "length_mean");
+                "length_mean, precision (kernel set / precision)");
   OnRun(cmd, [o] { return Run(*o); });
 }
 

@@ -288,6 +288,14 @@ void AddRoleCommands(CLI::App& app) {
                         "evaluations. Default: the value the learner's weights carry (its "
                         "agent's: 0 for fql and sac, 0.3 for dfc, fc and dc, or the config's "
                         "agent.exploration_noise); given, it wins. The log says which is used");
+  actor_cmd
+      ->add_option("--matmul-precision", a->options.matmul_precision,
+                   "Precision of the policy forward's products, evaluations included: fp32 or "
+                   "bf16_inference (bf16 inputs, float32 sums; only where the kernel set has bf16 "
+                   "dot products, else fp32 runs and the log says so). Default: what the "
+                   "learner's weights carry (the run's agent.matmul_precision); given, it wins. "
+                   "The log says which is used")
+      ->check(CLI::IsMember({"fp32", "bf16_inference"}));
   actor_cmd->add_option("--batch-rows", a->options.batch_rows, "Transitions per message")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();

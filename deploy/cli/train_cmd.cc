@@ -9,6 +9,7 @@
 
 #include "common/cpu_cores.h"
 #include "common/log/progress.h"
+#include "common/nn/matmul_precision.h"
 #include "common/tasks/goal_conditioned.h"
 #include "deploy/cli/command.h"
 #include "deploy/cli/config_flags.h"
@@ -76,6 +77,10 @@ int Run(const Options& o) {
   }
   learner::TrainingRun& run = **made;
   learner::Agent& agent = run.agent();
+  std::fprintf(stderr, "train: matmul %s\n",
+               nn::DescribePrecision(agent.options().matmul_precision).c_str());
+  for (const std::string& notice : run.notices())
+    std::fprintf(stderr, "train: %s\n", notice.c_str());
   if (o.resume) {
     std::fprintf(stderr, "resuming %s at step %lld\n", o.out.c_str(),
                  static_cast<long long>(run.start_step()));

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <ctime>
 #include <optional>
+#include <string>
+
+#include "common/nn/isa.h"
 
 namespace dfc::deploy {
 namespace {
@@ -59,6 +62,20 @@ void AddBlockedPerCall(std::string& out, const ProcessStatus& s, const char* lab
   if (pending > 0) out += "(held)";
 }
 
+// "matmul=<kernel set>/<precision>": what the gradient-free products of a learner or an actor
+// run (the statuses' kernel_set and bf16 metrics; common/nn/matmul_precision.h).
+void AddMatmul(std::string& out, const ProcessStatus& s) {
+  const std::optional<double> set = Metric(s, "kernel_set");
+  const std::optional<double> bf16 = Metric(s, "bf16");
+  if (!set || !bf16) return;
+  const int isa = static_cast<int>(*set);
+  const std::string name = isa >= 0 && isa < nn::kKernelIsaCount
+                               ? nn::KernelIsaName(static_cast<nn::KernelIsa>(isa))
+                               : "set" + std::to_string(isa);
+  if (!out.empty()) out += ' ';
+  out += "matmul=" + name + "/" + (*bf16 != 0 ? "bf16_inference" : "fp32");
+}
+
 std::string Details(const ProcessStatus& s) {
   std::string out;
   if (s.role == "replay") {
@@ -81,11 +98,13 @@ std::string Details(const ProcessStatus& s) {
               "%.4g");
     AddFigure(out, s, "flow", "flow_critic_loss", "%.4g");
     AddFigure(out, s, "actor", "actor_loss", "%.4g");
+    AddMatmul(out, s);
   } else if (s.role == "actor") {
     AddFigure(out, s, "success", "success", "%.1f%%");
     AddFigure(out, s, "weights_age", "weights_age_s", "%.1fs");
     // Batches sent again after a replay restart or a loss in flight (actor/actor_process.h).
     AddFigure(out, s, "resent", "resent", "%.0f");
+    AddMatmul(out, s);
   }
   return out;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/batch.h"
+#include "common/nn/matmul_precision.h"
 #include "common/rng.h"
 #include "common/status.h"
 
@@ -41,7 +42,10 @@ struct AgentOptions {
   bool quantile_head = false;   // DFC main critic: M-output head instead of noise input
   double huber_kappa = 1.0;
   bool tau_per_sample = true;
-  bool return_ode_strassen = true;         // the target ODE's products (nn::MatmulAlgorithm)
+  bool return_ode_strassen = true;  // the target ODE's products (nn::MatmulAlgorithm)
+  // The gradient-free passes' products (the target critic's Bellman ODE, the BC flow's
+  // distillation target, acting): a request, honoured where the kernel set has bf16.
+  nn::MatmulPrecision matmul_precision = nn::MatmulPrecision::kFp32;
   double target_entropy_multiplier = 0.5;  // SAC: the entropy target is -this * action_dim
   int batch_size = 256;
   std::uint64_t seed = 0;

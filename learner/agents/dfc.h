@@ -56,6 +56,9 @@ class DfcAgent : public ActorCriticAgent<T, DfcAgent<T>> {
   double ActorGradients(const BatchView<T>& batch, StepMetrics& metrics);
   nn::Mlp<T>& flow_critic() { return flow_.net(); }
   nn::Mlp<T>& main_critic() { return main_.net(); }
+  // The last BellmanSamples' z~ (B x M), and the target ODE's workspace precision (tests).
+  const T* bellman_samples() const { return flow_.bellman_samples(); }
+  nn::MatmulPrecision ode_precision() const { return flow_.ode_precision(); }
 
   // The return distribution at (s, a) for one state-action pair: M sorted samples of the main
   // critic and M samples of the flow critic (its K-step ODE, online network), ascending.

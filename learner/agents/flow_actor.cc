@@ -44,7 +44,11 @@ FlowActor<T>::FlowActor(const AgentOptions& o, std::uint64_t seed)
       one_step_adam_(one_step_.params().size(), {.learning_rate = o.actor_lr}),
       bc_ws_(bc_flow_.MakeWorkspace(o.batch_size)),
       one_step_ws_(one_step_.MakeWorkspace(o.batch_size)),
-      ode_ws_(bc_flow_.MakeInferenceWorkspace(o.batch_size)),
+      // The distillation target produces no gradient (the one-step policy regresses onto it): it
+      // runs in the run's matmul_precision. Act stays fp32: it gives the Bellman target's next
+      // actions, which matmul_precision leaves alone (the actors' own forward honours it).
+      ode_ws_(bc_flow_.MakeInferenceWorkspace(o.batch_size, nn::MatmulAlgorithm::kClassic,
+                                              o.matmul_precision)),
       act_ws_(one_step_.MakeInferenceWorkspace(o.batch_size)) {
   const std::size_t b = static_cast<std::size_t>(batch_), a = o.action_dim, s = o.obs_dim;
   bc_input_ = AlignedBuffer<T>(b * (s + a + 1));

@@ -71,6 +71,10 @@ class FlowActor {
   void AppendTrace(TraceParts<T>& out);
   double MacsPerStep() const;
   double OneStepMacsPerRow() const { return one_step_.MacsPerRow(); }
+  // What the distillation target's products run in (the run's matmul_precision where honoured);
+  // acting (Act) is always fp32.
+  nn::MatmulPrecision distill_precision() const { return ode_ws_.precision(); }
+  nn::MatmulPrecision act_precision() const { return act_ws_.precision(); }
   nn::Mlp<T>& one_step() { return one_step_; }
   nn::Mlp<T>& bc_flow() { return bc_flow_; }
 

@@ -22,9 +22,11 @@ FlowCritic<T>::FlowCritic(const AgentOptions& o, bool actor_gradient)
       target_(CriticMlpSpec(o, 2, 1), o.seed + 21),  // same seed: an exact copy
       adam_(net_.params().size(), {.learning_rate = o.flow_critic_lr}),
       ws_(net_.MakeWorkspace(static_cast<int>(BM_))),
+      // The Bellman ODE produces no gradient: it runs in the run's matmul_precision.
       ode_ws_(target_.MakeInferenceWorkspace(
           static_cast<int>(BM_),
-          o.return_ode_strassen ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic)) {
+          o.return_ode_strassen ? nn::MatmulAlgorithm::kStrassen : nn::MatmulAlgorithm::kClassic,
+          o.matmul_precision)) {
   const std::size_t s = o.obs_dim, a = o.action_dim, bm = BM_, w = s + a + 2;
   ode_input_ = AlignedBuffer<T>(bm * w);
   xi_tilde_ = AlignedBuffer<T>(bm);

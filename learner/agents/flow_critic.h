@@ -62,6 +62,8 @@ class FlowCritic {
   void ReturnSamples(const T* obs, const T* action, Rng& rng, T* sorted);
 
   const T* bellman_samples() const { return z_tilde_.data(); }  // B x M
+  // What the Bellman ODE's products run in (the run's matmul_precision where honoured).
+  nn::MatmulPrecision ode_precision() const { return ode_ws_.precision(); }
   nn::Mlp<T>& net() { return net_; }
   void AppendState(std::vector<StateTensorT<T>>& out);
   void AppendCounters(std::vector<std::pair<std::string, std::int64_t*>>& out);

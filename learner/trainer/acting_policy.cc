@@ -8,7 +8,8 @@ StatusOr<std::unique_ptr<actor::LearnedPolicy>> MakeActingPolicy(Agent& agent) {
   DFC_ASSIGN_OR_RETURN(ExportedPolicy e, ExportPolicy(agent));
   const AgentOptions& o = agent.options();
   std::unique_ptr<actor::LearnedPolicy> policy =
-      actor::MakeLearnedPolicy(e.kind, o.obs_dim, o.action_dim, e.spec.hidden, e.spec.layer_norm);
+      actor::MakeLearnedPolicy(e.kind, o.obs_dim, o.action_dim, e.spec.hidden, e.spec.layer_norm,
+                               o.matmul_precision);  // the actors' precision
   DFC_RETURN_IF_ERROR(policy->SetWeights(e.weights.data(), e.weights.size()));
   return policy;
 }

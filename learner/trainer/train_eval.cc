@@ -5,6 +5,7 @@
 
 #include "actor/envs/registry.h"
 #include "actor/rollout.h"
+#include "common/nn/matmul_precision.h"
 #include "common/perf/stats.h"
 #include "learner/trainer/acting_policy.h"
 #include "learner/trainer/eval_columns.h"
@@ -46,9 +47,12 @@ StatusOr<std::string> TrainEval::Run(std::int64_t step) {
                             .episodes = s.episodes});
   row.emplace_back("eval_seconds", sw.Seconds());
   DFC_RETURN_IF_ERROR(log_->Log(step, row));
-  char line[160];
-  std::snprintf(line, sizeof(line), "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps)",
-                static_cast<long long>(step), s.success, s.success_std, s.mean_return, s.episodes);
+  // The acting precision is the actors' (the run's agent.matmul_precision): said with the result.
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps; acting in %s)",
+                static_cast<long long>(step), s.success, s.success_std, s.mean_return, s.episodes,
+                nn::DescribePrecision(run_.agent().options().matmul_precision).c_str());
   return std::string(line);
 }
 

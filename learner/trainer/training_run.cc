@@ -6,8 +6,10 @@
 #include <utility>
 
 #include "common/checkpoint/checkpoint_io.h"
+#include "common/nn/precision_notice.h"
 #include "learner/agent_checkpoint.h"
 #include "learner/agent_options.h"
+#include "learner/checkpoint_numerics.h"
 #include "learner/config.h"
 
 namespace dfc::learner {
@@ -32,6 +34,8 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
   const TrainingRunOptions& o = run->options_;
   DFC_ASSIGN_OR_RETURN(run->agent_,
                        MakeAgent(AgentOptionsFromConfig(o.config, o.obs_dim, o.action_dim)));
+  const nn::MatmulPrecision precision = run->agent_->options().matmul_precision;
+  if (auto notice = nn::TakePrecisionFallbackNotice(precision)) run->notices_.push_back(*notice);
 
   blame = SetupFault::kWorld;
   std::error_code ec;
@@ -45,6 +49,9 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
     DFC_RETURN_IF_ERROR(RestoreCheckpoint(ckpt, *run->agent_, run->sampler_));
     run->start_step_ = ckpt.step();
     run->start_checkpoint_ = checkpoint::CheckpointPath(o.out, ckpt.step());
+    if (auto w = NumericsMismatch(ckpt, precision, "--resume " + o.out)) {
+      run->notices_.push_back(*w);
+    }
   } else {
     if (!o.init_from.empty()) {
       DFC_ASSIGN_OR_RETURN_CTX(auto ckpt, checkpoint::ReadCheckpoint(o.init_from), "--init-from");
@@ -56,6 +63,9 @@ StatusOr<std::unique_ptr<TrainingRun>> TrainingRun::Make(TrainingRunOptions opti
               "network sizes as the run that wrote it)");
       blame = SetupFault::kWorld;
       run->start_step_ = ckpt.step();
+      if (auto w = NumericsMismatch(ckpt, precision, "--init-from " + o.init_from)) {
+        run->notices_.push_back(*w);
+      }
     }
     DFC_RETURN_IF_ERROR(WriteRunConfigFile(o.config, ConfigPath(o.out)));
   }

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/log/metrics_log.h"
 #include "common/rng.h"
@@ -77,6 +78,10 @@ class TrainingRun {
   Agent& agent() { return *agent_; }
   Rng& sampler() { return sampler_; }
   logging::MetricsLog& metrics_log() { return *metrics_log_; }
+  // Lines for the caller's log, each once: the bf16 fallback (matmul_precision bf16_inference on
+  // a kernel set without bf16) and a restored checkpoint whose kernel set or precision differs
+  // from this host's (learner/checkpoint_numerics.h).
+  const std::vector<std::string>& notices() const { return notices_; }
   // The step training starts after: 0, the resumed checkpoint's, or init_from's.
   std::int64_t start_step() const { return start_step_; }
   // The resumed checkpoint's path; empty when not resuming.
@@ -92,6 +97,7 @@ class TrainingRun {
   Rng sampler_;
   std::int64_t start_step_ = 0;
   std::string start_checkpoint_;
+  std::vector<std::string> notices_;
   std::unique_ptr<logging::MetricsLog> metrics_log_;
   std::unique_ptr<logging::MetricsLog> eval_log_;
 };

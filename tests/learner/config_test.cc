@@ -13,11 +13,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/nn/matmul_precision.h"
 #include "learner/agent_options.h"
+#include "learner/presets.h"
 #include "tests/support/temp_dir.h"
 
 namespace dfc::learner {
@@ -73,6 +76,7 @@ TEST(ConfigDefaults, MatchThePapers) {
   EXPECT_DOUBLE_EQ(a.exploration_noise(), -1);  // the agent's default (ExplorationNoise)
   EXPECT_EQ(a.batch_size(), 256);
   EXPECT_EQ(a.return_ode_matmul(), "strassen");
+  EXPECT_EQ(a.matmul_precision(), "fp32");
 
   EXPECT_EQ(cfg.dataset(), "");
   EXPECT_EQ(cfg.env(), "");
@@ -385,7 +389,8 @@ TEST(ConfigValidate, DefaultsAndPresetsOfFieldsPass) {
   for (const char* ok :
        {"agent=fql", "agent=fc", "agent=dc", "main_critic=quantile_head", "discount=1",
         "target_tau=1", "alpha=0", "exploration_noise=0", "threads=4", "eval_every=0",
-        "return_ode_matmul=classic", "agent=sac", "online_warmup=0"}) {
+        "return_ode_matmul=classic", "agent=sac", "online_warmup=0",
+        "matmul_precision=bf16_inference", "matmul_precision=fp32"}) {
     const Status s = Validate(Overridden(ok));
     EXPECT_TRUE(s.ok()) << ok << ": " << s.message();
   }
@@ -398,6 +403,8 @@ TEST(ConfigValidate, EachRuleNamesFieldValueAndRange) {
   EXPECT_THAT(ValidationError("main_critic=iqn"), HasSubstr("agent.main_critic = \"iqn\""));
   EXPECT_THAT(ValidationError("return_ode_matmul=fast"),
               HasSubstr("agent.return_ode_matmul = \"fast\": must be one of"));
+  EXPECT_THAT(ValidationError("matmul_precision=bf16"),
+              HasSubstr("agent.matmul_precision = \"bf16\": must be one of fp32, bf16_inference"));
   EXPECT_THAT(ValidationError("hidden_dims=256,0"),
               HasSubstr("agent.hidden_dims[1] = 0: must be > 0"));
   EXPECT_THAT(ValidationError("discount=0"), HasSubstr("agent.discount = 0: must be in (0, 1]"));
@@ -462,6 +469,37 @@ TEST(AgentOptionsFromConfig, ReturnOdeMatmulPicksTheOdeProducts) {
   EXPECT_TRUE(AgentOptionsFromConfig(DefaultRunConfig(), 4, 2).return_ode_strassen);
   EXPECT_FALSE(
       AgentOptionsFromConfig(Overridden("return_ode_matmul=classic"), 4, 2).return_ode_strassen);
+}
+
+// matmul_precision reaches the agent's options; the default and every preset keep fp32.
+TEST(AgentOptionsFromConfig, MatmulPrecisionIsParsedAndPresetsKeepFp32) {
+  EXPECT_EQ(AgentOptionsFromConfig(DefaultRunConfig(), 4, 2).matmul_precision,
+            nn::MatmulPrecision::kFp32);
+  EXPECT_EQ(
+      AgentOptionsFromConfig(Overridden("matmul_precision=bf16_inference"), 4, 2).matmul_precision,
+      nn::MatmulPrecision::kBf16Inference);
+  for (const std::string& preset : PresetNames()) {
+    RunConfig c = DefaultRunConfig();
+    ASSERT_TRUE(ApplyPreset(&c, preset).ok()) << preset;
+    EXPECT_FALSE(c.agent().has_matmul_precision()) << preset;
+    EXPECT_EQ(c.agent().matmul_precision(), "fp32") << preset;
+  }
+}
+
+// config.txt says what the gradient-free products run on the host that wrote it, as a comment
+// (the file still parses back to the config).
+TEST(ConfigText, TheHeaderNamesTheKernelSetAndPrecision) {
+  testing::ScopedTempDir dir;
+  const std::string path = dir.File("config.txt");
+  RunConfig cfg = Overridden("matmul_precision=bf16_inference");
+  ASSERT_TRUE(WriteRunConfigFile(cfg, path).ok());
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(text, HasSubstr("# matmul: " +
+                              nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference) + " ("));
+  StatusOr<RunConfig> loaded = LoadRunConfigFile(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  EXPECT_EQ(loaded->agent().matmul_precision(), "bf16_inference");
 }
 
 }  // namespace

@@ -29,7 +29,9 @@ dfc_add_library(dfc_common
     nn/matmul_precision.cc
     nn/precision_notice.cc
     nn/mlp.cc
+    nn/mlp_bf16.cc
     nn/mlp_euler.cc
+    nn/mlp_euler_bf16.cc
     nn/mlp_euler_strassen.cc
     nn/strassen.cc
     perf/fma_peak.cc

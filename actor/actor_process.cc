@@ -167,11 +167,15 @@ void ActorProcess::AdoptPrecision(const transport::PolicyWeights& w) {
     requested_precision_ = static_cast<int>(requested);
     policy_->set_matmul_precision(requested);
     precision_text_ = nn::DescribePrecision(requested);
-    Log(id + "acts (evaluations too) in " + precision_text_ +
-        (precision_fixed_
-             ? std::string(" (--matmul-precision; the learner's weights v") +
-                   std::to_string(w.version) + " carry " + nn::MatmulPrecisionName(carried) + ")"
-             : std::string(" (from the learner's weights v") + std::to_string(w.version) + ")"));
+    // fp32 from the weights is what every actor did before bf16: nothing to say. bf16, or a
+    // precision of the actor's own, is said once per change.
+    if (requested != nn::MatmulPrecision::kFp32 || precision_fixed_) {
+      const std::string v = std::to_string(w.version);
+      Log(id + "acts (evaluations too) in " + precision_text_ +
+          (precision_fixed_ ? " (--matmul-precision; the learner's weights v" + v + " carry " +
+                                  nn::MatmulPrecisionName(carried) + ")"
+                            : " (from the learner's weights v" + v + ")"));
+    }
     if (auto notice = nn::TakePrecisionFallbackNotice(requested)) Log(id + *notice);
   } else if (policy_->matmul_precision() != nn::EffectivePrecision(requested)) {
     policy_->set_matmul_precision(requested);  // a fresh network of a new layout

@@ -29,7 +29,9 @@
 //
 // Precision: the policy forward runs in the matmul_precision the adopted weights carry (the
 // learner's agent.matmul_precision), unless options.matmul_precision (dfc actor
-// --matmul-precision) says otherwise; evaluations use the same. The weights also carry what the
+// --matmul-precision) says otherwise; evaluations use the same, and the log says which (for
+// bf16_inference or an actor's own choice; fp32 from the weights is the default and goes
+// unsaid), with the bf16 fallback once per process. The weights also carry what the
 // learner runs (its kernel set and effective precision): an actor that runs another logs a
 // warning naming both, once per learner description.
 //

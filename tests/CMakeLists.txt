@@ -138,6 +138,8 @@ dfc_test(learner/agents/agent_registry_test.cc DEPS dfc_learner)
 dfc_test(learner/agents/learning_test.cc DEPS dfc_learner LABELS slow)
 dfc_test(learner/agents/ablations_test.cc DEPS dfc_agents)
 dfc_test(learner/agents/failed_step_test.cc DEPS dfc_agents)
+# agent.matmul_precision: which workspaces take it, and DFC's Bellman samples in bf16 vs fp32.
+dfc_test(learner/agents/matmul_precision_test.cc DEPS dfc_agents)
 
 # --- actor: environments, experts, policy, rollouts ---
 dfc_test(actor/envs/point_maze_env_test.cc DEPS dfc_actor)

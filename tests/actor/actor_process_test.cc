@@ -17,6 +17,7 @@
 #include "actor/one_step_policy.h"
 #include "common/check.h"
 #include "common/nn/mlp.h"
+#include "common/nn/matmul_precision.h"
 #include "common/rng.h"
 #include "common/transport/in_process.h"
 
@@ -282,8 +283,9 @@ struct ActionDiffs {
 };
 
 ActionDiffs Diffs(const std::vector<transport::TransitionBatch>& sent,
-                  const transport::PolicyWeights& w) {
-  auto policy = MakeLearnedPolicy(w.kind, 2, 2, w.hidden, w.layer_norm);
+                  const transport::PolicyWeights& w,
+                  nn::MatmulPrecision precision = nn::MatmulPrecision::kFp32) {
+  auto policy = MakeLearnedPolicy(w.kind, 2, 2, w.hidden, w.layer_norm, precision);
   DFC_CHECK(policy->SetWeights(w.weights.data(), w.weights.size()).ok());
   Rng rng(123);  // the policy ignores eps: any draws give the same action
   ActionDiffs d;
@@ -316,8 +318,9 @@ double Std(const std::vector<double>& v) {
 
 class ActorNoiseTest : public ActorProcessTest {
  protected:
-  // A fresh actor with this noise option (< 0: the weights'), its log lines kept.
-  void Remake(double noise) {
+  // A fresh actor with this noise option (< 0: the weights') and --matmul-precision (empty: the
+  // weights'), its log lines kept.
+  void Remake(double noise, const std::string& precision = "") {
     actor_.reset();
     ActorProcessOptions o;
     o.id = 4;
@@ -326,6 +329,7 @@ class ActorNoiseTest : public ActorProcessTest {
     o.seed = 9;
     o.status_every_s = 0;
     o.exploration_noise = noise;
+    o.matmul_precision = precision;
     o.log = [this](const std::string& line) { log_.push_back(line); };
     auto a = ActorProcess::Make(o, bus_);
     ASSERT_TRUE(a.ok()) << a.status().message();
@@ -429,6 +433,81 @@ TEST_F(ActorNoiseTest, WaitsWithoutWeightsAndLogsEachNewCarriedNoise) {
   EXPECT_EQ(actor_->policy_version(), 3);
   EXPECT_NE(actor_->counters().last_error.find("exploration noise"), std::string::npos)
       << actor_->counters().last_error;
+}
+
+// --- Precision: the learner's agent.matmul_precision, carried by its weights, unless the actor is
+// given one; a learner on another kernel set / precision is named in a warning ---
+
+class ActorPrecisionTest : public ActorNoiseTest {
+ protected:
+  void SetUp() override {
+    ActorNoiseTest::SetUp();
+    nn::SetBf16Emulation(true);  // the bf16 path on any CPU
+  }
+  void TearDown() override { nn::SetBf16Emulation(false); }
+  std::size_t Lines(const std::string& text) const {
+    return static_cast<std::size_t>(std::count_if(log_.begin(), log_.end(), [&](const auto& l) {
+      return l.find(text) != std::string::npos;
+    }));
+  }
+};
+
+// Weights carrying bf16_inference: the actor's actions are a bf16 policy's exactly (noise 0), not
+// the fp32 policy's, and the log says so once; a learner describing another set gets a warning
+// naming both, once per description.
+TEST_F(ActorPrecisionTest, ActsInTheWeightsPrecisionAndWarnsAboutAnotherLearnerSet) {
+  Remake(-1);
+  transport::PolicyWeights w = StateOnlyWeights(1, 0.0);
+  w.matmul_precision = static_cast<std::uint32_t>(nn::MatmulPrecision::kBf16Inference);
+  w.learner_precision = "avx2 / fp32 (bf16_inference requested; avx2 has no bf16 dot products)";
+  transport::Seal(w);
+  const auto sent = Collect(w, 300);
+  const ActionDiffs bf16 = Diffs(sent, w, nn::MatmulPrecision::kBf16Inference);
+  ASSERT_GE(bf16.rows, 290u);
+  for (double x : bf16.diffs) ASSERT_EQ(x, 0.0);
+  const ActionDiffs fp32 = Diffs(sent, w);
+  EXPECT_TRUE(std::any_of(fp32.diffs.begin(), fp32.diffs.end(), [](double x) { return x != 0; }))
+      << "the actions equal the fp32 policy's: the forward did not run bf16";
+  const std::string here = nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference);
+  EXPECT_EQ(actor_->precision(), here);
+  EXPECT_EQ(Lines("acts (evaluations too) in " + here + " (from the learner's weights v1)"), 1u);
+  EXPECT_EQ(Lines("warning: the learner runs avx2 / fp32"), 1u);
+  EXPECT_EQ(Lines("this actor runs " + here), 1u);
+  // Same learner again: said already. The learner on this actor's set: no warning.
+  transport::PolicyWeights same = w;
+  same.version = 2;
+  transport::Seal(same);
+  ASSERT_TRUE(weights_->Write(same).ok());
+  Poll(2);
+  same.version = 3;
+  same.learner_precision = here;
+  transport::Seal(same);
+  ASSERT_TRUE(weights_->Write(same).ok());
+  Poll(2);
+  EXPECT_EQ(actor_->policy_version(), 3);
+  EXPECT_EQ(Lines("warning:"), 1u);
+}
+
+// dfc actor --matmul-precision fp32 wins over bf16 weights: the fp32 policy's actions exactly; an
+// unknown value is refused by Make.
+TEST_F(ActorPrecisionTest, TheActorsFlagWinsAndAnUnknownValueIsRefused) {
+  Remake(-1, "fp32");
+  transport::PolicyWeights w = StateOnlyWeights(1, 0.0);
+  w.matmul_precision = static_cast<std::uint32_t>(nn::MatmulPrecision::kBf16Inference);
+  transport::Seal(w);
+  const ActionDiffs d = Diffs(Collect(w, 200), w);
+  ASSERT_GE(d.rows, 190u);
+  for (double x : d.diffs) ASSERT_EQ(x, 0.0);
+  EXPECT_EQ(Lines("(--matmul-precision; the learner's weights v1 carry bf16_inference)"), 1u);
+
+  ActorProcessOptions o;
+  o.env = kEnv;
+  o.matmul_precision = "bf16";
+  const auto bad = ActorProcess::Make(o, bus_);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("--matmul-precision bf16: must be fp32 or bf16_inference"),
+            std::string::npos)
+      << bad.status().message();
 }
 
 TEST_F(ActorProcessTest, ServesEvaluationRequestsWithTheRequestedVersion) {

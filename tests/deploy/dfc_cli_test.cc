@@ -327,6 +327,44 @@ TEST(DfcCliTest, TrainWritesMetricsAndCheckpointsAndResumesExactly) {
   }
 }
 
+// How often `needle` occurs in `text`.
+int Occurrences(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// bf16_inference on a kernel set without bf16 dot products (DFC_KERNELS=avx2 forced on any x86
+// CPU): the run trains in fp32, says so once with the set and the fix, and config.txt records
+// what ran; an fp32 run says nothing of the kind.
+TEST(DfcCliTest, Bf16InferenceOnASetWithoutBf16RunsFp32AndSaysSoOnce) {
+  const std::string data = TrainingData();
+  const std::string base = "train --agent dfc --dataset " + data +
+                           " --set hidden_dims=16,16 --set num_return_samples=4 --set flow_steps=2"
+                           " --set batch_size=16 --steps 3 --out ";
+  const std::string out = TempPath("bf16_fallback");
+  std::filesystem::remove_all(out);
+  const CommandResult run =
+      RunDfc(base + out + " --set matmul_precision=bf16_inference", "DFC_KERNELS=avx2");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(Occurrences(run.output, "bf16_inference requested, but the kernel set avx2 has no "
+                                    "bf16 dot products: the gradient-free passes run fp32 (run "
+                                    "on a CPU with AVX512_BF16, or unset DFC_KERNELS (now avx2))"),
+            1)
+      << run.output;
+  EXPECT_NE(run.output.find("train: matmul avx2 / fp32 (bf16_inference requested;"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(ReadFile(out + "/config.txt").find("# matmul: avx2 / fp32 (bf16_inference requested;"),
+            std::string::npos);
+  const std::string fp32 = TempPath("bf16_fallback_fp32");
+  std::filesystem::remove_all(fp32);
+  const CommandResult plain = RunDfc(base + fp32, "DFC_KERNELS=avx2");
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_EQ(Occurrences(plain.output, "requested, but the kernel set"), 0) << plain.output;
+  EXPECT_NE(plain.output.find("train: matmul avx2 / fp32\n"), std::string::npos) << plain.output;
+}
+
 // `taskset -c N dfc train ...`: the process may run on one core, so it takes one OpenMP thread
 // and says why; an explicit threads=N still wins. The child inherits this thread's mask.
 TEST(DfcCliTest, TrainTakesOneThreadPerUsableCoreUnlessTold) {

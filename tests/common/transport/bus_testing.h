@@ -45,6 +45,8 @@ inline PolicyWeights MakeWeights(std::int64_t version, std::size_t n) {
   w.action_dim = 2;
   w.hidden = {8, 8};
   w.exploration_noise = 0.25;  // neither fql's 0 nor dfc's 0.3: a receiver that reads it says so
+  w.matmul_precision = 1;      // bf16_inference: not the default, so a lost field shows
+  w.learner_precision = "avx512_bf16 / bf16_inference";
   w.weights.resize(n);
   for (std::size_t i = 0; i < n; ++i) w.weights[i] = 0.001f * static_cast<float>(i) + version;
   Seal(w);

@@ -70,6 +70,18 @@ TEST(MessagesTest, ValidateNamesWhatIsWrong) {
     Seal(noise);
     EXPECT_NE(Validate(noise, 50).message().find("exploration noise"), std::string::npos) << bad;
   }
+  // The precision too (it changes every action); the learner's description is informational.
+  PolicyWeights precision = w;
+  precision.matmul_precision = 0;
+  EXPECT_NE(Validate(precision, 50).message().find("checksum"), std::string::npos);
+  precision.learner_precision = "elsewhere";
+  Seal(precision);
+  EXPECT_EQ(precision.layout_id, w.layout_id);
+  EXPECT_TRUE(Validate(precision, 50).ok());
+  precision.matmul_precision = 2;
+  Seal(precision);
+  EXPECT_NE(Validate(precision, 50).message().find("matmul precision 2 unknown"),
+            std::string::npos);
   EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),
             PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, true));
   EXPECT_NE(PolicyLayoutId(PolicyKind::kOneStep, 2, 2, {8, 8}, false),

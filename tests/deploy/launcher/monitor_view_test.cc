@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/nn/isa.h"
+
 namespace dfc::deploy {
 namespace {
 
@@ -144,6 +146,30 @@ TEST(MonitorViewTest, TheReplayRowShowsItsLogAndTheActorRowItsResentBatches) {
   EXPECT_NE(table.find("success=50.0% weights_age=1.5s resent=37"), std::string::npos) << table;
   // Without the log, the replay's row says nothing about one.
   EXPECT_EQ(Line(table, "replay  1").find("wal"), std::string::npos) << table;
+}
+
+// The learner's and the actors' rows say what their gradient-free products run: kernel set and
+// precision (the statuses' kernel_set and bf16 metrics); a status without them shows nothing.
+TEST(MonitorViewTest, LearnerAndActorRowsShowTheirKernelSetAndPrecision) {
+  SeenStatus learner = Seen("learner", 0, 1, 0);
+  learner.status.metrics = {{"actor_loss", 0.5},
+                            {"bf16", 1},
+                            {"kernel_set", static_cast<double>(nn::KernelIsa::kAvx512)}};
+  SeenStatus actor = Seen("actor", 4, 2, 0);
+  actor.status.metrics = {
+      {"success", 50}, {"bf16", 0}, {"kernel_set", static_cast<double>(nn::KernelIsa::kAvx2)}};
+  SeenStatus old = Seen("actor", 5, 3, 0);
+  old.status.metrics = {{"success", 25}};
+  const std::string table = FormatTable(
+      MakeView({learner, actor, old},
+               {Named("dfc/t/learner/0/0"), Named("dfc/t/actor/4/0"), Named("dfc/t/actor/5/0")}),
+      "title");
+  EXPECT_NE(table.find("actor=0.5 matmul=avx512/bf16_inference"), std::string::npos) << table;
+  EXPECT_NE(table.find("success=50.0% matmul=avx2/fp32"), std::string::npos) << table;
+  const std::size_t row = table.find("success=25.0%");
+  ASSERT_NE(row, std::string::npos) << table;
+  EXPECT_EQ(table.substr(row, table.find('\n', row) - row).find("matmul"), std::string::npos)
+      << table;
 }
 
 }  // namespace

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/isa.h"
 #include "common/nn/matmul_precision.h"
+#include "common/nn/precision_notice.h"
 #include "learner/agents/agent.h"
 #include "learner/agents/dfc.h"
 #include "learner/agents/fc.h"
@@ -157,6 +159,22 @@ TEST(MatmulPrecisionAgentTest, DfcBellmanSamplesInBf16StayCloseToFp32) {
   EXPECT_GT(median, 1e-6) << "the Bellman samples equal fp32's: the bf16 path did not run";
   EXPECT_LT(median, 5e-3) << "p99 " << p99;
   EXPECT_LT(p99, 3e-2) << "median " << median;
+}
+
+// The fallback line: only for a bf16 request the set cannot honour, naming the set and the fix,
+// and only once per process however many networks ask.
+TEST(PrecisionFallbackNotice, OncePerProcessForABf16RequestWithoutBf16) {
+  nn::SetBf16Emulation(false);
+  if (nn::Bf16Available()) GTEST_SKIP() << "this kernel set has bf16: nothing falls back";
+  EXPECT_FALSE(nn::TakePrecisionFallbackNotice(MatmulPrecision::kFp32).has_value());
+  const auto first = nn::TakePrecisionFallbackNotice(MatmulPrecision::kBf16Inference);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_NE(first->find(std::string("the kernel set ") + nn::KernelIsaName(nn::ActiveIsa()) +
+                        " has no bf16 dot products"),
+            std::string::npos)
+      << *first;
+  EXPECT_NE(first->find("run on a CPU with AVX512_BF16"), std::string::npos) << *first;
+  EXPECT_FALSE(nn::TakePrecisionFallbackNotice(MatmulPrecision::kBf16Inference).has_value());
 }
 
 }  // namespace

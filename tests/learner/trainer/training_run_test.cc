@@ -21,6 +21,9 @@
 #include "actor/envs/registry.h"
 #include "common/checkpoint/checkpoint_io.h"
 #include "common/log/csv_table.h"
+#include "common/nn/isa.h"
+#include "common/nn/matmul_precision.h"
+#include "learner/checkpoint_numerics.h"
 #include "learner/config.h"
 #include "learner/o2o.h"
 #include "learner/trainer/run_seeds.h"
@@ -204,6 +207,63 @@ TEST_F(TrainingRunTest, InitFromCountsTheCheckpointsStepWithFreshFiles) {
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("--init-from"), std::string::npos)
       << missing.status().message();
+}
+
+// Checkpoints record the numerics that ran (precision requested and effective, kernel set); a
+// resume or an init-from where another set would run warns naming both (it is not an error: the
+// state restores exactly), one on the same set says nothing, and a checkpoint from before bf16
+// (no fields) reads as fp32 on an unrecorded set.
+TEST_F(TrainingRunTest, CheckpointsRecordTheirNumericsAndARestoreOnAnotherSetWarns) {
+  if (!nn::CpuHasIsa(nn::KernelIsa::kAvx2)) GTEST_SKIP() << "needs two kernel sets";
+  const nn::KernelIsa saved = nn::ActiveIsa();
+  nn::SetActiveIsa(nn::KernelIsa::kAvx2);
+  {
+    auto run = std::move(TrainingRun::Make(Options(SmallConfig(), dir_.path()))).value();
+    EXPECT_TRUE(run->notices().empty());  // fp32: no fallback to speak of
+    ASSERT_TRUE(Train(*run, data_, 10).ok());
+  }
+  auto ckpt = checkpoint::ReadCheckpoint(dir_.path());
+  ASSERT_TRUE(ckpt.ok()) << ckpt.status().message();
+  EXPECT_EQ(ckpt->matmul_precision_requested(), "fp32");
+  EXPECT_EQ(ckpt->matmul_precision_effective(), "fp32");
+  EXPECT_EQ(ckpt->kernel_set(), "avx2");
+  {
+    auto same = std::move(TrainingRun::Make(Options(SmallConfig(), dir_.path(), true))).value();
+    EXPECT_TRUE(same->notices().empty());
+  }
+  nn::SetActiveIsa(nn::KernelIsa::kPortable);
+  {
+    auto other = std::move(TrainingRun::Make(Options(SmallConfig(), dir_.path(), true))).value();
+    ASSERT_EQ(other->notices().size(), 1u);
+    const std::string& w = other->notices()[0];
+    EXPECT_NE(w.find("warning: --resume " + dir_.path()), std::string::npos) << w;
+    EXPECT_NE(w.find("the checkpoint ran avx2 / fp32, this host runs portable / fp32"),
+              std::string::npos)
+        << w;
+    dfc::testing::ScopedTempDir second;
+    TrainingRunOptions o = Options(SmallConfig(), second.path());
+    o.init_from = dir_.path();
+    auto init = std::move(TrainingRun::Make(o)).value();
+    ASSERT_EQ(init->notices().size(), 1u);
+    EXPECT_NE(init->notices()[0].find("warning: --init-from " + dir_.path()), std::string::npos)
+        << init->notices()[0];
+  }
+  nn::SetActiveIsa(saved);
+  // Before bf16: no numerics recorded; it ran fp32, so an fp32 run here says nothing, and one
+  // that will run bf16 (emulated) names the difference.
+  checkpoint::Checkpoint old = *ckpt;
+  old.clear_matmul_precision_requested();
+  old.clear_matmul_precision_effective();
+  old.clear_kernel_set();
+  EXPECT_EQ(RecordedNumerics(old), "unrecorded set / fp32");
+  EXPECT_FALSE(NumericsMismatch(old, nn::MatmulPrecision::kFp32, "--resume x").has_value());
+  nn::SetBf16Emulation(true);
+  const auto bf16 = NumericsMismatch(old, nn::MatmulPrecision::kBf16Inference, "--resume x");
+  nn::SetBf16Emulation(false);
+  ASSERT_TRUE(bf16.has_value());
+  EXPECT_NE(bf16->find("the checkpoint ran unrecorded set / fp32, this host runs "),
+            std::string::npos)
+      << *bf16;
 }
 
 TEST_F(TrainingRunTest, ResumeWithoutACheckpointIsAnError) {

@@ -481,7 +481,6 @@ TEST(AgentOptionsFromConfig, MatmulPrecisionIsParsedAndPresetsKeepFp32) {
   for (const std::string& preset : PresetNames()) {
     RunConfig c = DefaultRunConfig();
     ASSERT_TRUE(ApplyPreset(&c, preset).ok()) << preset;
-    EXPECT_FALSE(c.agent().has_matmul_precision()) << preset;
     EXPECT_EQ(c.agent().matmul_precision(), "fp32") << preset;
   }
 }

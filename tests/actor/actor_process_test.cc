@@ -16,8 +16,8 @@
 #include "actor/learned_policy.h"
 #include "actor/one_step_policy.h"
 #include "common/check.h"
-#include "common/nn/mlp.h"
 #include "common/nn/matmul_precision.h"
+#include "common/nn/mlp.h"
 #include "common/rng.h"
 #include "common/transport/in_process.h"
 

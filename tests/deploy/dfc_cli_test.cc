@@ -347,9 +347,10 @@ TEST(DfcCliTest, Bf16InferenceOnASetWithoutBf16RunsFp32AndSaysSoOnce) {
   const CommandResult run =
       RunDfc(base + out + " --set matmul_precision=bf16_inference", "DFC_KERNELS=avx2");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(Occurrences(run.output, "bf16_inference requested, but the kernel set avx2 has no "
-                                    "bf16 dot products: the gradient-free passes run fp32 (run "
-                                    "on a CPU with AVX512_BF16, or unset DFC_KERNELS (now avx2))"),
+  EXPECT_EQ(Occurrences(run.output,
+                        "bf16_inference requested, but the kernel set avx2 has no "
+                        "bf16 dot products: the gradient-free passes run fp32 (run "
+                        "on a CPU with AVX512_BF16, or unset DFC_KERNELS (now avx2))"),
             1)
       << run.output;
   EXPECT_NE(run.output.find("train: matmul avx2 / fp32 (bf16_inference requested;"),

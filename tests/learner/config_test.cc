@@ -494,8 +494,9 @@ TEST(ConfigText, TheHeaderNamesTheKernelSetAndPrecision) {
   ASSERT_TRUE(WriteRunConfigFile(cfg, path).ok());
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_THAT(text, HasSubstr("# matmul: " +
-                              nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference) + " ("));
+  EXPECT_THAT(
+      text,
+      HasSubstr("# matmul: " + nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference) + " ("));
   StatusOr<RunConfig> loaded = LoadRunConfigFile(path);
   ASSERT_TRUE(loaded.ok()) << loaded.status().message();
   EXPECT_EQ(loaded->agent().matmul_precision(), "bf16_inference");

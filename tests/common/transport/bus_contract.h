@@ -37,7 +37,7 @@ TEST_P(BusContractTest, PolicyLateSubscriberGetsOnlyTheNewest) {
   EXPECT_EQ(got[0].weights, MakeWeights(5, 1000).weights);
   EXPECT_EQ(got[0].hidden, (std::vector<int>{8, 8}));
   EXPECT_EQ(got[0].exploration_noise, 0.25);  // the run's noise reaches late joiners too
-  EXPECT_EQ(got[0].matmul_precision, 1u);      // and so does its precision, with the learner's
+  EXPECT_EQ(got[0].matmul_precision, 1u);     // and so does its precision, with the learner's
   EXPECT_EQ(got[0].learner_precision, "avx512_bf16 / bf16_inference");
   EXPECT_TRUE(Validate(got[0], 1000).ok());
   // Later versions arrive as they are written.

@@ -50,7 +50,7 @@ StatusOr<std::string> TrainEval::Run(std::int64_t step) {
   // The acting precision is the actors' (the run's agent.matmul_precision): said with the result.
   char line[320];
   std::snprintf(line, sizeof(line),
-                "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps; acting in %s)",
+                "eval step %lld: success %.1f +- %.1f, return %.1f (%d eps), acting in %s",
                 static_cast<long long>(step), s.success, s.success_std, s.mean_return, s.episodes,
                 nn::DescribePrecision(run_.agent().options().matmul_precision).c_str());
   return std::string(line);

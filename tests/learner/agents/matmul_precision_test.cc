@@ -145,8 +145,8 @@ TEST(MatmulPrecisionAgentTest, TheGradientPassesStayFp32) {
 // set. With inputs rounded to bf16 (relative error <= 2^-8 each, gemm_bf16.h) the velocity field
 // is off by well under 1 % of its size, and K = 4 Euler steps of dt = 1/4 add those up: the
 // bounds below (median |dz| / std(z) < 0.25 %, 99th percentile < 1.5 %) leave a factor of 3 over
-// the measured figures (median 0.076 %, p99 0.41 % after 300 steps, emulated and native alike;
-// recorded as test properties); the lower bound on the median says the bf16 path really ran.
+// the measured figures (median 0.091 %, p99 0.34 %, emulated and native alike; recorded as test
+// properties); the lower bound on the median says the bf16 path really ran.
 TEST(MatmulPrecisionAgentTest, DfcBellmanSamplesInBf16StayCloseToFp32) {
   omp_set_num_threads(2);
   AgentOptions o = Small("dfc");

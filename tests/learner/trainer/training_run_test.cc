@@ -353,6 +353,10 @@ TEST_F(TrainingRunTest, TrainEvalEvaluatesOnItsStepsWithItsOwnSeeds) {
   ASSERT_TRUE(line.ok()) << line.status().message();
   EXPECT_NE(line->find("eval step 5: success"), std::string::npos) << *line;
   EXPECT_NE(line->find("(2 eps)"), std::string::npos) << *line;
+  // In the actors' precision, and it says so (fp32 here: the config's default).
+  EXPECT_NE(line->find(", acting in " + nn::DescribePrecision(nn::MatmulPrecision::kFp32)),
+            std::string::npos)
+      << *line;
   ASSERT_TRUE(eval->Run(5).ok());
   // Evaluating draws from neither the agent's nor the sampler's stream.
   EXPECT_EQ(Rng(run->agent().rng()).Next(), agent_next);

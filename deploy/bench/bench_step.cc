@@ -107,8 +107,10 @@ int Run(const Options& o) {
     // The classical count, as the reference counts it: with the Strassen ODE, 7/8 of the ODE's
     // hidden-layer multiply-adds are done, so the rate is an effective one.
     const double gflop = 2.0 * agent.MacsPerStep() * 1e-9;
+    // A bf16 ODE runs classically (common/nn/mlp.h, InferenceWorkspace): no Strassen label then.
     const bool strassen =
         (options.agent == "dfc" || options.agent == "fc") && options.return_ode_strassen &&
+        nn::EffectivePrecision(options.matmul_precision) == nn::MatmulPrecision::kFp32 &&
         nn::StrassenEulerApplies({.input_dim = options.obs_dim + options.action_dim + 2,
                                   .hidden = options.hidden,
                                   .output_dim = 1,

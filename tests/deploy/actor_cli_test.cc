@@ -124,6 +124,25 @@ TEST(ActorCliTest, TrainEvaluatesInTheEnvAndEvalReadsTheCheckpoint) {
     EXPECT_TRUE(j.at(key).is_number()) << key;
   EXPECT_GE(j.at("success").get<double>(), 0.0);
   EXPECT_LE(j.at("success").get<double>(), 100.0);
+  // It acts in the actors' precision (the run's: fp32 here) and says which; asked for bf16 on a
+  // set without it (DFC_KERNELS=avx2), it runs fp32 and says so once.
+  const std::string precision = j.at("precision").get<std::string>();
+  EXPECT_EQ(precision.size() - precision.rfind(" / fp32"), 7u) << precision;
+  const CommandResult bf16 = dfc::testing::RunCommand(
+      DFC_BINARY,
+      "eval --checkpoint " + run + " --episodes 1 --json --matmul-precision bf16_inference",
+      "DFC_KERNELS=avx2");
+  ASSERT_EQ(bf16.exit_code, 0) << bf16.output;
+  EXPECT_EQ(nlohmann::json::parse(bf16.stdout_text)
+                .at("precision")
+                .get<std::string>()
+                .rfind("avx2 / fp32 (bf16_inference requested;", 0),
+            0u)
+      << bf16.stdout_text;
+  EXPECT_NE(bf16.output.find("eval: matmul_precision: bf16_inference requested, but the kernel "
+                             "set avx2 has no bf16 dot products"),
+            std::string::npos)
+      << bf16.output;
   const CommandResult info = RunDfc("dataset info " + traj + " --env pointmaze-tworoute-v0 --json");
   ASSERT_EQ(info.exit_code, 0) << info.output;
   EXPECT_EQ(nlohmann::json::parse(info.stdout_text).at("episodes"), 3);

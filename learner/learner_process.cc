@@ -266,7 +266,7 @@ void LearnerProcess::PublishStatus(const std::string& state) {
                             : 0.0},
                {"kernel_set", static_cast<double>(nn::ActiveIsa())}};
   for (const auto& [name, value] : trainer_->metrics()) {
-    if (s.metrics.size() >= 24) break;
+    if (s.metrics.size() >= 26) break;  // 16 of the step's, as before the two matmul metrics
     s.metrics.emplace_back(name, value);
   }
   s.last_error = last_error_;

@@ -27,6 +27,7 @@ dfc_add_library(dfc_common
     nn/isa.cc
     nn/kernel_check.cc
     nn/matmul_precision.cc
+    nn/precision_notice.cc
     nn/mlp.cc
     nn/mlp_bf16.cc
     nn/mlp_euler.cc

@@ -97,10 +97,12 @@ int Run(const Options& options) {
   if (!options.json) {
     std::printf(
         "dfc bench nn: critic %s, actor %s; kernel set %s (DFC_KERNELS=auto|avx512_bf16|avx512|"
-        "avx2|portable), GEMM kernel %s, bf16 GEMM kernel %s\n",
+        "avx2|portable), GEMM kernel %s, bf16 GEMM kernel %s; matmul_precision bf16_inference "
+        "here: %s\n",
         critic.spec().DebugString().c_str(), actor.spec().DebugString().c_str(),
         nn::KernelIsaName(nn::ActiveIsa()), nn::SgemmKernelName().c_str(),
-        bf16 ? nn::Bf16KernelName().c_str() : "none (the kernel set has no bf16 dot products)");
+        bf16 ? nn::Bf16KernelName().c_str() : "none (the kernel set has no bf16 dot products)",
+        nn::DescribePrecision(nn::MatmulPrecision::kBf16Inference).c_str());
     std::printf("allocating workspaces for %d rows...\n", max_rows);
   }
   auto ws = critic.MakeWorkspace(max_rows);

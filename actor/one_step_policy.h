@@ -44,6 +44,8 @@ class OneStepPolicy final : public LearnedPolicy {
   int obs_dim_;
   int action_dim_;
   nn::Mlp<float> net_;
+  void Repack();  // bf16: packs the kernels for InferPacked (after every weights change)
+
   nn::InferenceWorkspace<float> ws_;
   AlignedBuffer<float> input_;
 };

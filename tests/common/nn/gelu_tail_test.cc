@@ -163,7 +163,9 @@ TEST(GeluTailTest, Bf16OutputIsTheRoundedGAndItsStatistics) {
             abs_sum += std::abs(r);
             abs_dot += std::abs(r * w_dot[j]);
           }
-          if (ld16 > width) EXPECT_EQ(g16[i * ld16 + width], 0) << name << " pad column";
+          if (ld16 > width) {
+            EXPECT_EQ(g16[i * ld16 + width], 0) << name << " pad column";
+          }
           const double m = sum / width, var = std::max(0.0, sq / width - m * m);
           EXPECT_NEAR(mean[i], m, 2e-6 * abs_sum / width) << name << " width " << width;
           EXPECT_NEAR(rstd[i], 1.0 / std::sqrt(var + 1e-6), 2e-5 / std::sqrt(var + 1e-6)) << name;
@@ -455,7 +457,9 @@ TEST(GeluLayerNormRowsTest, Bf16OutputIsTheRoundedLayerOutput) {
             ASSERT_EQ(h16[i * ld16 + j], FloatToBf16(h[i * width + j]))
                 << name << " width " << width << " ln " << ln << " at " << i << "," << j;
           }
-          if (ld16 > width) EXPECT_EQ(h16[i * ld16 + width], 0) << name << " pad column";
+          if (ld16 > width) {
+            EXPECT_EQ(h16[i * ld16 + width], 0) << name << " pad column";
+          }
         }
       }
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Does a change keep the results bit for bit? Trains every agent (and the readings and options
 # that take other code paths) for 30 small steps with two dfc binaries, then compares their
-# checkpoints byte for byte and their metrics.csv without the timing columns. For refactors:
+# checkpoints' training state byte for byte (tests/bench/same_checkpoint.py: step, tensors,
+# counters, rng state and config) and their metrics.csv without the timing columns. For refactors:
 # build the old commit's dfc, copy it aside, build the new one, and run
 #
 #   tests/bench/same_results.sh OLD_DFC NEW_DFC [WORK_DIR]      (THREADS=2 for two threads)
@@ -37,7 +38,10 @@ for spec in "fql" "dfc" "fc" "dc" "sac" "dfc --set main_critic=quantile_head" \
   done
   same=1
   for f in $(cd "$W/$name-old/checkpoints" && ls); do
-    cmp -s "$W/$name-old/checkpoints/$f" "$W/$name-new/checkpoints/$f" || same=0
+    # The training state byte for byte; the numerics record newer binaries add (matmul_precision)
+    # must say fp32 (same_checkpoint.py).
+    python3 "$(dirname "$0")/same_checkpoint.py" "$W/$name-old/checkpoints/$f" \
+      "$W/$name-new/checkpoints/$f" || same=0
   done
   python3 - "$W/$name-old/metrics.csv" "$W/$name-new/metrics.csv" << 'PY' || same=0
 import csv, sys

@@ -8,7 +8,8 @@
 #   deploy/main-job.sh [RUN_DIR]      (default runs/main)
 #
 # Knobs: ENV (default pointmaze-tworoute-v0), AGENT (dfc), OFFLINE / ONLINE steps (5000 / 5000),
-# ACTORS (2).
+# ACTORS (2), PRECISION (agent.matmul_precision: fp32, the default, or bf16_inference: the
+# gradient-free products in bf16 where the CPU has AVX512_BF16; docs/presets.md).
 set -euo pipefail
 
 DFC=${DFC:-build/deploy/dfc}
@@ -18,6 +19,7 @@ AGENT=${AGENT:-dfc}
 OFFLINE=${OFFLINE:-5000}
 ONLINE=${ONLINE:-5000}
 ACTORS=${ACTORS:-2}
+PRECISION=${PRECISION:-fp32}
 
 if [[ ! -x "$DFC" ]]; then
   echo "main-job: $DFC not found; build first: cmake -S . -B build && cmake --build build -j2" >&2
@@ -29,6 +31,7 @@ DATA=runs/data/$ENV.npz
 rm -rf "$RUN"
 "$DFC" launch --env "$ENV" --agent "$AGENT" --preset cpu-small --dataset "$DATA" \
   --set eval_every=1000 --set eval_episodes=20 --set log_every=100 \
+  --set matmul_precision="$PRECISION" \
   --actors "$ACTORS" --offline-steps "$OFFLINE" --online-steps "$ONLINE" --out "$RUN"
 "$DFC" report "$RUN" > /dev/null
 echo "  report with figures: $RUN/report/report.md"

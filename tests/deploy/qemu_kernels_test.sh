@@ -7,7 +7,9 @@
 # refused with exit code 2 and the message that names it. qemu64 raises SIGILL on the first AVX
 # instruction, so the qemu64 run is also the proof that nothing the process executes (dfc, the
 # dynamic linker, the Debian libraries it loads) uses AVX there; the probe, built with -mavx2 -mfma,
-# is the control that it does (SIGILL under qemu64, the right value under Haswell).
+# is the control that it does (SIGILL under qemu64, the right value under Haswell). A DFC run
+# with matmul_precision=bf16_inference on Haswell (no bf16 dot products there) must train in fp32
+# and print the fallback notice exactly once.
 #
 # Usage: qemu_kernels_test.sh DFC_BINARY AVX2_FMA_PROBE. Exit 0 when every case holds, 1 otherwise
 # (qemu-x86_64 missing included: deploy/install-deps.sh installs it, and a skip would hide that).
@@ -74,6 +76,23 @@ check 0 "^dfc selftest kernels: kernel set avx2 \(auto: the widest this CPU has\
   "^dfc selftest kernels: all [0-9]+ checks passed on kernel set avx2$"
 run Haswell DFC_KERNELS=avx512 "$dfc" selftest kernels
 check 2 "^dfc: DFC_KERNELS=avx512: this CPU lacks avx512 \(its widest kernel set is avx2\); unset DFC_KERNELS or set it to auto, or to one of: portable avx2$"
+
+# matmul_precision=bf16_inference where the set has no bf16 dot products (qemu has no AVX-512 at
+# all): the run goes on in fp32 and says so once, naming the set and the fix (docs/presets.md).
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$dfc" dataset generate --env pointmaze-tworoute-v0 --episodes 4 --seed 0 --out "$work/d.npz" \
+  > /dev/null 2>&1
+run Haswell "$dfc" train --agent dfc --dataset "$work/d.npz" --env pointmaze-tworoute-v0 \
+  --set hidden_dims=16,16 --set batch_size=16 --set num_return_samples=4 --set flow_steps=2 \
+  --set eval_every=0 --steps 3 --set matmul_precision=bf16_inference --out "$work/run"
+check 0 "^train: matmul avx2 / fp32 \(bf16_inference requested; avx2 has no bf16 dot products: fp32 runs\)$" \
+  "^train: matmul_precision: bf16_inference requested, but the kernel set avx2 has no bf16 dot products: the gradient-free passes run fp32 \(run on a CPU with AVX512_BF16"
+notices=$(grep -c "but the kernel set avx2 has no bf16" <<< "$out")
+if [ "$notices" -ne 1 ]; then
+  echo "FAIL: the fallback notice came $notices times, want once"
+  failures=$((failures + 1))
+fi
 
 # Neither AVX2 nor FMA: auto picks portable, with no AVX instruction executed; avx2 is refused.
 run qemu64 "$dfc" selftest kernels

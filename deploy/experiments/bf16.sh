@@ -81,7 +81,7 @@ o2o_run() {  # "precision|seed|domain"
     --preset ogbench/pointmaze-medium-navigate --preset cpu-small --set seed="$seed" \
     --set matmul_precision="$p" --set eval_every=1000 --set eval_episodes=20 \
     --init-from "$from" --offline-steps "$STEPS" --online-steps "$ONLINE" --actors 2 \
-    --learner-threads 1 --domain "$domain" --tag "bf16-$domain" --out "$run" > "$run.log" 2>&1 ||
+    --learner-threads 1 --domain "$domain" --tag "bf16-o2o-$p-s$seed" --out "$run" > "$run.log" 2>&1 ||
     { echo "failed: $run (see $run.log)"; return; }
   final_eval "$run"
   echo "o2o: $run $(sed 's/.*"success":\([0-9.]*\).*/success \1/' "$run/final.json")"
@@ -97,7 +97,7 @@ ant_run() {  # "precision|seed|domain"
     --preset ogbench/antmaze-large-navigate --preset cpu-small --set seed="$seed" \
     --set matmul_precision="$p" --set eval_every="$ANT_OFFLINE" --set eval_episodes=20 \
     --actors 2 --offline-steps "$ANT_OFFLINE" --online-steps "$ANT_ONLINE" --domain "$domain" \
-    --tag "bf16-$domain" --out "$run" > "$run.log" 2>&1 || echo "failed: $run (see $run.log)"
+    --tag "bf16-ant-$p-s$seed" --out "$run" > "$run.log" 2>&1 || echo "failed: $run (see $run.log)"
   echo "ant: $run"
 }
 export -f final_eval risky_run o2o_run ant_run
@@ -106,9 +106,10 @@ export DFC OUT D STEPS ONLINE ANT_OFFLINE ANT_ONLINE RISKY ANT
 if has risky; then
   printf '%s\n' "${runs[@]}" | xargs -P "$JOBS" -I{} bash -c 'risky_run "$@"' _ {}
 fi
+# One launch at a time per section, each on a domain of its own above the tests' (20-219: a
+# test capping its participants can then meet no run of this script) and a tag of its own.
 if has o2o; then
-  domain=140
-  for r in "${runs[@]}"; do echo "$r|$((domain++))"; done | xargs -I{} bash -c 'o2o_run "$@"' _ {}
+  for r in "${runs[@]}"; do echo "$r|225"; done | xargs -I{} bash -c 'o2o_run "$@"' _ {}
 fi
 if has fork; then
   # The fork's critics are trained as in docs/results.md's "The return distribution at the risky
@@ -130,8 +131,7 @@ if has fork; then
   done
 fi
 if has ant; then
-  domain=160
-  for r in "${runs[@]}"; do echo "$r|$((domain++))"; done | xargs -I{} bash -c 'ant_run "$@"' _ {}
+  for r in "${runs[@]}"; do echo "$r|226"; done | xargs -I{} bash -c 'ant_run "$@"' _ {}
 fi
 
 if has tables; then

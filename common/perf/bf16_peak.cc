@@ -1,10 +1,7 @@
 #include "common/perf/bf16_peak.h"
 
-#include <omp.h>
-
-#include <chrono>
-
 #include "common/nn/isa.h"
+#include "common/perf/peak_timing.h"
 
 #if DFC_X86_KERNELS
 #include <immintrin.h>
@@ -42,24 +39,11 @@ Bf16Peak MeasureBf16Peak(int threads, int repetitions) {
 #if DFC_X86_KERNELS
   if (!nn::CpuHasIsa(nn::KernelIsa::kAvx512Bf16)) return peak;
   peak.available = true;
-  float sink[64] = {};                       // results kept so the chains are not optimised away
-  ChainsAvx512Bf16(kIterations / 10, 1.0f);  // wake the core up to its clock
-  for (int rep = 0; rep < repetitions; ++rep) {
-    const auto start = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      sink[t % 64] += ChainsAvx512Bf16(kIterations, 1.0f + 0.001f * t);
-    }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double flops = 64.0 * kChains * static_cast<double>(kIterations) * threads;
-    if (peak.gflops < flops / seconds * 1e-9) {
-      peak.gflops = flops / seconds * 1e-9;
-      peak.seconds = seconds;
-    }
-  }
-  asm volatile("" : : "r"(sink) : "memory");
+  const PeakTiming best =
+      BestChainRate(threads, repetitions, kIterations,
+                    64.0 * kChains * static_cast<double>(kIterations), ChainsAvx512Bf16);
+  peak.gflops = best.gflops;
+  peak.seconds = best.seconds;
 #else
   (void)repetitions;
 #endif

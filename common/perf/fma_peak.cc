@@ -1,11 +1,8 @@
 #include "common/perf/fma_peak.h"
 
-#include <omp.h>
-
-#include <chrono>
-
 #include "common/check.h"
 #include "common/nn/simd_portable.h"
+#include "common/perf/peak_timing.h"
 
 #if DFC_X86_KERNELS
 #include <immintrin.h>
@@ -93,24 +90,11 @@ FmaPeak MeasureFmaPeak(int threads, int repetitions, nn::KernelIsa isa) {
 #endif
   // About the same ~18 ms of work per repetition on every ISA.
   const long iterations = kIterations * 16 * 16 / (lanes * chains);
-  float sink[64] = {};         // results kept so the chains are not optimised away
-  run(iterations / 10, 1.0f);  // wake the core up to its clock
-  for (int rep = 0; rep < repetitions; ++rep) {
-    const auto start = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      sink[t % 64] += run(iterations, 1.0f + 0.001f * t);
-    }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double flops = 2.0 * chains * lanes * static_cast<double>(iterations) * threads;
-    if (peak.gflops < flops / seconds * 1e-9) {
-      peak.gflops = flops / seconds * 1e-9;
-      peak.seconds = seconds;
-    }
-  }
-  asm volatile("" : : "r"(sink) : "memory");
+  const PeakTiming best =
+      BestChainRate(threads, repetitions, iterations,
+                    2.0 * chains * lanes * static_cast<double>(iterations), run);
+  peak.gflops = best.gflops;
+  peak.seconds = best.seconds;
   return peak;
 }
 

@@ -9,9 +9,21 @@
 //   measures it against Eigen in every run).
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "common/nn/mlp.h"
+#include "common/rng.h"
 
 namespace dfc::perf {
+
+// n standard-normal floats from `seed`: the benchmarks' inputs (the same values in every tool).
+inline std::vector<float> RandomInput(std::size_t n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> v(n);
+  for (auto& x : v) x = static_cast<float>(rng.Normal());
+  return v;
+}
 
 inline nn::MlpSpec PaperCriticSpec() {
   return {.input_dim = 39, .hidden = {512, 512, 512, 512}, .output_dim = 1, .layer_norm = true};

@@ -58,12 +58,7 @@ perf::SampleStats Time(const Options& options, Fn&& fn) {
   return perf::Summarize(samples);
 }
 
-std::vector<float> RandomInput(std::size_t n, std::uint64_t seed) {
-  Rng rng(seed);
-  std::vector<float> v(n);
-  for (auto& x : v) x = static_cast<float>(rng.Normal());
-  return v;
-}
+using perf::RandomInput;
 
 void Report(const Options& options, const Result& r, double peak_gflops) {
   const double gflops = r.flops / r.seconds.median * 1e-9;

@@ -28,12 +28,7 @@
 namespace dfc {
 namespace {
 
-std::vector<float> RandomInput(std::size_t n, std::uint64_t seed) {
-  Rng rng(seed);
-  std::vector<float> v(n);
-  for (auto& x : v) x = static_cast<float>(rng.Normal());
-  return v;
-}
+using perf::RandomInput;
 
 struct Path {
   const char* name;

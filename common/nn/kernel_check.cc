@@ -24,19 +24,21 @@ std::vector<float> Normal(std::uint64_t seed, std::size_t n, double scale = 1.0)
   return v;
 }
 
+// The GEMM checks' shapes and scalings (CheckGemm, CheckBf16Gemm).
+struct Shape {
+  int m, n, k;
+};
+constexpr Shape kShapes[] = {{3, 5, 7}, {4, 100, 20}, {15, 33, 65}, {29, 17, 300}, {30, 70, 40}};
+struct Scaling {
+  float alpha, beta;
+  bool bias;
+};
+constexpr Scaling kScalings[] = {{1.0f, 0.0f, false}, {-1.5f, 0.25f, true}};
+
 // Sgemm with op(A), op(B) = (ta, tb) over shapes with partial micro-tiles, the few-row kernel
 // (m <= 4) and more than one k block (k = 300 > KC), with padded leading dimensions; once with
 // beta 0 on a C of NaNs (beta 0 must not read C), once with beta, alpha and a bias.
 KernelCheck CheckGemm(Trans ta, Trans tb) {
-  struct Shape {
-    int m, n, k;
-  };
-  constexpr Shape kShapes[] = {{3, 5, 7}, {4, 100, 20}, {15, 33, 65}, {29, 17, 300}, {30, 70, 40}};
-  struct Scaling {
-    float alpha, beta;
-    bool bias;
-  };
-  constexpr Scaling kScalings[] = {{1.0f, 0.0f, false}, {-1.5f, 0.25f, true}};
   WorstError worst;
   std::uint64_t seed = 100;
   for (const Shape& s : kShapes) {
@@ -78,15 +80,6 @@ KernelCheck CheckGemm(Trans ta, Trans tb) {
 // gemm_bf16.h (the inputs' bf16 rounding and float32 accumulation) plus one float32 rounding per
 // epilogue operation (tests/common/nn/gemm_bf16_test.cc's bound).
 KernelCheck CheckBf16Gemm(Trans ta, Trans tb) {
-  struct Shape {
-    int m, n, k;
-  };
-  constexpr Shape kShapes[] = {{3, 5, 7}, {4, 100, 20}, {15, 33, 65}, {29, 17, 300}, {30, 70, 40}};
-  struct Scaling {
-    float alpha, beta;
-    bool bias;
-  };
-  constexpr Scaling kScalings[] = {{1.0f, 0.0f, false}, {-1.5f, 0.25f, true}};
   const double u = 0x1p-8, e32 = 0x1p-24;
   WorstError worst;
   std::uint64_t seed = 200;

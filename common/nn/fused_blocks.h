@@ -37,6 +37,39 @@ struct FusedBlockBuffers {
 };
 FusedBlockBuffers& ThreadFusedBuffers();  // the calling thread's (mlp.cc)
 
+// IntegrateEuler's row statistics of one block, in its thread's stats buffer (5 x block_rows
+// floats): LayerNorm's mean and rstd of the layer just computed and of the one before (ping-pong
+// by layer parity), and the scalar output's dot products (every path: mlp_euler*.cc).
+struct EulerStats {
+  float* mean[2];
+  float* rstd[2];
+  float* dot;
+};
+inline EulerStats EulerStatsOf(FusedBlockBuffers& buf, std::size_t block_rows) {
+  float* s = buf.stats.data();
+  return {{s, s + block_rows}, {s + 2 * block_rows, s + 3 * block_rows}, s + 4 * block_rows};
+}
+
+// The output layer after a LayerNorm, folded (mlp_euler.cc): with the last hidden layer's mean
+// and rstd, a scalar output from the pass's dot products, v = rstd (dot - mean c1[0]) + c1[1];
+// a wider one in place over the GEMM's n x x_dim output, v = rstd (v - mean c1) + c2, c2 = c1 +
+// x_dim. The classic and bf16 paths share it, so they fold alike.
+inline void FoldScalarOutput(int n, const float* mean, const float* rstd, const float* dot,
+                             const float* c1, float* v) {
+  const float c2 = c1[1];
+  for (int i = 0; i < n; ++i) v[i] = rstd[i] * (dot[i] - mean[i] * c1[0]) + c2;
+}
+inline void FoldOutputRows(int n, int x_dim, const float* mean, const float* rstd, const float* c1,
+                           float* v) {
+  const float* c2 = c1 + x_dim;
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < x_dim; ++d) {
+      float& vi = v[static_cast<std::size_t>(i) * x_dim + d];
+      vi = rstd[i] * (vi - mean[i] * c1[d]) + c2[d];
+    }
+  }
+}
+
 // run(blk) for blk in [0, blocks): over `threads` OpenMP threads with dynamic scheduling (a core
 // that goes missing for a while, as on this VM, leaves its blocks to the other), or on this thread.
 // Every thread first calls reserve(), whether or not it gets a block.

@@ -76,9 +76,10 @@ void Mlp<T>::IntegrateEulerBf16(const float* input, float* x, int rows, int step
           float* v = buf.velocity.data();
           float* acc = buf.a.data();  // each GEMM's float output; the last layer's g for a dot
           Bf16* g16 = buf.a16.data();
-          float* mean[2] = {buf.stats.data(), buf.stats.data() + block_rows};
-          float* rstd[2] = {buf.stats.data() + 2 * block_rows, buf.stats.data() + 3 * block_rows};
-          float* dot = buf.stats.data() + 4 * block_rows;
+          EulerStats stats = EulerStatsOf(buf, block_rows);
+          float** mean = stats.mean;
+          float** rstd = stats.rstd;
+          float* dot = stats.dot;
           for (int k = 0; k < steps; ++k) {
             for (int l = 0; l < layers; ++l) {
               const Linear<float>& lin = hidden_[l].linear;
@@ -126,24 +127,16 @@ void Mlp<T>::IntegrateEulerBf16(const float* input, float* x, int rows, int step
             }
             const int last = (layers - 1) & 1;
             if (output_dot) {
-              const float* c1 = ws.fold_.data() + ws.fold_offset_[layers - 1];
-              const float c2 = c1[1];
-              for (int i = 0; i < n; ++i)
-                v[i] = rstd[last][i] * (dot[i] - mean[last][i] * c1[0]) + c2;
+              FoldScalarOutput(n, mean[last], rstd[last], dot,
+                               ws.fold_.data() + ws.fold_offset_[layers - 1], v);
             } else {
               const int ld_in = Bf16Stride(output_.in);
               Bf16GemmPackedSerial(n, x_dim, ld_in, g16, ld_in,
                                    ws.packed16_.data() + ws.packed16_offset_[layers - 1], 0.0f, v,
                                    x_dim, ln ? nullptr : params_.value(output_.b));
               if (ln) {
-                const float* c1 = ws.fold_.data() + ws.fold_offset_[layers - 1];
-                const float* c2 = c1 + x_dim;
-                for (int i = 0; i < n; ++i) {
-                  for (int d = 0; d < x_dim; ++d) {
-                    float& vi = v[static_cast<std::size_t>(i) * x_dim + d];
-                    vi = rstd[last][i] * (vi - mean[last][i] * c1[d]) + c2[d];
-                  }
-                }
+                FoldOutputRows(n, x_dim, mean[last], rstd[last],
+                               ws.fold_.data() + ws.fold_offset_[layers - 1], v);
               }
             }
             for (long i = 0; i < static_cast<long>(n) * x_dim; ++i) xb[i] += dt * v[i];

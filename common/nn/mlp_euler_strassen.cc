@@ -66,9 +66,10 @@ void Mlp<T>::IntegrateEulerStrassen(const float* input, float* x, int rows, int 
             product[q] = buf.strassen.data() + (7 + q) * quarter;
           }
           float* xb = x + r0;
-          float* mean[2] = {buf.stats.data(), buf.stats.data() + block_rows};
-          float* rstd[2] = {buf.stats.data() + 2 * block_rows, buf.stats.data() + 3 * block_rows};
-          float* dot = buf.stats.data() + 4 * block_rows;
+          EulerStats stats = EulerStatsOf(buf, block_rows);
+          float** mean = stats.mean;
+          float** rstd = stats.rstd;
+          float* dot = stats.dot;
           for (int k = 0; k < steps; ++k) {
             for (int l = 0; l < layers; ++l) {
               const int cur = l & 1, prev = cur ^ 1;
